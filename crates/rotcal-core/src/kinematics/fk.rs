@@ -1,0 +1,201 @@
+//! Forward kinematics: every joint and link frame, the TCP, single and batch.
+
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
+
+use crate::error::{CoreError, Result};
+use crate::math::to_isometry;
+use crate::model::{JointKind, Robot};
+
+/// Preallocated buffers for kinematic algorithms on one robot (the "data" of the
+/// model/data split): world poses of every joint frame and link frame.
+#[derive(Debug, Clone)]
+pub struct KinematicsData {
+    pub(crate) joints: Vec<IsometryMatrix3<f64>>,
+    pub(crate) frames: Vec<IsometryMatrix3<f64>>,
+}
+
+impl KinematicsData {
+    /// Buffers sized for `robot`.
+    pub fn new(robot: &Robot) -> Self {
+        Self {
+            joints: vec![IsometryMatrix3::identity(); robot.dof()],
+            frames: vec![IsometryMatrix3::identity(); robot.frames().len()],
+        }
+    }
+
+    /// World pose of joint frame `j` from the last [`Robot::forward_kinematics`] call.
+    pub fn joint_pose(&self, j: usize) -> Isometry3<f64> {
+        to_isometry(&self.joints[j])
+    }
+
+    /// World pose of link frame `f` from the last [`Robot::forward_kinematics`] call.
+    pub fn frame_pose(&self, f: usize) -> Isometry3<f64> {
+        to_isometry(&self.frames[f])
+    }
+}
+
+/// `parent · placement · motion(q)` for a joint moving about / along its local z axis.
+#[inline(always)]
+pub(crate) fn compose_joint(
+    parent: &IsometryMatrix3<f64>,
+    placement: &IsometryMatrix3<f64>,
+    kind: JointKind,
+    q: f64,
+) -> IsometryMatrix3<f64> {
+    let mut m = parent * placement;
+    match kind {
+        JointKind::Revolute => {
+            let (s, c) = q.sin_cos();
+            let r = m.rotation.matrix();
+            let c0 = r.column(0) * c + r.column(1) * s;
+            let c1 = r.column(1) * c - r.column(0) * s;
+            let c2 = r.column(2).into_owned();
+            m.rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[c0, c1, c2]));
+        }
+        JointKind::Prismatic => {
+            let axis = m.rotation.matrix().column(2).into_owned();
+            m.translation.vector += axis * q;
+        }
+    }
+    m
+}
+
+impl Robot {
+    /// A workspace for this robot's kinematic algorithms.
+    pub fn kinematics_data(&self) -> KinematicsData {
+        KinematicsData::new(self)
+    }
+
+    /// Computes the world pose of every joint and link frame into `data`.
+    pub fn forward_kinematics(&self, q: &[f64], data: &mut KinematicsData) -> Result<()> {
+        self.check_q(q)?;
+        self.check_data(data)?;
+        self.fk_all_unchecked(q, data);
+        Ok(())
+    }
+
+    pub(crate) fn check_data(&self, data: &KinematicsData) -> Result<()> {
+        if data.joints.len() != self.dof() || data.frames.len() != self.frames().len() {
+            return Err(CoreError::InvalidArgument(format!(
+                "kinematics data was made for another robot ({} joints, {} frames)",
+                data.joints.len(),
+                data.frames.len()
+            )));
+        }
+        Ok(())
+    }
+
+    pub(crate) fn fk_all_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
+        for (i, j) in self.joints().iter().enumerate() {
+            let parent = match j.parent {
+                Some(p) => data.joints[p],
+                None => self.base_m,
+            };
+            data.joints[i] = compose_joint(&parent, &j.placement, j.kind, q[i]);
+        }
+        for (f, frame) in self.frames().iter().enumerate() {
+            let parent = match frame.parent_joint {
+                Some(p) => &data.joints[p],
+                None => &self.base_m,
+            };
+            data.frames[f] = parent * frame.placement;
+        }
+    }
+
+    /// World poses of the chain joints into `data.joints` (other joints untouched), returning
+    /// the TCP pose. No checks: `q` must have been validated.
+    pub(crate) fn fk_chain_unchecked(
+        &self,
+        q: &[f64],
+        data: &mut KinematicsData,
+    ) -> IsometryMatrix3<f64> {
+        let joints = self.joints();
+        let mut last = self.base_m;
+        for &i in self.chain() {
+            let j = &joints[i];
+            last = compose_joint(&last, &j.placement, j.kind, q[i]);
+            data.joints[i] = last;
+        }
+        last * self.tcp_placement
+    }
+
+    /// TCP pose as a rotation-matrix isometry, without checks or buffers.
+    pub(crate) fn tcp_unchecked(&self, q: &[f64]) -> IsometryMatrix3<f64> {
+        let joints = self.joints();
+        let mut last = self.base_m;
+        for &i in self.chain() {
+            let j = &joints[i];
+            last = compose_joint(&last, &j.placement, j.kind, q[i]);
+        }
+        last * self.tcp_placement
+    }
+
+    /// World pose of the TCP (tip frame · tool). Does not allocate.
+    pub fn fk(&self, q: &[f64]) -> Result<Isometry3<f64>> {
+        self.check_q(q)?;
+        Ok(to_isometry(&self.tcp_unchecked(q)))
+    }
+
+    /// World pose of the link frame `frame`.
+    pub fn fk_frame(&self, q: &[f64], frame: usize) -> Result<Isometry3<f64>> {
+        self.check_q(q)?;
+        let f = self.frames().get(frame).ok_or_else(|| {
+            CoreError::InvalidArgument(format!(
+                "frame index {frame} out of range ({} frames)",
+                self.frames().len()
+            ))
+        })?;
+        let mut pose = f.placement;
+        let mut j = f.parent_joint;
+        while let Some(i) = j {
+            let joint = &self.joints()[i];
+            pose = compose_joint(
+                &IsometryMatrix3::identity(),
+                &joint.placement,
+                joint.kind,
+                q[i],
+            ) * pose;
+            j = joint.parent;
+        }
+        Ok(to_isometry(&(self.base_m * pose)))
+    }
+
+    /// World poses of every link frame, in [`Robot::frames`] order.
+    pub fn link_poses(&self, q: &[f64]) -> Result<Vec<Isometry3<f64>>> {
+        let mut data = self.kinematics_data();
+        self.forward_kinematics(q, &mut data)?;
+        Ok(data.frames.iter().map(to_isometry).collect())
+    }
+
+    /// TCP poses for a batch of configurations stored row-major (`N x dof`).
+    pub fn fk_batch(&self, qs: &[f64]) -> Result<Vec<Isometry3<f64>>> {
+        let n = self.dof();
+        if n == 0 || qs.len() % n != 0 {
+            return Err(CoreError::WrongLength {
+                what: "joint batch (row-major N x dof)",
+                expected: n * (qs.len() / n.max(1)).max(1),
+                got: qs.len(),
+            });
+        }
+        let mut out = vec![Isometry3::identity(); qs.len() / n];
+        self.fk_batch_into(qs, &mut out)?;
+        Ok(out)
+    }
+
+    /// TCP poses for a row-major batch into `out` (one pose per row). Does not allocate.
+    pub fn fk_batch_into(&self, qs: &[f64], out: &mut [Isometry3<f64>]) -> Result<()> {
+        let n = self.dof();
+        if qs.len() != out.len() * n {
+            return Err(CoreError::WrongLength {
+                what: "joint batch (row-major N x dof)",
+                expected: out.len() * n,
+                got: qs.len(),
+            });
+        }
+        crate::error::check_finite("joint value in batch", qs)?;
+        for (row, pose) in qs.chunks_exact(n).zip(out.iter_mut()) {
+            *pose = to_isometry(&self.tcp_unchecked(row));
+        }
+        Ok(())
+    }
+}

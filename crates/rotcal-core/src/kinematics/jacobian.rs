@@ -1,0 +1,124 @@
+//! Geometric Jacobians and manipulability.
+
+use nalgebra::{IsometryMatrix3, Matrix6xX, Vector3};
+
+use super::KinematicsData;
+use crate::error::{CoreError, Result};
+use crate::model::{JointKind, Robot};
+
+/// The axes a Jacobian is expressed in. In both cases the reference point is the origin of
+/// the frame in question (the TCP unless stated otherwise) and rows are
+/// `(vx, vy, vz, wx, wy, wz)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JacobianFrame {
+    /// World-aligned axes (Pinocchio's `LOCAL_WORLD_ALIGNED`).
+    #[default]
+    World,
+    /// The frame's own axes (Pinocchio's `LOCAL`).
+    Local,
+}
+
+impl Robot {
+    /// Geometric Jacobian of the TCP (6 x dof). Columns of joints off the TCP chain are zero.
+    pub fn jacobian(&self, q: &[f64], reference: JacobianFrame) -> Result<Matrix6xX<f64>> {
+        let mut data = self.kinematics_data();
+        let mut out = Matrix6xX::zeros(self.dof());
+        self.jacobian_into(q, reference, &mut data, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Robot::jacobian`] into preallocated buffers. Does not allocate.
+    pub fn jacobian_into(
+        &self,
+        q: &[f64],
+        reference: JacobianFrame,
+        data: &mut KinematicsData,
+        out: &mut Matrix6xX<f64>,
+    ) -> Result<()> {
+        self.check_q(q)?;
+        self.check_data(data)?;
+        self.check_jacobian_shape(out)?;
+        let tcp = self.fk_chain_unchecked(q, data);
+        out.fill(0.0);
+        self.fill_columns(self.chain().iter().copied(), data, &tcp, reference, out);
+        Ok(())
+    }
+
+    /// Geometric Jacobian of the link frame `frame` (6 x dof), about that frame's origin.
+    pub fn frame_jacobian(
+        &self,
+        q: &[f64],
+        frame: usize,
+        reference: JacobianFrame,
+    ) -> Result<Matrix6xX<f64>> {
+        let mut data = self.kinematics_data();
+        self.forward_kinematics(q, &mut data)?;
+        let f = self.frames().get(frame).ok_or_else(|| {
+            CoreError::InvalidArgument(format!(
+                "frame index {frame} out of range ({} frames)",
+                self.frames().len()
+            ))
+        })?;
+        let chain = crate::model::chain_indices(self.joints(), f.parent_joint);
+        let mut out = Matrix6xX::zeros(self.dof());
+        let pose = data.frames[frame];
+        self.fill_columns(chain.into_iter(), &data, &pose, reference, &mut out);
+        Ok(out)
+    }
+
+    pub(crate) fn check_jacobian_shape(&self, out: &Matrix6xX<f64>) -> Result<()> {
+        if out.ncols() != self.dof() {
+            return Err(CoreError::WrongLength {
+                what: "Jacobian columns",
+                expected: self.dof(),
+                got: out.ncols(),
+            });
+        }
+        Ok(())
+    }
+
+    fn fill_columns(
+        &self,
+        joints: impl Iterator<Item = usize>,
+        data: &KinematicsData,
+        point: &IsometryMatrix3<f64>,
+        reference: JacobianFrame,
+        out: &mut Matrix6xX<f64>,
+    ) {
+        let p = point.translation.vector;
+        let r_t = point.rotation.inverse();
+        for i in joints {
+            let m = &data.joints[i];
+            let z: Vector3<f64> = m.rotation.matrix().column(2).into_owned();
+            let (mut v, mut w) = match self.joints()[i].kind {
+                JointKind::Revolute => (z.cross(&(p - m.translation.vector)), z),
+                JointKind::Prismatic => (z, Vector3::zeros()),
+            };
+            if reference == JacobianFrame::Local {
+                v = r_t * v;
+                w = r_t * w;
+            }
+            let mut col = out.column_mut(i);
+            col.fixed_rows_mut::<3>(0).copy_from(&v);
+            col.fixed_rows_mut::<3>(3).copy_from(&w);
+        }
+    }
+
+    /// Yoshikawa manipulability `sqrt(det(J Jᵀ))` of the TCP over the chain joints (with
+    /// `sqrt(det(Jᵀ J))` for chains of fewer than six joints).
+    pub fn manipulability(&self, q: &[f64]) -> Result<f64> {
+        let j = self.jacobian(q, JacobianFrame::World)?;
+        let cols: Vec<_> = self
+            .chain()
+            .iter()
+            .map(|&i| j.column(i).into_owned())
+            .collect();
+        let jc = Matrix6xX::from_columns(&cols);
+        let det = if jc.ncols() >= 6 {
+            (&jc * jc.transpose()).determinant()
+        } else {
+            (jc.transpose() * &jc).determinant()
+        };
+        Ok(det.max(0.0).sqrt())
+    }
+}

@@ -1,0 +1,24 @@
+//! # rotcal-core
+//!
+//! The robot side of rotcal: models, kinematics, dynamics, control and simulation.
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`math`] | elementary rotations, pose conversions and errors shared by all crates |
+//! | [`model`] | the immutable [`Robot`] model; modified/standard D-H tables; URDF import and export |
+//! | [`kinematics`] | forward kinematics, Jacobians, analytic + numeric IK, Cartesian paths |
+//! | [`robots`] | built-in models, among them the default arm `rotcal6` |
+//!
+//! Conventions: SI units, poses as [`nalgebra::Isometry3`], joint vectors as `&[f64]`,
+//! batches row-major. Algorithms never panic on user input; they return [`CoreError`].
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod kinematics;
+pub mod math;
+pub mod model;
+pub mod robots;
+
+pub use error::{CoreError, Result};
+pub use kinematics::{JacobianFrame, KinematicsData};
+pub use model::{Inertia, Joint, JointKind, JointLimits, Robot};

@@ -1,0 +1,526 @@
+//! Denavit–Hartenberg descriptions: modified (Craig) and standard tables, in code or as a
+//! TOML file.
+//!
+//! Modified D-H (Craig), row *i* links frame *i-1* to frame *i*:
+//! `T = RotX(alpha_{i-1}) · TransX(a_{i-1}) · RotZ(theta_i) · TransZ(d_i)`.
+//! Standard D-H, row *i*: `T = RotZ(theta_i) · TransZ(d_i) · TransX(a_i) · RotX(alpha_i)`.
+//! In both, a revolute joint variable q gives `theta_i = theta_offset + q` and a prismatic one
+//! `d_i = d + q`. Link frames are called `link_0` (the base) to `link_n`; a standard table adds
+//! one intermediate frame per joint (`<joint name>_rotor`) because its joint axis does not pass
+//! through the child frame's origin.
+//!
+//! # File format (TOML)
+//!
+//! ```toml
+//! name = "my_arm"
+//! convention = "modified"          # or "standard"
+//! tool = { xyz = [0.0, 0.0, 0.1], rpy_deg = [0.0, 0.0, 0.0] }   # optional, tip ← TCP
+//! base = { xyz = [0.0, 0.0, 0.0], rpy_deg = [0.0, 0.0, 0.0] }   # optional, world ← link_0
+//!
+//! [[joints]]
+//! name = "joint_1"
+//! type = "revolute"                # or "prismatic"
+//! a = 0.0                          # m (a_{i-1} for modified, a_i for standard)
+//! alpha_deg = 0.0                  # degrees (or `alpha` in radians)
+//! d = 0.4                          # m
+//! theta_offset_deg = 0.0           # degrees (or `theta_offset` in radians)
+//! lower_deg = -90.0                # position limits: `lower`/`upper` in SI units, or *_deg
+//! upper_deg = 90.0
+//! velocity = 3.5                   # rad/s or m/s (optional)
+//! effort = 250.0                   # N·m or N (optional)
+//! inertial = { mass = 15.0, com = [0.04, 0.0, -0.08], inertia = [0.15, 0.18, 0.15, 0.0, 0.0, 0.0] }
+//! collision = [{ shape = "capsule", radius = 0.1, length = 0.15, xyz = [0.05, 0.0, 0.0], rpy_deg = [0.0, 90.0, 0.0] }]
+//! ```
+//!
+//! `inertia` lists `[ixx, iyy, izz, ixy, ixz, iyz]` about the centre of mass in link-frame
+//! axes; `com` is in the link frame. A `[[links]]`-free file is complete: the base link gets
+//! no inertia. Shapes: `box` (`size`), `cylinder` and `capsule` (`radius`, `length`), `sphere`
+//! (`radius`).
+
+use std::path::Path;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde::Deserialize;
+
+use super::{
+    Geometry, Inertia, JointKind, JointLimits, JointSpec, JointSpecKind, LinkGeometry, LinkSpec,
+    ModelBuilder, Robot, Shape,
+};
+use crate::error::{CoreError, Result};
+use crate::math::{rot_x, rot_z, rpy};
+
+/// Which D-H convention a table uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DhConvention {
+    /// Craig's modified convention (as in the paper's Table 1).
+    Modified,
+    /// The classic (distal) convention.
+    Standard,
+}
+
+/// One row of a D-H table (SI units, radians).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DhRow {
+    /// Joint name.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Link length a (m).
+    pub a: f64,
+    /// Link twist alpha (rad).
+    pub alpha: f64,
+    /// Link offset d (m).
+    pub d: f64,
+    /// Constant added to the joint variable for theta (rad).
+    pub theta_offset: f64,
+    /// Joint limits.
+    pub limits: JointLimits,
+    /// Inertial parameters of link i in frame i.
+    pub inertia: Option<Inertia>,
+    /// Collision geometry of link i in frame i.
+    pub collision: Vec<Geometry>,
+    /// Viscous friction.
+    pub damping: f64,
+    /// Coulomb friction.
+    pub friction: f64,
+}
+
+impl DhRow {
+    /// A revolute row without inertia or geometry.
+    pub fn revolute(
+        name: impl Into<String>,
+        a: f64,
+        alpha: f64,
+        d: f64,
+        theta_offset: f64,
+        limits: JointLimits,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            kind: JointKind::Revolute,
+            a,
+            alpha,
+            d,
+            theta_offset,
+            limits,
+            inertia: None,
+            collision: Vec::new(),
+            damping: 0.0,
+            friction: 0.0,
+        }
+    }
+}
+
+/// A complete D-H description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DhTable {
+    /// Robot name.
+    pub name: String,
+    /// Convention of the rows.
+    pub convention: DhConvention,
+    /// The rows, base to tip.
+    pub rows: Vec<DhRow>,
+    /// Base pose (world ← link_0).
+    pub base: Isometry3<f64>,
+    /// Tool transform (link_n ← TCP).
+    pub tool: Isometry3<f64>,
+    /// Inertia of the base link (does not move; kept for completeness).
+    pub base_inertia: Option<Inertia>,
+    /// Collision geometry of the base link.
+    pub base_collision: Vec<Geometry>,
+}
+
+impl DhTable {
+    /// The table's description as links and joints.
+    pub fn to_builder(&self) -> Result<ModelBuilder> {
+        if self.rows.is_empty() {
+            return Err(CoreError::InvalidModel("D-H table has no rows".into()));
+        }
+        for (i, r) in self.rows.iter().enumerate() {
+            let vals = [r.a, r.alpha, r.d, r.theta_offset];
+            if vals.iter().any(|v| !v.is_finite()) {
+                return Err(CoreError::InvalidModel(format!(
+                    "D-H row {} ('{}') has a non-finite parameter",
+                    i + 1,
+                    r.name
+                )));
+            }
+        }
+        let mut b = ModelBuilder::new(self.name.clone());
+        b.base(self.base).tool(self.tool);
+        b.link(LinkSpec {
+            name: "link_0".into(),
+            inertia: self.base_inertia,
+            geometry: LinkGeometry {
+                collision: self.base_collision.clone(),
+                visual: Vec::new(),
+            },
+        });
+        let iso = |m: nalgebra::IsometryMatrix3<f64>| crate::math::to_isometry(&m);
+        for (i, r) in self.rows.iter().enumerate() {
+            let parent = format!("link_{i}");
+            let child = format!("link_{}", i + 1);
+            let link = LinkSpec {
+                name: child.clone(),
+                inertia: r.inertia,
+                geometry: LinkGeometry {
+                    collision: r.collision.clone(),
+                    visual: Vec::new(),
+                },
+            };
+            let kind = match r.kind {
+                JointKind::Revolute => JointSpecKind::Revolute,
+                JointKind::Prismatic => JointSpecKind::Prismatic,
+            };
+            let joint = |parent: String, child: String, origin: Isometry3<f64>| JointSpec {
+                name: r.name.clone(),
+                kind,
+                parent,
+                child,
+                origin,
+                axis: Vector3::z(),
+                limits: r.limits,
+                damping: r.damping,
+                friction: r.friction,
+            };
+            match self.convention {
+                DhConvention::Modified => {
+                    let origin = crate::math::rotation(rot_x(r.alpha))
+                        * crate::math::translation(r.a, 0.0, 0.0)
+                        * crate::math::rotation(rot_z(r.theta_offset))
+                        * crate::math::translation(0.0, 0.0, r.d);
+                    b.link(link);
+                    b.joint(joint(parent, child, iso(origin)));
+                }
+                DhConvention::Standard => {
+                    let rotor = format!("{}_rotor", r.name);
+                    let origin = crate::math::rotation(rot_z(r.theta_offset));
+                    let rest = crate::math::translation(0.0, 0.0, r.d)
+                        * crate::math::translation(r.a, 0.0, 0.0)
+                        * crate::math::rotation(rot_x(r.alpha));
+                    b.link(LinkSpec::new(rotor.clone()));
+                    b.joint(joint(parent, rotor.clone(), iso(origin)));
+                    b.link(link);
+                    b.joint(JointSpec {
+                        name: format!("{}_dh", r.name),
+                        kind: JointSpecKind::Fixed,
+                        parent: rotor,
+                        child,
+                        origin: iso(rest),
+                        axis: Vector3::z(),
+                        limits: JointLimits::unbounded(),
+                        damping: 0.0,
+                        friction: 0.0,
+                    });
+                }
+            }
+        }
+        b.tip(format!("link_{}", self.rows.len()));
+        Ok(b)
+    }
+
+    /// Compiles the table into a [`Robot`].
+    pub fn to_robot(&self) -> Result<Robot> {
+        self.to_builder()?.build()
+    }
+
+    /// Parses a TOML description (see the module docs). `source_name` names the origin of the
+    /// text in error messages.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
+        let file: DhFile = toml::from_str(text).map_err(|e| CoreError::File {
+            path: source_name.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        file.into_table().map_err(|message| CoreError::File {
+            path: source_name.to_string(),
+            message,
+        })
+    }
+
+    /// Reads a TOML description from a file.
+    pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| CoreError::File {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DhFile {
+    name: String,
+    convention: DhConvention,
+    base: Option<PoseFile>,
+    tool: Option<PoseFile>,
+    base_inertial: Option<InertialFile>,
+    #[serde(default)]
+    base_collision: Vec<ShapeFile>,
+    joints: Vec<RowFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PoseFile {
+    #[serde(default)]
+    xyz: [f64; 3],
+    rpy_deg: Option<[f64; 3]>,
+    rpy: Option<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InertialFile {
+    mass: f64,
+    #[serde(default)]
+    com: [f64; 3],
+    inertia: [f64; 6],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShapeFile {
+    shape: String,
+    size: Option<[f64; 3]>,
+    radius: Option<f64>,
+    length: Option<f64>,
+    #[serde(default)]
+    xyz: [f64; 3],
+    rpy_deg: Option<[f64; 3]>,
+    rpy: Option<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RowFile {
+    name: String,
+    #[serde(rename = "type", default = "revolute")]
+    kind: String,
+    #[serde(default)]
+    a: f64,
+    alpha: Option<f64>,
+    alpha_deg: Option<f64>,
+    #[serde(default)]
+    d: f64,
+    theta_offset: Option<f64>,
+    theta_offset_deg: Option<f64>,
+    lower: Option<f64>,
+    upper: Option<f64>,
+    lower_deg: Option<f64>,
+    upper_deg: Option<f64>,
+    velocity: Option<f64>,
+    effort: Option<f64>,
+    #[serde(default)]
+    damping: f64,
+    #[serde(default)]
+    friction: f64,
+    inertial: Option<InertialFile>,
+    #[serde(default)]
+    collision: Vec<ShapeFile>,
+}
+
+fn revolute() -> String {
+    "revolute".into()
+}
+
+/// One of a radian field or a degree field (not both); `default` when neither is present.
+fn angle(
+    rad: Option<f64>,
+    deg: Option<f64>,
+    what: &str,
+    default: Option<f64>,
+) -> Result<f64, String> {
+    match (rad, deg) {
+        (Some(_), Some(_)) => Err(format!(
+            "give {what} either in radians or in degrees, not both"
+        )),
+        (Some(r), None) => Ok(r),
+        (None, Some(d)) => Ok(d.to_radians()),
+        (None, None) => default.ok_or_else(|| format!("missing {what}")),
+    }
+}
+
+impl PoseFile {
+    fn to_isometry(&self, what: &str) -> Result<Isometry3<f64>, String> {
+        let r = match (self.rpy, self.rpy_deg) {
+            (Some(_), Some(_)) => return Err(format!("{what}: give rpy or rpy_deg, not both")),
+            (Some(r), None) => r,
+            (None, Some(d)) => d.map(f64::to_radians),
+            (None, None) => [0.0; 3],
+        };
+        pose(self.xyz, r)
+    }
+}
+
+fn pose(xyz: [f64; 3], r: [f64; 3]) -> Result<Isometry3<f64>, String> {
+    if xyz.iter().chain(r.iter()).any(|v| !v.is_finite()) {
+        return Err("pose has non-finite values".into());
+    }
+    Ok(Isometry3::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        UnitQuaternion::from_rotation_matrix(&rpy(r[0], r[1], r[2])),
+    ))
+}
+
+impl InertialFile {
+    fn to_inertia(&self, what: &str) -> Result<Inertia, String> {
+        Inertia::from_components(self.mass, Vector3::from(self.com), self.inertia)
+            .map_err(|e| format!("{what}: {e}"))
+    }
+}
+
+impl ShapeFile {
+    fn to_geometry(&self, what: &str) -> Result<Geometry, String> {
+        let need = |v: Option<f64>, field: &str| -> Result<f64, String> {
+            match v {
+                Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+                Some(x) => Err(format!("{what}: {field} must be positive, got {x}")),
+                None => Err(format!("{what}: {} needs `{field}`", self.shape)),
+            }
+        };
+        let shape = match self.shape.as_str() {
+            "box" => {
+                let s = self
+                    .size
+                    .ok_or_else(|| format!("{what}: box needs `size`"))?;
+                if s.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                    return Err(format!("{what}: box sizes must be positive"));
+                }
+                Shape::Box {
+                    size: Vector3::from(s),
+                }
+            }
+            "cylinder" => Shape::Cylinder {
+                radius: need(self.radius, "radius")?,
+                length: need(self.length, "length")?,
+            },
+            "capsule" => Shape::Capsule {
+                radius: need(self.radius, "radius")?,
+                length: need(self.length, "length")?,
+            },
+            "sphere" => Shape::Sphere {
+                radius: need(self.radius, "radius")?,
+            },
+            other => {
+                return Err(format!(
+                    "{what}: unknown shape '{other}' (box, cylinder, capsule, sphere)"
+                ))
+            }
+        };
+        let r = match (self.rpy, self.rpy_deg) {
+            (Some(_), Some(_)) => return Err(format!("{what}: give rpy or rpy_deg, not both")),
+            (Some(r), None) => r,
+            (None, Some(d)) => d.map(f64::to_radians),
+            (None, None) => [0.0; 3],
+        };
+        Ok(Geometry {
+            name: None,
+            origin: pose(self.xyz, r)?,
+            shape,
+        })
+    }
+}
+
+impl DhFile {
+    fn into_table(self) -> Result<DhTable, String> {
+        let mut rows = Vec::with_capacity(self.joints.len());
+        for (i, r) in self.joints.iter().enumerate() {
+            let what = format!("joint {} ('{}')", i + 1, r.name);
+            let kind = match r.kind.as_str() {
+                "revolute" => JointKind::Revolute,
+                "prismatic" => JointKind::Prismatic,
+                other => {
+                    return Err(format!(
+                        "{what}: unknown type '{other}' (revolute or prismatic)"
+                    ))
+                }
+            };
+            let (lower, upper) = match kind {
+                JointKind::Revolute => (
+                    angle(
+                        r.lower,
+                        r.lower_deg,
+                        &format!("{what} lower limit"),
+                        Some(f64::NEG_INFINITY),
+                    )?,
+                    angle(
+                        r.upper,
+                        r.upper_deg,
+                        &format!("{what} upper limit"),
+                        Some(f64::INFINITY),
+                    )?,
+                ),
+                JointKind::Prismatic => {
+                    if r.lower_deg.is_some() || r.upper_deg.is_some() {
+                        return Err(format!(
+                            "{what}: a prismatic joint's limits are lengths (lower/upper in m)"
+                        ));
+                    }
+                    (
+                        r.lower.unwrap_or(f64::NEG_INFINITY),
+                        r.upper.unwrap_or(f64::INFINITY),
+                    )
+                }
+            };
+            let mut row = DhRow {
+                name: r.name.clone(),
+                kind,
+                a: r.a,
+                alpha: angle(r.alpha, r.alpha_deg, &format!("{what} alpha"), Some(0.0))?,
+                d: r.d,
+                theta_offset: angle(
+                    r.theta_offset,
+                    r.theta_offset_deg,
+                    &format!("{what} theta offset"),
+                    Some(0.0),
+                )?,
+                limits: JointLimits {
+                    lower,
+                    upper,
+                    velocity: r.velocity.unwrap_or(f64::INFINITY),
+                    effort: r.effort.unwrap_or(f64::INFINITY),
+                },
+                inertia: None,
+                collision: Vec::new(),
+                damping: r.damping,
+                friction: r.friction,
+            };
+            if let Some(inertial) = &r.inertial {
+                row.inertia = Some(inertial.to_inertia(&what)?);
+            }
+            for (k, c) in r.collision.iter().enumerate() {
+                row.collision
+                    .push(c.to_geometry(&format!("{what} collision {}", k + 1))?);
+            }
+            rows.push(row);
+        }
+        let base_collision = self
+            .base_collision
+            .iter()
+            .enumerate()
+            .map(|(k, c)| c.to_geometry(&format!("base collision {}", k + 1)))
+            .collect::<Result<Vec<_>, String>>()?;
+        Ok(DhTable {
+            name: self.name,
+            convention: self.convention,
+            rows,
+            base: match &self.base {
+                Some(p) => p.to_isometry("base")?,
+                None => Isometry3::identity(),
+            },
+            tool: match &self.tool {
+                Some(p) => p.to_isometry("tool")?,
+                None => Isometry3::identity(),
+            },
+            base_inertia: self
+                .base_inertial
+                .as_ref()
+                .map(|i| i.to_inertia("base"))
+                .transpose()?,
+            base_collision,
+        })
+    }
+}

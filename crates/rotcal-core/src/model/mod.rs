@@ -1,0 +1,370 @@
+//! Robot models: an immutable kinematic tree of joints and link frames, with inertial
+//! parameters and geometry, built from modified or standard D-H tables or from URDF files.
+//!
+//! Internally every movable joint frame is rotated so that the joint moves about (revolute) or
+//! along (prismatic) its local z axis; link frames keep the orientation of the source
+//! description and are placed relative to their parent joint frame.
+
+mod builder;
+pub mod dh;
+mod geometry;
+mod inertia;
+pub mod urdf;
+mod urdf_export;
+
+use nalgebra::{Isometry3, IsometryMatrix3};
+
+pub(crate) use builder::chain_to as chain_indices;
+pub use builder::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
+pub use geometry::{Geometry, LinkGeometry, Shape};
+pub use inertia::Inertia;
+
+use crate::error::{CoreError, Result};
+
+/// How a movable joint moves its child link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the joint frame's z axis (rad).
+    Revolute,
+    /// Translation along the joint frame's z axis (m).
+    Prismatic,
+}
+
+/// Limits of one joint. Position limits are ±∞ for continuous joints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limit (rad or m).
+    pub lower: f64,
+    /// Upper position limit (rad or m).
+    pub upper: f64,
+    /// Velocity limit (rad/s or m/s); ∞ when unknown.
+    pub velocity: f64,
+    /// Effort limit (N·m or N); ∞ when unknown.
+    pub effort: f64,
+}
+
+impl JointLimits {
+    /// Limits with no bound at all.
+    pub fn unbounded() -> Self {
+        Self {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity: f64::INFINITY,
+            effort: f64::INFINITY,
+        }
+    }
+
+    /// Whether `value` lies within the position limits (inclusive, with a tolerance of 1e-12).
+    pub fn contains(&self, value: f64) -> bool {
+        value >= self.lower - 1e-12 && value <= self.upper + 1e-12
+    }
+
+    /// Whether both position limits are finite.
+    pub fn is_bounded(&self) -> bool {
+        self.lower.is_finite() && self.upper.is_finite()
+    }
+
+    /// The interval to draw random samples from: the position limits, or `[-pi, pi]` for an
+    /// unbounded revolute joint and `[-1, 1]` m for an unbounded prismatic one.
+    pub fn sampling_range(&self, kind: JointKind) -> (f64, f64) {
+        let fallback = match kind {
+            JointKind::Revolute => std::f64::consts::PI,
+            JointKind::Prismatic => 1.0,
+        };
+        let lo = if self.lower.is_finite() {
+            self.lower
+        } else {
+            -fallback
+        };
+        let hi = if self.upper.is_finite() {
+            self.upper
+        } else {
+            fallback
+        };
+        (lo, hi)
+    }
+}
+
+/// A movable joint of the compiled model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Name from the description.
+    pub name: String,
+    /// How the joint moves.
+    pub kind: JointKind,
+    /// Parent joint (`None` when the joint hangs from the root link).
+    pub parent: Option<usize>,
+    /// Pose of this joint's frame at q = 0 in the parent joint frame (or the root link frame).
+    /// The joint moves about / along this frame's z axis.
+    pub placement: IsometryMatrix3<f64>,
+    /// Position, velocity and effort limits.
+    pub limits: JointLimits,
+    /// The joint was declared continuous (no position limits).
+    pub continuous: bool,
+    /// Inertia of everything this joint moves rigidly (its child link and all links fixed to
+    /// it), in this joint's frame.
+    pub inertia: Inertia,
+    /// Index of the link frame this joint moves (its child link).
+    pub link: usize,
+    /// Viscous friction coefficient from the description (N·m·s/rad), 0 when absent.
+    pub damping: f64,
+    /// Coulomb friction from the description (N·m), 0 when absent.
+    pub friction: f64,
+}
+
+/// A link frame of the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Link name.
+    pub name: String,
+    /// The joint whose motion carries this frame (`None`: fixed to the root link).
+    pub parent_joint: Option<usize>,
+    /// Pose of the link frame in the parent joint frame (or the root link frame).
+    pub placement: IsometryMatrix3<f64>,
+    /// The link's own inertial parameters in the link frame, if it has any.
+    pub inertia: Option<Inertia>,
+    /// Collision and visual geometry in the link frame.
+    pub geometry: LinkGeometry,
+}
+
+/// An immutable robot model: a tree of movable joints, every link as a frame, a base pose
+/// (world ← root link), a tip frame and a tool transform (tip ← TCP).
+///
+/// Joint vectors have [`Robot::dof`] entries in the order of [`Robot::joints`] (depth-first
+/// over the description). Kinematic queries about "the TCP" use the chain of joints from the
+/// root to the tip frame; joints off that chain (e.g. gripper fingers) keep their values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    name: String,
+    joints: Vec<Joint>,
+    frames: Vec<Frame>,
+    root_inertia: Inertia,
+    base: Isometry3<f64>,
+    tool: Isometry3<f64>,
+    tip: usize,
+    chain: Vec<usize>,
+    /// `base` as a rotation-matrix isometry (cached for the hot path).
+    pub(crate) base_m: IsometryMatrix3<f64>,
+    /// Pose of the TCP in the frame of the last chain joint: tip placement · tool (cached).
+    pub(crate) tcp_placement: IsometryMatrix3<f64>,
+}
+
+impl Robot {
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of movable joints (length of a joint vector).
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The movable joints, in joint-vector order.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Every link frame of the model.
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// Joint names in joint-vector order.
+    pub fn joint_names(&self) -> Vec<&str> {
+        self.joints.iter().map(|j| j.name.as_str()).collect()
+    }
+
+    /// Index of the joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Result<usize> {
+        self.joints
+            .iter()
+            .position(|j| j.name == name)
+            .ok_or_else(|| CoreError::UnknownName {
+                kind: "joint",
+                name: name.to_string(),
+            })
+    }
+
+    /// Index of the frame (link) called `name`.
+    pub fn frame_index(&self, name: &str) -> Result<usize> {
+        self.frames
+            .iter()
+            .position(|f| f.name == name)
+            .ok_or_else(|| CoreError::UnknownName {
+                kind: "frame",
+                name: name.to_string(),
+            })
+    }
+
+    /// Mass of the links fixed to the root (they never move, so dynamics ignores them).
+    pub fn root_inertia(&self) -> &Inertia {
+        &self.root_inertia
+    }
+
+    /// Pose of the root link in the world.
+    pub fn base(&self) -> &Isometry3<f64> {
+        &self.base
+    }
+
+    /// The tool transform: pose of the TCP in the tip frame.
+    pub fn tool(&self) -> &Isometry3<f64> {
+        &self.tool
+    }
+
+    /// Index of the tip frame (the flange the tool is mounted on).
+    pub fn tip(&self) -> usize {
+        self.tip
+    }
+
+    /// Joint indices from the root to the tip, in order.
+    pub fn chain(&self) -> &[usize] {
+        &self.chain
+    }
+
+    /// Assembles a model and fills the cached transforms.
+    pub(crate) fn assemble(
+        name: String,
+        joints: Vec<Joint>,
+        frames: Vec<Frame>,
+        root_inertia: Inertia,
+        base: Isometry3<f64>,
+        tool: Isometry3<f64>,
+        tip: usize,
+    ) -> Self {
+        let chain = builder::chain_to(&joints, frames[tip].parent_joint);
+        let mut robot = Self {
+            name,
+            joints,
+            frames,
+            root_inertia,
+            base,
+            tool,
+            tip,
+            chain,
+            base_m: IsometryMatrix3::identity(),
+            tcp_placement: IsometryMatrix3::identity(),
+        };
+        robot.refresh();
+        robot
+    }
+
+    fn refresh(&mut self) {
+        self.chain = builder::chain_to(&self.joints, self.frames[self.tip].parent_joint);
+        self.base_m = crate::math::to_matrix_isometry(&self.base);
+        self.tcp_placement =
+            self.frames[self.tip].placement * crate::math::to_matrix_isometry(&self.tool);
+    }
+
+    /// A copy with another base pose (world ← root link).
+    pub fn with_base(&self, base: Isometry3<f64>) -> Result<Self> {
+        crate::math::check_pose("base pose", &base)?;
+        let mut r = Self {
+            base,
+            ..self.clone()
+        };
+        r.refresh();
+        Ok(r)
+    }
+
+    /// A copy with another tool transform (tip ← TCP).
+    pub fn with_tool(&self, tool: Isometry3<f64>) -> Result<Self> {
+        crate::math::check_pose("tool transform", &tool)?;
+        let mut r = Self {
+            tool,
+            ..self.clone()
+        };
+        r.refresh();
+        Ok(r)
+    }
+
+    /// A copy whose tip (the frame the tool is mounted on) is the frame called `name`.
+    pub fn with_tip(&self, name: &str) -> Result<Self> {
+        let tip = self.frame_index(name)?;
+        let mut r = Self {
+            tip,
+            ..self.clone()
+        };
+        r.refresh();
+        Ok(r)
+    }
+
+    /// A copy with another name.
+    pub fn with_name(&self, name: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            ..self.clone()
+        }
+    }
+
+    /// A copy with every joint's position limits replaced (`lower[i] <= upper[i]`).
+    pub fn with_position_limits(&self, lower: &[f64], upper: &[f64]) -> Result<Self> {
+        if lower.len() != self.dof() || upper.len() != self.dof() {
+            return Err(CoreError::WrongLength {
+                what: "joint limits",
+                expected: self.dof(),
+                got: lower.len().min(upper.len()),
+            });
+        }
+        let mut r = self.clone();
+        for (i, j) in r.joints.iter_mut().enumerate() {
+            if lower[i].is_nan() || upper[i].is_nan() || lower[i] > upper[i] {
+                return Err(CoreError::InvalidArgument(format!(
+                    "joint {i}: limits [{}, {}] are not an interval",
+                    lower[i], upper[i]
+                )));
+            }
+            j.limits.lower = lower[i];
+            j.limits.upper = upper[i];
+        }
+        Ok(r)
+    }
+
+    /// Position limits as `(lower, upper)` vectors.
+    pub fn position_limits(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            self.joints.iter().map(|j| j.limits.lower).collect(),
+            self.joints.iter().map(|j| j.limits.upper).collect(),
+        )
+    }
+
+    /// Checks a joint vector: right length, finite values.
+    pub fn check_q(&self, q: &[f64]) -> Result<()> {
+        crate::error::check_vector("joint vector", q, self.dof())
+    }
+
+    /// Whether every joint value is within its position limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.len() == self.dof()
+            && self
+                .joints
+                .iter()
+                .zip(q)
+                .all(|(j, &v)| j.limits.contains(v))
+    }
+
+    /// A configuration in the middle of every joint's sampling range (0 where unbounded).
+    pub fn neutral(&self) -> Vec<f64> {
+        self.joints
+            .iter()
+            .map(|j| {
+                if j.limits.is_bounded() {
+                    0.5 * (j.limits.lower + j.limits.upper)
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    /// A uniformly random configuration within the sampling ranges of every joint.
+    pub fn random_configuration<R: rand::Rng>(&self, rng: &mut R) -> Vec<f64> {
+        self.joints
+            .iter()
+            .map(|j| {
+                let (lo, hi) = j.limits.sampling_range(j.kind);
+                lo + (hi - lo) * rng.random::<f64>()
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,333 @@
+//! Loading URDF files (via `urdf-rs`).
+//!
+//! Supported: revolute, continuous, prismatic and fixed joints with origins, axes, limits and
+//! `<dynamics>` damping/friction; link inertials; collision and visual geometry (box, cylinder,
+//! capsule, sphere, mesh). Mimic joints are loaded as independent joints (as Pinocchio does).
+//! Floating, planar and spherical joints are rejected with an error naming the joint.
+//!
+//! Mesh filenames resolve as follows: `package://NAME/rest` against each search root (as
+//! `ROOT/NAME/rest`, or `ROOT/rest` when the root itself is called `NAME`) and then against the
+//! ancestors of the URDF's folder that are called `NAME`; `file://` and absolute paths as they
+//! are; relative paths against the URDF's folder.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use super::{
+    Geometry, Inertia, JointLimits, JointSpec, JointSpecKind, LinkGeometry, LinkSpec, ModelBuilder,
+    Robot, Shape,
+};
+use crate::error::{CoreError, Result};
+use crate::math::rpy;
+
+/// What to do with a mesh file that cannot be found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MissingMeshPolicy {
+    /// Fail with [`CoreError::MissingMesh`].
+    #[default]
+    Error,
+    /// Drop that geometry element and report it in [`UrdfLoad::skipped_meshes`].
+    Skip,
+}
+
+/// Options for loading a URDF.
+#[derive(Debug, Clone, Default)]
+pub struct UrdfOptions {
+    /// Search roots for `package://` paths.
+    pub package_dirs: Vec<PathBuf>,
+    /// Missing-mesh behaviour.
+    pub missing_meshes: MissingMeshPolicy,
+    /// The tip frame (default: see [`ModelBuilder::build`]).
+    pub tip: Option<String>,
+}
+
+/// A loaded URDF and what was dropped on the way.
+#[derive(Debug, Clone)]
+pub struct UrdfLoad {
+    /// The compiled model.
+    pub robot: Robot,
+    /// `link: filename` of every geometry element dropped because its mesh was missing.
+    pub skipped_meshes: Vec<String>,
+}
+
+/// Reads and compiles a URDF file.
+pub fn load_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<UrdfLoad> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|e| CoreError::Urdf {
+        source_name: path.display().to_string(),
+        message: format!("cannot read: {e}"),
+    })?;
+    load_urdf_str(&text, &path.display().to_string(), path.parent(), options)
+}
+
+/// Compiles URDF text. `base_dir` is the folder relative mesh paths are resolved against.
+pub fn load_urdf_str(
+    text: &str,
+    source_name: &str,
+    base_dir: Option<&Path>,
+    options: &UrdfOptions,
+) -> Result<UrdfLoad> {
+    let err = |message: String| CoreError::Urdf {
+        source_name: source_name.to_string(),
+        message,
+    };
+    let urdf = urdf_rs::read_from_string(text).map_err(|e| err(format!("malformed URDF: {e}")))?;
+    let mut builder = ModelBuilder::new(urdf.name.clone());
+    let mut skipped = Vec::new();
+    for link in &urdf.links {
+        let inertia = convert_inertial(&link.inertial)
+            .map_err(|m| err(format!("link '{}': {m}", link.name)))?;
+        let mut geometry = LinkGeometry::default();
+        for c in &link.collision {
+            match convert_geometry(
+                &link.name,
+                c.name.clone(),
+                &c.origin,
+                &c.geometry,
+                base_dir,
+                options,
+            ) {
+                Ok(g) => geometry.collision.push(g),
+                Err(Skipped(what)) => skipped.push(what),
+                Err(Failed(e)) => return Err(e),
+            }
+        }
+        for v in &link.visual {
+            match convert_geometry(
+                &link.name,
+                v.name.clone(),
+                &v.origin,
+                &v.geometry,
+                base_dir,
+                options,
+            ) {
+                Ok(g) => geometry.visual.push(g),
+                Err(Skipped(what)) => skipped.push(what),
+                Err(Failed(e)) => return Err(e),
+            }
+        }
+        builder.link(LinkSpec {
+            name: link.name.clone(),
+            inertia,
+            geometry,
+        });
+    }
+    for j in &urdf.joints {
+        let kind = match j.joint_type {
+            urdf_rs::JointType::Fixed => JointSpecKind::Fixed,
+            urdf_rs::JointType::Revolute => JointSpecKind::Revolute,
+            urdf_rs::JointType::Continuous => JointSpecKind::Continuous,
+            urdf_rs::JointType::Prismatic => JointSpecKind::Prismatic,
+            ref other => {
+                return Err(err(format!(
+                    "joint '{}' has unsupported type {other:?} (revolute, continuous, prismatic, fixed)",
+                    j.name
+                )))
+            }
+        };
+        let l = &j.limit;
+        // A revolute or prismatic joint without <limit> position bounds (both zero) is treated as
+        // unbounded, as Pinocchio does.
+        let (lower, upper) = if l.lower == 0.0 && l.upper == 0.0 {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (l.lower, l.upper)
+        };
+        let positive_or_inf = |v: f64| if v > 0.0 { v } else { f64::INFINITY };
+        let (damping, friction) = j
+            .dynamics
+            .as_ref()
+            .map(|d| (d.damping, d.friction))
+            .unwrap_or((0.0, 0.0));
+        builder.joint(JointSpec {
+            name: j.name.clone(),
+            kind,
+            parent: j.parent.link.clone(),
+            child: j.child.link.clone(),
+            origin: pose(&j.origin).map_err(|m| err(format!("joint '{}': {m}", j.name)))?,
+            axis: Vector3::from(j.axis.xyz.0),
+            limits: JointLimits {
+                lower,
+                upper,
+                velocity: positive_or_inf(l.velocity),
+                effort: positive_or_inf(l.effort),
+            },
+            damping,
+            friction,
+        });
+    }
+    if let Some(tip) = &options.tip {
+        builder.tip(tip.clone());
+    }
+    let robot = builder.build().map_err(|e| match e {
+        CoreError::InvalidModel(m) => err(m),
+        other => other,
+    })?;
+    Ok(UrdfLoad {
+        robot,
+        skipped_meshes: skipped,
+    })
+}
+
+impl Robot {
+    /// Loads a URDF file with default options plus the given `package://` search roots;
+    /// missing meshes are an error. See [`load_urdf_file`] for full control.
+    pub fn from_urdf_file(path: impl AsRef<Path>, package_dirs: &[PathBuf]) -> Result<Robot> {
+        let options = UrdfOptions {
+            package_dirs: package_dirs.to_vec(),
+            ..UrdfOptions::default()
+        };
+        Ok(load_urdf_file(path, &options)?.robot)
+    }
+}
+
+enum GeometryOutcome {
+    Skipped(String),
+    Failed(CoreError),
+}
+use GeometryOutcome::{Failed, Skipped};
+
+fn pose(p: &urdf_rs::Pose) -> std::result::Result<Isometry3<f64>, String> {
+    let (x, r) = (p.xyz.0, p.rpy.0);
+    if x.iter().chain(r.iter()).any(|v| !v.is_finite()) {
+        return Err("origin has non-finite values".into());
+    }
+    Ok(Isometry3::from_parts(
+        Translation3::new(x[0], x[1], x[2]),
+        UnitQuaternion::from_rotation_matrix(&rpy(r[0], r[1], r[2])),
+    ))
+}
+
+fn convert_inertial(i: &urdf_rs::Inertial) -> std::result::Result<Option<Inertia>, String> {
+    let t = &i.inertia;
+    let comps = [t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz];
+    if i.mass.value == 0.0 && comps.iter().all(|v| *v == 0.0) {
+        return Ok(None);
+    }
+    let origin = pose(&i.origin)?;
+    let local = Inertia::from_components(i.mass.value, Vector3::zeros(), comps)
+        .map_err(|e| format!("inertial: {e}"))?;
+    Ok(Some(
+        local.transformed(&crate::math::to_matrix_isometry(&origin)),
+    ))
+}
+
+fn convert_geometry(
+    link: &str,
+    name: Option<String>,
+    origin: &urdf_rs::Pose,
+    geometry: &urdf_rs::Geometry,
+    base_dir: Option<&Path>,
+    options: &UrdfOptions,
+) -> std::result::Result<Geometry, GeometryOutcome> {
+    let invalid = |m: String| {
+        Failed(CoreError::InvalidModel(format!(
+            "link '{link}' geometry: {m}"
+        )))
+    };
+    let positive = |v: f64, what: &str| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(invalid(format!("{what} must be positive, got {v}")))
+        }
+    };
+    let shape = match geometry {
+        urdf_rs::Geometry::Box { size } => {
+            for &s in size.0.iter() {
+                positive(s, "box size")?;
+            }
+            Shape::Box {
+                size: Vector3::from(size.0),
+            }
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+            radius: positive(*radius, "cylinder radius")?,
+            length: positive(*length, "cylinder length")?,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+            radius: positive(*radius, "capsule radius")?,
+            length: positive(*length, "capsule length")?,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere {
+            radius: positive(*radius, "sphere radius")?,
+        },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let candidates = mesh_candidates(filename, base_dir, &options.package_dirs);
+            let found = candidates.iter().find(|p| p.is_file()).cloned();
+            let path = match (found, options.missing_meshes) {
+                (Some(p), _) => p,
+                (None, MissingMeshPolicy::Skip) => {
+                    return Err(Skipped(format!("{link}: {filename}")))
+                }
+                (None, MissingMeshPolicy::Error) => {
+                    let searched: Vec<String> =
+                        candidates.iter().map(|p| p.display().to_string()).collect();
+                    return Err(Failed(CoreError::MissingMesh {
+                        link: link.to_string(),
+                        filename: filename.clone(),
+                        searched: if searched.is_empty() {
+                            "no search root matches; pass package_dirs".into()
+                        } else {
+                            searched.join(", ")
+                        },
+                    }));
+                }
+            };
+            let scale = scale
+                .map(|s| Vector3::from(s.0))
+                .unwrap_or_else(|| Vector3::repeat(1.0));
+            if scale.iter().any(|v| !v.is_finite() || *v == 0.0) {
+                return Err(invalid(format!(
+                    "mesh '{filename}' has a zero or non-finite scale"
+                )));
+            }
+            Shape::Mesh {
+                path,
+                filename: filename.clone(),
+                scale,
+            }
+        }
+    };
+    Ok(Geometry {
+        name,
+        origin: pose(origin).map_err(invalid)?,
+        shape,
+    })
+}
+
+/// Candidate files for a mesh filename, in search order.
+pub fn mesh_candidates(
+    filename: &str,
+    base_dir: Option<&Path>,
+    package_dirs: &[PathBuf],
+) -> Vec<PathBuf> {
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
+        let mut out = Vec::new();
+        for root in package_dirs {
+            out.push(root.join(package).join(inner));
+            if root.file_name().is_some_and(|n| n == package) {
+                out.push(root.join(inner));
+            }
+        }
+        if let Some(dir) = base_dir {
+            for ancestor in dir.ancestors() {
+                if ancestor.file_name().is_some_and(|n| n == package) {
+                    out.push(ancestor.join(inner));
+                }
+            }
+        }
+        out
+    } else if let Some(abs) = filename.strip_prefix("file://") {
+        vec![PathBuf::from(abs)]
+    } else {
+        let p = Path::new(filename);
+        if p.is_absolute() {
+            vec![p.to_path_buf()]
+        } else {
+            vec![base_dir.unwrap_or(Path::new(".")).join(p)]
+        }
+    }
+}
