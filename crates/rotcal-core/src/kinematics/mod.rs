@@ -1,8 +1,11 @@
 //! Kinematics: forward kinematics, Jacobians, analytic and numeric inverse kinematics, and
 //! Cartesian (linear + SLERP) paths mapped to joint space.
 
+mod analytic;
 mod fk;
 mod jacobian;
+mod subproblems;
 
+pub use analytic::{Branch, IkOptions, IkSolution, Singularity, SphericalWristIk};
 pub use fk::KinematicsData;
 pub use jacobian::JacobianFrame;
