@@ -86,11 +86,48 @@ pub fn check_pose(what: &'static str, pose: &Isometry3<f64>) -> Result<()> {
     Ok(())
 }
 
-/// Translation distance (m) and rotation angle (rad) between two poses.
+/// Translation distance (m) and rotation angle (rad) between two poses, accurate down to
+/// rounding (unlike `acos`-based angles, which lose precision below about 1e-8 rad).
 pub fn pose_distance(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
     let dp = (a.translation.vector - b.translation.vector).norm();
-    let dr = a.rotation.angle_to(&b.rotation);
+    let rel = a.rotation.inverse() * b.rotation;
+    let q = rel.quaternion();
+    let dr = 2.0 * q.imag().norm().atan2(q.w.abs());
     (dp, dr)
+}
+
+/// The rotation vector ω (axis · angle, angle in [0, π]) with `exp([ω]×) = r`, accurate for
+/// small and near-π angles alike.
+pub fn rotation_log(r: &Rotation3<f64>) -> Vector3<f64> {
+    let m = r.matrix();
+    let v = 0.5
+        * Vector3::new(
+            m[(2, 1)] - m[(1, 2)],
+            m[(0, 2)] - m[(2, 0)],
+            m[(1, 0)] - m[(0, 1)],
+        );
+    let s = v.norm();
+    let c = 0.5 * (m.trace() - 1.0);
+    let angle = s.atan2(c);
+    if angle < 1e-4 {
+        // θ / sin θ = 1 + θ²/6 + O(θ⁴)
+        return v * (1.0 + angle * angle / 6.0);
+    }
+    if angle < std::f64::consts::PI - 1e-4 {
+        return v * (angle / s);
+    }
+    // Near π, sin θ carries no precision: use the symmetric part instead,
+    // (R + Rᵀ)/2 - cos θ · I = (1 - cos θ) a aᵀ, and read the axis off its largest column.
+    let b = (m + m.transpose()) * 0.5 - Matrix3::identity() * c;
+    let k = (0..3)
+        .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
+        .unwrap_or(0);
+    let mut axis: Vector3<f64> = b.column(k).into_owned();
+    axis /= axis.norm().max(f64::MIN_POSITIVE);
+    if axis.dot(&v) < 0.0 {
+        axis = -axis;
+    }
+    axis * angle
 }
 
 /// The skew-symmetric cross-product matrix of `v`.
@@ -137,6 +174,36 @@ mod tests {
                     || ((a - w) / std::f64::consts::TAU).fract().abs() > 1.0 - 1e-12
             );
         }
+    }
+
+    #[test]
+    fn rotation_log_inverts_exp() {
+        for angle in [
+            0.0,
+            1e-12,
+            1e-9,
+            1e-6,
+            0.3,
+            2.0,
+            3.14159,
+            std::f64::consts::PI - 1e-7,
+        ] {
+            let axis = Vector3::new(0.3, -0.4, 0.5).normalize();
+            let r = Rotation3::from_scaled_axis(axis * angle);
+            let w = rotation_log(&r);
+            assert!(
+                (w - axis * angle).norm() <= 1e-12 * angle.max(1.0),
+                "angle {angle}: {w:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn pose_distance_resolves_tiny_rotations() {
+        let a = Isometry3::identity();
+        let b = Isometry3::rotation(Vector3::new(0.0, 0.0, 3e-12));
+        let (_, dr) = pose_distance(&a, &b);
+        assert!((dr - 3e-12).abs() < 1e-15, "{dr}");
     }
 
     #[test]

@@ -4,8 +4,10 @@
 mod analytic;
 mod fk;
 mod jacobian;
+mod numeric;
 mod subproblems;
 
 pub use analytic::{Branch, IkOptions, IkSolution, Singularity, SphericalWristIk};
 pub use fk::KinematicsData;
 pub use jacobian::JacobianFrame;
+pub use numeric::{IkStatus, NumericIk, NumericIkOptions, NumericIkResult};

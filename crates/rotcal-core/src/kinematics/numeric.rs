@@ -1,0 +1,339 @@
+//! Numeric inverse kinematics for any chain: Levenberg–Marquardt on the TCP pose error with
+//! joint limits (projection) and seeded random restarts.
+
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix6, Matrix6xX, Vector6};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::KinematicsData;
+use crate::error::{CoreError, Result};
+use crate::math::to_matrix_isometry;
+use crate::model::{JointKind, Robot};
+
+/// Settings of [`NumericIk`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NumericIkOptions {
+    /// Position tolerance (m).
+    pub position_tolerance: f64,
+    /// Orientation tolerance (rad).
+    pub orientation_tolerance: f64,
+    /// Iterations per attempt (one attempt per start configuration).
+    pub max_iterations: usize,
+    /// Random restarts after the first attempt.
+    pub max_restarts: usize,
+    /// Seed of the restart sampler.
+    pub seed: u64,
+    /// Keep joints within their position limits (default true).
+    pub respect_limits: bool,
+}
+
+impl Default for NumericIkOptions {
+    fn default() -> Self {
+        Self {
+            position_tolerance: 1e-9,
+            orientation_tolerance: 1e-9,
+            max_iterations: 60,
+            max_restarts: 100,
+            seed: 0,
+            respect_limits: true,
+        }
+    }
+}
+
+/// Outcome of a numeric IK solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IkStatus {
+    /// Converged within the tolerances (and the limits, if asked).
+    Solved,
+    /// The target lies beyond the chain's reach.
+    Unreachable,
+    /// The pose can be reached only outside the joint limits.
+    JointLimits,
+    /// No convergence within the iteration and restart budget.
+    IterationLimit,
+}
+
+/// Result of [`NumericIk::solve`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumericIkResult {
+    /// Best configuration found (full joint vector; joints off the TCP chain unchanged).
+    pub q: Vec<f64>,
+    /// Whether and why not it was solved.
+    pub status: IkStatus,
+    /// Remaining position error (m).
+    pub position_error: f64,
+    /// Remaining orientation error (rad).
+    pub orientation_error: f64,
+    /// Iterations over all attempts.
+    pub iterations: usize,
+    /// Restarts used.
+    pub restarts: usize,
+}
+
+impl NumericIkResult {
+    /// Whether the solve succeeded.
+    pub fn solved(&self) -> bool {
+        self.status == IkStatus::Solved
+    }
+}
+
+/// A reusable numeric IK solver for one robot (holds the work buffers).
+#[derive(Debug, Clone)]
+pub struct NumericIk {
+    data: KinematicsData,
+    jacobian: Matrix6xX<f64>,
+    q: Vec<f64>,
+    trial: Vec<f64>,
+    best: Vec<f64>,
+    reach: f64,
+}
+
+/// Pose error `[p_target - p; log(R_target Rᵀ)]` in world axes.
+fn pose_error(target: &IsometryMatrix3<f64>, current: &IsometryMatrix3<f64>) -> Vector6<f64> {
+    let dp = target.translation.vector - current.translation.vector;
+    let dr = crate::math::rotation_log(&(target.rotation * current.rotation.inverse()));
+    Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
+}
+
+impl NumericIk {
+    /// Buffers for `robot`.
+    pub fn new(robot: &Robot) -> Self {
+        let n = robot.dof();
+        let mut data = robot.kinematics_data();
+        // Upper bound of the reach: the sum of distances along the chain at q = 0, or infinite
+        // with a prismatic joint.
+        let zero = vec![0.0; n];
+        let tcp = robot.fk_chain_unchecked(&zero, &mut data);
+        let mut reach = 0.0;
+        let mut prev: Option<nalgebra::Vector3<f64>> = None;
+        for &j in robot.chain() {
+            if robot.joints()[j].kind == JointKind::Prismatic {
+                reach = f64::INFINITY;
+            }
+            let p = data.joints[j].translation.vector;
+            if let Some(pp) = prev {
+                reach += (p - pp).norm();
+            }
+            prev = Some(p);
+        }
+        if let Some(pp) = prev {
+            reach += (tcp.translation.vector - pp).norm();
+        }
+        Self {
+            data,
+            jacobian: Matrix6xX::zeros(n),
+            q: zero.clone(),
+            trial: zero.clone(),
+            best: zero,
+            reach,
+        }
+    }
+
+    /// Solves for the TCP pose `target` starting from `q0` (full joint vector).
+    pub fn solve(
+        &mut self,
+        robot: &Robot,
+        target: &Isometry3<f64>,
+        q0: &[f64],
+        options: &NumericIkOptions,
+    ) -> Result<NumericIkResult> {
+        robot.check_q(q0)?;
+        robot.check_data(&self.data)?;
+        crate::math::check_pose("IK target pose", target)?;
+        check_options(options)?;
+        let target_m = to_matrix_isometry(target);
+        let mut result = NumericIkResult {
+            q: q0.to_vec(),
+            status: IkStatus::IterationLimit,
+            position_error: f64::INFINITY,
+            orientation_error: f64::INFINITY,
+            iterations: 0,
+            restarts: 0,
+        };
+        if let Some(&first) = robot.chain().first() {
+            let base_joint = self.first_joint_position(robot, q0, first);
+            if (target.translation.vector - base_joint).norm()
+                > self.reach * (1.0 + 1e-9) + options.position_tolerance
+            {
+                let (pe, oe) = self.errors_at(robot, q0, &target_m);
+                result.status = IkStatus::Unreachable;
+                result.position_error = pe;
+                result.orientation_error = oe;
+                return Ok(result);
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+        let mut best_cost = f64::INFINITY;
+        self.best.copy_from_slice(q0);
+        for attempt in 0..=options.max_restarts {
+            self.q.copy_from_slice(q0);
+            if attempt > 0 {
+                for &j in robot.chain() {
+                    let joint = &robot.joints()[j];
+                    let (lo, hi) = joint.limits.sampling_range(joint.kind);
+                    self.q[j] = lo + (hi - lo) * rng.random::<f64>();
+                }
+            }
+            if options.respect_limits {
+                clamp_to_limits(robot, &mut self.q);
+            }
+            let (solved, iterations, cost) =
+                self.attempt(robot, &target_m, options, options.respect_limits);
+            result.iterations += iterations;
+            result.restarts = attempt;
+            if cost < best_cost {
+                best_cost = cost;
+                self.best.copy_from_slice(&self.q);
+            }
+            if solved {
+                break;
+            }
+        }
+        let (pe, oe) = self.errors_at(robot, &self.best.clone(), &target_m);
+        result.q.copy_from_slice(&self.best);
+        result.position_error = pe;
+        result.orientation_error = oe;
+        if pe <= options.position_tolerance && oe <= options.orientation_tolerance {
+            result.status = IkStatus::Solved;
+        } else if options.respect_limits {
+            // Would it converge without limits? Then the limits are what prevents a solution.
+            let unlimited = NumericIkOptions {
+                respect_limits: false,
+                ..*options
+            };
+            self.q.copy_from_slice(&self.best);
+            let (solved, iterations, _) = self.attempt(robot, &target_m, &unlimited, false);
+            result.iterations += iterations;
+            if solved {
+                result.status = IkStatus::JointLimits;
+            }
+        }
+        Ok(result)
+    }
+
+    fn first_joint_position(
+        &mut self,
+        robot: &Robot,
+        q: &[f64],
+        first: usize,
+    ) -> nalgebra::Vector3<f64> {
+        robot.fk_chain_unchecked(q, &mut self.data);
+        self.data.joints[first].translation.vector
+    }
+
+    fn errors_at(&mut self, robot: &Robot, q: &[f64], target: &IsometryMatrix3<f64>) -> (f64, f64) {
+        let tcp = robot.fk_chain_unchecked(q, &mut self.data);
+        let e = pose_error(target, &tcp);
+        (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm())
+    }
+
+    /// One Levenberg–Marquardt run from `self.q`; returns (solved, iterations, final cost).
+    fn attempt(
+        &mut self,
+        robot: &Robot,
+        target: &IsometryMatrix3<f64>,
+        options: &NumericIkOptions,
+        limits: bool,
+    ) -> (bool, usize, f64) {
+        let chain = robot.chain();
+        let mut tcp = robot.fk_chain_unchecked(&self.q, &mut self.data);
+        let mut e = pose_error(target, &tcp);
+        let mut cost = e.norm_squared();
+        let mut lambda = 1e-4;
+        for it in 0..options.max_iterations {
+            let converged = e.fixed_rows::<3>(0).norm() <= options.position_tolerance
+                && e.fixed_rows::<3>(3).norm() <= options.orientation_tolerance;
+            if converged {
+                return (true, it, cost);
+            }
+            // Jacobian of the chain (world axes, about the TCP), from the current joint poses.
+            let p = tcp.translation.vector;
+            for &j in chain {
+                let m = &self.data.joints[j];
+                let z = m.rotation.matrix().column(2).into_owned();
+                let (v, w) = match robot.joints()[j].kind {
+                    JointKind::Revolute => (z.cross(&(p - m.translation.vector)), z),
+                    JointKind::Prismatic => (z, nalgebra::Vector3::zeros()),
+                };
+                let mut col = self.jacobian.column_mut(j);
+                col.fixed_rows_mut::<3>(0).copy_from(&v);
+                col.fixed_rows_mut::<3>(3).copy_from(&w);
+            }
+            let mut a = Matrix6::zeros();
+            for &j in chain {
+                let c = self.jacobian.column(j);
+                a += c * c.transpose();
+            }
+            loop {
+                let mut damped = a;
+                for k in 0..6 {
+                    damped[(k, k)] += lambda;
+                }
+                let Some(chol) = damped.cholesky() else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                let y = chol.solve(&e);
+                self.trial.copy_from_slice(&self.q);
+                for &j in chain {
+                    self.trial[j] += self.jacobian.column(j).dot(&y);
+                }
+                if limits {
+                    clamp_to_limits(robot, &mut self.trial);
+                }
+                let trial_tcp = robot.fk_chain_unchecked(&self.trial, &mut self.data);
+                let trial_e = pose_error(target, &trial_tcp);
+                let trial_cost = trial_e.norm_squared();
+                if trial_cost < cost {
+                    std::mem::swap(&mut self.q, &mut self.trial);
+                    tcp = trial_tcp;
+                    e = trial_e;
+                    cost = trial_cost;
+                    lambda = (lambda * 0.2).max(1e-12);
+                    break;
+                }
+                lambda *= 8.0;
+                if lambda > 1e6 {
+                    // Stuck in a local minimum (often against a limit): give up this attempt.
+                    robot.fk_chain_unchecked(&self.q, &mut self.data);
+                    return (false, it + 1, cost);
+                }
+            }
+        }
+        let converged = e.fixed_rows::<3>(0).norm() <= options.position_tolerance
+            && e.fixed_rows::<3>(3).norm() <= options.orientation_tolerance;
+        (converged, options.max_iterations, cost)
+    }
+}
+
+fn clamp_to_limits(robot: &Robot, q: &mut [f64]) {
+    for (v, j) in q.iter_mut().zip(robot.joints()) {
+        *v = v.clamp(j.limits.lower, j.limits.upper);
+    }
+}
+
+fn check_options(o: &NumericIkOptions) -> Result<()> {
+    if !(o.position_tolerance > 0.0 && o.orientation_tolerance > 0.0) {
+        return Err(CoreError::InvalidArgument(
+            "IK tolerances must be positive".into(),
+        ));
+    }
+    if o.max_iterations == 0 {
+        return Err(CoreError::InvalidArgument(
+            "IK needs at least one iteration".into(),
+        ));
+    }
+    Ok(())
+}
+
+impl Robot {
+    /// Numeric IK of the TCP from `q0` with fresh buffers; see [`NumericIk`] to reuse them.
+    pub fn ik_numeric(
+        &self,
+        target: &Isometry3<f64>,
+        q0: &[f64],
+        options: &NumericIkOptions,
+    ) -> Result<NumericIkResult> {
+        NumericIk::new(self).solve(self, target, q0, options)
+    }
+}
