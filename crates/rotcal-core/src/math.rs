@@ -185,7 +185,7 @@ mod tests {
             1e-6,
             0.3,
             2.0,
-            3.14159,
+            3.1,
             std::f64::consts::PI - 1e-7,
         ] {
             let axis = Vector3::new(0.3, -0.4, 0.5).normalize();
