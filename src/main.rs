@@ -1,1 +1,5 @@
-fn main() {}
+//! The `rotcal` command-line tool.
+
+fn main() -> std::process::ExitCode {
+    rotcal::cli::run()
+}

@@ -322,7 +322,9 @@ impl SphericalWristIk {
                 let Some(zs) = intersect_cones(u4, u5, u6, &t, 1e-9) else {
                     continue;
                 };
-                let wrist_singular = zs[0].cross(u4).norm() < 1e-9;
+                // Singular when axis 6 is aligned with axis 4 (t = R4 R5 u6 parallel to u4); tested on t
+                // itself, which is exact, rather than on the square-root-sensitive cone solution.
+                let wrist_singular = t.cross(u4).norm() < 1e-10;
                 let wrist_count = if wrist_singular || (zs[0] - zs[1]).norm() < 1e-12 {
                     1
                 } else {

@@ -2,6 +2,7 @@
 //! Cartesian (linear + SLERP) paths mapped to joint space.
 
 mod analytic;
+pub mod cartesian;
 mod fk;
 mod jacobian;
 mod numeric;

@@ -1,0 +1,39 @@
+//! The command-line interface: argument parsing and the subcommands.
+
+mod robot;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// rotcal: kinematics, calibration, planning and dynamics for vision-guided robot cells.
+#[derive(Debug, Parser)]
+#[command(name = "rotcal", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Inspect and convert robot models.
+    Robot {
+        #[command(subcommand)]
+        command: robot::RobotCommand,
+    },
+}
+
+/// Parses the command line and runs the chosen subcommand; errors go to stderr.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Robot { command } => robot::run(command),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
