@@ -102,7 +102,7 @@ pub fn joint_path(
     options: &CartesianOptions,
 ) -> Result<Vec<Vec<f64>>> {
     robot.check_q(q_start)?;
-    if !(options.max_joint_step > 0.0) {
+    if options.max_joint_step.is_nan() || options.max_joint_step <= 0.0 {
         return Err(CoreError::InvalidArgument(
             "max_joint_step must be positive".into(),
         ));

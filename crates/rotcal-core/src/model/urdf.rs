@@ -319,6 +319,8 @@ pub fn mesh_candidates(
                 }
             }
         }
+        let mut seen = std::collections::HashSet::new();
+        out.retain(|p| seen.insert(p.clone()));
         out
     } else if let Some(abs) = filename.strip_prefix("file://") {
         vec![PathBuf::from(abs)]
