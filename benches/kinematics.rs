@@ -1,1 +1,123 @@
-fn main() {}
+//! Kinematics benches: FK, Jacobian, closed-form IK (all solutions), numeric IK, batch FK.
+//!
+//! Run: `cargo bench --bench kinematics`. Figures are recorded in BENCHMARKS.md.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use nalgebra::{Isometry3, Matrix6xX};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rotcal::core::kinematics::{IkOptions, NumericIk, NumericIkOptions, SphericalWristIk};
+use rotcal::core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
+use rotcal::core::{robots, JacobianFrame, Robot};
+
+/// The UR5 from ../shared when present (a 6-DOF chain without a spherical wrist).
+fn ur5() -> Option<Robot> {
+    let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/robots");
+    let urdf = robots.join("example-robot-data/robots/ur_description/urdf/ur5_robot.urdf");
+    let options = UrdfOptions {
+        missing_meshes: MissingMeshPolicy::Skip,
+        tip: Some("tool0".into()),
+        ..UrdfOptions::default()
+    };
+    load_urdf_file(urdf, &options).ok().map(|l| l.robot)
+}
+
+fn configurations(robot: &Robot, n: usize) -> Vec<Vec<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    (0..n)
+        .map(|_| robot.random_configuration(&mut rng))
+        .collect()
+}
+
+fn bench_fk_jacobian(c: &mut Criterion) {
+    let robot = robots::rotcal6();
+    let qs = configurations(&robot, 64);
+    let mut i = 0;
+    c.bench_function("fk rotcal6 (TCP)", |b| {
+        b.iter(|| {
+            i = (i + 1) % qs.len();
+            black_box(robot.fk(black_box(&qs[i])).unwrap())
+        })
+    });
+    let mut data = robot.kinematics_data();
+    let mut jac = Matrix6xX::zeros(robot.dof());
+    c.bench_function("jacobian rotcal6 (TCP, world)", |b| {
+        b.iter(|| {
+            i = (i + 1) % qs.len();
+            robot
+                .jacobian_into(black_box(&qs[i]), JacobianFrame::World, &mut data, &mut jac)
+                .unwrap();
+            black_box(jac[(0, 0)])
+        })
+    });
+    c.bench_function("fk all frames rotcal6", |b| {
+        b.iter(|| {
+            i = (i + 1) % qs.len();
+            robot
+                .forward_kinematics(black_box(&qs[i]), &mut data)
+                .unwrap();
+        })
+    });
+    let batch: Vec<f64> = configurations(&robot, 10_000).concat();
+    let mut out = vec![Isometry3::identity(); 10_000];
+    c.bench_function("fk_batch rotcal6 x10000", |b| {
+        b.iter(|| robot.fk_batch_into(black_box(&batch), &mut out).unwrap())
+    });
+}
+
+fn bench_ik(c: &mut Criterion) {
+    let robot = robots::rotcal6();
+    let ik = SphericalWristIk::new(&robot).unwrap();
+    let targets: Vec<Isometry3<f64>> = configurations(&robot, 64)
+        .iter()
+        .map(|q| robot.fk(q).unwrap())
+        .collect();
+    let mut sols = Vec::with_capacity(16);
+    let options = IkOptions::default();
+    let mut i = 0;
+    c.bench_function("analytic ik rotcal6 (all solutions)", |b| {
+        b.iter(|| {
+            i = (i + 1) % targets.len();
+            ik.solve_into(black_box(&targets[i]), &options, &mut sols)
+                .unwrap();
+            black_box(sols.len())
+        })
+    });
+    let mut solver = NumericIk::new(&robot);
+    let start = robot.neutral();
+    let numeric = NumericIkOptions::default();
+    c.bench_function("numeric ik rotcal6 (from neutral)", |b| {
+        b.iter_batched(
+            || {
+                i = (i + 1) % targets.len();
+                targets[i]
+            },
+            |t| black_box(solver.solve(&robot, &t, &start, &numeric).unwrap()),
+            BatchSize::SmallInput,
+        )
+    });
+    if let Some(ur5) = ur5() {
+        let targets: Vec<Isometry3<f64>> = configurations(&ur5, 64)
+            .iter()
+            .map(|q| ur5.fk(q).unwrap())
+            .collect();
+        let mut solver = NumericIk::new(&ur5);
+        let start = ur5.neutral();
+        c.bench_function("numeric ik ur5 (from neutral)", |b| {
+            b.iter_batched(
+                || {
+                    i = (i + 1) % targets.len();
+                    targets[i]
+                },
+                |t| black_box(solver.solve(&ur5, &t, &start, &numeric).unwrap()),
+                BatchSize::SmallInput,
+            )
+        });
+    }
+}
+
+criterion_group!(benches, bench_fk_jacobian, bench_ik);
+criterion_main!(benches);

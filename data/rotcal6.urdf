@@ -96,21 +96,21 @@
     <limit lower="-0.9599310885968813" upper="0.9599310885968813" effort="120" velocity="3.5"/>
   </joint>
   <joint name="joint_4" type="revolute">
-    <origin xyz="0.035 0.42 0" rpy="-1.5707963267948963 0 0"/>
+    <origin xyz="0.035 0.42 0" rpy="-1.5707963267948966 0 0"/>
     <parent link="link_3"/>
     <child link="link_4"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.792526803190927" upper="2.792526803190927" effort="40" velocity="6.5"/>
   </joint>
   <joint name="joint_5" type="revolute">
-    <origin xyz="0 0 0" rpy="1.5707963267948963 0 0"/>
+    <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
     <parent link="link_4"/>
     <child link="link_5"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.7453292519943295" upper="1.7453292519943295" effort="40" velocity="6.5"/>
   </joint>
   <joint name="joint_6" type="revolute">
-    <origin xyz="0 0.08 0" rpy="-1.5707963267948963 0 0"/>
+    <origin xyz="0 0.08 0" rpy="-1.5707963267948966 0 0"/>
     <parent link="link_5"/>
     <child link="link_6"/>
     <axis xyz="0 0 1"/>

@@ -130,19 +130,158 @@ pub fn rotation_log(r: &Rotation3<f64>) -> Vector3<f64> {
     axis * angle
 }
 
+/// `atan(x)` for `x >= 0` (finite), the fdlibm algorithm: argument reduction to four
+/// breakpoints and an odd polynomial, error below one ulp.
+#[inline]
+fn atan_nonnegative(x: f64) -> f64 {
+    const ATAN_HI: [f64; 4] = [
+        4.636_476_090_008_061e-1,
+        7.853_981_633_974_483e-1,
+        9.827_937_232_473_29e-1,
+        1.570_796_326_794_896_6,
+    ];
+    const ATAN_LO: [f64; 4] = [
+        2.269_877_745_296_168_7e-17,
+        3.061_616_997_868_383e-17,
+        1.390_331_103_123_099_8e-17,
+        6.123_233_995_736_766e-17,
+    ];
+    const T: [f64; 11] = [
+        3.333_333_333_333_293e-1,
+        -1.999_999_999_987_648_3e-1,
+        1.428_571_427_250_346_6e-1,
+        -1.111_111_040_546_235_6e-1,
+        9.090_887_133_436_507e-2,
+        -7.691_876_205_044_83e-2,
+        6.661_073_137_387_531e-2,
+        -5.833_570_133_790_573_5e-2,
+        4.976_877_994_615_932_4e-2,
+        -3.653_157_274_421_691_6e-2,
+        1.628_582_011_536_578_2e-2,
+    ];
+    if x >= 7.378_697_629_483_821e19 {
+        return ATAN_HI[3] + ATAN_LO[3];
+    }
+    let (id, t) = if x < 0.4375 {
+        if x < 7.450_580_596_923_828e-9 {
+            return x;
+        }
+        (None, x)
+    } else if x < 0.6875 {
+        (Some(0), (2.0 * x - 1.0) / (2.0 + x))
+    } else if x < 1.1875 {
+        (Some(1), (x - 1.0) / (x + 1.0))
+    } else if x < 2.4375 {
+        (Some(2), (x - 1.5) / (1.0 + 1.5 * x))
+    } else {
+        (Some(3), -1.0 / x)
+    };
+    let z = t * t;
+    let w = z * z;
+    let s1 = z * (T[0] + w * (T[2] + w * (T[4] + w * (T[6] + w * (T[8] + w * T[10])))));
+    let s2 = w * (T[1] + w * (T[3] + w * (T[5] + w * (T[7] + w * T[9]))));
+    match id {
+        None => t - t * (s1 + s2),
+        Some(i) => ATAN_HI[i] - ((t * (s1 + s2) - ATAN_LO[i]) - t),
+    }
+}
+
+/// `atan2(y, x)` to within about one ulp, several times faster than `f64::atan2` (glibc).
+/// Zeros, infinities and NaN go to the standard library.
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
+    if !(x.is_finite() && y.is_finite()) || x == 0.0 || y == 0.0 {
+        return y.atan2(x);
+    }
+    let z = atan_nonnegative((y / x).abs());
+    let r = if x > 0.0 {
+        z
+    } else {
+        std::f64::consts::PI - (z - PI_LO)
+    };
+    r.copysign(y)
+}
+
+/// Rotation by `angle` about the unit vector `axis` (Rodrigues' formula, fast `sin_cos`).
+#[inline]
+pub fn rotation_about(axis: &Vector3<f64>, angle: f64) -> Rotation3<f64> {
+    let (s, c) = sin_cos(angle);
+    let t = 1.0 - c;
+    let (x, y, z) = (axis.x, axis.y, axis.z);
+    Rotation3::from_matrix_unchecked(Matrix3::new(
+        c + t * x * x,
+        t * x * y - s * z,
+        t * x * z + s * y,
+        t * x * y + s * z,
+        c + t * y * y,
+        t * y * z - s * x,
+        t * x * z - s * y,
+        t * y * z + s * x,
+        c + t * z * z,
+    ))
+}
+
 /// The skew-symmetric cross-product matrix of `v`.
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
 /// Wraps an angle into `[-pi, pi)`.
+#[inline]
 pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let r = (a + std::f64::consts::PI).rem_euclid(two_pi) - std::f64::consts::PI;
-    if r >= std::f64::consts::PI {
-        r - two_pi
+    use std::f64::consts::{PI, TAU};
+    if (-PI..PI).contains(&a) {
+        return a;
+    }
+    let r = (a + PI).rem_euclid(TAU) - PI;
+    if r >= PI {
+        r - TAU
     } else {
         r
+    }
+}
+
+/// `(sin x, cos x)` to within about one ulp, several times faster than `f64::sin_cos` for the
+/// angles kinematics sees (|x| < 1e5; larger values fall back to the standard library).
+///
+/// Cody–Waite reduction by π/2 with a two-part constant, then the fdlibm minimax kernels.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    const PIO2_HI: f64 = 1.570_796_326_734_125_6; // first 33 bits of π/2
+    const PIO2_LO: f64 = 6.077_100_506_506_192e-11; // π/2 - PIO2_HI
+    const S: [f64; 6] = [
+        -1.666_666_666_666_663_2e-1,
+        8.333_333_333_322_49e-3,
+        -1.984_126_982_985_795e-4,
+        2.755_731_370_707_007e-6,
+        -2.505_076_025_340_686_3e-8,
+        1.589_690_995_211_55e-10,
+    ];
+    const C: [f64; 6] = [
+        4.166_666_666_666_660_2e-2,
+        -1.388_888_888_887_411e-3,
+        2.480_158_728_947_673e-5,
+        -2.755_731_435_139_066_3e-7,
+        2.087_572_321_298_175e-9,
+        -1.135_964_755_778_819_5e-11,
+    ];
+    if !(x.abs() < 1e5) {
+        return x.sin_cos();
+    }
+    // Round to nearest by an integer cast: `f64::round` is a library call on baseline x86-64.
+    let y = x * std::f64::consts::FRAC_2_PI;
+    let k = (y + 0.5_f64.copysign(y)) as i64 as f64;
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let z = r * r;
+    let s = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
+    let c = 1.0 - 0.5 * z
+        + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
+    match (k as i64).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
     }
 }
 
@@ -204,6 +343,59 @@ mod tests {
         let b = Isometry3::rotation(Vector3::new(0.0, 0.0, 3e-12));
         let (_, dr) = pose_distance(&a, &b);
         assert!((dr - 3e-12).abs() < 1e-15, "{dr}");
+    }
+
+    #[test]
+    fn fast_sin_cos_matches_std() {
+        let mut worst: f64 = 0.0;
+        let n = 200_000;
+        for i in 0..=n {
+            let x = -60.0 + 120.0 * (i as f64) / (n as f64) + 1e-7 * (i % 7) as f64;
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+        }
+        assert!(worst <= 4.5e-16, "worst error {worst:e}");
+        for x in [0.0, -0.0, 1e-300, std::f64::consts::FRAC_PI_2, 1e6, -3e7] {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!(
+                (s - s0).abs() <= 4.5e-16 && (c - c0).abs() <= 4.5e-16,
+                "{x}"
+            );
+        }
+        assert!(sin_cos(f64::NAN).0.is_nan());
+    }
+
+    #[test]
+    fn fast_atan2_matches_std() {
+        let mut worst: f64 = 0.0;
+        let n = 600;
+        for i in 0..=n {
+            for j in 0..=n {
+                let y = -3.0 + 6.0 * i as f64 / n as f64 + 1e-9;
+                let x = -3.0 + 6.0 * j as f64 / n as f64 - 2e-9;
+                let (a, b) = (atan2(y, x), y.atan2(x));
+                worst = worst.max((a - b).abs() / b.abs().max(1e-300));
+            }
+        }
+        assert!(worst <= 4.5e-16, "worst relative error {worst:e}");
+        for (y, x) in [
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (1e-300, 1e300),
+            (1e300, 1e-300),
+            (-1.0, -1e-20),
+            (f64::INFINITY, 1.0),
+        ] {
+            let (a, b) = (atan2(y, x), f64::atan2(y, x));
+            assert!(
+                a == b || (a - b).abs() <= 4.5e-16 * b.abs(),
+                "{y} {x}: {a} vs {b}"
+            );
+        }
+        assert!(atan2(f64::NAN, 1.0).is_nan());
     }
 
     #[test]

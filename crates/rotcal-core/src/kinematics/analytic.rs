@@ -17,13 +17,13 @@
 //! singularity (axes 4 and 6 aligned) only the sum of joints 4 and 6 is fixed; the free angle
 //! then takes its value from the seed (or zero) and the solution is flagged.
 
-use nalgebra::{Isometry3, IsometryMatrix3, Point3, Rotation3, Unit, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Point3, Vector3};
 
 use super::subproblems::{
     cos_sin_equation, intersect_cones, perp, rotate_to_distance, rotation_angle,
 };
 use crate::error::{CoreError, Result};
-use crate::math::to_matrix_isometry;
+use crate::math::{rotation_about, to_matrix_isometry};
 use crate::model::{JointKind, JointLimits, Robot};
 
 /// Which singularities a solution lies on.
@@ -300,7 +300,7 @@ impl SphericalWristIk {
         let shoulder_count = if shoulder_singular { 1 } else { 2 };
         let mut n = 0;
         for (si, &q1) in q1s.iter().take(shoulder_count).enumerate() {
-            let r1 = Rotation3::from_axis_angle(&Unit::new_unchecked(*u1), q1);
+            let r1 = rotation_about(u1, q1);
             let w1 = r1.inverse() * v + p1;
             let delta = (w1 - p2).norm();
             let Some(q3s) = rotate_to_distance(u3, p3, &self.wrist_centre, p2, delta, tol) else {
@@ -311,12 +311,12 @@ impl SphericalWristIk {
                 if elbow_singular && ei == 1 {
                     break;
                 }
-                let r3 = Rotation3::from_axis_angle(&Unit::new_unchecked(*u3), q3);
+                let r3 = rotation_about(u3, q3);
                 let x2 = r3 * (self.wrist_centre - p3) + p3;
                 let Some(q2) = rotation_angle(u2, &(x2 - p2), &(w1 - p2), eps) else {
                     continue;
                 };
-                let r2 = Rotation3::from_axis_angle(&Unit::new_unchecked(*u2), q2);
+                let r2 = rotation_about(u2, q2);
                 let rw = (r1 * r2 * r3).inverse() * g.rotation;
                 let t = rw * u6;
                 let Some(zs) = intersect_cones(u4, u5, u6, &t, 1e-9) else {
@@ -333,7 +333,7 @@ impl SphericalWristIk {
                 for (wi, z) in zs.iter().take(wrist_count).enumerate() {
                     let (q4, q5) = if wrist_singular {
                         let q4 = seed.map_or(0.0, |s| s[3]);
-                        let r4 = Rotation3::from_axis_angle(&Unit::new_unchecked(*u4), q4);
+                        let r4 = rotation_about(u4, q4);
                         (
                             q4,
                             rotation_angle(u5, u6, &(r4.inverse() * t), 1e-12).unwrap_or(0.0),
@@ -344,8 +344,8 @@ impl SphericalWristIk {
                             rotation_angle(u5, u6, z, 1e-12).unwrap_or(0.0),
                         )
                     };
-                    let r4 = Rotation3::from_axis_angle(&Unit::new_unchecked(*u4), q4);
-                    let r5 = Rotation3::from_axis_angle(&Unit::new_unchecked(*u5), q5);
+                    let r4 = rotation_about(u4, q4);
+                    let r5 = rotation_about(u5, q5);
                     let r6 = (r4 * r5).inverse() * rw;
                     let e = self.reference_perp6;
                     let q6 = rotation_angle(u6, &e, &(r6 * e), 1e-12).unwrap_or(0.0);

@@ -4,7 +4,7 @@ use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
 
 use crate::error::{CoreError, Result};
 use crate::math::to_isometry;
-use crate::model::{JointKind, Robot};
+use crate::model::{Joint, JointKind, Robot};
 
 /// Preallocated buffers for kinematic algorithms on one robot (the "data" of the
 /// model/data split): world poses of every joint frame and link frame.
@@ -45,7 +45,7 @@ pub(crate) fn compose_joint(
     let mut m = parent * placement;
     match kind {
         JointKind::Revolute => {
-            let (s, c) = q.sin_cos();
+            let (s, c) = crate::math::sin_cos(q);
             let r = m.rotation.matrix();
             let c0 = r.column(0) * c + r.column(1) * s;
             let c1 = r.column(1) * c - r.column(0) * s;
@@ -58,6 +58,39 @@ pub(crate) fn compose_joint(
         }
     }
     m
+}
+
+/// World pose of `joint`'s frame from its parent's pose: `parent · placement · motion(q)`,
+/// shuffling columns instead of multiplying when the placement rotation is a signed
+/// permutation.
+#[inline(always)]
+pub(crate) fn joint_pose(
+    parent: &IsometryMatrix3<f64>,
+    joint: &Joint,
+    q: f64,
+) -> IsometryMatrix3<f64> {
+    let Some(perm) = &joint.permutation else {
+        return compose_joint(parent, &joint.placement, joint.kind, q);
+    };
+    let r = parent.rotation.matrix();
+    let t = parent.translation.vector + r * joint.placement.translation.vector;
+    let col = |k: usize| r.column(perm[k].0) * perm[k].1;
+    let (m0, m1, m2) = (col(0), col(1), col(2));
+    match joint.kind {
+        JointKind::Revolute => {
+            let (s, c) = crate::math::sin_cos(q);
+            let c0 = m0 * c + m1 * s;
+            let c1 = m1 * c - m0 * s;
+            IsometryMatrix3::from_parts(
+                t.into(),
+                Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[c0, c1, m2])),
+            )
+        }
+        JointKind::Prismatic => IsometryMatrix3::from_parts(
+            (t + m2 * q).into(),
+            Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[m0, m1, m2])),
+        ),
+    }
 }
 
 impl Robot {
@@ -91,7 +124,7 @@ impl Robot {
                 Some(p) => data.joints[p],
                 None => self.base_m,
             };
-            data.joints[i] = compose_joint(&parent, &j.placement, j.kind, q[i]);
+            data.joints[i] = joint_pose(&parent, j, q[i]);
         }
         for (f, frame) in self.frames().iter().enumerate() {
             let parent = match frame.parent_joint {
@@ -113,7 +146,7 @@ impl Robot {
         let mut last = self.base_m;
         for &i in self.chain() {
             let j = &joints[i];
-            last = compose_joint(&last, &j.placement, j.kind, q[i]);
+            last = joint_pose(&last, j, q[i]);
             data.joints[i] = last;
         }
         last * self.tcp_placement
@@ -124,8 +157,7 @@ impl Robot {
         let joints = self.joints();
         let mut last = self.base_m;
         for &i in self.chain() {
-            let j = &joints[i];
-            last = compose_joint(&last, &j.placement, j.kind, q[i]);
+            last = joint_pose(&last, &joints[i], q[i]);
         }
         last * self.tcp_placement
     }

@@ -4,6 +4,8 @@
 
 use nalgebra::Vector3;
 
+use crate::math::atan2;
+
 /// The component of `x` perpendicular to the unit vector `u`.
 #[inline]
 pub(crate) fn perp(u: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
@@ -25,7 +27,7 @@ pub(crate) fn rotation_angle(
     if xp.norm_squared() < eps * eps || yp.norm_squared() < eps * eps {
         return None;
     }
-    Some(u.dot(&xp.cross(&yp)).atan2(xp.dot(&yp)))
+    Some(atan2(u.dot(&xp.cross(&yp)), xp.dot(&yp)))
 }
 
 /// Solutions θ of `a cos θ + b sin θ = c`: `None` if there is none (beyond `tol`), else the two
@@ -33,7 +35,7 @@ pub(crate) fn rotation_angle(
 #[inline]
 pub(crate) fn cos_sin_equation(a: f64, b: f64, c: f64, tol: f64) -> Option<[f64; 2]> {
     let r = a.hypot(b);
-    let phi = b.atan2(a);
+    let phi = atan2(b, a);
     let ratio = c / r;
     if !ratio.is_finite() {
         return None;
@@ -62,7 +64,7 @@ pub(crate) fn rotate_to_distance(
     let axial = u.dot(&(xv - yv));
     let d2 = delta * delta - axial * axial;
     let (nx, ny) = (xp.norm(), yp.norm());
-    let theta0 = u.dot(&xp.cross(&yp)).atan2(xp.dot(&yp));
+    let theta0 = atan2(u.dot(&xp.cross(&yp)), xp.dot(&yp));
     let c = (nx * nx + ny * ny - d2) / (2.0 * nx * ny);
     if !c.is_finite() || c.abs() > 1.0 + tol {
         return None;

@@ -311,6 +311,7 @@ fn new_joint(
         link: usize::MAX,
         damping: spec.damping,
         friction: spec.friction,
+        permutation: None,
     }
 }
 

@@ -12,7 +12,7 @@ mod inertia;
 pub mod urdf;
 mod urdf_export;
 
-use nalgebra::{Isometry3, IsometryMatrix3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
 
 pub(crate) use builder::chain_to as chain_indices;
 pub use builder::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
@@ -110,6 +110,34 @@ pub struct Joint {
     pub damping: f64,
     /// Coulomb friction from the description (N·m), 0 when absent.
     pub friction: f64,
+    /// When the placement rotation is a signed permutation of the axes (as D-H twists of 0 or
+    /// ±90° give), column `k` of it is `sign * e[index]`: FK then shuffles columns instead of
+    /// multiplying matrices.
+    pub(crate) permutation: Option<[(usize, f64); 3]>,
+}
+
+/// Recognises a signed permutation matrix (entries within 1e-15 of 0 or ±1), snapping it to
+/// the exact matrix; returns the column map.
+fn signed_permutation(r: &mut Rotation3<f64>) -> Option<[(usize, f64); 3]> {
+    let m = r.matrix();
+    let mut map = [(0usize, 0.0f64); 3];
+    for (k, slot) in map.iter_mut().enumerate() {
+        let col = m.column(k);
+        let big: Vec<usize> = (0..3)
+            .filter(|&i| (col[i].abs() - 1.0).abs() < 1e-15)
+            .collect();
+        let small = (0..3).filter(|&i| col[i].abs() < 1e-15).count();
+        if big.len() != 1 || small != 2 {
+            return None;
+        }
+        *slot = (big[0], col[big[0]].signum());
+    }
+    let mut exact = Matrix3::zeros();
+    for (k, (i, sign)) in map.iter().enumerate() {
+        exact[(*i, k)] = *sign;
+    }
+    *r = Rotation3::from_matrix_unchecked(exact);
+    Some(map)
 }
 
 /// A link frame of the model.
@@ -250,6 +278,9 @@ impl Robot {
     }
 
     fn refresh(&mut self) {
+        for j in &mut self.joints {
+            j.permutation = signed_permutation(&mut j.placement.rotation);
+        }
         self.chain = builder::chain_to(&self.joints, self.frames[self.tip].parent_joint);
         self.base_m = crate::math::to_matrix_isometry(&self.base);
         self.tcp_placement =
