@@ -133,12 +133,13 @@ pub fn rotation_log(r: &Rotation3<f64>) -> Vector3<f64> {
 /// `atan(x)` for `x >= 0` (finite), the fdlibm algorithm: argument reduction to four
 /// breakpoints and an odd polynomial, error below one ulp.
 #[inline]
+#[allow(clippy::excessive_precision)] // fdlibm's coefficients, verbatim
 fn atan_nonnegative(x: f64) -> f64 {
     const ATAN_HI: [f64; 4] = [
         4.636_476_090_008_061e-1,
-        7.853_981_633_974_483e-1,
+        std::f64::consts::FRAC_PI_4,
         9.827_937_232_473_29e-1,
-        1.570_796_326_794_896_6,
+        std::f64::consts::FRAC_PI_2,
     ];
     const ATAN_LO: [f64; 4] = [
         2.269_877_745_296_168_7e-17,
@@ -247,6 +248,7 @@ pub fn wrap_angle(a: f64) -> f64 {
 ///
 /// Cody–Waite reduction by π/2 with a two-part constant, then the fdlibm minimax kernels.
 #[inline]
+#[allow(clippy::excessive_precision)] // fdlibm's coefficients, verbatim
 pub fn sin_cos(x: f64) -> (f64, f64) {
     const PIO2_HI: f64 = 1.570_796_326_734_125_6; // first 33 bits of π/2
     const PIO2_LO: f64 = 6.077_100_506_506_192e-11; // π/2 - PIO2_HI
