@@ -268,7 +268,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         2.087_572_321_298_175e-9,
         -1.135_964_755_778_819_5e-11,
     ];
-    if !(x.abs() < 1e5) {
+    if x.is_nan() || x.abs() >= 1e5 {
         return x.sin_cos();
     }
     // Round to nearest by an integer cast: `f64::round` is a library call on baseline x86-64.
