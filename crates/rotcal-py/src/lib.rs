@@ -1,1 +1,40 @@
+//! # rotcal-py
+//!
+//! The native module `rotcal._rotcal` of the `rotcal` Python package: pyo3 + numpy bindings
+//! only (convert, call, convert back). The Python package in `python/rotcal` re-exports it.
+//!
+//! | module | what it binds |
+//! |---|---|
+//! | [`convert`] | numpy <-> nalgebra conversions: poses `(4, 4)`, joint vectors `(n,)`, batches `(N, n)` |
+//! | [`robot`] | `rotcal_core::Robot`: model loading, forward kinematics, Jacobians; the built-in robots |
+//!
+//! Every `rotcal_core::CoreError` and every rejected argument becomes a [`RotcalError`]
+//! (a `ValueError` subclass) carrying the Rust message.
+#![warn(missing_docs)]
 
+pub mod convert;
+pub mod robot;
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+create_exception!(
+    rotcal,
+    RotcalError,
+    PyValueError,
+    "Raised for bad input or a failed rotcal computation; the message names the problem."
+);
+
+/// Turns a `rotcal_core::CoreError` into a [`RotcalError`] with the Rust message.
+pub fn core_err(e: rotcal_core::CoreError) -> PyErr {
+    RotcalError::new_err(e.to_string())
+}
+
+/// The native module `rotcal._rotcal`.
+#[pymodule]
+fn _rotcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("RotcalError", m.py().get_type::<RotcalError>())?;
+    robot::register(m)
+}

@@ -1,0 +1,166 @@
+//! numpy <-> nalgebra conversions shared by every binding module.
+//!
+//! Inputs are read through [`FloatArray`]: a float64 ndarray is used as it is (no copy when it
+//! is C-contiguous); anything else numpy can turn into an integer or floating-point array (lists,
+//! int arrays, float32 arrays) is converted; strings, booleans, complex numbers, objects and
+//! ragged lists are rejected with a [`RotcalError`] that names the argument. Outputs are new
+//! float64 arrays: poses `(4, 4)` row-major homogeneous matrices, batches of poses `(N, 4, 4)`.
+
+use std::borrow::Cow;
+
+use nalgebra::{Isometry3, Matrix3, Matrix6xX, Translation3, UnitQuaternion};
+use numpy::ndarray::{Array2, Array3};
+use numpy::prelude::*;
+use numpy::{PyArray2, PyArray3, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
+use pyo3::prelude::*;
+use rotcal_core::math::rotation_from_matrix;
+
+use crate::RotcalError;
+
+/// Largest orthonormality error accepted in the rotation block of an input pose.
+pub const ROTATION_TOLERANCE: f64 = 1e-6;
+
+/// A read-only float64 view of a Python argument.
+pub struct FloatArray<'py> {
+    array: PyReadonlyArrayDyn<'py, f64>,
+}
+
+impl<'py> FloatArray<'py> {
+    /// Reads `obj` as a float64 array; `what` names the argument in error messages.
+    pub fn extract(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Self> {
+        if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+            return Self::readonly(array, what);
+        }
+        let bad = |detail: String| RotcalError::new_err(format!("{what}: {detail}"));
+        let np = numpy::get_array_module(obj.py())?;
+        let any = np
+            .call_method1("asarray", (obj,))
+            .map_err(|e| bad(format!("not a numeric array ({e})")))?;
+        let untyped = any
+            .cast::<PyUntypedArray>()
+            .map_err(|_| bad("not a numeric array".into()))?;
+        let dtype = untyped.dtype();
+        if !matches!(dtype.kind(), b'i' | b'u' | b'f') {
+            return Err(bad(format!(
+                "expected real numbers, got an array of dtype {dtype}"
+            )));
+        }
+        let converted = any.call_method1("astype", (numpy::dtype::<f64>(obj.py()),))?;
+        Self::readonly(converted.cast::<PyArrayDyn<f64>>()?, what)
+    }
+
+    fn readonly(array: &Bound<'py, PyArrayDyn<f64>>, what: &str) -> PyResult<Self> {
+        let array = array
+            .try_readonly()
+            .map_err(|e| RotcalError::new_err(format!("{what}: {e}")))?;
+        Ok(Self { array })
+    }
+
+    /// Reads `obj` as a 1-D array (a joint vector and the like).
+    pub fn vector(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Self> {
+        let a = Self::extract(obj, what)?;
+        if a.shape().len() != 1 {
+            return Err(RotcalError::new_err(format!(
+                "{what}: expected a 1-D array, got shape {}",
+                shape_text(a.shape())
+            )));
+        }
+        Ok(a)
+    }
+
+    /// Reads `obj` as a 2-D array with `cols` columns (a batch of `N` rows).
+    pub fn rows(obj: &Bound<'py, PyAny>, what: &str, cols: usize) -> PyResult<Self> {
+        let a = Self::extract(obj, what)?;
+        match *a.shape() {
+            [_, c] if c == cols => Ok(a),
+            _ => Err(RotcalError::new_err(format!(
+                "{what}: expected shape (N, {cols}), got {}",
+                shape_text(a.shape())
+            ))),
+        }
+    }
+
+    /// The array's shape.
+    pub fn shape(&self) -> &[usize] {
+        self.array.shape()
+    }
+
+    /// The values in row-major (C) order; borrowed when the array is C-contiguous.
+    pub fn values(&self) -> Cow<'_, [f64]> {
+        match self.array.as_slice() {
+            Ok(s) => Cow::Borrowed(s),
+            Err(_) => Cow::Owned(self.array.as_array().iter().copied().collect()),
+        }
+    }
+}
+
+/// A shape as Python prints it: `(4,)`, `(2, 3)`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => {
+            let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+            format!("({})", dims.join(", "))
+        }
+    }
+}
+
+/// Reads a `(4, 4)` homogeneous matrix as a pose: the bottom row must be `[0, 0, 0, 1]` and the
+/// rotation block orthonormal to within [`ROTATION_TOLERANCE`] (it is re-orthonormalised).
+pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
+    let a = FloatArray::extract(obj, what)?;
+    if a.shape() != [4, 4] {
+        return Err(RotcalError::new_err(format!(
+            "{what}: expected a (4, 4) homogeneous matrix, got shape {}",
+            shape_text(a.shape())
+        )));
+    }
+    let v = a.values();
+    if v[12..] != [0.0, 0.0, 0.0, 1.0] {
+        return Err(RotcalError::new_err(format!(
+            "{what}: the bottom row of a homogeneous matrix must be [0, 0, 0, 1], got {:?}",
+            &v[12..]
+        )));
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(RotcalError::new_err(format!(
+            "{what}: matrix has non-finite entries"
+        )));
+    }
+    let rotation = Matrix3::new(v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]);
+    let rotation = rotation_from_matrix(&rotation, ROTATION_TOLERANCE)
+        .map_err(|e| RotcalError::new_err(format!("{what}: {e}")))?;
+    Ok(Isometry3::from_parts(
+        Translation3::new(v[3], v[7], v[11]),
+        UnitQuaternion::from_rotation_matrix(&rotation),
+    ))
+}
+
+/// Appends the row-major homogeneous matrix of `pose` (16 values) to `out`.
+pub fn push_homogeneous(pose: &Isometry3<f64>, out: &mut Vec<f64>) {
+    let m = pose.to_homogeneous();
+    out.extend((0..16).map(|i| m[(i / 4, i % 4)]));
+}
+
+/// A pose as a new `(4, 4)` float64 array.
+pub fn pose_to_py<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
+    let m = pose.to_homogeneous();
+    PyArray2::from_owned_array(py, Array2::from_shape_fn((4, 4), |(r, c)| m[(r, c)]))
+}
+
+/// Row-major homogeneous matrices (16 values per pose, as [`push_homogeneous`] writes them) as
+/// a new `(N, 4, 4)` float64 array.
+pub fn homogeneous_to_py(py: Python<'_>, values: Vec<f64>) -> Bound<'_, PyArray3<f64>> {
+    let n = values.len() / 16;
+    let array = Array3::from_shape_vec((n, 4, 4), values)
+        .expect("16 values per pose, as written by push_homogeneous");
+    PyArray3::from_owned_array(py, array)
+}
+
+/// A `6 x n` matrix as a new `(6, n)` float64 array.
+pub fn matrix6x_to_py<'py>(py: Python<'py>, m: &Matrix6xX<f64>) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(
+        py,
+        Array2::from_shape_fn((6, m.ncols()), |(r, c)| m[(r, c)]),
+    )
+}

@@ -1,0 +1,12 @@
+"""rotcal: vision-guided six-axis robot cells (kinematics, calibration, planning, dynamics).
+
+The heavy lifting is done in Rust (the native module ``rotcal._rotcal``); this package
+re-exports it. Conventions: SI units (m, rad, s); poses are ``(4, 4)`` float64 homogeneous
+matrices (row-major); joint vectors are ``(n,)`` arrays and batches ``(N, n)`` arrays.
+Every bad input or failed computation raises :class:`RotcalError`, a ``ValueError``.
+"""
+
+from . import robots
+from ._rotcal import Robot, RotcalError, __version__
+
+__all__ = ["Robot", "RotcalError", "robots", "__version__"]
