@@ -87,15 +87,17 @@ impl<'py> FloatArray<'py> {
 
     /// The values in row-major (C) order; borrowed when the array is C-contiguous.
     pub fn values(&self) -> Cow<'_, [f64]> {
+        // `as_slice` also succeeds for Fortran-contiguous arrays (memory order), so check the
+        // layout first.
         match self.array.as_slice() {
-            Ok(s) => Cow::Borrowed(s),
-            Err(_) => Cow::Owned(self.array.as_array().iter().copied().collect()),
+            Ok(s) if self.array.is_c_contiguous() => Cow::Borrowed(s),
+            _ => Cow::Owned(self.array.as_array().iter().copied().collect()),
         }
     }
 }
 
 /// A shape as Python prints it: `(4,)`, `(2, 3)`.
-fn shape_text(shape: &[usize]) -> String {
+pub fn shape_text(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
         _ => {

@@ -18,7 +18,7 @@ use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
 
 use crate::convert::{
-    homogeneous_to_py, matrix6x_to_py, pose, pose_to_py, push_homogeneous, FloatArray,
+    homogeneous_to_py, matrix6x_to_py, pose, pose_to_py, push_homogeneous, shape_text, FloatArray,
 };
 use crate::{core_err, RotcalError};
 
@@ -96,8 +96,8 @@ fn dh_rows(rows: &Bound<'_, PyAny>) -> PyResult<Vec<DhRow>> {
         _ => {
             return Err(RotcalError::new_err(format!(
                 "D-H rows: expected a list of dicts or an (n, 4) array of (a, alpha, d, \
-                 theta_offset) or (n, 6) with (lower, upper) limits, got shape {:?}",
-                array.shape()
+                 theta_offset) or (n, 6) with (lower, upper) limits, got shape {}",
+                shape_text(array.shape())
             )))
         }
     };
@@ -181,12 +181,12 @@ fn dh_row_from_dict(i: usize, dict: &Bound<'_, PyDict>) -> PyResult<DhRow> {
 fn from_table(
     convention: DhConvention,
     rows: &Bound<'_, PyAny>,
-    name: String,
+    name: &str,
     tool: Option<&Bound<'_, PyAny>>,
     base: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyRobot> {
     let table = DhTable {
-        name,
+        name: name.to_string(),
         convention,
         rows: dh_rows(rows)?,
         base: pose_or_identity(base, "base")?,
@@ -225,10 +225,10 @@ impl PyRobot {
     /// A robot from a modified (Craig) D-H table: row i is
     /// RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(theta_i) TransZ(d_i).
     #[staticmethod]
-    #[pyo3(signature = (rows, name="robot".to_string(), tool=None, base=None))]
+    #[pyo3(signature = (rows, name="robot", tool=None, base=None))]
     fn from_mdh(
         rows: &Bound<'_, PyAny>,
-        name: String,
+        name: &str,
         tool: Option<&Bound<'_, PyAny>>,
         base: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -238,10 +238,10 @@ impl PyRobot {
     /// A robot from a standard (distal) D-H table: row i is
     /// RotZ(theta_i) TransZ(d_i) TransX(a_i) RotX(alpha_i).
     #[staticmethod]
-    #[pyo3(signature = (rows, name="robot".to_string(), tool=None, base=None))]
+    #[pyo3(signature = (rows, name="robot", tool=None, base=None))]
     fn from_dh(
         rows: &Bound<'_, PyAny>,
-        name: String,
+        name: &str,
         tool: Option<&Bound<'_, PyAny>>,
         base: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {

@@ -1,0 +1,186 @@
+"""The native module of rotcal (Rust, pyo3 + numpy).
+
+Conventions: SI units (m, rad); poses are ``(4, 4)`` float64 homogeneous matrices
+(row-major); joint vectors are ``(n,)`` arrays in the order of ``Robot.joint_names``;
+batches are ``(N, n)`` arrays. Array arguments accept anything numpy turns into an integer
+or floating-point array (lists, int arrays, non-contiguous views); other input raises
+:class:`RotcalError`.
+"""
+
+import os
+from collections.abc import Mapping, Sequence
+from typing import Literal, Union, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["Robot", "RotcalError", "__version__", "rotcal6"]
+
+__version__: str
+
+_Path = Union[str, os.PathLike[str]]
+_DhRow = Mapping[str, Union[float, str]]
+
+class RotcalError(ValueError):
+    """Raised for bad input or a failed rotcal computation; the message names the problem."""
+
+@final
+class Robot:
+    """An immutable robot model (a kinematic tree with a base pose, a tip frame and a tool).
+
+    Poses are (4, 4) float64 homogeneous matrices, joint vectors (n,) arrays in the order of
+    ``joint_names``, batches (N, n) arrays; SI units (m, rad). Build one with
+    :meth:`from_urdf`, :meth:`from_mdh`, :meth:`from_dh`, :meth:`from_toml` or
+    :func:`rotcal.robots.rotcal6`.
+    """
+
+    @staticmethod
+    def from_urdf(
+        path: _Path,
+        package_dirs: Sequence[_Path] | None = None,
+        skip_missing_meshes: bool = False,
+        tip: str | None = None,
+    ) -> Robot:
+        """Loads a URDF file.
+
+        ``package_dirs`` are the search roots of ``package://`` paths; with
+        ``skip_missing_meshes`` a mesh that cannot be found is dropped instead of failing;
+        ``tip`` names the frame the tool is mounted on (default: the end of the longest
+        chain).
+        """
+
+    @staticmethod
+    def from_mdh(
+        rows: Sequence[_DhRow] | ArrayLike,
+        name: str = "robot",
+        tool: ArrayLike | None = None,
+        base: ArrayLike | None = None,
+    ) -> Robot:
+        """A robot from a modified (Craig) D-H table.
+
+        Row i is ``RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(theta_i) TransZ(d_i)``. ``rows`` is
+        either a list of dicts with keys ``a``, ``alpha``, ``d`` (required), ``theta_offset``,
+        ``name``, ``type`` (``"revolute"`` or ``"prismatic"``), ``lower``, ``upper``,
+        ``velocity``, ``effort``; or an ``(n, 4)`` array of ``(a, alpha, d, theta_offset)``,
+        or ``(n, 6)`` with the ``(lower, upper)`` position limits appended (revolute joints).
+        Angles in radians. ``tool`` (tip <- TCP) and ``base`` (world <- link_0) are (4, 4).
+        """
+
+    @staticmethod
+    def from_dh(
+        rows: Sequence[_DhRow] | ArrayLike,
+        name: str = "robot",
+        tool: ArrayLike | None = None,
+        base: ArrayLike | None = None,
+    ) -> Robot:
+        """A robot from a standard (distal) D-H table.
+
+        Row i is ``RotZ(theta_i) TransZ(d_i) TransX(a_i) RotX(alpha_i)``; ``rows``, ``tool``
+        and ``base`` as in :meth:`from_mdh`.
+        """
+
+    @staticmethod
+    def from_toml(path: _Path) -> Robot:
+        """Loads a D-H description from a TOML file (the format of ``data/rotcal6.toml``)."""
+
+    @property
+    def name(self) -> str:
+        """The robot's name."""
+
+    @property
+    def dof(self) -> int:
+        """Number of movable joints (length of a joint vector)."""
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names in joint-vector order."""
+
+    @property
+    def frame_names(self) -> list[str]:
+        """Names of every link frame."""
+
+    @property
+    def tip(self) -> str:
+        """Name of the tip frame (the flange the tool is mounted on)."""
+
+    @property
+    def lower_limits(self) -> NDArray[np.float64]:
+        """Lower position limits, shape (n,) (-inf where unbounded)."""
+
+    @property
+    def upper_limits(self) -> NDArray[np.float64]:
+        """Upper position limits, shape (n,) (inf where unbounded)."""
+
+    @property
+    def tool(self) -> NDArray[np.float64]:
+        """The tool transform (pose of the TCP in the tip frame), shape (4, 4)."""
+
+    @property
+    def base(self) -> NDArray[np.float64]:
+        """The base pose (pose of the root link in the world), shape (4, 4)."""
+
+    def with_tool(self, tool: ArrayLike) -> Robot:
+        """A copy with another tool transform (tip <- TCP, (4, 4))."""
+
+    def with_base(self, base: ArrayLike) -> Robot:
+        """A copy with another base pose (world <- root link, (4, 4))."""
+
+    def with_tip(self, name: str) -> Robot:
+        """A copy whose tip (the frame the tool is mounted on) is the frame called ``name``."""
+
+    def to_urdf(self) -> str:
+        """The model as a URDF document."""
+
+    def fk(self, q: ArrayLike) -> NDArray[np.float64]:
+        """World pose of the TCP (tip frame times tool), shape (4, 4)."""
+
+    def fk_batch(self, qs: ArrayLike) -> NDArray[np.float64]:
+        """World poses of the TCP for a batch of configurations (N, n), shape (N, 4, 4).
+
+        Runs without the GIL, so threads calling it scale.
+        """
+
+    def link_poses(self, q: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        """World poses of every link frame: a dict frame name -> (4, 4)."""
+
+    def fk_frame(self, q: ArrayLike, name: str) -> NDArray[np.float64]:
+        """World pose of the link frame called ``name``, shape (4, 4)."""
+
+    def jacobian(
+        self, q: ArrayLike, frame: Literal["world", "local"] = "world"
+    ) -> NDArray[np.float64]:
+        """Geometric Jacobian of the TCP, shape (6, n), about the TCP.
+
+        Rows are (vx, vy, vz, wx, wy, wz); ``frame`` chooses world-aligned (``"world"``) or
+        TCP (``"local"``) axes.
+        """
+
+    def frame_jacobian(
+        self, q: ArrayLike, name: str, frame: Literal["world", "local"] = "world"
+    ) -> NDArray[np.float64]:
+        """Geometric Jacobian of the link frame called ``name``, shape (6, n).
+
+        About that frame's origin, in world-aligned (``"world"``) or that frame's
+        (``"local"``) axes.
+        """
+
+    def manipulability(self, q: ArrayLike) -> float:
+        """Yoshikawa manipulability ``sqrt(det(J J^T))`` of the TCP."""
+
+    def within_limits(self, q: ArrayLike) -> bool:
+        """Whether every joint value of ``q`` lies within its position limits."""
+
+    def random_configuration(self, seed: int) -> NDArray[np.float64]:
+        """A uniformly random configuration within the joints' sampling ranges, shape (n,).
+
+        The same seed gives the same configuration.
+        """
+
+    def neutral(self) -> NDArray[np.float64]:
+        """The configuration in the middle of every joint's limits (0 where unbounded), (n,)."""
+
+def rotcal6() -> Robot:
+    """The default arm rotcal6 (paper Table 1, modified D-H): 6 revolute joints.
+
+    d1 = 0.400, a1 = 0.150, a2 = 0.450, a3 = 0.035, d4 = 0.420, d6 = 0.080 m.
+    """
