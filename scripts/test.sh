@@ -8,6 +8,5 @@ cd "$(dirname "$0")/.."
 python3 -m pip install ".[test]"
 cargo test --release
 python3 -m pytest -q python/tests
-# stubtest imports the installed package; run it outside the source tree so that python/rotcal
-# (which lacks the compiled module) does not shadow it.
-(cd / && python3 -m mypy.stubtest rotcal)
+# The hand-written stubs (python/rotcal/*.pyi) against the installed package.
+python3 -m mypy.stubtest rotcal
