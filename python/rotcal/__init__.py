@@ -4,6 +4,9 @@ The heavy lifting is done in Rust (the native module ``rotcal._rotcal``); this p
 re-exports it. Conventions: SI units (m, rad, s); poses are ``(4, 4)`` float64 homogeneous
 matrices (row-major); joint vectors are ``(n,)`` arrays and batches ``(N, n)`` arrays.
 Every bad input or failed computation raises :class:`RotcalError`, a ``ValueError``.
+
+Camera helpers (mark rendering and detection, board pose, depth to point cloud) are in
+:mod:`rotcal.vision`, which needs OpenCV (the ``vision`` extra); it is not imported here.
 """
 
 from . import robots
