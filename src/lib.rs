@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod reproduce;
 
 pub use rotcal_calib as calib;
 pub use rotcal_core as core;

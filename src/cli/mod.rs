@@ -1,5 +1,6 @@
 //! The command-line interface: argument parsing and the subcommands.
 
+mod reproduce;
 mod robot;
 
 use std::process::ExitCode;
@@ -16,6 +17,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the paper's experiments on the built-in rotcal6 arm and write a report.
+    Reproduce(reproduce::ReproduceArgs),
     /// Inspect and convert robot models.
     Robot {
         #[command(subcommand)]
@@ -27,6 +30,7 @@ enum Command {
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Reproduce(args) => reproduce::run(args),
         Command::Robot { command } => robot::run(command),
     };
     match result {

@@ -1,0 +1,38 @@
+//! The `rotcal` binary: reproduce writes its report and refuses to overwrite; robot info.
+
+use std::process::Command;
+
+fn rotcal() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rotcal"))
+}
+
+#[test]
+fn reproduce_quick_writes_report_and_protects_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let status = rotcal().args(["reproduce", "--quick", "--trials", "200", "--out"]).arg(&out).status().unwrap();
+    assert!(status.success());
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("Table 1"));
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("kinematics.json")).unwrap()).unwrap();
+    assert_eq!(json["trials"], 200);
+    assert_eq!(json["analytic"]["generating_found"], 200);
+    let again = rotcal().args(["reproduce", "--quick", "--out"]).arg(&out).output().unwrap();
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    let forced = rotcal().args(["reproduce", "--quick", "--trials", "50", "--force", "--out"]).arg(&out).status().unwrap();
+    assert!(forced.success());
+}
+
+#[test]
+fn robot_info_and_bad_models() {
+    let out = rotcal().args(["robot", "info", "rotcal6"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("joint_6") && text.contains("closed form"), "{text}");
+    let bad = rotcal().args(["robot", "info", "no_such_robot"]).output().unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown built-in robot"));
+    let missing = rotcal().args(["robot", "info", "/nonexistent/arm.urdf"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot read"));
+}
