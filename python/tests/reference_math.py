@@ -13,6 +13,8 @@ SHARED_ROBOTS = REPO_ROOT.parent / "shared" / "robots"
 ROTCAL6_A = [0.0, 0.150, 0.450, 0.035, 0.0, 0.0]
 ROTCAL6_ALPHA_DEG = [0.0, -90.0, 0.0, -90.0, 90.0, -90.0]
 ROTCAL6_D = [0.400, 0.0, 0.0, 0.420, 0.0, 0.080]
+# theta_i = q_i + offset_i: rotcal6 puts -90 degrees on joint 2 (upright zero pose).
+ROTCAL6_OFFSET = np.radians([0.0, -90.0, 0.0, 0.0, 0.0, 0.0])
 ROTCAL6_LIMITS_DEG = [90.0, 72.5, 55.0, 160.0, 100.0, 180.0]
 
 

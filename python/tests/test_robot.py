@@ -12,6 +12,7 @@ from reference_math import (
     ROTCAL6_ALPHA_DEG,
     ROTCAL6_D,
     ROTCAL6_LIMITS_DEG,
+    ROTCAL6_OFFSET,
     mdh_fk,
     random_pose,
     sdh_fk,
@@ -47,17 +48,18 @@ def test_rotcal6_properties(robot: rotcal.Robot) -> None:
 
 def test_rotcal6_fk_matches_modified_dh_product(robot: rotcal.Robot, configs: np.ndarray) -> None:
     for q in [np.zeros(6), *configs]:
-        expected = mdh_fk(ROTCAL6_A, ROTCAL6_ALPHA, ROTCAL6_D, q)
+        expected = mdh_fk(ROTCAL6_A, ROTCAL6_ALPHA, ROTCAL6_D, q + ROTCAL6_OFFSET)
         t = robot.fk(q)
         assert t.shape == (4, 4) and t.dtype == np.float64
         np.testing.assert_allclose(t, expected, atol=1e-12)
 
 
 def test_fk_at_zero_is_the_paper_geometry(robot: rotcal.Robot) -> None:
-    # q = 0: the arm reaches forward a1 + a2 + a3 and the flange points down, d1 - d4 - d6.
+    # q = 0: upper arm vertical (d1 + a2 + a3 high), forearm and flange forward a1 + d4 + d6,
+    # the tool z axis pointing along world x.
     t = robot.fk([0, 0, 0, 0, 0, 0])
-    np.testing.assert_allclose(t[:3, 3], [0.150 + 0.450 + 0.035, 0.0, 0.400 - 0.420 - 0.080], atol=1e-12)
-    np.testing.assert_allclose(t[:3, :3], np.diag([1.0, -1.0, -1.0]), atol=1e-12)
+    np.testing.assert_allclose(t[:3, 3], [0.150 + 0.420 + 0.080, 0.0, 0.400 + 0.450 + 0.035], atol=1e-12)
+    np.testing.assert_allclose(t[:3, 2], [1.0, 0.0, 0.0], atol=1e-12)
 
 
 def test_fk_batch_equals_looped_fk(robot: rotcal.Robot, configs: np.ndarray) -> None:
@@ -90,7 +92,7 @@ def test_link_poses_and_fk_frame(robot: rotcal.Robot, configs: np.ndarray) -> No
     poses = robot.link_poses(q)
     assert list(poses) == robot.frame_names
     for i, name in enumerate(robot.frame_names):
-        expected = mdh_fk(ROTCAL6_A[:i], ROTCAL6_ALPHA[:i], ROTCAL6_D[:i], q[:i])
+        expected = mdh_fk(ROTCAL6_A[:i], ROTCAL6_ALPHA[:i], ROTCAL6_D[:i], (q + ROTCAL6_OFFSET)[:i])
         np.testing.assert_allclose(poses[name], expected, atol=1e-12)
         np.testing.assert_allclose(robot.fk_frame(q, name), expected, atol=1e-12)
 
@@ -188,14 +190,14 @@ def test_from_toml_is_rotcal6(robot: rotcal.Robot, configs: np.ndarray) -> None:
 def test_from_mdh_dicts_and_arrays_agree(robot: rotcal.Robot, configs: np.ndarray) -> None:
     lim = np.radians(ROTCAL6_LIMITS_DEG)
     dicts = [
-        {"a": a, "alpha": al, "d": d, "lower": -l, "upper": l, "name": f"j{i}"}
-        for i, (a, al, d, l) in enumerate(zip(ROTCAL6_A, ROTCAL6_ALPHA, ROTCAL6_D, lim))
+        {"a": a, "alpha": al, "d": d, "theta_offset": o, "lower": -l, "upper": l, "name": f"j{i}"}
+        for i, (a, al, d, o, l) in enumerate(zip(ROTCAL6_A, ROTCAL6_ALPHA, ROTCAL6_D, ROTCAL6_OFFSET, lim))
     ]
     from_dicts = rotcal.Robot.from_mdh(dicts, name="arm")
     assert from_dicts.name == "arm"
     assert from_dicts.joint_names == [f"j{i}" for i in range(6)]
     np.testing.assert_allclose(from_dicts.upper_limits, lim)
-    table = np.column_stack([ROTCAL6_A, ROTCAL6_ALPHA, ROTCAL6_D, np.zeros(6), -lim, lim])
+    table = np.column_stack([ROTCAL6_A, ROTCAL6_ALPHA, ROTCAL6_D, ROTCAL6_OFFSET, -lim, lim])
     from_array = rotcal.Robot.from_mdh(table)
     assert from_array.name == "robot"
     assert from_array.joint_names == robot.joint_names
