@@ -6,6 +6,7 @@
 //! |---|---|
 //! | [`math`] | elementary rotations, pose conversions and errors shared by all crates |
 //! | [`model`] | the immutable [`Robot`] model; modified/standard D-H tables; URDF import and export |
+//! | [`dynamics`] | rigid-body dynamics: RNEA, mass matrix (CRBA), Coriolis matrix, forward dynamics (Cholesky and ABA), friction, payload |
 //! | [`kinematics`] | forward kinematics, Jacobians, analytic + numeric IK, Cartesian paths |
 //! | [`robots`] | built-in models, among them the default arm `rotcal6` |
 //!
@@ -13,12 +14,14 @@
 //! batches row-major. Algorithms never panic on user input; they return [`CoreError`].
 #![warn(missing_docs)]
 
+pub mod dynamics;
 pub mod error;
 pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod robots;
 
+pub use dynamics::{DynamicsData, STANDARD_GRAVITY};
 pub use error::{CoreError, Result};
 pub use kinematics::{JacobianFrame, KinematicsData};
 pub use model::{Inertia, Joint, JointKind, JointLimits, Robot};

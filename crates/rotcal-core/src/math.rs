@@ -3,7 +3,8 @@
 //! isometries of the public API, and pose-error measures.
 
 use nalgebra::{
-    Isometry3, IsometryMatrix3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
+    DMatrix, Isometry3, IsometryMatrix3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion,
+    Vector3,
 };
 
 use crate::error::{CoreError, Result};
@@ -109,6 +110,54 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
 }
 
+/// Cholesky factorisation `A = L Lᵀ` of a symmetric square matrix, in place and without
+/// allocating: the lower triangle (diagonal included) receives `L`, the strict upper triangle
+/// is left as it was. Fails with the index of the first pivot that is not above `rel_tol`
+/// times the largest diagonal entry of `A` (not positive definite, or numerically singular).
+pub fn cholesky_in_place(a: &mut DMatrix<f64>, rel_tol: f64) -> std::result::Result<(), usize> {
+    let n = a.nrows();
+    let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if d.is_nan() || d <= rel_tol * scale {
+            return Err(j);
+        }
+        let l = d.sqrt();
+        a[(j, j)] = l;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / l;
+        }
+    }
+    Ok(())
+}
+
+/// Solves `L Lᵀ x = b` in place (`b` becomes `x`) for the factor `L` from
+/// [`cholesky_in_place`] (only its lower triangle is read).
+pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
+    let n = b.len();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,6 +186,19 @@ mod tests {
                     || ((a - w) / std::f64::consts::TAU).fract().abs() > 1.0 - 1e-12
             );
         }
+    }
+
+    #[test]
+    fn cholesky_solves_and_detects_indefinite() {
+        let a = DMatrix::from_row_slice(3, 3, &[4.0, 2.0, -1.0, 2.0, 5.0, 1.0, -1.0, 1.0, 3.0]);
+        let mut l = a.clone();
+        cholesky_in_place(&mut l, 1e-12).unwrap();
+        let mut x = [1.0, -2.0, 0.5];
+        cholesky_solve_in_place(&l, &mut x);
+        let r = &a * nalgebra::DVector::from_column_slice(&x);
+        assert!((r - nalgebra::DVector::from_column_slice(&[1.0, -2.0, 0.5])).norm() < 1e-14);
+        let mut b = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert_eq!(cholesky_in_place(&mut b, 1e-12), Err(1));
     }
 
     #[test]

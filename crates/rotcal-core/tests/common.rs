@@ -6,9 +6,12 @@ use std::path::PathBuf;
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::Robot;
 
-/// The shared data folder (`<repo>/../shared`), if present.
+/// The shared data folder, if present: `$ROTCAL_SHARED_DIR` when set (e.g. for a git
+/// worktree that does not sit next to it), else `<repo>/../shared`.
 pub fn shared_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
+    let dir = std::env::var_os("ROTCAL_SHARED_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
     dir.join("robots").is_dir().then_some(dir)
 }
 

@@ -42,7 +42,17 @@ pub(crate) fn compose_joint(
     kind: JointKind,
     q: f64,
 ) -> IsometryMatrix3<f64> {
-    let mut m = parent * placement;
+    joint_motion(parent * placement, kind, q)
+}
+
+/// `m · motion(q)`: applies a joint's rotation about / translation along the local z axis of
+/// the frame `m` (with `m` the joint placement, the result is the joint's pose in its parent).
+#[inline(always)]
+pub(crate) fn joint_motion(
+    mut m: IsometryMatrix3<f64>,
+    kind: JointKind,
+    q: f64,
+) -> IsometryMatrix3<f64> {
     match kind {
         JointKind::Revolute => {
             let (s, c) = q.sin_cos();

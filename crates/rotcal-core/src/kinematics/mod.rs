@@ -4,5 +4,6 @@
 mod fk;
 mod jacobian;
 
+pub(crate) use fk::joint_motion;
 pub use fk::KinematicsData;
 pub use jacobian::JacobianFrame;

@@ -95,7 +95,7 @@ impl Inertia {
         let r = pose.rotation.matrix();
         Self {
             mass: self.mass,
-            com: pose * nalgebra::Point3::from(self.com).coords,
+            com: (pose * nalgebra::Point3::from(self.com)).coords,
             inertia_com: r * self.inertia_com * r.transpose(),
         }
     }
@@ -140,6 +140,17 @@ mod tests {
         assert!((c.inertia_com[(1, 1)] - 2.0).abs() < 1e-15);
         assert!((c.inertia_com[(2, 2)] - 2.0).abs() < 1e-15);
         assert!(c.inertia_com[(0, 0)].abs() < 1e-15);
+    }
+
+    #[test]
+    fn transforming_moves_the_centre_of_mass() {
+        let body = Inertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::identity()).unwrap();
+        let pose = IsometryMatrix3::from_parts(
+            nalgebra::Translation3::new(0.0, 0.5, 0.0),
+            crate::math::rot_z(std::f64::consts::FRAC_PI_2),
+        );
+        let moved = body.transformed(&pose);
+        assert!((moved.com - Vector3::new(0.0, 0.6, 0.0)).norm() < 1e-15);
     }
 
     #[test]

@@ -1,0 +1,85 @@
+//! The Coriolis matrix `C(q, q̇)` with `C q̇` the velocity-product torques and `Ṁ − 2C`
+//! skew-symmetric.
+//!
+//! With world-frame spatial quantities (body Jacobian columns `Sⱼ`, body velocities `vₖ`,
+//! inertias `Iₖ`), `M = Σₖ Jₖᵀ Iₖ Jₖ` and the factorisation
+//! `C = Σₖ Jₖᵀ (Iₖ J̇ₖ + B(Iₖ, vₖ) Jₖ)` with
+//! `B(I, v) = ½ ((v×*) I + (I v)×̄* − I (v×))` (Echeverri et al., 2017) satisfies
+//! `Ṁ − 2C = Σₖ (J̇ₖᵀ Iₖ Jₖ − Jₖᵀ Iₖ J̇ₖ) − Jₖᵀ (Iₖ vₖ)×̄* Jₖ`, which is skew because
+//! `(f)×̄*` is. Summing `Iₖ` and `B(Iₖ, vₖ)` over subtrees gives every entry in one backward
+//! pass, like the composite-rigid-body algorithm.
+
+use nalgebra::DMatrix;
+
+use super::spatial::Motion;
+use super::DynamicsData;
+use crate::error::{check_vector, Result};
+use crate::model::{JointKind, Robot};
+
+impl Robot {
+    /// The Coriolis matrix `C(q, q̇)` (dof x dof, payload included): `C q̇` equals
+    /// [`Robot::nonlinear_effects`] minus [`Robot::gravity_torque`], and `Ṁ − 2C` is
+    /// skew-symmetric. Does not allocate.
+    pub fn coriolis_matrix<'d>(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        data: &'d mut DynamicsData,
+    ) -> Result<&'d DMatrix<f64>> {
+        self.check_q(q)?;
+        check_vector("joint velocity", v, self.dof())?;
+        self.check_dynamics_data(data)?;
+        self.local_poses(q, data);
+        let joints = self.joints();
+        for (i, j) in joints.iter().enumerate() {
+            let (parent_pose, parent_v) = match j.parent {
+                Some(p) => (data.world[p], data.v[p]),
+                None => (self.base_m, Motion::zero()),
+            };
+            let pose = parent_pose * data.x[i];
+            let z = pose.rotation.matrix().column(2).into_owned();
+            let s = match j.kind {
+                JointKind::Revolute => Motion {
+                    lin: pose.translation.vector.cross(&z),
+                    ang: z,
+                },
+                JointKind::Prismatic => Motion {
+                    lin: z,
+                    ang: nalgebra::Vector3::zeros(),
+                },
+            };
+            let vi = parent_v + s.scaled(v[i]);
+            let inertia = data.bodies[i].in_parent(&pose);
+            let im = inertia.matrix();
+            let momentum = inertia.apply(&vi);
+            data.world_b[i] = (vi.cross_force_matrix() * im + momentum.cross_bar_matrix()
+                - im * vi.cross_matrix())
+                * 0.5;
+            data.world_i[i] = im;
+            data.world_s[i] = s.to_vector();
+            data.world_ds[i] = vi.cross(&s).to_vector();
+            data.world[i] = pose;
+            data.v[i] = vi;
+        }
+        data.coriolis.fill(0.0);
+        for (i, j) in joints.iter().enumerate().rev() {
+            let s = data.world_s[i];
+            let (inertia, b) = (data.world_i[i], data.world_b[i]);
+            let column = inertia * data.world_ds[i] + b * s;
+            let row_i = inertia * s;
+            let row_b = b.tr_mul(&s);
+            data.coriolis[(i, i)] = s.dot(&column);
+            let mut k = i;
+            while let Some(a) = joints[k].parent {
+                data.coriolis[(a, i)] = data.world_s[a].dot(&column);
+                data.coriolis[(i, a)] = data.world_ds[a].dot(&row_i) + data.world_s[a].dot(&row_b);
+                k = a;
+            }
+            if let Some(p) = j.parent {
+                data.world_i[p] += inertia;
+                data.world_b[p] += b;
+            }
+        }
+        Ok(&data.coriolis)
+    }
+}

@@ -1,0 +1,45 @@
+//! Forward dynamics through the mass matrix: `q̈ = M⁻¹ (τ − C q̇ − G)` (paper eq. 25) by a
+//! Cholesky factorisation of `M`.
+
+use super::DynamicsData;
+use crate::error::{check_vector, CoreError, Result};
+use crate::math::{cholesky_in_place, cholesky_solve_in_place};
+use crate::model::Robot;
+
+/// Relative size (to the largest diagonal entry of `M`) below which a Cholesky pivot counts
+/// as zero.
+const PIVOT_TOLERANCE: f64 = 1e-12;
+
+impl Robot {
+    /// Forward dynamics by Cholesky: the joint accelerations under torques `tau` at `(q, v)`,
+    /// with the friction, payload and TCP wrench set in `data`. Fails with
+    /// [`CoreError::InvalidModel`] when `M(q)` is not positive definite (a joint that moves no
+    /// mass or inertia). See [`Robot::aba`] for the O(n) alternative. Does not allocate.
+    pub fn forward_dynamics<'d>(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        data: &'d mut DynamicsData,
+    ) -> Result<&'d [f64]> {
+        self.check_q(q)?;
+        check_vector("joint velocity", v, self.dof())?;
+        check_vector("joint torque", tau, self.dof())?;
+        self.check_dynamics_data(data)?;
+        self.rnea_unchecked(q, Some(v), None, true, data);
+        self.crba_unchecked(q, data);
+        for ((out, t), b) in data.qdd.iter_mut().zip(tau).zip(&data.tau) {
+            *out = t - b;
+        }
+        data.chol.copy_from(&data.mass);
+        if let Err(k) = cholesky_in_place(&mut data.chol, PIVOT_TOLERANCE) {
+            return Err(CoreError::InvalidModel(format!(
+                "mass matrix is not positive definite (Cholesky pivot {k}, joint '{}'): \
+                 a joint moves no mass or inertia about its axis",
+                self.joints()[k].name
+            )));
+        }
+        cholesky_solve_in_place(&data.chol, &mut data.qdd);
+        Ok(&data.qdd)
+    }
+}

@@ -1,0 +1,463 @@
+//! Spatial (6-D) algebra for the recursive algorithms, in Pinocchio's convention: linear part
+//! first, every quantity expressed in some joint frame about that frame's origin.
+//!
+//! Transforms are the joint poses `parent ← child` as [`IsometryMatrix3`] (rotation `R`,
+//! translation `p`); `in_parent` / `in_child` express a quantity across one such pose. All types
+//! are small `Copy` values built from fixed-size nalgebra types, so the hot loops never
+//! allocate.
+
+use std::ops::{Add, AddAssign, Sub};
+
+use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
+
+use crate::math::skew;
+use crate::model::{Inertia, JointKind};
+
+/// `[p]× · m`, computed column by column (cheaper than forming the skew matrix).
+#[inline(always)]
+fn cross_columns(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    Matrix3::from_columns(&[
+        p.cross(&m.column(0).into_owned()),
+        p.cross(&m.column(1).into_owned()),
+        p.cross(&m.column(2).into_owned()),
+    ])
+}
+
+/// `R · m · Rᵀ`.
+#[inline(always)]
+fn rotate(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    r * m * r.transpose()
+}
+
+/// A spatial motion vector (twist or spatial acceleration): linear part (m/s) at the frame
+/// origin, angular part (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Motion {
+    pub lin: Vector3<f64>,
+    pub ang: Vector3<f64>,
+}
+
+/// A spatial force vector (wrench): force (N) and moment about the frame origin (N·m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Force {
+    pub lin: Vector3<f64>,
+    pub ang: Vector3<f64>,
+}
+
+impl Motion {
+    /// The zero vector.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Self {
+            lin: Vector3::zeros(),
+            ang: Vector3::zeros(),
+        }
+    }
+
+    /// The joint's motion subspace times `rate`: `S · rate` for a joint about / along local z.
+    #[inline(always)]
+    pub fn joint(kind: JointKind, rate: f64) -> Self {
+        let z = Vector3::new(0.0, 0.0, rate);
+        match kind {
+            JointKind::Revolute => Self {
+                lin: Vector3::zeros(),
+                ang: z,
+            },
+            JointKind::Prismatic => Self {
+                lin: z,
+                ang: Vector3::zeros(),
+            },
+        }
+    }
+
+    /// `self · s`.
+    #[inline(always)]
+    pub fn scaled(&self, s: f64) -> Motion {
+        Motion {
+            lin: self.lin * s,
+            ang: self.ang * s,
+        }
+    }
+
+    /// Motion cross product `self × m`.
+    #[inline(always)]
+    pub fn cross(&self, m: &Motion) -> Motion {
+        Motion {
+            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
+            ang: self.ang.cross(&m.ang),
+        }
+    }
+
+    /// Dual cross product `self ×* f`.
+    #[inline(always)]
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force {
+            lin: self.ang.cross(&f.lin),
+            ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
+        }
+    }
+
+    /// Power pairing `self · f`.
+    #[inline(always)]
+    pub fn dot(&self, f: &Force) -> f64 {
+        self.lin.dot(&f.lin) + self.ang.dot(&f.ang)
+    }
+
+    /// A motion given in the parent frame of `x` expressed in its child frame.
+    #[inline(always)]
+    pub fn in_child(&self, x: &IsometryMatrix3<f64>) -> Motion {
+        let rt = x.rotation.matrix().transpose();
+        Motion {
+            lin: rt * (self.lin - x.translation.vector.cross(&self.ang)),
+            ang: rt * self.ang,
+        }
+    }
+
+    /// As a 6-vector `(lin, ang)`.
+    pub fn to_vector(self) -> Vector6<f64> {
+        Vector6::new(
+            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
+        )
+    }
+
+    /// The matrix of `self ×` acting on motion 6-vectors.
+    pub fn cross_matrix(&self) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        let w = skew(&self.ang);
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&w);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&skew(&self.lin));
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&w);
+        m
+    }
+
+    /// The matrix of `self ×*` acting on force 6-vectors (`-(self ×)ᵀ`).
+    pub fn cross_force_matrix(&self) -> Matrix6<f64> {
+        -self.cross_matrix().transpose()
+    }
+}
+
+impl Add for Motion {
+    type Output = Motion;
+    #[inline(always)]
+    fn add(self, o: Motion) -> Motion {
+        Motion {
+            lin: self.lin + o.lin,
+            ang: self.ang + o.ang,
+        }
+    }
+}
+
+impl AddAssign for Motion {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Motion) {
+        self.lin += o.lin;
+        self.ang += o.ang;
+    }
+}
+
+impl Force {
+    /// The zero wrench.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Self {
+            lin: Vector3::zeros(),
+            ang: Vector3::zeros(),
+        }
+    }
+
+    /// The joint-space component `Sᵀ f` for a joint about / along local z.
+    #[inline(always)]
+    pub fn joint_component(&self, kind: JointKind) -> f64 {
+        match kind {
+            JointKind::Revolute => self.ang.z,
+            JointKind::Prismatic => self.lin.z,
+        }
+    }
+
+    /// A wrench on the child frame of `x` expressed in the parent frame (moment about the
+    /// parent origin).
+    #[inline(always)]
+    pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> Force {
+        let r = x.rotation.matrix();
+        let lin = r * self.lin;
+        Force {
+            lin,
+            ang: r * self.ang + x.translation.vector.cross(&lin),
+        }
+    }
+
+    /// `self · s`.
+    #[inline(always)]
+    pub fn scaled(&self, s: f64) -> Force {
+        Force {
+            lin: self.lin * s,
+            ang: self.ang * s,
+        }
+    }
+
+    /// The matrix of `m ↦ m ×* self` acting on motion 6-vectors (Featherstone's `×̄*`).
+    pub fn cross_bar_matrix(&self) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        let f = -skew(&self.lin);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&f);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&f);
+        m.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(-skew(&self.ang)));
+        m
+    }
+}
+
+impl Add for Force {
+    type Output = Force;
+    #[inline(always)]
+    fn add(self, o: Force) -> Force {
+        Force {
+            lin: self.lin + o.lin,
+            ang: self.ang + o.ang,
+        }
+    }
+}
+
+impl Sub for Force {
+    type Output = Force;
+    #[inline(always)]
+    fn sub(self, o: Force) -> Force {
+        Force {
+            lin: self.lin - o.lin,
+            ang: self.ang - o.ang,
+        }
+    }
+}
+
+impl AddAssign for Force {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Force) {
+        self.lin += o.lin;
+        self.ang += o.ang;
+    }
+}
+
+/// A rigid-body spatial inertia in compact form: mass, first moment `h = m c` and rotational
+/// inertia about the frame origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RigidInertia {
+    pub mass: f64,
+    pub h: Vector3<f64>,
+    pub rot: Matrix3<f64>,
+}
+
+impl RigidInertia {
+    /// A body without mass.
+    pub fn zero() -> Self {
+        Self {
+            mass: 0.0,
+            h: Vector3::zeros(),
+            rot: Matrix3::zeros(),
+        }
+    }
+
+    /// From inertial parameters in the same frame.
+    pub fn from_inertia(i: &Inertia) -> Self {
+        Self {
+            mass: i.mass,
+            h: i.com * i.mass,
+            rot: i.inertia_at_origin(),
+        }
+    }
+
+    /// Momentum `I · m`.
+    #[inline(always)]
+    pub fn apply(&self, m: &Motion) -> Force {
+        Force {
+            lin: m.lin * self.mass + m.ang.cross(&self.h),
+            ang: self.rot * m.ang + self.h.cross(&m.lin),
+        }
+    }
+
+    /// The inertia of the child frame of `x` expressed in the parent frame.
+    #[inline(always)]
+    pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> RigidInertia {
+        let r = x.rotation.matrix();
+        let p = x.translation.vector;
+        let hr = r * self.h;
+        let ph = cross_columns(&p, &skew(&hr));
+        let pp = skew(&p);
+        RigidInertia {
+            mass: self.mass,
+            h: hr + p * self.mass,
+            rot: rotate(r, &self.rot) - ph - ph.transpose() - pp * pp * self.mass,
+        }
+    }
+
+    /// The 6 x 6 matrix `[[m 1, -[h]], [[h], I]]`.
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        let h = skew(&self.h);
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * self.mass));
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-h));
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&h);
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.rot);
+        m
+    }
+}
+
+impl AddAssign for RigidInertia {
+    #[inline(always)]
+    fn add_assign(&mut self, o: RigidInertia) {
+        self.mass += o.mass;
+        self.h += o.h;
+        self.rot += o.rot;
+    }
+}
+
+/// An articulated-body inertia `[[a, b], [bᵀ, c]]` (linear-linear, linear-angular,
+/// angular-angular 3 x 3 blocks).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ArticulatedInertia {
+    pub a: Matrix3<f64>,
+    pub b: Matrix3<f64>,
+    pub c: Matrix3<f64>,
+}
+
+impl ArticulatedInertia {
+    /// The articulated inertia of a single rigid body.
+    #[inline(always)]
+    pub fn from_rigid(i: &RigidInertia) -> Self {
+        Self {
+            a: Matrix3::identity() * i.mass,
+            b: -skew(&i.h),
+            c: i.rot,
+        }
+    }
+
+    /// `IA · m`.
+    #[inline(always)]
+    pub fn apply(&self, m: &Motion) -> Force {
+        Force {
+            lin: self.a * m.lin + self.b * m.ang,
+            ang: self.b.tr_mul(&m.lin) + self.c * m.ang,
+        }
+    }
+
+    /// `self - u uᵀ / d` for a force-like column `u` (`inv_d` = 1 / d).
+    #[inline(always)]
+    pub fn minus_outer(&self, u: &Force, inv_d: f64) -> Self {
+        let ul = u.lin * inv_d;
+        let ua = u.ang * inv_d;
+        Self {
+            a: self.a - ul * u.lin.transpose(),
+            b: self.b - ul * u.ang.transpose(),
+            c: self.c - ua * u.ang.transpose(),
+        }
+    }
+
+    /// The inertia of the child frame of `x` expressed in the parent frame:
+    /// `X*ᵀ⁻¹ IA X⁻¹`, done block-wise.
+    #[inline(always)]
+    pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> Self {
+        let r = x.rotation.matrix();
+        let p = x.translation.vector;
+        let a = rotate(r, &self.a);
+        let b = rotate(r, &self.b);
+        let c = rotate(r, &self.c);
+        // With P = [p]×: a_p = a, b_p = b - a P, c_p = c + P b - P a P - bᵀ P.
+        let pa = cross_columns(&p, &a);
+        let b_p = b + pa.transpose();
+        let pb = cross_columns(&p, &b);
+        let pap = -cross_columns(&p, &pa.transpose()).transpose();
+        Self {
+            a,
+            b: b_p,
+            c: c + pb + pb.transpose() - pap,
+        }
+    }
+}
+
+impl AddAssign for ArticulatedInertia {
+    #[inline(always)]
+    fn add_assign(&mut self, o: ArticulatedInertia) {
+        self.a += o.a;
+        self.b += o.b;
+        self.c += o.c;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{rot_x, rot_z};
+    use nalgebra::{Rotation3, Translation3};
+
+    fn pose() -> IsometryMatrix3<f64> {
+        IsometryMatrix3::from_parts(
+            Translation3::new(0.3, -0.2, 0.5),
+            Rotation3::from(rot_z(0.7) * rot_x(-1.1)),
+        )
+    }
+
+    /// The 6 x 6 motion transform child → parent.
+    fn motion_matrix(x: &IsometryMatrix3<f64>) -> Matrix6<f64> {
+        let r = *x.rotation.matrix();
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&r);
+        m.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(skew(&x.translation.vector) * r));
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&r);
+        m
+    }
+
+    fn force_vector(f: &Force) -> Vector6<f64> {
+        Vector6::new(f.lin.x, f.lin.y, f.lin.z, f.ang.x, f.ang.y, f.ang.z)
+    }
+
+    fn body() -> RigidInertia {
+        let i = Inertia::from_components(
+            2.5,
+            Vector3::new(0.1, 0.05, -0.2),
+            [0.04, 0.05, 0.03, 0.004, -0.002, 0.001],
+        )
+        .unwrap();
+        RigidInertia::from_inertia(&i)
+    }
+
+    #[test]
+    fn transforms_agree_with_6x6_matrices() {
+        let x = pose();
+        let xm = motion_matrix(&x);
+        let xm_inv = xm.try_inverse().unwrap();
+        let v = Motion {
+            lin: Vector3::new(0.3, -1.0, 2.0),
+            ang: Vector3::new(-0.4, 0.8, 0.1),
+        };
+        assert!((v.in_child(&x).to_vector() - xm_inv * v.to_vector()).norm() < 1e-14);
+        let i = body();
+        let expected = xm_inv.transpose() * i.matrix() * xm_inv;
+        assert!((i.in_parent(&x).matrix() - expected).norm() < 1e-13);
+        let ia = ArticulatedInertia::from_rigid(&i).in_parent(&x);
+        let ia_m = {
+            let mut m = Matrix6::zeros();
+            m.fixed_view_mut::<3, 3>(0, 0).copy_from(&ia.a);
+            m.fixed_view_mut::<3, 3>(0, 3).copy_from(&ia.b);
+            m.fixed_view_mut::<3, 3>(3, 0).copy_from(&ia.b.transpose());
+            m.fixed_view_mut::<3, 3>(3, 3).copy_from(&ia.c);
+            m
+        };
+        assert!((ia_m - expected).norm() < 1e-13);
+        let f = i.apply(&v);
+        let fv = force_vector(&f);
+        assert!((fv - i.matrix() * v.to_vector()).norm() < 1e-14);
+        let fp = f.in_parent(&x);
+        let fpv = force_vector(&fp);
+        assert!((fpv - xm_inv.transpose() * fv).norm() < 1e-14);
+        let w = Motion {
+            lin: Vector3::new(1.0, 2.0, -0.5),
+            ang: Vector3::new(0.2, -0.3, 0.9),
+        };
+        assert!((v.cross(&w).to_vector() - v.cross_matrix() * w.to_vector()).norm() < 1e-14);
+        let vf = v.cross_force(&f);
+        let vfv = force_vector(&vf);
+        assert!((vfv - v.cross_force_matrix() * fv).norm() < 1e-14);
+        assert!((vfv - f.cross_bar_matrix() * v.to_vector()).norm() < 1e-14);
+    }
+}
