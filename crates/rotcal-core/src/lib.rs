@@ -8,6 +8,7 @@
 //! | [`model`] | the immutable [`Robot`] model; modified/standard D-H tables; URDF import and export |
 //! | [`dynamics`] | rigid-body dynamics: RNEA, mass matrix (CRBA), Coriolis matrix, forward dynamics (Cholesky and ABA), friction, payload |
 //! | [`kinematics`] | forward kinematics, Jacobians, analytic + numeric IK, Cartesian paths |
+//! | [`simulation`] | fixed-step integrators (RK4, semi-implicit Euler) |
 //! | [`robots`] | built-in models, among them the default arm `rotcal6` |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`], joint vectors as `&[f64]`,
@@ -20,6 +21,7 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod robots;
+pub mod simulation;
 
 pub use dynamics::{DynamicsData, STANDARD_GRAVITY};
 pub use error::{CoreError, Result};
