@@ -1,10 +1,14 @@
 //! Forward dynamics by Featherstone's articulated-body algorithm, O(n) in the number of joints.
+//!
+//! The recursion runs in world-frame spatial coordinates (as Pinocchio's ABA does): every
+//! body's inertia is moved to the world once, after which articulated inertias and bias forces
+//! are summed into the parent without any 6 x 6 change of frame.
 
 use super::friction::friction_torque;
 use super::spatial::{ArticulatedInertia, Motion};
 use super::DynamicsData;
 use crate::error::{check_vector, CoreError, Result};
-use crate::model::Robot;
+use crate::model::{JointKind, Robot};
 
 /// Relative size (to the data's inertia scale) below which a joint-space articulated inertia
 /// counts as zero.
@@ -30,28 +34,45 @@ impl Robot {
         self.local_poses(q, data);
         let joints = self.joints();
 
-        // Pass 1, root to leaves: velocities, velocity-product accelerations, bias forces.
+        // Pass 1, root to leaves: world poses, motion subspaces, velocities,
+        // velocity-product accelerations, inertias and bias forces.
         for (i, j) in joints.iter().enumerate() {
-            let s = Motion::joint(j.kind, v[i]);
-            let vi = match j.parent {
-                Some(p) => data.v[p].in_child(&data.x[i]) + s,
-                None => s,
+            let (parent_pose, parent_v) = match j.parent {
+                Some(p) => (data.world[p], data.v[p]),
+                None => (self.base_m, Motion::zero()),
             };
-            let body = &data.bodies[i];
+            let pose = parent_pose * data.x[i];
+            let z = pose.rotation.matrix().column(2).into_owned();
+            let s = match j.kind {
+                JointKind::Revolute => Motion {
+                    lin: pose.translation.vector.cross(&z),
+                    ang: z,
+                },
+                JointKind::Prismatic => Motion {
+                    lin: z,
+                    ang: nalgebra::Vector3::zeros(),
+                },
+            };
+            let sv = s.scaled(v[i]);
+            let vi = parent_v + sv;
+            let body = data.bodies[i].in_parent(&pose);
+            data.world[i] = pose;
+            data.s[i] = s;
             data.v[i] = vi;
-            data.c[i] = vi.cross(&s);
-            data.ia[i] = ArticulatedInertia::from_rigid(body);
+            data.c[i] = vi.cross(&sv);
+            data.ia[i] = ArticulatedInertia::from_rigid(&body);
             data.pa[i] = vi.cross_force(&body.apply(&vi));
         }
-        if let Some((tip, w)) = self.tip_wrench(data) {
+        if let Some((tip, w)) = self.tip_wrench_world(data) {
             data.pa[tip] = data.pa[tip] - w;
         }
 
         // Pass 2, leaves to root: articulated inertias and bias forces.
         let limit = SINGULAR_TOLERANCE * data.inertia_scale;
         for (i, j) in joints.iter().enumerate().rev() {
-            let u = data.ia[i].apply(&Motion::joint(j.kind, 1.0));
-            let d = u.joint_component(j.kind);
+            let s = data.s[i];
+            let u = data.ia[i].apply(&s);
+            let d = s.dot(&u);
             if d.is_nan() || d <= limit {
                 return Err(CoreError::InvalidModel(format!(
                     "joint '{}' moves no mass or inertia about its axis (articulated inertia \
@@ -63,7 +84,7 @@ impl Robot {
             if data.friction {
                 t -= friction_torque(j, v[i]);
             }
-            let uu = t - data.pa[i].joint_component(j.kind);
+            let uu = t - s.dot(&data.pa[i]);
             let d_inv = 1.0 / d;
             data.u[i] = u;
             data.d_inv[i] = d_inv;
@@ -71,25 +92,22 @@ impl Robot {
             if let Some(p) = j.parent {
                 let ia = data.ia[i].minus_outer(&u, d_inv);
                 let pa = data.pa[i] + ia.apply(&data.c[i]) + u.scaled(uu * d_inv);
-                let x = &data.x[i];
-                let ia_p = ia.in_parent(x);
-                let pa_p = pa.in_parent(x);
-                data.ia[p] += ia_p;
-                data.pa[p] += pa_p;
+                data.ia[p] += ia;
+                data.pa[p] += pa;
             }
         }
 
         // Pass 3, root to leaves: accelerations.
-        let a0 = self.root_acceleration(data);
+        let a0 = self.root_acceleration_world(data);
         for (i, j) in joints.iter().enumerate() {
             let parent = match j.parent {
                 Some(p) => data.a[p],
                 None => a0,
             };
-            let ai = parent.in_child(&data.x[i]) + data.c[i];
+            let ai = parent + data.c[i];
             let qdd = (data.uu[i] - ai.dot(&data.u[i])) * data.d_inv[i];
             data.qdd[i] = qdd;
-            data.a[i] = ai + Motion::joint(j.kind, qdd);
+            data.a[i] = ai + data.s[i].scaled(qdd);
         }
         Ok(&data.qdd)
     }

@@ -2,7 +2,6 @@
 
 use nalgebra::DMatrix;
 
-use super::spatial::Motion;
 use super::DynamicsData;
 use crate::error::Result;
 use crate::model::Robot;
@@ -29,7 +28,7 @@ impl Robot {
         data.mass.fill(0.0);
         let joints = self.joints();
         for (i, j) in joints.iter().enumerate().rev() {
-            let mut f = data.composite[i].apply(&Motion::joint(j.kind, 1.0));
+            let mut f = data.composite[i].apply_joint(j.kind);
             data.mass[(i, i)] = f.joint_component(j.kind);
             let mut k = i;
             while let Some(p) = joints[k].parent {

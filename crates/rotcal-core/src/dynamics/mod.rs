@@ -89,7 +89,9 @@ pub struct DynamicsData {
     d_inv: Vec<f64>,
     uu: Vec<f64>,
     c: Vec<Motion>,
-    /// Coriolis buffers, world frame: joint pose, motion subspace, its time derivative,
+    /// World-frame motion subspaces (ABA).
+    s: Vec<Motion>,
+    /// Coriolis (and ABA) buffers, world frame: joint pose, motion subspace, its time derivative,
     /// inertia and the `B(I, v)` matrix, summed over subtrees in the backward pass.
     world: Vec<IsometryMatrix3<f64>>,
     world_s: Vec<Vector6<f64>>,
@@ -139,6 +141,7 @@ impl DynamicsData {
             d_inv: vec![0.0; n],
             uu: vec![0.0; n],
             c: vec![Motion::zero(); n],
+            s: vec![Motion::zero(); n],
             world: vec![IsometryMatrix3::identity(); n],
             world_s: vec![Vector6::zeros(); n],
             world_ds: vec![Vector6::zeros(); n],
@@ -258,6 +261,25 @@ impl Robot {
             lin: -(self.base_m.rotation.inverse() * data.gravity),
             ang: Vector3::zeros(),
         }
+    }
+
+    /// Gravity as the world-frame spatial acceleration of a fixed base (`a₀ = -g`).
+    #[inline(always)]
+    pub(crate) fn root_acceleration_world(&self, data: &DynamicsData) -> Motion {
+        Motion {
+            lin: -data.gravity,
+            ang: Vector3::zeros(),
+        }
+    }
+
+    /// The external TCP wrench as a force on the tip joint's body, in world axes about the
+    /// world origin. Needs `data.world` to be current.
+    pub(crate) fn tip_wrench_world(&self, data: &DynamicsData) -> Option<(usize, Force)> {
+        let (tip, w) = (data.tip?, data.tcp_wrench?);
+        let tcp = data.world[tip] * nalgebra::Point3::from(data.tcp_placement.translation.vector);
+        let lin = w.fixed_rows::<3>(0).into_owned();
+        let ang = w.fixed_rows::<3>(3).into_owned() + tcp.coords.cross(&lin);
+        Some((tip, Force { lin, ang }))
     }
 
     /// The external TCP wrench as a force on the tip joint's body, in the tip joint frame

@@ -79,12 +79,11 @@ impl Robot {
                 None => (Motion::zero(), a0.in_child(x)),
             };
             if let Some(v) = v {
-                let s = Motion::joint(j.kind, v[i]);
-                vi += s;
-                ai += vi.cross(&s);
+                vi.add_joint(j.kind, v[i]);
+                ai += vi.cross_joint(j.kind, v[i]);
             }
             if let Some(a) = a {
-                ai += Motion::joint(j.kind, a[i]);
+                ai.add_joint(j.kind, a[i]);
             }
             let body = &data.bodies[i];
             data.f[i] = body.apply(&ai) + vi.cross_force(&body.apply(&vi));

@@ -13,16 +13,6 @@ use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
 use crate::math::skew;
 use crate::model::{Inertia, JointKind};
 
-/// `[p]× · m`, computed column by column (cheaper than forming the skew matrix).
-#[inline(always)]
-fn cross_columns(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
-    Matrix3::from_columns(&[
-        p.cross(&m.column(0).into_owned()),
-        p.cross(&m.column(1).into_owned()),
-        p.cross(&m.column(2).into_owned()),
-    ])
-}
-
 /// `R · m · Rᵀ`.
 #[inline(always)]
 fn rotate(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
@@ -54,17 +44,27 @@ impl Motion {
         }
     }
 
-    /// The joint's motion subspace times `rate`: `S · rate` for a joint about / along local z.
+    /// `self += S · rate` for a joint about / along local z (sparse).
     #[inline(always)]
-    pub fn joint(kind: JointKind, rate: f64) -> Self {
-        let z = Vector3::new(0.0, 0.0, rate);
+    pub fn add_joint(&mut self, kind: JointKind, rate: f64) {
         match kind {
-            JointKind::Revolute => Self {
-                lin: Vector3::zeros(),
-                ang: z,
+            JointKind::Revolute => self.ang.z += rate,
+            JointKind::Prismatic => self.lin.z += rate,
+        }
+    }
+
+    /// `self × (S · rate)` for a joint about / along local z (sparse).
+    #[inline(always)]
+    pub fn cross_joint(&self, kind: JointKind, rate: f64) -> Motion {
+        // u × (rate e_z) = rate (u_y, -u_x, 0)
+        let perp = |u: &Vector3<f64>| Vector3::new(rate * u.y, -rate * u.x, 0.0);
+        match kind {
+            JointKind::Revolute => Motion {
+                lin: perp(&self.lin),
+                ang: perp(&self.ang),
             },
-            JointKind::Prismatic => Self {
-                lin: z,
+            JointKind::Prismatic => Motion {
+                lin: perp(&self.ang),
                 ang: Vector3::zeros(),
             },
         }
@@ -274,18 +274,38 @@ impl RigidInertia {
         }
     }
 
+    /// `I · S` for a joint about / along local z (sparse).
+    #[inline(always)]
+    pub fn apply_joint(&self, kind: JointKind) -> Force {
+        match kind {
+            JointKind::Revolute => Force {
+                lin: Vector3::new(-self.h.y, self.h.x, 0.0),
+                ang: self.rot.column(2).into_owned(),
+            },
+            JointKind::Prismatic => Force {
+                lin: Vector3::new(0.0, 0.0, self.mass),
+                ang: Vector3::new(self.h.y, -self.h.x, 0.0),
+            },
+        }
+    }
+
     /// The inertia of the child frame of `x` expressed in the parent frame.
     #[inline(always)]
     pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> RigidInertia {
         let r = x.rotation.matrix();
         let p = x.translation.vector;
         let hr = r * self.h;
-        let ph = cross_columns(&p, &skew(&hr));
-        let pp = skew(&p);
+        // I_p = R I Rᵀ − [p][Rh] − [Rh][p] − m [p]², with [a][b] = b aᵀ − (a·b) 1.
+        let mp = p * self.mass;
+        let mut rot = rotate(r, &self.rot) - hr * p.transpose() - p * (hr + mp).transpose();
+        let diag = 2.0 * p.dot(&hr) + mp.dot(&p);
+        rot[(0, 0)] += diag;
+        rot[(1, 1)] += diag;
+        rot[(2, 2)] += diag;
         RigidInertia {
             mass: self.mass,
-            h: hr + p * self.mass,
-            rot: rotate(r, &self.rot) - ph - ph.transpose() - pp * pp * self.mass,
+            h: hr + mp,
+            rot,
         }
     }
 
@@ -351,27 +371,6 @@ impl ArticulatedInertia {
             c: self.c - ua * u.ang.transpose(),
         }
     }
-
-    /// The inertia of the child frame of `x` expressed in the parent frame:
-    /// `X*ᵀ⁻¹ IA X⁻¹`, done block-wise.
-    #[inline(always)]
-    pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> Self {
-        let r = x.rotation.matrix();
-        let p = x.translation.vector;
-        let a = rotate(r, &self.a);
-        let b = rotate(r, &self.b);
-        let c = rotate(r, &self.c);
-        // With P = [p]×: a_p = a, b_p = b - a P, c_p = c + P b - P a P - bᵀ P.
-        let pa = cross_columns(&p, &a);
-        let b_p = b + pa.transpose();
-        let pb = cross_columns(&p, &b);
-        let pap = -cross_columns(&p, &pa.transpose()).transpose();
-        Self {
-            a,
-            b: b_p,
-            c: c + pb + pb.transpose() - pap,
-        }
-    }
 }
 
 impl AddAssign for ArticulatedInertia {
@@ -407,6 +406,16 @@ mod tests {
         m
     }
 
+    /// `S · rate`, dense.
+    fn joint_motion(kind: JointKind, rate: f64) -> Motion {
+        let mut m = Motion::zero();
+        match kind {
+            JointKind::Revolute => m.ang.z = rate,
+            JointKind::Prismatic => m.lin.z = rate,
+        }
+        m
+    }
+
     fn force_vector(f: &Force) -> Vector6<f64> {
         Vector6::new(f.lin.x, f.lin.y, f.lin.z, f.ang.x, f.ang.y, f.ang.z)
     }
@@ -434,16 +443,6 @@ mod tests {
         let i = body();
         let expected = xm_inv.transpose() * i.matrix() * xm_inv;
         assert!((i.in_parent(&x).matrix() - expected).norm() < 1e-13);
-        let ia = ArticulatedInertia::from_rigid(&i).in_parent(&x);
-        let ia_m = {
-            let mut m = Matrix6::zeros();
-            m.fixed_view_mut::<3, 3>(0, 0).copy_from(&ia.a);
-            m.fixed_view_mut::<3, 3>(0, 3).copy_from(&ia.b);
-            m.fixed_view_mut::<3, 3>(3, 0).copy_from(&ia.b.transpose());
-            m.fixed_view_mut::<3, 3>(3, 3).copy_from(&ia.c);
-            m
-        };
-        assert!((ia_m - expected).norm() < 1e-13);
         let f = i.apply(&v);
         let fv = force_vector(&f);
         assert!((fv - i.matrix() * v.to_vector()).norm() < 1e-14);
@@ -455,6 +454,25 @@ mod tests {
             ang: Vector3::new(0.2, -0.3, 0.9),
         };
         assert!((v.cross(&w).to_vector() - v.cross_matrix() * w.to_vector()).norm() < 1e-14);
+        for kind in [JointKind::Revolute, JointKind::Prismatic] {
+            let s = joint_motion(kind, 0.7);
+            let mut sum = v;
+            sum.add_joint(kind, 0.7);
+            assert_eq!(sum, v + s);
+            assert!(
+                (v.cross_joint(kind, 0.7).to_vector() - v.cross(&s).to_vector()).norm() < 1e-15
+            );
+            let unit = joint_motion(kind, 1.0);
+            assert!(
+                (force_vector(&i.apply_joint(kind)) - force_vector(&i.apply(&unit))).norm() < 1e-15
+            );
+        }
+        let ia = ArticulatedInertia::from_rigid(&i);
+        assert!((force_vector(&ia.apply(&v)) - fv).norm() < 1e-14);
+        let u = ia.apply(&w);
+        let reduced = ia.minus_outer(&u, 0.5);
+        let m6 = i.matrix() - force_vector(&u) * force_vector(&u).transpose() * 0.5;
+        assert!((force_vector(&reduced.apply(&v)) - m6 * v.to_vector()).norm() < 1e-13);
         let vf = v.cross_force(&f);
         let vfv = force_vector(&vf);
         assert!((vfv - v.cross_force_matrix() * fv).norm() < 1e-14);

@@ -1,0 +1,154 @@
+//! Dynamics benches on 6-DOF arms: RNEA, mass matrix (CRBA), ABA and Cholesky forward
+//! dynamics on `rotcal6` and on a UR5-like arm (UR5 standard D-H table and link masses).
+//! Targets (issue 3): RNEA ≤ 300 ns, CRBA ≤ 300 ns, ABA ≤ 500 ns.
+//!
+//! Run with `cargo bench --bench dynamics`.
+
+use std::f64::consts::{FRAC_PI_2, TAU};
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{Isometry3, Vector3};
+use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
+use rotcal_core::{robots, Inertia, JointLimits, Robot};
+
+/// A UR5-like arm: the UR5's standard D-H table, link masses and centres of mass, with
+/// cylinder-like inertias.
+fn ur5_like() -> Robot {
+    let limits = JointLimits {
+        lower: -TAU,
+        upper: TAU,
+        velocity: 3.15,
+        effort: 150.0,
+    };
+    // (a, alpha, d, mass, com, [ixx, iyy, izz])
+    let rows = [
+        (
+            0.0,
+            FRAC_PI_2,
+            0.089159,
+            3.7,
+            [0.0, -0.02561, 0.00193],
+            [0.0103, 0.0103, 0.0067],
+        ),
+        (
+            -0.425,
+            0.0,
+            0.0,
+            8.393,
+            [0.2125, 0.0, 0.11336],
+            [0.0151, 0.2269, 0.2269],
+        ),
+        (
+            -0.39225,
+            0.0,
+            0.0,
+            2.275,
+            [0.15, 0.0, 0.0265],
+            [0.0041, 0.0494, 0.0494],
+        ),
+        (
+            0.0,
+            FRAC_PI_2,
+            0.10915,
+            1.219,
+            [0.0, -0.0018, 0.01634],
+            [0.0022, 0.0022, 0.0022],
+        ),
+        (
+            0.0,
+            -FRAC_PI_2,
+            0.09465,
+            1.219,
+            [0.0, 0.0018, 0.01634],
+            [0.0022, 0.0022, 0.0022],
+        ),
+        (
+            0.0,
+            0.0,
+            0.0823,
+            0.1879,
+            [0.0, 0.0, -0.001159],
+            [0.0001, 0.0001, 0.0001],
+        ),
+    ];
+    let rows = rows
+        .iter()
+        .enumerate()
+        .map(|(k, &(a, alpha, d, mass, com, [ixx, iyy, izz]))| {
+            let mut row = DhRow::revolute(format!("joint_{}", k + 1), a, alpha, d, 0.0, limits);
+            row.inertia = Some(
+                Inertia::from_components(mass, Vector3::from(com), [ixx, iyy, izz, 0.0, 0.0, 0.0])
+                    .expect("valid UR5-like inertia"),
+            );
+            row
+        })
+        .collect();
+    DhTable {
+        name: "ur5-like".into(),
+        convention: DhConvention::Standard,
+        rows,
+        base: Isometry3::identity(),
+        tool: Isometry3::identity(),
+        base_inertia: None,
+        base_collision: Vec::new(),
+    }
+    .to_robot()
+    .expect("the UR5-like table compiles")
+}
+
+fn bench_robot(c: &mut Criterion, robot: &Robot) {
+    let mut data = robot.dynamics_data();
+    let q = [0.3, -0.8, 0.9, -0.4, 0.6, 0.2];
+    let v = [0.5, -0.3, 0.4, 1.0, -0.8, 1.2];
+    let a = [0.2, 0.1, -0.3, 0.5, 0.4, -0.6];
+    let tau = robot.rnea(&q, &v, &a, &mut data).unwrap().to_vec();
+    let name = robot.name().to_string();
+    c.bench_function(&format!("rnea/{name}"), |b| {
+        b.iter(|| {
+            black_box(
+                robot
+                    .rnea(black_box(&q), black_box(&v), black_box(&a), &mut data)
+                    .unwrap()[0],
+            )
+        })
+    });
+    c.bench_function(&format!("crba/{name}"), |b| {
+        b.iter(|| black_box(robot.mass_matrix(black_box(&q), &mut data).unwrap()[(0, 0)]))
+    });
+    c.bench_function(&format!("aba/{name}"), |b| {
+        b.iter(|| {
+            black_box(
+                robot
+                    .aba(black_box(&q), black_box(&v), black_box(&tau), &mut data)
+                    .unwrap()[0],
+            )
+        })
+    });
+    c.bench_function(&format!("fd_cholesky/{name}"), |b| {
+        b.iter(|| {
+            black_box(
+                robot
+                    .forward_dynamics(black_box(&q), black_box(&v), black_box(&tau), &mut data)
+                    .unwrap()[0],
+            )
+        })
+    });
+    c.bench_function(&format!("coriolis_matrix/{name}"), |b| {
+        b.iter(|| {
+            black_box(
+                robot
+                    .coriolis_matrix(black_box(&q), black_box(&v), &mut data)
+                    .unwrap()[(0, 0)],
+            )
+        })
+    });
+}
+
+fn dynamics(c: &mut Criterion) {
+    bench_robot(c, &robots::rotcal6());
+    bench_robot(c, &ur5_like());
+}
+
+criterion_group!(benches, dynamics);
+criterion_main!(benches);
