@@ -84,6 +84,14 @@ pub enum CoreError {
     /// An argument is out of its valid range.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
+    /// A simulation was stopped because its state stopped being finite or valid.
+    #[error("simulation diverged at t = {time:.4} s: {reason}")]
+    SimulationDiverged {
+        /// Simulated time (s) at which it stopped.
+        time: f64,
+        /// What went wrong.
+        reason: String,
+    },
 }
 
 /// Shorthand for results of this crate.

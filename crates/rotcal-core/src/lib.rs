@@ -6,15 +6,17 @@
 //! |---|---|
 //! | [`math`] | elementary rotations, pose conversions and errors shared by all crates |
 //! | [`model`] | the immutable [`Robot`] model; modified/standard D-H tables; URDF import and export |
+//! | [`control`] | joint-torque controllers: PID with anti-windup, computed torque |
 //! | [`dynamics`] | rigid-body dynamics: RNEA, mass matrix (CRBA), Coriolis matrix, forward dynamics (Cholesky and ABA), friction, payload |
 //! | [`kinematics`] | forward kinematics, Jacobians, analytic + numeric IK, Cartesian paths |
-//! | [`simulation`] | fixed-step integrators (RK4, semi-implicit Euler) |
+//! | [`simulation`] | integrators (RK4, semi-implicit Euler), joint trajectories, closed-loop simulation, Table-7 summaries |
 //! | [`robots`] | built-in models, among them the default arm `rotcal6` |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`], joint vectors as `&[f64]`,
 //! batches row-major. Algorithms never panic on user input; they return [`CoreError`].
 #![warn(missing_docs)]
 
+pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;

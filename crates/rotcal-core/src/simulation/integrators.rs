@@ -34,6 +34,7 @@ pub enum Integrator {
 pub struct Stepper {
     method: Integrator,
     step: f64,
+    time: f64,
     /// Stage accelerations (RK4 uses all four, Euler the first).
     acc: [Vec<f64>; 4],
     /// Stage velocities k₂..k₄ of the position equation.
@@ -53,6 +54,7 @@ impl Stepper {
         Ok(Self {
             method,
             step,
+            time: 0.0,
             acc: [z(), z(), z(), z()],
             vel: [z(), z(), z()],
             q_stage: z(),
@@ -69,10 +71,21 @@ impl Stepper {
         self.step
     }
 
-    /// Advances `q` and `v` by one step. `accel(q, v, out)` writes the accelerations at
-    /// `(q, v)` into `out`; its errors are passed on. Fails when `q` and `v` do not have the
-    /// stepper's size, or when the new state is not finite (a diverging simulation), in which
-    /// case `q` and `v` hold the non-finite values.
+    /// The simulated time (s): the start time plus the steps taken so far.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Sets the simulated time (s), e.g. to start at a trajectory's first sample.
+    pub fn set_time(&mut self, time: f64) {
+        self.time = time;
+    }
+
+    /// Advances `q` and `v` by one step and the time by the step size. `accel(q, v, out)`
+    /// writes the accelerations at `(q, v)` into `out`; its errors are passed on. Fails when
+    /// `q` and `v` do not have the stepper's size, or with [`CoreError::SimulationDiverged`]
+    /// when the new state is not finite, in which case `q` and `v` hold the non-finite
+    /// values.
     pub fn step<F>(&mut self, q: &mut [f64], v: &mut [f64], mut accel: F) -> Result<()>
     where
         F: FnMut(&[f64], &[f64], &mut [f64]) -> Result<()>,
@@ -123,10 +136,12 @@ impl Stepper {
             }
         }
         if let Some(i) = q.iter().chain(v.iter()).position(|x| !x.is_finite()) {
-            return Err(CoreError::InvalidArgument(format!(
-                "simulation diverged: state entry {i} is not finite after the step"
-            )));
+            return Err(CoreError::SimulationDiverged {
+                time: self.time,
+                reason: format!("state entry {i} is not finite after the step"),
+            });
         }
+        self.time += h;
         Ok(())
     }
 }
@@ -169,7 +184,7 @@ mod tests {
             a[0] = f64::INFINITY;
             Ok(())
         });
-        assert!(err.is_err());
+        assert!(matches!(err, Err(CoreError::SimulationDiverged { .. })));
         assert!(s.step(&mut [0.0, 1.0], &mut v, |_, _, _| Ok(())).is_err());
     }
 }

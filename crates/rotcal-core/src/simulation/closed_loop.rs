@@ -1,0 +1,175 @@
+//! Closed-loop simulation: a controller tracks a joint trajectory on a simulated robot (paper
+//! Figure 3: controller → torque → forward dynamics → integration → measured state).
+
+use super::integrators::{Integrator, Stepper, DEFAULT_STEP};
+use super::noise::{Gaussian, SensorNoise};
+use super::summary::TrackingSummary;
+use super::trajectory::JointTrajectory;
+use crate::control::{Controller, JointReference};
+use crate::dynamics::DynamicsData;
+use crate::error::{CoreError, Result};
+use crate::model::Robot;
+
+/// Settings of [`simulate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOptions {
+    /// Integration and control period (s); default [`DEFAULT_STEP`] (1 kHz).
+    pub step: f64,
+    /// Integration method; default RK4. The torque is held constant over a step.
+    pub integrator: Integrator,
+    /// Noise on the positions and velocities the controller sees; default none.
+    pub noise: Option<SensorNoise>,
+    /// Extra time simulated after the trajectory's last sample (s); default 0.
+    pub settle_time: f64,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        Self {
+            step: DEFAULT_STEP,
+            integrator: Integrator::Rk4,
+            noise: None,
+            settle_time: 0.0,
+        }
+    }
+}
+
+/// Time series of one closed-loop run, sampled once per step (row-major `samples x dof`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationResult {
+    /// The controller's name.
+    pub controller: String,
+    /// Joint names of the simulated robot.
+    pub joint_names: Vec<String>,
+    /// Sample times (s).
+    pub time: Vec<f64>,
+    /// True joint positions.
+    pub q: Vec<f64>,
+    /// True joint velocities.
+    pub v: Vec<f64>,
+    /// Commanded joint torques.
+    pub tau: Vec<f64>,
+    /// Tracking error `q_d − q` (true, not measured, state).
+    pub error: Vec<f64>,
+}
+
+impl SimulationResult {
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// Number of samples.
+    pub fn samples(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Maximum and final absolute tracking error per joint.
+    pub fn summary(&self) -> TrackingSummary {
+        TrackingSummary::from_errors(&self.controller, &self.joint_names, &self.error)
+    }
+}
+
+/// Simulates `controller` tracking `reference` on the robot `plant`, whose true dynamics
+/// settings (payload, friction, gravity, a TCP wrench) are those in `plant_data`.
+///
+/// The run starts at rest on the reference's first sample and lasts until its last sample
+/// plus [`SimulationOptions::settle_time`]. Each step the controller sees the (noisy) state
+/// and sets a torque that is held while the plant is integrated by forward dynamics
+/// ([`Robot::aba`]). Fails with [`CoreError::SimulationDiverged`] (and the time) when the
+/// state stops being finite or the dynamics fail, instead of returning NaN. Allocates only
+/// the result.
+pub fn simulate(
+    plant: &Robot,
+    plant_data: &mut DynamicsData,
+    controller: &mut dyn Controller,
+    reference: &JointTrajectory,
+    options: &SimulationOptions,
+) -> Result<SimulationResult> {
+    let n = plant.dof();
+    for (what, got) in [
+        ("controller joints", controller.dof()),
+        ("trajectory joints", reference.dof()),
+    ] {
+        if got != n {
+            return Err(CoreError::WrongLength {
+                what,
+                expected: n,
+                got,
+            });
+        }
+    }
+    if !(options.settle_time.is_finite() && options.settle_time >= 0.0) {
+        return Err(CoreError::InvalidArgument(format!(
+            "settle time must be finite and >= 0, got {}",
+            options.settle_time
+        )));
+    }
+    if let Some(noise) = &options.noise {
+        noise.validate()?;
+    }
+    let h = options.step;
+    let mut stepper = Stepper::new(options.integrator, n, h)?;
+    let t0 = reference.start_time();
+    let duration = reference.end_time() - t0 + options.settle_time;
+    let steps = (duration / h).round() as usize;
+    stepper.set_time(t0);
+
+    let mut gauss = options.noise.map(|s| (s, Gaussian::new(s.seed)));
+    let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
+    let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut qm, mut vm, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    reference.sample(t0, &mut q, &mut vd, &mut ad);
+    let mut out = SimulationResult {
+        controller: controller.name().to_string(),
+        joint_names: plant.joints().iter().map(|j| j.name.clone()).collect(),
+        time: Vec::with_capacity(steps + 1),
+        q: Vec::with_capacity((steps + 1) * n),
+        v: Vec::with_capacity((steps + 1) * n),
+        tau: Vec::with_capacity((steps + 1) * n),
+        error: Vec::with_capacity((steps + 1) * n),
+    };
+    controller.reset();
+    for k in 0..=steps {
+        let t = t0 + k as f64 * h;
+        let diverged = |e: CoreError| CoreError::SimulationDiverged {
+            time: t,
+            reason: e.to_string(),
+        };
+        reference.sample(t, &mut qd, &mut vd, &mut ad);
+        qm.copy_from_slice(&q);
+        vm.copy_from_slice(&v);
+        if let Some((noise, g)) = &mut gauss {
+            for i in 0..n {
+                qm[i] += noise.q_std * g.sample();
+                vm[i] += noise.v_std * g.sample();
+            }
+        }
+        let r = JointReference {
+            q: &qd,
+            v: &vd,
+            a: &ad,
+        };
+        controller
+            .torque(&qm, &vm, &r, h, &mut tau)
+            .map_err(diverged)?;
+        out.time.push(t);
+        out.q.extend_from_slice(&q);
+        out.v.extend_from_slice(&v);
+        out.tau.extend_from_slice(&tau);
+        out.error.extend(qd.iter().zip(&q).map(|(d, x)| d - x));
+        if k == steps {
+            break;
+        }
+        stepper
+            .step(&mut q, &mut v, |q, v, acc| {
+                acc.copy_from_slice(plant.aba(q, v, &tau, plant_data)?);
+                Ok(())
+            })
+            .map_err(|e| match e {
+                CoreError::SimulationDiverged { .. } => e,
+                other => diverged(other),
+            })?;
+    }
+    Ok(out)
+}
