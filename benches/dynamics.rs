@@ -1,15 +1,19 @@
-//! Dynamics benches on 6-DOF arms: RNEA, mass matrix (CRBA), ABA and Cholesky forward
-//! dynamics on `rotcal6` and on a UR5-like arm (UR5 standard D-H table and link masses).
-//! Targets (issue 3): RNEA ≤ 300 ns, CRBA ≤ 300 ns, ABA ≤ 500 ns.
+//! Dynamics benches on 6-DOF arms: RNEA, mass matrix (CRBA), ABA, Cholesky forward dynamics
+//! and the Coriolis matrix on `rotcal6` and on a UR5-like arm (UR5 standard D-H table and link
+//! masses), and 10 s of 1 kHz computed-torque closed-loop simulation on `rotcal6`.
+//! Targets (issue 3): RNEA ≤ 300 ns, CRBA ≤ 300 ns, ABA ≤ 500 ns, simulation ≤ 20 ms.
 //!
 //! Run with `cargo bench --bench dynamics`.
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 use std::hint::black_box;
+use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{Isometry3, Vector3};
+use rotcal_core::control::ComputedTorque;
 use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
+use rotcal_core::simulation::{simulate, Integrator, JointTrajectory, SimulationOptions};
 use rotcal_core::{robots, Inertia, JointLimits, Robot};
 
 /// A UR5-like arm: the UR5's standard D-H table, link masses and centres of mass, with
@@ -145,9 +149,42 @@ fn bench_robot(c: &mut Criterion, robot: &Robot) {
     });
 }
 
+/// 10 s of computed-torque tracking at 1 kHz through 11 waypoints.
+fn bench_simulation(c: &mut Criterion) {
+    let robot = robots::rotcal6();
+    let mut data = robot.dynamics_data();
+    let times: Vec<f64> = (0..11).map(f64::from).collect();
+    let positions: Vec<f64> = (0..66).map(|k| 0.3 * (0.7 * f64::from(k)).sin()).collect();
+    let reference = JointTrajectory::from_samples(&times, &positions, 6).unwrap();
+    let limits: Vec<f64> = robot.joints().iter().map(|j| j.limits.effort).collect();
+    let mut ctc =
+        ComputedTorque::new(robot.clone(), vec![400.0; 6], vec![40.0; 6], limits).unwrap();
+    let mut group = c.benchmark_group("simulate_ctc_10s");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(4));
+    for (name, integrator) in [
+        ("rk4", Integrator::Rk4),
+        ("semi_implicit_euler", Integrator::SemiImplicitEuler),
+    ] {
+        let options = SimulationOptions {
+            integrator,
+            ..SimulationOptions::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let run = simulate(&robot, &mut data, &mut ctc, &reference, &options).unwrap();
+                black_box(run.samples())
+            })
+        });
+    }
+    group.finish();
+}
+
 fn dynamics(c: &mut Criterion) {
     bench_robot(c, &robots::rotcal6());
     bench_robot(c, &ur5_like());
+    bench_simulation(c);
 }
 
 criterion_group!(benches, dynamics);
