@@ -17,7 +17,9 @@ use super::{ReproduceOptions, Section};
 pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
     let table = robots::rotcal6_table();
     let robot = robots::rotcal6();
-    let trials = options.trials.unwrap_or(if options.quick { 2_000 } else { 20_000 });
+    let trials = options
+        .trials
+        .unwrap_or(if options.quick { 2_000 } else { 20_000 });
     let mut md = String::new();
     let _ = writeln!(md, "## Table 1: modified D-H parameters of rotcal6\n");
     let _ = writeln!(md, "| joint | a(i-1) / m | alpha(i-1) / ° | d(i) / m | theta offset / ° | range / ° | paper range / ° |");
@@ -37,8 +39,10 @@ pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
             range,
             paper_range[i]
         );
-        rows.push(json!({"a": r.a, "alpha": r.alpha, "d": r.d, "theta_offset": r.theta_offset,
-                          "lower": r.limits.lower, "upper": r.limits.upper}));
+        rows.push(
+            json!({"a": r.a, "alpha": r.alpha, "d": r.d, "theta_offset": r.theta_offset,
+                          "lower": r.limits.lower, "upper": r.limits.upper}),
+        );
     }
     let _ = writeln!(
         md,
@@ -65,18 +69,25 @@ pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
     for _ in 0..trials {
         let q = robot.random_configuration(&mut rng);
         let target = robot.fk(&q).map_err(|e| e.to_string())?;
-        ik.solve_into(&target, &IkOptions::default(), &mut sols).map_err(|e| e.to_string())?;
+        ik.solve_into(&target, &IkOptions::default(), &mut sols)
+            .map_err(|e| e.to_string())?;
         counts[sols.len().min(8)] += 1;
         for s in &sols {
             let (dp, dr) = pose_distance(&robot.fk(&s.q).map_err(|e| e.to_string())?, &target);
             worst_p = worst_p.max(dp);
             worst_r = worst_r.max(dr);
         }
-        if sols.iter().any(|s| s.q.iter().zip(&q).all(|(a, b)| wrap_angle(a - b).abs() < 1e-7)) {
+        if sols.iter().any(|s| {
+            s.q.iter()
+                .zip(&q)
+                .all(|(a, b)| wrap_angle(a - b).abs() < 1e-7)
+        }) {
             found_generating += 1;
         }
         let t = Instant::now();
-        let r = numeric.solve(&robot, &target, &start, &numeric_options).map_err(|e| e.to_string())?;
+        let r = numeric
+            .solve(&robot, &target, &start, &numeric_options)
+            .map_err(|e| e.to_string())?;
         numeric_times.push(t.elapsed().as_secs_f64());
         if r.solved() {
             numeric_solved += 1;
@@ -85,13 +96,25 @@ pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
     let elapsed = t0.elapsed().as_secs_f64();
     numeric_times.sort_by(f64::total_cmp);
     let median_us = numeric_times[numeric_times.len() / 2] * 1e6;
-    let _ = writeln!(md, "## Kinematics checks on rotcal6 ({trials} random configurations within the limits)\n");
+    let _ = writeln!(
+        md,
+        "## Kinematics checks on rotcal6 ({trials} random configurations within the limits)\n"
+    );
     let _ = writeln!(md, "| check | result |");
     let _ = writeln!(md, "|---|---|");
     let _ = writeln!(md, "| closed-form IK: worst position / rotation error over all solutions | {worst_p:.2e} m / {worst_r:.2e} rad |");
     let _ = writeln!(md, "| closed-form IK: generating configuration among the solutions | {found_generating} / {trials} |");
-    let histogram: Vec<String> = counts.iter().enumerate().filter(|(_, c)| **c > 0).map(|(n, c)| format!("{n}: {c}")).collect();
-    let _ = writeln!(md, "| closed-form IK: solutions within limits per pose (count: poses) | {} |", histogram.join(", "));
+    let histogram: Vec<String> = counts
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| **c > 0)
+        .map(|(n, c)| format!("{n}: {c}"))
+        .collect();
+    let _ = writeln!(
+        md,
+        "| closed-form IK: solutions within limits per pose (count: poses) | {} |",
+        histogram.join(", ")
+    );
     let _ = writeln!(
         md,
         "| numeric IK (LM, from the neutral pose): solved | {numeric_solved} / {trials} ({:.2} %) |",

@@ -36,7 +36,10 @@ pub(crate) struct Section {
 
 /// Paper tables not reproduced yet, with the issue that adds them.
 const PENDING: &[(&str, &str)] = &[
-    ("Tables 2–4 (point-cloud matching rate, flat and stacked positioning)", "issue 5"),
+    (
+        "Tables 2–4 (point-cloud matching rate, flat and stacked positioning)",
+        "issue 5",
+    ),
     ("Tables 5–6 (2-D and 3-D planner comparison)", "issue 4"),
     ("Table 7 (computed-torque vs PID joint errors)", "issue 3"),
     ("Tables 8–9 (multi-station alignment)", "issue 5"),
@@ -74,9 +77,15 @@ pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
 /// Creates the output directory; an existing non-empty one needs `force`.
 fn prepare_output(out: &Path, force: bool) -> Result<(), String> {
     if out.exists() {
-        let non_empty = std::fs::read_dir(out).map_err(|e| format!("{}: {e}", out.display()))?.next().is_some();
+        let non_empty = std::fs::read_dir(out)
+            .map_err(|e| format!("{}: {e}", out.display()))?
+            .next()
+            .is_some();
         if non_empty && !force {
-            return Err(format!("{} exists and is not empty (use --force to overwrite)", out.display()));
+            return Err(format!(
+                "{} exists and is not empty (use --force to overwrite)",
+                out.display()
+            ));
         }
     }
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))

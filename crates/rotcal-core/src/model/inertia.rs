@@ -144,13 +144,13 @@ mod tests {
 
     #[test]
     fn transforming_moves_the_centre_of_mass() {
-        let a = Inertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::identity() * 0.01).unwrap();
-        let pose = IsometryMatrix3::new(
-            Vector3::new(0.0, 0.0, 1.0),
-            Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2),
+        let body = Inertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::identity()).unwrap();
+        let pose = IsometryMatrix3::from_parts(
+            nalgebra::Translation3::new(0.0, 0.5, 0.0),
+            crate::math::rot_z(std::f64::consts::FRAC_PI_2),
         );
-        let b = a.transformed(&pose);
-        assert!((b.com - Vector3::new(0.0, 0.1, 1.0)).norm() < 1e-15);
+        let moved = body.transformed(&pose);
+        assert!((moved.com - Vector3::new(0.0, 0.6, 0.0)).norm() < 1e-15);
     }
 
     #[test]
