@@ -10,6 +10,6 @@ Camera helpers (mark rendering and detection, board pose, depth to point cloud) 
 """
 
 from . import robots
-from ._rotcal import Robot, RotcalError, __version__
+from ._rotcal import IkResult, Robot, RotcalError, __version__
 
-__all__ = ["Robot", "RotcalError", "robots", "__version__"]
+__all__ = ["IkResult", "Robot", "RotcalError", "robots", "__version__"]

@@ -14,7 +14,7 @@ from typing import Literal, Union, final
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Robot", "RotcalError", "__version__", "rotcal6"]
+__all__ = ["IkResult", "Robot", "RotcalError", "__version__", "rotcal6"]
 
 __version__: str
 
@@ -178,6 +178,78 @@ class Robot:
 
     def neutral(self) -> NDArray[np.float64]:
         """The configuration in the middle of every joint's limits (0 where unbounded), (n,)."""
+
+    def ik(
+        self,
+        target: ArrayLike,
+        seed: ArrayLike | None = None,
+        respect_limits: bool = True,
+        all_turns: bool = False,
+    ) -> NDArray[np.float64]:
+        """All closed-form IK solutions for the TCP pose ``target`` (4, 4), shape (k, n).
+
+        Sorted nearest to ``seed`` first when a seed is given; joints off the TCP chain keep
+        the seed's (or the neutral) values. ``all_turns`` also returns every 2*pi-equivalent
+        angle within the limits. Raises :class:`RotcalError` (with the reason) when the robot
+        is not an ortho-parallel arm with a spherical wrist; an unreachable pose gives (0, n).
+        """
+
+    def ik_numeric(
+        self,
+        target: ArrayLike,
+        q0: ArrayLike | None = None,
+        seed: int = 0,
+        max_iterations: int = 60,
+        max_restarts: int = 100,
+        position_tolerance: float = 1e-9,
+        orientation_tolerance: float = 1e-9,
+        respect_limits: bool = True,
+    ) -> IkResult:
+        """Numeric IK (Levenberg-Marquardt with limits and seeded restarts) from ``q0``.
+
+        ``q0`` defaults to the neutral configuration; the result says whether it solved and,
+        if not, why.
+        """
+
+    def cartesian_path(
+        self,
+        q_start: ArrayLike,
+        goal: ArrayLike,
+        max_translation: float = 0.005,
+        max_rotation: float = 0.01,
+        max_joint_step: float = 0.25,
+    ) -> NDArray[np.float64]:
+        """A straight-line (linear + SLERP) TCP path from ``q_start`` to ``goal``, (N, n).
+
+        Mapped to joint space on the start's solution branch; raises :class:`RotcalError` at
+        the first unreachable or branch-jumping sample.
+        """
+
+@final
+class IkResult:
+    """The outcome of :meth:`Robot.ik_numeric`."""
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """The best configuration found, shape (n,)."""
+    @property
+    def solved(self) -> bool:
+        """Whether the pose was reached within the tolerances (and limits)."""
+    @property
+    def status(self) -> Literal["solved", "unreachable", "joint_limits", "iteration_limit"]:
+        """Why it stopped."""
+    @property
+    def position_error(self) -> float:
+        """Remaining position error (m)."""
+    @property
+    def orientation_error(self) -> float:
+        """Remaining orientation error (rad)."""
+    @property
+    def iterations(self) -> int:
+        """Iterations over all attempts."""
+    @property
+    def restarts(self) -> int:
+        """Random restarts used."""
 
 def rotcal6() -> Robot:
     """The default arm rotcal6 (paper Table 1, modified D-H): 6 revolute joints.

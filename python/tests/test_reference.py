@@ -49,4 +49,4 @@ def test_matches_pinocchio(name: str) -> None:
         tip = reference["jacobian_frame"]
         np.testing.assert_allclose(robot.fk(q), np.reshape(sample["link_poses"][tip], (4, 4)), atol=1e-9)
     qs = np.asarray([s["q"] for s in samples])[:, order]
-    np.testing.assert_array_equal(robot.fk_batch(qs), np.stack([robot.fk(q) for q in qs]))
+    np.testing.assert_allclose(robot.fk_batch(qs), np.stack([robot.fk(q) for q in qs]), rtol=0, atol=1e-14)

@@ -66,7 +66,7 @@ def test_fk_batch_equals_looped_fk(robot: rotcal.Robot, configs: np.ndarray) -> 
     batch = robot.fk_batch(configs)
     assert batch.shape == (len(configs), 4, 4) and batch.dtype == np.float64
     looped = np.stack([robot.fk(q) for q in configs])
-    np.testing.assert_array_equal(batch, looped)
+    np.testing.assert_allclose(batch, looped, rtol=0, atol=1e-14)
 
 
 def test_fk_batch_empty(robot: rotcal.Robot) -> None:

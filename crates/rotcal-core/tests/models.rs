@@ -227,6 +227,23 @@ fn batch_fk_equals_single_fk() {
         assert_eq!(*pose, robot.fk(row).unwrap());
     }
     assert!(robot.fk_batch(&qs[..7]).is_err());
+    // Row-major homogeneous output, also for a batch large enough to be split over threads.
+    let big: Vec<f64> = (0..5000)
+        .flat_map(|_| robot.random_configuration(&mut rng))
+        .collect();
+    let mut flat = vec![0.0; 16 * 5000];
+    robot.fk_batch_homogeneous_into(&big, &mut flat).unwrap();
+    for (row, m) in big.chunks(6).zip(flat.chunks(16)) {
+        let h = robot.fk(row).unwrap().to_homogeneous();
+        for r in 0..4 {
+            for c in 0..4 {
+                assert!((h[(r, c)] - m[4 * r + c]).abs() < 1e-12);
+            }
+        }
+    }
+    assert!(robot
+        .fk_batch_homogeneous_into(&big, &mut flat[..32])
+        .is_err());
 }
 
 #[test]

@@ -138,24 +138,17 @@ pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
     ))
 }
 
-/// Appends the row-major homogeneous matrix of `pose` (16 values) to `out`.
-pub fn push_homogeneous(pose: &Isometry3<f64>, out: &mut Vec<f64>) {
-    let m = pose.to_homogeneous();
-    out.extend((0..16).map(|i| m[(i / 4, i % 4)]));
-}
-
 /// A pose as a new `(4, 4)` float64 array.
 pub fn pose_to_py<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
     let m = pose.to_homogeneous();
     PyArray2::from_owned_array(py, Array2::from_shape_fn((4, 4), |(r, c)| m[(r, c)]))
 }
 
-/// Row-major homogeneous matrices (16 values per pose, as [`push_homogeneous`] writes them) as
-/// a new `(N, 4, 4)` float64 array.
+/// Row-major homogeneous matrices (16 values per pose, as
+/// `Robot::fk_batch_homogeneous_into` writes them) as a new `(N, 4, 4)` float64 array.
 pub fn homogeneous_to_py(py: Python<'_>, values: Vec<f64>) -> Bound<'_, PyArray3<f64>> {
     let n = values.len() / 16;
-    let array = Array3::from_shape_vec((n, 4, 4), values)
-        .expect("16 values per pose, as written by push_homogeneous");
+    let array = Array3::from_shape_vec((n, 4, 4), values).expect("callers pass 16 values per pose");
     PyArray3::from_owned_array(py, array)
 }
 

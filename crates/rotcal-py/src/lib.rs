@@ -6,7 +6,7 @@
 //! | module | what it binds |
 //! |---|---|
 //! | [`convert`] | numpy <-> nalgebra conversions: poses `(4, 4)`, joint vectors `(n,)`, batches `(N, n)` |
-//! | [`robot`] | `rotcal_core::Robot`: model loading, forward kinematics, Jacobians; the built-in robots |
+//! | [`robot`] | `rotcal_core::Robot`: model loading, forward kinematics, Jacobians, closed-form and numeric IK, Cartesian paths; the built-in robots |
 //!
 //! Every `rotcal_core::CoreError` and every rejected argument becomes a [`RotcalError`]
 //! (a `ValueError` subclass) carrying the Rust message.
@@ -29,6 +29,11 @@ create_exception!(
 /// Turns a `rotcal_core::CoreError` into a [`RotcalError`] with the Rust message.
 pub fn core_err(e: rotcal_core::CoreError) -> PyErr {
     RotcalError::new_err(e.to_string())
+}
+
+/// Maps a core result's error to a [`RotcalError`].
+pub fn error_check<T>(r: rotcal_core::Result<T>) -> PyResult<T> {
+    r.map_err(core_err)
 }
 
 /// The native module `rotcal._rotcal`.

@@ -6,25 +6,30 @@
 //! core (inverse kinematics, dynamics) are added here the same way, one method each.
 
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use nalgebra::Isometry3;
-use numpy::{PyArray1, PyArray2, PyArray3};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rotcal_core::kinematics::cartesian::{self, CartesianOptions};
+use rotcal_core::kinematics::{
+    IkOptions, IkStatus, NumericIkOptions, NumericIkResult, SphericalWristIk,
+};
 use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
 
-use crate::convert::{
-    homogeneous_to_py, matrix6x_to_py, pose, pose_to_py, push_homogeneous, shape_text, FloatArray,
-};
+use crate::convert::{homogeneous_to_py, matrix6x_to_py, pose, pose_to_py, shape_text, FloatArray};
 use crate::{core_err, RotcalError};
 
 /// Adds the robot bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
+    m.add_class::<PyIkResult>()?;
     m.add_function(wrap_pyfunction!(rotcal6, m)?)
 }
 
@@ -32,9 +37,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// a1 = 0.150, a2 = 0.450, a3 = 0.035, d4 = 0.420, d6 = 0.080 m.
 #[pyfunction]
 fn rotcal6() -> PyRobot {
-    PyRobot {
-        inner: rotcal_core::robots::rotcal6(),
-    }
+    PyRobot::new(rotcal_core::robots::rotcal6())
 }
 
 /// An immutable robot model (a kinematic tree with a base pose, a tip frame and a tool).
@@ -44,11 +47,43 @@ fn rotcal6() -> PyRobot {
 #[pyclass(name = "Robot", module = "rotcal", frozen)]
 pub struct PyRobot {
     inner: Robot,
+    /// The closed-form IK solver, built on first use (or why the robot has none).
+    analytic: OnceLock<rotcal_core::Result<SphericalWristIk>>,
 }
 
 impl PyRobot {
+    fn new(inner: Robot) -> Self {
+        Self {
+            inner,
+            analytic: OnceLock::new(),
+        }
+    }
+
     fn wrap(inner: rotcal_core::Result<Robot>) -> PyResult<Self> {
-        inner.map(|inner| Self { inner }).map_err(core_err)
+        inner.map(Self::new).map_err(core_err)
+    }
+
+    fn analytic(&self) -> PyResult<&SphericalWristIk> {
+        self.analytic
+            .get_or_init(|| SphericalWristIk::new(&self.inner))
+            .as_ref()
+            .map_err(|e| core_err(e.clone()))
+    }
+
+    /// A full joint vector: `q` if given (checked), else the neutral configuration.
+    fn joint_vector_or_neutral(
+        &self,
+        q: Option<&Bound<'_, PyAny>>,
+        what: &str,
+    ) -> PyResult<Vec<f64>> {
+        match q {
+            Some(q) => {
+                let q = FloatArray::vector(q, what)?.values().into_owned();
+                crate::error_check(self.inner.check_q(&q))?;
+                Ok(q)
+            }
+            None => Ok(self.inner.neutral()),
+        }
     }
 
     fn frame(&self, name: &str) -> PyResult<usize> {
@@ -353,14 +388,8 @@ impl PyRobot {
         let qs = FloatArray::rows(qs, "joint batch", self.inner.dof())?;
         let values = qs.values();
         let robot = &self.inner;
-        let flat = py
-            .detach(|| {
-                robot.fk_batch(&values).map(|poses| {
-                    let mut flat = Vec::with_capacity(16 * poses.len());
-                    poses.iter().for_each(|p| push_homogeneous(p, &mut flat));
-                    flat
-                })
-            })
+        let mut flat = vec![0.0; 16 * (values.len() / robot.dof().max(1))];
+        py.detach(|| robot.fk_batch_homogeneous_into(&values, &mut flat))
             .map_err(core_err)?;
         Ok(homogeneous_to_py(py, flat))
     }
@@ -457,6 +486,121 @@ impl PyRobot {
         PyArray1::from_vec(py, self.inner.neutral())
     }
 
+    /// All closed-form inverse-kinematics solutions for the TCP pose `target` (4, 4), as a
+    /// (k, n) array, nearest to `seed` first when a seed is given. Joints off the TCP chain keep
+    /// the seed's values (or the neutral ones). Raises RotcalError when the robot is not an
+    /// ortho-parallel arm with a spherical wrist (use `ik_numeric`), with the reason. An
+    /// unreachable pose gives an empty (0, n) array.
+    #[pyo3(signature = (target, seed=None, respect_limits=true, all_turns=false))]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        seed: Option<&Bound<'py, PyAny>>,
+        respect_limits: bool,
+        all_turns: bool,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let solver = self.analytic()?;
+        let target = pose(target, "IK target pose")?;
+        let base = self.joint_vector_or_neutral(seed, "IK seed")?;
+        let chain = *solver.chain();
+        let chain_seed: [f64; 6] = std::array::from_fn(|k| base[chain[k]]);
+        let options = IkOptions {
+            seed: seed.map(|_| &chain_seed),
+            respect_limits,
+            all_turns,
+        };
+        let sols = solver.solve(&target, &options).map_err(core_err)?;
+        let n = self.inner.dof();
+        let mut out = Array2::<f64>::zeros((sols.len(), n));
+        for (row, sol) in sols.iter().enumerate() {
+            for j in 0..n {
+                out[(row, j)] = base[j];
+            }
+            for (k, &j) in chain.iter().enumerate() {
+                out[(row, j)] = sol.q[k];
+            }
+        }
+        Ok(out.into_pyarray(py))
+    }
+
+    /// Numeric inverse kinematics (Levenberg–Marquardt with joint limits and seeded random
+    /// restarts) for the TCP pose `target` (4, 4), from `q0` (default: the neutral pose).
+    /// Returns an `IkResult`; it says whether it solved and, if not, why ("unreachable",
+    /// "joint_limits", "iteration_limit").
+    #[pyo3(signature = (target, q0=None, seed=0, max_iterations=60, max_restarts=100,
+                        position_tolerance=1e-9, orientation_tolerance=1e-9, respect_limits=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_numeric(
+        &self,
+        py: Python<'_>,
+        target: &Bound<'_, PyAny>,
+        q0: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+        max_iterations: usize,
+        max_restarts: usize,
+        position_tolerance: f64,
+        orientation_tolerance: f64,
+        respect_limits: bool,
+    ) -> PyResult<PyIkResult> {
+        let target = pose(target, "IK target pose")?;
+        let start = self.joint_vector_or_neutral(q0, "IK start configuration")?;
+        let options = NumericIkOptions {
+            position_tolerance,
+            orientation_tolerance,
+            max_iterations,
+            max_restarts,
+            seed,
+            respect_limits,
+        };
+        let robot = &self.inner;
+        let result = py
+            .detach(|| robot.ik_numeric(&target, &start, &options))
+            .map_err(core_err)?;
+        Ok(PyIkResult { inner: result })
+    }
+
+    /// A straight-line Cartesian path (linear position, SLERP orientation) from the TCP pose
+    /// at `q_start` to `goal` (4, 4), sampled at most `max_translation` m and `max_rotation` rad
+    /// apart and mapped to joint space on the start's solution branch: an (N, n) array. Raises
+    /// RotcalError at the first sample that is unreachable or would jump branches (more than
+    /// `max_joint_step` in one sample).
+    #[pyo3(signature = (q_start, goal, max_translation=0.005, max_rotation=0.01, max_joint_step=0.25))]
+    fn cartesian_path<'py>(
+        &self,
+        py: Python<'py>,
+        q_start: &Bound<'py, PyAny>,
+        goal: &Bound<'py, PyAny>,
+        max_translation: f64,
+        max_rotation: f64,
+        max_joint_step: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let start = self.joint_vector_or_neutral(Some(q_start), "path start configuration")?;
+        let goal = pose(goal, "path goal pose")?;
+        let robot = &self.inner;
+        let qs = py
+            .detach(|| {
+                let from = robot.fk(&start)?;
+                let poses = cartesian::linear_path_with_resolution(
+                    &from,
+                    &goal,
+                    max_translation,
+                    max_rotation,
+                )?;
+                let options = CartesianOptions {
+                    max_joint_step,
+                    ..CartesianOptions::default()
+                };
+                cartesian::joint_path(robot, &poses, &start, &options)
+            })
+            .map_err(core_err)?;
+        let n = robot.dof();
+        let flat: Vec<f64> = qs.concat();
+        Ok(Array2::from_shape_vec((qs.len(), n), flat)
+            .map_err(|e| RotcalError::new_err(e.to_string()))?
+            .into_pyarray(py))
+    }
+
     /// `Robot(name=..., dof=..., tip=...)`.
     fn __repr__(&self) -> String {
         format!(
@@ -464,6 +608,72 @@ impl PyRobot {
             self.inner.name(),
             self.inner.dof(),
             self.tip()
+        )
+    }
+}
+
+/// The outcome of `Robot.ik_numeric`.
+#[pyclass(name = "IkResult", module = "rotcal", frozen)]
+pub struct PyIkResult {
+    inner: NumericIkResult,
+}
+
+#[pymethods]
+impl PyIkResult {
+    /// The best configuration found, shape (n,).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.q)
+    }
+
+    /// Whether the pose was reached within the tolerances (and limits).
+    #[getter]
+    fn solved(&self) -> bool {
+        self.inner.solved()
+    }
+
+    /// "solved", "unreachable", "joint_limits" or "iteration_limit".
+    #[getter]
+    fn status(&self) -> &'static str {
+        match self.inner.status {
+            IkStatus::Solved => "solved",
+            IkStatus::Unreachable => "unreachable",
+            IkStatus::JointLimits => "joint_limits",
+            IkStatus::IterationLimit => "iteration_limit",
+        }
+    }
+
+    /// Remaining position error (m).
+    #[getter]
+    fn position_error(&self) -> f64 {
+        self.inner.position_error
+    }
+
+    /// Remaining orientation error (rad).
+    #[getter]
+    fn orientation_error(&self) -> f64 {
+        self.inner.orientation_error
+    }
+
+    /// Iterations over all attempts.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.iterations
+    }
+
+    /// Random restarts used.
+    #[getter]
+    fn restarts(&self) -> usize {
+        self.inner.restarts
+    }
+
+    /// `IkResult(status=..., position_error=..., orientation_error=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "IkResult(status='{}', position_error={:.3e}, orientation_error={:.3e})",
+            self.status(),
+            self.inner.position_error,
+            self.inner.orientation_error
         )
     }
 }

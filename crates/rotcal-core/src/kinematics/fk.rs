@@ -224,6 +224,65 @@ impl Robot {
         Ok(out)
     }
 
+    /// TCP poses of a row-major batch (`N x dof`) as row-major 4x4 homogeneous matrices into
+    /// `out` (16 values per configuration), the layout numpy and most array libraries use.
+    /// Large batches are split over the available cores; the result does not depend on it.
+    pub fn fk_batch_homogeneous_into(&self, qs: &[f64], out: &mut [f64]) -> Result<()> {
+        let n = self.dof();
+        if n == 0 || qs.len() % n != 0 || out.len() != 16 * (qs.len() / n) {
+            return Err(CoreError::WrongLength {
+                what: "homogeneous batch output (16 per configuration)",
+                expected: 16 * (qs.len() / n.max(1)),
+                got: out.len(),
+            });
+        }
+        crate::error::check_finite("joint value in batch", qs)?;
+        let rows = qs.len() / n;
+        let threads = if rows >= 4096 {
+            std::thread::available_parallelism()
+                .map_or(1, |p| p.get())
+                .min(8)
+        } else {
+            1
+        };
+        let per = rows.div_ceil(threads.max(1)).max(1);
+        let work = |qs: &[f64], out: &mut [f64]| {
+            for (row, m) in qs.chunks_exact(n).zip(out.chunks_exact_mut(16)) {
+                let t = self.tcp_unchecked(row);
+                let r = t.rotation.matrix();
+                let p = t.translation.vector;
+                m.copy_from_slice(&[
+                    r[(0, 0)],
+                    r[(0, 1)],
+                    r[(0, 2)],
+                    p.x,
+                    r[(1, 0)],
+                    r[(1, 1)],
+                    r[(1, 2)],
+                    p.y,
+                    r[(2, 0)],
+                    r[(2, 1)],
+                    r[(2, 2)],
+                    p.z,
+                    0.0,
+                    0.0,
+                    0.0,
+                    1.0,
+                ]);
+            }
+        };
+        if threads <= 1 {
+            work(qs, out);
+        } else {
+            std::thread::scope(|scope| {
+                for (qc, oc) in qs.chunks(per * n).zip(out.chunks_mut(per * 16)) {
+                    scope.spawn(move || work(qc, oc));
+                }
+            });
+        }
+        Ok(())
+    }
+
     /// TCP poses for a row-major batch into `out` (one pose per row). Does not allocate.
     pub fn fk_batch_into(&self, qs: &[f64], out: &mut [Isometry3<f64>]) -> Result<()> {
         let n = self.dof();
