@@ -13,10 +13,61 @@ use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
 use crate::math::skew;
 use crate::model::{Inertia, JointKind};
 
-/// `R · m · Rᵀ`.
+/// `R · m · Rᵀ` for a symmetric `m` (only its lower triangle is read): the lower triangle of
+/// the product is computed and mirrored.
 #[inline(always)]
-fn rotate(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
-    r * m * r.transpose()
+fn rotate_symmetric(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    let (m00, m10, m20, m11, m21, m22) = (
+        m[(0, 0)],
+        m[(1, 0)],
+        m[(2, 0)],
+        m[(1, 1)],
+        m[(2, 1)],
+        m[(2, 2)],
+    );
+    // Row i of R times m, then dotted with row j of R.
+    let rm = |i: usize| {
+        let (a, b, c) = (r[(i, 0)], r[(i, 1)], r[(i, 2)]);
+        Vector3::new(
+            a * m00 + b * m10 + c * m20,
+            a * m10 + b * m11 + c * m21,
+            a * m20 + b * m21 + c * m22,
+        )
+    };
+    let row = |i: usize| Vector3::new(r[(i, 0)], r[(i, 1)], r[(i, 2)]);
+    let (t0, t1, t2) = (rm(0), rm(1), rm(2));
+    let (r0, r1, r2) = (row(0), row(1), row(2));
+    let (x00, x10, x20) = (t0.dot(&r0), t1.dot(&r0), t2.dot(&r0));
+    let (x11, x21, x22) = (t1.dot(&r1), t2.dot(&r1), t2.dot(&r2));
+    Matrix3::new(x00, x10, x20, x10, x11, x21, x20, x21, x22)
+}
+
+/// `m v`, written out (faster than nalgebra's generic product for 3 x 3).
+#[inline(always)]
+fn mul(m: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    m.column(0) * v.x + m.column(1) * v.y + m.column(2) * v.z
+}
+
+/// `mᵀ v`, written out.
+#[inline(always)]
+fn tr_mul(m: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(m.column(0).dot(v), m.column(1).dot(v), m.column(2).dot(v))
+}
+
+/// The outer product `a bᵀ`, written out (nalgebra's generic product is slower for 3 x 1 x 3).
+#[inline(always)]
+fn outer(a: &Vector3<f64>, b: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(
+        a.x * b.x,
+        a.x * b.y,
+        a.x * b.z,
+        a.y * b.x,
+        a.y * b.y,
+        a.y * b.z,
+        a.z * b.x,
+        a.z * b.y,
+        a.z * b.z,
+    )
 }
 
 /// A spatial motion vector (twist or spatial acceleration): linear part (m/s) at the frame
@@ -106,10 +157,10 @@ impl Motion {
     /// A motion given in the parent frame of `x` expressed in its child frame.
     #[inline(always)]
     pub fn in_child(&self, x: &IsometryMatrix3<f64>) -> Motion {
-        let rt = x.rotation.matrix().transpose();
+        let r = x.rotation.matrix();
         Motion {
-            lin: rt * (self.lin - x.translation.vector.cross(&self.ang)),
-            ang: rt * self.ang,
+            lin: tr_mul(r, &(self.lin - x.translation.vector.cross(&self.ang))),
+            ang: tr_mul(r, &self.ang),
         }
     }
 
@@ -179,10 +230,10 @@ impl Force {
     #[inline(always)]
     pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> Force {
         let r = x.rotation.matrix();
-        let lin = r * self.lin;
+        let lin = mul(r, &self.lin);
         Force {
             lin,
-            ang: r * self.ang + x.translation.vector.cross(&lin),
+            ang: mul(r, &self.ang) + x.translation.vector.cross(&lin),
         }
     }
 
@@ -270,7 +321,7 @@ impl RigidInertia {
     pub fn apply(&self, m: &Motion) -> Force {
         Force {
             lin: m.lin * self.mass + m.ang.cross(&self.h),
-            ang: self.rot * m.ang + self.h.cross(&m.lin),
+            ang: mul(&self.rot, &m.ang) + self.h.cross(&m.lin),
         }
     }
 
@@ -294,10 +345,10 @@ impl RigidInertia {
     pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> RigidInertia {
         let r = x.rotation.matrix();
         let p = x.translation.vector;
-        let hr = r * self.h;
+        let hr = mul(r, &self.h);
         // I_p = R I Rᵀ − [p][Rh] − [Rh][p] − m [p]², with [a][b] = b aᵀ − (a·b) 1.
         let mp = p * self.mass;
-        let mut rot = rotate(r, &self.rot) - hr * p.transpose() - p * (hr + mp).transpose();
+        let mut rot = rotate_symmetric(r, &self.rot) - outer(&hr, &p) - outer(&p, &(hr + mp));
         let diag = 2.0 * p.dot(&hr) + mp.dot(&p);
         rot[(0, 0)] += diag;
         rot[(1, 1)] += diag;
@@ -355,8 +406,8 @@ impl ArticulatedInertia {
     #[inline(always)]
     pub fn apply(&self, m: &Motion) -> Force {
         Force {
-            lin: self.a * m.lin + self.b * m.ang,
-            ang: self.b.tr_mul(&m.lin) + self.c * m.ang,
+            lin: mul(&self.a, &m.lin) + mul(&self.b, &m.ang),
+            ang: tr_mul(&self.b, &m.lin) + mul(&self.c, &m.ang),
         }
     }
 
@@ -366,9 +417,9 @@ impl ArticulatedInertia {
         let ul = u.lin * inv_d;
         let ua = u.ang * inv_d;
         Self {
-            a: self.a - ul * u.lin.transpose(),
-            b: self.b - ul * u.ang.transpose(),
-            c: self.c - ua * u.ang.transpose(),
+            a: self.a - outer(&ul, &u.lin),
+            b: self.b - outer(&ul, &u.ang),
+            c: self.c - outer(&ua, &u.ang),
         }
     }
 }
