@@ -6,9 +6,9 @@
 //! |---|---|
 //! | [`math`] | elementary rotations, pose conversions and errors shared by all crates |
 //! | [`model`] | the immutable [`Robot`] model; modified/standard D-H tables; URDF import and export |
-//! | [`control`] | joint-torque controllers: PID with anti-windup, computed torque |
-//! | [`dynamics`] | rigid-body dynamics: RNEA, mass matrix (CRBA), Coriolis matrix, forward dynamics (Cholesky and ABA), friction, payload |
 //! | [`kinematics`] | forward kinematics, Jacobians, analytic + numeric IK, Cartesian paths |
+//! | [`dynamics`] | rigid-body dynamics: RNEA, mass matrix (CRBA), Coriolis matrix, forward dynamics (Cholesky and ABA), friction, payload |
+//! | [`control`] | joint-torque controllers: PID with anti-windup, computed torque |
 //! | [`simulation`] | integrators (RK4, semi-implicit Euler), joint trajectories, closed-loop simulation, Table-7 summaries |
 //! | [`robots`] | built-in models, among them the default arm `rotcal6` |
 //!
