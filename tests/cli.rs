@@ -23,6 +23,12 @@ fn reproduce_quick_writes_report_and_protects_it() {
             .unwrap();
     assert_eq!(json["trials"], 200);
     assert_eq!(json["analytic"]["generating_found"], 200);
+    assert!(report.contains("Table 7"));
+    let table7: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("table7.json")).unwrap()).unwrap();
+    assert_eq!(table7["joints"].as_array().unwrap().len(), 6);
+    let series = std::fs::read_to_string(out.join("tracking.csv")).unwrap();
+    assert!(series.starts_with("time,q1_desired") && series.lines().count() > 400);
     let again = rotcal()
         .args(["reproduce", "--quick", "--out"])
         .arg(&out)

@@ -5,6 +5,7 @@
 //! with the issue that will add them.
 
 mod kinematics;
+mod tracking;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -41,14 +42,14 @@ const PENDING: &[(&str, &str)] = &[
         "issue 5",
     ),
     ("Tables 5–6 (2-D and 3-D planner comparison)", "issue 4"),
-    ("Table 7 (computed-torque vs PID joint errors)", "issue 3"),
     ("Tables 8–9 (multi-station alignment)", "issue 5"),
+    ("Figures (PNG/SVG) and the MCAP log", "issue 7"),
 ];
 
 /// Runs every available experiment and writes the report; returns the report path.
 pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
     prepare_output(&options.out, options.force)?;
-    let sections = vec![kinematics::run(options)?];
+    let sections = vec![kinematics::run(options)?, tracking::run(options)?];
     let mut report = String::new();
     let _ = writeln!(report, "# rotcal reproduction report\n");
     let _ = writeln!(
