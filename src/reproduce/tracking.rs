@@ -114,11 +114,11 @@ fn write_series(
         let t = r.ctc.time[k];
         r.trajectory.sample(t, &mut q, &mut v, &mut a);
         let _ = write!(s, "{t:.4}");
-        for j in 0..n {
+        for (j, qd) in q.iter().enumerate() {
             let _ = write!(
                 s,
                 ",{:.9},{:.9},{:.9},{:.9},{:.9}",
-                q[j],
+                qd,
                 r.ctc.q[k * n + j],
                 r.pid.q[k * n + j],
                 r.ctc.v[k * n + j],
