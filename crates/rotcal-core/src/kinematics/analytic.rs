@@ -230,7 +230,7 @@ impl SphericalWristIk {
             branch: Branch::default(),
             singularity: Singularity::default(),
         }; 8];
-        let n = self.solve_raw(&g, options.seed, &mut raw);
+        let n = self.solve_raw(&g, options.seed, options.respect_limits, &mut raw);
         for sol in &raw[..n] {
             self.push_within_limits(sol, options, out);
         }
@@ -265,12 +265,16 @@ impl SphericalWristIk {
     }
 
     /// Geometric solutions of `g = T · M⁻¹` (product of the six joint exponentials).
+    /// With `prune`, arm branches whose joint 1, 2 or 3 has no 2π-equivalent within its
+    /// limits are dropped before the wrist is solved.
     fn solve_raw(
         &self,
         g: &IsometryMatrix3<f64>,
         seed: Option<&[f64; 6]>,
+        prune: bool,
         out: &mut [IkSolution; 8],
     ) -> usize {
+        let admissible = |k: usize, angle: f64| !prune || self.admissible(k, angle);
         let [u1, u2, u3, u4, u5, u6] = &self.axis;
         let [p1, p2, p3, ..] = &self.point;
         let tol = 1e-10;
@@ -300,6 +304,9 @@ impl SphericalWristIk {
         let shoulder_count = if shoulder_singular { 1 } else { 2 };
         let mut n = 0;
         for (si, &q1) in q1s.iter().take(shoulder_count).enumerate() {
+            if !admissible(0, q1) {
+                continue;
+            }
             let r1 = rotation_about(u1, q1);
             let w1 = r1.inverse() * v + p1;
             let delta = (w1 - p2).norm();
@@ -311,11 +318,17 @@ impl SphericalWristIk {
                 if elbow_singular && ei == 1 {
                     break;
                 }
+                if !admissible(2, q3) {
+                    continue;
+                }
                 let r3 = rotation_about(u3, q3);
                 let x2 = r3 * (self.wrist_centre - p3) + p3;
                 let Some(q2) = rotation_angle(u2, &(x2 - p2), &(w1 - p2), eps) else {
                     continue;
                 };
+                if !admissible(1, q2) {
+                    continue;
+                }
                 let r2 = rotation_about(u2, q2);
                 let rw = (r1 * r2 * r3).inverse() * g.rotation;
                 let t = rw * u6;
@@ -369,48 +382,58 @@ impl SphericalWristIk {
         n
     }
 
+    /// Whether some 2π-equivalent of `angle` lies within chain joint `k`'s limits.
+    #[inline]
+    fn admissible(&self, k: usize, angle: f64) -> bool {
+        use std::f64::consts::TAU;
+        let lim = &self.limits[k];
+        if !lim.is_bounded() || lim.upper - lim.lower >= TAU {
+            return true;
+        }
+        let lifted = angle + TAU * ((lim.lower - 1e-12 - angle) / TAU).ceil();
+        lifted <= lim.upper + 1e-12
+    }
+
     /// Maps each angle to a 2π-equivalent within the limits (nearest the seed, or zero) and
     /// pushes the solution(s), or drops it if a joint cannot be brought within its limits.
     fn push_within_limits(&self, sol: &IkSolution, options: &IkOptions, out: &mut Vec<IkSolution>) {
+        if !options.all_turns {
+            let mut q = [0.0; 6];
+            for k in 0..6 {
+                match self.equivalent_within(k, sol.q[k], options) {
+                    Some(v) => q[k] = v,
+                    None => return,
+                }
+            }
+            out.push(IkSolution { q, ..*sol });
+            return;
+        }
         let mut choices: [[f64; 8]; 6] = [[0.0; 8]; 6];
         let mut counts = [0usize; 6];
         for k in 0..6 {
-            let reference = options.seed.map_or(0.0, |s| s[k]);
-            let nearest = reference + crate::math::wrap_angle(sol.q[k] - reference);
+            let Some(first) = self.equivalent_within(k, sol.q[k], options) else {
+                return;
+            };
+            // Every further turn within the limits, nearest first: first ± 2π, ± 4π, ...
             let lim = &self.limits[k];
-            if !options.respect_limits {
-                choices[k][0] = nearest;
-                counts[k] = 1;
-                continue;
-            }
-            // Candidates nearest-first: nearest, nearest ± 2π, nearest ± 4π, ...
-            let mut found = 0;
-            for step in 0..8i32 {
-                let offset = if step % 2 == 0 {
-                    step / 2
+            choices[k][0] = first;
+            counts[k] = 1;
+            for step in 1..8i32 {
+                let offset = if step % 2 == 1 {
+                    step / 2 + 1
                 } else {
-                    -(step / 2 + 1)
+                    -(step / 2)
                 };
-                let cand = nearest + f64::from(offset) * std::f64::consts::TAU;
-                if lim.contains(cand) {
-                    choices[k][found] = cand.clamp(lim.lower, lim.upper);
-                    found += 1;
-                    if !options.all_turns {
-                        break;
-                    }
+                let cand = first + f64::from(offset) * std::f64::consts::TAU;
+                if options.respect_limits && lim.contains(cand) && counts[k] < 8 {
+                    choices[k][counts[k]] = cand.clamp(lim.lower, lim.upper);
+                    counts[k] += 1;
                 }
             }
-            if found == 0 {
-                return;
-            }
-            counts[k] = found;
         }
         let mut idx = [0usize; 6];
         loop {
-            let mut q = [0.0; 6];
-            for k in 0..6 {
-                q[k] = choices[k][idx[k]];
-            }
+            let q: [f64; 6] = std::array::from_fn(|k| choices[k][idx[k]]);
             out.push(IkSolution { q, ..*sol });
             // Odometer over the per-joint choices.
             let mut k = 0;
@@ -425,6 +448,34 @@ impl SphericalWristIk {
             if k == 6 {
                 break;
             }
+        }
+    }
+
+    /// The 2π-equivalent of `angle` nearest the seed's value (or zero) for chain joint `k`;
+    /// with `respect_limits`, the nearest one within the limits, or `None` if there is none.
+    #[inline]
+    fn equivalent_within(&self, k: usize, angle: f64, options: &IkOptions) -> Option<f64> {
+        use std::f64::consts::TAU;
+        let reference = options.seed.map_or(0.0, |s| s[k]);
+        let nearest = reference + crate::math::wrap_angle(angle - reference);
+        if !options.respect_limits {
+            return Some(nearest);
+        }
+        let lim = &self.limits[k];
+        if lim.contains(nearest) {
+            return Some(nearest.clamp(lim.lower, lim.upper));
+        }
+        // The nearest turn below or above that lies within the limits.
+        let up = nearest + TAU * ((lim.lower - 1e-12 - nearest) / TAU).ceil();
+        let down = nearest - TAU * ((nearest - lim.upper - 1e-12) / TAU).ceil();
+        let ok = |v: f64| lim.contains(v).then_some(v.clamp(lim.lower, lim.upper));
+        match (ok(up), ok(down)) {
+            (Some(a), Some(b)) => Some(if (a - nearest).abs() <= (b - nearest).abs() {
+                a
+            } else {
+                b
+            }),
+            (a, b) => a.or(b),
         }
     }
 
