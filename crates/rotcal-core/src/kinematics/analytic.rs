@@ -399,9 +399,9 @@ impl SphericalWristIk {
     fn push_within_limits(&self, sol: &IkSolution, options: &IkOptions, out: &mut Vec<IkSolution>) {
         if !options.all_turns {
             let mut q = [0.0; 6];
-            for k in 0..6 {
+            for (k, slot) in q.iter_mut().enumerate() {
                 match self.equivalent_within(k, sol.q[k], options) {
-                    Some(v) => q[k] = v,
+                    Some(v) => *slot = v,
                     None => return,
                 }
             }
