@@ -14,12 +14,25 @@ from typing import Literal, Union, final
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["IkResult", "Robot", "RotcalError", "__version__", "rotcal6"]
+__all__ = [
+    "IkResult",
+    "Robot",
+    "RotcalError",
+    "__version__",
+    "coriolis_matrix",
+    "forward_dynamics",
+    "gravity_torque",
+    "mass_matrix",
+    "nonlinear_effects",
+    "rnea",
+    "rotcal6",
+]
 
 __version__: str
 
 _Path = Union[str, os.PathLike[str]]
 _DhRow = Mapping[str, Union[float, str]]
+_Payload = Mapping[str, Union[float, ArrayLike]]
 
 class RotcalError(ValueError):
     """Raised for bad input or a failed rotcal computation; the message names the problem."""
@@ -256,3 +269,57 @@ def rotcal6() -> Robot:
 
     d1 = 0.400, a1 = 0.150, a2 = 0.450, a3 = 0.035, d4 = 0.420, d6 = 0.080 m.
     """
+
+def rnea(
+    robot: Robot,
+    q: ArrayLike,
+    v: ArrayLike,
+    a: ArrayLike,
+    *,
+    gravity: ArrayLike | None = None,
+    payload: _Payload | None = None,
+    friction: bool = False,
+    tcp_wrench: ArrayLike | None = None,
+) -> NDArray[np.float64]:
+    """Inverse dynamics by recursive Newton-Euler: joint torques (n,) giving accelerations ``a``.
+
+    With gravity (world frame, default [0, 0, -9.81]), an optional payload at the TCP,
+    optional viscous + Coulomb friction and an optional wrench applied at the TCP.
+    """
+
+def mass_matrix(robot: Robot, q: ArrayLike, *, payload: _Payload | None = None) -> NDArray[np.float64]:
+    """Joint-space mass matrix M(q), shape (n, n), by the composite-rigid-body algorithm."""
+
+def gravity_torque(
+    robot: Robot, q: ArrayLike, *, gravity: ArrayLike | None = None, payload: _Payload | None = None
+) -> NDArray[np.float64]:
+    """Gravity torque G(q), shape (n,)."""
+
+def nonlinear_effects(
+    robot: Robot,
+    q: ArrayLike,
+    v: ArrayLike,
+    *,
+    gravity: ArrayLike | None = None,
+    payload: _Payload | None = None,
+) -> NDArray[np.float64]:
+    """Nonlinear effects C(q, v) v + G(q), shape (n,)."""
+
+def coriolis_matrix(
+    robot: Robot, q: ArrayLike, v: ArrayLike, *, payload: _Payload | None = None
+) -> NDArray[np.float64]:
+    """The Coriolis matrix C(q, v), shape (n, n); ``dM/dt - 2C`` is skew-symmetric."""
+
+def forward_dynamics(
+    robot: Robot,
+    q: ArrayLike,
+    v: ArrayLike,
+    tau: ArrayLike,
+    *,
+    method: Literal["cholesky", "aba"] = "cholesky",
+    gravity: ArrayLike | None = None,
+    payload: _Payload | None = None,
+    friction: bool = False,
+    tcp_wrench: ArrayLike | None = None,
+) -> NDArray[np.float64]:
+    """Joint accelerations (n,) under torques ``tau``: Cholesky of M (eq. 25) or ABA."""

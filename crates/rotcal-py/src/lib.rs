@@ -6,6 +6,7 @@
 //! | module | what it binds |
 //! |---|---|
 //! | [`convert`] | numpy <-> nalgebra conversions: poses `(4, 4)`, joint vectors `(n,)`, batches `(N, n)` |
+//! | [`dynamics`] | inverse dynamics, mass matrix, gravity, Coriolis, forward dynamics (Cholesky or ABA) |
 //! | [`robot`] | `rotcal_core::Robot`: model loading, forward kinematics, Jacobians, closed-form and numeric IK, Cartesian paths; the built-in robots |
 //!
 //! Every `rotcal_core::CoreError` and every rejected argument becomes a [`RotcalError`]
@@ -13,6 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod convert;
+pub mod dynamics;
 pub mod robot;
 
 use pyo3::create_exception;
@@ -41,5 +43,6 @@ pub fn error_check<T>(r: rotcal_core::Result<T>) -> PyResult<T> {
 fn _rotcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("RotcalError", m.py().get_type::<RotcalError>())?;
-    robot::register(m)
+    robot::register(m)?;
+    dynamics::register(m)
 }

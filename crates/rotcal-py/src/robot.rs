@@ -46,7 +46,7 @@ fn rotcal6() -> PyRobot {
 /// `joint_names`, batches (N, n) arrays; SI units (m, rad).
 #[pyclass(name = "Robot", module = "rotcal", frozen)]
 pub struct PyRobot {
-    inner: Robot,
+    pub(crate) inner: Robot,
     /// The closed-form IK solver, built on first use (or why the robot has none).
     analytic: OnceLock<rotcal_core::Result<SphericalWristIk>>,
 }
