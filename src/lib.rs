@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod mcap_log;
 pub mod reproduce;
 
 pub use rotcal_calib as calib;

@@ -4,11 +4,14 @@
 //! Each section is one module; sections not built yet are listed in the report as pending,
 //! with the issue that will add them.
 
+mod figures;
 mod kinematics;
 mod tracking;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+use crate::mcap_log::McapLog;
 
 /// Settings of a reproduction run.
 #[derive(Debug, Clone)]
@@ -43,13 +46,18 @@ const PENDING: &[(&str, &str)] = &[
     ),
     ("Tables 5–6 (2-D and 3-D planner comparison)", "issue 4"),
     ("Tables 8–9 (multi-station alignment)", "issue 5"),
-    ("Figures (PNG/SVG) and the MCAP log", "issue 7"),
+    (
+        "Figures 7, 8 and 13 and the point-cloud figures",
+        "issues 4 and 5",
+    ),
 ];
 
 /// Runs every available experiment and writes the report; returns the report path.
 pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
     prepare_output(&options.out, options.force)?;
-    let sections = vec![kinematics::run(options)?, tracking::run(options)?];
+    let mut log = McapLog::create(&options.out.join("rotcal.mcap"))?;
+    let sections = vec![kinematics::run(options)?, tracking::run(options, &mut log)?];
+    log.finish()?;
     let mut report = String::new();
     let _ = writeln!(report, "# rotcal reproduction report\n");
     let _ = writeln!(
@@ -66,6 +74,12 @@ pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
         let text = serde_json::to_string_pretty(&s.json).map_err(|e| e.to_string())?;
         std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
+    let _ = writeln!(
+        report,
+        "## Log\n\n`rotcal.mcap` opens in Foxglove (File > Open local file): `/tf` carries the link poses \
+         (foxglove.FrameTransform), `/scene` the robot's collision shapes (foxglove.SceneUpdate, attached to \
+         the link frames), `/joint_states/*` the desired, CTC and PID joint states (rotcal.JointState, JSON).\n"
+    );
     let _ = writeln!(report, "## Not reproduced yet\n");
     for (what, issue) in PENDING {
         let _ = writeln!(report, "- {what}: {issue}");

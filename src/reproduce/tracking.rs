@@ -6,7 +6,9 @@ use std::path::Path;
 use rotcal_core::simulation::TrackingExperiment;
 use serde_json::json;
 
+use super::figures::{line_plot, Series};
 use super::{ReproduceOptions, Section};
+use crate::mcap_log::{robot_entities, McapLog};
 
 /// The paper's Table 7: joint errors at the target (1e-5 rad), ours (CTC) and PID.
 const PAPER_TABLE7: [(f64, f64, f64); 6] = [
@@ -20,7 +22,7 @@ const PAPER_TABLE7: [(f64, f64, f64); 6] = [
 
 /// Runs the CTC-versus-PID experiment, writes the time series (`tracking.csv`, every 10 ms:
 /// desired, CTC and PID joint angles and velocities) and the Table 7 section.
-pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
+pub(crate) fn run(options: &ReproduceOptions, log: &mut McapLog) -> Result<Section, String> {
     let experiment = TrackingExperiment {
         seed: options.seed,
         ..TrackingExperiment::default()
@@ -87,6 +89,13 @@ pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
         -max_red[0]
     );
     write_series(&options.out.join("tracking.csv"), &result)?;
+    write_figures(&options.out, &result)?;
+    write_log(log, &result)?;
+    let _ = writeln!(
+        md,
+        "Figures: `figure9_joint1_angle.svg`, `figure10_joint1_error.svg`, `figure11_joint_errors_ctc.svg`, `figure11_joint_errors_pid.svg`, \
+         `figure12_joint_velocities.svg`.\n"
+    );
     Ok(Section {
         name: "table7",
         markdown: md,
@@ -128,4 +137,158 @@ fn write_series(
         s.push('\n');
     }
     std::fs::write(path, s).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Figures 9–12: joint 1 angle, joint 1 error, every joint's error, joint velocities.
+fn write_figures(
+    out: &Path,
+    r: &rotcal_core::simulation::TrackingExperimentResult,
+) -> Result<(), String> {
+    let n = r.ctc.dof();
+    let every = |k: usize| k % 10 == 0;
+    let column = |series: &[f64], j: usize, scale: f64| -> Vec<(f64, f64)> {
+        (0..r.ctc.samples())
+            .filter(|k| every(*k))
+            .map(|k| (r.ctc.time[k], scale * series[k * n + j]))
+            .collect()
+    };
+    let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let desired: Vec<(f64, f64)> = (0..r.ctc.samples())
+        .filter(|k| every(*k))
+        .map(|k| {
+            r.trajectory.sample(r.ctc.time[k], &mut q, &mut v, &mut a);
+            (r.ctc.time[k], q[0])
+        })
+        .collect();
+    line_plot(
+        &out.join("figure9_joint1_angle.svg"),
+        "Figure 9: joint 1 angle",
+        "time / s",
+        "angle / rad",
+        &[
+            Series {
+                name: "desired",
+                points: desired,
+            },
+            Series {
+                name: "CTC",
+                points: column(&r.ctc.q, 0, 1.0),
+            },
+            Series {
+                name: "PID",
+                points: column(&r.pid.q, 0, 1.0),
+            },
+        ],
+    )?;
+    line_plot(
+        &out.join("figure10_joint1_error.svg"),
+        "Figure 10: joint 1 tracking error",
+        "time / s",
+        "error / 1e-3 rad",
+        &[
+            Series {
+                name: "CTC",
+                points: column(&r.ctc.error, 0, 1e3),
+            },
+            Series {
+                name: "PID",
+                points: column(&r.pid.error, 0, 1e3),
+            },
+        ],
+    )?;
+    let ctc_names: Vec<String> = (1..=n).map(|j| format!("CTC joint {j}")).collect();
+    let pid_names: Vec<String> = (1..=n).map(|j| format!("PID joint {j}")).collect();
+    let ctc_errors: Vec<Series> = (0..n)
+        .map(|j| Series {
+            name: &ctc_names[j],
+            points: column(&r.ctc.error, j, 1e3),
+        })
+        .collect();
+    let pid_errors: Vec<Series> = (0..n)
+        .map(|j| Series {
+            name: &pid_names[j],
+            points: column(&r.pid.error, j, 1e3),
+        })
+        .collect();
+    line_plot(
+        &out.join("figure11_joint_errors_ctc.svg"),
+        "Figure 11: tracking errors, CTC",
+        "time / s",
+        "error / 1e-3 rad",
+        &ctc_errors,
+    )?;
+    line_plot(
+        &out.join("figure11_joint_errors_pid.svg"),
+        "Figure 11: tracking errors, PID",
+        "time / s",
+        "error / 1e-3 rad",
+        &pid_errors,
+    )?;
+    let velocities: Vec<Series> = (0..n)
+        .flat_map(|j| {
+            [
+                Series {
+                    name: &ctc_names[j],
+                    points: column(&r.ctc.v, j, 1.0),
+                },
+                Series {
+                    name: &pid_names[j],
+                    points: column(&r.pid.v, j, 1.0),
+                },
+            ]
+        })
+        .collect();
+    line_plot(
+        &out.join("figure12_joint_velocities.svg"),
+        "Figure 12: joint velocities",
+        "time / s",
+        "velocity / (rad/s)",
+        &velocities,
+    )
+}
+
+/// The desired, CTC and PID joint states at 100 Hz, the CTC run's link poses at 50 Hz and the
+/// robot's collision scene.
+fn write_log(
+    log: &mut McapLog,
+    r: &rotcal_core::simulation::TrackingExperimentResult,
+) -> Result<(), String> {
+    let robot = rotcal_core::robots::rotcal6();
+    log.scene_update("/scene", 0.0, robot_entities(&robot, 0.0))?;
+    let n = r.ctc.dof();
+    let names = &r.ctc.joint_names;
+    let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for k in (0..r.ctc.samples()).step_by(10) {
+        let t = r.ctc.time[k];
+        r.trajectory.sample(t, &mut q, &mut v, &mut a);
+        log.joint_state("/joint_states/desired", t, names, &q, &v, &[])?;
+        let row = k * n..(k + 1) * n;
+        log.joint_state(
+            "/joint_states/ctc",
+            t,
+            names,
+            &r.ctc.q[row.clone()],
+            &r.ctc.v[row.clone()],
+            &r.ctc.tau[row.clone()],
+        )?;
+        log.joint_state(
+            "/joint_states/pid",
+            t,
+            names,
+            &r.pid.q[row.clone()],
+            &r.pid.v[row.clone()],
+            &r.pid.tau[row.clone()],
+        )?;
+        if k % 20 == 0 {
+            let poses = robot.link_poses(&r.ctc.q[row]).map_err(|e| e.to_string())?;
+            let children: Vec<(&str, nalgebra::Isometry3<f64>)> = robot
+                .frames()
+                .iter()
+                .zip(poses)
+                .map(|(f, p)| (f.name.as_str(), p))
+                .collect();
+            log.frame_transforms(t, "world", &children)?;
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,229 @@
+//! MCAP logging in Foxglove's JSON message encoding, so that Foxglove opens the file directly:
+//! link poses as `foxglove.FrameTransform`, scenes as `foxglove.SceneUpdate`, joint states as
+//! `rotcal.JointState` (name, position, velocity, effort arrays).
+//!
+//! Quaternions are written `(x, y, z, w)`; times are seconds from the start of the log.
+
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use nalgebra::Isometry3;
+use serde_json::{json, Value};
+
+/// JSON Schema of `foxglove.FrameTransform`.
+const FRAME_TRANSFORM_SCHEMA: &str = r#"{"title":"foxglove.FrameTransform","type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}},"parent_frame_id":{"type":"string"},"child_frame_id":{"type":"string"},"translation":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},"rotation":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}}}}"#;
+
+/// JSON Schema of `foxglove.SceneUpdate` (the parts rotcal writes: cubes, spheres, cylinders,
+/// line strips).
+const SCENE_UPDATE_SCHEMA: &str = r#"{"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object","properties":{"timestamp":{"type":"object"},"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":{"type":"object"},"frame_locked":{"type":"boolean"},"metadata":{"type":"array"},"arrows":{"type":"array"},"cubes":{"type":"array"},"spheres":{"type":"array"},"cylinders":{"type":"array"},"lines":{"type":"array"},"triangles":{"type":"array"},"texts":{"type":"array"},"models":{"type":"array"}}}}}}"#;
+
+/// JSON Schema of rotcal's joint state message.
+const JOINT_STATE_SCHEMA: &str = r#"{"title":"rotcal.JointState","type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"name":{"type":"array","items":{"type":"string"}},"position":{"type":"array","items":{"type":"number"}},"velocity":{"type":"array","items":{"type":"number"}},"effort":{"type":"array","items":{"type":"number"}}}}"#;
+
+/// An MCAP file being written.
+pub struct McapLog {
+    writer: mcap::Writer<BufWriter<File>>,
+    schemas: HashMap<&'static str, u16>,
+    channels: HashMap<String, u16>,
+    sequence: u32,
+}
+
+/// A `{sec, nsec}` timestamp.
+pub fn timestamp(t: f64) -> Value {
+    let t = t.max(0.0);
+    let sec = t.floor();
+    json!({"sec": sec as u64, "nsec": ((t - sec) * 1e9).round().min(999_999_999.0) as u64})
+}
+
+/// A pose as Foxglove's `{position, orientation}`.
+pub fn pose_json(p: &Isometry3<f64>) -> Value {
+    let t = p.translation.vector;
+    let q = p.rotation.coords;
+    json!({"position": {"x": t.x, "y": t.y, "z": t.z}, "orientation": {"x": q.x, "y": q.y, "z": q.z, "w": q.w}})
+}
+
+impl McapLog {
+    /// Creates (or truncates) the file.
+    pub fn create(path: &Path) -> Result<Self, String> {
+        let file = File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let writer = mcap::Writer::new(BufWriter::new(file))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Self {
+            writer,
+            schemas: HashMap::new(),
+            channels: HashMap::new(),
+            sequence: 0,
+        })
+    }
+
+    fn channel(
+        &mut self,
+        topic: &str,
+        schema_name: &'static str,
+        schema: &str,
+    ) -> Result<u16, String> {
+        if let Some(id) = self.channels.get(topic) {
+            return Ok(*id);
+        }
+        let schema_id = match self.schemas.get(schema_name) {
+            Some(id) => *id,
+            None => {
+                let id = self
+                    .writer
+                    .add_schema(schema_name, "jsonschema", schema.as_bytes())
+                    .map_err(|e| e.to_string())?;
+                self.schemas.insert(schema_name, id);
+                id
+            }
+        };
+        let id = self
+            .writer
+            .add_channel(schema_id, topic, "json", &BTreeMap::new())
+            .map_err(|e| e.to_string())?;
+        self.channels.insert(topic.to_string(), id);
+        Ok(id)
+    }
+
+    fn write(
+        &mut self,
+        topic: &str,
+        schema_name: &'static str,
+        schema: &str,
+        t: f64,
+        message: &Value,
+    ) -> Result<(), String> {
+        let channel_id = self.channel(topic, schema_name, schema)?;
+        let nanos = (t.max(0.0) * 1e9).round() as u64;
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time: nanos,
+            publish_time: nanos,
+        };
+        let data = serde_json::to_vec(message).map_err(|e| e.to_string())?;
+        self.writer
+            .write_to_known_channel(&header, &data)
+            .map_err(|e| e.to_string())
+    }
+
+    /// One `foxglove.FrameTransform` per child frame on topic `/tf`.
+    pub fn frame_transforms(
+        &mut self,
+        t: f64,
+        parent: &str,
+        children: &[(&str, Isometry3<f64>)],
+    ) -> Result<(), String> {
+        for (child, pose) in children {
+            let tr = pose.translation.vector;
+            let q = pose.rotation.coords;
+            let message = json!({
+                "timestamp": timestamp(t),
+                "parent_frame_id": parent,
+                "child_frame_id": child,
+                "translation": {"x": tr.x, "y": tr.y, "z": tr.z},
+                "rotation": {"x": q.x, "y": q.y, "z": q.z, "w": q.w},
+            });
+            self.write(
+                "/tf",
+                "foxglove.FrameTransform",
+                FRAME_TRANSFORM_SCHEMA,
+                t,
+                &message,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// A `rotcal.JointState` on `topic`.
+    pub fn joint_state(
+        &mut self,
+        topic: &str,
+        t: f64,
+        names: &[String],
+        position: &[f64],
+        velocity: &[f64],
+        effort: &[f64],
+    ) -> Result<(), String> {
+        let message = json!({
+            "timestamp": timestamp(t),
+            "name": names,
+            "position": position,
+            "velocity": velocity,
+            "effort": effort,
+        });
+        self.write(topic, "rotcal.JointState", JOINT_STATE_SCHEMA, t, &message)
+    }
+
+    /// A `foxglove.SceneUpdate` with the given entities on `topic`.
+    pub fn scene_update(
+        &mut self,
+        topic: &str,
+        t: f64,
+        entities: Vec<Value>,
+    ) -> Result<(), String> {
+        let message = json!({"deletions": [], "entities": entities});
+        self.write(
+            topic,
+            "foxglove.SceneUpdate",
+            SCENE_UPDATE_SCHEMA,
+            t,
+            &message,
+        )
+    }
+
+    /// Writes the summary and closes the file.
+    pub fn finish(mut self) -> Result<(), String> {
+        self.writer.finish().map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}
+
+/// Foxglove scene entities for a robot's collision geometry: one frame-locked entity per link
+/// (frame id = link name, so `/tf` moves it), boxes as cubes, spheres, cylinders, and capsules
+/// as a cylinder with two end spheres. Meshes are left out.
+pub fn robot_entities(robot: &rotcal_core::Robot, t: f64) -> Vec<Value> {
+    use rotcal_core::model::Shape;
+    let colour = json!({"r": 0.9, "g": 0.55, "b": 0.1, "a": 0.8});
+    let mut out = Vec::new();
+    for frame in robot.frames() {
+        let (mut cubes, mut spheres, mut cylinders) = (Vec::new(), Vec::new(), Vec::new());
+        for g in &frame.geometry.collision {
+            let pose = pose_json(&g.origin);
+            match &g.shape {
+                Shape::Box { size } => cubes.push(json!({"pose": pose, "size": {"x": size.x, "y": size.y, "z": size.z}, "color": colour})),
+                Shape::Sphere { radius } => {
+                    let d = 2.0 * radius;
+                    spheres.push(json!({"pose": pose, "size": {"x": d, "y": d, "z": d}, "color": colour}))
+                }
+                Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+                    let d = 2.0 * radius;
+                    cylinders.push(json!({"pose": pose, "size": {"x": d, "y": d, "z": length}, "bottom_scale": 1.0, "top_scale": 1.0, "color": colour}));
+                    if matches!(g.shape, Shape::Capsule { .. }) {
+                        for end in [-0.5 * length, 0.5 * length] {
+                            let cap = g.origin * nalgebra::Translation3::new(0.0, 0.0, end);
+                            spheres.push(json!({"pose": pose_json(&cap), "size": {"x": d, "y": d, "z": d}, "color": colour}));
+                        }
+                    }
+                }
+                Shape::Mesh { .. } => {}
+            }
+        }
+        if cubes.is_empty() && spheres.is_empty() && cylinders.is_empty() {
+            continue;
+        }
+        out.push(json!({
+            "timestamp": timestamp(t),
+            "frame_id": frame.name,
+            "id": format!("{}/{}", robot.name(), frame.name),
+            "lifetime": {"sec": 0, "nsec": 0},
+            "frame_locked": true,
+            "metadata": [],
+            "arrows": [], "cubes": cubes, "spheres": spheres, "cylinders": cylinders,
+            "lines": [], "triangles": [], "texts": [], "models": [],
+        }));
+    }
+    out
+}
