@@ -5,10 +5,10 @@
 //! are summed into the parent without any 6 x 6 change of frame.
 
 use super::friction::friction_torque;
-use super::spatial::{ArticulatedInertia, Motion};
+use super::spatial::ArticulatedInertia;
 use super::DynamicsData;
 use crate::error::{check_vector, CoreError, Result};
-use crate::model::{JointKind, Robot};
+use crate::model::Robot;
 
 /// Relative size (to the data's inertia scale) below which a joint-space articulated inertia
 /// counts as zero.
@@ -36,24 +36,9 @@ impl Robot {
 
         // Pass 1, root to leaves: world poses, motion subspaces, velocities,
         // velocity-product accelerations, inertias and bias forces.
-        for (i, j) in joints.iter().enumerate() {
-            let (parent_pose, parent_v) = match j.parent {
-                Some(p) => (data.world[p], data.v[p]),
-                None => (self.base_m, Motion::zero()),
-            };
-            let pose = parent_pose * data.x[i];
-            let z = pose.rotation.matrix().column(2).into_owned();
-            let s = match j.kind {
-                JointKind::Revolute => Motion {
-                    lin: pose.translation.vector.cross(&z),
-                    ang: z,
-                },
-                JointKind::Prismatic => Motion {
-                    lin: z,
-                    ang: nalgebra::Vector3::zeros(),
-                },
-            };
-            let sv = s.scaled(v[i]);
+        for (i, &vi_rate) in v.iter().enumerate().take(joints.len()) {
+            let (pose, s, parent_v) = self.world_joint(i, data);
+            let sv = s.scaled(vi_rate);
             let vi = parent_v + sv;
             let body = data.bodies[i].in_parent(&pose);
             data.world[i] = pose;

@@ -11,10 +11,9 @@
 
 use nalgebra::DMatrix;
 
-use super::spatial::Motion;
 use super::DynamicsData;
 use crate::error::{check_vector, Result};
-use crate::model::{JointKind, Robot};
+use crate::model::Robot;
 
 impl Robot {
     /// The Coriolis matrix `C(q, q̇)` (dof x dof, payload included): `C q̇` equals
@@ -31,24 +30,9 @@ impl Robot {
         self.check_dynamics_data(data)?;
         self.local_poses(q, data);
         let joints = self.joints();
-        for (i, j) in joints.iter().enumerate() {
-            let (parent_pose, parent_v) = match j.parent {
-                Some(p) => (data.world[p], data.v[p]),
-                None => (self.base_m, Motion::zero()),
-            };
-            let pose = parent_pose * data.x[i];
-            let z = pose.rotation.matrix().column(2).into_owned();
-            let s = match j.kind {
-                JointKind::Revolute => Motion {
-                    lin: pose.translation.vector.cross(&z),
-                    ang: z,
-                },
-                JointKind::Prismatic => Motion {
-                    lin: z,
-                    ang: nalgebra::Vector3::zeros(),
-                },
-            };
-            let vi = parent_v + s.scaled(v[i]);
+        for (i, &vi_rate) in v.iter().enumerate().take(joints.len()) {
+            let (pose, s, parent_v) = self.world_joint(i, data);
+            let vi = parent_v + s.scaled(vi_rate);
             let inertia = data.bodies[i].in_parent(&pose);
             let im = inertia.matrix();
             let momentum = inertia.apply(&vi);

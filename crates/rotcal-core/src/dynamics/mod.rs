@@ -32,7 +32,7 @@ pub(crate) mod spatial;
 use nalgebra::{DMatrix, IsometryMatrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::{CoreError, Result};
-use crate::model::{Inertia, Robot};
+use crate::model::{Inertia, JointKind, Robot};
 use spatial::{ArticulatedInertia, Force, Motion, RigidInertia};
 
 /// Standard gravity in the world frame, m/s².
@@ -251,6 +251,35 @@ impl Robot {
         for ((j, x), &qi) in self.joints().iter().zip(data.x.iter_mut()).zip(q) {
             *x = crate::kinematics::joint_motion(j.placement, j.kind, qi);
         }
+    }
+
+    /// World pose of joint `i`, its motion subspace (world-frame spatial coordinates) and its
+    /// parent's spatial velocity, from `data.x[i]` and the parent's entries of `data.world` and
+    /// `data.v` (so joints must be visited root first).
+    #[inline(always)]
+    pub(crate) fn world_joint(
+        &self,
+        i: usize,
+        data: &DynamicsData,
+    ) -> (IsometryMatrix3<f64>, Motion, Motion) {
+        let j = &self.joints()[i];
+        let (parent_pose, parent_v) = match j.parent {
+            Some(p) => (data.world[p], data.v[p]),
+            None => (self.base_m, Motion::zero()),
+        };
+        let pose = parent_pose * data.x[i];
+        let z = pose.rotation.matrix().column(2).into_owned();
+        let s = match j.kind {
+            JointKind::Revolute => Motion {
+                lin: pose.translation.vector.cross(&z),
+                ang: z,
+            },
+            JointKind::Prismatic => Motion {
+                lin: z,
+                ang: Vector3::zeros(),
+            },
+        };
+        (pose, s, parent_v)
     }
 
     /// Gravity in the root link frame, as the spatial acceleration of the root that replaces
