@@ -345,13 +345,21 @@ fn angle(
 
 impl PoseFile {
     fn to_isometry(&self, what: &str) -> Result<Isometry3<f64>, String> {
-        let r = match (self.rpy, self.rpy_deg) {
-            (Some(_), Some(_)) => return Err(format!("{what}: give rpy or rpy_deg, not both")),
-            (Some(r), None) => r,
-            (None, Some(d)) => d.map(f64::to_radians),
-            (None, None) => [0.0; 3],
-        };
-        pose(self.xyz, r)
+        pose(self.xyz, rpy_radians(self.rpy, self.rpy_deg, what)?)
+    }
+}
+
+/// Roll-pitch-yaw in radians from a radian or a degree field (not both; zero when absent).
+fn rpy_radians(
+    rad: Option<[f64; 3]>,
+    deg: Option<[f64; 3]>,
+    what: &str,
+) -> Result<[f64; 3], String> {
+    match (rad, deg) {
+        (Some(_), Some(_)) => Err(format!("{what}: give rpy or rpy_deg, not both")),
+        (Some(r), None) => Ok(r),
+        (None, Some(d)) => Ok(d.map(f64::to_radians)),
+        (None, None) => Ok([0.0; 3]),
     }
 }
 
@@ -410,15 +418,9 @@ impl ShapeFile {
                 ))
             }
         };
-        let r = match (self.rpy, self.rpy_deg) {
-            (Some(_), Some(_)) => return Err(format!("{what}: give rpy or rpy_deg, not both")),
-            (Some(r), None) => r,
-            (None, Some(d)) => d.map(f64::to_radians),
-            (None, None) => [0.0; 3],
-        };
         Ok(Geometry {
             name: None,
-            origin: pose(self.xyz, r)?,
+            origin: pose(self.xyz, rpy_radians(self.rpy, self.rpy_deg, what)?)?,
             shape,
         })
     }
