@@ -1,6 +1,20 @@
 //! # rotcal-calib
 //!
-//! Measurement for rotcal: cameras, nine-point, TCP and hand-eye calibration, point-cloud pose
-//! estimation and multi-station alignment. Being built: nothing is public yet (see the project
-//! issues).
+//! Measurement for rotcal: cameras, calibration solvers and (to come) point-cloud pose
+//! estimation and multi-station alignment.
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`camera`] | pinhole camera with Brown–Conrady distortion; project, unproject, depth image → points; the paper's camera presets |
+//! | [`nine_point`] | nine-point calibration (§3.1.1) for N points: similarity, affine and homography pixel → robot maps, residuals, inverse, RANSAC / Huber |
+//! | [`error`] | the crate's error type [`CalibError`] |
+//!
+//! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
+//! seed. Bad or degenerate input returns a [`CalibError`] that names the problem.
 #![warn(missing_docs)]
+
+pub mod camera;
+pub mod error;
+pub mod nine_point;
+
+pub use error::{CalibError, Result};

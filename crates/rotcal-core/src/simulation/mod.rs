@@ -10,6 +10,6 @@ mod trajectory;
 
 pub use closed_loop::{simulate, SimulationOptions, SimulationResult};
 pub use integrators::{Integrator, Stepper, DEFAULT_STEP};
-pub use noise::SensorNoise;
+pub use noise::{Gaussian, SensorNoise};
 pub use summary::{TrackingComparison, TrackingSummary};
 pub use trajectory::JointTrajectory;

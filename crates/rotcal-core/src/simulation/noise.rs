@@ -19,12 +19,13 @@ pub struct SensorNoise {
 
 /// A seeded generator of standard normal samples (Box–Muller on ChaCha8).
 #[derive(Debug, Clone)]
-pub(crate) struct Gaussian {
+pub struct Gaussian {
     rng: ChaCha8Rng,
     spare: Option<f64>,
 }
 
 impl Gaussian {
+    /// A generator seeded with `seed`.
     pub fn new(seed: u64) -> Self {
         Self {
             rng: ChaCha8Rng::seed_from_u64(seed),
