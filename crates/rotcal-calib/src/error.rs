@@ -77,3 +77,15 @@ pub(crate) fn check_finite(what: &'static str, values: &[f64], stride: usize) ->
         None => Ok(()),
     }
 }
+
+/// Checks that a pose list has finite entries.
+pub(crate) fn check_poses(what: &'static str, poses: &[nalgebra::Isometry3<f64>]) -> Result<()> {
+    for (i, p) in poses.iter().enumerate() {
+        let t = p.translation.vector;
+        let q = p.rotation.coords;
+        if t.iter().chain(q.iter()).any(|v| !v.is_finite()) {
+            return Err(CalibError::NonFinite { what, index: i });
+        }
+    }
+    Ok(())
+}

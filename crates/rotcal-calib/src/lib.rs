@@ -7,6 +7,9 @@
 //! |---|---|
 //! | [`camera`] | pinhole camera with Brown–Conrady distortion; project, unproject, depth image → points; the paper's camera presets |
 //! | [`nine_point`] | nine-point calibration (§3.1.1) for N points: similarity, affine and homography pixel → robot maps, residuals, inverse, RANSAC / Huber |
+//! | [`mdh`] | a revolute modified-D-H arm with its parameters as numbers (to change and differentiate them) |
+//! | [`tcp`] | tool length: the corrected closed form for d6 (eq. 35) and least-squares pivot calibration |
+//! | [`improved_nine_point`] | the improved nine-point method (§3.1.2): refit with the calibrated tool; simulation of a tool-length error on an arm |
 //! | [`error`] | the crate's error type [`CalibError`] |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
@@ -15,6 +18,9 @@
 
 pub mod camera;
 pub mod error;
+pub mod improved_nine_point;
+pub mod mdh;
 pub mod nine_point;
+pub mod tcp;
 
 pub use error::{CalibError, Result};

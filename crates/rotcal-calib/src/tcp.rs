@@ -1,0 +1,313 @@
+//! Tool length and TCP calibration (paper §3.1.2): the closed form for d6 (eq. 35, corrected)
+//! and the general least-squares pivot calibration.
+//!
+//! # The closed form for d6, derived for modified D-H
+//!
+//! The paper multiplies `⁰T₆ = ⁰T₁ ¹T₂ ²T₃ ³T₄ ⁴T₅ ⁵T₆` by `[⁰T₁]⁻¹` on the left and `[⁵T₆]⁻¹` on
+//! the right (eq. 33) and equates the (2,4) elements (eq. 34). For a modified-D-H arm of the
+//! paper's Table 1 type (rotcal6) the elements are:
+//!
+//! * Right side: `⁵T₆ = RotX(α₅) RotZ(θ₆) TransZ(d₆)` (a₅ = 0), so the frame-5 origin is
+//!   `o₅ = p − d₆ a`, with `p` the TCP (tool tip on the z₆ axis, d₆ its distance from the wrist
+//!   centre) and `a` the z₆ axis (`a_x, a_y, a_z` of eq. 2; it does not depend on d₆). With
+//!   `⁰T₁ = RotZ(θ₁) TransZ(d₁)` (a₀ = α₀ = 0) the (2,4) element of the left side is the y₁
+//!   coordinate of o₅: `y₁ = −s₁ x + c₁ y`, i.e.
+//!   `c₁ p_y − s₁ p_x − d₆ (c₁ a_y − s₁ a_x)`.
+//! * Left side of eq. 33's equality, `¹T₂ ²T₃ ³T₄ ⁴T₅`: the y₁ coordinate of o₅ built link by
+//!   link. With α₁ = ∓90° the axis z₂ is `±y₁` (its y₁ component is `σ = −sin α₁`); α₂ = 0
+//!   keeps z₃ ∥ z₂; every `a` step runs along an x axis, which is perpendicular to z₂ for
+//!   links 2 and 3; α₃ = ±90° turns z₄ perpendicular to z₃, and a₄ = d₅ = 0. Only d₂ and d₃
+//!   move along y₁: the element is `σ (d₂ + d₃)` whatever θ₂ … θ₅ are.
+//!
+//! Hence the corrected eq. (34) and (35):
+//!
+//! ```text
+//! c₁ p_y − s₁ p_x − d₆ (c₁ a_y − s₁ a_x) = σ (d₂ + d₃)
+//! d₆ = (c₁ p_y − s₁ p_x − σ (d₂ + d₃)) / (c₁ a_y − s₁ a_x)
+//! ```
+//!
+//! The paper prints the denominator as `a_y c₁ + a_x s₁`: that is not the y₁ component of `a`
+//! (its own numerator projects `p` with `−s₁`), so its sign of the `a_x s₁` term is wrong; its
+//! right side `d₃` is the PUMA name of the offset (for rotcal6 σ (d₂ + d₃) = 0). The
+//! denominator is the component of the tool axis normal to the arm plane: a tool pointing
+//! within the arm plane (e.g. straight down with θ₄ = 0) does not reveal d₆ through this
+//! equation, so the touches must tilt the tool sideways. [`d6_closed_form`] combines several
+//! touches in the least-squares sense, `d₆ = Σ nᵢ mᵢ / Σ mᵢ²`.
+//!
+//! # Pivot calibration
+//!
+//! The TCP is touched to one fixed point `p` from N >= 4 flange poses `(Rᵢ, pᵢ)`:
+//! `Rᵢ t + pᵢ = p` for the tool offset `t` (flange frame), i.e. the stacked system
+//! `[Rᵢ  −I] (t; p) = −pᵢ`, solved by SVD; see [`pivot_calibration`].
+
+use nalgebra::{DMatrix, DVector, Isometry3, Point3, Vector3};
+
+use crate::error::{CalibError, Result};
+use crate::mdh::MdhArm;
+
+/// Structural tolerance of [`d6_closed_form`]'s checks on the D-H table.
+const STRUCTURE_TOL: f64 = 1e-12;
+
+/// One touch for [`d6_closed_form`]: joint values and the tip position they reach.
+#[derive(Debug, Clone, PartialEq)]
+pub struct D6Touch {
+    /// Measured joint values (six).
+    pub q: Vec<f64>,
+    /// The known tool-tip position in the world frame (e.g. a measured calibration-rod tip).
+    pub tip: Point3<f64>,
+}
+
+/// Result of [`d6_closed_form`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct D6Estimate {
+    /// Distance from the wrist centre (frame-5 origin) to the tool tip along z₆, m: d₆ of the
+    /// paper "after installing the end effector".
+    pub d6: f64,
+    /// Per-touch residual of the corrected eq. (34), m.
+    pub residuals: Vec<f64>,
+    /// Per-touch denominator `c₁ a_y − s₁ a_x` (the tool-axis component normal to the arm plane).
+    pub sensitivity: Vec<f64>,
+}
+
+/// The corrected closed form of eq. (35) (see the module docs) for arms of the paper's Table 1
+/// structure; least squares over all touches. The arm's own d₆ and tool are not used (only the
+/// joint angles, θ₁ and the z₆ axis enter), so the nominal model serves.
+///
+/// Errors: a table of another structure, no touches, non-finite values, or touches whose tool
+/// axes all lie within 0.06° of the arm plane (denominators below 1e-3).
+pub fn d6_closed_form(arm: &MdhArm, touches: &[D6Touch]) -> Result<D6Estimate> {
+    const WHAT: &str = "closed-form d6";
+    let r = &arm.rows;
+    if r.len() != 6 {
+        return Err(CalibError::InvalidArgument(format!(
+            "{WHAT} needs a six-joint arm, got {} joints",
+            r.len()
+        )));
+    }
+    let right = |x: f64| (x.abs() - std::f64::consts::FRAC_PI_2).abs() < STRUCTURE_TOL;
+    let zero = |x: f64| x.abs() < STRUCTURE_TOL;
+    let checks = [
+        (zero(r[0].a) && zero(r[0].alpha), "a0 = alpha0 = 0"),
+        (right(r[1].alpha), "alpha1 = ±90°"),
+        (zero(r[2].alpha), "alpha2 = 0 (axes 2 and 3 parallel)"),
+        (right(r[3].alpha), "alpha3 = ±90°"),
+        (
+            zero(r[4].a) && zero(r[4].d) && right(r[4].alpha),
+            "a4 = d5 = 0, alpha4 = ±90°",
+        ),
+        (zero(r[5].a) && right(r[5].alpha), "a5 = 0, alpha5 = ±90°"),
+    ];
+    if let Some((_, rule)) = checks.iter().find(|(ok, _)| !ok) {
+        return Err(CalibError::InvalidArgument(format!(
+            "{WHAT} applies to arms of the paper's Table 1 structure; this one breaks {rule}"
+        )));
+    }
+    if touches.is_empty() {
+        return Err(CalibError::TooFew {
+            what: WHAT,
+            unit: "touches",
+            needed: 1,
+            got: 0,
+        });
+    }
+    let sigma = -r[1].alpha.sin();
+    let rhs = sigma * (r[1].d + r[2].d);
+    let base_inv = arm.base.inverse();
+    let mut frames = Vec::with_capacity(7);
+    let (mut num, mut den) = (Vec::new(), Vec::new());
+    for (i, t) in touches.iter().enumerate() {
+        crate::error::check_finite("touch tip", t.tip.coords.as_slice(), 3).map_err(|_| {
+            CalibError::NonFinite {
+                what: "touch tip",
+                index: i,
+            }
+        })?;
+        arm.frames_into(&t.q, &mut frames)?;
+        // Everything in link_0 coordinates.
+        let p = base_inv * t.tip;
+        let a = base_inv.rotation * (frames[6].rotation * Vector3::z());
+        let (s1, c1) = (r[0].theta_offset + t.q[0]).sin_cos();
+        num.push(c1 * p.y - s1 * p.x - rhs);
+        den.push(c1 * a.y - s1 * a.x);
+    }
+    let mm: f64 = den.iter().map(|m| m * m).sum();
+    if mm < 1e-6 * den.len() as f64 {
+        return Err(CalibError::Degenerate {
+            what: WHAT,
+            reason: "the tool axis lies in the arm plane in every touch; tilt the tool sideways"
+                .into(),
+        });
+    }
+    let d6 = num.iter().zip(&den).map(|(n, m)| n * m).sum::<f64>() / mm;
+    Ok(D6Estimate {
+        d6,
+        residuals: num.iter().zip(&den).map(|(n, m)| n - d6 * m).collect(),
+        sensitivity: den,
+    })
+}
+
+/// Settings of [`pivot_calibration`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PivotOptions {
+    /// Below this spread of flange orientations (largest pairwise rotation angle, rad) the
+    /// calibration is refused (default 5°).
+    pub min_rotation_spread: f64,
+    /// Below this spread a [`PivotWarning::SmallRotationSpread`] is attached (default 30°).
+    pub warn_rotation_spread: f64,
+    /// Above this condition number of the stacked system a [`PivotWarning::IllConditioned`]
+    /// is attached (default 1e3).
+    pub warn_condition: f64,
+}
+
+impl Default for PivotOptions {
+    fn default() -> Self {
+        Self {
+            min_rotation_spread: 5f64.to_radians(),
+            warn_rotation_spread: 30f64.to_radians(),
+            warn_condition: 1e3,
+        }
+    }
+}
+
+/// Conditions that weaken a pivot calibration without invalidating it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PivotWarning {
+    /// The flange orientations are close together: the estimates are noise sensitive.
+    SmallRotationSpread {
+        /// The spread found, rad.
+        spread: f64,
+    },
+    /// The stacked system is badly conditioned (rotations nearly about one axis).
+    IllConditioned {
+        /// Its condition number.
+        condition: f64,
+    },
+}
+
+/// Result of [`pivot_calibration`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PivotResult {
+    /// TCP offset in the flange frame, m.
+    pub tool_offset: Vector3<f64>,
+    /// The fixed point in the world (base) frame, m.
+    pub pivot_point: Point3<f64>,
+    /// Per pose `|Rᵢ t + pᵢ − p|`, m.
+    pub residuals: Vec<f64>,
+    /// RMS of the residuals.
+    pub rms: f64,
+    /// Ratio of the largest to the smallest singular value of `[Rᵢ  −I]`.
+    pub condition_number: f64,
+    /// Standard deviations of the tool offset components, from the residual variance and
+    /// `(AᵀA)⁻¹`, m.
+    pub tool_offset_std: Vector3<f64>,
+    /// Standard deviations of the pivot point components, m.
+    pub pivot_point_std: Vector3<f64>,
+    /// Largest pairwise rotation angle between the flange poses, rad.
+    pub rotation_spread: f64,
+    /// What weakens the result.
+    pub warnings: Vec<PivotWarning>,
+}
+
+/// Least-squares pivot calibration from N >= 4 flange poses (world ← flange) that all touch
+/// one fixed point with the TCP.
+///
+/// Errors: fewer than four poses, non-finite poses, a rotation spread below
+/// `options.min_rotation_spread`, or rotations about a single axis (the offset along it is
+/// then unobservable: rank 5).
+pub fn pivot_calibration(
+    flange_poses: &[Isometry3<f64>],
+    options: &PivotOptions,
+) -> Result<PivotResult> {
+    const WHAT: &str = "pivot calibration";
+    let n = flange_poses.len();
+    if n < 4 {
+        return Err(CalibError::TooFew {
+            what: WHAT,
+            unit: "poses",
+            needed: 4,
+            got: n,
+        });
+    }
+    crate::error::check_poses("flange pose", flange_poses)?;
+    let spread = rotation_spread(flange_poses);
+    if spread < options.min_rotation_spread {
+        return Err(CalibError::Degenerate {
+            what: WHAT,
+            reason: format!(
+                "the poses are too similar: rotation spread {:.2}° < {:.2}°",
+                spread.to_degrees(),
+                options.min_rotation_spread.to_degrees()
+            ),
+        });
+    }
+    let mut a = DMatrix::zeros(3 * n, 6);
+    let mut b = DVector::zeros(3 * n);
+    for (i, pose) in flange_poses.iter().enumerate() {
+        let r = pose.rotation.to_rotation_matrix();
+        let p = pose.translation.vector;
+        for row in 0..3 {
+            for col in 0..3 {
+                a[(3 * i + row, col)] = r[(row, col)];
+            }
+            a[(3 * i + row, 3 + row)] = -1.0;
+            b[3 * i + row] = -p[row];
+        }
+    }
+    let svd = a.clone().svd(true, true);
+    let s = &svd.singular_values;
+    let (smax, smin) = (s.max(), s.min());
+    if smin.is_nan() || smin <= 1e-10 * smax {
+        return Err(CalibError::Degenerate {
+            what: WHAT,
+            reason: "all rotations share one axis: the offset along it is unobservable".into(),
+        });
+    }
+    let x = svd.solve(&b, 0.0).map_err(|e| CalibError::Degenerate {
+        what: WHAT,
+        reason: e.to_string(),
+    })?;
+    let res = &a * &x - &b;
+    let residuals: Vec<f64> = (0..n).map(|i| res.fixed_rows::<3>(3 * i).norm()).collect();
+    let sse = res.norm_squared();
+    let sigma2 = sse / (3 * n - 6) as f64;
+    // (AᵀA)⁻¹ = V S⁻² Vᵀ
+    let v_t = svd.v_t.as_ref().ok_or_else(|| CalibError::Degenerate {
+        what: WHAT,
+        reason: "SVD failed".into(),
+    })?;
+    let mut std = [0.0; 6];
+    for (k, sd) in std.iter_mut().enumerate() {
+        let var: f64 = (0..6).map(|j| (v_t[(j, k)] / s[j]).powi(2)).sum();
+        *sd = (sigma2 * var).sqrt();
+    }
+    let condition = smax / smin;
+    let mut warnings = Vec::new();
+    if spread < options.warn_rotation_spread {
+        warnings.push(PivotWarning::SmallRotationSpread { spread });
+    }
+    if condition > options.warn_condition {
+        warnings.push(PivotWarning::IllConditioned { condition });
+    }
+    Ok(PivotResult {
+        tool_offset: Vector3::new(x[0], x[1], x[2]),
+        pivot_point: Point3::new(x[3], x[4], x[5]),
+        rms: (sse / n as f64).sqrt(),
+        residuals,
+        condition_number: condition,
+        tool_offset_std: Vector3::new(std[0], std[1], std[2]),
+        pivot_point_std: Vector3::new(std[3], std[4], std[5]),
+        rotation_spread: spread,
+        warnings,
+    })
+}
+
+/// Largest pairwise rotation angle between the poses.
+fn rotation_spread(poses: &[Isometry3<f64>]) -> f64 {
+    let mut best: f64 = 0.0;
+    for (i, a) in poses.iter().enumerate() {
+        for b in &poses[i + 1..] {
+            best = best.max(a.rotation.angle_to(&b.rotation));
+        }
+    }
+    best
+}
