@@ -10,6 +10,7 @@
 //! | [`mdh`] | a revolute modified-D-H arm with its parameters as numbers (to change and differentiate them) |
 //! | [`tcp`] | tool length: the corrected closed form for d6 (eq. 35) and least-squares pivot calibration |
 //! | [`improved_nine_point`] | the improved nine-point method (§3.1.2): refit with the calibrated tool; simulation of a tool-length error on an arm |
+//! | [`hand_eye`] | hand–eye `AX = XB` (eye-in-hand, eye-to-hand): Tsai–Lenz, Park–Martin, Daniilidis, Gauss–Newton refinement on SE(3) |
 //! | [`error`] | the crate's error type [`CalibError`] |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
@@ -18,6 +19,7 @@
 
 pub mod camera;
 pub mod error;
+pub mod hand_eye;
 pub mod improved_nine_point;
 pub mod mdh;
 pub mod nine_point;

@@ -1,0 +1,185 @@
+//! The closed-form `AX = XB` solvers.
+
+use nalgebra::{
+    Isometry3, Matrix3, Quaternion, SMatrix, SymmetricEigen, Translation3, UnitQuaternion, Vector3,
+    Vector4,
+};
+use rotcal_core::math::skew;
+
+use super::Motion;
+use crate::error::{CalibError, Result};
+
+const WHAT: &str = "hand-eye calibration";
+
+fn degenerate(reason: &str) -> CalibError {
+    CalibError::Degenerate {
+        what: WHAT,
+        reason: reason.into(),
+    }
+}
+
+/// Least-squares translation for a known rotation: `(R_A − I) t = R t_B − t_A`.
+fn translation(motions: &[Motion], r: &UnitQuaternion<f64>) -> Result<Vector3<f64>> {
+    let mut n = Matrix3::zeros();
+    let mut rhs = Vector3::zeros();
+    for m in motions {
+        let ra = m.a.rotation.to_rotation_matrix().into_inner() - Matrix3::identity();
+        let b = r * m.b.translation.vector - m.a.translation.vector;
+        n += ra.transpose() * ra;
+        rhs += ra.transpose() * b;
+    }
+    n.cholesky()
+        .map(|c| c.solve(&rhs))
+        .ok_or_else(|| degenerate("the translation is undetermined (parallel rotation axes)"))
+}
+
+fn with_translation(motions: &[Motion], r: UnitQuaternion<f64>) -> Result<Isometry3<f64>> {
+    let t = translation(motions, &r)?;
+    Ok(Isometry3::from_parts(Translation3::from(t), r))
+}
+
+/// Tsai–Lenz: with `P = 2 sin(θ/2) n`, `[P_A + P_B]× c = P_B − P_A` for
+/// `c = tan(θ_X/2) n_X` (Cayley's relation between `P_A = R_X P_B` and `P_B`).
+pub(super) fn tsai_lenz(motions: &[Motion]) -> Result<Isometry3<f64>> {
+    let mut n = Matrix3::zeros();
+    let mut rhs = Vector3::zeros();
+    for m in motions {
+        let pa = modified_rodrigues(&m.a.rotation);
+        let pb = modified_rodrigues(&m.b.rotation);
+        let s = skew(&(pa + pb));
+        n += s.transpose() * s;
+        rhs += s.transpose() * (pb - pa);
+    }
+    let c = n
+        .cholesky()
+        .map(|ch| ch.solve(&rhs))
+        .ok_or_else(|| degenerate("the rotation is undetermined (parallel rotation axes)"))?;
+    let norm = c.norm();
+    let r = if norm > 0.0 {
+        UnitQuaternion::from_scaled_axis(c * (2.0 * norm.atan() / norm))
+    } else {
+        UnitQuaternion::identity()
+    };
+    with_translation(motions, r)
+}
+
+/// `2 sin(θ/2) n` of a rotation (the vector part of its quaternion, doubled, w >= 0).
+fn modified_rodrigues(q: &UnitQuaternion<f64>) -> Vector3<f64> {
+    let v = q.imag() * 2.0;
+    if q.w < 0.0 {
+        -v
+    } else {
+        v
+    }
+}
+
+/// Park–Martin: `R_X = (MᵀM)^(-1/2) Mᵀ` with `M = Σ β αᵀ` (α, β the rotation vectors of A
+/// and B), computed as the orthogonal Procrustes solution `V Uᵀ` of `M = U Σ Vᵀ`.
+pub(super) fn park_martin(motions: &[Motion]) -> Result<Isometry3<f64>> {
+    let mut m = Matrix3::zeros();
+    for mo in motions {
+        let alpha = mo.a.rotation.scaled_axis();
+        let beta = mo.b.rotation.scaled_axis();
+        m += beta * alpha.transpose();
+    }
+    let svd = m.svd(true, true);
+    let (u, vt) = match (svd.u, svd.v_t) {
+        (Some(u), Some(vt)) => (u, vt),
+        _ => return Err(degenerate("SVD failed")),
+    };
+    let v = vt.transpose();
+    let d = (v * u.transpose()).determinant().signum();
+    let r = v * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose();
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(r);
+    with_translation(motions, UnitQuaternion::from_rotation_matrix(&rot))
+}
+
+/// Daniilidis: for unit dual quaternions `a = q_A + ε q'_A`, `b`, the unknown `x = q + ε q'`
+/// satisfies (with equal scalar parts of a and b) `(a − b) q₀ + [a + b]× q = 0` and
+/// `(a' − b') q₀ + [a' + b']× q + (a − b) q'₀ + [a + b]× q' = 0` (vector parts). The stacked
+/// 6 x 8 blocks have a two-dimensional null space `λ₁ v₁ + λ₂ v₂`; the unit conditions
+/// `|q| = 1`, `q · q' = 0` fix λ.
+pub(super) fn daniilidis(motions: &[Motion]) -> Result<Isometry3<f64>> {
+    let mut tt = SMatrix::<f64, 8, 8>::zeros();
+    for m in motions {
+        let qa = m.a.rotation.into_inner();
+        let mut qb = m.b.rotation.into_inner();
+        if qa.w * qb.w < 0.0 {
+            qb = -qb;
+        }
+        let ta = Quaternion::from_imag(m.a.translation.vector);
+        let tb = Quaternion::from_imag(m.b.translation.vector);
+        let da = ta * qa * 0.5;
+        let db = tb * qb * 0.5;
+        let (a, b) = (qa.imag(), qb.imag());
+        let (ad, bd) = (da.imag(), db.imag());
+        let mut s = SMatrix::<f64, 6, 8>::zeros();
+        s.fixed_view_mut::<3, 1>(0, 0).copy_from(&(a - b));
+        s.fixed_view_mut::<3, 3>(0, 1).copy_from(&skew(&(a + b)));
+        s.fixed_view_mut::<3, 1>(3, 0).copy_from(&(ad - bd));
+        s.fixed_view_mut::<3, 3>(3, 1).copy_from(&skew(&(ad + bd)));
+        s.fixed_view_mut::<3, 1>(3, 4).copy_from(&(a - b));
+        s.fixed_view_mut::<3, 3>(3, 5).copy_from(&skew(&(a + b)));
+        tt += s.transpose() * s;
+    }
+    let eig = SymmetricEigen::new(tt);
+    let mut order: Vec<usize> = (0..8).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let scale = eig.eigenvalues.max().max(f64::MIN_POSITIVE);
+    if eig.eigenvalues[order[2]] <= 1e-12 * scale {
+        return Err(degenerate(
+            "the dual-quaternion system has more than a 2-D null space",
+        ));
+    }
+    let v1 = eig.eigenvectors.column(order[0]).into_owned();
+    let v2 = eig.eigenvectors.column(order[1]).into_owned();
+    let (u1, w1) = (
+        v1.fixed_rows::<4>(0).into_owned(),
+        v1.fixed_rows::<4>(4).into_owned(),
+    );
+    let (u2, w2) = (
+        v2.fixed_rows::<4>(0).into_owned(),
+        v2.fixed_rows::<4>(4).into_owned(),
+    );
+    // q · q' = 0: (λ₁, λ₂) Q (λ₁, λ₂)ᵀ = 0 with Q symmetric 2 x 2.
+    let qa = u1.dot(&w1);
+    let qb = 0.5 * (u1.dot(&w2) + u2.dot(&w1));
+    let qc = u2.dot(&w2);
+    let sym = nalgebra::Matrix2::new(qa, qb, qb, qc);
+    let e = SymmetricEigen::new(sym);
+    let (mu1, mu2) = (e.eigenvalues[0], e.eigenvalues[1]);
+    let (e1, e2) = (
+        e.eigenvectors.column(0).into_owned(),
+        e.eigenvectors.column(1).into_owned(),
+    );
+    let candidates: Vec<nalgebra::Vector2<f64>> = if mu1 * mu2 < 0.0 {
+        // μ₁ x² + μ₂ y² = 0 in the eigenbasis.
+        let r = (-mu1 / mu2).abs().sqrt();
+        vec![e1 + e2 * r, e1 - e2 * r]
+    } else if mu1.abs() < mu2.abs() {
+        vec![e1]
+    } else {
+        vec![e2]
+    };
+    let mut best: Option<(f64, Vector4<f64>, Vector4<f64>)> = None;
+    for l in candidates {
+        let q = u1 * l[0] + u2 * l[1];
+        let qd = w1 * l[0] + w2 * l[1];
+        let norm = q.norm();
+        if best.as_ref().is_none_or(|(n, _, _)| norm > *n) {
+            best = Some((norm, q, qd));
+        }
+    }
+    let (norm, q, qd) = best.ok_or_else(|| degenerate("no unit dual quaternion"))?;
+    if norm <= 1e-12 {
+        return Err(degenerate("no unit dual quaternion"));
+    }
+    let (q, qd) = (q / norm, qd / norm);
+    let real = Quaternion::new(q[0], q[1], q[2], q[3]);
+    let dual = Quaternion::new(qd[0], qd[1], qd[2], qd[3]);
+    let t = (dual * real.conjugate() * 2.0).imag();
+    Ok(Isometry3::from_parts(
+        Translation3::from(t),
+        UnitQuaternion::new_normalize(real),
+    ))
+}
