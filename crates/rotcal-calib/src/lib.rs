@@ -11,6 +11,7 @@
 //! | [`tcp`] | tool length: the corrected closed form for d6 (eq. 35) and least-squares pivot calibration |
 //! | [`improved_nine_point`] | the improved nine-point method (§3.1.2): refit with the calibrated tool; simulation of a tool-length error on an arm |
 //! | [`hand_eye`] | hand–eye `AX = XB` (eye-in-hand, eye-to-hand): Tsai–Lenz, Park–Martin, Daniilidis, Gauss–Newton refinement on SE(3) |
+//! | [`identification`] | kinematic parameter identification (Levenberg–Marquardt on modified D-H, base, tool) with an identifiability report |
 //! | [`error`] | the crate's error type [`CalibError`] |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
@@ -20,6 +21,7 @@
 pub mod camera;
 pub mod error;
 pub mod hand_eye;
+pub mod identification;
 pub mod improved_nine_point;
 pub mod mdh;
 pub mod nine_point;

@@ -1,0 +1,419 @@
+//! Kinematic parameter identification from measured TCP positions (laser-tracker style):
+//! Levenberg–Marquardt on the modified-D-H parameters, the base pose and the tool offset, with
+//! an identifiability report.
+//!
+//! Model: `p(q) = B · T₁(q₁) ··· Tₙ(qₙ) · t` ([`MdhArm`]), with B the base pose (tracker ←
+//! link_0) and t the TCP offset in the flange frame (the translation of the arm's tool). The
+//! parameters are, per joint i, `a_{i-1}, alpha_{i-1}, d_i, theta_i`, then six base
+//! increments and three tool components ([`Parameter`]).
+//!
+//! Position Jacobian columns (world frame, p the TCP, oₖ and xₖ, zₖ origin and axes of frame
+//! k): `∂p/∂alpha_{i-1} = x_{i-1} × (p − o_{i-1})`, `∂p/∂a_{i-1} = x_{i-1}`,
+//! `∂p/∂theta_i = z_i × (p − o_i)`, `∂p/∂d_i = z_i`; base increments `(ρ, φ)` on the right of
+//! B: `R_B` and `−R_B [p₀]×`; tool: `R_flange`.
+//!
+//! Not every parameter is identifiable: with the base free, joint 1's `a₀, alpha₀, d₁, theta₁`
+//! merge with the base; d₆ merges with the tool z offset and theta₆ with the tool x/y offset;
+//! with axes 2 and 3 parallel, d₂ and d₃ move along the same line; with the TCP on axis 6,
+//! theta₆ has no effect and a₅, alpha₅ act like theta₅, d₅. [`identifiability`] finds
+//! these from the column-scaled identification Jacobian (Gram–Schmidt in the order base,
+//! tool, joints; a column that adds less than `rank_tolerance` of new direction is fixed at
+//! its nominal value and reported with the parameters it merges with).
+
+use std::fmt;
+
+use nalgebra::{DMatrix, DVector, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rotcal_core::math::skew;
+
+use crate::error::{CalibError, Result};
+use crate::mdh::MdhArm;
+
+/// One identification parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Parameter {
+    /// `a_{i-1}` of row `i` (index `i - 1`).
+    A(usize),
+    /// `alpha_{i-1}` of row `i`.
+    Alpha(usize),
+    /// `d_i` of row `i`.
+    D(usize),
+    /// theta offset of row `i`.
+    Theta(usize),
+    /// Base translation increment along axis 0..3 (link_0 frame).
+    BaseTranslation(usize),
+    /// Base rotation increment about axis 0..3 (link_0 frame).
+    BaseRotation(usize),
+    /// Tool offset component 0..3 (flange frame).
+    Tool(usize),
+}
+
+impl fmt::Display for Parameter {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        const AX: [&str; 3] = ["x", "y", "z"];
+        match *self {
+            Parameter::A(k) => write!(f, "a{k}"),
+            Parameter::Alpha(k) => write!(f, "alpha{k}"),
+            Parameter::D(k) => write!(f, "d{}", k + 1),
+            Parameter::Theta(k) => write!(f, "theta{}", k + 1),
+            Parameter::BaseTranslation(a) => write!(f, "base {}", AX[a]),
+            Parameter::BaseRotation(a) => write!(f, "base r{}", AX[a]),
+            Parameter::Tool(a) => write!(f, "tool {}", AX[a]),
+        }
+    }
+}
+
+/// All parameters of an n-joint arm in elimination order: base, tool, then joints.
+fn all_parameters(n: usize) -> Vec<Parameter> {
+    let mut v: Vec<Parameter> = (0..3)
+        .map(Parameter::BaseTranslation)
+        .chain((0..3).map(Parameter::BaseRotation))
+        .chain((0..3).map(Parameter::Tool))
+        .collect();
+    for k in 0..n {
+        v.extend([
+            Parameter::A(k),
+            Parameter::Alpha(k),
+            Parameter::D(k),
+            Parameter::Theta(k),
+        ]);
+    }
+    v
+}
+
+/// One measurement: joint values and the measured TCP position (tracker frame, m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measurement {
+    /// Joint values.
+    pub q: Vec<f64>,
+    /// Measured TCP position.
+    pub position: Point3<f64>,
+}
+
+/// A parameter fixed at its nominal value because the data cannot tell it apart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FixedParameter {
+    /// The parameter.
+    pub parameter: Parameter,
+    /// The estimated parameters whose combination reproduces its effect (empty: the
+    /// parameter does not move the TCP, e.g. theta6 with the TCP on axis 6).
+    pub merges_with: Vec<Parameter>,
+}
+
+/// Rank and conditioning of the identification problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identifiability {
+    /// Number of parameters that can be estimated (rank of the Jacobian).
+    pub rank: usize,
+    /// Condition number of the column-scaled Jacobian of the estimated parameters.
+    pub condition_number: f64,
+    /// The estimated parameters.
+    pub estimated: Vec<Parameter>,
+    /// The fixed (unidentifiable) parameters.
+    pub fixed: Vec<FixedParameter>,
+}
+
+/// Settings of [`identify`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdentificationOptions {
+    /// Iteration cap (default 50).
+    pub max_iterations: usize,
+    /// A scaled Jacobian column that adds less new direction than this is fixed (default 1e-6).
+    pub rank_tolerance: f64,
+    /// Stop when the relative cost decrease falls below this (default 1e-14).
+    pub tolerance: f64,
+}
+
+impl Default for IdentificationOptions {
+    fn default() -> Self {
+        Self {
+            max_iterations: 50,
+            rank_tolerance: 1e-6,
+            tolerance: 1e-14,
+        }
+    }
+}
+
+/// Result of [`identify`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdentificationResult {
+    /// The identified arm (D-H rows, base and tool translation).
+    pub arm: MdhArm,
+    /// The identifiability report.
+    pub identifiability: Identifiability,
+    /// Standard deviations of the estimated parameters (m or rad), in the order of
+    /// `identifiability.estimated`.
+    pub std: Vec<f64>,
+    /// RMS position residual per coordinate with the nominal arm, m.
+    pub rms_before: f64,
+    /// RMS position residual per coordinate with the identified arm, m.
+    pub rms_after: f64,
+    /// Iterations spent.
+    pub iterations: usize,
+}
+
+/// Predicted TCP positions and the full Jacobian (3M x P).
+fn predict(
+    arm: &MdhArm,
+    qs: &[&[f64]],
+    params: &[Parameter],
+    with_jacobian: bool,
+) -> Result<(Vec<Point3<f64>>, DMatrix<f64>)> {
+    let mut frames = Vec::with_capacity(arm.dof() + 1);
+    let tool = arm.tool.translation.vector;
+    let rb = arm.base.rotation.to_rotation_matrix().into_inner();
+    let base_inv = arm.base.inverse();
+    let mut out = Vec::with_capacity(qs.len());
+    let mut jac = DMatrix::zeros(if with_jacobian { 3 * qs.len() } else { 0 }, params.len());
+    for (m, q) in qs.iter().enumerate() {
+        arm.frames_into(q, &mut frames)?;
+        let flange = frames[arm.dof()];
+        let p = flange * Point3::from(tool);
+        out.push(p);
+        if !with_jacobian {
+            continue;
+        }
+        let p0 = base_inv * p;
+        for (c, par) in params.iter().enumerate() {
+            let col: Vector3<f64> = match *par {
+                Parameter::A(k) => frames[k].rotation * Vector3::x(),
+                Parameter::Alpha(k) => (frames[k].rotation * Vector3::x())
+                    .cross(&(p - frames[k].translation.vector).coords),
+                Parameter::D(k) => frames[k + 1].rotation * Vector3::z(),
+                Parameter::Theta(k) => (frames[k + 1].rotation * Vector3::z())
+                    .cross(&(p.coords - frames[k + 1].translation.vector)),
+                Parameter::BaseTranslation(a) => rb.column(a).into_owned(),
+                Parameter::BaseRotation(a) => -rb * skew(&p0.coords).column(a),
+                Parameter::Tool(a) => flange.rotation.matrix().column(a).into_owned(),
+            };
+            jac.fixed_view_mut::<3, 1>(3 * m, c).copy_from(&col);
+        }
+    }
+    Ok((out, jac))
+}
+
+/// Applies an increment to the parameters.
+fn apply(arm: &mut MdhArm, params: &[Parameter], delta: &DVector<f64>) {
+    let (mut rho, mut phi) = (Vector3::zeros(), Vector3::zeros());
+    let mut tool = arm.tool.translation.vector;
+    for (par, &d) in params.iter().zip(delta.iter()) {
+        match *par {
+            Parameter::A(k) => arm.rows[k].a += d,
+            Parameter::Alpha(k) => arm.rows[k].alpha += d,
+            Parameter::D(k) => arm.rows[k].d += d,
+            Parameter::Theta(k) => arm.rows[k].theta_offset += d,
+            Parameter::BaseTranslation(a) => rho[a] = d,
+            Parameter::BaseRotation(a) => phi[a] = d,
+            Parameter::Tool(a) => tool[a] += d,
+        }
+    }
+    let b = arm.base;
+    arm.base = Isometry3::from_parts(
+        Translation3::from(b.translation.vector + b.rotation * rho),
+        b.rotation * UnitQuaternion::from_scaled_axis(phi),
+    );
+    arm.tool.translation.vector = tool;
+}
+
+fn check_measurements(arm: &MdhArm, measurements: &[Measurement]) -> Result<()> {
+    for (i, m) in measurements.iter().enumerate() {
+        if m.q.len() != arm.dof() {
+            return Err(CalibError::WrongLength {
+                what: "measurement joint vector",
+                expected: arm.dof(),
+                got: m.q.len(),
+            });
+        }
+        if m.q
+            .iter()
+            .chain(m.position.coords.iter())
+            .any(|v| !v.is_finite())
+        {
+            return Err(CalibError::NonFinite {
+                what: "measurement",
+                index: i,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Which parameters the configurations `qs` can identify on `arm` (see the module docs).
+pub fn identifiability(
+    arm: &MdhArm,
+    qs: &[&[f64]],
+    rank_tolerance: f64,
+) -> Result<Identifiability> {
+    if qs.is_empty() {
+        return Err(CalibError::TooFew {
+            what: "kinematic identification",
+            unit: "measurements",
+            needed: 1,
+            got: 0,
+        });
+    }
+    let params = all_parameters(arm.dof());
+    let (_, jac) = predict(arm, qs, &params, true)?;
+    let norms: Vec<f64> = jac.column_iter().map(|c| c.norm()).collect();
+    let largest = norms.iter().cloned().fold(0.0, f64::max);
+    let mut scaled = jac.clone();
+    for (mut c, &n) in scaled.column_iter_mut().zip(&norms) {
+        if n > 0.0 {
+            c /= n;
+        }
+    }
+    // Gram–Schmidt in parameter order (twice, for orthogonality in floating point).
+    let mut basis: Vec<DVector<f64>> = Vec::new();
+    let mut kept = Vec::new();
+    let mut dropped = Vec::new();
+    for (c, &norm) in norms.iter().enumerate() {
+        let mut v = scaled.column(c).into_owned();
+        // A parameter that (nearly) does not move the TCP at all.
+        if norm <= rank_tolerance * largest {
+            dropped.push(c);
+            continue;
+        }
+        for _ in 0..2 {
+            for b in &basis {
+                let d = b.dot(&v);
+                v.axpy(-d, b, 1.0);
+            }
+        }
+        let n = v.norm();
+        if n < rank_tolerance {
+            dropped.push(c);
+        } else {
+            basis.push(v / n);
+            kept.push(c);
+        }
+    }
+    let k = DMatrix::from_fn(scaled.nrows(), kept.len(), |r, j| scaled[(r, kept[j])]);
+    let svd = k.clone().svd(true, true);
+    let s = &svd.singular_values;
+    let condition = s.max() / s.min();
+    let fixed = dropped
+        .iter()
+        .map(|&c| {
+            if norms[c] <= rank_tolerance * largest {
+                return FixedParameter {
+                    parameter: params[c],
+                    merges_with: Vec::new(),
+                };
+            }
+            let coeff = svd
+                .solve(&scaled.column(c).into_owned(), 1e-12 * s.max())
+                .unwrap_or_else(|_| DVector::zeros(kept.len()));
+            let big = coeff.amax();
+            FixedParameter {
+                parameter: params[c],
+                merges_with: kept
+                    .iter()
+                    .zip(coeff.iter())
+                    .filter(|(_, v)| big > 0.0 && v.abs() > 1e-3 * big)
+                    .map(|(&j, _)| params[j])
+                    .collect(),
+            }
+        })
+        .collect();
+    Ok(Identifiability {
+        rank: kept.len(),
+        condition_number: condition,
+        estimated: kept.iter().map(|&c| params[c]).collect(),
+        fixed,
+    })
+}
+
+/// Identifies the arm's parameters from measured TCP positions, starting at `nominal`
+/// (whose tool translation is the nominal TCP offset and whose base is the nominal tracker ←
+/// link_0 pose). Needs at least as many coordinates as identifiable parameters.
+pub fn identify(
+    nominal: &MdhArm,
+    measurements: &[Measurement],
+    options: &IdentificationOptions,
+) -> Result<IdentificationResult> {
+    const WHAT: &str = "kinematic identification";
+    check_measurements(nominal, measurements)?;
+    // More coordinates than the full parameter set, whatever the data turn out to identify.
+    let needed = all_parameters(nominal.dof()).len() / 3 + 1;
+    if measurements.len() < needed {
+        return Err(CalibError::TooFew {
+            what: WHAT,
+            unit: "measurements",
+            needed,
+            got: measurements.len(),
+        });
+    }
+    let qs: Vec<&[f64]> = measurements.iter().map(|m| m.q.as_slice()).collect();
+    let report = identifiability(nominal, &qs, options.rank_tolerance)?;
+    let params = report.estimated.clone();
+    let n_obs = 3 * measurements.len();
+    let residual = |arm: &MdhArm, jac: bool| -> Result<(DVector<f64>, DMatrix<f64>)> {
+        let (pred, j) = predict(arm, &qs, &params, jac)?;
+        let mut r = DVector::zeros(n_obs);
+        for (m, (p, meas)) in pred.iter().zip(measurements).enumerate() {
+            r.fixed_rows_mut::<3>(3 * m).copy_from(&(meas.position - p));
+        }
+        Ok((r, j))
+    };
+    let mut arm = nominal.clone();
+    let (mut r, mut j) = residual(&arm, true)?;
+    let rms_before = (r.norm_squared() / n_obs as f64).sqrt();
+    let mut cost = r.norm_squared();
+    let mut lambda = 1e-3;
+    let mut iterations = 0;
+    while iterations < options.max_iterations {
+        iterations += 1;
+        let jtj = j.transpose() * &j;
+        let jtr = j.transpose() * &r;
+        let mut a = jtj.clone();
+        for k in 0..params.len() {
+            a[(k, k)] += lambda * jtj[(k, k)];
+        }
+        let Some(ch) = a.cholesky() else {
+            lambda *= 10.0;
+            continue;
+        };
+        let delta = ch.solve(&jtr);
+        let mut trial = arm.clone();
+        apply(&mut trial, &params, &delta);
+        let (rn, _) = residual(&trial, false)?;
+        let cn = rn.norm_squared();
+        if cn <= cost {
+            let done = cost - cn <= options.tolerance * cost;
+            arm = trial;
+            cost = cn;
+            (r, j) = residual(&arm, true)?;
+            lambda = (lambda * 0.1).max(1e-12);
+            if done {
+                break;
+            }
+        } else {
+            lambda *= 10.0;
+            if lambda > 1e10 {
+                break;
+            }
+        }
+    }
+    if !cost.is_finite() {
+        return Err(CalibError::NoConvergence {
+            what: WHAT,
+            iterations,
+            detail: "the cost is not finite".into(),
+        });
+    }
+    let sigma2 = cost / (n_obs - params.len()) as f64;
+    let jtj = j.transpose() * &j;
+    let std = match jtj.clone().try_inverse() {
+        Some(inv) => (0..params.len())
+            .map(|k| (sigma2 * inv[(k, k)]).sqrt())
+            .collect(),
+        None => vec![f64::NAN; params.len()],
+    };
+    Ok(IdentificationResult {
+        arm,
+        identifiability: report,
+        std,
+        rms_before,
+        rms_after: (cost / n_obs as f64).sqrt(),
+        iterations,
+    })
+}
