@@ -38,12 +38,16 @@
 //!
 //! The TCP is touched to one fixed point `p` from N >= 4 flange poses `(Rᵢ, pᵢ)`:
 //! `Rᵢ t + pᵢ = p` for the tool offset `t` (flange frame), i.e. the stacked system
-//! `[Rᵢ  −I] (t; p) = −pᵢ`, solved by SVD; see [`pivot_calibration`].
+//! `[Rᵢ  −I] (t; p) = −pᵢ`, solved through its closed-form normal equations; see
+//! [`pivot_calibration`].
 
-use nalgebra::{DMatrix, DVector, Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, SymmetricEigen, Vector3, Vector6};
 
 use crate::error::{CalibError, Result};
 use crate::mdh::MdhArm;
+
+/// Condition number of the stacked pivot system above which it counts as rank deficient.
+const MAX_CONDITION: f64 = 1e4;
 
 /// Structural tolerance of [`d6_closed_form`]'s checks on the D-H table.
 const STRUCTURE_TOL: f64 = 1e-12;
@@ -212,8 +216,8 @@ pub struct PivotResult {
 /// one fixed point with the TCP.
 ///
 /// Errors: fewer than four poses, non-finite poses, a rotation spread below
-/// `options.min_rotation_spread`, or rotations about a single axis (the offset along it is
-/// then unobservable: rank 5).
+/// `options.min_rotation_spread`, or rotations about (nearly) a single axis: condition number
+/// above 1e4 (the offset along that axis is unobservable: rank 5).
 pub fn pivot_calibration(
     flange_poses: &[Isometry3<f64>],
     options: &PivotOptions,
@@ -240,46 +244,51 @@ pub fn pivot_calibration(
             ),
         });
     }
-    let mut a = DMatrix::zeros(3 * n, 6);
-    let mut b = DVector::zeros(3 * n);
-    for (i, pose) in flange_poses.iter().enumerate() {
-        let r = pose.rotation.to_rotation_matrix();
+    // Normal equations in closed form: RᵢᵀRᵢ = I gives AᵀA = [[N I, −ΣRᵢᵀ], [−ΣRᵢ, N I]] and
+    // Aᵀb = (−ΣRᵢᵀpᵢ, Σpᵢ). A is scaled by construction (its blocks are rotations and
+    // identities), and the condition number is capped below, so the squared conditioning of
+    // AᵀA costs at most eight digits.
+    let nf = n as f64;
+    let mut sum_r = Matrix3::zeros();
+    let mut atb = Vector6::zeros();
+    for pose in flange_poses {
+        let r = pose.rotation.to_rotation_matrix().into_inner();
         let p = pose.translation.vector;
-        for row in 0..3 {
-            for col in 0..3 {
-                a[(3 * i + row, col)] = r[(row, col)];
-            }
-            a[(3 * i + row, 3 + row)] = -1.0;
-            b[3 * i + row] = -p[row];
-        }
+        sum_r += r;
+        let top = -(r.transpose() * p);
+        atb[0] += top.x;
+        atb[1] += top.y;
+        atb[2] += top.z;
+        atb[3] += p.x;
+        atb[4] += p.y;
+        atb[5] += p.z;
     }
-    let svd = a.clone().svd(true, true);
-    let s = &svd.singular_values;
-    let (smax, smin) = (s.max(), s.min());
-    if smin.is_nan() || smin <= 1e-10 * smax {
+    let mut ata = Matrix6::identity() * nf;
+    ata.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-sum_r.transpose()));
+    ata.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-sum_r));
+    let eig = SymmetricEigen::new(ata);
+    let (lmax, lmin) = (eig.eigenvalues.max(), eig.eigenvalues.min());
+    // κ(A) = sqrt(λmax / λmin)
+    if lmin.is_nan() || lmin <= lmax / (MAX_CONDITION * MAX_CONDITION) {
         return Err(CalibError::Degenerate {
             what: WHAT,
             reason: "all rotations share one axis: the offset along it is unobservable".into(),
         });
     }
-    let x = svd.solve(&b, 0.0).map_err(|e| CalibError::Degenerate {
-        what: WHAT,
-        reason: e.to_string(),
-    })?;
-    let res = &a * &x - &b;
-    let residuals: Vec<f64> = (0..n).map(|i| res.fixed_rows::<3>(3 * i).norm()).collect();
-    let sse = res.norm_squared();
+    let v = &eig.eigenvectors;
+    let inv = v * Matrix6::from_diagonal(&eig.eigenvalues.map(|l| 1.0 / l)) * v.transpose();
+    let x = inv * atb;
+    let t = Vector3::new(x[0], x[1], x[2]);
+    let pivot = Vector3::new(x[3], x[4], x[5]);
+    let residuals: Vec<f64> = flange_poses
+        .iter()
+        .map(|pose| (pose.rotation * t + pose.translation.vector - pivot).norm())
+        .collect();
+    let sse: f64 = residuals.iter().map(|r| r * r).sum();
     let sigma2 = sse / (3 * n - 6) as f64;
-    // (AᵀA)⁻¹ = V S⁻² Vᵀ
-    let v_t = svd.v_t.as_ref().ok_or_else(|| CalibError::Degenerate {
-        what: WHAT,
-        reason: "SVD failed".into(),
-    })?;
-    let mut std = [0.0; 6];
-    for (k, sd) in std.iter_mut().enumerate() {
-        let var: f64 = (0..6).map(|j| (v_t[(j, k)] / s[j]).powi(2)).sum();
-        *sd = (sigma2 * var).sqrt();
-    }
+    let std: Vec<f64> = (0..6).map(|k| (sigma2 * inv[(k, k)]).sqrt()).collect();
+    let (smax, smin) = (lmax.sqrt(), lmin.sqrt());
     let condition = smax / smin;
     let mut warnings = Vec::new();
     if spread < options.warn_rotation_spread {
@@ -289,8 +298,8 @@ pub fn pivot_calibration(
         warnings.push(PivotWarning::IllConditioned { condition });
     }
     Ok(PivotResult {
-        tool_offset: Vector3::new(x[0], x[1], x[2]),
-        pivot_point: Point3::new(x[3], x[4], x[5]),
+        tool_offset: t,
+        pivot_point: Point3::from(pivot),
         rms: (sse / n as f64).sqrt(),
         residuals,
         condition_number: condition,
