@@ -1,6 +1,30 @@
 //! # rotcal-calib
 //!
-//! Measurement for rotcal: cameras, nine-point, TCP and hand-eye calibration, point-cloud pose
-//! estimation and multi-station alignment. Being built: nothing is public yet (see the project
-//! issues).
+//! Measurement for rotcal: cameras, calibration solvers and (to come) point-cloud pose
+//! estimation and multi-station alignment.
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`camera`] | pinhole camera with Brown–Conrady distortion; project, unproject, depth image → points; the paper's camera presets |
+//! | [`nine_point`] | nine-point calibration (§3.1.1) for N points: similarity, affine and homography pixel → robot maps, residuals, inverse, RANSAC / Huber |
+//! | [`mdh`] | a revolute modified-D-H arm with its parameters as numbers (to change and differentiate them) |
+//! | [`tcp`] | tool length: the corrected closed form for d6 (eq. 35) and least-squares pivot calibration |
+//! | [`improved_nine_point`] | the improved nine-point method (§3.1.2): refit with the calibrated tool; simulation of a tool-length error on an arm |
+//! | [`hand_eye`] | hand–eye `AX = XB` (eye-in-hand, eye-to-hand): Tsai–Lenz, Park–Martin, Daniilidis, Gauss–Newton refinement on SE(3) |
+//! | [`identification`] | kinematic parameter identification (Levenberg–Marquardt on modified D-H, base, tool) with an identifiability report |
+//! | [`error`] | the crate's error type [`CalibError`] |
+//!
+//! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
+//! seed. Bad or degenerate input returns a [`CalibError`] that names the problem.
 #![warn(missing_docs)]
+
+pub mod camera;
+pub mod error;
+pub mod hand_eye;
+pub mod identification;
+pub mod improved_nine_point;
+pub mod mdh;
+pub mod nine_point;
+pub mod tcp;
+
+pub use error::{CalibError, Result};
