@@ -1,0 +1,376 @@
+//! Time-optimal time parameterization of a joint path under joint velocity, acceleration and
+//! torque limits (issue 3), as the convex program of Verscheure et al. (2009), "Time-optimal
+//! path tracking for robots: a convex optimization approach", solved with clarabel.
+//!
+//! | file | what it holds |
+//! |---|---|
+//! | `path.rs` | [`JointPath`]: natural cubic spline through waypoints, chord-length parameter |
+//! | `constraints.rs` | the limits as linear constraints on `(s̈, ṡ²)` per grid sample, dynamics coefficients, per-sample feasibility |
+//! | `convex.rs` | the second-order cone program and its clarabel solve |
+//! | `trajectory.rs` | [`TimedTrajectory`]: time-stamped samples, exact sampling, fixed-rate resampling |
+//!
+//! Two modes, both solved as the same second-order cone program:
+//! - [`time_optimal`] with torque limits through the robot's rigid-body dynamics
+//!   `τ = m(s) s̈ + c(s) ṡ² + g(s)` (gravity and payload from the [`DynamicsData`]; friction
+//!   and an external TCP wrench are not modelled);
+//! - [`time_optimal_kinematic`], velocity and acceleration limits only (the same program
+//!   without torque rows; no robot model needed).
+//!
+//! ```
+//! use rotcal_plan::timing::{time_optimal_kinematic, JointPath, KinematicLimits, TimingOptions};
+//! let path = JointPath::through_waypoints(&[0.0, 1.0], 1).unwrap();
+//! let limits = KinematicLimits::new(vec![f64::INFINITY], vec![1.0]).unwrap();
+//! let traj = time_optimal_kinematic(&path, &limits, &TimingOptions::default()).unwrap();
+//! // Bang-bang rest to rest over 1 rad at 1 rad/s²: 2 s.
+//! assert!((traj.duration() - 2.0).abs() < 1e-4);
+//! ```
+
+mod constraints;
+mod convex;
+mod path;
+mod trajectory;
+
+use clarabel::solver::SolverStatus;
+use rotcal_core::{CoreError, DynamicsData, Robot};
+use thiserror::Error;
+
+use constraints::PathConstraints;
+use convex::Solved;
+pub use path::JointPath;
+pub use trajectory::TimedTrajectory;
+
+/// Everything that can go wrong in a time parameterization.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum TimingError {
+    /// A vector has the wrong number of elements.
+    #[error("{what}: expected {expected} values, got {got}")]
+    WrongLength {
+        /// What was being checked.
+        what: &'static str,
+        /// The expected length.
+        expected: usize,
+        /// The given length.
+        got: usize,
+    },
+    /// An input contains NaN (or an infinity where none is allowed).
+    #[error("non-finite {what} at index {index}")]
+    NonFinite {
+        /// What was being checked.
+        what: &'static str,
+        /// The offending index.
+        index: usize,
+    },
+    /// A limit is not positive (limits may be `+∞`, meaning none).
+    #[error("{what} limit of joint {joint} must be positive, got {value}")]
+    InvalidLimit {
+        /// "velocity", "acceleration" or "torque".
+        what: &'static str,
+        /// The joint.
+        joint: usize,
+        /// The given value.
+        value: f64,
+    },
+    /// Another malformed argument (path shape, grid size, boundary speed, rate).
+    #[error("invalid argument: {0}")]
+    InvalidArgument(String),
+    /// No motion meets the limits at this grid sample, whatever happens elsewhere.
+    #[error(
+        "the limits cannot be met at path sample {sample} of {samples} (s = {s:.6}): {reason}"
+    )]
+    InfeasibleSample {
+        /// Index of the first infeasible grid sample.
+        sample: usize,
+        /// Number of grid samples.
+        samples: usize,
+        /// Its path parameter.
+        s: f64,
+        /// What fails there.
+        reason: String,
+    },
+    /// Every sample is feasible on its own, but no motion along the whole path meets the
+    /// limits (for example the boundary speeds cannot be reached or left in time).
+    #[error("no motion along the path meets the limits: {0}")]
+    Infeasible(String),
+    /// The conic solver failed.
+    #[error("the conic solver failed: {0}")]
+    Solver(String),
+    /// The robot model rejected an input (from the dynamics of the core).
+    #[error(transparent)]
+    Core(#[from] CoreError),
+}
+
+/// Shorthand for results of this module.
+pub type Result<T, E = TimingError> = std::result::Result<T, E>;
+
+/// Per-joint velocity and acceleration limits, symmetric (`|q̇_i| ≤ velocity[i]`,
+/// `|q̈_i| ≤ acceleration[i]`); `f64::INFINITY` means no limit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KinematicLimits {
+    velocity: Vec<f64>,
+    acceleration: Vec<f64>,
+}
+
+impl KinematicLimits {
+    /// Validated limits: same length, each positive or `+∞`.
+    pub fn new(velocity: Vec<f64>, acceleration: Vec<f64>) -> Result<Self> {
+        if velocity.len() != acceleration.len() {
+            return Err(TimingError::WrongLength {
+                what: "acceleration limits (one per joint, as the velocity limits)",
+                expected: velocity.len(),
+                got: acceleration.len(),
+            });
+        }
+        check_limits("velocity", &velocity)?;
+        check_limits("acceleration", &acceleration)?;
+        Ok(Self {
+            velocity,
+            acceleration,
+        })
+    }
+
+    /// The robot's velocity limits ([`rotcal_core::JointLimits::velocity`]) with the given
+    /// acceleration limits (the model has none).
+    pub fn from_robot(robot: &Robot, acceleration: Vec<f64>) -> Result<Self> {
+        Self::new(
+            robot.joints().iter().map(|j| j.limits.velocity).collect(),
+            acceleration,
+        )
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.velocity.len()
+    }
+
+    /// Velocity limits per joint.
+    pub fn velocity(&self) -> &[f64] {
+        &self.velocity
+    }
+
+    /// Acceleration limits per joint.
+    pub fn acceleration(&self) -> &[f64] {
+        &self.acceleration
+    }
+}
+
+/// Options of a time parameterization.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimingOptions {
+    /// Number of uniformly spaced grid samples along the path (at least 3; default 100).
+    pub samples: usize,
+    /// Path speed `ṡ` at the start (default 0: start at rest). The joint velocity there is
+    /// `q'(0) ṡ`, with `s` the chord-length parameter of [`JointPath`].
+    pub start_speed: f64,
+    /// Path speed `ṡ` at the end (default 0: stop at rest).
+    pub end_speed: f64,
+    /// Iteration limit of the interior-point solver (default 200).
+    pub max_iterations: u32,
+}
+
+impl Default for TimingOptions {
+    fn default() -> Self {
+        Self {
+            samples: 100,
+            start_speed: 0.0,
+            end_speed: 0.0,
+            max_iterations: 200,
+        }
+    }
+}
+
+/// Time-optimal parameterization of `path` under velocity and acceleration limits only.
+pub fn time_optimal_kinematic(
+    path: &JointPath,
+    limits: &KinematicLimits,
+    options: &TimingOptions,
+) -> Result<TimedTrajectory> {
+    let constraints = kinematic_constraints(path, limits, options)?;
+    solve(path, &constraints, options)
+}
+
+/// Time-optimal parameterization of `path` under velocity, acceleration and torque limits
+/// (`|τ_i| ≤ torque[i]`, positive or `+∞`), with `τ` from the rigid-body dynamics of `robot`
+/// (gravity and payload as set in `data`).
+pub fn time_optimal(
+    path: &JointPath,
+    limits: &KinematicLimits,
+    torque: &[f64],
+    robot: &Robot,
+    data: &mut DynamicsData,
+    options: &TimingOptions,
+) -> Result<TimedTrajectory> {
+    if robot.dof() != path.dof() {
+        return Err(TimingError::WrongLength {
+            what: "path joints (one per robot joint)",
+            expected: robot.dof(),
+            got: path.dof(),
+        });
+    }
+    if torque.len() != path.dof() {
+        return Err(TimingError::WrongLength {
+            what: "torque limits (one per joint)",
+            expected: path.dof(),
+            got: torque.len(),
+        });
+    }
+    check_limits("torque", torque)?;
+    let mut constraints = kinematic_constraints(path, limits, options)?;
+    constraints.add_torque(robot, data, torque)?;
+    solve(path, &constraints, options)
+}
+
+/// Validates the options and limits against `path` and samples its kinematic constraints.
+fn kinematic_constraints(
+    path: &JointPath,
+    limits: &KinematicLimits,
+    options: &TimingOptions,
+) -> Result<PathConstraints> {
+    if limits.dof() != path.dof() {
+        return Err(TimingError::WrongLength {
+            what: "kinematic limits (one per path joint)",
+            expected: path.dof(),
+            got: limits.dof(),
+        });
+    }
+    if options.samples < 3 {
+        return Err(TimingError::InvalidArgument(format!(
+            "the grid needs at least 3 samples, got {}",
+            options.samples
+        )));
+    }
+    for (what, v) in [
+        ("start speed", options.start_speed),
+        ("end speed", options.end_speed),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(TimingError::InvalidArgument(format!(
+                "the {what} must be finite and non-negative, got {v}"
+            )));
+        }
+    }
+    Ok(PathConstraints::kinematic(
+        path,
+        options.samples,
+        &limits.velocity,
+        &limits.acceleration,
+    ))
+}
+
+/// Solves the program and turns its result into a trajectory, or diagnoses why it has none.
+fn solve(
+    path: &JointPath,
+    constraints: &PathConstraints,
+    options: &TimingOptions,
+) -> Result<TimedTrajectory> {
+    let b_start = options.start_speed * options.start_speed;
+    let b_end = options.end_speed * options.end_speed;
+    let samples = constraints.samples();
+    let iterations = options.max_iterations;
+    match convex::solve(constraints, samples, b_start, Some(b_end), iterations)? {
+        Solved::Optimal(mut b) => {
+            b[0] = b_start;
+            b[samples - 1] = b_end;
+            TimedTrajectory::new(
+                path,
+                &constraints.s,
+                (&constraints.q, &constraints.dq, &constraints.ddq),
+                &b,
+            )
+        }
+        Solved::NotSolved(status) if is_infeasible(status) => {
+            Err(diagnose(constraints, b_start, b_end, iterations)?)
+        }
+        Solved::NotSolved(status) => Err(TimingError::Solver(format!(
+            "clarabel stopped with status {status:?}"
+        ))),
+    }
+}
+
+/// Why the program on `constraints` is infeasible: the first sample that admits no motion on
+/// its own; else the first sample that no motion leaving the start as required can reach
+/// (by bisection over the path prefixes with a free end speed); else the end speed.
+fn diagnose(
+    constraints: &PathConstraints,
+    b_start: f64,
+    b_end: f64,
+    iterations: u32,
+) -> Result<TimingError> {
+    let samples = constraints.samples();
+    let at = |sample: usize, reason: String| TimingError::InfeasibleSample {
+        sample,
+        samples,
+        s: constraints.s[sample],
+        reason,
+    };
+    for k in 0..samples {
+        let (lo, hi) = match k {
+            0 => (b_start, b_start),
+            k if k == samples - 1 => (b_end, b_end),
+            _ => (0.0, f64::INFINITY),
+        };
+        if let Some(reason) = constraints.infeasibility(k, lo, hi) {
+            return Ok(at(k, reason));
+        }
+    }
+    // Prefixes of `len` samples: feasible for len = 1 (checked above), infeasible ones grow.
+    let feasible = |len: usize| -> Result<bool> {
+        match convex::solve(constraints, len, b_start, None, iterations)? {
+            Solved::Optimal(_) => Ok(true),
+            Solved::NotSolved(status) if is_infeasible(status) => Ok(false),
+            Solved::NotSolved(status) => Err(TimingError::Solver(format!(
+                "clarabel stopped with status {status:?} while locating the infeasibility"
+            ))),
+        }
+    };
+    if feasible(samples)? {
+        return Ok(TimingError::Infeasible(format!(
+            "the path can be followed, but not so as to end at path speed {:.6}",
+            b_end.sqrt()
+        )));
+    }
+    let (mut good, mut bad) = (1, samples);
+    while bad - good > 1 {
+        let mid = (good + bad) / 2;
+        if feasible(mid)? {
+            good = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    Ok(at(
+        bad - 1,
+        "each sample admits some motion on its own, but no motion that leaves the start as \
+         required reaches this one within the limits (typically a torque limit that only a \
+         particular acceleration can meet, which the samples before cannot sustain)"
+            .to_string(),
+    ))
+}
+
+/// Whether the solver proved the problem infeasible.
+fn is_infeasible(status: SolverStatus) -> bool {
+    matches!(
+        status,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible
+    )
+}
+
+/// Checks that every limit is positive (`+∞` allowed).
+fn check_limits(what: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| v.is_nan() || *v <= 0.0) {
+        Some(joint) => Err(TimingError::InvalidLimit {
+            what,
+            joint,
+            value: values[joint],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that every value is finite.
+fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(TimingError::NonFinite { what, index }),
+        None => Ok(()),
+    }
+}
