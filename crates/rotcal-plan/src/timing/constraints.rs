@@ -32,6 +32,14 @@ pub(crate) struct Row {
     pub hi: f64,
 }
 
+/// One half-plane `alpha a + beta b ≤ bound` of a sample's admissible `(a, b)` set.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct HalfPlane {
+    pub alpha: f64,
+    pub beta: f64,
+    pub bound: f64,
+}
+
 /// Path samples on a uniform grid with their constraints.
 #[derive(Debug, Clone)]
 pub(crate) struct PathConstraints {
@@ -191,81 +199,74 @@ impl PathConstraints {
         &self.rows[k * per..(k + 1) * per]
     }
 
-    /// Why no `(a, b)` with `b` in `[b_lo, b_hi]` meets the rows of sample `k` on its own, or
-    /// `None` when some does. Exact: the admissible `a` interval for a given `b` is bounded by
-    /// lines in `b`, so its width is concave and piecewise linear; it is maximised over the
-    /// interval ends and the lines' crossings.
-    pub fn infeasibility(&self, k: usize, b_lo: f64, b_hi: f64) -> Option<String> {
-        let rows = self.sample_rows(k);
-        let scale = rows
-            .iter()
-            .map(|r| r.lo.abs().max(r.hi.abs()))
-            .fold(1.0, f64::max);
-        let tol = 1e-9 * scale;
-        let (mut lo_b, mut hi_b) = (b_lo, b_hi.min(self.b_max[k]));
-        // Lines `p + slope b` bounding `a` from below and above.
-        let mut lower: Vec<(f64, f64)> = Vec::new();
-        let mut upper: Vec<(f64, f64)> = Vec::new();
-        for r in rows {
-            if r.alpha.abs() <= 1e-12 * (1.0 + r.beta.abs()) {
-                if r.beta.abs() <= 1e-300 {
-                    if r.lo > tol || r.hi < -tol {
-                        return Some(self.reason(k));
-                    }
-                } else {
-                    let (x, y) = (r.lo / r.beta, r.hi / r.beta);
-                    lo_b = lo_b.max(x.min(y));
-                    hi_b = hi_b.min(x.max(y));
+    /// Sample `k`'s rows as half-planes with unit normals (in `(a, b)`), followed by the bounds
+    /// `b_lo ≤ b ≤ min(b_hi, b_max,k)`; also returns how many come from rows.
+    fn half_planes(&self, k: usize, b_lo: f64, b_hi: f64) -> (Vec<HalfPlane>, usize) {
+        let mut planes = Vec::with_capacity(2 * self.kinds.len() + 2);
+        // A row whose normal is negligible against its bound is a constant condition: it
+        // holds everywhere (left out) or nowhere (an impossible half-plane `0 ≤ −1`).
+        let push = |planes: &mut Vec<HalfPlane>, alpha: f64, beta: f64, bound: f64| {
+            let norm = alpha.hypot(beta);
+            if norm <= 1e-9 * bound.abs() || norm == 0.0 {
+                if bound < 0.0 {
+                    planes.push(HalfPlane {
+                        alpha: 0.0,
+                        beta: 0.0,
+                        bound: -1.0,
+                    });
                 }
-                continue;
+                return;
             }
-            let l = (r.lo / r.alpha, -r.beta / r.alpha);
-            let u = (r.hi / r.alpha, -r.beta / r.alpha);
-            if r.alpha > 0.0 {
-                lower.push(l);
-                upper.push(u);
-            } else {
-                lower.push(u);
-                upper.push(l);
-            }
-        }
-        if lo_b > hi_b + 1e-12 * (1.0 + hi_b.abs()) {
-            return Some(self.reason(k));
-        }
-        let width = |b: f64| {
-            let up = upper
-                .iter()
-                .map(|(p, m)| p + m * b)
-                .fold(f64::INFINITY, f64::min);
-            let low = lower
-                .iter()
-                .map(|(p, m)| p + m * b)
-                .fold(f64::NEG_INFINITY, f64::max);
-            up - low
+            planes.push(HalfPlane {
+                alpha: alpha / norm,
+                beta: beta / norm,
+                bound: bound / norm,
+            });
         };
-        let lines: Vec<(f64, f64)> = lower.iter().chain(&upper).copied().collect();
-        let mut candidates = vec![lo_b];
-        if hi_b.is_finite() {
-            candidates.push(hi_b);
-        }
-        let mut last = lo_b;
-        for (i, &(p1, m1)) in lines.iter().enumerate() {
-            for &(p2, m2) in &lines[i + 1..] {
-                if (m1 - m2).abs() > 1e-300 {
-                    let b = (p2 - p1) / (m1 - m2);
-                    if b > lo_b && b < hi_b {
-                        candidates.push(b);
-                        last = last.max(b);
-                    }
-                }
+        for r in self.sample_rows(k) {
+            if r.hi.is_finite() {
+                push(&mut planes, r.alpha, r.beta, r.hi);
+            }
+            if r.lo.is_finite() {
+                push(&mut planes, -r.alpha, -r.beta, -r.lo);
             }
         }
-        if !hi_b.is_finite() {
-            // Past the last crossing the width is linear: probe it further out.
-            candidates.push(last + 1.0 + last.abs());
+        let rows = planes.len();
+        push(&mut planes, 0.0, -1.0, -b_lo);
+        let b_hi = b_hi.min(self.b_max[k]);
+        if b_hi.is_finite() {
+            push(&mut planes, 0.0, 1.0, b_hi);
         }
-        let a_tol = tol * lines.iter().map(|l| l.1.abs()).fold(1.0, f64::max);
-        if candidates.iter().any(|&b| width(b) >= -a_tol) {
+        (planes, rows)
+    }
+
+    /// The half-planes of sample `k`'s rows (unit normals) that bound its admissible set
+    /// `P_k = {(a, b): rows hold, 0 ≤ b ≤ b_max,k}`, the others dropped. Exact: a half-plane
+    /// whose boundary line misses a non-empty convex `P_k` cannot change it (a point of the
+    /// enlarged set outside the half-plane would join a point of `P_k` by a segment crossing
+    /// the line inside the enlarged set, hence inside `P_k`). An empty `P_k` keeps every
+    /// half-plane, so that the solver sees the infeasibility.
+    pub fn bounding_half_planes(&self, k: usize) -> Vec<HalfPlane> {
+        let (mut planes, rows) = self.half_planes(k, 0.0, f64::INFINITY);
+        let keep: Vec<bool> = (0..planes.len()).map(|j| touches(&planes, j)).collect();
+        planes.truncate(rows);
+        if keep.iter().any(|&t| t) {
+            planes
+                .into_iter()
+                .zip(keep)
+                .filter_map(|(p, t)| t.then_some(p))
+                .collect()
+        } else {
+            planes
+        }
+    }
+
+    /// Why no `(a, b)` with `b` in `[b_lo, b_hi]` meets the rows of sample `k` on its own, or
+    /// `None` when some does. The set is a convex polygon bounded below in `b`, so it is
+    /// non-empty exactly when one of its boundary lines keeps a point.
+    pub fn infeasibility(&self, k: usize, b_lo: f64, b_hi: f64) -> Option<String> {
+        let (planes, _) = self.half_planes(k, b_lo, b_hi);
+        if (0..planes.len()).any(|j| touches(&planes, j)) {
             None
         } else {
             Some(self.reason(k))
@@ -292,4 +293,38 @@ impl PathConstraints {
          (and the boundary speed) at this sample"
             .to_string()
     }
+}
+
+/// Relative tolerance by which every half-plane is widened in [`touches`].
+const WIDEN: f64 = 1e-9;
+
+/// Whether the boundary line of `planes[j]` (unit normal) keeps a point when clipped by all
+/// the other half-planes, each widened by `WIDEN (1 + |bound|)`.
+fn touches(planes: &[HalfPlane], j: usize) -> bool {
+    let h = planes[j];
+    if h.alpha == 0.0 && h.beta == 0.0 {
+        // The impossible half-plane: no line.
+        return false;
+    }
+    // Points x0 + t d of the line n · x = bound.
+    let (x0, y0) = (h.bound * h.alpha, h.bound * h.beta);
+    let (dx, dy) = (-h.beta, h.alpha);
+    let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for (i, o) in planes.iter().enumerate() {
+        if i == j {
+            continue;
+        }
+        let rate = o.alpha * dx + o.beta * dy;
+        let slack = o.bound - (o.alpha * x0 + o.beta * y0) + WIDEN * (1.0 + o.bound.abs());
+        if rate.abs() <= 1e-14 {
+            if slack < 0.0 {
+                return false;
+            }
+        } else if rate > 0.0 {
+            t_hi = t_hi.min(slack / rate);
+        } else {
+            t_lo = t_lo.max(slack / rate);
+        }
+    }
+    t_hi >= t_lo
 }

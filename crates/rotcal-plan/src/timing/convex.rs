@@ -23,7 +23,7 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 
-use super::constraints::PathConstraints;
+use super::constraints::{HalfPlane, PathConstraints};
 use super::{Result, TimingError};
 
 /// Outcome of one solve.
@@ -70,12 +70,12 @@ pub(crate) fn solve(
     let ds = constraints.ds;
     let (b, c, d) = (0, samples, 2 * samples);
     let n = 2 * samples + intervals;
-    let per = constraints.kinds.len();
+    let per = 2 * constraints.kinds.len();
     let mut asm = Assembly {
-        rows: Vec::with_capacity(4 * intervals * per + 8 * samples),
-        cols: Vec::with_capacity(4 * intervals * per + 8 * samples),
-        vals: Vec::with_capacity(4 * intervals * per + 8 * samples),
-        rhs: Vec::with_capacity(4 * intervals * per + 8 * samples),
+        rows: Vec::with_capacity(2 * intervals * per + 8 * samples),
+        cols: Vec::with_capacity(2 * intervals * per + 8 * samples),
+        vals: Vec::with_capacity(2 * intervals * per + 8 * samples),
+        rhs: Vec::with_capacity(2 * intervals * per + 8 * samples),
     };
     let mut cones = Vec::with_capacity(2 * samples + 2);
 
@@ -94,22 +94,20 @@ pub(crate) fn solve(
         }
     }
     let inv = 1.0 / (2.0 * ds);
+    let planes: Vec<Vec<HalfPlane>> = (0..samples)
+        .map(|k| constraints.bounding_half_planes(k))
+        .collect();
     for k in 0..intervals {
         for (end, sample) in [(0, k), (1, k + 1)] {
-            for r in constraints.sample_rows(sample) {
-                // alpha (b_{k+1} − b_k) / (2Δs) + beta b_sample
-                let (mut ck, mut ck1) = (-r.alpha * inv, r.alpha * inv);
+            for h in &planes[sample] {
+                // alpha (b_{k+1} − b_k) / (2Δs) + beta b_sample ≤ bound
+                let (mut ck, mut ck1) = (-h.alpha * inv, h.alpha * inv);
                 if end == 0 {
-                    ck += r.beta;
+                    ck += h.beta;
                 } else {
-                    ck1 += r.beta;
+                    ck1 += h.beta;
                 }
-                if r.hi.is_finite() {
-                    asm.row(&[(b + k, ck), (b + k + 1, ck1)], r.hi);
-                }
-                if r.lo.is_finite() {
-                    asm.row(&[(b + k, -ck), (b + k + 1, -ck1)], -r.lo);
-                }
+                asm.row(&[(b + k, ck), (b + k + 1, ck1)], h.bound);
             }
         }
     }
