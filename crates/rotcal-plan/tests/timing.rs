@@ -414,3 +414,47 @@ fn spline_path_passes_through_the_waypoints_with_consistent_derivatives() {
         }
     }
 }
+
+#[test]
+fn computed_torque_tracks_the_time_optimal_reference_within_the_torque_limits() {
+    use rotcal_core::control::ComputedTorque;
+    use rotcal_core::simulation::{simulate, SimulationOptions};
+    let robot = rotcal6();
+    let mut data = robot.dynamics_data();
+    let (kin, torque) = rotcal6_limits(&robot, 1.0);
+    let traj = time_optimal(
+        &rotcal6_path(),
+        &kin,
+        &torque,
+        &robot,
+        &mut data,
+        &options(150),
+    )
+    .unwrap();
+    let reference = traj.to_joint_trajectory(1000.0).unwrap();
+    let rated: Vec<f64> = robot.joints().iter().map(|j| j.limits.effort).collect();
+    let mut ctc = ComputedTorque::new(robot.clone(), vec![400.0; 6], vec![40.0; 6], rated).unwrap();
+    let run = simulate(
+        &robot,
+        &mut data,
+        &mut ctc,
+        &reference,
+        &SimulationOptions::default(),
+    )
+    .unwrap();
+    let summary = run.summary();
+    assert!(
+        summary.max_error.iter().all(|e| *e < 1e-3),
+        "{:?}",
+        summary.max_error
+    );
+    // With an exact model the controller applies the reference's inverse dynamics: the
+    // time-optimal torques, up to the core's cubic spline through the 1 kHz samples, which
+    // rings for a few milliseconds where the path acceleration jumps (bang-bang switches):
+    // a few per cent of overshoot.
+    let worst_tau = worst(&run.tau, &torque);
+    assert!(
+        worst_tau <= 1.06 && worst_tau > 0.95,
+        "torque ratio {worst_tau}"
+    );
+}

@@ -16,7 +16,10 @@
 //!            ‖(2, d_k − c_k − c_{k+1})‖ ≤ d_k + c_k + c_{k+1}   (d_k ≥ 1 / (c_k + c_{k+1}))
 //! ```
 //!
-//! The path acceleration is eliminated in favour of `b`, so every row has two nonzeros.
+//! The path acceleration is eliminated in favour of `b`, so every row has two nonzeros. Of a
+//! sample's acceleration and torque rows only the half-planes that bound its admissible
+//! `(a, b)` set are imposed (exact pruning, `PathConstraints::bounding_half_planes`): on
+//! rotcal6 this keeps about a quarter of them.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
