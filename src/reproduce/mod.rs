@@ -4,6 +4,7 @@
 //! Each section is one module; sections not built yet are listed in the report as pending,
 //! with the issue that will add them.
 
+mod calibration;
 mod figures;
 mod kinematics;
 mod tracking;
@@ -56,7 +57,11 @@ const PENDING: &[(&str, &str)] = &[
 pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
     prepare_output(&options.out, options.force)?;
     let mut log = McapLog::create(&options.out.join("rotcal.mcap"))?;
-    let sections = vec![kinematics::run(options)?, tracking::run(options, &mut log)?];
+    let sections = vec![
+        kinematics::run(options)?,
+        tracking::run(options, &mut log)?,
+        calibration::run(options)?,
+    ];
     log.finish()?;
     let mut report = String::new();
     let _ = writeln!(report, "# rotcal reproduction report\n");
