@@ -50,7 +50,7 @@ pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
             let config = ToolErrorConfig {
                 tool_error: Vector3::new(0.0, 0.0, e * 1e-3),
                 seed: options.seed.wrapping_mul(1000).wrapping_add(k as u64),
-                ..base.clone()
+                ..base
             };
             let r = simulate_tool_error(&robot, &config).map_err(|e| e.to_string())?;
             pr += r.plain_error.rms;
