@@ -25,7 +25,9 @@ fn reproduce_quick_writes_report_and_protects_it() {
     assert_eq!(json["analytic"]["generating_found"], 200);
     assert!(report.contains("Table 7"));
     assert!(report.contains("improved nine-point"));
-    let nine: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("nine_point.json")).unwrap()).unwrap();
+    let nine: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("nine_point.json")).unwrap())
+            .unwrap();
     for row in nine["rows"].as_array().unwrap() {
         assert!(row["improved_rms_m"].as_f64().unwrap() < row["plain_rms_m"].as_f64().unwrap());
     }

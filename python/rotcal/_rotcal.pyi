@@ -9,21 +9,26 @@ or floating-point array (lists, int arrays, non-contiguous views); other input r
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import Literal, Union, final
+from typing import Literal, TypedDict, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "Camera",
     "IkResult",
+    "NinePointFit",
     "Robot",
     "RotcalError",
     "__version__",
     "coriolis_matrix",
+    "fit_nine_point",
     "forward_dynamics",
     "gravity_torque",
+    "hand_eye_calibration",
     "mass_matrix",
     "nonlinear_effects",
+    "pivot_calibration",
     "rnea",
     "rotcal6",
 ]
@@ -323,3 +328,108 @@ def forward_dynamics(
     tcp_wrench: ArrayLike | None = None,
 ) -> NDArray[np.float64]:
     """Joint accelerations (n,) under torques ``tau``: Cholesky of M (eq. 25) or ABA."""
+
+@final
+class Camera:
+    """A pinhole camera with Brown-Conrady distortion (OpenCV's k1, k2, p1, p2, k3)."""
+
+    def __new__(
+        cls,
+        fx: float,
+        fy: float,
+        cx: float,
+        cy: float,
+        width: int,
+        height: int,
+        distortion: tuple[float, float, float, float, float] | None = None,
+    ) -> Camera:
+        """A camera from intrinsics in pixels, the image size and optional distortion."""
+    @staticmethod
+    def paper_global() -> Camera:
+        """The paper's global camera: 2048 x 2048 px, 3.45 um pixels, 5 mm lens."""
+    @staticmethod
+    def paper_local() -> Camera:
+        """The paper's local (eye-in-hand) camera: 2048 x 2048 px, 3.45 um pixels, 9 mm lens."""
+    @property
+    def camera_matrix(self) -> NDArray[np.float64]:
+        """The 3 x 3 camera matrix."""
+    @property
+    def distortion(self) -> NDArray[np.float64]:
+        """Distortion coefficients (k1, k2, p1, p2, k3)."""
+    @property
+    def size(self) -> tuple[int, int]:
+        """Image size (width, height) in pixels."""
+    def project(self, points: ArrayLike) -> NDArray[np.float64]:
+        """Pixels (N, 2) of camera-frame points (N, 3) in front of the camera."""
+    def unproject(self, pixels: ArrayLike, z: float) -> NDArray[np.float64]:
+        """Camera-frame points (N, 3) at depth ``z`` behind pixels (N, 2)."""
+    def depth_to_point_cloud(self, depth: ArrayLike) -> NDArray[np.float64]:
+        """A depth image (height, width) in m to camera-frame points (M, 3)."""
+
+@final
+class NinePointFit:
+    """A fitted pixel to robot-plane map (the nine-point calibration)."""
+
+    @property
+    def matrix(self) -> NDArray[np.float64]:
+        """The map as a 3 x 3 homogeneous matrix acting on (u, v, 1)."""
+    @property
+    def residuals(self) -> NDArray[np.float64]:
+        """Residual per point (robot units), outliers included."""
+    @property
+    def rms(self) -> float:
+        """RMS residual over the inliers."""
+    @property
+    def max(self) -> float:
+        """Largest inlier residual."""
+    @property
+    def inliers(self) -> NDArray[np.bool_]:
+        """Which points the map explains."""
+    @property
+    def is_reflection(self) -> bool:
+        """Whether the map mirrors."""
+    def apply(self, pixels: ArrayLike) -> NDArray[np.float64]:
+        """Robot-plane points (N, 2) of pixels (N, 2)."""
+    def apply_inverse(self, points: ArrayLike) -> NDArray[np.float64]:
+        """Pixels (N, 2) of robot-plane points (N, 2)."""
+
+def fit_nine_point(
+    pixels: ArrayLike,
+    robot_points: ArrayLike,
+    model: Literal["similarity", "affine", "homography"] = "affine",
+    robust: Literal["ransac", "huber"] | None = None,
+    threshold: float = 1e-3,
+    iterations: int = 500,
+    seed: int = 0,
+) -> NinePointFit:
+    """Nine-point calibration generalised to N >= 3 points (optionally robust)."""
+
+class _PivotResult(TypedDict):
+    tool_offset: NDArray[np.float64]
+    pivot_point: NDArray[np.float64]
+    residuals: NDArray[np.float64]
+    rms: float
+    condition_number: float
+    tool_offset_std: NDArray[np.float64]
+    pivot_point_std: NDArray[np.float64]
+    rotation_spread: float
+    warnings: list[str]
+
+def pivot_calibration(flange_poses: ArrayLike) -> _PivotResult:
+    """Pivot (TCP) calibration from N >= 4 flange poses touching one fixed point."""
+
+class _HandEyeResult(TypedDict):
+    x: NDArray[np.float64]
+    target: NDArray[np.float64]
+    rotation_rms: float
+    translation_rms: float
+    iterations: int
+
+def hand_eye_calibration(
+    robot_poses: ArrayLike,
+    target_poses: ArrayLike,
+    setup: Literal["eye_in_hand", "eye_to_hand"] = "eye_in_hand",
+    method: Literal["tsai_lenz", "park_martin", "daniilidis"] = "tsai_lenz",
+    refine: bool = True,
+) -> _HandEyeResult:
+    """Hand-eye calibration AX = XB (closed form, then optional refinement)."""

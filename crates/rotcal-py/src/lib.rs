@@ -5,6 +5,7 @@
 //!
 //! | module | what it binds |
 //! |---|---|
+//! | [`calib`] | camera model, nine-point, pivot (TCP) and hand–eye calibration |
 //! | [`convert`] | numpy <-> nalgebra conversions: poses `(4, 4)`, joint vectors `(n,)`, batches `(N, n)` |
 //! | [`dynamics`] | inverse dynamics, mass matrix, gravity, Coriolis, forward dynamics (Cholesky or ABA) |
 //! | [`robot`] | `rotcal_core::Robot`: model loading, forward kinematics, Jacobians, closed-form and numeric IK, Cartesian paths; the built-in robots |
@@ -13,6 +14,7 @@
 //! (a `ValueError` subclass) carrying the Rust message.
 #![warn(missing_docs)]
 
+pub mod calib;
 pub mod convert;
 pub mod dynamics;
 pub mod robot;
@@ -44,5 +46,6 @@ fn _rotcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("RotcalError", m.py().get_type::<RotcalError>())?;
     robot::register(m)?;
-    dynamics::register(m)
+    dynamics::register(m)?;
+    calib::register(m)
 }

@@ -1,0 +1,450 @@
+//! Bindings of `rotcal_calib`: the camera model, nine-point (pixel → robot plane) calibration,
+//! pivot (TCP) calibration and hand–eye calibration.
+
+use nalgebra::{Isometry3, Point2, Point3};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
+use rotcal_calib::hand_eye::{self, Method, RefineOptions, Setup};
+use rotcal_calib::nine_point::{fit_map, fit_robust, MapFit, MapModel, Robust};
+use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions, PivotWarning};
+use rotcal_calib::CalibError;
+
+use crate::convert::{pose, pose_to_py, shape_text, FloatArray};
+use crate::RotcalError;
+
+/// Adds the calibration bindings to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyCamera>()?;
+    m.add_class::<PyNinePointFit>()?;
+    m.add_function(wrap_pyfunction!(fit_nine_point, m)?)?;
+    m.add_function(wrap_pyfunction!(pivot_calibration, m)?)?;
+    m.add_function(wrap_pyfunction!(hand_eye_calibration, m)?)
+}
+
+/// Turns a `rotcal_calib::CalibError` into a `RotcalError` with the Rust message.
+fn calib_err(e: CalibError) -> PyErr {
+    RotcalError::new_err(e.to_string())
+}
+
+/// An `(N, cols)` array as rows.
+fn rows(obj: &Bound<'_, PyAny>, what: &str, cols: usize) -> PyResult<Vec<Vec<f64>>> {
+    let a = FloatArray::rows(obj, what, cols)?;
+    Ok(a.values().chunks(cols).map(<[f64]>::to_vec).collect())
+}
+
+fn points2(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Point2<f64>>> {
+    Ok(rows(obj, what, 2)?
+        .iter()
+        .map(|r| Point2::new(r[0], r[1]))
+        .collect())
+}
+
+/// A stack of `(N, 4, 4)` homogeneous matrices as poses.
+fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
+    let a = FloatArray::extract(obj, what)?;
+    match *a.shape() {
+        [_, 4, 4] => {}
+        _ => {
+            return Err(RotcalError::new_err(format!(
+                "{what}: expected shape (N, 4, 4), got {}",
+                shape_text(a.shape())
+            )))
+        }
+    }
+    let py = obj.py();
+    let values = a.values();
+    values
+        .chunks(16)
+        .enumerate()
+        .map(|(i, m)| {
+            let arr = Array2::from_shape_vec((4, 4), m.to_vec()).expect("16 values");
+            pose(arr.into_pyarray(py).as_any(), &format!("{what}[{i}]"))
+        })
+        .collect()
+}
+
+fn rows_to_py<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> Bound<'py, PyArray2<f64>> {
+    let n = data.len() / cols;
+    Array2::from_shape_vec((n, cols), data)
+        .expect("whole rows")
+        .into_pyarray(py)
+}
+
+/// A pinhole camera with Brown–Conrady distortion (OpenCV's k1, k2, p1, p2, k3).
+#[pyclass(name = "Camera", module = "rotcal", frozen)]
+pub struct PyCamera {
+    inner: Camera,
+}
+
+#[pymethods]
+impl PyCamera {
+    /// A camera from intrinsics in pixels, the image size and optional distortion
+    /// `(k1, k2, p1, p2, k3)`.
+    #[new]
+    #[pyo3(signature = (fx, fy, cx, cy, width, height, distortion=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        fx: f64,
+        fy: f64,
+        cx: f64,
+        cy: f64,
+        width: usize,
+        height: usize,
+        distortion: Option<[f64; 5]>,
+    ) -> PyResult<Self> {
+        let d = distortion.map_or(Distortion::default(), |[k1, k2, p1, p2, k3]| Distortion {
+            k1,
+            k2,
+            p1,
+            p2,
+            k3,
+        });
+        let inner =
+            Camera::new(Intrinsics { fx, fy, cx, cy }, d, width, height).map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// The paper's global camera: 2048 x 2048 px, 3.45 µm pixels, 5 mm lens.
+    #[staticmethod]
+    fn paper_global() -> Self {
+        Self {
+            inner: Camera::paper_global(),
+        }
+    }
+
+    /// The paper's local (eye-in-hand) camera: 2048 x 2048 px, 3.45 µm pixels, 9 mm lens.
+    #[staticmethod]
+    fn paper_local() -> Self {
+        Self {
+            inner: Camera::paper_local(),
+        }
+    }
+
+    /// The 3 x 3 camera matrix `[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]`.
+    #[getter]
+    fn camera_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let i = self.inner.intrinsics();
+        rows_to_py(py, vec![i.fx, 0.0, i.cx, 0.0, i.fy, i.cy, 0.0, 0.0, 1.0], 3)
+    }
+
+    /// Distortion coefficients `(k1, k2, p1, p2, k3)`.
+    #[getter]
+    fn distortion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let d = self.inner.distortion();
+        PyArray1::from_vec(py, vec![d.k1, d.k2, d.p1, d.p2, d.k3])
+    }
+
+    /// Image size `(width, height)` in pixels.
+    #[getter]
+    fn size(&self) -> (usize, usize) {
+        (self.inner.width(), self.inner.height())
+    }
+
+    /// Pixels (N, 2) of camera-frame points (N, 3) in front of the camera.
+    fn project<'py>(
+        &self,
+        py: Python<'py>,
+        points: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut out = Vec::new();
+        for r in rows(points, "points", 3)? {
+            let p = self
+                .inner
+                .project(&Point3::new(r[0], r[1], r[2]))
+                .map_err(calib_err)?;
+            out.extend([p.x, p.y]);
+        }
+        Ok(rows_to_py(py, out, 2))
+    }
+
+    /// Camera-frame points (N, 3) at depth `z` (m, scalar) behind pixels (N, 2).
+    fn unproject<'py>(
+        &self,
+        py: Python<'py>,
+        pixels: &Bound<'py, PyAny>,
+        z: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut out = Vec::new();
+        for p in points2(pixels, "pixels")? {
+            let q = self.inner.unproject(&p, z).map_err(calib_err)?;
+            out.extend([q.x, q.y, q.z]);
+        }
+        Ok(rows_to_py(py, out, 3))
+    }
+
+    /// A depth image (height, width) in m to camera-frame points (M, 3); pixels with no
+    /// measurement (0, negative or non-finite) are skipped.
+    fn depth_to_point_cloud<'py>(
+        &self,
+        py: Python<'py>,
+        depth: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let a = FloatArray::extract(depth, "depth image")?;
+        let [h, w] = *a.shape() else {
+            return Err(RotcalError::new_err(format!(
+                "depth image: expected a 2-D array, got shape {}",
+                shape_text(a.shape())
+            )));
+        };
+        let values = a.values();
+        let camera = &self.inner;
+        let points = py
+            .detach(|| camera.depth_to_point_cloud(&values, w, h))
+            .map_err(calib_err)?;
+        Ok(rows_to_py(
+            py,
+            points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+            3,
+        ))
+    }
+
+    /// `Camera(fx=..., fy=..., cx=..., cy=..., size=(w, h))`.
+    fn __repr__(&self) -> String {
+        let i = self.inner.intrinsics();
+        format!(
+            "Camera(fx={:.3}, fy={:.3}, cx={:.3}, cy={:.3}, size=({}, {}))",
+            i.fx,
+            i.fy,
+            i.cx,
+            i.cy,
+            self.inner.width(),
+            self.inner.height()
+        )
+    }
+}
+
+/// A fitted pixel → robot-plane map (the nine-point calibration).
+#[pyclass(name = "NinePointFit", module = "rotcal", frozen)]
+pub struct PyNinePointFit {
+    fit: MapFit,
+    inliers: Vec<bool>,
+}
+
+#[pymethods]
+impl PyNinePointFit {
+    /// The map as a 3 x 3 homogeneous matrix acting on `(u, v, 1)`.
+    #[getter]
+    fn matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let m = self.fit.map.matrix();
+        rows_to_py(py, (0..9).map(|k| m[(k / 3, k % 3)]).collect(), 3)
+    }
+
+    /// Residual per point (robot units), outliers included.
+    #[getter]
+    fn residuals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.fit.residuals)
+    }
+
+    /// RMS residual over the inliers.
+    #[getter]
+    fn rms(&self) -> f64 {
+        self.fit.rms
+    }
+
+    /// Largest inlier residual.
+    #[getter]
+    fn max(&self) -> f64 {
+        self.fit.max
+    }
+
+    /// Which points the map explains (all true without a robust fit).
+    #[getter]
+    fn inliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_slice(py, &self.inliers)
+    }
+
+    /// Whether the map mirrors (pixel axes flipped against the robot's).
+    #[getter]
+    fn is_reflection(&self) -> bool {
+        self.fit.map.is_reflection()
+    }
+
+    /// Robot-plane points (N, 2) of pixels (N, 2).
+    fn apply<'py>(
+        &self,
+        py: Python<'py>,
+        pixels: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let out: Vec<f64> = points2(pixels, "pixels")?
+            .iter()
+            .flat_map(|p| {
+                let q = self.fit.map.apply(p);
+                [q.x, q.y]
+            })
+            .collect();
+        Ok(rows_to_py(py, out, 2))
+    }
+
+    /// Pixels (N, 2) of robot-plane points (N, 2) (the inverse map).
+    fn apply_inverse<'py>(
+        &self,
+        py: Python<'py>,
+        points: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let inverse = self.fit.map.inverse().map_err(calib_err)?;
+        let out: Vec<f64> = points2(points, "robot points")?
+            .iter()
+            .flat_map(|p| {
+                let q = inverse.apply(p);
+                [q.x, q.y]
+            })
+            .collect();
+        Ok(rows_to_py(py, out, 2))
+    }
+}
+
+/// Nine-point calibration generalised to N >= 3 points: a least-squares pixel → robot-plane map
+/// (`model`: "similarity", "affine" — the paper's eq. 28 — or "homography"; reflections
+/// allowed), optionally robust: `robust="ransac"` (residual `threshold` in robot units,
+/// `iterations`, `seed`) or `robust="huber"` (`threshold` = Huber delta; points above
+/// 3 x threshold are outliers). Collinear, duplicate or too few points raise RotcalError.
+#[pyfunction]
+#[pyo3(signature = (pixels, robot_points, model="affine", robust=None, threshold=1e-3, iterations=500, seed=0))]
+#[allow(clippy::too_many_arguments)]
+fn fit_nine_point(
+    pixels: &Bound<'_, PyAny>,
+    robot_points: &Bound<'_, PyAny>,
+    model: &str,
+    robust: Option<&str>,
+    threshold: f64,
+    iterations: usize,
+    seed: u64,
+) -> PyResult<PyNinePointFit> {
+    let model = match model {
+        "similarity" => MapModel::Similarity,
+        "affine" => MapModel::Affine,
+        "homography" => MapModel::Homography,
+        other => {
+            return Err(RotcalError::new_err(format!(
+                "model must be 'similarity', 'affine' or 'homography', got '{other}'"
+            )))
+        }
+    };
+    let (px, rb) = (
+        points2(pixels, "pixels")?,
+        points2(robot_points, "robot points")?,
+    );
+    let robust = match robust {
+        None => None,
+        Some("ransac") => Some(Robust::Ransac {
+            threshold,
+            iterations,
+            seed,
+        }),
+        Some("huber") => Some(Robust::Huber {
+            delta: threshold,
+            outlier_threshold: 3.0 * threshold,
+            max_iterations: iterations.min(100),
+        }),
+        Some(other) => {
+            return Err(RotcalError::new_err(format!(
+                "robust must be None, 'ransac' or 'huber', got '{other}'"
+            )))
+        }
+    };
+    match robust {
+        None => {
+            let fit = fit_map(&px, &rb, model).map_err(calib_err)?;
+            let inliers = vec![true; px.len()];
+            Ok(PyNinePointFit { fit, inliers })
+        }
+        Some(r) => {
+            let fit = fit_robust(&px, &rb, model, &r).map_err(calib_err)?;
+            Ok(PyNinePointFit {
+                fit: fit.fit,
+                inliers: fit.inliers,
+            })
+        }
+    }
+}
+
+/// Pivot (TCP) calibration from N >= 4 flange poses (N, 4, 4) that all touch one fixed point
+/// with the tool tip: returns a dict with `tool_offset` (3,) in the flange frame, `pivot_point`
+/// (3,) in the base frame, `residuals` (N,), `rms`, `condition_number`, `tool_offset_std`,
+/// `pivot_point_std`, `rotation_spread` (rad) and `warnings` (list of str).
+#[pyfunction]
+fn pivot_calibration<'py>(
+    py: Python<'py>,
+    flange_poses: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let poses = poses(flange_poses, "flange poses")?;
+    let r = pivot(&poses, &PivotOptions::default()).map_err(calib_err)?;
+    let d = PyDict::new(py);
+    let v3 = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice());
+    d.set_item("tool_offset", v3(&r.tool_offset))?;
+    d.set_item("pivot_point", v3(&r.pivot_point.coords))?;
+    d.set_item("residuals", PyArray1::from_slice(py, &r.residuals))?;
+    d.set_item("rms", r.rms)?;
+    d.set_item("condition_number", r.condition_number)?;
+    d.set_item("tool_offset_std", v3(&r.tool_offset_std))?;
+    d.set_item("pivot_point_std", v3(&r.pivot_point_std))?;
+    d.set_item("rotation_spread", r.rotation_spread)?;
+    let warnings: Vec<String> = r
+        .warnings
+        .iter()
+        .map(|w| match w {
+            PivotWarning::SmallRotationSpread { spread } => {
+                format!("small rotation spread ({:.1}°)", spread.to_degrees())
+            }
+            PivotWarning::IllConditioned { condition } => {
+                format!("ill-conditioned (condition number {condition:.3e})")
+            }
+        })
+        .collect();
+    d.set_item("warnings", warnings)?;
+    Ok(d)
+}
+
+/// Hand–eye calibration AX = XB from robot poses (base ← gripper, N x 4 x 4) and target poses
+/// seen by the camera (camera ← target, N x 4 x 4). `setup="eye_in_hand"` gives X = gripper ←
+/// camera, `"eye_to_hand"` X = base ← camera; `method` is "tsai_lenz", "park_martin" or
+/// "daniilidis"; `refine` adds a nonlinear least-squares refinement. Returns a dict with `x`
+/// (4, 4), `target` (4, 4), `rotation_rms` (rad), `translation_rms` (m) and `iterations`.
+#[pyfunction]
+#[pyo3(signature = (robot_poses, target_poses, setup="eye_in_hand", method="tsai_lenz", refine=true))]
+fn hand_eye_calibration<'py>(
+    py: Python<'py>,
+    robot_poses: &Bound<'py, PyAny>,
+    target_poses: &Bound<'py, PyAny>,
+    setup: &str,
+    method: &str,
+    refine: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let setup = match setup {
+        "eye_in_hand" => Setup::EyeInHand,
+        "eye_to_hand" => Setup::EyeToHand,
+        other => {
+            return Err(RotcalError::new_err(format!(
+                "setup must be 'eye_in_hand' or 'eye_to_hand', got '{other}'"
+            )))
+        }
+    };
+    let method = match method {
+        "tsai_lenz" => Method::TsaiLenz,
+        "park_martin" => Method::ParkMartin,
+        "daniilidis" => Method::Daniilidis,
+        other => {
+            return Err(RotcalError::new_err(format!(
+                "method must be 'tsai_lenz', 'park_martin' or 'daniilidis', got '{other}'"
+            )))
+        }
+    };
+    let (robot, target) = (
+        poses(robot_poses, "robot poses")?,
+        poses(target_poses, "target poses")?,
+    );
+    let options = RefineOptions::default();
+    let r = py
+        .detach(|| hand_eye::calibrate(&robot, &target, setup, method, refine.then_some(&options)))
+        .map_err(calib_err)?;
+    let d = PyDict::new(py);
+    d.set_item("x", pose_to_py(py, &r.x))?;
+    d.set_item("target", pose_to_py(py, &r.target))?;
+    d.set_item("rotation_rms", r.rotation_rms)?;
+    d.set_item("translation_rms", r.translation_rms)?;
+    d.set_item("iterations", r.iterations)?;
+    Ok(d)
+}
