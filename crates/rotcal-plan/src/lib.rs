@@ -1,5 +1,38 @@
 //! # rotcal-plan
 //!
-//! Motion planning for rotcal: collision world, RRT family and the improved RRT, smoothing and
-//! time parameterization. Being built: nothing is public yet (see the project issues).
+//! Motion planning for rotcal: configuration spaces, the RRT family and the paper's improved RRT
+//! (§2.2), path post-processing, the paper's 2-D/3-D maps and their benchmark (§4.1).
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`space`] | [`ConfigurationSpace`] trait, [`Bounds`], metric, interpolation, motion checks |
+//! | [`kdtree`] | the incremental k-d tree used for nearest-neighbour queries |
+//! | [`obstacles`] | exact 2-D/3-D obstacles: discs, balls, convex polygons, vertical (hexagonal) prisms |
+//! | [`map`] | point maps [`Map2`], [`Map3`]: bounds + obstacles with a box broad phase |
+//! | [`scenario`] | TOML scenario files (`data/scenarios/`) |
+//! | [`planner`] | [`Planner`] interface, RRT, RRT*, RRT-Connect, improved RRT, virtual goals |
+//! | [`postprocess`] | two-way redundant-node pruning, cubic B-spline smoothing with repair |
+//!
+//! Conventions: states are `[f64; N]`; every random algorithm takes an explicit `u64` seed
+//! (ChaCha8); bad input returns [`PlanError`], never a panic.
 #![warn(missing_docs)]
+// Coordinate loops over `0..N` index several fixed-size arrays at once; iterators would obscure them.
+#![allow(clippy::needless_range_loop)]
+
+pub mod error;
+pub mod kdtree;
+pub mod map;
+pub mod obstacles;
+pub mod planner;
+pub mod postprocess;
+pub mod scenario;
+pub mod space;
+
+pub use error::{PlanError, Result};
+pub use map::{Map2, Map3};
+pub use planner::{
+    ImprovedRrt, ImprovedRrtSettings, Limits, PlanResult, Planner, Problem, Rrt, RrtConnect,
+    RrtConnectSettings, RrtSettings, RrtStar, RrtStarSettings,
+};
+pub use postprocess::{PostProcess, Pruning, Smoothing};
+pub use space::{Bounds, ConfigurationSpace};

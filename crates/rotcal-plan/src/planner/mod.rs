@@ -1,0 +1,227 @@
+//! The planner interface (OMPL style): a [`Problem`], [`Limits`], an explicit seed, and a
+//! [`PlanResult`]; the RRT family and the paper's improved RRT.
+//!
+//! Every planner validates the problem first (non-finite, out-of-bounds or colliding start or
+//! goal is an error), grows its tree(s) until solved or out of iterations or time (then it
+//! returns `solved = false`, not an error), and post-processes the raw path with its
+//! [`PostProcess`] settings. `collision_checks` counts state checks, motion checks (an exact
+//! segment test or one discretised motion each) and clearance queries, including those of
+//! post-processing.
+
+mod improved;
+mod rrt;
+mod rrt_connect;
+mod rrt_star;
+mod tree;
+pub mod virtual_goal;
+
+pub use improved::{ImprovedRrt, ImprovedRrtSettings, NearSelection};
+pub use rrt::{Rrt, RrtSettings};
+pub use rrt_connect::{RrtConnect, RrtConnectSettings};
+pub use rrt_star::{RrtStar, RrtStarSettings};
+
+use std::cell::Cell;
+use std::time::{Duration, Instant};
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{PlanError, Result};
+use crate::postprocess::PostProcess;
+use crate::space::{check_state, path_length, ConfigurationSpace};
+
+/// A start–goal query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Problem<const N: usize> {
+    /// Start state.
+    pub start: [f64; N],
+    /// Goal state (reached exactly: the last path state equals it).
+    pub goal: [f64; N],
+}
+
+/// Termination limits of one `solve` call.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Limits {
+    /// Maximum number of iterations (one sample/extension each).
+    pub max_iterations: usize,
+    /// Wall-clock limit.
+    pub max_time: Duration,
+}
+
+impl Limits {
+    /// `max_iterations` iterations and at most `max_time`.
+    pub fn new(max_iterations: usize, max_time: Duration) -> Self {
+        Self {
+            max_iterations,
+            max_time,
+        }
+    }
+}
+
+/// The outcome of one `solve` call.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanResult<const N: usize> {
+    /// Whether a path was found.
+    pub solved: bool,
+    /// Post-processed path from start to goal (empty when not solved).
+    pub path: Vec<[f64; N]>,
+    /// Euclidean length of `path` (`+inf` when not solved).
+    pub cost: f64,
+    /// Length of the raw tree path before post-processing (`+inf` when not solved).
+    pub raw_cost: f64,
+    /// Number of raw-path states before post-processing (0 when not solved).
+    pub raw_path_states: usize,
+    /// Nodes in the tree(s), roots included.
+    pub tree_nodes: usize,
+    /// Iterations performed.
+    pub iterations: usize,
+    /// Collision queries made (see the module docs).
+    pub collision_checks: u64,
+    /// Wall-clock time of the whole call, post-processing included.
+    pub time: Duration,
+}
+
+/// A sampling-based planner.
+pub trait Planner<const N: usize> {
+    /// A short name ("RRT", "RRT*", ...).
+    fn name(&self) -> &'static str;
+
+    /// Plan from `problem.start` to `problem.goal` in `space`.
+    fn solve<S: ConfigurationSpace<N>>(
+        &self,
+        space: &S,
+        problem: &Problem<N>,
+        limits: &Limits,
+        seed: u64,
+    ) -> Result<PlanResult<N>>;
+}
+
+/// A space wrapper that counts collision queries.
+pub(crate) struct Checker<'a, const N: usize, S> {
+    space: &'a S,
+    checks: Cell<u64>,
+}
+
+impl<'a, const N: usize, S: ConfigurationSpace<N>> Checker<'a, N, S> {
+    pub(crate) fn new(space: &'a S) -> Self {
+        Self {
+            space,
+            checks: Cell::new(0),
+        }
+    }
+    pub(crate) fn space(&self) -> &S {
+        self.space
+    }
+    pub(crate) fn valid(&self, s: &[f64; N]) -> bool {
+        self.checks.set(self.checks.get() + 1);
+        self.space.is_valid(s)
+    }
+    pub(crate) fn motion(&self, a: &[f64; N], b: &[f64; N]) -> bool {
+        self.checks.set(self.checks.get() + 1);
+        self.space.motion_valid(a, b)
+    }
+    pub(crate) fn clearance(&self, s: &[f64; N]) -> Option<f64> {
+        self.checks.set(self.checks.get() + 1);
+        self.space.clearance(s)
+    }
+    pub(crate) fn checks(&self) -> u64 {
+        self.checks.get()
+    }
+}
+
+/// What a planner's tree search hands back to [`run`].
+pub(crate) struct SearchOutcome<const N: usize> {
+    pub path: Option<Vec<[f64; N]>>,
+    pub tree_nodes: usize,
+    pub iterations: usize,
+}
+
+/// A wall-clock deadline checked once per iteration.
+pub(crate) struct Deadline {
+    start: Instant,
+    limit: Duration,
+}
+
+impl Deadline {
+    pub(crate) fn expired(&self) -> bool {
+        self.start.elapsed() >= self.limit
+    }
+}
+
+/// Check a step size or similar positive setting.
+pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<()> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidSetting {
+            name,
+            message: format!("must be a finite value > 0, got {value}"),
+        })
+    }
+}
+
+/// Check a probability setting.
+pub(crate) fn check_probability(name: &'static str, value: f64) -> Result<()> {
+    if (0.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidSetting {
+            name,
+            message: format!("must lie in [0, 1], got {value}"),
+        })
+    }
+}
+
+/// The common frame of every planner: validate, search, post-process, report.
+pub(crate) fn run<const N: usize, S: ConfigurationSpace<N>>(
+    space: &S,
+    problem: &Problem<N>,
+    limits: &Limits,
+    seed: u64,
+    post: &PostProcess,
+    search: impl FnOnce(&Checker<N, S>, &mut ChaCha8Rng, &Deadline) -> SearchOutcome<N>,
+) -> Result<PlanResult<N>> {
+    let start_time = Instant::now();
+    let bounds = space.bounds();
+    check_state(bounds, &problem.start, "start")?;
+    check_state(bounds, &problem.goal, "goal")?;
+    if !space.is_valid(&problem.start) {
+        return Err(PlanError::InCollision { what: "start" });
+    }
+    if !space.is_valid(&problem.goal) {
+        return Err(PlanError::InCollision { what: "goal" });
+    }
+    let checker = Checker::new(space);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let deadline = Deadline {
+        start: start_time,
+        limit: limits.max_time,
+    };
+    let outcome = search(&checker, &mut rng, &deadline);
+    let (solved, path, raw_cost, raw_states) = match outcome.path {
+        Some(raw) => {
+            let raw_cost = path_length(&raw);
+            let raw_states = raw.len();
+            let path = post.apply(raw, &mut |a: &[f64; N], b: &[f64; N]| checker.motion(a, b));
+            (true, path, raw_cost, raw_states)
+        }
+        None => (false, Vec::new(), f64::INFINITY, 0),
+    };
+    let cost = if solved {
+        path_length(&path)
+    } else {
+        f64::INFINITY
+    };
+    Ok(PlanResult {
+        solved,
+        path,
+        cost,
+        raw_cost,
+        raw_path_states: raw_states,
+        tree_nodes: outcome.tree_nodes,
+        iterations: outcome.iterations,
+        collision_checks: checker.checks(),
+        time: start_time.elapsed(),
+    })
+}
