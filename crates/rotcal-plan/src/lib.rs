@@ -12,6 +12,7 @@
 //! | [`scenario`] | TOML scenario files (`data/scenarios/`) |
 //! | [`planner`] | [`Planner`] interface, RRT, RRT*, RRT-Connect, improved RRT, virtual goals |
 //! | [`postprocess`] | two-way redundant-node pruning, cubic B-spline smoothing with repair |
+//! | [`bench_runner`] | the Table 5 / Table 6 benchmark with ablations, CSV/markdown output |
 //!
 //! Conventions: states are `[f64; N]`; every random algorithm takes an explicit `u64` seed
 //! (ChaCha8); bad input returns [`PlanError`], never a panic.
@@ -19,6 +20,7 @@
 // Coordinate loops over `0..N` index several fixed-size arrays at once; iterators would obscure them.
 #![allow(clippy::needless_range_loop)]
 
+pub mod bench_runner;
 pub mod error;
 pub mod kdtree;
 pub mod map;
