@@ -13,6 +13,7 @@
 //! | [`planner`] | [`Planner`] interface, RRT, RRT*, RRT-Connect, improved RRT, virtual goals |
 //! | [`postprocess`] | two-way redundant-node pruning, cubic B-spline smoothing with repair |
 //! | [`bench_runner`] | the Table 5 / Table 6 benchmark with ablations, CSV/markdown output |
+//! | [`collision`] | parry collision world, robot collision model, joint space [`collision::ArmSpace`], pose-to-pose planning |
 //!
 //! Conventions: states are `[f64; N]`; every random algorithm takes an explicit `u64` seed
 //! (ChaCha8); bad input returns [`PlanError`], never a panic.
@@ -21,6 +22,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod bench_runner;
+pub mod collision;
 pub mod error;
 pub mod kdtree;
 pub mod map;

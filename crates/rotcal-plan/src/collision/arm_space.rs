@@ -1,0 +1,165 @@
+//! Joint space of an arm in a scene: a [`ConfigurationSpace`] whose validity is collision
+//! freedom of the robot's collision model against the world (and itself).
+
+use std::cell::RefCell;
+
+use parry3d_f64::bounding_volume::BoundingVolume;
+use parry3d_f64::query;
+use rotcal_core::{KinematicsData, Robot};
+
+use super::convert::to_pose;
+use super::robot_model::RobotCollisionModel;
+use super::world::CollisionWorld;
+use crate::error::{PlanError, Result};
+use crate::space::{Bounds, ConfigurationSpace};
+
+/// An `N`-joint arm, its collision model and a scene.
+///
+/// Broad phase: every body's world box (loosened by its padding) is queried against the scene's
+/// BVH; only overlapping obstacles reach parry's narrow phase. Self-collision pairs are
+/// box-tested first as well. The space is single-threaded (it keeps one FK buffer); clone it
+/// per thread.
+pub struct ArmSpace<const N: usize> {
+    robot: Robot,
+    model: RobotCollisionModel,
+    world: CollisionWorld,
+    bounds: Bounds<N>,
+    resolution: f64,
+    data: RefCell<KinematicsData>,
+    poses: RefCell<Vec<parry3d_f64::math::Pose>>,
+}
+
+impl<const N: usize> std::fmt::Debug for ArmSpace<N> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmSpace")
+            .field("robot", &self.robot.name())
+            .field("model", &self.model)
+            .field("world", &self.world)
+            .field("resolution", &self.resolution)
+            .finish()
+    }
+}
+
+impl<const N: usize> ArmSpace<N> {
+    /// The space; `N` must equal the robot's DOF, all joints need finite limits, and
+    /// `resolution` (rad, the largest joint-space step between checked states of a motion)
+    /// must be positive.
+    pub fn new(
+        robot: Robot,
+        model: RobotCollisionModel,
+        world: CollisionWorld,
+        resolution: f64,
+    ) -> Result<Self> {
+        if robot.dof() != N {
+            return Err(PlanError::WrongLength {
+                what: "arm space joints",
+                expected: N,
+                got: robot.dof(),
+            });
+        }
+        if !(resolution > 0.0 && resolution.is_finite()) {
+            return Err(PlanError::InvalidSetting {
+                name: "resolution",
+                message: format!("must be > 0, got {resolution}"),
+            });
+        }
+        let (lo, hi) = robot.position_limits();
+        let bounds = Bounds::new(
+            std::array::from_fn(|i| lo[i]),
+            std::array::from_fn(|i| hi[i]),
+        )?;
+        let data = RefCell::new(robot.kinematics_data());
+        let poses = RefCell::new(Vec::with_capacity(model.bodies.len()));
+        Ok(Self {
+            robot,
+            model,
+            world,
+            bounds,
+            resolution,
+            data,
+            poses,
+        })
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// FK of every body into the pose buffer.
+    fn place(&self, q: &[f64; N]) -> bool {
+        let mut data = self.data.borrow_mut();
+        if self.robot.forward_kinematics(q, &mut data).is_err() {
+            return false;
+        }
+        let mut poses = self.poses.borrow_mut();
+        poses.clear();
+        for b in &self.model.bodies {
+            poses.push(to_pose(&data.frame_pose(b.frame)) * b.local);
+        }
+        true
+    }
+
+    /// Minimum distance between the robot and the scene at `q` (0 when in contact; `+inf` for an
+    /// empty scene; `NaN` for a configuration FK rejects). Self-distance is not included.
+    pub fn distance(&self, q: &[f64; N]) -> f64 {
+        if !self.place(q) {
+            return f64::NAN;
+        }
+        let poses = self.poses.borrow();
+        self.model
+            .bodies
+            .iter()
+            .zip(poses.iter())
+            .map(|(b, p)| (self.world.distance(&*b.shape.0, p) - b.padding).max(0.0))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Validity of many configurations.
+    pub fn batch_valid(&self, qs: &[[f64; N]]) -> Vec<bool> {
+        qs.iter().map(|q| self.is_valid(q)).collect()
+    }
+}
+
+impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
+    fn bounds(&self) -> &Bounds<N> {
+        &self.bounds
+    }
+
+    fn is_valid(&self, q: &[f64; N]) -> bool {
+        if !self.place(q) {
+            return false;
+        }
+        let poses = self.poses.borrow();
+        let mut boxes = Vec::with_capacity(poses.len());
+        for (b, p) in self.model.bodies.iter().zip(poses.iter()) {
+            let aabb = b.shape.compute_aabb(p).loosened(b.padding);
+            if self.world.collides(&*b.shape.0, p, &aabb, b.padding) {
+                return false;
+            }
+            boxes.push(aabb);
+        }
+        for &(i, j) in &self.model.self_pairs {
+            if !boxes[i].intersects(&boxes[j]) {
+                continue;
+            }
+            let (bi, bj) = (&self.model.bodies[i], &self.model.bodies[j]);
+            let pad = bi.padding + bj.padding;
+            let hit = if pad > 0.0 {
+                query::distance(&poses[i], &*bi.shape.0, &poses[j], &*bj.shape.0)
+                    .map_or(true, |d| d.distance <= pad)
+            } else {
+                query::intersection_test(&poses[i], &*bi.shape.0, &poses[j], &*bj.shape.0)
+                    .map_or(true, |r| r.intersecting)
+            };
+            if hit {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn resolution(&self) -> f64 {
+        self.resolution
+    }
+}

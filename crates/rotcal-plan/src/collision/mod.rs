@@ -1,0 +1,27 @@
+//! Collision checking for the arm on parry (`parry3d-f64`): scene obstacles with a BVH broad
+//! phase, the robot's collision model, the joint-space [`ArmSpace`], and pose-to-pose planning.
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | `convert` | nalgebra → parry (glam) conversions, the only place they happen |
+//! | `stl` | a small binary/ASCII STL reader |
+//! | `world` | [`Obstacle`], [`ObstacleShape`], [`CollisionWorld`] |
+//! | `robot_model` | [`RobotCollisionModel`] from link geometry or per-link capsules, [`ModelOptions`] |
+//! | `arm_space` | [`ArmSpace`]: validity, distance, batch validity in joint space |
+//! | `arm_planning` | [`plan_between_poses`]: IK on both ends (all branches), plan, smooth |
+//! | `scenes` | built-in arm scenes ([`three_workstations`]) |
+
+mod arm_planning;
+mod arm_space;
+mod convert;
+mod robot_model;
+mod scenes;
+mod stl;
+mod world;
+
+pub use arm_planning::{plan_between_poses, ArmPlan};
+pub use arm_space::ArmSpace;
+pub use robot_model::{ModelOptions, RobotCollisionModel};
+pub use scenes::three_workstations;
+pub use stl::{parse_stl, read_stl};
+pub use world::{CollisionWorld, Obstacle, ObstacleShape};

@@ -1,0 +1,245 @@
+//! Obstacles of an arm scene and their broad phase (a parry BVH over the obstacles' boxes).
+
+use std::path::PathBuf;
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
+use parry3d_f64::query;
+use parry3d_f64::shape::{Shape, SharedShape};
+
+use super::convert::{point_to_vector, to_pose};
+use super::stl::read_stl;
+use crate::error::{PlanError, Result};
+
+/// The shape of one obstacle, in its own frame (SI units).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObstacleShape {
+    /// A box with full side lengths.
+    Box {
+        /// Full side lengths.
+        size: Vector3<f64>,
+    },
+    /// A ball.
+    Sphere {
+        /// Radius.
+        radius: f64,
+    },
+    /// A capsule along local z (`length` of the cylindrical part).
+    Capsule {
+        /// Radius.
+        radius: f64,
+        /// Cylinder length.
+        length: f64,
+    },
+    /// A cylinder along local z.
+    Cylinder {
+        /// Radius.
+        radius: f64,
+        /// Full length.
+        length: f64,
+    },
+    /// A regular hexagonal prism along local z, centred on the origin.
+    HexagonalPrism {
+        /// Circumradius of the hexagon.
+        circumradius: f64,
+        /// Full height.
+        height: f64,
+    },
+    /// The convex hull of points.
+    ConvexHull {
+        /// The points.
+        points: Vec<Point3<f64>>,
+    },
+    /// An STL triangle mesh (exact, non-convex), scaled per axis.
+    StlMesh {
+        /// File path.
+        path: PathBuf,
+        /// Scale along x, y, z.
+        scale: Vector3<f64>,
+    },
+}
+
+/// A posed obstacle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    /// Shape in its own frame.
+    pub shape: ObstacleShape,
+    /// Pose of the shape frame in the world.
+    pub pose: Isometry3<f64>,
+}
+
+fn positive(name: &str, v: f64) -> Result<()> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidGeometry(format!(
+            "{name} must be > 0, got {v}"
+        )))
+    }
+}
+
+/// Build the parry shape; meshes from files are read here.
+pub(crate) fn build_shape(shape: &ObstacleShape) -> Result<SharedShape> {
+    Ok(match shape {
+        ObstacleShape::Box { size } => {
+            for v in size.iter() {
+                positive("box side", *v)?;
+            }
+            SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
+        }
+        ObstacleShape::Sphere { radius } => {
+            positive("sphere radius", *radius)?;
+            SharedShape::ball(*radius)
+        }
+        ObstacleShape::Capsule { radius, length } => {
+            positive("capsule radius", *radius)?;
+            SharedShape::capsule_z(length.max(0.0) / 2.0, *radius)
+        }
+        ObstacleShape::Cylinder { radius, length } => {
+            positive("cylinder radius", *radius)?;
+            positive("cylinder length", *length)?;
+            // parry cylinders run along y; a fixed rotation is folded in by `local_frame`.
+            SharedShape::cylinder(length / 2.0, *radius)
+        }
+        ObstacleShape::HexagonalPrism {
+            circumradius,
+            height,
+        } => {
+            positive("prism circumradius", *circumradius)?;
+            positive("prism height", *height)?;
+            let pts: Vec<Vector> = (0..12)
+                .map(|k| {
+                    let t = std::f64::consts::PI / 3.0 * (k % 6) as f64;
+                    let z = if k < 6 { -height / 2.0 } else { height / 2.0 };
+                    Vector::new(circumradius * t.cos(), circumradius * t.sin(), z)
+                })
+                .collect();
+            hull(&pts)?
+        }
+        ObstacleShape::ConvexHull { points } => {
+            hull(&points.iter().map(point_to_vector).collect::<Vec<_>>())?
+        }
+        ObstacleShape::StlMesh { path, scale } => {
+            let tris = read_stl(path)?;
+            let vertices: Vec<Vector> = tris
+                .iter()
+                .flatten()
+                .map(|v| Vector::new(v[0] * scale.x, v[1] * scale.y, v[2] * scale.z))
+                .collect();
+            let indices = (0..tris.len() as u32)
+                .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+                .collect();
+            SharedShape::trimesh(vertices, indices)
+                .map_err(|e| PlanError::InvalidGeometry(format!("{}: {e:?}", path.display())))?
+        }
+    })
+}
+
+pub(crate) fn hull(points: &[Vector]) -> Result<SharedShape> {
+    if points.iter().any(|p| !p.is_finite()) {
+        return Err(PlanError::InvalidGeometry("non-finite hull point".into()));
+    }
+    SharedShape::convex_hull(points).ok_or_else(|| {
+        PlanError::InvalidGeometry(format!("degenerate convex hull of {} points", points.len()))
+    })
+}
+
+/// parry's cylinders are along y; rotcal's (URDF's) along z.
+pub(crate) fn local_frame(shape: &ObstacleShape) -> Isometry3<f64> {
+    match shape {
+        ObstacleShape::Cylinder { .. } => {
+            Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
+        }
+        _ => Isometry3::identity(),
+    }
+}
+
+/// The obstacles of a scene with a BVH over their world boxes.
+pub struct CollisionWorld {
+    shapes: Vec<SharedShape>,
+    poses: Vec<Pose>,
+    boxes: Vec<Aabb>,
+    bvh: Bvh,
+}
+
+impl std::fmt::Debug for CollisionWorld {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CollisionWorld")
+            .field("obstacles", &self.shapes.len())
+            .finish()
+    }
+}
+
+impl CollisionWorld {
+    /// Build the scene; errors on degenerate shapes or unreadable meshes.
+    pub fn new(obstacles: &[Obstacle]) -> Result<Self> {
+        let mut shapes = Vec::with_capacity(obstacles.len());
+        let mut poses = Vec::with_capacity(obstacles.len());
+        let mut boxes = Vec::with_capacity(obstacles.len());
+        for o in obstacles {
+            let shape = build_shape(&o.shape)?;
+            let pose = to_pose(&(o.pose * local_frame(&o.shape)));
+            boxes.push(shape.compute_aabb(&pose));
+            shapes.push(shape);
+            poses.push(pose);
+        }
+        let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes);
+        Ok(Self {
+            shapes,
+            poses,
+            boxes,
+            bvh,
+        })
+    }
+
+    /// Number of obstacles.
+    pub fn len(&self) -> usize {
+        self.shapes.len()
+    }
+
+    /// Whether the scene is empty.
+    pub fn is_empty(&self) -> bool {
+        self.shapes.is_empty()
+    }
+
+    /// Whether `shape` at `pose` (world box `aabb`, already loosened by `padding`) comes within
+    /// `padding` of any obstacle.
+    pub(crate) fn collides(
+        &self,
+        shape: &dyn Shape,
+        pose: &Pose,
+        aabb: &Aabb,
+        padding: f64,
+    ) -> bool {
+        if self.shapes.len() <= 8 {
+            return (0..self.shapes.len())
+                .any(|i| self.boxes[i].intersects(aabb) && self.narrow(i, shape, pose, padding));
+        }
+        self.bvh
+            .intersect_aabb(aabb)
+            .any(|i| self.narrow(i as usize, shape, pose, padding))
+    }
+
+    fn narrow(&self, i: usize, shape: &dyn Shape, pose: &Pose, padding: f64) -> bool {
+        if padding > 0.0 {
+            query::distance(pose, shape, &self.poses[i], &*self.shapes[i].0)
+                .map_or(true, |d| d.distance <= padding)
+        } else {
+            query::intersection_test(pose, shape, &self.poses[i], &*self.shapes[i].0)
+                .map_or(true, |r| r.intersecting)
+        }
+    }
+
+    /// Smallest distance from `shape` at `pose` to any obstacle (0 when touching or
+    /// penetrating, `+inf` for an empty scene). Unsupported shape pairs count as touching.
+    pub(crate) fn distance(&self, shape: &dyn Shape, pose: &Pose) -> f64 {
+        (0..self.shapes.len())
+            .map(|i| {
+                query::distance(pose, shape, &self.poses[i], &*self.shapes[i].0)
+                    .map_or(0.0, |d| d.distance)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
