@@ -4,11 +4,10 @@
 use std::cell::RefCell;
 
 use parry3d_f64::bounding_volume::BoundingVolume;
-use parry3d_f64::query;
 use rotcal_core::{KinematicsData, Robot};
 
 use super::convert::to_pose;
-use super::robot_model::RobotCollisionModel;
+use super::robot_model::{pair_collides, RobotCollisionModel};
 use super::world::CollisionWorld;
 use crate::error::{PlanError, Result};
 use crate::space::{Bounds, ConfigurationSpace};
@@ -143,16 +142,12 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
             if !boxes[i].intersects(&boxes[j]) {
                 continue;
             }
-            let (bi, bj) = (&self.model.bodies[i], &self.model.bodies[j]);
-            let pad = bi.padding + bj.padding;
-            let hit = if pad > 0.0 {
-                query::distance(&poses[i], &*bi.shape.0, &poses[j], &*bj.shape.0)
-                    .map_or(true, |d| d.distance <= pad)
-            } else {
-                query::intersection_test(&poses[i], &*bi.shape.0, &poses[j], &*bj.shape.0)
-                    .map_or(true, |r| r.intersecting)
-            };
-            if hit {
+            if pair_collides(
+                &self.model.bodies[i],
+                &poses[i],
+                &self.model.bodies[j],
+                &poses[j],
+            ) {
                 return false;
             }
         }

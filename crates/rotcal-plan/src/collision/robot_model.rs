@@ -4,6 +4,7 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Point3};
 use parry3d_f64::math::Pose;
+use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 use rotcal_core::model::Shape as LinkShape;
 use rotcal_core::Robot;
@@ -23,6 +24,9 @@ pub struct ModelOptions {
     pub self_collision: bool,
     /// Further link pairs (by name) never checked against each other.
     pub allowed_pairs: Vec<(String, String)>,
+    /// Also allow every body pair that already collides at the neutral configuration (MoveIt
+    /// setup assistant's "default collision" rule, for coarse envelopes that overlap by design).
+    pub ignore_pairs_colliding_at_neutral: bool,
 }
 
 /// One collision shape rigidly attached to a link frame.
@@ -49,6 +53,16 @@ impl std::fmt::Debug for RobotCollisionModel {
             .field("bodies", &self.bodies.len())
             .field("self_pairs", &self.self_pairs.len())
             .finish()
+    }
+}
+
+/// Whether two placed bodies come within the sum of their paddings (unsupported pairs count).
+pub(crate) fn pair_collides(a: &Body, pa: &Pose, b: &Body, pb: &Pose) -> bool {
+    let pad = a.padding + b.padding;
+    if pad > 0.0 {
+        query::distance(pa, &*a.shape.0, pb, &*b.shape.0).map_or(true, |d| d.distance <= pad)
+    } else {
+        query::intersection_test(pa, &*a.shape.0, pb, &*b.shape.0).map_or(true, |r| r.intersecting)
     }
 }
 
@@ -221,6 +235,16 @@ impl RobotCollisionModel {
                     self_pairs.push((i, j));
                 }
             }
+        }
+        if options.ignore_pairs_colliding_at_neutral && !self_pairs.is_empty() {
+            let mut data = robot.kinematics_data();
+            robot.forward_kinematics(&robot.neutral(), &mut data)?;
+            let poses: Vec<Pose> = bodies
+                .iter()
+                .map(|b| to_pose(&data.frame_pose(b.frame)) * b.local)
+                .collect();
+            self_pairs
+                .retain(|&(i, j)| !pair_collides(&bodies[i], &poses[i], &bodies[j], &poses[j]));
         }
         Ok(Self { bodies, self_pairs })
     }
