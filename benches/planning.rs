@@ -1,0 +1,142 @@
+//! Planning benches: the improved RRT on the paper's 2-D and 3-D scenarios (Tables 5 and 6),
+//! one arm-vs-scene collision check (rotcal6 capsules among three workstations), and one
+//! pose-to-pose arm plan.
+//!
+//! Run: `cargo bench --bench planning`. Figures are recorded in BENCH_PLANNING.txt. Each
+//! planning iteration uses the next seed, so the time distribution covers many random trees;
+//! the mean path cost over the same seeds is printed before the timing.
+
+use std::cell::Cell;
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rotcal::core::robots::rotcal6;
+use rotcal::plan::collision::{
+    plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions,
+    RobotCollisionModel,
+};
+use rotcal::plan::scenario::Scenario;
+use rotcal::plan::{
+    ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Planner, Problem,
+};
+
+fn scenario(name: &str) -> Scenario {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data/scenarios")
+        .join(name);
+    Scenario::from_file(path).expect("shipped scenario")
+}
+
+fn report_cost<const N: usize, S: ConfigurationSpace<N>>(
+    label: &str,
+    space: &S,
+    problem: &Problem<N>,
+    planner: &ImprovedRrt,
+    limits: &Limits,
+) {
+    let runs: Vec<_> = (0..200)
+        .map(|s| planner.solve(space, problem, limits, s).unwrap())
+        .collect();
+    let solved: Vec<_> = runs.iter().filter(|r| r.solved).collect();
+    let mean_cost = solved.iter().map(|r| r.cost).sum::<f64>() / solved.len() as f64;
+    let mean_nodes = solved.iter().map(|r| r.tree_nodes as f64).sum::<f64>() / solved.len() as f64;
+    println!(
+        "{label}: solved {}/200, mean cost {mean_cost:.1}, mean tree nodes {mean_nodes:.1}",
+        solved.len()
+    );
+}
+
+fn bench_maps(c: &mut Criterion) {
+    let sc2 = scenario("paper_2d.toml");
+    let (map2, p2) = sc2.map2().unwrap();
+    let planner2 = ImprovedRrt {
+        settings: ImprovedRrtSettings::paper(sc2.settings.step),
+    };
+    let limits2 = Limits::new(sc2.settings.max_iterations, Duration::from_secs(1));
+    report_cost("improved RRT 2-D", &map2, &p2, &planner2, &limits2);
+    let seed = Cell::new(0u64);
+    c.bench_function("improved_rrt_2d_paper_map", |b| {
+        b.iter(|| {
+            seed.set(seed.get() + 1);
+            black_box(planner2.solve(&map2, &p2, &limits2, seed.get()).unwrap())
+        })
+    });
+
+    let sc3 = scenario("paper_3d.toml");
+    let (map3, p3) = sc3.map3().unwrap();
+    let planner3 = ImprovedRrt {
+        settings: ImprovedRrtSettings::paper(sc3.settings.step),
+    };
+    let limits3 = Limits::new(sc3.settings.max_iterations, Duration::from_secs(1));
+    report_cost("improved RRT 3-D", &map3, &p3, &planner3, &limits3);
+    c.bench_function("improved_rrt_3d_hex_prisms", |b| {
+        b.iter(|| {
+            seed.set(seed.get() + 1);
+            black_box(planner3.solve(&map3, &p3, &limits3, seed.get()).unwrap())
+        })
+    });
+}
+
+fn arm_space() -> ArmSpace<6> {
+    let robot = rotcal6();
+    let model = RobotCollisionModel::capsules(&robot, 0.06, &ModelOptions::default()).unwrap();
+    ArmSpace::new(
+        robot,
+        model,
+        CollisionWorld::new(&three_workstations()).unwrap(),
+        0.02,
+    )
+    .unwrap()
+}
+
+fn bench_arm(c: &mut Criterion) {
+    let space = arm_space();
+    let robot = rotcal6();
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let qs: Vec<[f64; 6]> = (0..256)
+        .map(|_| <[f64; 6]>::try_from(robot.random_configuration(&mut rng)).unwrap())
+        .collect();
+    let valid = qs.iter().filter(|q| space.is_valid(q)).count();
+    println!("arm check set: {valid}/256 random configurations collision-free");
+    let k = Cell::new(0usize);
+    c.bench_function("arm_capsules_vs_three_workstations_check", |b| {
+        b.iter(|| {
+            k.set((k.get() + 1) % qs.len());
+            black_box(space.is_valid(&qs[k.get()]))
+        })
+    });
+
+    let pose = |az: f64| {
+        let a = f64::to_radians(az);
+        Isometry3::from_parts(
+            Translation3::new(0.7 * a.cos(), 0.7 * a.sin(), 0.45),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a)
+                * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
+        )
+    };
+    let (start, goal) = (pose(-75.0), pose(75.0));
+    let planner = ImprovedRrt {
+        settings: ImprovedRrtSettings::paper(0.3),
+    };
+    let limits = Limits::new(20000, Duration::from_secs(2));
+    let seed = Cell::new(0u64);
+    let mut group = c.benchmark_group("arm");
+    group.sample_size(30);
+    group.bench_function("plan_workstation_to_workstation", |b| {
+        b.iter(|| {
+            seed.set(seed.get() + 1);
+            black_box(
+                plan_between_poses(&space, &planner, &start, &goal, &limits, seed.get()).unwrap(),
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_maps, bench_arm);
+criterion_main!(benches);
