@@ -14,6 +14,7 @@
 //! | [`postprocess`] | two-way redundant-node pruning, cubic B-spline smoothing with repair |
 //! | [`bench_runner`] | the Table 5 / Table 6 benchmark with ablations, CSV/markdown output |
 //! | [`collision`] | parry collision world, robot collision model, joint space [`collision::ArmSpace`], pose-to-pose planning |
+//! | [`motionbench`] | MotionBenchMaker (UR5, Panda) loader and runner |
 //!
 //! Conventions: states are `[f64; N]`; every random algorithm takes an explicit `u64` seed
 //! (ChaCha8); bad input returns [`PlanError`], never a panic.
@@ -26,6 +27,7 @@ pub mod collision;
 pub mod error;
 pub mod kdtree;
 pub mod map;
+pub mod motionbench;
 pub mod obstacles;
 pub mod planner;
 pub mod postprocess;

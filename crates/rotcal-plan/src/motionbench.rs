@@ -1,0 +1,427 @@
+//! MotionBenchMaker problem sets (UR5, Panda) in the `mbm-json-v1` format of
+//! `../shared/motionbenchmaker/` (see its README), and a runner reporting, per scenario, the
+//! solved count, median / mean / 95th-percentile planning time, and path length before and after
+//! post-processing.
+//!
+//! Robot model: the `*_spherized.urdf` sphere model (VAMP's), every sphere a collision body;
+//! self-collision on, with the SRDF's `disable_collisions` pairs, adjacent links and pairs
+//! already touching at the neutral configuration allowed. Problems whose start or goal is in
+//! collision under this model are skipped (as VAMP does) and counted as invalid.
+//!
+//! Planner: RRT-Connect (range `step`, default 1.0 rad as VAMP's Panda setting) with two-way
+//! pruning and B-spline smoothing; motions are checked at `resolution` (default 0.02 rad).
+
+use std::path::Path;
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
+use rotcal_core::Robot;
+use serde::{Deserialize, Serialize};
+
+use crate::bench_runner::{median, quantile};
+use crate::collision::{
+    ArmSpace, CollisionWorld, ModelOptions, Obstacle, ObstacleShape, RobotCollisionModel,
+};
+use crate::error::{PlanError, Result};
+use crate::planner::{Limits, Planner, Problem, RrtConnect, RrtConnectSettings};
+use crate::postprocess::PostProcess;
+use crate::space::ConfigurationSpace;
+
+/// An object pose in the file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MbmPose {
+    /// Position (m).
+    pub position: [f64; 3],
+    /// Orientation quaternion, x-y-z-w.
+    pub orientation_xyzw: [f64; 4],
+}
+
+/// One obstacle in the file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum MbmObstacle {
+    /// A box with full side lengths.
+    Box {
+        /// Full side lengths.
+        size: [f64; 3],
+        /// Pose of the centre.
+        pose: MbmPose,
+    },
+    /// A cylinder along local z, centred on its pose.
+    Cylinder {
+        /// Radius.
+        radius: f64,
+        /// Full length.
+        length: f64,
+        /// Pose of the centre.
+        pose: MbmPose,
+    },
+    /// A ball.
+    Sphere {
+        /// Radius.
+        radius: f64,
+        /// Pose of the centre.
+        pose: MbmPose,
+    },
+}
+
+/// One planning problem.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MbmProblem {
+    /// Problem number.
+    pub id: u32,
+    /// Start configuration (rad), in the file's joint order.
+    pub start: Vec<f64>,
+    /// Goal configuration (rad).
+    pub goal: Vec<f64>,
+    /// The scene.
+    pub obstacles: Vec<MbmObstacle>,
+}
+
+/// One scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MbmScenario {
+    /// `mbm-json-v1`.
+    pub format: String,
+    /// `ur5` or `panda`.
+    pub robot: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// Joint order of every start/goal vector.
+    pub joint_names: Vec<String>,
+    /// The problems.
+    pub problems: Vec<MbmProblem>,
+}
+
+fn to_isometry(p: &MbmPose) -> Result<Isometry3<f64>> {
+    let [x, y, z, w] = p.orientation_xyzw;
+    let q = Quaternion::new(w, x, y, z);
+    let n = q.norm();
+    if n.is_nan() || n == 0.0 || p.position.iter().any(|v| !v.is_finite()) {
+        return Err(PlanError::InvalidGeometry(format!(
+            "bad obstacle pose {p:?}"
+        )));
+    }
+    Ok(Isometry3::from_parts(
+        Translation3::new(p.position[0], p.position[1], p.position[2]),
+        UnitQuaternion::from_quaternion(q),
+    ))
+}
+
+impl MbmProblem {
+    /// The problem's obstacles for a [`CollisionWorld`].
+    pub fn obstacles(&self) -> Result<Vec<Obstacle>> {
+        self.obstacles
+            .iter()
+            .map(|o| {
+                Ok(match o {
+                    MbmObstacle::Box { size, pose } => Obstacle {
+                        shape: ObstacleShape::Box {
+                            size: Vector3::from(*size),
+                        },
+                        pose: to_isometry(pose)?,
+                    },
+                    MbmObstacle::Cylinder {
+                        radius,
+                        length,
+                        pose,
+                    } => Obstacle {
+                        shape: ObstacleShape::Cylinder {
+                            radius: *radius,
+                            length: *length,
+                        },
+                        pose: to_isometry(pose)?,
+                    },
+                    MbmObstacle::Sphere { radius, pose } => Obstacle {
+                        shape: ObstacleShape::Sphere { radius: *radius },
+                        pose: to_isometry(pose)?,
+                    },
+                })
+            })
+            .collect()
+    }
+}
+
+impl MbmScenario {
+    /// Read a scenario file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| PlanError::File {
+            source_name: name.clone(),
+            message: e.to_string(),
+        })?;
+        let sc: Self = serde_json::from_str(&text).map_err(|e| PlanError::File {
+            source_name: name.clone(),
+            message: e.to_string(),
+        })?;
+        if sc.format != "mbm-json-v1" {
+            return Err(PlanError::File {
+                source_name: name,
+                message: format!("unknown format '{}'", sc.format),
+            });
+        }
+        Ok(sc)
+    }
+}
+
+/// `disable_collisions` pairs of an SRDF text.
+pub fn srdf_disabled_pairs(srdf: &str) -> Vec<(String, String)> {
+    let attr = |tag: &str, key: &str| {
+        let k = format!("{key}=\"");
+        tag.find(&k)
+            .and_then(|i| tag[i + k.len()..].split('"').next().map(str::to_string))
+    };
+    srdf.split("<disable_collisions")
+        .skip(1)
+        .filter_map(|rest| {
+            let tag = rest.split('>').next()?;
+            Some((attr(tag, "link1")?, attr(tag, "link2")?))
+        })
+        .collect()
+}
+
+/// A MotionBenchMaker robot: the sphere model, its collision model and the file joint order.
+#[derive(Debug, Clone)]
+pub struct MbmRobot {
+    /// The robot (sphere collision geometry).
+    pub robot: Robot,
+    /// Its collision model.
+    pub model: RobotCollisionModel,
+}
+
+/// Load `<dir>/<robot>/robot/<robot>_spherized.urdf` and `<robot>.srdf`.
+pub fn load_robot(dir: &Path, robot: &str) -> Result<MbmRobot> {
+    let base = dir.join(robot).join("robot");
+    let options = UrdfOptions {
+        missing_meshes: MissingMeshPolicy::Skip,
+        ..UrdfOptions::default()
+    };
+    let robot_model = load_urdf_file(base.join(format!("{robot}_spherized.urdf")), &options)?.robot;
+    let srdf_path = base.join(format!("{robot}.srdf"));
+    let srdf = std::fs::read_to_string(&srdf_path).map_err(|e| PlanError::File {
+        source_name: srdf_path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let known: std::collections::HashSet<&str> = robot_model
+        .frames()
+        .iter()
+        .map(|f| f.name.as_str())
+        .collect();
+    let allowed_pairs = srdf_disabled_pairs(&srdf)
+        .into_iter()
+        .filter(|(a, b)| known.contains(a.as_str()) && known.contains(b.as_str()))
+        .collect();
+    let opts = ModelOptions {
+        self_collision: true,
+        allowed_pairs,
+        ignore_pairs_colliding_at_neutral: true,
+        ..ModelOptions::default()
+    };
+    let model = RobotCollisionModel::from_robot(&robot_model, &opts)?;
+    Ok(MbmRobot {
+        robot: robot_model,
+        model,
+    })
+}
+
+/// Runner options.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MbmOptions {
+    /// RRT-Connect range (rad).
+    pub step: f64,
+    /// Motion-check resolution (rad).
+    pub resolution: f64,
+    /// Time limit per problem.
+    pub max_time: Duration,
+    /// Iteration limit per problem.
+    pub max_iterations: usize,
+    /// Problems per scenario (`None`: all).
+    pub max_problems: Option<usize>,
+    /// Seed (problem `k` uses `seed + k`).
+    pub seed: u64,
+}
+
+impl Default for MbmOptions {
+    fn default() -> Self {
+        Self {
+            step: 1.0,
+            resolution: 0.02,
+            max_time: Duration::from_secs(2),
+            max_iterations: 200_000,
+            max_problems: None,
+            seed: 0,
+        }
+    }
+}
+
+/// Per-scenario results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MbmReport {
+    /// Robot.
+    pub robot: String,
+    /// Scenario.
+    pub scenario: String,
+    /// Problems run.
+    pub problems: usize,
+    /// Problems whose start and goal are collision-free under the sphere model.
+    pub valid: usize,
+    /// Valid problems solved.
+    pub solved: usize,
+    /// Median planning time over solved problems (s).
+    pub median_time_s: f64,
+    /// Mean planning time (s).
+    pub mean_time_s: f64,
+    /// 95th-percentile planning time (s).
+    pub p95_time_s: f64,
+    /// Mean joint-space path length before post-processing (rad).
+    pub mean_length_raw: f64,
+    /// Mean joint-space path length after pruning and smoothing (rad).
+    pub mean_length_smoothed: f64,
+}
+
+fn run_n<const N: usize>(
+    robot: &MbmRobot,
+    sc: &MbmScenario,
+    options: &MbmOptions,
+) -> Result<MbmReport> {
+    let order: Vec<usize> = sc
+        .joint_names
+        .iter()
+        .map(|n| robot.robot.joint_index(n))
+        .collect::<rotcal_core::Result<_>>()?;
+    let to_q = |v: &[f64]| -> Result<[f64; N]> {
+        if v.len() != N {
+            return Err(PlanError::WrongLength {
+                what: "MotionBenchMaker configuration",
+                expected: N,
+                got: v.len(),
+            });
+        }
+        let mut q = [0.0; N];
+        for (k, &j) in order.iter().enumerate() {
+            q[j] = v[k];
+        }
+        Ok(q)
+    };
+    let planner = RrtConnect {
+        settings: RrtConnectSettings {
+            step: options.step,
+            post: PostProcess::paper(),
+        },
+    };
+    let limits = Limits::new(options.max_iterations, options.max_time);
+    let n = options
+        .max_problems
+        .unwrap_or(sc.problems.len())
+        .min(sc.problems.len());
+    let (mut valid, mut times, mut raw, mut smooth) = (0, Vec::new(), Vec::new(), Vec::new());
+    for (k, p) in sc.problems.iter().take(n).enumerate() {
+        let world = CollisionWorld::new(&p.obstacles()?)?;
+        let space = ArmSpace::<N>::new(
+            robot.robot.clone(),
+            robot.model.clone(),
+            world,
+            options.resolution,
+        )?;
+        let problem = Problem {
+            start: to_q(&p.start)?,
+            goal: to_q(&p.goal)?,
+        };
+        if !space.is_valid(&problem.start) || !space.is_valid(&problem.goal) {
+            continue;
+        }
+        valid += 1;
+        let r = planner.solve(&space, &problem, &limits, options.seed + k as u64)?;
+        if r.solved {
+            times.push(r.time.as_secs_f64());
+            raw.push(r.raw_cost);
+            smooth.push(r.cost);
+        }
+    }
+    let mean = |v: &[f64]| {
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
+    };
+    Ok(MbmReport {
+        robot: sc.robot.clone(),
+        scenario: sc.scenario.clone(),
+        problems: n,
+        valid,
+        solved: times.len(),
+        median_time_s: median(&times),
+        mean_time_s: mean(&times),
+        p95_time_s: quantile(&times, 0.95),
+        mean_length_raw: mean(&raw),
+        mean_length_smoothed: mean(&smooth),
+    })
+}
+
+/// Run one scenario file for a loaded robot (6 or 7 joints).
+pub fn run_scenario(robot: &MbmRobot, sc: &MbmScenario, options: &MbmOptions) -> Result<MbmReport> {
+    match robot.robot.dof() {
+        6 => run_n::<6>(robot, sc, options),
+        7 => run_n::<7>(robot, sc, options),
+        d => Err(PlanError::WrongLength {
+            what: "MotionBenchMaker robot joints",
+            expected: 6,
+            got: d,
+        }),
+    }
+}
+
+/// The five scenarios of MotionBenchMaker.
+pub const SCENARIOS: [&str; 5] = [
+    "table_pick",
+    "box",
+    "bookshelf_small",
+    "bookshelf_tall",
+    "bookshelf_thin",
+];
+
+/// Run every scenario of `robot` (`"ur5"` or `"panda"`) found under `dir`
+/// (`../shared/motionbenchmaker`).
+pub fn run_motionbenchmaker(
+    dir: &Path,
+    robot: &str,
+    options: &MbmOptions,
+) -> Result<Vec<MbmReport>> {
+    let r = load_robot(dir, robot)?;
+    SCENARIOS
+        .iter()
+        .map(|s| {
+            run_scenario(
+                &r,
+                &MbmScenario::from_file(dir.join(robot).join(format!("{s}.json")))?,
+                options,
+            )
+        })
+        .collect()
+}
+
+/// A markdown table of reports.
+pub fn reports_to_markdown(reports: &[MbmReport]) -> String {
+    let mut s = String::from(
+        "| robot | scenario | valid/problems | solved | median (ms) | mean (ms) | p95 (ms) | length raw (rad) | length smoothed (rad) |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in reports {
+        s.push_str(&format!(
+            "| {} | {} | {}/{} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+            r.robot,
+            r.scenario,
+            r.valid,
+            r.problems,
+            r.solved,
+            r.median_time_s * 1e3,
+            r.mean_time_s * 1e3,
+            r.p95_time_s * 1e3,
+            r.mean_length_raw,
+            r.mean_length_smoothed
+        ));
+    }
+    s
+}

@@ -1,0 +1,97 @@
+//! MotionBenchMaker loader and runner on a few UR5 problems (skipped without ../shared).
+
+mod common;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use rotcal_plan::collision::{ArmSpace, CollisionWorld};
+use rotcal_plan::motionbench::{
+    load_robot, run_scenario, srdf_disabled_pairs, MbmOptions, MbmScenario,
+};
+use rotcal_plan::{
+    ConfigurationSpace, Limits, Planner, PostProcess, Problem, RrtConnect, RrtConnectSettings,
+};
+
+fn mbm_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motionbenchmaker");
+    if dir.join("ur5/box.json").exists() {
+        Some(dir)
+    } else {
+        eprintln!("skipping: {} not found", dir.display());
+        None
+    }
+}
+
+#[test]
+fn srdf_pairs_are_parsed() {
+    let srdf = r#"<robot><disable_collisions link1="a" link2="b" reason="Adjacent" />
+        <disable_collisions link1="c" link2="d" reason="Never"/></robot>"#;
+    assert_eq!(
+        srdf_disabled_pairs(srdf),
+        vec![("a".into(), "b".into()), ("c".into(), "d".into())]
+    );
+}
+
+#[test]
+fn ur5_box_problems_load_and_plan() {
+    let Some(dir) = mbm_dir() else { return };
+    let sc = MbmScenario::from_file(dir.join("ur5/box.json")).unwrap();
+    // README: 100 problems, 7 obstacles each (6 boxes, 1 cylinder).
+    assert_eq!(sc.problems.len(), 100);
+    assert!(sc.problems.iter().all(|p| p.obstacles.len() == 7));
+    let robot = load_robot(&dir, "ur5").unwrap();
+    assert_eq!(robot.robot.dof(), 6);
+    assert!(
+        robot.model.len() >= 30,
+        "sphere model has {} bodies",
+        robot.model.len()
+    );
+    let planner = RrtConnect {
+        settings: RrtConnectSettings {
+            step: 1.0,
+            post: PostProcess::paper(),
+        },
+    };
+    let mut checked = 0;
+    for p in sc.problems.iter().take(5) {
+        let world = CollisionWorld::new(&p.obstacles().unwrap()).unwrap();
+        let space =
+            ArmSpace::<6>::new(robot.robot.clone(), robot.model.clone(), world, 0.02).unwrap();
+        let q = |v: &[f64]| <[f64; 6]>::try_from(v).unwrap();
+        let problem = Problem {
+            start: q(&p.start),
+            goal: q(&p.goal),
+        };
+        if !space.is_valid(&problem.start) || !space.is_valid(&problem.goal) {
+            continue;
+        }
+        let r = planner
+            .solve(
+                &space,
+                &problem,
+                &Limits::new(200_000, Duration::from_secs(2)),
+                0,
+            )
+            .unwrap();
+        assert!(r.solved, "problem {} not solved", p.id);
+        common::assert_path_valid(&space, &r.path, &problem.start, &problem.goal, 0.01);
+        checked += 1;
+    }
+    assert!(
+        checked >= 3,
+        "only {checked} of 5 problems valid under the sphere model"
+    );
+    let report = run_scenario(
+        &robot,
+        &sc,
+        &MbmOptions {
+            max_problems: Some(5),
+            ..MbmOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(report.problems, 5);
+    assert_eq!(report.solved, report.valid);
+    assert!(report.mean_length_smoothed.is_finite() && report.p95_time_s >= report.median_time_s);
+}
