@@ -3,7 +3,8 @@
 
 use std::cell::RefCell;
 
-use parry3d_f64::bounding_volume::BoundingVolume;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::math::Vector;
 use rotcal_core::{KinematicsData, Robot};
 
 use super::convert::to_pose;
@@ -25,6 +26,11 @@ pub struct ArmSpace<const N: usize> {
     bounds: Bounds<N>,
     resolution: f64,
     data: RefCell<KinematicsData>,
+    /// Distinct link frames carrying bodies, and each body's index into them: a frame's pose is
+    /// converted once per query however many bodies it carries (40 spheres on 9 UR5 links).
+    frames: Vec<usize>,
+    slots: Vec<usize>,
+    frame_poses: RefCell<Vec<parry3d_f64::math::Pose>>,
     poses: RefCell<Vec<parry3d_f64::math::Pose>>,
 }
 
@@ -69,6 +75,15 @@ impl<const N: usize> ArmSpace<N> {
         )?;
         let data = RefCell::new(robot.kinematics_data());
         let poses = RefCell::new(Vec::with_capacity(model.bodies.len()));
+        let mut frames: Vec<usize> = model.bodies.iter().map(|b| b.frame).collect();
+        frames.sort_unstable();
+        frames.dedup();
+        let slots = model
+            .bodies
+            .iter()
+            .map(|b| frames.binary_search(&b.frame).unwrap_or(0))
+            .collect();
+        let frame_poses = RefCell::new(vec![parry3d_f64::math::Pose::IDENTITY; frames.len()]);
         Ok(Self {
             robot,
             model,
@@ -76,6 +91,9 @@ impl<const N: usize> ArmSpace<N> {
             bounds,
             resolution,
             data,
+            frames,
+            slots,
+            frame_poses,
             poses,
         })
     }
@@ -91,10 +109,14 @@ impl<const N: usize> ArmSpace<N> {
         if self.robot.forward_kinematics(q, &mut data).is_err() {
             return false;
         }
+        let mut frame_poses = self.frame_poses.borrow_mut();
+        for (slot, &f) in frame_poses.iter_mut().zip(&self.frames) {
+            *slot = to_pose(&data.frame_pose(f));
+        }
         let mut poses = self.poses.borrow_mut();
         poses.clear();
-        for b in &self.model.bodies {
-            poses.push(to_pose(&data.frame_pose(b.frame)) * b.local);
+        for (b, &slot) in self.model.bodies.iter().zip(&self.slots) {
+            poses.push(frame_poses[slot] * b.local);
         }
         true
     }
@@ -132,10 +154,26 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
         let poses = self.poses.borrow();
         let mut boxes = Vec::with_capacity(poses.len());
         for (b, p) in self.model.bodies.iter().zip(poses.iter()) {
-            let aabb = b.shape.compute_aabb(p).loosened(b.padding);
-            if self.world.collides(&*b.shape.0, p, &aabb, b.padding) {
-                return false;
-            }
+            let aabb = match b.ball {
+                Some(r) => {
+                    let r = r + b.padding;
+                    let aabb = Aabb::new(
+                        p.translation - Vector::splat(r),
+                        p.translation + Vector::splat(r),
+                    );
+                    if self.world.collides_ball(p.translation, r, &aabb) {
+                        return false;
+                    }
+                    aabb
+                }
+                None => {
+                    let aabb = b.shape.compute_aabb(p).loosened(b.padding);
+                    if self.world.collides(&*b.shape.0, p, &aabb, b.padding) {
+                        return false;
+                    }
+                    aabb
+                }
+            };
             boxes.push(aabb);
         }
         for &(i, j) in &self.model.self_pairs {

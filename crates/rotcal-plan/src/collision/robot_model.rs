@@ -37,6 +37,9 @@ pub(crate) struct Body {
     /// Shape pose in the link frame.
     pub local: Pose,
     pub padding: f64,
+    /// `Some(radius)` for a ball: its centre is the body pose's translation, which the fast
+    /// sphere paths use instead of parry's general dispatch.
+    pub ball: Option<f64>,
 }
 
 /// Collision bodies of a robot plus the link pairs checked for self-collision.
@@ -59,6 +62,10 @@ impl std::fmt::Debug for RobotCollisionModel {
 /// Whether two placed bodies come within the sum of their paddings (unsupported pairs count).
 pub(crate) fn pair_collides(a: &Body, pa: &Pose, b: &Body, pb: &Pose) -> bool {
     let pad = a.padding + b.padding;
+    if let (Some(ra), Some(rb)) = (a.ball, b.ball) {
+        let r = ra + rb + pad;
+        return pa.translation.distance_squared(pb.translation) <= r * r;
+    }
     if pad > 0.0 {
         query::distance(pa, &*a.shape.0, pb, &*b.shape.0).map_or(true, |d| d.distance <= pad)
     } else {
@@ -207,11 +214,13 @@ impl RobotCollisionModel {
                     .get(&robot.frames()[frame].name)
                     .copied()
                     .unwrap_or(options.padding);
+                let ball = shape.as_ball().map(|b| b.radius);
                 Body {
                     frame,
                     shape,
                     local: to_pose(&local),
                     padding,
+                    ball,
                 }
             })
             .collect();

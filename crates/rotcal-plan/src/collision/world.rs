@@ -222,6 +222,17 @@ impl CollisionWorld {
             .any(|i| self.narrow(i as usize, shape, pose, padding))
     }
 
+    /// Whether a ball (centre, radius already including padding, world box `aabb`) touches any
+    /// obstacle: one exact point-distance query per overlapping obstacle.
+    pub(crate) fn collides_ball(&self, center: Vector, radius: f64, aabb: &Aabb) -> bool {
+        let hit =
+            |i: usize| self.shapes[i].distance_to_point(&self.poses[i], center, true) <= radius;
+        if self.shapes.len() <= 8 {
+            return (0..self.shapes.len()).any(|i| self.boxes[i].intersects(aabb) && hit(i));
+        }
+        self.bvh.intersect_aabb(aabb).any(|i| hit(i as usize))
+    }
+
     fn narrow(&self, i: usize, shape: &dyn Shape, pose: &Pose, padding: f64) -> bool {
         if padding > 0.0 {
             query::distance(pose, shape, &self.poses[i], &*self.shapes[i].0)
