@@ -301,3 +301,18 @@ fn plans_between_two_workstations() {
     )
     .is_err());
 }
+
+#[test]
+fn shipped_scene_file_matches_the_builtin_scene() {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/scenes/three_workstations.toml");
+    let file = rotcal_plan::collision::load_scene(&path).unwrap();
+    let builtin = three_workstations();
+    assert_eq!(file.len(), builtin.len());
+    for (a, b) in file.iter().zip(&builtin) {
+        assert_eq!(a.shape, b.shape);
+        assert!((a.pose.translation.vector - b.pose.translation.vector).norm() < 1e-12);
+        assert!(a.pose.rotation.angle_to(&b.pose.rotation) < 1e-12);
+    }
+    assert!(rotcal_plan::collision::load_scene(path.with_file_name("missing.toml")).is_err());
+}

@@ -9,12 +9,14 @@
 //! | `robot_model` | [`RobotCollisionModel`] from link geometry or per-link capsules, [`ModelOptions`] |
 //! | `arm_space` | [`ArmSpace`]: validity, distance, batch validity in joint space |
 //! | `arm_planning` | [`plan_between_poses`]: IK on both ends (all branches), plan, smooth |
+//! | `scene_file` | TOML arm scenes ([`load_scene`], files in `data/scenes/`) |
 //! | `scenes` | built-in arm scenes ([`three_workstations`]) |
 
 mod arm_planning;
 mod arm_space;
 mod convert;
 mod robot_model;
+mod scene_file;
 mod scenes;
 mod stl;
 mod world;
@@ -22,6 +24,7 @@ mod world;
 pub use arm_planning::{plan_between_poses, ArmPlan};
 pub use arm_space::ArmSpace;
 pub use robot_model::{ModelOptions, RobotCollisionModel};
+pub use scene_file::load_scene;
 pub use scenes::three_workstations;
 pub use stl::{parse_stl, read_stl};
 pub use world::{CollisionWorld, Obstacle, ObstacleShape};
