@@ -25,6 +25,9 @@ fn reproduce_quick_writes_report_and_protects_it() {
     assert_eq!(json["analytic"]["generating_found"], 200);
     assert!(report.contains("Table 7"));
     assert!(report.contains("improved nine-point"));
+    assert!(report.contains("Table 5") && report.contains("Table 6"));
+    let table5 = std::fs::read_to_string(out.join("table5.csv")).unwrap();
+    assert!(table5.lines().count() >= 5, "{table5}");
     let nine: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("nine_point.json")).unwrap())
             .unwrap();
@@ -74,4 +77,59 @@ fn robot_info_and_bad_models() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot read"));
+}
+
+#[test]
+fn plan_and_bench_commands() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenarios/paper_2d.toml");
+    let path = dir.path().join("path.csv");
+    let out = rotcal()
+        .args(["plan", scenario, "--seed", "1", "--out"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("solved true"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let states: Vec<&str> = text.lines().collect();
+    assert_eq!(states.first(), Some(&"50.000000,50.000000"));
+    assert_eq!(states.last(), Some(&"800.000000,800.000000"));
+    let again = rotcal()
+        .args(["plan", scenario, "--out"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        !again.status.success(),
+        "must not overwrite without --force"
+    );
+    let bench = rotcal()
+        .args([
+            "bench",
+            scenario,
+            "--trials",
+            "2",
+            "--no-ablations",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        bench.status.success(),
+        "{}",
+        String::from_utf8_lossy(&bench.stderr)
+    );
+    assert!(String::from_utf8_lossy(&bench.stdout).contains("RRT-Connect"));
+    assert!(dir.path().join("paper-2d.csv").is_file());
+    let bad = rotcal()
+        .args(["plan", "/nonexistent.toml"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
 }

@@ -1,5 +1,6 @@
 //! The command-line interface: argument parsing and the subcommands.
 
+mod planning;
 mod reproduce;
 mod robot;
 
@@ -19,6 +20,10 @@ struct Cli {
 enum Command {
     /// Run the paper's experiments on the built-in rotcal6 arm and write a report.
     Reproduce(reproduce::ReproduceArgs),
+    /// Plan on a 2-D or 3-D scenario file with the improved RRT.
+    Plan(planning::PlanArgs),
+    /// The planner benchmark (Tables 5 and 6 by default), with ablations.
+    Bench(planning::BenchArgs),
     /// Inspect and convert robot models.
     Robot {
         #[command(subcommand)]
@@ -31,6 +36,8 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Reproduce(args) => reproduce::run(args),
+        Command::Plan(args) => planning::plan(args),
+        Command::Bench(args) => planning::bench(args),
         Command::Robot { command } => robot::run(command),
     };
     match result {

@@ -7,6 +7,7 @@
 mod calibration;
 mod figures;
 mod kinematics;
+pub mod planning;
 mod tracking;
 
 use std::fmt::Write as _;
@@ -45,7 +46,6 @@ const PENDING: &[(&str, &str)] = &[
         "Tables 2–4 (point-cloud matching rate, flat and stacked positioning)",
         "issue 5",
     ),
-    ("Tables 5–6 (2-D and 3-D planner comparison)", "issue 4"),
     ("Tables 8–9 (multi-station alignment)", "issue 5"),
     (
         "Figures 7, 8 and 13 and the point-cloud figures",
@@ -61,6 +61,7 @@ pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
         kinematics::run(options)?,
         tracking::run(options, &mut log)?,
         calibration::run(options)?,
+        planning::run(options)?,
     ];
     log.finish()?;
     let mut report = String::new();

@@ -175,14 +175,21 @@ impl Variant {
     }
 }
 
-fn variants(sc: &Scenario, ablations: bool) -> Vec<(String, Variant, Option<usize>)> {
-    let step = sc.settings.step;
-    let mut ours = ImprovedRrtSettings::paper(step);
+/// The improved RRT as the benchmark runs it on `sc`: the paper's settings with the scenario's
+/// step and its distance and environment gains for the near-point selection.
+pub fn improved_settings(sc: &Scenario) -> ImprovedRrtSettings {
+    let mut ours = ImprovedRrtSettings::paper(sc.settings.step);
     ours.near_selection = Some(NearSelection {
         k: 8,
         distance_gain: sc.settings.distance_gain,
         environment_gain: sc.settings.environment_gain,
     });
+    ours
+}
+
+fn variants(sc: &Scenario, ablations: bool) -> Vec<(String, Variant, Option<usize>)> {
+    let step = sc.settings.step;
+    let ours = improved_settings(sc);
     let mut v = vec![
         (
             "RRT".to_string(),
