@@ -50,12 +50,15 @@ def main() -> None:
     batch = median_seconds(lambda: robot.fk_batch(qs), 20)
     loop = median_seconds(lambda: [robot.fk(row) for row in qs], 3)
     jac = median_seconds(lambda: robot.jacobian(q), 20_000)
+    v = np.full(robot.dof, 0.1)
+    tau = median_seconds(lambda: rotcal.dynamics.rnea(robot, q, v, v), 20_000)
 
     print(f"rotcal {rotcal.__version__}, numpy {np.__version__}, Python {platform.python_version()}, "
           f"{platform.machine()} {platform.processor() or platform.system()}")
     print(f"fk(q), q float64 (6,) array       : {fk * 1e6:8.3f} us per call")
     print(f"fk(q), q Python list              : {fk_list * 1e6:8.3f} us per call")
     print(f"jacobian(q)                       : {jac * 1e6:8.3f} us per call")
+    print(f"dynamics.rnea(robot, q, v, a)     : {tau * 1e6:8.3f} us per call")
     print(f"fk_batch(Q), Q ({N}, 6)        : {batch * 1e3:8.3f} ms per call ({batch / N * 1e9:.1f} ns per configuration)")
     print(f"[fk(q) for q in Q], {N} rows   : {loop * 1e3:8.3f} ms ({loop / batch:.1f}x the batch call)")
 

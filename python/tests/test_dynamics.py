@@ -68,3 +68,12 @@ def test_dynamics_errors(robot: rotcal.Robot) -> None:
         dynamics.forward_dynamics(robot, z, z, z, method="euler")
     with pytest.raises(rotcal.RotcalError, match="6 values"):
         dynamics.rnea(robot, z, z, z, tcp_wrench=[1.0, 2.0])
+
+
+def test_settings_do_not_leak_between_calls(robot: rotcal.Robot, configs: np.ndarray) -> None:
+    q, v, a = configs[0], np.full(6, 0.3), np.full(6, -0.2)
+    plain = dynamics.rnea(robot, q, v, a)
+    dynamics.rnea(robot, q, v, a, payload={"mass": 5.0}, gravity=[0, 0, -20.0], friction=True, tcp_wrench=[1, 2, 3, 0, 0, 0])
+    np.testing.assert_array_equal(dynamics.rnea(robot, q, v, a), plain)
+    other = rotcal.robots.rotcal6()
+    np.testing.assert_array_equal(dynamics.rnea(other, q, v, a), plain)

@@ -4,6 +4,9 @@
 //! Every function builds its own work buffers, so calls are independent and thread-safe; the
 //! payload, gravity, friction and TCP wrench are keyword arguments of each call.
 
+use std::ops::{Deref, DerefMut};
+use std::sync::MutexGuard;
+
 use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -76,35 +79,93 @@ fn payload(obj: &Bound<'_, PyAny>) -> PyResult<Inertia> {
     Inertia::new(mass, com, inertia).map_err(core_err)
 }
 
-/// Work buffers for `robot` with the call's settings applied.
-fn data_for(
-    robot: &PyRobot,
+/// The call's settings.
+struct Settings<'a, 'py> {
+    gravity: Option<&'a Bound<'py, PyAny>>,
+    payload: Option<&'a Bound<'py, PyAny>>,
+    friction: bool,
+    tcp_wrench: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl Settings<'_, '_> {
+    /// Applies every setting to `data`, resetting the ones the call leaves out.
+    fn apply(&self, data: &mut DynamicsData) -> PyResult<()> {
+        let gravity = match self.gravity {
+            Some(g) => vector3(g, "gravity")?,
+            None => Vector3::from(rotcal_core::dynamics::STANDARD_GRAVITY),
+        };
+        data.set_gravity(gravity).map_err(core_err)?;
+        let p = self.payload.map(payload).transpose()?;
+        data.set_payload(p).map_err(core_err)?;
+        data.set_friction(self.friction);
+        let wrench = match self.tcp_wrench {
+            Some(w) => {
+                let a = FloatArray::vector(w, "TCP wrench")?;
+                let v = a.values();
+                if v.len() != 6 {
+                    return Err(RotcalError::new_err(format!(
+                        "TCP wrench: expected 6 values (fx fy fz mx my mz), got {}",
+                        v.len()
+                    )));
+                }
+                Some(Vector6::from_column_slice(&v))
+            }
+            None => None,
+        };
+        data.set_tcp_wrench(wrench).map_err(core_err)
+    }
+}
+
+/// The robot's cached work buffers, or fresh ones when another thread holds them.
+enum DataHandle<'a> {
+    Cached(MutexGuard<'a, Option<DynamicsData>>),
+    Fresh(Box<DynamicsData>),
+}
+
+impl Deref for DataHandle<'_> {
+    type Target = DynamicsData;
+    fn deref(&self) -> &DynamicsData {
+        match self {
+            Self::Cached(g) => g.as_ref().expect("filled when the handle is made"),
+            Self::Fresh(d) => d,
+        }
+    }
+}
+
+impl DerefMut for DataHandle<'_> {
+    fn deref_mut(&mut self) -> &mut DynamicsData {
+        match self {
+            Self::Cached(g) => g.as_mut().expect("filled when the handle is made"),
+            Self::Fresh(d) => d,
+        }
+    }
+}
+
+/// Work buffers for `robot` (reused across calls) with the call's settings applied.
+fn data_for<'a>(
+    robot: &'a PyRobot,
     gravity: Option<&Bound<'_, PyAny>>,
-    payload_obj: Option<&Bound<'_, PyAny>>,
+    payload: Option<&Bound<'_, PyAny>>,
     friction: bool,
     tcp_wrench: Option<&Bound<'_, PyAny>>,
-) -> PyResult<DynamicsData> {
-    let mut data = robot.inner.dynamics_data();
-    if let Some(g) = gravity {
-        data.set_gravity(vector3(g, "gravity")?).map_err(core_err)?;
-    }
-    if let Some(p) = payload_obj {
-        data.set_payload(Some(payload(p)?)).map_err(core_err)?;
-    }
-    data.set_friction(friction);
-    if let Some(w) = tcp_wrench {
-        let a = FloatArray::vector(w, "TCP wrench")?;
-        let v = a.values();
-        if v.len() != 6 {
-            return Err(RotcalError::new_err(format!(
-                "TCP wrench: expected 6 values (fx fy fz mx my mz), got {}",
-                v.len()
-            )));
+) -> PyResult<DataHandle<'a>> {
+    let mut handle = match robot.dynamics.try_lock() {
+        Ok(mut guard) => {
+            if guard.is_none() {
+                *guard = Some(robot.inner.dynamics_data());
+            }
+            DataHandle::Cached(guard)
         }
-        data.set_tcp_wrench(Some(Vector6::from_column_slice(&v)))
-            .map_err(core_err)?;
-    }
-    Ok(data)
+        Err(_) => DataHandle::Fresh(Box::new(robot.inner.dynamics_data())),
+    };
+    let settings = Settings {
+        gravity,
+        payload,
+        friction,
+        tcp_wrench,
+    };
+    settings.apply(&mut handle)?;
+    Ok(handle)
 }
 
 fn joint_vector(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {

@@ -6,7 +6,7 @@
 //! core (inverse kinematics, dynamics) are added here the same way, one method each.
 
 use std::path::PathBuf;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 use nalgebra::Isometry3;
 use numpy::ndarray::Array2;
@@ -49,6 +49,8 @@ pub struct PyRobot {
     pub(crate) inner: Robot,
     /// The closed-form IK solver, built on first use (or why the robot has none).
     analytic: OnceLock<rotcal_core::Result<SphericalWristIk>>,
+    /// Dynamics work buffers reused across calls (settings are applied afresh each call).
+    pub(crate) dynamics: Mutex<Option<rotcal_core::DynamicsData>>,
 }
 
 impl PyRobot {
@@ -56,6 +58,7 @@ impl PyRobot {
         Self {
             inner,
             analytic: OnceLock::new(),
+            dynamics: Mutex::new(None),
         }
     }
 
