@@ -1,7 +1,7 @@
 //! # rotcal-calib
 //!
-//! Measurement for rotcal: cameras, calibration solvers and (to come) point-cloud pose
-//! estimation and multi-station alignment.
+//! Measurement for rotcal: cameras, calibration solvers, point-cloud pose estimation and
+//! multi-station alignment.
 //!
 //! | module | what it holds |
 //! |---|---|
@@ -12,6 +12,7 @@
 //! | [`improved_nine_point`] | the improved nine-point method (§3.1.2): refit with the calibrated tool; simulation of a tool-length error on an arm |
 //! | [`hand_eye`] | hand–eye `AX = XB` (eye-in-hand, eye-to-hand): Tsai–Lenz, Park–Martin, Daniilidis, Gauss–Newton refinement on SE(3) |
 //! | [`identification`] | kinematic parameter identification (Levenberg–Marquardt on modified D-H, base, tool) with an identifiability report |
+//! | [`pointcloud`] | point-cloud template matching (§3.2): filters, normals, RANSAC plane, FPFH, SAC-IA, ICP, mesh templates, synthetic scenes, Tables 2–4 |
 //! | [`error`] | the crate's error type [`CalibError`] |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
@@ -25,6 +26,7 @@ pub mod identification;
 pub mod improved_nine_point;
 pub mod mdh;
 pub mod nine_point;
+pub mod pointcloud;
 pub mod tcp;
 
 pub use error::{CalibError, Result};

@@ -1,0 +1,180 @@
+//! Point-cloud filters: voxel down-sampling, statistical outlier removal and bilateral
+//! filtering along the normals.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use nalgebra::{Point3, Vector3};
+
+use super::cloud::PointCloud;
+use super::kdtree::KdTree;
+use crate::error::{CalibError, Result};
+
+/// A multiply-shift hasher for packed voxel keys (std's SipHash is several times slower and
+/// the keys are not attacker-controlled).
+#[derive(Default)]
+struct VoxelHasher(u64);
+
+impl Hasher for VoxelHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (v ^ (v >> 29)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        self.0 ^= self.0 >> 32;
+    }
+}
+
+fn check_positive(what: &str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(CalibError::InvalidArgument(format!(
+            "{what} must be positive and finite, got {v}"
+        )));
+    }
+    Ok(())
+}
+
+/// Replaces the points of each cubic voxel of edge `voxel` (m) by their centroid (normals,
+/// when present, by their normalised sum). Voxels are visited in order of first occurrence,
+/// so the output is deterministic.
+pub fn voxel_downsample(cloud: &PointCloud, voxel: f64) -> Result<PointCloud> {
+    check_positive("voxel size", voxel)?;
+    cloud.check_min("voxel down-sampling", 1)?;
+    let inv = 1.0 / voxel;
+    let mut slot: HashMap<u64, usize, BuildHasherDefault<VoxelHasher>> =
+        HashMap::with_capacity_and_hasher(cloud.len() / 4 + 16, Default::default());
+    let mut sums: Vec<(Vector3<f64>, Vector3<f64>, u32)> = Vec::new();
+    let normals = cloud.normals();
+    for (i, p) in cloud.points().iter().enumerate() {
+        // 21 bits per axis (±1e6 voxels) packed into one key.
+        let key = [p.x, p.y, p.z].iter().fold(0u64, |k, &c| {
+            let v = ((c * inv).floor() as i64 + (1 << 20)) as u64 & 0x1f_ffff;
+            (k << 21) | v
+        });
+        let s = *slot.entry(key).or_insert_with(|| {
+            sums.push((Vector3::zeros(), Vector3::zeros(), 0));
+            sums.len() - 1
+        });
+        let e = &mut sums[s];
+        e.0 += p.coords;
+        if let Some(ns) = normals {
+            e.1 += ns[i];
+        }
+        e.2 += 1;
+    }
+    let points = sums
+        .iter()
+        .map(|(s, _, n)| Point3::from(s / *n as f64))
+        .collect();
+    let mut out = PointCloud::new(points)?;
+    if normals.is_some() {
+        // Opposite normals in one voxel can cancel; fall back to the z axis then (rare).
+        out.set_normals(
+            sums.iter()
+                .map(|(_, n, _)| if n.norm() > 1e-12 { *n } else { Vector3::z() })
+                .collect(),
+        )?;
+    }
+    Ok(out)
+}
+
+/// Statistical outlier removal: drops the points whose mean distance to their `k` nearest
+/// neighbours exceeds the mean of that statistic over the cloud by more than `std_ratio`
+/// standard deviations. Returns the kept cloud and the indices of the kept points.
+pub fn statistical_outlier_removal(
+    cloud: &PointCloud,
+    k: usize,
+    std_ratio: f64,
+) -> Result<(PointCloud, Vec<usize>)> {
+    check_k("statistical outlier removal", cloud, k)?;
+    if !std_ratio.is_finite() {
+        return Err(CalibError::InvalidArgument(format!(
+            "std ratio must be finite, got {std_ratio}"
+        )));
+    }
+    let tree = KdTree::new(cloud.points());
+    let mut nb = Vec::with_capacity(k + 1);
+    let mean_d: Vec<f64> = cloud
+        .points()
+        .iter()
+        .map(|p| {
+            tree.knn(p, k + 1, &mut nb);
+            // The first neighbour is the point itself.
+            nb.iter().skip(1).map(|e| e.1.sqrt()).sum::<f64>() / k as f64
+        })
+        .collect();
+    let n = mean_d.len() as f64;
+    let mu = mean_d.iter().sum::<f64>() / n;
+    let sd = (mean_d.iter().map(|d| (d - mu).powi(2)).sum::<f64>() / n).sqrt();
+    let limit = mu + std_ratio * sd;
+    let keep: Vec<usize> = (0..cloud.len()).filter(|&i| mean_d[i] <= limit).collect();
+    Ok((cloud.select(&keep), keep))
+}
+
+/// An error unless `1 <= k < cloud.len()` (a point needs `k` other points).
+pub(crate) fn check_k(what: &'static str, cloud: &PointCloud, k: usize) -> Result<()> {
+    if k == 0 {
+        return Err(CalibError::InvalidArgument(format!(
+            "{what}: k must be at least 1"
+        )));
+    }
+    if k >= cloud.len() {
+        return Err(CalibError::TooFew {
+            what,
+            unit: "points (k + 1)",
+            needed: k + 1,
+            got: cloud.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Bilateral filtering along the normals (Fleishman et al. 2003, as in PCL's
+/// `BilateralFilter` for clouds with normals): each point moves along its normal by
+/// `Σ w_s w_r h / Σ w_s w_r` over its `k` nearest neighbours, with `h = n · (p_j - p_i)`,
+/// spatial weight `w_s = exp(-d² / 2σ_s²)` (d the distance) and range weight
+/// `w_r = exp(-h² / 2σ_r²)`. Small `σ_r` keeps edges: neighbours across an edge have large
+/// `h` and little weight. The cloud needs normals; they are kept.
+pub fn bilateral_filter(
+    cloud: &PointCloud,
+    k: usize,
+    sigma_spatial: f64,
+    sigma_range: f64,
+) -> Result<PointCloud> {
+    let normals = cloud.require_normals("bilateral filter")?;
+    check_k("bilateral filter", cloud, k)?;
+    check_positive("spatial sigma", sigma_spatial)?;
+    check_positive("range sigma", sigma_range)?;
+    let tree = KdTree::new(cloud.points());
+    let (cs, cr) = (
+        -0.5 / (sigma_spatial * sigma_spatial),
+        -0.5 / (sigma_range * sigma_range),
+    );
+    let mut nb = Vec::with_capacity(k + 1);
+    let pts = cloud.points();
+    let moved: Vec<Point3<f64>> = pts
+        .iter()
+        .zip(normals)
+        .map(|(p, n)| {
+            tree.knn(p, k + 1, &mut nb);
+            let (mut num, mut den) = (0.0, 0.0);
+            for &(j, d2) in nb.iter().skip(1) {
+                let h = n.dot(&(pts[j] - p));
+                let w = (cs * d2 + cr * h * h).exp();
+                num += w * h;
+                den += w;
+            }
+            if den > 0.0 {
+                p + n * (num / den)
+            } else {
+                *p
+            }
+        })
+        .collect();
+    PointCloud::with_normals(moved, normals.to_vec())
+}

@@ -1,0 +1,36 @@
+//! Point-cloud template matching (§3.2): filters, normals, plane segmentation, FPFH,
+//! SAC-IA, point-to-plane ICP, the pipeline, mesh templates and synthetic depth scenes.
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`cloud`] | [`PointCloud`]: positions and optional normals |
+//! | [`kdtree`] | a static k-d tree (nearest, k nearest, radius) |
+//! | [`filters`] | voxel down-sampling, statistical outlier removal, bilateral filter along normals |
+//! | [`normals`] | PCA normals over k neighbours, oriented to a viewpoint or a reference |
+//! | [`occupancy`] | a dilated voxel occupancy grid for cheap hypothesis scoring |
+//! | [`plane`] | seeded RANSAC plane segmentation |
+//! | [`fpfh`] | FPFH descriptors and descriptor matching |
+//! | [`sac_ia`] | SAC-IA coarse registration with edge-length pruning; Kabsch fit |
+//! | [`icp`] | point-to-plane ICP, optionally against the exact planes of a mesh |
+//! | [`registration`] | the pipeline: [`Template`], [`estimate_pose`], [`Registration`] with the ambiguity warning |
+//! | [`mesh`] | triangle meshes: STL reader, area-weighted sampling, procedural parts |
+//! | [`scene`] | synthetic depth-camera scenes (z-buffer, clutter, noise, dropout) |
+//! | [`experiments`] | Tables 2–4 by code: matching rate and time, flat and stacked positioning |
+
+pub mod cloud;
+
+pub mod filters;
+pub mod fpfh;
+pub mod icp;
+pub mod kdtree;
+pub mod mesh;
+pub mod normals;
+pub mod occupancy;
+pub mod plane;
+pub mod registration;
+pub mod sac_ia;
+pub mod scene;
+
+pub use cloud::PointCloud;
+pub use mesh::TriangleMesh;
+pub use registration::{estimate_pose, Registration, Template};

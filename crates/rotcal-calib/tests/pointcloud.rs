@@ -1,0 +1,102 @@
+//! Point-cloud pipeline on synthetic depth scenes with known ground truth.
+
+use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
+use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
+use rotcal_calib::pointcloud::icp::{icp_point_to_plane, IcpOptions};
+use rotcal_calib::pointcloud::registration::{PipelineOptions, TemplateOptions};
+use rotcal_calib::pointcloud::scene::{
+    render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
+};
+use rotcal_calib::pointcloud::{estimate_pose, PointCloud, Template, TriangleMesh};
+use rotcal_core::math::pose_distance;
+
+const TILT: f64 = 35.0 * std::f64::consts::PI / 180.0;
+
+fn camera() -> Camera {
+    Camera::new(
+        Intrinsics {
+            fx: 500.0,
+            fy: 500.0,
+            cx: 127.5,
+            cy: 99.5,
+        },
+        Distortion::default(),
+        256,
+        200,
+    )
+    .unwrap()
+}
+
+fn part() -> TriangleMesh {
+    TriangleMesh::box_with_bore(
+        Vector3::new(0.08, 0.06, 0.03),
+        [0.018, 0.01],
+        0.01,
+        0.02,
+        32,
+    )
+    .unwrap()
+}
+
+/// The scene, the true camera ← object pose.
+fn scene(
+    mesh: &TriangleMesh,
+    yaw: f64,
+    tilt: f64,
+    noise: f64,
+    seed: u64,
+) -> (PointCloud, Isometry3<f64>, Vec<Point3<f64>>) {
+    let rot = Rotation3::from_euler_angles(tilt, 0.0, yaw);
+    let pose = resting_pose(mesh, rot, 0.01, -0.005);
+    let spec = SceneSpec {
+        camera: camera(),
+        camera_pose: tilted_camera_pose(0.5, TILT),
+        table: Some([0.5, 0.5]),
+        objects: vec![SceneObject {
+            mesh: mesh.clone(),
+            pose,
+        }],
+        depth_noise: noise,
+        dropout: 0.0,
+        seed,
+    };
+    let r = render(&spec).unwrap();
+    let obj = r.points_of(1);
+    (r.cloud, spec.camera_pose.inverse() * pose, obj)
+}
+
+#[test]
+fn noise_free_registration_is_exact() {
+    let mesh = part();
+    let tpl =
+        Template::from_mesh(&mesh, &TemplateOptions::for_camera(camera(), 0.5, TILT)).unwrap();
+    for (k, yaw) in [0.3, 1.7].into_iter().enumerate() {
+        let (cloud, truth, obj) = scene(&mesh, yaw, 0.0, 0.0, k as u64);
+        let t0 = std::time::Instant::now();
+        let reg = estimate_pose(&cloud, &tpl, &PipelineOptions::default()).unwrap();
+        eprintln!("time {:?}", t0.elapsed());
+        let (dp, dr) = pose_distance(&reg.pose, &truth);
+        eprintln!(
+            "yaw {yaw}: pipeline dp {dp:e} dr {dr:e} fit {} amb {:?}",
+            reg.fitness,
+            reg.ambiguity.is_some()
+        );
+        let fine = icp_point_to_plane(
+            &obj,
+            tpl.target(),
+            &reg.pose.inverse(),
+            &IcpOptions {
+                tolerance: 1e-12,
+                max_iterations: 50,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let (dp, dr) = pose_distance(&fine.pose.inverse(), &truth);
+        eprintln!(
+            "  exact: dp {dp:e} dr {dr:e} it {} conv {} rmse {:e} fit {}",
+            fine.iterations, fine.converged, fine.inlier_rmse, fine.fitness
+        );
+        assert!(dp < 1e-6 && dr < 1e-6, "dp {dp}, dr {dr}");
+    }
+}
