@@ -13,12 +13,14 @@
 //! | [`hand_eye`] | hand–eye `AX = XB` (eye-in-hand, eye-to-hand): Tsai–Lenz, Park–Martin, Daniilidis, Gauss–Newton refinement on SE(3) |
 //! | [`identification`] | kinematic parameter identification (Levenberg–Marquardt on modified D-H, base, tool) with an identifiability report |
 //! | [`pointcloud`] | point-cloud template matching (§3.2): filters, normals, RANSAC plane, FPFH, SAC-IA, ICP, mesh templates, synthetic scenes, Tables 2–4 |
+//! | [`alignment`] | multi-station shaft-to-hole alignment in simulation (§4.3): coarse global + iterative local camera steps, Tables 8–9 |
 //! | [`error`] | the crate's error type [`CalibError`] |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
 //! seed. Bad or degenerate input returns a [`CalibError`] that names the problem.
 #![warn(missing_docs)]
 
+pub mod alignment;
 pub mod camera;
 pub mod error;
 pub mod hand_eye;
