@@ -100,3 +100,58 @@ fn noise_free_registration_is_exact() {
         assert!(dp < 1e-6 && dr < 1e-6, "dp {dp}, dr {dr}");
     }
 }
+
+#[test]
+fn noisy_registration_within_bounds() {
+    let mesh = part();
+    let tpl =
+        Template::from_mesh(&mesh, &TemplateOptions::for_camera(camera(), 0.5, TILT)).unwrap();
+    for (k, yaw) in [0.5, -1.2, 2.2].into_iter().enumerate() {
+        let (cloud, truth, _) = scene(&mesh, yaw, 0.0, 0.3e-3, 10 + k as u64);
+        let reg = estimate_pose(&cloud, &tpl, &PipelineOptions::default()).unwrap();
+        let (dp, dr) = pose_distance(&reg.pose, &truth);
+        eprintln!(
+            "noisy yaw {yaw}: {:.4} mm {:.4} deg",
+            dp * 1e3,
+            dr.to_degrees()
+        );
+        assert!(
+            dp <= 0.1e-3 && dr.to_degrees() <= 0.1,
+            "yaw {yaw}: dp {dp}, dr {dr}"
+        );
+    }
+}
+
+#[test]
+#[ignore = "known gap: SAC-IA's distinct hypotheses do not yet contain the symmetric twin pose"]
+fn symmetric_part_raises_the_ambiguity_warning() {
+    let mesh = TriangleMesh::cuboid(Vector3::new(0.08, 0.06, 0.03)).unwrap();
+    let tpl =
+        Template::from_mesh(&mesh, &TemplateOptions::for_camera(camera(), 0.5, TILT)).unwrap();
+    let (cloud, _, _) = scene(&mesh, 0.4, 0.0, 0.0, 3);
+    let reg = estimate_pose(&cloud, &tpl, &PipelineOptions::default()).unwrap();
+    let amb = reg.ambiguity.expect("a plain box has symmetric poses");
+    assert!(amb.angle > 5f64.to_radians());
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    use rotcal_calib::pointcloud::normals::{estimate_normals, NormalOrientation};
+    use rotcal_calib::pointcloud::plane::{segment_plane, PlaneOptions};
+    let mesh = part();
+    let tpl =
+        Template::from_mesh(&mesh, &TemplateOptions::for_camera(camera(), 0.5, TILT)).unwrap();
+    let empty = PointCloud::new(vec![]).unwrap();
+    assert!(estimate_pose(&empty, &tpl, &PipelineOptions::default()).is_err());
+    assert!(PointCloud::new(vec![Point3::new(0.0, f64::NAN, 0.0)]).is_err());
+    let few = PointCloud::new(vec![Point3::origin(), Point3::new(1.0, 0.0, 0.0)]).unwrap();
+    assert!(segment_plane(&few, &PlaneOptions::default()).is_err());
+    let five = PointCloud::new(
+        (0..5)
+            .map(|i| Point3::new(i as f64, (i * i) as f64, 0.0))
+            .collect(),
+    )
+    .unwrap();
+    assert!(estimate_normals(&five, 10, NormalOrientation::Viewpoint(Point3::origin())).is_err());
+    assert!(TriangleMesh::from_stl_bytes(b"garbage").is_err());
+}
