@@ -15,7 +15,6 @@
 //! | [`registration`] | the pipeline: [`Template`], [`estimate_pose`], [`Registration`] with the ambiguity warning |
 //! | [`mesh`] | triangle meshes: STL reader, area-weighted sampling, procedural parts |
 //! | [`scene`] | synthetic depth-camera scenes (z-buffer, clutter, noise, dropout) |
-//! | [`experiments`] | Tables 2–4 by code: matching rate and time, flat and stacked positioning |
 
 pub mod cloud;
 
