@@ -4,6 +4,7 @@
 //! Each section is one module; sections not built yet are listed in the report as pending,
 //! with the issue that will add them.
 
+mod alignment;
 mod calibration;
 mod figures;
 mod kinematics;
@@ -46,7 +47,6 @@ const PENDING: &[(&str, &str)] = &[
         "Tables 2–4 (point-cloud matching rate, flat and stacked positioning)",
         "issue 5",
     ),
-    ("Tables 8–9 (multi-station alignment)", "issue 5"),
     (
         "Figures 7, 8 and 13 and the point-cloud figures",
         "issues 4 and 5",
@@ -57,11 +57,15 @@ const PENDING: &[(&str, &str)] = &[
 pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
     prepare_output(&options.out, options.force)?;
     let mut log = McapLog::create(&options.out.join("rotcal.mcap"))?;
+    fn context(name: &'static str) -> impl Fn(String) -> String {
+        move |e| format!("{name} section: {e}")
+    }
     let sections = vec![
-        kinematics::run(options)?,
-        tracking::run(options, &mut log)?,
-        calibration::run(options)?,
-        planning::run(options)?,
+        kinematics::run(options).map_err(context("kinematics"))?,
+        tracking::run(options, &mut log).map_err(context("Table 7"))?,
+        calibration::run(options).map_err(context("nine-point"))?,
+        planning::run(options).map_err(context("Tables 5 and 6"))?,
+        alignment::run(options).map_err(context("Tables 8 and 9"))?,
     ];
     log.finish()?;
     let mut report = String::new();

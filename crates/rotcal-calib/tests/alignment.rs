@@ -57,3 +57,25 @@ fn bad_arguments_are_errors() {
     assert!(align(&cell, 0, &q, &bad, 0).is_err());
     assert!(repeat_alignment(&cell, 0, 0, &AlignmentOptions::default(), 0).is_err());
 }
+
+#[test]
+fn stations_stay_reachable_for_other_error_draws_and_starts() {
+    for cell_seed in 0..6 {
+        let options = CellOptions {
+            seed: cell_seed,
+            ..CellOptions::default()
+        };
+        let cell = AlignmentCell::paper(&options).unwrap();
+        for st in 0..3 {
+            for run in 0..6 {
+                let start = cell.start_configuration(run);
+                let r = align(&cell, st, &start, &AlignmentOptions::default(), run)
+                    .unwrap_or_else(|e| panic!("cell {cell_seed}, station {st}, run {run}: {e}"));
+                assert!(
+                    r.last().distance_mm < 0.3,
+                    "cell {cell_seed}, station {st}, run {run}"
+                );
+            }
+        }
+    }
+}

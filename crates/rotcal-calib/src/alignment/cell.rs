@@ -131,7 +131,7 @@ fn look_at(eye: Point3<f64>, target: Point3<f64>) -> Isometry3<f64> {
 
 impl AlignmentCell {
     /// The paper's cell: rotcal6 with a 150 mm shaft, holes 1–3 (10.01, 10.18, 10.95 mm) at
-    /// different distances, their axes vertical, tilted 45° and horizontal (holes 1 and 3 are 90°
+    /// different distances, their axes vertical, tilted 42.7° and horizontal (holes 1 and 3 are 90°
     /// apart), the global camera 1.1–1.6 m from them,
     /// the local camera 60 mm beside the shaft.
     pub fn paper(options: &CellOptions) -> Result<Self> {
@@ -145,9 +145,11 @@ impl AlignmentCell {
             },
             Station {
                 hole: Isometry3::from_parts(
-                    Translation3::new(0.42, 0.38, 0.30),
+                    // Axis tilted 42.7° from the vertical, towards the robot; placed where
+                    // rotcal6 reaches it well inside its joint limits for any small D-H error.
+                    Translation3::new(0.55, 0.25, 0.30),
                     UnitQuaternion::from_rotation_matrix(&align_z_to(&Unit::new_normalize(
-                        Vector3::new(-0.5, -0.45, 1.0).normalize() * 1.0,
+                        Vector3::new(-0.7, -0.6, 1.0),
                     ))),
                 ),
                 diameter: 10.18e-3,
