@@ -274,18 +274,22 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
     // Round to nearest by an integer cast: `f64::round` is a library call on baseline x86-64.
     let y = x * std::f64::consts::FRAC_2_PI;
-    let k = (y + 0.5_f64.copysign(y)) as i64 as f64;
+    let n = (y + 0.5_f64.copysign(y)) as i64;
+    let k = n as f64;
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let z = r * r;
     let s = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
     let c = 1.0 - 0.5 * z
         + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
-    match (k as i64).rem_euclid(4) {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // Quadrant n mod 4 without branches: odd quadrants swap sine and cosine, quadrants 2 and 3
+    // negate the sine, quadrants 1 and 2 the cosine (sign flips by xor of the sign bit).
+    let (s, c) = if n & 1 == 0 { (s, c) } else { (c, s) };
+    let sin_sign = ((n as u64 >> 1) & 1) << 63;
+    let cos_sign = (((n + 1) as u64 >> 1) & 1) << 63;
+    (
+        f64::from_bits(s.to_bits() ^ sin_sign),
+        f64::from_bits(c.to_bits() ^ cos_sign),
+    )
 }
 
 /// Cholesky factorisation `A = L Lᵀ` of a symmetric square matrix, in place and without

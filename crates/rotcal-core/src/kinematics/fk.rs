@@ -1,6 +1,6 @@
 //! Forward kinematics: every joint and link frame, the TCP, single and batch.
 
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3, Vector3};
 
 use crate::error::{CoreError, Result};
 use crate::math::to_isometry;
@@ -72,35 +72,57 @@ pub(crate) fn joint_motion(
 
 /// World pose of `joint`'s frame from its parent's pose: `parent · placement · motion(q)`,
 /// shuffling columns instead of multiplying when the placement rotation is a signed
-/// permutation.
+/// permutation (the signs are folded into the joint's sine and cosine, which is exact).
 #[inline(always)]
 pub(crate) fn joint_pose(
     parent: &IsometryMatrix3<f64>,
     joint: &Joint,
     q: f64,
 ) -> IsometryMatrix3<f64> {
-    let Some(perm) = &joint.permutation else {
+    let Some(map) = &joint.permutation else {
         return compose_joint(parent, &joint.placement, joint.kind, q);
     };
-    let r = parent.rotation.matrix();
-    let t = parent.translation.vector + r * joint.placement.translation.vector;
-    let col = |k: usize| r.column(perm[k].0) * perm[k].1;
-    let (m0, m1, m2) = (col(0), col(1), col(2));
-    match joint.kind {
+    let cols = &parent.rotation.matrix().data.0;
+    let pt = &joint.placement.translation.vector;
+    let pp = &parent.translation.vector;
+    let (px, py, pz) = (pt.x, pt.y, pt.z);
+    let mut t = [
+        pp[0] + (cols[0][0] * px + cols[1][0] * py + cols[2][0] * pz),
+        pp[1] + (cols[0][1] * px + cols[1][1] * py + cols[2][1] * pz),
+        pp[2] + (cols[0][2] * px + cols[1][2] * py + cols[2][2] * pz),
+    ];
+    let a = &cols[map.axis[0] as usize];
+    let b = &cols[map.axis[1] as usize];
+    let z = &cols[map.axis[2] as usize];
+    let [sa, sb, sz] = map.sign;
+    let c2 = [z[0] * sz, z[1] * sz, z[2] * sz];
+    let (c0, c1) = match joint.kind {
         JointKind::Revolute => {
             let (s, c) = crate::math::sin_cos(q);
-            let c0 = m0 * c + m1 * s;
-            let c1 = m1 * c - m0 * s;
-            IsometryMatrix3::from_parts(
-                t.into(),
-                Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[c0, c1, m2])),
+            let (ac, bs, bc, as_) = (sa * c, sb * s, sb * c, sa * s);
+            (
+                [
+                    a[0] * ac + b[0] * bs,
+                    a[1] * ac + b[1] * bs,
+                    a[2] * ac + b[2] * bs,
+                ],
+                [
+                    b[0] * bc - a[0] * as_,
+                    b[1] * bc - a[1] * as_,
+                    b[2] * bc - a[2] * as_,
+                ],
             )
         }
-        JointKind::Prismatic => IsometryMatrix3::from_parts(
-            (t + m2 * q).into(),
-            Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[m0, m1, m2])),
-        ),
-    }
+        JointKind::Prismatic => {
+            t = [t[0] + c2[0] * q, t[1] + c2[1] * q, t[2] + c2[2] * q];
+            (
+                [a[0] * sa, a[1] * sa, a[2] * sa],
+                [b[0] * sb, b[1] * sb, b[2] * sb],
+            )
+        }
+    };
+    let m = Matrix3::from_data(nalgebra::ArrayStorage([c0, c1, c2]));
+    IsometryMatrix3::from_parts(Vector3::from(t).into(), Rotation3::from_matrix_unchecked(m))
 }
 
 impl Robot {

@@ -113,12 +113,28 @@ pub struct Joint {
     /// When the placement rotation is a signed permutation of the axes (as D-H twists of 0 or
     /// ±90° give), column `k` of it is `sign * e[index]`: FK then shuffles columns instead of
     /// multiplying matrices.
-    pub(crate) permutation: Option<[(usize, f64); 3]>,
+    pub(crate) permutation: Option<AxisMap>,
+}
+
+/// A coordinate axis, as a column index that needs no bounds check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Axis {
+    X = 0,
+    Y = 1,
+    Z = 2,
+}
+
+/// Column map of a signed permutation matrix: column `k` is `sign[k] * e[axis[k]]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AxisMap {
+    pub(crate) axis: [Axis; 3],
+    pub(crate) sign: [f64; 3],
 }
 
 /// Recognises a signed permutation matrix (entries within 1e-15 of 0 or ±1), snapping it to
 /// the exact matrix; returns the column map.
-fn signed_permutation(r: &mut Rotation3<f64>) -> Option<[(usize, f64); 3]> {
+fn signed_permutation(r: &mut Rotation3<f64>) -> Option<AxisMap> {
     let m = r.matrix();
     let mut map = [(0usize, 0.0f64); 3];
     for (k, slot) in map.iter_mut().enumerate() {
@@ -137,7 +153,11 @@ fn signed_permutation(r: &mut Rotation3<f64>) -> Option<[(usize, f64); 3]> {
         exact[(*i, k)] = *sign;
     }
     *r = Rotation3::from_matrix_unchecked(exact);
-    Some(map)
+    let axis = |i: usize| [Axis::X, Axis::Y, Axis::Z][i];
+    Some(AxisMap {
+        axis: [axis(map[0].0), axis(map[1].0), axis(map[2].0)],
+        sign: [map[0].1, map[1].1, map[2].1],
+    })
 }
 
 /// A link frame of the model.
