@@ -31,13 +31,12 @@ impl Robot {
         check_vector("joint velocity", v, self.dof())?;
         check_vector("joint torque", tau, self.dof())?;
         self.check_dynamics_data(data)?;
-        self.local_poses(q, data);
         let joints = self.joints();
 
         // Pass 1, root to leaves: world poses, motion subspaces, velocities,
         // velocity-product accelerations, inertias and bias forces.
-        for (i, &vi_rate) in v.iter().enumerate().take(joints.len()) {
-            let (pose, s, parent_v) = self.world_joint(i, data);
+        for (i, (&qi, &vi_rate)) in q.iter().zip(v).enumerate().take(joints.len()) {
+            let (pose, s, parent_v) = self.world_joint(i, qi, data);
             let sv = s.scaled(vi_rate);
             let vi = parent_v + sv;
             let body = data.bodies[i].in_parent(&pose);

@@ -28,10 +28,9 @@ impl Robot {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
         self.check_dynamics_data(data)?;
-        self.local_poses(q, data);
         let joints = self.joints();
-        for (i, &vi_rate) in v.iter().enumerate().take(joints.len()) {
-            let (pose, s, parent_v) = self.world_joint(i, data);
+        for (i, (&qi, &vi_rate)) in q.iter().zip(v).enumerate().take(joints.len()) {
+            let (pose, s, parent_v) = self.world_joint(i, qi, data);
             let vi = parent_v + s.scaled(vi_rate);
             let inertia = data.bodies[i].in_parent(&pose);
             let im = inertia.matrix();

@@ -253,13 +253,14 @@ impl Robot {
         }
     }
 
-    /// World pose of joint `i`, its motion subspace (world-frame spatial coordinates) and its
-    /// parent's spatial velocity, from `data.x[i]` and the parent's entries of `data.world` and
-    /// `data.v` (so joints must be visited root first).
+    /// World pose of joint `i` at position `qi`, its motion subspace (world-frame spatial
+    /// coordinates) and its parent's spatial velocity, from the parent's entries of
+    /// `data.world` and `data.v` (so joints must be visited root first).
     #[inline(always)]
     pub(crate) fn world_joint(
         &self,
         i: usize,
+        qi: f64,
         data: &DynamicsData,
     ) -> (IsometryMatrix3<f64>, Motion, Motion) {
         let j = &self.joints()[i];
@@ -267,7 +268,7 @@ impl Robot {
             Some(p) => (data.world[p], data.v[p]),
             None => (self.base_m, Motion::zero()),
         };
-        let pose = parent_pose * data.x[i];
+        let pose = crate::kinematics::joint_pose(&parent_pose, j, qi);
         let z = pose.rotation.matrix().column(2).into_owned();
         let s = match j.kind {
             JointKind::Revolute => Motion {

@@ -9,7 +9,7 @@ mod numeric;
 mod subproblems;
 
 pub use analytic::{Branch, IkOptions, IkSolution, Singularity, SphericalWristIk};
-pub(crate) use fk::joint_motion;
 pub use fk::KinematicsData;
+pub(crate) use fk::{joint_motion, joint_pose};
 pub use jacobian::JacobianFrame;
 pub use numeric::{IkStatus, NumericIk, NumericIkOptions, NumericIkResult};
