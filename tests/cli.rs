@@ -27,7 +27,9 @@ fn reproduce_quick_writes_report_and_protects_it() {
     assert!(report.contains("improved nine-point"));
     assert!(report.contains("Table 5") && report.contains("Table 6"));
     assert!(report.contains("Table 8") && report.contains("Table 9"));
-    let alignment: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("alignment.json")).unwrap()).unwrap();
+    let alignment: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("alignment.json")).unwrap())
+            .unwrap();
     assert!(alignment["table9"]["mean_distance_mm"].as_f64().unwrap() < 0.2);
     assert!(out.join("figure13_alignment.svg").is_file());
     let table5 = std::fs::read_to_string(out.join("table5.csv")).unwrap();
