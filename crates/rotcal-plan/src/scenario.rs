@@ -158,7 +158,8 @@ fn arr<const N: usize>(v: &[f64], what: &'static str) -> Result<[f64; N]> {
 }
 
 impl ObstacleSpec {
-    fn to_2d(&self) -> Result<Obstacle2> {
+    /// The 2-D map obstacle; errors on 3-D kinds, wrong lengths or degenerate geometry.
+    pub fn to_2d(&self) -> Result<Obstacle2> {
         Ok(match self {
             Self::Circle { center, radius } => {
                 Obstacle2::Circle(Ball::new(arr(center, "circle centre")?, *radius)?)
@@ -191,7 +192,8 @@ impl ObstacleSpec {
         })
     }
 
-    fn to_3d(&self) -> Result<Obstacle3> {
+    /// The 3-D map obstacle; errors on 2-D kinds, wrong lengths or degenerate geometry.
+    pub fn to_3d(&self) -> Result<Obstacle3> {
         Ok(match self {
             Self::Sphere { center, radius } => {
                 Obstacle3::Sphere(Ball::new(arr(center, "sphere centre")?, *radius)?)

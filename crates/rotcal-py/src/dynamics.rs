@@ -77,7 +77,7 @@ fn payload(obj: &Bound<'_, PyAny>) -> PyResult<Inertia> {
 }
 
 /// Work buffers for `robot` with the call's settings applied.
-fn data_for(
+pub(crate) fn data_for(
     robot: &PyRobot,
     gravity: Option<&Bound<'_, PyAny>>,
     payload_obj: Option<&Bound<'_, PyAny>>,

@@ -8,6 +8,7 @@
 //! | [`calib`] | camera model, nine-point, pivot (TCP) and hand–eye calibration |
 //! | [`convert`] | numpy <-> nalgebra conversions: poses `(4, 4)`, joint vectors `(n,)`, batches `(N, n)` |
 //! | [`dynamics`] | inverse dynamics, mass matrix, gravity, Coriolis, forward dynamics (Cholesky or ABA) |
+//! | [`plan`] | scenario files, point maps, the RRT family and the improved RRT, the Table 5/6 benchmark, the arm collision world, time-optimal time parameterization |
 //! | [`robot`] | `rotcal_core::Robot`: model loading, forward kinematics, Jacobians, closed-form and numeric IK, Cartesian paths; the built-in robots |
 //!
 //! Every `rotcal_core::CoreError` and every rejected argument becomes a [`RotcalError`]
@@ -17,6 +18,7 @@
 pub mod calib;
 pub mod convert;
 pub mod dynamics;
+pub mod plan;
 pub mod robot;
 
 use pyo3::create_exception;
@@ -47,5 +49,6 @@ fn _rotcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RotcalError", m.py().get_type::<RotcalError>())?;
     robot::register(m)?;
     dynamics::register(m)?;
-    calib::register(m)
+    calib::register(m)?;
+    plan::register(m)
 }

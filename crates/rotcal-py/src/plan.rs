@@ -1,0 +1,1572 @@
+//! Bindings of `rotcal_plan`: scenario files and point maps (2-D / 3-D), the RRT family and
+//! the improved RRT, the Table 5 / 6 benchmark, the arm collision world with pose-to-pose
+//! planning, and time-optimal time parameterization.
+//!
+//! The planners are generic over the state dimension; the bindings dispatch on the map's
+//! dimension (2 or 3) and on the robot's number of joints (6 or 7, as
+//! `rotcal_plan::motionbench` does). Obstacle dicts of point maps use the scenario-file format
+//! and go through serde (`json.dumps` on the Python side, [`ObstacleSpec`] on the Rust side).
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rotcal_plan::bench_runner::{run_benchmark as bench, BenchOptions, BenchReport};
+use rotcal_plan::collision::{
+    load_scene, plan_between_poses as plan_poses, ArmPlan, ArmSpace, CollisionWorld, ModelOptions,
+    Obstacle, ObstacleShape, RobotCollisionModel,
+};
+use rotcal_plan::planner::NearSelection;
+use rotcal_plan::scenario::{ObstacleSpec, Scenario};
+use rotcal_plan::timing::{
+    time_optimal as topp, time_optimal_kinematic as topp_kinematic, JointPath, KinematicLimits,
+    TimedTrajectory, TimingError, TimingOptions,
+};
+use rotcal_plan::{
+    Bounds, ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Map2, Map3, PlanError,
+    PlanResult, Planner, PostProcess, Problem, Pruning, Rrt, RrtConnect, RrtConnectSettings,
+    RrtSettings, RrtStar, RrtStarSettings, Smoothing,
+};
+
+use crate::convert::{pose, shape_text, FloatArray};
+use crate::robot::PyRobot;
+use crate::RotcalError;
+
+/// Adds the planning bindings to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyScenario>()?;
+    m.add_class::<PyPointMap>()?;
+    m.add_class::<PyPlanner>()?;
+    m.add_class::<PyPlanResult>()?;
+    m.add_class::<PyBenchReport>()?;
+    m.add_class::<PyWorld>()?;
+    m.add_class::<PyArmPlan>()?;
+    m.add_class::<PyTrajectory>()?;
+    m.add_function(wrap_pyfunction!(run_benchmark, m)?)?;
+    m.add_function(wrap_pyfunction!(time_optimal, m)?)?;
+    m.add_function(wrap_pyfunction!(time_optimal_kinematic, m)?)
+}
+
+fn plan_err(e: PlanError) -> PyErr {
+    RotcalError::new_err(e.to_string())
+}
+
+fn timing_err(e: TimingError) -> PyErr {
+    RotcalError::new_err(e.to_string())
+}
+
+fn json_err(what: &str, e: serde_json::Error) -> PyErr {
+    RotcalError::new_err(format!("{what}: {e}"))
+}
+
+/// `obj` as JSON text; numpy arrays and scalars are converted with their `tolist`.
+fn to_json(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<String> {
+    let py = obj.py();
+    let default = py
+        .import("operator")?
+        .getattr("methodcaller")?
+        .call1(("tolist",))?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("default", default)?;
+    kwargs.set_item("allow_nan", false)?;
+    py.import("json")?
+        .call_method("dumps", (obj,), Some(&kwargs))
+        .map_err(|e| RotcalError::new_err(format!("{what}: {e}")))?
+        .extract()
+}
+
+/// A serialisable value as Python objects (dicts, lists, floats; NaN becomes None).
+fn to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| json_err("serialise", e))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// A finite state of `N` coordinates.
+fn state<const N: usize>(values: &[f64], what: &str) -> PyResult<[f64; N]> {
+    let s: [f64; N] = values.try_into().map_err(|_| {
+        RotcalError::new_err(format!("{what}: expected {N} values, got {}", values.len()))
+    })?;
+    match s.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(RotcalError::new_err(format!(
+            "{what}: non-finite value at index {i}"
+        ))),
+        None => Ok(s),
+    }
+}
+
+/// A `(N,)` array argument as a finite state.
+fn vector_state<const N: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; N]> {
+    state(&FloatArray::vector(obj, what)?.values(), what)
+}
+
+/// A `(K, N)` array argument as finite states.
+fn state_rows<const N: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f64; N]>> {
+    let a = FloatArray::rows(obj, what, N)?;
+    let values = a.values();
+    values
+        .chunks_exact(N)
+        .enumerate()
+        .map(|(k, r)| state(r, &format!("{what} row {k}")))
+        .collect()
+}
+
+/// Row-major values as a new `(len / cols, cols)` array.
+fn rows_to_py(py: Python<'_>, values: Vec<f64>, cols: usize) -> Bound<'_, PyArray2<f64>> {
+    Array2::from_shape_vec((values.len() / cols.max(1), cols), values)
+        .expect("whole rows")
+        .into_pyarray(py)
+}
+
+/// One value per joint: a scalar (the same for every joint) or an `(n,)` array.
+fn per_joint(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
+    let a = FloatArray::extract(obj, what)?;
+    match *a.shape() {
+        [] => Ok(vec![a.values()[0]; n]),
+        [m] if m == n => Ok(a.values().into_owned()),
+        _ => Err(RotcalError::new_err(format!(
+            "{what}: expected a scalar or shape ({n},), got {}",
+            shape_text(a.shape())
+        ))),
+    }
+}
+
+/// Iteration and wall-clock limits; `max_time = None` means no time limit.
+fn limits(max_iterations: usize, max_time: Option<f64>) -> PyResult<Limits> {
+    let time = match max_time {
+        None => Duration::MAX,
+        Some(t) => Duration::try_from_secs_f64(t).map_err(|e| {
+            RotcalError::new_err(format!("max_time must be >= 0 seconds, got {t} ({e})"))
+        })?,
+    };
+    Ok(Limits::new(max_iterations, time))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenarios and point maps
+
+/// A scenario file: bounds, obstacles, a start–goal query and the experiment settings.
+#[pyclass(name = "Scenario", module = "rotcal", frozen)]
+pub struct PyScenario {
+    inner: Scenario,
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Reads a scenario TOML file (the format of `data/scenarios/*.toml`).
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> PyResult<Self> {
+        let inner = Scenario::from_file(path).map_err(plan_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Parses scenario TOML text; `source_name` names it in errors.
+    #[staticmethod]
+    #[pyo3(signature = (text, source_name="<string>"))]
+    fn from_toml(text: &str, source_name: &str) -> PyResult<Self> {
+        let inner = Scenario::from_toml_str(text, source_name).map_err(plan_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Short name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// Free-text description.
+    #[getter]
+    fn description(&self) -> &str {
+        &self.inner.description
+    }
+
+    /// The map's dimension (2 or 3 for the shipped files).
+    #[getter]
+    fn dimension(&self) -> usize {
+        self.inner.dimension()
+    }
+
+    /// Lower bounds, shape (d,).
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.lower)
+    }
+
+    /// Upper bounds, shape (d,).
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.upper)
+    }
+
+    /// Start state, shape (d,).
+    #[getter]
+    fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.start)
+    }
+
+    /// Goal state, shape (d,).
+    #[getter]
+    fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.goal)
+    }
+
+    /// The experiment settings: a dict with `step`, `max_iterations`, `distance_gain`,
+    /// `environment_gain` and `trials`.
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.settings)
+    }
+
+    /// The obstacles as dicts in the file's format (`kind` plus its parameters).
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.obstacles)
+    }
+
+    /// The scenario's point map.
+    fn map(&self) -> PyResult<PyPointMap> {
+        let inner = match self.inner.dimension() {
+            2 => MapN::Two(self.inner.map2().map_err(plan_err)?.0),
+            3 => MapN::Three(self.inner.map3().map_err(plan_err)?.0),
+            d => return Err(dimension_err(d)),
+        };
+        Ok(PyPointMap { inner })
+    }
+
+    /// `Scenario(name=..., dimension=..., obstacles=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name='{}', dimension={}, obstacles={})",
+            self.inner.name,
+            self.inner.dimension(),
+            self.inner.obstacles.len()
+        )
+    }
+}
+
+fn dimension_err(d: usize) -> PyErr {
+    RotcalError::new_err(format!("point maps are 2-D or 3-D, got dimension {d}"))
+}
+
+/// A point map of either dimension.
+enum MapN {
+    Two(Map2),
+    Three(Map3),
+}
+
+/// Runs `$body` with `$m` the map and `$n` its dimension as a constant.
+macro_rules! on_map {
+    ($map:expr, |$m:ident, $n:ident| $body:expr) => {
+        match $map {
+            MapN::Two($m) => {
+                #[allow(dead_code)]
+                const $n: usize = 2;
+                $body
+            }
+            MapN::Three($m) => {
+                #[allow(dead_code)]
+                const $n: usize = 3;
+                $body
+            }
+        }
+    };
+}
+
+/// An arm space of either supported joint count.
+enum ArmN {
+    Six(ArmSpace<6>),
+    Seven(ArmSpace<7>),
+}
+
+/// Runs `$body` with `$s` the arm space and `$n` its joint count as a constant.
+macro_rules! on_arm {
+    ($arm:expr, |$s:ident, $n:ident| $body:expr) => {
+        match $arm {
+            ArmN::Six($s) => {
+                #[allow(dead_code)]
+                const $n: usize = 6;
+                $body
+            }
+            ArmN::Seven($s) => {
+                #[allow(dead_code)]
+                const $n: usize = 7;
+                $body
+            }
+        }
+    };
+}
+
+/// A 2-D or 3-D point map: a bounded box with exact obstacles (circles and convex polygons in
+/// 2-D, spheres and vertical prisms in 3-D), the configuration space of the paper's §4.1.
+#[pyclass(name = "PointMap", module = "rotcal", frozen)]
+pub struct PyPointMap {
+    inner: MapN,
+}
+
+fn map_from<const N: usize, O>(
+    lower: &[f64],
+    upper: &[f64],
+    specs: &[ObstacleSpec],
+    convert: fn(&ObstacleSpec) -> rotcal_plan::Result<O>,
+) -> PyResult<rotcal_plan::map::WorkspaceMap<N, O>>
+where
+    O: rotcal_plan::obstacles::Shape<N>,
+{
+    let bounds = Bounds::new(state(lower, "lower")?, state(upper, "upper")?).map_err(plan_err)?;
+    let obstacles = specs
+        .iter()
+        .map(convert)
+        .collect::<rotcal_plan::Result<_>>()
+        .map_err(plan_err)?;
+    rotcal_plan::map::WorkspaceMap::new(bounds, obstacles).map_err(plan_err)
+}
+
+#[pymethods]
+impl PyPointMap {
+    /// A map from its bounds (d,) and obstacle dicts in the scenario-file format, e.g.
+    /// `{"kind": "circle", "center": [x, y], "radius": r}`; the dimension d (2 or 3) is the
+    /// length of `lower`.
+    #[new]
+    #[pyo3(signature = (lower, upper, obstacles=None))]
+    fn new(
+        lower: &Bound<'_, PyAny>,
+        upper: &Bound<'_, PyAny>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let lower = FloatArray::vector(lower, "lower")?.values().into_owned();
+        let upper = FloatArray::vector(upper, "upper")?.values().into_owned();
+        let specs: Vec<ObstacleSpec> = match obstacles {
+            Some(o) => serde_json::from_str(&to_json(o, "obstacles")?)
+                .map_err(|e| json_err("obstacles", e))?,
+            None => Vec::new(),
+        };
+        let inner = match lower.len() {
+            2 => MapN::Two(map_from(&lower, &upper, &specs, ObstacleSpec::to_2d)?),
+            3 => MapN::Three(map_from(&lower, &upper, &specs, ObstacleSpec::to_3d)?),
+            d => return Err(dimension_err(d)),
+        };
+        Ok(Self { inner })
+    }
+
+    /// The dimension d (2 or 3).
+    #[getter]
+    fn dimension(&self) -> usize {
+        on_map!(&self.inner, |_m, N| N)
+    }
+
+    /// Lower bounds, shape (d,).
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        on_map!(&self.inner, |m, N| PyArray1::from_slice(
+            py,
+            &ConfigurationSpace::<N>::bounds(m).lower
+        ))
+    }
+
+    /// Upper bounds, shape (d,).
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        on_map!(&self.inner, |m, N| PyArray1::from_slice(
+            py,
+            &ConfigurationSpace::<N>::bounds(m).upper
+        ))
+    }
+
+    /// Number of obstacles.
+    fn __len__(&self) -> usize {
+        on_map!(&self.inner, |m, _N| m.obstacles().len())
+    }
+
+    /// Whether the point `p` (d,) is outside every obstacle (bounds are not checked).
+    fn is_valid(&self, p: &Bound<'_, PyAny>) -> PyResult<bool> {
+        on_map!(&self.inner, |m, N| Ok(
+            m.is_valid(&vector_state::<N>(p, "point")?)
+        ))
+    }
+
+    /// Validity of many points (N, d): a bool array (N,). Runs without the GIL.
+    fn is_valid_batch<'py>(
+        &self,
+        py: Python<'py>,
+        points: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let valid = on_map!(&self.inner, |m, N| {
+            let ps = state_rows::<N>(points, "points")?;
+            py.detach(|| ps.iter().map(|p| m.is_valid(p)).collect::<Vec<bool>>())
+        });
+        Ok(PyArray1::from_vec(py, valid))
+    }
+
+    /// Whether the straight segment from `a` to `b` (both (d,)) misses every obstacle (exact).
+    fn motion_valid(&self, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<bool> {
+        on_map!(&self.inner, |m, N| Ok(m.motion_valid(
+            &vector_state::<N>(a, "segment start")?,
+            &vector_state::<N>(b, "segment end")?
+        )))
+    }
+
+    /// Validity of every segment of a polyline (K, d): a bool array (K - 1,).
+    fn segments_valid<'py>(
+        &self,
+        py: Python<'py>,
+        path: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let valid = on_map!(&self.inner, |m, N| {
+            let ps = state_rows::<N>(path, "path")?;
+            py.detach(|| {
+                ps.windows(2)
+                    .map(|w| m.motion_valid(&w[0], &w[1]))
+                    .collect::<Vec<bool>>()
+            })
+        });
+        Ok(PyArray1::from_vec(py, valid))
+    }
+
+    /// Exact signed distance from `p` (d,) to the nearest obstacle (negative inside, inf
+    /// without obstacles).
+    fn clearance(&self, p: &Bound<'_, PyAny>) -> PyResult<f64> {
+        on_map!(&self.inner, |m, N| Ok(m.signed_clearance(&vector_state::<
+            N,
+        >(
+            p, "point"
+        )?)))
+    }
+
+    /// `PointMap(dimension=..., obstacles=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "PointMap(dimension={}, obstacles={})",
+            self.dimension(),
+            self.__len__()
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Planners and results
+
+/// One of the planners of `rotcal_plan`, chosen by name.
+#[derive(Debug, Clone)]
+enum Choice {
+    Rrt(Rrt),
+    RrtStar(RrtStar),
+    RrtConnect(RrtConnect),
+    Improved(ImprovedRrt),
+}
+
+impl<const N: usize> Planner<N> for Choice {
+    fn name(&self) -> &'static str {
+        match self {
+            Self::Rrt(p) => Planner::<N>::name(p),
+            Self::RrtStar(p) => Planner::<N>::name(p),
+            Self::RrtConnect(p) => Planner::<N>::name(p),
+            Self::Improved(p) => Planner::<N>::name(p),
+        }
+    }
+
+    fn solve<S: ConfigurationSpace<N>>(
+        &self,
+        space: &S,
+        problem: &Problem<N>,
+        limits: &Limits,
+        seed: u64,
+    ) -> rotcal_plan::Result<PlanResult<N>> {
+        match self {
+            Self::Rrt(p) => p.solve(space, problem, limits, seed),
+            Self::RrtStar(p) => p.solve(space, problem, limits, seed),
+            Self::RrtConnect(p) => p.solve(space, problem, limits, seed),
+            Self::Improved(p) => p.solve(space, problem, limits, seed),
+        }
+    }
+}
+
+/// A planner with its settings: `"rrt"`, `"rrt_star"`, `"rrt_connect"` or `"improved_rrt"`.
+#[pyclass(name = "Planner", module = "rotcal", frozen)]
+pub struct PyPlanner {
+    choice: Choice,
+}
+
+/// Rejects settings given for a planner that does not have them.
+fn reject(planner: &str, given: &[(&str, bool)]) -> PyResult<()> {
+    match given.iter().find(|(_, g)| *g) {
+        Some((name, _)) => Err(RotcalError::new_err(format!(
+            "'{name}' is not a setting of the {planner} planner"
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// `post` with the given pruning ("none", "forward", "two_way") and smoothing switch.
+fn post_process(
+    mut post: PostProcess,
+    pruning: Option<&str>,
+    smoothing: Option<bool>,
+) -> PyResult<PostProcess> {
+    if let Some(p) = pruning {
+        post.pruning = match p {
+            "none" => Pruning::None,
+            "forward" => Pruning::Forward,
+            "two_way" => Pruning::TwoWay,
+            other => {
+                return Err(RotcalError::new_err(format!(
+                    "pruning must be 'none', 'forward' or 'two_way', got '{other}'"
+                )))
+            }
+        };
+    }
+    if let Some(s) = smoothing {
+        post.smoothing = s.then(Smoothing::default);
+    }
+    Ok(post)
+}
+
+#[pymethods]
+impl PyPlanner {
+    /// A planner by name with extension step `step` (state units). Every other setting
+    /// defaults to the Rust default of that planner: RRT, RRT* and RRT-Connect return the raw
+    /// tree path (goal bias 0.05), the improved RRT uses the paper's configuration (goal bias
+    /// 0.2, virtual goal, adaptive step with safety radius = step and growth 1, near selection
+    /// over 8 candidates with gains 1 and 3, two-way pruning and B-spline smoothing). Settings
+    /// that the chosen planner does not have raise RotcalError.
+    #[new]
+    #[pyo3(signature = (name, step, *, goal_bias=None, pruning=None, smoothing=None,
+                        rewire_factor=None, stop_at_first_solution=None, virtual_goal=None,
+                        adaptive_step=None, safety_radius=None, growth=None, near_selection=None,
+                        distance_gain=None, environment_gain=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        name: &str,
+        step: f64,
+        goal_bias: Option<f64>,
+        pruning: Option<&str>,
+        smoothing: Option<bool>,
+        rewire_factor: Option<f64>,
+        stop_at_first_solution: Option<bool>,
+        virtual_goal: Option<bool>,
+        adaptive_step: Option<bool>,
+        safety_radius: Option<f64>,
+        growth: Option<f64>,
+        near_selection: Option<bool>,
+        distance_gain: Option<f64>,
+        environment_gain: Option<f64>,
+    ) -> PyResult<Self> {
+        let star = [
+            ("rewire_factor", rewire_factor.is_some()),
+            ("stop_at_first_solution", stop_at_first_solution.is_some()),
+        ];
+        let improved = [
+            ("virtual_goal", virtual_goal.is_some()),
+            ("adaptive_step", adaptive_step.is_some()),
+            ("safety_radius", safety_radius.is_some()),
+            ("growth", growth.is_some()),
+            ("near_selection", near_selection.is_some()),
+            ("distance_gain", distance_gain.is_some()),
+            ("environment_gain", environment_gain.is_some()),
+        ];
+        let choice = match name {
+            "rrt" => {
+                reject(name, &star)?;
+                reject(name, &improved)?;
+                let mut s = RrtSettings::new(step);
+                s.goal_bias = goal_bias.unwrap_or(s.goal_bias);
+                s.post = post_process(s.post, pruning, smoothing)?;
+                Choice::Rrt(Rrt { settings: s })
+            }
+            "rrt_star" => {
+                reject(name, &improved)?;
+                let mut s = RrtStarSettings::new(step);
+                s.goal_bias = goal_bias.unwrap_or(s.goal_bias);
+                s.rewire_factor = rewire_factor.unwrap_or(s.rewire_factor);
+                s.stop_at_first_solution =
+                    stop_at_first_solution.unwrap_or(s.stop_at_first_solution);
+                s.post = post_process(s.post, pruning, smoothing)?;
+                Choice::RrtStar(RrtStar { settings: s })
+            }
+            "rrt_connect" => {
+                reject(name, &[("goal_bias", goal_bias.is_some())])?;
+                reject(name, &star)?;
+                reject(name, &improved)?;
+                let mut s = RrtConnectSettings::new(step);
+                s.post = post_process(s.post, pruning, smoothing)?;
+                Choice::RrtConnect(RrtConnect { settings: s })
+            }
+            "improved_rrt" => {
+                reject(name, &star)?;
+                let mut s = ImprovedRrtSettings::paper(step);
+                s.goal_bias = goal_bias.unwrap_or(s.goal_bias);
+                s.virtual_goal = virtual_goal.unwrap_or(s.virtual_goal);
+                s.adaptive_step = adaptive_step.unwrap_or(s.adaptive_step);
+                s.safety_radius = safety_radius.unwrap_or(s.safety_radius);
+                s.growth = growth.unwrap_or(s.growth);
+                if near_selection == Some(false) {
+                    s.near_selection = None;
+                }
+                if let Some(ns) = s.near_selection.as_mut() {
+                    *ns = NearSelection {
+                        distance_gain: distance_gain.unwrap_or(ns.distance_gain),
+                        environment_gain: environment_gain.unwrap_or(ns.environment_gain),
+                        ..*ns
+                    };
+                }
+                s.post = post_process(s.post, pruning, smoothing)?;
+                Choice::Improved(ImprovedRrt { settings: s })
+            }
+            other => {
+                return Err(RotcalError::new_err(format!(
+                    "unknown planner '{other}' (expected 'rrt', 'rrt_star', 'rrt_connect' or \
+                     'improved_rrt')"
+                )))
+            }
+        };
+        Ok(Self { choice })
+    }
+
+    /// The planner's display name ("RRT", "RRT*", "RRT-Connect", "Improved RRT" ...).
+    #[getter]
+    fn name(&self) -> &'static str {
+        Planner::<2>::name(&self.choice)
+    }
+
+    /// Plans from `start` to `goal` in `space` (a `PointMap`, states (d,), or a `World`, joint
+    /// vectors (n,)) with the given seed, iteration limit and time limit in seconds (None: no
+    /// time limit). An unsolved query returns `solved = False`; a start or goal that is
+    /// out of bounds or in collision raises RotcalError. Runs without the GIL.
+    #[pyo3(signature = (space, start, goal, *, seed=0, max_iterations=1000, max_time=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
+        &self,
+        py: Python<'_>,
+        space: &Bound<'_, PyAny>,
+        start: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+        seed: u64,
+        max_iterations: usize,
+        max_time: Option<f64>,
+    ) -> PyResult<PyPlanResult> {
+        let limits = limits(max_iterations, max_time)?;
+        let choice = &self.choice;
+        if let Ok(map) = space.cast::<PyPointMap>() {
+            return on_map!(&map.get().inner, |m, N| {
+                let problem = Problem {
+                    start: vector_state::<N>(start, "start")?,
+                    goal: vector_state::<N>(goal, "goal")?,
+                };
+                let r = py
+                    .detach(|| Planner::<N>::solve(choice, m, &problem, &limits, seed))
+                    .map_err(plan_err)?;
+                Ok(PyPlanResult::new(&r))
+            });
+        }
+        if let Ok(world) = space.cast::<PyWorld>() {
+            let start = FloatArray::vector(start, "start")?.values().into_owned();
+            let goal = FloatArray::vector(goal, "goal")?.values().into_owned();
+            let world = world.get();
+            return py.detach(|| {
+                world.with_space(|arm| {
+                    on_arm!(arm, |s, N| {
+                        let problem = Problem {
+                            start: state::<N>(&start, "start")?,
+                            goal: state::<N>(&goal, "goal")?,
+                        };
+                        Planner::<N>::solve(choice, s, &problem, &limits, seed)
+                            .map(|r| PyPlanResult::new(&r))
+                            .map_err(plan_err)
+                    })
+                })
+            });
+        }
+        Err(RotcalError::new_err(format!(
+            "space must be a PointMap or a World, got {}",
+            space.get_type().name()?
+        )))
+    }
+
+    /// `Planner(name=...)`.
+    fn __repr__(&self) -> String {
+        format!("Planner(name='{}')", self.name())
+    }
+}
+
+/// The outcome of one planning query.
+#[pyclass(name = "PlanResult", module = "rotcal", frozen)]
+#[derive(Clone)]
+pub struct PyPlanResult {
+    solved: bool,
+    path: Vec<f64>,
+    dim: usize,
+    cost: f64,
+    raw_cost: f64,
+    raw_path_states: usize,
+    tree_nodes: usize,
+    iterations: usize,
+    collision_checks: u64,
+    time: f64,
+}
+
+impl PyPlanResult {
+    fn new<const N: usize>(r: &PlanResult<N>) -> Self {
+        Self {
+            solved: r.solved,
+            path: r.path.concat(),
+            dim: N,
+            cost: r.cost,
+            raw_cost: r.raw_cost,
+            raw_path_states: r.raw_path_states,
+            tree_nodes: r.tree_nodes,
+            iterations: r.iterations,
+            collision_checks: r.collision_checks,
+            time: r.time.as_secs_f64(),
+        }
+    }
+}
+
+#[pymethods]
+impl PyPlanResult {
+    /// Whether a path was found.
+    #[getter]
+    fn solved(&self) -> bool {
+        self.solved
+    }
+
+    /// The post-processed path (K, d) from start to goal ((0, d) when not solved).
+    #[getter]
+    fn path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_py(py, self.path.clone(), self.dim)
+    }
+
+    /// Euclidean length of `path` (inf when not solved).
+    #[getter]
+    fn cost(&self) -> f64 {
+        self.cost
+    }
+
+    /// Length of the raw tree path before post-processing (inf when not solved).
+    #[getter]
+    fn raw_cost(&self) -> f64 {
+        self.raw_cost
+    }
+
+    /// Number of raw-path states before post-processing (0 when not solved).
+    #[getter]
+    fn raw_path_states(&self) -> usize {
+        self.raw_path_states
+    }
+
+    /// Nodes in the tree(s), roots included.
+    #[getter]
+    fn tree_nodes(&self) -> usize {
+        self.tree_nodes
+    }
+
+    /// Iterations performed.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    /// Collision queries made (state, motion and clearance checks, post-processing included).
+    #[getter]
+    fn collision_checks(&self) -> u64 {
+        self.collision_checks
+    }
+
+    /// Wall-clock time of the call (s), post-processing included.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// `PlanResult(solved=..., cost=..., states=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "PlanResult(solved={}, cost={:.6}, states={}, tree_nodes={}, time={:.3e})",
+            if self.solved { "True" } else { "False" },
+            self.cost,
+            self.path.len() / self.dim.max(1),
+            self.tree_nodes,
+            self.time
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Benchmark
+
+/// The Table 5 / Table 6 benchmark report of one scenario.
+#[pyclass(name = "BenchReport", module = "rotcal", frozen)]
+pub struct PyBenchReport {
+    inner: BenchReport,
+}
+
+#[pymethods]
+impl PyBenchReport {
+    /// Scenario name.
+    #[getter]
+    fn scenario(&self) -> &str {
+        &self.inner.scenario
+    }
+
+    /// Map dimension.
+    #[getter]
+    fn dimension(&self) -> usize {
+        self.inner.dimension
+    }
+
+    /// Straight-line start–goal distance (a lower bound on every path cost).
+    #[getter]
+    fn straight_line(&self) -> f64 {
+        self.inner.straight_line
+    }
+
+    /// Iteration limit per trial.
+    #[getter]
+    fn max_iterations(&self) -> usize {
+        self.inner.max_iterations
+    }
+
+    /// One dict per planner: `planner`, `trials`, `solved`, `mean_cost`, `mean_raw_cost`,
+    /// `mean_time_s`, `median_time_s`, `mean_nodes`, `mean_collision_checks` and `paper`
+    /// (the paper's `{cost, time_s, nodes}` or None); means over no solved trial are None.
+    #[getter]
+    fn rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.rows)
+    }
+
+    /// The whole report as a dict (`scenario`, `dimension`, `straight_line`,
+    /// `max_iterations`, `rows`).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner)
+    }
+
+    /// CSV with a header line, one line per row.
+    fn to_csv(&self) -> String {
+        self.inner.to_csv()
+    }
+
+    /// A markdown table with the paper's numbers beside ours.
+    fn to_markdown(&self) -> String {
+        self.inner.to_markdown()
+    }
+
+    /// `BenchReport(scenario=..., rows=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "BenchReport(scenario='{}', rows={})",
+            self.inner.scenario,
+            self.inner.rows.len()
+        )
+    }
+}
+
+/// The paper's planning benchmark (§4.1) on a scenario (a `Scenario` or a path to a scenario
+/// file): RRT, RRT*, RRT-Connect, the improved RRT and (with `ablations`) one row per
+/// improvement switched off, `trials` runs each (default: the scenario's) with seeds `seed,
+/// seed + 1, ...` and `max_time` seconds per trial. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (scenario, *, trials=None, seed=0, max_time=10.0, ablations=true))]
+fn run_benchmark(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    trials: Option<usize>,
+    seed: u64,
+    max_time: f64,
+    ablations: bool,
+) -> PyResult<PyBenchReport> {
+    let owned;
+    let sc = match scenario.cast::<PyScenario>() {
+        Ok(s) => &s.get().inner,
+        Err(_) => {
+            let path: PathBuf = scenario.extract().map_err(|_| {
+                RotcalError::new_err("scenario must be a Scenario or a path to a scenario file")
+            })?;
+            owned = Scenario::from_file(path).map_err(plan_err)?;
+            &owned
+        }
+    };
+    let options = BenchOptions {
+        trials,
+        seed,
+        max_time: limits(0, Some(max_time))?.max_time,
+        ablations,
+    };
+    let inner = py.detach(|| bench(sc, &options)).map_err(plan_err)?;
+    Ok(PyBenchReport { inner })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Arm collision world
+
+/// A 3-vector from an argument.
+fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
+    let v = FloatArray::vector(obj, what)?.values().into_owned();
+    match v[..] {
+        [x, y, z] => Ok(Vector3::new(x, y, z)),
+        _ => Err(RotcalError::new_err(format!(
+            "{what}: expected 3 values, got {}",
+            v.len()
+        ))),
+    }
+}
+
+/// One world obstacle from a dict `{"shape": ..., <parameters>, "pose": (4, 4)}`.
+fn obstacle<'py>(i: usize, dict: &Bound<'py, PyDict>) -> PyResult<Obstacle> {
+    let bad = |detail: String| RotcalError::new_err(format!("obstacle {i}: {detail}"));
+    let item = |key: &str| -> PyResult<Bound<'py, PyAny>> {
+        dict.get_item(key)?
+            .ok_or_else(|| bad(format!("missing key '{key}'")))
+    };
+    let number = |key: &str| -> PyResult<f64> {
+        let v = item(key)?;
+        v.extract::<f64>()
+            .map_err(|_| bad(format!("'{key}' must be a number, got {v:?}")))
+    };
+    let kind: String = item("shape")?
+        .extract()
+        .map_err(|_| bad("'shape' must be a string".into()))?;
+    let (shape, keys): (ObstacleShape, &[&str]) = match kind.as_str() {
+        "box" => (
+            ObstacleShape::Box {
+                size: vector3(&item("size")?, &format!("obstacle {i} size"))?,
+            },
+            &["size"],
+        ),
+        "sphere" => (
+            ObstacleShape::Sphere {
+                radius: number("radius")?,
+            },
+            &["radius"],
+        ),
+        "capsule" => (
+            ObstacleShape::Capsule {
+                radius: number("radius")?,
+                length: number("length")?,
+            },
+            &["radius", "length"],
+        ),
+        "cylinder" => (
+            ObstacleShape::Cylinder {
+                radius: number("radius")?,
+                length: number("length")?,
+            },
+            &["radius", "length"],
+        ),
+        "hexagonal_prism" => (
+            ObstacleShape::HexagonalPrism {
+                circumradius: number("circumradius")?,
+                height: number("height")?,
+            },
+            &["circumradius", "height"],
+        ),
+        "convex_hull" => {
+            let a = FloatArray::rows(&item("points")?, &format!("obstacle {i} points"), 3)?;
+            let points = a
+                .values()
+                .chunks_exact(3)
+                .map(|p| Point3::new(p[0], p[1], p[2]))
+                .collect();
+            (ObstacleShape::ConvexHull { points }, &["points"])
+        }
+        "stl" => {
+            let path: PathBuf = item("path")?
+                .extract()
+                .map_err(|_| bad("'path' must be a path".into()))?;
+            let scale = match dict.get_item("scale")? {
+                Some(s) => vector3(&s, &format!("obstacle {i} scale"))?,
+                None => Vector3::repeat(1.0),
+            };
+            (ObstacleShape::StlMesh { path, scale }, &["path", "scale"])
+        }
+        other => {
+            return Err(bad(format!(
+                "unknown shape '{other}' (expected box, sphere, capsule, cylinder, \
+                 hexagonal_prism, convex_hull, stl)"
+            )))
+        }
+    };
+    for key in dict.keys() {
+        let key: String = key.extract()?;
+        if key != "shape" && key != "pose" && !keys.contains(&key.as_str()) {
+            return Err(bad(format!(
+                "unknown key '{key}' for a {kind} (expected shape, pose, {})",
+                keys.join(", ")
+            )));
+        }
+    }
+    let pose = match dict.get_item("pose")? {
+        Some(p) => pose(&p, &format!("obstacle {i} pose"))?,
+        None => Isometry3::identity(),
+    };
+    Ok(Obstacle { shape, pose })
+}
+
+/// Obstacles from a list of dicts or a scene-file path.
+fn obstacles(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obstacle>> {
+    let Some(obj) = obj else {
+        return Ok(Vec::new());
+    };
+    if let Ok(path) = obj.extract::<PathBuf>() {
+        return load_scene(path).map_err(plan_err);
+    }
+    let items = obj.try_iter().map_err(|_| {
+        RotcalError::new_err("obstacles must be a list of dicts or a path to a scene file")
+    })?;
+    items
+        .enumerate()
+        .map(|(i, item)| {
+            let item = item?;
+            let dict = item.cast::<PyDict>().map_err(|_| {
+                RotcalError::new_err(format!("obstacle {i}: expected a dict, got {item:?}"))
+            })?;
+            obstacle(i, dict)
+        })
+        .collect()
+}
+
+/// The collision world of an arm: scene obstacles, the robot's collision model and its joint
+/// space. Queries take joint vectors (n,) or batches (N, n).
+///
+/// The world keeps one set of work buffers; concurrent calls on the same world from several
+/// threads take turns (build one world per thread to run them in parallel).
+#[pyclass(name = "World", module = "rotcal", frozen)]
+pub struct PyWorld {
+    space: Mutex<ArmN>,
+    dof: usize,
+    obstacles: usize,
+    bodies: usize,
+    self_pairs: usize,
+    resolution: f64,
+}
+
+impl PyWorld {
+    fn with_space<T>(&self, f: impl FnOnce(&ArmN) -> PyResult<T>) -> PyResult<T> {
+        let guard = self
+            .space
+            .lock()
+            .map_err(|_| RotcalError::new_err("the world was poisoned by an earlier panic"))?;
+        f(&guard)
+    }
+
+    /// A joint vector argument, converted while holding the GIL.
+    fn joints(&self, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+        let q = FloatArray::vector(obj, what)?.values().into_owned();
+        if q.len() != self.dof {
+            return Err(RotcalError::new_err(format!(
+                "{what}: expected {} values, got {}",
+                self.dof,
+                q.len()
+            )));
+        }
+        Ok(q)
+    }
+}
+
+#[pymethods]
+impl PyWorld {
+    /// A world for `robot` (6 or 7 joints, finite position limits) among `obstacles`: a list
+    /// of dicts `{"shape": "box", "size": (3,)}`, `{"shape": "sphere", "radius": r}`,
+    /// `{"shape": "capsule" | "cylinder", "radius": r, "length": l}` (along local z),
+    /// `{"shape": "hexagonal_prism", "circumradius": r, "height": h}`,
+    /// `{"shape": "convex_hull", "points": (N, 3)}` or `{"shape": "stl", "path": ..., "scale":
+    /// (3,)}`, each with an optional `"pose"` (4, 4) in the world; or the path of a scene TOML
+    /// file (`data/scenes/`).
+    ///
+    /// The robot's collision model is its links' collision geometry, or with `capsule_radius`
+    /// one capsule per chain link. `padding` (m) inflates every link, `link_padding` maps link
+    /// names to their own padding; `self_collision` also checks non-adjacent link pairs except
+    /// `allowed_pairs` (and, with `ignore_pairs_colliding_at_neutral`, the pairs already in
+    /// contact at the neutral configuration). Motions are checked every `resolution` rad.
+    #[new]
+    #[pyo3(signature = (robot, obstacles=None, *, capsule_radius=None, padding=0.0,
+                        link_padding=None, self_collision=false, allowed_pairs=None,
+                        ignore_pairs_colliding_at_neutral=false, resolution=0.02))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        robot: &PyRobot,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        capsule_radius: Option<f64>,
+        padding: f64,
+        link_padding: Option<HashMap<String, f64>>,
+        self_collision: bool,
+        allowed_pairs: Option<Vec<(String, String)>>,
+        ignore_pairs_colliding_at_neutral: bool,
+        resolution: f64,
+    ) -> PyResult<Self> {
+        let scene = self::obstacles(obstacles)?;
+        let robot = robot.inner.clone();
+        let options = ModelOptions {
+            padding,
+            link_padding: link_padding.unwrap_or_default(),
+            self_collision,
+            allowed_pairs: allowed_pairs.unwrap_or_default(),
+            ignore_pairs_colliding_at_neutral,
+        };
+        let model = match capsule_radius {
+            Some(r) => RobotCollisionModel::capsules(&robot, r, &options),
+            None => RobotCollisionModel::from_robot(&robot, &options),
+        }
+        .map_err(plan_err)?;
+        let (bodies, self_pairs) = (model.len(), model.self_pair_count());
+        let world = CollisionWorld::new(&scene).map_err(plan_err)?;
+        let dof = robot.dof();
+        let space = match dof {
+            6 => ArmN::Six(ArmSpace::new(robot, model, world, resolution).map_err(plan_err)?),
+            7 => ArmN::Seven(ArmSpace::new(robot, model, world, resolution).map_err(plan_err)?),
+            d => {
+                return Err(RotcalError::new_err(format!(
+                    "World supports robots with 6 or 7 joints, got {d}"
+                )))
+            }
+        };
+        Ok(Self {
+            space: Mutex::new(space),
+            dof,
+            obstacles: scene.len(),
+            bodies,
+            self_pairs,
+            resolution,
+        })
+    }
+
+    /// Number of robot joints (length of a joint vector).
+    #[getter]
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Number of collision bodies of the robot model.
+    #[getter]
+    fn body_count(&self) -> usize {
+        self.bodies
+    }
+
+    /// Number of body pairs checked for self-collision.
+    #[getter]
+    fn self_pair_count(&self) -> usize {
+        self.self_pairs
+    }
+
+    /// Largest joint-space step (rad) between checked states of a motion.
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.resolution
+    }
+
+    /// Number of obstacles.
+    fn __len__(&self) -> usize {
+        self.obstacles
+    }
+
+    /// Whether the robot at `q` (n,) is free of the obstacles (and of itself when
+    /// self-collision is on). Joint limits are not checked.
+    fn is_valid(&self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let q = self.joints(q, "joint vector")?;
+        self.with_space(|arm| on_arm!(arm, |s, N| Ok(s.is_valid(&state::<N>(&q, "joint vector")?))))
+    }
+
+    /// Validity of many configurations (N, n): a bool array (N,). Runs without the GIL.
+    fn is_valid_batch<'py>(
+        &self,
+        py: Python<'py>,
+        qs: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let a = FloatArray::rows(qs, "joint batch", self.dof)?;
+        let values = a.values();
+        let valid = py.detach(|| {
+            self.with_space(|arm| {
+                on_arm!(arm, |s, N| {
+                    let rows = values
+                        .chunks_exact(N)
+                        .enumerate()
+                        .map(|(k, r)| state::<N>(r, &format!("joint batch row {k}")))
+                        .collect::<PyResult<Vec<_>>>()?;
+                    Ok(s.batch_valid(&rows))
+                })
+            })
+        })?;
+        Ok(PyArray1::from_vec(py, valid))
+    }
+
+    /// Minimum distance (m) between the robot at `q` (n,) and the obstacles (0 in contact, inf
+    /// without obstacles); self-distance is not included.
+    fn distance(&self, q: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let q = self.joints(q, "joint vector")?;
+        self.with_space(|arm| on_arm!(arm, |s, N| Ok(s.distance(&state::<N>(&q, "joint vector")?))))
+    }
+
+    /// Whether the straight joint-space motion from `qa` to `qb` (both (n,)) is collision-free,
+    /// checked every `resolution` rad.
+    fn motion_valid(&self, qa: &Bound<'_, PyAny>, qb: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let (a, b) = (
+            self.joints(qa, "motion start")?,
+            self.joints(qb, "motion end")?,
+        );
+        self.with_space(|arm| {
+            on_arm!(arm, |s, N| Ok(s.motion_valid(
+                &state::<N>(&a, "motion start")?,
+                &state::<N>(&b, "motion end")?
+            )))
+        })
+    }
+
+    /// Plans between two TCP poses (4, 4): every collision-free IK solution of both poses is
+    /// paired, pairs are tried nearest first, and the first pair `planner` solves is returned
+    /// (default planner: `Planner("improved_rrt", 0.3)`). A pose without a collision-free IK
+    /// solution raises RotcalError; when no pair is solved the last unsolved plan is returned.
+    /// Runs without the GIL.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (start, goal, *, planner=None, seed=0, max_iterations=20000, max_time=None))]
+    fn plan_between_poses(
+        &self,
+        py: Python<'_>,
+        start: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+        planner: Option<&PyPlanner>,
+        seed: u64,
+        max_iterations: usize,
+        max_time: Option<f64>,
+    ) -> PyResult<PyArmPlan> {
+        let (start, goal) = (pose(start, "start pose")?, pose(goal, "goal pose")?);
+        let limits = limits(max_iterations, max_time)?;
+        let choice = planner.map_or_else(
+            || {
+                Choice::Improved(ImprovedRrt {
+                    settings: ImprovedRrtSettings::paper(0.3),
+                })
+            },
+            |p| p.choice.clone(),
+        );
+        py.detach(|| {
+            self.with_space(|arm| {
+                on_arm!(arm, |s, N| plan_poses(
+                    s, &choice, &start, &goal, &limits, seed
+                )
+                .map(|p| PyArmPlan::new(&p))
+                .map_err(plan_err))
+            })
+        })
+    }
+
+    /// `World(dof=..., obstacles=..., bodies=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "World(dof={}, obstacles={}, bodies={}, self_pairs={})",
+            self.dof, self.obstacles, self.bodies, self.self_pairs
+        )
+    }
+}
+
+/// A planned arm motion between two poses.
+#[pyclass(name = "ArmPlan", module = "rotcal", frozen)]
+pub struct PyArmPlan {
+    result: PyPlanResult,
+    start_q: Vec<f64>,
+    goal_q: Vec<f64>,
+    pairs_tried: usize,
+}
+
+impl PyArmPlan {
+    fn new<const N: usize>(p: &ArmPlan<N>) -> Self {
+        Self {
+            result: PyPlanResult::new(&p.result),
+            start_q: p.start_q.to_vec(),
+            goal_q: p.goal_q.to_vec(),
+            pairs_tried: p.pairs_tried,
+        }
+    }
+}
+
+#[pymethods]
+impl PyArmPlan {
+    /// Whether a path was found.
+    #[getter]
+    fn solved(&self) -> bool {
+        self.result.solved
+    }
+
+    /// The joint path (K, n) from `start_q` to `goal_q` ((0, n) when not solved).
+    #[getter]
+    fn path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.result.path(py)
+    }
+
+    /// The planner's full result.
+    #[getter]
+    fn result(&self) -> PyPlanResult {
+        self.result.clone()
+    }
+
+    /// The IK solution used for the start pose, shape (n,).
+    #[getter]
+    fn start_q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.start_q)
+    }
+
+    /// The IK solution used for the goal pose, shape (n,).
+    #[getter]
+    fn goal_q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.goal_q)
+    }
+
+    /// Start/goal IK pairs tried (the last one solved when `solved`).
+    #[getter]
+    fn pairs_tried(&self) -> usize {
+        self.pairs_tried
+    }
+
+    /// `ArmPlan(solved=..., pairs_tried=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "ArmPlan(solved={}, pairs_tried={}, cost={:.6})",
+            if self.result.solved { "True" } else { "False" },
+            self.pairs_tried,
+            self.result.cost
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Time parameterization
+
+/// A time-parameterized joint path (the result of `time_optimal`).
+#[pyclass(name = "Trajectory", module = "rotcal", frozen)]
+pub struct PyTrajectory {
+    inner: TimedTrajectory,
+    velocity_limits: Vec<f64>,
+    acceleration_limits: Vec<f64>,
+    torque_limits: Option<Vec<f64>>,
+}
+
+#[pymethods]
+impl PyTrajectory {
+    /// Total duration (s).
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    /// Sample times (K,) from 0 to the duration (the grid samples).
+    #[getter]
+    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.times())
+    }
+
+    /// Joint positions (K, n) at the samples.
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_py(py, self.inner.positions().to_vec(), self.inner.dof())
+    }
+
+    /// Joint velocities (K, n) at the samples.
+    #[getter]
+    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_py(py, self.inner.velocities().to_vec(), self.inner.dof())
+    }
+
+    /// Joint accelerations (K, n); sample k uses the interval after it (the last sample the
+    /// last interval). The limits hold on both sides of every sample.
+    #[getter]
+    fn accelerations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_py(py, self.inner.accelerations().to_vec(), self.inner.dof())
+    }
+
+    /// Path parameters s_k (K,) of the samples (cumulative joint-space chord length).
+    #[getter]
+    fn path_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.path_parameters())
+    }
+
+    /// Path speeds ds/dt (K,) at the samples.
+    #[getter]
+    fn path_speeds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.path_speeds())
+    }
+
+    /// The velocity limits used (n,) (inf: none).
+    #[getter]
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.velocity_limits)
+    }
+
+    /// The acceleration limits used (n,) (inf: none).
+    #[getter]
+    fn acceleration_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.acceleration_limits)
+    }
+
+    /// The torque limits used (n,), or None for a kinematic parameterization.
+    #[getter]
+    fn torque_limits<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.torque_limits
+            .as_ref()
+            .map(|t| PyArray1::from_slice(py, t))
+    }
+
+    /// Positions, velocities and accelerations (each (n,)) of the exact motion at time `t`
+    /// (s); times outside [0, duration] give the first or last sample.
+    #[allow(clippy::type_complexity)]
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+    ) -> (
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+    ) {
+        let n = self.inner.dof();
+        let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        self.inner.sample(t, &mut q, &mut v, &mut a);
+        (
+            PyArray1::from_vec(py, q),
+            PyArray1::from_vec(py, v),
+            PyArray1::from_vec(py, a),
+        )
+    }
+
+    /// Positions sampled at a fixed `rate` (Hz) from 0 to the duration (the last sample at
+    /// exactly the duration): `(times (M,), positions (M, n))`.
+    #[allow(clippy::type_complexity)]
+    fn resample<'py>(
+        &self,
+        py: Python<'py>,
+        rate: f64,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (times, positions) = self.inner.resample(rate).map_err(timing_err)?;
+        Ok((
+            PyArray1::from_vec(py, times),
+            rows_to_py(py, positions, self.inner.dof()),
+        ))
+    }
+
+    /// `Trajectory(duration=..., samples=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "Trajectory(duration={:.6}, samples={}, dof={})",
+            self.inner.duration(),
+            self.inner.len(),
+            self.inner.dof()
+        )
+    }
+}
+
+/// The natural cubic spline through waypoints (K, n).
+fn joint_path(waypoints: &Bound<'_, PyAny>, n: usize) -> PyResult<JointPath> {
+    let w = FloatArray::rows(waypoints, "waypoints", n)?;
+    JointPath::through_waypoints(&w.values(), n).map_err(timing_err)
+}
+
+/// Time-optimal parameterization (Verscheure et al. 2009, clarabel) of the natural cubic
+/// spline through `waypoints` (K, n) for `robot` under joint velocity limits (default: the
+/// robot's), `acceleration` limits (required) and torque limits through the rigid-body
+/// dynamics (default: the robot's effort limits; gravity and payload as in
+/// `rotcal.dynamics.rnea`). Limits are scalars or (n,) arrays, inf meaning none. Rest to rest
+/// unless `start_speed` / `end_speed` (path speed) are given; `samples` grid points. Runs
+/// without the GIL.
+#[pyfunction]
+#[pyo3(signature = (robot, waypoints, velocity=None, *, acceleration, torque=None, samples=100,
+                    start_speed=0.0, end_speed=0.0, gravity=None, payload=None, max_iterations=200))]
+#[allow(clippy::too_many_arguments)]
+fn time_optimal(
+    py: Python<'_>,
+    robot: &PyRobot,
+    waypoints: &Bound<'_, PyAny>,
+    velocity: Option<&Bound<'_, PyAny>>,
+    acceleration: &Bound<'_, PyAny>,
+    torque: Option<&Bound<'_, PyAny>>,
+    samples: usize,
+    start_speed: f64,
+    end_speed: f64,
+    gravity: Option<&Bound<'_, PyAny>>,
+    payload: Option<&Bound<'_, PyAny>>,
+    max_iterations: u32,
+) -> PyResult<PyTrajectory> {
+    let r = &robot.inner;
+    let n = r.dof();
+    let path = joint_path(waypoints, n)?;
+    let acceleration = per_joint(acceleration, "acceleration limits", n)?;
+    let kinematic = match velocity {
+        None => KinematicLimits::from_robot(r, acceleration),
+        Some(v) => KinematicLimits::new(per_joint(v, "velocity limits", n)?, acceleration),
+    }
+    .map_err(timing_err)?;
+    let torque = match torque {
+        None => r.joints().iter().map(|j| j.limits.effort).collect(),
+        Some(t) => per_joint(t, "torque limits", n)?,
+    };
+    let mut data = crate::dynamics::data_for(robot, gravity, payload, false, None)?;
+    let options = TimingOptions {
+        samples,
+        start_speed,
+        end_speed,
+        max_iterations,
+    };
+    let inner = py
+        .detach(|| topp(&path, &kinematic, &torque, r, &mut data, &options))
+        .map_err(timing_err)?;
+    Ok(PyTrajectory {
+        inner,
+        velocity_limits: kinematic.velocity().to_vec(),
+        acceleration_limits: kinematic.acceleration().to_vec(),
+        torque_limits: Some(torque),
+    })
+}
+
+/// Time-optimal parameterization of the natural cubic spline through `waypoints` (K, n) under
+/// velocity and acceleration limits only (scalars or (n,) arrays, inf meaning none); no robot
+/// model needed. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (waypoints, velocity, acceleration, *, samples=100, start_speed=0.0,
+                    end_speed=0.0, max_iterations=200))]
+#[allow(clippy::too_many_arguments)]
+fn time_optimal_kinematic(
+    py: Python<'_>,
+    waypoints: &Bound<'_, PyAny>,
+    velocity: &Bound<'_, PyAny>,
+    acceleration: &Bound<'_, PyAny>,
+    samples: usize,
+    start_speed: f64,
+    end_speed: f64,
+    max_iterations: u32,
+) -> PyResult<PyTrajectory> {
+    let n = match *FloatArray::extract(waypoints, "waypoints")?.shape() {
+        [_, n] => n,
+        ref other => {
+            return Err(RotcalError::new_err(format!(
+                "waypoints: expected shape (K, n), got {}",
+                shape_text(other)
+            )))
+        }
+    };
+    let path = joint_path(waypoints, n)?;
+    let kinematic = KinematicLimits::new(
+        per_joint(velocity, "velocity limits", n)?,
+        per_joint(acceleration, "acceleration limits", n)?,
+    )
+    .map_err(timing_err)?;
+    let options = TimingOptions {
+        samples,
+        start_speed,
+        end_speed,
+        max_iterations,
+    };
+    let inner = py
+        .detach(|| topp_kinematic(&path, &kinematic, &options))
+        .map_err(timing_err)?;
+    Ok(PyTrajectory {
+        inner,
+        velocity_limits: kinematic.velocity().to_vec(),
+        acceleration_limits: kinematic.acceleration().to_vec(),
+        torque_limits: None,
+    })
+}
