@@ -9,7 +9,7 @@ Camera helpers (mark rendering and detection, board pose, depth to point cloud) 
 :mod:`rotcal.vision`, which needs OpenCV (the ``vision`` extra); it is not imported here.
 """
 
-from . import calib, dynamics, robots
+from . import calib, dynamics, plan, robots
 from ._rotcal import IkResult, Robot, RotcalError, __version__
 
-__all__ = ["IkResult", "Robot", "RotcalError", "calib", "dynamics", "robots", "__version__"]
+__all__ = ["IkResult", "Robot", "RotcalError", "calib", "dynamics", "plan", "robots", "__version__"]

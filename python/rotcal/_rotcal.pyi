@@ -15,11 +15,19 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "ArmPlan",
+    "BenchReport",
     "Camera",
     "IkResult",
     "NinePointFit",
+    "PlanResult",
+    "Planner",
+    "PointMap",
     "Robot",
     "RotcalError",
+    "Scenario",
+    "Trajectory",
+    "World",
     "__version__",
     "coriolis_matrix",
     "fit_nine_point",
@@ -31,6 +39,9 @@ __all__ = [
     "pivot_calibration",
     "rnea",
     "rotcal6",
+    "run_benchmark",
+    "time_optimal",
+    "time_optimal_kinematic",
 ]
 
 __version__: str
@@ -38,6 +49,8 @@ __version__: str
 _Path = Union[str, os.PathLike[str]]
 _DhRow = Mapping[str, Union[float, str]]
 _Payload = Mapping[str, Union[float, ArrayLike]]
+_PlanObstacle = Mapping[str, object]
+_PlannerName = Literal["rrt", "rrt_star", "rrt_connect", "improved_rrt"]
 
 class RotcalError(ValueError):
     """Raised for bad input or a failed rotcal computation; the message names the problem."""
@@ -433,3 +446,427 @@ def hand_eye_calibration(
     refine: bool = True,
 ) -> _HandEyeResult:
     """Hand-eye calibration AX = XB (closed form, then optional refinement)."""
+
+# --- planning (rotcal.plan) -------------------------------------------------------------
+
+class _ScenarioSettings(TypedDict):
+    step: float
+    max_iterations: int
+    distance_gain: float
+    environment_gain: float
+    trials: int
+
+@final
+class Scenario:
+    """A scenario file: bounds, obstacles, a start-goal query and the experiment settings.
+
+    The TOML format of ``data/scenarios/*.toml`` (paper section 4.1).
+    """
+
+    @staticmethod
+    def from_file(path: _Path) -> Scenario:
+        """Reads a scenario TOML file."""
+    @staticmethod
+    def from_toml(text: str, source_name: str = "<string>") -> Scenario:
+        """Parses scenario TOML text; ``source_name`` names it in errors."""
+    @property
+    def name(self) -> str:
+        """Short name."""
+    @property
+    def description(self) -> str:
+        """Free-text description."""
+    @property
+    def dimension(self) -> int:
+        """The map's dimension (2 or 3 for the shipped files)."""
+    @property
+    def lower(self) -> NDArray[np.float64]:
+        """Lower bounds, shape (d,)."""
+    @property
+    def upper(self) -> NDArray[np.float64]:
+        """Upper bounds, shape (d,)."""
+    @property
+    def start(self) -> NDArray[np.float64]:
+        """Start state, shape (d,)."""
+    @property
+    def goal(self) -> NDArray[np.float64]:
+        """Goal state, shape (d,)."""
+    @property
+    def settings(self) -> _ScenarioSettings:
+        """The experiment settings (step, max_iterations, distance_gain, environment_gain, trials)."""
+    @property
+    def obstacles(self) -> list[dict[str, object]]:
+        """The obstacles as dicts in the file's format (``kind`` plus its parameters)."""
+    def map(self) -> PointMap:
+        """The scenario's point map."""
+
+@final
+class PointMap:
+    """A 2-D or 3-D point map: a bounded box with exact obstacles.
+
+    Circles and convex polygons (rectangles, hexagons) in 2-D, spheres and vertical prisms
+    (boxes, hexagonal prisms) in 3-D; the configuration space of the paper's section 4.1.
+    """
+
+    def __new__(cls, lower: ArrayLike, upper: ArrayLike, obstacles: Sequence[_PlanObstacle] | None = None) -> PointMap:
+        """A map from its bounds (d,) and obstacle dicts in the scenario-file format.
+
+        For example ``{"kind": "circle", "center": [x, y], "radius": r}``, ``{"kind":
+        "rectangle", "center": [x, y], "size": [w, h], "angle_deg": a}``, ``{"kind":
+        "polygon", "vertices": [[x, y], ...]}``, ``{"kind": "hexagon", "center", "circumradius",
+        "angle_deg"}``; 3-D: ``sphere {center, radius}``, ``box {center, size, yaw_deg}``,
+        ``hexagonal_prism {center [x, y], circumradius, z [z_min, z_max], yaw_deg}``. The
+        dimension d (2 or 3) is the length of ``lower``.
+        """
+    @property
+    def dimension(self) -> int:
+        """The dimension d (2 or 3)."""
+    @property
+    def lower(self) -> NDArray[np.float64]:
+        """Lower bounds, shape (d,)."""
+    @property
+    def upper(self) -> NDArray[np.float64]:
+        """Upper bounds, shape (d,)."""
+    def __len__(self) -> int:
+        """Number of obstacles."""
+    def is_valid(self, p: ArrayLike) -> bool:
+        """Whether the point ``p`` (d,) is outside every obstacle (bounds are not checked)."""
+    def is_valid_batch(self, points: ArrayLike) -> NDArray[np.bool_]:
+        """Validity of many points (N, d): a bool array (N,). Runs without the GIL."""
+    def motion_valid(self, a: ArrayLike, b: ArrayLike) -> bool:
+        """Whether the straight segment from ``a`` to ``b`` (both (d,)) misses every obstacle (exact)."""
+    def segments_valid(self, path: ArrayLike) -> NDArray[np.bool_]:
+        """Validity of every segment of a polyline (K, d): a bool array (K - 1,)."""
+    def clearance(self, p: ArrayLike) -> float:
+        """Exact signed distance from ``p`` (d,) to the nearest obstacle (negative inside)."""
+
+@final
+class Planner:
+    """A planner with its settings, chosen by name.
+
+    ``"rrt"``, ``"rrt_star"``, ``"rrt_connect"`` or ``"improved_rrt"`` (the paper's section
+    2.2). Settings that the chosen planner does not have raise :class:`RotcalError`.
+    """
+
+    def __new__(
+        cls,
+        name: _PlannerName,
+        step: float,
+        *,
+        goal_bias: float | None = None,
+        pruning: Literal["none", "forward", "two_way"] | None = None,
+        smoothing: bool | None = None,
+        rewire_factor: float | None = None,
+        stop_at_first_solution: bool | None = None,
+        virtual_goal: bool | None = None,
+        adaptive_step: bool | None = None,
+        safety_radius: float | None = None,
+        growth: float | None = None,
+        near_selection: bool | None = None,
+        distance_gain: float | None = None,
+        environment_gain: float | None = None,
+    ) -> Planner:
+        """A planner by name with extension step ``step`` (state units).
+
+        Unset settings keep the Rust defaults: RRT, RRT* and RRT-Connect return the raw tree
+        path (goal bias 0.05; RRT* rewire factor 1.1, anytime); the improved RRT uses the
+        paper's configuration (goal bias 0.2, virtual goal, adaptive step with safety radius =
+        step and growth 1, near selection over 8 candidates with distance gain 1 and
+        environment gain 3, two-way pruning and B-spline smoothing). ``pruning`` and
+        ``smoothing`` override the post-processing of any planner; ``virtual_goal``,
+        ``adaptive_step`` and ``near_selection`` switch the improvements off for ablations.
+        """
+    @property
+    def name(self) -> str:
+        """The planner's display name (e.g. ``"RRT*"``)."""
+    def solve(
+        self,
+        space: PointMap | World,
+        start: ArrayLike,
+        goal: ArrayLike,
+        *,
+        seed: int = 0,
+        max_iterations: int = 1000,
+        max_time: float | None = None,
+    ) -> PlanResult:
+        """Plans from ``start`` to ``goal`` in ``space``.
+
+        States are (d,) for a :class:`PointMap` and joint vectors (n,) for a :class:`World`.
+        ``max_time`` is in seconds (None: no time limit). An unsolved query returns
+        ``solved = False``; a start or goal that is out of bounds or in collision raises
+        :class:`RotcalError`. The same seed gives the same path. Runs without the GIL.
+        """
+
+@final
+class PlanResult:
+    """The outcome of one planning query."""
+
+    @property
+    def solved(self) -> bool:
+        """Whether a path was found."""
+    @property
+    def path(self) -> NDArray[np.float64]:
+        """The post-processed path (K, d) from start to goal ((0, d) when not solved)."""
+    @property
+    def cost(self) -> float:
+        """Euclidean length of ``path`` (inf when not solved)."""
+    @property
+    def raw_cost(self) -> float:
+        """Length of the raw tree path before post-processing (inf when not solved)."""
+    @property
+    def raw_path_states(self) -> int:
+        """Number of raw-path states before post-processing (0 when not solved)."""
+    @property
+    def tree_nodes(self) -> int:
+        """Nodes in the tree(s), roots included."""
+    @property
+    def iterations(self) -> int:
+        """Iterations performed."""
+    @property
+    def collision_checks(self) -> int:
+        """Collision queries made (state, motion and clearance checks, post-processing included)."""
+    @property
+    def time(self) -> float:
+        """Wall-clock time of the call (s), post-processing included."""
+
+class _PaperRow(TypedDict):
+    cost: float
+    time_s: float
+    nodes: float
+
+class _BenchRow(TypedDict):
+    planner: str
+    trials: int
+    solved: int
+    mean_cost: float | None
+    mean_raw_cost: float | None
+    mean_time_s: float | None
+    median_time_s: float | None
+    mean_nodes: float | None
+    mean_collision_checks: float | None
+    paper: _PaperRow | None
+
+class _BenchDict(TypedDict):
+    scenario: str
+    dimension: int
+    straight_line: float
+    max_iterations: int
+    rows: list[_BenchRow]
+
+@final
+class BenchReport:
+    """The Table 5 / Table 6 benchmark report of one scenario."""
+
+    @property
+    def scenario(self) -> str:
+        """Scenario name."""
+    @property
+    def dimension(self) -> int:
+        """Map dimension."""
+    @property
+    def straight_line(self) -> float:
+        """Straight-line start-goal distance (a lower bound on every path cost)."""
+    @property
+    def max_iterations(self) -> int:
+        """Iteration limit per trial."""
+    @property
+    def rows(self) -> list[_BenchRow]:
+        """One dict per planner; means over no solved trial are None."""
+    def to_dict(self) -> _BenchDict:
+        """The whole report as a dict."""
+    def to_csv(self) -> str:
+        """CSV with a header line, one line per row."""
+    def to_markdown(self) -> str:
+        """A markdown table with the paper's numbers beside ours."""
+
+def run_benchmark(
+    scenario: Scenario | _Path,
+    *,
+    trials: int | None = None,
+    seed: int = 0,
+    max_time: float = 10.0,
+    ablations: bool = True,
+) -> BenchReport:
+    """The paper's planning benchmark (section 4.1) on a scenario or scenario file.
+
+    RRT, RRT*, RRT-Connect, the improved RRT and (with ``ablations``) one row per improvement
+    switched off; ``trials`` runs each (default: the scenario's) with seeds ``seed, seed + 1,
+    ...`` and ``max_time`` seconds per trial. Runs without the GIL.
+    """
+
+@final
+class World:
+    """The collision world of an arm: obstacles, the robot's collision model, its joint space.
+
+    Queries take joint vectors (n,) or batches (N, n). The world keeps one set of work
+    buffers: concurrent calls on the same world take turns (use one world per thread).
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        obstacles: Sequence[_PlanObstacle] | _Path | None = None,
+        *,
+        capsule_radius: float | None = None,
+        padding: float = 0.0,
+        link_padding: Mapping[str, float] | None = None,
+        self_collision: bool = False,
+        allowed_pairs: Sequence[tuple[str, str]] | None = None,
+        ignore_pairs_colliding_at_neutral: bool = False,
+        resolution: float = 0.02,
+    ) -> World:
+        """A world for ``robot`` (6 or 7 joints, finite position limits) among ``obstacles``.
+
+        ``obstacles`` is a list of dicts ``{"shape": "box", "size": (3,)}``, ``{"shape":
+        "sphere", "radius": r}``, ``{"shape": "capsule" | "cylinder", "radius": r, "length":
+        l}`` (along local z), ``{"shape": "hexagonal_prism", "circumradius": r, "height": h}``,
+        ``{"shape": "convex_hull", "points": (N, 3)}`` or ``{"shape": "stl", "path": ...,
+        "scale": (3,)}``, each with an optional ``"pose"`` (4, 4) in the world; or the path of
+        a scene TOML file (``data/scenes/``). The robot model is its links' collision geometry
+        or, with ``capsule_radius``, one capsule per chain link; ``padding`` (m) inflates every
+        link, ``link_padding`` per link name; ``self_collision`` checks non-adjacent link pairs
+        except ``allowed_pairs``. Motions are checked every ``resolution`` rad.
+        """
+    @property
+    def dof(self) -> int:
+        """Number of robot joints (length of a joint vector)."""
+    @property
+    def body_count(self) -> int:
+        """Number of collision bodies of the robot model."""
+    @property
+    def self_pair_count(self) -> int:
+        """Number of body pairs checked for self-collision."""
+    @property
+    def resolution(self) -> float:
+        """Largest joint-space step (rad) between checked states of a motion."""
+    def __len__(self) -> int:
+        """Number of obstacles."""
+    def is_valid(self, q: ArrayLike) -> bool:
+        """Whether the robot at ``q`` (n,) is collision-free (joint limits are not checked)."""
+    def is_valid_batch(self, qs: ArrayLike) -> NDArray[np.bool_]:
+        """Validity of many configurations (N, n): a bool array (N,). Runs without the GIL."""
+    def distance(self, q: ArrayLike) -> float:
+        """Minimum robot-obstacle distance (m) at ``q`` (0 in contact, inf without obstacles)."""
+    def motion_valid(self, qa: ArrayLike, qb: ArrayLike) -> bool:
+        """Whether the straight joint-space motion ``qa`` -> ``qb`` is collision-free."""
+    def plan_between_poses(
+        self,
+        start: ArrayLike,
+        goal: ArrayLike,
+        *,
+        planner: Planner | None = None,
+        seed: int = 0,
+        max_iterations: int = 20000,
+        max_time: float | None = None,
+    ) -> ArmPlan:
+        """Plans between two TCP poses (4, 4).
+
+        Every collision-free IK solution of both poses is paired, pairs are tried nearest
+        first, and the first pair ``planner`` (default ``Planner("improved_rrt", 0.3)``)
+        solves is returned. A pose without a collision-free IK solution raises
+        :class:`RotcalError`; when no pair is solved the last unsolved plan is returned. Runs
+        without the GIL.
+        """
+
+@final
+class ArmPlan:
+    """A planned arm motion between two poses."""
+
+    @property
+    def solved(self) -> bool:
+        """Whether a path was found."""
+    @property
+    def path(self) -> NDArray[np.float64]:
+        """The joint path (K, n) from ``start_q`` to ``goal_q`` ((0, n) when not solved)."""
+    @property
+    def result(self) -> PlanResult:
+        """The planner's full result."""
+    @property
+    def start_q(self) -> NDArray[np.float64]:
+        """The IK solution used for the start pose, shape (n,)."""
+    @property
+    def goal_q(self) -> NDArray[np.float64]:
+        """The IK solution used for the goal pose, shape (n,)."""
+    @property
+    def pairs_tried(self) -> int:
+        """Start/goal IK pairs tried (the last one solved when ``solved``)."""
+
+@final
+class Trajectory:
+    """A time-parameterized joint path (the result of :func:`time_optimal`)."""
+
+    @property
+    def duration(self) -> float:
+        """Total duration (s)."""
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+    @property
+    def times(self) -> NDArray[np.float64]:
+        """Sample times (K,) from 0 to the duration (the grid samples)."""
+    @property
+    def positions(self) -> NDArray[np.float64]:
+        """Joint positions (K, n) at the samples."""
+    @property
+    def velocities(self) -> NDArray[np.float64]:
+        """Joint velocities (K, n) at the samples."""
+    @property
+    def accelerations(self) -> NDArray[np.float64]:
+        """Joint accelerations (K, n); sample k uses the interval after it.
+
+        The limits hold on both sides of every sample.
+        """
+    @property
+    def path_parameters(self) -> NDArray[np.float64]:
+        """Path parameters s_k (K,) of the samples (cumulative joint-space chord length)."""
+    @property
+    def path_speeds(self) -> NDArray[np.float64]:
+        """Path speeds ds/dt (K,) at the samples."""
+    @property
+    def velocity_limits(self) -> NDArray[np.float64]:
+        """The velocity limits used (n,) (inf: none)."""
+    @property
+    def acceleration_limits(self) -> NDArray[np.float64]:
+        """The acceleration limits used (n,) (inf: none)."""
+    @property
+    def torque_limits(self) -> NDArray[np.float64] | None:
+        """The torque limits used (n,), or None for a kinematic parameterization."""
+    def sample(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Positions, velocities and accelerations (each (n,)) of the exact motion at time ``t``."""
+    def resample(self, rate: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Positions at a fixed ``rate`` (Hz) from 0 to the duration: ``(times (M,), positions (M, n))``."""
+
+def time_optimal(
+    robot: Robot,
+    waypoints: ArrayLike,
+    velocity: ArrayLike | None = None,
+    *,
+    acceleration: ArrayLike,
+    torque: ArrayLike | None = None,
+    samples: int = 100,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+    gravity: ArrayLike | None = None,
+    payload: _Payload | None = None,
+    max_iterations: int = 200,
+) -> Trajectory:
+    """Time-optimal parameterization (Verscheure et al. 2009) of a joint path for ``robot``.
+
+    The path is the natural cubic spline through ``waypoints`` (K, n). Limits: joint
+    ``velocity`` (default: the robot's velocity limits), ``acceleration`` (required) and
+    ``torque`` through the rigid-body dynamics (default: the robot's effort limits; gravity
+    and payload as in :func:`rotcal.dynamics.rnea`); each a scalar or an (n,) array, inf
+    meaning none. Rest to rest unless ``start_speed`` / ``end_speed`` (path speed) are given.
+    Runs without the GIL.
+    """
+
+def time_optimal_kinematic(
+    waypoints: ArrayLike,
+    velocity: ArrayLike,
+    acceleration: ArrayLike,
+    *,
+    samples: int = 100,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+    max_iterations: int = 200,
+) -> Trajectory:
+    """Time-optimal parameterization under velocity and acceleration limits only (no robot)."""
