@@ -8,8 +8,8 @@ rotcal.dynamics.rnea, never from the bindings' own output."""
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -71,6 +71,12 @@ def dense(path: np.ndarray, spacing: float) -> np.ndarray:
     return np.concatenate(out)
 
 
+def read_toml(path: Path) -> dict[str, Any]:
+    """A TOML file read by the standard library (Python >= 3.11), independently of rotcal."""
+    tomllib = pytest.importorskip("tomllib")
+    return tomllib.loads(path.read_text())
+
+
 def scenario(name: str) -> Scenario:
     return Scenario.from_file(SCENARIOS / name)
 
@@ -81,7 +87,7 @@ def scenario(name: str) -> Scenario:
 def test_scenario_files_load() -> None:
     sc2, sc3 = scenario("paper_2d.toml"), scenario("paper_3d.toml")
     assert (sc2.dimension, sc3.dimension) == (2, 3)
-    text = tomllib.loads((SCENARIOS / "paper_2d.toml").read_text())
+    text = read_toml(SCENARIOS / "paper_2d.toml")
     np.testing.assert_array_equal(sc2.start, text["start"])
     np.testing.assert_array_equal(sc2.goal, text["goal"])
     assert sc2.settings["step"] == text["settings"]["step"]
@@ -90,11 +96,23 @@ def test_scenario_files_load() -> None:
         # Omitted rotations default to zero.
         assert ours == {**{k: 0.0 for k in ours if k.endswith("_deg")}, **theirs}
     assert len(sc2.map()) == len(text["obstacles"])
-    text3 = tomllib.loads((SCENARIOS / "paper_3d.toml").read_text())
+    text3 = read_toml(SCENARIOS / "paper_3d.toml")
     m3 = sc3.map()
     np.testing.assert_array_equal(m3.lower, text3["lower"])
     np.testing.assert_array_equal(m3.upper, text3["upper"])
     assert m3.dimension == 3 and len(m3) == len(text3["obstacles"])
+
+
+@pytest.mark.parametrize("file", ["paper_2d.toml", "paper_3d.toml"])
+def test_reference_geometry_sees_the_blocked_straight_line(file: str) -> None:
+    # Both shipped maps block the straight start-goal segment; the map and the independent
+    # geometry used below must both say so (otherwise the path checks could not fail).
+    sc = scenario(file)
+    segment = np.array([sc.start, sc.goal])
+    assert not sc.map().motion_valid(sc.start, sc.goal)
+    points = dense(segment, spacing=0.5)
+    assert any(inside(points, o).any() for o in sc.obstacles)
+    assert not sc.map().is_valid_batch(points).all()
 
 
 @pytest.mark.parametrize("file", ["paper_2d.toml", "paper_3d.toml"])
@@ -302,7 +320,7 @@ def test_plan_between_poses(robot: rotcal.Robot) -> None:
 
 
 def robot_limits() -> tuple[np.ndarray, np.ndarray]:
-    joints = tomllib.loads((ROOT / "data" / "rotcal6.toml").read_text())["joints"]
+    joints = read_toml(ROOT / "data" / "rotcal6.toml")["joints"]
     return np.array([j["velocity"] for j in joints]), np.array([j["effort"] for j in joints])
 
 
