@@ -141,6 +141,24 @@ impl DerefMut for DataHandle<'_> {
     }
 }
 
+/// New work buffers for `robot` with the given settings, owned by the caller (for work that
+/// runs without the GIL).
+pub(crate) fn fresh_data_for(
+    robot: &PyRobot,
+    gravity: Option<&Bound<'_, PyAny>>,
+    payload: Option<&Bound<'_, PyAny>>,
+) -> PyResult<DynamicsData> {
+    let mut data = robot.inner.dynamics_data();
+    let settings = Settings {
+        gravity,
+        payload,
+        friction: false,
+        tcp_wrench: None,
+    };
+    settings.apply(&mut data)?;
+    Ok(data)
+}
+
 /// Work buffers for `robot` (reused across calls) with the call's settings applied.
 fn data_for<'a>(
     robot: &'a PyRobot,
