@@ -47,10 +47,52 @@ pub fn align_z_to(axis: &Unit<Vector3<f64>>) -> Rotation3<f64> {
 
 /// Converts a rotation-matrix isometry to the quaternion isometry of the public API.
 pub fn to_isometry(m: &IsometryMatrix3<f64>) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        m.translation,
-        UnitQuaternion::from_rotation_matrix(&m.rotation),
-    )
+    Isometry3::from_parts(m.translation, quaternion_from_rotation(&m.rotation))
+}
+
+/// The unit quaternion of a rotation matrix by Shepperd's method (the largest of the four
+/// squared components picks the formula, so the division is always well conditioned), with
+/// `w >= 0`. Exact to rounding for an orthonormal matrix; normalised once.
+#[inline]
+pub fn quaternion_from_rotation(r: &Rotation3<f64>) -> UnitQuaternion<f64> {
+    let m = r.matrix();
+    let (m00, m11, m22) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
+    let trace = m00 + m11 + m22;
+    let q = if trace > 0.0 {
+        let s = 0.5 / (trace + 1.0).sqrt();
+        nalgebra::Quaternion::new(
+            0.25 / s,
+            (m[(2, 1)] - m[(1, 2)]) * s,
+            (m[(0, 2)] - m[(2, 0)]) * s,
+            (m[(1, 0)] - m[(0, 1)]) * s,
+        )
+    } else if m00 > m11 && m00 > m22 {
+        let s = 2.0 * (1.0 + m00 - m11 - m22).sqrt();
+        nalgebra::Quaternion::new(
+            (m[(2, 1)] - m[(1, 2)]) / s,
+            0.25 * s,
+            (m[(0, 1)] + m[(1, 0)]) / s,
+            (m[(0, 2)] + m[(2, 0)]) / s,
+        )
+    } else if m11 > m22 {
+        let s = 2.0 * (1.0 + m11 - m00 - m22).sqrt();
+        nalgebra::Quaternion::new(
+            (m[(0, 2)] - m[(2, 0)]) / s,
+            (m[(0, 1)] + m[(1, 0)]) / s,
+            0.25 * s,
+            (m[(1, 2)] + m[(2, 1)]) / s,
+        )
+    } else {
+        let s = 2.0 * (1.0 + m22 - m00 - m11).sqrt();
+        nalgebra::Quaternion::new(
+            (m[(1, 0)] - m[(0, 1)]) / s,
+            (m[(0, 2)] + m[(2, 0)]) / s,
+            (m[(1, 2)] + m[(2, 1)]) / s,
+            0.25 * s,
+        )
+    };
+    let q = if q.w < 0.0 { -q } else { q };
+    UnitQuaternion::new_unchecked(q / q.norm())
 }
 
 /// Converts a quaternion isometry to a rotation-matrix isometry.
@@ -464,6 +506,33 @@ mod tests {
         assert!((r - nalgebra::DVector::from_column_slice(&[1.0, -2.0, 0.5])).norm() < 1e-14);
         let mut b = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
         assert_eq!(cholesky_in_place(&mut b, 1e-12), Err(1));
+    }
+
+    #[test]
+    fn quaternion_from_rotation_matches_nalgebra() {
+        for (k, axis) in [
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::z(),
+            Vector3::new(0.3, -0.5, 0.8),
+        ]
+        .iter()
+        .enumerate()
+        {
+            for angle in [0.0, 1e-9, 0.5, 2.0, 3.0, std::f64::consts::PI, -2.5] {
+                let r =
+                    Rotation3::from_axis_angle(&Unit::new_normalize(*axis), angle + 0.1 * k as f64);
+                let a = quaternion_from_rotation(&r);
+                let b = UnitQuaternion::from_rotation_matrix(&r);
+                let d = a.coords - b.coords;
+                let e = a.coords + b.coords;
+                assert!(
+                    d.norm().min(e.norm()) < 1e-15,
+                    "{axis:?} {angle}: {a:?} vs {b:?}"
+                );
+                assert!((a.to_rotation_matrix().matrix() - r.matrix()).abs().max() < 1e-15);
+            }
+        }
     }
 
     #[test]

@@ -79,6 +79,21 @@ pub(crate) fn joint_pose(
     joint: &Joint,
     q: f64,
 ) -> IsometryMatrix3<f64> {
+    let sc = match joint.kind {
+        JointKind::Revolute => crate::math::sin_cos(q),
+        JointKind::Prismatic => (0.0, 1.0),
+    };
+    joint_pose_sc(parent, joint, q, sc)
+}
+
+/// [`joint_pose`] with `(sin q, cos q)` already computed (ignored for prismatic joints).
+#[inline(always)]
+pub(crate) fn joint_pose_sc(
+    parent: &IsometryMatrix3<f64>,
+    joint: &Joint,
+    q: f64,
+    (s, c): (f64, f64),
+) -> IsometryMatrix3<f64> {
     let Some(map) = &joint.permutation else {
         return compose_joint(parent, &joint.placement, joint.kind, q);
     };
@@ -98,7 +113,6 @@ pub(crate) fn joint_pose(
     let c2 = [z[0] * sz, z[1] * sz, z[2] * sz];
     let (c0, c1) = match joint.kind {
         JointKind::Revolute => {
-            let (s, c) = crate::math::sin_cos(q);
             let (ac, bs, bc, as_) = (sa * c, sb * s, sb * c, sa * s);
             (
                 [
@@ -186,10 +200,26 @@ impl Robot {
 
     /// TCP pose as a rotation-matrix isometry, without checks or buffers.
     pub(crate) fn tcp_unchecked(&self, q: &[f64]) -> IsometryMatrix3<f64> {
+        const BATCH: usize = 8;
         let joints = self.joints();
+        let chain = self.chain();
         let mut last = self.base_m;
-        for &i in self.chain() {
-            last = joint_pose(&last, &joints[i], q[i]);
+        if chain.len() <= BATCH {
+            // All sines and cosines first: they are independent, so they pipeline, while the
+            // pose products below form a dependent chain.
+            let mut sc = [(0.0, 1.0); BATCH];
+            for (slot, &i) in sc.iter_mut().zip(chain) {
+                if joints[i].kind == JointKind::Revolute {
+                    *slot = crate::math::sin_cos(q[i]);
+                }
+            }
+            for (&i, &sc) in chain.iter().zip(&sc) {
+                last = joint_pose_sc(&last, &joints[i], q[i], sc);
+            }
+        } else {
+            for &i in chain {
+                last = joint_pose(&last, &joints[i], q[i]);
+            }
         }
         last * self.tcp_placement
     }
