@@ -188,18 +188,22 @@ impl Robot {
         q: &[f64],
         data: &mut KinematicsData,
     ) -> IsometryMatrix3<f64> {
-        let joints = self.joints();
-        let mut last = self.base_m;
-        for &i in self.chain() {
-            let j = &joints[i];
-            last = joint_pose(&last, j, q[i]);
-            data.joints[i] = last;
-        }
-        last * self.tcp_placement
+        self.walk_chain(q, |i, pose| data.joints[i] = *pose)
     }
 
     /// TCP pose as a rotation-matrix isometry, without checks or buffers.
     pub(crate) fn tcp_unchecked(&self, q: &[f64]) -> IsometryMatrix3<f64> {
+        self.walk_chain(q, |_, _| {})
+    }
+
+    /// Composes the chain joints root to tip, handing each joint's world pose to `visit`, and
+    /// returns the TCP pose. No checks: `q` must have been validated.
+    #[inline(always)]
+    fn walk_chain(
+        &self,
+        q: &[f64],
+        mut visit: impl FnMut(usize, &IsometryMatrix3<f64>),
+    ) -> IsometryMatrix3<f64> {
         const BATCH: usize = 8;
         let joints = self.joints();
         let chain = self.chain();
@@ -215,10 +219,12 @@ impl Robot {
             }
             for (&i, &sc) in chain.iter().zip(&sc) {
                 last = joint_pose_sc(&last, &joints[i], q[i], sc);
+                visit(i, &last);
             }
         } else {
             for &i in chain {
                 last = joint_pose(&last, &joints[i], q[i]);
+                visit(i, &last);
             }
         }
         last * self.tcp_placement
