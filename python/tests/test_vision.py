@@ -113,3 +113,34 @@ def test_depth_to_point_cloud() -> None:
     skewed[0, 1] = 0.5
     with pytest.raises(RotcalError, match="no skew"):
         vision.depth_to_point_cloud(depth_mm, skewed)
+
+
+def test_nine_point_round_trip_from_rendered_images() -> None:
+    """Rendered image -> detected centroids (0.1 px) -> nine-point fit -> robot coordinates of
+    fresh marks within 0.05 mm of the truth (fixed camera looking down at the work plane)."""
+    from rotcal import calib
+
+    # Camera 0.35 m above the plane, looking down (image axes mirrored against the robot's),
+    # turned by 0.3 rad about the vertical.
+    centre = np.array([0.55, 0.05, 0.35])
+    r = rot(0, np.pi) @ rot(2, 0.3)
+    pose = np.eye(4)
+    pose[:3, :3] = r.T
+    pose[:3, 3] = -r.T @ centre
+    robot_xy = np.array([[0.55 + c * SPACING, 0.05 + rr * SPACING] for rr in (-1, 0, 1) for c in (-1, 0, 1)])
+    marks = np.column_stack([robot_xy, np.zeros(9)])
+    truth_px = vision.project_points(marks, K, pose)
+    found = vision.detect_marks(vision.render_marks(truth_px, SIZE, radius=9.0))
+    # Match detections to marks by the nearest projected truth (detection order is the image's).
+    order = [int(np.argmin(np.linalg.norm(truth_px - f, axis=1))) for f in found]
+    assert sorted(order) == list(range(9))
+    assert np.max(np.linalg.norm(found - truth_px[order], axis=1)) < 0.1
+    fit = calib.fit_nine_point(found, robot_xy[order])
+    assert fit.is_reflection
+    # Fresh marks elsewhere in the calibrated area, detected in a second image.
+    test_xy = np.array([[0.55 + dx, 0.05 + dy] for dy in (-0.02, 0.0, 0.025) for dx in (-0.025, 0.01, 0.02)])
+    test_px = vision.project_points(np.column_stack([test_xy, np.zeros(9)]), K, pose)
+    detected = vision.detect_marks(vision.render_marks(test_px, SIZE, radius=9.0))
+    idx = [int(np.argmin(np.linalg.norm(test_px - d, axis=1))) for d in detected]
+    error_mm = 1e3 * np.linalg.norm(fit.apply(detected) - test_xy[idx], axis=1)
+    assert error_mm.max() < 0.05, error_mm
