@@ -15,9 +15,11 @@
 //! | [`registration`] | the pipeline: [`Template`], [`estimate_pose`], [`Registration`] with the ambiguity warning |
 //! | [`mesh`] | triangle meshes: STL reader, area-weighted sampling, procedural parts |
 //! | [`scene`] | synthetic depth-camera scenes (z-buffer, clutter, noise, dropout) |
+//! | [`experiments`] | the paper's Tables 2–4 on synthetic scenes: matching rate, flat and stacked positioning |
 
 pub mod cloud;
 
+pub mod experiments;
 pub mod filters;
 pub mod fpfh;
 pub mod icp;
