@@ -9,6 +9,7 @@ mod calibration;
 mod figures;
 mod kinematics;
 pub mod planning;
+mod pointcloud;
 mod tracking;
 
 use std::fmt::Write as _;
@@ -42,16 +43,10 @@ pub(crate) struct Section {
 }
 
 /// Paper tables not reproduced yet, with the issue that adds them.
-const PENDING: &[(&str, &str)] = &[
-    (
-        "Tables 2–4 (point-cloud matching rate, flat and stacked positioning)",
-        "issue 5",
-    ),
-    (
-        "Figures 7, 8 and 13 and the point-cloud figures",
-        "issues 4 and 5",
-    ),
-];
+const PENDING: &[(&str, &str)] = &[(
+    "Figures 7, 8 and 13 and the point-cloud figures",
+    "issues 4 and 5",
+)];
 
 /// Runs every available experiment and writes the report; returns the report path.
 pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
@@ -64,6 +59,7 @@ pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
         kinematics::run(options).map_err(context("kinematics"))?,
         tracking::run(options, &mut log).map_err(context("Table 7"))?,
         calibration::run(options).map_err(context("nine-point"))?,
+        pointcloud::run(options).map_err(context("Tables 2-4"))?,
         planning::run(options).map_err(context("Tables 5 and 6"))?,
         alignment::run(options).map_err(context("Tables 8 and 9"))?,
     ];

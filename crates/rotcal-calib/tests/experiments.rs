@@ -37,6 +37,19 @@ fn table3_flat_parts_in_plane_errors_within_the_papers_bound() {
     }
     assert_eq!(t.objects.len(), 5);
     assert_eq!(t.pairs.len(), 10);
+    // Flat parts under a camera tilted about its x axis: α is the tilt, β zero (see
+    // `ObjectPose`); the bound covers the estimation error.
+    let tilt = PositioningOptions::default().tilt.to_degrees();
+    for o in &t.objects {
+        assert!(
+            (o.alpha_deg - tilt).abs() < 1.0 && o.beta_deg.abs() < 1.0,
+            "{o:?}"
+        );
+        assert!(
+            o.position_error_mm < 1.0 && o.rotation_error_deg < 1.0,
+            "{o:?}"
+        );
+    }
     // Corner-to-corner distances are about 100 mm (jitter 3 mm per axis), diagonals 141 mm.
     for p in &t.pairs {
         eprintln!("{p:?}");
@@ -60,7 +73,7 @@ fn table4_stacked_parts_depth_errors_small() {
     for p in &t.pairs {
         eprintln!("{p:?}");
     }
-    // Object 4 sits on the 70 mm block, object 2 on the 36 mm one: 4 is nearer the camera.
+    // Object 4 sits on the 56 mm shelf, object 2 on the 36 mm one, both nearer the camera (+y) than 1 and 3 on 4 mm plates: 4 is nearest.
     let z = |n: usize| t.objects[n - 1].z_mm;
     assert!(z(4) < z(2) && z(2) < z(1) && z(2) < z(3), "{:?}", t.objects);
     // The paper's relative depth errors reach 0.6 mm; allow 1 mm.

@@ -23,8 +23,9 @@ use serde::{Deserialize, Serialize};
 use super::fpfh::nearest_descriptors;
 use super::kdtree::KdTree;
 use super::registration::{
-    estimate_pose, PipelineOptions, Registration, Template, TemplateOptions,
+    estimate_pose, FeatureOptions, PipelineOptions, Registration, Template, TemplateOptions,
 };
+use super::sac_ia::SacIaOptions;
 use super::scene::{render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec};
 use super::{PointCloud, TriangleMesh};
 use crate::camera::{Camera, Distortion, Intrinsics};
@@ -449,9 +450,9 @@ impl Default for PositioningOptions {
 
 /// One object's estimated pose in the camera frame, as the paper reports it.
 ///
-/// α, β, γ are the roll, pitch, yaw (fixed x-y-z) of camera ← part composed with a half
-/// turn about the part's x axis, so a part lying flat under a straight-down camera reads
-/// α = β = 0 and γ its in-plane rotation; a tilted camera shows as α, β.
+/// α, β, γ are the x-y-z angles, R = Rx(α) Ry(β) Rz(γ), of R = Rx(π) · (camera ← part)
+/// (the half turn makes the part's z face the camera): a part lying flat under a camera
+/// tilted by t about its x axis reads α = t, β = 0 and γ its in-plane rotation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ObjectPose {
     /// Object number (1–5).
@@ -504,16 +505,26 @@ pub struct PositioningTable {
     pub max_error_mm: f64,
 }
 
-/// The Tables 3–4 part: a 44 x 32 x 16 mm block with an off-centre 6 mm bore.
+/// The Tables 3–4 part: a 44 x 32 x 16 mm block with a 10 mm bore well off centre (the
+/// bore is what tells the part from its half-turned twin).
 fn small_part() -> Result<TriangleMesh> {
     TriangleMesh::box_with_bore(
         Vector3::new(0.044, 0.032, 0.016),
-        [0.008, 0.004],
-        0.006,
+        [0.011, 0.006],
+        0.005,
         0.009,
         24,
     )
 }
+
+/// Feature scale for the small part: a 3.5 mm feature voxel and a 12 mm FPFH radius (the
+/// defaults suit the 80 mm Table 2 part).
+const SMALL_PART_FEATURES: FeatureOptions = FeatureOptions {
+    voxel: 3.5e-3,
+    normal_k: 12,
+    radius: 12e-3,
+    score_cell: 1.5e-3,
+};
 
 /// The Tables 3–4 camera: 320 x 240 px, f = 600 px.
 fn positioning_camera() -> Result<Camera> {
@@ -549,15 +560,15 @@ pub fn table3(options: &PositioningOptions) -> Result<PositioningTable> {
 
 /// Table 4: five parts at four heights (the paper's layers): object 5 on the table, objects
 /// 1 and 3 on 4 mm plates (30 x 22 mm, under the part), object 2 on a 36 mm and object 4 on
-/// a 70 mm shelf (80 x 80 mm, wider than the region of interest, so only its top shows
+/// a 56 mm shelf (80 x 80 mm, wider than the region of interest, so only its top shows
 /// there); pairs: the paper's relative depth pairs (1-2, 2-3, 3-4, 1-4, 3-5), camera-depth
 /// differences.
 pub fn table4(options: &PositioningOptions) -> Result<PositioningTable> {
     let nominal = [
         Placement::new(-0.065, -0.04, 0.004, PLATE),
-        Placement::new(-0.045, 0.045, 0.036, SHELF),
+        Placement::new(-0.045, 0.055, 0.036, SHELF),
         Placement::new(0.065, -0.04, 0.004, PLATE),
-        Placement::new(0.045, 0.045, 0.07, SHELF),
+        Placement::new(0.045, 0.055, 0.056, SHELF),
         Placement::new(0.0, -0.075, 0.0, PLATE),
     ];
     let pairs: Vec<(usize, usize)> = PAPER_TABLE4_DEPTH_ERRORS
@@ -617,7 +628,10 @@ fn positioning(
     let mesh = small_part()?;
     let template = Template::from_mesh(
         &mesh,
-        &TemplateOptions::for_camera(camera, o.distance, o.tilt),
+        &TemplateOptions {
+            features: SMALL_PART_FEATURES,
+            ..TemplateOptions::for_camera(camera, o.distance, o.tilt)
+        },
     )?;
     let camera_pose = tilted_camera_pose(o.distance, o.tilt);
     let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
@@ -668,7 +682,15 @@ fn positioning(
         seed: o.seed,
     };
     let cloud = render(&spec)?.cloud;
-    let pipeline = PipelineOptions::default();
+    let pipeline = PipelineOptions {
+        sac_ia: SacIaOptions {
+            iterations: 8000,
+            min_sample_distance: 7e-3,
+            ..SacIaOptions::default()
+        },
+        candidates: 6,
+        ..PipelineOptions::default()
+    };
     let flip = Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
     let mut estimates = Vec::new();
     let mut rows = Vec::new();
@@ -686,7 +708,10 @@ fn positioning(
         let t = camera_pose.inverse() * world_truth;
         let (dp, dr) = pose_distance(&reg.pose, &t);
         let p = reg.pose.translation.vector * 1e3;
-        let (a, b, g) = (reg.pose.rotation.to_rotation_matrix() * flip).euler_angles();
+        // R = Rx(α) Ry(β) Rz(γ) ⇔ Rᵀ = Rz(−γ) Ry(−β) Rx(−α), nalgebra's roll-pitch-yaw of Rᵀ.
+        let r = flip * reg.pose.rotation.to_rotation_matrix();
+        let (ma, mb, mg) = r.inverse().euler_angles();
+        let (a, b, g) = (-ma, -mb, -mg);
         rows.push(ObjectPose {
             number: k + 1,
             x_mm: p.x,
