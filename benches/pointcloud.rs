@@ -1,0 +1,81 @@
+//! Point-cloud pose estimation bench: the full pipeline (voxel, statistical filter, normals,
+//! bilateral filter, RANSAC plane removal, FPFH, SAC-IA, point-to-plane ICP) on a synthetic
+//! 256 x 200 depth scene (about 50,000 points) with 0.3 mm depth noise.
+//!
+//! Run: `cargo bench --bench pointcloud`. Figures are recorded in BENCHMARKS.md.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{Rotation3, Vector3};
+use rotcal::calib::camera::{Camera, Distortion, Intrinsics};
+use rotcal::calib::pointcloud::registration::{PipelineOptions, TemplateOptions};
+use rotcal::calib::pointcloud::scene::{
+    render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
+};
+use rotcal::calib::pointcloud::{estimate_pose, Template, TriangleMesh};
+use rotcal::core::math::pose_distance;
+
+fn bench_pipeline(c: &mut Criterion) {
+    let tilt = 35f64.to_radians();
+    let camera = Camera::new(
+        Intrinsics {
+            fx: 500.0,
+            fy: 500.0,
+            cx: 127.5,
+            cy: 99.5,
+        },
+        Distortion::default(),
+        256,
+        200,
+    )
+    .unwrap();
+    let mesh = TriangleMesh::box_with_bore(
+        Vector3::new(0.08, 0.06, 0.03),
+        [0.018, 0.01],
+        0.01,
+        0.02,
+        32,
+    )
+    .unwrap();
+    let template = Template::from_mesh(
+        &mesh,
+        &TemplateOptions::for_camera(camera.clone(), 0.5, tilt),
+    )
+    .unwrap();
+    let pose = resting_pose(
+        &mesh,
+        Rotation3::from_euler_angles(0.0, 0.0, 0.8),
+        0.01,
+        -0.005,
+    );
+    let spec = SceneSpec {
+        camera,
+        camera_pose: tilted_camera_pose(0.5, tilt),
+        table: Some([0.5, 0.5]),
+        objects: vec![SceneObject { mesh, pose }],
+        depth_noise: 0.3e-3,
+        dropout: 0.0,
+        seed: 1,
+    };
+    let scene = render(&spec).unwrap();
+    let truth = spec.camera_pose.inverse() * pose;
+    let options = PipelineOptions::default();
+    let reg = estimate_pose(&scene.cloud, &template, &options).unwrap();
+    let (dp, dr) = pose_distance(&reg.pose, &truth);
+    eprintln!(
+        "scene points {}, position error {:.4} mm, rotation error {:.4} deg",
+        scene.cloud.len(),
+        dp * 1e3,
+        dr.to_degrees()
+    );
+    let mut group = c.benchmark_group("pointcloud");
+    group.sample_size(10);
+    group.bench_function("full pipeline, 50k-point scene", |b| {
+        b.iter(|| black_box(estimate_pose(black_box(&scene.cloud), &template, &options).unwrap()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_pipeline);
+criterion_main!(benches);
