@@ -38,11 +38,8 @@ fn bench_pipeline(c: &mut Criterion) {
         32,
     )
     .unwrap();
-    let template = Template::from_mesh(
-        &mesh,
-        &TemplateOptions::for_camera(camera.clone(), 0.5, tilt),
-    )
-    .unwrap();
+    let template =
+        Template::from_mesh(&mesh, &TemplateOptions::for_camera(camera, 0.5, tilt)).unwrap();
     let pose = resting_pose(
         &mesh,
         Rotation3::from_euler_angles(0.0, 0.0, 0.8),
