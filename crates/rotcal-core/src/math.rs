@@ -287,14 +287,18 @@ pub fn wrap_angle(a: f64) -> f64 {
 }
 
 /// `(sin x, cos x)` to within about one ulp, several times faster than `f64::sin_cos` for the
-/// angles kinematics sees (|x| < 1e5; larger values fall back to the standard library).
+/// angles kinematics sees (|x| < 1e5; larger values and NaN fall back to the standard library).
 ///
-/// Cody–Waite reduction by π/2 with a two-part constant, then the fdlibm minimax kernels.
+/// Cody–Waite reduction by π/2 with a two-part constant, then the fdlibm minimax kernels
+/// evaluated by Estrin's scheme (a third of Horner's dependency chain, which bounds the speed
+/// here), and the quadrant applied by bit masks instead of branches.
 #[inline]
 #[allow(clippy::excessive_precision)] // fdlibm's coefficients, verbatim
 pub fn sin_cos(x: f64) -> (f64, f64) {
     const PIO2_HI: f64 = 1.570_796_326_734_125_6; // first 33 bits of π/2
     const PIO2_LO: f64 = 6.077_100_506_506_192e-11; // π/2 - PIO2_HI
+                                                    // Adding 1.5·2⁵² rounds to the nearest integer and leaves it in the low mantissa bits.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
     const S: [f64; 6] = [
         -1.666_666_666_666_663_2e-1,
         8.333_333_333_322_49e-3,
@@ -314,23 +318,25 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() >= 1e5 {
         return x.sin_cos();
     }
-    // Round to nearest by an integer cast: `f64::round` is a library call on baseline x86-64.
-    let y = x * std::f64::consts::FRAC_2_PI;
-    let n = (y + 0.5_f64.copysign(y)) as i64;
-    let k = n as f64;
+    let shifted = x * std::f64::consts::FRAC_2_PI + ROUND;
+    let k = shifted - ROUND;
+    let n = shifted.to_bits(); // the quadrant, two's complement in the low bits
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let z = r * r;
-    let s = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
-    let c = 1.0 - 0.5 * z
-        + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
-    // Quadrant n mod 4 without branches: odd quadrants swap sine and cosine, quadrants 2 and 3
-    // negate the sine, quadrants 1 and 2 the cosine (sign flips by xor of the sign bit).
-    let (s, c) = if n & 1 == 0 { (s, c) } else { (c, s) };
-    let sin_sign = ((n as u64 >> 1) & 1) << 63;
-    let cos_sign = (((n + 1) as u64 >> 1) & 1) << 63;
+    let (z2, z4) = (z * z, z * z * (z * z));
+    let ps = (S[0] + z * S[1]) + z2 * (S[2] + z * S[3]) + z4 * (S[4] + z * S[5]);
+    let pc = (C[0] + z * C[1]) + z2 * (C[2] + z * C[3]) + z4 * (C[4] + z * C[5]);
+    let s = r + r * z * ps;
+    let c = 1.0 - 0.5 * z + z2 * pc;
+    // Quadrant n mod 4: odd quadrants swap sine and cosine, quadrants 2 and 3 negate the sine,
+    // quadrants 1 and 2 the cosine.
+    let swap = (n & 1).wrapping_neg();
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let sin_sign = ((n >> 1) & 1) << 63;
+    let cos_sign = ((n.wrapping_add(1) >> 1) & 1) << 63;
     (
-        f64::from_bits(s.to_bits() ^ sin_sign),
-        f64::from_bits(c.to_bits() ^ cos_sign),
+        f64::from_bits(((sb & !swap) | (cb & swap)) ^ sin_sign),
+        f64::from_bits(((cb & !swap) | (sb & swap)) ^ cos_sign),
     )
 }
 

@@ -265,10 +265,10 @@ impl Robot {
     ) -> (IsometryMatrix3<f64>, Motion, Motion) {
         let j = &self.joints()[i];
         let (parent_pose, parent_v) = match j.parent {
-            Some(p) => (data.world[p], data.v[p]),
-            None => (self.base_m, Motion::zero()),
+            Some(p) => (Some(&data.world[p]), data.v[p]),
+            None => (None, Motion::zero()),
         };
-        let pose = crate::kinematics::joint_pose(&parent_pose, j, qi);
+        let pose = crate::kinematics::joint_pose(parent_pose, j, qi);
         let z = pose.rotation.matrix().column(2).into_owned();
         let s = match j.kind {
             JointKind::Revolute => Motion {

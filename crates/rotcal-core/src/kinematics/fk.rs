@@ -1,6 +1,6 @@
 //! Forward kinematics: every joint and link frame, the TCP, single and batch.
 
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
 
 use crate::error::{CoreError, Result};
 use crate::math::to_isometry;
@@ -34,28 +34,31 @@ impl KinematicsData {
     }
 }
 
-/// `parent · placement · motion(q)` for a joint moving about / along its local z axis.
-#[inline(always)]
-pub(crate) fn compose_joint(
-    parent: &IsometryMatrix3<f64>,
-    placement: &IsometryMatrix3<f64>,
-    kind: JointKind,
-    q: f64,
-) -> IsometryMatrix3<f64> {
-    joint_motion(parent * placement, kind, q)
-}
-
 /// `m · motion(q)`: applies a joint's rotation about / translation along the local z axis of
 /// the frame `m` (with `m` the joint placement, the result is the joint's pose in its parent).
 #[inline(always)]
 pub(crate) fn joint_motion(
-    mut m: IsometryMatrix3<f64>,
+    m: IsometryMatrix3<f64>,
     kind: JointKind,
     q: f64,
 ) -> IsometryMatrix3<f64> {
+    let sc = match kind {
+        JointKind::Revolute => crate::math::sin_cos(q),
+        JointKind::Prismatic => (0.0, 1.0),
+    };
+    joint_motion_sc(m, kind, q, sc)
+}
+
+/// [`joint_motion`] with `(sin q, cos q)` already computed (ignored for prismatic joints).
+#[inline(always)]
+fn joint_motion_sc(
+    mut m: IsometryMatrix3<f64>,
+    kind: JointKind,
+    q: f64,
+    (s, c): (f64, f64),
+) -> IsometryMatrix3<f64> {
     match kind {
         JointKind::Revolute => {
-            let (s, c) = crate::math::sin_cos(q);
             let r = m.rotation.matrix();
             let c0 = r.column(0) * c + r.column(1) * s;
             let c1 = r.column(1) * c - r.column(0) * s;
@@ -70,12 +73,11 @@ pub(crate) fn joint_motion(
     m
 }
 
-/// World pose of `joint`'s frame from its parent's pose: `parent · placement · motion(q)`,
-/// shuffling columns instead of multiplying when the placement rotation is a signed
-/// permutation (the signs are folded into the joint's sine and cosine, which is exact).
+/// World pose of `joint`'s frame at position `q` from its parent joint's world pose (`None`
+/// for a joint hanging from the root link, whose placement already includes the base).
 #[inline(always)]
 pub(crate) fn joint_pose(
-    parent: &IsometryMatrix3<f64>,
+    parent: Option<&IsometryMatrix3<f64>>,
     joint: &Joint,
     q: f64,
 ) -> IsometryMatrix3<f64> {
@@ -88,55 +90,16 @@ pub(crate) fn joint_pose(
 
 /// [`joint_pose`] with `(sin q, cos q)` already computed (ignored for prismatic joints).
 #[inline(always)]
-pub(crate) fn joint_pose_sc(
-    parent: &IsometryMatrix3<f64>,
+fn joint_pose_sc(
+    parent: Option<&IsometryMatrix3<f64>>,
     joint: &Joint,
     q: f64,
-    (s, c): (f64, f64),
+    sc: (f64, f64),
 ) -> IsometryMatrix3<f64> {
-    let Some(map) = &joint.permutation else {
-        return compose_joint(parent, &joint.placement, joint.kind, q);
-    };
-    let cols = &parent.rotation.matrix().data.0;
-    let pt = &joint.placement.translation.vector;
-    let pp = &parent.translation.vector;
-    let (px, py, pz) = (pt.x, pt.y, pt.z);
-    let mut t = [
-        pp[0] + (cols[0][0] * px + cols[1][0] * py + cols[2][0] * pz),
-        pp[1] + (cols[0][1] * px + cols[1][1] * py + cols[2][1] * pz),
-        pp[2] + (cols[0][2] * px + cols[1][2] * py + cols[2][2] * pz),
-    ];
-    let a = &cols[map.axis[0] as usize];
-    let b = &cols[map.axis[1] as usize];
-    let z = &cols[map.axis[2] as usize];
-    let [sa, sb, sz] = map.sign;
-    let c2 = [z[0] * sz, z[1] * sz, z[2] * sz];
-    let (c0, c1) = match joint.kind {
-        JointKind::Revolute => {
-            let (ac, bs, bc, as_) = (sa * c, sb * s, sb * c, sa * s);
-            (
-                [
-                    a[0] * ac + b[0] * bs,
-                    a[1] * ac + b[1] * bs,
-                    a[2] * ac + b[2] * bs,
-                ],
-                [
-                    b[0] * bc - a[0] * as_,
-                    b[1] * bc - a[1] * as_,
-                    b[2] * bc - a[2] * as_,
-                ],
-            )
-        }
-        JointKind::Prismatic => {
-            t = [t[0] + c2[0] * q, t[1] + c2[1] * q, t[2] + c2[2] * q];
-            (
-                [a[0] * sa, a[1] * sa, a[2] * sa],
-                [b[0] * sb, b[1] * sb, b[2] * sb],
-            )
-        }
-    };
-    let m = Matrix3::from_data(nalgebra::ArrayStorage([c0, c1, c2]));
-    IsometryMatrix3::from_parts(Vector3::from(t).into(), Rotation3::from_matrix_unchecked(m))
+    match parent {
+        Some(p) => joint.fast.joint_pose(p, joint.kind, q, sc),
+        None => joint_motion_sc(joint.world_placement, joint.kind, q, sc),
+    }
 }
 
 impl Robot {
@@ -166,11 +129,8 @@ impl Robot {
 
     pub(crate) fn fk_all_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
         for (i, j) in self.joints().iter().enumerate() {
-            let parent = match j.parent {
-                Some(p) => data.joints[p],
-                None => self.base_m,
-            };
-            data.joints[i] = joint_pose(&parent, j, q[i]);
+            let parent = j.parent.map(|p| data.joints[p]);
+            data.joints[i] = joint_pose(parent.as_ref(), j, q[i]);
         }
         for (f, frame) in self.frames().iter().enumerate() {
             let parent = match frame.parent_joint {
@@ -208,6 +168,7 @@ impl Robot {
         let joints = self.joints();
         let chain = self.chain();
         let mut last = self.base_m;
+        let mut first = true;
         if chain.len() <= BATCH {
             // All sines and cosines first: they are independent, so they pipeline, while the
             // pose products below form a dependent chain.
@@ -218,16 +179,18 @@ impl Robot {
                 }
             }
             for (&i, &sc) in chain.iter().zip(&sc) {
-                last = joint_pose_sc(&last, &joints[i], q[i], sc);
+                last = joint_pose_sc((!first).then_some(&last), &joints[i], q[i], sc);
+                first = false;
                 visit(i, &last);
             }
         } else {
             for &i in chain {
-                last = joint_pose(&last, &joints[i], q[i]);
+                last = joint_pose((!first).then_some(&last), &joints[i], q[i]);
+                first = false;
                 visit(i, &last);
             }
         }
-        last * self.tcp_placement
+        self.tcp_fast.fixed_pose(&last)
     }
 
     /// World pose of the TCP (tip frame · tool). Does not allocate.
@@ -249,12 +212,7 @@ impl Robot {
         let mut j = f.parent_joint;
         while let Some(i) = j {
             let joint = &self.joints()[i];
-            pose = compose_joint(
-                &IsometryMatrix3::identity(),
-                &joint.placement,
-                joint.kind,
-                q[i],
-            ) * pose;
+            pose = joint_motion(joint.placement, joint.kind, q[i]) * pose;
             j = joint.parent;
         }
         Ok(to_isometry(&(self.base_m * pose)))
@@ -270,7 +228,7 @@ impl Robot {
     /// TCP poses for a batch of configurations stored row-major (`N x dof`).
     pub fn fk_batch(&self, qs: &[f64]) -> Result<Vec<Isometry3<f64>>> {
         let n = self.dof();
-        if n == 0 || qs.len() % n != 0 {
+        if n == 0 || !qs.len().is_multiple_of(n) {
             return Err(CoreError::WrongLength {
                 what: "joint batch (row-major N x dof)",
                 expected: n * (qs.len() / n.max(1)).max(1),
@@ -287,7 +245,7 @@ impl Robot {
     /// Large batches are split over the available cores; the result does not depend on it.
     pub fn fk_batch_homogeneous_into(&self, qs: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.dof();
-        if n == 0 || qs.len() % n != 0 || out.len() != 16 * (qs.len() / n) {
+        if n == 0 || !qs.len().is_multiple_of(n) || out.len() != 16 * (qs.len() / n) {
             return Err(CoreError::WrongLength {
                 what: "homogeneous batch output (16 per configuration)",
                 expected: 16 * (qs.len() / n.max(1)),

@@ -39,7 +39,9 @@ impl Robot {
         self.check_data(data)?;
         self.check_jacobian_shape(out)?;
         let tcp = self.fk_chain_unchecked(q, data);
-        out.fill(0.0);
+        if self.chain().len() != self.dof() {
+            out.fill(0.0); // columns of joints off the chain stay zero
+        }
         self.fill_columns(self.chain().iter().copied(), data, &tcp, reference, out);
         Ok(())
     }

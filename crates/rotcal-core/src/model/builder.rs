@@ -4,7 +4,7 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, IsometryMatrix3, Unit, Vector3};
 
-use super::{Frame, Inertia, Joint, JointKind, JointLimits, LinkGeometry, Robot};
+use super::{FastPlacement, Frame, Inertia, Joint, JointKind, JointLimits, LinkGeometry, Robot};
 use crate::error::{CoreError, Result};
 use crate::math::{align_z_to, rotation, to_matrix_isometry};
 
@@ -288,8 +288,9 @@ fn new_joint(
     spec: &JointSpec,
     kind: JointKind,
     parent: Option<usize>,
-    placement: IsometryMatrix3<f64>,
+    mut placement: IsometryMatrix3<f64>,
 ) -> Joint {
+    let fast = FastPlacement::factor(&mut placement);
     let continuous = spec.kind == JointSpecKind::Continuous;
     let limits = if continuous {
         JointLimits {
@@ -311,7 +312,8 @@ fn new_joint(
         link: usize::MAX,
         damping: spec.damping,
         friction: spec.friction,
-        permutation: None,
+        fast,
+        world_placement: placement,
     }
 }
 

@@ -9,15 +9,17 @@ mod builder;
 pub mod dh;
 mod geometry;
 mod inertia;
+mod placement;
 pub mod urdf;
 mod urdf_export;
 
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
+use nalgebra::{Isometry3, IsometryMatrix3};
 
 pub(crate) use builder::chain_to as chain_indices;
 pub use builder::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
 pub use geometry::{Geometry, LinkGeometry, Shape};
 pub use inertia::Inertia;
+pub(crate) use placement::FastPlacement;
 
 use crate::error::{CoreError, Result};
 
@@ -110,54 +112,10 @@ pub struct Joint {
     pub damping: f64,
     /// Coulomb friction from the description (N·m), 0 when absent.
     pub friction: f64,
-    /// When the placement rotation is a signed permutation of the axes (as D-H twists of 0 or
-    /// ±90° give), column `k` of it is `sign * e[index]`: FK then shuffles columns instead of
-    /// multiplying matrices.
-    pub(crate) permutation: Option<AxisMap>,
-}
-
-/// A coordinate axis, as a column index that needs no bounds check.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub(crate) enum Axis {
-    X = 0,
-    Y = 1,
-    Z = 2,
-}
-
-/// Column map of a signed permutation matrix: column `k` is `sign[k] * e[axis[k]]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct AxisMap {
-    pub(crate) axis: [Axis; 3],
-    pub(crate) sign: [f64; 3],
-}
-
-/// Recognises a signed permutation matrix (entries within 1e-15 of 0 or ±1), snapping it to
-/// the exact matrix; returns the column map.
-fn signed_permutation(r: &mut Rotation3<f64>) -> Option<AxisMap> {
-    let m = r.matrix();
-    let mut map = [(0usize, 0.0f64); 3];
-    for (k, slot) in map.iter_mut().enumerate() {
-        let col = m.column(k);
-        let big: Vec<usize> = (0..3)
-            .filter(|&i| (col[i].abs() - 1.0).abs() < 1e-15)
-            .collect();
-        let small = (0..3).filter(|&i| col[i].abs() < 1e-15).count();
-        if big.len() != 1 || small != 2 {
-            return None;
-        }
-        *slot = (big[0], col[big[0]].signum());
-    }
-    let mut exact = Matrix3::zeros();
-    for (k, (i, sign)) in map.iter().enumerate() {
-        exact[(*i, k)] = *sign;
-    }
-    *r = Rotation3::from_matrix_unchecked(exact);
-    let axis = |i: usize| [Axis::X, Axis::Y, Axis::Z][i];
-    Some(AxisMap {
-        axis: [axis(map[0].0), axis(map[1].0), axis(map[2].0)],
-        sign: [map[0].1, map[1].1, map[2].1],
-    })
+    /// The placement factored for fast composition (see [`placement`]).
+    pub(crate) fast: FastPlacement,
+    /// `base · placement` for a joint hanging from the root link (cached; unused otherwise).
+    pub(crate) world_placement: IsometryMatrix3<f64>,
 }
 
 /// A link frame of the model.
@@ -195,6 +153,8 @@ pub struct Robot {
     pub(crate) base_m: IsometryMatrix3<f64>,
     /// Pose of the TCP in the frame of the last chain joint: tip placement · tool (cached).
     pub(crate) tcp_placement: IsometryMatrix3<f64>,
+    /// `tcp_placement` factored for fast composition.
+    pub(crate) tcp_fast: FastPlacement,
 }
 
 impl Robot {
@@ -292,19 +252,22 @@ impl Robot {
             chain,
             base_m: IsometryMatrix3::identity(),
             tcp_placement: IsometryMatrix3::identity(),
+            tcp_fast: FastPlacement::factor(&mut IsometryMatrix3::identity()),
         };
         robot.refresh();
         robot
     }
 
     fn refresh(&mut self) {
-        for j in &mut self.joints {
-            j.permutation = signed_permutation(&mut j.placement.rotation);
+        let base_m = crate::math::to_matrix_isometry(&self.base);
+        for j in self.joints.iter_mut().filter(|j| j.parent.is_none()) {
+            j.world_placement = base_m * j.placement;
         }
         self.chain = builder::chain_to(&self.joints, self.frames[self.tip].parent_joint);
         self.base_m = crate::math::to_matrix_isometry(&self.base);
         self.tcp_placement =
             self.frames[self.tip].placement * crate::math::to_matrix_isometry(&self.tool);
+        self.tcp_fast = FastPlacement::factor(&mut self.tcp_placement);
     }
 
     /// A copy with another base pose (world ← root link).

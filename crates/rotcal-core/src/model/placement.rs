@@ -1,0 +1,254 @@
+//! Joint placements factored for fast composition.
+//!
+//! A placement rotation `P` is factored as `Rz(β) · Rx(α) · Rz(γ)` (z-x-z Euler angles,
+//! stored as cosine/sine pairs, with identity factors left out). Composing a parent pose with
+//! a placement and a joint rotation then costs two or three plane rotations of column pairs
+//! instead of two 3x3 matrix products, keeps every value in registers, and is exact for the
+//! right angles D-H tables and most URDFs use. Modified D-H placements are `Rx(α)` alone.
+//! Rotations whose factoring would be ill-conditioned (α close to but not 0 or π) keep the
+//! full matrix product.
+
+use nalgebra::{ArrayStorage, IsometryMatrix3, Matrix3, Rotation3, Vector3};
+
+use super::JointKind;
+
+/// `(sin, cos)` of a plane rotation.
+type SinCos = (f64, f64);
+
+/// Entries closer than this to 0 or ±1 are snapped (as printed right angles give).
+const SNAP: f64 = 1e-15;
+
+/// Below this sin α the z-x-z factoring loses digits; the full product is used instead.
+const MIN_SIN_ALPHA: f64 = 1e-3;
+
+/// The factored rotation of a placement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Factored {
+    /// `Rz(β) · Rx(α) · Rz(γ)`; `None` marks an identity factor.
+    Zxz {
+        z1: Option<SinCos>,
+        x: Option<SinCos>,
+        z2: Option<SinCos>,
+    },
+    /// No well-conditioned factoring: multiply by the matrix.
+    General(Matrix3<f64>),
+}
+
+/// A placement (translation and factored rotation) ready for fast composition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FastPlacement {
+    translation: [f64; 3],
+    rotation: Factored,
+}
+
+fn snap(v: f64) -> f64 {
+    if v.abs() < SNAP {
+        0.0
+    } else if (v.abs() - 1.0).abs() < SNAP {
+        v.signum()
+    } else {
+        v
+    }
+}
+
+/// A unit `(sin, cos)` pair from unnormalised components (snapped near right angles),
+/// `None` for the identity.
+fn unit_pair(s: f64, c: f64) -> Option<SinCos> {
+    let n = s.hypot(c);
+    let (s, c) = (snap(s / n), snap(c / n));
+    (s != 0.0 || c != 1.0).then_some((s, c))
+}
+
+/// Rotates the column pair `(a, b)` by `(s, c)`: `a' = a c + b s`, `b' = b c − a s`
+/// (right-multiplication by a plane rotation about the third axis).
+#[inline(always)]
+fn turn(a: [f64; 3], b: [f64; 3], (s, c): SinCos) -> ([f64; 3], [f64; 3]) {
+    (
+        [
+            a[0] * c + b[0] * s,
+            a[1] * c + b[1] * s,
+            a[2] * c + b[2] * s,
+        ],
+        [
+            b[0] * c - a[0] * s,
+            b[1] * c - a[1] * s,
+            b[2] * c - a[2] * s,
+        ],
+    )
+}
+
+/// `(s₁, c₁) ∘ (s₂, c₂)`: sine and cosine of the summed angles.
+#[inline(always)]
+fn add_angles((s1, c1): SinCos, (s2, c2): SinCos) -> SinCos {
+    (s1 * c2 + c1 * s2, c1 * c2 - s1 * s2)
+}
+
+impl FastPlacement {
+    /// Factors `placement`'s rotation, replacing it by the exact product of the stored factors
+    /// (entries within 1e-15 of 0 or ±1 snapped), so every algorithm sees the same rotation.
+    pub(crate) fn factor(placement: &mut IsometryMatrix3<f64>) -> Self {
+        let p = placement.rotation.matrix();
+        let ca = snap(p[(2, 2)]);
+        let sa = snap(p[(0, 2)].hypot(p[(1, 2)]));
+        let rotation = if sa == 0.0 {
+            // α = 0 or π: Rz(β) · Rx(α) with β from the first column.
+            Factored::Zxz {
+                z1: unit_pair(p[(1, 0)], p[(0, 0)]),
+                x: unit_pair(0.0, ca.signum()),
+                z2: None,
+            }
+        } else if sa >= MIN_SIN_ALPHA {
+            Factored::Zxz {
+                z1: unit_pair(p[(0, 2)], -p[(1, 2)]),
+                x: unit_pair(sa, ca),
+                z2: unit_pair(p[(2, 0)], p[(2, 1)]),
+            }
+        } else {
+            Factored::General(*p)
+        };
+        let fast = Self {
+            translation: placement.translation.vector.into(),
+            rotation,
+        };
+        if let Factored::Zxz { .. } = rotation {
+            let exact = fast.compose(&IsometryMatrix3::identity(), None, 0.0);
+            placement.rotation = exact.rotation;
+        }
+        fast
+    }
+
+    /// `parent · placement · motion(q)` for a joint of `kind` moving about / along its local z
+    /// axis, with `sc = (sin q, cos q)` for a revolute joint (ignored for a prismatic one).
+    #[inline(always)]
+    pub(crate) fn joint_pose(
+        &self,
+        parent: &IsometryMatrix3<f64>,
+        kind: JointKind,
+        q: f64,
+        sc: SinCos,
+    ) -> IsometryMatrix3<f64> {
+        match kind {
+            JointKind::Revolute => self.compose(parent, Some(sc), 0.0),
+            JointKind::Prismatic => self.compose(parent, None, q),
+        }
+    }
+
+    /// `parent · placement`, as for a fixed joint.
+    #[inline(always)]
+    pub(crate) fn fixed_pose(&self, parent: &IsometryMatrix3<f64>) -> IsometryMatrix3<f64> {
+        self.compose(parent, None, 0.0)
+    }
+
+    /// `parent · placement · Rz(spin) · Tz(slide)`.
+    #[inline(always)]
+    fn compose(
+        &self,
+        parent: &IsometryMatrix3<f64>,
+        spin: Option<SinCos>,
+        slide: f64,
+    ) -> IsometryMatrix3<f64> {
+        let [c0, c1, c2] = parent.rotation.matrix().data.0;
+        let p = &parent.translation.vector;
+        let [tx, ty, tz] = self.translation;
+        let mut t = [
+            p[0] + c0[0] * tx + c1[0] * ty + c2[0] * tz,
+            p[1] + c0[1] * tx + c1[1] * ty + c2[1] * tz,
+            p[2] + c0[2] * tx + c1[2] * ty + c2[2] * tz,
+        ];
+        let [c0, c1, c2] = match self.rotation {
+            Factored::Zxz { z1, x, z2 } => {
+                let (mut c0, mut c1, mut c2) = (c0, c1, c2);
+                if let Some(sc) = z1 {
+                    (c0, c1) = turn(c0, c1, sc);
+                }
+                if let Some(sc) = x {
+                    (c1, c2) = turn(c1, c2, sc);
+                }
+                let last = match (z2, spin) {
+                    (Some(a), Some(b)) => Some(add_angles(a, b)),
+                    (a, b) => a.or(b),
+                };
+                if let Some(sc) = last {
+                    (c0, c1) = turn(c0, c1, sc);
+                }
+                [c0, c1, c2]
+            }
+            Factored::General(m) => {
+                let mut r = parent.rotation.matrix() * m;
+                if let Some((s, c)) = spin {
+                    let c0 = r.column(0) * c + r.column(1) * s;
+                    let c1 = r.column(1) * c - r.column(0) * s;
+                    r.set_column(0, &c0);
+                    r.set_column(1, &c1);
+                }
+                r.data.0
+            }
+        };
+        if slide != 0.0 {
+            t = [
+                t[0] + c2[0] * slide,
+                t[1] + c2[1] * slide,
+                t[2] + c2[2] * slide,
+            ];
+        }
+        IsometryMatrix3::from_parts(
+            Vector3::from(t).into(),
+            Rotation3::from_matrix_unchecked(Matrix3::from_data(ArrayStorage([c0, c1, c2]))),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    fn check(rotation: Rotation3<f64>) {
+        let mut m = IsometryMatrix3::from_parts(Translation3::new(0.1, -0.2, 0.3), rotation);
+        let original = m;
+        let fast = FastPlacement::factor(&mut m);
+        assert!((m.rotation.matrix() - original.rotation.matrix()).norm() < 1e-14);
+        let parent = IsometryMatrix3::from_parts(
+            Translation3::new(0.4, 0.5, -0.6),
+            Rotation3::from_euler_angles(0.3, -1.1, 2.0),
+        );
+        for (kind, q) in [(JointKind::Revolute, 0.7), (JointKind::Prismatic, 0.25)] {
+            let motion = match kind {
+                JointKind::Revolute => IsometryMatrix3::rotation(Vector3::z() * q),
+                JointKind::Prismatic => IsometryMatrix3::translation(0.0, 0.0, q),
+            };
+            let expected = parent * original * motion;
+            let got = fast.joint_pose(&parent, kind, q, q.sin_cos());
+            assert!((got.to_homogeneous() - expected.to_homogeneous()).norm() < 1e-14);
+        }
+        let got = fast.fixed_pose(&parent);
+        assert!((got.to_homogeneous() - (parent * original).to_homogeneous()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn factoring_reproduces_every_kind_of_rotation() {
+        check(Rotation3::identity());
+        for angle in [0.3, -1.2, std::f64::consts::FRAC_PI_2, std::f64::consts::PI] {
+            for axis in [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()] {
+                check(Rotation3::from_axis_angle(&axis, angle));
+            }
+        }
+        // α near (but not) zero falls back to the full product.
+        check(Rotation3::from_euler_angles(1e-5, 0.0, 0.4));
+        let q = UnitQuaternion::from_euler_angles(0.2, 0.9, -2.5);
+        check(q.to_rotation_matrix());
+    }
+
+    #[test]
+    fn right_angles_are_snapped_exactly() {
+        let mut m = IsometryMatrix3::from_parts(
+            Translation3::identity(),
+            Rotation3::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2),
+        );
+        FastPlacement::factor(&mut m);
+        let r = m.rotation.matrix();
+        for v in r.iter() {
+            assert!(*v == 0.0 || v.abs() == 1.0, "{r}");
+        }
+    }
+}
