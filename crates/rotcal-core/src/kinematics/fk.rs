@@ -167,26 +167,34 @@ impl Robot {
         const BATCH: usize = 8;
         let joints = self.joints();
         let chain = self.chain();
-        let mut last = self.base_m;
-        let mut first = true;
+        let Some((&root, rest)) = chain.split_first() else {
+            return self.tcp_fast.fixed_pose(&self.base_m);
+        };
+        let sin_cos = |i: usize| match joints[i].kind {
+            JointKind::Revolute => crate::math::sin_cos(q[i]),
+            JointKind::Prismatic => (0.0, 1.0),
+        };
+        let mut last;
         if chain.len() <= BATCH {
             // All sines and cosines first: they are independent, so they pipeline, while the
             // pose products below form a dependent chain.
             let mut sc = [(0.0, 1.0); BATCH];
             for (slot, &i) in sc.iter_mut().zip(chain) {
-                if joints[i].kind == JointKind::Revolute {
-                    *slot = crate::math::sin_cos(q[i]);
-                }
+                *slot = sin_cos(i);
             }
-            for (&i, &sc) in chain.iter().zip(&sc) {
-                last = joint_pose_sc((!first).then_some(&last), &joints[i], q[i], sc);
-                first = false;
+            last = joint_pose_sc(None, &joints[root], q[root], sc[0]);
+            visit(root, &last);
+            for (&i, &sc) in rest.iter().zip(&sc[1..]) {
+                last = joints[i].fast.joint_pose(&last, joints[i].kind, q[i], sc);
                 visit(i, &last);
             }
         } else {
-            for &i in chain {
-                last = joint_pose((!first).then_some(&last), &joints[i], q[i]);
-                first = false;
+            last = joint_pose_sc(None, &joints[root], q[root], sin_cos(root));
+            visit(root, &last);
+            for &i in rest {
+                last = joints[i]
+                    .fast
+                    .joint_pose(&last, joints[i].kind, q[i], sin_cos(i));
                 visit(i, &last);
             }
         }

@@ -21,13 +21,48 @@ const SNAP: f64 = 1e-15;
 /// Below this sin α the z-x-z factoring loses digits; the full product is used instead.
 const MIN_SIN_ALPHA: f64 = 1e-3;
 
+/// The middle factor `Rx(α)`: right angles (D-H twists of ±90°) swap two columns with a sign,
+/// which is exact and half the work of a plane rotation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum XFactor {
+    /// α = 0.
+    Identity,
+    /// α = ±90°, with sin α = ±1.
+    Quarter(f64),
+    /// Any other α.
+    Turn(SinCos),
+}
+
+impl XFactor {
+    fn from_pair(pair: Option<SinCos>) -> Self {
+        match pair {
+            None => Self::Identity,
+            Some((s, 0.0)) => Self::Quarter(s),
+            Some(sc) => Self::Turn(sc),
+        }
+    }
+
+    /// Right-multiplies the column pair `(y, z)` by `Rx(α)`.
+    #[inline(always)]
+    fn apply(self, y: [f64; 3], z: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        match self {
+            Self::Identity => (y, z),
+            Self::Quarter(s) => (
+                [z[0] * s, z[1] * s, z[2] * s],
+                [-y[0] * s, -y[1] * s, -y[2] * s],
+            ),
+            Self::Turn(sc) => turn(y, z, sc),
+        }
+    }
+}
+
 /// The factored rotation of a placement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Factored {
     /// `Rz(β) · Rx(α) · Rz(γ)`; `None` marks an identity factor.
     Zxz {
         z1: Option<SinCos>,
-        x: Option<SinCos>,
+        x: XFactor,
         z2: Option<SinCos>,
     },
     /// No well-conditioned factoring: multiply by the matrix.
@@ -94,13 +129,13 @@ impl FastPlacement {
             // α = 0 or π: Rz(β) · Rx(α) with β from the first column.
             Factored::Zxz {
                 z1: unit_pair(p[(1, 0)], p[(0, 0)]),
-                x: unit_pair(0.0, ca.signum()),
+                x: XFactor::from_pair(unit_pair(0.0, ca.signum())),
                 z2: None,
             }
         } else if sa >= MIN_SIN_ALPHA {
             Factored::Zxz {
                 z1: unit_pair(p[(0, 2)], -p[(1, 2)]),
-                x: unit_pair(sa, ca),
+                x: XFactor::from_pair(unit_pair(sa, ca)),
                 z2: unit_pair(p[(2, 0)], p[(2, 1)]),
             }
         } else {
@@ -161,9 +196,7 @@ impl FastPlacement {
                 if let Some(sc) = z1 {
                     (c0, c1) = turn(c0, c1, sc);
                 }
-                if let Some(sc) = x {
-                    (c1, c2) = turn(c1, c2, sc);
-                }
+                (c1, c2) = x.apply(c1, c2);
                 let last = match (z2, spin) {
                     (Some(a), Some(b)) => Some(add_angles(a, b)),
                     (a, b) => a.or(b),
