@@ -1,14 +1,17 @@
 //! A joint trajectory through time-stamped samples: a clamped cubic spline per joint (zero
-//! velocity at both ends), continuous in position, velocity and acceleration.
+//! velocity at both ends, continuous in position, velocity and acceleration), or a cubic
+//! Hermite spline through samples with velocities (as a time parameterization outputs).
 
 use crate::error::{check_finite, CoreError, Result};
 
 /// A joint-space reference built from time-stamped samples.
 ///
-/// Between samples every joint follows a cubic spline that passes through all of them, starts
-/// and ends at rest, and has continuous acceleration. Before the first sample the trajectory
-/// holds the first sample, after the last one the last sample (at rest). Sampling does not
-/// allocate.
+/// Between samples every joint follows a cubic. [`JointTrajectory::from_samples`] fits the
+/// cubic spline that passes through all positions, starts and ends at rest and has continuous
+/// acceleration; [`JointTrajectory::from_samples_with_velocities`] the cubic Hermite spline
+/// that also matches given velocities (continuous velocity). Before the first sample the
+/// trajectory holds the first sample, after the last one the last sample (at rest). Sampling
+/// does not allocate.
 ///
 /// ```
 /// use rotcal_core::simulation::JointTrajectory;
@@ -23,38 +26,18 @@ pub struct JointTrajectory {
     times: Vec<f64>,
     /// Positions, row-major (samples x dof).
     positions: Vec<f64>,
-    /// Second derivatives at the samples, row-major (samples x dof).
-    moments: Vec<f64>,
+    /// Second derivatives at the start and end of every segment, `[start, end]` per segment
+    /// and joint, row-major (segments x dof).
+    moments: Vec<[f64; 2]>,
 }
 
 impl JointTrajectory {
     /// A trajectory through `positions` (row-major, `times.len() x dof`) at `times` (s,
     /// strictly increasing, at least two).
     pub fn from_samples(times: &[f64], positions: &[f64], dof: usize) -> Result<Self> {
+        validate(times, positions, dof)?;
         let n = times.len();
-        if n < 2 || dof == 0 {
-            return Err(CoreError::InvalidArgument(format!(
-                "a trajectory needs at least 2 samples of at least 1 joint, got {n} of {dof}"
-            )));
-        }
-        if positions.len() != n * dof {
-            return Err(CoreError::WrongLength {
-                what: "trajectory positions (row-major samples x dof)",
-                expected: n * dof,
-                got: positions.len(),
-            });
-        }
-        check_finite("sample time", times)?;
-        check_finite("trajectory position", positions)?;
-        if let Some(k) = times.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(CoreError::InvalidArgument(format!(
-                "sample times must increase strictly; t[{}] = {} follows t[{k}] = {}",
-                k + 1,
-                times[k + 1],
-                times[k]
-            )));
-        }
-        let mut moments = vec![0.0; n * dof];
+        let mut knot = vec![0.0; n * dof];
         // Tridiagonal system per joint (Thomas algorithm), clamped ends with zero slope.
         let h: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
         let (mut c_prime, mut d_prime) = (vec![0.0; n], vec![0.0; n]);
@@ -94,10 +77,52 @@ impl JointTrajectory {
                 } else {
                     d_prime[k] - c_prime[k] * next
                 };
-                moments[k * dof + j] = m;
+                knot[k * dof + j] = m;
                 next = m;
             }
         }
+        let moments = (0..(n - 1) * dof)
+            .map(|s| [knot[s], knot[s + dof]])
+            .collect();
+        Ok(Self {
+            dof,
+            times: times.to_vec(),
+            positions: positions.to_vec(),
+            moments,
+        })
+    }
+
+    /// The cubic Hermite trajectory through `positions` with `velocities` (both row-major,
+    /// `times.len() x dof`) at `times` (s, strictly increasing, at least two): on each segment
+    /// the one cubic matching both ends' position and velocity. Position and velocity are
+    /// continuous, acceleration jumps at the samples. Use it to track a time-parameterized path
+    /// sample by sample.
+    pub fn from_samples_with_velocities(
+        times: &[f64],
+        positions: &[f64],
+        velocities: &[f64],
+        dof: usize,
+    ) -> Result<Self> {
+        validate(times, positions, dof)?;
+        if velocities.len() != positions.len() {
+            return Err(CoreError::WrongLength {
+                what: "trajectory velocities (row-major samples x dof)",
+                expected: positions.len(),
+                got: velocities.len(),
+            });
+        }
+        check_finite("trajectory velocity", velocities)?;
+        let moments = (0..(times.len() - 1) * dof)
+            .map(|s| {
+                let h = times[s / dof + 1] - times[s / dof];
+                let slope = (positions[s + dof] - positions[s]) / h;
+                let (v0, v1) = (velocities[s], velocities[s + dof]);
+                [
+                    (6.0 * slope - 4.0 * v0 - 2.0 * v1) / h,
+                    (4.0 * v1 + 2.0 * v0 - 6.0 * slope) / h,
+                ]
+            })
+            .collect();
         Ok(Self {
             dof,
             times: times.to_vec(),
@@ -142,7 +167,7 @@ impl JointTrajectory {
                 self.positions[k * dof + j],
                 self.positions[(k + 1) * dof + j],
             );
-            let (m0, m1) = (self.moments[k * dof + j], self.moments[(k + 1) * dof + j]);
+            let [m0, m1] = self.moments[k * dof + j];
             q[j] = wa * y0
                 + wb * y1
                 + ((wa * wa * wa - wa) * m0 + (wb * wb * wb - wb) * m1) * h * h / 6.0;
@@ -151,6 +176,34 @@ impl JointTrajectory {
             a[j] = wa * m0 + wb * m1;
         }
     }
+}
+
+/// Checks sample times and positions shared by both constructors.
+fn validate(times: &[f64], positions: &[f64], dof: usize) -> Result<()> {
+    let n = times.len();
+    if n < 2 || dof == 0 {
+        return Err(CoreError::InvalidArgument(format!(
+            "a trajectory needs at least 2 samples of at least 1 joint, got {n} of {dof}"
+        )));
+    }
+    if positions.len() != n * dof {
+        return Err(CoreError::WrongLength {
+            what: "trajectory positions (row-major samples x dof)",
+            expected: n * dof,
+            got: positions.len(),
+        });
+    }
+    check_finite("sample time", times)?;
+    check_finite("trajectory position", positions)?;
+    if let Some(k) = times.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(CoreError::InvalidArgument(format!(
+            "sample times must increase strictly; t[{}] = {} follows t[{k}] = {}",
+            k + 1,
+            times[k + 1],
+            times[k]
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -182,6 +235,33 @@ mod tests {
                 assert!(((vp[j] - vm[j]) / (2.0 * h) - a[j]).abs() < 1e-5);
             }
         }
+    }
+
+    #[test]
+    fn hermite_samples_reproduce_a_cubic_exactly() {
+        // q(t) = t³ − 2t² + 0.5t − 1 sampled with its exact velocity on an uneven grid.
+        let f = |t: f64| {
+            (
+                t * t * t - 2.0 * t * t + 0.5 * t - 1.0,
+                3.0 * t * t - 4.0 * t + 0.5,
+            )
+        };
+        let times = [0.0, 0.4, 1.1, 1.5, 2.3];
+        let pos: Vec<f64> = times.iter().map(|&t| f(t).0).collect();
+        let vel: Vec<f64> = times.iter().map(|&t| f(t).1).collect();
+        let traj = JointTrajectory::from_samples_with_velocities(&times, &pos, &vel, 1).unwrap();
+        let (mut q, mut v, mut a) = ([0.0], [0.0], [0.0]);
+        for t in [0.1, 0.4, 0.77, 1.3, 2.0, 2.29] {
+            traj.sample(t, &mut q, &mut v, &mut a);
+            let (q_true, v_true) = f(t);
+            assert!((q[0] - q_true).abs() < 1e-12, "q at {t}");
+            assert!((v[0] - v_true).abs() < 1e-12, "v at {t}");
+            assert!((a[0] - (6.0 * t - 4.0)).abs() < 1e-11, "a at {t}");
+        }
+        assert!(JointTrajectory::from_samples_with_velocities(&times, &pos, &vel[1..], 1).is_err());
+        let mut bad = vel.clone();
+        bad[2] = f64::INFINITY;
+        assert!(JointTrajectory::from_samples_with_velocities(&times, &pos, &bad, 1).is_err());
     }
 
     #[test]
