@@ -1,8 +1,12 @@
 //! The command-line interface: argument parsing and the subcommands.
 
+mod calibrate;
+mod csv_input;
+mod output;
 mod planning;
 mod reproduce;
 mod robot;
+mod simulate;
 
 use std::process::ExitCode;
 
@@ -24,6 +28,13 @@ enum Command {
     Plan(planning::PlanArgs),
     /// The planner benchmark (Tables 5 and 6 by default), with ablations.
     Bench(planning::BenchArgs),
+    /// Closed-loop tracking, computed torque and/or PID, on a mismatched model with noise.
+    Simulate(simulate::SimulateArgs),
+    /// Calibrate from measurements in a CSV file.
+    Calibrate {
+        #[command(subcommand)]
+        command: calibrate::CalibrateCommand,
+    },
     /// Inspect and convert robot models.
     Robot {
         #[command(subcommand)]
@@ -38,6 +49,8 @@ pub fn run() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(args),
         Command::Plan(args) => planning::plan(args),
         Command::Bench(args) => planning::bench(args),
+        Command::Simulate(args) => simulate::run(args),
+        Command::Calibrate { command } => calibrate::run(command),
         Command::Robot { command } => robot::run(command),
     };
     match result {

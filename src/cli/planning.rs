@@ -8,6 +8,7 @@ use rotcal_plan::bench_runner::{improved_settings, run_benchmark, BenchOptions};
 use rotcal_plan::planner::{ImprovedRrt, Limits, Planner};
 use rotcal_plan::scenario::Scenario;
 
+use super::output::{check_writable, prepare_dir, write_new};
 use crate::reproduce::planning::{PAPER_2D, PAPER_3D};
 
 /// Arguments of `rotcal plan`.
@@ -48,18 +49,11 @@ pub struct BenchArgs {
     force: bool,
 }
 
-fn check_writable(path: &std::path::Path, force: bool) -> Result<(), String> {
-    if path.exists() && !force {
-        return Err(format!(
-            "{} exists (use --force to overwrite)",
-            path.display()
-        ));
-    }
-    Ok(())
-}
-
 /// Runs the improved RRT once on a 2-D or 3-D scenario and prints the result.
 pub fn plan(args: PlanArgs) -> Result<(), String> {
+    if let Some(out) = &args.out {
+        check_writable(out, args.force)?;
+    }
     let scenario = Scenario::from_file(&args.scenario).map_err(|e| e.to_string())?;
     let planner = ImprovedRrt {
         settings: improved_settings(&scenario),
@@ -114,7 +108,6 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
         time.as_secs_f64() * 1e3
     );
     if let Some(out) = args.out {
-        check_writable(&out, args.force)?;
         let text: String = path
             .iter()
             .map(|s| {
@@ -125,7 +118,7 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
                     + "\n"
             })
             .collect();
-        std::fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
+        write_new(&out, &text, args.force)?;
     }
     Ok(())
 }
@@ -146,7 +139,12 @@ pub fn bench(args: BenchArgs) -> Result<(), String> {
             .collect::<Result<_, _>>()?
     };
     if let Some(out) = &args.out {
-        std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+        let files: Vec<String> = scenarios
+            .iter()
+            .flat_map(|s| [format!("{}.csv", s.name), format!("{}.json", s.name)])
+            .collect();
+        let names: Vec<&str> = files.iter().map(String::as_str).collect();
+        prepare_dir(out, &names, args.force)?;
     }
     let options = BenchOptions {
         trials: args.trials,
@@ -160,11 +158,9 @@ pub fn bench(args: BenchArgs) -> Result<(), String> {
         if let Some(out) = &args.out {
             let csv = out.join(format!("{}.csv", scenario.name));
             let json = out.join(format!("{}.json", scenario.name));
-            check_writable(&csv, args.force)?;
-            check_writable(&json, args.force)?;
-            std::fs::write(&csv, report.to_csv()).map_err(|e| format!("{}: {e}", csv.display()))?;
+            write_new(&csv, &report.to_csv(), args.force)?;
             let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-            std::fs::write(&json, text).map_err(|e| format!("{}: {e}", json.display()))?;
+            write_new(&json, &text, args.force)?;
         }
     }
     Ok(())

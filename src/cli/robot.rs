@@ -8,6 +8,8 @@ use rotcal_core::model::dh::DhTable;
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{robots, Robot};
 
+use super::output::{check_writable, write_new};
+
 /// Subcommands of `rotcal robot`.
 #[derive(Debug, Subcommand)]
 pub enum RobotCommand {
@@ -20,10 +22,16 @@ pub enum RobotCommand {
         #[arg(long = "package-dir")]
         package_dirs: Vec<PathBuf>,
     },
-    /// Print a model as URDF.
+    /// Print a model as URDF (or write it to `--out`).
     Urdf {
         /// Built-in name or D-H `.toml` path.
         model: String,
+        /// Write the URDF to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite `--out` if it exists.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -38,10 +46,18 @@ pub fn run(command: RobotCommand) -> Result<(), String> {
             print!("{}", describe(&robot));
             Ok(())
         }
-        RobotCommand::Urdf { model } => {
+        RobotCommand::Urdf { model, out, force } => {
+            if let Some(out) = &out {
+                check_writable(out, force)?;
+            }
             let robot = load_model(&model, &[])?;
-            print!("{}", robot.to_urdf_string());
-            Ok(())
+            match out {
+                Some(out) => write_new(&out, &robot.to_urdf_string(), force),
+                None => {
+                    print!("{}", robot.to_urdf_string());
+                    Ok(())
+                }
+            }
         }
     }
 }

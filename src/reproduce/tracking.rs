@@ -145,7 +145,7 @@ fn write_figures(
     r: &rotcal_core::simulation::TrackingExperimentResult,
 ) -> Result<(), String> {
     let n = r.ctc.dof();
-    let every = |k: usize| k % 10 == 0;
+    let every = |k: usize| k.is_multiple_of(10);
     let column = |series: &[f64], j: usize, scale: f64| -> Vec<(f64, f64)> {
         (0..r.ctc.samples())
             .filter(|k| every(*k))

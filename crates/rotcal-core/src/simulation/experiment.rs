@@ -100,11 +100,33 @@ impl TrackingExperiment {
         table.to_robot()
     }
 
-    /// Runs CTC and PID on rotcal6 with the same noise and returns both runs.
+    /// The two controllers of [`TrackingExperiment::run`] for the controllers' `model` of any
+    /// number of joints, which believes in [`TrackingExperiment::believed_payload`].
     ///
     /// Gains: CTC uses `Kp = 3ω², Kd = 3ω, Ki = ω³` on the commanded acceleration (the PID
     /// outer loop of the paper's Figure 3); PID uses the same gains scaled by the model's
-    /// mass-matrix diagonal at the start pose, so both have the same nominal closed-loop poles.
+    /// mass-matrix diagonal at `start`, so both have the same nominal closed-loop poles
+    /// (a triple pole at −ω, ω = [`TrackingExperiment::bandwidth`]). Torques are limited to
+    /// the model's joint efforts.
+    pub fn controllers(&self, model: &Robot, start: &[f64]) -> Result<(ComputedTorque, Pid)> {
+        let n = model.dof();
+        let w = self.bandwidth;
+        let (kp, kd, ki) = (3.0 * w * w, 3.0 * w, w.powi(3));
+        let limits: Vec<f64> = model.joints().iter().map(|j| j.limits.effort).collect();
+        let mut ctc = ComputedTorque::new(model.clone(), vec![kp; n], vec![kd; n], limits.clone())?
+            .with_integral_gain(vec![ki; n])?;
+        ctc.data_mut().set_payload(Some(self.believed_payload))?;
+        let mut data = model.dynamics_data();
+        data.set_payload(Some(self.believed_payload))?;
+        let m = model.mass_matrix(start, &mut data)?;
+        let diag: Vec<f64> = (0..n).map(|i| m[(i, i)]).collect();
+        let scaled = |g: f64| diag.iter().map(|d| d * g).collect::<Vec<f64>>();
+        let pid = Pid::new(scaled(kp), scaled(ki), scaled(kd), limits)?;
+        Ok((ctc, pid))
+    }
+
+    /// Runs CTC and PID on rotcal6 with the same noise and returns both runs; the controllers
+    /// are those of [`TrackingExperiment::controllers`].
     pub fn run(&self) -> Result<TrackingExperimentResult> {
         let table = crate::robots::rotcal6_table();
         let robot = table.to_robot()?;
@@ -113,20 +135,8 @@ impl TrackingExperiment {
         let model = Self::mismatched_model(&table, self.model_mass_error)?;
         let flat: Vec<f64> = self.waypoints.iter().flatten().copied().collect();
         let trajectory = JointTrajectory::from_samples(&self.times, &flat, 6)?;
-
-        let w = self.bandwidth;
-        let (kp, kd, ki) = (3.0 * w * w, 3.0 * w, w.powi(3));
-        let limits: Vec<f64> = model.joints().iter().map(|j| j.limits.effort).collect();
-        let mut ctc = ComputedTorque::new(model.clone(), vec![kp; 6], vec![kd; 6], limits.clone())?
-            .with_integral_gain(vec![ki; 6])?;
-        ctc.data_mut().set_payload(Some(self.believed_payload))?;
-        let mut data = model.dynamics_data();
-        data.set_payload(Some(self.believed_payload))?;
-        let start = &self.waypoints.first().copied().unwrap_or([0.0; 6]);
-        let m = model.mass_matrix(start, &mut data)?;
-        let diag: Vec<f64> = (0..6).map(|i| m[(i, i)]).collect();
-        let scaled = |g: f64| diag.iter().map(|d| d * g).collect::<Vec<f64>>();
-        let mut pid = Pid::new(scaled(kp), scaled(ki), scaled(kd), limits)?;
+        let start = self.waypoints.first().copied().unwrap_or([0.0; 6]);
+        let (mut ctc, mut pid) = self.controllers(&model, &start)?;
 
         let options = SimulationOptions {
             noise: Some(SensorNoise {
