@@ -1,6 +1,8 @@
 //! MCAP logging in Foxglove's JSON message encoding, so that Foxglove opens the file directly:
-//! link poses as `foxglove.FrameTransform`, scenes as `foxglove.SceneUpdate`, joint states as
-//! `rotcal.JointState` (name, position, velocity, effort arrays).
+//! link poses as `foxglove.FrameTransform`, scenes and paths as `foxglove.SceneUpdate`, point
+//! clouds as `foxglove.PointCloud` (x, y, z as float32, the bytes base64-encoded as JSON
+//! encoding requires), joint states as `rotcal.JointState` (name, position, velocity, effort
+//! arrays).
 //!
 //! Quaternions are written `(x, y, z, w)`; times are seconds from the start of the log.
 
@@ -18,6 +20,12 @@ const FRAME_TRANSFORM_SCHEMA: &str = r#"{"title":"foxglove.FrameTransform","type
 /// JSON Schema of `foxglove.SceneUpdate` (the parts rotcal writes: cubes, spheres, cylinders,
 /// line strips).
 const SCENE_UPDATE_SCHEMA: &str = r#"{"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object","properties":{"timestamp":{"type":"object"},"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":{"type":"object"},"frame_locked":{"type":"boolean"},"metadata":{"type":"array"},"arrows":{"type":"array"},"cubes":{"type":"array"},"spheres":{"type":"array"},"cylinders":{"type":"array"},"lines":{"type":"array"},"triangles":{"type":"array"},"texts":{"type":"array"},"models":{"type":"array"}}}}}}"#;
+
+/// JSON Schema of `foxglove.PointCloud`.
+const POINT_CLOUD_SCHEMA: &str = r#"{"title":"foxglove.PointCloud","type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}},"frame_id":{"type":"string"},"pose":{"type":"object","properties":{"position":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},"orientation":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}}}},"point_stride":{"type":"integer","minimum":0},"fields":{"type":"array","items":{"type":"object","properties":{"name":{"type":"string"},"offset":{"type":"integer","minimum":0},"type":{"type":"integer"}}}},"data":{"type":"string","contentEncoding":"base64"}}}"#;
+
+/// `foxglove.NumericType` FLOAT32.
+const FLOAT32: u32 = 7;
 
 /// JSON Schema of rotcal's joint state message.
 const JOINT_STATE_SCHEMA: &str = r#"{"title":"rotcal.JointState","type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"name":{"type":"array","items":{"type":"string"}},"position":{"type":"array","items":{"type":"number"}},"velocity":{"type":"array","items":{"type":"number"}},"effort":{"type":"array","items":{"type":"number"}}}}"#;
@@ -174,6 +182,43 @@ impl McapLog {
         )
     }
 
+    /// A `foxglove.PointCloud` of `points` (in frame `frame_id`) on `topic`: fields x, y, z as
+    /// float32, 12-byte stride.
+    pub fn point_cloud(
+        &mut self,
+        topic: &str,
+        t: f64,
+        frame_id: &str,
+        points: &[nalgebra::Point3<f64>],
+    ) -> Result<(), String> {
+        use base64::Engine as _;
+        let mut data = Vec::with_capacity(12 * points.len());
+        for p in points {
+            for c in [p.x, p.y, p.z] {
+                data.extend_from_slice(&(c as f32).to_le_bytes());
+            }
+        }
+        let message = json!({
+            "timestamp": timestamp(t),
+            "frame_id": frame_id,
+            "pose": pose_json(&Isometry3::identity()),
+            "point_stride": 12,
+            "fields": [
+                {"name": "x", "offset": 0, "type": FLOAT32},
+                {"name": "y", "offset": 4, "type": FLOAT32},
+                {"name": "z", "offset": 8, "type": FLOAT32},
+            ],
+            "data": base64::engine::general_purpose::STANDARD.encode(&data),
+        });
+        self.write(
+            topic,
+            "foxglove.PointCloud",
+            POINT_CLOUD_SCHEMA,
+            t,
+            &message,
+        )
+    }
+
     /// Writes the summary and closes the file.
     pub fn finish(mut self) -> Result<(), String> {
         self.writer.finish().map_err(|e| e.to_string())?;
@@ -181,12 +226,54 @@ impl McapLog {
     }
 }
 
+/// A colour as Foxglove's `{r, g, b, a}` (0..1).
+pub fn colour(r: f64, g: f64, b: f64, a: f64) -> Value {
+    json!({"r": r, "g": g, "b": b, "a": a})
+}
+
+/// A scene entity (frame `frame_id`, never expiring) holding the given primitives, e.g.
+/// `[("lines", vec![...]), ("cubes", vec![...])]`.
+pub fn entity(t: f64, frame_id: &str, id: &str, primitives: Vec<(&str, Vec<Value>)>) -> Value {
+    let mut e = json!({
+        "timestamp": timestamp(t),
+        "frame_id": frame_id,
+        "id": id,
+        "lifetime": {"sec": 0, "nsec": 0},
+        "frame_locked": true,
+        "metadata": [],
+        "arrows": [], "cubes": [], "spheres": [], "cylinders": [],
+        "lines": [], "triangles": [], "texts": [], "models": [],
+    });
+    for (kind, list) in primitives {
+        e[kind] = Value::Array(list);
+    }
+    e
+}
+
+/// A `foxglove.LinePrimitive` line strip through `points` (in the entity's frame).
+pub fn line_strip(points: &[nalgebra::Point3<f64>], thickness: f64, color: Value) -> Value {
+    let pts: Vec<Value> = points
+        .iter()
+        .map(|p| json!({"x": p.x, "y": p.y, "z": p.z}))
+        .collect();
+    json!({
+        "type": 0,
+        "pose": pose_json(&Isometry3::identity()),
+        "thickness": thickness,
+        "scale_invariant": false,
+        "points": pts,
+        "color": color,
+        "colors": [],
+        "indices": [],
+    })
+}
+
 /// Foxglove scene entities for a robot's collision geometry: one frame-locked entity per link
 /// (frame id = link name, so `/tf` moves it), boxes as cubes, spheres, cylinders, and capsules
 /// as a cylinder with two end spheres. Meshes are left out.
 pub fn robot_entities(robot: &rotcal_core::Robot, t: f64) -> Vec<Value> {
     use rotcal_core::model::Shape;
-    let colour = json!({"r": 0.9, "g": 0.55, "b": 0.1, "a": 0.8});
+    let colour = colour(0.9, 0.55, 0.1, 0.8);
     let mut out = Vec::new();
     for frame in robot.frames() {
         let (mut cubes, mut spheres, mut cylinders) = (Vec::new(), Vec::new(), Vec::new());
@@ -214,16 +301,16 @@ pub fn robot_entities(robot: &rotcal_core::Robot, t: f64) -> Vec<Value> {
         if cubes.is_empty() && spheres.is_empty() && cylinders.is_empty() {
             continue;
         }
-        out.push(json!({
-            "timestamp": timestamp(t),
-            "frame_id": frame.name,
-            "id": format!("{}/{}", robot.name(), frame.name),
-            "lifetime": {"sec": 0, "nsec": 0},
-            "frame_locked": true,
-            "metadata": [],
-            "arrows": [], "cubes": cubes, "spheres": spheres, "cylinders": cylinders,
-            "lines": [], "triangles": [], "texts": [], "models": [],
-        }));
+        out.push(entity(
+            t,
+            &frame.name,
+            &format!("{}/{}", robot.name(), frame.name),
+            vec![
+                ("cubes", cubes),
+                ("spheres", spheres),
+                ("cylinders", cylinders),
+            ],
+        ));
     }
     out
 }

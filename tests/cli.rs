@@ -31,7 +31,26 @@ fn reproduce_quick_writes_report_and_protects_it() {
         serde_json::from_str(&std::fs::read_to_string(out.join("alignment.json")).unwrap())
             .unwrap();
     assert!(alignment["table9"]["mean_distance_mm"].as_f64().unwrap() < 0.2);
-    assert!(out.join("figure13_alignment.svg").is_file());
+    for figure in [
+        "figure7_planners_2d.svg",
+        "figure8_planners_3d.svg",
+        "figure9_joint1_angle.svg",
+        "figure10_joint1_error.svg",
+        "figure11_joint_errors_ctc.svg",
+        "figure11_joint_errors_pid.svg",
+        "figure12_joint_velocities.svg",
+        "figure13_alignment.svg",
+        "figure_registration.svg",
+    ] {
+        let svg =
+            std::fs::read_to_string(out.join(figure)).unwrap_or_else(|e| panic!("{figure}: {e}"));
+        assert!(svg.starts_with("<svg") && svg.len() > 5_000, "{figure}");
+        assert!(report.contains(figure), "report.md must name {figure}");
+    }
+    for t in 2..=9 {
+        assert!(report.contains(&format!("Table {t}")), "Table {t}");
+    }
+    check_mcap(&out);
     let table5 = std::fs::read_to_string(out.join("table5.csv")).unwrap();
     assert!(table5.lines().count() >= 5, "{table5}");
     let nine: serde_json::Value =
@@ -58,6 +77,108 @@ fn reproduce_quick_writes_report_and_protects_it() {
         .status()
         .unwrap();
     assert!(forced.success());
+}
+
+/// Reads `rotcal.mcap` back and checks the message count of every topic against what the
+/// report's JSON says was logged, the schemas, and the point clouds' payloads.
+fn check_mcap(out: &std::path::Path) {
+    use base64::Engine as _;
+    use std::collections::BTreeMap;
+    let bytes = std::fs::read(out.join("rotcal.mcap")).unwrap();
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let mut schemas: BTreeMap<String, String> = BTreeMap::new();
+    let mut clouds: BTreeMap<String, Vec<[f32; 3]>> = BTreeMap::new();
+    let mut tcp_line_points = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let topic = m.channel.topic.clone();
+        assert_eq!(m.channel.message_encoding, "json");
+        let schema = m.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "jsonschema");
+        schemas.insert(topic.clone(), schema.name.clone());
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        if schema.name == "foxglove.PointCloud" {
+            assert_eq!(v["point_stride"], 12);
+            let data = base64::engine::general_purpose::STANDARD
+                .decode(v["data"].as_str().unwrap())
+                .unwrap();
+            let pts = data
+                .chunks_exact(12)
+                .map(|c| {
+                    std::array::from_fn(|i| {
+                        f32::from_le_bytes(c[4 * i..4 * i + 4].try_into().unwrap())
+                    })
+                })
+                .collect();
+            clouds.insert(topic.clone(), pts);
+        }
+        if topic == "/arm_path/scene" {
+            for e in v["entities"].as_array().unwrap() {
+                for l in e["lines"].as_array().unwrap() {
+                    tcp_line_points += l["points"].as_array().unwrap().len();
+                }
+            }
+        }
+        *counts.entry(topic).or_default() += 1;
+    }
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(name)).unwrap()).unwrap()
+    };
+    let arm = read("arm_path.json");
+    let planned = arm["logged_states"].as_u64().unwrap() as usize;
+    let registration = read("registration.json");
+    let frames = rotcal::core::robots::rotcal6().frames().len();
+    // Table 7 run: 4.5 s at 1 kHz, joint states every 10 ms, link poses every 20 ms; the
+    // planned move: joint states every state, link poses every other one; one camera pose.
+    let samples: usize = 4501;
+    let joint_states = samples.div_ceil(10);
+    let tf = (samples.div_ceil(20) + planned.div_ceil(2)) * frames + 1;
+    let expected: BTreeMap<String, usize> = [
+        ("/tf", tf),
+        ("/scene", 1),
+        ("/arm_path/scene", 1),
+        ("/pointcloud/scene", 1),
+        ("/pointcloud/template", 1),
+        ("/joint_states/desired", joint_states),
+        ("/joint_states/ctc", joint_states),
+        ("/joint_states/pid", joint_states),
+        ("/joint_states/planned", planned),
+    ]
+    .into_iter()
+    .map(|(t, n)| (t.to_string(), n))
+    .collect();
+    assert_eq!(counts, expected);
+    for (topic, schema) in [
+        ("/tf", "foxglove.FrameTransform"),
+        ("/scene", "foxglove.SceneUpdate"),
+        ("/arm_path/scene", "foxglove.SceneUpdate"),
+        ("/pointcloud/scene", "foxglove.PointCloud"),
+        ("/joint_states/ctc", "rotcal.JointState"),
+    ] {
+        assert_eq!(schemas[topic], schema);
+    }
+    assert_eq!(tcp_line_points, planned);
+    let scene = &clouds["/pointcloud/scene"];
+    assert_eq!(
+        scene.len() as u64,
+        registration["scene_points"].as_u64().unwrap()
+    );
+    // The registered template lies on the measured surface: every tenth template point has a
+    // scene point within 2 mm.
+    let template = &clouds["/pointcloud/template"];
+    assert!(template.len() >= 1000);
+    let near = template
+        .iter()
+        .step_by(10)
+        .filter(|t| {
+            scene
+                .iter()
+                .any(|p| (0..3).map(|i| (p[i] - t[i]).powi(2)).sum::<f32>() < 2e-3f32.powi(2))
+        })
+        .count();
+    // A single view sees about half of the part.
+    let checked = template.len().div_ceil(10);
+    assert!(near * 10 > checked * 4, "{near} of {checked}");
 }
 
 #[test]

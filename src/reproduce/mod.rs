@@ -1,19 +1,25 @@
 //! `rotcal reproduce`: runs the paper's experiments in simulation on the built-in rotcal6 arm
 //! and writes a report directory (`report.md` plus machine-readable results).
 //!
-//! Each section is one module; sections not built yet are listed in the report as pending,
-//! with the issue that will add them.
+//! Each section is one module; a progress bar on stderr (hidden off a terminal and under
+//! `CI=true`) counts them.
 
 mod alignment;
+mod arm_path;
 mod calibration;
 mod figures;
 mod kinematics;
+mod planner_figures;
 pub mod planning;
 mod pointcloud;
+mod registration;
 mod tracking;
 
 use std::fmt::Write as _;
+use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::mcap_log::McapLog;
 
@@ -42,27 +48,39 @@ pub(crate) struct Section {
     pub json: serde_json::Value,
 }
 
-/// Paper tables not reproduced yet, with the issue that adds them.
-const PENDING: &[(&str, &str)] = &[(
-    "Figures 7, 8 and 13 and the point-cloud figures",
-    "issues 4 and 5",
-)];
-
 /// Runs every available experiment and writes the report; returns the report path.
 pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
     prepare_output(&options.out, options.force)?;
     let mut log = McapLog::create(&options.out.join("rotcal.mcap"))?;
-    fn context(name: &'static str) -> impl Fn(String) -> String {
+    fn context(name: &'static str) -> impl FnOnce(String) -> String {
         move |e| format!("{name} section: {e}")
     }
-    let sections = vec![
-        kinematics::run(options).map_err(context("kinematics"))?,
-        tracking::run(options, &mut log).map_err(context("Table 7"))?,
-        calibration::run(options).map_err(context("nine-point"))?,
-        pointcloud::run(options).map_err(context("Tables 2-4"))?,
-        planning::run(options).map_err(context("Tables 5 and 6"))?,
-        alignment::run(options).map_err(context("Tables 8 and 9"))?,
+    type Run<'a> = Box<dyn FnOnce(&mut McapLog) -> Result<Section, String> + 'a>;
+    let steps: Vec<(&'static str, Run)> = vec![
+        ("kinematics", Box::new(|_| kinematics::run(options))),
+        ("Table 7", Box::new(|log| tracking::run(options, log))),
+        ("nine-point", Box::new(|_| calibration::run(options))),
+        ("Tables 2-4", Box::new(|_| pointcloud::run(options))),
+        (
+            "registration figure",
+            Box::new(|log| registration::run(options, log)),
+        ),
+        ("Tables 5 and 6", Box::new(|_| planning::run(options))),
+        (
+            "Figures 7 and 8",
+            Box::new(|_| planner_figures::run(options)),
+        ),
+        ("arm path", Box::new(|log| arm_path::run(options, log))),
+        ("Tables 8 and 9", Box::new(|_| alignment::run(options))),
     ];
+    let bar = progress_bar(steps.len() as u64);
+    let mut sections = Vec::with_capacity(steps.len());
+    for (name, step) in steps {
+        bar.set_message(name);
+        sections.push(step(&mut log).map_err(context(name))?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
     log.finish()?;
     let mut report = String::new();
     let _ = writeln!(report, "# rotcal reproduction report\n");
@@ -82,17 +100,39 @@ pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
     }
     let _ = writeln!(
         report,
-        "## Log\n\n`rotcal.mcap` opens in Foxglove (File > Open local file): `/tf` carries the link poses \
-         (foxglove.FrameTransform), `/scene` the robot's collision shapes (foxglove.SceneUpdate, attached to \
-         the link frames), `/joint_states/*` the desired, CTC and PID joint states (rotcal.JointState, JSON).\n"
+        "## Log\n\n`rotcal.mcap` opens in Foxglove (File > Open local file; JSON messages with Foxglove's schema names):\n\n\
+         | topic | schema | what |\n|---|---|---|\n\
+         | `/tf` | foxglove.FrameTransform | link poses: the CTC run of Table 7 (0–4.5 s), then the planned move between workstations (from {start} s); the depth camera |\n\
+         | `/scene` | foxglove.SceneUpdate | the robot's collision shapes, attached to the link frames |\n\
+         | `/arm_path/scene` | foxglove.SceneUpdate | the three-workstation cell and the planned TCP path (line strip) |\n\
+         | `/pointcloud/scene` | foxglove.PointCloud | the depth scene of the registration figure, frame `depth_camera` |\n\
+         | `/pointcloud/template` | foxglove.PointCloud | the template at the estimated pose, frame `depth_camera` |\n\
+         | `/joint_states/desired`, `/joint_states/ctc`, `/joint_states/pid` | rotcal.JointState | Table 7 run, 100 Hz |\n\
+         | `/joint_states/planned` | rotcal.JointState | the planned move, 50 Hz |\n",
+        start = arm_path::START_TIME
     );
-    let _ = writeln!(report, "## Not reproduced yet\n");
-    for (what, issue) in PENDING {
-        let _ = writeln!(report, "- {what}: {issue}");
-    }
     let path = options.out.join("report.md");
     std::fs::write(&path, report).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
+}
+
+/// A progress bar on stderr, hidden when stderr is not a terminal or `CI` is set to `true`
+/// (so that test and CI logs stay clean).
+fn progress_bar(len: u64) -> ProgressBar {
+    let ci = std::env::var("CI").is_ok_and(|v| v.eq_ignore_ascii_case("true"));
+    let target = if ci || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let bar = ProgressBar::with_draw_target(Some(len), target);
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}")
+    {
+        bar.set_style(style);
+    }
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
 }
 
 /// Creates the output directory; an existing non-empty one needs `force`.

@@ -31,7 +31,7 @@ use super::tree::Tree;
 use super::virtual_goal::virtual_goal;
 use super::{
     check_positive, check_probability, run, Checker, Limits, PlanResult, Planner, Problem,
-    SearchOutcome,
+    SearchOutcome, SearchTree,
 };
 use crate::error::{PlanError, Result};
 use crate::postprocess::PostProcess;
@@ -281,10 +281,9 @@ impl<const N: usize> Planner<N> for ImprovedRrt {
                     }
                     a = 1 - a;
                 }
-                let tree_nodes = trees[0].tree.len() + trees[1].tree.len();
                 SearchOutcome {
                     path,
-                    tree_nodes,
+                    tree: SearchTree::from_trees(trees.map(|t| t.tree)),
                     iterations,
                 }
             },

@@ -74,12 +74,49 @@ pub struct PlanResult<const N: usize> {
     pub raw_path_states: usize,
     /// Nodes in the tree(s), roots included.
     pub tree_nodes: usize,
+    /// The tree(s) the search grew (for plots and logs).
+    pub tree: SearchTree<N>,
     /// Iterations performed.
     pub iterations: usize,
     /// Collision queries made (see the module docs).
     pub collision_checks: u64,
     /// Wall-clock time of the whole call, post-processing included.
     pub time: Duration,
+}
+
+/// The search tree(s) of a [`PlanResult`]: every node's state and its parent (`None` for a
+/// root; the bidirectional planners have two roots, start and goal).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SearchTree<const N: usize> {
+    /// Node states.
+    pub states: Vec<[f64; N]>,
+    /// Parent index of each node.
+    pub parents: Vec<Option<usize>>,
+}
+
+impl<const N: usize> SearchTree<N> {
+    /// The edges (parent state, child state).
+    pub fn edges(&self) -> impl Iterator<Item = (&[f64; N], &[f64; N])> + '_ {
+        self.parents
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| p.map(|p| (&self.states[p], &self.states[i])))
+    }
+
+    /// Moves the nodes of `trees` into one forest.
+    pub(crate) fn from_trees(trees: impl IntoIterator<Item = tree::Tree<N>>) -> Self {
+        let mut out = Self::default();
+        for t in trees {
+            let offset = out.states.len();
+            out.parents.extend(
+                t.parent
+                    .iter()
+                    .map(|&p| (p != tree::ROOT).then_some(p + offset)),
+            );
+            out.states.extend(t.states);
+        }
+        out
+    }
 }
 
 /// A sampling-based planner.
@@ -133,7 +170,7 @@ impl<'a, const N: usize, S: ConfigurationSpace<N>> Checker<'a, N, S> {
 /// What a planner's tree search hands back to [`run`].
 pub(crate) struct SearchOutcome<const N: usize> {
     pub path: Option<Vec<[f64; N]>>,
-    pub tree_nodes: usize,
+    pub tree: SearchTree<N>,
     pub iterations: usize,
 }
 
@@ -219,7 +256,8 @@ pub(crate) fn run<const N: usize, S: ConfigurationSpace<N>>(
         cost,
         raw_cost,
         raw_path_states: raw_states,
-        tree_nodes: outcome.tree_nodes,
+        tree_nodes: outcome.tree.states.len(),
+        tree: outcome.tree,
         iterations: outcome.iterations,
         collision_checks: checker.checks(),
         time: start_time.elapsed(),

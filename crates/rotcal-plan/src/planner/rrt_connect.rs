@@ -4,7 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::tree::Tree;
-use super::{check_positive, run, Checker, Limits, PlanResult, Planner, Problem, SearchOutcome};
+use super::{
+    check_positive, run, Checker, Limits, PlanResult, Planner, Problem, SearchOutcome, SearchTree,
+};
 use crate::error::Result;
 use crate::postprocess::PostProcess;
 use crate::space::{steer, ConfigurationSpace};
@@ -119,7 +121,7 @@ impl<const N: usize> Planner<N> for RrtConnect {
                 }
                 SearchOutcome {
                     path,
-                    tree_nodes: trees[0].len() + trees[1].len(),
+                    tree: SearchTree::from_trees(trees),
                     iterations,
                 }
             },

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::tree::Tree;
 use super::{
     check_positive, check_probability, run, Limits, PlanResult, Planner, Problem, SearchOutcome,
+    SearchTree,
 };
 use crate::error::Result;
 use crate::postprocess::PostProcess;
@@ -174,7 +175,7 @@ impl<const N: usize> Planner<N> for RrtStar {
                 });
                 SearchOutcome {
                     path,
-                    tree_nodes: tree.len(),
+                    tree: SearchTree::from_trees([tree]),
                     iterations,
                 }
             },
