@@ -43,7 +43,7 @@ pub use error::{PlanError, Result};
 pub use map::{Map2, Map3};
 pub use planner::{
     ImprovedRrt, ImprovedRrtSettings, Limits, PlanResult, Planner, Problem, Rrt, RrtConnect,
-    RrtConnectSettings, RrtSettings, RrtStar, RrtStarSettings,
+    RrtConnectSettings, RrtSettings, RrtStar, RrtStarSettings, SearchTree,
 };
 pub use postprocess::{PostProcess, Pruning, Smoothing};
 pub use space::{Bounds, ConfigurationSpace};

@@ -65,6 +65,21 @@ fn check_all<const N: usize, S: ConfigurationSpace<N>>(
                 "{name}: cost below the straight-line bound"
             );
             assert!(r.iterations <= iters && r.tree_nodes >= 2 && r.collision_checks > 0);
+            // The tree: one root per tree (two for the bidirectional planners), every edge a
+            // valid motion, start (and goal) among the roots.
+            let t = &r.tree;
+            assert_eq!(t.states.len(), r.tree_nodes);
+            assert_eq!(t.parents.len(), r.tree_nodes);
+            let roots: Vec<&[f64; N]> = (0..t.states.len())
+                .filter(|&i| t.parents[i].is_none())
+                .map(|i| &t.states[i])
+                .collect();
+            let two = matches!(name, "RRT-Connect" | "Improved");
+            assert_eq!(roots.len(), if two { 2 } else { 1 }, "{name}");
+            assert_eq!(roots[0], &problem.start);
+            assert!(t.parents.iter().flatten().all(|&p| p < t.states.len()));
+            assert_eq!(t.edges().count(), r.tree_nodes - roots.len());
+            assert!(t.edges().all(|(a, b)| space.motion_valid(a, b)), "{name}");
             println!(
                 "{name} seed {seed}: cost {:.1} raw {:.1} nodes {} iters {} checks {} time {:?}",
                 r.cost, r.raw_cost, r.tree_nodes, r.iterations, r.collision_checks, r.time
