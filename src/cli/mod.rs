@@ -28,7 +28,9 @@ enum Command {
     Plan(planning::PlanArgs),
     /// The planner benchmark (Tables 5 and 6 by default), with ablations.
     Bench(planning::BenchArgs),
-    /// Closed-loop tracking, computed torque and/or PID, on a mismatched model with noise.
+    /// Closed-loop tracking, computed torque and/or PID, on a mismatched model with noise;
+    /// writes ctc.csv / pid.csv (t, then per joint qref, q, qd = velocity, tau, error) and
+    /// summary.json (Table 7 style) into --out.
     Simulate(simulate::SimulateArgs),
     /// Calibrate from measurements in a CSV file.
     Calibrate {

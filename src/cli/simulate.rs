@@ -41,8 +41,9 @@ pub struct SimulateArgs {
     /// Search roots for `package://` mesh paths of a URDF.
     #[arg(long = "package-dir")]
     package_dirs: Vec<PathBuf>,
-    /// Waypoint CSV (header `t,<joint columns>`; see `rotcal simulate --help`). Default: the
-    /// five rotcal6 waypoints of the paper experiment, one second apart.
+    /// Waypoint CSV: a header `t,<one column per joint>`, then per line the time (s, strictly
+    /// increasing) and the joint positions (rad or m, within the limits); `#` lines are
+    /// comments. Default: the five rotcal6 waypoints of the paper experiment, 1 s apart.
     #[arg(long)]
     trajectory: Option<PathBuf>,
     /// Stretch the waypoint times so that the last one is this long after the first (s).
