@@ -344,8 +344,11 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
             "--believed-payload",
         )?
     };
+    // The experiment's settings with the chosen trajectory's times; its rotcal6 waypoints are
+    // not used (the trajectory is built below from `positions`).
     let experiment = TrackingExperiment {
         times: times.clone(),
+        waypoints: Vec::new(),
         true_payload,
         believed_payload,
         model_mass_error: mass_error,
@@ -354,7 +357,6 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
         noise_v: args.noise_v,
         settle_time: args.settle,
         seed: args.seed,
-        ..defaults
     };
     let controller_model = mismatched(&model, &plant, mass_error)?;
     let n = plant.dof();
