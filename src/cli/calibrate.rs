@@ -21,7 +21,7 @@ use rotcal_calib::tcp::{pivot_calibration, PivotOptions, PivotWarning};
 use serde_json::{json, Value};
 
 use super::csv_input::{self, NumericCsv};
-use super::output::write_new;
+use super::output::{check_writable, write_new};
 
 /// Header of a pose: translation (m) and unit quaternion (x, y, z, w).
 const POSE_COLUMNS: [&str; 7] = ["x", "y", "z", "qx", "qy", "qz", "qw"];
@@ -146,6 +146,14 @@ fn spelling(v: &impl ValueEnum) -> String {
 
 /// Runs a `rotcal calibrate` subcommand.
 pub fn run(command: CalibrateCommand) -> Result<(), String> {
+    let common = match &command {
+        CalibrateCommand::NinePoint(a) => &a.common,
+        CalibrateCommand::Tcp(a) => a,
+        CalibrateCommand::HandEye(a) => &a.common,
+    };
+    if let Some(out) = &common.out {
+        check_writable(out, common.force)?;
+    }
     let (common, (text, json)) = match command {
         CalibrateCommand::NinePoint(a) => {
             let r = nine_point(&a)?;
