@@ -12,7 +12,7 @@ use rotcal_calib::nine_point::{fit_map, fit_robust, MapFit, MapModel, Robust};
 use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions, PivotWarning};
 use rotcal_calib::CalibError;
 
-use crate::convert::{pose, pose_to_py, shape_text, FloatArray};
+use crate::convert::{pose, pose_to_py, rows_to_py, shape_text, FloatArray};
 use crate::RotcalError;
 
 /// Adds the calibration bindings to the native module.
@@ -25,7 +25,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Turns a `rotcal_calib::CalibError` into a `RotcalError` with the Rust message.
-fn calib_err(e: CalibError) -> PyErr {
+pub(crate) fn calib_err(e: CalibError) -> PyErr {
     RotcalError::new_err(e.to_string())
 }
 
@@ -66,17 +66,10 @@ fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
         .collect()
 }
 
-fn rows_to_py<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> Bound<'py, PyArray2<f64>> {
-    let n = data.len() / cols;
-    Array2::from_shape_vec((n, cols), data)
-        .expect("whole rows")
-        .into_pyarray(py)
-}
-
 /// A pinhole camera with Brown–Conrady distortion (OpenCV's k1, k2, p1, p2, k3).
 #[pyclass(name = "Camera", module = "rotcal", frozen)]
 pub struct PyCamera {
-    inner: Camera,
+    pub(crate) inner: Camera,
 }
 
 #[pymethods]

@@ -11,6 +11,7 @@ use std::borrow::Cow;
 use nalgebra::{Isometry3, Matrix3, Matrix6xX, Translation3, UnitQuaternion};
 use numpy::ndarray::{Array2, Array3};
 use numpy::prelude::*;
+use numpy::IntoPyArray;
 use numpy::{PyArray2, PyArray3, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
 use pyo3::prelude::*;
 use rotcal_core::math::rotation_from_matrix;
@@ -157,5 +158,71 @@ pub fn matrix6x_to_py<'py>(py: Python<'py>, m: &Matrix6xX<f64>) -> Bound<'py, Py
     PyArray2::from_owned_array(
         py,
         Array2::from_shape_fn((6, m.ncols()), |(r, c)| m[(r, c)]),
+    )
+}
+
+/// Row-major values as a new `(len / cols, cols)` float64 array.
+pub fn rows_to_py(py: Python<'_>, values: Vec<f64>, cols: usize) -> Bound<'_, PyArray2<f64>> {
+    Array2::from_shape_vec((values.len() / cols.max(1), cols), values)
+        .expect("whole rows")
+        .into_pyarray(py)
+}
+
+/// One value per joint: a scalar (the same for every joint) or an `(n,)` array.
+pub fn per_joint(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
+    let a = FloatArray::extract(obj, what)?;
+    match *a.shape() {
+        [] => Ok(vec![a.values()[0]; n]),
+        [m] if m == n => Ok(a.values().into_owned()),
+        _ => Err(RotcalError::new_err(format!(
+            "{what}: expected a scalar or shape ({n},), got {}",
+            shape_text(a.shape())
+        ))),
+    }
+}
+
+/// An `(N, 3)` array as points.
+pub fn points3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<nalgebra::Point3<f64>>> {
+    let a = FloatArray::rows(obj, what, 3)?;
+    let v = a.values();
+    Ok(v.chunks_exact(3)
+        .map(|r| nalgebra::Point3::new(r[0], r[1], r[2]))
+        .collect())
+}
+
+/// A `(3,)` array as a vector.
+pub fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::Vector3<f64>> {
+    let a = FloatArray::vector(obj, what)?;
+    let v = a.values();
+    if v.len() != 3 {
+        return Err(RotcalError::new_err(format!(
+            "{what}: expected 3 values, got {}",
+            v.len()
+        )));
+    }
+    Ok(nalgebra::Vector3::new(v[0], v[1], v[2]))
+}
+
+/// Points as a new `(N, 3)` float64 array.
+pub fn points_to_py<'a, 'py>(
+    py: Python<'py>,
+    points: impl IntoIterator<Item = &'a nalgebra::Point3<f64>>,
+) -> Bound<'py, PyArray2<f64>> {
+    rows_to_py(
+        py,
+        points.into_iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+        3,
+    )
+}
+
+/// Vectors as a new `(N, 3)` float64 array.
+pub fn vectors_to_py<'a, 'py>(
+    py: Python<'py>,
+    vectors: impl IntoIterator<Item = &'a nalgebra::Vector3<f64>>,
+) -> Bound<'py, PyArray2<f64>> {
+    rows_to_py(
+        py,
+        vectors.into_iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+        3,
     )
 }

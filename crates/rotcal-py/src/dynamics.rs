@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rotcal_core::{DynamicsData, Inertia};
 
-use crate::convert::{shape_text, FloatArray};
+use crate::convert::{shape_text, vector3, FloatArray};
 use crate::robot::PyRobot;
 use crate::{core_err, RotcalError};
 
@@ -25,19 +25,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nonlinear_effects, m)?)?;
     m.add_function(wrap_pyfunction!(coriolis_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(forward_dynamics, m)?)
-}
-
-/// A fixed-size vector argument.
-fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
-    let a = FloatArray::vector(obj, what)?;
-    let v = a.values();
-    if v.len() != 3 {
-        return Err(RotcalError::new_err(format!(
-            "{what}: expected 3 values, got {}",
-            v.len()
-        )));
-    }
-    Ok(Vector3::new(v[0], v[1], v[2]))
 }
 
 /// A payload from a dict `{"mass": m, "com": (3,), "inertia": (3, 3)}` (centre of mass and

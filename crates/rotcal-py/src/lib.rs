@@ -5,20 +5,28 @@
 //!
 //! | module | what it binds |
 //! |---|---|
+//! | [`alignment`] | the simulated multi-station shaft-to-hole cell (§4.3): one alignment, repeated-run statistics |
 //! | [`calib`] | camera model, nine-point, pivot (TCP) and hand–eye calibration |
-//! | [`convert`] | numpy <-> nalgebra conversions: poses `(4, 4)`, joint vectors `(n,)`, batches `(N, n)` |
+//! | [`control`] | PID and computed-torque controllers, joint trajectories, closed-loop simulation, Table-7 summaries |
+//! | [`convert`] | numpy <-> nalgebra conversions: poses `(4, 4)`, joint vectors `(n,)`, batches `(N, n)`, points `(N, 3)` |
 //! | [`dynamics`] | inverse dynamics, mass matrix, gravity, Coriolis, forward dynamics (Cholesky or ABA) |
+//! | [`identification`] | kinematic parameter identification of modified-D-H arms, identifiability report |
 //! | [`plan`] | scenario files, point maps, the RRT family and the improved RRT, the Table 5/6 benchmark, the arm collision world, time-optimal time parameterization |
+//! | [`pointcloud`] | point-cloud filters, normals, RANSAC plane, meshes, templates, pose estimation, synthetic depth scenes |
 //! | [`robot`] | `rotcal_core::Robot`: model loading, forward kinematics, Jacobians, closed-form and numeric IK, Cartesian paths; the built-in robots |
 //!
 //! Every `rotcal_core::CoreError` and every rejected argument becomes a [`RotcalError`]
 //! (a `ValueError` subclass) carrying the Rust message.
 #![warn(missing_docs)]
 
+pub mod alignment;
 pub mod calib;
+pub mod control;
 pub mod convert;
 pub mod dynamics;
+pub mod identification;
 pub mod plan;
+pub mod pointcloud;
 pub mod robot;
 
 use pyo3::create_exception;
@@ -50,5 +58,9 @@ fn _rotcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     robot::register(m)?;
     dynamics::register(m)?;
     calib::register(m)?;
-    plan::register(m)
+    plan::register(m)?;
+    control::register(m)?;
+    identification::register(m)?;
+    pointcloud::register(m)?;
+    alignment::register(m)
 }

@@ -13,8 +13,7 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rotcal_plan::bench_runner::{run_benchmark as bench, BenchOptions, BenchReport};
@@ -34,7 +33,7 @@ use rotcal_plan::{
     RrtSettings, RrtStar, RrtStarSettings, Smoothing,
 };
 
-use crate::convert::{pose, shape_text, FloatArray};
+use crate::convert::{per_joint, pose, rows_to_py, shape_text, vector3, FloatArray};
 use crate::robot::PyRobot;
 use crate::RotcalError;
 
@@ -114,26 +113,6 @@ fn state_rows<const N: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Ve
         .enumerate()
         .map(|(k, r)| state(r, &format!("{what} row {k}")))
         .collect()
-}
-
-/// Row-major values as a new `(len / cols, cols)` array.
-fn rows_to_py(py: Python<'_>, values: Vec<f64>, cols: usize) -> Bound<'_, PyArray2<f64>> {
-    Array2::from_shape_vec((values.len() / cols.max(1), cols), values)
-        .expect("whole rows")
-        .into_pyarray(py)
-}
-
-/// One value per joint: a scalar (the same for every joint) or an `(n,)` array.
-fn per_joint(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
-    let a = FloatArray::extract(obj, what)?;
-    match *a.shape() {
-        [] => Ok(vec![a.values()[0]; n]),
-        [m] if m == n => Ok(a.values().into_owned()),
-        _ => Err(RotcalError::new_err(format!(
-            "{what}: expected a scalar or shape ({n},), got {}",
-            shape_text(a.shape())
-        ))),
-    }
 }
 
 /// Iteration and wall-clock limits; `max_time = None` means no time limit.
@@ -901,18 +880,6 @@ fn run_benchmark(
 // ---------------------------------------------------------------------------------------------
 // Arm collision world
 
-/// A 3-vector from an argument.
-fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
-    let v = FloatArray::vector(obj, what)?.values().into_owned();
-    match v[..] {
-        [x, y, z] => Ok(Vector3::new(x, y, z)),
-        _ => Err(RotcalError::new_err(format!(
-            "{what}: expected 3 values, got {}",
-            v.len()
-        ))),
-    }
-}
-
 /// One world obstacle from a dict `{"shape": ..., <parameters>, "pose": (4, 4)}`.
 fn obstacle<'py>(i: usize, dict: &Bound<'py, PyDict>) -> PyResult<Obstacle> {
     let bad = |detail: String| RotcalError::new_err(format!("obstacle {i}: {detail}"));
@@ -1339,6 +1306,18 @@ pub struct PyTrajectory {
     velocity_limits: Vec<f64>,
     acceleration_limits: Vec<f64>,
     torque_limits: Option<Vec<f64>>,
+}
+
+impl PyTrajectory {
+    /// The clamped cubic spline through the grid samples (for closed-loop simulation).
+    pub(crate) fn joint_trajectory(&self) -> PyResult<rotcal_core::simulation::JointTrajectory> {
+        rotcal_core::simulation::JointTrajectory::from_samples(
+            self.inner.times(),
+            self.inner.positions(),
+            self.inner.dof(),
+        )
+        .map_err(crate::core_err)
+    }
 }
 
 #[pymethods]

@@ -37,7 +37,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// a1 = 0.150, a2 = 0.450, a3 = 0.035, d4 = 0.420, d6 = 0.080 m.
 #[pyfunction]
 fn rotcal6() -> PyRobot {
-    PyRobot::new(rotcal_core::robots::rotcal6())
+    PyRobot::from_table(rotcal_core::robots::rotcal6_table())
+        .expect("the shipped rotcal6 description is valid")
 }
 
 /// An immutable robot model (a kinematic tree with a base pose, a tip frame and a tool).
@@ -51,19 +52,41 @@ pub struct PyRobot {
     analytic: OnceLock<rotcal_core::Result<SphericalWristIk>>,
     /// Dynamics work buffers reused across calls (settings are applied afresh each call).
     pub(crate) dynamics: Mutex<Option<rotcal_core::DynamicsData>>,
+    /// The D-H table the robot was compiled from, if any (kinematic identification needs it).
+    pub(crate) table: Option<DhTable>,
 }
 
 impl PyRobot {
-    fn new(inner: Robot) -> Self {
+    fn new(inner: Robot, table: Option<DhTable>) -> Self {
         Self {
             inner,
             analytic: OnceLock::new(),
             dynamics: Mutex::new(None),
+            table,
         }
     }
 
     fn wrap(inner: rotcal_core::Result<Robot>) -> PyResult<Self> {
-        inner.map(Self::new).map_err(core_err)
+        inner.map(|r| Self::new(r, None)).map_err(core_err)
+    }
+
+    /// A robot compiled from `table`, remembering the table.
+    pub(crate) fn from_table(table: DhTable) -> PyResult<Self> {
+        let robot = table.to_robot().map_err(core_err)?;
+        Ok(Self::new(robot, Some(table)))
+    }
+
+    /// A copy with the same D-H table (if any) changed by `edit`.
+    fn derived(
+        &self,
+        robot: rotcal_core::Result<Robot>,
+        edit: impl FnOnce(&mut DhTable),
+    ) -> PyResult<Self> {
+        let table = self.table.clone().map(|mut t| {
+            edit(&mut t);
+            t
+        });
+        Ok(Self::new(robot.map_err(core_err)?, table))
     }
 
     fn analytic(&self) -> PyResult<&SphericalWristIk> {
@@ -87,6 +110,14 @@ impl PyRobot {
             }
             None => Ok(self.inner.neutral()),
         }
+    }
+
+    fn per_joint<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&rotcal_core::Joint) -> f64,
+    ) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.joints().iter().map(f).collect())
     }
 
     fn frame(&self, name: &str) -> PyResult<usize> {
@@ -232,7 +263,7 @@ fn from_table(
         base_inertia: None,
         base_collision: Vec::new(),
     };
-    PyRobot::wrap(table.to_robot())
+    PyRobot::from_table(table)
 }
 
 #[pymethods]
@@ -289,7 +320,7 @@ impl PyRobot {
     /// Loads a D-H description from a TOML file (the format of `data/rotcal6.toml`).
     #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Self> {
-        Self::wrap(DhTable::from_toml_file(path).and_then(|t| t.to_robot()))
+        Self::from_table(DhTable::from_toml_file(path).map_err(core_err)?)
     }
 
     /// The robot's name.
@@ -338,6 +369,145 @@ impl PyRobot {
         PyArray1::from_vec(py, self.inner.position_limits().1)
     }
 
+    /// Velocity limits, shape (n,) (rad/s or m/s; inf where unknown).
+    #[getter]
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |j| j.limits.velocity)
+    }
+
+    /// Effort (torque or force) limits, shape (n,) (N·m or N; inf where unknown).
+    #[getter]
+    fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |j| j.limits.effort)
+    }
+
+    /// Viscous friction coefficients, shape (n,) (N·m·s/rad; 0 when absent).
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |j| j.damping)
+    }
+
+    /// Coulomb friction, shape (n,) (N·m; 0 when absent).
+    #[getter]
+    fn coulomb_friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |j| j.friction)
+    }
+
+    /// Joint types in joint-vector order: "revolute" or "prismatic".
+    #[getter]
+    fn joint_types(&self) -> Vec<&'static str> {
+        self.inner
+            .joints()
+            .iter()
+            .map(|j| match j.kind {
+                JointKind::Revolute => "revolute",
+                JointKind::Prismatic => "prismatic",
+            })
+            .collect()
+    }
+
+    /// Whether each joint is continuous (no position limits), shape (n,).
+    #[getter]
+    fn continuous<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        let c: Vec<bool> = self.inner.joints().iter().map(|j| j.continuous).collect();
+        PyArray1::from_vec(py, c)
+    }
+
+    /// Joint placements at q = 0 (pose of each joint frame in its parent joint's frame, or in
+    /// the root link's), shape (n, 4, 4) (Pinocchio's `model.jointPlacements`).
+    #[getter]
+    fn joint_placements<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        let flat: Vec<f64> = self
+            .inner
+            .joints()
+            .iter()
+            .flat_map(|j| {
+                let m = j.placement.to_homogeneous();
+                (0..16).map(move |k| m[(k / 4, k % 4)])
+            })
+            .collect();
+        homogeneous_to_py(py, flat)
+    }
+
+    /// Parent joint index of each joint (-1 when it hangs from the root link), shape (n,).
+    #[getter]
+    fn parents<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let p: Vec<i64> = self
+            .inner
+            .joints()
+            .iter()
+            .map(|j| j.parent.map_or(-1, |p| p as i64))
+            .collect();
+        PyArray1::from_vec(py, p)
+    }
+
+    /// Mass of what each joint moves rigidly (its child link and links fixed to it), shape
+    /// (n,) in kg.
+    #[getter]
+    fn link_masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |j| j.inertia.mass)
+    }
+
+    /// Total mass of the moving links plus the root link, kg.
+    #[getter]
+    fn mass(&self) -> f64 {
+        self.inner.root_inertia().mass
+            + self
+                .inner
+                .joints()
+                .iter()
+                .map(|j| j.inertia.mass)
+                .sum::<f64>()
+    }
+
+    /// Number of position coordinates (Pinocchio's `nq`; equals `dof`).
+    #[getter]
+    fn nq(&self) -> usize {
+        self.inner.dof()
+    }
+
+    /// Number of velocity coordinates (Pinocchio's `nv`; equals `dof`).
+    #[getter]
+    fn nv(&self) -> usize {
+        self.inner.dof()
+    }
+
+    /// The modified / standard D-H parameters `(a, alpha, d, theta_offset)` per row, shape
+    /// (n, 4), for robots built from a D-H table (`from_mdh`, `from_dh`, `from_toml`,
+    /// `rotcal6`); None for URDF models.
+    #[getter]
+    fn dh_parameters<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.table.as_ref().map(|t| {
+            let rows: Vec<f64> = t
+                .rows
+                .iter()
+                .flat_map(|r| [r.a, r.alpha, r.d, r.theta_offset])
+                .collect();
+            crate::convert::rows_to_py(py, rows, 4)
+        })
+    }
+
+    /// A copy with other position limits `lower`, `upper` (n,).
+    fn with_position_limits(
+        &self,
+        lower: &Bound<'_, PyAny>,
+        upper: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let lo = FloatArray::vector(lower, "lower limits")?
+            .values()
+            .into_owned();
+        let hi = FloatArray::vector(upper, "upper limits")?
+            .values()
+            .into_owned();
+        let robot = self.inner.with_position_limits(&lo, &hi);
+        self.derived(robot, |t| {
+            for (row, (l, u)) in t.rows.iter_mut().zip(lo.iter().zip(&hi)) {
+                row.limits.lower = *l;
+                row.limits.upper = *u;
+            }
+        })
+    }
+
     /// The tool transform (pose of the TCP in the tip frame), shape (4, 4).
     #[getter]
     fn tool<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
@@ -352,12 +522,14 @@ impl PyRobot {
 
     /// A copy with another tool transform (tip <- TCP, (4, 4)).
     fn with_tool(&self, tool: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Self::wrap(self.inner.with_tool(pose(tool, "tool")?))
+        let tool = pose(tool, "tool")?;
+        self.derived(self.inner.with_tool(tool), |t| t.tool = tool)
     }
 
     /// A copy with another base pose (world <- root link, (4, 4)).
     fn with_base(&self, base: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Self::wrap(self.inner.with_base(pose(base, "base")?))
+        let base = pose(base, "base")?;
+        self.derived(self.inner.with_base(base), |t| t.base = base)
     }
 
     /// A copy whose tip (the frame the tool is mounted on) is the frame called `name`.

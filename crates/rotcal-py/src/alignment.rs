@@ -1,0 +1,350 @@
+//! Bindings of `rotcal_calib::alignment`: the simulated multi-station shaft-to-hole cell of
+//! §4.3 (true and nominal arm, global and eye-in-hand cameras), one alignment (coarse global
+//! step + iterative local steps) and repeated-run statistics (Tables 8 and 9).
+//!
+//! Deviations are rows `(alpha, beta, gamma in °, x, y, z in mm, total angle °, total
+//! distance mm)` of the true TCP relative to the aligned pose, in the hole's frame.
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rotcal_calib::alignment::{
+    align as run_align, repeat_alignment, AlignmentCell, AlignmentOptions, AlignmentRun,
+    CellOptions, Deviation, DeviationStats,
+};
+
+use crate::calib::calib_err;
+use crate::convert::{pose_to_py, rows_to_py, FloatArray};
+use crate::RotcalError;
+
+/// Column names of a deviation row.
+const COLUMNS: [&str; 8] = [
+    "alpha_deg",
+    "beta_deg",
+    "gamma_deg",
+    "x_mm",
+    "y_mm",
+    "z_mm",
+    "angle_deg",
+    "distance_mm",
+];
+
+/// Adds the alignment bindings to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyAlignmentCell>()?;
+    m.add_class::<PyAlignmentRun>()?;
+    m.add_class::<PyAlignmentStats>()?;
+    m.add("DEVIATION_COLUMNS", COLUMNS.to_vec())
+}
+
+fn row(d: &Deviation) -> [f64; 8] {
+    [
+        d.alpha_deg,
+        d.beta_deg,
+        d.gamma_deg,
+        d.x_mm,
+        d.y_mm,
+        d.z_mm,
+        d.angle_deg,
+        d.distance_mm,
+    ]
+}
+
+fn options(
+    gain: f64,
+    translation_tolerance: f64,
+    rotation_tolerance: f64,
+    max_fine_steps: usize,
+) -> AlignmentOptions {
+    AlignmentOptions {
+        gain,
+        translation_tolerance,
+        rotation_tolerance,
+        max_fine_steps,
+    }
+}
+
+/// The simulated alignment cell of §4.3.
+#[pyclass(name = "AlignmentCell", module = "rotcal", frozen)]
+pub struct PyAlignmentCell {
+    inner: AlignmentCell,
+}
+
+#[pymethods]
+impl PyAlignmentCell {
+    /// The paper's cell: rotcal6 with a 150 mm shaft, holes 1-3 (10.01, 10.18, 10.95 mm;
+    /// vertical, tilted 42.7°, horizontal), the global camera 1.1-1.6 m away (5 mm lens) and
+    /// the local camera 60 mm beside the shaft (9 mm lens). The true arm carries seeded D-H
+    /// errors (`length_error` m, `angle_error` rad, one sigma), both cameras `pixel_noise` px,
+    /// and the calibrated extrinsics residual errors (m, rad); `seed` draws them all.
+    #[staticmethod]
+    #[pyo3(signature = (*, length_error=0.3e-3, angle_error=0.0005235987755982988, pixel_noise=0.2,
+                        hand_eye_translation_error=0.02e-3, hand_eye_rotation_error=0.00017453292519943296,
+                        global_translation_error=1e-3, global_rotation_error=0.0017453292519943296,
+                        shaft_diameter=9.95e-3, shaft_length=0.15, standoff=0.02, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn paper(
+        length_error: f64,
+        angle_error: f64,
+        pixel_noise: f64,
+        hand_eye_translation_error: f64,
+        hand_eye_rotation_error: f64,
+        global_translation_error: f64,
+        global_rotation_error: f64,
+        shaft_diameter: f64,
+        shaft_length: f64,
+        standoff: f64,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let options = CellOptions {
+            length_error,
+            angle_error,
+            pixel_noise,
+            hand_eye_translation_error,
+            hand_eye_rotation_error,
+            global_translation_error,
+            global_rotation_error,
+            shaft_diameter,
+            shaft_length,
+            standoff,
+            seed,
+        };
+        let inner = AlignmentCell::paper(&options).map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// The stations: a list of dicts with `hole` (world <- hole, (4, 4); z out of the hole)
+    /// and `diameter` (m).
+    #[getter]
+    fn stations<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .stations
+            .iter()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("hole", pose_to_py(py, &s.hole))?;
+                d.set_item("diameter", s.diameter)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// World <- global camera (true), (4, 4).
+    #[getter]
+    fn global_camera_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        pose_to_py(py, &self.inner.global_pose)
+    }
+
+    /// Flange <- local camera (true hand-eye transform), (4, 4).
+    #[getter]
+    fn hand_eye<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        pose_to_py(py, &self.inner.hand_eye)
+    }
+
+    /// A seeded random start configuration near the home pose (6,).
+    fn start_configuration<'py>(&self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.start_configuration(seed))
+    }
+
+    /// Aligns the shaft with hole `station` (0-based) from `start` (6,) (default: the
+    /// seeded start configuration of `seed`), with pixel-noise seed `seed`: coarse step with
+    /// the global camera, then fine steps with the local camera applying `gain` times the
+    /// measured correction until it is below the tolerances (m, rad) or `max_fine_steps`.
+    /// Runs without the GIL.
+    #[pyo3(signature = (station, start=None, seed=0, *, gain=0.8, translation_tolerance=0.03e-3,
+                        rotation_tolerance=0.0005235987755982988, max_fine_steps=8))]
+    #[allow(clippy::too_many_arguments)]
+    fn align(
+        &self,
+        py: Python<'_>,
+        station: usize,
+        start: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+        gain: f64,
+        translation_tolerance: f64,
+        rotation_tolerance: f64,
+        max_fine_steps: usize,
+    ) -> PyResult<PyAlignmentRun> {
+        let q: [f64; 6] = match start {
+            None => self.inner.start_configuration(seed),
+            Some(s) => {
+                let v = FloatArray::vector(s, "start configuration")?
+                    .values()
+                    .into_owned();
+                v.as_slice().try_into().map_err(|_| {
+                    RotcalError::new_err(format!(
+                        "start configuration: expected 6 values, got {}",
+                        v.len()
+                    ))
+                })?
+            }
+        };
+        let o = options(
+            gain,
+            translation_tolerance,
+            rotation_tolerance,
+            max_fine_steps,
+        );
+        let cell = &self.inner;
+        let inner = py
+            .detach(|| run_align(cell, station, &q, &o, seed))
+            .map_err(calib_err)?;
+        Ok(PyAlignmentRun { inner })
+    }
+
+    /// Repeats the alignment of `station` `runs` times (run k from the start configuration
+    /// and pixel noise of seed `seed + k`): the Table-9 statistics. Runs without the GIL.
+    #[pyo3(signature = (station, runs, seed=0, *, gain=0.8, translation_tolerance=0.03e-3,
+                        rotation_tolerance=0.0005235987755982988, max_fine_steps=8))]
+    #[allow(clippy::too_many_arguments)]
+    fn repeat(
+        &self,
+        py: Python<'_>,
+        station: usize,
+        runs: usize,
+        seed: u64,
+        gain: f64,
+        translation_tolerance: f64,
+        rotation_tolerance: f64,
+        max_fine_steps: usize,
+    ) -> PyResult<PyAlignmentStats> {
+        let o = options(
+            gain,
+            translation_tolerance,
+            rotation_tolerance,
+            max_fine_steps,
+        );
+        let cell = &self.inner;
+        let inner = py
+            .detach(|| repeat_alignment(cell, station, runs, &o, seed))
+            .map_err(calib_err)?;
+        Ok(PyAlignmentStats { inner })
+    }
+
+    /// `AlignmentCell(stations=...)`.
+    fn __repr__(&self) -> String {
+        format!("AlignmentCell(stations={})", self.inner.stations.len())
+    }
+}
+
+/// One alignment: the deviation after every step.
+#[pyclass(name = "AlignmentRun", module = "rotcal", frozen)]
+pub struct PyAlignmentRun {
+    inner: AlignmentRun,
+}
+
+#[pymethods]
+impl PyAlignmentRun {
+    /// Station index.
+    #[getter]
+    fn station(&self) -> usize {
+        self.inner.station
+    }
+
+    /// Deviation per step (S, 8), columns `DEVIATION_COLUMNS`; row 0 is the start, row 1
+    /// the coarse step, then the fine steps.
+    #[getter]
+    fn steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_py(py, self.inner.steps.iter().flat_map(row).collect(), 8)
+    }
+
+    /// The final deviation as a dict column -> value.
+    #[getter]
+    fn last<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in COLUMNS.iter().zip(row(self.inner.last())) {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Whether the measured correction fell below the tolerances.
+    #[getter]
+    fn converged(&self) -> bool {
+        self.inner.converged
+    }
+
+    /// `AlignmentRun(station=..., steps=..., converged=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "AlignmentRun(station={}, steps={}, converged={})",
+            self.inner.station,
+            self.inner.steps.len(),
+            if self.inner.converged {
+                "True"
+            } else {
+                "False"
+            }
+        )
+    }
+}
+
+/// Statistics of repeated alignments (Table 9): over the runs' final deviations, per axis
+/// (alpha, beta, gamma in °, x, y, z in mm).
+#[pyclass(name = "AlignmentStats", module = "rotcal", frozen)]
+pub struct PyAlignmentStats {
+    inner: DeviationStats,
+}
+
+#[pymethods]
+impl PyAlignmentStats {
+    /// Number of runs.
+    #[getter]
+    fn runs(&self) -> usize {
+        self.inner.runs
+    }
+
+    /// Mean of |deviation| per axis (6,).
+    #[getter]
+    fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.mean)
+    }
+
+    /// Maximum of |deviation| per axis (6,).
+    #[getter]
+    fn max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.max)
+    }
+
+    /// Standard deviation of |deviation| per axis (6,).
+    #[getter]
+    fn std<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.std)
+    }
+
+    /// Mean total rotation error, °.
+    #[getter]
+    fn mean_angle_deg(&self) -> f64 {
+        self.inner.mean_angle_deg
+    }
+
+    /// Mean total position error, mm.
+    #[getter]
+    fn mean_distance_mm(&self) -> f64 {
+        self.inner.mean_distance_mm
+    }
+
+    /// Runs whose measured correction met the tolerances.
+    #[getter]
+    fn converged(&self) -> usize {
+        self.inner.converged
+    }
+
+    /// The final deviations of every run (runs, 8), columns `DEVIATION_COLUMNS`.
+    #[getter]
+    fn finals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_py(
+            py,
+            self.inner.all.iter().flat_map(|r| row(r.last())).collect(),
+            8,
+        )
+    }
+
+    /// `AlignmentStats(runs=..., mean_distance_mm=..., mean_angle_deg=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "AlignmentStats(runs={}, mean_distance_mm={:.4}, mean_angle_deg={:.4})",
+            self.inner.runs, self.inner.mean_distance_mm, self.inner.mean_angle_deg
+        )
+    }
+}

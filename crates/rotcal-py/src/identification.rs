@@ -1,0 +1,220 @@
+//! Bindings of `rotcal_calib::identification`: kinematic parameter identification of a
+//! modified-D-H arm (Levenberg–Marquardt on the D-H rows, the base pose and the tool offset)
+//! from measured TCP positions, and the identifiability report.
+//!
+//! Parameters are named as the Rust `Display` of `identification::Parameter` does: `a0`,
+//! `alpha0`, `d1`, `theta1` (row i holds `a_{i-1}, alpha_{i-1}, d_i, theta_i`), `base x`,
+//! `base rx`, `tool z`.
+
+use nalgebra::Point3;
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rotcal_calib::identification::{
+    identifiability as report_of, identify as run_identify, Identifiability, IdentificationOptions,
+    IdentificationResult, Measurement,
+};
+use rotcal_calib::mdh::MdhArm;
+use rotcal_core::model::dh::DhTable;
+
+use crate::calib::calib_err;
+use crate::convert::{points3, pose_to_py, FloatArray};
+use crate::robot::PyRobot;
+use crate::RotcalError;
+
+/// Adds the identification bindings to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyIdentificationResult>()?;
+    m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(identifiability, m)?)
+}
+
+/// The robot's modified-D-H table and arm, or an error saying why there is none.
+fn arm_of(robot: &PyRobot) -> PyResult<(&DhTable, MdhArm)> {
+    let table = robot.table.as_ref().ok_or_else(|| {
+        RotcalError::new_err(
+            "kinematic identification needs a robot built from a modified D-H table \
+             (Robot.from_mdh, Robot.from_toml or rotcal.robots.rotcal6)",
+        )
+    })?;
+    Ok((table, MdhArm::from_table(table).map_err(calib_err)?))
+}
+
+/// Joint configurations (M, n) as rows.
+fn configurations(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vec<f64>>> {
+    let a = FloatArray::rows(obj, "joint configurations", n)?;
+    Ok(a.values().chunks_exact(n).map(<[f64]>::to_vec).collect())
+}
+
+/// The report as a dict.
+fn report_to_py<'py>(py: Python<'py>, r: &Identifiability) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("rank", r.rank)?;
+    d.set_item("condition_number", r.condition_number)?;
+    let names: Vec<String> = r.estimated.iter().map(ToString::to_string).collect();
+    d.set_item("estimated", names)?;
+    let fixed = PyDict::new(py);
+    for f in &r.fixed {
+        let merges: Vec<String> = f.merges_with.iter().map(ToString::to_string).collect();
+        fixed.set_item(f.parameter.to_string(), merges)?;
+    }
+    d.set_item("fixed", fixed)?;
+    Ok(d)
+}
+
+/// Which kinematic parameters the configurations `q` (M, n) can identify on `robot` (built
+/// from a modified D-H table; its tool translation is the TCP offset): a dict with `rank`,
+/// `condition_number` (of the column-scaled Jacobian), `estimated` (parameter names) and
+/// `fixed` (name -> names of the estimated parameters it merges with; empty when it does not
+/// move the TCP at all).
+#[pyfunction]
+#[pyo3(signature = (robot, q, rank_tolerance=1e-6))]
+fn identifiability<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: &Bound<'py, PyAny>,
+    rank_tolerance: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (_, arm) = arm_of(robot)?;
+    let qs = configurations(q, arm.dof())?;
+    let refs: Vec<&[f64]> = qs.iter().map(Vec::as_slice).collect();
+    let r = py
+        .detach(|| report_of(&arm, &refs, rank_tolerance))
+        .map_err(calib_err)?;
+    report_to_py(py, &r)
+}
+
+/// Identifies `robot`'s kinematic parameters from measured TCP positions `positions` (M, 3,
+/// m, in the measuring device's frame) at joint configurations `q` (M, n), starting at the
+/// robot's nominal D-H rows, base (device <- link_0) and tool translation. Unidentifiable
+/// parameters stay nominal (see `identifiability`). Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (robot, q, positions, *, max_iterations=50, rank_tolerance=1e-6, tolerance=1e-14))]
+fn identify(
+    py: Python<'_>,
+    robot: &PyRobot,
+    q: &Bound<'_, PyAny>,
+    positions: &Bound<'_, PyAny>,
+    max_iterations: usize,
+    rank_tolerance: f64,
+    tolerance: f64,
+) -> PyResult<PyIdentificationResult> {
+    let (table, arm) = arm_of(robot)?;
+    let qs = configurations(q, arm.dof())?;
+    let ps: Vec<Point3<f64>> = points3(positions, "measured positions")?;
+    if ps.len() != qs.len() {
+        return Err(RotcalError::new_err(format!(
+            "identify: {} configurations but {} measured positions",
+            qs.len(),
+            ps.len()
+        )));
+    }
+    let measurements: Vec<Measurement> = qs
+        .into_iter()
+        .zip(ps)
+        .map(|(q, position)| Measurement { q, position })
+        .collect();
+    let options = IdentificationOptions {
+        max_iterations,
+        rank_tolerance,
+        tolerance,
+    };
+    let result = py
+        .detach(|| run_identify(&arm, &measurements, &options))
+        .map_err(calib_err)?;
+    let identified = PyRobot::from_table(result.arm.to_table(table).map_err(calib_err)?)?;
+    Ok(PyIdentificationResult {
+        inner: result,
+        robot: Py::new(py, identified)?,
+    })
+}
+
+/// The outcome of `identify`.
+#[pyclass(name = "IdentificationResult", module = "rotcal", frozen)]
+pub struct PyIdentificationResult {
+    inner: IdentificationResult,
+    robot: Py<PyRobot>,
+}
+
+#[pymethods]
+impl PyIdentificationResult {
+    /// The identified robot (names, limits and inertia of the nominal one).
+    #[getter]
+    fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
+        self.robot.clone_ref(py)
+    }
+
+    /// Identified modified-D-H rows `(a, alpha, d, theta_offset)`, shape (n, 4).
+    #[getter]
+    fn dh_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        let rows: Vec<f64> = self
+            .inner
+            .arm
+            .rows
+            .iter()
+            .flat_map(|r| [r.a, r.alpha, r.d, r.theta_offset])
+            .collect();
+        crate::convert::rows_to_py(py, rows, 4)
+    }
+
+    /// Identified base pose (device <- link_0), (4, 4).
+    #[getter]
+    fn base<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        pose_to_py(py, &self.inner.arm.base)
+    }
+
+    /// Identified tool transform (flange <- TCP; only its translation is identified), (4, 4).
+    #[getter]
+    fn tool<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        pose_to_py(py, &self.inner.arm.tool)
+    }
+
+    /// Names of the estimated parameters.
+    #[getter]
+    fn estimated(&self) -> Vec<String> {
+        self.inner
+            .identifiability
+            .estimated
+            .iter()
+            .map(ToString::to_string)
+            .collect()
+    }
+
+    /// Standard deviations of the estimated parameters (m or rad), in `estimated` order.
+    #[getter]
+    fn std<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.std)
+    }
+
+    /// The identifiability report (as returned by `identifiability`).
+    #[getter]
+    fn identifiability<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        report_to_py(py, &self.inner.identifiability)
+    }
+
+    /// RMS position residual per coordinate with the nominal arm, m.
+    #[getter]
+    fn rms_before(&self) -> f64 {
+        self.inner.rms_before
+    }
+
+    /// RMS position residual per coordinate with the identified arm, m.
+    #[getter]
+    fn rms_after(&self) -> f64 {
+        self.inner.rms_after
+    }
+
+    /// Levenberg–Marquardt iterations spent.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.iterations
+    }
+
+    /// `IdentificationResult(rms_before=..., rms_after=..., rank=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "IdentificationResult(rms_before={:.3e}, rms_after={:.3e}, rank={})",
+            self.inner.rms_before, self.inner.rms_after, self.inner.identifiability.rank
+        )
+    }
+}

@@ -1,0 +1,565 @@
+//! Bindings of `rotcal_calib::pointcloud` on `(N, 3)` arrays: voxel down-sampling,
+//! statistical outlier removal, normals, bilateral filtering, RANSAC plane segmentation,
+//! triangle meshes (STL, procedural parts, sampling), template training, the pose-estimation
+//! pipeline (SAC-IA + point-to-plane ICP with the ambiguity warning) and synthetic depth
+//! scenes with known ground truth.
+
+use nalgebra::Point3;
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rotcal_calib::pointcloud::filters::{
+    bilateral_filter as bilateral, statistical_outlier_removal as sor, voxel_downsample as voxel,
+};
+use rotcal_calib::pointcloud::normals::{estimate_normals as normals_of, NormalOrientation};
+use rotcal_calib::pointcloud::plane::{segment_plane as ransac_plane, PlaneOptions};
+use rotcal_calib::pointcloud::registration::{
+    BilateralOptions, PipelineOptions, Registration, TemplateOptions,
+};
+use rotcal_calib::pointcloud::scene::{
+    render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
+};
+use rotcal_calib::pointcloud::{estimate_pose as pipeline, PointCloud, Template, TriangleMesh};
+
+use crate::calib::{calib_err, PyCamera};
+use crate::convert::{
+    points3, points_to_py, pose, pose_to_py, shape_text, vector3, vectors_to_py, FloatArray,
+};
+use crate::RotcalError;
+
+/// Adds the point-cloud bindings to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyTriangleMesh>()?;
+    m.add_class::<PyTemplate>()?;
+    m.add_class::<PyRegistration>()?;
+    m.add_function(wrap_pyfunction!(voxel_downsample, m)?)?;
+    m.add_function(wrap_pyfunction!(statistical_outlier_removal, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate_normals, m)?)?;
+    m.add_function(wrap_pyfunction!(bilateral_filter, m)?)?;
+    m.add_function(wrap_pyfunction!(segment_plane, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate_pose, m)?)?;
+    m.add_function(wrap_pyfunction!(render_depth_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(camera_pose_tilted, m)?)?;
+    m.add_function(wrap_pyfunction!(resting_pose_on_table, m)?)
+}
+
+/// An `(N, 3)` float64 array.
+type Points<'py> = Bound<'py, PyArray2<f64>>;
+
+/// Points `(N, 3)` with one value per point.
+type PointsAnd<'py, T> = (Points<'py>, Bound<'py, PyArray1<T>>);
+
+/// A cloud from `(N, 3)` points and optional `(N, 3)` normals.
+fn cloud(points: &Bound<'_, PyAny>, normals: Option<&Bound<'_, PyAny>>) -> PyResult<PointCloud> {
+    let p = points3(points, "points")?;
+    match normals {
+        None => PointCloud::new(p),
+        Some(n) => {
+            let n = points3(n, "normals")?
+                .into_iter()
+                .map(|q| q.coords)
+                .collect();
+            PointCloud::with_normals(p, n)
+        }
+    }
+    .map_err(calib_err)
+}
+
+/// Indices as a new int64 array.
+fn indices_to_py<'py>(py: Python<'py>, idx: &[usize]) -> Bound<'py, PyArray1<i64>> {
+    PyArray1::from_vec(py, idx.iter().map(|&i| i as i64).collect())
+}
+
+/// Replaces the points (N, 3) of each cubic voxel of edge `voxel` (m) by their centroid, in
+/// order of first occurrence: (M, 3). Runs without the GIL.
+#[pyfunction]
+#[pyo3(name = "voxel_downsample")]
+fn voxel_downsample<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    voxel_size: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let c = cloud(points, None)?;
+    let out = py.detach(|| voxel(&c, voxel_size)).map_err(calib_err)?;
+    Ok(points_to_py(py, out.points()))
+}
+
+/// Drops the points (N, 3) whose mean distance to their `k` nearest neighbours exceeds the
+/// cloud's mean of that statistic by more than `std_ratio` standard deviations. Returns
+/// `(kept points (M, 3), kept indices (M,))`. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (points, k=12, std_ratio=2.5))]
+fn statistical_outlier_removal<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    k: usize,
+    std_ratio: f64,
+) -> PyResult<PointsAnd<'py, i64>> {
+    let c = cloud(points, None)?;
+    let (kept, idx) = py.detach(|| sor(&c, k, std_ratio)).map_err(calib_err)?;
+    Ok((points_to_py(py, kept.points()), indices_to_py(py, &idx)))
+}
+
+/// Unit normals (N, 3) of the points (N, 3) by PCA over the `k` nearest neighbours, oriented
+/// towards `viewpoint` (3,) (default the origin, i.e. the camera of a camera-frame cloud), or
+/// along `reference` normals (N, 3) when given. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (points, k=12, viewpoint=None, reference=None))]
+fn estimate_normals<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    k: usize,
+    viewpoint: Option<&Bound<'py, PyAny>>,
+    reference: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let orientation = match (viewpoint, reference) {
+        (Some(_), Some(_)) => {
+            return Err(RotcalError::new_err(
+                "estimate_normals: give a viewpoint or reference normals, not both",
+            ))
+        }
+        (_, Some(_)) => NormalOrientation::Reference,
+        (Some(v), None) => NormalOrientation::Viewpoint(Point3::from(vector3(v, "viewpoint")?)),
+        (None, None) => NormalOrientation::Viewpoint(Point3::origin()),
+    };
+    let c = cloud(points, reference)?;
+    let out = py
+        .detach(|| normals_of(&c, k, orientation))
+        .map_err(calib_err)?;
+    Ok(vectors_to_py(py, out.normals().unwrap_or_default()))
+}
+
+/// Bilateral filtering along the normals (Fleishman et al. 2003, PCL's `BilateralFilter`):
+/// each point (N, 3) moves along its normal (N, 3) by a weighted mean of its `k` neighbours'
+/// offsets, spatial sigma `sigma_spatial` and range sigma `sigma_range` (m; small keeps edges).
+/// Returns the moved points (N, 3). Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (points, normals, k=12, sigma_spatial=3e-3, sigma_range=0.6e-3))]
+fn bilateral_filter<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    normals: &Bound<'py, PyAny>,
+    k: usize,
+    sigma_spatial: f64,
+    sigma_range: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let c = cloud(points, Some(normals))?;
+    let out = py
+        .detach(|| bilateral(&c, k, sigma_spatial, sigma_range))
+        .map_err(calib_err)?;
+    Ok(points_to_py(py, out.points()))
+}
+
+/// The dominant plane of the points (N, 3) by seeded RANSAC (`threshold` m inlier distance,
+/// `iterations`, `seed`) refitted to its inliers: a dict with `normal` (3,), `offset` (the
+/// plane is normal · x = offset), `inliers` and `outliers` (index arrays). Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (points, threshold=2e-3, iterations=200, seed=0))]
+fn segment_plane<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    threshold: f64,
+    iterations: usize,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = cloud(points, None)?;
+    let options = PlaneOptions {
+        threshold,
+        iterations,
+        seed,
+    };
+    let seg = py
+        .detach(|| ransac_plane(&c, &options))
+        .map_err(calib_err)?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "normal",
+        PyArray1::from_slice(py, seg.plane.normal.as_slice()),
+    )?;
+    d.set_item("offset", seg.plane.offset)?;
+    d.set_item("inliers", indices_to_py(py, &seg.inliers))?;
+    d.set_item("outliers", indices_to_py(py, &seg.outliers))?;
+    Ok(d)
+}
+
+/// An indexed triangle mesh (m).
+#[pyclass(name = "TriangleMesh", module = "rotcal", frozen)]
+pub struct PyTriangleMesh {
+    inner: TriangleMesh,
+}
+
+fn mesh(r: rotcal_calib::Result<TriangleMesh>) -> PyResult<PyTriangleMesh> {
+    r.map(|inner| PyTriangleMesh { inner }).map_err(calib_err)
+}
+
+#[pymethods]
+impl PyTriangleMesh {
+    /// A mesh from vertices (V, 3) and triangles (T, 3) of vertex indices (counter-clockwise
+    /// seen from outside).
+    #[new]
+    fn new(vertices: &Bound<'_, PyAny>, triangles: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let v = points3(vertices, "vertices")?;
+        let t = FloatArray::rows(triangles, "triangles", 3)?;
+        let idx = t
+            .values()
+            .chunks_exact(3)
+            .enumerate()
+            .map(|(k, r)| {
+                let mut tri = [0u32; 3];
+                for (slot, &x) in tri.iter_mut().zip(r) {
+                    if !(x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64) {
+                        return Err(RotcalError::new_err(format!(
+                            "triangles: row {k} holds {x}, not a vertex index"
+                        )));
+                    }
+                    *slot = x as u32;
+                }
+                Ok(tri)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        mesh(TriangleMesh::new(v, idx))
+    }
+
+    /// Reads a binary or ASCII STL file (units as stored; rotcal expects m).
+    #[staticmethod]
+    fn read_stl(path: std::path::PathBuf) -> PyResult<Self> {
+        mesh(TriangleMesh::read_stl(&path))
+    }
+
+    /// An axis-aligned box of `size` (3,) centred on the origin.
+    #[staticmethod]
+    fn cuboid(size: &Bound<'_, PyAny>) -> PyResult<Self> {
+        mesh(TriangleMesh::cuboid(vector3(size, "size")?))
+    }
+
+    /// A box of `size` (3,) centred on the origin with a blind bore of `radius` and `depth`
+    /// from its top face at `centre` (x, y), approximated by `segments` facets.
+    #[staticmethod]
+    #[pyo3(signature = (size, centre, radius, depth, segments=32))]
+    fn box_with_bore(
+        size: &Bound<'_, PyAny>,
+        centre: [f64; 2],
+        radius: f64,
+        depth: f64,
+        segments: usize,
+    ) -> PyResult<Self> {
+        mesh(TriangleMesh::box_with_bore(
+            vector3(size, "size")?,
+            centre,
+            radius,
+            depth,
+            segments,
+        ))
+    }
+
+    /// An L-shaped bracket.
+    #[staticmethod]
+    fn l_bracket(length: f64, height: f64, width: f64, thickness: f64) -> PyResult<Self> {
+        mesh(TriangleMesh::l_bracket(length, height, width, thickness))
+    }
+
+    /// A closed cylinder along z centred on the origin, `segments` facets.
+    #[staticmethod]
+    #[pyo3(signature = (radius, length, segments=32))]
+    fn cylinder(radius: f64, length: f64, segments: usize) -> PyResult<Self> {
+        mesh(TriangleMesh::cylinder(radius, length, segments))
+    }
+
+    /// The vertices (V, 3).
+    #[getter]
+    fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_to_py(py, self.inner.vertices())
+    }
+
+    /// The triangles (T, 3) as vertex indices.
+    #[getter]
+    fn triangles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        let t: Vec<Vec<i64>> = self
+            .inner
+            .triangles()
+            .iter()
+            .map(|t| t.iter().map(|&i| i as i64).collect())
+            .collect();
+        PyArray2::from_vec2(py, &t).expect("rows of three")
+    }
+
+    /// Surface area, m².
+    #[getter]
+    fn area(&self) -> f64 {
+        self.inner.area()
+    }
+
+    /// The mesh moved by `pose` (4, 4).
+    fn transformed(&self, pose_: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self {
+            inner: self.inner.transformed(&pose(pose_, "pose")?),
+        })
+    }
+
+    /// `n` area-weighted random surface points with their outward face normals, seeded:
+    /// `(points (n, 3), normals (n, 3))`.
+    #[pyo3(signature = (n, seed=0))]
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        n: usize,
+        seed: u64,
+    ) -> PyResult<(Points<'py>, Points<'py>)> {
+        let s = self.inner.sample(n, seed).map_err(calib_err)?;
+        Ok((
+            points_to_py(py, s.cloud.points()),
+            vectors_to_py(py, s.cloud.normals().unwrap_or_default()),
+        ))
+    }
+
+    /// `TriangleMesh(vertices=..., triangles=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "TriangleMesh(vertices={}, triangles={})",
+            self.inner.vertices().len(),
+            self.inner.triangles().len()
+        )
+    }
+}
+
+/// A trained template of a part: dense surface samples (ICP target) and FPFH features of
+/// synthetic depth views of its mesh.
+#[pyclass(name = "Template", module = "rotcal", frozen)]
+pub struct PyTemplate {
+    inner: Template,
+}
+
+#[pymethods]
+impl PyTemplate {
+    /// Trains on `mesh` for a scene camera (`camera`, distortion-free) at `distance` m tilted
+    /// `tilt` rad from the part's +z: views at that tilt and 25° either side, 8 azimuths each,
+    /// `samples` surface samples (seeded). Runs without the GIL.
+    #[new]
+    #[pyo3(signature = (mesh, camera, distance=0.5, tilt=0.6108652381980153, samples=20000, seed=0))]
+    fn new(
+        py: Python<'_>,
+        mesh: &PyTriangleMesh,
+        camera: &PyCamera,
+        distance: f64,
+        tilt: f64,
+        samples: usize,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let mut options = TemplateOptions::for_camera(camera.inner, distance, tilt);
+        options.samples = samples;
+        options.seed = seed;
+        let m = &mesh.inner;
+        let inner = py
+            .detach(|| Template::from_mesh(m, &options))
+            .map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// The template's feature points (M, 3) in the part frame.
+    #[getter]
+    fn feature_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_to_py(py, self.inner.features_cloud().points())
+    }
+
+    /// `Template(features=...)`.
+    fn __repr__(&self) -> String {
+        format!("Template(features={})", self.inner.features().len())
+    }
+}
+
+/// The result of `estimate_pose`.
+#[pyclass(name = "Registration", module = "rotcal", frozen)]
+pub struct PyRegistration {
+    inner: Registration,
+}
+
+#[pymethods]
+impl PyRegistration {
+    /// Scene (camera) <- part, (4, 4).
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        pose_to_py(py, &self.inner.pose)
+    }
+
+    /// Fraction of the segmented scene points within the ICP distance of the part.
+    #[getter]
+    fn fitness(&self) -> f64 {
+        self.inner.fitness
+    }
+
+    /// RMS point-to-plane residual of those points, m.
+    #[getter]
+    fn inlier_rmse(&self) -> f64 {
+        self.inner.inlier_rmse
+    }
+
+    /// Iterations of the final ICP.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.iterations
+    }
+
+    /// None, or a clearly distinct pose that fits almost as well (symmetric parts): a dict
+    /// with `pose` (4, 4), `fitness`, `inlier_rmse` and `angle` (rad from the reported pose).
+    #[getter]
+    fn ambiguity<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.inner
+            .ambiguity
+            .map(|a| {
+                let d = PyDict::new(py);
+                d.set_item("pose", pose_to_py(py, &a.pose))?;
+                d.set_item("fitness", a.fitness)?;
+                d.set_item("inlier_rmse", a.inlier_rmse)?;
+                d.set_item("angle", a.angle)?;
+                Ok(d)
+            })
+            .transpose()
+    }
+
+    /// The support plane that was removed, `(normal (3,), offset)`, or None.
+    #[getter]
+    fn plane<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, f64)> {
+        self.inner
+            .plane
+            .map(|p| (PyArray1::from_slice(py, p.normal.as_slice()), p.offset))
+    }
+
+    /// `Registration(fitness=..., inlier_rmse=..., ambiguous=...)`.
+    fn __repr__(&self) -> String {
+        format!(
+            "Registration(fitness={:.3}, inlier_rmse={:.3e}, ambiguous={})",
+            self.inner.fitness,
+            self.inner.inlier_rmse,
+            self.inner.ambiguity.is_some()
+        )
+    }
+}
+
+/// Estimates the pose of `template`'s part in the scene `points` (N, 3, camera frame): voxel
+/// down-sampling (`voxel` m), support-plane removal (`plane=True`, RANSAC `plane_threshold`
+/// m), statistical outlier removal, normals towards `viewpoint` (default the origin),
+/// bilateral filtering (`bilateral=True`), FPFH + SAC-IA coarse registration (`seed`) and
+/// point-to-plane ICP (`max_correspondence_distance` m); the result warns when a clearly
+/// distinct pose fits almost as well. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (points, template, *, viewpoint=None, voxel=2e-3, plane=true,
+                    plane_threshold=1.5e-3, bilateral=true, max_correspondence_distance=None, seed=0))]
+#[allow(clippy::too_many_arguments)]
+fn estimate_pose(
+    py: Python<'_>,
+    points: &Bound<'_, PyAny>,
+    template: &PyTemplate,
+    viewpoint: Option<&Bound<'_, PyAny>>,
+    voxel: f64,
+    plane: bool,
+    plane_threshold: f64,
+    bilateral: bool,
+    max_correspondence_distance: Option<f64>,
+    seed: u64,
+) -> PyResult<PyRegistration> {
+    let scene = cloud(points, None)?;
+    let mut options = PipelineOptions {
+        voxel,
+        ..PipelineOptions::default()
+    };
+    options.plane = match (plane, options.plane) {
+        (true, Some(p)) => Some(PlaneOptions {
+            threshold: plane_threshold,
+            seed,
+            ..p
+        }),
+        _ => None,
+    };
+    if !bilateral {
+        options.bilateral = None::<BilateralOptions>;
+    }
+    if let Some(v) = viewpoint {
+        options.viewpoint = Point3::from(vector3(v, "viewpoint")?);
+    }
+    if let Some(d) = max_correspondence_distance {
+        options.icp.max_correspondence_distance = d;
+    }
+    options.sac_ia.seed = seed;
+    let t = &template.inner;
+    let inner = py
+        .detach(|| pipeline(&scene, t, &options))
+        .map_err(calib_err)?;
+    Ok(PyRegistration { inner })
+}
+
+/// Renders a synthetic depth scene (z-buffer, exact occlusion) seen by `camera`
+/// (distortion-free) at `camera_pose` (world <- camera, (4, 4)): `objects` is a list of
+/// `(TriangleMesh, pose (4, 4) world <- object)`, `table` the half extents (hx, hy) of a table
+/// top at world z = 0 (or None), with seeded Gaussian `depth_noise` (m) and random pixel
+/// `dropout` (fraction). Returns `(points (N, 3) in the camera frame, labels (N,))`, label 0
+/// the table and k + 1 object k. Runs without the GIL.
+#[pyfunction]
+#[pyo3(name = "render_depth_scene", signature = (camera, camera_pose, objects, *, table=None, depth_noise=0.0, dropout=0.0, seed=0))]
+#[allow(clippy::too_many_arguments)]
+fn render_depth_scene<'py>(
+    py: Python<'py>,
+    camera: &PyCamera,
+    camera_pose: &Bound<'py, PyAny>,
+    objects: Vec<(PyRef<'py, PyTriangleMesh>, Bound<'py, PyAny>)>,
+    table: Option<[f64; 2]>,
+    depth_noise: f64,
+    dropout: f64,
+    seed: u64,
+) -> PyResult<PointsAnd<'py, u32>> {
+    let objects = objects
+        .iter()
+        .enumerate()
+        .map(|(k, (m, p))| {
+            Ok(SceneObject {
+                mesh: m.inner.clone(),
+                pose: pose(p, &format!("objects[{k}] pose"))?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let spec = SceneSpec {
+        camera: camera.inner,
+        camera_pose: pose(camera_pose, "camera pose")?,
+        table,
+        objects,
+        depth_noise,
+        dropout,
+        seed,
+    };
+    let r = py.detach(|| render(&spec)).map_err(calib_err)?;
+    Ok((
+        points_to_py(py, r.cloud.points()),
+        PyArray1::from_slice(py, &r.labels),
+    ))
+}
+
+/// A camera (world <- camera, (4, 4)) at `distance` m from the world origin looking at it,
+/// its optical axis tilted `tilt` rad from straight down towards -y.
+#[pyfunction]
+#[pyo3(name = "tilted_camera_pose")]
+fn camera_pose_tilted(py: Python<'_>, distance: f64, tilt: f64) -> Bound<'_, PyArray2<f64>> {
+    pose_to_py(py, &tilted_camera_pose(distance, tilt))
+}
+
+/// The pose (world <- object, (4, 4)) that rests `mesh`, rotated by `rotation` (3, 3), on the
+/// table (lowest vertex at z = 0) with its origin above (x, y).
+#[pyfunction]
+#[pyo3(name = "resting_pose")]
+fn resting_pose_on_table<'py>(
+    py: Python<'py>,
+    mesh: &PyTriangleMesh,
+    rotation: &Bound<'py, PyAny>,
+    x: f64,
+    y: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let r = FloatArray::extract(rotation, "rotation")?;
+    if r.shape() != [3, 3] {
+        return Err(RotcalError::new_err(format!(
+            "rotation: expected shape (3, 3), got {}",
+            shape_text(r.shape())
+        )));
+    }
+    let m = nalgebra::Matrix3::from_row_slice(&r.values());
+    let rot = rotcal_core::math::rotation_from_matrix(&m, crate::convert::ROTATION_TOLERANCE)
+        .map_err(|e| RotcalError::new_err(format!("rotation: {e}")))?;
+    Ok(pose_to_py(py, &resting_pose(&mesh.inner, rot, x, y)))
+}
