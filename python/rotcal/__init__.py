@@ -9,7 +9,19 @@ Camera helpers (mark rendering and detection, board pose, depth to point cloud) 
 :mod:`rotcal.vision`, which needs OpenCV (the ``vision`` extra); it is not imported here.
 """
 
-from . import calib, dynamics, plan, robots
+from . import alignment, calib, control, dynamics, plan, pointcloud, robots
 from ._rotcal import IkResult, Robot, RotcalError, __version__
 
-__all__ = ["IkResult", "Robot", "RotcalError", "calib", "dynamics", "plan", "robots", "__version__"]
+__all__ = [
+    "IkResult",
+    "Robot",
+    "RotcalError",
+    "__version__",
+    "alignment",
+    "calib",
+    "control",
+    "dynamics",
+    "plan",
+    "pointcloud",
+    "robots",
+]

@@ -15,33 +15,61 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "AlignmentCell",
+    "AlignmentRun",
+    "AlignmentStats",
     "ArmPlan",
     "BenchReport",
     "Camera",
+    "ComputedTorque",
+    "DEVIATION_COLUMNS",
+    "IdentificationResult",
     "IkResult",
+    "JointTrajectory",
     "NinePointFit",
+    "Pid",
     "PlanResult",
     "Planner",
     "PointMap",
+    "Registration",
     "Robot",
     "RotcalError",
     "Scenario",
+    "SimulationResult",
+    "Template",
+    "TrackingComparison",
+    "TrackingSummary",
     "Trajectory",
+    "TriangleMesh",
     "World",
     "__version__",
+    "bilateral_filter",
+    "compare_tracking",
     "coriolis_matrix",
+    "estimate_normals",
+    "estimate_pose",
     "fit_nine_point",
     "forward_dynamics",
     "gravity_torque",
     "hand_eye_calibration",
+    "identifiability",
+    "identify",
     "mass_matrix",
     "nonlinear_effects",
     "pivot_calibration",
+    "render_depth_scene",
+    "resting_pose",
     "rnea",
     "rotcal6",
     "run_benchmark",
+    "segment_plane",
+    "simulate",
+    "statistical_outlier_removal",
+    "tilted_camera_pose",
     "time_optimal",
     "time_optimal_kinematic",
+    "tracking_experiment",
+    "voxel_downsample",
 ]
 
 __version__: str
@@ -141,6 +169,64 @@ class Robot:
     @property
     def upper_limits(self) -> NDArray[np.float64]:
         """Upper position limits, shape (n,) (inf where unbounded)."""
+
+    @property
+    def velocity_limits(self) -> NDArray[np.float64]:
+        """Velocity limits, shape (n,) (rad/s or m/s; inf where unknown)."""
+
+    @property
+    def effort_limits(self) -> NDArray[np.float64]:
+        """Effort (torque or force) limits, shape (n,) (N m or N; inf where unknown)."""
+
+    @property
+    def damping(self) -> NDArray[np.float64]:
+        """Viscous friction coefficients, shape (n,) (N m s/rad; 0 when absent)."""
+
+    @property
+    def coulomb_friction(self) -> NDArray[np.float64]:
+        """Coulomb friction, shape (n,) (N m; 0 when absent)."""
+
+    @property
+    def joint_types(self) -> list[Literal["revolute", "prismatic"]]:
+        """Joint types in joint-vector order."""
+
+    @property
+    def continuous(self) -> NDArray[np.bool_]:
+        """Whether each joint is continuous (no position limits), shape (n,)."""
+
+    @property
+    def joint_placements(self) -> NDArray[np.float64]:
+        """Joint placements at q = 0 in the parent joint's frame, shape (n, 4, 4).
+
+        Pinocchio's ``model.jointPlacements``.
+        """
+
+    @property
+    def parents(self) -> NDArray[np.int64]:
+        """Parent joint index of each joint (-1 when it hangs from the root link), (n,)."""
+
+    @property
+    def link_masses(self) -> NDArray[np.float64]:
+        """Mass each joint moves rigidly (its child link and links fixed to it), (n,) kg."""
+
+    @property
+    def mass(self) -> float:
+        """Total mass of the moving links plus the root link, kg."""
+
+    @property
+    def nq(self) -> int:
+        """Number of position coordinates (Pinocchio's ``nq``; equals ``dof``)."""
+
+    @property
+    def nv(self) -> int:
+        """Number of velocity coordinates (Pinocchio's ``nv``; equals ``dof``)."""
+
+    @property
+    def dh_parameters(self) -> NDArray[np.float64] | None:
+        """D-H rows ``(a, alpha, d, theta_offset)``, shape (n, 4), or None for URDF models."""
+
+    def with_position_limits(self, lower: ArrayLike, upper: ArrayLike) -> Robot:
+        """A copy with other position limits ``lower``, ``upper`` (n,)."""
 
     @property
     def tool(self) -> NDArray[np.float64]:
@@ -870,3 +956,535 @@ def time_optimal_kinematic(
     max_iterations: int = 200,
 ) -> Trajectory:
     """Time-optimal parameterization under velocity and acceleration limits only (no robot)."""
+
+# --- control and simulation (rotcal.control) --------------------------------------------
+
+@final
+class Pid:
+    """Per-joint PID ``tau = Kp e + Ki integral(e) + Kd de/dt`` (``e = q_ref - q``).
+
+    Clamped to ``+-torque_limit``, with conditional-integration anti-windup and an optional
+    bound on the error integral.
+    """
+
+    def __new__(
+        cls,
+        kp: ArrayLike,
+        ki: ArrayLike,
+        kd: ArrayLike,
+        *,
+        torque_limit: ArrayLike | None = None,
+        integral_limit: ArrayLike | None = None,
+        dof: int | None = None,
+    ) -> Pid:
+        """Gains and limits are scalars or (n,) arrays; n is ``dof`` or the arrays' length."""
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+    @property
+    def name(self) -> str:
+        """``"PID"``."""
+    @property
+    def integral(self) -> NDArray[np.float64]:
+        """The current error integrals (n,)."""
+    def reset(self) -> None:
+        """Clears the integrators."""
+    def torque(
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        q_ref: ArrayLike,
+        v_ref: ArrayLike | None = None,
+        a_ref: ArrayLike | None = None,
+        dt: float = 1e-3,
+    ) -> NDArray[np.float64]:
+        """One control step: the torques (n,); advances the integrator."""
+
+@final
+class ComputedTorque:
+    """Computed-torque control on the controller's own (possibly mismatched) model.
+
+    ``tau = M(q) (a_ref + Kd de/dt + Kp e + Ki integral(e)) + C(q, dq) dq + G(q)``.
+    """
+
+    def __new__(
+        cls,
+        model: Robot,
+        kp: ArrayLike,
+        kd: ArrayLike,
+        ki: ArrayLike | None = None,
+        *,
+        torque_limit: ArrayLike | None = None,
+        payload: _Payload | None = None,
+        gravity: ArrayLike | None = None,
+        friction: bool = False,
+    ) -> ComputedTorque:
+        """A controller on ``model`` (torque limits default to its effort limits)."""
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+    @property
+    def name(self) -> str:
+        """``"CTC"``."""
+    def reset(self) -> None:
+        """Clears the integrator."""
+    def torque(
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        q_ref: ArrayLike,
+        v_ref: ArrayLike | None = None,
+        a_ref: ArrayLike | None = None,
+        dt: float = 1e-3,
+    ) -> NDArray[np.float64]:
+        """One control step: the torques (n,)."""
+
+@final
+class JointTrajectory:
+    """A joint reference through time-stamped samples (clamped cubic spline, rest at both ends)."""
+
+    def __new__(cls, times: ArrayLike, positions: ArrayLike) -> JointTrajectory:
+        """Through ``positions`` (K, n) at strictly increasing ``times`` (K,), K >= 2."""
+    @staticmethod
+    def from_trajectory(trajectory: Trajectory) -> JointTrajectory:
+        """The spline through the grid samples of a time-parameterized trajectory."""
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+    @property
+    def start_time(self) -> float:
+        """Time of the first sample (s)."""
+    @property
+    def end_time(self) -> float:
+        """Time of the last sample (s)."""
+    def sample(
+        self, t: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Positions, velocities, accelerations (each (N, n)) at the times ``t`` (N,)."""
+
+@final
+class TrackingSummary:
+    """Maximum and final absolute tracking error per joint of one run (rad or m)."""
+
+    @property
+    def controller(self) -> str:
+        """The controller's name."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names."""
+    @property
+    def max_error(self) -> NDArray[np.float64]:
+        """Largest ``|q_ref - q|`` over the run (n,)."""
+    @property
+    def final_error(self) -> NDArray[np.float64]:
+        """``|q_ref - q|`` at the last sample (n,)."""
+
+@final
+class TrackingComparison:
+    """A controller's errors against a baseline's (the paper's Table 7); ``str()`` is the table."""
+
+    @property
+    def candidate(self) -> TrackingSummary:
+        """The controller under test."""
+    @property
+    def baseline(self) -> TrackingSummary:
+        """The baseline."""
+    @property
+    def max_reduction_percent(self) -> NDArray[np.float64]:
+        """``100 (1 - candidate / baseline)`` of the maximum error per joint (n,)."""
+    @property
+    def final_reduction_percent(self) -> NDArray[np.float64]:
+        """Reduction of the final error per joint in % (n,)."""
+
+@final
+class SimulationResult:
+    """Time series of one closed-loop run, one sample per control step."""
+
+    @property
+    def controller(self) -> str:
+        """The controller's name."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names of the simulated robot."""
+    @property
+    def time(self) -> NDArray[np.float64]:
+        """Sample times (K,) in s."""
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """True joint positions (K, n)."""
+    @property
+    def v(self) -> NDArray[np.float64]:
+        """True joint velocities (K, n)."""
+    @property
+    def tau(self) -> NDArray[np.float64]:
+        """Commanded joint torques (K, n)."""
+    @property
+    def error(self) -> NDArray[np.float64]:
+        """Tracking error ``q_ref - q`` of the true state (K, n)."""
+    def summary(self) -> TrackingSummary:
+        """Maximum and final absolute tracking error per joint."""
+    def __len__(self) -> int:
+        """Number of samples."""
+
+def simulate(
+    robot: Robot,
+    controller: Pid | ComputedTorque,
+    reference: JointTrajectory | Trajectory,
+    *,
+    step: float = 1e-3,
+    integrator: Literal["rk4", "euler"] = "rk4",
+    noise_q: float = 0.0,
+    noise_v: float = 0.0,
+    seed: int = 0,
+    settle_time: float = 0.0,
+    payload: _Payload | None = None,
+    gravity: ArrayLike | None = None,
+    friction: bool = False,
+    tcp_wrench: ArrayLike | None = None,
+) -> SimulationResult:
+    """Closed-loop tracking of ``reference`` by ``controller`` on ``robot`` (forward dynamics).
+
+    ``payload``, ``gravity``, ``friction`` and ``tcp_wrench`` are the robot's true ones (give
+    the controller another model or payload for a mismatch); seeded Gaussian sensor noise
+    ``noise_q`` (rad), ``noise_v`` (rad/s). Runs without the GIL.
+    """
+
+def compare_tracking(candidate: SimulationResult, baseline: SimulationResult) -> TrackingComparison:
+    """The Table-7 comparison of two runs of the same robot."""
+
+class _TrackingExperiment(TypedDict):
+    ctc: SimulationResult
+    pid: SimulationResult
+    comparison: TrackingComparison
+    reference: JointTrajectory
+
+def tracking_experiment(
+    *,
+    times: ArrayLike | None = None,
+    waypoints: ArrayLike | None = None,
+    model_mass_error: float = 0.1,
+    bandwidth: float = 20.0,
+    noise_q: float = 1e-4,
+    noise_v: float = 1e-3,
+    settle_time: float = 0.5,
+    seed: int = 42,
+) -> _TrackingExperiment:
+    """The paper's CTC-versus-PID experiment on rotcal6 (section 4.2, Table 7)."""
+
+# --- kinematic identification (rotcal.calib) --------------------------------------------
+
+class _Identifiability(TypedDict):
+    rank: int
+    condition_number: float
+    estimated: list[str]
+    fixed: dict[str, list[str]]
+
+def identifiability(robot: Robot, q: ArrayLike, rank_tolerance: float = 1e-6) -> _Identifiability:
+    """Which kinematic parameters the configurations ``q`` (M, n) can identify on ``robot``."""
+
+@final
+class IdentificationResult:
+    """The outcome of :func:`identify`."""
+
+    @property
+    def robot(self) -> Robot:
+        """The identified robot."""
+    @property
+    def dh_parameters(self) -> NDArray[np.float64]:
+        """Identified modified-D-H rows ``(a, alpha, d, theta_offset)``, (n, 4)."""
+    @property
+    def base(self) -> NDArray[np.float64]:
+        """Identified base pose (device <- link_0), (4, 4)."""
+    @property
+    def tool(self) -> NDArray[np.float64]:
+        """Identified tool transform (flange <- TCP; translation identified), (4, 4)."""
+    @property
+    def estimated(self) -> list[str]:
+        """Names of the estimated parameters."""
+    @property
+    def std(self) -> NDArray[np.float64]:
+        """Standard deviations of the estimated parameters, in ``estimated`` order."""
+    @property
+    def identifiability(self) -> _Identifiability:
+        """The identifiability report."""
+    @property
+    def rms_before(self) -> float:
+        """RMS position residual per coordinate with the nominal arm, m."""
+    @property
+    def rms_after(self) -> float:
+        """RMS position residual per coordinate with the identified arm, m."""
+    @property
+    def iterations(self) -> int:
+        """Levenberg-Marquardt iterations spent."""
+
+def identify(
+    robot: Robot,
+    q: ArrayLike,
+    positions: ArrayLike,
+    *,
+    max_iterations: int = 50,
+    rank_tolerance: float = 1e-6,
+    tolerance: float = 1e-14,
+) -> IdentificationResult:
+    """Identifies D-H rows, base and tool offset from measured TCP positions (M, 3) at ``q`` (M, n)."""
+
+# --- point clouds (rotcal.pointcloud) ---------------------------------------------------
+
+def voxel_downsample(points: ArrayLike, voxel_size: float) -> NDArray[np.float64]:
+    """Centroid of the points (N, 3) of each cubic voxel of edge ``voxel_size``: (M, 3)."""
+
+def statistical_outlier_removal(
+    points: ArrayLike, k: int = 12, std_ratio: float = 2.5
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Drops points with an unusually large mean neighbour distance: ``(kept (M, 3), indices (M,))``."""
+
+def estimate_normals(
+    points: ArrayLike, k: int = 12, viewpoint: ArrayLike | None = None, reference: ArrayLike | None = None
+) -> NDArray[np.float64]:
+    """PCA unit normals (N, 3), oriented towards ``viewpoint`` (default origin) or along ``reference``."""
+
+def bilateral_filter(
+    points: ArrayLike,
+    normals: ArrayLike,
+    k: int = 12,
+    sigma_spatial: float = 3e-3,
+    sigma_range: float = 0.6e-3,
+) -> NDArray[np.float64]:
+    """Bilateral filtering of the points (N, 3) along their normals (N, 3): moved points (N, 3)."""
+
+class _PlaneSegmentation(TypedDict):
+    normal: NDArray[np.float64]
+    offset: float
+    inliers: NDArray[np.int64]
+    outliers: NDArray[np.int64]
+
+def segment_plane(
+    points: ArrayLike, threshold: float = 2e-3, iterations: int = 200, seed: int = 0
+) -> _PlaneSegmentation:
+    """The dominant plane ``normal . x = offset`` by seeded RANSAC, refitted to its inliers."""
+
+@final
+class TriangleMesh:
+    """An indexed triangle mesh (m)."""
+
+    def __new__(cls, vertices: ArrayLike, triangles: ArrayLike) -> TriangleMesh:
+        """A mesh from vertices (V, 3) and triangles (T, 3) of vertex indices."""
+    @staticmethod
+    def read_stl(path: _Path) -> TriangleMesh:
+        """Reads a binary or ASCII STL file."""
+    @staticmethod
+    def cuboid(size: ArrayLike) -> TriangleMesh:
+        """An axis-aligned box of ``size`` (3,) centred on the origin."""
+    @staticmethod
+    def box_with_bore(
+        size: ArrayLike, centre: tuple[float, float], radius: float, depth: float, segments: int = 32
+    ) -> TriangleMesh:
+        """A box with a blind bore from its top face at ``centre`` (x, y)."""
+    @staticmethod
+    def l_bracket(length: float, height: float, width: float, thickness: float) -> TriangleMesh:
+        """An L-shaped bracket."""
+    @staticmethod
+    def cylinder(radius: float, length: float, segments: int = 32) -> TriangleMesh:
+        """A closed cylinder along z centred on the origin."""
+    @property
+    def vertices(self) -> NDArray[np.float64]:
+        """The vertices (V, 3)."""
+    @property
+    def triangles(self) -> NDArray[np.int64]:
+        """The triangles (T, 3) as vertex indices."""
+    @property
+    def area(self) -> float:
+        """Surface area, m^2."""
+    def transformed(self, pose_: ArrayLike) -> TriangleMesh:
+        """The mesh moved by ``pose_`` (4, 4)."""
+    def sample(self, n: int, seed: int = 0) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``n`` area-weighted surface points with their outward normals: ``(points, normals)``."""
+
+@final
+class Template:
+    """A trained part template: ICP surface samples and FPFH features of synthetic views."""
+
+    def __new__(
+        cls,
+        mesh: TriangleMesh,
+        camera: Camera,
+        distance: float = 0.5,
+        tilt: float = 0.6108652381980153,
+        samples: int = 20000,
+        seed: int = 0,
+    ) -> Template:
+        """Trains on ``mesh`` for a scene camera at ``distance`` m tilted ``tilt`` rad."""
+    @property
+    def feature_points(self) -> NDArray[np.float64]:
+        """The feature points (M, 3) in the part frame."""
+
+class _Ambiguity(TypedDict):
+    pose: NDArray[np.float64]
+    fitness: float
+    inlier_rmse: float
+    angle: float
+
+@final
+class Registration:
+    """The result of :func:`estimate_pose`."""
+
+    @property
+    def pose(self) -> NDArray[np.float64]:
+        """Scene (camera) <- part, (4, 4)."""
+    @property
+    def fitness(self) -> float:
+        """Fraction of the segmented scene points within the ICP distance of the part."""
+    @property
+    def inlier_rmse(self) -> float:
+        """RMS point-to-plane residual of those points, m."""
+    @property
+    def iterations(self) -> int:
+        """Iterations of the final ICP."""
+    @property
+    def ambiguity(self) -> _Ambiguity | None:
+        """A clearly distinct pose that fits almost as well (symmetric parts), or None."""
+    @property
+    def plane(self) -> tuple[NDArray[np.float64], float] | None:
+        """The removed support plane ``(normal (3,), offset)``, or None."""
+
+def estimate_pose(
+    points: ArrayLike,
+    template: Template,
+    *,
+    viewpoint: ArrayLike | None = None,
+    voxel: float = 2e-3,
+    plane: bool = True,
+    plane_threshold: float = 1.5e-3,
+    bilateral: bool = True,
+    max_correspondence_distance: float | None = None,
+    seed: int = 0,
+) -> Registration:
+    """The pose of ``template``'s part in the scene ``points`` (N, 3): filters, SAC-IA, ICP."""
+
+def render_depth_scene(
+    camera: Camera,
+    camera_pose: ArrayLike,
+    objects: Sequence[tuple[TriangleMesh, ArrayLike]],
+    *,
+    table: tuple[float, float] | None = None,
+    depth_noise: float = 0.0,
+    dropout: float = 0.0,
+    seed: int = 0,
+) -> tuple[NDArray[np.float64], NDArray[np.uint32]]:
+    """A synthetic depth scene: ``(points (N, 3) camera frame, labels (N,))``, 0 the table."""
+
+def tilted_camera_pose(distance: float, tilt: float) -> NDArray[np.float64]:
+    """World <- camera at ``distance`` from the origin, looking at it, tilted ``tilt`` rad."""
+
+def resting_pose(mesh: TriangleMesh, rotation: ArrayLike, x: float, y: float) -> NDArray[np.float64]:
+    """World <- object resting ``mesh`` rotated by ``rotation`` (3, 3) on the table at (x, y)."""
+
+# --- multi-station alignment (rotcal.alignment) -----------------------------------------
+
+DEVIATION_COLUMNS: list[str]
+
+class _Station(TypedDict):
+    hole: NDArray[np.float64]
+    diameter: float
+
+@final
+class AlignmentRun:
+    """One alignment: the deviation after every step."""
+
+    @property
+    def station(self) -> int:
+        """Station index."""
+    @property
+    def steps(self) -> NDArray[np.float64]:
+        """Deviation per step (S, 8), columns ``DEVIATION_COLUMNS``; row 0 the start, 1 coarse."""
+    @property
+    def last(self) -> dict[str, float]:
+        """The final deviation, column -> value."""
+    @property
+    def converged(self) -> bool:
+        """Whether the measured correction fell below the tolerances."""
+
+@final
+class AlignmentStats:
+    """Statistics of repeated alignments (Table 9) over the final deviations, per axis."""
+
+    @property
+    def runs(self) -> int:
+        """Number of runs."""
+    @property
+    def mean(self) -> NDArray[np.float64]:
+        """Mean of |deviation| per axis (6,): alpha, beta, gamma in degrees, x, y, z in mm."""
+    @property
+    def max(self) -> NDArray[np.float64]:
+        """Maximum of |deviation| per axis (6,)."""
+    @property
+    def std(self) -> NDArray[np.float64]:
+        """Standard deviation of |deviation| per axis (6,)."""
+    @property
+    def mean_angle_deg(self) -> float:
+        """Mean total rotation error, degrees."""
+    @property
+    def mean_distance_mm(self) -> float:
+        """Mean total position error, mm."""
+    @property
+    def converged(self) -> int:
+        """Runs whose measured correction met the tolerances."""
+    @property
+    def finals(self) -> NDArray[np.float64]:
+        """Final deviations of every run (runs, 8)."""
+
+@final
+class AlignmentCell:
+    """The simulated multi-station shaft-to-hole cell of section 4.3."""
+
+    @staticmethod
+    def paper(
+        *,
+        length_error: float = 0.3e-3,
+        angle_error: float = 0.0005235987755982988,
+        pixel_noise: float = 0.2,
+        hand_eye_translation_error: float = 0.02e-3,
+        hand_eye_rotation_error: float = 0.00017453292519943296,
+        global_translation_error: float = 1e-3,
+        global_rotation_error: float = 0.0017453292519943296,
+        shaft_diameter: float = 9.95e-3,
+        shaft_length: float = 0.15,
+        standoff: float = 0.02,
+        seed: int = 0,
+    ) -> AlignmentCell:
+        """The paper's cell with seeded arm and calibration errors."""
+    @property
+    def stations(self) -> list[_Station]:
+        """The stations (holes)."""
+    @property
+    def global_camera_pose(self) -> NDArray[np.float64]:
+        """World <- global camera (true), (4, 4)."""
+    @property
+    def hand_eye(self) -> NDArray[np.float64]:
+        """Flange <- local camera (true), (4, 4)."""
+    def start_configuration(self, seed: int) -> NDArray[np.float64]:
+        """A seeded random start configuration near the home pose (6,)."""
+    def align(
+        self,
+        station: int,
+        start: ArrayLike | None = None,
+        seed: int = 0,
+        *,
+        gain: float = 0.8,
+        translation_tolerance: float = 0.03e-3,
+        rotation_tolerance: float = 0.0005235987755982988,
+        max_fine_steps: int = 8,
+    ) -> AlignmentRun:
+        """Coarse (global camera) then fine (local camera) alignment with hole ``station``."""
+    def repeat(
+        self,
+        station: int,
+        runs: int,
+        seed: int = 0,
+        *,
+        gain: float = 0.8,
+        translation_tolerance: float = 0.03e-3,
+        rotation_tolerance: float = 0.0005235987755982988,
+        max_fine_steps: int = 8,
+    ) -> AlignmentStats:
+        """``runs`` alignments of ``station`` (run k seeded ``seed + k``): Table-9 statistics."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -232,3 +233,28 @@ def test_from_dh_standard() -> None:
         q = rng.normal(size=4)
         np.testing.assert_allclose(r.fk(q), sdh_fk(a, alpha, d, q + off), atol=1e-12)
         np.testing.assert_allclose(r.jacobian(q), numeric_jacobian(r.fk, q), atol=1e-7)
+
+
+def test_limits_and_model_getters_match_the_description(robot: rotcal.Robot) -> None:
+    tomllib = pytest.importorskip("tomllib")
+    root = Path(__file__).resolve().parents[2]
+    with open(root / "data" / "rotcal6.toml", "rb") as f:
+        desc = tomllib.load(f)
+    joints = desc["joints"]
+    np.testing.assert_array_equal(robot.velocity_limits, [j["velocity"] for j in joints])
+    np.testing.assert_array_equal(robot.effort_limits, [j["effort"] for j in joints])
+    masses = [j["inertial"]["mass"] for j in joints]
+    assert robot.mass == pytest.approx(desc["base_inertial"]["mass"] + sum(masses))
+    np.testing.assert_allclose(robot.link_masses, masses)
+    dh = robot.dh_parameters
+    assert dh is not None
+    np.testing.assert_allclose(dh[:, 2], [j["d"] for j in joints])
+    np.testing.assert_allclose(dh[:, 1], np.radians([j["alpha_deg"] for j in joints]))
+    assert robot.joint_types == ["revolute"] * 6 and robot.nq == robot.nv == 6
+    np.testing.assert_array_equal(robot.parents, [-1, 0, 1, 2, 3, 4])
+    assert robot.joint_placements.shape == (6, 4, 4) and not robot.continuous.any()
+    # A copy with other limits keeps the D-H table (identification still works on it).
+    narrow = robot.with_position_limits(robot.lower_limits / 2, robot.upper_limits / 2)
+    np.testing.assert_allclose(narrow.upper_limits, robot.upper_limits / 2)
+    assert narrow.dh_parameters is not None
+    assert robot.with_tip("link_5").dh_parameters is None

@@ -1,0 +1,40 @@
+"""Point clouds (paper section 3.2) on ``(N, 3)`` float arrays in metres.
+
+Filters (:func:`voxel_downsample`, :func:`statistical_outlier_removal`,
+:func:`bilateral_filter`), :func:`estimate_normals`, :func:`segment_plane` (RANSAC), triangle
+meshes (:class:`TriangleMesh`: STL, procedural parts, sampling), template training
+(:class:`Template`) and the pose-estimation pipeline (:func:`estimate_pose`: SAC-IA coarse and
+point-to-plane ICP fine registration, fitness, RMSE and an ambiguity warning), plus synthetic
+depth scenes with known ground truth (:func:`render_depth_scene`). Heavy calls run without
+the GIL.
+"""
+
+from ._rotcal import (
+    Registration,
+    Template,
+    TriangleMesh,
+    bilateral_filter,
+    estimate_normals,
+    estimate_pose,
+    render_depth_scene,
+    resting_pose,
+    segment_plane,
+    statistical_outlier_removal,
+    tilted_camera_pose,
+    voxel_downsample,
+)
+
+__all__ = [
+    "Registration",
+    "Template",
+    "TriangleMesh",
+    "bilateral_filter",
+    "estimate_normals",
+    "estimate_pose",
+    "render_depth_scene",
+    "resting_pose",
+    "segment_plane",
+    "statistical_outlier_removal",
+    "tilted_camera_pose",
+    "voxel_downsample",
+]

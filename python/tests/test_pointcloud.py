@@ -1,0 +1,103 @@
+"""Point-cloud filters and pose estimation through the Python API, against analytic truth
+and synthetic depth scenes whose object pose is known."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rotcal import RotcalError
+from rotcal.calib import Camera
+from rotcal.pointcloud import (
+    Template,
+    TriangleMesh,
+    bilateral_filter,
+    estimate_normals,
+    estimate_pose,
+    render_depth_scene,
+    resting_pose,
+    segment_plane,
+    statistical_outlier_removal,
+    tilted_camera_pose,
+    voxel_downsample,
+)
+
+
+def _plane(n: int, seed: int, z: float = 0.1, noise: float = 0.0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(-0.05, 0.05, size=(n, 2))
+    return np.column_stack([xy, z + noise * rng.standard_normal(n)])
+
+
+def test_voxel_downsample_gives_voxel_centroids() -> None:
+    # Two points in each of two voxels of edge 1 cm.
+    pts = np.array([[0.001, 0.001, 0.001], [0.003, 0.005, 0.007], [0.011, 0.002, 0.004], [0.019, 0.004, 0.002]])
+    out = voxel_downsample(pts, 0.01)
+    np.testing.assert_allclose(out, [pts[:2].mean(axis=0), pts[2:].mean(axis=0)], atol=1e-15)
+    with pytest.raises(RotcalError, match="voxel size"):
+        voxel_downsample(pts, 0.0)
+
+
+def test_outlier_removal_normals_and_bilateral() -> None:
+    pts = np.vstack([_plane(400, 0), [[0.0, 0.0, 0.3]]])
+    kept, idx = statistical_outlier_removal(pts, k=8, std_ratio=2.0)
+    assert 400 not in idx and len(kept) == len(idx) and len(idx) >= 380
+    # A plane at z = 0.1 seen from the origin: normals point down, towards the viewpoint.
+    n = estimate_normals(_plane(300, 1), k=10)
+    np.testing.assert_allclose(n, np.tile([0.0, 0.0, -1.0], (300, 1)), atol=1e-9)
+    up = estimate_normals(_plane(300, 1), k=10, viewpoint=[0.0, 0.0, 1.0])
+    assert np.all(up[:, 2] > 0.999)
+    noisy = _plane(2000, 2, noise=3e-4)
+    smoothed = bilateral_filter(noisy, estimate_normals(noisy, k=12), k=12, sigma_spatial=5e-3, sigma_range=1e-3)
+    assert np.std(smoothed[:, 2] - 0.1) < 0.7 * np.std(noisy[:, 2] - 0.1)
+
+
+def test_segment_plane_finds_the_plane() -> None:
+    rng = np.random.default_rng(3)
+    pts = np.vstack([_plane(500, 4, z=0.2), rng.uniform(-0.05, 0.05, size=(100, 3)) + [0.0, 0.0, 0.3]])
+    seg = segment_plane(pts, threshold=1e-3, seed=1)
+    normal, offset = seg["normal"], seg["offset"]
+    sign = np.sign(normal[2])
+    np.testing.assert_allclose(sign * normal, [0.0, 0.0, 1.0], atol=1e-9)
+    assert sign * offset == pytest.approx(0.2, abs=1e-9)
+    assert set(seg["inliers"].tolist()) == set(range(500))
+
+
+def test_mesh_area_and_samples() -> None:
+    a, b, c = 0.08, 0.06, 0.03
+    box = TriangleMesh.cuboid([a, b, c])
+    assert box.area == pytest.approx(2 * (a * b + b * c + c * a), rel=1e-12)
+    pts, nrm = box.sample(500, seed=1)
+    # Every sample lies on a face: one coordinate at its half extent, along the normal.
+    half = np.array([a, b, c]) / 2
+    on_face = np.isclose(np.abs(pts), half, atol=1e-12)
+    assert np.all(on_face.sum(axis=1) >= 1)
+    np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=1e-12)
+    tri = TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    assert tri.area == pytest.approx(0.5)
+    with pytest.raises(RotcalError, match="vertex"):
+        TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 3]])
+    with pytest.raises(RotcalError, match="not a vertex index"):
+        TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 1.5]])
+
+
+def test_pose_estimation_recovers_the_rendered_pose() -> None:
+    camera = Camera(500.0, 500.0, 127.5, 99.5, 256, 200)
+    part = TriangleMesh.box_with_bore([0.08, 0.06, 0.03], (0.018, 0.01), 0.01, 0.02)
+    template = Template(part, camera, distance=0.5, tilt=np.radians(35))
+    cam_pose = tilted_camera_pose(0.5, np.radians(35))
+    yaw = 1.1
+    rot = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+    world_part = resting_pose(part, rot, 0.01, -0.005)
+    points, labels = render_depth_scene(camera, cam_pose, [(part, world_part)], table=(0.5, 0.5), depth_noise=2e-4, seed=2)
+    assert set(np.unique(labels).tolist()) == {0, 1}
+    truth = np.linalg.inv(cam_pose) @ world_part
+    reg = estimate_pose(points, template, seed=1)
+    assert np.linalg.norm(reg.pose[:3, 3] - truth[:3, 3]) < 1e-3
+    angle = np.arccos(np.clip((np.trace(reg.pose[:3, :3].T @ truth[:3, :3]) - 1) / 2, -1, 1))
+    assert np.degrees(angle) < 1.0
+    assert reg.fitness > 0.9 and reg.inlier_rmse < 1e-3 and reg.ambiguity is None and reg.plane is not None
+    with pytest.raises(RotcalError):
+        estimate_pose(points[:5], template)
+    with pytest.raises(RotcalError, match=r"\(N, 3\)"):
+        voxel_downsample(points[:, :2], 0.01)
