@@ -251,10 +251,12 @@ class Robot:
     def fk(self, q: ArrayLike) -> NDArray[np.float64]:
         """World pose of the TCP (tip frame times tool), shape (4, 4)."""
 
-    def fk_batch(self, qs: ArrayLike) -> NDArray[np.float64]:
+    def fk_batch(self, qs: ArrayLike, out: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
         """World poses of the TCP for a batch of configurations (N, n), shape (N, 4, 4).
 
-        Runs without the GIL, so threads calling it scale.
+        Written straight into one new array, or into ``out`` (a writeable C-contiguous float64
+        (N, 4, 4) array, returned). Runs without the GIL, so threads calling it scale; large
+        batches use several cores.
         """
 
     def link_poses(self, q: ArrayLike) -> dict[str, NDArray[np.float64]]:

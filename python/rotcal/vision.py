@@ -494,7 +494,7 @@ def _refine_charuco(
     offsets = np.concatenate([-along, along])
 
     def to_image(p: NDArray[np.float64]) -> NDArray[np.float64]:
-        return cv2.perspectiveTransform(p.reshape(-1, 1, 2), h).reshape(-1, 2)
+        return np.asarray(cv2.perspectiveTransform(p.reshape(-1, 1, 2), h), dtype=np.float64).reshape(-1, 2)
 
     out = pixels.copy()
     for k, (x, y) in enumerate(obj):
@@ -528,12 +528,12 @@ def detect_charuco_corners(image: ArrayLike, board: Board) -> tuple[NDArray[np.i
     corner refined as the intersection of the chessboard edge lines through it."""
     grey = _grey(image, "detect_charuco_corners")
     detector = cv2.aruco.CharucoDetector(board, cv2.aruco.CharucoParameters(), _detector_parameters(True))
-    corners, ids, _, _ = detector.detectBoard(grey)
-    if ids is None or len(ids) == 0:
+    corners, found, _, _ = detector.detectBoard(grey)
+    if found is None or len(found) == 0:
         return np.zeros(0, dtype=np.int64), np.zeros((0, 2))
-    ids = ids.ravel().astype(np.int64)
-    order = np.argsort(ids)
-    ids, pixels = ids[order], np.asarray(corners, dtype=np.float64).reshape(-1, 2)[order]
+    raw: NDArray[np.int64] = np.asarray(found, dtype=np.int64).ravel()
+    order = np.argsort(raw)
+    ids, pixels = raw[order], np.asarray(corners, dtype=np.float64).reshape(-1, 2)[order]
     image_f = grey.astype(np.float32)
     for _ in range(2):
         pixels = _refine_charuco(image_f, board, ids, pixels)
@@ -564,10 +564,10 @@ def detect_board(image: ArrayLike, board: Board) -> tuple[NDArray[np.float64], N
         return obj, pixels
     dictionary = board.getDictionary()
     detector = cv2.aruco.ArucoDetector(dictionary, _detector_parameters(True))
-    corners, ids, _ = detector.detectMarkers(_grey(image, "detect_board"))
-    if ids is None:
+    corners, marker_ids, _ = detector.detectMarkers(_grey(image, "detect_board"))
+    if marker_ids is None:
         return np.zeros((0, 3)), np.zeros((0, 2))
-    obj, img = board.matchImagePoints(corners, ids)
+    obj, img = board.matchImagePoints(corners, marker_ids)
     return np.asarray(obj, dtype=np.float64).reshape(-1, 3), np.asarray(img, dtype=np.float64).reshape(-1, 2)
 
 
@@ -623,7 +623,7 @@ def calibrate_intrinsics(
         raise RotcalError(f"calibrate_intrinsics: need at least 3 views with {min_points} board points, got {len(obj_points)}")
     flags = cv2.CALIB_FIX_K3 if fix_k3 else 0
     criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 200, 1e-12)
-    rms, k, d, rvecs, tvecs = cv2.calibrateCamera(obj_points, img_points, size, None, None, flags=flags, criteria=criteria)
+    rms, matrix, d, rvecs, tvecs = cv2.calibrateCamera(obj_points, img_points, size, None, None, flags=flags, criteria=criteria)
     poses = []
     for r, t in zip(rvecs, tvecs):
         pose = np.eye(4)
@@ -633,4 +633,4 @@ def calibrate_intrinsics(
     dist = np.zeros(5)
     flat = np.asarray(d, dtype=np.float64).ravel()
     dist[: min(5, len(flat))] = flat[:5]
-    return IntrinsicCalibration(np.asarray(k, dtype=np.float64), dist, float(rms), size, poses, used)
+    return IntrinsicCalibration(np.asarray(matrix, dtype=np.float64), dist, float(rms), size, poses, used)

@@ -20,6 +20,7 @@ from reference_math import (
 )
 
 import rotcal
+from rotcal import RotcalError
 
 ROTCAL6_ALPHA = np.radians(ROTCAL6_ALPHA_DEG)
 
@@ -72,6 +73,24 @@ def test_fk_batch_equals_looped_fk(robot: rotcal.Robot, configs: np.ndarray) -> 
 
 def test_fk_batch_empty(robot: rotcal.Robot) -> None:
     assert robot.fk_batch(np.zeros((0, 6))).shape == (0, 4, 4)
+
+
+def test_fk_batch_into_out(robot: rotcal.Robot) -> None:
+    # Above the core's threading threshold, so the split batch is checked too.
+    qs = np.random.default_rng(4).uniform(robot.lower_limits, robot.upper_limits, size=(5000, 6))
+    out = np.full((5000, 4, 4), np.nan)
+    assert robot.fk_batch(qs, out=out) is out
+    np.testing.assert_allclose(out[::499], np.stack([robot.fk(q) for q in qs[::499]]), rtol=0, atol=1e-14)
+    with pytest.raises(RotcalError, match="dtype float32"):
+        robot.fk_batch(qs, out=np.empty((5000, 4, 4), np.float32))
+    with pytest.raises(RotcalError, match=r"shape \(5000, 4, 4\), got \(9, 4, 4\)"):
+        robot.fk_batch(qs, out=np.empty((9, 4, 4)))
+    with pytest.raises(RotcalError, match="C-contiguous"):
+        robot.fk_batch(qs, out=np.empty((5000, 4, 4))[:, :, ::-1])
+    frozen = np.empty((5000, 4, 4))
+    frozen.flags.writeable = False
+    with pytest.raises(RotcalError, match="writeable"):
+        robot.fk_batch(qs, out=frozen)
 
 
 def test_fk_batch_from_threads(robot: rotcal.Robot) -> None:

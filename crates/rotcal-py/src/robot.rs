@@ -10,7 +10,8 @@ use std::sync::{Mutex, OnceLock};
 
 use nalgebra::Isometry3;
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
+use numpy::prelude::*;
+use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use rand::SeedableRng;
@@ -553,20 +554,53 @@ impl PyRobot {
         Ok(pose_to_py(py, &pose))
     }
 
-    /// World poses of the TCP for a batch of configurations (N, n), shape (N, 4, 4). Runs
-    /// without the GIL.
+    /// World poses of the TCP for a batch of configurations (N, n), shape (N, 4, 4), written
+    /// straight into one new array (or into `out`, a writeable C-contiguous float64 (N, 4, 4)
+    /// array, which is returned). Runs without the GIL; large batches use several cores.
+    #[pyo3(signature = (qs, out=None))]
     fn fk_batch<'py>(
         &self,
         py: Python<'py>,
         qs: &Bound<'py, PyAny>,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let qs = FloatArray::rows(qs, "joint batch", self.inner.dof())?;
         let values = qs.values();
-        let robot = &self.inner;
-        let mut flat = vec![0.0; 16 * (values.len() / robot.dof().max(1))];
-        py.detach(|| robot.fk_batch_homogeneous_into(&values, &mut flat))
-            .map_err(core_err)?;
-        Ok(homogeneous_to_py(py, flat))
+        let rows = qs.shape()[0];
+        let array = match out {
+            Some(o) => {
+                let o = o.cast_into::<PyArray3<f64>>().map_err(|e| {
+                    let got = e.into_inner();
+                    let what = match got.getattr("dtype") {
+                        Ok(dtype) => format!("an array of dtype {dtype}"),
+                        Err(_) => got.get_type().to_string(),
+                    };
+                    RotcalError::new_err(format!(
+                        "out: expected a float64 array of shape ({rows}, 4, 4), got {what}"
+                    ))
+                })?;
+                if o.shape() != [rows, 4, 4] {
+                    return Err(RotcalError::new_err(format!(
+                        "out: expected shape ({rows}, 4, 4), got {}",
+                        shape_text(o.shape())
+                    )));
+                }
+                o
+            }
+            None => PyArray3::zeros(py, [rows, 4, 4], false),
+        };
+        {
+            let mut view = array
+                .try_readwrite()
+                .map_err(|e| RotcalError::new_err(format!("out: {e}")))?;
+            let flat = view
+                .as_slice_mut()
+                .map_err(|_| RotcalError::new_err("out: must be a C-contiguous float64 array"))?;
+            let robot = &self.inner;
+            py.detach(|| robot.fk_batch_homogeneous_into(&values, flat))
+                .map_err(core_err)?;
+        }
+        Ok(array)
     }
 
     /// World poses of every link frame: a dict frame name -> (4, 4).
