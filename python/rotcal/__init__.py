@@ -5,6 +5,13 @@ re-exports it. Conventions: SI units (m, rad, s); poses are ``(4, 4)`` float64 h
 matrices (row-major); joint vectors are ``(n,)`` arrays and batches ``(N, n)`` arrays.
 Every bad input or failed computation raises :class:`RotcalError`, a ``ValueError``.
 
+Modules: :mod:`rotcal.robots` (built-in arms), :mod:`rotcal.dynamics` (RNEA, mass matrix,
+forward dynamics), :mod:`rotcal.control` (PID, computed torque, closed-loop ``simulate``),
+:mod:`rotcal.plan` (planners, collision world, time parameterization), :mod:`rotcal.calib`
+(camera, nine-point, pivot, hand-eye, kinematic identification), :mod:`rotcal.pointcloud`
+(filters, templates, pose estimation), :mod:`rotcal.alignment` (the multi-station alignment
+simulation).
+
 Camera helpers (mark rendering and detection, board pose, depth to point cloud) are in
 :mod:`rotcal.vision`, which needs OpenCV (the ``vision`` extra); it is not imported here.
 """
