@@ -270,6 +270,30 @@ def marker_centres(board: Board) -> NDArray[np.float64]:
     return np.asarray(board.getObjPoints(), dtype=np.float64).mean(axis=1)
 
 
+_MAPS: dict[bytes, tuple[NDArray[np.float32], NDArray[np.float32]]] = {}
+
+
+def _distortion_maps(
+    k: NDArray[np.float64], dist: NDArray[np.float64], width: int, height: int
+) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+    """For each distorted output pixel, where its undistorted ray hits the ideal image (the
+    inverse of what ``cv2.initUndistortRectifyMap`` gives); the last few are cached."""
+    key = k.tobytes() + dist.tobytes() + np.array([width, height]).tobytes()
+    if key not in _MAPS:
+        vs, us = np.mgrid[0:height, 0:width].astype(np.float64)
+        grid = np.column_stack([us.ravel(), vs.ravel()]).reshape(-1, 1, 2)
+        criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 50, 1e-10)
+        if hasattr(cv2, "undistortPointsIter"):  # OpenCV 4
+            ideal = cv2.undistortPointsIter(grid, k, dist, None, k, criteria)
+        else:  # OpenCV 5 folded the iteration criteria into undistortPoints
+            ideal = cv2.undistortPoints(grid, k, dist, R=None, P=k, criteria=criteria)
+        ideal = np.asarray(ideal).reshape(height, width, 2)
+        if len(_MAPS) >= 4:
+            _MAPS.pop(next(iter(_MAPS)))
+        _MAPS[key] = (ideal[..., 0].astype(np.float32), ideal[..., 1].astype(np.float32))
+    return _MAPS[key]
+
+
 def render_board(
     board: Board,
     camera_matrix: ArrayLike,
@@ -321,25 +345,11 @@ def render_board(
         borderMode=cv2.BORDER_CONSTANT,
         borderValue=background,
     )
-    image = big.reshape(height, supersample, width, supersample).mean(axis=(1, 3))
+    # Block average (INTER_AREA with a whole-number factor is exactly that).
+    image = cv2.resize(big.astype(np.float32), (width, height), interpolation=cv2.INTER_AREA)
     if dist_coeffs is not None and np.any(_distortion(dist_coeffs) != 0):
-        # Each output (distorted) pixel samples the ideal image where its ray hits it.
-        vs, us = np.mgrid[0:height, 0:width].astype(np.float64)
-        grid = np.column_stack([us.ravel(), vs.ravel()]).reshape(-1, 1, 2)
-        criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 50, 1e-10)
-        if hasattr(cv2, "undistortPointsIter"):  # OpenCV 4
-            ideal = cv2.undistortPointsIter(grid, k, _distortion(dist_coeffs), None, k, criteria)
-        else:  # OpenCV 5 folded the iteration criteria into undistortPoints
-            ideal = cv2.undistortPoints(grid, k, _distortion(dist_coeffs), R=None, P=k, criteria=criteria)
-        ideal = ideal.reshape(height, width, 2)
-        image = cv2.remap(
-            image.astype(np.float32),
-            ideal[..., 0].astype(np.float32),
-            ideal[..., 1].astype(np.float32),
-            cv2.INTER_CUBIC,
-            borderMode=cv2.BORDER_CONSTANT,
-            borderValue=background,
-        )
+        map_x, map_y = _distortion_maps(k, _distortion(dist_coeffs), width, height)
+        image = cv2.remap(image, map_x, map_y, cv2.INTER_CUBIC, borderMode=cv2.BORDER_CONSTANT, borderValue=background)
     return np.clip(np.rint(image), 0, 255).astype(np.uint8)
 
 
@@ -371,19 +381,18 @@ def _edge_points(image: NDArray[np.float32], starts: NDArray[np.float64], ends: 
     w = np.linspace(0.0, 1.0, samples)
     pts = starts[:, None, :] + w[None, :, None] * (ends - starts)[:, None, :]
     prof = cv2.remap(image, pts[..., 0].astype(np.float32), pts[..., 1].astype(np.float32), cv2.INTER_LINEAR)
+    prof = prof.astype(np.float64).reshape(len(starts), samples)
     q = samples // 8
     first, last = prof[:, :q].mean(axis=1), prof[:, -q:].mean(axis=1)
-    out = []
-    for row, f, l, a, b in zip(prof, first, last, starts, ends):
-        if abs(l - f) < 20:
-            continue
-        above = (row - (f + l) / 2) * np.sign(l - f) >= 0
-        j = int(np.argmax(above))
-        if j == 0 or not above[j]:
-            continue
-        frac = (w[j - 1] + (w[j] - w[j - 1]) * ((f + l) / 2 - row[j - 1]) / (row[j] - row[j - 1]))
-        out.append(a + frac * (b - a))
-    return np.array(out).reshape(-1, 2)
+    level = (first + last) / 2
+    above = (prof - level[:, None]) * np.sign(last - first)[:, None] >= 0
+    j = np.argmax(above, axis=1)
+    rows = np.arange(len(starts))
+    ok = (np.abs(last - first) >= 20) & (j > 0) & above[rows, j]
+    rows, j = rows[ok], j[ok]
+    lo, hi = prof[rows, j - 1], prof[rows, j]
+    frac = w[j - 1] + (w[j] - w[j - 1]) * (level[rows] - lo) / (hi - lo)
+    return starts[rows] + frac[:, None] * (ends[rows] - starts[rows])
 
 
 def _line(points: NDArray[np.float64]) -> NDArray[np.float64]:
