@@ -36,6 +36,13 @@ def test_voxel_downsample_gives_voxel_centroids() -> None:
     np.testing.assert_allclose(out, [pts[:2].mean(axis=0), pts[2:].mean(axis=0)], atol=1e-15)
     with pytest.raises(RotcalError, match="voxel size"):
         voxel_downsample(pts, 0.0)
+    # Any layout and numeric dtype is read; other input is rejected with the argument's name.
+    np.testing.assert_array_equal(voxel_downsample(np.asfortranarray(pts), 0.01), out)
+    np.testing.assert_array_equal(voxel_downsample(pts.astype(np.float32).astype(np.float64), 0.01), voxel_downsample(pts.astype(np.float32), 0.01))
+    with pytest.raises(RotcalError, match="points"):
+        voxel_downsample([["a", "b", "c"]], 0.01)
+    with pytest.raises(RotcalError, match="non-finite|finite"):
+        voxel_downsample([[np.nan, 0.0, 0.0]], 0.01)
 
 
 def test_outlier_removal_normals_and_bilateral() -> None:

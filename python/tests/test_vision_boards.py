@@ -3,7 +3,8 @@ detection against the projected truth -> nine-point fit -> robot coordinates; in
 calibration from board images against the rendering camera; board pose by solvePnP.
 
 Measured on these renders (OpenCV 5.1): ChArUco corners within 0.03 px without lens
-distortion (0.10 px with the distortion below), ArUco marker centres within 0.05 px."""
+distortion (up to 0.16 px with the strong distortion of the calibration test, where the
+edges are bent), ArUco marker centres within 0.05 px."""
 
 from __future__ import annotations
 
