@@ -142,3 +142,25 @@ def test_bad_simulation_input(robot: rotcal.Robot) -> None:
         simulate(robot, ctc, ref, step=0.0)
     with pytest.raises(RotcalError, match="expected 6 values"):
         ctc.torque(np.zeros(5), np.zeros(6), np.zeros(6))
+
+
+def test_simulations_from_threads_share_a_controller(robot: rotcal.Robot) -> None:
+    """Two threads simulating with one controller take turns (no deadlock) and, since each
+    run starts by resetting the controller, get the same result as a run alone."""
+    import threading
+
+    ref = _reference(robot)
+    ctc = ComputedTorque(robot, 400.0, 40.0, 100.0)
+    alone = simulate(robot, ctc, ref, step=2e-3, noise_q=1e-4, seed=5).q
+    results: list[np.ndarray] = []
+    threads = [
+        threading.Thread(target=lambda: results.append(simulate(robot, ctc, ref, step=2e-3, noise_q=1e-4, seed=5).q))
+        for _ in range(3)
+    ]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=60)
+    assert len(results) == 3
+    for r in results:
+        np.testing.assert_array_equal(r, alone)

@@ -663,14 +663,20 @@ fn simulate(
         settle_time,
     };
     let plant = &robot.inner;
+    // The controller's lock is taken without the GIL: a second thread simulating with the same
+    // controller waits for it without blocking the first one's return.
     let result = if let Ok(pid) = controller.cast::<PyPid>() {
-        let mut c = pid.get().lock();
-        let c: &mut Pid = &mut c;
-        py.detach(|| run_simulation(plant, &mut data, c, &trajectory, &options))
+        let pid = pid.get();
+        py.detach(|| {
+            let mut c = pid.lock();
+            run_simulation(plant, &mut data, &mut *c, &trajectory, &options)
+        })
     } else if let Ok(ctc) = controller.cast::<PyComputedTorque>() {
-        let mut c = ctc.get().lock();
-        let c: &mut ComputedTorque = &mut c;
-        py.detach(|| run_simulation(plant, &mut data, c, &trajectory, &options))
+        let ctc = ctc.get();
+        py.detach(|| {
+            let mut c = ctc.lock();
+            run_simulation(plant, &mut data, &mut *c, &trajectory, &options)
+        })
     } else {
         return Err(RotcalError::new_err(format!(
             "controller: expected a Pid or a ComputedTorque, got {}",
