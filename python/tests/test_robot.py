@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from reference_math import (
 )
 
 import rotcal
+from rotcal import RotcalError
 
 ROTCAL6_ALPHA = np.radians(ROTCAL6_ALPHA_DEG)
 
@@ -71,6 +73,24 @@ def test_fk_batch_equals_looped_fk(robot: rotcal.Robot, configs: np.ndarray) -> 
 
 def test_fk_batch_empty(robot: rotcal.Robot) -> None:
     assert robot.fk_batch(np.zeros((0, 6))).shape == (0, 4, 4)
+
+
+def test_fk_batch_into_out(robot: rotcal.Robot) -> None:
+    # Above the core's threading threshold, so the split batch is checked too.
+    qs = np.random.default_rng(4).uniform(robot.lower_limits, robot.upper_limits, size=(5000, 6))
+    out = np.full((5000, 4, 4), np.nan)
+    assert robot.fk_batch(qs, out=out) is out
+    np.testing.assert_allclose(out[::499], np.stack([robot.fk(q) for q in qs[::499]]), rtol=0, atol=1e-14)
+    with pytest.raises(RotcalError, match="dtype float32"):
+        robot.fk_batch(qs, out=np.empty((5000, 4, 4), np.float32))
+    with pytest.raises(RotcalError, match=r"shape \(5000, 4, 4\), got \(9, 4, 4\)"):
+        robot.fk_batch(qs, out=np.empty((9, 4, 4)))
+    with pytest.raises(RotcalError, match="C-contiguous"):
+        robot.fk_batch(qs, out=np.empty((5000, 4, 4))[:, :, ::-1])
+    frozen = np.empty((5000, 4, 4))
+    frozen.flags.writeable = False
+    with pytest.raises(RotcalError, match="writeable"):
+        robot.fk_batch(qs, out=frozen)
 
 
 def test_fk_batch_from_threads(robot: rotcal.Robot) -> None:
@@ -232,3 +252,28 @@ def test_from_dh_standard() -> None:
         q = rng.normal(size=4)
         np.testing.assert_allclose(r.fk(q), sdh_fk(a, alpha, d, q + off), atol=1e-12)
         np.testing.assert_allclose(r.jacobian(q), numeric_jacobian(r.fk, q), atol=1e-7)
+
+
+def test_limits_and_model_getters_match_the_description(robot: rotcal.Robot) -> None:
+    tomllib = pytest.importorskip("tomllib")
+    root = Path(__file__).resolve().parents[2]
+    with open(root / "data" / "rotcal6.toml", "rb") as f:
+        desc = tomllib.load(f)
+    joints = desc["joints"]
+    np.testing.assert_array_equal(robot.velocity_limits, [j["velocity"] for j in joints])
+    np.testing.assert_array_equal(robot.effort_limits, [j["effort"] for j in joints])
+    masses = [j["inertial"]["mass"] for j in joints]
+    assert robot.mass == pytest.approx(desc["base_inertial"]["mass"] + sum(masses))
+    np.testing.assert_allclose(robot.link_masses, masses)
+    dh = robot.dh_parameters
+    assert dh is not None
+    np.testing.assert_allclose(dh[:, 2], [j["d"] for j in joints])
+    np.testing.assert_allclose(dh[:, 1], np.radians([j["alpha_deg"] for j in joints]))
+    assert robot.joint_types == ["revolute"] * 6 and robot.nq == robot.nv == 6
+    np.testing.assert_array_equal(robot.parents, [-1, 0, 1, 2, 3, 4])
+    assert robot.joint_placements.shape == (6, 4, 4) and not robot.continuous.any()
+    # A copy with other limits keeps the D-H table (identification still works on it).
+    narrow = robot.with_position_limits(robot.lower_limits / 2, robot.upper_limits / 2)
+    np.testing.assert_allclose(narrow.upper_limits, robot.upper_limits / 2)
+    assert narrow.dh_parameters is not None
+    assert robot.with_tip("link_5").dh_parameters is None
