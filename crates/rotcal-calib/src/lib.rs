@@ -12,6 +12,7 @@
 //! | [`improved_nine_point`] | the improved nine-point method (§3.1.2): refit with the calibrated tool; simulation of a tool-length error on an arm |
 //! | [`hand_eye`] | hand–eye `AX = XB` (eye-in-hand, eye-to-hand): Tsai–Lenz, Park–Martin, Daniilidis, Gauss–Newton refinement on SE(3) |
 //! | [`identification`] | kinematic parameter identification (Levenberg–Marquardt on modified D-H, base, tool) with an identifiability report |
+//! | [`procrustes`] | the Kabsch rotation fit shared by the point-cloud rigid fit and Park–Martin hand–eye |
 //! | [`pointcloud`] | point-cloud template matching (§3.2): filters, normals, RANSAC plane, FPFH, SAC-IA, ICP, mesh templates, synthetic scenes, the Tables 2–4 experiments |
 //! | [`alignment`] | multi-station shaft-to-hole alignment in simulation (§4.3): coarse global + iterative local camera steps, Tables 8–9 |
 //! | [`error`] | the crate's error type [`CalibError`] |
@@ -29,6 +30,7 @@ pub mod improved_nine_point;
 pub mod mdh;
 pub mod nine_point;
 pub mod pointcloud;
+pub mod procrustes;
 pub mod tcp;
 
 pub use error::{CalibError, Result};

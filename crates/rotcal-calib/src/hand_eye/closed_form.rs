@@ -82,15 +82,9 @@ pub(super) fn park_martin(motions: &[Motion]) -> Result<Isometry3<f64>> {
         let beta = mo.b.rotation.scaled_axis();
         m += beta * alpha.transpose();
     }
-    let svd = m.svd(true, true);
-    let (u, vt) = match (svd.u, svd.v_t) {
-        (Some(u), Some(vt)) => (u, vt),
-        _ => return Err(degenerate("SVD failed")),
-    };
-    let v = vt.transpose();
-    let d = (v * u.transpose()).determinant().signum();
-    let r = v * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose();
-    let rot = nalgebra::Rotation3::from_matrix_unchecked(r);
+    // α = R_X β: the Kabsch rotation of the correlation Σ α βᵀ = Mᵀ.
+    let rot = crate::procrustes::kabsch_rotation(&m.transpose())
+        .ok_or_else(|| degenerate("the rotation is undetermined (parallel rotation axes)"))?;
     with_translation(motions, UnitQuaternion::from_rotation_matrix(&rot))
 }
 

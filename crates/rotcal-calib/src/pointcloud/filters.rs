@@ -7,7 +7,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 use nalgebra::{Point3, Vector3};
 
 use super::cloud::PointCloud;
-use super::kdtree::KdTree;
+use super::neighbours::{check_k, Neighbourhoods};
 use crate::error::{CalibError, Result};
 
 /// A multiply-shift hasher for packed voxel keys (std's SipHash is several times slower and
@@ -92,20 +92,28 @@ pub fn statistical_outlier_removal(
     std_ratio: f64,
 ) -> Result<(PointCloud, Vec<usize>)> {
     check_k("statistical outlier removal", cloud, k)?;
+    statistical_outlier_removal_with(cloud, &Neighbourhoods::knn(cloud, k)?, k, std_ratio)
+}
+
+/// [`statistical_outlier_removal`] with precomputed neighbourhoods (at least `k` per
+/// point; the first `k` are used).
+pub fn statistical_outlier_removal_with(
+    cloud: &PointCloud,
+    neighbours: &Neighbourhoods,
+    k: usize,
+    std_ratio: f64,
+) -> Result<(PointCloud, Vec<usize>)> {
+    check_k("statistical outlier removal", cloud, k)?;
+    neighbours.check_len("statistical outlier removal neighbourhoods", cloud.len())?;
     if !std_ratio.is_finite() {
         return Err(CalibError::InvalidArgument(format!(
             "std ratio must be finite, got {std_ratio}"
         )));
     }
-    let tree = KdTree::new(cloud.points());
-    let mut nb = Vec::with_capacity(k + 1);
-    let mean_d: Vec<f64> = cloud
-        .points()
-        .iter()
-        .map(|p| {
-            tree.knn(p, k + 1, &mut nb);
-            // The first neighbour is the point itself.
-            nb.iter().skip(1).map(|e| e.1.sqrt()).sum::<f64>() / k as f64
+    let mean_d: Vec<f64> = (0..cloud.len())
+        .map(|i| {
+            let nb = neighbours.of(i, k);
+            nb.iter().map(|e| e.1.sqrt()).sum::<f64>() / nb.len().max(1) as f64
         })
         .collect();
     let n = mean_d.len() as f64;
@@ -114,24 +122,6 @@ pub fn statistical_outlier_removal(
     let limit = mu + std_ratio * sd;
     let keep: Vec<usize> = (0..cloud.len()).filter(|&i| mean_d[i] <= limit).collect();
     Ok((cloud.select(&keep), keep))
-}
-
-/// An error unless `1 <= k < cloud.len()` (a point needs `k` other points).
-pub(crate) fn check_k(what: &'static str, cloud: &PointCloud, k: usize) -> Result<()> {
-    if k == 0 {
-        return Err(CalibError::InvalidArgument(format!(
-            "{what}: k must be at least 1"
-        )));
-    }
-    if k >= cloud.len() {
-        return Err(CalibError::TooFew {
-            what,
-            unit: "points (k + 1)",
-            needed: k + 1,
-            got: cloud.len(),
-        });
-    }
-    Ok(())
 }
 
 /// Bilateral filtering along the normals (Fleishman et al. 2003, as in PCL's
@@ -146,25 +136,38 @@ pub fn bilateral_filter(
     sigma_spatial: f64,
     sigma_range: f64,
 ) -> Result<PointCloud> {
+    cloud.require_normals("bilateral filter")?;
+    check_k("bilateral filter", cloud, k)?;
+    let nb = Neighbourhoods::knn(cloud, k)?;
+    bilateral_filter_with(cloud, &nb, k, sigma_spatial, sigma_range)
+}
+
+/// [`bilateral_filter`] with precomputed neighbourhoods (the first `k` of each point).
+pub fn bilateral_filter_with(
+    cloud: &PointCloud,
+    neighbours: &Neighbourhoods,
+    k: usize,
+    sigma_spatial: f64,
+    sigma_range: f64,
+) -> Result<PointCloud> {
     let normals = cloud.require_normals("bilateral filter")?;
     check_k("bilateral filter", cloud, k)?;
+    neighbours.check_len("bilateral filter neighbourhoods", cloud.len())?;
     check_positive("spatial sigma", sigma_spatial)?;
     check_positive("range sigma", sigma_range)?;
-    let tree = KdTree::new(cloud.points());
     let (cs, cr) = (
         -0.5 / (sigma_spatial * sigma_spatial),
         -0.5 / (sigma_range * sigma_range),
     );
-    let mut nb = Vec::with_capacity(k + 1);
     let pts = cloud.points();
     let moved: Vec<Point3<f64>> = pts
         .iter()
         .zip(normals)
-        .map(|(p, n)| {
-            tree.knn(p, k + 1, &mut nb);
+        .enumerate()
+        .map(|(i, (p, n))| {
             let (mut num, mut den) = (0.0, 0.0);
-            for &(j, d2) in nb.iter().skip(1) {
-                let h = n.dot(&(pts[j] - p));
+            for &(j, d2) in neighbours.of(i, k) {
+                let h = n.dot(&(pts[j as usize] - p));
                 let w = (cs * d2 + cr * h * h).exp();
                 num += w * h;
                 den += w;

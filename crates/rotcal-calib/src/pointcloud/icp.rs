@@ -7,10 +7,16 @@
 //! applied on the left. When the target was sampled from a mesh and
 //! [`IcpOptions::exact_surface`] is set, the iterations after the update has fallen below
 //! [`EXACT_SWITCH`] replace `q` and `n` by the closest point on, and the normal of, the
-//! nearest of the triangles of the [`MESH_CANDIDATES`] nearest samples and of the triangles
-//! sharing a vertex with the best of them, so the planes are
-//! the CAD model's own: a source point lying on the surface has residual zero, which makes
-//! noise-free registration exact. (The cheaper sample planes do the bulk of the motion.)
+//! mesh's nearest triangle, so the planes are the CAD model's own: a source point lying on
+//! the surface has residual zero, which makes noise-free registration exact. (The cheaper
+//! sample planes do the bulk of the motion.)
+//!
+//! The nearest triangle is found through the nearest sample `s` at distance `δ`: the
+//! closest surface point lies within `δ` of the query, hence within `2δ` of `s`, so when
+//! `2δ` is at most the lists' radius `R` (three sample spacings) the triangles within `R`
+//! of `s`, listed once per sample when the target is built, contain it. Farther queries
+//! try the triangles of the [`MESH_CANDIDATES`] nearest samples and those sharing a vertex
+//! with the best of them.
 
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
 
@@ -34,17 +40,21 @@ pub struct IcpTarget {
     mesh: Option<MeshIndex>,
 }
 
-/// A mesh with the triangle of every sample and the triangles sharing a vertex position with
-/// each triangle.
+/// A mesh with the triangle of every sample, the triangles sharing a vertex position with
+/// each triangle, and the triangles within [`MeshIndex::near_radius`] of each sample.
 #[derive(Debug, Clone)]
 struct MeshIndex {
     mesh: TriangleMesh,
     triangle: Vec<u32>,
     neighbours: Vec<Vec<u32>>,
+    /// Triangles near sample `i`: `near[near_start[i]..near_start[i + 1]]`.
+    near: Vec<u32>,
+    near_start: Vec<u32>,
+    near_radius: f64,
 }
 
 impl MeshIndex {
-    fn new(mesh: TriangleMesh, triangle: Vec<u32>) -> Self {
+    fn new(mesh: TriangleMesh, triangle: Vec<u32>, samples: &[Point3<f64>], tree: &KdTree) -> Self {
         use std::collections::HashMap;
         // Vertices are matched by position (STL files repeat them per facet).
         let key = |p: &Point3<f64>| [p.x, p.y, p.z].map(|c| (c * 1e9).round() as i64);
@@ -69,11 +79,57 @@ impl MeshIndex {
                 n
             })
             .collect();
+        // Triangles within three sample spacings of each sample: every sample within the
+        // triangle's bounding sphere grown by that radius is tested exactly.
+        let near_radius = 3.0 * (mesh.area() / samples.len().max(1) as f64).sqrt();
+        let r2 = near_radius * near_radius;
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); samples.len()];
+        let mut buf = Vec::new();
+        for t in 0..mesh.triangles().len() {
+            let [a, b, c] = mesh.corners(t);
+            let centre = Point3::from((a.coords + b.coords + c.coords) / 3.0);
+            let reach = [a, b, c]
+                .iter()
+                .map(|v| (v - centre).norm())
+                .fold(0.0, f64::max);
+            tree.radius(&centre, reach + near_radius, &mut buf);
+            for &(i, _) in &buf {
+                let q = samples[i];
+                if (q - mesh.closest_point_on_triangle(t, &q)).norm_squared() <= r2 {
+                    lists[i].push(t as u32);
+                }
+            }
+        }
+        let mut near_start = Vec::with_capacity(samples.len() + 1);
+        let mut near = Vec::new();
+        near_start.push(0);
+        for l in lists {
+            near.extend(l);
+            near_start.push(near.len() as u32);
+        }
         Self {
             mesh,
             triangle,
             neighbours,
+            near,
+            near_start,
+            near_radius,
         }
+    }
+
+    /// The closest point on the triangles listed for sample `i`, its squared distance to `p`
+    /// and the triangle.
+    fn closest_near(&self, i: usize, p: &Point3<f64>) -> Option<(f64, Point3<f64>, u32)> {
+        let list = &self.near[self.near_start[i] as usize..self.near_start[i + 1] as usize];
+        let mut best: Option<(f64, Point3<f64>, u32)> = None;
+        for &t in list {
+            let c = self.mesh.closest_point_on_triangle(t as usize, p);
+            let d = (p - c).norm_squared();
+            if best.is_none_or(|b| d < b.0) {
+                best = Some((d, c, t));
+            }
+        }
+        best
     }
 }
 
@@ -112,7 +168,7 @@ impl IcpTarget {
             ));
         }
         let mut t = Self::new(cloud)?;
-        t.mesh = Some(MeshIndex::new(mesh, triangle));
+        t.mesh = Some(MeshIndex::new(mesh, triangle, t.cloud.points(), &t.tree));
         Ok(t)
     }
 
@@ -126,25 +182,38 @@ impl IcpTarget {
         &self.tree
     }
 
-    /// The closest surface point and its normal for `p`, with the squared distance to the
-    /// nearest sample (used for the correspondence gate); `None` for an empty tree.
+    /// The closest surface point and its normal for `p`, with the squared distance used for
+    /// the correspondence gate (`None` beyond `max_d2`): the nearest sample and its normal,
+    /// or, when `exact`, the closest point on the mesh and its triangle's normal (see the
+    /// module docs).
     fn correspondence(
         &self,
         p: &Point3<f64>,
+        max_d2: f64,
         buf: &mut Vec<(usize, f64)>,
         exact: bool,
     ) -> Option<(Point3<f64>, Vector3<f64>, f64)> {
         let normals = self.cloud.normals()?;
         match self.mesh.as_ref().filter(|_| exact) {
             None => {
-                let (i, d2) = self.tree.nearest(p)?;
+                let (i, d2) = self.tree.nearest_within(p, max_d2)?;
                 Some((self.cloud.points()[i], normals[i], d2))
             }
-            Some(MeshIndex {
-                mesh,
-                triangle: tri,
-                neighbours,
-            }) => {
+            Some(index) => {
+                let MeshIndex {
+                    mesh,
+                    triangle: tri,
+                    neighbours,
+                    ..
+                } = index;
+                // Skip the search for points far from every sample: within the gate of the
+                // surface means within the gate plus the sample spacing of a sample, less
+                // than twice the gate for any sensible sampling.
+                let (i, d2_nearest) = self.tree.nearest_within(p, 4.0 * max_d2)?;
+                if 4.0 * d2_nearest <= index.near_radius * index.near_radius {
+                    let (d, c, t) = index.closest_near(i, p)?;
+                    return Some((c, mesh.face_normal(t as usize), d.min(d2_nearest)));
+                }
                 self.tree.knn(p, MESH_CANDIDATES, buf);
                 let d2_sample = buf.first()?.1;
                 let mut best: Option<(f64, Point3<f64>, u32)> = None;
@@ -261,7 +330,7 @@ pub fn icp_point_to_plane(
         let mut count = 0usize;
         for s in source {
             let p = pose * s;
-            let Some((q, n, d2)) = target.correspondence(&p, &mut buf, exact) else {
+            let Some((q, n, d2)) = target.correspondence(&p, maxd * maxd, &mut buf, exact) else {
                 continue;
             };
             if d2 > maxd * maxd {
@@ -323,7 +392,7 @@ pub(crate) fn evaluate(
     let (mut count, mut ss) = (0usize, 0.0);
     for s in source {
         let p = pose * s;
-        if let Some((q, n, d2)) = target.correspondence(&p, buf, exact) {
+        if let Some((q, n, d2)) = target.correspondence(&p, maxd * maxd, buf, exact) {
             if d2 <= maxd * maxd {
                 let r = n.dot(&(p - q));
                 ss += r * r;

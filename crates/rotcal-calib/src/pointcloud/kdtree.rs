@@ -1,27 +1,38 @@
-//! A small static k-d tree over 3-D points: nearest neighbour, k nearest and radius search.
+//! A small static k-d tree over 3-D points: nearest neighbour (optionally within a bound),
+//! k nearest and radius search.
 //!
 //! Written here rather than taken from a crate (`kiddo`) to keep the dependency set small:
 //! the pipeline only needs exact queries on a few thousand points, built once per cloud.
-//! The tree is balanced (median splits along the widest axis of each node's bounding box)
-//! with leaves of up to [`LEAF_SIZE`] points stored contiguously.
+//! The tree is balanced (median splits along the widest axis of each node's bounding box),
+//! laid out flat in pre-order (a node's left child follows it), with leaves of up to
+//! [`LEAF_SIZE`] points stored contiguously in tree order. Queries walk it with a small
+//! explicit stack, compare squared distances only, and visit a far child only when the
+//! splitting plane is closer than the current bound, so a bounded query
+//! ([`KdTree::nearest_within`]) on a point far from the cloud costs a few node visits.
 
 use nalgebra::Point3;
 
 /// Maximum number of points in a leaf.
-pub const LEAF_SIZE: usize = 8;
+pub const LEAF_SIZE: usize = 12;
 
-#[derive(Debug, Clone)]
+/// Node marker for a leaf in [`Node::axis`].
+const LEAF: u8 = 3;
+
+/// Depth bound of the explicit traversal stack (a median-split tree over 2³² points is
+/// at most 32 deep; the far children pushed along a path are at most its depth).
+const STACK: usize = 64;
+
+#[derive(Debug, Clone, Copy)]
 struct Node {
-    /// Range of `order` covered by this node.
-    start: u32,
-    end: u32,
-    /// Split axis (0, 1, 2) or 3 for a leaf.
-    axis: u8,
     /// Split coordinate.
     split: f64,
-    /// Child node indices (leaf: unused).
-    left: u32,
+    /// Range of tree-order points under this node.
+    start: u32,
+    end: u32,
+    /// Index of the right child (the left child is the next node).
     right: u32,
+    /// Split axis (0, 1, 2) or [`LEAF`].
+    axis: u8,
 }
 
 /// A k-d tree holding a copy of the points it was built from.
@@ -39,7 +50,7 @@ impl KdTree {
     /// constructor guarantees it).
     pub fn new(points: &[Point3<f64>]) -> Self {
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        let mut nodes = Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1);
+        let mut nodes = Vec::with_capacity(4 * points.len() / LEAF_SIZE + 1);
         if !points.is_empty() {
             build(points, &mut order, 0, points.len(), &mut nodes);
         }
@@ -65,110 +76,149 @@ impl KdTree {
 
     /// The nearest point: `(index, squared distance)`, `None` for an empty tree.
     pub fn nearest(&self, q: &Point3<f64>) -> Option<(usize, f64)> {
-        if self.nodes.is_empty() {
-            return None;
-        }
-        let q = [q.x, q.y, q.z];
-        let mut best = (u32::MAX, f64::INFINITY);
-        self.nearest_rec(0, &q, &mut best);
-        Some((self.order[best.0 as usize] as usize, best.1))
+        self.nearest_within(q, f64::INFINITY)
     }
 
-    fn nearest_rec(&self, n: usize, q: &[f64; 3], best: &mut (u32, f64)) {
-        let node = &self.nodes[n];
-        if node.axis == 3 {
-            for i in node.start..node.end {
-                let d = dist2(&self.pts[i as usize], q);
-                if d < best.1 {
-                    *best = (i, d);
-                }
-            }
-            return;
+    /// The nearest point with squared distance at most `max_d2`: `(index, squared
+    /// distance)`, `None` when there is none (or the tree is empty).
+    pub fn nearest_within(&self, q: &Point3<f64>, max_d2: f64) -> Option<(usize, f64)> {
+        if max_d2.is_nan() {
+            return None;
         }
-        let diff = q[node.axis as usize] - node.split;
-        let (near, far) = if diff < 0.0 {
-            (node.left, node.right)
-        } else {
-            (node.right, node.left)
-        };
-        self.nearest_rec(near as usize, q, best);
-        if diff * diff < best.1 {
-            self.nearest_rec(far as usize, q, best);
-        }
+        let mut best = Nearest(u32::MAX, max_d2);
+        self.walk(&[q.x, q.y, q.z], &mut best);
+        (best.0 != u32::MAX).then(|| (self.order[best.0 as usize] as usize, best.1))
     }
 
     /// The `k` nearest points into `out` as `(index, squared distance)`, nearest first
     /// (fewer when the tree holds fewer than `k` points).
     pub fn knn(&self, q: &Point3<f64>, k: usize, out: &mut Vec<(usize, f64)>) {
         out.clear();
-        if self.nodes.is_empty() || k == 0 {
+        if k == 0 {
             return;
         }
-        let q = [q.x, q.y, q.z];
-        let mut heap: Vec<(u32, f64)> = Vec::with_capacity(k + 1);
-        self.knn_rec(0, &q, k, &mut heap);
-        out.extend(
-            heap.iter()
-                .map(|&(i, d)| (self.order[i as usize] as usize, d)),
-        );
-    }
-
-    fn knn_rec(&self, n: usize, q: &[f64; 3], k: usize, heap: &mut Vec<(u32, f64)>) {
-        let node = &self.nodes[n];
-        if node.axis == 3 {
-            for i in node.start..node.end {
-                let d = dist2(&self.pts[i as usize], q);
-                if heap.len() < k || d < heap[heap.len() - 1].1 {
-                    // Sorted insertion (k is small).
-                    let pos = heap.partition_point(|e| e.1 <= d);
-                    heap.insert(pos, (i, d));
-                    heap.truncate(k);
-                }
-            }
-            return;
-        }
-        let diff = q[node.axis as usize] - node.split;
-        let (near, far) = if diff < 0.0 {
-            (node.left, node.right)
-        } else {
-            (node.right, node.left)
-        };
-        self.knn_rec(near as usize, q, k, heap);
-        if heap.len() < k || diff * diff < heap[heap.len() - 1].1 {
-            self.knn_rec(far as usize, q, k, heap);
+        let mut c = Knn { k, best: out };
+        self.walk(&[q.x, q.y, q.z], &mut c);
+        for e in out.iter_mut() {
+            e.0 = self.order[e.0] as usize;
         }
     }
 
     /// All points within `radius` of `q` into `out` as `(index, squared distance)`, unordered.
     pub fn radius(&self, q: &Point3<f64>, radius: f64, out: &mut Vec<(usize, f64)>) {
         out.clear();
-        if self.nodes.is_empty() || radius.is_nan() || radius < 0.0 {
+        if radius.is_nan() || radius < 0.0 {
             return;
         }
-        let q = [q.x, q.y, q.z];
-        self.radius_rec(0, &q, radius * radius, out);
+        let mut c = Within {
+            r2: radius * radius,
+            out,
+        };
+        self.walk(&[q.x, q.y, q.z], &mut c);
+        for e in out.iter_mut() {
+            e.0 = self.order[e.0] as usize;
+        }
     }
 
-    fn radius_rec(&self, n: usize, q: &[f64; 3], r2: f64, out: &mut Vec<(usize, f64)>) {
-        let node = &self.nodes[n];
-        if node.axis == 3 {
-            for i in node.start..node.end {
-                let d = dist2(&self.pts[i as usize], q);
-                if d <= r2 {
-                    out.push((self.order[i as usize] as usize, d));
-                }
-            }
+    /// Depth-first traversal, near child first: every point of every leaf reached goes to
+    /// `c`; a subtree is skipped when the squared distance to its splitting plane exceeds
+    /// the collector's bound (read again when the subtree is popped).
+    fn walk(&self, q: &[f64; 3], c: &mut impl Collector) {
+        if self.nodes.is_empty() {
             return;
         }
-        let diff = q[node.axis as usize] - node.split;
-        let (near, far) = if diff < 0.0 {
-            (node.left, node.right)
+        let mut stack = [(0u32, 0.0f64); STACK];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let (mut n, plane_d2) = stack[top];
+            if plane_d2 > c.bound() {
+                continue;
+            }
+            loop {
+                let node = self.nodes[n as usize];
+                if node.axis == LEAF {
+                    let (s, e) = (node.start as usize, node.end as usize);
+                    for (i, p) in self.pts[s..e].iter().enumerate() {
+                        c.visit((s + i) as u32, dist2(p, q));
+                    }
+                    break;
+                }
+                let diff = q[node.axis as usize] - node.split;
+                let (near, far) = if diff < 0.0 {
+                    (n + 1, node.right)
+                } else {
+                    (node.right, n + 1)
+                };
+                let d2 = diff * diff;
+                if d2 <= c.bound() {
+                    stack[top] = (far, d2);
+                    top += 1;
+                }
+                n = near;
+            }
+        }
+    }
+}
+
+/// What a traversal collects: its current squared-distance bound and each visited point
+/// (tree-order index, squared distance).
+trait Collector {
+    fn bound(&self) -> f64;
+    fn visit(&mut self, i: u32, d2: f64);
+}
+
+/// The nearest point within the bound.
+struct Nearest(u32, f64);
+
+impl Collector for Nearest {
+    fn bound(&self) -> f64 {
+        self.1
+    }
+    fn visit(&mut self, i: u32, d2: f64) {
+        if d2 <= self.1 {
+            *self = Nearest(i, d2);
+        }
+    }
+}
+
+/// The `k` nearest, sorted (tree-order indices).
+struct Knn<'a> {
+    k: usize,
+    best: &'a mut Vec<(usize, f64)>,
+}
+
+impl Collector for Knn<'_> {
+    fn bound(&self) -> f64 {
+        if self.best.len() < self.k {
+            f64::INFINITY
         } else {
-            (node.right, node.left)
-        };
-        self.radius_rec(near as usize, q, r2, out);
-        if diff * diff <= r2 {
-            self.radius_rec(far as usize, q, r2, out);
+            self.best[self.k - 1].1
+        }
+    }
+    fn visit(&mut self, i: u32, d2: f64) {
+        if self.best.len() < self.k || d2 < self.best[self.k - 1].1 {
+            // Sorted insertion (k is small).
+            let pos = self.best.partition_point(|e| e.1 <= d2);
+            self.best.insert(pos, (i as usize, d2));
+            self.best.truncate(self.k);
+        }
+    }
+}
+
+/// Every point within the radius (tree-order indices).
+struct Within<'a> {
+    r2: f64,
+    out: &'a mut Vec<(usize, f64)>,
+}
+
+impl Collector for Within<'_> {
+    fn bound(&self) -> f64 {
+        self.r2
+    }
+    fn visit(&mut self, i: u32, d2: f64) {
+        if d2 <= self.r2 {
+            self.out.push((i as usize, d2));
         }
     }
 }
@@ -178,7 +228,7 @@ fn dist2(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     x * x + y * y + z * z
 }
 
-/// Builds the node of `order[start..end]`, returns its index.
+/// Builds the node of `order[start..end]` (pre-order), returns its index.
 fn build(
     points: &[Point3<f64>],
     order: &mut [u32],
@@ -188,12 +238,11 @@ fn build(
 ) -> u32 {
     let id = nodes.len() as u32;
     nodes.push(Node {
+        split: 0.0,
         start: start as u32,
         end: end as u32,
-        axis: 3,
-        split: 0.0,
-        left: 0,
         right: 0,
+        axis: LEAF,
     });
     if end - start <= LEAF_SIZE {
         return id;
@@ -219,12 +268,11 @@ fn build(
         points[a as usize][axis].total_cmp(&points[b as usize][axis])
     });
     let split = points[order[start + mid] as usize][axis];
-    let left = build(points, order, start, start + mid, nodes);
+    build(points, order, start, start + mid, nodes);
     let right = build(points, order, start + mid, end, nodes);
     let node = &mut nodes[id as usize];
     node.axis = axis as u8;
     node.split = split;
-    node.left = left;
     node.right = right;
     id
 }

@@ -6,6 +6,7 @@
 //! | [`cloud`] | [`PointCloud`]: positions and optional normals |
 //! | [`kdtree`] | a static k-d tree (nearest, k nearest, radius) |
 //! | [`filters`] | voxel down-sampling, statistical outlier removal, bilateral filter along normals |
+//! | [`neighbours`] | the k nearest neighbours of every point, shared by the filters and normals |
 //! | [`normals`] | PCA normals over k neighbours, oriented to a viewpoint or a reference |
 //! | [`occupancy`] | a dilated voxel occupancy grid for cheap hypothesis scoring |
 //! | [`plane`] | seeded RANSAC plane segmentation |
@@ -25,6 +26,7 @@ pub mod fpfh;
 pub mod icp;
 pub mod kdtree;
 pub mod mesh;
+pub mod neighbours;
 pub mod normals;
 pub mod occupancy;
 pub mod plane;

@@ -3,8 +3,7 @@
 use nalgebra::{Matrix3, Point3, Vector3};
 
 use super::cloud::PointCloud;
-use super::filters::check_k;
-use super::kdtree::KdTree;
+use super::neighbours::{check_k, Neighbourhoods};
 use crate::error::{CalibError, Result};
 
 /// How estimated normals are oriented (PCA gives a direction up to sign).
@@ -26,6 +25,24 @@ pub fn estimate_normals(
     orientation: NormalOrientation,
 ) -> Result<PointCloud> {
     check_k("normal estimation", cloud, k.max(2))?;
+    estimate_normals_with(
+        cloud,
+        &Neighbourhoods::knn(cloud, k.max(2))?,
+        k,
+        orientation,
+    )
+}
+
+/// [`estimate_normals`] with precomputed neighbourhoods (the first `k`, at least two, of
+/// each point).
+pub fn estimate_normals_with(
+    cloud: &PointCloud,
+    neighbours: &Neighbourhoods,
+    k: usize,
+    orientation: NormalOrientation,
+) -> Result<PointCloud> {
+    check_k("normal estimation", cloud, k.max(2))?;
+    neighbours.check_len("normal estimation neighbourhoods", cloud.len())?;
     let reference = match orientation {
         NormalOrientation::Reference => Some(cloud.require_normals("reference orientation")?),
         NormalOrientation::Viewpoint(v) => {
@@ -33,14 +50,12 @@ pub fn estimate_normals(
             None
         }
     };
-    let tree = KdTree::new(cloud.points());
     let pts = cloud.points();
-    let mut nb = Vec::with_capacity(k + 1);
     let mut normals = Vec::with_capacity(pts.len());
     for (i, p) in pts.iter().enumerate() {
-        tree.knn(p, k.max(2) + 1, &mut nb);
-        let mut n =
-            pca_normal(nb.iter().map(|e| &pts[e.0])).ok_or_else(|| CalibError::Degenerate {
+        let nb = neighbours.of(i, k.max(2));
+        let mut n = pca_normal(std::iter::once(p).chain(nb.iter().map(|e| &pts[e.0 as usize])))
+            .ok_or_else(|| CalibError::Degenerate {
                 what: "normal estimation",
                 reason: format!("the neighbours of point {i} coincide"),
             })?;

@@ -11,14 +11,15 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use crate::camera::Camera;
 
 use super::cloud::PointCloud;
-use super::filters::{bilateral_filter, statistical_outlier_removal, voxel_downsample};
+use super::filters::{bilateral_filter_with, statistical_outlier_removal_with, voxel_downsample};
 use super::fpfh::{compute_fpfh, Fpfh};
 use super::icp::{icp_point_to_plane, IcpOptions, IcpTarget};
 use super::mesh::TriangleMesh;
-use super::normals::{estimate_normals, NormalOrientation};
+use super::neighbours::Neighbourhoods;
+use super::normals::{estimate_normals, estimate_normals_with, NormalOrientation};
 use super::occupancy::OccupancyGrid;
 use super::plane::{segment_plane, Plane, PlaneOptions};
-use super::sac_ia::{sac_ia, Hypothesis, SacIaOptions};
+use super::sac_ia::{sac_ia, Hypothesis, SacIaOptions, SacIaTarget};
 use super::scene::{render, tilted_camera_pose, SceneObject, SceneSpec};
 use crate::error::{CalibError, Result};
 
@@ -95,9 +96,7 @@ impl TemplateOptions {
 #[derive(Debug, Clone)]
 pub struct Template {
     target: IcpTarget,
-    features_cloud: PointCloud,
-    features: Vec<Fpfh>,
-    surface: OccupancyGrid,
+    coarse: SacIaTarget,
     options: FeatureOptions,
 }
 
@@ -159,9 +158,7 @@ impl Template {
         }
         Ok(Self {
             target: IcpTarget::from_mesh_sample(s.cloud, mesh.clone(), s.triangle)?,
-            features_cloud: PointCloud::with_normals(pts, nrm)?,
-            features,
-            surface,
+            coarse: SacIaTarget::new(PointCloud::with_normals(pts, nrm)?, features, surface)?,
             options: *fo,
         })
     }
@@ -173,12 +170,17 @@ impl Template {
 
     /// The feature cloud ("template feature points").
     pub fn features_cloud(&self) -> &PointCloud {
-        &self.features_cloud
+        self.coarse.cloud()
     }
 
     /// The FPFH descriptors of the feature cloud.
     pub fn features(&self) -> &[Fpfh] {
-        &self.features
+        self.coarse.features()
+    }
+
+    /// The SAC-IA target: feature cloud, descriptors, surface occupancy grid.
+    pub fn coarse_target(&self) -> &SacIaTarget {
+        &self.coarse
     }
 
     /// The feature settings.
@@ -306,15 +308,27 @@ pub fn estimate_pose(
         }
         None => (down, None),
     };
-    let need = options.outlier_k.max(options.normal_k) + 1;
+    // One k-nearest-neighbour pass serves the outlier filter, the normals and the
+    // bilateral filter (the latter two on the kept points' kept neighbours).
+    let k_max = options
+        .outlier_k
+        .max(options.normal_k.max(2))
+        .max(options.bilateral.map_or(0, |b| b.k));
+    let need = k_max + 1;
     objects.check_min("pose estimation after plane removal", need.max(16))?;
-    let (filtered, _) =
-        statistical_outlier_removal(&objects, options.outlier_k, options.outlier_std_ratio)?;
+    let nb = Neighbourhoods::knn(&objects, k_max)?;
+    let (filtered, kept) = statistical_outlier_removal_with(
+        &objects,
+        &nb,
+        options.outlier_k,
+        options.outlier_std_ratio,
+    )?;
     filtered.check_min("pose estimation after outlier removal", need)?;
+    let nb = nb.select(&kept);
     let view = NormalOrientation::Viewpoint(options.viewpoint);
-    let mut work = estimate_normals(&filtered, options.normal_k, view)?;
+    let mut work = estimate_normals_with(&filtered, &nb, options.normal_k, view)?;
     if let Some(b) = options.bilateral {
-        work = bilateral_filter(&work, b.k, b.sigma_spatial, b.sigma_range)?;
+        work = bilateral_filter_with(&work, &nb, b.k, b.sigma_spatial, b.sigma_range)?;
     }
     let fdown = voxel_downsample(&work, fo.voxel)?;
     fdown.check_min("scene feature cloud", fo.normal_k + 1)?;
@@ -323,9 +337,7 @@ pub fn estimate_pose(
     let hyps = sac_ia(
         &fcloud,
         &ffeat,
-        template.features_cloud(),
-        template.features(),
-        &template.surface,
+        &template.coarse,
         template.target().tree(),
         &options.sac_ia,
     )?;

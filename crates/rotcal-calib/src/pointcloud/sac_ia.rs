@@ -1,21 +1,27 @@
 //! SAC-IA coarse registration (Rusu et al. 2009): RANSAC over FPFH correspondences.
 //!
-//! Every source point is paired with its `k_features` nearest target descriptors. Each
-//! iteration draws three source points (at least `min_sample_distance` apart), one of the
-//! candidate partners of each at random, and rejects the sample unless every edge of the
-//! source triangle and the target triangle agree in length within the ratio
-//! `edge_similarity` (polygon-edge pruning, Open3D's `CorrespondenceCheckerBasedOnEdgeLength`).
-//! The surviving sample's rigid fit (Kabsch) is scored by the number of source points it
-//! moves into the target's occupied surface cells (an [`OccupancyGrid`] lookup, a few ns per
-//! point). The best distinct hypotheses are then re-scored against the dense target surface
-//! (nearest point within `inlier_distance`: inlier count and RMSE) and returned best first.
+//! Samples are drawn from the most distinctive source points (descriptor farthest from the
+//! mean, Rusu's persistence criterion); each is paired with its `k_features` nearest target
+//! descriptors among the most distinctive target points. Each iteration draws three source
+//! points whose pairwise distances lie between `min_sample_distance` and the target's
+//! diameter (a triangle wider than the template cannot lie on one instance of it, which in
+//! clutter is most random triangles), then tries every combination of their candidate
+//! partners and keeps those whose target triangle agrees edge by edge in length within the
+//! ratio `edge_similarity` (polygon-edge pruning, Open3D's
+//! `CorrespondenceCheckerBasedOnEdgeLength`). Each surviving combination's rigid fit
+//! ([`rigid_fit`]) is checked on its own three pairs (each within `inlier_distance` plus
+//! the feature voxel's misalignment, Open3D's distance checker) and then scored by the
+//! number of source points it moves into the target's occupied surface cells (an
+//! [`OccupancyGrid`] lookup, a few ns per point). The best distinct hypotheses are then
+//! re-scored against the dense target surface (nearest point within `inlier_distance`:
+//! inlier count and RMSE) and returned best first.
 
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::cloud::PointCloud;
-use super::fpfh::{nearest_descriptors, Fpfh};
+use super::fpfh::{descriptor_distance2, nearest_descriptors, Fpfh, FPFH_LEN};
 use super::kdtree::KdTree;
 use super::occupancy::OccupancyGrid;
 use crate::error::{CalibError, Result};
@@ -42,6 +48,9 @@ pub struct SacIaOptions {
     /// the cloud's mean descriptor, Rusu's persistence criterion), that samples are drawn
     /// from; flat regions all look alike and only waste samples.
     pub distinctive_fraction: f64,
+    /// Stop early once a sample of three correct correspondences has been drawn with this
+    /// probability (RANSAC's adaptive count, see [`sac_ia`]); 1 runs every iteration.
+    pub confidence: f64,
     /// Seed of the sampler.
     pub seed: u64,
 }
@@ -57,6 +66,7 @@ impl Default for SacIaOptions {
             keep: 6,
             distinct_angle: 5f64.to_radians(),
             distinctive_fraction: 0.4,
+            confidence: 0.999,
             seed: 0,
         }
     }
@@ -86,19 +96,71 @@ pub fn rigid_fit(a: &[Point3<f64>], b: &[Point3<f64>]) -> Option<Isometry3<f64>>
     for (p, q) in a.iter().zip(b) {
         h += (q.coords - cb) * (p.coords - ca).transpose();
     }
-    let svd = h.svd(true, true);
-    let (u, vt) = (svd.u?, svd.v_t?);
-    let s = &svd.singular_values;
-    let smax = s.max();
-    // Rank < 2: collinear points do not fix the rotation.
-    if smax.is_nan() || smax <= 0.0 || s.iter().filter(|&&v| v > 1e-9 * smax).count() < 2 {
-        return None;
-    }
-    let d = (u * vt).determinant().signum();
-    let r = u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * vt;
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    let rot = UnitQuaternion::from_rotation_matrix(&crate::procrustes::kabsch_rotation(&h)?);
     let t = cb - rot * ca;
     Some(Isometry3::from_parts(Translation3::from(t), rot))
+}
+
+/// The target side of SAC-IA, prepared once (a template's feature points): points with
+/// normals, their descriptors ranked by distinctiveness, the occupancy grid of the dense
+/// surface that scores hypotheses, and the diameter that bounds a sample triangle.
+#[derive(Debug, Clone)]
+pub struct SacIaTarget {
+    cloud: PointCloud,
+    features: Vec<Fpfh>,
+    /// Point indices, most distinctive first.
+    ranked: Vec<usize>,
+    /// The descriptors in `ranked` order (a prefix is the matching pool).
+    ranked_features: Vec<Fpfh>,
+    surface: OccupancyGrid,
+    diameter: f64,
+}
+
+impl SacIaTarget {
+    /// Prepares `cloud` (at least three points) with one descriptor per point; `surface`
+    /// marks the dense target surface.
+    pub fn new(cloud: PointCloud, features: Vec<Fpfh>, surface: OccupancyGrid) -> Result<Self> {
+        check_features("target features", &cloud, &features)?;
+        let ranked = distinctive(&features, 1.0, 0);
+        let ranked_features = ranked.iter().map(|&i| features[i]).collect();
+        let (mut lo, mut hi) = (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        );
+        for p in cloud.points() {
+            lo = lo.inf(&p.coords);
+            hi = hi.sup(&p.coords);
+        }
+        Ok(Self {
+            cloud,
+            features,
+            ranked,
+            ranked_features,
+            surface,
+            diameter: (hi - lo).norm(),
+        })
+    }
+
+    /// The feature points.
+    pub fn cloud(&self) -> &PointCloud {
+        &self.cloud
+    }
+
+    /// Their descriptors.
+    pub fn features(&self) -> &[Fpfh] {
+        &self.features
+    }
+
+    /// The occupancy grid of the dense surface.
+    pub fn surface(&self) -> &OccupancyGrid {
+        &self.surface
+    }
+
+    /// The diagonal of the feature points' bounding box: no two points of one instance of
+    /// the target lie farther apart, m.
+    pub fn diameter(&self) -> f64 {
+        self.diameter
+    }
 }
 
 fn check_features(what: &'static str, cloud: &PointCloud, f: &[Fpfh]) -> Result<()> {
@@ -112,21 +174,18 @@ fn check_features(what: &'static str, cloud: &PointCloud, f: &[Fpfh]) -> Result<
     cloud.check_min("SAC-IA", 3)
 }
 
-/// Coarse registration of `source` onto `target` (see the module docs): `surface` and
-/// `surface_tree` index the target's dense surface samples for scoring. Returns up to
-/// `keep` distinct hypotheses, best (most inliers, then lowest RMSE) first; an error when no
+/// Coarse registration of `source` onto `target` (see the module docs): `surface_tree`
+/// indexes the target's dense surface samples for the final scoring. Returns up to `keep`
+/// distinct hypotheses, best (most inliers, then lowest RMSE) first; an error when no
 /// sample passes the pruning.
 pub fn sac_ia(
     source: &PointCloud,
     source_features: &[Fpfh],
-    target: &PointCloud,
-    target_features: &[Fpfh],
-    surface: &OccupancyGrid,
+    target: &SacIaTarget,
     surface_tree: &KdTree,
     options: &SacIaOptions,
 ) -> Result<Vec<Hypothesis>> {
     check_features("source features", source, source_features)?;
-    check_features("target features", target, target_features)?;
     if options.iterations == 0
         || options.k_features == 0
         || options.keep == 0
@@ -134,62 +193,104 @@ pub fn sac_ia(
         || options.inlier_distance <= 0.0
         || !(0.0..1.0).contains(&options.edge_similarity)
         || !(options.distinctive_fraction > 0.0 && options.distinctive_fraction <= 1.0)
+        || options.min_sample_distance.is_nan()
+        || options.min_sample_distance < 0.0
+        || !(options.confidence > 0.0 && options.confidence <= 1.0)
     {
         return Err(CalibError::InvalidArgument(format!(
             "invalid SAC-IA options {options:?}"
         )));
     }
     let pool = distinctive(source_features, options.distinctive_fraction, 3);
-    let tpool = distinctive(target_features, options.distinctive_fraction, 3);
-    let tfeat: Vec<Fpfh> = tpool.iter().map(|&j| target_features[j]).collect();
+    let n_target = ((target.ranked.len() as f64 * options.distinctive_fraction).ceil() as usize)
+        .max(3)
+        .min(target.ranked.len());
     let sfeat: Vec<Fpfh> = pool.iter().map(|&i| source_features[i]).collect();
     // Candidates of the pooled source points, as target indices.
-    let candidates: Vec<Vec<usize>> = nearest_descriptors(&sfeat, &tfeat, options.k_features)
-        .into_iter()
-        .map(|c| c.into_iter().map(|j| tpool[j]).collect())
+    let candidates: Vec<Vec<usize>> = nearest_descriptors(
+        &sfeat,
+        &target.ranked_features[..n_target],
+        options.k_features,
+    )
+    .into_iter()
+    .map(|c| c.into_iter().map(|j| target.ranked[j]).collect())
+    .collect();
+    let (sp, tp) = (source.points(), target.cloud.points());
+    let (min_d, max_d) = (options.min_sample_distance, target.diameter);
+    let in_range = |d2: f64| d2 >= min_d * min_d && d2 <= max_d * max_d;
+    // For every pooled point, the pooled points at a distance a sample edge may have.
+    let partners: Vec<Vec<u32>> = pool
+        .iter()
+        .map(|&a| {
+            (0..pool.len() as u32)
+                .filter(|&b| in_range((sp[a] - sp[pool[b as usize]]).norm_squared()))
+                .collect()
+        })
         .collect();
-    let (sp, tp) = (source.points(), target.points());
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-    let min_d2 = options.min_sample_distance.powi(2);
     let in2 = options.inlier_distance.powi(2);
-    let sim = options.edge_similarity;
-    let similar = |x: f64, y: f64| x.min(y) >= sim * x.max(y);
+    let sim2 = options.edge_similarity.powi(2);
+    // Edge lengths agree when the shorter is at least `sim` times the longer (squared).
+    let similar = |x: f64, y: f64| x.min(y) >= sim2 * x.max(y);
     // Distinct best hypotheses by the cheap correspondence score.
     let mut top: Vec<(usize, Isometry3<f64>)> = Vec::new();
     let shortlist = 4 * options.keep;
-    for _ in 0..options.iterations {
-        let i = [
-            rng.random_range(0..pool.len()),
-            rng.random_range(0..pool.len()),
-            rng.random_range(0..pool.len()),
-        ];
-        let s = i.map(|k| sp[pool[k]]);
+    let mut needed = options.iterations;
+    let mut it = 0;
+    while it < needed {
+        it += 1;
+        let a = rng.random_range(0..pool.len());
+        let pa = &partners[a];
+        if pa.len() < 2 {
+            continue;
+        }
+        let (b, c) = (
+            pa[rng.random_range(0..pa.len())] as usize,
+            pa[rng.random_range(0..pa.len())] as usize,
+        );
+        let s = [sp[pool[a]], sp[pool[b]], sp[pool[c]]];
+        let d12 = (s[1] - s[2]).norm_squared();
+        if b == c || !in_range(d12) {
+            continue;
+        }
         let ds = [
             (s[0] - s[1]).norm_squared(),
-            (s[1] - s[2]).norm_squared(),
+            d12,
             (s[2] - s[0]).norm_squared(),
         ];
-        if ds.iter().any(|&d| d < min_d2) {
-            continue;
+        for &j0 in &candidates[a] {
+            for &j1 in &candidates[b] {
+                if !similar(ds[0], (tp[j0] - tp[j1]).norm_squared()) {
+                    continue;
+                }
+                for &j2 in &candidates[c] {
+                    if !(similar(ds[1], (tp[j1] - tp[j2]).norm_squared())
+                        && similar(ds[2], (tp[j2] - tp[j0]).norm_squared()))
+                    {
+                        continue;
+                    }
+                    let t = [tp[j0], tp[j1], tp[j2]];
+                    let Some(pose) = rigid_fit(&s, &t) else {
+                        continue;
+                    };
+                    // A hypothesis enters the shortlist only above its worst score.
+                    let floor = if top.len() < shortlist {
+                        0
+                    } else {
+                        top[top.len() - 1].0
+                    };
+                    let Some(score) = occupancy_score(sp, &target.surface, &pose, floor) else {
+                        continue;
+                    };
+                    let best = top.first().map_or(0, |t| t.0);
+                    insert_distinct(&mut top, score, pose, options, shortlist);
+                    if score > best && options.confidence < 1.0 {
+                        let w = correct_fraction(&pool, &candidates, sp, tp, &pose, in2 * 4.0);
+                        needed = needed.min(ransac_iterations(w, options.confidence));
+                    }
+                }
+            }
         }
-        let j = i.map(|k| {
-            let c = &candidates[k];
-            c[rng.random_range(0..c.len())]
-        });
-        let t = j.map(|k| tp[k]);
-        let dt = [
-            (t[0] - t[1]).norm_squared(),
-            (t[1] - t[2]).norm_squared(),
-            (t[2] - t[0]).norm_squared(),
-        ];
-        if !(0..3).all(|e| similar(ds[e].sqrt(), dt[e].sqrt())) {
-            continue;
-        }
-        let Some(pose) = rigid_fit(&s, &t) else {
-            continue;
-        };
-        let score = sp.iter().filter(|p| surface.contains(&(pose * *p))).count();
-        insert_distinct(&mut top, score, pose, options, shortlist);
     }
     if top.is_empty() {
         return Err(CalibError::Degenerate {
@@ -197,7 +298,7 @@ pub fn sac_ia(
             reason: "no sample passed the edge-length pruning".into(),
         });
     }
-    // Full scoring against the whole target cloud.
+    // Full scoring against the dense target surface.
     let mut hyps: Vec<Hypothesis> = top
         .into_iter()
         .map(|(_, pose)| score_full(sp, surface_tree, &pose, in2))
@@ -212,9 +313,68 @@ pub fn sac_ia(
     Ok(out)
 }
 
-/// Indices of the `fraction` of descriptors farthest from their mean (at least `min`).
+/// The number of source points `pose` moves into occupied cells, `None` as soon as it can
+/// no longer exceed `floor`.
+fn occupancy_score(
+    sp: &[Point3<f64>],
+    grid: &OccupancyGrid,
+    pose: &Isometry3<f64>,
+    floor: usize,
+) -> Option<usize> {
+    let mut n = 0;
+    for (i, p) in sp.iter().enumerate() {
+        if grid.contains(&(pose * p)) {
+            n += 1;
+        } else if n + (sp.len() - i - 1) <= floor {
+            return None;
+        }
+    }
+    (n > floor || floor == 0).then_some(n)
+}
+
+/// Fraction of the pooled source points with a candidate partner within `d2` (squared)
+/// of where `pose` puts them: the estimated share of correct correspondences.
+fn correct_fraction(
+    pool: &[usize],
+    candidates: &[Vec<usize>],
+    sp: &[Point3<f64>],
+    tp: &[Point3<f64>],
+    pose: &Isometry3<f64>,
+    d2: f64,
+) -> f64 {
+    let hits = pool
+        .iter()
+        .zip(candidates)
+        .filter(|(&i, c)| {
+            let p = pose * sp[i];
+            c.iter().any(|&j| (tp[j] - p).norm_squared() <= d2)
+        })
+        .count();
+    hits as f64 / pool.len().max(1) as f64
+}
+
+/// Draws needed to pick three correct correspondences at least once with probability
+/// `confidence` when a fraction `w` of them is correct: `ln(1 − c) / ln(1 − w³)`.
+fn ransac_iterations(w: f64, confidence: f64) -> usize {
+    let p = w.powi(3);
+    if p <= 0.0 {
+        return usize::MAX;
+    }
+    if p >= 1.0 {
+        return 1;
+    }
+    let n = (1.0 - confidence).ln() / (1.0 - p).ln();
+    if n.is_finite() {
+        n.ceil() as usize
+    } else {
+        usize::MAX
+    }
+}
+
+/// Indices of the `fraction` of descriptors farthest from their mean (at least `min`),
+/// most distinctive first.
 fn distinctive(f: &[Fpfh], fraction: f64, min: usize) -> Vec<usize> {
-    let mut mean = [0.0f32; super::fpfh::FPFH_LEN];
+    let mut mean = [0.0f32; FPFH_LEN];
     for d in f {
         for (m, v) in mean.iter_mut().zip(d) {
             *m += v / f.len() as f32;
@@ -223,7 +383,7 @@ fn distinctive(f: &[Fpfh], fraction: f64, min: usize) -> Vec<usize> {
     let mut idx: Vec<(f32, usize)> = f
         .iter()
         .enumerate()
-        .map(|(i, d)| (super::fpfh::descriptor_distance2(d, &mean), i))
+        .map(|(i, d)| (descriptor_distance2(d, &mean), i))
         .collect();
     idx.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     let n = ((f.len() as f64 * fraction).ceil() as usize)
@@ -244,15 +404,15 @@ fn insert_distinct(
     o: &SacIaOptions,
     cap: usize,
 ) {
+    if top.len() >= cap && top.last().is_some_and(|l| l.0 >= score) {
+        return;
+    }
     if let Some(k) = top.iter().position(|(_, p)| same(p, &pose, o)) {
         if score > top[k].0 {
             top.remove(k);
         } else {
             return;
         }
-    }
-    if top.len() >= cap && top.last().is_some_and(|l| l.0 >= score) {
-        return;
     }
     let pos = top.partition_point(|e| e.0 >= score);
     top.insert(pos, (score, pose));
@@ -262,11 +422,9 @@ fn insert_distinct(
 fn score_full(sp: &[Point3<f64>], tree: &KdTree, pose: &Isometry3<f64>, in2: f64) -> Hypothesis {
     let (mut n, mut ss) = (0usize, 0.0);
     for s in sp {
-        if let Some((_, d2)) = tree.nearest(&(pose * s)) {
-            if d2 <= in2 {
-                n += 1;
-                ss += d2;
-            }
+        if let Some((_, d2)) = tree.nearest_within(&(pose * s), in2) {
+            n += 1;
+            ss += d2;
         }
     }
     Hypothesis {
