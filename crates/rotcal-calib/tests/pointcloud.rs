@@ -123,7 +123,6 @@ fn noisy_registration_within_bounds() {
 }
 
 #[test]
-#[ignore = "known gap: SAC-IA's distinct hypotheses do not yet contain the symmetric twin pose"]
 fn symmetric_part_raises_the_ambiguity_warning() {
     let mesh = TriangleMesh::cuboid(Vector3::new(0.08, 0.06, 0.03)).unwrap();
     let tpl =

@@ -13,13 +13,13 @@ use crate::camera::Camera;
 use super::cloud::PointCloud;
 use super::filters::{bilateral_filter_with, statistical_outlier_removal_with, voxel_downsample};
 use super::fpfh::{compute_fpfh, Fpfh};
-use super::icp::{icp_point_to_plane, IcpOptions, IcpTarget};
+use super::icp::{icp_point_to_plane, IcpOptions, IcpResult, IcpTarget};
 use super::mesh::TriangleMesh;
 use super::neighbours::Neighbourhoods;
 use super::normals::{estimate_normals, estimate_normals_with, NormalOrientation};
 use super::occupancy::OccupancyGrid;
 use super::plane::{segment_plane, Plane, PlaneOptions};
-use super::sac_ia::{sac_ia, Hypothesis, SacIaOptions, SacIaTarget};
+use super::sac_ia::{sac_ia, SacIaOptions, SacIaTarget};
 use super::scene::{render, tilted_camera_pose, SceneObject, SceneSpec};
 use crate::error::{CalibError, Result};
 
@@ -251,7 +251,7 @@ impl Default for PipelineOptions {
             viewpoint: Point3::origin(),
             sac_ia: SacIaOptions::default(),
             icp: IcpOptions::default(),
-            candidates: 4,
+            candidates: 6,
             ambiguity_angle: 5f64.to_radians(),
             ambiguity_fitness_ratio: 0.95,
             final_points: 1500,
@@ -317,14 +317,14 @@ pub fn estimate_pose(
     let need = k_max + 1;
     objects.check_min("pose estimation after plane removal", need.max(16))?;
     let nb = Neighbourhoods::knn(&objects, k_max)?;
-    let (filtered, kept) = statistical_outlier_removal_with(
+    let (kept_cloud, kept) = statistical_outlier_removal_with(
         &objects,
         &nb,
         options.outlier_k,
         options.outlier_std_ratio,
     )?;
+    let (filtered, nb) = drop_isolated(kept_cloud, nb.select(&kept));
     filtered.check_min("pose estimation after outlier removal", need)?;
-    let nb = nb.select(&kept);
     let view = NormalOrientation::Viewpoint(options.viewpoint);
     let mut work = estimate_normals_with(&filtered, &nb, options.normal_k, view)?;
     if let Some(b) = options.bilateral {
@@ -349,10 +349,26 @@ pub fn estimate_pose(
         exact_surface: false,
         ..options.icp
     };
-    let work_pts = subsample(work.points(), 400);
+    let work_pts = subsample(work.points(), 250);
+    // Wide-gate stage for every candidate; the tight stage only for those that fit within
+    // 80 % of the best wide fit (the others cannot rival the best) and that did not land
+    // where an earlier one did (they would refine to the same pose again).
+    let wide: Vec<IcpResult> = hyps
+        .iter()
+        .take(options.candidates.max(1))
+        .filter_map(|h| {
+            icp_point_to_plane(&work_pts, target, &h.pose, &wide_gate(&coarse_icp)).ok()
+        })
+        .collect();
+    let best_wide = wide.iter().map(|w| w.fitness).fold(0.0, f64::max);
     let mut refined: Vec<(f64, f64, Isometry3<f64>)> = Vec::new();
-    for h in hyps.iter().take(options.candidates.max(1)) {
-        if let Ok(r) = refine_hypothesis(&work_pts, target, h, &coarse_icp) {
+    let mut landed: Vec<Isometry3<f64>> = Vec::new();
+    for w in wide.iter().filter(|w| w.fitness >= 0.8 * best_wide) {
+        if landed.iter().any(|p| same_landing(p, &w.pose)) {
+            continue;
+        }
+        landed.push(w.pose);
+        if let Ok(r) = icp_point_to_plane(&work_pts, target, &w.pose, &coarse_icp) {
             refined.push((r.fitness, r.inlier_rmse, r.pose));
         }
     }
@@ -399,21 +415,37 @@ pub fn estimate_pose(
     })
 }
 
-fn refine_hypothesis(
-    pts: &[Point3<f64>],
-    target: &IcpTarget,
-    h: &Hypothesis,
-    icp: &IcpOptions,
-) -> Result<super::icp::IcpResult> {
-    // Start with a wide gate (the coarse pose is only as good as the feature voxel), then
-    // tighten to the configured distance.
-    let wide = IcpOptions {
+/// Drops the points left with fewer than two neighbours (a normal needs three points) once
+/// the outlier filter removed theirs, repeatedly (a removal can isolate another point).
+fn drop_isolated(mut cloud: PointCloud, mut nb: Neighbourhoods) -> (PointCloud, Neighbourhoods) {
+    loop {
+        let keep: Vec<usize> = (0..cloud.len())
+            .filter(|&i| nb.of(i, 2).len() >= 2)
+            .collect();
+        if keep.len() == cloud.len() {
+            return (cloud, nb);
+        }
+        cloud = cloud.select(&keep);
+        nb = nb.select(&keep);
+    }
+}
+
+/// The first refinement stage of a coarse hypothesis: a gate three times wider (the coarse
+/// pose is only as good as the feature voxel) and up to 8 iterations; the configured gate
+/// follows.
+fn wide_gate(icp: &IcpOptions) -> IcpOptions {
+    IcpOptions {
         max_correspondence_distance: icp.max_correspondence_distance * 3.0,
         max_iterations: 8,
         ..*icp
-    };
-    let r = icp_point_to_plane(pts, target, &h.pose, &wide)?;
-    icp_point_to_plane(pts, target, &r.pose, icp)
+    }
+}
+
+/// Two template ← scene poses that place the template within 0.5° and 0.5 mm of each other
+/// (compared as scene ← template, see [`super::sac_ia`]'s sameness).
+fn same_landing(a: &Isometry3<f64>, b: &Isometry3<f64>) -> bool {
+    let (dp, dr) = rotcal_core::math::pose_distance(&a.inverse(), &b.inverse());
+    dr < 0.5f64.to_radians() && dp < 0.5e-3
 }
 
 /// At most `n` points taken at a regular stride (deterministic, keeps the points exact).

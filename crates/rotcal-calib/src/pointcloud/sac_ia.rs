@@ -9,11 +9,14 @@
 //! partners and keeps those whose target triangle agrees edge by edge in length within the
 //! ratio `edge_similarity` (polygon-edge pruning, Open3D's
 //! `CorrespondenceCheckerBasedOnEdgeLength`). Each surviving combination's rigid fit
-//! ([`rigid_fit`]) is checked on its own three pairs (each within `inlier_distance` plus
-//! the feature voxel's misalignment, Open3D's distance checker) and then scored by the
-//! number of source points it moves into the target's occupied surface cells (an
-//! [`OccupancyGrid`] lookup, a few ns per point). The best distinct hypotheses are then
-//! re-scored against the dense target surface (nearest point within `inlier_distance`:
+//! ([`rigid_fit`]) is scored by the number of source points it moves into the target's
+//! occupied surface cells (an [`OccupancyGrid`] lookup, a few ns per point; abandoned as
+//! soon as it cannot beat the shortlist). Whenever the best score improves, the share `w`
+//! of pooled source points with a candidate partner where the new pose puts them
+//! (within twice `inlier_distance`) estimates the share of correct correspondences, and
+//! the iteration count is cut to RANSAC's `ln(1 − confidence) / ln(1 − w³)`. The best
+//! distinct hypotheses are then re-scored against the dense target surface (nearest point
+//! within `inlier_distance`:
 //! inlier count and RMSE) and returned best first.
 
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -41,8 +44,9 @@ pub struct SacIaOptions {
     pub inlier_distance: f64,
     /// Number of distinct hypotheses returned.
     pub keep: usize,
-    /// Hypotheses closer than this rotation (rad) and `inlier_distance` · 2 in translation
-    /// count as the same.
+    /// Hypotheses closer than this rotation (rad), with the template's origin closer than
+    /// the displacement this angle causes at the template's radius (at least twice
+    /// `inlier_distance`), count as the same placement.
     pub distinct_angle: f64,
     /// Fraction of the source points, the most distinctive ones (descriptor farthest from
     /// the cloud's mean descriptor, Rusu's persistence criterion), that samples are drawn
@@ -64,7 +68,7 @@ impl Default for SacIaOptions {
             min_sample_distance: 10e-3,
             inlier_distance: 3e-3,
             keep: 6,
-            distinct_angle: 5f64.to_radians(),
+            distinct_angle: 15f64.to_radians(),
             distinctive_fraction: 0.4,
             confidence: 0.999,
             seed: 0,
@@ -235,6 +239,7 @@ pub fn sac_ia(
     // Distinct best hypotheses by the cheap correspondence score.
     let mut top: Vec<(usize, Isometry3<f64>)> = Vec::new();
     let shortlist = 4 * options.keep;
+    let sameness = Sameness::new(options, target.diameter);
     let mut needed = options.iterations;
     let mut it = 0;
     while it < needed {
@@ -283,7 +288,7 @@ pub fn sac_ia(
                         continue;
                     };
                     let best = top.first().map_or(0, |t| t.0);
-                    insert_distinct(&mut top, score, pose, options, shortlist);
+                    insert_distinct(&mut top, score, pose, &sameness, shortlist);
                     if score > best && options.confidence < 1.0 {
                         let w = correct_fraction(&pool, &candidates, sp, tp, &pose, in2 * 4.0);
                         needed = needed.min(ransac_iterations(w, options.confidence));
@@ -306,7 +311,7 @@ pub fn sac_ia(
     hyps.sort_by(|a, b| b.inliers.cmp(&a.inliers).then(a.rmse.total_cmp(&b.rmse)));
     let mut out: Vec<Hypothesis> = Vec::new();
     for h in hyps {
-        if out.len() < options.keep && !out.iter().any(|o| same(&o.pose, &h.pose, options)) {
+        if out.len() < options.keep && !out.iter().any(|o| sameness.same(&o.pose, &h.pose)) {
             out.push(h);
         }
     }
@@ -392,22 +397,42 @@ fn distinctive(f: &[Fpfh], fraction: f64, min: usize) -> Vec<usize> {
     idx.into_iter().take(n).map(|e| e.1).collect()
 }
 
-fn same(a: &Isometry3<f64>, b: &Isometry3<f64>, o: &SacIaOptions) -> bool {
-    let (dp, dr) = rotcal_core::math::pose_distance(a, b);
-    dr < o.distinct_angle && dp < 2.0 * o.inlier_distance
+/// When two hypotheses (target ← source) are the same placement: the target's frames in
+/// the source frame (the inverses; comparing the poses' own translations would add the
+/// rotation's lever arm to the source frame's origin, e.g. the camera half a metre away)
+/// within `distinct_angle` and within the displacement that angle causes at the target's
+/// radius (at least twice `inlier_distance`).
+#[derive(Debug, Clone, Copy)]
+struct Sameness {
+    angle: f64,
+    distance: f64,
+}
+
+impl Sameness {
+    fn new(o: &SacIaOptions, diameter: f64) -> Self {
+        Self {
+            angle: o.distinct_angle,
+            distance: (2.0 * o.inlier_distance).max(o.distinct_angle * diameter / 2.0),
+        }
+    }
+
+    fn same(&self, a: &Isometry3<f64>, b: &Isometry3<f64>) -> bool {
+        let (dp, dr) = rotcal_core::math::pose_distance(&a.inverse(), &b.inverse());
+        dr < self.angle && dp < self.distance
+    }
 }
 
 fn insert_distinct(
     top: &mut Vec<(usize, Isometry3<f64>)>,
     score: usize,
     pose: Isometry3<f64>,
-    o: &SacIaOptions,
+    sameness: &Sameness,
     cap: usize,
 ) {
     if top.len() >= cap && top.last().is_some_and(|l| l.0 >= score) {
         return;
     }
-    if let Some(k) = top.iter().position(|(_, p)| same(p, &pose, o)) {
+    if let Some(k) = top.iter().position(|(_, p)| sameness.same(p, &pose)) {
         if score > top[k].0 {
             top.remove(k);
         } else {
