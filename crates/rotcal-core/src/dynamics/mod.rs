@@ -77,6 +77,8 @@ pub struct DynamicsData {
     bodies: Vec<RigidInertia>,
     /// Per joint: pose in the parent joint frame at the current q.
     x: Vec<IsometryMatrix3<f64>>,
+    /// Per joint: `(sin q, cos q)` of the last RNEA (revolute joints).
+    sc: Vec<(f64, f64)>,
     v: Vec<Motion>,
     a: Vec<Motion>,
     f: Vec<Force>,
@@ -131,6 +133,7 @@ impl DynamicsData {
             inertia_scale,
             bodies,
             x: vec![IsometryMatrix3::identity(); n],
+            sc: vec![(0.0, 1.0); n],
             v: vec![Motion::zero(); n],
             a: vec![Motion::zero(); n],
             f: vec![Force::zero(); n],

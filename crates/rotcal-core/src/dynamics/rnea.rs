@@ -5,7 +5,7 @@ use super::friction::add_friction;
 use super::spatial::Motion;
 use super::DynamicsData;
 use crate::error::{check_vector, Result};
-use crate::model::Robot;
+use crate::model::{JointKind, Robot};
 
 impl Robot {
     /// Inverse dynamics: the joint torques `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` for positions `q`,
@@ -69,14 +69,17 @@ impl Robot {
         extras: bool,
         data: &mut DynamicsData,
     ) {
-        self.local_poses(q, data);
         let a0 = self.root_acceleration(data);
         let joints = self.joints();
         for (i, j) in joints.iter().enumerate() {
-            let x = &data.x[i];
+            let sc = match j.kind {
+                JointKind::Revolute => crate::math::sin_cos(q[i]),
+                JointKind::Prismatic => (0.0, 1.0),
+            };
+            let x = j.fast.local_frame(j.kind, q[i], sc);
             let (mut vi, mut ai) = match j.parent {
-                Some(p) => (data.v[p].in_child(x), data.a[p].in_child(x)),
-                None => (Motion::zero(), a0.in_child(x)),
+                Some(p) => (data.v[p].in_child(&x), data.a[p].in_child(&x)),
+                None => (Motion::zero(), a0.in_child(&x)),
             };
             if let Some(v) = v {
                 vi.add_joint(j.kind, v[i]);
@@ -89,8 +92,10 @@ impl Robot {
             data.f[i] = body.apply(&ai) + vi.cross_force(&body.apply(&vi));
             data.v[i] = vi;
             data.a[i] = ai;
+            data.sc[i] = sc;
         }
-        if extras {
+        if extras && data.tcp_wrench.is_some() {
+            self.local_poses(q, data);
             if let Some((tip, w)) = self.tip_wrench(data) {
                 data.f[tip] = data.f[tip] - w;
             }
@@ -98,7 +103,8 @@ impl Robot {
         for (i, j) in joints.iter().enumerate().rev() {
             data.tau[i] = data.f[i].joint_component(j.kind);
             if let Some(p) = j.parent {
-                let fp = data.f[i].in_parent(&data.x[i]);
+                let x = j.fast.local_frame(j.kind, q[i], data.sc[i]);
+                let fp = data.f[i].in_parent(&x);
                 data.f[p] += fp;
             }
         }

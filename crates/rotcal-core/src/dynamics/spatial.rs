@@ -11,7 +11,7 @@ use std::ops::{Add, AddAssign, Sub};
 use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::math::skew;
-use crate::model::{Inertia, JointKind};
+use crate::model::{Inertia, JointKind, LocalFrame};
 
 /// `R · m · Rᵀ` for a symmetric `m` (only its lower triangle is read): the lower triangle of
 /// the product is computed and mirrored.
@@ -68,6 +68,47 @@ fn outer(a: &Vector3<f64>, b: &Vector3<f64>) -> Matrix3<f64> {
         a.z * b.y,
         a.z * b.z,
     )
+}
+
+/// A change of frame parent ← child for [`Motion::in_child`] and [`Force::in_parent`]: a full
+/// pose, or a joint's [`LocalFrame`] whose rotation stays factored (cheaper to apply).
+pub(crate) trait FrameChange {
+    /// A child-frame vector in parent axes.
+    fn rotate(&self, v: &Vector3<f64>) -> Vector3<f64>;
+    /// A parent-frame vector in child axes.
+    fn rotate_back(&self, v: &Vector3<f64>) -> Vector3<f64>;
+    /// The child origin in the parent frame.
+    fn origin(&self) -> Vector3<f64>;
+}
+
+impl FrameChange for IsometryMatrix3<f64> {
+    #[inline(always)]
+    fn rotate(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        mul(self.rotation.matrix(), v)
+    }
+    #[inline(always)]
+    fn rotate_back(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        tr_mul(self.rotation.matrix(), v)
+    }
+    #[inline(always)]
+    fn origin(&self) -> Vector3<f64> {
+        self.translation.vector
+    }
+}
+
+impl FrameChange for LocalFrame<'_> {
+    #[inline(always)]
+    fn rotate(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        LocalFrame::rotate(self, v)
+    }
+    #[inline(always)]
+    fn rotate_back(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        LocalFrame::rotate_back(self, v)
+    }
+    #[inline(always)]
+    fn origin(&self) -> Vector3<f64> {
+        self.origin
+    }
 }
 
 /// A spatial motion vector (twist or spatial acceleration): linear part (m/s) at the frame
@@ -156,11 +197,10 @@ impl Motion {
 
     /// A motion given in the parent frame of `x` expressed in its child frame.
     #[inline(always)]
-    pub fn in_child(&self, x: &IsometryMatrix3<f64>) -> Motion {
-        let r = x.rotation.matrix();
+    pub fn in_child(&self, x: &impl FrameChange) -> Motion {
         Motion {
-            lin: tr_mul(r, &(self.lin - x.translation.vector.cross(&self.ang))),
-            ang: tr_mul(r, &self.ang),
+            lin: x.rotate_back(&(self.lin - x.origin().cross(&self.ang))),
+            ang: x.rotate_back(&self.ang),
         }
     }
 
@@ -228,12 +268,11 @@ impl Force {
     /// A wrench on the child frame of `x` expressed in the parent frame (moment about the
     /// parent origin).
     #[inline(always)]
-    pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> Force {
-        let r = x.rotation.matrix();
-        let lin = mul(r, &self.lin);
+    pub fn in_parent(&self, x: &impl FrameChange) -> Force {
+        let lin = x.rotate(&self.lin);
         Force {
             lin,
-            ang: mul(r, &self.ang) + x.translation.vector.cross(&lin),
+            ang: x.rotate(&self.ang) + x.origin().cross(&lin),
         }
     }
 

@@ -299,8 +299,14 @@ impl Robot {
             work(qs, out);
         } else {
             std::thread::scope(|scope| {
-                for (qc, oc) in qs.chunks(per * n).zip(out.chunks_mut(per * 16)) {
+                let mut chunks = qs.chunks(per * n).zip(out.chunks_mut(per * 16));
+                let here = chunks.next();
+                for (qc, oc) in chunks {
                     scope.spawn(move || work(qc, oc));
+                }
+                // The calling thread takes the first chunk instead of waiting idle.
+                if let Some((qc, oc)) = here {
+                    work(qc, oc);
                 }
             });
         }
