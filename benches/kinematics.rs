@@ -25,6 +25,10 @@ fn ur5() -> Option<Robot> {
     load_urdf_file(urdf, &options).ok().map(|l| l.robot)
 }
 
+/// Inputs cycled through per bench: a power of two, so the next index is a mask (a `%` by a
+/// runtime length costs an integer division, about 10 ns, which is not the code under test).
+const SAMPLES: usize = 64;
+
 fn configurations(robot: &Robot, n: usize) -> Vec<Vec<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     (0..n)
@@ -34,11 +38,11 @@ fn configurations(robot: &Robot, n: usize) -> Vec<Vec<f64>> {
 
 fn bench_fk_jacobian(c: &mut Criterion) {
     let robot = robots::rotcal6();
-    let qs = configurations(&robot, 64);
+    let qs = configurations(&robot, SAMPLES);
     let mut i = 0;
     c.bench_function("fk rotcal6 (TCP)", |b| {
         b.iter(|| {
-            i = (i + 1) % qs.len();
+            i = (i + 1) & (SAMPLES - 1);
             black_box(robot.fk(black_box(&qs[i])).unwrap())
         })
     });
@@ -46,7 +50,7 @@ fn bench_fk_jacobian(c: &mut Criterion) {
     let mut jac = Matrix6xX::zeros(robot.dof());
     c.bench_function("jacobian rotcal6 (TCP, world)", |b| {
         b.iter(|| {
-            i = (i + 1) % qs.len();
+            i = (i + 1) & (SAMPLES - 1);
             robot
                 .jacobian_into(black_box(&qs[i]), JacobianFrame::World, &mut data, &mut jac)
                 .unwrap();
@@ -55,7 +59,7 @@ fn bench_fk_jacobian(c: &mut Criterion) {
     });
     c.bench_function("fk all frames rotcal6", |b| {
         b.iter(|| {
-            i = (i + 1) % qs.len();
+            i = (i + 1) & (SAMPLES - 1);
             robot
                 .forward_kinematics(black_box(&qs[i]), &mut data)
                 .unwrap();
@@ -71,7 +75,7 @@ fn bench_fk_jacobian(c: &mut Criterion) {
 fn bench_ik(c: &mut Criterion) {
     let robot = robots::rotcal6();
     let ik = SphericalWristIk::new(&robot).unwrap();
-    let targets: Vec<Isometry3<f64>> = configurations(&robot, 64)
+    let targets: Vec<Isometry3<f64>> = configurations(&robot, SAMPLES)
         .iter()
         .map(|q| robot.fk(q).unwrap())
         .collect();
@@ -80,7 +84,7 @@ fn bench_ik(c: &mut Criterion) {
     let mut i = 0;
     c.bench_function("analytic ik rotcal6 (all solutions)", |b| {
         b.iter(|| {
-            i = (i + 1) % targets.len();
+            i = (i + 1) & (SAMPLES - 1);
             ik.solve_into(black_box(&targets[i]), &options, &mut sols)
                 .unwrap();
             black_box(sols.len())
@@ -92,7 +96,7 @@ fn bench_ik(c: &mut Criterion) {
     c.bench_function("numeric ik rotcal6 (from neutral)", |b| {
         b.iter_batched(
             || {
-                i = (i + 1) % targets.len();
+                i = (i + 1) & (SAMPLES - 1);
                 targets[i]
             },
             |t| black_box(solver.solve(&robot, &t, &start, &numeric).unwrap()),
@@ -100,7 +104,7 @@ fn bench_ik(c: &mut Criterion) {
         )
     });
     if let Some(ur5) = ur5() {
-        let targets: Vec<Isometry3<f64>> = configurations(&ur5, 64)
+        let targets: Vec<Isometry3<f64>> = configurations(&ur5, SAMPLES)
             .iter()
             .map(|q| ur5.fk(q).unwrap())
             .collect();
@@ -109,7 +113,7 @@ fn bench_ik(c: &mut Criterion) {
         c.bench_function("numeric ik ur5 (from neutral)", |b| {
             b.iter_batched(
                 || {
-                    i = (i + 1) % targets.len();
+                    i = (i + 1) & (SAMPLES - 1);
                     targets[i]
                 },
                 |t| black_box(solver.solve(&ur5, &t, &start, &numeric).unwrap()),

@@ -52,47 +52,60 @@ pub fn to_isometry(m: &IsometryMatrix3<f64>) -> Isometry3<f64> {
 
 /// The unit quaternion of a rotation matrix by Shepperd's method (the largest of the four
 /// squared components picks the formula, so the division is always well conditioned), with
-/// `w >= 0`. Exact to rounding for an orthonormal matrix; normalised once.
+/// `w >= 0`. Exact to rounding for an orthonormal matrix: one square root and one division,
+/// then a Newton step restores the unit norm (a full normalisation when the matrix is far
+/// from orthonormal).
 #[inline]
 pub fn quaternion_from_rotation(r: &Rotation3<f64>) -> UnitQuaternion<f64> {
     let m = r.matrix();
     let (m00, m11, m22) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
     let trace = m00 + m11 + m22;
+    // `big` = 2 |q_k| for the largest component k; the others are off-diagonal sums / (2 big).
     let q = if trace > 0.0 {
-        let s = 0.5 / (trace + 1.0).sqrt();
+        let big = (trace + 1.0).sqrt();
+        let s = 0.5 / big;
         nalgebra::Quaternion::new(
-            0.25 / s,
+            0.5 * big,
             (m[(2, 1)] - m[(1, 2)]) * s,
             (m[(0, 2)] - m[(2, 0)]) * s,
             (m[(1, 0)] - m[(0, 1)]) * s,
         )
     } else if m00 > m11 && m00 > m22 {
-        let s = 2.0 * (1.0 + m00 - m11 - m22).sqrt();
+        let big = (1.0 + m00 - m11 - m22).sqrt();
+        let s = 0.5 / big;
         nalgebra::Quaternion::new(
-            (m[(2, 1)] - m[(1, 2)]) / s,
-            0.25 * s,
-            (m[(0, 1)] + m[(1, 0)]) / s,
-            (m[(0, 2)] + m[(2, 0)]) / s,
+            (m[(2, 1)] - m[(1, 2)]) * s,
+            0.5 * big,
+            (m[(0, 1)] + m[(1, 0)]) * s,
+            (m[(0, 2)] + m[(2, 0)]) * s,
         )
     } else if m11 > m22 {
-        let s = 2.0 * (1.0 + m11 - m00 - m22).sqrt();
+        let big = (1.0 + m11 - m00 - m22).sqrt();
+        let s = 0.5 / big;
         nalgebra::Quaternion::new(
-            (m[(0, 2)] - m[(2, 0)]) / s,
-            (m[(0, 1)] + m[(1, 0)]) / s,
-            0.25 * s,
-            (m[(1, 2)] + m[(2, 1)]) / s,
+            (m[(0, 2)] - m[(2, 0)]) * s,
+            (m[(0, 1)] + m[(1, 0)]) * s,
+            0.5 * big,
+            (m[(1, 2)] + m[(2, 1)]) * s,
         )
     } else {
-        let s = 2.0 * (1.0 + m22 - m00 - m11).sqrt();
+        let big = (1.0 + m22 - m00 - m11).sqrt();
+        let s = 0.5 / big;
         nalgebra::Quaternion::new(
-            (m[(1, 0)] - m[(0, 1)]) / s,
-            (m[(0, 2)] + m[(2, 0)]) / s,
-            (m[(1, 2)] + m[(2, 1)]) / s,
-            0.25 * s,
+            (m[(1, 0)] - m[(0, 1)]) * s,
+            (m[(0, 2)] + m[(2, 0)]) * s,
+            (m[(1, 2)] + m[(2, 1)]) * s,
+            0.5 * big,
         )
     };
     let q = if q.w < 0.0 { -q } else { q };
-    UnitQuaternion::new_unchecked(q / q.norm())
+    let n2 = q.norm_squared();
+    let scale = if (n2 - 1.0).abs() < 1e-6 {
+        1.5 - 0.5 * n2 // 1/sqrt(n2) to O((n2 - 1)²)
+    } else {
+        1.0 / n2.sqrt()
+    };
+    UnitQuaternion::new_unchecked(q * scale)
 }
 
 /// Converts a quaternion isometry to a rotation-matrix isometry.
