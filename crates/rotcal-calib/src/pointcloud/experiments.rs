@@ -20,8 +20,8 @@ use rand_chacha::ChaCha8Rng;
 use rotcal_core::math::pose_distance;
 use serde::{Deserialize, Serialize};
 
-use super::fpfh::nearest_descriptors;
 use super::kdtree::KdTree;
+use super::matching::nearest_descriptors;
 use super::registration::{
     estimate_pose, FeatureOptions, PipelineOptions, Registration, Template, TemplateOptions,
 };

@@ -5,7 +5,8 @@
 //! (d̂ the unit vector s → t) gives the three angles `α = v · n_t`, `φ = u · d̂`,
 //! `θ = atan2(w · n_t, u · n_t)`, each binned into 11 bins. The SPFH of a point sums its
 //! pairs with the neighbours within `radius`; the FPFH adds the neighbours' SPFHs weighted by
-//! the inverse distance. Each 11-bin block is normalised to sum 100.
+//! the inverse distance. Each 11-bin block is normalised to sum 100. Matching lives in
+//! [`super::matching`].
 
 use super::cloud::PointCloud;
 use super::kdtree::KdTree;
@@ -117,82 +118,4 @@ fn pair_features(
 /// Squared Euclidean distance between two descriptors.
 pub fn descriptor_distance2(a: &Fpfh, b: &Fpfh) -> f32 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
-}
-
-/// A descriptor quantised for matching: bins (0–100) times [`CODE_SCALE`], rounded, in
-/// 16-bit integers padded to a multiple of eight lanes. Integer sums may be reordered, so
-/// the compiler vectorises the distance (a float sum it must keep in order).
-type Code = [i16; CODE_LEN];
-
-/// Length of a [`Code`].
-const CODE_LEN: usize = 40;
-
-/// Quantisation step of a [`Code`]: 1/50 of a histogram unit (bins sum to 100 per block),
-/// far below the descriptors' noise; `33 · (100 · 50)²` fits an `i32`.
-const CODE_SCALE: f32 = 50.0;
-
-/// Bins summed before the early-out test of [`nearest_descriptors`].
-const HEAD: usize = 16;
-
-fn quantise(f: &Fpfh) -> Code {
-    let mut c = [0i16; CODE_LEN];
-    for (q, v) in c.iter_mut().zip(f) {
-        *q = (v.clamp(0.0, 100.0) * CODE_SCALE).round() as i16;
-    }
-    c
-}
-
-/// Squared distance of two code segments of length `N`.
-#[inline]
-fn code_distance2<const N: usize>(a: &[i16; N], b: &[i16; N]) -> i32 {
-    let mut s = 0i32;
-    for i in 0..N {
-        let d = a[i].wrapping_sub(b[i]) as i32;
-        s += d * d;
-    }
-    s
-}
-
-/// The bins `0..HEAD` and `HEAD..CODE_LEN` of a quantised descriptor.
-fn split(f: &Fpfh) -> ([i16; HEAD], [i16; CODE_LEN - HEAD]) {
-    let c = quantise(f);
-    let (mut h, mut t) = ([0; HEAD], [0; CODE_LEN - HEAD]);
-    h.copy_from_slice(&c[..HEAD]);
-    t.copy_from_slice(&c[HEAD..]);
-    (h, t)
-}
-
-/// For every query descriptor, the indices of its `k` nearest descriptors in `reference`
-/// (exact brute force on quantised descriptors, see [`Code`]: both sets hold hundreds to a
-/// few thousand), nearest first. The distance to a reference descriptor is abandoned after
-/// its first [`HEAD`] bins when that partial sum already exceeds the current k-th best.
-pub fn nearest_descriptors(query: &[Fpfh], reference: &[Fpfh], k: usize) -> Vec<Vec<usize>> {
-    let k = k.min(reference.len());
-    let (heads, tails): (Vec<_>, Vec<_>) = reference.iter().map(split).unzip();
-    let mut best: Vec<(i32, usize)> = Vec::with_capacity(k + 1);
-    query
-        .iter()
-        .map(|q| {
-            let (qh, qt) = split(q);
-            best.clear();
-            for (j, rh) in heads.iter().enumerate() {
-                let bound = if best.len() < k {
-                    i32::MAX
-                } else {
-                    best[k - 1].0
-                };
-                let head = code_distance2(&qh, rh);
-                if head >= bound {
-                    continue;
-                }
-                let d = head + code_distance2(&qt, &tails[j]);
-                if d < bound {
-                    let pos = best.partition_point(|e| e.0 <= d);
-                    best.insert(pos, (d, j));
-                    best.truncate(k);
-                }
-            }
-            best.iter().map(|e| e.1).collect()
-        })
-        .collect()
 }

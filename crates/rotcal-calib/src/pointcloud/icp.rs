@@ -23,6 +23,7 @@ use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3
 use super::cloud::PointCloud;
 use super::kdtree::KdTree;
 use super::mesh::TriangleMesh;
+use super::surface_index::SurfaceIndex;
 use crate::error::{CalibError, Result};
 
 /// Samples whose triangles are tried for the closest surface point.
@@ -31,12 +32,12 @@ pub const MESH_CANDIDATES: usize = 8;
 /// Update size (rad + m) below which ICP moves on to the mesh's exact planes.
 pub const EXACT_SWITCH: f64 = 1e-5;
 
-/// A registration target: points with normals and a k-d tree, optionally backed by the mesh
-/// the points were sampled from.
+/// A registration target: points with normals and a [`SurfaceIndex`], optionally backed by
+/// the mesh the points were sampled from.
 #[derive(Debug, Clone)]
 pub struct IcpTarget {
     cloud: PointCloud,
-    tree: KdTree,
+    index: SurfaceIndex,
     mesh: Option<MeshIndex>,
 }
 
@@ -138,10 +139,10 @@ impl IcpTarget {
     pub fn new(cloud: PointCloud) -> Result<Self> {
         cloud.require_normals("an ICP target")?;
         cloud.check_min("ICP target", 3)?;
-        let tree = KdTree::new(cloud.points());
+        let index = SurfaceIndex::new(cloud.points());
         Ok(Self {
             cloud,
-            tree,
+            index,
             mesh: None,
         })
     }
@@ -168,7 +169,12 @@ impl IcpTarget {
             ));
         }
         let mut t = Self::new(cloud)?;
-        t.mesh = Some(MeshIndex::new(mesh, triangle, t.cloud.points(), &t.tree));
+        t.mesh = Some(MeshIndex::new(
+            mesh,
+            triangle,
+            t.cloud.points(),
+            t.index.tree(),
+        ));
         Ok(t)
     }
 
@@ -179,7 +185,12 @@ impl IcpTarget {
 
     /// The k-d tree over the target points.
     pub fn tree(&self) -> &KdTree {
-        &self.tree
+        self.index.tree()
+    }
+
+    /// The nearest-point index over the target points (tree and near-surface cells).
+    pub fn surface_index(&self) -> &SurfaceIndex {
+        &self.index
     }
 
     /// The closest surface point and its normal for `p`, with the squared distance used for
@@ -196,7 +207,7 @@ impl IcpTarget {
         let normals = self.cloud.normals()?;
         match self.mesh.as_ref().filter(|_| exact) {
             None => {
-                let (i, d2) = self.tree.nearest_within(p, max_d2)?;
+                let (i, d2) = self.index.nearest_within(p, max_d2)?;
                 Some((self.cloud.points()[i], normals[i], d2))
             }
             Some(index) => {
@@ -209,12 +220,12 @@ impl IcpTarget {
                 // Skip the search for points far from every sample: within the gate of the
                 // surface means within the gate plus the sample spacing of a sample, less
                 // than twice the gate for any sensible sampling.
-                let (i, d2_nearest) = self.tree.nearest_within(p, 4.0 * max_d2)?;
+                let (i, d2_nearest) = self.index.nearest_within(p, 4.0 * max_d2)?;
                 if 4.0 * d2_nearest <= index.near_radius * index.near_radius {
                     let (d, c, t) = index.closest_near(i, p)?;
                     return Some((c, mesh.face_normal(t as usize), d.min(d2_nearest)));
                 }
-                self.tree.knn(p, MESH_CANDIDATES, buf);
+                self.index.tree().knn(p, MESH_CANDIDATES, buf);
                 let d2_sample = buf.first()?.1;
                 let mut best: Option<(f64, Point3<f64>, u32)> = None;
                 let mut seen = [u32::MAX; MESH_CANDIDATES];

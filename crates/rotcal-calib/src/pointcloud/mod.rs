@@ -5,12 +5,14 @@
 //! |---|---|
 //! | [`cloud`] | [`PointCloud`]: positions and optional normals |
 //! | [`kdtree`] | a static k-d tree (nearest, k nearest, radius) |
+//! | [`surface_index`] | exact nearest-sample queries on a sampled surface via near-surface cell lists |
 //! | [`filters`] | voxel down-sampling, statistical outlier removal, bilateral filter along normals |
 //! | [`neighbours`] | the k nearest neighbours of every point, shared by the filters and normals |
 //! | [`normals`] | PCA normals over k neighbours, oriented to a viewpoint or a reference |
 //! | [`occupancy`] | a dilated voxel occupancy grid for cheap hypothesis scoring |
 //! | [`plane`] | seeded RANSAC plane segmentation |
-//! | [`fpfh`] | FPFH descriptors and descriptor matching |
+//! | [`fpfh`] | FPFH descriptors |
+//! | [`matching`] | exact k-nearest descriptor matching with projected lower bounds |
 //! | [`sac_ia`] | SAC-IA coarse registration with edge-length pruning; Kabsch fit |
 //! | [`icp`] | point-to-plane ICP, optionally against the exact planes of a mesh |
 //! | [`registration`] | the pipeline: [`Template`], [`estimate_pose`], [`Registration`] with the ambiguity warning |
@@ -25,6 +27,7 @@ pub mod filters;
 pub mod fpfh;
 pub mod icp;
 pub mod kdtree;
+pub mod matching;
 pub mod mesh;
 pub mod neighbours;
 pub mod normals;
@@ -33,6 +36,7 @@ pub mod plane;
 pub mod registration;
 pub mod sac_ia;
 pub mod scene;
+pub mod surface_index;
 
 pub use cloud::PointCloud;
 pub use mesh::TriangleMesh;

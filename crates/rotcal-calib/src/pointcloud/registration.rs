@@ -338,7 +338,7 @@ pub fn estimate_pose(
         &fcloud,
         &ffeat,
         &template.coarse,
-        template.target().tree(),
+        template.target().surface_index(),
         &options.sac_ia,
     )?;
     // Refine the leading hypotheses on the working cloud, rank by (fitness, RMSE).

@@ -24,9 +24,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::cloud::PointCloud;
-use super::fpfh::{descriptor_distance2, nearest_descriptors, Fpfh, FPFH_LEN};
-use super::kdtree::KdTree;
+use super::fpfh::{descriptor_distance2, Fpfh, FPFH_LEN};
+use super::matching::DescriptorIndex;
 use super::occupancy::OccupancyGrid;
+use super::surface_index::SurfaceIndex;
 use crate::error::{CalibError, Result};
 
 /// Settings of [`sac_ia`].
@@ -114,8 +115,8 @@ pub struct SacIaTarget {
     features: Vec<Fpfh>,
     /// Point indices, most distinctive first.
     ranked: Vec<usize>,
-    /// The descriptors in `ranked` order (a prefix is the matching pool).
-    ranked_features: Vec<Fpfh>,
+    /// The descriptors indexed in `ranked` order (a prefix is the matching pool).
+    ranked_index: DescriptorIndex,
     surface: OccupancyGrid,
     diameter: f64,
 }
@@ -126,7 +127,8 @@ impl SacIaTarget {
     pub fn new(cloud: PointCloud, features: Vec<Fpfh>, surface: OccupancyGrid) -> Result<Self> {
         check_features("target features", &cloud, &features)?;
         let ranked = distinctive(&features, 1.0, 0);
-        let ranked_features = ranked.iter().map(|&i| features[i]).collect();
+        let ranked_features: Vec<Fpfh> = ranked.iter().map(|&i| features[i]).collect();
+        let ranked_index = DescriptorIndex::new(&ranked_features);
         let (mut lo, mut hi) = (
             Vector3::repeat(f64::INFINITY),
             Vector3::repeat(f64::NEG_INFINITY),
@@ -139,7 +141,7 @@ impl SacIaTarget {
             cloud,
             features,
             ranked,
-            ranked_features,
+            ranked_index,
             surface,
             diameter: (hi - lo).norm(),
         })
@@ -178,7 +180,7 @@ fn check_features(what: &'static str, cloud: &PointCloud, f: &[Fpfh]) -> Result<
     cloud.check_min("SAC-IA", 3)
 }
 
-/// Coarse registration of `source` onto `target` (see the module docs): `surface_tree`
+/// Coarse registration of `source` onto `target` (see the module docs): `surface`
 /// indexes the target's dense surface samples for the final scoring. Returns up to `keep`
 /// distinct hypotheses, best (most inliers, then lowest RMSE) first; an error when no
 /// sample passes the pruning.
@@ -186,7 +188,7 @@ pub fn sac_ia(
     source: &PointCloud,
     source_features: &[Fpfh],
     target: &SacIaTarget,
-    surface_tree: &KdTree,
+    surface: &SurfaceIndex,
     options: &SacIaOptions,
 ) -> Result<Vec<Hypothesis>> {
     check_features("source features", source, source_features)?;
@@ -211,14 +213,12 @@ pub fn sac_ia(
         .min(target.ranked.len());
     let sfeat: Vec<Fpfh> = pool.iter().map(|&i| source_features[i]).collect();
     // Candidates of the pooled source points, as target indices.
-    let candidates: Vec<Vec<usize>> = nearest_descriptors(
-        &sfeat,
-        &target.ranked_features[..n_target],
-        options.k_features,
-    )
-    .into_iter()
-    .map(|c| c.into_iter().map(|j| target.ranked[j]).collect())
-    .collect();
+    let candidates: Vec<Vec<usize>> = target
+        .ranked_index
+        .nearest(&sfeat, options.k_features, n_target)
+        .into_iter()
+        .map(|c| c.into_iter().map(|j| target.ranked[j]).collect())
+        .collect();
     let (sp, tp) = (source.points(), target.cloud.points());
     let (min_d, max_d) = (options.min_sample_distance, target.diameter);
     let in_range = |d2: f64| d2 >= min_d * min_d && d2 <= max_d * max_d;
@@ -306,7 +306,7 @@ pub fn sac_ia(
     // Full scoring against the dense target surface.
     let mut hyps: Vec<Hypothesis> = top
         .into_iter()
-        .map(|(_, pose)| score_full(sp, surface_tree, &pose, in2))
+        .map(|(_, pose)| score_full(sp, surface, &pose, in2))
         .collect();
     hyps.sort_by(|a, b| b.inliers.cmp(&a.inliers).then(a.rmse.total_cmp(&b.rmse)));
     let mut out: Vec<Hypothesis> = Vec::new();
@@ -444,7 +444,12 @@ fn insert_distinct(
     top.truncate(cap);
 }
 
-fn score_full(sp: &[Point3<f64>], tree: &KdTree, pose: &Isometry3<f64>, in2: f64) -> Hypothesis {
+fn score_full(
+    sp: &[Point3<f64>],
+    tree: &SurfaceIndex,
+    pose: &Isometry3<f64>,
+    in2: f64,
+) -> Hypothesis {
     let (mut n, mut ss) = (0usize, 0.0);
     for s in sp {
         if let Some((_, d2)) = tree.nearest_within(&(pose * s), in2) {

@@ -1,0 +1,236 @@
+//! Exact nearest-sample queries on a densely sampled surface: a k-d tree plus, for the
+//! cells of a regular grid near the surface, the samples that can be nearest to a point in
+//! the cell.
+//!
+//! For a cell with centre `c` and half-diagonal `ρ` whose nearest sample lies at `D`, the
+//! nearest sample of any point `q` in the cell lies within `D + 2ρ` of `c` (it is at most
+//! `|q − s_c| ≤ D + ρ` from `q`). Those samples are listed per cell, sorted by their
+//! distance `e` to `c`; a query scans its cell's list and stops once `e − |q − c|` exceeds
+//! the best distance found (no later sample can be nearer). Cells are kept only up to
+//! [`BAND`] cell edges from the surface (where ICP correspondences and inlier tests live);
+//! other queries, and every query when the grid would exceed [`MAX_CELLS`], go to the k-d
+//! tree. The answers are the tree's (the nearest sample, exactly).
+
+use nalgebra::Point3;
+
+use super::kdtree::KdTree;
+
+/// Cells farther than this many cell edges from the surface are left to the k-d tree.
+pub const BAND: f64 = 2.5;
+
+/// Largest grid (cells) built; beyond it every query uses the k-d tree.
+pub const MAX_CELLS: usize = 4_000_000;
+
+/// Samples looked at to estimate the sample spacing (the cell edge).
+const SPACING_PROBES: usize = 256;
+
+/// The cell lists (see the module docs).
+#[derive(Debug, Clone)]
+struct CellLists {
+    origin: [f64; 3],
+    cell: f64,
+    inv: f64,
+    dims: [usize; 3],
+    /// Entries of cell `k`: `entries[start[k]..start[k + 1]]`.
+    start: Vec<u32>,
+    /// Sample index and its distance to the cell centre, nearest first.
+    entries: Vec<(u32, f32)>,
+    /// Per cell, a lower bound on the distance from any of its points to the samples.
+    floor: Vec<f32>,
+    /// The same bound for points outside the grid.
+    outside: f64,
+}
+
+/// Where a query point falls.
+enum Cell {
+    /// A listed cell: its index and centre.
+    Listed(usize, Point3<f64>),
+    /// No sample within this distance.
+    Clear(f64),
+}
+
+/// A k-d tree over surface samples with near-surface cell lists for fast exact nearest
+/// queries.
+#[derive(Debug, Clone)]
+pub struct SurfaceIndex {
+    points: Vec<Point3<f64>>,
+    tree: KdTree,
+    lists: Option<CellLists>,
+}
+
+impl SurfaceIndex {
+    /// Indexes `points` (finite, as a [`super::PointCloud`] guarantees).
+    pub fn new(points: &[Point3<f64>]) -> Self {
+        let tree = KdTree::new(points);
+        let lists = CellLists::new(points, &tree);
+        Self {
+            points: points.to_vec(),
+            tree,
+            lists,
+        }
+    }
+
+    /// The k-d tree over the samples.
+    pub fn tree(&self) -> &KdTree {
+        &self.tree
+    }
+
+    /// The nearest sample within squared distance `max_d2`: `(index, squared distance)`
+    /// (as [`KdTree::nearest_within`]).
+    #[inline]
+    pub fn nearest_within(&self, q: &Point3<f64>, max_d2: f64) -> Option<(usize, f64)> {
+        let Some(l) = self.lists.as_ref() else {
+            return self.tree.nearest_within(q, max_d2);
+        };
+        match l.cell_of(q) {
+            Cell::Listed(k, centre) => {
+                let list = &l.entries[l.start[k] as usize..l.start[k + 1] as usize];
+                let dq = (q - centre).norm() as f32;
+                let mut best = (u32::MAX, f64::INFINITY);
+                let mut best_d = f32::INFINITY;
+                for &(i, e) in list {
+                    // Sample i is at least e − dq from q (the slack covers f32 rounding).
+                    if e - dq > best_d * 1.0001 + 1e-9 {
+                        break;
+                    }
+                    let d2 = (self.points[i as usize] - q).norm_squared();
+                    if d2 < best.1 {
+                        best = (i, d2);
+                        best_d = d2.sqrt() as f32;
+                    }
+                }
+                (best.1 <= max_d2).then_some((best.0 as usize, best.1))
+            }
+            Cell::Clear(d) if d * d > max_d2 => None,
+            Cell::Clear(_) => self.tree.nearest_within(q, max_d2),
+        }
+    }
+}
+
+impl CellLists {
+    fn new(points: &[Point3<f64>], tree: &KdTree) -> Option<Self> {
+        if points.len() < 2 {
+            return None;
+        }
+        // Cell edge: twice the median nearest-neighbour distance of a regular subsample
+        // (about the mean sample spacing for random samples).
+        let stride = (points.len() / SPACING_PROBES).max(1);
+        let mut buf = Vec::new();
+        let mut nn: Vec<f64> = points
+            .iter()
+            .step_by(stride)
+            .filter_map(|p| {
+                tree.knn(p, 2, &mut buf);
+                buf.get(1).map(|e| e.1.sqrt())
+            })
+            .filter(|&d| d > 0.0)
+            .collect();
+        if nn.is_empty() {
+            return None;
+        }
+        nn.sort_by(f64::total_cmp);
+        let cell = 2.0 * nn[nn.len() / 2];
+        let reach = (BAND.ceil() as usize + 1) as f64 * cell;
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in points {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        let origin = lo.map(|v| v - reach);
+        let inv = 1.0 / cell;
+        let dims = [0, 1, 2].map(|a| ((hi[a] + reach - origin[a]) * inv).ceil() as usize + 1);
+        let total = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d))?;
+        if total > MAX_CELLS {
+            return None;
+        }
+        // Cells within BAND edges of a sample (a superset of the cells kept).
+        let r = BAND.ceil() as i64 + 1;
+        let mut near = vec![false; total];
+        for p in points {
+            let c = [0, 1, 2].map(|a| ((p[a] - origin[a]) * inv) as i64);
+            for z in c[2] - r..=c[2] + r {
+                for y in c[1] - r..=c[1] + r {
+                    for x in c[0] - r..=c[0] + r {
+                        let ok = [x, y, z]
+                            .iter()
+                            .zip(&dims)
+                            .all(|(&v, &d)| v >= 0 && (v as usize) < d);
+                        if ok {
+                            near[(z as usize * dims[1] + y as usize) * dims[0] + x as usize] = true;
+                        }
+                    }
+                }
+            }
+        }
+        let rho = 0.5 * 3f64.sqrt() * cell;
+        let band = BAND * cell;
+        // A sample outside the cube of ±r cells around a cell is at least r edges from it.
+        let outside = r as f64 * cell;
+        let mut floor = vec![outside as f32; total];
+        let mut start = Vec::with_capacity(total + 1);
+        let mut entries = Vec::new();
+        start.push(0u32);
+        for (k, &is_near) in near.iter().enumerate() {
+            if is_near {
+                let (x, y, z) = (
+                    k % dims[0],
+                    (k / dims[0]) % dims[1],
+                    k / (dims[0] * dims[1]),
+                );
+                let centre = Point3::new(
+                    origin[0] + (x as f64 + 0.5) * cell,
+                    origin[1] + (y as f64 + 0.5) * cell,
+                    origin[2] + (z as f64 + 0.5) * cell,
+                );
+                let d = tree.nearest(&centre).map_or(f64::INFINITY, |e| e.1.sqrt());
+                // f32 rounding must not raise the bound above the truth.
+                floor[k] = ((d - rho).max(0.0) * (1.0 - 1e-6)) as f32;
+                if d <= band {
+                    tree.radius(&centre, d + 2.0 * rho, &mut buf);
+                    let mut list: Vec<(u32, f32)> = buf
+                        .iter()
+                        .map(|&(i, e2)| (i as u32, e2.sqrt() as f32))
+                        .collect();
+                    list.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+                    entries.extend(list);
+                }
+            }
+            start.push(entries.len() as u32);
+        }
+        Some(Self {
+            origin,
+            cell,
+            inv,
+            dims,
+            start,
+            entries,
+            floor,
+            outside,
+        })
+    }
+
+    /// The cell holding `q`: listed, or the distance within which no sample lies.
+    #[inline]
+    fn cell_of(&self, q: &Point3<f64>) -> Cell {
+        let f = [0, 1, 2].map(|a| (q[a] - self.origin[a]) * self.inv);
+        if !(f[0] >= 0.0 && f[1] >= 0.0 && f[2] >= 0.0) {
+            return Cell::Clear(self.outside);
+        }
+        let (x, y, z) = (f[0] as usize, f[1] as usize, f[2] as usize);
+        if x >= self.dims[0] || y >= self.dims[1] || z >= self.dims[2] {
+            return Cell::Clear(self.outside);
+        }
+        let k = (z * self.dims[1] + y) * self.dims[0] + x;
+        if self.start[k] == self.start[k + 1] {
+            return Cell::Clear(self.floor[k] as f64);
+        }
+        let centre = Point3::new(
+            self.origin[0] + (x as f64 + 0.5) * self.cell,
+            self.origin[1] + (y as f64 + 0.5) * self.cell,
+            self.origin[2] + (z as f64 + 0.5) * self.cell,
+        );
+        Cell::Listed(k, centre)
+    }
+}

@@ -1,0 +1,90 @@
+//! The exact search structures of the pipeline against brute force: nearest surface samples
+//! ([`SurfaceIndex`]) and nearest FPFH descriptors ([`DescriptorIndex`]).
+
+use nalgebra::{Point3, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rotcal_calib::pointcloud::fpfh::{Fpfh, FPFH_LEN};
+use rotcal_calib::pointcloud::matching::{nearest_descriptors, DescriptorIndex};
+use rotcal_calib::pointcloud::surface_index::SurfaceIndex;
+use rotcal_calib::pointcloud::TriangleMesh;
+
+#[test]
+fn surface_index_returns_the_brute_force_nearest_sample() {
+    let mesh = TriangleMesh::box_with_bore(
+        Vector3::new(0.08, 0.06, 0.03),
+        [0.018, 0.01],
+        0.01,
+        0.02,
+        32,
+    )
+    .unwrap();
+    let samples = mesh.sample(5000, 3).unwrap().cloud.points().to_vec();
+    let index = SurfaceIndex::new(&samples);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for k in 0..4000 {
+        // Queries near samples (inside the listed band) and far from them.
+        let s = samples[rng.random_range(0..samples.len())];
+        let spread = [0.5e-3, 2e-3, 6e-3, 30e-3][k % 4];
+        let q = s + Vector3::from_fn(|_, _| rng.random_range(-spread..spread));
+        let max_d2 = [1e-6, 9e-6, 1e-4, f64::INFINITY][(k / 4) % 4];
+        let brute = samples
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, (p - q).norm_squared()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|e| e.1 <= max_d2);
+        assert_eq!(index.nearest_within(&q, max_d2), brute, "query {q:?}");
+    }
+    assert_eq!(
+        SurfaceIndex::new(&[Point3::origin()]).nearest_within(&Point3::new(1.0, 0.0, 0.0), 2.0),
+        Some((0, 1.0))
+    );
+}
+
+#[test]
+fn descriptor_index_matches_brute_force() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut random = |n: usize| -> Vec<Fpfh> {
+        (0..n)
+            .map(|_| {
+                let mut f = [0.0f32; FPFH_LEN];
+                for block in f.chunks_mut(11) {
+                    let peak = rng.random_range(0..11);
+                    for (b, v) in block.iter_mut().enumerate() {
+                        let d = b as f32 - peak as f32;
+                        *v = (-d * d / 4.0).exp() + rng.random::<f32>() * 0.3;
+                    }
+                    let s: f32 = block.iter().sum();
+                    block.iter_mut().for_each(|v| *v *= 100.0 / s);
+                }
+                f
+            })
+            .collect()
+    };
+    let (reference, query) = (random(700), random(120));
+    let code = |f: &Fpfh| f.map(|v| (v.clamp(0.0, 100.0) * 50.0).round() as i64);
+    let limit = 450;
+    let got = DescriptorIndex::new(&reference).nearest(&query, 3, limit);
+    for (q, g) in query.iter().zip(&got) {
+        let cq = code(q);
+        let mut all: Vec<(i64, usize)> = reference[..limit]
+            .iter()
+            .enumerate()
+            .map(|(j, r)| {
+                let cr = code(r);
+                (cq.iter().zip(&cr).map(|(a, b)| (a - b) * (a - b)).sum(), j)
+            })
+            .collect();
+        all.sort();
+        let want: Vec<usize> = all.iter().take(3).map(|e| e.1).collect();
+        assert_eq!(g, &want);
+    }
+    assert_eq!(
+        nearest_descriptors(&query[..2], &reference, 1),
+        DescriptorIndex::new(&reference).nearest(&query[..2], 1, reference.len())
+    );
+    assert!(nearest_descriptors(&query, &[], 3)
+        .iter()
+        .all(Vec::is_empty));
+}
