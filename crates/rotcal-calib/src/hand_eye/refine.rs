@@ -1,7 +1,18 @@
 //! Nonlinear refinement of a hand–eye solution: damped Gauss–Newton (Levenberg–Marquardt
 //! damping) over X and T on SE(3) × SE(3).
 //!
-//! Residual of pose i: `Eᵢ = T⁻¹ Hᵢ X Cᵢ`, as `(log R_E / σ_r, t_E / σ_t)`. Increments act on
+//! Residual of pose i: `Eᵢ = T⁻¹ Hᵢ X Cᵢ`, as `rᵢ = Lᵢ⁻¹ (log R_E, t_E)`, whitened by the
+//! Cholesky factor `Lᵢ` of its covariance `Σᵢ` under the noise model of [`RefineOptions`]
+//! (each measured pose, robot and camera alike, off by a rotation about its own origin of
+//! `σ_r` per axis and a translation of `σ_t` per axis). To first order, with `W = X Cᵢ`
+//! and `M = R_Tᵀ R_H`, a robot-side error `(δ_H, ε_H)` (right-hand rotation, translation)
+//! moves the residual by `(R_Wᵀ δ_H, −M [t_W]× δ_H + R_Tᵀ ε_H)` and a camera error
+//! `(δ_C, ε_C)` by `(δ_C, M R_X ε_C)`; eye-to-hand maps the gripper's error through
+//! `Hᵢ = Gᵢ⁻¹`: `δ_H = −R_Hᵀ δ_G`, `ε_H = [t_H]× δ_G − R_H ε_G`. A robot rotation error
+//! thus shifts the target by its lever arm `t_W` (tenths of a metre), correlated with the
+//! rotation residual; weighting rotation and translation separately would ignore that and
+//! lose accuracy to the closed forms. `Σᵢ` is evaluated at the closed-form start and again
+//! at the first optimum, followed by a second pass. Increments act on
 //! the right, `X ← (t_X + R_X ρ_X, R_X exp φ_X)` and likewise for T; the Jacobian blocks are
 //! (with `W = Hᵢ X Cᵢ` and `J_r⁻¹ ≈ I + ½ [θ]×`):
 //!
@@ -11,7 +22,9 @@
 //! ∂ t_E / ∂ρ_T = −I                      ∂ t_E / ∂φ_T = [t_E]×
 //! ```
 
-use nalgebra::{Isometry3, Matrix3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{
+    Isometry3, Matrix3, Matrix6, SMatrix, SVector, Translation3, UnitQuaternion, Vector3,
+};
 use rotcal_core::math::skew;
 
 use super::{check_inputs, mean_pose, residual_rms, robot_side, HandEyeResult, Setup};
@@ -20,9 +33,9 @@ use crate::error::{CalibError, Result};
 /// Settings of [`refine`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineOptions {
-    /// Expected rotation noise per pose, rad (weights the rotation residuals; default 0.1°).
+    /// Expected rotation noise of each robot and camera pose, rad per axis (default 0.1°).
     pub rotation_sigma: f64,
-    /// Expected translation noise per pose, m (default 0.5 mm).
+    /// Expected translation noise of each robot and camera pose, m per axis (default 0.5 mm).
     pub translation_sigma: f64,
     /// Iteration cap (default 50).
     pub max_iterations: usize,
@@ -50,22 +63,22 @@ fn normal_equations(
     c: &[Isometry3<f64>],
     x: &Isometry3<f64>,
     t: &Isometry3<f64>,
-    o: &RefineOptions,
+    whiten: &[Matrix6<f64>],
     with_jacobian: bool,
 ) -> (f64, M12, V12) {
-    let (wr, wt) = (1.0 / o.rotation_sigma, 1.0 / o.translation_sigma);
     let t_inv = t.inverse();
     let rx = x.rotation.to_rotation_matrix().into_inner();
     let rt_t = t.rotation.to_rotation_matrix().into_inner().transpose();
     let (mut jtj, mut jtr) = (M12::zeros(), V12::zeros());
     let mut cost = 0.0;
-    for (hi, ci) in h.iter().zip(c) {
+    for ((hi, ci), w) in h.iter().zip(c).zip(whiten) {
         let e = t_inv * hi * x * ci;
         let theta = e.rotation.scaled_axis();
         let te = e.translation.vector;
         let mut r = SVector::<f64, 6>::zeros();
-        r.fixed_rows_mut::<3>(0).copy_from(&(theta * wr));
-        r.fixed_rows_mut::<3>(3).copy_from(&(te * wt));
+        r.fixed_rows_mut::<3>(0).copy_from(&theta);
+        r.fixed_rows_mut::<3>(3).copy_from(&te);
+        let r = w * r;
         cost += r.norm_squared();
         if !with_jacobian {
             continue;
@@ -78,19 +91,73 @@ fn normal_equations(
         let mut j = SMatrix::<f64, 6, 12>::zeros();
         // columns: ρ_X (0..3), φ_X (3..6), ρ_T (6..9), φ_T (9..12)
         j.fixed_view_mut::<3, 3>(0, 3)
-            .copy_from(&(jr_inv * rc.transpose() * wr));
+            .copy_from(&(jr_inv * rc.transpose()));
         j.fixed_view_mut::<3, 3>(0, 9)
-            .copy_from(&(-jr_inv * re.transpose() * wr));
-        j.fixed_view_mut::<3, 3>(3, 0).copy_from(&(thx * wt));
+            .copy_from(&(-jr_inv * re.transpose()));
+        j.fixed_view_mut::<3, 3>(3, 0).copy_from(&thx);
         j.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(-thx * skew(&ci.translation.vector) * wt));
+            .copy_from(&(-thx * skew(&ci.translation.vector)));
         j.fixed_view_mut::<3, 3>(3, 6)
-            .copy_from(&(-Matrix3::identity() * wt));
-        j.fixed_view_mut::<3, 3>(3, 9).copy_from(&(skew(&te) * wt));
+            .copy_from(&(-Matrix3::identity()));
+        j.fixed_view_mut::<3, 3>(3, 9).copy_from(&skew(&te));
+        let j = w * j;
         jtj += j.transpose() * j;
         jtr += j.transpose() * r;
     }
     (cost, jtj, jtr)
+}
+
+/// `Lᵢ⁻¹` of every pose's residual covariance at (X, T) (see the module docs); `None` when a
+/// covariance is not positive definite.
+fn whitening(
+    h: &[Isometry3<f64>],
+    c: &[Isometry3<f64>],
+    x: &Isometry3<f64>,
+    t: &Isometry3<f64>,
+    setup: Setup,
+    o: &RefineOptions,
+) -> Option<Vec<Matrix6<f64>>> {
+    let (vr, vt) = (o.rotation_sigma.powi(2), o.translation_sigma.powi(2));
+    let rx = x.rotation.to_rotation_matrix().into_inner();
+    let rt_t = t.rotation.to_rotation_matrix().into_inner().transpose();
+    let noise = |m: &SMatrix<f64, 6, 6>| {
+        let mut d = *m;
+        for k in 0..6 {
+            let v = if k < 3 { vr } else { vt };
+            d.column_mut(k).scale_mut(v);
+        }
+        d * m.transpose()
+    };
+    h.iter()
+        .zip(c)
+        .map(|(hi, ci)| {
+            let rh = hi.rotation.to_rotation_matrix().into_inner();
+            let w = x * ci;
+            let rw = w.rotation.to_rotation_matrix().into_inner();
+            let m = rt_t * rh;
+            // Residual response to the robot side's (δ_H, ε_H) and the camera's (δ_C, ε_C).
+            let mut jh = Matrix6::zeros();
+            jh.fixed_view_mut::<3, 3>(0, 0).copy_from(&rw.transpose());
+            jh.fixed_view_mut::<3, 3>(3, 0)
+                .copy_from(&(-m * skew(&w.translation.vector)));
+            jh.fixed_view_mut::<3, 3>(3, 3).copy_from(&rt_t);
+            if setup == Setup::EyeToHand {
+                let mut k = Matrix6::zeros();
+                k.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-rh.transpose()));
+                k.fixed_view_mut::<3, 3>(3, 0)
+                    .copy_from(&skew(&hi.translation.vector));
+                k.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-rh));
+                jh *= k;
+            }
+            let mut jc = Matrix6::zeros();
+            jc.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&Matrix3::identity());
+            jc.fixed_view_mut::<3, 3>(3, 3).copy_from(&(m * rx));
+            let sigma = noise(&jh) + noise(&jc);
+            let l = sigma.cholesky()?.l();
+            l.try_inverse()
+        })
+        .collect()
 }
 
 fn retract(p: &Isometry3<f64>, rho: Vector3<f64>, phi: Vector3<f64>) -> Isometry3<f64> {
@@ -125,9 +192,41 @@ pub fn refine(
     let mut x = *x0;
     let ts: Vec<_> = h.iter().zip(c).map(|(h, c)| h * x * c).collect();
     let mut t = mean_pose(&ts);
+    let mut iterations = 0;
+    for _pass in 0..2 {
+        let Some(w) = whitening(&h, c, &x, &t, setup, o) else {
+            return Err(CalibError::Degenerate {
+                what: "hand-eye refinement",
+                reason: "a residual covariance is not positive definite".into(),
+            });
+        };
+        let (xn, tn, it) = minimise(&h, c, x, t, &w, o);
+        (x, t) = (xn, tn);
+        iterations += it;
+    }
+    let ts: Vec<_> = h.iter().zip(c).map(|(h, c)| h * x * c).collect();
+    let (rotation_rms, translation_rms) = residual_rms(&ts, &t);
+    Ok(HandEyeResult {
+        x,
+        target: t,
+        rotation_rms,
+        translation_rms,
+        iterations,
+    })
+}
+
+/// Damped Gauss–Newton from (X, T) with fixed whitening: the optimum and the iterations.
+fn minimise(
+    h: &[Isometry3<f64>],
+    c: &[Isometry3<f64>],
+    mut x: Isometry3<f64>,
+    mut t: Isometry3<f64>,
+    w: &[Matrix6<f64>],
+    o: &RefineOptions,
+) -> (Isometry3<f64>, Isometry3<f64>, usize) {
     let mut lambda = 1e-6;
     let mut iterations = 0;
-    let (mut cost, mut jtj, mut jtr) = normal_equations(&h, c, &x, &t, o, true);
+    let (mut cost, mut jtj, mut jtr) = normal_equations(h, c, &x, &t, w, true);
     while iterations < o.max_iterations {
         iterations += 1;
         let mut a = jtj;
@@ -145,12 +244,12 @@ pub fn refine(
         let phi_t = d.fixed_rows::<3>(9).into_owned();
         let xn = retract(&x, rho_x, phi_x);
         let tn = retract(&t, rho_t, phi_t);
-        let (cn, _, _) = normal_equations(&h, c, &xn, &tn, o, false);
+        let (cn, _, _) = normal_equations(h, c, &xn, &tn, w, false);
         if cn <= cost {
             x = xn;
             t = tn;
             let done = d.norm() < o.step_tolerance || cost - cn <= 1e-15 * cost;
-            (cost, jtj, jtr) = normal_equations(&h, c, &x, &t, o, true);
+            (cost, jtj, jtr) = normal_equations(h, c, &x, &t, w, true);
             lambda = (lambda * 0.1).max(1e-12);
             if done {
                 break;
@@ -162,13 +261,5 @@ pub fn refine(
             }
         }
     }
-    let ts: Vec<_> = h.iter().zip(c).map(|(h, c)| h * x * c).collect();
-    let (rotation_rms, translation_rms) = residual_rms(&ts, &t);
-    Ok(HandEyeResult {
-        x,
-        target: t,
-        rotation_rms,
-        translation_rms,
-        iterations,
-    })
+    (x, t, iterations)
 }
