@@ -59,7 +59,7 @@ def perturb(m: np.ndarray, rng: np.random.Generator, sigma_r: float, sigma_t: fl
 def scene(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """True X (gripper <- camera), T (base <- target) and gripper poses viewing the target."""
     x = homogeneous(rotvec_to_matrix(rng.normal(0.0, 0.3, 3)), rng.uniform(-0.05, 0.05, 3) + [0, 0, 0.1])
-    target = homogeneous(rotvec_to_matrix(np.array([0.0, 0.0, rng.uniform(-np.pi, np.pi)])), [0.6, 0.1, 0.0])
+    target = homogeneous(rotvec_to_matrix(np.array([0.0, 0.0, rng.uniform(-np.pi, np.pi)])), np.array([0.6, 0.1, 0.0]))
     look_down = np.diag([1.0, -1.0, -1.0])  # gripper z towards the table
     grippers = []
     for _ in range(POSES):
