@@ -97,3 +97,23 @@ fn bad_options_are_errors() {
     })
     .is_err());
 }
+
+#[test]
+fn table2_clutter_row_succeeds_on_seeded_trials() {
+    // Seed 1's third clutter scene (more distractor points than part points) defeated a
+    // 4000-sample SAC-IA cap; every trial must land within 1° and 1 mm of the truth.
+    let t = table2(&Table2Options {
+        trials: 3,
+        seed: 1,
+        ..Default::default()
+    })
+    .unwrap();
+    let clutter = t
+        .rows
+        .iter()
+        .find(|r| r.condition == Condition::Clutter)
+        .unwrap();
+    assert_eq!(clutter.failures, 0, "{clutter:?}");
+    assert_eq!(clutter.success_rate_pct, 100.0, "{clutter:?}");
+    assert!(clutter.mean_rotation_error_deg < 0.5, "{clutter:?}");
+}

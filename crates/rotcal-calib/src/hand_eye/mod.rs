@@ -13,8 +13,8 @@
 //! Every pair `i < j` gives a motion `A = Hᵢ⁻¹ Hⱼ`, `B = Cᵢ Cⱼ⁻¹` with `A X = X B`
 //! ([`motions`]). The closed forms ([`Method`]: Tsai–Lenz, Park–Martin, Daniilidis) solve that
 //! system; [`refine`] then minimises the pose residuals `T⁻¹ Hᵢ X Cᵢ` over X and T by a damped
-//! Gauss–Newton iteration on SE(3) × SE(3) (each pose used once, rotation and translation
-//! weighted by their noise levels). [`calibrate`] does both.
+//! Gauss–Newton iteration on SE(3) × SE(3) (each pose used once, its residual whitened by
+//! its covariance under robot and camera pose noise). [`calibrate`] does both.
 //!
 //! The rotation axes of the motions must not all be parallel (then the translation of X along
 //! them, and for a single axis even the rotation, is undetermined): that is an error.

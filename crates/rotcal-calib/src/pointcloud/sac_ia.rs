@@ -33,7 +33,10 @@ use crate::error::{CalibError, Result};
 /// Settings of [`sac_ia`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SacIaOptions {
-    /// RANSAC iterations (samples drawn, pruned ones included).
+    /// Cap on the RANSAC iterations (samples drawn, pruned ones included); the adaptive
+    /// count of `confidence` usually stops far earlier. In clutter (more distractor points
+    /// than part points) a correct sample is rare: 4000 missed the part in one of three
+    /// seeded Table 2 clutter scenes, so the cap is 20,000.
     pub iterations: usize,
     /// Candidate partners per source point (nearest descriptors).
     pub k_features: usize,
@@ -63,7 +66,7 @@ pub struct SacIaOptions {
 impl Default for SacIaOptions {
     fn default() -> Self {
         Self {
-            iterations: 4000,
+            iterations: 20_000,
             k_features: 3,
             edge_similarity: 0.9,
             min_sample_distance: 10e-3,
