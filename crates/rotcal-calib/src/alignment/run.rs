@@ -78,7 +78,8 @@ impl Deviation {
             x_mm: t.x,
             y_mm: t.y,
             z_mm: t.z,
-            angle_deg: d.rotation.angle().to_degrees(),
+            // The rotation log, not nalgebra's acos-based angle (imprecise below ~1e-8 rad).
+            angle_deg: rotcal_core::math::pose_distance(desired, actual).1.to_degrees(),
             distance_mm: t.norm(),
         }
     }
