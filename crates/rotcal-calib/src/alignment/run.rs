@@ -79,7 +79,9 @@ impl Deviation {
             y_mm: t.y,
             z_mm: t.z,
             // The rotation log, not nalgebra's acos-based angle (imprecise below ~1e-8 rad).
-            angle_deg: rotcal_core::math::pose_distance(desired, actual).1.to_degrees(),
+            angle_deg: rotcal_core::math::pose_distance(desired, actual)
+                .1
+                .to_degrees(),
             distance_mm: t.norm(),
         }
     }

@@ -421,13 +421,87 @@ impl AddAssign for RigidInertia {
     }
 }
 
+/// A symmetric 3 x 3 matrix by its six distinct entries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Sym3 {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
+}
+
+impl Sym3 {
+    /// `s · 1`.
+    #[inline(always)]
+    fn scalar(s: f64) -> Self {
+        Self {
+            xx: s,
+            yy: s,
+            zz: s,
+            xy: 0.0,
+            xz: 0.0,
+            yz: 0.0,
+        }
+    }
+
+    /// The lower triangle of `m` (symmetric by assumption).
+    #[inline(always)]
+    fn from_lower(m: &Matrix3<f64>) -> Self {
+        Self {
+            xx: m[(0, 0)],
+            yy: m[(1, 1)],
+            zz: m[(2, 2)],
+            xy: m[(1, 0)],
+            xz: m[(2, 0)],
+            yz: m[(2, 1)],
+        }
+    }
+
+    /// `self · v`.
+    #[inline(always)]
+    fn mul(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(
+            self.xx * v.x + self.xy * v.y + self.xz * v.z,
+            self.xy * v.x + self.yy * v.y + self.yz * v.z,
+            self.xz * v.x + self.yz * v.y + self.zz * v.z,
+        )
+    }
+
+    /// `self − a bᵀ` for `a bᵀ` symmetric (`a` parallel to `b`).
+    #[inline(always)]
+    fn minus_outer(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> Self {
+        Self {
+            xx: self.xx - a.x * b.x,
+            yy: self.yy - a.y * b.y,
+            zz: self.zz - a.z * b.z,
+            xy: self.xy - a.y * b.x,
+            xz: self.xz - a.z * b.x,
+            yz: self.yz - a.z * b.y,
+        }
+    }
+}
+
+impl AddAssign for Sym3 {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Sym3) {
+        self.xx += o.xx;
+        self.yy += o.yy;
+        self.zz += o.zz;
+        self.xy += o.xy;
+        self.xz += o.xz;
+        self.yz += o.yz;
+    }
+}
+
 /// An articulated-body inertia `[[a, b], [bᵀ, c]]` (linear-linear, linear-angular,
-/// angular-angular 3 x 3 blocks).
+/// angular-angular 3 x 3 blocks; `a` and `c` symmetric, stored by their distinct entries).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ArticulatedInertia {
-    pub a: Matrix3<f64>,
-    pub b: Matrix3<f64>,
-    pub c: Matrix3<f64>,
+    a: Sym3,
+    b: Matrix3<f64>,
+    c: Sym3,
 }
 
 impl ArticulatedInertia {
@@ -435,9 +509,9 @@ impl ArticulatedInertia {
     #[inline(always)]
     pub fn from_rigid(i: &RigidInertia) -> Self {
         Self {
-            a: Matrix3::identity() * i.mass,
+            a: Sym3::scalar(i.mass),
             b: -skew(&i.h),
-            c: i.rot,
+            c: Sym3::from_lower(&i.rot),
         }
     }
 
@@ -445,8 +519,8 @@ impl ArticulatedInertia {
     #[inline(always)]
     pub fn apply(&self, m: &Motion) -> Force {
         Force {
-            lin: mul(&self.a, &m.lin) + mul(&self.b, &m.ang),
-            ang: tr_mul(&self.b, &m.lin) + mul(&self.c, &m.ang),
+            lin: self.a.mul(&m.lin) + mul(&self.b, &m.ang),
+            ang: tr_mul(&self.b, &m.lin) + self.c.mul(&m.ang),
         }
     }
 
@@ -456,9 +530,9 @@ impl ArticulatedInertia {
         let ul = u.lin * inv_d;
         let ua = u.ang * inv_d;
         Self {
-            a: self.a - outer(&ul, &u.lin),
+            a: self.a.minus_outer(&ul, &u.lin),
             b: self.b - outer(&ul, &u.ang),
-            c: self.c - outer(&ua, &u.ang),
+            c: self.c.minus_outer(&ua, &u.ang),
         }
     }
 }
