@@ -284,6 +284,15 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
+/// `⌊x⌋` as an integer, without the library call `f64::floor` is on baseline x86-64 (which
+/// lacks SSE4.1's rounding instruction). Exact for |x| < 2⁶³; NaN gives 0 and values beyond
+/// the range saturate, as `as` casts do.
+#[inline]
+pub fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from((t as f64) > x)
+}
+
 /// Wraps an angle into `[-pi, pi)`.
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
@@ -481,6 +490,25 @@ mod tests {
             );
         }
         assert!(sin_cos(f64::NAN).0.is_nan());
+    }
+
+    #[test]
+    fn floor_i64_is_floor() {
+        for x in [
+            -2.5,
+            -2.0,
+            -1e-300,
+            -0.0,
+            0.0,
+            0.3,
+            1.0,
+            7.999_999_999,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+        ] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+        assert_eq!(floor_i64(f64::NAN), 0);
     }
 
     #[test]

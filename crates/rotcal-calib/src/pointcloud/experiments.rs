@@ -17,7 +17,7 @@ use std::collections::HashMap;
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rotcal_core::math::pose_distance;
+use rotcal_core::math::{floor_i64, pose_distance};
 use serde::{Deserialize, Serialize};
 
 use super::kdtree::KdTree;
@@ -336,7 +336,7 @@ fn feature_cells(points: &[Point3<f64>], cell: f64) -> HashMap<(i64, i64, i64), 
     let mut cells: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
     for (i, p) in points.iter().enumerate() {
         let k = p.coords / cell;
-        let key = (k.x.floor() as i64, k.y.floor() as i64, k.z.floor() as i64);
+        let key = (floor_i64(k.x), floor_i64(k.y), floor_i64(k.z));
         cells.entry(key).or_default().push(i);
     }
     cells

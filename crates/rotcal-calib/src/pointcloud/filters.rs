@@ -53,7 +53,7 @@ pub fn voxel_downsample(cloud: &PointCloud, voxel: f64) -> Result<PointCloud> {
     for (i, p) in cloud.points().iter().enumerate() {
         // 21 bits per axis (±1e6 voxels) packed into one key.
         let key = [p.x, p.y, p.z].iter().fold(0u64, |k, &c| {
-            let v = ((c * inv).floor() as i64 + (1 << 20)) as u64 & 0x1f_ffff;
+            let v = (rotcal_core::math::floor_i64(c * inv) + (1 << 20)) as u64 & 0x1f_ffff;
             (k << 21) | v
         });
         let s = *slot.entry(key).or_insert_with(|| {

@@ -82,8 +82,9 @@ fn normalise(h: &mut Fpfh) {
 }
 
 fn bin(v: f64, lo: f64, hi: f64) -> usize {
-    let b = ((v - lo) / (hi - lo) * BINS as f64).floor();
-    (b.max(0.0) as usize).min(BINS - 1)
+    // Clamped to ≥ 0 first, so truncation by the cast is the floor (and NaN lands in bin 0).
+    let b = ((v - lo) / (hi - lo) * BINS as f64).max(0.0);
+    (b as usize).min(BINS - 1)
 }
 
 /// The three FPFH angles of a pair (`None` for coincident points).
