@@ -2,7 +2,6 @@
 
 mod common;
 
-use std::path::PathBuf;
 use std::time::Duration;
 
 use rotcal_plan::collision::{ArmSpace, CollisionWorld};
@@ -12,16 +11,6 @@ use rotcal_plan::motionbench::{
 use rotcal_plan::{
     ConfigurationSpace, Limits, Planner, PostProcess, Problem, RrtConnect, RrtConnectSettings,
 };
-
-fn mbm_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motionbenchmaker");
-    if dir.join("ur5/box.json").exists() {
-        Some(dir)
-    } else {
-        eprintln!("skipping: {} not found", dir.display());
-        None
-    }
-}
 
 #[test]
 fn srdf_pairs_are_parsed() {
@@ -35,7 +24,7 @@ fn srdf_pairs_are_parsed() {
 
 #[test]
 fn ur5_box_problems_load_and_plan() {
-    let Some(dir) = mbm_dir() else { return };
+    let Some(dir) = common::mbm_dir() else { return };
     let sc = MbmScenario::from_file(dir.join("ur5/box.json")).unwrap();
     // README: 100 problems, 7 obstacles each (6 boxes, 1 cylinder).
     assert_eq!(sc.problems.len(), 100);

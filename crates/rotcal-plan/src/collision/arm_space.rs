@@ -9,16 +9,23 @@ use rotcal_core::{KinematicsData, Robot};
 
 use super::convert::to_pose;
 use super::robot_model::{pair_collides, RobotCollisionModel};
+use super::spheres::SphereChecker;
 use super::world::CollisionWorld;
 use crate::error::{PlanError, Result};
 use crate::space::{Bounds, ConfigurationSpace};
 
 /// An `N`-joint arm, its collision model and a scene.
 ///
-/// Broad phase: every body's world box (loosened by its padding) is queried against the scene's
-/// BVH; only overlapping obstacles reach parry's narrow phase. Self-collision pairs are
-/// box-tested first as well. The space is single-threaded (it keeps one FK buffer); clone it
-/// per thread.
+/// Two validity paths that give the same verdicts:
+/// - the sphere fast path, used automatically when every body of the model is a ball and every
+///   obstacle a box, sphere, capsule or cylinder (MotionBenchMaker's case): exact closed-form
+///   sphere tests on structure-of-arrays data with per-link bounding spheres in front (see
+///   `collision::spheres`);
+/// - the general parry path: every body's world box (loosened by its padding) is queried against
+///   the scene's BVH; only overlapping obstacles reach parry's narrow phase. Self-collision pairs
+///   are box-tested first as well.
+///
+/// The space is single-threaded (it keeps one FK buffer); build one per thread.
 pub struct ArmSpace<const N: usize> {
     robot: Robot,
     model: RobotCollisionModel,
@@ -32,6 +39,8 @@ pub struct ArmSpace<const N: usize> {
     slots: Vec<usize>,
     frame_poses: RefCell<Vec<parry3d_f64::math::Pose>>,
     poses: RefCell<Vec<parry3d_f64::math::Pose>>,
+    spheres: Option<SphereChecker>,
+    use_spheres: bool,
 }
 
 impl<const N: usize> std::fmt::Debug for ArmSpace<N> {
@@ -41,6 +50,8 @@ impl<const N: usize> std::fmt::Debug for ArmSpace<N> {
             .field("model", &self.model)
             .field("world", &self.world)
             .field("resolution", &self.resolution)
+            .field("spheres", &self.spheres)
+            .field("use_spheres", &self.use_spheres)
             .finish()
     }
 }
@@ -84,7 +95,10 @@ impl<const N: usize> ArmSpace<N> {
             .map(|b| frames.binary_search(&b.frame).unwrap_or(0))
             .collect();
         let frame_poses = RefCell::new(vec![parry3d_f64::math::Pose::IDENTITY; frames.len()]);
+        let spheres = SphereChecker::new(&robot, &model, world.obstacles());
         Ok(Self {
+            use_spheres: spheres.is_some(),
+            spheres,
             robot,
             model,
             world,
@@ -101,6 +115,64 @@ impl<const N: usize> ArmSpace<N> {
     /// The robot.
     pub fn robot(&self) -> &Robot {
         &self.robot
+    }
+
+    /// Whether validity checks take the sphere fast path (see the type docs).
+    pub fn sphere_checker_active(&self) -> bool {
+        self.use_spheres
+    }
+
+    /// Switch the sphere fast path on or off (on only takes effect when the model and scene
+    /// allow it); returns whether it is active. Off forces the parry path, e.g. to compare both.
+    pub fn set_sphere_checker(&mut self, enabled: bool) -> bool {
+        self.use_spheres = enabled && self.spheres.is_some();
+        self.use_spheres
+    }
+
+    /// Validity on the parry path.
+    fn parry_valid(&self, q: &[f64; N]) -> bool {
+        if !self.place(q) {
+            return false;
+        }
+        let poses = self.poses.borrow();
+        let mut boxes = Vec::with_capacity(poses.len());
+        for (b, p) in self.model.bodies.iter().zip(poses.iter()) {
+            let aabb = match b.ball {
+                Some(r) => {
+                    let r = r + b.padding;
+                    let aabb = Aabb::new(
+                        p.translation - Vector::splat(r),
+                        p.translation + Vector::splat(r),
+                    );
+                    if self.world.collides_ball(p.translation, r, &aabb) {
+                        return false;
+                    }
+                    aabb
+                }
+                None => {
+                    let aabb = b.shape.compute_aabb(p).loosened(b.padding);
+                    if self.world.collides(&*b.shape.0, p, &aabb, b.padding) {
+                        return false;
+                    }
+                    aabb
+                }
+            };
+            boxes.push(aabb);
+        }
+        for &(i, j) in &self.model.self_pairs {
+            if !boxes[i].intersects(&boxes[j]) {
+                continue;
+            }
+            if pair_collides(
+                &self.model.bodies[i],
+                &poses[i],
+                &self.model.bodies[j],
+                &poses[j],
+            ) {
+                return false;
+            }
+        }
+        true
     }
 
     /// FK of every body into the pose buffer.
@@ -148,48 +220,16 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
     }
 
     fn is_valid(&self, q: &[f64; N]) -> bool {
-        if !self.place(q) {
-            return false;
-        }
-        let poses = self.poses.borrow();
-        let mut boxes = Vec::with_capacity(poses.len());
-        for (b, p) in self.model.bodies.iter().zip(poses.iter()) {
-            let aabb = match b.ball {
-                Some(r) => {
-                    let r = r + b.padding;
-                    let aabb = Aabb::new(
-                        p.translation - Vector::splat(r),
-                        p.translation + Vector::splat(r),
-                    );
-                    if self.world.collides_ball(p.translation, r, &aabb) {
-                        return false;
-                    }
-                    aabb
+        match (&self.spheres, self.use_spheres) {
+            (Some(spheres), true) => {
+                let mut data = self.data.borrow_mut();
+                if self.robot.forward_kinematics(q, &mut data).is_err() {
+                    return false;
                 }
-                None => {
-                    let aabb = b.shape.compute_aabb(p).loosened(b.padding);
-                    if self.world.collides(&*b.shape.0, p, &aabb, b.padding) {
-                        return false;
-                    }
-                    aabb
-                }
-            };
-            boxes.push(aabb);
-        }
-        for &(i, j) in &self.model.self_pairs {
-            if !boxes[i].intersects(&boxes[j]) {
-                continue;
+                spheres.is_free(&data)
             }
-            if pair_collides(
-                &self.model.bodies[i],
-                &poses[i],
-                &self.model.bodies[j],
-                &poses[j],
-            ) {
-                return false;
-            }
+            _ => self.parry_valid(q),
         }
-        true
     }
 
     fn resolution(&self) -> f64 {

@@ -7,6 +7,7 @@
 //! | `stl` | a small binary/ASCII STL reader |
 //! | `world` | [`Obstacle`], [`ObstacleShape`], [`CollisionWorld`] |
 //! | `robot_model` | [`RobotCollisionModel`] from link geometry or per-link capsules, [`ModelOptions`] |
+//! | `spheres` | the sphere-model fast path: closed-form sphere vs primitive tests, SoA, bounding-sphere culling |
 //! | `arm_space` | [`ArmSpace`]: validity, distance, batch validity in joint space |
 //! | `arm_planning` | [`plan_between_poses`]: IK on both ends (all branches), plan, smooth |
 //! | `scene_file` | TOML arm scenes ([`load_scene`], files in `data/scenes/`) |
@@ -18,6 +19,7 @@ mod convert;
 mod robot_model;
 mod scene_file;
 mod scenes;
+mod spheres;
 mod stl;
 mod world;
 

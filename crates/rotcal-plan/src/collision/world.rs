@@ -158,6 +158,7 @@ pub(crate) fn local_frame(shape: &ObstacleShape) -> Isometry3<f64> {
 
 /// The obstacles of a scene with a BVH over their world boxes.
 pub struct CollisionWorld {
+    obstacles: Vec<Obstacle>,
     shapes: Vec<SharedShape>,
     poses: Vec<Pose>,
     boxes: Vec<Aabb>,
@@ -187,6 +188,7 @@ impl CollisionWorld {
         }
         let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes);
         Ok(Self {
+            obstacles: obstacles.to_vec(),
             shapes,
             poses,
             boxes,
@@ -202,6 +204,11 @@ impl CollisionWorld {
     /// Whether the scene is empty.
     pub fn is_empty(&self) -> bool {
         self.shapes.is_empty()
+    }
+
+    /// The obstacles the scene was built from.
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
     }
 
     /// Whether `shape` at `pose` (world box `aabb`, already loosened by `padding`) comes within

@@ -53,7 +53,11 @@ pub struct RrtStar {
 
 fn unit_ball_volume(n: usize) -> f64 {
     // zeta_n = pi^(n/2) / Gamma(n/2 + 1), by the recurrence zeta_n = 2 pi / n * zeta_{n-2}.
-    let (mut v, start) = if n % 2 == 0 { (1.0, 2) } else { (2.0, 3) };
+    let (mut v, start) = if n.is_multiple_of(2) {
+        (1.0, 2)
+    } else {
+        (2.0, 3)
+    };
     let mut k = start;
     while k <= n {
         v *= 2.0 * std::f64::consts::PI / k as f64;

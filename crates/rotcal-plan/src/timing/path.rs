@@ -34,7 +34,7 @@ impl JointPath {
     /// The natural cubic spline through `waypoints` (row-major, `N x dof`, `N ≥ 2`).
     /// Consecutive waypoints must differ (a zero chord has no parameter interval).
     pub fn through_waypoints(waypoints: &[f64], dof: usize) -> Result<Self> {
-        if dof == 0 || waypoints.len() < 2 * dof || waypoints.len() % dof != 0 {
+        if dof == 0 || waypoints.len() < 2 * dof || !waypoints.len().is_multiple_of(dof) {
             return Err(TimingError::InvalidArgument(format!(
                 "a path needs at least 2 waypoints of at least 1 joint as a row-major N x dof \
                  array; got {} values for {dof} joints",

@@ -6,6 +6,17 @@ use std::path::PathBuf;
 use rotcal_plan::scenario::Scenario;
 use rotcal_plan::space::ConfigurationSpace;
 
+/// `<repo>/../shared/motionbenchmaker`, or `None` (with a message) when it is absent.
+pub fn mbm_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motionbenchmaker");
+    if dir.join("ur5/box.json").exists() {
+        Some(dir)
+    } else {
+        eprintln!("skipping: {} not found", dir.display());
+        None
+    }
+}
+
 /// `<repo>/data/scenarios/<name>`.
 pub fn scenario(name: &str) -> Scenario {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -1,0 +1,526 @@
+//! The fast path for sphere robot models (e.g. MotionBenchMaker's `*_spherized.urdf`) in scenes
+//! of primitives: exact closed-form sphere tests without parry in the inner loop.
+//!
+//! Layout: the robot's spheres are stored structure-of-arrays (`x`, `y`, `z`, `r` slices),
+//! grouped by rigid body (the joint that moves them; fixed joints are folded into the frame
+//! placements, so the UR5's gripper links ride on `wrist_3`) and within it by link, so placing
+//! them is one pose conversion per moving joint plus a vectorised loop, and the test of one
+//! obstacle against all spheres of a link is a branch-free loop the compiler vectorises.
+//! FK comes from rotcal-core ([`rotcal_core::Robot::forward_kinematics`] into the caller's
+//! [`KinematicsData`]). Early exits, cheapest first:
+//! 1. per link, a bounding sphere of its spheres against every obstacle's bounding sphere (one
+//!    vectorised loop over the obstacles' SoA centres and radii);
+//! 2. the link's bounding sphere against each surviving obstacle exactly;
+//! 3. every sphere of the link against that obstacle (SoA loop);
+//! 4. self-collision pairs (the model's checked body pairs) grouped by link pair, each group
+//!    behind a test of the two links' bounding spheres.
+//!
+//! Primitives: boxes, spheres and capsules are "rounded boxes" (a box of half extents `h`
+//! Minkowski-summed with a ball of radius `rounding`: a sphere is `h = 0`, a capsule
+//! `h = (0, 0, half length)`), whose distance to a point is exact in closed form; cylinders get
+//! their own exact test (radial and axial excess in the cylinder frame). A ball touches a shape
+//! when the distance from its centre is `<=` its radius (contact counts), as on the parry path.
+
+use std::cell::RefCell;
+
+use nalgebra::{Matrix3, Point3, Vector3};
+use rotcal_core::{KinematicsData, Robot};
+
+use super::robot_model::RobotCollisionModel;
+use super::world::{Obstacle, ObstacleShape};
+
+/// One posed primitive in world coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Primitive {
+    /// Centre (world).
+    centre: [f64; 3],
+    /// World directions of the local x, y, z axes (rows: axis k = `axes[k]`).
+    axes: [[f64; 3]; 3],
+    kind: Kind,
+    /// Radius of a ball around `centre` containing the primitive.
+    bound: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    /// Box of half extents `half` grown by `rounding`.
+    RoundedBox { half: [f64; 3], rounding: f64 },
+    /// Cylinder along local z.
+    Cylinder { radius: f64, half_length: f64 },
+}
+
+impl Primitive {
+    fn new(o: &Obstacle) -> Option<Self> {
+        let kind = match o.shape {
+            ObstacleShape::Box { size } => Kind::RoundedBox {
+                half: [size.x / 2.0, size.y / 2.0, size.z / 2.0],
+                rounding: 0.0,
+            },
+            ObstacleShape::Sphere { radius } => Kind::RoundedBox {
+                half: [0.0; 3],
+                rounding: radius,
+            },
+            ObstacleShape::Capsule { radius, length } => Kind::RoundedBox {
+                half: [0.0, 0.0, length.max(0.0) / 2.0],
+                rounding: radius,
+            },
+            ObstacleShape::Cylinder { radius, length } => Kind::Cylinder {
+                radius,
+                half_length: length / 2.0,
+            },
+            _ => return None,
+        };
+        let m = o.pose.rotation.to_rotation_matrix().into_inner();
+        let axes = std::array::from_fn(|k| std::array::from_fn(|i| m[(i, k)]));
+        let bound = match kind {
+            Kind::RoundedBox { half, rounding } => Vector3::from(half).norm() + rounding,
+            Kind::Cylinder {
+                radius,
+                half_length,
+            } => radius.hypot(half_length),
+        };
+        let t = o.pose.translation.vector;
+        Some(Self {
+            centre: [t.x, t.y, t.z],
+            axes,
+            kind,
+            bound,
+        })
+    }
+
+    /// Whether a ball (centre `p`, radius `r`) touches the primitive.
+    #[inline(always)]
+    fn touches(&self, p: [f64; 3], r: f64) -> bool {
+        let d = [
+            p[0] - self.centre[0],
+            p[1] - self.centre[1],
+            p[2] - self.centre[2],
+        ];
+        let l = |k: usize| self.axes[k][0] * d[0] + self.axes[k][1] * d[1] + self.axes[k][2] * d[2];
+        match self.kind {
+            Kind::RoundedBox { half, rounding } => {
+                let e = |k: usize| (l(k).abs() - half[k]).max(0.0);
+                let (ex, ey, ez) = (e(0), e(1), e(2));
+                let rr = r + rounding;
+                ex * ex + ey * ey + ez * ez <= rr * rr
+            }
+            Kind::Cylinder {
+                radius,
+                half_length,
+            } => {
+                let (lx, ly, lz) = (l(0), l(1), l(2));
+                let dr = ((lx * lx + ly * ly).sqrt() - radius).max(0.0);
+                let dz = (lz.abs() - half_length).max(0.0);
+                dr * dr + dz * dz <= r * r
+            }
+        }
+    }
+
+    /// Whether any of the balls `(x[i], y[i], z[i], r[i])` touches the primitive: a branch-free
+    /// loop over the slices (vectorised), one match outside it.
+    #[inline(always)]
+    fn touches_any(&self, x: &[f64], y: &[f64], z: &[f64], r: &[f64]) -> bool {
+        let n = x.len().min(y.len()).min(z.len()).min(r.len());
+        let (x, y, z, r) = (&x[..n], &y[..n], &z[..n], &r[..n]);
+        let [a0, a1, a2] = self.axes;
+        let [cx, cy, cz] = self.centre;
+        let mut hit = false;
+        match self.kind {
+            Kind::RoundedBox { half, rounding } => {
+                for i in 0..n {
+                    let (dx, dy, dz) = (x[i] - cx, y[i] - cy, z[i] - cz);
+                    let ex = ((a0[0] * dx + a0[1] * dy + a0[2] * dz).abs() - half[0]).max(0.0);
+                    let ey = ((a1[0] * dx + a1[1] * dy + a1[2] * dz).abs() - half[1]).max(0.0);
+                    let ez = ((a2[0] * dx + a2[1] * dy + a2[2] * dz).abs() - half[2]).max(0.0);
+                    let rr = r[i] + rounding;
+                    hit |= ex * ex + ey * ey + ez * ez <= rr * rr;
+                }
+            }
+            Kind::Cylinder {
+                radius,
+                half_length,
+            } => {
+                for i in 0..n {
+                    let (dx, dy, dz) = (x[i] - cx, y[i] - cy, z[i] - cz);
+                    let lx = a0[0] * dx + a0[1] * dy + a0[2] * dz;
+                    let ly = a1[0] * dx + a1[1] * dy + a1[2] * dz;
+                    let lz = a2[0] * dx + a2[1] * dy + a2[2] * dz;
+                    let dr = ((lx * lx + ly * ly).sqrt() - radius).max(0.0);
+                    let dh = (lz.abs() - half_length).max(0.0);
+                    hit |= dr * dr + dh * dh <= r[i] * r[i];
+                }
+            }
+        }
+        hit
+    }
+}
+
+/// The spheres of one link (frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Link {
+    /// Rigid body (index into `SphereChecker::bodies`).
+    body: usize,
+    /// Range into the sphere arrays.
+    start: usize,
+    end: usize,
+    /// Bounding sphere of the link's spheres (centre in the body frame, radius).
+    centre: [f64; 3],
+    radius: f64,
+}
+
+/// Spheres moved by one joint (`None`: fixed to the world), a contiguous range of links.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RigidBody {
+    joint: Option<usize>,
+    links: (usize, usize),
+    spheres: (usize, usize),
+    /// Bounding sphere of the body's spheres (centre in the body frame, radius).
+    centre: [f64; 3],
+    radius: f64,
+}
+
+/// Self-collision sphere pairs between two links, as a dense block: sphere `i` of link `a`
+/// against sphere `j` of link `b` touches when their squared distance is `<= reach2[i * nb + j]`
+/// (`-1` for pairs that are not checked), so the loop over `b`'s spheres is branch-free.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PairGroup {
+    a: usize,
+    b: usize,
+    /// Offset of the block in `SphereChecker::reach2`.
+    offset: usize,
+}
+
+/// The link pairs checked between two rigid bodies, behind one bounding-sphere test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BodyPair {
+    a: usize,
+    b: usize,
+    /// Range into `SphereChecker::groups`.
+    groups: (usize, usize),
+}
+
+/// Scratch of one query: world sphere centres, link centres, obstacle candidates.
+#[derive(Debug, Clone, Default)]
+struct Placed {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    link_centres: Vec<[f64; 3]>,
+    body_centres: Vec<[f64; 3]>,
+    /// Per obstacle, `(reach)^2 - distance^2` between the current body's and the obstacle's
+    /// bounding spheres (`>= 0`: they overlap).
+    margin: Vec<f64>,
+}
+
+/// Sphere model + primitive scene (see the module docs). Built by [`SphereChecker::new`] only
+/// when every robot body is a ball and every obstacle a box, sphere, capsule or cylinder.
+#[derive(Clone)]
+pub(crate) struct SphereChecker {
+    bodies: Vec<RigidBody>,
+    links: Vec<Link>,
+    /// Sphere centres in their rigid body's frame (world for fixed ones) and radii including
+    /// padding, grouped by body and link.
+    lx: Vec<f64>,
+    ly: Vec<f64>,
+    lz: Vec<f64>,
+    r: Vec<f64>,
+    primitives: Vec<Primitive>,
+    /// Obstacle bounding spheres, SoA (centre, radius).
+    ox: Vec<f64>,
+    oy: Vec<f64>,
+    oz: Vec<f64>,
+    ob: Vec<f64>,
+    body_pairs: Vec<BodyPair>,
+    groups: Vec<PairGroup>,
+    /// Squared contact distances of the self-collision blocks (see [`PairGroup`]).
+    reach2: Vec<f64>,
+    /// Sphere pairs checked for self-collision.
+    pairs: usize,
+    placed: RefCell<Placed>,
+}
+
+impl std::fmt::Debug for SphereChecker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SphereChecker")
+            .field("spheres", &self.r.len())
+            .field("links", &self.links.len())
+            .field("rigid_bodies", &self.bodies.len())
+            .field("obstacles", &self.primitives.len())
+            .field("self_body_pairs", &self.body_pairs.len())
+            .field("self_link_pairs", &self.groups.len())
+            .field("self_sphere_pairs", &self.pairs)
+            .finish()
+    }
+}
+
+/// Squared distance between two points.
+#[inline(always)]
+fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
+}
+
+impl SphereChecker {
+    /// The fast checker for `model` (built for `robot`) among `obstacles`, or `None` when some
+    /// body is not a ball or some obstacle is not a primitive (then the parry path is the only
+    /// one).
+    pub(crate) fn new(
+        robot: &Robot,
+        model: &RobotCollisionModel,
+        obstacles: &[Obstacle],
+    ) -> Option<Self> {
+        let primitives = obstacles
+            .iter()
+            .map(Primitive::new)
+            .collect::<Option<Vec<_>>>()?;
+        if model.bodies.iter().any(|b| b.ball.is_none()) {
+            return None;
+        }
+        let frames = robot.frames();
+        let joint_of = |f: usize| frames.get(f).map(|fr| fr.parent_joint);
+        // Order spheres by (rigid body, frame); stable, so a link keeps its spheres' order.
+        let mut order: Vec<usize> = (0..model.bodies.len()).collect();
+        let key = |i: usize| {
+            let f = model.bodies[i].frame;
+            (joint_of(f).flatten().map_or(0, |j| j + 1), f)
+        };
+        order.sort_by_key(|&i| key(i));
+        let mut slot = vec![0; model.bodies.len()];
+        let (mut lx, mut ly, mut lz, mut r) = (vec![], vec![], vec![], vec![]);
+        let mut links: Vec<Link> = Vec::new();
+        let mut bodies: Vec<RigidBody> = Vec::new();
+        let mut link_frames: Vec<usize> = Vec::new();
+        for (k, &i) in order.iter().enumerate() {
+            let b = &model.bodies[i];
+            let frame = frames.get(b.frame)?;
+            slot[i] = k;
+            let t = b.local.translation;
+            let local = Point3::new(t.x, t.y, t.z);
+            // Centre in the joint frame (or the world for spheres on fixed frames).
+            let c = match frame.parent_joint {
+                Some(_) => frame.placement * local,
+                None => robot.base() * (frame.placement * local),
+            };
+            lx.push(c.x);
+            ly.push(c.y);
+            lz.push(c.z);
+            r.push(b.ball.unwrap_or(0.0) + b.padding);
+            match bodies.last_mut() {
+                Some(body) if body.joint == frame.parent_joint => body.spheres.1 = k + 1,
+                _ => bodies.push(RigidBody {
+                    joint: frame.parent_joint,
+                    links: (links.len(), links.len()),
+                    spheres: (k, k + 1),
+                    centre: [0.0; 3],
+                    radius: 0.0,
+                }),
+            }
+            let body = bodies.len() - 1;
+            match (links.last_mut(), link_frames.last()) {
+                (Some(l), Some(&f)) if f == b.frame => l.end = k + 1,
+                _ => {
+                    links.push(Link {
+                        body,
+                        start: k,
+                        end: k + 1,
+                        centre: [0.0; 3],
+                        radius: 0.0,
+                    });
+                    link_frames.push(b.frame);
+                    bodies[body].links.1 = links.len();
+                }
+            }
+        }
+        // Bounding spheres: centroid of the centres, radius to the farthest sphere surface.
+        let bound = |s: usize, e: usize| {
+            let n = (e - s) as f64;
+            let c = (s..e)
+                .fold([0.0; 3], |c, i| [c[0] + lx[i], c[1] + ly[i], c[2] + lz[i]])
+                .map(|v| v / n);
+            let radius = (s..e)
+                .map(|i| dist2([lx[i], ly[i], lz[i]], c).sqrt() + r[i])
+                .fold(0.0, f64::max);
+            (c, radius)
+        };
+        for l in &mut links {
+            (l.centre, l.radius) = bound(l.start, l.end);
+        }
+        for b in &mut bodies {
+            (b.centre, b.radius) = bound(b.spheres.0, b.spheres.1);
+        }
+        let link_of = |s: usize| links.iter().position(|l| (l.start..l.end).contains(&s));
+        // Sphere pairs keyed by (body a, body b, link a, link b), a <= b.
+        let mut pairs: Vec<(usize, usize, usize, usize, usize, usize)> = Vec::new();
+        for &(i, j) in &model.self_pairs {
+            let (si, sj) = (slot[i], slot[j]);
+            let (li, lj) = (link_of(si)?, link_of(sj)?);
+            let (li, lj, si, sj) = if li <= lj {
+                (li, lj, si, sj)
+            } else {
+                (lj, li, sj, si)
+            };
+            pairs.push((links[li].body, links[lj].body, li, lj, si, sj));
+        }
+        pairs.sort_unstable();
+        let (mut body_pairs, mut groups, mut reach2) =
+            (Vec::<BodyPair>::new(), Vec::new(), Vec::new());
+        for &(ba, bb, la, lb, si, sj) in &pairs {
+            if groups
+                .last()
+                .is_none_or(|g: &PairGroup| (g.a, g.b) != (la, lb))
+            {
+                let (na, nb) = (
+                    links[la].end - links[la].start,
+                    links[lb].end - links[lb].start,
+                );
+                groups.push(PairGroup {
+                    a: la,
+                    b: lb,
+                    offset: reach2.len(),
+                });
+                reach2.resize(reach2.len() + na * nb, -1.0);
+                match body_pairs.last_mut() {
+                    Some(p) if (p.a, p.b) == (ba, bb) => p.groups.1 = groups.len(),
+                    _ => body_pairs.push(BodyPair {
+                        a: ba,
+                        b: bb,
+                        groups: (groups.len() - 1, groups.len()),
+                    }),
+                }
+            }
+            let g = groups[groups.len() - 1];
+            let nb = links[lb].end - links[lb].start;
+            let rr = r[si] + r[sj];
+            reach2[g.offset + (si - links[la].start) * nb + (sj - links[lb].start)] = rr * rr;
+        }
+        let n = lx.len();
+        Some(Self {
+            placed: RefCell::new(Placed {
+                x: vec![0.0; n],
+                y: vec![0.0; n],
+                z: vec![0.0; n],
+                link_centres: vec![[0.0; 3]; links.len()],
+                margin: vec![0.0; primitives.len()],
+                body_centres: vec![[0.0; 3]; bodies.len()],
+            }),
+            bodies,
+            links,
+            lx,
+            ly,
+            lz,
+            r,
+            ox: primitives.iter().map(|p| p.centre[0]).collect(),
+            oy: primitives.iter().map(|p| p.centre[1]).collect(),
+            oz: primitives.iter().map(|p| p.centre[2]).collect(),
+            ob: primitives.iter().map(|p| p.bound).collect(),
+            primitives,
+            body_pairs,
+            groups,
+            reach2,
+            pairs: pairs.len(),
+        })
+    }
+
+    /// Whether the robot, placed by the last [`Robot::forward_kinematics`] call into `data`, is
+    /// free of collisions with the scene and itself.
+    pub(crate) fn is_free(&self, data: &KinematicsData) -> bool {
+        let mut placed = self.placed.borrow_mut();
+        let Placed {
+            x,
+            y,
+            z,
+            link_centres,
+            body_centres,
+            margin,
+        } = &mut *placed;
+        for (bi, body) in self.bodies.iter().enumerate() {
+            let (s, e) = body.spheres;
+            let (m, t) = match body.joint {
+                Some(j) => {
+                    let pose = data.joint_pose(j);
+                    (
+                        pose.rotation.to_rotation_matrix().into_inner(),
+                        pose.translation.vector,
+                    )
+                }
+                None => (Matrix3::identity(), Vector3::zeros()),
+            };
+            let place = |c: [f64; 3]| {
+                let w = m * Vector3::from(c) + t;
+                [w.x, w.y, w.z]
+            };
+            // Broad phase of the whole body against every obstacle (one vectorised loop).
+            let cb = place(body.centre);
+            body_centres[bi] = cb;
+            let n = margin.len();
+            let (ox, oy, oz, ob) = (&self.ox[..n], &self.oy[..n], &self.oz[..n], &self.ob[..n]);
+            for k in 0..n {
+                let reach = body.radius + ob[k];
+                let (dx, dy, dz) = (cb[0] - ox[k], cb[1] - oy[k], cb[2] - oz[k]);
+                margin[k] = reach * reach - (dx * dx + dy * dy + dz * dz);
+            }
+            let (wx, wy, wz) = (&mut x[s..e], &mut y[s..e], &mut z[s..e]);
+            let (px, py, pz) = (&self.lx[s..e], &self.ly[s..e], &self.lz[s..e]);
+            for i in 0..e - s {
+                wx[i] = m[(0, 0)] * px[i] + m[(0, 1)] * py[i] + m[(0, 2)] * pz[i] + t.x;
+                wy[i] = m[(1, 0)] * px[i] + m[(1, 1)] * py[i] + m[(1, 2)] * pz[i] + t.y;
+                wz[i] = m[(2, 0)] * px[i] + m[(2, 1)] * py[i] + m[(2, 2)] * pz[i] + t.z;
+            }
+            let single = body.links.1 - body.links.0 == 1;
+            for li in body.links.0..body.links.1 {
+                let l = &self.links[li];
+                let c = if single { cb } else { place(l.centre) };
+                link_centres[li] = c;
+                for (k, p) in self.primitives.iter().enumerate() {
+                    if margin[k] < 0.0 {
+                        continue;
+                    }
+                    let reach = l.radius + p.bound;
+                    if !single && dist2(c, p.centre) > reach * reach {
+                        continue;
+                    }
+                    if p.touches(c, l.radius)
+                        && p.touches_any(
+                            &x[l.start..l.end],
+                            &y[l.start..l.end],
+                            &z[l.start..l.end],
+                            &self.r[l.start..l.end],
+                        )
+                    {
+                        return false;
+                    }
+                }
+            }
+        }
+        for bp in &self.body_pairs {
+            let reach = self.bodies[bp.a].radius + self.bodies[bp.b].radius;
+            if dist2(body_centres[bp.a], body_centres[bp.b]) > reach * reach {
+                continue;
+            }
+            for g in &self.groups[bp.groups.0..bp.groups.1] {
+                let (la, lb) = (&self.links[g.a], &self.links[g.b]);
+                let reach = la.radius + lb.radius;
+                if dist2(link_centres[g.a], link_centres[g.b]) > reach * reach {
+                    continue;
+                }
+                let nb = lb.end - lb.start;
+                let (bx, by, bz) = (
+                    &x[lb.start..lb.end],
+                    &y[lb.start..lb.end],
+                    &z[lb.start..lb.end],
+                );
+                let mut hit = false;
+                for (i, row) in (la.start..la.end).zip(self.reach2[g.offset..].chunks_exact(nb)) {
+                    let (ax, ay, az) = (x[i], y[i], z[i]);
+                    for j in 0..nb.min(row.len()) {
+                        let (dx, dy, dz) = (ax - bx[j], ay - by[j], az - bz[j]);
+                        hit |= dx * dx + dy * dy + dz * dz <= row[j];
+                    }
+                }
+                if hit {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
