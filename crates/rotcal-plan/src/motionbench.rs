@@ -8,8 +8,12 @@
 //! already touching at the neutral configuration allowed. Problems whose start or goal is in
 //! collision under this model are skipped (as VAMP does) and counted as invalid.
 //!
-//! Planner: RRT-Connect (range `step`, default 1.0 rad as VAMP's Panda setting) with two-way
-//! pruning and B-spline smoothing; motions are checked at `resolution` (default 0.02 rad).
+//! Validity: the scenes are boxes and cylinders and the models spheres, so [`ArmSpace`] takes
+//! its sphere fast path (closed-form tests, agreeing with the parry path).
+//!
+//! Planner: RRT-Connect (range `step`, default 1.0 rad as VAMP's Panda setting) with
+//! [`PostProcess::shortest`] (farthest-visible pruning, shortcuts, corner-cutting B-spline);
+//! motions are checked at `resolution` (default 0.02 rad) in bisection order.
 
 use std::path::Path;
 use std::time::Duration;
@@ -241,6 +245,8 @@ pub struct MbmOptions {
     pub max_problems: Option<usize>,
     /// Seed (problem `k` uses `seed + k`).
     pub seed: u64,
+    /// Post-processing of every solved path.
+    pub post: PostProcess,
 }
 
 impl Default for MbmOptions {
@@ -252,6 +258,7 @@ impl Default for MbmOptions {
             max_iterations: 200_000,
             max_problems: None,
             seed: 0,
+            post: PostProcess::shortest(),
         }
     }
 }
@@ -269,16 +276,22 @@ pub struct MbmReport {
     pub valid: usize,
     /// Valid problems solved.
     pub solved: usize,
-    /// Median planning time over solved problems (s).
+    /// Median planning time over solved problems, post-processing included (s).
     pub median_time_s: f64,
     /// Mean planning time (s).
     pub mean_time_s: f64,
     /// 95th-percentile planning time (s).
     pub p95_time_s: f64,
+    /// Median post-processing time (s), part of the planning time.
+    pub median_post_time_s: f64,
     /// Mean joint-space path length before post-processing (rad).
     pub mean_length_raw: f64,
-    /// Mean joint-space path length after pruning and smoothing (rad).
+    /// Mean length after pruning and shortcutting, before smoothing (rad).
+    pub mean_length_pruned: f64,
+    /// Mean joint-space path length after smoothing (rad).
     pub mean_length_smoothed: f64,
+    /// Solved problems whose smoothed path is longer than the pruned one (by more than 1e-9).
+    pub lengthened: usize,
 }
 
 fn run_n<const N: usize>(
@@ -308,7 +321,7 @@ fn run_n<const N: usize>(
     let planner = RrtConnect {
         settings: RrtConnectSettings {
             step: options.step,
-            post: PostProcess::paper(),
+            post: options.post,
         },
     };
     let limits = Limits::new(options.max_iterations, options.max_time);
@@ -316,7 +329,14 @@ fn run_n<const N: usize>(
         .max_problems
         .unwrap_or(sc.problems.len())
         .min(sc.problems.len());
-    let (mut valid, mut times, mut raw, mut smooth) = (0, Vec::new(), Vec::new(), Vec::new());
+    let (mut valid, mut times, mut post, mut raw, mut pruned, mut smooth) = (
+        0,
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+    );
     for (k, p) in sc.problems.iter().take(n).enumerate() {
         let world = CollisionWorld::new(&p.obstacles()?)?;
         let space = ArmSpace::<N>::new(
@@ -336,7 +356,9 @@ fn run_n<const N: usize>(
         let r = planner.solve(&space, &problem, &limits, options.seed + k as u64)?;
         if r.solved {
             times.push(r.time.as_secs_f64());
+            post.push(r.post_time.as_secs_f64());
             raw.push(r.raw_cost);
+            pruned.push(r.pruned_cost);
             smooth.push(r.cost);
         }
     }
@@ -356,8 +378,15 @@ fn run_n<const N: usize>(
         median_time_s: median(&times),
         mean_time_s: mean(&times),
         p95_time_s: quantile(&times, 0.95),
+        median_post_time_s: median(&post),
         mean_length_raw: mean(&raw),
+        mean_length_pruned: mean(&pruned),
         mean_length_smoothed: mean(&smooth),
+        lengthened: pruned
+            .iter()
+            .zip(&smooth)
+            .filter(|(p, s)| **s > **p + 1e-9)
+            .count(),
     })
 }
 
@@ -406,11 +435,11 @@ pub fn run_motionbenchmaker(
 /// A markdown table of reports.
 pub fn reports_to_markdown(reports: &[MbmReport]) -> String {
     let mut s = String::from(
-        "| robot | scenario | valid/problems | solved | median (ms) | mean (ms) | p95 (ms) | length raw (rad) | length smoothed (rad) |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| robot | scenario | valid/problems | solved | median (ms) | mean (ms) | p95 (ms) | post median (ms) | length raw (rad) | pruned (rad) | smoothed (rad) | lengthened |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in reports {
         s.push_str(&format!(
-            "| {} | {} | {}/{} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+            "| {} | {} | {}/{} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} |\n",
             r.robot,
             r.scenario,
             r.valid,
@@ -419,8 +448,11 @@ pub fn reports_to_markdown(reports: &[MbmReport]) -> String {
             r.median_time_s * 1e3,
             r.mean_time_s * 1e3,
             r.p95_time_s * 1e3,
+            r.median_post_time_s * 1e3,
             r.mean_length_raw,
-            r.mean_length_smoothed
+            r.mean_length_pruned,
+            r.mean_length_smoothed,
+            r.lengthened
         ));
     }
     s

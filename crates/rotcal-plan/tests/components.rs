@@ -8,7 +8,7 @@ use rotcal_plan::kdtree::{squared_distance, KdTree};
 use rotcal_plan::map::{Map2, Map3};
 use rotcal_plan::obstacles::{Ball, ConvexPolygon, Obstacle2, Obstacle3, Prism, Shape};
 use rotcal_plan::postprocess::{
-    prune_one_way, prune_two_way, smooth_bspline, BSplineCurve, Smoothing,
+    prune_farthest, prune_one_way, prune_two_way, shortcut, smooth_bspline, BSplineCurve, Smoothing,
 };
 use rotcal_plan::space::path_length;
 use rotcal_plan::{Bounds, ConfigurationSpace};
@@ -232,6 +232,7 @@ fn smoothing_repairs_a_curve_that_cuts_a_corner() {
         &Smoothing {
             samples_per_span: 8,
             max_repairs: 0,
+            ..Smoothing::default()
         },
         &mut |_, _| true,
     );
@@ -246,4 +247,82 @@ fn smoothing_repairs_a_curve_that_cuts_a_corner() {
     for w in smooth.windows(2) {
         assert!(map.motion_valid(&w[0], &w[1]));
     }
+}
+
+/// A right-then-down L path around the top-left corner of a box (x in [4, 8], y in [2, 6]).
+fn l_path() -> (Map2, Vec<[f64; 2]>) {
+    let bounds = Bounds::new([0.0, 0.0], [10.0, 10.0]).unwrap();
+    let block = Obstacle2::Polygon(ConvexPolygon::rectangle([6.0, 4.0], [4.0, 4.0], 0.0).unwrap());
+    // A post inside the turn where a wide corner cut would pass.
+    let post = Obstacle2::Circle(Ball::new([3.68, 5.78], 0.06).unwrap());
+    let map = Map2::new(bounds, vec![block, post]).unwrap();
+    (map, vec![[1.0, 6.05], [3.95, 6.05], [3.95, 1.0]])
+}
+
+#[test]
+fn corner_cut_smoothing_is_never_longer_and_repairs_into_the_corner() {
+    let (map, path) = l_path();
+    let s = Smoothing::corner_cut(0.5);
+    // Free space: d = 0.5 * min(2.95, 5.05) = 1.475, so the curve's corner point is
+    // v + ((a - v) + (b - v)) / 6 = v + 1.475 / 6 * (-1, -1).
+    let free = s.apply(&path, &mut |_: &[f64; 2], _: &[f64; 2]| true);
+    let tip = [3.95 - 1.475 / 6.0, 6.05 - 1.475 / 6.0];
+    assert!(
+        free.iter()
+            .any(|p| (p[0] - tip[0]).abs() < 1e-12 && (p[1] - tip[1]).abs() < 1e-12),
+        "corner point {tip:?} missing"
+    );
+    assert!(path_length(&free) < path_length(&path) - 0.2);
+    // The post blocks that cut: the checked result must go around it, closer to the corner.
+    let mut mv = |a: &[f64; 2], b: &[f64; 2]| map.motion_valid(a, b);
+    assert!(
+        free.windows(2).any(|w| !mv(&w[0], &w[1])),
+        "post must block the wide cut"
+    );
+    let out = s.apply(&path, &mut mv);
+    assert_eq!(out[0], path[0]);
+    assert_eq!(*out.last().unwrap(), path[2]);
+    for w in out.windows(2) {
+        assert!(mv(&w[0], &w[1]));
+    }
+    assert!(path_length(&out) <= path_length(&path));
+    assert!(
+        path_length(&out) < path_length(&path) - 1e-3,
+        "corner not cut at all"
+    );
+}
+
+#[test]
+fn farthest_pruning_and_shortcuts_shorten_a_detour() {
+    let (map, _) = l_path();
+    let mut mv = |a: &[f64; 2], b: &[f64; 2]| map.motion_valid(a, b);
+    // A zig-zag from (1, 9) to (9, 9) above the block: every vertex sees the goal.
+    let zig: Vec<[f64; 2]> = (0..=8)
+        .map(|k| [1.0 + k as f64, if k % 2 == 0 { 9.0 } else { 7.0 }])
+        .collect();
+    assert_eq!(prune_farthest(&zig, &mut mv), vec![zig[0], zig[8]]);
+    // Around the block's left side, the farthest-visible rule keeps a corner near (4, 6) and
+    // the result stays valid.
+    let around = vec![
+        [1.0, 6.5],
+        [2.0, 8.0],
+        [3.0, 6.5],
+        [3.5, 3.0],
+        [3.0, 1.0],
+        [6.0, 1.0],
+    ];
+    let pruned = prune_farthest(&around, &mut mv);
+    assert!(pruned.len() < around.len() && path_length(&pruned) < path_length(&around));
+    for w in pruned.windows(2) {
+        assert!(mv(&w[0], &w[1]));
+    }
+    let cut = shortcut(&around, 32, &mut mv);
+    assert_eq!(cut[0], around[0]);
+    assert_eq!(*cut.last().unwrap(), around[5]);
+    assert!(path_length(&cut) < path_length(&around) - 1.0);
+    for w in cut.windows(2) {
+        assert!(mv(&w[0], &w[1]));
+    }
+    // No path is shorter than the straight line from start to goal.
+    assert!(path_length(&cut) >= 5.0f64.hypot(5.5) - 1e-9);
 }

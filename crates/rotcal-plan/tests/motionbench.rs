@@ -83,4 +83,20 @@ fn ur5_box_problems_load_and_plan() {
     assert_eq!(report.problems, 5);
     assert_eq!(report.solved, report.valid);
     assert!(report.mean_length_smoothed.is_finite() && report.p95_time_s >= report.median_time_s);
+    assert!(report.mean_length_smoothed <= report.mean_length_pruned + 1e-9);
+}
+
+#[test]
+fn every_valid_ur5_box_problem_is_solved_and_smoothing_never_lengthens() {
+    let Some(dir) = common::mbm_dir() else { return };
+    let robot = load_robot(&dir, "ur5").unwrap();
+    let sc = MbmScenario::from_file(dir.join("ur5/box.json")).unwrap();
+    let report = run_scenario(&robot, &sc, &MbmOptions::default()).unwrap();
+    // README: all 100 box problems have a collision-free start and goal under the sphere model.
+    assert_eq!((report.problems, report.valid), (100, 100));
+    assert_eq!(report.solved, report.valid, "{report:?}");
+    assert_eq!(report.lengthened, 0, "{report:?}");
+    assert!(report.mean_length_smoothed <= report.mean_length_pruned);
+    assert!(report.mean_length_pruned < report.mean_length_raw);
+    assert!(report.median_post_time_s <= report.median_time_s);
 }

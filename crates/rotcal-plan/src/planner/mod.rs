@@ -72,6 +72,10 @@ pub struct PlanResult<const N: usize> {
     pub raw_cost: f64,
     /// Number of raw-path states before post-processing (0 when not solved).
     pub raw_path_states: usize,
+    /// Length after pruning and shortcutting, before smoothing (`+inf` when not solved).
+    pub pruned_cost: f64,
+    /// Wall-clock time of post-processing (included in `time`).
+    pub post_time: Duration,
     /// Nodes in the tree(s), roots included.
     pub tree_nodes: usize,
     /// Iterations performed.
@@ -199,15 +203,20 @@ pub(crate) fn run<const N: usize, S: ConfigurationSpace<N>>(
         limit: limits.max_time,
     };
     let outcome = search(&checker, &mut rng, &deadline);
-    let (solved, path, raw_cost, raw_states) = match outcome.path {
+    let post_start = Instant::now();
+    let (solved, path, raw_cost, pruned_cost, raw_states) = match outcome.path {
         Some(raw) => {
             let raw_cost = path_length(&raw);
             let raw_states = raw.len();
-            let path = post.apply(raw, &mut |a: &[f64; N], b: &[f64; N]| checker.motion(a, b));
-            (true, path, raw_cost, raw_states)
+            let mut motion = |a: &[f64; N], b: &[f64; N]| checker.motion(a, b);
+            let shortened = post.shorten(raw, &mut motion);
+            let pruned_cost = path_length(&shortened);
+            let path = post.smooth(shortened, &mut motion);
+            (true, path, raw_cost, pruned_cost, raw_states)
         }
-        None => (false, Vec::new(), f64::INFINITY, 0),
+        None => (false, Vec::new(), f64::INFINITY, f64::INFINITY, 0),
     };
+    let post_time = post_start.elapsed();
     let cost = if solved {
         path_length(&path)
     } else {
@@ -219,6 +228,8 @@ pub(crate) fn run<const N: usize, S: ConfigurationSpace<N>>(
         cost,
         raw_cost,
         raw_path_states: raw_states,
+        pruned_cost,
+        post_time,
         tree_nodes: outcome.tree_nodes,
         iterations: outcome.iterations,
         collision_checks: checker.checks(),

@@ -17,20 +17,73 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Which B-spline.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SmoothingMode {
+    /// The paper's (§2.2.3): the curve interpolates the path's states (control vertices
+    /// back-calculated). Smooth through every state, hence never shorter than the path.
+    #[default]
+    Interpolate,
+    /// The path is the control polygon, corners are cut (`postprocess::corner`): never longer
+    /// than the path, and only the spans around corners need collision checks. `fraction`
+    /// (<= 0.5) of the shorter adjacent edge is used per corner.
+    CornerCut {
+        /// Share of the shorter adjacent edge a corner may use.
+        fraction: f64,
+    },
+}
+
 /// Smoothing settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Smoothing {
     /// Curve samples per span (>= 1); the output polyline has this many edges per span.
     pub samples_per_span: usize,
-    /// Rounds of midpoint insertion before a colliding span falls back to its straight edge.
+    /// Interpolate: rounds of midpoint insertion before a colliding span falls back to its
+    /// straight edge. Corner cut: halvings of a colliding corner before it is made sharp.
     pub max_repairs: usize,
+    /// Interpolating (the paper) or corner-cutting.
+    #[serde(default)]
+    pub mode: SmoothingMode,
 }
 
 impl Default for Smoothing {
+    /// The paper's interpolating spline, 8 samples per span, 4 repair rounds.
     fn default() -> Self {
         Self {
             samples_per_span: 8,
             max_repairs: 4,
+            mode: SmoothingMode::Interpolate,
+        }
+    }
+}
+
+impl Smoothing {
+    /// Corner cutting with `fraction` of the shorter adjacent edge, 8 samples per curved span,
+    /// 3 halvings before a corner is left sharp.
+    pub fn corner_cut(fraction: f64) -> Self {
+        Self {
+            samples_per_span: 8,
+            max_repairs: 3,
+            mode: SmoothingMode::CornerCut { fraction },
+        }
+    }
+
+    /// Smooth `path` with these settings.
+    pub fn apply<const N: usize>(
+        &self,
+        path: &[[f64; N]],
+        motion_valid: &mut impl FnMut(&[f64; N], &[f64; N]) -> bool,
+    ) -> Vec<[f64; N]> {
+        match self.mode {
+            SmoothingMode::Interpolate => smooth_bspline(path, self, motion_valid),
+            SmoothingMode::CornerCut { fraction } => super::corner::smooth_corners(
+                path,
+                fraction,
+                self.samples_per_span,
+                self.max_repairs,
+                motion_valid,
+            ),
         }
     }
 }

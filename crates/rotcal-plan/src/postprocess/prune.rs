@@ -14,6 +14,10 @@ pub enum Pruning {
     Forward,
     /// Delete from both ends and keep the shorter result (steps (1)–(4)).
     TwoWay,
+    /// Greedy farthest-visible: from each kept state jump to the farthest later state with a
+    /// free straight motion, trying the farthest first (not the paper's rule; a colliding
+    /// motion usually fails after a few states, so this costs about one check of the result).
+    Farthest,
 }
 
 /// One pass of §2.2.2 step (2): from the current anchor, connect to path point 1, 2, ... while
@@ -57,4 +61,25 @@ pub fn prune_two_way<const N: usize>(
     } else {
         forward
     }
+}
+
+/// [`Pruning::Farthest`]: from each kept state, the farthest later state it connects to.
+pub fn prune_farthest<const N: usize>(
+    path: &[[f64; N]],
+    motion_valid: &mut impl FnMut(&[f64; N], &[f64; N]) -> bool,
+) -> Vec<[f64; N]> {
+    if path.len() <= 2 {
+        return path.to_vec();
+    }
+    let mut out = vec![path[0]];
+    let mut i = 0;
+    while i < path.len() - 1 {
+        let mut j = path.len() - 1;
+        while j > i + 1 && !motion_valid(&path[i], &path[j]) {
+            j -= 1;
+        }
+        out.push(path[j]);
+        i = j;
+    }
+    out
 }
