@@ -28,18 +28,29 @@ pub fn prune_one_way<const N: usize>(
     path: &[[f64; N]],
     motion_valid: &mut impl FnMut(&[f64; N], &[f64; N]) -> bool,
 ) -> Vec<[f64; N]> {
+    let n = path.len();
+    greedy(path, |anchor| {
+        let mut j = anchor + 1;
+        while j + 1 < n && motion_valid(&path[anchor], &path[j + 1]) {
+            j += 1;
+        }
+        j
+    })
+}
+
+/// Keep `path[0]`, then jump from each kept index to `pick(index)` (> index) until the end.
+fn greedy<const N: usize>(
+    path: &[[f64; N]],
+    mut pick: impl FnMut(usize) -> usize,
+) -> Vec<[f64; N]> {
     if path.len() <= 2 {
         return path.to_vec();
     }
     let mut out = vec![path[0]];
     let mut anchor = 0;
     while anchor < path.len() - 1 {
-        let mut j = anchor + 1;
-        while j + 1 < path.len() && motion_valid(&path[anchor], &path[j + 1]) {
-            j += 1;
-        }
-        out.push(path[j]);
-        anchor = j;
+        anchor = pick(anchor);
+        out.push(path[anchor]);
     }
     out
 }
@@ -68,18 +79,12 @@ pub fn prune_farthest<const N: usize>(
     path: &[[f64; N]],
     motion_valid: &mut impl FnMut(&[f64; N], &[f64; N]) -> bool,
 ) -> Vec<[f64; N]> {
-    if path.len() <= 2 {
-        return path.to_vec();
-    }
-    let mut out = vec![path[0]];
-    let mut i = 0;
-    while i < path.len() - 1 {
-        let mut j = path.len() - 1;
-        while j > i + 1 && !motion_valid(&path[i], &path[j]) {
+    let last = path.len().saturating_sub(1);
+    greedy(path, |anchor| {
+        let mut j = last;
+        while j > anchor + 1 && !motion_valid(&path[anchor], &path[j]) {
             j -= 1;
         }
-        out.push(path[j]);
-        i = j;
-    }
-    out
+        j
+    })
 }
