@@ -8,9 +8,11 @@
 //! obstacle against all spheres of a link is a branch-free loop the compiler vectorises.
 //! FK comes from rotcal-core ([`rotcal_core::Robot::forward_kinematics`] into the caller's
 //! [`KinematicsData`]). Early exits, cheapest first:
-//! 1. per link, a bounding sphere of its spheres against every obstacle's bounding sphere (one
-//!    vectorised loop over the obstacles' SoA centres and radii);
-//! 2. the link's bounding sphere against each surviving obstacle exactly;
+//! 1. per rigid body, a bounding sphere of its spheres against every obstacle's world box (one
+//!    vectorised loop over the obstacles' SoA box centres and half extents), which keeps a short
+//!    candidate list;
+//! 2. per link, its bounding sphere against each candidate's box, then against the obstacle
+//!    exactly;
 //! 3. every sphere of the link against that obstacle (SoA loop);
 //! 4. self-collision pairs (the model's checked body pairs) grouped by link pair, each group
 //!    behind a test of the two links' bounding spheres.
@@ -37,8 +39,8 @@ struct Primitive {
     /// World directions of the local x, y, z axes (rows: axis k = `axes[k]`).
     axes: [[f64; 3]; 3],
     kind: Kind,
-    /// Radius of a ball around `centre` containing the primitive.
-    bound: f64,
+    /// Half extents of the world-axis-aligned box around `centre` containing the primitive.
+    aabb: [f64; 3],
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,20 +74,33 @@ impl Primitive {
         };
         let m = o.pose.rotation.to_rotation_matrix().into_inner();
         let axes = std::array::from_fn(|k| std::array::from_fn(|i| m[(i, k)]));
-        let bound = match kind {
-            Kind::RoundedBox { half, rounding } => Vector3::from(half).norm() + rounding,
+        let aabb = std::array::from_fn(|i| match kind {
+            Kind::RoundedBox { half, rounding } => {
+                (0..3).map(|k| axes[k][i].abs() * half[k]).sum::<f64>() + rounding
+            }
             Kind::Cylinder {
                 radius,
                 half_length,
-            } => radius.hypot(half_length),
-        };
+            } => {
+                let a: f64 = axes[2][i];
+                half_length * a.abs() + radius * (1.0 - a * a).max(0.0).sqrt()
+            }
+        });
         let t = o.pose.translation.vector;
         Some(Self {
             centre: [t.x, t.y, t.z],
             axes,
             kind,
-            bound,
+            aabb,
         })
+    }
+
+    /// Whether a ball (centre `p`, radius `r`) touches the primitive's world box.
+    #[inline(always)]
+    fn box_touches(&self, p: [f64; 3], r: f64) -> bool {
+        let e = |i: usize| pos((p[i] - self.centre[i]).abs() - self.aabb[i]);
+        let (ex, ey, ez) = (e(0), e(1), e(2));
+        ex * ex + ey * ey + ez * ez <= r * r
     }
 
     /// Whether a ball (centre `p`, radius `r`) touches the primitive.
@@ -99,7 +114,7 @@ impl Primitive {
         let l = |k: usize| self.axes[k][0] * d[0] + self.axes[k][1] * d[1] + self.axes[k][2] * d[2];
         match self.kind {
             Kind::RoundedBox { half, rounding } => {
-                let e = |k: usize| (l(k).abs() - half[k]).max(0.0);
+                let e = |k: usize| pos(l(k).abs() - half[k]);
                 let (ex, ey, ez) = (e(0), e(1), e(2));
                 let rr = r + rounding;
                 ex * ex + ey * ey + ez * ez <= rr * rr
@@ -109,8 +124,8 @@ impl Primitive {
                 half_length,
             } => {
                 let (lx, ly, lz) = (l(0), l(1), l(2));
-                let dr = ((lx * lx + ly * ly).sqrt() - radius).max(0.0);
-                let dz = (lz.abs() - half_length).max(0.0);
+                let dr = pos((lx * lx + ly * ly).sqrt() - radius);
+                let dz = pos(lz.abs() - half_length);
                 dr * dr + dz * dz <= r * r
             }
         }
@@ -129,9 +144,9 @@ impl Primitive {
             Kind::RoundedBox { half, rounding } => {
                 for i in 0..n {
                     let (dx, dy, dz) = (x[i] - cx, y[i] - cy, z[i] - cz);
-                    let ex = ((a0[0] * dx + a0[1] * dy + a0[2] * dz).abs() - half[0]).max(0.0);
-                    let ey = ((a1[0] * dx + a1[1] * dy + a1[2] * dz).abs() - half[1]).max(0.0);
-                    let ez = ((a2[0] * dx + a2[1] * dy + a2[2] * dz).abs() - half[2]).max(0.0);
+                    let ex = pos((a0[0] * dx + a0[1] * dy + a0[2] * dz).abs() - half[0]);
+                    let ey = pos((a1[0] * dx + a1[1] * dy + a1[2] * dz).abs() - half[1]);
+                    let ez = pos((a2[0] * dx + a2[1] * dy + a2[2] * dz).abs() - half[2]);
                     let rr = r[i] + rounding;
                     hit |= ex * ex + ey * ey + ez * ez <= rr * rr;
                 }
@@ -145,8 +160,8 @@ impl Primitive {
                     let lx = a0[0] * dx + a0[1] * dy + a0[2] * dz;
                     let ly = a1[0] * dx + a1[1] * dy + a1[2] * dz;
                     let lz = a2[0] * dx + a2[1] * dy + a2[2] * dz;
-                    let dr = ((lx * lx + ly * ly).sqrt() - radius).max(0.0);
-                    let dh = (lz.abs() - half_length).max(0.0);
+                    let dr = pos((lx * lx + ly * ly).sqrt() - radius);
+                    let dh = pos(lz.abs() - half_length);
                     hit |= dr * dr + dh * dh <= r[i] * r[i];
                 }
             }
@@ -207,9 +222,11 @@ struct Placed {
     z: Vec<f64>,
     link_centres: Vec<[f64; 3]>,
     body_centres: Vec<[f64; 3]>,
-    /// Per obstacle, `(reach)^2 - distance^2` between the current body's and the obstacle's
-    /// bounding spheres (`>= 0`: they overlap).
-    margin: Vec<f64>,
+    /// Per obstacle, squared distance from the current body's bounding-sphere centre to the
+    /// obstacle's box minus the squared radius (`<= 0`: they overlap).
+    excess: Vec<f64>,
+    /// Obstacles whose box the current body's bounding sphere touches.
+    candidates: Vec<usize>,
 }
 
 /// Sphere model + primitive scene (see the module docs). Built by [`SphereChecker::new`] only
@@ -225,11 +242,13 @@ pub(crate) struct SphereChecker {
     lz: Vec<f64>,
     r: Vec<f64>,
     primitives: Vec<Primitive>,
-    /// Obstacle bounding spheres, SoA (centre, radius).
+    /// Obstacle world boxes, SoA (centre, half extents).
     ox: Vec<f64>,
     oy: Vec<f64>,
     oz: Vec<f64>,
-    ob: Vec<f64>,
+    hx: Vec<f64>,
+    hy: Vec<f64>,
+    hz: Vec<f64>,
     body_pairs: Vec<BodyPair>,
     groups: Vec<PairGroup>,
     /// Squared contact distances of the self-collision blocks (see [`PairGroup`]).
@@ -250,6 +269,16 @@ impl std::fmt::Debug for SphereChecker {
             .field("self_link_pairs", &self.groups.len())
             .field("self_sphere_pairs", &self.pairs)
             .finish()
+    }
+}
+
+/// `max(v, 0)` as a plain select (vectorises to `maxpd`; `f64::max`'s NaN rules do not).
+#[inline(always)]
+fn pos(v: f64) -> f64 {
+    if v > 0.0 {
+        v
+    } else {
+        0.0
     }
 }
 
@@ -399,7 +428,8 @@ impl SphereChecker {
                 y: vec![0.0; n],
                 z: vec![0.0; n],
                 link_centres: vec![[0.0; 3]; links.len()],
-                margin: vec![0.0; primitives.len()],
+                excess: vec![0.0; primitives.len()],
+                candidates: Vec::with_capacity(primitives.len()),
                 body_centres: vec![[0.0; 3]; bodies.len()],
             }),
             bodies,
@@ -411,7 +441,9 @@ impl SphereChecker {
             ox: primitives.iter().map(|p| p.centre[0]).collect(),
             oy: primitives.iter().map(|p| p.centre[1]).collect(),
             oz: primitives.iter().map(|p| p.centre[2]).collect(),
-            ob: primitives.iter().map(|p| p.bound).collect(),
+            hx: primitives.iter().map(|p| p.aabb[0]).collect(),
+            hy: primitives.iter().map(|p| p.aabb[1]).collect(),
+            hz: primitives.iter().map(|p| p.aabb[2]).collect(),
             primitives,
             body_pairs,
             groups,
@@ -430,7 +462,8 @@ impl SphereChecker {
             z,
             link_centres,
             body_centres,
-            margin,
+            excess,
+            candidates,
         } = &mut *placed;
         for (bi, body) in self.bodies.iter().enumerate() {
             let (s, e) = body.spheres;
@@ -448,16 +481,21 @@ impl SphereChecker {
                 let w = m * Vector3::from(c) + t;
                 [w.x, w.y, w.z]
             };
-            // Broad phase of the whole body against every obstacle (one vectorised loop).
+            // Broad phase of the whole body against every obstacle box (one vectorised loop).
             let cb = place(body.centre);
             body_centres[bi] = cb;
-            let n = margin.len();
-            let (ox, oy, oz, ob) = (&self.ox[..n], &self.oy[..n], &self.oz[..n], &self.ob[..n]);
+            let n = excess.len();
+            let (ox, oy, oz) = (&self.ox[..n], &self.oy[..n], &self.oz[..n]);
+            let (hx, hy, hz) = (&self.hx[..n], &self.hy[..n], &self.hz[..n]);
+            let r2 = body.radius * body.radius;
             for k in 0..n {
-                let reach = body.radius + ob[k];
-                let (dx, dy, dz) = (cb[0] - ox[k], cb[1] - oy[k], cb[2] - oz[k]);
-                margin[k] = reach * reach - (dx * dx + dy * dy + dz * dz);
+                let ex = pos((cb[0] - ox[k]).abs() - hx[k]);
+                let ey = pos((cb[1] - oy[k]).abs() - hy[k]);
+                let ez = pos((cb[2] - oz[k]).abs() - hz[k]);
+                excess[k] = ex * ex + ey * ey + ez * ez - r2;
             }
+            candidates.clear();
+            candidates.extend((0..n).filter(|&k| excess[k] <= 0.0));
             let (wx, wy, wz) = (&mut x[s..e], &mut y[s..e], &mut z[s..e]);
             let (px, py, pz) = (&self.lx[s..e], &self.ly[s..e], &self.lz[s..e]);
             for i in 0..e - s {
@@ -470,12 +508,9 @@ impl SphereChecker {
                 let l = &self.links[li];
                 let c = if single { cb } else { place(l.centre) };
                 link_centres[li] = c;
-                for (k, p) in self.primitives.iter().enumerate() {
-                    if margin[k] < 0.0 {
-                        continue;
-                    }
-                    let reach = l.radius + p.bound;
-                    if !single && dist2(c, p.centre) > reach * reach {
+                for &k in candidates.iter() {
+                    let p = &self.primitives[k];
+                    if !single && !p.box_touches(c, l.radius) {
                         continue;
                     }
                     if p.touches(c, l.radius)
