@@ -42,8 +42,8 @@ pub mod timing;
 pub use error::{PlanError, Result};
 pub use map::{Map2, Map3};
 pub use planner::{
-    ImprovedRrt, ImprovedRrtSettings, Limits, PlanResult, Planner, Problem, Rrt, RrtConnect,
-    RrtConnectSettings, RrtSettings, RrtStar, RrtStarSettings,
+    DynamicDomain, ImprovedRrt, ImprovedRrtSettings, Limits, PlanResult, Planner, Problem, Rrt,
+    RrtConnect, RrtConnectSettings, RrtSettings, RrtStar, RrtStarSettings,
 };
 pub use postprocess::{PostProcess, Pruning, Smoothing};
 pub use space::{Bounds, ConfigurationSpace};

@@ -11,7 +11,8 @@
 //! Validity: the scenes are boxes and cylinders and the models spheres, so [`ArmSpace`] takes
 //! its sphere fast path (closed-form tests, agreeing with the parry path).
 //!
-//! Planner: RRT-Connect (range `step`, default 1.0 rad as VAMP's Panda setting) with
+//! Planner: RRT-Connect (range `step`, default 1.0 rad as VAMP's Panda setting; with VAMP's
+//! direct try, tree balancing and dynamic domain unless switched off) with
 //! [`PostProcess::shortest`] (farthest-visible pruning, shortcuts, corner-cutting B-spline);
 //! motions are checked at `resolution` (default 0.02 rad) in bisection order.
 
@@ -247,6 +248,9 @@ pub struct MbmOptions {
     pub seed: u64,
     /// Post-processing of every solved path.
     pub post: PostProcess,
+    /// RRT-Connect with VAMP's options ([`RrtConnectSettings::vamp`]: direct try, balanced
+    /// trees, dynamic domain); `false`: plain RRT-Connect.
+    pub vamp_options: bool,
 }
 
 impl Default for MbmOptions {
@@ -259,6 +263,7 @@ impl Default for MbmOptions {
             max_problems: None,
             seed: 0,
             post: PostProcess::shortest(),
+            vamp_options: true,
         }
     }
 }
@@ -319,9 +324,13 @@ fn run_n<const N: usize>(
         Ok(q)
     };
     let planner = RrtConnect {
-        settings: RrtConnectSettings {
-            step: options.step,
-            post: options.post,
+        settings: if options.vamp_options {
+            RrtConnectSettings::vamp(options.step, options.post)
+        } else {
+            RrtConnectSettings {
+                post: options.post,
+                ..RrtConnectSettings::new(options.step)
+            }
         },
     };
     let limits = Limits::new(options.max_iterations, options.max_time);

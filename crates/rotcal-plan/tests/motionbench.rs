@@ -37,10 +37,7 @@ fn ur5_box_problems_load_and_plan() {
         robot.model.len()
     );
     let planner = RrtConnect {
-        settings: RrtConnectSettings {
-            step: 1.0,
-            post: PostProcess::paper(),
-        },
+        settings: RrtConnectSettings::vamp(1.0, PostProcess::paper()),
     };
     let mut checked = 0;
     for p in sc.problems.iter().take(5) {
@@ -99,4 +96,37 @@ fn every_valid_ur5_box_problem_is_solved_and_smoothing_never_lengthens() {
     assert!(report.mean_length_smoothed <= report.mean_length_pruned);
     assert!(report.mean_length_pruned < report.mean_length_raw);
     assert!(report.median_post_time_s <= report.median_time_s);
+}
+
+#[test]
+fn hardest_panda_bookshelf_thin_problem_is_solved_with_vamp_options() {
+    let Some(dir) = common::mbm_dir() else { return };
+    let robot = load_robot(&dir, "panda").unwrap();
+    let sc = MbmScenario::from_file(dir.join("panda/bookshelf_thin.json")).unwrap();
+    // Problem 89: VAMP's reference run needs 10274 iterations, the most in this scenario; plain
+    // RRT-Connect left it unsolved within 2 s before.
+    let p = sc.problems.iter().find(|p| p.id == 89).unwrap();
+    let world = CollisionWorld::new(&p.obstacles().unwrap()).unwrap();
+    let space = ArmSpace::<7>::new(robot.robot.clone(), robot.model.clone(), world, 0.02).unwrap();
+    let q = |v: &[f64]| <[f64; 7]>::try_from(v).unwrap();
+    let problem = Problem {
+        start: q(&p.start),
+        goal: q(&p.goal),
+    };
+    let planner = RrtConnect {
+        settings: RrtConnectSettings::vamp(1.0, PostProcess::shortest()),
+    };
+    for seed in 0..3 {
+        let r = planner
+            .solve(
+                &space,
+                &problem,
+                &Limits::new(200_000, Duration::from_secs(2)),
+                seed,
+            )
+            .unwrap();
+        assert!(r.solved, "seed {seed}: {} iterations", r.iterations);
+        common::assert_path_valid(&space, &r.path, &problem.start, &problem.goal, 0.01);
+        assert!(r.cost <= r.pruned_cost + 1e-9 && r.pruned_cost <= r.raw_cost + 1e-9);
+    }
 }

@@ -9,8 +9,9 @@ use rotcal_plan::map::Map2;
 use rotcal_plan::obstacles::{ConvexPolygon, Obstacle2};
 use rotcal_plan::space::{distance, path_length};
 use rotcal_plan::{
-    Bounds, ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, PlanError, Planner,
-    Problem, Rrt, RrtConnect, RrtConnectSettings, RrtSettings, RrtStar, RrtStarSettings,
+    Bounds, ConfigurationSpace, DynamicDomain, ImprovedRrt, ImprovedRrtSettings, Limits, PlanError,
+    Planner, PostProcess, Problem, Rrt, RrtConnect, RrtConnectSettings, RrtSettings, RrtStar,
+    RrtStarSettings,
 };
 
 fn check_all<const N: usize, S: ConfigurationSpace<N>>(
@@ -41,6 +42,20 @@ fn check_all<const N: usize, S: ConfigurationSpace<N>>(
                 "RRT-Connect",
                 RrtConnect {
                     settings: RrtConnectSettings::new(step),
+                }
+                .solve(space, problem, &limits, seed),
+            ),
+            (
+                "RRT-Connect (direct try, balanced, dynamic domain, shortest post-processing)",
+                RrtConnect {
+                    settings: RrtConnectSettings {
+                        dynamic_domain: Some(DynamicDomain {
+                            radius: 4.0 * step,
+                            alpha: 1e-4,
+                            min_radius: step,
+                        }),
+                        ..RrtConnectSettings::vamp(step, PostProcess::shortest())
+                    },
                 }
                 .solve(space, problem, &limits, seed),
             ),
@@ -219,4 +234,29 @@ fn an_enclosed_goal_is_not_solved_within_the_limits() {
     .unwrap();
     assert!(!r.solved && r.time < Duration::from_millis(500));
     assert!(t.elapsed() < Duration::from_secs(5));
+}
+
+#[test]
+fn rrt_connect_with_direct_try_returns_the_straight_motion_when_it_is_free() {
+    let map = Map2::new(Bounds::new([0.0, 0.0], [10.0, 10.0]).unwrap(), vec![]).unwrap();
+    let problem = Problem {
+        start: [1.0, 1.0],
+        goal: [9.0, 8.0],
+    };
+    let limits = Limits::new(1000, Duration::from_secs(1));
+    let r = RrtConnect {
+        settings: RrtConnectSettings::vamp(0.5, PostProcess::shortest()),
+    }
+    .solve(&map, &problem, &limits, 3)
+    .unwrap();
+    assert!(r.solved);
+    assert_eq!(r.path, vec![problem.start, problem.goal]);
+    assert_eq!(r.iterations, 0);
+    // Without it, the trees grow in steps of 0.5 first.
+    let plain = RrtConnect {
+        settings: RrtConnectSettings::new(0.5),
+    }
+    .solve(&map, &problem, &limits, 3)
+    .unwrap();
+    assert!(plain.iterations >= 1 && plain.path.len() > 2);
 }

@@ -17,7 +17,7 @@ pub mod virtual_goal;
 
 pub use improved::{ImprovedRrt, ImprovedRrtSettings, NearSelection};
 pub use rrt::{Rrt, RrtSettings};
-pub use rrt_connect::{RrtConnect, RrtConnectSettings};
+pub use rrt_connect::{DynamicDomain, RrtConnect, RrtConnectSettings};
 pub use rrt_star::{RrtStar, RrtStarSettings};
 
 use std::cell::Cell;

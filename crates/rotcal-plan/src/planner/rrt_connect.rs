@@ -1,5 +1,13 @@
 //! RRT-Connect (Kuffner & LaValle 2000): two trees, EXTEND one toward a sample, CONNECT the
 //! other greedily toward the new node, swap.
+//!
+//! Options (all off in [`RrtConnectSettings::new`], on in [`RrtConnectSettings::vamp`], the
+//! settings VAMP's `rrtc` uses): try the straight start-goal motion first; balance the trees
+//! (the smaller one extends while the other has more than twice its nodes); dynamic-domain
+//! sampling (Yershova et al. 2005): a node whose extension failed only accepts samples within
+//! its domain radius (set to `radius` on the first failure, then shrunk by `1 - alpha` per
+//! failure down to `min_radius`, grown by `1 + alpha` per success), which keeps the trees from
+//! pulling again and again toward samples they cannot reach.
 
 use serde::{Deserialize, Serialize};
 
@@ -7,7 +15,29 @@ use super::tree::Tree;
 use super::{check_positive, run, Checker, Limits, PlanResult, Planner, Problem, SearchOutcome};
 use crate::error::Result;
 use crate::postprocess::PostProcess;
-use crate::space::{steer, ConfigurationSpace};
+use crate::space::{distance, steer, ConfigurationSpace};
+
+/// Dynamic-domain sampling parameters (state units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DynamicDomain {
+    /// Domain radius after a node's first failed extension.
+    pub radius: f64,
+    /// Relative shrink per failure and growth per success.
+    pub alpha: f64,
+    /// Smallest domain radius.
+    pub min_radius: f64,
+}
+
+impl Default for DynamicDomain {
+    /// VAMP's defaults: radius 4, alpha 1e-4, minimum radius 1 (radians in joint space).
+    fn default() -> Self {
+        Self {
+            radius: 4.0,
+            alpha: 1e-4,
+            min_radius: 1.0,
+        }
+    }
+}
 
 /// RRT-Connect settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -16,14 +46,39 @@ pub struct RrtConnectSettings {
     pub step: f64,
     /// Post-processing of the raw path.
     pub post: PostProcess,
+    /// Check the straight start-goal motion before growing trees.
+    #[serde(default)]
+    pub try_direct: bool,
+    /// Let the smaller tree extend while the other has more than twice its nodes.
+    #[serde(default)]
+    pub balance: bool,
+    /// Dynamic-domain sampling (`None`: off).
+    #[serde(default)]
+    pub dynamic_domain: Option<DynamicDomain>,
 }
 
 impl RrtConnectSettings {
-    /// Step `step`, no post-processing.
+    /// Step `step`, no post-processing, plain RRT-Connect (no direct try, no balancing, no
+    /// dynamic domain).
     pub fn new(step: f64) -> Self {
         Self {
             step,
             post: PostProcess::NONE,
+            try_direct: false,
+            balance: false,
+            dynamic_domain: None,
+        }
+    }
+
+    /// Step `step` and post-processing `post`, with VAMP's `rrtc` options: direct try, tree
+    /// balancing, dynamic domain with [`DynamicDomain::default`].
+    pub fn vamp(step: f64, post: PostProcess) -> Self {
+        Self {
+            step,
+            post,
+            try_direct: true,
+            balance: true,
+            dynamic_domain: Some(DynamicDomain::default()),
         }
     }
 }
@@ -98,24 +153,53 @@ impl<const N: usize> Planner<N> for RrtConnect {
             |checker, rng, deadline| {
                 let bounds = *checker.space().bounds();
                 let mut trees = [Tree::new(problem.start), Tree::new(problem.goal)];
-                let mut a = 0; // index of the tree that extends
+                // Dynamic-domain radius per node (infinite until an extension from it fails).
+                let mut radii = [vec![f64::INFINITY], vec![f64::INFINITY]];
+                if st.try_direct && checker.motion(&problem.start, &problem.goal) {
+                    return SearchOutcome {
+                        path: Some(vec![problem.start, problem.goal]),
+                        tree_nodes: 2,
+                        iterations: 0,
+                    };
+                }
+                let mut a = 1; // index of the tree that extends; swapped first, so start first
                 let mut iterations = 0;
                 let mut path = None;
                 while iterations < limits.max_iterations && !deadline.expired() {
                     iterations += 1;
+                    let (na, nb) = (trees[a].len() as f64, trees[1 - a].len() as f64);
+                    if !st.balance || (na - nb).abs() / na < 1.0 {
+                        a = 1 - a;
+                    }
                     let sample = bounds.sample(rng);
                     let (ta, tb) = split(&mut trees, a);
                     let near = ta.nearest(&sample);
+                    let far = distance(&ta.states[near], &sample);
+                    if st.dynamic_domain.is_some() && far > radii[a][near] {
+                        continue;
+                    }
                     let new = steer(&ta.states[near], &sample, st.step);
                     if checker.motion(&ta.states[near], &new) {
                         let id = ta.add(new, near);
+                        if st.dynamic_domain.is_some() && radii[a][near].is_finite() {
+                            radii[a][near] *= 1.0 + st.dynamic_domain.map_or(0.0, |d| d.alpha);
+                        }
                         let (bid, reached) = connect(checker, tb, &new, st.step);
                         if reached {
                             path = Some(join(ta, id, tb, bid, a == 0));
                             break;
                         }
+                    } else if let Some(dd) = st.dynamic_domain {
+                        let r = &mut radii[a][near];
+                        *r = if r.is_finite() {
+                            (*r * (1.0 - dd.alpha)).max(dd.min_radius)
+                        } else {
+                            dd.radius
+                        };
                     }
-                    a = 1 - a;
+                    for (t, r) in trees.iter().zip(radii.iter_mut()) {
+                        r.resize(t.len(), f64::INFINITY);
+                    }
                 }
                 SearchOutcome {
                     path,

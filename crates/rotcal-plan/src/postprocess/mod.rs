@@ -52,13 +52,13 @@ impl PostProcess {
     }
 
     /// A cheap pipeline for arm planning (the MotionBenchMaker runner's): greedy
-    /// farthest-visible pruning, 8 shortcut attempts, corner-cutting B-spline using up to half
+    /// farthest-visible pruning, 4 shortcut attempts, corner-cutting B-spline using up to half
     /// of the shorter adjacent edge per corner. The smoothed path is never longer than the
     /// pruned one.
     pub fn shortest() -> Self {
         Self {
             pruning: Pruning::Farthest,
-            shortcuts: 8,
+            shortcuts: 4,
             smoothing: Some(Smoothing::corner_cut(0.5)),
         }
     }
