@@ -485,6 +485,9 @@ impl SphereChecker {
             let cb = place(body.centre);
             body_centres[bi] = cb;
             let n = excess.len();
+            // Plain slices (not `&mut Vec`), so the stores below cannot alias the buffers'
+            // headers and the loop vectorises.
+            let excess = &mut excess[..n];
             let (ox, oy, oz) = (&self.ox[..n], &self.oy[..n], &self.oz[..n]);
             let (hx, hy, hz) = (&self.hx[..n], &self.hy[..n], &self.hz[..n]);
             let r2 = body.radius * body.radius;
@@ -543,15 +546,18 @@ impl SphereChecker {
                     &y[lb.start..lb.end],
                     &z[lb.start..lb.end],
                 );
-                let mut hit = false;
+                // A count, not a `bool` OR: integer sums vectorise.
+                let mut hits = 0u32;
                 for (i, row) in (la.start..la.end).zip(self.reach2[g.offset..].chunks_exact(nb)) {
                     let (ax, ay, az) = (x[i], y[i], z[i]);
-                    for j in 0..nb.min(row.len()) {
+                    let n = nb.min(row.len());
+                    let (bx, by, bz, row) = (&bx[..n], &by[..n], &bz[..n], &row[..n]);
+                    for j in 0..n {
                         let (dx, dy, dz) = (ax - bx[j], ay - by[j], az - bz[j]);
-                        hit |= dx * dx + dy * dy + dz * dz <= row[j];
+                        hits += u32::from(dx * dx + dy * dy + dz * dz <= row[j]);
                     }
                 }
-                if hit {
+                if hits > 0 {
                     return false;
                 }
             }
