@@ -1,6 +1,9 @@
 //! Planning benches: the improved RRT on the paper's 2-D and 3-D scenarios (Tables 5 and 6),
-//! one arm-vs-scene collision check (rotcal6 capsules among three workstations), and one
-//! pose-to-pose arm plan.
+//! one arm-vs-scene collision check (rotcal6 capsules among three workstations), one
+//! pose-to-pose arm plan, and MotionBenchMaker (`../shared/motionbenchmaker`, skipped when
+//! absent): the runner over every UR5 and Panda problem (printed once, beside VAMP's reference
+//! timing), one UR5 sphere-model validity check on the fast path and on the parry path, and one
+//! UR5 `box` plan.
 //!
 //! Run: `cargo bench --bench planning`. Figures are recorded in BENCH_PLANNING.txt. Each
 //! planning iteration uses the next seed, so the time distribution covers many random trees;
@@ -20,9 +23,14 @@ use rotcal::plan::collision::{
     plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions,
     RobotCollisionModel,
 };
+use rotcal::plan::motionbench::{
+    comparison_to_markdown, load_robot, reports_to_markdown, run_motionbenchmaker, vamp_reference,
+    MbmOptions, MbmScenario,
+};
 use rotcal::plan::scenario::Scenario;
 use rotcal::plan::{
-    ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Planner, Problem,
+    ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Planner, PostProcess, Problem,
+    RrtConnect, RrtConnectSettings,
 };
 
 fn scenario(name: &str) -> Scenario {
@@ -138,5 +146,95 @@ fn bench_arm(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_maps, bench_arm);
+fn mbm_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/motionbenchmaker");
+    if dir.join("ur5/box.json").exists() {
+        Some(dir)
+    } else {
+        println!(
+            "skipping MotionBenchMaker benches: {} not found",
+            dir.display()
+        );
+        None
+    }
+}
+
+fn bench_motionbenchmaker(c: &mut Criterion) {
+    let Some(dir) = mbm_dir() else { return };
+    // The runner once: every problem, the median of 5 runs per problem (as VAMP's reference).
+    let options = MbmOptions {
+        repetitions: 5,
+        ..MbmOptions::default()
+    };
+    for robot in ["ur5", "panda"] {
+        let reports = run_motionbenchmaker(&dir, robot, &options).unwrap();
+        let vamp = vamp_reference(dir.join("vamp_reference_timing.json"), robot).unwrap();
+        println!("{}", reports_to_markdown(&reports));
+        println!("{}", comparison_to_markdown(&reports, &vamp));
+    }
+
+    let ur5 = load_robot(&dir, "ur5").unwrap();
+    let scene = |name: &str| MbmScenario::from_file(dir.join("ur5").join(name)).unwrap();
+    let thin = scene("bookshelf_thin.json");
+    let space = |p: &rotcal::plan::motionbench::MbmProblem| {
+        let world = CollisionWorld::new(&p.obstacles().unwrap()).unwrap();
+        ArmSpace::<6>::new(ur5.robot.clone(), ur5.model.clone(), world, 0.02).unwrap()
+    };
+    let fast = space(&thin.problems[0]);
+    let mut parry = space(&thin.problems[0]);
+    parry.set_sphere_checker(false);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let qs: Vec<[f64; 6]> = (0..256)
+        .map(|_| <[f64; 6]>::try_from(ur5.robot.random_configuration(&mut rng)).unwrap())
+        .collect();
+    let valid = qs.iter().filter(|q| fast.is_valid(q)).count();
+    println!("UR5 bookshelf_thin #1 check set: {valid}/256 random configurations collision-free");
+    let k = Cell::new(0usize);
+    for (name, s) in [
+        ("ur5_spheres_bookshelf_thin_check", &fast),
+        ("ur5_spheres_bookshelf_thin_check_parry", &parry),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                k.set((k.get() + 1) % qs.len());
+                black_box(s.is_valid(&qs[k.get()]))
+            })
+        });
+    }
+
+    // One plan (RRT-Connect with VAMP's options + the shortest post-processing), the box
+    // problems in turn with their runner seeds.
+    let boxes = scene("box.json");
+    let cases: Vec<_> = boxes
+        .problems
+        .iter()
+        .map(|p| {
+            let q = |v: &[f64]| <[f64; 6]>::try_from(v).unwrap();
+            (
+                space(p),
+                Problem {
+                    start: q(&p.start),
+                    goal: q(&p.goal),
+                },
+            )
+        })
+        .collect();
+    let planner = RrtConnect {
+        settings: RrtConnectSettings::vamp(1.0, PostProcess::shortest()),
+    };
+    let limits = Limits::new(200_000, Duration::from_secs(2));
+    let k = Cell::new(0usize);
+    let mut group = c.benchmark_group("mbm");
+    group.sample_size(50);
+    group.bench_function("ur5_box_plan_rrtc_shortest", |b| {
+        b.iter(|| {
+            k.set((k.get() + 1) % cases.len());
+            let (s, p) = &cases[k.get()];
+            black_box(planner.solve(s, p, &limits, k.get() as u64).unwrap())
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_maps, bench_arm, bench_motionbenchmaker);
 criterion_main!(benches);

@@ -248,6 +248,8 @@ pub struct MbmOptions {
     pub seed: u64,
     /// Post-processing of every solved path.
     pub post: PostProcess,
+    /// Runs per problem (same seed); the run with the median time is reported.
+    pub repetitions: usize,
     /// RRT-Connect with VAMP's options ([`RrtConnectSettings::vamp`]: direct try, balanced
     /// trees, dynamic domain); `false`: plain RRT-Connect.
     pub vamp_options: bool,
@@ -263,6 +265,7 @@ impl Default for MbmOptions {
             max_problems: None,
             seed: 0,
             post: PostProcess::shortest(),
+            repetitions: 1,
             vamp_options: true,
         }
     }
@@ -287,6 +290,8 @@ pub struct MbmReport {
     pub mean_time_s: f64,
     /// 95th-percentile planning time (s).
     pub p95_time_s: f64,
+    /// Median search time (planning time minus post-processing) (s).
+    pub median_search_time_s: f64,
     /// Median post-processing time (s), part of the planning time.
     pub median_post_time_s: f64,
     /// Mean joint-space path length before post-processing (rad).
@@ -338,14 +343,9 @@ fn run_n<const N: usize>(
         .max_problems
         .unwrap_or(sc.problems.len())
         .min(sc.problems.len());
-    let (mut valid, mut times, mut post, mut raw, mut pruned, mut smooth) = (
-        0,
-        Vec::new(),
-        Vec::new(),
-        Vec::new(),
-        Vec::new(),
-        Vec::new(),
-    );
+    let mut valid = 0;
+    let (mut times, mut search, mut post) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut raw, mut pruned, mut smooth) = (Vec::new(), Vec::new(), Vec::new());
     for (k, p) in sc.problems.iter().take(n).enumerate() {
         let world = CollisionWorld::new(&p.obstacles()?)?;
         let space = ArmSpace::<N>::new(
@@ -362,9 +362,16 @@ fn run_n<const N: usize>(
             continue;
         }
         valid += 1;
-        let r = planner.solve(&space, &problem, &limits, options.seed + k as u64)?;
+        // The same seed each repetition (the search is deterministic); keep the run with the
+        // median time.
+        let mut runs = (0..options.repetitions.max(1))
+            .map(|_| planner.solve(&space, &problem, &limits, options.seed + k as u64))
+            .collect::<Result<Vec<_>>>()?;
+        runs.sort_by_key(|r| r.time);
+        let r = runs.swap_remove(runs.len() / 2);
         if r.solved {
             times.push(r.time.as_secs_f64());
+            search.push((r.time - r.post_time).as_secs_f64());
             post.push(r.post_time.as_secs_f64());
             raw.push(r.raw_cost);
             pruned.push(r.pruned_cost);
@@ -387,6 +394,7 @@ fn run_n<const N: usize>(
         median_time_s: median(&times),
         mean_time_s: mean(&times),
         p95_time_s: quantile(&times, 0.95),
+        median_search_time_s: median(&search),
         median_post_time_s: median(&post),
         mean_length_raw: mean(&raw),
         mean_length_pruned: mean(&pruned),
@@ -462,6 +470,117 @@ pub fn reports_to_markdown(reports: &[MbmReport]) -> String {
             r.mean_length_pruned,
             r.mean_length_smoothed,
             r.lengthened
+        ));
+    }
+    s
+}
+
+/// VAMP's reference timing of one scenario (`vamp_reference_timing.json`, see the README of
+/// `../shared/motionbenchmaker`): `rrtc` with its defaults, per problem the median of 5 runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VampReference {
+    /// Robot.
+    pub robot: String,
+    /// Scenario.
+    pub scenario: String,
+    /// Problems valid under VAMP's sphere model.
+    pub valid: usize,
+    /// Valid problems solved.
+    pub solved: usize,
+    /// Median search time over solved problems (s).
+    pub median_plan_s: f64,
+    /// Mean search time (s).
+    pub mean_plan_s: f64,
+    /// 95th-percentile search time (s).
+    pub p95_plan_s: f64,
+    /// Median simplification time (s).
+    pub median_simplify_s: f64,
+    /// Median of search + simplification per problem (s).
+    pub median_total_s: f64,
+}
+
+/// One problem of the reference file (invalid problems carry only `valid`).
+#[derive(Deserialize)]
+struct VampProblem {
+    valid: bool,
+    #[serde(default)]
+    solved: bool,
+    #[serde(default)]
+    plan_us: f64,
+    #[serde(default)]
+    simp_us: f64,
+}
+
+#[derive(Deserialize)]
+struct VampFile {
+    robots:
+        std::collections::BTreeMap<String, std::collections::BTreeMap<String, Vec<VampProblem>>>,
+}
+
+/// Per-scenario statistics of `vamp_reference_timing.json` for `robot`, in [`SCENARIOS`] order.
+pub fn vamp_reference(path: impl AsRef<Path>, robot: &str) -> Result<Vec<VampReference>> {
+    let path = path.as_ref();
+    let err = |message: String| PlanError::File {
+        source_name: path.display().to_string(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+    let file: VampFile = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
+    let scenarios = file
+        .robots
+        .get(robot)
+        .ok_or_else(|| err(format!("no robot '{robot}'")))?;
+    SCENARIOS
+        .iter()
+        .map(|&sc| {
+            let problems = scenarios
+                .get(sc)
+                .ok_or_else(|| err(format!("no scenario '{robot}/{sc}'")))?;
+            let ok: Vec<&VampProblem> = problems.iter().filter(|p| p.valid && p.solved).collect();
+            let us = |f: &dyn Fn(&VampProblem) -> f64| {
+                ok.iter().map(|p| f(p) * 1e-6).collect::<Vec<_>>()
+            };
+            let plan = us(&|p| p.plan_us);
+            Ok(VampReference {
+                robot: robot.to_string(),
+                scenario: sc.to_string(),
+                valid: problems.iter().filter(|p| p.valid).count(),
+                solved: ok.len(),
+                median_plan_s: median(&plan),
+                mean_plan_s: plan.iter().sum::<f64>() / plan.len().max(1) as f64,
+                p95_plan_s: quantile(&plan, 0.95),
+                median_simplify_s: median(&us(&|p| p.simp_us)),
+                median_total_s: median(&us(&|p| p.plan_us + p.simp_us)),
+            })
+        })
+        .collect()
+}
+
+/// A markdown table of our reports beside VAMP's reference, matched by robot and scenario.
+pub fn comparison_to_markdown(ours: &[MbmReport], vamp: &[VampReference]) -> String {
+    let mut s = String::from(
+        "| robot | scenario | solved (ours / VAMP) | ours search median (ms) | VAMP plan median (ms) | ours total median (ms) | VAMP plan + simplify median (ms) | total ratio |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in ours {
+        let Some(v) = vamp
+            .iter()
+            .find(|v| v.robot == r.robot && v.scenario == r.scenario)
+        else {
+            continue;
+        };
+        s.push_str(&format!(
+            "| {} | {} | {}/{} / {}/{} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0}x |\n",
+            r.robot,
+            r.scenario,
+            r.solved,
+            r.valid,
+            v.solved,
+            v.valid,
+            r.median_search_time_s * 1e3,
+            v.median_plan_s * 1e3,
+            r.median_time_s * 1e3,
+            v.median_total_s * 1e3,
+            r.median_time_s / v.median_total_s
         ));
     }
     s

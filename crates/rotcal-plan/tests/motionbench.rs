@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use rotcal_plan::collision::{ArmSpace, CollisionWorld};
 use rotcal_plan::motionbench::{
-    load_robot, run_scenario, srdf_disabled_pairs, MbmOptions, MbmScenario,
+    load_robot, run_scenario, srdf_disabled_pairs, vamp_reference, MbmOptions, MbmScenario,
 };
 use rotcal_plan::{
     ConfigurationSpace, Limits, Planner, PostProcess, Problem, RrtConnect, RrtConnectSettings,
@@ -129,4 +129,36 @@ fn hardest_panda_bookshelf_thin_problem_is_solved_with_vamp_options() {
         common::assert_path_valid(&space, &r.path, &problem.start, &problem.goal, 0.01);
         assert!(r.cost <= r.pruned_cost + 1e-9 && r.pruned_cost <= r.raw_cost + 1e-9);
     }
+}
+
+#[test]
+fn vamp_reference_matches_the_readme_table() {
+    let Some(dir) = common::mbm_dir() else { return };
+    let json = dir.join("vamp_reference_timing.json");
+    let ur5 = vamp_reference(&json, "ur5").unwrap();
+    let panda = vamp_reference(&json, "panda").unwrap();
+    // README: (valid, solved, plan median µs, simplify median µs) per scenario.
+    let readme_ur5 = [
+        (100, 100, 37.3, 127.9),
+        (100, 100, 38.7, 107.4),
+        (96, 96, 37.4, 114.7),
+        (95, 95, 68.8, 188.1),
+        (99, 99, 68.2, 205.3),
+    ];
+    let readme_panda = [
+        (99, 99, 34.0, 108.7),
+        (100, 100, 90.6, 141.1),
+        (100, 100, 41.7, 99.8),
+        (100, 100, 43.2, 102.2),
+        (100, 100, 48.6, 119.1),
+    ];
+    for (rows, readme) in [(&ur5, &readme_ur5), (&panda, &readme_panda)] {
+        for (r, &(valid, solved, plan, simp)) in rows.iter().zip(readme.iter()) {
+            assert_eq!((r.valid, r.solved), (valid, solved), "{r:?}");
+            assert!((r.median_plan_s * 1e6 - plan).abs() <= 0.051, "{r:?}");
+            assert!((r.median_simplify_s * 1e6 - simp).abs() <= 0.051, "{r:?}");
+            assert!(r.p95_plan_s >= r.median_plan_s && r.median_total_s > r.median_plan_s);
+        }
+    }
+    assert!(vamp_reference(&json, "kuka").is_err());
 }
