@@ -1,7 +1,5 @@
 //! # rotcal-plan
 //!
-//! # rotcal-plan
-//!
 //! Motion planning for rotcal: configuration spaces, the RRT family and the paper's improved RRT
 //! (§2.2), path post-processing, the paper's 2-D/3-D maps and their benchmark (§4.1), the
 //! collision world for the arm, and time-optimal time parameterization.
@@ -13,11 +11,11 @@
 //! | [`obstacles`] | exact 2-D/3-D obstacles: discs, balls, convex polygons, vertical (hexagonal) prisms |
 //! | [`map`] | point maps [`Map2`], [`Map3`]: bounds + obstacles with a box broad phase |
 //! | [`scenario`] | TOML scenario files (`data/scenarios/`) |
-//! | [`planner`] | [`Planner`] interface, RRT, RRT*, RRT-Connect, improved RRT, virtual goals |
-//! | [`postprocess`] | two-way redundant-node pruning, cubic B-spline smoothing with repair |
+//! | [`planner`] | [`Planner`] interface, RRT, RRT*, RRT-Connect (optionally with VAMP's direct try, tree balancing, dynamic domain), improved RRT, virtual goals |
+//! | [`postprocess`] | two-way and farthest-visible pruning, shortcuts, cubic B-spline smoothing (interpolating as the paper, or corner-cutting) with repair |
 //! | [`bench_runner`] | the Table 5 / Table 6 benchmark with ablations, CSV/markdown output |
-//! | [`collision`] | parry collision world, robot collision model, joint space [`collision::ArmSpace`], pose-to-pose planning |
-//! | [`motionbench`] | MotionBenchMaker (UR5, Panda) loader and runner |
+//! | [`collision`] | parry collision world, sphere-model fast path, robot collision model, joint space [`collision::ArmSpace`], pose-to-pose planning |
+//! | [`motionbench`] | MotionBenchMaker (UR5, Panda) loader, runner, VAMP reference comparison |
 //! | [`timing`] | time-optimal time parameterization under velocity, acceleration and torque limits (Verscheure et al. 2009 SOCP, clarabel) |
 //!
 //! Conventions: states are `[f64; N]`; every random algorithm takes an explicit `u64` seed
