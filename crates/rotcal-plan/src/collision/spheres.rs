@@ -255,6 +255,8 @@ pub(crate) struct SphereChecker {
     reach2: Vec<f64>,
     /// Sphere pairs checked for self-collision.
     pairs: usize,
+    /// Whether a body fixed to the world touches the scene (then no state is free).
+    fixed_collides: bool,
     placed: RefCell<Placed>,
 }
 
@@ -422,7 +424,7 @@ impl SphereChecker {
             reach2[g.offset + (si - links[la].start) * nb + (sj - links[lb].start)] = rr * rr;
         }
         let n = lx.len();
-        Some(Self {
+        let mut checker = Self {
             placed: RefCell::new(Placed {
                 x: vec![0.0; n],
                 y: vec![0.0; n],
@@ -449,13 +451,33 @@ impl SphereChecker {
             groups,
             reach2,
             pairs: pairs.len(),
-        })
+            fixed_collides: false,
+        };
+        // Bodies fixed to the world: placed (identity, their centres are world coordinates)
+        // and tested once; their scratch slots are never overwritten.
+        let mut placed = checker.placed.borrow().clone();
+        for bi in 0..checker.bodies.len() {
+            if checker.bodies[bi].joint.is_none() {
+                let free =
+                    checker.place_body(bi, &Matrix3::identity(), &Vector3::zeros(), &mut placed);
+                checker.fixed_collides |= !free;
+            }
+        }
+        checker.placed = RefCell::new(placed);
+        Some(checker)
     }
 
-    /// Whether the robot, placed by the last [`Robot::forward_kinematics`] call into `data`, is
-    /// free of collisions with the scene and itself.
-    pub(crate) fn is_free(&self, data: &KinematicsData) -> bool {
-        let mut placed = self.placed.borrow_mut();
+    /// Place the spheres of rigid body `bi` with rotation `m` and translation `t` into `placed`
+    /// and test them against the scene; `false` on contact.
+    fn place_body(
+        &self,
+        bi: usize,
+        m: &Matrix3<f64>,
+        t: &Vector3<f64>,
+        placed: &mut Placed,
+    ) -> bool {
+        let body = &self.bodies[bi];
+        let (s, e) = body.spheres;
         let Placed {
             x,
             y,
@@ -464,71 +486,85 @@ impl SphereChecker {
             body_centres,
             excess,
             candidates,
-        } = &mut *placed;
-        for (bi, body) in self.bodies.iter().enumerate() {
-            let (s, e) = body.spheres;
-            let (m, t) = match body.joint {
-                Some(j) => {
-                    let pose = data.joint_pose(j);
-                    (
-                        pose.rotation.to_rotation_matrix().into_inner(),
-                        pose.translation.vector,
-                    )
+        } = placed;
+        let place = |c: [f64; 3]| {
+            let w = m * Vector3::from(c) + t;
+            [w.x, w.y, w.z]
+        };
+        // Broad phase of the whole body against every obstacle box (one vectorised loop).
+        let cb = place(body.centre);
+        body_centres[bi] = cb;
+        let n = excess.len();
+        // Plain slices (not `&mut Vec`), so the stores below cannot alias the buffers'
+        // headers and the loop vectorises.
+        let excess = &mut excess[..n];
+        let (ox, oy, oz) = (&self.ox[..n], &self.oy[..n], &self.oz[..n]);
+        let (hx, hy, hz) = (&self.hx[..n], &self.hy[..n], &self.hz[..n]);
+        let r2 = body.radius * body.radius;
+        for k in 0..n {
+            let ex = pos((cb[0] - ox[k]).abs() - hx[k]);
+            let ey = pos((cb[1] - oy[k]).abs() - hy[k]);
+            let ez = pos((cb[2] - oz[k]).abs() - hz[k]);
+            excess[k] = ex * ex + ey * ey + ez * ez - r2;
+        }
+        candidates.clear();
+        candidates.extend((0..n).filter(|&k| excess[k] <= 0.0));
+        let (wx, wy, wz) = (&mut x[s..e], &mut y[s..e], &mut z[s..e]);
+        let (px, py, pz) = (&self.lx[s..e], &self.ly[s..e], &self.lz[s..e]);
+        for i in 0..e - s {
+            wx[i] = m[(0, 0)] * px[i] + m[(0, 1)] * py[i] + m[(0, 2)] * pz[i] + t.x;
+            wy[i] = m[(1, 0)] * px[i] + m[(1, 1)] * py[i] + m[(1, 2)] * pz[i] + t.y;
+            wz[i] = m[(2, 0)] * px[i] + m[(2, 1)] * py[i] + m[(2, 2)] * pz[i] + t.z;
+        }
+        let single = body.links.1 - body.links.0 == 1;
+        for li in body.links.0..body.links.1 {
+            let l = &self.links[li];
+            let c = if single { cb } else { place(l.centre) };
+            link_centres[li] = c;
+            for &k in candidates.iter() {
+                let p = &self.primitives[k];
+                if !single && !p.box_touches(c, l.radius) {
+                    continue;
                 }
-                None => (Matrix3::identity(), Vector3::zeros()),
-            };
-            let place = |c: [f64; 3]| {
-                let w = m * Vector3::from(c) + t;
-                [w.x, w.y, w.z]
-            };
-            // Broad phase of the whole body against every obstacle box (one vectorised loop).
-            let cb = place(body.centre);
-            body_centres[bi] = cb;
-            let n = excess.len();
-            // Plain slices (not `&mut Vec`), so the stores below cannot alias the buffers'
-            // headers and the loop vectorises.
-            let excess = &mut excess[..n];
-            let (ox, oy, oz) = (&self.ox[..n], &self.oy[..n], &self.oz[..n]);
-            let (hx, hy, hz) = (&self.hx[..n], &self.hy[..n], &self.hz[..n]);
-            let r2 = body.radius * body.radius;
-            for k in 0..n {
-                let ex = pos((cb[0] - ox[k]).abs() - hx[k]);
-                let ey = pos((cb[1] - oy[k]).abs() - hy[k]);
-                let ez = pos((cb[2] - oz[k]).abs() - hz[k]);
-                excess[k] = ex * ex + ey * ey + ez * ez - r2;
-            }
-            candidates.clear();
-            candidates.extend((0..n).filter(|&k| excess[k] <= 0.0));
-            let (wx, wy, wz) = (&mut x[s..e], &mut y[s..e], &mut z[s..e]);
-            let (px, py, pz) = (&self.lx[s..e], &self.ly[s..e], &self.lz[s..e]);
-            for i in 0..e - s {
-                wx[i] = m[(0, 0)] * px[i] + m[(0, 1)] * py[i] + m[(0, 2)] * pz[i] + t.x;
-                wy[i] = m[(1, 0)] * px[i] + m[(1, 1)] * py[i] + m[(1, 2)] * pz[i] + t.y;
-                wz[i] = m[(2, 0)] * px[i] + m[(2, 1)] * py[i] + m[(2, 2)] * pz[i] + t.z;
-            }
-            let single = body.links.1 - body.links.0 == 1;
-            for li in body.links.0..body.links.1 {
-                let l = &self.links[li];
-                let c = if single { cb } else { place(l.centre) };
-                link_centres[li] = c;
-                for &k in candidates.iter() {
-                    let p = &self.primitives[k];
-                    if !single && !p.box_touches(c, l.radius) {
-                        continue;
-                    }
-                    if p.touches(c, l.radius)
-                        && p.touches_any(
-                            &x[l.start..l.end],
-                            &y[l.start..l.end],
-                            &z[l.start..l.end],
-                            &self.r[l.start..l.end],
-                        )
-                    {
-                        return false;
-                    }
+                if p.touches(c, l.radius)
+                    && p.touches_any(
+                        &x[l.start..l.end],
+                        &y[l.start..l.end],
+                        &z[l.start..l.end],
+                        &self.r[l.start..l.end],
+                    )
+                {
+                    return false;
                 }
             }
         }
+        true
+    }
+
+    /// Whether the robot, placed by the last [`Robot::forward_kinematics`] call into `data`, is
+    /// free of collisions with the scene and itself.
+    pub(crate) fn is_free(&self, data: &KinematicsData) -> bool {
+        if self.fixed_collides {
+            return false;
+        }
+        let mut placed = self.placed.borrow_mut();
+        for (bi, body) in self.bodies.iter().enumerate() {
+            // Bodies fixed to the world were placed and tested once, in `new`.
+            let Some(j) = body.joint else { continue };
+            let pose = data.joint_pose(j);
+            let m = pose.rotation.to_rotation_matrix().into_inner();
+            if !self.place_body(bi, &m, &pose.translation.vector, &mut placed) {
+                return false;
+            }
+        }
+        let Placed {
+            x,
+            y,
+            z,
+            link_centres,
+            body_centres,
+            ..
+        } = &*placed;
         for bp in &self.body_pairs {
             let reach = self.bodies[bp.a].radius + self.bodies[bp.b].radius;
             if dist2(body_centres[bp.a], body_centres[bp.b]) > reach * reach {
@@ -548,8 +584,14 @@ impl SphereChecker {
                 );
                 // A count, not a `bool` OR: integer sums vectorise.
                 let mut hits = 0u32;
+                let cb = link_centres[g.b];
                 for (i, row) in (la.start..la.end).zip(self.reach2[g.offset..].chunks_exact(nb)) {
                     let (ax, ay, az) = (x[i], y[i], z[i]);
+                    // Row cull: sphere i against link b's bounding sphere.
+                    let reach = self.r[i] + lb.radius;
+                    if dist2([ax, ay, az], cb) > reach * reach {
+                        continue;
+                    }
                     let n = nb.min(row.len());
                     let (bx, by, bz, row) = (&bx[..n], &by[..n], &bz[..n], &row[..n]);
                     for j in 0..n {
