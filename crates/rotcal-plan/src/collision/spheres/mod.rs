@@ -14,8 +14,12 @@
 //! 2. per link, its bounding sphere against each candidate's box, then against the obstacle
 //!    exactly;
 //! 3. every sphere of the link against that obstacle (SoA loop);
-//! 4. self-collision pairs (the model's checked body pairs) grouped by link pair, each group
-//!    behind a test of the two links' bounding spheres.
+//! 4. self-collision pairs (the model's checked body pairs) grouped by rigid-body pair and link
+//!    pair, behind bounding-sphere tests of the two bodies, the two links, and each sphere
+//!    against the other link.
+//!
+//! Bodies fixed to the world (UR5's base) are placed and tested against the scene once, when the
+//! checker is built.
 //!
 //! Primitives: boxes, spheres and capsules are "rounded boxes" (a box of half extents `h`
 //! Minkowski-summed with a ball of radius `rounding`: a sphere is `h = 0`, a capsule
@@ -28,147 +32,12 @@ use std::cell::RefCell;
 use nalgebra::{Matrix3, Point3, Vector3};
 use rotcal_core::{KinematicsData, Robot};
 
+mod primitive;
+
+use primitive::{pos, Primitive};
+
 use super::robot_model::RobotCollisionModel;
-use super::world::{Obstacle, ObstacleShape};
-
-/// One posed primitive in world coordinates.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Primitive {
-    /// Centre (world).
-    centre: [f64; 3],
-    /// World directions of the local x, y, z axes (rows: axis k = `axes[k]`).
-    axes: [[f64; 3]; 3],
-    kind: Kind,
-    /// Half extents of the world-axis-aligned box around `centre` containing the primitive.
-    aabb: [f64; 3],
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Kind {
-    /// Box of half extents `half` grown by `rounding`.
-    RoundedBox { half: [f64; 3], rounding: f64 },
-    /// Cylinder along local z.
-    Cylinder { radius: f64, half_length: f64 },
-}
-
-impl Primitive {
-    fn new(o: &Obstacle) -> Option<Self> {
-        let kind = match o.shape {
-            ObstacleShape::Box { size } => Kind::RoundedBox {
-                half: [size.x / 2.0, size.y / 2.0, size.z / 2.0],
-                rounding: 0.0,
-            },
-            ObstacleShape::Sphere { radius } => Kind::RoundedBox {
-                half: [0.0; 3],
-                rounding: radius,
-            },
-            ObstacleShape::Capsule { radius, length } => Kind::RoundedBox {
-                half: [0.0, 0.0, length.max(0.0) / 2.0],
-                rounding: radius,
-            },
-            ObstacleShape::Cylinder { radius, length } => Kind::Cylinder {
-                radius,
-                half_length: length / 2.0,
-            },
-            _ => return None,
-        };
-        let m = o.pose.rotation.to_rotation_matrix().into_inner();
-        let axes = std::array::from_fn(|k| std::array::from_fn(|i| m[(i, k)]));
-        let aabb = std::array::from_fn(|i| match kind {
-            Kind::RoundedBox { half, rounding } => {
-                (0..3).map(|k| axes[k][i].abs() * half[k]).sum::<f64>() + rounding
-            }
-            Kind::Cylinder {
-                radius,
-                half_length,
-            } => {
-                let a: f64 = axes[2][i];
-                half_length * a.abs() + radius * (1.0 - a * a).max(0.0).sqrt()
-            }
-        });
-        let t = o.pose.translation.vector;
-        Some(Self {
-            centre: [t.x, t.y, t.z],
-            axes,
-            kind,
-            aabb,
-        })
-    }
-
-    /// Whether a ball (centre `p`, radius `r`) touches the primitive's world box.
-    #[inline(always)]
-    fn box_touches(&self, p: [f64; 3], r: f64) -> bool {
-        let e = |i: usize| pos((p[i] - self.centre[i]).abs() - self.aabb[i]);
-        let (ex, ey, ez) = (e(0), e(1), e(2));
-        ex * ex + ey * ey + ez * ez <= r * r
-    }
-
-    /// Whether a ball (centre `p`, radius `r`) touches the primitive.
-    #[inline(always)]
-    fn touches(&self, p: [f64; 3], r: f64) -> bool {
-        let d = [
-            p[0] - self.centre[0],
-            p[1] - self.centre[1],
-            p[2] - self.centre[2],
-        ];
-        let l = |k: usize| self.axes[k][0] * d[0] + self.axes[k][1] * d[1] + self.axes[k][2] * d[2];
-        match self.kind {
-            Kind::RoundedBox { half, rounding } => {
-                let e = |k: usize| pos(l(k).abs() - half[k]);
-                let (ex, ey, ez) = (e(0), e(1), e(2));
-                let rr = r + rounding;
-                ex * ex + ey * ey + ez * ez <= rr * rr
-            }
-            Kind::Cylinder {
-                radius,
-                half_length,
-            } => {
-                let (lx, ly, lz) = (l(0), l(1), l(2));
-                let dr = pos((lx * lx + ly * ly).sqrt() - radius);
-                let dz = pos(lz.abs() - half_length);
-                dr * dr + dz * dz <= r * r
-            }
-        }
-    }
-
-    /// Whether any of the balls `(x[i], y[i], z[i], r[i])` touches the primitive: a branch-free
-    /// loop over the slices (vectorised), one match outside it.
-    #[inline(always)]
-    fn touches_any(&self, x: &[f64], y: &[f64], z: &[f64], r: &[f64]) -> bool {
-        let n = x.len().min(y.len()).min(z.len()).min(r.len());
-        let (x, y, z, r) = (&x[..n], &y[..n], &z[..n], &r[..n]);
-        let [a0, a1, a2] = self.axes;
-        let [cx, cy, cz] = self.centre;
-        let mut hit = false;
-        match self.kind {
-            Kind::RoundedBox { half, rounding } => {
-                for i in 0..n {
-                    let (dx, dy, dz) = (x[i] - cx, y[i] - cy, z[i] - cz);
-                    let ex = pos((a0[0] * dx + a0[1] * dy + a0[2] * dz).abs() - half[0]);
-                    let ey = pos((a1[0] * dx + a1[1] * dy + a1[2] * dz).abs() - half[1]);
-                    let ez = pos((a2[0] * dx + a2[1] * dy + a2[2] * dz).abs() - half[2]);
-                    let rr = r[i] + rounding;
-                    hit |= ex * ex + ey * ey + ez * ez <= rr * rr;
-                }
-            }
-            Kind::Cylinder {
-                radius,
-                half_length,
-            } => {
-                for i in 0..n {
-                    let (dx, dy, dz) = (x[i] - cx, y[i] - cy, z[i] - cz);
-                    let lx = a0[0] * dx + a0[1] * dy + a0[2] * dz;
-                    let ly = a1[0] * dx + a1[1] * dy + a1[2] * dz;
-                    let lz = a2[0] * dx + a2[1] * dy + a2[2] * dz;
-                    let dr = pos((lx * lx + ly * ly).sqrt() - radius);
-                    let dh = pos(lz.abs() - half_length);
-                    hit |= dr * dr + dh * dh <= r[i] * r[i];
-                }
-            }
-        }
-        hit
-    }
-}
+use super::world::Obstacle;
 
 /// The spheres of one link (frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -271,16 +140,6 @@ impl std::fmt::Debug for SphereChecker {
             .field("self_link_pairs", &self.groups.len())
             .field("self_sphere_pairs", &self.pairs)
             .finish()
-    }
-}
-
-/// `max(v, 0)` as a plain select (vectorises to `maxpd`; `f64::max`'s NaN rules do not).
-#[inline(always)]
-fn pos(v: f64) -> f64 {
-    if v > 0.0 {
-        v
-    } else {
-        0.0
     }
 }
 
