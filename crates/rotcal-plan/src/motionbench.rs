@@ -8,8 +8,13 @@
 //! already touching at the neutral configuration allowed. Problems whose start or goal is in
 //! collision under this model are skipped (as VAMP does) and counted as invalid.
 //!
-//! Planner: RRT-Connect (range `step`, default 1.0 rad as VAMP's Panda setting) with two-way
-//! pruning and B-spline smoothing; motions are checked at `resolution` (default 0.02 rad).
+//! Validity: the scenes are boxes and cylinders and the models spheres, so [`ArmSpace`] takes
+//! its sphere fast path (closed-form tests, agreeing with the parry path).
+//!
+//! Planner: RRT-Connect (range `step`, default 1.0 rad as VAMP's Panda setting; with VAMP's
+//! direct try, tree balancing and dynamic domain unless switched off) with
+//! [`PostProcess::shortest`] (farthest-visible pruning, shortcuts, corner-cutting B-spline);
+//! motions are checked at `resolution` (default 0.02 rad) in bisection order.
 
 use std::path::Path;
 use std::time::Duration;
@@ -241,6 +246,13 @@ pub struct MbmOptions {
     pub max_problems: Option<usize>,
     /// Seed (problem `k` uses `seed + k`).
     pub seed: u64,
+    /// Post-processing of every solved path.
+    pub post: PostProcess,
+    /// Runs per problem (same seed); the run with the median time is reported.
+    pub repetitions: usize,
+    /// RRT-Connect with VAMP's options ([`RrtConnectSettings::vamp`]: direct try, balanced
+    /// trees, dynamic domain); `false`: plain RRT-Connect.
+    pub vamp_options: bool,
 }
 
 impl Default for MbmOptions {
@@ -252,6 +264,9 @@ impl Default for MbmOptions {
             max_iterations: 200_000,
             max_problems: None,
             seed: 0,
+            post: PostProcess::shortest(),
+            repetitions: 1,
+            vamp_options: true,
         }
     }
 }
@@ -269,16 +284,24 @@ pub struct MbmReport {
     pub valid: usize,
     /// Valid problems solved.
     pub solved: usize,
-    /// Median planning time over solved problems (s).
+    /// Median planning time over solved problems, post-processing included (s).
     pub median_time_s: f64,
     /// Mean planning time (s).
     pub mean_time_s: f64,
     /// 95th-percentile planning time (s).
     pub p95_time_s: f64,
+    /// Median search time (planning time minus post-processing) (s).
+    pub median_search_time_s: f64,
+    /// Median post-processing time (s), part of the planning time.
+    pub median_post_time_s: f64,
     /// Mean joint-space path length before post-processing (rad).
     pub mean_length_raw: f64,
-    /// Mean joint-space path length after pruning and smoothing (rad).
+    /// Mean length after pruning and shortcutting, before smoothing (rad).
+    pub mean_length_pruned: f64,
+    /// Mean joint-space path length after smoothing (rad).
     pub mean_length_smoothed: f64,
+    /// Solved problems whose smoothed path is longer than the pruned one (by more than 1e-9).
+    pub lengthened: usize,
 }
 
 fn run_n<const N: usize>(
@@ -306,9 +329,13 @@ fn run_n<const N: usize>(
         Ok(q)
     };
     let planner = RrtConnect {
-        settings: RrtConnectSettings {
-            step: options.step,
-            post: PostProcess::paper(),
+        settings: if options.vamp_options {
+            RrtConnectSettings::vamp(options.step, options.post)
+        } else {
+            RrtConnectSettings {
+                post: options.post,
+                ..RrtConnectSettings::new(options.step)
+            }
         },
     };
     let limits = Limits::new(options.max_iterations, options.max_time);
@@ -316,7 +343,9 @@ fn run_n<const N: usize>(
         .max_problems
         .unwrap_or(sc.problems.len())
         .min(sc.problems.len());
-    let (mut valid, mut times, mut raw, mut smooth) = (0, Vec::new(), Vec::new(), Vec::new());
+    let mut valid = 0;
+    let (mut times, mut search, mut post) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut raw, mut pruned, mut smooth) = (Vec::new(), Vec::new(), Vec::new());
     for (k, p) in sc.problems.iter().take(n).enumerate() {
         let world = CollisionWorld::new(&p.obstacles()?)?;
         let space = ArmSpace::<N>::new(
@@ -333,10 +362,19 @@ fn run_n<const N: usize>(
             continue;
         }
         valid += 1;
-        let r = planner.solve(&space, &problem, &limits, options.seed + k as u64)?;
+        // The same seed each repetition (the search is deterministic); keep the run with the
+        // median time.
+        let mut runs = (0..options.repetitions.max(1))
+            .map(|_| planner.solve(&space, &problem, &limits, options.seed + k as u64))
+            .collect::<Result<Vec<_>>>()?;
+        runs.sort_by_key(|r| r.time);
+        let r = runs.swap_remove(runs.len() / 2);
         if r.solved {
             times.push(r.time.as_secs_f64());
+            search.push((r.time - r.post_time).as_secs_f64());
+            post.push(r.post_time.as_secs_f64());
             raw.push(r.raw_cost);
+            pruned.push(r.pruned_cost);
             smooth.push(r.cost);
         }
     }
@@ -356,8 +394,16 @@ fn run_n<const N: usize>(
         median_time_s: median(&times),
         mean_time_s: mean(&times),
         p95_time_s: quantile(&times, 0.95),
+        median_search_time_s: median(&search),
+        median_post_time_s: median(&post),
         mean_length_raw: mean(&raw),
+        mean_length_pruned: mean(&pruned),
         mean_length_smoothed: mean(&smooth),
+        lengthened: pruned
+            .iter()
+            .zip(&smooth)
+            .filter(|(p, s)| **s > **p + 1e-9)
+            .count(),
     })
 }
 
@@ -406,11 +452,11 @@ pub fn run_motionbenchmaker(
 /// A markdown table of reports.
 pub fn reports_to_markdown(reports: &[MbmReport]) -> String {
     let mut s = String::from(
-        "| robot | scenario | valid/problems | solved | median (ms) | mean (ms) | p95 (ms) | length raw (rad) | length smoothed (rad) |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| robot | scenario | valid/problems | solved | median (ms) | mean (ms) | p95 (ms) | post median (ms) | length raw (rad) | pruned (rad) | smoothed (rad) | lengthened |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in reports {
         s.push_str(&format!(
-            "| {} | {} | {}/{} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+            "| {} | {} | {}/{} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} |\n",
             r.robot,
             r.scenario,
             r.valid,
@@ -419,8 +465,122 @@ pub fn reports_to_markdown(reports: &[MbmReport]) -> String {
             r.median_time_s * 1e3,
             r.mean_time_s * 1e3,
             r.p95_time_s * 1e3,
+            r.median_post_time_s * 1e3,
             r.mean_length_raw,
-            r.mean_length_smoothed
+            r.mean_length_pruned,
+            r.mean_length_smoothed,
+            r.lengthened
+        ));
+    }
+    s
+}
+
+/// VAMP's reference timing of one scenario (`vamp_reference_timing.json`, see the README of
+/// `../shared/motionbenchmaker`): `rrtc` with its defaults, per problem the median of 5 runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VampReference {
+    /// Robot.
+    pub robot: String,
+    /// Scenario.
+    pub scenario: String,
+    /// Problems valid under VAMP's sphere model.
+    pub valid: usize,
+    /// Valid problems solved.
+    pub solved: usize,
+    /// Median search time over solved problems (s).
+    pub median_plan_s: f64,
+    /// Mean search time (s).
+    pub mean_plan_s: f64,
+    /// 95th-percentile search time (s).
+    pub p95_plan_s: f64,
+    /// Median simplification time (s).
+    pub median_simplify_s: f64,
+    /// Median of search + simplification per problem (s).
+    pub median_total_s: f64,
+}
+
+/// One problem of the reference file (invalid problems carry only `valid`).
+#[derive(Deserialize)]
+struct VampProblem {
+    valid: bool,
+    #[serde(default)]
+    solved: bool,
+    #[serde(default)]
+    plan_us: f64,
+    #[serde(default)]
+    simp_us: f64,
+}
+
+#[derive(Deserialize)]
+struct VampFile {
+    robots:
+        std::collections::BTreeMap<String, std::collections::BTreeMap<String, Vec<VampProblem>>>,
+}
+
+/// Per-scenario statistics of `vamp_reference_timing.json` for `robot`, in [`SCENARIOS`] order.
+pub fn vamp_reference(path: impl AsRef<Path>, robot: &str) -> Result<Vec<VampReference>> {
+    let path = path.as_ref();
+    let err = |message: String| PlanError::File {
+        source_name: path.display().to_string(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+    let file: VampFile = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
+    let scenarios = file
+        .robots
+        .get(robot)
+        .ok_or_else(|| err(format!("no robot '{robot}'")))?;
+    SCENARIOS
+        .iter()
+        .map(|&sc| {
+            let problems = scenarios
+                .get(sc)
+                .ok_or_else(|| err(format!("no scenario '{robot}/{sc}'")))?;
+            let ok: Vec<&VampProblem> = problems.iter().filter(|p| p.valid && p.solved).collect();
+            let us = |f: &dyn Fn(&VampProblem) -> f64| {
+                ok.iter().map(|p| f(p) * 1e-6).collect::<Vec<_>>()
+            };
+            let plan = us(&|p| p.plan_us);
+            Ok(VampReference {
+                robot: robot.to_string(),
+                scenario: sc.to_string(),
+                valid: problems.iter().filter(|p| p.valid).count(),
+                solved: ok.len(),
+                median_plan_s: median(&plan),
+                mean_plan_s: plan.iter().sum::<f64>() / plan.len().max(1) as f64,
+                p95_plan_s: quantile(&plan, 0.95),
+                median_simplify_s: median(&us(&|p| p.simp_us)),
+                median_total_s: median(&us(&|p| p.plan_us + p.simp_us)),
+            })
+        })
+        .collect()
+}
+
+/// A markdown table of our reports beside VAMP's reference, matched by robot and scenario.
+pub fn comparison_to_markdown(ours: &[MbmReport], vamp: &[VampReference]) -> String {
+    let mut s = String::from(
+        "| robot | scenario | solved (ours / VAMP) | ours search median (ms) | VAMP plan median (ms) | ours total median (ms) | VAMP plan + simplify median (ms) | total ratio |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in ours {
+        let Some(v) = vamp
+            .iter()
+            .find(|v| v.robot == r.robot && v.scenario == r.scenario)
+        else {
+            continue;
+        };
+        s.push_str(&format!(
+            "| {} | {} | {}/{} / {}/{} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0}x |\n",
+            r.robot,
+            r.scenario,
+            r.solved,
+            r.valid,
+            v.solved,
+            v.valid,
+            r.median_search_time_s * 1e3,
+            v.median_plan_s * 1e3,
+            r.median_time_s * 1e3,
+            v.median_total_s * 1e3,
+            r.median_time_s / v.median_total_s
         ));
     }
     s
