@@ -89,7 +89,7 @@ fn check_all<const N: usize, S: ConfigurationSpace<N>>(
                 .filter(|&i| t.parents[i].is_none())
                 .map(|i| &t.states[i])
                 .collect();
-            let two = matches!(name, "RRT-Connect" | "Improved");
+            let two = name.starts_with("RRT-Connect") || name == "Improved";
             assert_eq!(roots.len(), if two { 2 } else { 1 }, "{name}");
             assert_eq!(roots[0], &problem.start);
             assert!(t.parents.iter().flatten().all(|&p| p < t.states.len()));
