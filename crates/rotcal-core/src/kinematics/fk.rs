@@ -28,6 +28,12 @@ impl KinematicsData {
         to_isometry(&self.joints[j])
     }
 
+    /// World pose of joint frame `j` as a rotation-matrix isometry (no conversion), from the
+    /// last [`Robot::forward_kinematics`] or [`Robot::forward_kinematics_joints`] call.
+    pub fn joint_transform(&self, j: usize) -> &IsometryMatrix3<f64> {
+        &self.joints[j]
+    }
+
     /// World pose of link frame `f` from the last [`Robot::forward_kinematics`] call.
     pub fn frame_pose(&self, f: usize) -> Isometry3<f64> {
         to_isometry(&self.frames[f])
@@ -116,6 +122,15 @@ impl Robot {
         Ok(())
     }
 
+    /// Computes the world pose of every joint frame into `data`, leaving the link frames as they
+    /// were: enough for models attached to joints (collision spheres), and cheaper.
+    pub fn forward_kinematics_joints(&self, q: &[f64], data: &mut KinematicsData) -> Result<()> {
+        self.check_q(q)?;
+        self.check_data(data)?;
+        self.fk_joints_unchecked(q, data);
+        Ok(())
+    }
+
     pub(crate) fn check_data(&self, data: &KinematicsData) -> Result<()> {
         if data.joints.len() != self.dof() || data.frames.len() != self.frames().len() {
             return Err(CoreError::InvalidArgument(format!(
@@ -127,11 +142,15 @@ impl Robot {
         Ok(())
     }
 
-    pub(crate) fn fk_all_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
+    fn fk_joints_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
         for (i, j) in self.joints().iter().enumerate() {
             let parent = j.parent.map(|p| data.joints[p]);
             data.joints[i] = joint_pose(parent.as_ref(), j, q[i]);
         }
+    }
+
+    pub(crate) fn fk_all_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
+        self.fk_joints_unchecked(q, data);
         for (f, frame) in self.frames().iter().enumerate() {
             let parent = match frame.parent_joint {
                 Some(p) => &data.joints[p],

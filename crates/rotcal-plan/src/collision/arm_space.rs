@@ -223,7 +223,7 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
         match (&self.spheres, self.use_spheres) {
             (Some(spheres), true) => {
                 let mut data = self.data.borrow_mut();
-                if self.robot.forward_kinematics(q, &mut data).is_err() {
+                if self.robot.forward_kinematics_joints(q, &mut data).is_err() {
                     return false;
                 }
                 spheres.is_free(&data)

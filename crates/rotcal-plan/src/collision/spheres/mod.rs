@@ -6,7 +6,7 @@
 //! placements, so the UR5's gripper links ride on `wrist_3`) and within it by link, so placing
 //! them is one pose conversion per moving joint plus a vectorised loop, and the test of one
 //! obstacle against all spheres of a link is a branch-free loop the compiler vectorises.
-//! FK comes from rotcal-core ([`rotcal_core::Robot::forward_kinematics`] into the caller's
+//! FK comes from rotcal-core ([`rotcal_core::Robot::forward_kinematics_joints`] into the caller's
 //! [`KinematicsData`]). Early exits, cheapest first:
 //! 1. per rigid body, a bounding sphere of its spheres against every obstacle's world box (one
 //!    vectorised loop over the obstacles' SoA box centres and half extents), which keeps a short
@@ -400,7 +400,7 @@ impl SphereChecker {
         true
     }
 
-    /// Whether the robot, placed by the last [`Robot::forward_kinematics`] call into `data`, is
+    /// Whether the robot, placed by the last [`Robot::forward_kinematics_joints`] call into `data`, is
     /// free of collisions with the scene and itself.
     pub(crate) fn is_free(&self, data: &KinematicsData) -> bool {
         if self.fixed_collides {
@@ -410,9 +410,13 @@ impl SphereChecker {
         for (bi, body) in self.bodies.iter().enumerate() {
             // Bodies fixed to the world were placed and tested once, in `new`.
             let Some(j) = body.joint else { continue };
-            let pose = data.joint_pose(j);
-            let m = pose.rotation.to_rotation_matrix().into_inner();
-            if !self.place_body(bi, &m, &pose.translation.vector, &mut placed) {
+            let pose = data.joint_transform(j);
+            if !self.place_body(
+                bi,
+                pose.rotation.matrix(),
+                &pose.translation.vector,
+                &mut placed,
+            ) {
                 return false;
             }
         }
