@@ -46,6 +46,7 @@ pub fn align_z_to(axis: &Unit<Vector3<f64>>) -> Rotation3<f64> {
 }
 
 /// Converts a rotation-matrix isometry to the quaternion isometry of the public API.
+#[inline(always)]
 pub fn to_isometry(m: &IsometryMatrix3<f64>) -> Isometry3<f64> {
     Isometry3::from_parts(m.translation, quaternion_from_rotation(&m.rotation))
 }
@@ -55,7 +56,7 @@ pub fn to_isometry(m: &IsometryMatrix3<f64>) -> Isometry3<f64> {
 /// `w >= 0`. Exact to rounding for an orthonormal matrix: one square root and one division,
 /// then a Newton step restores the unit norm (a full normalisation when the matrix is far
 /// from orthonormal).
-#[inline]
+#[inline(always)]
 pub fn quaternion_from_rotation(r: &Rotation3<f64>) -> UnitQuaternion<f64> {
     let m = r.matrix();
     let (m00, m11, m22) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
@@ -293,6 +294,48 @@ pub fn floor_i64(x: f64) -> i64 {
     t - i64::from((t as f64) > x)
 }
 
+/// How the hot kernels evaluate `a · b + c`: rounded twice ([`Plain`], every target) or once
+/// ([`Fused`], only inside functions compiled with the `fma` target feature, where it is one
+/// instruction; elsewhere `f64::mul_add` would be a slow library call).
+pub(crate) trait Arith {
+    /// `a · b + c`.
+    fn madd(a: f64, b: f64, c: f64) -> f64;
+}
+
+/// Separate multiply and add.
+pub(crate) struct Plain;
+
+impl Arith for Plain {
+    #[inline(always)]
+    fn madd(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+}
+
+/// Fused multiply-add.
+pub(crate) struct Fused;
+
+impl Arith for Fused {
+    #[inline(always)]
+    fn madd(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+
+/// Whether this CPU runs the FMA code paths (x86-64 with AVX2 and FMA; detected once and
+/// cached by the standard library).
+#[inline(always)]
+pub(crate) fn has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Wraps an angle into `[-pi, pi)`.
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
@@ -314,9 +357,15 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// Cody–Waite reduction by π/2 with a two-part constant, then the fdlibm minimax kernels
 /// evaluated by Estrin's scheme (a third of Horner's dependency chain, which bounds the speed
 /// here), and the quadrant applied by bit masks instead of branches.
-#[inline]
-#[allow(clippy::excessive_precision)] // fdlibm's coefficients, verbatim
+#[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
+    sin_cos_with::<Plain>(x)
+}
+
+/// [`sin_cos`] with the multiply-adds of `A` (fused in the FMA code paths).
+#[inline(always)]
+#[allow(clippy::excessive_precision)] // fdlibm's coefficients, verbatim
+pub(crate) fn sin_cos_with<A: Arith>(x: f64) -> (f64, f64) {
     const PIO2_HI: f64 = 1.570_796_326_734_125_6; // first 33 bits of π/2
     const PIO2_LO: f64 = 6.077_100_506_506_192e-11; // π/2 - PIO2_HI
                                                     // Adding 1.5·2⁵² rounds to the nearest integer and leaves it in the low mantissa bits.
@@ -346,10 +395,19 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let z = r * r;
     let (z2, z4) = (z * z, z * z * (z * z));
-    let ps = (S[0] + z * S[1]) + z2 * (S[2] + z * S[3]) + z4 * (S[4] + z * S[5]);
-    let pc = (C[0] + z * C[1]) + z2 * (C[2] + z * C[3]) + z4 * (C[4] + z * C[5]);
-    let s = r + r * z * ps;
-    let c = 1.0 - 0.5 * z + z2 * pc;
+    let m = A::madd;
+    let ps = m(
+        z4,
+        m(z, S[5], S[4]),
+        m(z2, m(z, S[3], S[2]), m(z, S[1], S[0])),
+    );
+    let pc = m(
+        z4,
+        m(z, C[5], C[4]),
+        m(z2, m(z, C[3], C[2]), m(z, C[1], C[0])),
+    );
+    let s = m(r * z, ps, r);
+    let c = m(z2, pc, m(-0.5, z, 1.0));
     // Quadrant n mod 4: odd quadrants swap sine and cosine, quadrants 2 and 3 negate the sine,
     // quadrants 1 and 2 the cosine.
     let swap = (n & 1).wrapping_neg();

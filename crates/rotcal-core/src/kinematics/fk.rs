@@ -3,7 +3,9 @@
 use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
 
 use crate::error::{CoreError, Result};
-use crate::math::to_isometry;
+#[cfg(target_arch = "x86_64")]
+use crate::math::Fused;
+use crate::math::{to_isometry, Arith, Plain};
 use crate::model::{Joint, JointKind, Robot};
 
 /// Preallocated buffers for kinematic algorithms on one robot (the "data" of the
@@ -91,19 +93,19 @@ pub(crate) fn joint_pose(
         JointKind::Revolute => crate::math::sin_cos(q),
         JointKind::Prismatic => (0.0, 1.0),
     };
-    joint_pose_sc(parent, joint, q, sc)
+    joint_pose_sc::<Plain>(parent, joint, q, sc)
 }
 
 /// [`joint_pose`] with `(sin q, cos q)` already computed (ignored for prismatic joints).
 #[inline(always)]
-fn joint_pose_sc(
+fn joint_pose_sc<A: Arith>(
     parent: Option<&IsometryMatrix3<f64>>,
     joint: &Joint,
     q: f64,
     sc: (f64, f64),
 ) -> IsometryMatrix3<f64> {
     match parent {
-        Some(p) => joint.fast.joint_pose(p, joint.kind, q, sc),
+        Some(p) => joint.fast.joint_pose::<A>(p, joint.kind, q, sc),
         None => joint_motion_sc(joint.world_placement, joint.kind, q, sc),
     }
 }
@@ -167,18 +169,47 @@ impl Robot {
         q: &[f64],
         data: &mut KinematicsData,
     ) -> IsometryMatrix3<f64> {
-        self.walk_chain(q, |i, pose| data.joints[i] = *pose)
+        #[cfg(target_arch = "x86_64")]
+        if crate::math::has_fma() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { self.fk_chain_fma(q, data) };
+        }
+        self.walk_chain::<Plain>(q, |i, pose| data.joints[i] = *pose)
+    }
+
+    /// [`Robot::fk_chain_unchecked`] compiled with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn fk_chain_fma(&self, q: &[f64], data: &mut KinematicsData) -> IsometryMatrix3<f64> {
+        self.walk_chain::<Fused>(q, |i, pose| data.joints[i] = *pose)
     }
 
     /// TCP pose as a rotation-matrix isometry, without checks or buffers.
+    ///
+    /// On CPUs with FMA (x86-64 with AVX2 and FMA, detected at run time) the chain is composed
+    /// with fused multiply-adds: about a fifth faster, and it rounds once per multiply-add, so
+    /// the last bits can differ from other CPUs (well below 1e-15 m / rad).
+    #[inline(always)]
     pub(crate) fn tcp_unchecked(&self, q: &[f64]) -> IsometryMatrix3<f64> {
-        self.walk_chain(q, |_, _| {})
+        #[cfg(target_arch = "x86_64")]
+        if crate::math::has_fma() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { self.tcp_fma(q) };
+        }
+        self.walk_chain::<Plain>(q, |_, _| {})
+    }
+
+    /// [`Robot::tcp_unchecked`] compiled with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn tcp_fma(&self, q: &[f64]) -> IsometryMatrix3<f64> {
+        self.walk_chain::<Fused>(q, |_, _| {})
     }
 
     /// Composes the chain joints root to tip, handing each joint's world pose to `visit`, and
     /// returns the TCP pose. No checks: `q` must have been validated.
     #[inline(always)]
-    fn walk_chain(
+    fn walk_chain<A: Arith>(
         &self,
         q: &[f64],
         mut visit: impl FnMut(usize, &IsometryMatrix3<f64>),
@@ -187,37 +218,51 @@ impl Robot {
         let joints = self.joints();
         let chain = self.chain();
         let Some((&root, rest)) = chain.split_first() else {
-            return self.tcp_fast.fixed_pose(&self.base_m);
+            return self.tcp_fast.fixed_pose::<A>(&self.base_m);
         };
-        let sin_cos = |i: usize| match joints[i].kind {
-            JointKind::Revolute => crate::math::sin_cos(q[i]),
-            JointKind::Prismatic => (0.0, 1.0),
-        };
+        // A function, not a closure: closures do not inherit the caller's target features.
+        #[inline(always)]
+        fn sin_cos<A: Arith>(joint: &Joint, q: f64) -> (f64, f64) {
+            match joint.kind {
+                JointKind::Revolute => crate::math::sin_cos_with::<A>(q),
+                JointKind::Prismatic => (0.0, 1.0),
+            }
+        }
         let mut last;
         if chain.len() <= BATCH {
             // All sines and cosines first: they are independent, so they pipeline, while the
             // pose products below form a dependent chain.
             let mut sc = [(0.0, 1.0); BATCH];
             for (slot, &i) in sc.iter_mut().zip(chain) {
-                *slot = sin_cos(i);
+                *slot = sin_cos::<A>(&joints[i], q[i]);
             }
-            last = joint_pose_sc(None, &joints[root], q[root], sc[0]);
+            last = joint_pose_sc::<A>(None, &joints[root], q[root], sc[0]);
             visit(root, &last);
             for (&i, &sc) in rest.iter().zip(&sc[1..]) {
-                last = joints[i].fast.joint_pose(&last, joints[i].kind, q[i], sc);
+                last = joints[i]
+                    .fast
+                    .joint_pose::<A>(&last, joints[i].kind, q[i], sc);
                 visit(i, &last);
             }
         } else {
-            last = joint_pose_sc(None, &joints[root], q[root], sin_cos(root));
+            last = joint_pose_sc::<A>(
+                None,
+                &joints[root],
+                q[root],
+                sin_cos::<A>(&joints[root], q[root]),
+            );
             visit(root, &last);
             for &i in rest {
-                last = joints[i]
-                    .fast
-                    .joint_pose(&last, joints[i].kind, q[i], sin_cos(i));
+                last = joints[i].fast.joint_pose::<A>(
+                    &last,
+                    joints[i].kind,
+                    q[i],
+                    sin_cos::<A>(&joints[i], q[i]),
+                );
                 visit(i, &last);
             }
         }
-        self.tcp_fast.fixed_pose(&last)
+        self.tcp_fast.fixed_pose::<A>(&last)
     }
 
     /// World pose of the TCP (tip frame · tool). Does not allocate.

@@ -11,6 +11,7 @@
 use nalgebra::{ArrayStorage, IsometryMatrix3, Matrix3, Rotation3, Vector3};
 
 use super::JointKind;
+use crate::math::{Arith, Plain};
 
 /// `(sin, cos)` of a plane rotation.
 type SinCos = (f64, f64);
@@ -64,14 +65,14 @@ impl XFactor {
 
     /// Right-multiplies the column pair `(y, z)` by `Rx(α)`.
     #[inline(always)]
-    fn apply(self, y: [f64; 3], z: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    fn apply<A: Arith>(self, y: [f64; 3], z: [f64; 3]) -> ([f64; 3], [f64; 3]) {
         match self {
             Self::Identity => (y, z),
             Self::Quarter(s) => (
                 [z[0] * s, z[1] * s, z[2] * s],
                 [-y[0] * s, -y[1] * s, -y[2] * s],
             ),
-            Self::Turn(sc) => turn(y, z, sc),
+            Self::Turn(sc) => turn::<A>(y, z, sc),
         }
     }
 }
@@ -117,17 +118,18 @@ fn unit_pair(s: f64, c: f64) -> Option<SinCos> {
 /// Rotates the column pair `(a, b)` by `(s, c)`: `a' = a c + b s`, `b' = b c − a s`
 /// (right-multiplication by a plane rotation about the third axis).
 #[inline(always)]
-fn turn(a: [f64; 3], b: [f64; 3], (s, c): SinCos) -> ([f64; 3], [f64; 3]) {
+fn turn<A: Arith>(a: [f64; 3], b: [f64; 3], (s, c): SinCos) -> ([f64; 3], [f64; 3]) {
+    let m = A::madd;
     (
         [
-            a[0] * c + b[0] * s,
-            a[1] * c + b[1] * s,
-            a[2] * c + b[2] * s,
+            m(a[0], c, b[0] * s),
+            m(a[1], c, b[1] * s),
+            m(a[2], c, b[2] * s),
         ],
         [
-            b[0] * c - a[0] * s,
-            b[1] * c - a[1] * s,
-            b[2] * c - a[2] * s,
+            m(b[0], c, -(a[0] * s)),
+            m(b[1], c, -(a[1] * s)),
+            m(b[2], c, -(a[2] * s)),
         ],
     )
 }
@@ -178,7 +180,7 @@ impl FastPlacement {
             rotation,
         };
         if let Factored::Zxz { .. } = rotation {
-            let exact = fast.compose(&IsometryMatrix3::identity(), None, 0.0);
+            let exact = fast.compose::<Plain>(&IsometryMatrix3::identity(), None, 0.0);
             placement.rotation = exact.rotation;
         }
         fast
@@ -187,7 +189,7 @@ impl FastPlacement {
     /// `parent · placement · motion(q)` for a joint of `kind` moving about / along its local z
     /// axis, with `sc = (sin q, cos q)` for a revolute joint (ignored for a prismatic one).
     #[inline(always)]
-    pub(crate) fn joint_pose(
+    pub(crate) fn joint_pose<A: Arith>(
         &self,
         parent: &IsometryMatrix3<f64>,
         kind: JointKind,
@@ -195,8 +197,8 @@ impl FastPlacement {
         sc: SinCos,
     ) -> IsometryMatrix3<f64> {
         match kind {
-            JointKind::Revolute => self.compose(parent, Some(sc), 0.0),
-            JointKind::Prismatic => self.compose(parent, None, q),
+            JointKind::Revolute => self.compose::<A>(parent, Some(sc), 0.0),
+            JointKind::Prismatic => self.compose::<A>(parent, None, q),
         }
     }
 
@@ -239,13 +241,16 @@ impl FastPlacement {
 
     /// `parent · placement`, as for a fixed joint.
     #[inline(always)]
-    pub(crate) fn fixed_pose(&self, parent: &IsometryMatrix3<f64>) -> IsometryMatrix3<f64> {
-        self.compose(parent, None, 0.0)
+    pub(crate) fn fixed_pose<A: Arith>(
+        &self,
+        parent: &IsometryMatrix3<f64>,
+    ) -> IsometryMatrix3<f64> {
+        self.compose::<A>(parent, None, 0.0)
     }
 
     /// `parent · placement · Rz(spin) · Tz(slide)`.
     #[inline(always)]
-    fn compose(
+    fn compose<A: Arith>(
         &self,
         parent: &IsometryMatrix3<f64>,
         spin: Option<SinCos>,
@@ -255,23 +260,23 @@ impl FastPlacement {
         let p = &parent.translation.vector;
         let [tx, ty, tz] = self.translation;
         let mut t = [
-            p[0] + c0[0] * tx + c1[0] * ty + c2[0] * tz,
-            p[1] + c0[1] * tx + c1[1] * ty + c2[1] * tz,
-            p[2] + c0[2] * tx + c1[2] * ty + c2[2] * tz,
+            A::madd(c2[0], tz, A::madd(c1[0], ty, A::madd(c0[0], tx, p[0]))),
+            A::madd(c2[1], tz, A::madd(c1[1], ty, A::madd(c0[1], tx, p[1]))),
+            A::madd(c2[2], tz, A::madd(c1[2], ty, A::madd(c0[2], tx, p[2]))),
         ];
         let [c0, c1, c2] = match self.rotation {
             Factored::Zxz { z1, x, z2 } => {
                 let (mut c0, mut c1, mut c2) = (c0, c1, c2);
                 if let Some(sc) = z1 {
-                    (c0, c1) = turn(c0, c1, sc);
+                    (c0, c1) = turn::<A>(c0, c1, sc);
                 }
-                (c1, c2) = x.apply(c1, c2);
+                (c1, c2) = x.apply::<A>(c1, c2);
                 let last = match (z2, spin) {
                     (Some(a), Some(b)) => Some(add_angles(a, b)),
                     (a, b) => a.or(b),
                 };
                 if let Some(sc) = last {
-                    (c0, c1) = turn(c0, c1, sc);
+                    (c0, c1) = turn::<A>(c0, c1, sc);
                 }
                 [c0, c1, c2]
             }
@@ -371,18 +376,18 @@ mod tests {
                 JointKind::Prismatic => IsometryMatrix3::translation(0.0, 0.0, q),
             };
             let expected = parent * original * motion;
-            let got = fast.joint_pose(&parent, kind, q, q.sin_cos());
+            let got = fast.joint_pose::<Plain>(&parent, kind, q, q.sin_cos());
             assert!((got.to_homogeneous() - expected.to_homogeneous()).norm() < 1e-14);
         }
         for (kind, q) in [(JointKind::Revolute, -0.4), (JointKind::Prismatic, 0.3)] {
-            let x = fast.joint_pose(&IsometryMatrix3::identity(), kind, q, q.sin_cos());
+            let x = fast.joint_pose::<Plain>(&IsometryMatrix3::identity(), kind, q, q.sin_cos());
             let frame = fast.local_frame(kind, q, q.sin_cos());
             let v = Vector3::new(0.3, -1.2, 0.7);
             assert!((frame.rotate(&v) - x.rotation * v).norm() < 1e-14);
             assert!((frame.rotate_back(&v) - x.rotation.inverse() * v).norm() < 1e-14);
             assert!((frame.origin - x.translation.vector).norm() < 1e-14);
         }
-        let got = fast.fixed_pose(&parent);
+        let got = fast.fixed_pose::<Plain>(&parent);
         assert!((got.to_homogeneous() - (parent * original).to_homogeneous()).norm() < 1e-14);
     }
 
