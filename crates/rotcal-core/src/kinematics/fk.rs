@@ -145,9 +145,30 @@ impl Robot {
     }
 
     fn fk_joints_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::math::has_fma() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { self.fk_joints_fma(q, data) };
+        }
+        self.fk_joints_with::<Plain>(q, data);
+    }
+
+    /// [`Robot::fk_joints_unchecked`] compiled with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn fk_joints_fma(&self, q: &[f64], data: &mut KinematicsData) {
+        self.fk_joints_with::<Fused>(q, data);
+    }
+
+    #[inline(always)]
+    fn fk_joints_with<A: Arith>(&self, q: &[f64], data: &mut KinematicsData) {
         for (i, j) in self.joints().iter().enumerate() {
             let parent = j.parent.map(|p| data.joints[p]);
-            data.joints[i] = joint_pose(parent.as_ref(), j, q[i]);
+            let sc = match j.kind {
+                JointKind::Revolute => crate::math::sin_cos_with::<A>(q[i]),
+                JointKind::Prismatic => (0.0, 1.0),
+            };
+            data.joints[i] = joint_pose_sc::<A>(parent.as_ref(), j, q[i], sc);
         }
     }
 
