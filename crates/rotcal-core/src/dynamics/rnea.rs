@@ -5,7 +5,8 @@ use super::friction::add_friction;
 use super::spatial::Motion;
 use super::DynamicsData;
 use crate::error::{check_vector, Result};
-use crate::model::{JointKind, Robot};
+use crate::math::Plain;
+use crate::model::Robot;
 
 impl Robot {
     /// Inverse dynamics: the joint torques `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` for positions `q`,
@@ -72,10 +73,7 @@ impl Robot {
         let a0 = self.root_acceleration(data);
         let joints = self.joints();
         for (i, j) in joints.iter().enumerate() {
-            let sc = match j.kind {
-                JointKind::Revolute => crate::math::sin_cos(q[i]),
-                JointKind::Prismatic => (0.0, 1.0),
-            };
+            let sc = crate::kinematics::joint_sin_cos::<Plain>(j.kind, q[i]);
             let x = j.fast.local_frame(j.kind, q[i], sc);
             let (mut vi, mut ai) = match j.parent {
                 Some(p) => (data.v[p].in_child(&x), data.a[p].in_child(&x)),

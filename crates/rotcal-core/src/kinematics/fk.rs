@@ -42,6 +42,17 @@ impl KinematicsData {
     }
 }
 
+/// `(sin q, cos q)` of a revolute joint; `(0, 1)` (unused) for a prismatic one. A function, not
+/// a closure, where it matters: closures do not inherit a caller's target features, so a closure
+/// in the FMA code path would call the library `fma`.
+#[inline(always)]
+pub(crate) fn joint_sin_cos<A: Arith>(kind: JointKind, q: f64) -> (f64, f64) {
+    match kind {
+        JointKind::Revolute => crate::math::sin_cos_with::<A>(q),
+        JointKind::Prismatic => (0.0, 1.0),
+    }
+}
+
 /// `m · motion(q)`: applies a joint's rotation about / translation along the local z axis of
 /// the frame `m` (with `m` the joint placement, the result is the joint's pose in its parent).
 #[inline(always)]
@@ -50,11 +61,7 @@ pub(crate) fn joint_motion(
     kind: JointKind,
     q: f64,
 ) -> IsometryMatrix3<f64> {
-    let sc = match kind {
-        JointKind::Revolute => crate::math::sin_cos(q),
-        JointKind::Prismatic => (0.0, 1.0),
-    };
-    joint_motion_sc(m, kind, q, sc)
+    joint_motion_sc(m, kind, q, joint_sin_cos::<Plain>(kind, q))
 }
 
 /// [`joint_motion`] with `(sin q, cos q)` already computed (ignored for prismatic joints).
@@ -89,11 +96,7 @@ pub(crate) fn joint_pose(
     joint: &Joint,
     q: f64,
 ) -> IsometryMatrix3<f64> {
-    let sc = match joint.kind {
-        JointKind::Revolute => crate::math::sin_cos(q),
-        JointKind::Prismatic => (0.0, 1.0),
-    };
-    joint_pose_sc::<Plain>(parent, joint, q, sc)
+    joint_pose_sc::<Plain>(parent, joint, q, joint_sin_cos::<Plain>(joint.kind, q))
 }
 
 /// [`joint_pose`] with `(sin q, cos q)` already computed (ignored for prismatic joints).
@@ -164,10 +167,7 @@ impl Robot {
     fn fk_joints_with<A: Arith>(&self, q: &[f64], data: &mut KinematicsData) {
         for (i, j) in self.joints().iter().enumerate() {
             let parent = j.parent.map(|p| data.joints[p]);
-            let sc = match j.kind {
-                JointKind::Revolute => crate::math::sin_cos_with::<A>(q[i]),
-                JointKind::Prismatic => (0.0, 1.0),
-            };
+            let sc = joint_sin_cos::<A>(j.kind, q[i]);
             data.joints[i] = joint_pose_sc::<A>(parent.as_ref(), j, q[i], sc);
         }
     }
@@ -241,21 +241,13 @@ impl Robot {
         let Some((&root, rest)) = chain.split_first() else {
             return self.tcp_fast.fixed_pose::<A>(&self.base_m);
         };
-        // A function, not a closure: closures do not inherit the caller's target features.
-        #[inline(always)]
-        fn sin_cos<A: Arith>(joint: &Joint, q: f64) -> (f64, f64) {
-            match joint.kind {
-                JointKind::Revolute => crate::math::sin_cos_with::<A>(q),
-                JointKind::Prismatic => (0.0, 1.0),
-            }
-        }
         let mut last;
         if chain.len() <= BATCH {
             // All sines and cosines first: they are independent, so they pipeline, while the
             // pose products below form a dependent chain.
             let mut sc = [(0.0, 1.0); BATCH];
             for (slot, &i) in sc.iter_mut().zip(chain) {
-                *slot = sin_cos::<A>(&joints[i], q[i]);
+                *slot = joint_sin_cos::<A>(joints[i].kind, q[i]);
             }
             last = joint_pose_sc::<A>(None, &joints[root], q[root], sc[0]);
             visit(root, &last);
@@ -270,7 +262,7 @@ impl Robot {
                 None,
                 &joints[root],
                 q[root],
-                sin_cos::<A>(&joints[root], q[root]),
+                joint_sin_cos::<A>(joints[root].kind, q[root]),
             );
             visit(root, &last);
             for &i in rest {
@@ -278,7 +270,7 @@ impl Robot {
                     &last,
                     joints[i].kind,
                     q[i],
-                    sin_cos::<A>(&joints[i], q[i]),
+                    joint_sin_cos::<A>(joints[i].kind, q[i]),
                 );
                 visit(i, &last);
             }
