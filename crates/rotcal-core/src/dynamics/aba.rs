@@ -2,17 +2,64 @@
 //!
 //! The recursion runs in world-frame spatial coordinates (as Pinocchio's ABA does): every
 //! body's inertia is moved to the world once, after which articulated inertias and bias forces
-//! are summed into the parent without any 6 x 6 change of frame.
+//! are summed into the parent without any 6 x 6 change of frame. The quantities live in the
+//! padded lanes of [`super::packed`]; on CPUs with AVX2 and FMA (detected at run time) the
+//! whole algorithm runs in a copy compiled with fused multiply-adds.
 
 use super::friction::friction_torque;
-use super::spatial::ArticulatedInertia;
+use super::packed::{Inertia6, Lanes, Portable, Spatial, V4};
 use super::DynamicsData;
 use crate::error::{check_vector, CoreError, Result};
-use crate::model::Robot;
+use crate::kinematics::{joint_pose_sc, joint_sin_cos};
+use crate::math::{Arith, Plain};
+use crate::model::{JointKind, Robot};
 
 /// Relative size (to the data's inertia scale) below which a joint-space articulated inertia
 /// counts as zero.
 const SINGULAR_TOLERANCE: f64 = 1e-12;
+
+/// Per-joint buffers of the articulated-body algorithm, world frame.
+#[derive(Debug, Clone)]
+pub(crate) struct AbaWorkspace {
+    /// `(sin q, cos q)` (revolute joints).
+    sc: Vec<(f64, f64)>,
+    /// Motion subspace `S`.
+    s: Vec<Spatial>,
+    /// Spatial velocity.
+    v: Vec<Spatial>,
+    /// Velocity-product acceleration `v × S q̇`.
+    c: Vec<Spatial>,
+    /// Spatial acceleration.
+    a: Vec<Spatial>,
+    /// Articulated inertia.
+    ia: Vec<Inertia6>,
+    /// Articulated bias force.
+    pa: Vec<Spatial>,
+    /// `U = IA S`, summed up from the body and the children before the joint is reached.
+    u: Vec<Spatial>,
+    /// `U / D` with `D = Sᵀ IA S`.
+    w: Vec<Spatial>,
+    /// `(τ − Sᵀ pA − cᵀ U) / D`: the joint acceleration is `k − wᵀ a_parent`.
+    k: Vec<f64>,
+}
+
+impl AbaWorkspace {
+    /// Buffers for `n` joints.
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            sc: vec![(0.0, 1.0); n],
+            s: vec![Spatial::ZERO; n],
+            v: vec![Spatial::ZERO; n],
+            c: vec![Spatial::ZERO; n],
+            a: vec![Spatial::ZERO; n],
+            ia: vec![Inertia6::default(); n],
+            pa: vec![Spatial::ZERO; n],
+            u: vec![Spatial::ZERO; n],
+            w: vec![Spatial::ZERO; n],
+            k: vec![0.0; n],
+        }
+    }
+}
 
 impl Robot {
     /// Forward dynamics by the articulated-body algorithm: the joint accelerations under
@@ -20,6 +67,9 @@ impl Robot {
     /// Agrees with [`Robot::forward_dynamics`] to rounding; fails with
     /// [`CoreError::InvalidModel`] when a joint moves no mass or inertia about its axis.
     /// Does not allocate.
+    ///
+    /// On CPUs with AVX2 and FMA it rounds once per multiply-add, so the last bits can differ
+    /// from other CPUs.
     pub fn aba<'d>(
         &self,
         q: &[f64],
@@ -31,68 +81,282 @@ impl Robot {
         check_vector("joint velocity", v, self.dof())?;
         check_vector("joint torque", tau, self.dof())?;
         self.check_dynamics_data(data)?;
-        let joints = self.joints();
+        #[cfg(target_arch = "x86_64")]
+        if crate::math::has_fma() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            unsafe { self.aba_fma(q, v, tau, data)? };
+            return Ok(&data.qdd);
+        }
+        self.aba_with::<Plain, Portable>(q, v, tau, data)?;
+        Ok(&data.qdd)
+    }
 
-        // Pass 1, root to leaves: world poses, motion subspaces, velocities,
-        // velocity-product accelerations, inertias and bias forces.
-        for (i, (&qi, &vi_rate)) in q.iter().zip(v).enumerate().take(joints.len()) {
-            let (pose, s, parent_v) = self.world_joint(i, qi, data);
-            let sv = s.scaled(vi_rate);
-            let vi = parent_v + sv;
-            let body = data.bodies[i].in_parent(&pose);
+    /// [`Robot::aba`] compiled with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn aba_fma(&self, q: &[f64], v: &[f64], tau: &[f64], data: &mut DynamicsData) -> Result<()> {
+        self.aba_with::<crate::math::Fused, super::packed::Avx2>(q, v, tau, data)
+    }
+
+    /// The three passes of [`Robot::aba`]; inputs already checked.
+    #[inline(always)]
+    fn aba_with<A: Arith, L: Lanes>(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        data: &mut DynamicsData,
+    ) -> Result<()> {
+        let joints = self.joints();
+        let n = joints.len();
+        let (q, v, tau) = (&q[..n], &v[..n], &tau[..n]);
+
+        // Pass 1, root to leaves, split into loops whose iterations are short or independent,
+        // so that the CPU overlaps joints instead of waiting on one long chain per joint.
+        let ws = &mut data.aba;
+        for ((sc, j), &qi) in ws.sc.iter_mut().zip(joints).zip(q) {
+            *sc = joint_sin_cos::<A>(j.kind, qi);
+        }
+        // World poses and motion subspaces (a dependent chain, short per joint).
+        for (i, j) in joints.iter().enumerate() {
+            let parent_pose = j.parent.map(|p| &data.world[p]);
+            let pose = joint_pose_sc::<A>(parent_pose, j, q[i], ws.sc[i]);
+            let r = pose.rotation.matrix();
+            let z = V4::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]);
+            ws.s[i] = match j.kind {
+                JointKind::Revolute => Spatial {
+                    lin: V4::from_vector(&pose.translation.vector).cross::<L>(z),
+                    ang: z,
+                },
+                JointKind::Prismatic => Spatial {
+                    lin: z,
+                    ang: V4::ZERO,
+                },
+            };
             data.world[i] = pose;
-            data.s[i] = s;
-            data.v[i] = vi;
-            data.c[i] = vi.cross(&sv);
-            data.ia[i] = ArticulatedInertia::from_rigid(&body);
-            data.pa[i] = vi.cross_force(&body.apply(&vi));
+        }
+        // Body inertias in the world (independent per joint).
+        for ((ia, body), pose) in ws.ia.iter_mut().zip(&data.bodies).zip(&data.world) {
+            *ia = Inertia6::rigid_in_parent::<L>(body, pose);
+        }
+        // Velocities, velocity-product accelerations and bias forces.
+        for (i, j) in joints.iter().enumerate() {
+            let parent_v = match j.parent {
+                Some(p) => ws.v[p],
+                None => Spatial::ZERO,
+            };
+            let sv = ws.s[i].scale::<L>(v[i]);
+            let vi = parent_v.add::<L>(sv);
+            ws.v[i] = vi;
+            ws.c[i] = vi.cross_motion::<L>(sv);
+            ws.pa[i] = vi.cross_force::<L>(ws.ia[i].apply::<L>(&vi));
+            ws.u[i] = ws.ia[i].apply::<L>(&ws.s[i]);
         }
         if let Some((tip, w)) = self.tip_wrench_world(data) {
-            data.pa[tip] = data.pa[tip] - w;
+            let pa = &mut data.aba.pa[tip];
+            *pa = pa.sub::<L>(Spatial {
+                lin: V4::from_vector(&w.lin),
+                ang: V4::from_vector(&w.ang),
+            });
         }
 
-        // Pass 2, leaves to root: articulated inertias and bias forces.
+        // Pass 2, leaves to root: articulated inertias and bias forces. A joint's `U = IA S`
+        // is summed into its parent's as each child is reduced (`IA'_c S_p` is computed from
+        // the child's unreduced inertia), so the next joint's pivot `D` waits on one division
+        // instead of on a whole 6 x 6 product.
         let limit = SINGULAR_TOLERANCE * data.inertia_scale;
+        let ws = &mut data.aba;
+        let one = L::splat(1.0);
         for (i, j) in joints.iter().enumerate().rev() {
-            let s = data.s[i];
-            let u = data.ia[i].apply(&s);
-            let d = s.dot(&u);
-            if d.is_nan() || d <= limit {
-                return Err(CoreError::InvalidModel(format!(
-                    "joint '{}' moves no mass or inertia about its axis (articulated inertia \
-                     {d:.3e}); its acceleration is undefined",
-                    j.name
-                )));
+            let (s, u) = (ws.s[i], ws.u[i]);
+            let d = s.dot_splat::<L>(u);
+            if d.0[0].is_nan() || d.0[0] <= limit {
+                return Err(singular_joint(&j.name, d.0[0]));
             }
+            let d_inv = L::div(one, d);
+            let w = u.scale_lanes::<L>(d_inv);
             let mut t = tau[i];
             if data.friction {
                 t -= friction_torque(j, v[i]);
             }
-            let uu = t - s.dot(&data.pa[i]);
-            let d_inv = 1.0 / d;
-            data.u[i] = u;
-            data.d_inv[i] = d_inv;
-            data.uu[i] = uu;
+            let uu = t - s.dot::<L>(ws.pa[i]);
+            ws.w[i] = w;
+            ws.k[i] = (uu - ws.c[i].dot::<L>(u)) * d_inv.0[0];
             if let Some(p) = j.parent {
-                let ia = data.ia[i].minus_outer(&u, d_inv);
-                let pa = data.pa[i] + ia.apply(&data.c[i]) + u.scaled(uu * d_inv);
-                data.ia[p] += ia;
-                data.pa[p] += pa;
+                let sp = ws.s[p];
+                // IA'_i S_p = IA_i S_p − w (U · S_p).
+                let ia_sp = ws.ia[i].apply::<L>(&sp);
+                ws.u[p] = ws.u[p].add::<L>(w.nmadd_lanes::<L>(u.dot_splat::<L>(sp), ia_sp));
+                let ia = ws.ia[i].minus_outer::<L>(&u, &w);
+                let pa = u.madd::<L>(uu * d_inv.0[0], ws.pa[i].add::<L>(ia.apply::<L>(&ws.c[i])));
+                ws.ia[p].add_assign::<L>(&ia);
+                ws.pa[p] = ws.pa[p].add::<L>(pa);
             }
         }
 
-        // Pass 3, root to leaves: accelerations.
-        let a0 = self.root_acceleration_world(data);
+        // Pass 3, root to leaves: accelerations, q̈ = k − wᵀ a_parent.
+        let g = data.gravity;
+        let a0 = Spatial {
+            lin: V4::new(-g.x, -g.y, -g.z),
+            ang: V4::ZERO,
+        };
         for (i, j) in joints.iter().enumerate() {
             let parent = match j.parent {
-                Some(p) => data.a[p],
+                Some(p) => ws.a[p],
                 None => a0,
             };
-            let ai = parent + data.c[i];
-            let qdd = (data.uu[i] - ai.dot(&data.u[i])) * data.d_inv[i];
-            data.qdd[i] = qdd;
-            data.a[i] = ai + data.s[i].scaled(qdd);
+            let qdd = L::sub(L::splat(ws.k[i]), parent.dot_splat::<L>(ws.w[i]));
+            data.qdd[i] = qdd.0[0];
+            ws.a[i] = ws.s[i].madd_lanes::<L>(qdd, parent.add::<L>(ws.c[i]));
         }
-        Ok(&data.qdd)
+        Ok(())
+    }
+}
+
+/// The error for a joint whose articulated inertia about its axis is `d` (zero or NaN).
+#[cold]
+fn singular_joint(name: &str, d: f64) -> CoreError {
+    CoreError::InvalidModel(format!(
+        "joint '{name}' moves no mass or inertia about its axis (articulated inertia {d:.3e}); \
+         its acceleration is undefined"
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Inertia, JointLimits};
+    use crate::model::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
+    use nalgebra::{Isometry3, Vector3, Vector6};
+
+    /// A small tree: two revolute joints, then a revolute and a prismatic branch off the same
+    /// link (so pass 2 sums two children into one parent), with offset, tilted axes.
+    fn branched() -> Robot {
+        let mut b = ModelBuilder::new("branched");
+        for (k, name) in ["base", "l1", "l2", "l3a", "l3b"].iter().enumerate() {
+            let mut link = LinkSpec::new(*name);
+            let m = 1.0 + k as f64;
+            link.inertia = Some(
+                Inertia::from_components(
+                    m,
+                    Vector3::new(0.05 * m, -0.02, 0.1),
+                    [0.02 + 0.005 * m, 0.03, 0.025, 0.002, -0.001, 0.0015],
+                )
+                .unwrap(),
+            );
+            b.link(link);
+        }
+        let limits = JointLimits {
+            lower: -3.0,
+            upper: 3.0,
+            velocity: 2.0,
+            effort: 100.0,
+        };
+        let joints = [
+            (
+                "j1",
+                JointSpecKind::Revolute,
+                "base",
+                "l1",
+                [0.0, 0.0, 0.2],
+                [0.0, 0.0, 1.0],
+            ),
+            (
+                "j2",
+                JointSpecKind::Revolute,
+                "l1",
+                "l2",
+                [0.1, 0.0, 0.3],
+                [0.0, 1.0, 0.2],
+            ),
+            (
+                "j3a",
+                JointSpecKind::Revolute,
+                "l2",
+                "l3a",
+                [0.3, 0.1, 0.0],
+                [1.0, 0.0, 0.3],
+            ),
+            (
+                "j3b",
+                JointSpecKind::Prismatic,
+                "l2",
+                "l3b",
+                [0.0, -0.2, 0.1],
+                [0.2, 0.1, 1.0],
+            ),
+        ];
+        for (name, kind, parent, child, xyz, axis) in joints {
+            b.joint(JointSpec {
+                name: name.into(),
+                kind,
+                parent: parent.into(),
+                child: child.into(),
+                origin: Isometry3::translation(xyz[0], xyz[1], xyz[2]),
+                axis: Vector3::from(axis),
+                limits,
+                damping: 0.3,
+                friction: 0.2,
+            });
+        }
+        b.tip("l3a");
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn both_lane_paths_agree_with_cholesky_forward_dynamics_on_a_tree() {
+        let robot = branched();
+        let mut data = robot.dynamics_data();
+        data.set_payload(Some(
+            Inertia::from_components(
+                0.7,
+                Vector3::new(0.0, 0.01, 0.04),
+                [0.002, 0.003, 0.004, 0.0, 0.0, 0.0001],
+            )
+            .unwrap(),
+        ))
+        .unwrap();
+        data.set_friction(true);
+        data.set_tcp_wrench(Some(Vector6::new(2.0, -1.0, 3.0, 0.2, -0.1, 0.3)))
+            .unwrap();
+        data.set_gravity(Vector3::new(0.3, -0.5, -9.7)).unwrap();
+        let states = [
+            (
+                [0.3, -0.7, 1.1, 0.05],
+                [0.5, -1.2, 0.8, -0.3],
+                [4.0, -2.0, 1.0, 3.0],
+            ),
+            (
+                [-1.9, 2.2, -0.4, -0.1],
+                [-2.0, 0.1, 1.5, 0.6],
+                [-6.0, 5.0, -0.5, -8.0],
+            ),
+        ];
+        for (q, v, tau) in states {
+            let expected = robot
+                .forward_dynamics(&q, &v, &tau, &mut data)
+                .unwrap()
+                .to_vec();
+            let mut paths = vec![("portable", {
+                robot
+                    .aba_with::<Plain, Portable>(&q, &v, &tau, &mut data)
+                    .unwrap();
+                data.qdd.clone()
+            })];
+            #[cfg(target_arch = "x86_64")]
+            if crate::math::has_fma() {
+                // SAFETY: checked just above.
+                unsafe { robot.aba_fma(&q, &v, &tau, &mut data).unwrap() };
+                paths.push(("avx2", data.qdd.clone()));
+            }
+            for (path, got) in paths {
+                for (g, e) in got.iter().zip(&expected) {
+                    assert!(
+                        (g - e).abs() <= 1e-11 * e.abs().max(1.0),
+                        "{path}: {g} vs {e}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -26,6 +26,7 @@ mod coriolis;
 mod crba;
 mod forward;
 mod friction;
+mod packed;
 mod rnea;
 pub(crate) mod spatial;
 
@@ -33,7 +34,8 @@ use nalgebra::{DMatrix, IsometryMatrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::{CoreError, Result};
 use crate::model::{Inertia, JointKind, Robot};
-use spatial::{ArticulatedInertia, Force, Motion, RigidInertia};
+use aba::AbaWorkspace;
+use spatial::{Force, Motion, RigidInertia};
 
 /// Standard gravity in the world frame, m/s².
 pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -84,15 +86,8 @@ pub struct DynamicsData {
     f: Vec<Force>,
     /// Composite rigid inertias (CRBA).
     composite: Vec<RigidInertia>,
-    /// ABA buffers.
-    ia: Vec<ArticulatedInertia>,
-    pa: Vec<Force>,
-    u: Vec<Force>,
-    d_inv: Vec<f64>,
-    uu: Vec<f64>,
-    c: Vec<Motion>,
-    /// World-frame motion subspaces (ABA).
-    s: Vec<Motion>,
+    /// Articulated-body algorithm buffers.
+    aba: AbaWorkspace,
     /// Coriolis (and ABA) buffers, world frame: joint pose, motion subspace, its time derivative,
     /// inertia and the `B(I, v)` matrix, summed over subtrees in the backward pass.
     world: Vec<IsometryMatrix3<f64>>,
@@ -138,13 +133,7 @@ impl DynamicsData {
             a: vec![Motion::zero(); n],
             f: vec![Force::zero(); n],
             composite: vec![RigidInertia::zero(); n],
-            ia: vec![ArticulatedInertia::from_rigid(&RigidInertia::zero()); n],
-            pa: vec![Force::zero(); n],
-            u: vec![Force::zero(); n],
-            d_inv: vec![0.0; n],
-            uu: vec![0.0; n],
-            c: vec![Motion::zero(); n],
-            s: vec![Motion::zero(); n],
+            aba: AbaWorkspace::new(n),
             world: vec![IsometryMatrix3::identity(); n],
             world_s: vec![Vector6::zeros(); n],
             world_ds: vec![Vector6::zeros(); n],
@@ -292,15 +281,6 @@ impl Robot {
     pub(crate) fn root_acceleration(&self, data: &DynamicsData) -> Motion {
         Motion {
             lin: -(self.base_m.rotation.inverse() * data.gravity),
-            ang: Vector3::zeros(),
-        }
-    }
-
-    /// Gravity as the world-frame spatial acceleration of a fixed base (`a₀ = -g`).
-    #[inline(always)]
-    pub(crate) fn root_acceleration_world(&self, data: &DynamicsData) -> Motion {
-        Motion {
-            lin: -data.gravity,
             ang: Vector3::zeros(),
         }
     }

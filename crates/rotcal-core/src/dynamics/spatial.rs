@@ -189,12 +189,6 @@ impl Motion {
         }
     }
 
-    /// Power pairing `self · f`.
-    #[inline(always)]
-    pub fn dot(&self, f: &Force) -> f64 {
-        self.lin.dot(&f.lin) + self.ang.dot(&f.ang)
-    }
-
     /// A motion given in the parent frame of `x` expressed in its child frame.
     #[inline(always)]
     pub fn in_child(&self, x: &impl FrameChange) -> Motion {
@@ -273,15 +267,6 @@ impl Force {
         Force {
             lin,
             ang: x.rotate(&self.ang) + x.origin().cross(&lin),
-        }
-    }
-
-    /// `self · s`.
-    #[inline(always)]
-    pub fn scaled(&self, s: f64) -> Force {
-        Force {
-            lin: self.lin * s,
-            ang: self.ang * s,
         }
     }
 
@@ -421,131 +406,6 @@ impl AddAssign for RigidInertia {
     }
 }
 
-/// A symmetric 3 x 3 matrix by its six distinct entries.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Sym3 {
-    xx: f64,
-    yy: f64,
-    zz: f64,
-    xy: f64,
-    xz: f64,
-    yz: f64,
-}
-
-impl Sym3 {
-    /// `s · 1`.
-    #[inline(always)]
-    fn scalar(s: f64) -> Self {
-        Self {
-            xx: s,
-            yy: s,
-            zz: s,
-            xy: 0.0,
-            xz: 0.0,
-            yz: 0.0,
-        }
-    }
-
-    /// The lower triangle of `m` (symmetric by assumption).
-    #[inline(always)]
-    fn from_lower(m: &Matrix3<f64>) -> Self {
-        Self {
-            xx: m[(0, 0)],
-            yy: m[(1, 1)],
-            zz: m[(2, 2)],
-            xy: m[(1, 0)],
-            xz: m[(2, 0)],
-            yz: m[(2, 1)],
-        }
-    }
-
-    /// `self · v`.
-    #[inline(always)]
-    fn mul(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(
-            self.xx * v.x + self.xy * v.y + self.xz * v.z,
-            self.xy * v.x + self.yy * v.y + self.yz * v.z,
-            self.xz * v.x + self.yz * v.y + self.zz * v.z,
-        )
-    }
-
-    /// `self − a bᵀ` for `a bᵀ` symmetric (`a` parallel to `b`).
-    #[inline(always)]
-    fn minus_outer(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> Self {
-        Self {
-            xx: self.xx - a.x * b.x,
-            yy: self.yy - a.y * b.y,
-            zz: self.zz - a.z * b.z,
-            xy: self.xy - a.y * b.x,
-            xz: self.xz - a.z * b.x,
-            yz: self.yz - a.z * b.y,
-        }
-    }
-}
-
-impl AddAssign for Sym3 {
-    #[inline(always)]
-    fn add_assign(&mut self, o: Sym3) {
-        self.xx += o.xx;
-        self.yy += o.yy;
-        self.zz += o.zz;
-        self.xy += o.xy;
-        self.xz += o.xz;
-        self.yz += o.yz;
-    }
-}
-
-/// An articulated-body inertia `[[a, b], [bᵀ, c]]` (linear-linear, linear-angular,
-/// angular-angular 3 x 3 blocks; `a` and `c` symmetric, stored by their distinct entries).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ArticulatedInertia {
-    a: Sym3,
-    b: Matrix3<f64>,
-    c: Sym3,
-}
-
-impl ArticulatedInertia {
-    /// The articulated inertia of a single rigid body.
-    #[inline(always)]
-    pub fn from_rigid(i: &RigidInertia) -> Self {
-        Self {
-            a: Sym3::scalar(i.mass),
-            b: -skew(&i.h),
-            c: Sym3::from_lower(&i.rot),
-        }
-    }
-
-    /// `IA · m`.
-    #[inline(always)]
-    pub fn apply(&self, m: &Motion) -> Force {
-        Force {
-            lin: self.a.mul(&m.lin) + mul(&self.b, &m.ang),
-            ang: tr_mul(&self.b, &m.lin) + self.c.mul(&m.ang),
-        }
-    }
-
-    /// `self - u uᵀ / d` for a force-like column `u` (`inv_d` = 1 / d).
-    #[inline(always)]
-    pub fn minus_outer(&self, u: &Force, inv_d: f64) -> Self {
-        let ul = u.lin * inv_d;
-        let ua = u.ang * inv_d;
-        Self {
-            a: self.a.minus_outer(&ul, &u.lin),
-            b: self.b - outer(&ul, &u.ang),
-            c: self.c.minus_outer(&ua, &u.ang),
-        }
-    }
-}
-
-impl AddAssign for ArticulatedInertia {
-    #[inline(always)]
-    fn add_assign(&mut self, o: ArticulatedInertia) {
-        self.a += o.a;
-        self.b += o.b;
-        self.c += o.c;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -631,12 +491,6 @@ mod tests {
                 (force_vector(&i.apply_joint(kind)) - force_vector(&i.apply(&unit))).norm() < 1e-15
             );
         }
-        let ia = ArticulatedInertia::from_rigid(&i);
-        assert!((force_vector(&ia.apply(&v)) - fv).norm() < 1e-14);
-        let u = ia.apply(&w);
-        let reduced = ia.minus_outer(&u, 0.5);
-        let m6 = i.matrix() - force_vector(&u) * force_vector(&u).transpose() * 0.5;
-        assert!((force_vector(&reduced.apply(&v)) - m6 * v.to_vector()).norm() < 1e-13);
         let vf = v.cross_force(&f);
         let vfv = force_vector(&vf);
         assert!((vfv - v.cross_force_matrix() * fv).norm() < 1e-14);

@@ -101,7 +101,7 @@ pub(crate) fn joint_pose(
 
 /// [`joint_pose`] with `(sin q, cos q)` already computed (ignored for prismatic joints).
 #[inline(always)]
-fn joint_pose_sc<A: Arith>(
+pub(crate) fn joint_pose_sc<A: Arith>(
     parent: Option<&IsometryMatrix3<f64>>,
     joint: &Joint,
     q: f64,
