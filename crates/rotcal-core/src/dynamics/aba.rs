@@ -3,63 +3,20 @@
 //! The recursion runs in world-frame spatial coordinates (as Pinocchio's ABA does): every
 //! body's inertia is moved to the world once, after which articulated inertias and bias forces
 //! are summed into the parent without any 6 x 6 change of frame. The quantities live in the
-//! padded lanes of [`super::packed`]; on CPUs with AVX2 and FMA (detected at run time) the
+//! padded lanes of [`super::packed`] and the first pass is shared with the RNEA
+//! ([`super::world`]); on CPUs with AVX2 and FMA (detected at run time) the
 //! whole algorithm runs in a copy compiled with fused multiply-adds.
 
 use super::friction::friction_torque;
-use super::packed::{Inertia6, Lanes, Portable, Spatial, V4};
+use super::packed::{Lanes, Portable};
 use super::DynamicsData;
 use crate::error::{check_vector, CoreError, Result};
-use crate::kinematics::{joint_pose_sc, joint_sin_cos};
 use crate::math::{Arith, Plain};
-use crate::model::{JointKind, Robot};
+use crate::model::Robot;
 
 /// Relative size (to the data's inertia scale) below which a joint-space articulated inertia
 /// counts as zero.
 const SINGULAR_TOLERANCE: f64 = 1e-12;
-
-/// Per-joint buffers of the articulated-body algorithm, world frame.
-#[derive(Debug, Clone)]
-pub(crate) struct AbaWorkspace {
-    /// `(sin q, cos q)` (revolute joints).
-    sc: Vec<(f64, f64)>,
-    /// Motion subspace `S`.
-    s: Vec<Spatial>,
-    /// Spatial velocity.
-    v: Vec<Spatial>,
-    /// Velocity-product acceleration `v × S q̇`.
-    c: Vec<Spatial>,
-    /// Spatial acceleration.
-    a: Vec<Spatial>,
-    /// Articulated inertia.
-    ia: Vec<Inertia6>,
-    /// Articulated bias force.
-    pa: Vec<Spatial>,
-    /// `U = IA S`, summed up from the body and the children before the joint is reached.
-    u: Vec<Spatial>,
-    /// `U / D` with `D = Sᵀ IA S`.
-    w: Vec<Spatial>,
-    /// `(τ − Sᵀ pA − cᵀ U) / D`: the joint acceleration is `k − wᵀ a_parent`.
-    k: Vec<f64>,
-}
-
-impl AbaWorkspace {
-    /// Buffers for `n` joints.
-    pub(crate) fn new(n: usize) -> Self {
-        Self {
-            sc: vec![(0.0, 1.0); n],
-            s: vec![Spatial::ZERO; n],
-            v: vec![Spatial::ZERO; n],
-            c: vec![Spatial::ZERO; n],
-            a: vec![Spatial::ZERO; n],
-            ia: vec![Inertia6::default(); n],
-            pa: vec![Spatial::ZERO; n],
-            u: vec![Spatial::ZERO; n],
-            w: vec![Spatial::ZERO; n],
-            k: vec![0.0; n],
-        }
-    }
-}
 
 impl Robot {
     /// Forward dynamics by the articulated-body algorithm: the joint accelerations under
@@ -109,63 +66,26 @@ impl Robot {
     ) -> Result<()> {
         let joints = self.joints();
         let n = joints.len();
-        let (q, v, tau) = (&q[..n], &v[..n], &tau[..n]);
+        let (v, tau) = (&v[..n], &tau[..n]);
 
-        // Pass 1, root to leaves, split into loops whose iterations are short or independent,
-        // so that the CPU overlaps joints instead of waiting on one long chain per joint.
-        let ws = &mut data.aba;
-        for ((sc, j), &qi) in ws.sc.iter_mut().zip(joints).zip(q) {
-            *sc = joint_sin_cos::<A>(j.kind, qi);
-        }
-        // World poses and motion subspaces (a dependent chain, short per joint).
-        for (i, j) in joints.iter().enumerate() {
-            let parent_pose = j.parent.map(|p| &data.world[p]);
-            let pose = joint_pose_sc::<A>(parent_pose, j, q[i], ws.sc[i]);
-            let r = pose.rotation.matrix();
-            let z = V4::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]);
-            ws.s[i] = match j.kind {
-                JointKind::Revolute => Spatial {
-                    lin: V4::from_vector(&pose.translation.vector).cross::<L>(z),
-                    ang: z,
-                },
-                JointKind::Prismatic => Spatial {
-                    lin: z,
-                    ang: V4::ZERO,
-                },
-            };
-            data.world[i] = pose;
-        }
-        // Body inertias in the world (independent per joint).
-        for ((ia, body), pose) in ws.ia.iter_mut().zip(&data.bodies).zip(&data.world) {
-            *ia = Inertia6::rigid_in_parent::<L>(body, pose);
-        }
-        // Velocities, velocity-product accelerations and bias forces.
-        for (i, j) in joints.iter().enumerate() {
-            let parent_v = match j.parent {
-                Some(p) => ws.v[p],
-                None => Spatial::ZERO,
-            };
-            let sv = ws.s[i].scale::<L>(v[i]);
-            let vi = parent_v.add::<L>(sv);
-            ws.v[i] = vi;
-            ws.c[i] = vi.cross_motion::<L>(sv);
-            ws.pa[i] = vi.cross_force::<L>(ws.ia[i].apply::<L>(&vi));
+        // Pass 1, root to leaves: world kinematics and body inertias, then bias forces and
+        // each body's own `I S`.
+        self.world_first_pass::<A, L>(q, Some(v), data);
+        let ws = &mut data.world_ws;
+        for i in 0..n {
+            let vi = ws.v[i];
+            ws.f[i] = vi.cross_force::<L>(ws.ia[i].apply::<L>(&vi));
             ws.u[i] = ws.ia[i].apply::<L>(&ws.s[i]);
         }
-        if let Some((tip, w)) = self.tip_wrench_world(data) {
-            let pa = &mut data.aba.pa[tip];
-            *pa = pa.sub::<L>(Spatial {
-                lin: V4::from_vector(&w.lin),
-                ang: V4::from_vector(&w.ang),
-            });
-        }
+        self.subtract_tip_wrench::<L>(data);
 
         // Pass 2, leaves to root: articulated inertias and bias forces. A joint's `U = IA S`
         // is summed into its parent's as each child is reduced (`IA'_c S_p` is computed from
         // the child's unreduced inertia), so the next joint's pivot `D` waits on one division
         // instead of on a whole 6 x 6 product.
         let limit = SINGULAR_TOLERANCE * data.inertia_scale;
-        let ws = &mut data.aba;
+        let a0 = self.root_acceleration_world(data);
+        let ws = &mut data.world_ws;
         let one = L::splat(1.0);
         for (i, j) in joints.iter().enumerate().rev() {
             let (s, u) = (ws.s[i], ws.u[i]);
@@ -179,7 +99,7 @@ impl Robot {
             if data.friction {
                 t -= friction_torque(j, v[i]);
             }
-            let uu = t - s.dot::<L>(ws.pa[i]);
+            let uu = t - s.dot::<L>(ws.f[i]);
             ws.w[i] = w;
             ws.k[i] = (uu - ws.c[i].dot::<L>(u)) * d_inv.0[0];
             if let Some(p) = j.parent {
@@ -188,18 +108,13 @@ impl Robot {
                 let ia_sp = ws.ia[i].apply::<L>(&sp);
                 ws.u[p] = ws.u[p].add::<L>(w.nmadd_lanes::<L>(u.dot_splat::<L>(sp), ia_sp));
                 let ia = ws.ia[i].minus_outer::<L>(&u, &w);
-                let pa = u.madd::<L>(uu * d_inv.0[0], ws.pa[i].add::<L>(ia.apply::<L>(&ws.c[i])));
+                let pa = u.madd::<L>(uu * d_inv.0[0], ws.f[i].add::<L>(ia.apply::<L>(&ws.c[i])));
                 ws.ia[p].add_assign::<L>(&ia);
-                ws.pa[p] = ws.pa[p].add::<L>(pa);
+                ws.f[p] = ws.f[p].add::<L>(pa);
             }
         }
 
         // Pass 3, root to leaves: accelerations, q̈ = k − wᵀ a_parent.
-        let g = data.gravity;
-        let a0 = Spatial {
-            lin: V4::new(-g.x, -g.y, -g.z),
-            ang: V4::ZERO,
-        };
         for (i, j) in joints.iter().enumerate() {
             let parent = match j.parent {
                 Some(p) => ws.a[p],

@@ -29,13 +29,14 @@ mod friction;
 mod packed;
 mod rnea;
 pub(crate) mod spatial;
+mod world;
 
 use nalgebra::{DMatrix, IsometryMatrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::{CoreError, Result};
 use crate::model::{Inertia, JointKind, Robot};
-use aba::AbaWorkspace;
 use spatial::{Force, Motion, RigidInertia};
+use world::WorldWorkspace;
 
 /// Standard gravity in the world frame, m/s².
 pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -79,16 +80,13 @@ pub struct DynamicsData {
     bodies: Vec<RigidInertia>,
     /// Per joint: pose in the parent joint frame at the current q.
     x: Vec<IsometryMatrix3<f64>>,
-    /// Per joint: `(sin q, cos q)` of the last RNEA (revolute joints).
-    sc: Vec<(f64, f64)>,
+    /// Per joint: world-frame spatial velocity (Coriolis matrix).
     v: Vec<Motion>,
-    a: Vec<Motion>,
-    f: Vec<Force>,
     /// Composite rigid inertias (CRBA).
     composite: Vec<RigidInertia>,
-    /// Articulated-body algorithm buffers.
-    aba: AbaWorkspace,
-    /// Coriolis (and ABA) buffers, world frame: joint pose, motion subspace, its time derivative,
+    /// Buffers of the world-frame packed algorithms (RNEA, ABA).
+    world_ws: WorldWorkspace,
+    /// Coriolis buffers (`world` also for RNEA and ABA), world frame: joint pose, motion subspace, its time derivative,
     /// inertia and the `B(I, v)` matrix, summed over subtrees in the backward pass.
     world: Vec<IsometryMatrix3<f64>>,
     world_s: Vec<Vector6<f64>>,
@@ -128,12 +126,9 @@ impl DynamicsData {
             inertia_scale,
             bodies,
             x: vec![IsometryMatrix3::identity(); n],
-            sc: vec![(0.0, 1.0); n],
             v: vec![Motion::zero(); n],
-            a: vec![Motion::zero(); n],
-            f: vec![Force::zero(); n],
             composite: vec![RigidInertia::zero(); n],
-            aba: AbaWorkspace::new(n),
+            world_ws: WorldWorkspace::new(n),
             world: vec![IsometryMatrix3::identity(); n],
             world_s: vec![Vector6::zeros(); n],
             world_ds: vec![Vector6::zeros(); n],
@@ -275,16 +270,6 @@ impl Robot {
         (pose, s, parent_v)
     }
 
-    /// Gravity in the root link frame, as the spatial acceleration of the root that replaces
-    /// gravity (`a₀ = -g`).
-    #[inline(always)]
-    pub(crate) fn root_acceleration(&self, data: &DynamicsData) -> Motion {
-        Motion {
-            lin: -(self.base_m.rotation.inverse() * data.gravity),
-            ang: Vector3::zeros(),
-        }
-    }
-
     /// The external TCP wrench as a force on the tip joint's body, in world axes about the
     /// world origin. Needs `data.world` to be current.
     pub(crate) fn tip_wrench_world(&self, data: &DynamicsData) -> Option<(usize, Force)> {
@@ -292,20 +277,6 @@ impl Robot {
         let tcp = data.world[tip] * nalgebra::Point3::from(data.tcp_placement.translation.vector);
         let lin = w.fixed_rows::<3>(0).into_owned();
         let ang = w.fixed_rows::<3>(3).into_owned() + tcp.coords.cross(&lin);
-        Some((tip, Force { lin, ang }))
-    }
-
-    /// The external TCP wrench as a force on the tip joint's body, in the tip joint frame
-    /// about its origin. Needs `data.x` to be current.
-    pub(crate) fn tip_wrench(&self, data: &DynamicsData) -> Option<(usize, Force)> {
-        let (tip, w) = (data.tip?, data.tcp_wrench?);
-        let mut r = *self.base_m.rotation.matrix();
-        for &i in self.chain() {
-            r *= data.x[i].rotation.matrix();
-        }
-        let lin = r.tr_mul(&w.fixed_rows::<3>(0).into_owned());
-        let ang = r.tr_mul(&w.fixed_rows::<3>(3).into_owned())
-            + data.tcp_placement.translation.vector.cross(&lin);
         Some((tip, Force { lin, ang }))
     }
 }

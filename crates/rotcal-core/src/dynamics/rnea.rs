@@ -2,10 +2,10 @@
 //! Featherstone's spatial form), and the gravity and nonlinear-effect torques it yields.
 
 use super::friction::add_friction;
-use super::spatial::Motion;
+use super::packed::{Lanes, Portable};
 use super::DynamicsData;
 use crate::error::{check_vector, Result};
-use crate::math::Plain;
+use crate::math::{Arith, Plain};
 use crate::model::Robot;
 
 impl Robot {
@@ -62,6 +62,10 @@ impl Robot {
 
     /// RNEA into `data.tau`. `None` velocities or accelerations count as zero; `extras` adds
     /// friction and the external wrench. Inputs must have been validated.
+    ///
+    /// World-frame, in the padded lanes of [`super::packed`] with the first pass shared with
+    /// [`Robot::aba`]; on CPUs with AVX2 and FMA (detected at run time) it runs in a copy
+    /// compiled with fused multiply-adds, so the last bits can differ from other CPUs.
     pub(crate) fn rnea_unchecked(
         &self,
         q: &[f64],
@@ -70,40 +74,69 @@ impl Robot {
         extras: bool,
         data: &mut DynamicsData,
     ) {
-        let a0 = self.root_acceleration(data);
+        #[cfg(target_arch = "x86_64")]
+        if crate::math::has_fma() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { self.rnea_fma(q, v, a, extras, data) };
+        }
+        self.rnea_with::<Plain, Portable>(q, v, a, extras, data);
+    }
+
+    /// [`Robot::rnea_unchecked`] compiled with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn rnea_fma(
+        &self,
+        q: &[f64],
+        v: Option<&[f64]>,
+        a: Option<&[f64]>,
+        extras: bool,
+        data: &mut DynamicsData,
+    ) {
+        self.rnea_with::<crate::math::Fused, super::packed::Avx2>(q, v, a, extras, data);
+    }
+
+    #[inline(always)]
+    fn rnea_with<A: Arith, L: Lanes>(
+        &self,
+        q: &[f64],
+        v: Option<&[f64]>,
+        a: Option<&[f64]>,
+        extras: bool,
+        data: &mut DynamicsData,
+    ) {
+        self.world_first_pass::<A, L>(q, v, data);
         let joints = self.joints();
+        let a0 = self.root_acceleration_world(data);
+        let ws = &mut data.world_ws;
+        // Accelerations and body forces, root to leaves.
         for (i, j) in joints.iter().enumerate() {
-            let sc = crate::kinematics::joint_sin_cos::<Plain>(j.kind, q[i]);
-            let x = j.fast.local_frame(j.kind, q[i], sc);
-            let (mut vi, mut ai) = match j.parent {
-                Some(p) => (data.v[p].in_child(&x), data.a[p].in_child(&x)),
-                None => (Motion::zero(), a0.in_child(&x)),
+            let parent = match j.parent {
+                Some(p) => ws.a[p],
+                None => a0,
             };
-            if let Some(v) = v {
-                vi.add_joint(j.kind, v[i]);
-                ai += vi.cross_joint(j.kind, v[i]);
-            }
+            let mut ai = parent.add::<L>(ws.c[i]);
             if let Some(a) = a {
-                ai.add_joint(j.kind, a[i]);
+                ai = ws.s[i].madd::<L>(a[i], ai);
             }
-            let body = &data.bodies[i];
-            data.f[i] = body.apply(&ai) + vi.cross_force(&body.apply(&vi));
-            data.v[i] = vi;
-            data.a[i] = ai;
-            data.sc[i] = sc;
-        }
-        if extras && data.tcp_wrench.is_some() {
-            self.local_poses(q, data);
-            if let Some((tip, w)) = self.tip_wrench(data) {
-                data.f[tip] = data.f[tip] - w;
+            ws.a[i] = ai;
+            let inertia = &ws.ia[i];
+            let mut f = inertia.apply::<L>(&ai);
+            if v.is_some() {
+                let vi = ws.v[i];
+                f = f.add::<L>(vi.cross_force::<L>(inertia.apply::<L>(&vi)));
             }
+            ws.f[i] = f;
         }
+        if extras {
+            self.subtract_tip_wrench::<L>(data);
+        }
+        // Joint torques and subtree forces, leaves to root.
+        let ws = &mut data.world_ws;
         for (i, j) in joints.iter().enumerate().rev() {
-            data.tau[i] = data.f[i].joint_component(j.kind);
+            data.tau[i] = ws.s[i].dot::<L>(ws.f[i]);
             if let Some(p) = j.parent {
-                let x = j.fast.local_frame(j.kind, q[i], data.sc[i]);
-                let fp = data.f[i].in_parent(&x);
-                data.f[p] += fp;
+                ws.f[p] = ws.f[p].add::<L>(ws.f[i]);
             }
         }
         if extras && data.friction {

@@ -11,7 +11,7 @@ use std::ops::{Add, AddAssign, Sub};
 use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::math::skew;
-use crate::model::{Inertia, JointKind, LocalFrame};
+use crate::model::{Inertia, JointKind};
 
 /// `R · m · Rᵀ` for a symmetric `m` (only its lower triangle is read): the lower triangle of
 /// the product is computed and mirrored.
@@ -48,12 +48,6 @@ fn mul(m: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
     m.column(0) * v.x + m.column(1) * v.y + m.column(2) * v.z
 }
 
-/// `mᵀ v`, written out.
-#[inline(always)]
-fn tr_mul(m: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
-    Vector3::new(m.column(0).dot(v), m.column(1).dot(v), m.column(2).dot(v))
-}
-
 /// The outer product `a bᵀ`, written out (nalgebra's generic product is slower for 3 x 1 x 3).
 #[inline(always)]
 fn outer(a: &Vector3<f64>, b: &Vector3<f64>) -> Matrix3<f64> {
@@ -68,47 +62,6 @@ fn outer(a: &Vector3<f64>, b: &Vector3<f64>) -> Matrix3<f64> {
         a.z * b.y,
         a.z * b.z,
     )
-}
-
-/// A change of frame parent ← child for [`Motion::in_child`] and [`Force::in_parent`]: a full
-/// pose, or a joint's [`LocalFrame`] whose rotation stays factored (cheaper to apply).
-pub(crate) trait FrameChange {
-    /// A child-frame vector in parent axes.
-    fn rotate(&self, v: &Vector3<f64>) -> Vector3<f64>;
-    /// A parent-frame vector in child axes.
-    fn rotate_back(&self, v: &Vector3<f64>) -> Vector3<f64>;
-    /// The child origin in the parent frame.
-    fn origin(&self) -> Vector3<f64>;
-}
-
-impl FrameChange for IsometryMatrix3<f64> {
-    #[inline(always)]
-    fn rotate(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        mul(self.rotation.matrix(), v)
-    }
-    #[inline(always)]
-    fn rotate_back(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        tr_mul(self.rotation.matrix(), v)
-    }
-    #[inline(always)]
-    fn origin(&self) -> Vector3<f64> {
-        self.translation.vector
-    }
-}
-
-impl FrameChange for LocalFrame<'_> {
-    #[inline(always)]
-    fn rotate(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        LocalFrame::rotate(self, v)
-    }
-    #[inline(always)]
-    fn rotate_back(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        LocalFrame::rotate_back(self, v)
-    }
-    #[inline(always)]
-    fn origin(&self) -> Vector3<f64> {
-        self.origin
-    }
 }
 
 /// A spatial motion vector (twist or spatial acceleration): linear part (m/s) at the frame
@@ -136,32 +89,6 @@ impl Motion {
         }
     }
 
-    /// `self += S · rate` for a joint about / along local z (sparse).
-    #[inline(always)]
-    pub fn add_joint(&mut self, kind: JointKind, rate: f64) {
-        match kind {
-            JointKind::Revolute => self.ang.z += rate,
-            JointKind::Prismatic => self.lin.z += rate,
-        }
-    }
-
-    /// `self × (S · rate)` for a joint about / along local z (sparse).
-    #[inline(always)]
-    pub fn cross_joint(&self, kind: JointKind, rate: f64) -> Motion {
-        // u × (rate e_z) = rate (u_y, -u_x, 0)
-        let perp = |u: &Vector3<f64>| Vector3::new(rate * u.y, -rate * u.x, 0.0);
-        match kind {
-            JointKind::Revolute => Motion {
-                lin: perp(&self.lin),
-                ang: perp(&self.ang),
-            },
-            JointKind::Prismatic => Motion {
-                lin: perp(&self.ang),
-                ang: Vector3::zeros(),
-            },
-        }
-    }
-
     /// `self · s`.
     #[inline(always)]
     pub fn scaled(&self, s: f64) -> Motion {
@@ -177,24 +104,6 @@ impl Motion {
         Motion {
             lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
             ang: self.ang.cross(&m.ang),
-        }
-    }
-
-    /// Dual cross product `self ×* f`.
-    #[inline(always)]
-    pub fn cross_force(&self, f: &Force) -> Force {
-        Force {
-            lin: self.ang.cross(&f.lin),
-            ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
-        }
-    }
-
-    /// A motion given in the parent frame of `x` expressed in its child frame.
-    #[inline(always)]
-    pub fn in_child(&self, x: &impl FrameChange) -> Motion {
-        Motion {
-            lin: x.rotate_back(&(self.lin - x.origin().cross(&self.ang))),
-            ang: x.rotate_back(&self.ang),
         }
     }
 
@@ -241,15 +150,6 @@ impl AddAssign for Motion {
 }
 
 impl Force {
-    /// The zero wrench.
-    #[inline(always)]
-    pub fn zero() -> Self {
-        Self {
-            lin: Vector3::zeros(),
-            ang: Vector3::zeros(),
-        }
-    }
-
     /// The joint-space component `Sᵀ f` for a joint about / along local z.
     #[inline(always)]
     pub fn joint_component(&self, kind: JointKind) -> f64 {
@@ -262,11 +162,12 @@ impl Force {
     /// A wrench on the child frame of `x` expressed in the parent frame (moment about the
     /// parent origin).
     #[inline(always)]
-    pub fn in_parent(&self, x: &impl FrameChange) -> Force {
-        let lin = x.rotate(&self.lin);
+    pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> Force {
+        let r = x.rotation.matrix();
+        let lin = mul(r, &self.lin);
         Force {
             lin,
-            ang: x.rotate(&self.ang) + x.origin().cross(&lin),
+            ang: mul(r, &self.ang) + x.translation.vector.cross(&lin),
         }
     }
 
@@ -463,7 +364,6 @@ mod tests {
             lin: Vector3::new(0.3, -1.0, 2.0),
             ang: Vector3::new(-0.4, 0.8, 0.1),
         };
-        assert!((v.in_child(&x).to_vector() - xm_inv * v.to_vector()).norm() < 1e-14);
         let i = body();
         let expected = xm_inv.transpose() * i.matrix() * xm_inv;
         assert!((i.in_parent(&x).matrix() - expected).norm() < 1e-13);
@@ -479,21 +379,13 @@ mod tests {
         };
         assert!((v.cross(&w).to_vector() - v.cross_matrix() * w.to_vector()).norm() < 1e-14);
         for kind in [JointKind::Revolute, JointKind::Prismatic] {
-            let s = joint_motion(kind, 0.7);
-            let mut sum = v;
-            sum.add_joint(kind, 0.7);
-            assert_eq!(sum, v + s);
-            assert!(
-                (v.cross_joint(kind, 0.7).to_vector() - v.cross(&s).to_vector()).norm() < 1e-15
-            );
             let unit = joint_motion(kind, 1.0);
             assert!(
                 (force_vector(&i.apply_joint(kind)) - force_vector(&i.apply(&unit))).norm() < 1e-15
             );
         }
-        let vf = v.cross_force(&f);
-        let vfv = force_vector(&vf);
-        assert!((vfv - v.cross_force_matrix() * fv).norm() < 1e-14);
+        // m ×* f two ways: -(m ×)ᵀ f and f's ×̄* matrix applied to m.
+        let vfv = v.cross_force_matrix() * fv;
         assert!((vfv - f.cross_bar_matrix() * v.to_vector()).norm() < 1e-14);
     }
 }

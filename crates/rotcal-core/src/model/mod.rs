@@ -19,7 +19,7 @@ pub(crate) use builder::chain_to as chain_indices;
 pub use builder::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
 pub use geometry::{Geometry, LinkGeometry, Shape};
 pub use inertia::Inertia;
-pub(crate) use placement::{FastPlacement, LocalFrame};
+pub(crate) use placement::FastPlacement;
 
 use crate::error::{CoreError, Result};
 

@@ -43,26 +43,6 @@ impl XFactor {
         }
     }
 
-    /// `Rx(α) v`.
-    #[inline(always)]
-    fn rotate(self, v: [f64; 3]) -> [f64; 3] {
-        match self {
-            Self::Identity => v,
-            Self::Quarter(s) => [v[0], -s * v[2], s * v[1]],
-            Self::Turn((s, c)) => [v[0], c * v[1] - s * v[2], s * v[1] + c * v[2]],
-        }
-    }
-
-    /// `Rx(α)ᵀ v`.
-    #[inline(always)]
-    fn rotate_back(self, v: [f64; 3]) -> [f64; 3] {
-        match self {
-            Self::Identity => v,
-            Self::Quarter(s) => [v[0], s * v[2], -s * v[1]],
-            Self::Turn((s, c)) => [v[0], c * v[1] + s * v[2], c * v[2] - s * v[1]],
-        }
-    }
-
     /// Right-multiplies the column pair `(y, z)` by `Rx(α)`.
     #[inline(always)]
     fn apply<A: Arith>(self, y: [f64; 3], z: [f64; 3]) -> ([f64; 3], [f64; 3]) {
@@ -134,18 +114,6 @@ fn turn<A: Arith>(a: [f64; 3], b: [f64; 3], (s, c): SinCos) -> ([f64; 3], [f64; 
     )
 }
 
-/// `Rz(φ) v` for `sc = (sin φ, cos φ)`.
-#[inline(always)]
-fn rotate_z(v: [f64; 3], (s, c): SinCos) -> [f64; 3] {
-    [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
-}
-
-/// `Rz(φ)ᵀ v`.
-#[inline(always)]
-fn rotate_z_back(v: [f64; 3], (s, c): SinCos) -> [f64; 3] {
-    [c * v[0] + s * v[1], c * v[1] - s * v[0], v[2]]
-}
-
 /// `(s₁, c₁) ∘ (s₂, c₂)`: sine and cosine of the summed angles.
 #[inline(always)]
 fn add_angles((s1, c1): SinCos, (s2, c2): SinCos) -> SinCos {
@@ -199,43 +167,6 @@ impl FastPlacement {
         match kind {
             JointKind::Revolute => self.compose::<A>(parent, Some(sc), 0.0),
             JointKind::Prismatic => self.compose::<A>(parent, None, q),
-        }
-    }
-
-    /// The joint's pose in its parent frame as a [`LocalFrame`]: rotation `P · Rz(q)` kept
-    /// factored, origin `t` (plus `q` along the joint axis for a prismatic joint).
-    #[inline(always)]
-    pub(crate) fn local_frame(&self, kind: JointKind, q: f64, sc: SinCos) -> LocalFrame<'_> {
-        let t = Vector3::from(self.translation);
-        match kind {
-            JointKind::Revolute => LocalFrame {
-                placement: self,
-                spin: self.final_spin(Some(sc)),
-                origin: t,
-            },
-            JointKind::Prismatic => {
-                let spin = self.final_spin(None);
-                let frame = LocalFrame {
-                    placement: self,
-                    spin,
-                    origin: t,
-                };
-                let axis = frame.rotate(&Vector3::z());
-                LocalFrame {
-                    origin: t + axis * q,
-                    ..frame
-                }
-            }
-        }
-    }
-
-    /// The last z rotation of `P · Rz(spin)` (`γ` merged with the joint angle).
-    #[inline(always)]
-    fn final_spin(&self, spin: Option<SinCos>) -> Option<SinCos> {
-        match (self.rotation, spin) {
-            (Factored::Zxz { z2: Some(a), .. }, Some(b)) => Some(add_angles(a, b)),
-            (Factored::Zxz { z2, .. }, None) => z2,
-            (_, spin) => spin,
         }
     }
 
@@ -305,57 +236,6 @@ impl FastPlacement {
     }
 }
 
-/// A joint's pose in its parent frame with the rotation kept factored (see [`FastPlacement`]):
-/// rotating a vector costs two or three plane rotations instead of a 3 x 3 product.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct LocalFrame<'a> {
-    placement: &'a FastPlacement,
-    /// The last z rotation (the placement's `γ` and the joint angle together).
-    spin: Option<SinCos>,
-    /// Origin of the joint frame in the parent frame.
-    pub(crate) origin: Vector3<f64>,
-}
-
-impl LocalFrame<'_> {
-    /// `R v`: a child-frame vector in parent axes.
-    #[inline(always)]
-    pub(crate) fn rotate(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        let mut w: [f64; 3] = (*v).into();
-        if let Some(sc) = self.spin {
-            w = rotate_z(w, sc);
-        }
-        match self.placement.rotation {
-            Factored::Zxz { z1, x, .. } => {
-                w = x.rotate(w);
-                if let Some(sc) = z1 {
-                    w = rotate_z(w, sc);
-                }
-                w.into()
-            }
-            Factored::General(m) => m * Vector3::from(w),
-        }
-    }
-
-    /// `Rᵀ v`: a parent-frame vector in child axes.
-    #[inline(always)]
-    pub(crate) fn rotate_back(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        let mut w: [f64; 3] = match self.placement.rotation {
-            Factored::Zxz { z1, x, .. } => {
-                let mut w: [f64; 3] = (*v).into();
-                if let Some(sc) = z1 {
-                    w = rotate_z_back(w, sc);
-                }
-                x.rotate_back(w)
-            }
-            Factored::General(m) => m.tr_mul(v).into(),
-        };
-        if let Some(sc) = self.spin {
-            w = rotate_z_back(w, sc);
-        }
-        w.into()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -378,14 +258,6 @@ mod tests {
             let expected = parent * original * motion;
             let got = fast.joint_pose::<Plain>(&parent, kind, q, q.sin_cos());
             assert!((got.to_homogeneous() - expected.to_homogeneous()).norm() < 1e-14);
-        }
-        for (kind, q) in [(JointKind::Revolute, -0.4), (JointKind::Prismatic, 0.3)] {
-            let x = fast.joint_pose::<Plain>(&IsometryMatrix3::identity(), kind, q, q.sin_cos());
-            let frame = fast.local_frame(kind, q, q.sin_cos());
-            let v = Vector3::new(0.3, -1.2, 0.7);
-            assert!((frame.rotate(&v) - x.rotation * v).norm() < 1e-14);
-            assert!((frame.rotate_back(&v) - x.rotation.inverse() * v).norm() < 1e-14);
-            assert!((frame.origin - x.translation.vector).norm() < 1e-14);
         }
         let got = fast.fixed_pose::<Plain>(&parent);
         assert!((got.to_homogeneous() - (parent * original).to_homogeneous()).norm() < 1e-14);
