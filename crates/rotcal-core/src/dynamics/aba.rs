@@ -75,21 +75,22 @@ impl Robot {
         for i in 0..n {
             let vi = ws.v[i];
             ws.f[i] = vi.cross_force::<L>(ws.ia[i].apply::<L>(&vi));
-            ws.u[i] = ws.ia[i].apply::<L>(&ws.s[i]);
+            let u = ws.ia[i].apply::<L>(&ws.s[i]);
+            ws.u[i] = u;
+            ws.d[i] = ws.s[i].dot_splat::<L>(u);
         }
         self.subtract_tip_wrench::<L>(data);
 
         // Pass 2, leaves to root: articulated inertias and bias forces. A joint's `U = IA S`
-        // is summed into its parent's as each child is reduced (`IA'_c S_p` is computed from
-        // the child's unreduced inertia), so the next joint's pivot `D` waits on one division
-        // instead of on a whole 6 x 6 product.
+        // and pivot `D = Sᵀ U` are summed into its parent's as each child is reduced
+        // (`IA'_c S_p = IA_c S_p − U_c (U_c · S_p) / D_c`), so the next pivot waits on one
+        // division and one multiply-add instead of on a whole 6 x 6 product and a dot product.
         let limit = SINGULAR_TOLERANCE * data.inertia_scale;
         let a0 = self.root_acceleration_world(data);
         let ws = &mut data.world_ws;
         let one = L::splat(1.0);
         for (i, j) in joints.iter().enumerate().rev() {
-            let (s, u) = (ws.s[i], ws.u[i]);
-            let d = s.dot_splat::<L>(u);
+            let (s, u, d) = (ws.s[i], ws.u[i], ws.d[i]);
             if d.0[0].is_nan() || d.0[0] <= limit {
                 return Err(singular_joint(&j.name, d.0[0]));
             }
@@ -101,12 +102,16 @@ impl Robot {
             }
             let uu = t - s.dot::<L>(ws.f[i]);
             ws.w[i] = w;
-            ws.k[i] = (uu - ws.c[i].dot::<L>(u)) * d_inv.0[0];
+            ws.k[i] = L::splat((uu - ws.c[i].dot::<L>(u)) * d_inv.0[0]);
             if let Some(p) = j.parent {
                 let sp = ws.s[p];
-                // IA'_i S_p = IA_i S_p − w (U · S_p).
                 let ia_sp = ws.ia[i].apply::<L>(&sp);
-                ws.u[p] = ws.u[p].add::<L>(w.nmadd_lanes::<L>(u.dot_splat::<L>(sp), ia_sp));
+                // l = wᵀ S_p, also the coupling of this joint's q̈ to the parent's in pass 3.
+                let l = w.dot_splat::<L>(sp);
+                let usp = u.dot_splat::<L>(sp);
+                ws.l[i] = l;
+                ws.u[p] = ws.u[p].add::<L>(u.nmadd_lanes::<L>(l, ia_sp));
+                ws.d[p] = L::add(ws.d[p], L::nmadd(usp, l, sp.dot_splat::<L>(ia_sp)));
                 let ia = ws.ia[i].minus_outer::<L>(&u, &w);
                 let pa = u.madd::<L>(uu * d_inv.0[0], ws.f[i].add::<L>(ia.apply::<L>(&ws.c[i])));
                 ws.ia[p].add_assign::<L>(&ia);
@@ -114,15 +119,22 @@ impl Robot {
             }
         }
 
-        // Pass 3, root to leaves: accelerations, q̈ = k − wᵀ a_parent.
+        // Pass 3, root to leaves: q̈ = k − wᵀ a_parent. With `b` a joint's acceleration
+        // without its own joint term (`a = b + S q̈`), `wᵀ a_parent = wᵀ b_parent + l q̈_parent`:
+        // the dot product does not wait for the parent's q̈, only a multiply-add does.
         for (i, j) in joints.iter().enumerate() {
-            let parent = match j.parent {
-                Some(p) => ws.a[p],
-                None => a0,
+            let (w, k) = (ws.w[i], ws.k[i]);
+            let (qdd, parent_a) = match j.parent {
+                Some(p) => {
+                    let (bp, qp) = (ws.a[p], ws.qdd[p]);
+                    let qdd = L::nmadd(ws.l[i], qp, L::sub(k, w.dot_splat::<L>(bp)));
+                    (qdd, ws.s[p].madd_lanes::<L>(qp, bp))
+                }
+                None => (L::sub(k, w.dot_splat::<L>(a0)), a0),
             };
-            let qdd = L::sub(L::splat(ws.k[i]), parent.dot_splat::<L>(ws.w[i]));
+            ws.qdd[i] = qdd;
+            ws.a[i] = parent_a.add::<L>(ws.c[i]);
             data.qdd[i] = qdd.0[0];
-            ws.a[i] = ws.s[i].madd_lanes::<L>(qdd, parent.add::<L>(ws.c[i]));
         }
         Ok(())
     }

@@ -276,19 +276,32 @@ impl M3 {
             self.mul::<L>(m.0[1]),
             self.mul::<L>(m.0[2]),
         ]);
-        // Column j of t selfᵀ is t times row j of self: lane j of each column.
+        // Column j of t selfᵀ is Σₖ tₖ · self[j][k]: lane j of self's columns, broadcast.
+        let [r0, r1, r2] = self.0;
         M3([
-            t.mul::<L>(self.row(0)),
-            t.mul::<L>(self.row(1)),
-            t.mul::<L>(self.row(2)),
+            t.mul_lanes::<L>(
+                L::broadcast::<0>(r0),
+                L::broadcast::<0>(r1),
+                L::broadcast::<0>(r2),
+            ),
+            t.mul_lanes::<L>(
+                L::broadcast::<1>(r0),
+                L::broadcast::<1>(r1),
+                L::broadcast::<1>(r2),
+            ),
+            t.mul_lanes::<L>(
+                L::broadcast::<2>(r0),
+                L::broadcast::<2>(r1),
+                L::broadcast::<2>(r2),
+            ),
         ])
     }
 
-    /// Row `j`.
+    /// `self · (x, y, z)` with the three components given broadcast in every lane.
     #[inline(always)]
-    fn row(&self, j: usize) -> V4 {
+    fn mul_lanes<L: Lanes>(&self, x: V4, y: V4, z: V4) -> V4 {
         let [c0, c1, c2] = self.0;
-        V4::new(c0.0[j], c1.0[j], c2.0[j])
+        L::madd(c2, z, L::madd(c1, y, L::mul(c0, x)))
     }
 }
 

@@ -24,7 +24,7 @@ pub(crate) struct WorldWorkspace {
     pub v: Vec<Spatial>,
     /// Velocity-product acceleration `v × S q̇`.
     pub c: Vec<Spatial>,
-    /// Spatial acceleration.
+    /// Spatial acceleration (ABA: without the joint's own `S q̈` term).
     pub a: Vec<Spatial>,
     /// Body inertia, then (ABA) articulated inertia.
     pub ia: Vec<Inertia6>,
@@ -32,10 +32,17 @@ pub(crate) struct WorldWorkspace {
     pub f: Vec<Spatial>,
     /// ABA: `U = IA S`, summed up from the body and the children before the joint is reached.
     pub u: Vec<Spatial>,
-    /// ABA: `U / D` with `D = Sᵀ IA S`.
+    /// ABA: the pivot `D = Sᵀ IA S` in every lane, summed up like `u`.
+    pub d: Vec<V4>,
+    /// ABA: `U / D`.
     pub w: Vec<Spatial>,
-    /// ABA: `(τ − Sᵀ pA − cᵀ U) / D`: the joint acceleration is `k − wᵀ a_parent`.
-    pub k: Vec<f64>,
+    /// ABA: `(τ − Sᵀ pA − cᵀ U) / D` in every lane: the joint acceleration is
+    /// `k − wᵀ a_parent`.
+    pub k: Vec<V4>,
+    /// ABA: `wᵀ S_parent` in every lane.
+    pub l: Vec<V4>,
+    /// ABA: the joint acceleration in every lane.
+    pub qdd: Vec<V4>,
 }
 
 impl WorldWorkspace {
@@ -50,8 +57,11 @@ impl WorldWorkspace {
             ia: vec![Inertia6::default(); n],
             f: vec![Spatial::ZERO; n],
             u: vec![Spatial::ZERO; n],
+            d: vec![V4::ZERO; n],
             w: vec![Spatial::ZERO; n],
-            k: vec![0.0; n],
+            k: vec![V4::ZERO; n],
+            l: vec![V4::ZERO; n],
+            qdd: vec![V4::ZERO; n],
         }
     }
 }
