@@ -2,8 +2,10 @@
 
 use nalgebra::DMatrix;
 
+use super::packed::{Lanes, Portable};
 use super::DynamicsData;
 use crate::error::Result;
+use crate::math::{Arith, Plain};
 use crate::model::Robot;
 
 impl Robot {
@@ -22,25 +24,47 @@ impl Robot {
     }
 
     /// CRBA into `data.mass`; `q` must have been validated.
+    ///
+    /// World-frame, in the padded lanes of [`super::packed`] with the RNEA's first pass: the
+    /// composite inertias are plain sums (no change of frame) and `M[a][i] = S_aᵀ I^c_i S_i`
+    /// for every ancestor `a`. On CPUs with AVX2 and FMA (detected at run time) it runs in a
+    /// copy compiled with fused multiply-adds.
     pub(crate) fn crba_unchecked(&self, q: &[f64], data: &mut DynamicsData) {
-        self.local_poses(q, data);
-        data.composite.copy_from_slice(&data.bodies);
-        data.mass.fill(0.0);
+        #[cfg(target_arch = "x86_64")]
+        if crate::math::has_fma() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { self.crba_fma(q, data) };
+        }
+        self.crba_with::<Plain, Portable>(q, data);
+    }
+
+    /// [`Robot::crba_unchecked`] compiled with fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn crba_fma(&self, q: &[f64], data: &mut DynamicsData) {
+        self.crba_with::<crate::math::Fused, super::packed::Avx2>(q, data);
+    }
+
+    #[inline(always)]
+    pub(super) fn crba_with<A: Arith, L: Lanes>(&self, q: &[f64], data: &mut DynamicsData) {
+        self.world_first_pass::<A, L>(q, None, data);
         let joints = self.joints();
+        let ws = &mut data.world_ws;
+        data.mass.fill(0.0);
         for (i, j) in joints.iter().enumerate().rev() {
-            let mut f = data.composite[i].apply_joint(j.kind);
-            data.mass[(i, i)] = f.joint_component(j.kind);
+            // ws.ia[i] is the composite inertia of the subtree at i: its children are done.
+            let f = ws.ia[i].apply::<L>(&ws.s[i]);
+            data.mass[(i, i)] = ws.s[i].dot::<L>(f);
             let mut k = i;
-            while let Some(p) = joints[k].parent {
-                f = f.in_parent(&data.x[k]);
-                k = p;
-                let m = f.joint_component(joints[k].kind);
-                data.mass[(k, i)] = m;
-                data.mass[(i, k)] = m;
+            while let Some(a) = joints[k].parent {
+                let m = ws.s[a].dot::<L>(f);
+                data.mass[(a, i)] = m;
+                data.mass[(i, a)] = m;
+                k = a;
             }
             if let Some(p) = j.parent {
-                let c = data.composite[i].in_parent(&data.x[i]);
-                data.composite[p] += c;
+                let composite = ws.ia[i];
+                ws.ia[p].add_assign::<L>(&composite);
             }
         }
     }

@@ -78,15 +78,11 @@ pub struct DynamicsData {
     inertia_scale: f64,
     /// Per joint: body inertia in the joint frame (payload included).
     bodies: Vec<RigidInertia>,
-    /// Per joint: pose in the parent joint frame at the current q.
-    x: Vec<IsometryMatrix3<f64>>,
     /// Per joint: world-frame spatial velocity (Coriolis matrix).
     v: Vec<Motion>,
-    /// Composite rigid inertias (CRBA).
-    composite: Vec<RigidInertia>,
-    /// Buffers of the world-frame packed algorithms (RNEA, ABA).
+    /// Buffers of the world-frame packed algorithms (RNEA, CRBA, ABA).
     world_ws: WorldWorkspace,
-    /// Coriolis buffers (`world` also for RNEA and ABA), world frame: joint pose, motion subspace, its time derivative,
+    /// Coriolis buffers (`world` also for RNEA, CRBA and ABA), world frame: joint pose, motion subspace, its time derivative,
     /// inertia and the `B(I, v)` matrix, summed over subtrees in the backward pass.
     world: Vec<IsometryMatrix3<f64>>,
     world_s: Vec<Vector6<f64>>,
@@ -125,9 +121,7 @@ impl DynamicsData {
             tip_body: tip.map_or_else(RigidInertia::zero, |t| bodies[t]),
             inertia_scale,
             bodies,
-            x: vec![IsometryMatrix3::identity(); n],
             v: vec![Motion::zero(); n],
-            composite: vec![RigidInertia::zero(); n],
             world_ws: WorldWorkspace::new(n),
             world: vec![IsometryMatrix3::identity(); n],
             world_s: vec![Vector6::zeros(); n],
@@ -230,14 +224,6 @@ impl Robot {
             )));
         }
         Ok(())
-    }
-
-    /// Computes every joint's pose in its parent joint frame into `data.x`.
-    #[inline(always)]
-    pub(crate) fn local_poses(&self, q: &[f64], data: &mut DynamicsData) {
-        for ((j, x), &qi) in self.joints().iter().zip(data.x.iter_mut()).zip(q) {
-            *x = crate::kinematics::joint_motion(j.placement, j.kind, qi);
-        }
     }
 
     /// World pose of joint `i` at position `qi`, its motion subspace (world-frame spatial

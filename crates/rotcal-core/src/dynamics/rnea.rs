@@ -97,7 +97,7 @@ impl Robot {
     }
 
     #[inline(always)]
-    fn rnea_with<A: Arith, L: Lanes>(
+    pub(super) fn rnea_with<A: Arith, L: Lanes>(
         &self,
         q: &[f64],
         v: Option<&[f64]>,

@@ -11,7 +11,7 @@ use std::ops::{Add, AddAssign, Sub};
 use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::math::skew;
-use crate::model::{Inertia, JointKind};
+use crate::model::Inertia;
 
 /// `R · m · Rᵀ` for a symmetric `m` (only its lower triangle is read): the lower triangle of
 /// the product is computed and mirrored.
@@ -150,27 +150,6 @@ impl AddAssign for Motion {
 }
 
 impl Force {
-    /// The joint-space component `Sᵀ f` for a joint about / along local z.
-    #[inline(always)]
-    pub fn joint_component(&self, kind: JointKind) -> f64 {
-        match kind {
-            JointKind::Revolute => self.ang.z,
-            JointKind::Prismatic => self.lin.z,
-        }
-    }
-
-    /// A wrench on the child frame of `x` expressed in the parent frame (moment about the
-    /// parent origin).
-    #[inline(always)]
-    pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> Force {
-        let r = x.rotation.matrix();
-        let lin = mul(r, &self.lin);
-        Force {
-            lin,
-            ang: mul(r, &self.ang) + x.translation.vector.cross(&lin),
-        }
-    }
-
     /// The matrix of `m ↦ m ×* self` acting on motion 6-vectors (Featherstone's `×̄*`).
     pub fn cross_bar_matrix(&self) -> Matrix6<f64> {
         let mut m = Matrix6::zeros();
@@ -250,21 +229,6 @@ impl RigidInertia {
         }
     }
 
-    /// `I · S` for a joint about / along local z (sparse).
-    #[inline(always)]
-    pub fn apply_joint(&self, kind: JointKind) -> Force {
-        match kind {
-            JointKind::Revolute => Force {
-                lin: Vector3::new(-self.h.y, self.h.x, 0.0),
-                ang: self.rot.column(2).into_owned(),
-            },
-            JointKind::Prismatic => Force {
-                lin: Vector3::new(0.0, 0.0, self.mass),
-                ang: Vector3::new(self.h.y, -self.h.x, 0.0),
-            },
-        }
-    }
-
     /// The inertia of the child frame of `x` expressed in the parent frame.
     #[inline(always)]
     pub fn in_parent(&self, x: &IsometryMatrix3<f64>) -> RigidInertia {
@@ -331,16 +295,6 @@ mod tests {
         m
     }
 
-    /// `S · rate`, dense.
-    fn joint_motion(kind: JointKind, rate: f64) -> Motion {
-        let mut m = Motion::zero();
-        match kind {
-            JointKind::Revolute => m.ang.z = rate,
-            JointKind::Prismatic => m.lin.z = rate,
-        }
-        m
-    }
-
     fn force_vector(f: &Force) -> Vector6<f64> {
         Vector6::new(f.lin.x, f.lin.y, f.lin.z, f.ang.x, f.ang.y, f.ang.z)
     }
@@ -370,20 +324,11 @@ mod tests {
         let f = i.apply(&v);
         let fv = force_vector(&f);
         assert!((fv - i.matrix() * v.to_vector()).norm() < 1e-14);
-        let fp = f.in_parent(&x);
-        let fpv = force_vector(&fp);
-        assert!((fpv - xm_inv.transpose() * fv).norm() < 1e-14);
         let w = Motion {
             lin: Vector3::new(1.0, 2.0, -0.5),
             ang: Vector3::new(0.2, -0.3, 0.9),
         };
         assert!((v.cross(&w).to_vector() - v.cross_matrix() * w.to_vector()).norm() < 1e-14);
-        for kind in [JointKind::Revolute, JointKind::Prismatic] {
-            let unit = joint_motion(kind, 1.0);
-            assert!(
-                (force_vector(&i.apply_joint(kind)) - force_vector(&i.apply(&unit))).norm() < 1e-15
-            );
-        }
         // m ×* f two ways: -(m ×)ᵀ f and f's ×̄* matrix applied to m.
         let vfv = v.cross_force_matrix() * fv;
         assert!((vfv - f.cross_bar_matrix() * v.to_vector()).norm() < 1e-14);

@@ -143,3 +143,187 @@ impl Robot {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::packed::Portable;
+    use super::*;
+    use crate::math::Plain;
+    use crate::model::{Inertia, JointLimits};
+    use crate::model::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
+    use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
+
+    /// A small tree: two revolute joints, then a revolute and a prismatic branch off the same
+    /// link (so pass 2 sums two children into one parent), with offset, tilted axes.
+    fn branched() -> Robot {
+        let mut b = ModelBuilder::new("branched");
+        for (k, name) in ["base", "l1", "l2", "l3a", "l3b"].iter().enumerate() {
+            let mut link = LinkSpec::new(*name);
+            let m = 1.0 + k as f64;
+            link.inertia = Some(
+                Inertia::from_components(
+                    m,
+                    Vector3::new(0.05 * m, -0.02, 0.1),
+                    [0.02 + 0.005 * m, 0.03, 0.025, 0.002, -0.001, 0.0015],
+                )
+                .unwrap(),
+            );
+            b.link(link);
+        }
+        let limits = JointLimits {
+            lower: -3.0,
+            upper: 3.0,
+            velocity: 2.0,
+            effort: 100.0,
+        };
+        let joints = [
+            (
+                "j1",
+                JointSpecKind::Revolute,
+                "base",
+                "l1",
+                [0.0, 0.0, 0.2],
+                [0.0, 0.0, 1.0],
+            ),
+            (
+                "j2",
+                JointSpecKind::Revolute,
+                "l1",
+                "l2",
+                [0.1, 0.0, 0.3],
+                [0.0, 1.0, 0.2],
+            ),
+            (
+                "j3a",
+                JointSpecKind::Revolute,
+                "l2",
+                "l3a",
+                [0.3, 0.1, 0.0],
+                [1.0, 0.0, 0.3],
+            ),
+            (
+                "j3b",
+                JointSpecKind::Prismatic,
+                "l2",
+                "l3b",
+                [0.0, -0.2, 0.1],
+                [0.2, 0.1, 1.0],
+            ),
+        ];
+        for (name, kind, parent, child, xyz, axis) in joints {
+            b.joint(JointSpec {
+                name: name.into(),
+                kind,
+                parent: parent.into(),
+                child: child.into(),
+                origin: Isometry3::translation(xyz[0], xyz[1], xyz[2]),
+                axis: Vector3::from(axis),
+                limits,
+                damping: 0.3,
+                friction: 0.2,
+            });
+        }
+        b.tip("l3a");
+        b.build().unwrap()
+    }
+
+    /// RNEA, CRBA and ABA on one lane implementation at one state, every option on.
+    fn run<A: Arith, L: Lanes>(
+        robot: &Robot,
+        data: &mut DynamicsData,
+        (q, v, tau): (&[f64], &[f64], &[f64]),
+    ) -> (Vec<f64>, DMatrix<f64>, Vec<f64>, Vec<f64>) {
+        robot.aba_with::<A, L>(q, v, tau, data).unwrap();
+        let qdd = data.qdd.clone();
+        robot.rnea_with::<A, L>(q, Some(v), Some(&qdd), true, data);
+        let back = data.tau.clone();
+        robot.rnea_with::<A, L>(q, Some(v), None, true, data);
+        let bias = data.tau.clone();
+        robot.crba_with::<A, L>(q, data);
+        (qdd, data.mass.clone(), back, bias)
+    }
+
+    fn options(robot: &Robot) -> DynamicsData {
+        let mut data = robot.dynamics_data();
+        let payload = Inertia::from_components(
+            0.7,
+            Vector3::new(0.0, 0.01, 0.04),
+            [0.002, 0.003, 0.004, 0.0, 0.0, 0.0001],
+        );
+        data.set_payload(Some(payload.unwrap())).unwrap();
+        data.set_friction(true);
+        data.set_tcp_wrench(Some(Vector6::new(2.0, -1.0, 3.0, 0.2, -0.1, 0.3)))
+            .unwrap();
+        data.set_gravity(Vector3::new(0.3, -0.5, -9.7)).unwrap();
+        data
+    }
+
+    const STATES: [([f64; 4], [f64; 4], [f64; 4]); 2] = [
+        (
+            [0.3, -0.7, 1.1, 0.05],
+            [0.5, -1.2, 0.8, -0.3],
+            [4.0, -2.0, 1.0, 3.0],
+        ),
+        (
+            [-1.9, 2.2, -0.4, -0.1],
+            [-2.0, 0.1, 1.5, 0.6],
+            [-6.0, 5.0, -0.5, -8.0],
+        ),
+    ];
+
+    fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y).abs() <= tol * y.abs().max(1.0))
+    }
+
+    /// On a tree (a link with two children): ABA, RNEA and CRBA agree with each other on the
+    /// portable lanes, `rnea(aba(τ)) = τ` and `M q̈ + bias = τ`.
+    #[test]
+    fn portable_lanes_are_consistent_on_a_tree() {
+        let robot = branched();
+        let mut data = options(&robot);
+        for (q, v, tau) in STATES {
+            let (qdd, mass, back, bias) = run::<Plain, Portable>(&robot, &mut data, (&q, &v, &tau));
+            assert!(
+                close(&back, &tau, 1e-11),
+                "rnea(aba(tau)) {back:?} vs {tau:?}"
+            );
+            let lhs = &mass * DVector::from_column_slice(&qdd) + DVector::from_column_slice(&bias);
+            assert!(
+                close(lhs.as_slice(), &tau, 1e-11),
+                "M qdd + bias {lhs} vs {tau:?}"
+            );
+            assert!((&mass - mass.transpose()).norm() < 1e-12);
+        }
+    }
+
+    /// The AVX2 + FMA lanes give the portable lanes' results to rounding.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_lanes_agree_with_portable_lanes() {
+        if !crate::math::has_fma() {
+            eprintln!("skipped: this CPU has no AVX2 + FMA");
+            return;
+        }
+        // SAFETY: only called after the check above.
+        #[target_feature(enable = "avx2,fma")]
+        fn fused(
+            robot: &Robot,
+            data: &mut DynamicsData,
+            state: (&[f64], &[f64], &[f64]),
+        ) -> (Vec<f64>, DMatrix<f64>, Vec<f64>, Vec<f64>) {
+            run::<crate::math::Fused, super::super::packed::Avx2>(robot, data, state)
+        }
+        let robot = branched();
+        let mut data = options(&robot);
+        for (q, v, tau) in STATES {
+            let state = (&q[..], &v[..], &tau[..]);
+            let p = run::<Plain, Portable>(&robot, &mut data, state);
+            let f = unsafe { fused(&robot, &mut data, state) };
+            assert!(close(&f.0, &p.0, 1e-12) && close(&f.2, &p.2, 1e-12));
+            assert!(close(&f.3, &p.3, 1e-12));
+            assert!(close(f.1.as_slice(), p.1.as_slice(), 1e-12));
+        }
+    }
+}

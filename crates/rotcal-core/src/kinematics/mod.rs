@@ -10,6 +10,6 @@ mod subproblems;
 
 pub use analytic::{Branch, IkOptions, IkSolution, Singularity, SphericalWristIk};
 pub use fk::KinematicsData;
-pub(crate) use fk::{joint_motion, joint_pose, joint_pose_sc, joint_sin_cos};
+pub(crate) use fk::{joint_pose, joint_pose_sc, joint_sin_cos};
 pub use jacobian::JacobianFrame;
 pub use numeric::{IkStatus, NumericIk, NumericIkOptions, NumericIkResult};
