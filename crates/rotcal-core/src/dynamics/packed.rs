@@ -37,6 +37,9 @@ pub(crate) trait Lanes {
     fn splat(s: f64) -> V4;
     /// Every lane the `K`-th lane of `a` (`K` < 3).
     fn broadcast<const K: usize>(a: V4) -> V4;
+    /// `(a[I₀], a[I₁], a[I₂], a[I₃])` for the lane indices packed two bits each in `IMM`
+    /// (lowest bits first, as `vpermpd` takes them).
+    fn permute<const IMM: i32>(a: V4) -> V4;
     /// `(a₁, a₂, a₀, a₃)`.
     fn yzx(a: V4) -> V4;
     /// `(a₂, a₀, a₁, a₃)`.
@@ -84,6 +87,11 @@ impl Lanes for Portable {
     #[inline(always)]
     fn broadcast<const K: usize>(a: V4) -> V4 {
         V4([a.0[K]; 4])
+    }
+    #[inline(always)]
+    fn permute<const IMM: i32>(a: V4) -> V4 {
+        let (a, i) = (a.0, IMM as usize);
+        V4([a[i & 3], a[(i >> 2) & 3], a[(i >> 4) & 3], a[(i >> 6) & 3]])
     }
     #[inline(always)]
     fn yzx(a: V4) -> V4 {
@@ -173,6 +181,10 @@ mod avx2 {
                     _ => _mm256_permute4x64_pd::<0b10_10_10_10>(a),
                 }
             })
+        }
+        #[inline(always)]
+        fn permute<const IMM: i32>(a: V4) -> V4 {
+            st(unsafe { _mm256_permute4x64_pd::<IMM>(ld(a)) })
         }
         #[inline(always)]
         fn yzx(a: V4) -> V4 {
@@ -433,7 +445,6 @@ impl Inertia6 {
         // I_p = R I Rᵀ − hr pᵀ − p hᵀ + (p · (hr + h)) 1, with h = hr + m p.
         let rot = r.conjugate::<L>(&M3::from_matrix(&body.rot));
         let diag = p.dot::<L>(L::add(hr, h));
-        let [hx, hy, hz, _] = h.0;
         // Column k: rot_k − hr p_k − p h_k + diag e_k.
         let mut i0 = L::nmadd(
             p,
@@ -453,29 +464,48 @@ impl Inertia6 {
         i0.0[0] += diag;
         i1.0[1] += diag;
         i2.0[2] += diag;
+        // The linear-force rows: m 1 and −[h], built by lane permutes and constant masks
+        // (whole-vector stores instead of assembling lanes).
+        let (hzy, hxz, hyx) = (
+            L::permute::<0b11_01_10_11>(h), // (0, hz, hy, 0)
+            L::permute::<0b11_00_11_10>(h), // (hz, 0, hx, 0)
+            L::permute::<0b11_11_00_01>(h), // (hy, hx, 0, 0)
+        );
+        let m = L::splat(m);
+        // [h] e_k, the k-th column of the cross-product matrix of h, and −[h] e_k.
+        let skew = [
+            L::mul(hzy, V4([0.0, 1.0, -1.0, 0.0])),
+            L::mul(hxz, V4([-1.0, 0.0, 1.0, 0.0])),
+            L::mul(hyx, V4([1.0, -1.0, 0.0, 0.0])),
+        ];
+        let neg = [
+            L::mul(hzy, V4([0.0, -1.0, 1.0, 0.0])),
+            L::mul(hxz, V4([1.0, 0.0, -1.0, 0.0])),
+            L::mul(hyx, V4([-1.0, 1.0, 0.0, 0.0])),
+        ];
         Inertia6([
             Spatial {
-                lin: V4::new(m, 0.0, 0.0),
-                ang: V4::new(0.0, hz, -hy),
+                lin: L::mul(m, V4::new(1.0, 0.0, 0.0)),
+                ang: skew[0],
             },
             Spatial {
-                lin: V4::new(0.0, m, 0.0),
-                ang: V4::new(-hz, 0.0, hx),
+                lin: L::mul(m, V4::new(0.0, 1.0, 0.0)),
+                ang: skew[1],
             },
             Spatial {
-                lin: V4::new(0.0, 0.0, m),
-                ang: V4::new(hy, -hx, 0.0),
+                lin: L::mul(m, V4::new(0.0, 0.0, 1.0)),
+                ang: skew[2],
             },
             Spatial {
-                lin: V4::new(0.0, -hz, hy),
+                lin: neg[0],
                 ang: i0,
             },
             Spatial {
-                lin: V4::new(hz, 0.0, -hx),
+                lin: neg[1],
                 ang: i1,
             },
             Spatial {
-                lin: V4::new(-hy, hx, 0.0),
+                lin: neg[2],
                 ang: i2,
             },
         ])
