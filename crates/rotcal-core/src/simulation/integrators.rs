@@ -110,9 +110,12 @@ impl Stepper {
                 }
             }
             Integrator::Rk4 => {
+                // Every buffer cut to `n`, so the loops below carry no bounds checks.
                 let [a1, a2, a3, a4] = &mut self.acc;
                 let [v2, v3, v4] = &mut self.vel;
-                let qs = &mut self.q_stage;
+                let (a1, a2, a3, a4) = (&mut a1[..n], &mut a2[..n], &mut a3[..n], &mut a4[..n]);
+                let (v2, v3, v4) = (&mut v2[..n], &mut v3[..n], &mut v4[..n]);
+                let (q, v, qs) = (&mut q[..n], &mut v[..n], &mut self.q_stage[..n]);
                 accel(q, v, a1)?;
                 for i in 0..n {
                     v2[i] = v[i] + 0.5 * h * a1[i];
