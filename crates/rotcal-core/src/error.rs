@@ -31,7 +31,7 @@ pub enum CoreError {
     /// A URDF file could not be read or uses something rotcal does not support.
     #[error("URDF {source_name}: {message}")]
     Urdf {
-        /// The file (or "<string>") the URDF came from.
+        /// The file (or `"<string>"`) the URDF came from.
         source_name: String,
         /// What is wrong.
         message: String,

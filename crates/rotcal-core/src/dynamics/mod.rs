@@ -20,6 +20,14 @@
 //! Conventions: spatial vectors linear part first (as in Pinocchio and the Jacobian rows),
 //! gravity in the world frame (default `[0, 0, -9.81]` m/s²), joint torques in N·m (N for
 //! prismatic joints).
+//!
+//! Implementation: RNEA, CRBA and ABA share one first pass in world-frame spatial coordinates
+//! (`world.rs`; quantities in world axes about the world origin, as Pinocchio's ABA does) and
+//! run on padded SIMD lanes (`packed.rs`). On x86-64 CPUs with AVX2 and FMA, detected at run
+//! time, they use AVX2/FMA instructions and round once per multiply-add, so their last bits can
+//! differ from other CPUs'; elsewhere the same code runs on plain arrays. Moments about the
+//! world origin grow with the distance of the robot from it, and so does their rounding: a
+//! robot placed metres away keeps about as many correct digits as Pinocchio's world-frame ABA.
 
 mod aba;
 mod coriolis;
