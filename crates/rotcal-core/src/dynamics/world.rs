@@ -176,39 +176,12 @@ mod tests {
             velocity: 2.0,
             effort: 100.0,
         };
+        #[rustfmt::skip]
         let joints = [
-            (
-                "j1",
-                JointSpecKind::Revolute,
-                "base",
-                "l1",
-                [0.0, 0.0, 0.2],
-                [0.0, 0.0, 1.0],
-            ),
-            (
-                "j2",
-                JointSpecKind::Revolute,
-                "l1",
-                "l2",
-                [0.1, 0.0, 0.3],
-                [0.0, 1.0, 0.2],
-            ),
-            (
-                "j3a",
-                JointSpecKind::Revolute,
-                "l2",
-                "l3a",
-                [0.3, 0.1, 0.0],
-                [1.0, 0.0, 0.3],
-            ),
-            (
-                "j3b",
-                JointSpecKind::Prismatic,
-                "l2",
-                "l3b",
-                [0.0, -0.2, 0.1],
-                [0.2, 0.1, 1.0],
-            ),
+            ("j1", JointSpecKind::Revolute, "base", "l1", [0.0, 0.0, 0.2], [0.0, 0.0, 1.0]),
+            ("j2", JointSpecKind::Revolute, "l1", "l2", [0.1, 0.0, 0.3], [0.0, 1.0, 0.2]),
+            ("j3a", JointSpecKind::Revolute, "l2", "l3a", [0.3, 0.1, 0.0], [1.0, 0.0, 0.3]),
+            ("j3b", JointSpecKind::Prismatic, "l2", "l3b", [0.0, -0.2, 0.1], [0.2, 0.1, 1.0]),
         ];
         for (name, kind, parent, child, xyz, axis) in joints {
             b.joint(JointSpec {
