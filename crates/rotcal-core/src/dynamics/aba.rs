@@ -3,7 +3,7 @@
 //! The recursion runs in world-frame spatial coordinates (as Pinocchio's ABA does): every
 //! body's inertia is moved to the world once, after which articulated inertias and bias forces
 //! are summed into the parent without any 6 x 6 change of frame. The quantities live in the
-//! padded lanes of [`super::packed`] and the first pass is shared with the RNEA
+//! padded lanes of [`super::packed`] and the first pass is shared with RNEA and CRBA
 //! ([`super::world`]); on CPUs with AVX2 and FMA (detected at run time) the
 //! whole algorithm runs in a copy compiled with fused multiply-adds.
 

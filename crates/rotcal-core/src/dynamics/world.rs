@@ -1,5 +1,5 @@
-//! The world-frame first pass shared by the packed recursive algorithms ([`Robot::rnea`] and
-//! [`Robot::aba`]): joint poses, motion subspaces, body inertias and velocities, all in world
+//! The world-frame first pass shared by the packed recursive algorithms ([`Robot::rnea`],
+//! [`Robot::mass_matrix`] and [`Robot::aba`]): joint poses, motion subspaces, body inertias and velocities, all in world
 //! axes about the world origin (as Pinocchio's ABA works), in the padded lanes of
 //! [`super::packed`].
 //!
