@@ -1,7 +1,7 @@
 //! The world-frame first pass shared by the packed recursive algorithms ([`Robot::rnea`],
-//! [`Robot::mass_matrix`] and [`Robot::aba`]): joint poses, motion subspaces, body inertias and velocities, all in world
-//! axes about the world origin (as Pinocchio's ABA works), in the padded lanes of
-//! [`super::packed`].
+//! [`Robot::mass_matrix`] and [`Robot::aba`]): joint poses, motion subspaces, body inertias
+//! and velocities, all in world axes about the world origin (as Pinocchio's ABA works), in the
+//! padded lanes of [`super::packed`].
 //!
 //! The pass is split into loops whose iterations are either short (the pose and velocity
 //! chains) or independent (sines and cosines, body inertias), so that the CPU overlaps joints
