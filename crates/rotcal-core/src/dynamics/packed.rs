@@ -52,8 +52,8 @@ pub(crate) trait Lanes {
     fn sum_splat(a: V4) -> V4;
 }
 
-/// Plain Rust lanes: two roundings per multiply-add; what the compiler makes of them depends
-/// on the target.
+/// Plain Rust lanes: what the compiler makes of them depends on the target (two SSE2 halves on
+/// baseline x86-64, NEON pairs with fused multiply-adds on AArch64).
 pub(crate) struct Portable;
 
 impl Lanes for Portable {
@@ -74,10 +74,34 @@ impl Lanes for Portable {
     }
     #[inline(always)]
     fn madd(a: V4, b: V4, c: V4) -> V4 {
+        // AArch64 always has fused multiply-add instructions; elsewhere `mul_add` may be a
+        // library call, so multiply and add separately.
+        #[cfg(target_arch = "aarch64")]
+        {
+            let (a, b, c) = (a.0, b.0, c.0);
+            V4([
+                a[0].mul_add(b[0], c[0]),
+                a[1].mul_add(b[1], c[1]),
+                a[2].mul_add(b[2], c[2]),
+                a[3].mul_add(b[3], c[3]),
+            ])
+        }
+        #[cfg(not(target_arch = "aarch64"))]
         Self::add(Self::mul(a, b), c)
     }
     #[inline(always)]
     fn nmadd(a: V4, b: V4, c: V4) -> V4 {
+        #[cfg(target_arch = "aarch64")]
+        {
+            let (a, b, c) = (a.0, b.0, c.0);
+            V4([
+                (-a[0]).mul_add(b[0], c[0]),
+                (-a[1]).mul_add(b[1], c[1]),
+                (-a[2]).mul_add(b[2], c[2]),
+                (-a[3]).mul_add(b[3], c[3]),
+            ])
+        }
+        #[cfg(not(target_arch = "aarch64"))]
         Self::sub(c, Self::mul(a, b))
     }
     #[inline(always)]
