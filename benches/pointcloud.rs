@@ -8,7 +8,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{Rotation3, Vector3};
-use rotcal::calib::camera::{Camera, Distortion, Intrinsics};
+use rotcal::calib::pointcloud::experiments::{table2_camera, TABLE2_TILT_DEG};
 use rotcal::calib::pointcloud::registration::{PipelineOptions, TemplateOptions};
 use rotcal::calib::pointcloud::scene::{
     render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
@@ -17,19 +17,8 @@ use rotcal::calib::pointcloud::{estimate_pose, Template, TriangleMesh};
 use rotcal::core::math::pose_distance;
 
 fn bench_pipeline(c: &mut Criterion) {
-    let tilt = 35f64.to_radians();
-    let camera = Camera::new(
-        Intrinsics {
-            fx: 500.0,
-            fy: 500.0,
-            cx: 127.5,
-            cy: 99.5,
-        },
-        Distortion::default(),
-        256,
-        200,
-    )
-    .unwrap();
+    let tilt = TABLE2_TILT_DEG.to_radians();
+    let camera = table2_camera().unwrap();
     let mesh = TriangleMesh::box_with_bore(
         Vector3::new(0.08, 0.06, 0.03),
         [0.018, 0.01],

@@ -1,7 +1,8 @@
 //! Point-cloud pipeline on synthetic depth scenes with known ground truth.
 
 use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
-use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
+use rotcal_calib::camera::Camera;
+use rotcal_calib::pointcloud::experiments::{table2_camera, TABLE2_TILT_DEG};
 use rotcal_calib::pointcloud::icp::{icp_point_to_plane, IcpOptions};
 use rotcal_calib::pointcloud::registration::{PipelineOptions, TemplateOptions};
 use rotcal_calib::pointcloud::scene::{
@@ -10,21 +11,10 @@ use rotcal_calib::pointcloud::scene::{
 use rotcal_calib::pointcloud::{estimate_pose, PointCloud, Template, TriangleMesh};
 use rotcal_core::math::pose_distance;
 
-const TILT: f64 = 35.0 * std::f64::consts::PI / 180.0;
+const TILT: f64 = TABLE2_TILT_DEG * std::f64::consts::PI / 180.0;
 
 fn camera() -> Camera {
-    Camera::new(
-        Intrinsics {
-            fx: 500.0,
-            fy: 500.0,
-            cx: 127.5,
-            cy: 99.5,
-        },
-        Distortion::default(),
-        256,
-        200,
-    )
-    .unwrap()
+    table2_camera().unwrap()
 }
 
 fn part() -> TriangleMesh {

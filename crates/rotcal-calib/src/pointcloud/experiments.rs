@@ -184,8 +184,9 @@ pub struct Table2 {
     pub rows: Vec<Table2Row>,
 }
 
-/// The Table 2 camera: 256 x 200 px, f = 500 px, 0.5 m from the part, tilted 35°.
-fn table2_camera() -> Result<Camera> {
+/// The Table 2 camera: 256 x 200 px, f = 500 px, [`TABLE2_DISTANCE`] from the part, tilted
+/// [`TABLE2_TILT_DEG`] (also the scene of the point-cloud bench and tests).
+pub fn table2_camera() -> Result<Camera> {
     Camera::new(
         Intrinsics {
             fx: 500.0,
@@ -199,8 +200,10 @@ fn table2_camera() -> Result<Camera> {
     )
 }
 
-const TABLE2_DISTANCE: f64 = 0.5;
-const TABLE2_TILT_DEG: f64 = 35.0;
+/// Distance of the Table 2 camera from the part (m).
+pub const TABLE2_DISTANCE: f64 = 0.5;
+/// Tilt of the Table 2 camera from the vertical (degrees).
+pub const TABLE2_TILT_DEG: f64 = 35.0;
 
 /// The Table 2 part: an 80 x 60 x 30 mm block with an off-centre 10 mm bore.
 fn table2_part() -> Result<TriangleMesh> {
