@@ -35,9 +35,11 @@ pub mod occupancy;
 pub mod plane;
 pub mod registration;
 pub mod sac_ia;
+pub mod scan;
 pub mod scene;
 pub mod surface_index;
 
 pub use cloud::PointCloud;
 pub use mesh::TriangleMesh;
 pub use registration::{estimate_pose, Registration, Template};
+pub use scan::{read_scan, write_scan, LengthUnit, Scan, ScanFormat};
