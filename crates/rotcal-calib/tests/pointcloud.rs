@@ -144,3 +144,76 @@ fn bad_input_is_an_error() {
     assert!(estimate_normals(&five, 10, NormalOrientation::Viewpoint(Point3::origin())).is_err());
     assert!(TriangleMesh::from_stl_bytes(b"garbage").is_err());
 }
+
+/// Whole-sphere training sized by the part: the part resting on its side or upright is found
+/// (within 0.2 mm / 0.2 deg at 0.3 mm noise), passes the self-check, and the refined rivals
+/// (flips, 90° turns) score below it.
+#[test]
+fn part_sized_template_finds_a_part_on_any_face() {
+    let mesh = part();
+    let tpl =
+        Template::from_mesh(&mesh, &TemplateOptions::for_part(mesh.vertices()).unwrap()).unwrap();
+    let options = PipelineOptions::for_template(&tpl);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    for (k, (roll, yaw)) in [(-half_pi, 0.4), (half_pi, 2.0), (0.0, 1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let (cloud, truth, _) = scene(&mesh, yaw, roll, 0.3e-3, 20 + k as u64);
+        let reg = estimate_pose(&cloud, &tpl, &options).unwrap();
+        let (dp, dr) = pose_distance(&reg.pose, &truth);
+        assert!(
+            dp < 0.2e-3 && dr.to_degrees() < 0.2,
+            "roll {roll}: {dp} m, {dr} rad"
+        );
+        assert!(reg.success, "{:?}", reg.visibility);
+        let best = reg.hypotheses[0].visibility.score();
+        for h in &reg.hypotheses[1..] {
+            let (_, r) = pose_distance(&h.pose, &truth);
+            if r.to_degrees() > 5.0 {
+                assert!(
+                    h.visibility.score() < best,
+                    "a rival scores {:?}",
+                    h.visibility
+                );
+            }
+        }
+    }
+}
+
+/// A template of a part that is not in the scene: the pipeline answers, with success false.
+#[test]
+fn absent_part_is_not_found() {
+    let present = part();
+    let absent = TriangleMesh::l_bracket(0.07, 0.05, 0.04, 0.006).unwrap();
+    let tpl = Template::from_mesh(
+        &absent,
+        &TemplateOptions::for_part(absent.vertices()).unwrap(),
+    )
+    .unwrap();
+    let (cloud, _, _) = scene(&present, 0.7, 0.0, 0.3e-3, 31);
+    let reg = estimate_pose(&cloud, &tpl, &PipelineOptions::for_template(&tpl)).unwrap();
+    assert!(!reg.success, "{:?}", reg.visibility);
+}
+
+/// A scene in mm with a template in m (and the reverse) is an error that names the units.
+#[test]
+fn mismatched_units_are_an_error() {
+    let mesh = part();
+    let tpl =
+        Template::from_mesh(&mesh, &TemplateOptions::for_part(mesh.vertices()).unwrap()).unwrap();
+    let (cloud, _, _) = scene(&mesh, 0.7, 0.0, 0.3e-3, 32);
+    let mm = PointCloud::new(cloud.points().iter().map(|p| p * 1e3).collect()).unwrap();
+    let e = estimate_pose(&mm, &tpl, &PipelineOptions::for_template(&tpl)).unwrap_err();
+    assert!(e.to_string().contains("unit"), "{e}");
+    let big = mesh.transformed(&Isometry3::identity());
+    let big = TriangleMesh::new(
+        big.vertices().iter().map(|p| p * 1e3).collect(),
+        big.triangles().to_vec(),
+    )
+    .unwrap();
+    let tpl_mm =
+        Template::from_mesh(&big, &TemplateOptions::for_part(big.vertices()).unwrap()).unwrap();
+    let e = estimate_pose(&cloud, &tpl_mm, &PipelineOptions::for_template(&tpl_mm)).unwrap_err();
+    assert!(e.to_string().contains("unit"), "{e}");
+}

@@ -16,6 +16,9 @@
 //! | [`sac_ia`] | SAC-IA coarse registration with edge-length pruning; Kabsch fit |
 //! | [`icp`] | point-to-plane ICP, optionally against the exact planes of a mesh |
 //! | [`registration`] | the pipeline: [`Template`], [`estimate_pose`], [`Registration`] with the ambiguity warning |
+//! | [`scan`] | PLY and PCD scan files: read, write, units |
+//! | [`template`] | [`Template`] training on ring or whole-sphere views, from a mesh or a model cloud; sizes from the part |
+//! | [`visibility`] | visibility-aware scoring of a pose against a depth scan (coverage, see-through penalty) |
 //! | [`mesh`] | triangle meshes: STL reader, area-weighted sampling, procedural parts |
 //! | [`scene`] | synthetic depth-camera scenes (z-buffer, clutter, noise, dropout) |
 //! | [`experiments`] | the paper's Tables 2–4 on synthetic scenes: matching rate, flat and stacked positioning |
@@ -38,6 +41,8 @@ pub mod sac_ia;
 pub mod scan;
 pub mod scene;
 pub mod surface_index;
+pub mod template;
+pub mod visibility;
 
 pub use cloud::PointCloud;
 pub use mesh::TriangleMesh;

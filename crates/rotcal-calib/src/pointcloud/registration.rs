@@ -6,188 +6,20 @@
 //! frame). Internally the scene is registered onto the template (template ← scene) and the
 //! result inverted.
 
-use nalgebra::{Isometry3, Point3, Vector3};
-
-use crate::camera::Camera;
+use nalgebra::{Isometry3, Point3};
 
 use super::cloud::PointCloud;
 use super::filters::{bilateral_filter_with, statistical_outlier_removal_with, voxel_downsample};
 use super::fpfh::{compute_fpfh, Fpfh};
-use super::icp::{icp_point_to_plane, IcpOptions, IcpResult, IcpTarget};
-use super::mesh::TriangleMesh;
+use super::icp::{icp_point_to_plane, IcpOptions, IcpResult};
 use super::neighbours::Neighbourhoods;
 use super::normals::{estimate_normals, estimate_normals_with, NormalOrientation};
-use super::occupancy::OccupancyGrid;
 use super::plane::{segment_plane, Plane, PlaneOptions};
-use super::sac_ia::{sac_ia, SacIaOptions, SacIaTarget};
-use super::scene::{render, tilted_camera_pose, SceneObject, SceneSpec};
+use super::sac_ia::{sac_ia, SacIaOptions};
+pub use super::template::{FeatureOptions, Template, TemplateOptions, Views};
+use super::visibility::DepthBins;
+pub use super::visibility::Visibility;
 use crate::error::{CalibError, Result};
-
-/// How the feature (FPFH) clouds of template and scene are built; both must use the same.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FeatureOptions {
-    /// Voxel edge of the feature cloud, m.
-    pub voxel: f64,
-    /// Neighbours for the normals of the feature cloud.
-    pub normal_k: usize,
-    /// FPFH radius, m.
-    pub radius: f64,
-    /// Cell of the occupancy grid that scores SAC-IA hypotheses, m.
-    pub score_cell: f64,
-}
-
-impl Default for FeatureOptions {
-    fn default() -> Self {
-        Self {
-            voxel: 5e-3,
-            normal_k: 12,
-            radius: 16e-3,
-            score_cell: 1.5e-3,
-        }
-    }
-}
-
-/// How a [`Template`] is trained: dense samples for ICP, and the views its features are
-/// computed from.
-///
-/// FPFH of a partial scan differs from FPFH of the complete model near every occluding
-/// boundary (a test on a box with a bore seen at 35° matched under 5 % of the scene points
-/// correctly against full-model features). So the features are computed, like the scene's,
-/// on synthetic depth views of the mesh: `azimuths` views around the vertical at each camera
-/// tilt in `tilts`, from `distance` with `camera`. The target feature set is the union of
-/// the views (points in the template frame).
-#[derive(Debug, Clone, PartialEq)]
-pub struct TemplateOptions {
-    /// Dense surface samples (ICP target).
-    pub samples: usize,
-    /// Feature-cloud settings (the scene uses the same).
-    pub features: FeatureOptions,
-    /// Camera of the training views (distortion-free).
-    pub camera: Camera,
-    /// Camera distance of the training views, m.
-    pub distance: f64,
-    /// Camera tilts from the template's +z axis, rad.
-    pub tilts: Vec<f64>,
-    /// Views around +z per tilt.
-    pub azimuths: usize,
-    /// Seed of the surface sampling.
-    pub seed: u64,
-}
-
-impl TemplateOptions {
-    /// Training views for a scene camera at `distance` tilted by `tilt`: views at that tilt
-    /// and 25° either side, 8 azimuths each, 20,000 samples.
-    pub fn for_camera(camera: Camera, distance: f64, tilt: f64) -> Self {
-        let d = 25f64.to_radians();
-        Self {
-            samples: 20_000,
-            features: FeatureOptions::default(),
-            camera,
-            distance,
-            tilts: vec![(tilt - d).max(0.0), tilt, tilt + d],
-            azimuths: 8,
-            seed: 0,
-        }
-    }
-}
-
-/// The offline part ("training"): the template's dense surface samples for ICP and its
-/// feature points with FPFH descriptors for SAC-IA.
-#[derive(Debug, Clone)]
-pub struct Template {
-    target: IcpTarget,
-    coarse: SacIaTarget,
-    options: FeatureOptions,
-}
-
-impl Template {
-    /// Trains a template on `mesh` (see [`TemplateOptions`]).
-    pub fn from_mesh(mesh: &TriangleMesh, options: &TemplateOptions) -> Result<Self> {
-        let fo = &options.features;
-        if !(fo.score_cell.is_finite() && fo.score_cell > 0.0)
-            || options.azimuths == 0
-            || options.tilts.is_empty()
-        {
-            return Err(CalibError::InvalidArgument(format!(
-                "a template needs a positive score cell, azimuths and tilts, got {}, {}, {:?}",
-                fo.score_cell, options.azimuths, options.tilts
-            )));
-        }
-        let s = mesh.sample(options.samples, options.seed)?;
-        let surface = OccupancyGrid::new(s.cloud.points(), fo.score_cell);
-        let (mut pts, mut nrm, mut features) = (Vec::new(), Vec::new(), Vec::new());
-        for &tilt in &options.tilts {
-            let camera_pose = tilted_camera_pose(options.distance, tilt);
-            for a in 0..options.azimuths {
-                let yaw = std::f64::consts::TAU * a as f64 / options.azimuths as f64;
-                let pose = Isometry3::rotation(Vector3::z() * yaw);
-                let view = render(&SceneSpec {
-                    camera: options.camera,
-                    camera_pose,
-                    table: None,
-                    objects: vec![SceneObject {
-                        mesh: mesh.clone(),
-                        pose,
-                    }],
-                    depth_noise: 0.0,
-                    dropout: 0.0,
-                    seed: 0,
-                })?;
-                // Template ← camera of this view.
-                let t_from_cam = pose.inverse() * camera_pose;
-                let eye = Point3::from(t_from_cam.translation.vector);
-                let cloud = view.cloud.transformed(&t_from_cam);
-                if cloud.len() <= 4 * fo.normal_k {
-                    continue;
-                }
-                let down = voxel_downsample(&cloud, fo.voxel)?;
-                if down.len() <= fo.normal_k {
-                    continue;
-                }
-                let fc = estimate_normals(&down, fo.normal_k, NormalOrientation::Viewpoint(eye))?;
-                features.extend(compute_fpfh(&fc, fo.radius)?);
-                pts.extend_from_slice(fc.points());
-                nrm.extend_from_slice(fc.normals().unwrap_or_default());
-            }
-        }
-        if pts.len() < 3 {
-            return Err(CalibError::Degenerate {
-                what: "template training",
-                reason: "the training views saw (almost) nothing of the mesh".into(),
-            });
-        }
-        Ok(Self {
-            target: IcpTarget::from_mesh_sample(s.cloud, mesh.clone(), s.triangle)?,
-            coarse: SacIaTarget::new(PointCloud::with_normals(pts, nrm)?, features, surface)?,
-            options: *fo,
-        })
-    }
-
-    /// The ICP target (dense samples backed by the mesh).
-    pub fn target(&self) -> &IcpTarget {
-        &self.target
-    }
-
-    /// The feature cloud ("template feature points").
-    pub fn features_cloud(&self) -> &PointCloud {
-        self.coarse.cloud()
-    }
-
-    /// The FPFH descriptors of the feature cloud.
-    pub fn features(&self) -> &[Fpfh] {
-        self.coarse.features()
-    }
-
-    /// The SAC-IA target: feature cloud, descriptors, surface occupancy grid.
-    pub fn coarse_target(&self) -> &SacIaTarget {
-        &self.coarse
-    }
-
-    /// The feature settings.
-    pub fn feature_options(&self) -> &FeatureOptions {
-        &self.options
-    }
-}
 
 /// Bilateral filter settings (see [`bilateral_filter`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -229,6 +61,44 @@ pub struct PipelineOptions {
     pub ambiguity_fitness_ratio: f64,
     /// Maximum scene points for the final ICP on the unfiltered points.
     pub final_points: usize,
+    /// How the refined hypotheses are ranked.
+    pub ranking: Ranking,
+    /// The self-check behind [`Registration::success`].
+    pub acceptance: Acceptance,
+}
+
+/// How refined hypotheses are ranked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ranking {
+    /// By fitness, then inlier RMSE (the paper's pipeline).
+    Fitness,
+    /// By the visibility-aware score ([`Visibility::score`]): the camera-facing part
+    /// surface the scan explains, less a penalty for surface in front of measured points.
+    Visibility,
+}
+
+/// The self-check of a result: [`Registration::success`] holds when all hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Acceptance {
+    /// Least [`Visibility::coverage`].
+    pub min_coverage: f64,
+    /// Largest [`Visibility::violation`].
+    pub max_violation: f64,
+    /// Largest inlier RMSE as a fraction of the ICP correspondence distance.
+    pub max_rmse_ratio: f64,
+    /// Least explained direction bins (a part seen by a handful of pixels is not found).
+    pub min_explained: usize,
+}
+
+impl Default for Acceptance {
+    fn default() -> Self {
+        Self {
+            min_coverage: 0.6,
+            max_violation: 0.1,
+            max_rmse_ratio: 0.35,
+            min_explained: 20,
+        }
+    }
 }
 
 impl Default for PipelineOptions {
@@ -255,6 +125,41 @@ impl Default for PipelineOptions {
             ambiguity_angle: 5f64.to_radians(),
             ambiguity_fitness_ratio: 0.95,
             final_points: 1500,
+            ranking: Ranking::Fitness,
+            acceptance: Acceptance::default(),
+        }
+    }
+}
+
+impl PipelineOptions {
+    /// The defaults with every length scaled to `template`'s size (see
+    /// [`FeatureOptions::for_diameter`]); lengths set by the sensor's noise (plane and ICP
+    /// gates, the bilateral range sigma) keep a floor of the defaults' values.
+    pub fn for_template(template: &Template) -> Self {
+        let s = template.diameter() / super::template::REFERENCE_DIAMETER;
+        let d = Self::default();
+        let noise_floor = s.max(1.0);
+        Self {
+            voxel: d.voxel * s,
+            plane: d.plane.map(|p| PlaneOptions {
+                threshold: p.threshold * s.clamp(1.0, 2.0),
+                ..p
+            }),
+            bilateral: d.bilateral.map(|b| BilateralOptions {
+                sigma_spatial: b.sigma_spatial * noise_floor,
+                ..b
+            }),
+            sac_ia: SacIaOptions {
+                min_sample_distance: d.sac_ia.min_sample_distance * s,
+                inlier_distance: d.sac_ia.inlier_distance * noise_floor,
+                ..d.sac_ia
+            },
+            icp: IcpOptions {
+                max_correspondence_distance: d.icp.max_correspondence_distance * noise_floor,
+                ..d.icp
+            },
+            ranking: Ranking::Visibility,
+            ..d
         }
     }
 }
@@ -290,6 +195,44 @@ pub struct Registration {
     pub scene_features: (PointCloud, Vec<Fpfh>),
     /// The support plane that was removed, if any.
     pub plane: Option<Plane>,
+    /// The self-check ([`PipelineOptions::acceptance`] on [`Registration::visibility`] and
+    /// the inlier RMSE): `false` means "not found", whatever the pose says.
+    pub success: bool,
+    /// The final pose's visibility check against the scan.
+    pub visibility: Visibility,
+    /// The refined hypotheses, best first (the first is the reported pose before the final
+    /// ICP).
+    pub hypotheses: Vec<ScoredPose>,
+    /// Seconds spent per stage.
+    pub times: StageTimes,
+}
+
+/// A refined hypothesis and its scores.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScoredPose {
+    /// Camera ← template.
+    pub pose: Isometry3<f64>,
+    /// Its fitness on the working cloud.
+    pub fitness: f64,
+    /// Its inlier RMSE, m.
+    pub inlier_rmse: f64,
+    /// Its visibility check.
+    pub visibility: Visibility,
+}
+
+/// Wall-clock seconds per stage of [`estimate_pose`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageTimes {
+    /// Down-sampling, plane removal, outlier removal, normals, bilateral filter.
+    pub preprocess: f64,
+    /// Feature cloud and FPFH.
+    pub features: f64,
+    /// SAC-IA.
+    pub coarse: f64,
+    /// ICP of the hypotheses and their scoring.
+    pub refine: f64,
+    /// The final ICP and self-check.
+    pub finish: f64,
 }
 
 /// Estimates the template's pose in `scene` (see the module docs).
@@ -299,8 +242,20 @@ pub fn estimate_pose(
     options: &PipelineOptions,
 ) -> Result<Registration> {
     scene.check_min("pose estimation", 16)?;
+    let clock = std::time::Instant::now();
+    let mut lap = {
+        let mut last = 0.0;
+        move || {
+            let t = clock.elapsed().as_secs_f64();
+            let d = t - last;
+            last = t;
+            d
+        }
+    };
+    let mut times = StageTimes::default();
     let fo = template.feature_options();
     let down = voxel_downsample(scene, options.voxel)?;
+    let spacing = check_units(&down, template)?;
     let (objects, plane) = match &options.plane {
         Some(po) => {
             let seg = segment_plane(&down, po)?;
@@ -330,18 +285,21 @@ pub fn estimate_pose(
     if let Some(b) = options.bilateral {
         work = bilateral_filter_with(&work, &nb, b.k, b.sigma_spatial, b.sigma_range)?;
     }
+    times.preprocess = lap();
     let fdown = voxel_downsample(&work, fo.voxel)?;
     fdown.check_min("scene feature cloud", fo.normal_k + 1)?;
     let fcloud = estimate_normals(&fdown, fo.normal_k, view)?;
     let ffeat = compute_fpfh(&fcloud, fo.radius)?;
+    times.features = lap();
     let hyps = sac_ia(
         &fcloud,
         &ffeat,
-        &template.coarse,
+        template.coarse_target(),
         template.target().surface_index(),
         &options.sac_ia,
     )?;
-    // Refine the leading hypotheses on the working cloud, rank by (fitness, RMSE).
+    times.coarse = lap();
+    // Refine the leading hypotheses on the working cloud and rank them.
     let target = template.target();
     let coarse_icp = IcpOptions {
         max_iterations: options.icp.max_iterations.min(12),
@@ -372,7 +330,39 @@ pub fn estimate_pose(
             refined.push((r.fitness, r.inlier_rmse, r.pose));
         }
     }
-    refined.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.total_cmp(&b.1)));
+    let bins = DepthBins::new(scene.points(), DepthBins::bin_for(scene, spacing));
+    let tolerance = options.icp.max_correspondence_distance;
+    let mut scored: Vec<ScoredPose> = refined
+        .iter()
+        .map(|&(fitness, inlier_rmse, p)| {
+            let pose = p.inverse();
+            ScoredPose {
+                pose,
+                fitness,
+                inlier_rmse,
+                visibility: bins.score(target.cloud(), &pose, tolerance),
+            }
+        })
+        .collect();
+    let by_fit = |a: &ScoredPose, b: &ScoredPose| {
+        b.fitness
+            .total_cmp(&a.fitness)
+            .then(a.inlier_rmse.total_cmp(&b.inlier_rmse))
+    };
+    match options.ranking {
+        Ranking::Fitness => scored.sort_by(by_fit),
+        Ranking::Visibility => scored.sort_by(|a, b| {
+            b.visibility
+                .score()
+                .total_cmp(&a.visibility.score())
+                .then(by_fit(a, b))
+        }),
+    }
+    let refined: Vec<(f64, f64, Isometry3<f64>)> = scored
+        .iter()
+        .map(|h| (h.fitness, h.inlier_rmse, h.pose.inverse()))
+        .collect();
+    times.refine = lap();
     let Some(&(_, _, best)) = refined.first() else {
         return Err(CalibError::NoConvergence {
             what: "pose estimation",
@@ -392,20 +382,35 @@ pub fn estimate_pose(
     };
     let raw = subsample(&raw, options.final_points.max(6));
     let fine = icp_point_to_plane(&raw, target, &best, &options.icp)?;
-    let ambiguity = refined.iter().skip(1).find_map(|&(f, e, p)| {
+    let best_score = scored[0].visibility.score();
+    let ambiguity = scored.iter().skip(1).find_map(|h| {
+        let p = h.pose.inverse();
         let (_, angle) = rotcal_core::math::pose_distance(&p, &best);
-        let best_f = refined[0].0;
-        (angle > options.ambiguity_angle && f >= options.ambiguity_fitness_ratio * best_f).then(
-            || Ambiguity {
-                pose: p.inverse(),
-                fitness: f,
-                inlier_rmse: e,
-                angle,
-            },
-        )
+        let rivals = match options.ranking {
+            Ranking::Fitness => h.fitness >= options.ambiguity_fitness_ratio * refined[0].0,
+            Ranking::Visibility => h.visibility.score() >= best_score - 0.05,
+        };
+        (angle > options.ambiguity_angle && rivals).then_some(Ambiguity {
+            pose: h.pose,
+            fitness: h.fitness,
+            inlier_rmse: h.inlier_rmse,
+            angle,
+        })
     });
+    let pose = fine.pose.inverse();
+    let visibility = bins.score(target.cloud(), &pose, tolerance);
+    let a = &options.acceptance;
+    let success = visibility.coverage() >= a.min_coverage
+        && visibility.violation() <= a.max_violation
+        && visibility.explained >= a.min_explained
+        && fine.inlier_rmse <= a.max_rmse_ratio * options.icp.max_correspondence_distance;
+    times.finish = lap();
     Ok(Registration {
-        pose: fine.pose.inverse(),
+        pose,
+        success,
+        visibility,
+        hypotheses: scored,
+        times,
         fitness: fine.fitness,
         inlier_rmse: fine.inlier_rmse,
         iterations: fine.iterations,
@@ -413,6 +418,41 @@ pub fn estimate_pose(
         scene_features: (fcloud, ffeat),
         plane,
     })
+}
+
+/// Rejects a scene whose size or point spacing cannot go with the template's: a template
+/// larger than the whole scene, or a scene whose median point spacing is a quarter of the
+/// part's size or more (a scene in mm with a template in m, or the reverse).
+/// Returns the scene's median point spacing.
+fn check_units(scene: &PointCloud, template: &Template) -> Result<f64> {
+    let d = template.diameter();
+    let scene_d = super::template::extent(scene.points()).unwrap_or(0.0);
+    let spacing = median_spacing(scene.points());
+    if d > 2.0 * scene_d || spacing > 0.25 * d {
+        return Err(CalibError::InvalidArgument(format!(
+            "the template ({d:.4} across) does not fit the scene ({scene_d:.4} across, points \
+             {spacing:.4} apart): are scene and template in the same unit (m vs mm)?"
+        )));
+    }
+    Ok(spacing)
+}
+
+/// The median nearest-neighbour distance of (at most 200 regularly chosen) points.
+fn median_spacing(points: &[Point3<f64>]) -> f64 {
+    let tree = super::kdtree::KdTree::new(points);
+    let mut out = Vec::new();
+    let mut d: Vec<f64> = subsample(points, 200)
+        .iter()
+        .filter_map(|q| {
+            tree.knn(q, 2, &mut out);
+            out.get(1).map(|&(_, d2)| d2.sqrt())
+        })
+        .collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2]
 }
 
 /// Drops the points left with fewer than two neighbours (a normal needs three points) once

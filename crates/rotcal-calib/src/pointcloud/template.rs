@@ -1,0 +1,417 @@
+//! Templates ("training"): a part's dense surface samples for ICP and the FPFH features of
+//! partial views of it for SAC-IA, from a mesh or from a model point cloud with normals.
+//!
+//! Two view sets: [`Views::Ring`], the paper's synthetic depth renderings of the mesh around
+//! its +z axis for a known scene camera, and [`Views::Sphere`], views from directions spread
+//! evenly over the whole sphere (parts may rest on any face), each made by a point z-buffer
+//! over the dense surface samples (orthographic: the closest samples per cell of a grid
+//! across the view direction, facing it). The sphere views need no camera and work the
+//! same for a mesh and for a scanned model cloud. [`TemplateOptions::for_part`] derives every
+//! length from the part's size, so a 20 mm fastener and a 600 mm link both work with it.
+
+use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
+
+use crate::camera::Camera;
+
+use super::cloud::PointCloud;
+use super::filters::voxel_downsample;
+use super::fpfh::{compute_fpfh, Fpfh};
+use super::icp::IcpTarget;
+use super::mesh::TriangleMesh;
+use super::normals::{estimate_normals, NormalOrientation};
+use super::occupancy::OccupancyGrid;
+use super::sac_ia::SacIaTarget;
+use super::scene::{render, tilted_camera_pose, SceneObject, SceneSpec};
+use crate::error::{CalibError, Result};
+
+/// The diagonal of the reference part the absolute defaults were tuned on (an 80 x 60 x 30 mm
+/// box), m; [`FeatureOptions::for_diameter`] scales them by `diameter / REFERENCE_DIAMETER`.
+pub const REFERENCE_DIAMETER: f64 = 0.104_403;
+
+/// How the feature (FPFH) clouds of template and scene are built; both must use the same.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeatureOptions {
+    /// Voxel edge of the feature cloud, m.
+    pub voxel: f64,
+    /// Neighbours for the normals of the feature cloud.
+    pub normal_k: usize,
+    /// FPFH radius, m.
+    pub radius: f64,
+    /// Cell of the occupancy grid that scores SAC-IA hypotheses, m.
+    pub score_cell: f64,
+}
+
+impl Default for FeatureOptions {
+    fn default() -> Self {
+        Self {
+            voxel: 5e-3,
+            normal_k: 12,
+            radius: 16e-3,
+            score_cell: 1.5e-3,
+        }
+    }
+}
+
+impl FeatureOptions {
+    /// The defaults scaled to a part whose bounding-box diagonal is `diameter` m.
+    pub fn for_diameter(diameter: f64) -> Self {
+        let s = diameter / REFERENCE_DIAMETER;
+        let d = Self::default();
+        Self {
+            voxel: d.voxel * s,
+            radius: d.radius * s,
+            score_cell: d.score_cell * s,
+            ..d
+        }
+    }
+}
+
+/// The views a template's features are computed on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Views {
+    /// The paper's set: synthetic depth renderings of the mesh by `camera` from `distance`,
+    /// `azimuths` views around +z at each camera tilt in `tilts` (rad from +z).
+    Ring {
+        /// Camera of the views (distortion-free).
+        camera: Camera,
+        /// Camera distance, m.
+        distance: f64,
+        /// Camera tilts from the template's +z axis, rad.
+        tilts: Vec<f64>,
+        /// Views around +z per tilt.
+        azimuths: usize,
+    },
+    /// `count` view directions on a Fibonacci sphere (the whole sphere), each a point
+    /// z-buffer of the dense samples with cells of `cell` m.
+    Sphere {
+        /// Number of directions.
+        count: usize,
+        /// Z-buffer cell, m (about twice the sample spacing).
+        cell: f64,
+    },
+}
+
+/// How a [`Template`] is trained (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TemplateOptions {
+    /// Dense surface samples (ICP target) drawn from a mesh.
+    pub samples: usize,
+    /// Feature-cloud settings (the scene uses the same).
+    pub features: FeatureOptions,
+    /// The training views.
+    pub views: Views,
+    /// Seed of the surface sampling.
+    pub seed: u64,
+}
+
+impl TemplateOptions {
+    /// The paper's training for a scene camera at `distance` tilted by `tilt`: views at that
+    /// tilt and 25° either side, 8 azimuths each, 20,000 samples, absolute feature lengths.
+    pub fn for_camera(camera: Camera, distance: f64, tilt: f64) -> Self {
+        let d = 25f64.to_radians();
+        Self {
+            samples: 20_000,
+            features: FeatureOptions::default(),
+            views: Views::Ring {
+                camera,
+                distance,
+                tilts: vec![(tilt - d).max(0.0), tilt, tilt + d],
+                azimuths: 8,
+            },
+            seed: 0,
+        }
+    }
+
+    /// Training sized by the part itself: 40 views over the whole sphere and feature
+    /// lengths scaled by the bounding-box diagonal of `points` (a mesh's vertices or a model
+    /// cloud), 20,000 samples. An empty or single-point extent is an error.
+    pub fn for_part(points: &[Point3<f64>]) -> Result<Self> {
+        let diameter = extent(points).ok_or_else(|| CalibError::Degenerate {
+            what: "template",
+            reason: "the part has no extent".into(),
+        })?;
+        let features = FeatureOptions::for_diameter(diameter);
+        Ok(Self {
+            samples: 20_000,
+            views: Views::Sphere {
+                count: 40,
+                cell: features.voxel / 3.0,
+            },
+            features,
+            seed: 0,
+        })
+    }
+}
+
+/// The bounding-box diagonal of `points` (`None` when it is not positive and finite).
+pub fn extent(points: &[Point3<f64>]) -> Option<f64> {
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for p in points {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    let d = (hi - lo).norm();
+    (d.is_finite() && d > 0.0).then_some(d)
+}
+
+/// The offline part ("training"): the template's dense surface samples for ICP and its
+/// feature points with FPFH descriptors for SAC-IA.
+#[derive(Debug, Clone)]
+pub struct Template {
+    pub(super) target: IcpTarget,
+    pub(super) coarse: SacIaTarget,
+    pub(super) options: FeatureOptions,
+    diameter: f64,
+}
+
+impl Template {
+    /// Trains a template on `mesh` (see [`TemplateOptions`]).
+    pub fn from_mesh(mesh: &TriangleMesh, options: &TemplateOptions) -> Result<Self> {
+        check_options(options)?;
+        let s = mesh.sample(options.samples, options.seed)?;
+        let (pts, nrm, features) = match &options.views {
+            ring @ Views::Ring { .. } => ring_features(mesh, ring, &options.features)?,
+            Views::Sphere { count, cell } => {
+                sphere_features(&s.cloud, *count, *cell, &options.features)?
+            }
+        };
+        let target = IcpTarget::from_mesh_sample(s.cloud, mesh.clone(), s.triangle)?;
+        Self::assemble(target, pts, nrm, features, options.features)
+    }
+
+    /// Trains a template on a model point cloud with outward normals (a scan of the part or
+    /// samples of its CAD surface); it needs [`Views::Sphere`].
+    pub fn from_cloud(model: &PointCloud, options: &TemplateOptions) -> Result<Self> {
+        check_options(options)?;
+        model.require_normals("a template from a point cloud")?;
+        let Views::Sphere { count, cell } = options.views else {
+            return Err(CalibError::InvalidArgument(
+                "a template from a point cloud needs sphere views (no mesh to render)".into(),
+            ));
+        };
+        let (pts, nrm, features) = sphere_features(model, count, cell, &options.features)?;
+        let target = IcpTarget::new(model.clone())?;
+        Self::assemble(target, pts, nrm, features, options.features)
+    }
+
+    /// Builds a template from trained parts (also used when loading one).
+    pub(super) fn assemble(
+        target: IcpTarget,
+        pts: Vec<Point3<f64>>,
+        nrm: Vec<Vector3<f64>>,
+        features: Vec<Fpfh>,
+        options: FeatureOptions,
+    ) -> Result<Self> {
+        if pts.len() < 3 {
+            return Err(CalibError::Degenerate {
+                what: "template training",
+                reason: "the training views saw (almost) nothing of the part".into(),
+            });
+        }
+        let surface = OccupancyGrid::new(target.cloud().points(), options.score_cell);
+        let diameter = extent(target.cloud().points()).unwrap_or(0.0);
+        Ok(Self {
+            target,
+            coarse: SacIaTarget::new(PointCloud::with_normals(pts, nrm)?, features, surface)?,
+            options,
+            diameter,
+        })
+    }
+
+    /// The ICP target (dense samples, backed by the mesh when trained on one).
+    pub fn target(&self) -> &IcpTarget {
+        &self.target
+    }
+
+    /// The feature cloud ("template feature points").
+    pub fn features_cloud(&self) -> &PointCloud {
+        self.coarse.cloud()
+    }
+
+    /// The FPFH descriptors of the feature cloud.
+    pub fn features(&self) -> &[Fpfh] {
+        self.coarse.features()
+    }
+
+    /// The SAC-IA target: feature cloud, descriptors, surface occupancy grid.
+    pub fn coarse_target(&self) -> &SacIaTarget {
+        &self.coarse
+    }
+
+    /// The feature settings.
+    pub fn feature_options(&self) -> &FeatureOptions {
+        &self.options
+    }
+
+    /// The bounding-box diagonal of the dense samples, m.
+    pub fn diameter(&self) -> f64 {
+        self.diameter
+    }
+}
+
+fn check_options(options: &TemplateOptions) -> Result<()> {
+    let fo = &options.features;
+    let pos = |v: f64| v.is_finite() && v > 0.0;
+    let views_ok = match &options.views {
+        Views::Ring {
+            azimuths, tilts, ..
+        } => *azimuths > 0 && !tilts.is_empty(),
+        Views::Sphere { count, cell } => *count > 0 && pos(*cell),
+    };
+    if !(pos(fo.score_cell) && pos(fo.voxel) && pos(fo.radius) && views_ok) {
+        return Err(CalibError::InvalidArgument(format!(
+            "a template needs positive feature lengths and at least one view, got {fo:?} and \
+             {:?}",
+            options.views
+        )));
+    }
+    Ok(())
+}
+
+/// Feature points, normals and descriptors of one view's cloud (template frame) seen from
+/// `eye`; `None` when the view holds too little.
+fn view_features(
+    cloud: &PointCloud,
+    eye: Point3<f64>,
+    fo: &FeatureOptions,
+) -> Result<Option<PointCloud>> {
+    if cloud.len() <= 4 * fo.normal_k {
+        return Ok(None);
+    }
+    let down = voxel_downsample(cloud, fo.voxel)?;
+    if down.len() <= fo.normal_k {
+        return Ok(None);
+    }
+    Ok(Some(estimate_normals(
+        &down,
+        fo.normal_k,
+        NormalOrientation::Viewpoint(eye),
+    )?))
+}
+
+type Trained = (Vec<Point3<f64>>, Vec<Vector3<f64>>, Vec<Fpfh>);
+
+fn collect(views: Vec<PointCloud>, fo: &FeatureOptions) -> Result<Trained> {
+    let (mut pts, mut nrm, mut features) = (Vec::new(), Vec::new(), Vec::new());
+    for fc in views {
+        features.extend(compute_fpfh(&fc, fo.radius)?);
+        pts.extend_from_slice(fc.points());
+        nrm.extend_from_slice(fc.normals().unwrap_or_default());
+    }
+    Ok((pts, nrm, features))
+}
+
+/// The paper's ring of rendered views.
+fn ring_features(mesh: &TriangleMesh, views: &Views, fo: &FeatureOptions) -> Result<Trained> {
+    let Views::Ring {
+        camera,
+        distance,
+        tilts,
+        azimuths,
+    } = views
+    else {
+        return Ok(Default::default());
+    };
+    let mut clouds = Vec::new();
+    for &tilt in tilts {
+        let camera_pose = tilted_camera_pose(*distance, tilt);
+        for a in 0..*azimuths {
+            let yaw = std::f64::consts::TAU * a as f64 / *azimuths as f64;
+            let pose = Isometry3::rotation(Vector3::z() * yaw);
+            let view = render(&SceneSpec {
+                camera: *camera,
+                camera_pose,
+                table: None,
+                objects: vec![SceneObject {
+                    mesh: mesh.clone(),
+                    pose,
+                }],
+                depth_noise: 0.0,
+                dropout: 0.0,
+                seed: 0,
+            })?;
+            // Template ← camera of this view.
+            let t_from_cam = pose.inverse() * camera_pose;
+            let eye = Point3::from(t_from_cam.translation.vector);
+            if let Some(fc) = view_features(&view.cloud.transformed(&t_from_cam), eye, fo)? {
+                clouds.push(fc);
+            }
+        }
+    }
+    collect(clouds, fo)
+}
+
+/// `n` unit directions spread evenly over the sphere (Fibonacci lattice).
+pub fn sphere_directions(n: usize) -> Vec<Vector3<f64>> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - (2 * i + 1) as f64 / n as f64;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let a = golden * i as f64;
+            Vector3::new(r * a.cos(), r * a.sin(), z)
+        })
+        .collect()
+}
+
+/// A rotation whose z axis is `-dir` (a camera at `+dir` looking back at the part).
+fn looking_along(dir: &Vector3<f64>) -> Rotation3<f64> {
+    let z = -dir;
+    let helper = if z.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let x = helper.cross(&z).normalize();
+    let y = z.cross(&x);
+    Rotation3::from_basis_unchecked(&[x, y, z])
+}
+
+/// The points of `cloud` (with normals) visible from direction `dir` far away: facing it and
+/// within `cell` of the front-most depth of their cell in a grid across `dir`.
+pub(super) fn visible_from(cloud: &PointCloud, dir: &Vector3<f64>, cell: f64) -> Vec<usize> {
+    let normals = cloud.normals().unwrap_or_default();
+    let r = looking_along(dir).inverse();
+    let proj: Vec<Vector3<f64>> = cloud.points().iter().map(|p| r * p.coords).collect();
+    let mut front: std::collections::HashMap<(i64, i64), f64> = Default::default();
+    let key = |q: &Vector3<f64>| ((q.x / cell).floor() as i64, (q.y / cell).floor() as i64);
+    for (i, q) in proj.iter().enumerate() {
+        if normals.get(i).is_some_and(|n| n.dot(dir) <= 0.05) {
+            continue;
+        }
+        let z = front.entry(key(q)).or_insert(f64::INFINITY);
+        // Camera z points at the part: smaller z is nearer.
+        *z = z.min(q.z);
+    }
+    (0..proj.len())
+        .filter(|&i| {
+            normals.get(i).is_none_or(|n| n.dot(dir) > 0.05)
+                && front
+                    .get(&key(&proj[i]))
+                    .is_some_and(|&z| proj[i].z <= z + 1.5 * cell)
+        })
+        .collect()
+}
+
+/// Features of views from every direction of a Fibonacci sphere.
+fn sphere_features(
+    model: &PointCloud,
+    count: usize,
+    cell: f64,
+    fo: &FeatureOptions,
+) -> Result<Trained> {
+    let centre = model.centroid()?;
+    let far = 10.0 * extent(model.points()).unwrap_or(1.0);
+    let mut clouds = Vec::new();
+    for dir in sphere_directions(count) {
+        let idx = visible_from(model, &dir, cell);
+        let eye = centre + dir * far;
+        if let Some(fc) = view_features(&model.select(&idx), eye, fo)? {
+            clouds.push(fc);
+        }
+    }
+    collect(clouds, fo)
+}
