@@ -4,6 +4,7 @@ mod calibrate;
 mod csv_input;
 mod output;
 mod planning;
+mod pose;
 mod reproduce;
 mod robot;
 mod simulate;
@@ -37,6 +38,8 @@ enum Command {
         #[command(subcommand)]
         command: calibrate::CalibrateCommand,
     },
+    /// Find a part in a depth scan (PLY/PCD) and write its pose, success flag and scores.
+    Pose(pose::PoseArgs),
     /// Inspect and convert robot models.
     Robot {
         #[command(subcommand)]
@@ -54,6 +57,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Calibrate { command } => calibrate::run(command),
         Command::Robot { command } => robot::run(command),
+        Command::Pose(args) => pose::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,7 +2,7 @@
 
 use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 use rotcal_calib::camera::Camera;
-use rotcal_calib::pointcloud::experiments::{table2_camera, TABLE2_TILT_DEG};
+use rotcal_calib::pointcloud::experiments::{table2_camera, table2_part, TABLE2_TILT_DEG};
 use rotcal_calib::pointcloud::icp::{icp_point_to_plane, IcpOptions};
 use rotcal_calib::pointcloud::registration::{PipelineOptions, TemplateOptions};
 use rotcal_calib::pointcloud::scene::{
@@ -18,14 +18,7 @@ fn camera() -> Camera {
 }
 
 fn part() -> TriangleMesh {
-    TriangleMesh::box_with_bore(
-        Vector3::new(0.08, 0.06, 0.03),
-        [0.018, 0.01],
-        0.01,
-        0.02,
-        32,
-    )
-    .unwrap()
+    table2_part().unwrap()
 }
 
 /// The scene, the true camera ← object pose.

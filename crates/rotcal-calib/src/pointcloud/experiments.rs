@@ -206,7 +206,7 @@ pub const TABLE2_DISTANCE: f64 = 0.5;
 pub const TABLE2_TILT_DEG: f64 = 35.0;
 
 /// The Table 2 part: an 80 x 60 x 30 mm block with an off-centre 10 mm bore.
-fn table2_part() -> Result<TriangleMesh> {
+pub fn table2_part() -> Result<TriangleMesh> {
     TriangleMesh::box_with_bore(
         Vector3::new(0.08, 0.06, 0.03),
         [0.018, 0.01],

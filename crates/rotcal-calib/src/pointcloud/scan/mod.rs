@@ -83,35 +83,30 @@ pub enum ScanFormat {
 }
 
 impl ScanFormat {
-    /// The binary layout of the format family named by a path's extension (`.ply`, `.pcd`).
-    pub fn from_path(path: &Path) -> Result<Self> {
-        match path
+    /// The format of a path's extension (`.ply`, `.pcd`) in `encoding`: `ascii`,
+    /// `binary` or (PCD only) `binary_compressed`.
+    pub fn from_path(path: &Path, encoding: &str) -> Result<Self> {
+        let ext = path
             .extension()
             .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
-            Some("ply") => Ok(Self::PlyBinary),
-            Some("pcd") => Ok(Self::PcdBinary),
-            _ => Err(CalibError::InvalidArgument(format!(
-                "'{}': a scan file must end in .ply or .pcd",
-                path.display()
-            ))),
-        }
-    }
-
-    /// Parses `ply_ascii`, `ply_binary`, `pcd_ascii`, `pcd_binary`, `pcd_binary_compressed`.
-    pub fn parse(s: &str) -> Result<Self> {
-        Ok(match s {
-            "ply_ascii" => Self::PlyAscii,
-            "ply_binary" => Self::PlyBinary,
-            "pcd_ascii" => Self::PcdAscii,
-            "pcd_binary" => Self::PcdBinary,
-            "pcd_binary_compressed" => Self::PcdBinaryCompressed,
+            .map(str::to_ascii_lowercase);
+        Ok(match (ext.as_deref(), encoding) {
+            (Some("ply"), "ascii") => Self::PlyAscii,
+            (Some("ply"), "binary") => Self::PlyBinary,
+            (Some("pcd"), "ascii") => Self::PcdAscii,
+            (Some("pcd"), "binary") => Self::PcdBinary,
+            (Some("pcd"), "binary_compressed") => Self::PcdBinaryCompressed,
+            (Some("ply" | "pcd"), _) => {
+                return Err(CalibError::InvalidArgument(format!(
+                    "'{}': unknown encoding '{encoding}' (ascii, binary, or binary_compressed \
+                     for PCD)",
+                    path.display()
+                )))
+            }
             _ => {
                 return Err(CalibError::InvalidArgument(format!(
-                    "unknown scan format '{s}' (ply_ascii, ply_binary, pcd_ascii, pcd_binary, \
-                     pcd_binary_compressed)"
+                    "'{}': a scan file must end in .ply or .pcd",
+                    path.display()
                 )))
             }
         })

@@ -150,7 +150,12 @@ fn truncated_and_malformed_files_are_errors() {
         .unwrap_err()
         .to_string()
         .contains("not a regular file"));
-    assert!(ScanFormat::from_path(Path::new("a.xyz")).is_err());
+    assert!(ScanFormat::from_path(Path::new("a.xyz"), "binary").is_err());
+    assert!(ScanFormat::from_path(Path::new("a.ply"), "binary_compressed").is_err());
+    assert_eq!(
+        ScanFormat::from_path(Path::new("a.PCD"), "binary_compressed").unwrap(),
+        ScanFormat::PcdBinaryCompressed
+    );
 }
 
 #[test]
