@@ -103,28 +103,41 @@ fn ur5_like() -> Robot {
 
 fn bench_robot(c: &mut Criterion, robot: &Robot) {
     let mut data = robot.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     let q = [0.3, -0.8, 0.9, -0.4, 0.6, 0.2];
     let v = [0.5, -0.3, 0.4, 1.0, -0.8, 1.2];
     let a = [0.2, 0.1, -0.3, 0.5, 0.4, -0.6];
-    let tau = robot.rnea(&q, &v, &a, &mut data).unwrap().to_vec();
+    let tau = robot.rnea(&q, &v, &a, &opts, &mut data).unwrap().to_vec();
     let name = robot.name().to_string();
     c.bench_function(&format!("rnea/{name}"), |b| {
         b.iter(|| {
             black_box(
                 robot
-                    .rnea(black_box(&q), black_box(&v), black_box(&a), &mut data)
+                    .rnea(
+                        black_box(&q),
+                        black_box(&v),
+                        black_box(&a),
+                        &opts,
+                        &mut data,
+                    )
                     .unwrap()[0],
             )
         })
     });
     c.bench_function(&format!("crba/{name}"), |b| {
-        b.iter(|| black_box(robot.mass_matrix(black_box(&q), &mut data).unwrap()[(0, 0)]))
+        b.iter(|| black_box(robot.mass_matrix(black_box(&q), &opts, &mut data).unwrap()[(0, 0)]))
     });
     c.bench_function(&format!("aba/{name}"), |b| {
         b.iter(|| {
             black_box(
                 robot
-                    .aba(black_box(&q), black_box(&v), black_box(&tau), &mut data)
+                    .aba(
+                        black_box(&q),
+                        black_box(&v),
+                        black_box(&tau),
+                        &opts,
+                        &mut data,
+                    )
                     .unwrap()[0],
             )
         })
@@ -133,7 +146,13 @@ fn bench_robot(c: &mut Criterion, robot: &Robot) {
         b.iter(|| {
             black_box(
                 robot
-                    .forward_dynamics(black_box(&q), black_box(&v), black_box(&tau), &mut data)
+                    .forward_dynamics(
+                        black_box(&q),
+                        black_box(&v),
+                        black_box(&tau),
+                        &opts,
+                        &mut data,
+                    )
                     .unwrap()[0],
             )
         })
@@ -142,7 +161,7 @@ fn bench_robot(c: &mut Criterion, robot: &Robot) {
         b.iter(|| {
             black_box(
                 robot
-                    .coriolis_matrix(black_box(&q), black_box(&v), &mut data)
+                    .coriolis_matrix(black_box(&q), black_box(&v), &opts, &mut data)
                     .unwrap()[(0, 0)],
             )
         })
@@ -152,7 +171,7 @@ fn bench_robot(c: &mut Criterion, robot: &Robot) {
 /// 10 s of computed-torque tracking at 1 kHz through 11 waypoints.
 fn bench_simulation(c: &mut Criterion) {
     let robot = robots::rotcal6();
-    let mut data = robot.dynamics_data();
+    let plant = rotcal_core::DynamicsOptions::default();
     let times: Vec<f64> = (0..11).map(f64::from).collect();
     let positions: Vec<f64> = (0..66).map(|k| 0.3 * (0.7 * f64::from(k)).sin()).collect();
     let reference = JointTrajectory::from_samples(&times, &positions, 6).unwrap();
@@ -173,7 +192,7 @@ fn bench_simulation(c: &mut Criterion) {
         };
         group.bench_function(name, |b| {
             b.iter(|| {
-                let run = simulate(&robot, &mut data, &mut ctc, &reference, &options).unwrap();
+                let run = simulate(&robot, &plant, &mut ctc, &reference, &options).unwrap();
                 black_box(run.samples())
             })
         });

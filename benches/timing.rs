@@ -15,7 +15,7 @@ use rotcal_plan::timing::{
 
 fn bench_timing(c: &mut Criterion) {
     let robot = robots::rotcal6();
-    let mut data = robot.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     let waypoints = [
         [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         [0.6, 0.5, -0.3, 1.0, 0.6, -0.5],
@@ -38,16 +38,9 @@ fn bench_timing(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(5));
     group.bench_function("rotcal6_200_samples_torque", |b| {
         b.iter(|| {
-            time_optimal(
-                black_box(&path),
-                &limits,
-                &torque,
-                &robot,
-                &mut data,
-                &options,
-            )
-            .unwrap()
-            .duration()
+            time_optimal(black_box(&path), &limits, &torque, &robot, &opts, &options)
+                .unwrap()
+                .duration()
         })
     });
     group.bench_function("rotcal6_200_samples_kinematic", |b| {

@@ -379,8 +379,8 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
         settle_time: args.settle,
     };
     prepare_dir(&args.out, &files, args.force)?;
-    let mut plant_data = plant.dynamics_data();
-    plant_data
+    let mut plant_options = rotcal_core::DynamicsOptions::default();
+    plant_options
         .set_payload(Some(true_payload))
         .map_err(|e| e.to_string())?;
     let mut controllers: Vec<(&str, Box<dyn Controller>)> = Vec::new();
@@ -392,7 +392,7 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
     }
     let mut runs = Vec::new();
     for (file, mut c) in controllers {
-        let r = simulate(&plant, &mut plant_data, c.as_mut(), &trajectory, &options)
+        let r = simulate(&plant, &plant_options, c.as_mut(), &trajectory, &options)
             .map_err(|e| format!("{} run: {e}", c.name()))?;
         let path = args.out.join(format!("{file}.csv"));
         std::fs::write(&path, series_csv(&r, &trajectory, args.every))

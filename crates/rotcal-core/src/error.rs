@@ -84,6 +84,14 @@ pub enum CoreError {
     /// An argument is out of its valid range.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
+    /// One sample of a batch call failed (see [`crate::batch`]): the first failing sample.
+    #[error("batch sample {index}: {source}")]
+    BatchSample {
+        /// Index of the first failing sample (row of the batch).
+        index: usize,
+        /// Why it failed.
+        source: Box<CoreError>,
+    },
     /// A simulation was stopped because its state stopped being finite or valid.
     #[error("simulation diverged at t = {time:.4} s: {reason}")]
     SimulationDiverged {

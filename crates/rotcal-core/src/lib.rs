@@ -4,6 +4,7 @@
 //!
 //! | module | what it holds |
 //! |---|---|
+//! | [`batch`] | batch forms over `N` samples, in parallel and deterministic: RNEA, gravity, mass matrix, forward dynamics, Jacobians |
 //! | [`math`] | elementary rotations, pose conversions and errors shared by all crates |
 //! | [`model`] | the immutable [`Robot`] model; modified/standard D-H tables; URDF import and export |
 //! | [`kinematics`] | forward kinematics, Jacobians, analytic + numeric IK, Cartesian paths |
@@ -16,6 +17,7 @@
 //! batches row-major. Algorithms never panic on user input; they return [`CoreError`].
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod control;
 pub mod dynamics;
 pub mod error;
@@ -25,7 +27,7 @@ pub mod model;
 pub mod robots;
 pub mod simulation;
 
-pub use dynamics::{DynamicsData, STANDARD_GRAVITY};
+pub use dynamics::{DynamicsData, DynamicsOptions, STANDARD_GRAVITY};
 pub use error::{CoreError, Result};
 pub use kinematics::{JacobianFrame, KinematicsData};
 pub use model::{Inertia, Joint, JointKind, JointLimits, Robot};

@@ -76,7 +76,7 @@ fn same_seed_same_run_and_noise_matters() {
 #[test]
 fn a_diverging_simulation_stops_with_an_error() {
     let robot = robots::rotcal6();
-    let mut data = robot.dynamics_data();
+    let plant = rotcal_core::DynamicsOptions::default();
     // Absurd gains, no torque limit, explicit-ish integration: the loop is unstable.
     let mut ctc = ComputedTorque::new(
         robot.clone(),
@@ -89,7 +89,7 @@ fn a_diverging_simulation_stops_with_an_error() {
         integrator: Integrator::SemiImplicitEuler,
         ..options(1)
     };
-    match simulate(&robot, &mut data, &mut ctc, &trajectory(), &options) {
+    match simulate(&robot, &plant, &mut ctc, &trajectory(), &options) {
         Err(CoreError::SimulationDiverged { time, .. }) => assert!(time < 4.0),
         other => panic!("expected divergence, got {:?}", other.map(|r| r.samples())),
     }
@@ -98,7 +98,7 @@ fn a_diverging_simulation_stops_with_an_error() {
 #[test]
 fn bad_simulation_input_is_rejected() {
     let robot = robots::rotcal6();
-    let mut data = robot.dynamics_data();
+    let plant = rotcal_core::DynamicsOptions::default();
     let mut ctc = ComputedTorque::new(
         robot.clone(),
         vec![100.0; 6],
@@ -111,7 +111,7 @@ fn bad_simulation_input_is_rejected() {
         step: -1e-3,
         ..SimulationOptions::default()
     };
-    assert!(simulate(&robot, &mut data, &mut ctc, &traj, &bad_step).is_err());
+    assert!(simulate(&robot, &plant, &mut ctc, &traj, &bad_step).is_err());
     let bad_noise = SimulationOptions {
         noise: Some(SensorNoise {
             q_std: f64::NAN,
@@ -120,12 +120,12 @@ fn bad_simulation_input_is_rejected() {
         }),
         ..SimulationOptions::default()
     };
-    assert!(simulate(&robot, &mut data, &mut ctc, &traj, &bad_noise).is_err());
+    assert!(simulate(&robot, &plant, &mut ctc, &traj, &bad_noise).is_err());
     let short = JointTrajectory::from_samples(&[0.0, 1.0], &[0.0; 10], 5).unwrap();
     assert!(matches!(
         simulate(
             &robot,
-            &mut data,
+            &plant,
             &mut ctc,
             &short,
             &SimulationOptions::default()

@@ -37,9 +37,10 @@ fn mass_matrix_is_symmetric_positive_definite() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for robot in robots_under_test() {
         let mut data = robot.dynamics_data();
+        let opts = rotcal_core::DynamicsOptions::default();
         for _ in 0..50 {
             let q = robot.random_configuration(&mut rng);
-            let m = robot.mass_matrix(&q, &mut data).unwrap().clone();
+            let m = robot.mass_matrix(&q, &opts, &mut data).unwrap().clone();
             assert!(
                 max_abs(&(&m - m.transpose())) <= 1e-14 * max_abs(&m),
                 "{}: M not symmetric",
@@ -57,13 +58,18 @@ fn coriolis_matrix_is_consistent_and_m_dot_minus_2c_is_skew() {
     for robot in robots_under_test() {
         let n = robot.dof();
         let mut data = robot.dynamics_data();
+        let opts = rotcal_core::DynamicsOptions::default();
         for _ in 0..30 {
             let q = robot.random_configuration(&mut rng);
             let v = random_vec(&mut rng, n, 2.0);
-            let c = robot.coriolis_matrix(&q, &v, &mut data).unwrap().clone();
-            let nle =
-                DVector::from_column_slice(robot.nonlinear_effects(&q, &v, &mut data).unwrap());
-            let g = DVector::from_column_slice(robot.gravity_torque(&q, &mut data).unwrap());
+            let c = robot
+                .coriolis_matrix(&q, &v, &opts, &mut data)
+                .unwrap()
+                .clone();
+            let nle = DVector::from_column_slice(
+                robot.nonlinear_effects(&q, &v, &opts, &mut data).unwrap(),
+            );
+            let g = DVector::from_column_slice(robot.gravity_torque(&q, &opts, &mut data).unwrap());
             let cv = &c * DVector::from_column_slice(&v);
             let err = (&cv - (&nle - &g)).amax();
             assert!(
@@ -76,8 +82,14 @@ fn coriolis_matrix_is_consistent_and_m_dot_minus_2c_is_skew() {
             let h = 1e-6;
             let shifted =
                 |s: f64| -> Vec<f64> { q.iter().zip(&v).map(|(a, b)| a + s * b).collect() };
-            let m_plus = robot.mass_matrix(&shifted(h), &mut data).unwrap().clone();
-            let m_minus = robot.mass_matrix(&shifted(-h), &mut data).unwrap().clone();
+            let m_plus = robot
+                .mass_matrix(&shifted(h), &opts, &mut data)
+                .unwrap()
+                .clone();
+            let m_minus = robot
+                .mass_matrix(&shifted(-h), &opts, &mut data)
+                .unwrap()
+                .clone();
             let m_dot = (m_plus - m_minus) / (2.0 * h);
             let n_mat = &m_dot - 2.0 * &c;
             let asym = max_abs(&(&n_mat + n_mat.transpose()));
@@ -97,6 +109,7 @@ fn inverse_of_forward_dynamics_is_identity_with_every_option() {
     for robot in robots_under_test() {
         let n = robot.dof();
         let mut data = robot.dynamics_data();
+        let mut opts = rotcal_core::DynamicsOptions::default();
         for trial in 0..40 {
             // Every fourth trial with payload, friction, a TCP wrench and odd gravity.
             if trial % 4 == 3 {
@@ -106,11 +119,11 @@ fn inverse_of_forward_dynamics_is_identity_with_every_option() {
                     [0.004, 0.005, 0.003, 0.0002, 0.0, -0.0001],
                 )
                 .unwrap();
-                data.set_payload(Some(payload)).unwrap();
-                data.set_friction(true);
-                data.set_tcp_wrench(Some(Vector6::new(3.0, -2.0, 5.0, 0.4, 0.1, -0.3)))
+                opts.set_payload(Some(payload)).unwrap();
+                opts.set_friction(true);
+                opts.set_tcp_wrench(Some(Vector6::new(3.0, -2.0, 5.0, 0.4, 0.1, -0.3)))
                     .unwrap();
-                data.set_gravity(Vector3::new(0.5, -1.0, -9.0)).unwrap();
+                opts.set_gravity(Vector3::new(0.5, -1.0, -9.0)).unwrap();
             } else {
                 data = robot.dynamics_data();
             }
@@ -118,12 +131,12 @@ fn inverse_of_forward_dynamics_is_identity_with_every_option() {
             let v = random_vec(&mut rng, n, 1.5);
             let tau = random_vec(&mut rng, n, 20.0);
             let qdd_chol = robot
-                .forward_dynamics(&q, &v, &tau, &mut data)
+                .forward_dynamics(&q, &v, &tau, &opts, &mut data)
                 .unwrap()
                 .to_vec();
-            let qdd_aba = robot.aba(&q, &v, &tau, &mut data).unwrap().to_vec();
+            let qdd_aba = robot.aba(&q, &v, &tau, &opts, &mut data).unwrap().to_vec();
             for qdd in [&qdd_chol, &qdd_aba] {
-                let back = robot.rnea(&q, &v, qdd, &mut data).unwrap();
+                let back = robot.rnea(&q, &v, qdd, &opts, &mut data).unwrap();
                 for (a, b) in back.iter().zip(&tau) {
                     assert!(
                         (a - b).abs() <= 1e-9 * b.abs().max(1.0),
@@ -142,10 +155,12 @@ fn payload_and_tcp_wrench_agree_with_the_jacobian() {
     for robot in robots_under_test() {
         let n = robot.dof();
         let mut plain = robot.dynamics_data();
+        let mut plain_opts = rotcal_core::DynamicsOptions::default();
         let mut loaded = robot.dynamics_data();
+        let mut loaded_opts = rotcal_core::DynamicsOptions::default();
         let mass = 4.0;
         let i_com = Matrix3::new(0.03, 0.001, 0.0, 0.001, 0.02, 0.0, 0.0, 0.0, 0.025);
-        loaded
+        loaded_opts
             .set_payload(Some(Inertia::new(mass, Vector3::zeros(), i_com).unwrap()))
             .unwrap();
         for _ in 0..20 {
@@ -153,8 +168,12 @@ fn payload_and_tcp_wrench_agree_with_the_jacobian() {
             let j = robot.jacobian(&q, JacobianFrame::World).unwrap();
             let r = robot.fk(&q).unwrap().rotation.to_rotation_matrix();
             // A payload with its centre of mass at the TCP adds m g at the TCP ...
-            let g0 = DVector::from_column_slice(robot.gravity_torque(&q, &mut plain).unwrap());
-            let g1 = DVector::from_column_slice(robot.gravity_torque(&q, &mut loaded).unwrap());
+            let g0 = DVector::from_column_slice(
+                robot.gravity_torque(&q, &plain_opts, &mut plain).unwrap(),
+            );
+            let g1 = DVector::from_column_slice(
+                robot.gravity_torque(&q, &loaded_opts, &mut loaded).unwrap(),
+            );
             let weight = Vector6::new(0.0, 0.0, -9.81 * mass, 0.0, 0.0, 0.0);
             let expected = -j.transpose() * weight;
             assert!(
@@ -163,8 +182,14 @@ fn payload_and_tcp_wrench_agree_with_the_jacobian() {
                 robot.name()
             );
             // ... and Jᵀ diag(m 1, R I Rᵀ) J to the mass matrix.
-            let m0 = robot.mass_matrix(&q, &mut plain).unwrap().clone();
-            let m1 = robot.mass_matrix(&q, &mut loaded).unwrap().clone();
+            let m0 = robot
+                .mass_matrix(&q, &plain_opts, &mut plain)
+                .unwrap()
+                .clone();
+            let m1 = robot
+                .mass_matrix(&q, &loaded_opts, &mut loaded)
+                .unwrap()
+                .clone();
             let mut spatial = nalgebra::Matrix6::zeros();
             spatial
                 .fixed_view_mut::<3, 3>(0, 0)
@@ -183,10 +208,14 @@ fn payload_and_tcp_wrench_agree_with_the_jacobian() {
             let w = Vector6::from_column_slice(&random_vec(&mut rng, 6, 10.0));
             let v = random_vec(&mut rng, n, 1.0);
             let a = random_vec(&mut rng, n, 1.0);
-            let t0 = DVector::from_column_slice(robot.rnea(&q, &v, &a, &mut plain).unwrap());
-            plain.set_tcp_wrench(Some(w)).unwrap();
-            let t1 = DVector::from_column_slice(robot.rnea(&q, &v, &a, &mut plain).unwrap());
-            plain.set_tcp_wrench(None).unwrap();
+            let t0 = DVector::from_column_slice(
+                robot.rnea(&q, &v, &a, &plain_opts, &mut plain).unwrap(),
+            );
+            plain_opts.set_tcp_wrench(Some(w)).unwrap();
+            let t1 = DVector::from_column_slice(
+                robot.rnea(&q, &v, &a, &plain_opts, &mut plain).unwrap(),
+            );
+            plain_opts.set_tcp_wrench(None).unwrap();
             let expected = -j.transpose() * w;
             assert!(
                 (&t1 - &t0 - &expected).amax() < 1e-10,
@@ -194,10 +223,16 @@ fn payload_and_tcp_wrench_agree_with_the_jacobian() {
                 robot.name()
             );
         }
-        loaded.set_payload(None).unwrap();
+        loaded_opts.set_payload(None).unwrap();
         let q = robot.neutral();
-        let g0 = robot.gravity_torque(&q, &mut plain).unwrap().to_vec();
-        assert_eq!(robot.gravity_torque(&q, &mut loaded).unwrap(), &g0[..]);
+        let g0 = robot
+            .gravity_torque(&q, &plain_opts, &mut plain)
+            .unwrap()
+            .to_vec();
+        assert_eq!(
+            robot.gravity_torque(&q, &loaded_opts, &mut loaded).unwrap(),
+            &g0[..]
+        );
     }
 }
 
@@ -210,12 +245,13 @@ fn friction_adds_viscous_and_coulomb_torque() {
     }
     let robot = table.to_robot().unwrap();
     let mut data = robot.dynamics_data();
+    let mut opts = rotcal_core::DynamicsOptions::default();
     let q = robot.neutral();
     let v = [0.3, -0.2, 0.0, 1.0, -1.5, 0.7];
     let a = [0.1; 6];
-    let without = robot.rnea(&q, &v, &a, &mut data).unwrap().to_vec();
-    data.set_friction(true);
-    let with = robot.rnea(&q, &v, &a, &mut data).unwrap().to_vec();
+    let without = robot.rnea(&q, &v, &a, &opts, &mut data).unwrap().to_vec();
+    opts.set_friction(true);
+    let with = robot.rnea(&q, &v, &a, &opts, &mut data).unwrap().to_vec();
     for (k, j) in robot.joints().iter().enumerate() {
         let sign = if v[k] > 0.0 {
             1.0
@@ -228,8 +264,13 @@ fn friction_adds_viscous_and_coulomb_torque() {
         assert!((with[k] - without[k] - expected).abs() < 1e-12, "joint {k}");
     }
     // Friction on, no torque: the arm is held by gravity only, friction opposes motion.
-    let qdd = robot.aba(&q, &v, &without, &mut data).unwrap().to_vec();
-    let qdd_ref = robot.forward_dynamics(&q, &v, &without, &mut data).unwrap();
+    let qdd = robot
+        .aba(&q, &v, &without, &opts, &mut data)
+        .unwrap()
+        .to_vec();
+    let qdd_ref = robot
+        .forward_dynamics(&q, &v, &without, &opts, &mut data)
+        .unwrap();
     for (x, y) in qdd.iter().zip(qdd_ref) {
         assert!((x - y).abs() < 1e-9 * y.abs().max(1.0));
     }
@@ -256,13 +297,14 @@ fn free_motion_conserves_energy_with_rk4_at_1khz() {
     let robot = robots::rotcal6();
     let n = robot.dof();
     let mut data = robot.dynamics_data();
-    let gravity = data.gravity();
+    let opts = rotcal_core::DynamicsOptions::default();
+    let gravity = opts.gravity();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let mut q = robot.random_configuration(&mut rng);
     let mut v = random_vec(&mut rng, n, 1.0);
     let tau = vec![0.0; n];
     let energy = |q: &[f64], v: &[f64], data: &mut rotcal_core::DynamicsData| {
-        let m = robot.mass_matrix(q, data).unwrap();
+        let m = robot.mass_matrix(q, &opts, data).unwrap();
         let vv = DVector::from_column_slice(v);
         let kinetic = 0.5 * vv.dot(&(m * &vv));
         (kinetic, kinetic + potential_energy(&robot, q, &gravity))
@@ -273,7 +315,7 @@ fn free_motion_conserves_energy_with_rk4_at_1khz() {
     for _ in 0..1000 {
         stepper
             .step(&mut q, &mut v, |q, v, out| {
-                out.copy_from_slice(robot.aba(q, v, &tau, &mut data)?);
+                out.copy_from_slice(robot.aba(q, v, &tau, &opts, &mut data)?);
                 Ok(())
             })
             .unwrap();
@@ -299,33 +341,36 @@ fn free_motion_conserves_energy_with_rk4_at_1khz() {
 fn bad_input_gives_clear_errors() {
     let robot = robots::rotcal6();
     let mut data = robot.dynamics_data();
+    let mut opts = rotcal_core::DynamicsOptions::default();
     let q = robot.neutral();
     let z = vec![0.0; 6];
     let mut nan_v = z.clone();
     nan_v[3] = f64::NAN;
     assert!(matches!(
-        robot.rnea(&q, &nan_v, &z, &mut data),
+        robot.rnea(&q, &nan_v, &z, &opts, &mut data),
         Err(CoreError::NonFinite { index: 3, .. })
     ));
     assert!(matches!(
-        robot.aba(&q, &z, &z[..5], &mut data),
+        robot.aba(&q, &z, &z[..5], &opts, &mut data),
         Err(CoreError::WrongLength {
             expected: 6,
             got: 5,
             ..
         })
     ));
-    assert!(robot.forward_dynamics(&q[..4], &z, &z, &mut data).is_err());
-    assert!(robot.coriolis_matrix(&q, &nan_v, &mut data).is_err());
-    assert!(data.set_gravity(Vector3::new(0.0, f64::NAN, 0.0)).is_err());
-    assert!(data
+    assert!(robot
+        .forward_dynamics(&q[..4], &z, &z, &opts, &mut data)
+        .is_err());
+    assert!(robot.coriolis_matrix(&q, &nan_v, &opts, &mut data).is_err());
+    assert!(opts.set_gravity(Vector3::new(0.0, f64::NAN, 0.0)).is_err());
+    assert!(opts
         .set_payload(Some(Inertia {
             mass: -1.0,
             com: Vector3::zeros(),
             inertia_com: Matrix3::identity(),
         }))
         .is_err());
-    assert!(data
+    assert!(opts
         .set_tcp_wrench(Some(Vector6::new(0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0)))
         .is_err());
     // Data made for another robot.
@@ -333,16 +378,20 @@ fn bad_input_gives_clear_errors() {
     table.rows.pop();
     let five = table.to_robot().unwrap();
     let mut other = five.dynamics_data();
-    assert!(robot.mass_matrix(&q, &mut other).is_err());
+    let other_opts = rotcal_core::DynamicsOptions::default();
+    assert!(robot.mass_matrix(&q, &other_opts, &mut other).is_err());
 
     // A last link without mass or inertia: M is singular, both forward paths say so.
     let mut table = robots::rotcal6_table();
     table.rows.last_mut().unwrap().inertia = None;
     let massless = table.to_robot().unwrap();
     let mut data = massless.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     for result in [
-        massless.forward_dynamics(&q, &z, &z, &mut data).map(|_| ()),
-        massless.aba(&q, &z, &z, &mut data).map(|_| ()),
+        massless
+            .forward_dynamics(&q, &z, &z, &opts, &mut data)
+            .map(|_| ()),
+        massless.aba(&q, &z, &z, &opts, &mut data).map(|_| ()),
     ] {
         match result {
             Err(CoreError::InvalidModel(msg)) => assert!(msg.contains("joint_6"), "{msg}"),

@@ -53,6 +53,7 @@ fn check_robot(name: &str) {
     };
     let n = robot.dof();
     let mut data = robot.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     let samples = reference["samples"].as_array().unwrap();
     assert!(!samples.is_empty());
     let (mut w_tau, mut w_m, mut w_g, mut w_chol, mut w_aba) =
@@ -60,23 +61,26 @@ fn check_robot(name: &str) {
     for sample in samples {
         let get = |key: &str| to_robot_order(&robot, &reference, &floats(&sample[key]));
         let (q, v, a) = (get("q"), get("v"), get("a"));
-        let tau = robot.rnea(&q, &v, &a, &mut data).unwrap().to_vec();
+        let tau = robot.rnea(&q, &v, &a, &opts, &mut data).unwrap().to_vec();
         w_tau = w_tau.max(worst(&tau, &get("tau")));
-        let m = robot.mass_matrix(&q, &mut data).unwrap();
+        let m = robot.mass_matrix(&q, &opts, &mut data).unwrap();
         let m_rows: Vec<f64> = (0..n * n).map(|k| m[(k / n, k % n)]).collect();
         w_m = w_m.max(worst(
             &m_rows,
             &matrix_in_robot_order(&robot, &reference, &sample["M"]),
         ));
-        let g = robot.gravity_torque(&q, &mut data).unwrap().to_vec();
+        let g = robot.gravity_torque(&q, &opts, &mut data).unwrap().to_vec();
         w_g = w_g.max(worst(&g, &get("g")));
         let (tau_fd, qdd) = (get("tau_fd"), get("qdd"));
         let chol = robot
-            .forward_dynamics(&q, &v, &tau_fd, &mut data)
+            .forward_dynamics(&q, &v, &tau_fd, &opts, &mut data)
             .unwrap()
             .to_vec();
         w_chol = w_chol.max(worst(&chol, &qdd));
-        let aba = robot.aba(&q, &v, &tau_fd, &mut data).unwrap().to_vec();
+        let aba = robot
+            .aba(&q, &v, &tau_fd, &opts, &mut data)
+            .unwrap()
+            .to_vec();
         w_aba = w_aba.max(worst(&aba, &qdd));
     }
     eprintln!(

@@ -140,7 +140,13 @@ fn rnea_torques(
         let r = k * n..(k + 1) * n;
         tau.extend_from_slice(
             robot
-                .rnea(&q[r.clone()], &v[r.clone()], &a[r], data)
+                .rnea(
+                    &q[r.clone()],
+                    &v[r.clone()],
+                    &a[r],
+                    &rotcal_core::DynamicsOptions::default(),
+                    data,
+                )
                 .unwrap(),
         );
     }
@@ -165,9 +171,10 @@ fn left_limits(traj: &TimedTrajectory) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 fn rotcal6_torque_limited_motion_meets_every_limit_when_rechecked() {
     let robot = rotcal6();
     let mut data = robot.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     let path = rotcal6_path();
     let (kin, torque) = rotcal6_limits(&robot, 1.0);
-    let traj = time_optimal(&path, &kin, &torque, &robot, &mut data, &options(150)).unwrap();
+    let traj = time_optimal(&path, &kin, &torque, &robot, &opts, &options(150)).unwrap();
     let tol = 1.0 + 1e-5;
 
     // Samples as stored (right-hand accelerations) and just before each sample (left-hand).
@@ -243,12 +250,12 @@ fn rotcal6_torque_limited_motion_meets_every_limit_when_rechecked() {
 #[test]
 fn tighter_limits_never_give_a_shorter_time() {
     let robot = rotcal6();
-    let mut data = robot.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     let path = rotcal6_path();
     let mut last = 0.0;
     for scale in [1.5, 1.0, 0.9, 0.8] {
         let (kin, torque) = rotcal6_limits(&robot, scale);
-        let t = time_optimal(&path, &kin, &torque, &robot, &mut data, &options(80))
+        let t = time_optimal(&path, &kin, &torque, &robot, &opts, &options(80))
             .unwrap()
             .duration();
         assert!(t >= last * (1.0 - 1e-6), "scale {scale}: {t} s < {last} s");
@@ -256,17 +263,17 @@ fn tighter_limits_never_give_a_shorter_time() {
     }
     // Tightening only the torque limits of the rated efforts.
     let (kin, torque) = rotcal6_limits(&robot, 1.0);
-    let base = time_optimal(&path, &kin, &torque, &robot, &mut data, &options(80))
+    let base = time_optimal(&path, &kin, &torque, &robot, &opts, &options(80))
         .unwrap()
         .duration();
     let tight: Vec<f64> = torque.iter().map(|t| 0.8 * t).collect();
-    let slower = time_optimal(&path, &kin, &tight, &robot, &mut data, &options(80))
+    let slower = time_optimal(&path, &kin, &tight, &robot, &opts, &options(80))
         .unwrap()
         .duration();
     assert!(slower >= base * (1.0 - 1e-6));
     // Tight enough, no motion along the path exists: an error naming a sample.
     let (kin, torque) = rotcal6_limits(&robot, 0.6);
-    let err = time_optimal(&path, &kin, &torque, &robot, &mut data, &options(80)).unwrap_err();
+    let err = time_optimal(&path, &kin, &torque, &robot, &opts, &options(80)).unwrap_err();
     assert!(matches!(err, TimingError::InfeasibleSample { .. }), "{err}");
 }
 
@@ -274,6 +281,7 @@ fn tighter_limits_never_give_a_shorter_time() {
 fn torque_below_gravity_is_reported_at_the_first_infeasible_sample() {
     let robot = rotcal6();
     let mut data = robot.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     // Joint 2 tilts the upper arm from upright (little gravity torque) to 60 degrees.
     let path = JointPath::through_waypoints(
         &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.05, 0.0, 0.0, 0.0, 0.0],
@@ -287,7 +295,10 @@ fn torque_below_gravity_is_reported_at_the_first_infeasible_sample() {
         let s = path.length() * k as f64 / (samples - 1) as f64;
         let (mut q, mut dq, mut ddq) = ([0.0; 6], [0.0; 6], [0.0; 6]);
         path.evaluate(s, &mut q, &mut dq, &mut ddq);
-        robot.gravity_torque(&q, data).unwrap()[1].abs()
+        robot
+            .gravity_torque(&q, &rotcal_core::DynamicsOptions::default(), data)
+            .unwrap()[1]
+            .abs()
     };
     let g_max = (0..samples)
         .map(|k| gravity_at(&mut data, k))
@@ -295,7 +306,7 @@ fn torque_below_gravity_is_reported_at_the_first_infeasible_sample() {
     assert!(g_max > 50.0, "the test path should load joint 2: {g_max}");
     let limit = 0.5 * g_max;
     let torque = [250.0, limit, 120.0, 40.0, 40.0, 25.0];
-    let err = time_optimal(&path, &kin, &torque, &robot, &mut data, &options(samples)).unwrap_err();
+    let err = time_optimal(&path, &kin, &torque, &robot, &opts, &options(samples)).unwrap_err();
     assert!(err.to_string().contains("gravity"), "{err}");
     let TimingError::InfeasibleSample {
         sample,
@@ -317,7 +328,7 @@ fn torque_below_gravity_is_reported_at_the_first_infeasible_sample() {
 
     // Limits below gravity from the start: sample 0.
     let torque = [250.0, 1.0, 1.0, 40.0, 40.0, 25.0];
-    let err = time_optimal(&path, &kin, &torque, &robot, &mut data, &options(samples)).unwrap_err();
+    let err = time_optimal(&path, &kin, &torque, &robot, &opts, &options(samples)).unwrap_err();
     assert!(
         matches!(err, TimingError::InfeasibleSample { sample: 0, .. }),
         "{err}"
@@ -369,21 +380,21 @@ fn bad_input_is_an_error_not_a_panic() {
     ));
 
     let robot = rotcal6();
-    let mut data = robot.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     let path = rotcal6_path();
     let (kin, torque) = rotcal6_limits(&robot, 1.0);
     let mut bad = torque.clone();
     bad[3] = 0.0;
     assert!(matches!(
-        time_optimal(&path, &kin, &bad, &robot, &mut data, &options(10)),
+        time_optimal(&path, &kin, &bad, &robot, &opts, &options(10)),
         Err(TimingError::InvalidLimit {
             what: "torque",
             joint: 3,
             ..
         })
     ));
-    assert!(time_optimal(&path, &kin, &torque[..5], &robot, &mut data, &options(10)).is_err());
-    assert!(time_optimal(&line(1.0), &limits, &[1.0], &robot, &mut data, &options(10)).is_err());
+    assert!(time_optimal(&path, &kin, &torque[..5], &robot, &opts, &options(10)).is_err());
+    assert!(time_optimal(&line(1.0), &limits, &[1.0], &robot, &opts, &options(10)).is_err());
     let traj = time_optimal_kinematic(&line(1.0), &limits, &options(10)).unwrap();
     assert!(traj.resample(0.0).is_err());
     assert!(traj.resample(f64::NAN).is_err());
@@ -420,23 +431,15 @@ fn computed_torque_tracks_the_time_optimal_reference_within_the_torque_limits() 
     use rotcal_core::control::ComputedTorque;
     use rotcal_core::simulation::{simulate, SimulationOptions};
     let robot = rotcal6();
-    let mut data = robot.dynamics_data();
+    let opts = rotcal_core::DynamicsOptions::default();
     let (kin, torque) = rotcal6_limits(&robot, 1.0);
-    let traj = time_optimal(
-        &rotcal6_path(),
-        &kin,
-        &torque,
-        &robot,
-        &mut data,
-        &options(150),
-    )
-    .unwrap();
+    let traj = time_optimal(&rotcal6_path(), &kin, &torque, &robot, &opts, &options(150)).unwrap();
     let reference = traj.to_joint_trajectory(1000.0).unwrap();
     let rated: Vec<f64> = robot.joints().iter().map(|j| j.limits.effort).collect();
     let mut ctc = ComputedTorque::new(robot.clone(), vec![400.0; 6], vec![40.0; 6], rated).unwrap();
     let run = simulate(
         &robot,
-        &mut data,
+        &opts,
         &mut ctc,
         &reference,
         &SimulationOptions::default(),

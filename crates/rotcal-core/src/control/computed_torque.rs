@@ -4,7 +4,7 @@
 //! Figure 3, which removes steady errors a wrong model leaves.
 
 use super::{check_gains, check_inputs, check_torque_limits, Controller, JointReference};
-use crate::dynamics::DynamicsData;
+use crate::dynamics::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::model::Robot;
 
@@ -12,13 +12,14 @@ use crate::model::Robot;
 /// integral term ([`ComputedTorque::with_integral_gain`]).
 ///
 /// The model is the controller's belief: give it a robot with wrong link masses or set a wrong
-/// payload in [`ComputedTorque::data_mut`] to study a mismatched model. The torque is one call
-/// of [`Robot::rnea`] with the commanded acceleration, so whatever the model data holds
-/// (payload, friction compensation, a known TCP wrench) is compensated. Output is clamped to
+/// payload in [`ComputedTorque::options_mut`] to study a mismatched model. The torque is one
+/// call of [`Robot::rnea`] with the commanded acceleration, so whatever the model's settings
+/// hold (payload, friction compensation, a known TCP wrench) is compensated. Output is clamped to
 /// `±torque_limit`.
 #[derive(Debug, Clone)]
 pub struct ComputedTorque {
     model: Robot,
+    options: DynamicsOptions,
     data: DynamicsData,
     kp: Vec<f64>,
     kd: Vec<f64>,
@@ -42,6 +43,7 @@ impl ComputedTorque {
         let data = model.dynamics_data();
         Ok(Self {
             model,
+            options: DynamicsOptions::default(),
             data,
             kp,
             kd,
@@ -67,8 +69,8 @@ impl ComputedTorque {
     }
 
     /// The model's dynamics settings (payload, friction, gravity the controller assumes).
-    pub fn data_mut(&mut self) -> &mut DynamicsData {
-        &mut self.data
+    pub fn options_mut(&mut self) -> &mut DynamicsOptions {
+        &mut self.options
     }
 }
 
@@ -101,7 +103,9 @@ impl Controller for ComputedTorque {
                 + self.kp[i] * e
                 + self.ki[i] * (self.integral[i] + e * dt);
         }
-        let t = self.model.rnea(q, v, &self.acc, &mut self.data)?;
+        let t = self
+            .model
+            .rnea(q, v, &self.acc, &self.options, &mut self.data)?;
         for (i, (out, &t)) in tau.iter_mut().zip(t).enumerate() {
             let limit = self.torque_limit[i];
             let e = reference.q[i] - q[i];

@@ -9,7 +9,8 @@
 
 use super::friction::friction_torque;
 use super::packed::{Lanes, Portable};
-use super::DynamicsData;
+use super::world::root_acceleration_world;
+use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
 use crate::math::{Arith, Plain};
 use crate::model::Robot;
@@ -20,7 +21,8 @@ const SINGULAR_TOLERANCE: f64 = 1e-12;
 
 impl Robot {
     /// Forward dynamics by the articulated-body algorithm: the joint accelerations under
-    /// torques `tau` at `(q, v)`, with the friction, payload and TCP wrench set in `data`.
+    /// torques `tau` at `(q, v)`, with the gravity, friction, payload and TCP wrench of
+    /// `options`.
     /// Agrees with [`Robot::forward_dynamics`] to rounding; fails with
     /// [`CoreError::InvalidModel`] when a joint moves no mass or inertia about its axis.
     /// Does not allocate.
@@ -32,27 +34,46 @@ impl Robot {
         q: &[f64],
         v: &[f64],
         tau: &[f64],
+        options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d [f64]> {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
         check_vector("joint torque", tau, self.dof())?;
-        self.check_dynamics_data(data)?;
+        self.check_dynamics(options, data)?;
+        self.aba_unchecked(q, v, tau, options, data)?;
+        Ok(&data.qdd)
+    }
+
+    /// ABA into `data.qdd`; inputs must have been validated.
+    pub(crate) fn aba_unchecked(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+    ) -> Result<()> {
         #[cfg(target_arch = "x86_64")]
         if crate::math::has_fma() {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            unsafe { self.aba_fma(q, v, tau, data)? };
-            return Ok(&data.qdd);
+            return unsafe { self.aba_fma(q, v, tau, options, data) };
         }
-        self.aba_with::<Plain, Portable>(q, v, tau, data)?;
-        Ok(&data.qdd)
+        self.aba_with::<Plain, Portable>(q, v, tau, options, data)
     }
 
     /// [`Robot::aba`] compiled with fused multiply-adds.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn aba_fma(&self, q: &[f64], v: &[f64], tau: &[f64], data: &mut DynamicsData) -> Result<()> {
-        self.aba_with::<crate::math::Fused, super::packed::Avx2>(q, v, tau, data)
+    fn aba_fma(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+    ) -> Result<()> {
+        self.aba_with::<crate::math::Fused, super::packed::Avx2>(q, v, tau, options, data)
     }
 
     /// The three passes of [`Robot::aba`]; inputs already checked.
@@ -62,6 +83,7 @@ impl Robot {
         q: &[f64],
         v: &[f64],
         tau: &[f64],
+        options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) -> Result<()> {
         let joints = self.joints();
@@ -70,7 +92,7 @@ impl Robot {
 
         // Pass 1, root to leaves: world kinematics and body inertias, then bias forces and
         // each body's own `I S`.
-        self.world_first_pass::<A, L>(q, Some(v), data);
+        self.world_first_pass::<A, L>(q, Some(v), self.payload_body(options), data);
         let ws = &mut data.world_ws;
         for i in 0..n {
             let vi = ws.v[i];
@@ -79,14 +101,14 @@ impl Robot {
             ws.u[i] = u;
             ws.d[i] = ws.s[i].dot_splat::<L>(u);
         }
-        self.subtract_tip_wrench::<L>(data);
+        self.subtract_tip_wrench::<L>(options, data);
 
         // Pass 2, leaves to root: articulated inertias and bias forces. A joint's `U = IA S`
         // and pivot `D = Sᵀ U` are summed into its parent's as each child is reduced
         // (`IA'_c S_p = IA_c S_p − U_c (U_c · S_p) / D_c`), so the next pivot waits on one
         // division and one multiply-add instead of on a whole 6 x 6 product and a dot product.
-        let limit = SINGULAR_TOLERANCE * data.inertia_scale;
-        let a0 = self.root_acceleration_world(data);
+        let limit = SINGULAR_TOLERANCE * self.dynamics.inertia_scale;
+        let a0 = root_acceleration_world(options);
         let ws = &mut data.world_ws;
         let one = L::splat(1.0);
         for (i, j) in joints.iter().enumerate().rev() {
@@ -97,7 +119,7 @@ impl Robot {
             let d_inv = L::div(one, d);
             let w = u.scale_lanes::<L>(d_inv);
             let mut t = tau[i];
-            if data.friction {
+            if options.friction() {
                 t -= friction_torque(j, v[i]);
             }
             let uu = t - s.dot::<L>(ws.f[i]);

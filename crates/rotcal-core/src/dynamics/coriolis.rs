@@ -11,7 +11,7 @@
 
 use nalgebra::DMatrix;
 
-use super::DynamicsData;
+use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, Result};
 use crate::model::Robot;
 
@@ -23,16 +23,18 @@ impl Robot {
         &self,
         q: &[f64],
         v: &[f64],
+        options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d DMatrix<f64>> {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
-        self.check_dynamics_data(data)?;
+        self.check_dynamics(options, data)?;
         let joints = self.joints();
+        let payload = self.payload_body(options);
         for (i, (&qi, &vi_rate)) in q.iter().zip(v).enumerate().take(joints.len()) {
             let (pose, s, parent_v) = self.world_joint(i, qi, data);
             let vi = parent_v + s.scaled(vi_rate);
-            let inertia = data.bodies[i].in_parent(&pose);
+            let inertia = self.body(i, payload).in_parent(&pose);
             let im = inertia.matrix();
             let momentum = inertia.apply(&vi);
             data.world_b[i] = (vi.cross_force_matrix() * im + momentum.cross_bar_matrix()

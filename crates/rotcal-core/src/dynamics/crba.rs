@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use super::packed::{Lanes, Portable};
-use super::DynamicsData;
+use super::{DynamicsData, DynamicsOptions};
 use crate::error::Result;
 use crate::math::{Arith, Plain};
 use crate::model::Robot;
@@ -15,11 +15,12 @@ impl Robot {
     pub fn mass_matrix<'d>(
         &self,
         q: &[f64],
+        options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d DMatrix<f64>> {
         self.check_q(q)?;
-        self.check_dynamics_data(data)?;
-        self.crba_unchecked(q, data);
+        self.check_dynamics(options, data)?;
+        self.crba_unchecked(q, options, data);
         Ok(&data.mass)
     }
 
@@ -29,25 +30,35 @@ impl Robot {
     /// composite inertias are plain sums (no change of frame) and `M[a][i] = S_aᵀ I^c_i S_i`
     /// for every ancestor `a`. On CPUs with AVX2 and FMA (detected at run time) it runs in a
     /// copy compiled with fused multiply-adds.
-    pub(crate) fn crba_unchecked(&self, q: &[f64], data: &mut DynamicsData) {
+    pub(crate) fn crba_unchecked(
+        &self,
+        q: &[f64],
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+    ) {
         #[cfg(target_arch = "x86_64")]
         if crate::math::has_fma() {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { self.crba_fma(q, data) };
+            return unsafe { self.crba_fma(q, options, data) };
         }
-        self.crba_with::<Plain, Portable>(q, data);
+        self.crba_with::<Plain, Portable>(q, options, data);
     }
 
     /// [`Robot::crba_unchecked`] compiled with fused multiply-adds.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn crba_fma(&self, q: &[f64], data: &mut DynamicsData) {
-        self.crba_with::<crate::math::Fused, super::packed::Avx2>(q, data);
+    fn crba_fma(&self, q: &[f64], options: &DynamicsOptions, data: &mut DynamicsData) {
+        self.crba_with::<crate::math::Fused, super::packed::Avx2>(q, options, data);
     }
 
     #[inline(always)]
-    pub(super) fn crba_with<A: Arith, L: Lanes>(&self, q: &[f64], data: &mut DynamicsData) {
-        self.world_first_pass::<A, L>(q, None, data);
+    pub(super) fn crba_with<A: Arith, L: Lanes>(
+        &self,
+        q: &[f64],
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+    ) {
+        self.world_first_pass::<A, L>(q, None, self.payload_body(options), data);
         let joints = self.joints();
         let ws = &mut data.world_ws;
         data.mass.fill(0.0);

@@ -1,7 +1,7 @@
 //! Forward dynamics through the mass matrix: `q̈ = M⁻¹ (τ − C q̇ − G)` (paper eq. 25) by a
 //! Cholesky factorisation of `M`.
 
-use super::DynamicsData;
+use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
 use crate::math::{cholesky_in_place, cholesky_solve_in_place};
 use crate::model::Robot;
@@ -12,7 +12,7 @@ const PIVOT_TOLERANCE: f64 = 1e-12;
 
 impl Robot {
     /// Forward dynamics by Cholesky: the joint accelerations under torques `tau` at `(q, v)`,
-    /// with the friction, payload and TCP wrench set in `data`. Fails with
+    /// with the gravity, friction, payload and TCP wrench of `options`. Fails with
     /// [`CoreError::InvalidModel`] when `M(q)` is not positive definite (a joint that moves no
     /// mass or inertia). See [`Robot::aba`] for the O(n) alternative. Does not allocate.
     pub fn forward_dynamics<'d>(
@@ -20,14 +20,15 @@ impl Robot {
         q: &[f64],
         v: &[f64],
         tau: &[f64],
+        options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d [f64]> {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
         check_vector("joint torque", tau, self.dof())?;
-        self.check_dynamics_data(data)?;
-        self.rnea_unchecked(q, Some(v), None, true, data);
-        self.crba_unchecked(q, data);
+        self.check_dynamics(options, data)?;
+        self.rnea_unchecked(q, Some(v), None, true, options, data);
+        self.crba_unchecked(q, options, data);
         for ((out, t), b) in data.qdd.iter_mut().zip(tau).zip(&data.tau) {
             *out = t - b;
         }

@@ -11,10 +11,13 @@
 //! | forward dynamics by Cholesky of `M` | [`Robot::forward_dynamics`] | `forward.rs` |
 //! | forward dynamics, articulated body | [`Robot::aba`] | `aba.rs` |
 //!
-//! All of them follow the model/data split of the kinematics: the [`Robot`] is immutable and
-//! the [`DynamicsData`] made from it ([`Robot::dynamics_data`]) holds every buffer and the
-//! run-time settings — gravity, friction on/off, a payload and an external wrench at the TCP.
-//! After the data is made, no call allocates. Results are returned as borrows of the data's
+//! All of them follow the model/data split of the kinematics: the [`Robot`] is immutable (its
+//! dynamics part, body inertias and fingerprint, is derived once in `model.rs`), the
+//! [`DynamicsData`] made from it ([`Robot::dynamics_data`]) holds every buffer, and the
+//! run-time settings — gravity, friction on/off, a payload and an external wrench at the TCP —
+//! are a [`DynamicsOptions`] argument of every call. After the data is made, no call
+//! allocates. The batch forms over many samples (slices in, slices out, in parallel with one
+//! data per worker) are in `batch.rs`. Results are returned as borrows of the data's
 //! buffers; copy them out before the next call if you need to keep them.
 //!
 //! Conventions: spatial vectors linear part first (as in Pinocchio and the Jacobian rows),
@@ -34,6 +37,8 @@ mod coriolis;
 mod crba;
 mod forward;
 mod friction;
+pub(crate) mod model;
+mod options;
 mod packed;
 mod rnea;
 pub(crate) mod spatial;
@@ -42,50 +47,25 @@ mod world;
 use nalgebra::{DMatrix, IsometryMatrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::{CoreError, Result};
-use crate::model::{Inertia, JointKind, Robot};
+use crate::model::{JointKind, Robot};
+pub use options::DynamicsOptions;
 use spatial::{Force, Motion, RigidInertia};
 use world::WorldWorkspace;
 
 /// Standard gravity in the world frame, m/s².
 pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
-/// Preallocated workspace and settings for the dynamics algorithms of one robot (the "data" of
-/// the model/data split).
+/// Preallocated workspace for the dynamics algorithms of one robot (the "data" of the
+/// model/data split): buffers only. The settings (gravity, friction, payload, TCP wrench) are
+/// a [`DynamicsOptions`] argument of every call.
 ///
-/// Settings, all off / default after [`DynamicsData::new`]:
-/// - gravity ([`DynamicsData::set_gravity`]), world frame, default [`STANDARD_GRAVITY`];
-/// - friction ([`DynamicsData::set_friction`]): viscous `Joint::damping · q̇` plus Coulomb
-///   `Joint::friction · sign(q̇)` (with `sign(0) = 0`), added to the torque that
-///   [`Robot::rnea`] returns and opposing motion in forward dynamics;
-/// - payload ([`DynamicsData::set_payload`]): a rigid body fixed to the TCP, changeable at
-///   run time; it is part of the model for every algorithm, `M`, `G` and `C` included;
-/// - external wrench at the TCP ([`DynamicsData::set_tcp_wrench`]), applied by the environment
-///   to the robot, in world-aligned axes about the TCP point; the joints feel `-Jᵀ w`.
-///
-/// Friction and the external wrench are *not* part of [`Robot::gravity_torque`],
-/// [`Robot::nonlinear_effects`], [`Robot::coriolis_matrix`] or [`Robot::mass_matrix`], which
-/// describe the rigid-body model `M q̈ + C q̇ + G` alone. They are part of [`Robot::rnea`],
-/// [`Robot::forward_dynamics`] and [`Robot::aba`], so that `rnea(q, q̇, fd(q, q̇, τ)) = τ`
-/// holds with any setting.
-///
-/// A data object belongs to the robot it was made from; using it with another robot of the
-/// same size gives that robot the first robot's inertias.
+/// A data object belongs to the robot it was made from: it remembers the model's fingerprint
+/// (a hash of its tree, placements, inertias, friction, base and TCP) and another model
+/// refuses it with an error, even one of the same size.
 #[derive(Debug, Clone)]
 pub struct DynamicsData {
-    gravity: Vector3<f64>,
-    friction: bool,
-    payload: Option<Inertia>,
-    tcp_wrench: Option<Vector6<f64>>,
-    /// The joint carrying the TCP (last chain joint), if any.
-    tip: Option<usize>,
-    /// Pose of the TCP in the tip joint frame.
-    tcp_placement: IsometryMatrix3<f64>,
-    /// The tip joint's own body, without payload.
-    tip_body: RigidInertia,
-    /// Largest body mass + rotational inertia trace: scale for singularity tests.
-    inertia_scale: f64,
-    /// Per joint: body inertia in the joint frame (payload included).
-    bodies: Vec<RigidInertia>,
+    /// Fingerprint of the model the data was made for.
+    fingerprint: u64,
     /// Per joint: world-frame spatial velocity (Coriolis matrix).
     v: Vec<Motion>,
     /// Buffers of the world-frame packed algorithms (RNEA, CRBA, ABA).
@@ -105,30 +85,11 @@ pub struct DynamicsData {
 }
 
 impl DynamicsData {
-    /// A workspace for `robot`, with standard gravity, no friction, no payload, no wrench.
+    /// A workspace for `robot`.
     pub fn new(robot: &Robot) -> Self {
         let n = robot.dof();
-        let bodies: Vec<RigidInertia> = robot
-            .joints()
-            .iter()
-            .map(|j| RigidInertia::from_inertia(&j.inertia))
-            .collect();
-        let tip = robot.chain().last().copied();
-        let inertia_scale = robot
-            .joints()
-            .iter()
-            .map(|j| j.inertia.mass + j.inertia.inertia_com.trace())
-            .fold(0.0, f64::max);
         Self {
-            gravity: Vector3::from(STANDARD_GRAVITY),
-            friction: false,
-            payload: None,
-            tcp_wrench: None,
-            tip,
-            tcp_placement: robot.tcp_placement,
-            tip_body: tip.map_or_else(RigidInertia::zero, |t| bodies[t]),
-            inertia_scale,
-            bodies,
+            fingerprint: robot.dynamics.fingerprint,
             v: vec![Motion::zero(); n],
             world_ws: WorldWorkspace::new(n),
             world: vec![IsometryMatrix3::identity(); n],
@@ -144,76 +105,9 @@ impl DynamicsData {
         }
     }
 
-    /// Gravity in the world frame (m/s²).
-    pub fn gravity(&self) -> Vector3<f64> {
-        self.gravity
-    }
-
-    /// Sets gravity in the world frame (m/s²); `Vector3::zeros()` switches it off.
-    pub fn set_gravity(&mut self, gravity: Vector3<f64>) -> Result<()> {
-        crate::error::check_finite("gravity", gravity.as_slice())?;
-        self.gravity = gravity;
-        Ok(())
-    }
-
-    /// Whether joint friction (viscous + Coulomb) is on.
-    pub fn friction(&self) -> bool {
-        self.friction
-    }
-
-    /// Switches joint friction (viscous `damping · q̇` + Coulomb `friction · sign(q̇)`, from
-    /// [`crate::Joint`]) on or off.
-    pub fn set_friction(&mut self, on: bool) {
-        self.friction = on;
-    }
-
-    /// The payload at the TCP, if any.
-    pub fn payload(&self) -> Option<&Inertia> {
-        self.payload.as_ref()
-    }
-
-    /// Mounts a payload (tool, workpiece) at the TCP, or removes it with `None`. Its inertial
-    /// parameters are given in the TCP frame (centre of mass in TCP coordinates, inertia about
-    /// the centre of mass in TCP axes) and are validated ([`Inertia::validate`]).
-    pub fn set_payload(&mut self, payload: Option<Inertia>) -> Result<()> {
-        let Some(tip) = self.tip else {
-            return match payload {
-                Some(_) => Err(CoreError::InvalidArgument(
-                    "the TCP is not moved by any joint; it cannot carry a payload".into(),
-                )),
-                None => Ok(()),
-            };
-        };
-        let mut body = self.tip_body;
-        if let Some(p) = &payload {
-            p.validate()?;
-            body += RigidInertia::from_inertia(&p.transformed(&self.tcp_placement));
-        }
-        self.bodies[tip] = body;
-        self.payload = payload;
-        Ok(())
-    }
-
-    /// The external wrench at the TCP, if any: `(fx, fy, fz, mx, my, mz)`.
-    pub fn tcp_wrench(&self) -> Option<&Vector6<f64>> {
-        self.tcp_wrench.as_ref()
-    }
-
-    /// Sets (or clears) the wrench the environment applies to the robot at the TCP:
-    /// force (N) and moment (N·m) about the TCP point, both in world-aligned axes, ordered
-    /// `(fx, fy, fz, mx, my, mz)` like the rows of [`crate::JacobianFrame::World`] Jacobians.
-    /// Holding it statically takes the joint torque `-Jᵀ w`.
-    pub fn set_tcp_wrench(&mut self, wrench: Option<Vector6<f64>>) -> Result<()> {
-        if let Some(w) = &wrench {
-            if self.tip.is_none() {
-                return Err(CoreError::InvalidArgument(
-                    "the TCP is not moved by any joint; it cannot take a wrench".into(),
-                ));
-            }
-            crate::error::check_finite("TCP wrench", w.as_slice())?;
-        }
-        self.tcp_wrench = wrench;
-        Ok(())
+    /// Whether this data was made for `robot` (or a model identical to it).
+    pub fn is_for(&self, robot: &Robot) -> bool {
+        self.fingerprint == robot.dynamics.fingerprint && self.tau.len() == robot.dof()
     }
 }
 
@@ -223,15 +117,47 @@ impl Robot {
         DynamicsData::new(self)
     }
 
-    pub(crate) fn check_dynamics_data(&self, data: &DynamicsData) -> Result<()> {
-        if data.bodies.len() != self.dof() {
+    /// Checks that `data` was made for this model and that `options` suit it.
+    pub(crate) fn check_dynamics(
+        &self,
+        options: &DynamicsOptions,
+        data: &DynamicsData,
+    ) -> Result<()> {
+        if !data.is_for(self) {
             return Err(CoreError::InvalidArgument(format!(
-                "dynamics data was made for another robot ({} joints, this one has {})",
-                data.bodies.len(),
+                "dynamics data was made for another robot (this is '{}', {} joints); make one \
+                 with Robot::dynamics_data",
+                self.name(),
                 self.dof()
             )));
         }
-        Ok(())
+        options.check_for(self)
+    }
+
+    /// The body inertia of joint `i` in its joint frame, with the payload of `options` added
+    /// to the tip joint's.
+    #[inline(always)]
+    pub(crate) fn body(&self, i: usize, payload: Option<(usize, RigidInertia)>) -> RigidInertia {
+        let body = self.dynamics.bodies[i];
+        match payload {
+            Some((tip, p)) if tip == i => {
+                let mut loaded = body;
+                loaded += p;
+                loaded
+            }
+            _ => body,
+        }
+    }
+
+    /// The payload of `options` as a rigid body in the tip joint's frame, with that joint.
+    #[inline(always)]
+    pub(crate) fn payload_body(&self, options: &DynamicsOptions) -> Option<(usize, RigidInertia)> {
+        let p = options.payload()?;
+        let tip = *self.chain().last()?;
+        Some((
+            tip,
+            RigidInertia::from_inertia(&p.transformed(&self.tcp_placement)),
+        ))
     }
 
     /// World pose of joint `i` at position `qi`, its motion subspace (world-frame spatial
@@ -266,9 +192,13 @@ impl Robot {
 
     /// The external TCP wrench as a force on the tip joint's body, in world axes about the
     /// world origin. Needs `data.world` to be current.
-    pub(crate) fn tip_wrench_world(&self, data: &DynamicsData) -> Option<(usize, Force)> {
-        let (tip, w) = (data.tip?, data.tcp_wrench?);
-        let tcp = data.world[tip] * nalgebra::Point3::from(data.tcp_placement.translation.vector);
+    pub(crate) fn tip_wrench_world(
+        &self,
+        options: &DynamicsOptions,
+        data: &DynamicsData,
+    ) -> Option<(usize, Force)> {
+        let (tip, w) = (*self.chain().last()?, options.tcp_wrench()?);
+        let tcp = data.world[tip] * nalgebra::Point3::from(self.tcp_placement.translation.vector);
         let lin = w.fixed_rows::<3>(0).into_owned();
         let ang = w.fixed_rows::<3>(3).into_owned() + tcp.coords.cross(&lin);
         Some((tip, Force { lin, ang }))

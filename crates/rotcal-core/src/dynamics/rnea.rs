@@ -3,7 +3,8 @@
 
 use super::friction::add_friction;
 use super::packed::{Lanes, Portable};
-use super::DynamicsData;
+use super::world::root_acceleration_world;
+use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, Result};
 use crate::math::{Arith, Plain};
 use crate::model::Robot;
@@ -11,15 +12,16 @@ use crate::model::Robot;
 impl Robot {
     /// Inverse dynamics: the joint torques `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` for positions `q`,
     /// velocities `v` and accelerations `a`, plus friction and minus `Jᵀ w` for an external
-    /// TCP wrench when `data` has them switched on. Does not allocate.
+    /// TCP wrench when `options` has them switched on. Does not allocate.
     ///
     /// ```
     /// let robot = rotcal_core::robots::rotcal6();
     /// let mut data = robot.dynamics_data();
+    /// let options = rotcal_core::DynamicsOptions::default();
     /// let q = robot.neutral();
     /// let zero = vec![0.0; robot.dof()];
-    /// let tau = robot.rnea(&q, &zero, &zero, &mut data).unwrap().to_vec();
-    /// let g = robot.gravity_torque(&q, &mut data).unwrap();
+    /// let tau = robot.rnea(&q, &zero, &zero, &options, &mut data).unwrap().to_vec();
+    /// let g = robot.gravity_torque(&q, &options, &mut data).unwrap();
     /// assert!(tau.iter().zip(g).all(|(a, b)| (a - b).abs() < 1e-12));
     /// ```
     pub fn rnea<'d>(
@@ -27,21 +29,27 @@ impl Robot {
         q: &[f64],
         v: &[f64],
         a: &[f64],
+        options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d [f64]> {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
         check_vector("joint acceleration", a, self.dof())?;
-        self.check_dynamics_data(data)?;
-        self.rnea_unchecked(q, Some(v), Some(a), true, data);
+        self.check_dynamics(options, data)?;
+        self.rnea_unchecked(q, Some(v), Some(a), true, options, data);
         Ok(&data.tau)
     }
 
     /// The gravity torque `G(q)` (payload included, friction and external wrench not).
-    pub fn gravity_torque<'d>(&self, q: &[f64], data: &'d mut DynamicsData) -> Result<&'d [f64]> {
+    pub fn gravity_torque<'d>(
+        &self,
+        q: &[f64],
+        options: &DynamicsOptions,
+        data: &'d mut DynamicsData,
+    ) -> Result<&'d [f64]> {
         self.check_q(q)?;
-        self.check_dynamics_data(data)?;
-        self.rnea_unchecked(q, None, None, false, data);
+        self.check_dynamics(options, data)?;
+        self.rnea_unchecked(q, None, None, false, options, data);
         Ok(&data.tau)
     }
 
@@ -51,12 +59,13 @@ impl Robot {
         &self,
         q: &[f64],
         v: &[f64],
+        options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d [f64]> {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
-        self.check_dynamics_data(data)?;
-        self.rnea_unchecked(q, Some(v), None, false, data);
+        self.check_dynamics(options, data)?;
+        self.rnea_unchecked(q, Some(v), None, false, options, data);
         Ok(&data.tau)
     }
 
@@ -72,14 +81,15 @@ impl Robot {
         v: Option<&[f64]>,
         a: Option<&[f64]>,
         extras: bool,
+        options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
         #[cfg(target_arch = "x86_64")]
         if crate::math::has_fma() {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { self.rnea_fma(q, v, a, extras, data) };
+            return unsafe { self.rnea_fma(q, v, a, extras, options, data) };
         }
-        self.rnea_with::<Plain, Portable>(q, v, a, extras, data);
+        self.rnea_with::<Plain, Portable>(q, v, a, extras, options, data);
     }
 
     /// [`Robot::rnea_unchecked`] compiled with fused multiply-adds.
@@ -91,9 +101,10 @@ impl Robot {
         v: Option<&[f64]>,
         a: Option<&[f64]>,
         extras: bool,
+        options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        self.rnea_with::<crate::math::Fused, super::packed::Avx2>(q, v, a, extras, data);
+        self.rnea_with::<crate::math::Fused, super::packed::Avx2>(q, v, a, extras, options, data);
     }
 
     #[inline(always)]
@@ -103,11 +114,12 @@ impl Robot {
         v: Option<&[f64]>,
         a: Option<&[f64]>,
         extras: bool,
+        options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        self.world_first_pass::<A, L>(q, v, data);
+        self.world_first_pass::<A, L>(q, v, self.payload_body(options), data);
         let joints = self.joints();
-        let a0 = self.root_acceleration_world(data);
+        let a0 = root_acceleration_world(options);
         let ws = &mut data.world_ws;
         // Accelerations and body forces, root to leaves.
         for (i, j) in joints.iter().enumerate() {
@@ -129,7 +141,7 @@ impl Robot {
             ws.f[i] = f;
         }
         if extras {
-            self.subtract_tip_wrench::<L>(data);
+            self.subtract_tip_wrench::<L>(options, data);
         }
         // Joint torques and subtree forces, leaves to root.
         let ws = &mut data.world_ws;
@@ -139,7 +151,7 @@ impl Robot {
                 ws.f[p] = ws.f[p].add::<L>(ws.f[i]);
             }
         }
-        if extras && data.friction {
+        if extras && options.friction() {
             if let Some(v) = v {
                 add_friction(joints, v, &mut data.tau);
             }

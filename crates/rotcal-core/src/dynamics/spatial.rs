@@ -202,15 +202,6 @@ pub(crate) struct RigidInertia {
 }
 
 impl RigidInertia {
-    /// A body without mass.
-    pub fn zero() -> Self {
-        Self {
-            mass: 0.0,
-            h: Vector3::zeros(),
-            rot: Matrix3::zeros(),
-        }
-    }
-
     /// From inertial parameters in the same frame.
     pub fn from_inertia(i: &Inertia) -> Self {
         Self {

@@ -8,7 +8,8 @@
 //! instead of waiting on one long dependency chain per joint.
 
 use super::packed::{Inertia6, Lanes, Spatial, V4};
-use super::DynamicsData;
+use super::spatial::RigidInertia;
+use super::{DynamicsData, DynamicsOptions};
 use crate::kinematics::{joint_pose_sc, joint_sin_cos};
 use crate::math::Arith;
 use crate::model::{JointKind, Robot};
@@ -68,13 +69,15 @@ impl WorldWorkspace {
 
 impl Robot {
     /// World poses (into `data.world`), motion subspaces, body inertias, velocities and
-    /// velocity-product accelerations of every joint at `(q, v)` (`None`: at rest). Inputs must
-    /// have been validated.
+    /// velocity-product accelerations of every joint at `(q, v)` (`None`: at rest), with
+    /// `payload` (from [`Robot::payload_body`]) on the tip body. Inputs must have been
+    /// validated.
     #[inline(always)]
     pub(crate) fn world_first_pass<A: Arith, L: Lanes>(
         &self,
         q: &[f64],
         v: Option<&[f64]>,
+        payload: Option<(usize, RigidInertia)>,
         data: &mut DynamicsData,
     ) {
         let joints = self.joints();
@@ -100,8 +103,13 @@ impl Robot {
             };
             data.world[i] = pose;
         }
-        for ((ia, body), pose) in ws.ia.iter_mut().zip(&data.bodies).zip(&data.world) {
+        for ((ia, body), pose) in ws.ia.iter_mut().zip(&self.dynamics.bodies).zip(&data.world) {
             *ia = Inertia6::rigid_in_parent::<L>(body, pose);
+        }
+        if let Some((tip, _)) = payload {
+            // The loaded tip body replaces the bare one (summed before moving it to the world).
+            let body = self.body(tip, payload);
+            ws.ia[tip] = Inertia6::rigid_in_parent::<L>(&body, &data.world[tip]);
         }
         let Some(v) = v else {
             ws.v.fill(Spatial::ZERO);
@@ -123,8 +131,12 @@ impl Robot {
     /// The external TCP wrench, subtracted from the tip body's force in `data.world_ws.f`.
     /// Needs `data.world` to be current.
     #[inline(always)]
-    pub(crate) fn subtract_tip_wrench<L: Lanes>(&self, data: &mut DynamicsData) {
-        if let Some((tip, w)) = self.tip_wrench_world(data) {
+    pub(crate) fn subtract_tip_wrench<L: Lanes>(
+        &self,
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+    ) {
+        if let Some((tip, w)) = self.tip_wrench_world(options, data) {
             let f = &mut data.world_ws.f[tip];
             *f = f.sub::<L>(Spatial {
                 lin: V4::from_vector(&w.lin),
@@ -132,15 +144,15 @@ impl Robot {
             });
         }
     }
+}
 
-    /// Gravity as the world-frame spatial acceleration of a fixed base (`a₀ = -g`).
-    #[inline(always)]
-    pub(crate) fn root_acceleration_world(&self, data: &DynamicsData) -> Spatial {
-        let g = data.gravity;
-        Spatial {
-            lin: V4::new(-g.x, -g.y, -g.z),
-            ang: V4::ZERO,
-        }
+/// Gravity as the world-frame spatial acceleration of a fixed base (`a₀ = -g`).
+#[inline(always)]
+pub(crate) fn root_acceleration_world(options: &DynamicsOptions) -> Spatial {
+    let g = options.gravity();
+    Spatial {
+        lin: V4::new(-g.x, -g.y, -g.z),
+        ang: V4::ZERO,
     }
 }
 
@@ -203,21 +215,21 @@ mod tests {
     /// RNEA, CRBA and ABA on one lane implementation at one state, every option on.
     fn run<A: Arith, L: Lanes>(
         robot: &Robot,
-        data: &mut DynamicsData,
+        (o, data): (&DynamicsOptions, &mut DynamicsData),
         (q, v, tau): (&[f64], &[f64], &[f64]),
     ) -> (Vec<f64>, DMatrix<f64>, Vec<f64>, Vec<f64>) {
-        robot.aba_with::<A, L>(q, v, tau, data).unwrap();
+        robot.aba_with::<A, L>(q, v, tau, o, data).unwrap();
         let qdd = data.qdd.clone();
-        robot.rnea_with::<A, L>(q, Some(v), Some(&qdd), true, data);
+        robot.rnea_with::<A, L>(q, Some(v), Some(&qdd), true, o, data);
         let back = data.tau.clone();
-        robot.rnea_with::<A, L>(q, Some(v), None, true, data);
+        robot.rnea_with::<A, L>(q, Some(v), None, true, o, data);
         let bias = data.tau.clone();
-        robot.crba_with::<A, L>(q, data);
+        robot.crba_with::<A, L>(q, o, data);
         (qdd, data.mass.clone(), back, bias)
     }
 
-    fn options(robot: &Robot) -> DynamicsData {
-        let mut data = robot.dynamics_data();
+    fn options() -> DynamicsOptions {
+        let mut data = DynamicsOptions::default();
         let payload = Inertia::from_components(
             0.7,
             Vector3::new(0.0, 0.01, 0.04),
@@ -255,9 +267,10 @@ mod tests {
     #[test]
     fn portable_lanes_are_consistent_on_a_tree() {
         let robot = branched();
-        let mut data = options(&robot);
+        let (o, mut data) = (options(), robot.dynamics_data());
         for (q, v, tau) in STATES {
-            let (qdd, mass, back, bias) = run::<Plain, Portable>(&robot, &mut data, (&q, &v, &tau));
+            let (qdd, mass, back, bias) =
+                run::<Plain, Portable>(&robot, (&o, &mut data), (&q, &v, &tau));
             assert!(
                 close(&back, &tau, 1e-11),
                 "rnea(aba(tau)) {back:?} vs {tau:?}"
@@ -283,17 +296,17 @@ mod tests {
         #[target_feature(enable = "avx2,fma")]
         fn fused(
             robot: &Robot,
-            data: &mut DynamicsData,
+            data: (&DynamicsOptions, &mut DynamicsData),
             state: (&[f64], &[f64], &[f64]),
         ) -> (Vec<f64>, DMatrix<f64>, Vec<f64>, Vec<f64>) {
             run::<crate::math::Fused, super::super::packed::Avx2>(robot, data, state)
         }
         let robot = branched();
-        let mut data = options(&robot);
+        let (o, mut data) = (options(), robot.dynamics_data());
         for (q, v, tau) in STATES {
             let state = (&q[..], &v[..], &tau[..]);
-            let p = run::<Plain, Portable>(&robot, &mut data, state);
-            let f = unsafe { fused(&robot, &mut data, state) };
+            let p = run::<Plain, Portable>(&robot, (&o, &mut data), state);
+            let f = unsafe { fused(&robot, (&o, &mut data), state) };
             assert!(close(&f.0, &p.0, 1e-12) && close(&f.2, &p.2, 1e-12));
             assert!(close(&f.3, &p.3, 1e-12));
             assert!(close(f.1.as_slice(), p.1.as_slice(), 1e-12));

@@ -284,6 +284,13 @@ impl Robot {
         Ok(to_isometry(&self.tcp_unchecked(q)))
     }
 
+    /// World pose of the TCP as a rotation-matrix isometry, as computed (no conversion to a
+    /// quaternion): the values [`Robot::fk_batch_homogeneous_into`] writes. Does not allocate.
+    pub fn fk_matrix(&self, q: &[f64]) -> Result<IsometryMatrix3<f64>> {
+        self.check_q(q)?;
+        Ok(self.tcp_unchecked(q))
+    }
+
     /// World pose of the link frame `frame`.
     pub fn fk_frame(&self, q: &[f64], frame: usize) -> Result<Isometry3<f64>> {
         self.check_q(q)?;
@@ -327,7 +334,7 @@ impl Robot {
 
     /// TCP poses of a row-major batch (`N x dof`) as row-major 4x4 homogeneous matrices into
     /// `out` (16 values per configuration), the layout numpy and most array libraries use.
-    /// Large batches are split over the available cores; the result does not depend on it.
+    /// Large batches run in parallel (see [`crate::batch`]); the result does not depend on it.
     pub fn fk_batch_homogeneous_into(&self, qs: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.dof();
         if n == 0 || !qs.len().is_multiple_of(n) || out.len() != 16 * (qs.len() / n) {
@@ -338,18 +345,12 @@ impl Robot {
             });
         }
         crate::error::check_finite("joint value in batch", qs)?;
-        let rows = qs.len() / n;
-        let threads = if rows >= 4096 {
-            std::thread::available_parallelism()
-                .map_or(1, |p| p.get())
-                .min(8)
-        } else {
-            1
-        };
-        let per = rows.div_ceil(threads.max(1)).max(1);
-        let work = |qs: &[f64], out: &mut [f64]| {
-            for (row, m) in qs.chunks_exact(n).zip(out.chunks_exact_mut(16)) {
-                let t = self.tcp_unchecked(row);
+        crate::batch::for_each_sample(
+            out,
+            16,
+            || (),
+            |_, i, m| {
+                let t = self.tcp_unchecked(&qs[i * n..(i + 1) * n]);
                 let r = t.rotation.matrix();
                 let p = t.translation.vector;
                 m.copy_from_slice(&[
@@ -370,24 +371,9 @@ impl Robot {
                     0.0,
                     1.0,
                 ]);
-            }
-        };
-        if threads <= 1 {
-            work(qs, out);
-        } else {
-            std::thread::scope(|scope| {
-                let mut chunks = qs.chunks(per * n).zip(out.chunks_mut(per * 16));
-                let here = chunks.next();
-                for (qc, oc) in chunks {
-                    scope.spawn(move || work(qc, oc));
-                }
-                // The calling thread takes the first chunk instead of waiting idle.
-                if let Some((qc, oc)) = here {
-                    work(qc, oc);
-                }
-            });
-        }
-        Ok(())
+                Ok(())
+            },
+        )
     }
 
     /// TCP poses for a row-major batch into `out` (one pose per row). Does not allocate.

@@ -54,18 +54,41 @@ impl Robot {
         reference: JacobianFrame,
     ) -> Result<Matrix6xX<f64>> {
         let mut data = self.kinematics_data();
-        self.forward_kinematics(q, &mut data)?;
-        let f = self.frames().get(frame).ok_or_else(|| {
-            CoreError::InvalidArgument(format!(
+        let mut out = Matrix6xX::zeros(self.dof());
+        self.frame_jacobian_into(q, frame, reference, &mut data, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Robot::frame_jacobian`] into preallocated buffers. Does not allocate.
+    pub fn frame_jacobian_into(
+        &self,
+        q: &[f64],
+        frame: usize,
+        reference: JacobianFrame,
+        data: &mut KinematicsData,
+        out: &mut Matrix6xX<f64>,
+    ) -> Result<()> {
+        self.check_frame(frame)?;
+        self.check_jacobian_shape(out)?;
+        self.forward_kinematics(q, data)?;
+        out.fill(0.0); // columns of joints off the frame's chain stay zero
+        let chain = std::iter::successors(self.frames()[frame].parent_joint, |&j| {
+            self.joints()[j].parent
+        });
+        let pose = data.frames[frame];
+        self.fill_columns(chain, data, &pose, reference, out);
+        Ok(())
+    }
+
+    /// Checks a link frame index.
+    pub(crate) fn check_frame(&self, frame: usize) -> Result<()> {
+        if frame >= self.frames().len() {
+            return Err(CoreError::InvalidArgument(format!(
                 "frame index {frame} out of range ({} frames)",
                 self.frames().len()
-            ))
-        })?;
-        let chain = crate::model::chain_indices(self.joints(), f.parent_joint);
-        let mut out = Matrix6xX::zeros(self.dof());
-        let pose = data.frames[frame];
-        self.fill_columns(chain.into_iter(), &data, &pose, reference, &mut out);
-        Ok(out)
+            )));
+        }
+        Ok(())
     }
 
     pub(crate) fn check_jacobian_shape(&self, out: &Matrix6xX<f64>) -> Result<()> {

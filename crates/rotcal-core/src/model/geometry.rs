@@ -3,9 +3,10 @@
 use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// A geometric primitive or mesh, in its own frame (see [`Geometry::origin`]).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Shape {
     /// An axis-aligned box with the given full side lengths (m).
     Box {
@@ -43,7 +44,7 @@ pub enum Shape {
 }
 
 /// A shape placed in a link frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Geometry {
     /// Optional name from the description.
     pub name: Option<String>,
@@ -54,7 +55,7 @@ pub struct Geometry {
 }
 
 /// Collision and visual geometry of one link.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct LinkGeometry {
     /// Shapes used for collision checking.
     pub collision: Vec<Geometry>,

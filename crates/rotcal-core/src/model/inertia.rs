@@ -1,13 +1,14 @@
 //! Rigid-body inertial parameters: mass, centre of mass and rotational inertia.
 
 use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
 
 /// Inertial parameters of a rigid body expressed in some body frame: mass (kg), centre of mass
 /// (m, in that frame) and the inertia tensor about the centre of mass (kg m², in that frame's
 /// axes).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Inertia {
     /// Mass in kg.
     pub mass: f64,

@@ -10,12 +10,13 @@ pub mod dh;
 mod geometry;
 mod inertia;
 mod placement;
+pub mod state;
 pub mod urdf;
 mod urdf_export;
 
 use nalgebra::{Isometry3, IsometryMatrix3};
+use serde::{Deserialize, Serialize};
 
-pub(crate) use builder::chain_to as chain_indices;
 pub use builder::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
 pub use geometry::{Geometry, LinkGeometry, Shape};
 pub use inertia::Inertia;
@@ -24,7 +25,7 @@ pub(crate) use placement::FastPlacement;
 use crate::error::{CoreError, Result};
 
 /// How a movable joint moves its child link.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum JointKind {
     /// Rotation about the joint frame's z axis (rad).
     Revolute,
@@ -33,7 +34,7 @@ pub enum JointKind {
 }
 
 /// Limits of one joint. Position limits are ±∞ for continuous joints.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointLimits {
     /// Lower position limit (rad or m).
     pub lower: f64,
@@ -88,7 +89,7 @@ impl JointLimits {
 }
 
 /// A movable joint of the compiled model.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Joint {
     /// Name from the description.
     pub name: String,
@@ -119,7 +120,7 @@ pub struct Joint {
 }
 
 /// A link frame of the model.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     /// Link name.
     pub name: String,
@@ -139,7 +140,10 @@ pub struct Frame {
 /// Joint vectors have [`Robot::dof`] entries in the order of [`Robot::joints`] (depth-first
 /// over the description). Kinematic queries about "the TCP" use the chain of joints from the
 /// root to the tip frame; joints off that chain (e.g. gripper fingers) keep their values.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// A robot serializes (serde) exactly, caches left out: see [`state`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "state::RobotState", into = "state::RobotState")]
 pub struct Robot {
     name: String,
     joints: Vec<Joint>,
@@ -155,6 +159,8 @@ pub struct Robot {
     pub(crate) tcp_placement: IsometryMatrix3<f64>,
     /// `tcp_placement` factored for fast composition.
     pub(crate) tcp_fast: FastPlacement,
+    /// What the dynamics algorithms read: body inertias, inertia scale, fingerprint (cached).
+    pub(crate) dynamics: crate::dynamics::model::DynamicsModel,
 }
 
 impl Robot {
@@ -253,6 +259,7 @@ impl Robot {
             base_m: IsometryMatrix3::identity(),
             tcp_placement: IsometryMatrix3::identity(),
             tcp_fast: FastPlacement::factor(&mut IsometryMatrix3::identity()),
+            dynamics: Default::default(),
         };
         robot.refresh();
         robot
@@ -268,6 +275,11 @@ impl Robot {
         self.tcp_placement =
             self.frames[self.tip].placement * crate::math::to_matrix_isometry(&self.tool);
         self.tcp_fast = FastPlacement::factor(&mut self.tcp_placement);
+        self.dynamics = crate::dynamics::model::DynamicsModel::new(
+            &self.joints,
+            &self.base_m,
+            &self.tcp_placement,
+        );
     }
 
     /// A copy with another base pose (world ← root link).

@@ -9,6 +9,7 @@
 //! full matrix product.
 
 use nalgebra::{ArrayStorage, IsometryMatrix3, Matrix3, Rotation3, Vector3};
+use serde::{Deserialize, Serialize};
 
 use super::JointKind;
 use crate::math::{Arith, Plain};
@@ -24,7 +25,7 @@ const MIN_SIN_ALPHA: f64 = 1e-3;
 
 /// The middle factor `Rx(α)`: right angles (D-H twists of ±90°) swap two columns with a sign,
 /// which is exact and half the work of a plane rotation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 enum XFactor {
     /// α = 0.
     Identity,
@@ -58,7 +59,7 @@ impl XFactor {
 }
 
 /// The factored rotation of a placement.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 enum Factored {
     /// `Rz(β) · Rx(α) · Rz(γ)`; `None` marks an identity factor.
     Zxz {
@@ -71,7 +72,7 @@ enum Factored {
 }
 
 /// A placement (translation and factored rotation) ready for fast composition.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct FastPlacement {
     translation: [f64; 3],
     rotation: Factored,

@@ -6,7 +6,7 @@ use super::noise::{Gaussian, SensorNoise};
 use super::summary::TrackingSummary;
 use super::trajectory::JointTrajectory;
 use crate::control::{Controller, JointReference};
-use crate::dynamics::DynamicsData;
+use crate::dynamics::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::model::Robot;
 
@@ -71,17 +71,17 @@ impl SimulationResult {
 }
 
 /// Simulates `controller` tracking `reference` on the robot `plant`, whose true dynamics
-/// settings (payload, friction, gravity, a TCP wrench) are those in `plant_data`.
+/// settings (payload, friction, gravity, a TCP wrench) are `plant_options`.
 ///
 /// The run starts at rest on the reference's first sample and lasts until its last sample
 /// plus [`SimulationOptions::settle_time`]. Each step the controller sees the (noisy) state
 /// and sets a torque that is held while the plant is integrated by forward dynamics
 /// ([`Robot::aba`]). Fails with [`CoreError::SimulationDiverged`] (and the time) when the
-/// state stops being finite or the dynamics fail, instead of returning NaN. Allocates only
-/// the result.
+/// state stops being finite or the dynamics fail, instead of returning NaN. Allocates the
+/// result and one set of work buffers.
 pub fn simulate(
     plant: &Robot,
-    plant_data: &mut DynamicsData,
+    plant_options: &DynamicsOptions,
     controller: &mut dyn Controller,
     reference: &JointTrajectory,
     options: &SimulationOptions,
@@ -108,6 +108,7 @@ pub fn simulate(
     if let Some(noise) = &options.noise {
         noise.validate()?;
     }
+    let mut plant_data = DynamicsData::new(plant);
     let h = options.step;
     let mut stepper = Stepper::new(options.integrator, n, h)?;
     let t0 = reference.start_time();
@@ -163,7 +164,7 @@ pub fn simulate(
         }
         stepper
             .step(&mut q, &mut v, |q, v, acc| {
-                acc.copy_from_slice(plant.aba(q, v, &tau, plant_data)?);
+                acc.copy_from_slice(plant.aba(q, v, &tau, plant_options, &mut plant_data)?);
                 Ok(())
             })
             .map_err(|e| match e {

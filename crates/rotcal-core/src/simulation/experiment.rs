@@ -115,10 +115,9 @@ impl TrackingExperiment {
         let limits: Vec<f64> = model.joints().iter().map(|j| j.limits.effort).collect();
         let mut ctc = ComputedTorque::new(model.clone(), vec![kp; n], vec![kd; n], limits.clone())?
             .with_integral_gain(vec![ki; n])?;
-        ctc.data_mut().set_payload(Some(self.believed_payload))?;
+        ctc.options_mut().set_payload(Some(self.believed_payload))?;
         let mut data = model.dynamics_data();
-        data.set_payload(Some(self.believed_payload))?;
-        let m = model.mass_matrix(start, &mut data)?;
+        let m = model.mass_matrix(start, ctc.options_mut(), &mut data)?;
         let diag: Vec<f64> = (0..n).map(|i| m[(i, i)]).collect();
         let scaled = |g: f64| diag.iter().map(|d| d * g).collect::<Vec<f64>>();
         let pid = Pid::new(scaled(kp), scaled(ki), scaled(kd), limits)?;
@@ -130,7 +129,7 @@ impl TrackingExperiment {
     pub fn run(&self) -> Result<TrackingExperimentResult> {
         let table = crate::robots::rotcal6_table();
         let robot = table.to_robot()?;
-        let mut plant = robot.dynamics_data();
+        let mut plant = crate::DynamicsOptions::default();
         plant.set_payload(Some(self.true_payload))?;
         let model = Self::mismatched_model(&table, self.model_mass_error)?;
         let flat: Vec<f64> = self.waypoints.iter().flatten().copied().collect();
@@ -147,8 +146,8 @@ impl TrackingExperiment {
             settle_time: self.settle_time,
             ..SimulationOptions::default()
         };
-        let ctc_run = simulate(&robot, &mut plant, &mut ctc, &trajectory, &options)?;
-        let pid_run = simulate(&robot, &mut plant, &mut pid, &trajectory, &options)?;
+        let ctc_run = simulate(&robot, &plant, &mut ctc, &trajectory, &options)?;
+        let pid_run = simulate(&robot, &plant, &mut pid, &trajectory, &options)?;
         let comparison = TrackingComparison {
             candidate: ctc_run.summary(),
             baseline: pid_run.summary(),

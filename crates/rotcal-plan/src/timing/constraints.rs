@@ -10,7 +10,7 @@
 //!
 //! `C(q, q') q'` is read off the core's `nonlinear_effects(q, q') − gravity_torque(q)`.
 
-use rotcal_core::{DynamicsData, Robot};
+use rotcal_core::{DynamicsOptions, Robot};
 
 use super::{JointPath, Result};
 
@@ -134,13 +134,14 @@ impl PathConstraints {
     }
 
     /// Adds the torque constraints `|τ_i| ≤ torque[i]` of the rigid-body model of `robot`
-    /// (gravity and payload from `data`; friction and external wrench are not modelled).
+    /// (gravity and payload from `dynamics`; friction and external wrench are not modelled).
     pub fn add_torque(
         &mut self,
         robot: &Robot,
-        data: &mut DynamicsData,
+        dynamics: &DynamicsOptions,
         torque: &[f64],
     ) -> Result<()> {
+        let data = &mut robot.dynamics_data();
         let dof = self.dof;
         let samples = self.s.len();
         let old_kinds = std::mem::take(&mut self.kinds);
@@ -156,16 +157,16 @@ impl PathConstraints {
                 &self.dq[r.clone()],
                 &self.ddq[r.clone()],
             );
-            let mass = robot.mass_matrix(q, data)?;
+            let mass = robot.mass_matrix(q, dynamics, data)?;
             for i in 0..dof {
                 m[i] = (0..dof).map(|j| mass[(i, j)] * dq[j]).sum();
                 c[i] = (0..dof).map(|j| mass[(i, j)] * ddq[j]).sum();
             }
-            let h = robot.nonlinear_effects(q, dq, data)?;
+            let h = robot.nonlinear_effects(q, dq, dynamics, data)?;
             for (ci, hi) in c.iter_mut().zip(h) {
                 *ci += hi;
             }
-            let g = robot.gravity_torque(q, data)?;
+            let g = robot.gravity_torque(q, dynamics, data)?;
             gravity[r].copy_from_slice(g);
             for (ci, gi) in c.iter_mut().zip(g) {
                 *ci -= gi;

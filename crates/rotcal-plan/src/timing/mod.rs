@@ -11,7 +11,7 @@
 //!
 //! Two modes, both solved as the same second-order cone program:
 //! - [`time_optimal`] with torque limits through the robot's rigid-body dynamics
-//!   `τ = m(s) s̈ + c(s) ṡ² + g(s)` (gravity and payload from the [`DynamicsData`]; friction
+//!   `τ = m(s) s̈ + c(s) ṡ² + g(s)` (gravity and payload from the [`DynamicsOptions`]; friction
 //!   and an external TCP wrench are not modelled);
 //! - [`time_optimal_kinematic`], velocity and acceleration limits only (the same program
 //!   without torque rows; no robot model needed).
@@ -31,7 +31,7 @@ mod path;
 mod trajectory;
 
 use clarabel::solver::SolverStatus;
-use rotcal_core::{CoreError, DynamicsData, Robot};
+use rotcal_core::{CoreError, DynamicsOptions, Robot};
 use thiserror::Error;
 
 use constraints::PathConstraints;
@@ -191,13 +191,13 @@ pub fn time_optimal_kinematic(
 
 /// Time-optimal parameterization of `path` under velocity, acceleration and torque limits
 /// (`|τ_i| ≤ torque[i]`, positive or `+∞`), with `τ` from the rigid-body dynamics of `robot`
-/// (gravity and payload as set in `data`).
+/// (gravity and payload as set in `dynamics`).
 pub fn time_optimal(
     path: &JointPath,
     limits: &KinematicLimits,
     torque: &[f64],
     robot: &Robot,
-    data: &mut DynamicsData,
+    dynamics: &DynamicsOptions,
     options: &TimingOptions,
 ) -> Result<TimedTrajectory> {
     if robot.dof() != path.dof() {
@@ -216,7 +216,7 @@ pub fn time_optimal(
     }
     check_limits("torque", torque)?;
     let mut constraints = kinematic_constraints(path, limits, options)?;
-    constraints.add_torque(robot, data, torque)?;
+    constraints.add_torque(robot, dynamics, torque)?;
     solve(path, &constraints, options)
 }
 

@@ -1,0 +1,268 @@
+//! Batch forms of the dynamics and kinematics queries: many samples in one call, for learning
+//! and data-generation pipelines (torque datasets, Jacobians of a million configurations).
+//!
+//! Every function takes row-major slices (`N x dof` joint values, one sample per row) and
+//! writes row-major results into a caller's slice: torques and accelerations `N x dof`, mass
+//! matrices `N x dof x dof`, Jacobians `N x 6 x dof` (rows `vx vy vz wx wy wz`, as
+//! [`Robot::jacobian`]). Inputs are checked whole before any work (lengths, finite values); a
+//! sample that fails during the work (a singular mass matrix) stops the call with
+//! [`CoreError::BatchSample`], naming the first such sample.
+//!
+//! The batch is cut into chunks of [`BATCH_CHUNK`] samples, independent of the number of
+//! threads, and the chunks run on rayon's pool (bounded by `RAYON_NUM_THREADS`) with one work
+//! buffer per worker; no call allocates per sample. Each sample's result depends on that
+//! sample alone, so it is bit for bit the single-sample function's on any thread count.
+
+use nalgebra::Matrix6xX;
+use rayon::prelude::*;
+
+use crate::dynamics::{DynamicsData, DynamicsOptions};
+use crate::error::{CoreError, Result};
+use crate::kinematics::JacobianFrame;
+use crate::model::Robot;
+
+/// Samples per unit of parallel work.
+pub const BATCH_CHUNK: usize = 64;
+
+/// How [`Robot::forward_dynamics_batch`] solves for the accelerations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ForwardMethod {
+    /// Cholesky factorisation of the mass matrix ([`Robot::forward_dynamics`]).
+    #[default]
+    Cholesky,
+    /// The articulated-body algorithm ([`Robot::aba`]).
+    Aba,
+}
+
+/// Checks a batch input of `rows x width` values: length and finite entries (named by sample
+/// and column).
+fn check_rows(what: &'static str, values: &[f64], rows: usize, width: usize) -> Result<()> {
+    if values.len() != rows * width {
+        return Err(CoreError::WrongLength {
+            what,
+            expected: rows * width,
+            got: values.len(),
+        });
+    }
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(CoreError::InvalidArgument(format!(
+            "{what}: non-finite value at sample {}, column {}",
+            k / width.max(1),
+            k % width.max(1)
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The number of samples in a joint batch `q` (`N x dof`), checked whole.
+fn batch_rows(robot: &Robot, q: &[f64]) -> Result<usize> {
+    let n = robot.dof();
+    if n == 0 {
+        return Err(CoreError::InvalidModel("the robot has no joints".into()));
+    }
+    if !q.len().is_multiple_of(n) {
+        return Err(CoreError::InvalidArgument(format!(
+            "joint batch: {} values is not a whole number of rows of {n}",
+            q.len()
+        )));
+    }
+    let rows = q.len() / n;
+    check_rows("joint batch", q, rows, n)?;
+    Ok(rows)
+}
+
+/// Checks that `out` holds `rows x width` values.
+fn check_out(out: &[f64], rows: usize, width: usize) -> Result<()> {
+    if out.len() != rows * width {
+        return Err(CoreError::WrongLength {
+            what: "batch output",
+            expected: rows * width,
+            got: out.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Runs `work(scratch, sample, out_row)` for every sample, `out` cut into rows of `width`
+/// values, in chunks of [`BATCH_CHUNK`] samples on rayon's pool with one `init()` scratch per
+/// chunk run. The first failing sample (lowest index) is reported, on any thread count.
+pub(crate) fn for_each_sample<S, I, W>(
+    out: &mut [f64],
+    width: usize,
+    init: I,
+    work: W,
+) -> Result<()>
+where
+    I: Fn() -> S + Sync + Send,
+    W: Fn(&mut S, usize, &mut [f64]) -> Result<()> + Sync + Send,
+{
+    let chunk = |scratch: &mut S, c: usize, block: &mut [f64]| -> Option<(usize, CoreError)> {
+        for (k, row) in block.chunks_exact_mut(width).enumerate() {
+            let sample = c * BATCH_CHUNK + k;
+            if let Err(e) = work(scratch, sample, row) {
+                return Some((sample, e));
+            }
+        }
+        None
+    };
+    if width == 0 {
+        return Ok(());
+    }
+    let failed = if out.len() <= BATCH_CHUNK * width {
+        chunk(&mut init(), 0, out)
+    } else {
+        out.par_chunks_mut(BATCH_CHUNK * width)
+            .enumerate()
+            .map_init(&init, |scratch, (c, block)| chunk(scratch, c, block))
+            .flatten()
+            .min_by_key(|(sample, _)| *sample)
+    };
+    match failed {
+        Some((index, source)) => Err(CoreError::BatchSample {
+            index,
+            source: Box::new(source),
+        }),
+        None => Ok(()),
+    }
+}
+
+impl Robot {
+    /// [`Robot::rnea`] for every row of `q`, `v`, `a` (`N x dof` each) into `out` (`N x dof`).
+    pub fn rnea_batch(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        a: &[f64],
+        options: &DynamicsOptions,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let (rows, n) = (batch_rows(self, q)?, self.dof());
+        check_rows("velocity batch", v, rows, n)?;
+        check_rows("acceleration batch", a, rows, n)?;
+        check_out(out, rows, n)?;
+        options.check_for(self)?;
+        let init = || DynamicsData::new(self);
+        for_each_sample(out, n, init, |data, i, row| {
+            let r = i * n..(i + 1) * n;
+            let tau = self.rnea(&q[r.clone()], &v[r.clone()], &a[r], options, data)?;
+            row.copy_from_slice(tau);
+            Ok(())
+        })
+    }
+
+    /// [`Robot::gravity_torque`] for every row of `q` (`N x dof`) into `out` (`N x dof`).
+    pub fn gravity_batch(
+        &self,
+        q: &[f64],
+        options: &DynamicsOptions,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let (rows, n) = (batch_rows(self, q)?, self.dof());
+        check_out(out, rows, n)?;
+        options.check_for(self)?;
+        let init = || DynamicsData::new(self);
+        for_each_sample(out, n, init, |data, i, row| {
+            row.copy_from_slice(self.gravity_torque(&q[i * n..(i + 1) * n], options, data)?);
+            Ok(())
+        })
+    }
+
+    /// [`Robot::mass_matrix`] for every row of `q` (`N x dof`) into `out` (`N x dof x dof`,
+    /// each matrix row-major).
+    pub fn mass_matrix_batch(
+        &self,
+        q: &[f64],
+        options: &DynamicsOptions,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let (rows, n) = (batch_rows(self, q)?, self.dof());
+        check_out(out, rows, n * n)?;
+        options.check_for(self)?;
+        let init = || DynamicsData::new(self);
+        for_each_sample(out, n * n, init, |data, i, block| {
+            let m = self.mass_matrix(&q[i * n..(i + 1) * n], options, data)?;
+            // M is symmetric with both halves written from the same value: its column-major
+            // storage is its row-major one.
+            block.copy_from_slice(m.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Forward dynamics ([`Robot::forward_dynamics`] or [`Robot::aba`], by `method`) for every
+    /// row of `q`, `v`, `tau` (`N x dof` each) into `out` (`N x dof`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn forward_dynamics_batch(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        method: ForwardMethod,
+        options: &DynamicsOptions,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let (rows, n) = (batch_rows(self, q)?, self.dof());
+        check_rows("velocity batch", v, rows, n)?;
+        check_rows("torque batch", tau, rows, n)?;
+        check_out(out, rows, n)?;
+        options.check_for(self)?;
+        let init = || DynamicsData::new(self);
+        for_each_sample(out, n, init, |data, i, row| {
+            let r = i * n..(i + 1) * n;
+            let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
+            let qdd = match method {
+                ForwardMethod::Cholesky => self.forward_dynamics(q, v, tau, options, data)?,
+                ForwardMethod::Aba => self.aba(q, v, tau, options, data)?,
+            };
+            row.copy_from_slice(qdd);
+            Ok(())
+        })
+    }
+
+    /// [`Robot::jacobian`] of the TCP for every row of `q` (`N x dof`) into `out`
+    /// (`N x 6 x dof`, each Jacobian row-major).
+    pub fn jacobian_batch(
+        &self,
+        q: &[f64],
+        reference: JacobianFrame,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let (rows, n) = (batch_rows(self, q)?, self.dof());
+        check_out(out, rows, 6 * n)?;
+        let init = || (self.kinematics_data(), Matrix6xX::zeros(n));
+        for_each_sample(out, 6 * n, init, |(data, j), i, block| {
+            self.jacobian_into(&q[i * n..(i + 1) * n], reference, data, j)?;
+            write_row_major(j, block);
+            Ok(())
+        })
+    }
+
+    /// [`Robot::frame_jacobian`] of link frame `frame` for every row of `q` (`N x dof`) into
+    /// `out` (`N x 6 x dof`, each Jacobian row-major).
+    pub fn frame_jacobian_batch(
+        &self,
+        q: &[f64],
+        frame: usize,
+        reference: JacobianFrame,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let (rows, n) = (batch_rows(self, q)?, self.dof());
+        check_out(out, rows, 6 * n)?;
+        self.check_frame(frame)?;
+        let init = || (self.kinematics_data(), Matrix6xX::zeros(n));
+        for_each_sample(out, 6 * n, init, |(data, j), i, block| {
+            self.frame_jacobian_into(&q[i * n..(i + 1) * n], frame, reference, data, j)?;
+            write_row_major(j, block);
+            Ok(())
+        })
+    }
+}
+
+/// A `6 x n` matrix into `out`, row-major.
+fn write_row_major(j: &Matrix6xX<f64>, out: &mut [f64]) {
+    let n = j.ncols();
+    for (r, row) in out.chunks_exact_mut(n).enumerate() {
+        for (c, x) in row.iter_mut().enumerate() {
+            *x = j[(r, c)];
+        }
+    }
+}
