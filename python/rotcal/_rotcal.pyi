@@ -50,16 +50,20 @@ __all__ = [
     "estimate_pose",
     "fit_nine_point",
     "forward_dynamics",
+    "forward_dynamics_batch",
+    "gravity_batch",
     "gravity_torque",
     "hand_eye_calibration",
     "identifiability",
     "identify",
     "mass_matrix",
+    "mass_matrix_batch",
     "nonlinear_effects",
     "pivot_calibration",
     "render_depth_scene",
     "resting_pose",
     "rnea",
+    "rnea_batch",
     "rotcal6",
     "run_benchmark",
     "segment_plane",
@@ -248,6 +252,20 @@ class Robot:
     def to_urdf(self) -> str:
         """The model as a URDF document."""
 
+    def to_state(self) -> str:
+        """The compiled model as text (TOML) that :meth:`from_state` reads back exactly.
+
+        The same kinematics and dynamics bit for bit; pickling uses it. A D-H table the robot
+        was made from is not kept (kinematic identification needs the original robot).
+        """
+
+    @staticmethod
+    def from_state(text: str) -> Robot:
+        """A robot from the text :meth:`to_state` wrote."""
+
+    def __reduce__(self) -> tuple[object, tuple[str]]:
+        """Pickle support: ``Robot.from_state(robot.to_state())``."""
+
     def fk(self, q: ArrayLike) -> NDArray[np.float64]:
         """World pose of the TCP (tip frame times tool), shape (4, 4)."""
 
@@ -256,7 +274,8 @@ class Robot:
 
         Written straight into one new array, or into ``out`` (a writeable C-contiguous float64
         (N, 4, 4) array, returned). Runs without the GIL, so threads calling it scale; large
-        batches use several cores.
+        batches use several cores (bounded by ``RAYON_NUM_THREADS``). Each pose equals
+        :meth:`fk` of its row bit for bit.
         """
 
     def link_poses(self, q: ArrayLike) -> dict[str, NDArray[np.float64]]:
@@ -281,6 +300,32 @@ class Robot:
 
         About that frame's origin, in world-aligned (``"world"``) or that frame's
         (``"local"``) axes.
+        """
+
+    def jacobian_batch(
+        self,
+        qs: ArrayLike,
+        frame: Literal["world", "local"] = "world",
+        out: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """TCP Jacobians for a batch of configurations (N, n), shape (N, 6, n).
+
+        Each equals :meth:`jacobian` of its row bit for bit. Written into one new array or
+        into ``out`` (writeable, C-ordered float64 (N, 6, n), returned); runs without the GIL,
+        in parallel (bounded by ``RAYON_NUM_THREADS``).
+        """
+
+    def frame_jacobian_batch(
+        self,
+        qs: ArrayLike,
+        name: str,
+        frame: Literal["world", "local"] = "world",
+        out: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """Jacobians of the link frame called ``name`` for a batch (N, n), shape (N, 6, n).
+
+        Each equals :meth:`frame_jacobian` of its row bit for bit; ``out`` and threads as in
+        :meth:`jacobian_batch`.
         """
 
     def manipulability(self, q: ArrayLike) -> float:
@@ -429,6 +474,62 @@ def forward_dynamics(
     tcp_wrench: ArrayLike | None = None,
 ) -> NDArray[np.float64]:
     """Joint accelerations (n,) under torques ``tau``: Cholesky of M (eq. 25) or ABA."""
+
+def rnea_batch(
+    robot: Robot,
+    q: ArrayLike,
+    v: ArrayLike,
+    a: ArrayLike,
+    *,
+    gravity: ArrayLike | None = None,
+    payload: _Payload | None = None,
+    friction: bool = False,
+    tcp_wrench: ArrayLike | None = None,
+    out: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """Inverse dynamics for a batch: torques (N, n) for rows of ``q``, ``v``, ``a`` (N, n).
+
+    Settings as in :func:`rnea`; each row equals :func:`rnea` of that row bit for bit.
+    Written into one new array or into ``out`` (a writeable, C-ordered float64 (N, n) array,
+    returned). Runs without the GIL, in parallel (bounded by ``RAYON_NUM_THREADS``).
+    """
+
+def gravity_batch(
+    robot: Robot,
+    q: ArrayLike,
+    *,
+    gravity: ArrayLike | None = None,
+    payload: _Payload | None = None,
+    out: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """Gravity torques (N, n) for rows of ``q`` (N, n); ``out`` as in :func:`rnea_batch`."""
+
+def mass_matrix_batch(
+    robot: Robot,
+    q: ArrayLike,
+    *,
+    payload: _Payload | None = None,
+    out: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """Mass matrices (N, n, n) for rows of ``q`` (N, n); ``out`` as in :func:`rnea_batch`."""
+
+def forward_dynamics_batch(
+    robot: Robot,
+    q: ArrayLike,
+    v: ArrayLike,
+    tau: ArrayLike,
+    *,
+    method: Literal["cholesky", "aba"] = "cholesky",
+    gravity: ArrayLike | None = None,
+    payload: _Payload | None = None,
+    friction: bool = False,
+    tcp_wrench: ArrayLike | None = None,
+    out: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """Joint accelerations (N, n) for rows of ``q``, ``v``, ``tau`` (N, n).
+
+    Method and settings as in :func:`forward_dynamics`; ``out`` as in :func:`rnea_batch`.
+    """
 
 @final
 class Camera:

@@ -22,7 +22,7 @@ def run(name: str) -> str:
 
 
 def test_every_example_is_tested() -> None:
-    tested = {"plan_and_simulate.py", "calibrate_from_images.py", "pose_from_point_cloud.py"}
+    tested = {"plan_and_simulate.py", "calibrate_from_images.py", "pose_from_point_cloud.py", "dask_batch.py"}
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -46,3 +46,11 @@ def test_pose_from_point_cloud() -> None:
     out = run("pose_from_point_cloud.py")
     errors = [(float(a), float(b)) for a, b in re.findall(r"error ([\d.]+) mm, ([\d.]+) deg", out)]
     assert len(errors) == 2 and all(mm < 1.0 and deg < 1.0 for mm, deg in errors)
+
+
+def test_dask_batch() -> None:
+    # Two worker processes on a LocalCluster: the distributed dataset equals the local one.
+    pytest.importorskip("dask.distributed")
+    out = run("dask_batch.py")
+    assert "on 2 worker processes in 8 blocks: all equal" in out
+    assert out.count("equal to the single-process result: True") == 4

@@ -249,9 +249,7 @@ impl PyComputedTorque {
                 .with_integral_gain(per_joint(ki, "integral gains", n)?)
                 .map_err(core_err)?;
         }
-        let mut data = crate::dynamics::fresh_data_for(model, gravity, payload)?;
-        data.set_friction(friction);
-        *ctc.data_mut() = data;
+        *ctc.options_mut() = crate::dynamics::options(gravity, payload, friction, None)?;
         Ok(Self {
             inner: Mutex::new(ctc),
         })
@@ -638,19 +636,7 @@ fn simulate(
         }
     };
     let trajectory = reference_of(reference)?;
-    let mut data = crate::dynamics::fresh_data_for(robot, gravity, payload)?;
-    data.set_friction(friction);
-    if let Some(w) = tcp_wrench {
-        let v = FloatArray::vector(w, "TCP wrench")?.values().into_owned();
-        if v.len() != 6 {
-            return Err(RotcalError::new_err(format!(
-                "TCP wrench: expected 6 values (fx fy fz mx my mz), got {}",
-                v.len()
-            )));
-        }
-        data.set_tcp_wrench(Some(nalgebra::Vector6::from_column_slice(&v)))
-            .map_err(core_err)?;
-    }
+    let plant_options = crate::dynamics::options(gravity, payload, friction, tcp_wrench)?;
     let noise = (noise_q != 0.0 || noise_v != 0.0).then_some(SensorNoise {
         q_std: noise_q,
         v_std: noise_v,
@@ -669,13 +655,13 @@ fn simulate(
         let pid = pid.get();
         py.detach(|| {
             let mut c = pid.lock();
-            run_simulation(plant, &mut data, &mut *c, &trajectory, &options)
+            run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
         })
     } else if let Ok(ctc) = controller.cast::<PyComputedTorque>() {
         let ctc = ctc.get();
         py.detach(|| {
             let mut c = ctc.lock();
-            run_simulation(plant, &mut data, &mut *c, &trajectory, &options)
+            run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
         })
     } else {
         return Err(RotcalError::new_err(format!(

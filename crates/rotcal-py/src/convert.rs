@@ -97,6 +97,77 @@ impl<'py> FloatArray<'py> {
     }
 }
 
+/// `out` (a caller's array, checked) or a new float64 array of `shape`, filled by `fill` with
+/// the values in row-major order, without the GIL. A caller's array must be float64, of
+/// exactly `shape`, writeable, aligned and C-ordered by its strides (an F-ordered or strided
+/// view is refused, not silently written in the wrong order); it is what is returned.
+pub fn fill_out<'py, F>(
+    py: Python<'py>,
+    out: Option<Bound<'py, PyAny>>,
+    shape: &[usize],
+    fill: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: FnOnce(&mut [f64]) -> rotcal_core::Result<()> + Send,
+{
+    let array = match out {
+        Some(o) => checked_out(o, shape)?,
+        None => PyArrayDyn::zeros(py, shape, false),
+    };
+    {
+        let mut view = array
+            .try_readwrite()
+            .map_err(|e| RotcalError::new_err(format!("out: {e}")))?;
+        let flat = view
+            .as_slice_mut()
+            .map_err(|_| RotcalError::new_err("out: must be a C-contiguous float64 array"))?;
+        py.detach(|| fill(flat)).map_err(crate::core_err)?;
+    }
+    Ok(array)
+}
+
+/// A caller's output array, checked: float64, `shape`, C order by strides, aligned.
+fn checked_out<'py>(
+    out: Bound<'py, PyAny>,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let want = shape_text(shape);
+    let array = out.cast_into::<PyArrayDyn<f64>>().map_err(|e| {
+        let got = e.into_inner();
+        let what = match got.getattr("dtype") {
+            Ok(dtype) => format!("an array of dtype {dtype}"),
+            Err(_) => got.get_type().to_string(),
+        };
+        RotcalError::new_err(format!(
+            "out: expected a float64 array of shape {want}, got {what}"
+        ))
+    })?;
+    if array.shape() != shape {
+        return Err(RotcalError::new_err(format!(
+            "out: expected shape {want}, got {}",
+            shape_text(array.shape())
+        )));
+    }
+    // C order by strides: each axis of more than one element steps over the whole axes after
+    // it (axes of length 0 or 1 have no meaningful stride).
+    let mut step = std::mem::size_of::<f64>() as isize;
+    for (&len, &stride) in shape.iter().zip(array.strides()).rev() {
+        if len > 1 && stride != step {
+            return Err(RotcalError::new_err(format!(
+                "out: must be a C-contiguous float64 array (strides {:?} for shape {want})",
+                array.strides()
+            )));
+        }
+        step *= len as isize;
+    }
+    if !(array.data() as usize).is_multiple_of(std::mem::align_of::<f64>()) {
+        return Err(RotcalError::new_err(
+            "out: the array's data is not aligned for float64",
+        ));
+    }
+    Ok(array)
+}
+
 /// A shape as Python prints it: `(4,)`, `(2, 3)`.
 pub fn shape_text(shape: &[usize]) -> String {
     match shape {
@@ -143,6 +214,23 @@ pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
 pub fn pose_to_py<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
     let m = pose.to_homogeneous();
     PyArray2::from_owned_array(py, Array2::from_shape_fn((4, 4), |(r, c)| m[(r, c)]))
+}
+
+/// A rotation-matrix pose as a new `(4, 4)` float64 array (its entries as they are, no
+/// conversion through a quaternion).
+pub fn matrix_pose_to_py<'py>(
+    py: Python<'py>,
+    pose: &nalgebra::IsometryMatrix3<f64>,
+) -> Bound<'py, PyArray2<f64>> {
+    let (r, p) = (pose.rotation.matrix(), &pose.translation.vector);
+    #[rustfmt::skip]
+    let rows = [
+        [r[(0, 0)], r[(0, 1)], r[(0, 2)], p.x],
+        [r[(1, 0)], r[(1, 1)], r[(1, 2)], p.y],
+        [r[(2, 0)], r[(2, 1)], r[(2, 2)], p.z],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    PyArray2::from_owned_array(py, Array2::from(rows.to_vec()))
 }
 
 /// Row-major homogeneous matrices (16 values per pose, as

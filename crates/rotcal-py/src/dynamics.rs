@@ -1,19 +1,22 @@
 //! Bindings of the rigid-body dynamics of `rotcal_core` (Pinocchio-style free functions that
-//! take the robot first): inverse dynamics, mass matrix, gravity, Coriolis, forward dynamics.
+//! take the robot first): inverse dynamics, mass matrix, gravity, Coriolis, forward dynamics,
+//! and their batch forms over `(N, n)` arrays.
 //!
-//! Every function builds its own work buffers, so calls are independent and thread-safe; the
-//! payload, gravity, friction and TCP wrench are keyword arguments of each call.
+//! The payload, gravity, friction and TCP wrench are keyword arguments of each call, passed to
+//! the core as a `DynamicsOptions` value. Single-sample calls use per-thread work buffers (no
+//! lock); batch calls release the GIL and run in parallel in the core (`rotcal_core::batch`).
 
-use std::ops::{Deref, DerefMut};
-use std::sync::MutexGuard;
+use std::cell::RefCell;
 
 use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
-use numpy::{PyArray1, PyArray2};
+use numpy::ndarray::Array2;
+use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rotcal_core::{DynamicsData, Inertia};
+use rotcal_core::batch::ForwardMethod;
+use rotcal_core::{DynamicsData, DynamicsOptions, Inertia, Robot};
 
-use crate::convert::{shape_text, vector3, FloatArray};
+use crate::convert::{fill_out, shape_text, vector3, FloatArray};
 use crate::robot::PyRobot;
 use crate::{core_err, RotcalError};
 
@@ -24,7 +27,11 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gravity_torque, m)?)?;
     m.add_function(wrap_pyfunction!(nonlinear_effects, m)?)?;
     m.add_function(wrap_pyfunction!(coriolis_matrix, m)?)?;
-    m.add_function(wrap_pyfunction!(forward_dynamics, m)?)
+    m.add_function(wrap_pyfunction!(forward_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(rnea_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(gravity_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(mass_matrix_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(forward_dynamics_batch, m)?)
 }
 
 /// A payload from a dict `{"mass": m, "com": (3,), "inertia": (3, 3)}` (centre of mass and
@@ -66,122 +73,92 @@ fn payload(obj: &Bound<'_, PyAny>) -> PyResult<Inertia> {
     Inertia::new(mass, com, inertia).map_err(core_err)
 }
 
-/// The call's settings.
-struct Settings<'a, 'py> {
-    gravity: Option<&'a Bound<'py, PyAny>>,
-    payload: Option<&'a Bound<'py, PyAny>>,
-    friction: bool,
-    tcp_wrench: Option<&'a Bound<'py, PyAny>>,
-}
-
-impl Settings<'_, '_> {
-    /// Applies every setting to `data`, resetting the ones the call leaves out.
-    fn apply(&self, data: &mut DynamicsData) -> PyResult<()> {
-        let gravity = match self.gravity {
-            Some(g) => vector3(g, "gravity")?,
-            None => Vector3::from(rotcal_core::dynamics::STANDARD_GRAVITY),
-        };
-        data.set_gravity(gravity).map_err(core_err)?;
-        let p = self.payload.map(payload).transpose()?;
-        data.set_payload(p).map_err(core_err)?;
-        data.set_friction(self.friction);
-        let wrench = match self.tcp_wrench {
-            Some(w) => {
-                let a = FloatArray::vector(w, "TCP wrench")?;
-                let v = a.values();
-                if v.len() != 6 {
-                    return Err(RotcalError::new_err(format!(
-                        "TCP wrench: expected 6 values (fx fy fz mx my mz), got {}",
-                        v.len()
-                    )));
-                }
-                Some(Vector6::from_column_slice(&v))
-            }
-            None => None,
-        };
-        data.set_tcp_wrench(wrench).map_err(core_err)
-    }
-}
-
-/// The robot's cached work buffers, or fresh ones when another thread holds them.
-enum DataHandle<'a> {
-    Cached(MutexGuard<'a, Option<DynamicsData>>),
-    Fresh(Box<DynamicsData>),
-}
-
-impl Deref for DataHandle<'_> {
-    type Target = DynamicsData;
-    fn deref(&self) -> &DynamicsData {
-        match self {
-            Self::Cached(g) => g.as_ref().expect("filled when the handle is made"),
-            Self::Fresh(d) => d,
-        }
-    }
-}
-
-impl DerefMut for DataHandle<'_> {
-    fn deref_mut(&mut self) -> &mut DynamicsData {
-        match self {
-            Self::Cached(g) => g.as_mut().expect("filled when the handle is made"),
-            Self::Fresh(d) => d,
-        }
-    }
-}
-
-/// New work buffers for `robot` with the given settings, owned by the caller (for work that
-/// runs without the GIL).
-pub(crate) fn fresh_data_for(
-    robot: &PyRobot,
-    gravity: Option<&Bound<'_, PyAny>>,
-    payload: Option<&Bound<'_, PyAny>>,
-) -> PyResult<DynamicsData> {
-    let mut data = robot.inner.dynamics_data();
-    let settings = Settings {
-        gravity,
-        payload,
-        friction: false,
-        tcp_wrench: None,
-    };
-    settings.apply(&mut data)?;
-    Ok(data)
-}
-
-/// Work buffers for `robot` (reused across calls) with the call's settings applied.
-fn data_for<'a>(
-    robot: &'a PyRobot,
+/// The settings of one call, from its keyword arguments: standard gravity, no payload, no
+/// friction and no wrench unless given.
+pub(crate) fn options(
     gravity: Option<&Bound<'_, PyAny>>,
     payload: Option<&Bound<'_, PyAny>>,
     friction: bool,
     tcp_wrench: Option<&Bound<'_, PyAny>>,
-) -> PyResult<DataHandle<'a>> {
-    let mut handle = match robot.dynamics.try_lock() {
-        Ok(mut guard) => {
-            if guard.is_none() {
-                *guard = Some(robot.inner.dynamics_data());
-            }
-            DataHandle::Cached(guard)
+) -> PyResult<DynamicsOptions> {
+    let mut o = DynamicsOptions::default();
+    if let Some(g) = gravity {
+        o.set_gravity(vector3(g, "gravity")?).map_err(core_err)?;
+    }
+    if let Some(p) = payload {
+        o.set_payload(Some(self::payload(p)?)).map_err(core_err)?;
+    }
+    o.set_friction(friction);
+    if let Some(w) = tcp_wrench {
+        let a = FloatArray::vector(w, "TCP wrench")?;
+        let v = a.values();
+        if v.len() != 6 {
+            return Err(RotcalError::new_err(format!(
+                "TCP wrench: expected 6 values (fx fy fz mx my mz), got {}",
+                v.len()
+            )));
         }
-        Err(_) => DataHandle::Fresh(Box::new(robot.inner.dynamics_data())),
-    };
-    let settings = Settings {
-        gravity,
-        payload,
-        friction,
-        tcp_wrench,
-    };
-    settings.apply(&mut handle)?;
-    Ok(handle)
+        o.set_tcp_wrench(Some(Vector6::from_column_slice(&v)))
+            .map_err(core_err)?;
+    }
+    Ok(o)
 }
 
-fn joint_vector(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-    Ok(FloatArray::vector(obj, what)?.values().into_owned())
+/// Work buffers of recently used models kept per thread.
+const SCRATCH_MODELS: usize = 4;
+
+thread_local! {
+    /// Per-thread dynamics work buffers of the single-sample functions, one per recent model
+    /// (no lock: each thread has its own).
+    static SCRATCH: RefCell<Vec<DynamicsData>> = const { RefCell::new(Vec::new()) };
 }
 
-fn square_to_py<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
-    let rows: Vec<Vec<f64>> = (0..m.nrows())
-        .map(|r| m.row(r).iter().copied().collect())
-        .collect();
-    PyArray2::from_vec2(py, &rows).expect("rows of equal length")
+/// Runs `f` with this thread's work buffers for `robot` (fresh ones if the thread's are in
+/// use, e.g. by a call re-entered from a finalizer).
+fn with_data<R>(robot: &Robot, f: impl FnOnce(&mut DynamicsData) -> R) -> R {
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut cache) => {
+            let k = match cache.iter().position(|d| d.is_for(robot)) {
+                Some(k) => k,
+                None => {
+                    if cache.len() == SCRATCH_MODELS {
+                        cache.remove(0);
+                    }
+                    cache.push(robot.dynamics_data());
+                    cache.len() - 1
+                }
+            };
+            f(&mut cache[k])
+        }
+        Err(_) => f(&mut robot.dynamics_data()),
+    })
+}
+
+/// A square matrix as a new `(n, n)` array; `symmetric` ones are copied as they are stored.
+fn square_to_py<'py>(
+    py: Python<'py>,
+    m: &DMatrix<f64>,
+    symmetric: bool,
+) -> Bound<'py, PyArray2<f64>> {
+    let n = m.nrows();
+    if symmetric {
+        // Column-major storage of a symmetric matrix is its row-major one.
+        let flat =
+            numpy::ndarray::ArrayView2::from_shape((n, n), m.as_slice()).expect("n * n values");
+        return PyArray2::from_array(py, &flat);
+    }
+    PyArray2::from_owned_array(py, Array2::from_shape_fn((n, n), |(r, c)| m[(r, c)]))
+}
+
+/// The forward-dynamics method named `method`.
+fn forward_method(method: &str) -> PyResult<ForwardMethod> {
+    match method {
+        "cholesky" => Ok(ForwardMethod::Cholesky),
+        "aba" => Ok(ForwardMethod::Aba),
+        other => Err(RotcalError::new_err(format!(
+            "method must be 'cholesky' or 'aba', got '{other}'"
+        ))),
+    }
 }
 
 /// Inverse dynamics by recursive Newton–Euler: the joint torques (n,) that produce the joint
@@ -202,14 +179,17 @@ fn rnea<'py>(
     friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let mut data = data_for(robot, gravity, payload, friction, tcp_wrench)?;
+    let o = options(gravity, payload, friction, tcp_wrench)?;
     let (q, v, a) = (
-        joint_vector(q, "q")?,
-        joint_vector(v, "v")?,
-        joint_vector(a, "a")?,
+        FloatArray::vector(q, "q")?,
+        FloatArray::vector(v, "v")?,
+        FloatArray::vector(a, "a")?,
     );
-    let tau = robot.inner.rnea(&q, &v, &a, &mut data).map_err(core_err)?;
-    Ok(PyArray1::from_slice(py, tau))
+    let r = &robot.inner;
+    with_data(r, |data| {
+        let tau = r.rnea(&q.values(), &v.values(), &a.values(), &o, data);
+        Ok(PyArray1::from_slice(py, tau.map_err(core_err)?))
+    })
 }
 
 /// Joint-space mass matrix M(q) (n, n) by the composite-rigid-body algorithm, payload included.
@@ -221,10 +201,13 @@ fn mass_matrix<'py>(
     q: &Bound<'py, PyAny>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let mut data = data_for(robot, None, payload, false, None)?;
-    let q = joint_vector(q, "q")?;
-    let m = robot.inner.mass_matrix(&q, &mut data).map_err(core_err)?;
-    Ok(square_to_py(py, m))
+    let o = options(None, payload, false, None)?;
+    let q = FloatArray::vector(q, "q")?;
+    let r = &robot.inner;
+    with_data(r, |data| {
+        let m = r.mass_matrix(&q.values(), &o, data).map_err(core_err)?;
+        Ok(square_to_py(py, m, true))
+    })
 }
 
 /// Gravity torque G(q) (n,).
@@ -237,13 +220,13 @@ fn gravity_torque<'py>(
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let mut data = data_for(robot, gravity, payload, false, None)?;
-    let q = joint_vector(q, "q")?;
-    let g = robot
-        .inner
-        .gravity_torque(&q, &mut data)
-        .map_err(core_err)?;
-    Ok(PyArray1::from_slice(py, g))
+    let o = options(gravity, payload, false, None)?;
+    let q = FloatArray::vector(q, "q")?;
+    let r = &robot.inner;
+    with_data(r, |data| {
+        let g = r.gravity_torque(&q.values(), &o, data).map_err(core_err)?;
+        Ok(PyArray1::from_slice(py, g))
+    })
 }
 
 /// Nonlinear effects C(q, v) v + G(q) (n,).
@@ -257,13 +240,15 @@ fn nonlinear_effects<'py>(
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let mut data = data_for(robot, gravity, payload, false, None)?;
-    let (q, v) = (joint_vector(q, "q")?, joint_vector(v, "v")?);
-    let h = robot
-        .inner
-        .nonlinear_effects(&q, &v, &mut data)
-        .map_err(core_err)?;
-    Ok(PyArray1::from_slice(py, h))
+    let o = options(gravity, payload, false, None)?;
+    let (q, v) = (FloatArray::vector(q, "q")?, FloatArray::vector(v, "v")?);
+    let r = &robot.inner;
+    with_data(r, |data| {
+        let h = r
+            .nonlinear_effects(&q.values(), &v.values(), &o, data)
+            .map_err(core_err)?;
+        Ok(PyArray1::from_slice(py, h))
+    })
 }
 
 /// The Coriolis matrix C(q, v) (n, n), with `Ṁ − 2C` skew-symmetric.
@@ -276,13 +261,15 @@ fn coriolis_matrix<'py>(
     v: &Bound<'py, PyAny>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let mut data = data_for(robot, None, payload, false, None)?;
-    let (q, v) = (joint_vector(q, "q")?, joint_vector(v, "v")?);
-    let c = robot
-        .inner
-        .coriolis_matrix(&q, &v, &mut data)
-        .map_err(core_err)?;
-    Ok(square_to_py(py, c))
+    let o = options(None, payload, false, None)?;
+    let (q, v) = (FloatArray::vector(q, "q")?, FloatArray::vector(v, "v")?);
+    let r = &robot.inner;
+    with_data(r, |data| {
+        let c = r
+            .coriolis_matrix(&q.values(), &v.values(), &o, data)
+            .map_err(core_err)?;
+        Ok(square_to_py(py, c, false))
+    })
 }
 
 /// Forward dynamics: joint accelerations (n,) under torques `tau`, by Cholesky of M
@@ -302,21 +289,136 @@ fn forward_dynamics<'py>(
     friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let mut data = data_for(robot, gravity, payload, friction, tcp_wrench)?;
+    let method = forward_method(method)?;
+    let o = options(gravity, payload, friction, tcp_wrench)?;
     let (q, v, tau) = (
-        joint_vector(q, "q")?,
-        joint_vector(v, "v")?,
-        joint_vector(tau, "tau")?,
+        FloatArray::vector(q, "q")?,
+        FloatArray::vector(v, "v")?,
+        FloatArray::vector(tau, "tau")?,
     );
-    let qdd = match method {
-        "cholesky" => robot.inner.forward_dynamics(&q, &v, &tau, &mut data),
-        "aba" => robot.inner.aba(&q, &v, &tau, &mut data),
-        other => {
-            return Err(RotcalError::new_err(format!(
-                "method must be 'cholesky' or 'aba', got '{other}'"
-            )))
-        }
+    let r = &robot.inner;
+    with_data(r, |data| {
+        let (q, v, tau) = (q.values(), v.values(), tau.values());
+        let qdd = match method {
+            ForwardMethod::Cholesky => r.forward_dynamics(&q, &v, &tau, &o, data),
+            ForwardMethod::Aba => r.aba(&q, &v, &tau, &o, data),
+        };
+        Ok(PyArray1::from_slice(py, qdd.map_err(core_err)?))
+    })
+}
+
+/// A batch argument `(N, n)`; with `rows`, it must have that many rows (those of `q`).
+pub(crate) fn batch<'py>(
+    obj: &Bound<'py, PyAny>,
+    what: &str,
+    n: usize,
+    rows: Option<usize>,
+) -> PyResult<FloatArray<'py>> {
+    let a = FloatArray::rows(obj, what, n)?;
+    match rows {
+        Some(r) if a.shape()[0] != r => Err(RotcalError::new_err(format!(
+            "{what}: expected shape ({r}, {n}) like q, got {}",
+            shape_text(a.shape())
+        ))),
+        _ => Ok(a),
     }
-    .map_err(core_err)?;
-    Ok(PyArray1::from_slice(py, qdd))
+}
+
+/// Inverse dynamics for a batch: torques (N, n) for rows of `q`, `v`, `a` (N, n), with the
+/// settings of `rnea`. Written into one new array, or into `out` (a writeable, C-ordered
+/// float64 (N, n) array, which is returned). Runs without the GIL, in parallel (bounded by
+/// RAYON_NUM_THREADS); each row equals `rnea` on that row bit for bit.
+#[pyfunction]
+#[pyo3(signature = (robot, q, v, a, *, gravity=None, payload=None, friction=false, tcp_wrench=None, out=None))]
+#[allow(clippy::too_many_arguments)]
+fn rnea_batch<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    a: &Bound<'py, PyAny>,
+    gravity: Option<&Bound<'py, PyAny>>,
+    payload: Option<&Bound<'py, PyAny>>,
+    friction: bool,
+    tcp_wrench: Option<&Bound<'py, PyAny>>,
+    out: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let o = options(gravity, payload, friction, tcp_wrench)?;
+    let (r, n) = (&robot.inner, robot.inner.dof());
+    let q = batch(q, "q", n, None)?;
+    let rows = Some(q.shape()[0]);
+    let (v, a) = (batch(v, "v", n, rows)?, batch(a, "a", n, rows)?);
+    let (q, v, a) = (q.values(), v.values(), a.values());
+    fill_out(py, out, &[q.len() / n, n], |out| {
+        r.rnea_batch(&q, &v, &a, &o, out)
+    })
+}
+
+/// Gravity torques (N, n) for rows of `q` (N, n); `out` and threads as in `rnea_batch`.
+#[pyfunction]
+#[pyo3(signature = (robot, q, *, gravity=None, payload=None, out=None))]
+fn gravity_batch<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: &Bound<'py, PyAny>,
+    gravity: Option<&Bound<'py, PyAny>>,
+    payload: Option<&Bound<'py, PyAny>>,
+    out: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let o = options(gravity, payload, false, None)?;
+    let (r, n) = (&robot.inner, robot.inner.dof());
+    let q = batch(q, "q", n, None)?;
+    let q = q.values();
+    fill_out(py, out, &[q.len() / n, n], |out| {
+        r.gravity_batch(&q, &o, out)
+    })
+}
+
+/// Mass matrices (N, n, n) for rows of `q` (N, n); `out` and threads as in `rnea_batch`.
+#[pyfunction]
+#[pyo3(signature = (robot, q, *, payload=None, out=None))]
+fn mass_matrix_batch<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: &Bound<'py, PyAny>,
+    payload: Option<&Bound<'py, PyAny>>,
+    out: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let o = options(None, payload, false, None)?;
+    let (r, n) = (&robot.inner, robot.inner.dof());
+    let q = batch(q, "q", n, None)?;
+    let q = q.values();
+    fill_out(py, out, &[q.len() / n, n, n], |out| {
+        r.mass_matrix_batch(&q, &o, out)
+    })
+}
+
+/// Forward dynamics for a batch: accelerations (N, n) for rows of `q`, `v`, `tau` (N, n), with
+/// the method and settings of `forward_dynamics`; `out` and threads as in `rnea_batch`.
+#[pyfunction]
+#[pyo3(signature = (robot, q, v, tau, *, method="cholesky", gravity=None, payload=None, friction=false, tcp_wrench=None, out=None))]
+#[allow(clippy::too_many_arguments)]
+fn forward_dynamics_batch<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    tau: &Bound<'py, PyAny>,
+    method: &str,
+    gravity: Option<&Bound<'py, PyAny>>,
+    payload: Option<&Bound<'py, PyAny>>,
+    friction: bool,
+    tcp_wrench: Option<&Bound<'py, PyAny>>,
+    out: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let method = forward_method(method)?;
+    let o = options(gravity, payload, friction, tcp_wrench)?;
+    let (r, n) = (&robot.inner, robot.inner.dof());
+    let q = batch(q, "q", n, None)?;
+    let rows = Some(q.shape()[0]);
+    let (v, tau) = (batch(v, "v", n, rows)?, batch(tau, "tau", n, rows)?);
+    let (q, v, tau) = (q.values(), v.values(), tau.values());
+    fill_out(py, out, &[q.len() / n, n], |out| {
+        r.forward_dynamics_batch(&q, &v, &tau, method, &o, out)
+    })
 }

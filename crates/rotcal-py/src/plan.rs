@@ -1483,7 +1483,7 @@ fn time_optimal(
         None => r.joints().iter().map(|j| j.limits.effort).collect(),
         Some(t) => per_joint(t, "torque limits", n)?,
     };
-    let mut data = crate::dynamics::fresh_data_for(robot, gravity, payload)?;
+    let dynamics = crate::dynamics::options(gravity, payload, false, None)?;
     let options = TimingOptions {
         samples,
         start_speed,
@@ -1491,7 +1491,7 @@ fn time_optimal(
         max_iterations,
     };
     let inner = py
-        .detach(|| topp(&path, &kinematic, &torque, r, &mut data, &options))
+        .detach(|| topp(&path, &kinematic, &torque, r, &dynamics, &options))
         .map_err(timing_err)?;
     Ok(PyTrajectory {
         inner,

@@ -6,12 +6,12 @@
 //! core (inverse kinematics, dynamics) are added here the same way, one method each.
 
 use std::path::PathBuf;
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 
 use nalgebra::Isometry3;
 use numpy::ndarray::Array2;
 use numpy::prelude::*;
-use numpy::{PyArray1, PyArray2, PyArray3};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use rand::SeedableRng;
@@ -24,7 +24,10 @@ use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
 
-use crate::convert::{homogeneous_to_py, matrix6x_to_py, pose, pose_to_py, shape_text, FloatArray};
+use crate::convert::{
+    fill_out, homogeneous_to_py, matrix6x_to_py, matrix_pose_to_py, pose, pose_to_py, shape_text,
+    FloatArray,
+};
 use crate::{core_err, RotcalError};
 
 /// Adds the robot bindings to the native module.
@@ -51,8 +54,6 @@ pub struct PyRobot {
     pub(crate) inner: Robot,
     /// The closed-form IK solver, built on first use (or why the robot has none).
     analytic: OnceLock<rotcal_core::Result<SphericalWristIk>>,
-    /// Dynamics work buffers reused across calls (settings are applied afresh each call).
-    pub(crate) dynamics: Mutex<Option<rotcal_core::DynamicsData>>,
     /// The D-H table the robot was compiled from, if any (kinematic identification needs it).
     pub(crate) table: Option<DhTable>,
 }
@@ -62,7 +63,6 @@ impl PyRobot {
         Self {
             inner,
             analytic: OnceLock::new(),
-            dynamics: Mutex::new(None),
             table,
         }
     }
@@ -543,6 +543,25 @@ impl PyRobot {
         self.inner.to_urdf_string()
     }
 
+    /// The compiled model as text (TOML) that `Robot.from_state` reads back exactly: the same
+    /// kinematics and dynamics bit for bit. Pickling uses it. (A D-H table the robot was made
+    /// from is not kept: kinematic identification needs the original robot.)
+    fn to_state(&self) -> String {
+        self.inner.to_state_toml()
+    }
+
+    /// A robot from the text `to_state` wrote.
+    #[staticmethod]
+    fn from_state(text: &str) -> PyResult<Self> {
+        Self::wrap(Robot::from_state_toml(text))
+    }
+
+    /// Pickle support: `Robot.from_state(robot.to_state())`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_state = slf.get_type().getattr("from_state")?;
+        Ok((from_state, (slf.get().inner.to_state_toml(),)))
+    }
+
     /// World pose of the TCP (tip frame times tool), shape (4, 4).
     fn fk<'py>(
         &self,
@@ -550,57 +569,72 @@ impl PyRobot {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = FloatArray::vector(q, "joint vector")?;
-        let pose = self.inner.fk(&q.values()).map_err(core_err)?;
-        Ok(pose_to_py(py, &pose))
+        let pose = self.inner.fk_matrix(&q.values()).map_err(core_err)?;
+        Ok(matrix_pose_to_py(py, &pose))
     }
 
     /// World poses of the TCP for a batch of configurations (N, n), shape (N, 4, 4), written
     /// straight into one new array (or into `out`, a writeable C-contiguous float64 (N, 4, 4)
-    /// array, which is returned). Runs without the GIL; large batches use several cores.
+    /// array, which is returned). Runs without the GIL; large batches use several cores
+    /// (bounded by RAYON_NUM_THREADS). Each pose equals `fk` of its row bit for bit.
     #[pyo3(signature = (qs, out=None))]
     fn fk_batch<'py>(
         &self,
         py: Python<'py>,
         qs: &Bound<'py, PyAny>,
         out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let qs = FloatArray::rows(qs, "joint batch", self.inner.dof())?;
-        let values = qs.values();
-        let rows = qs.shape()[0];
-        let array = match out {
-            Some(o) => {
-                let o = o.cast_into::<PyArray3<f64>>().map_err(|e| {
-                    let got = e.into_inner();
-                    let what = match got.getattr("dtype") {
-                        Ok(dtype) => format!("an array of dtype {dtype}"),
-                        Err(_) => got.get_type().to_string(),
-                    };
-                    RotcalError::new_err(format!(
-                        "out: expected a float64 array of shape ({rows}, 4, 4), got {what}"
-                    ))
-                })?;
-                if o.shape() != [rows, 4, 4] {
-                    return Err(RotcalError::new_err(format!(
-                        "out: expected shape ({rows}, 4, 4), got {}",
-                        shape_text(o.shape())
-                    )));
-                }
-                o
-            }
-            None => PyArray3::zeros(py, [rows, 4, 4], false),
-        };
-        {
-            let mut view = array
-                .try_readwrite()
-                .map_err(|e| RotcalError::new_err(format!("out: {e}")))?;
-            let flat = view
-                .as_slice_mut()
-                .map_err(|_| RotcalError::new_err("out: must be a C-contiguous float64 array"))?;
-            let robot = &self.inner;
-            py.detach(|| robot.fk_batch_homogeneous_into(&values, flat))
-                .map_err(core_err)?;
-        }
-        Ok(array)
+        let (values, rows) = (qs.values(), qs.shape()[0]);
+        let robot = &self.inner;
+        fill_out(py, out, &[rows, 4, 4], |flat| {
+            robot.fk_batch_homogeneous_into(&values, flat)
+        })
+    }
+
+    /// TCP Jacobians for a batch of configurations (N, n), shape (N, 6, n), each as `jacobian`
+    /// gives it (bit for bit); `frame` as in `jacobian`. Written into one new array or into
+    /// `out` (writeable, C-ordered float64 (N, 6, n), returned). Runs without the GIL, in
+    /// parallel (bounded by RAYON_NUM_THREADS).
+    #[pyo3(signature = (qs, frame="world", out=None))]
+    fn jacobian_batch<'py>(
+        &self,
+        py: Python<'py>,
+        qs: &Bound<'py, PyAny>,
+        frame: &str,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let reference = jacobian_frame(frame)?;
+        let n = self.inner.dof();
+        let qs = FloatArray::rows(qs, "joint batch", n)?;
+        let (values, rows) = (qs.values(), qs.shape()[0]);
+        let robot = &self.inner;
+        fill_out(py, out, &[rows, 6, n], |flat| {
+            robot.jacobian_batch(&values, reference, flat)
+        })
+    }
+
+    /// Jacobians of the link frame called `name` for a batch of configurations (N, n), shape
+    /// (N, 6, n), each as `frame_jacobian` gives it (bit for bit); `out` and threads as in
+    /// `jacobian_batch`.
+    #[pyo3(signature = (qs, name, frame="world", out=None))]
+    fn frame_jacobian_batch<'py>(
+        &self,
+        py: Python<'py>,
+        qs: &Bound<'py, PyAny>,
+        name: &str,
+        frame: &str,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let reference = jacobian_frame(frame)?;
+        let index = self.frame(name)?;
+        let n = self.inner.dof();
+        let qs = FloatArray::rows(qs, "joint batch", n)?;
+        let (values, rows) = (qs.values(), qs.shape()[0]);
+        let robot = &self.inner;
+        fill_out(py, out, &[rows, 6, n], |flat| {
+            robot.frame_jacobian_batch(&values, index, reference, flat)
+        })
     }
 
     /// World poses of every link frame: a dict frame name -> (4, 4).
