@@ -72,7 +72,7 @@ def per_call(robot: rotcal.Robot, model: object, data: object, order: np.ndarray
             lambda: pin.aba(model, data, qp, vp, taup),
         ),
         "jacobian (TCP, world-aligned)": (
-            lambda: robot.frame_jacobian(q, tip),
+            lambda: robot.jacobian(q),
             lambda: pin.computeFrameJacobian(model, data, qp, fid, lwa),
         ),
         "fk (TCP pose as 4x4)": (lambda: robot.fk(q), pin_fk),

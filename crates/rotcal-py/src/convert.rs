@@ -12,7 +12,7 @@ use nalgebra::{Isometry3, Matrix3, Matrix6xX, Translation3, UnitQuaternion};
 use numpy::ndarray::{Array2, Array3};
 use numpy::prelude::*;
 use numpy::IntoPyArray;
-use numpy::{PyArray2, PyArray3, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
 use pyo3::prelude::*;
 use rotcal_core::math::rotation_from_matrix;
 
@@ -166,6 +166,18 @@ fn checked_out<'py>(
         ));
     }
     Ok(array)
+}
+
+/// The values of a 1-D argument, copied: a float64 ndarray straight from its buffer (the fast
+/// path of the single-sample functions: no conversion, no borrow bookkeeping), anything else
+/// through [`FloatArray::vector`].
+pub fn vector_values(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
+        if let Ok(values) = array.to_vec() {
+            return Ok(values);
+        }
+    }
+    Ok(FloatArray::vector(obj, what)?.values().into_owned())
 }
 
 /// A shape as Python prints it: `(4,)`, `(2, 3)`.

@@ -16,7 +16,7 @@ use pyo3::types::PyDict;
 use rotcal_core::batch::ForwardMethod;
 use rotcal_core::{DynamicsData, DynamicsOptions, Inertia, Robot};
 
-use crate::convert::{fill_out, shape_text, vector3, FloatArray};
+use crate::convert::{fill_out, shape_text, vector3, vector_values, FloatArray};
 use crate::robot::PyRobot;
 use crate::{core_err, RotcalError};
 
@@ -181,13 +181,13 @@ fn rnea<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let o = options(gravity, payload, friction, tcp_wrench)?;
     let (q, v, a) = (
-        FloatArray::vector(q, "q")?,
-        FloatArray::vector(v, "v")?,
-        FloatArray::vector(a, "a")?,
+        vector_values(q, "q")?,
+        vector_values(v, "v")?,
+        vector_values(a, "a")?,
     );
     let r = &robot.inner;
     with_data(r, |data| {
-        let tau = r.rnea(&q.values(), &v.values(), &a.values(), &o, data);
+        let tau = r.rnea(&q, &v, &a, &o, data);
         Ok(PyArray1::from_slice(py, tau.map_err(core_err)?))
     })
 }
@@ -202,10 +202,10 @@ fn mass_matrix<'py>(
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let o = options(None, payload, false, None)?;
-    let q = FloatArray::vector(q, "q")?;
+    let q = vector_values(q, "q")?;
     let r = &robot.inner;
     with_data(r, |data| {
-        let m = r.mass_matrix(&q.values(), &o, data).map_err(core_err)?;
+        let m = r.mass_matrix(&q, &o, data).map_err(core_err)?;
         Ok(square_to_py(py, m, true))
     })
 }
@@ -221,10 +221,10 @@ fn gravity_torque<'py>(
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let o = options(gravity, payload, false, None)?;
-    let q = FloatArray::vector(q, "q")?;
+    let q = vector_values(q, "q")?;
     let r = &robot.inner;
     with_data(r, |data| {
-        let g = r.gravity_torque(&q.values(), &o, data).map_err(core_err)?;
+        let g = r.gravity_torque(&q, &o, data).map_err(core_err)?;
         Ok(PyArray1::from_slice(py, g))
     })
 }
@@ -241,12 +241,10 @@ fn nonlinear_effects<'py>(
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let o = options(gravity, payload, false, None)?;
-    let (q, v) = (FloatArray::vector(q, "q")?, FloatArray::vector(v, "v")?);
+    let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
     let r = &robot.inner;
     with_data(r, |data| {
-        let h = r
-            .nonlinear_effects(&q.values(), &v.values(), &o, data)
-            .map_err(core_err)?;
+        let h = r.nonlinear_effects(&q, &v, &o, data).map_err(core_err)?;
         Ok(PyArray1::from_slice(py, h))
     })
 }
@@ -262,12 +260,10 @@ fn coriolis_matrix<'py>(
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let o = options(None, payload, false, None)?;
-    let (q, v) = (FloatArray::vector(q, "q")?, FloatArray::vector(v, "v")?);
+    let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
     let r = &robot.inner;
     with_data(r, |data| {
-        let c = r
-            .coriolis_matrix(&q.values(), &v.values(), &o, data)
-            .map_err(core_err)?;
+        let c = r.coriolis_matrix(&q, &v, &o, data).map_err(core_err)?;
         Ok(square_to_py(py, c, false))
     })
 }
@@ -292,13 +288,12 @@ fn forward_dynamics<'py>(
     let method = forward_method(method)?;
     let o = options(gravity, payload, friction, tcp_wrench)?;
     let (q, v, tau) = (
-        FloatArray::vector(q, "q")?,
-        FloatArray::vector(v, "v")?,
-        FloatArray::vector(tau, "tau")?,
+        vector_values(q, "q")?,
+        vector_values(v, "v")?,
+        vector_values(tau, "tau")?,
     );
     let r = &robot.inner;
     with_data(r, |data| {
-        let (q, v, tau) = (q.values(), v.values(), tau.values());
         let qdd = match method {
             ForwardMethod::Cholesky => r.forward_dynamics(&q, &v, &tau, &o, data),
             ForwardMethod::Aba => r.aba(&q, &v, &tau, &o, data),

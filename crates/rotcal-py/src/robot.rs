@@ -26,7 +26,7 @@ use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
 
 use crate::convert::{
     fill_out, homogeneous_to_py, matrix6x_to_py, matrix_pose_to_py, pose, pose_to_py, shape_text,
-    FloatArray,
+    vector_values, FloatArray,
 };
 use crate::{core_err, RotcalError};
 
@@ -568,8 +568,8 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = FloatArray::vector(q, "joint vector")?;
-        let pose = self.inner.fk_matrix(&q.values()).map_err(core_err)?;
+        let q = vector_values(q, "joint vector")?;
+        let pose = self.inner.fk_matrix(&q).map_err(core_err)?;
         Ok(matrix_pose_to_py(py, &pose))
     }
 
@@ -675,11 +675,8 @@ impl PyRobot {
         frame: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let reference = jacobian_frame(frame)?;
-        let q = FloatArray::vector(q, "joint vector")?;
-        let j = self
-            .inner
-            .jacobian(&q.values(), reference)
-            .map_err(core_err)?;
+        let q = vector_values(q, "joint vector")?;
+        let j = self.inner.jacobian(&q, reference).map_err(core_err)?;
         Ok(matrix6x_to_py(py, &j))
     }
 
@@ -695,10 +692,10 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let reference = jacobian_frame(frame)?;
         let index = self.frame(name)?;
-        let q = FloatArray::vector(q, "joint vector")?;
+        let q = vector_values(q, "joint vector")?;
         let j = self
             .inner
-            .frame_jacobian(&q.values(), index, reference)
+            .frame_jacobian(&q, index, reference)
             .map_err(core_err)?;
         Ok(matrix6x_to_py(py, &j))
     }
