@@ -221,7 +221,7 @@ def test_batches_agree_with_pinocchio(name: str) -> None:
         assert np.all(np.abs(g[k] - g_ref) <= tol(g_ref))
         a_ref = pin.aba(model, data, qp, vp, tau[k][inv])[order]
         for method, got in qdd.items():
-            assert np.all(np.abs(got[k] - a_ref) <= 1e-8 * np.maximum(1.0, np.abs(a_ref))), method
+            assert np.all(np.abs(got[k] - a_ref) <= tol(a_ref)), method
         j_ref = pin.computeFrameJacobian(model, data, qp, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, order]
         assert np.all(np.abs(jac[k] - j_ref) <= tol(j_ref))
 
