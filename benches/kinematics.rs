@@ -9,7 +9,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use nalgebra::{Isometry3, Matrix6xX};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rotcal::core::kinematics::{IkOptions, NumericIk, NumericIkOptions, SphericalWristIk};
+use rotcal::core::kinematics::{ClosedFormIk, IkOptions, NumericIk, NumericIkOptions};
 use rotcal::core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal::core::{robots, JacobianFrame, Robot};
 
@@ -74,7 +74,7 @@ fn bench_fk_jacobian(c: &mut Criterion) {
 
 fn bench_ik(c: &mut Criterion) {
     let robot = robots::rotcal6();
-    let ik = SphericalWristIk::new(&robot).unwrap();
+    let ik = ClosedFormIk::new(&robot).unwrap();
     let targets: Vec<Isometry3<f64>> = configurations(&robot, SAMPLES)
         .iter()
         .map(|q| robot.fk(q).unwrap())

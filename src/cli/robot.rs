@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::Subcommand;
-use rotcal_core::kinematics::SphericalWristIk;
+use rotcal_core::kinematics::ClosedFormIk;
 use rotcal_core::model::dh::DhTable;
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{robots, Robot};
@@ -122,14 +122,9 @@ fn describe(robot: &Robot) -> String {
     );
     let moving: f64 = robot.joints().iter().map(|j| j.inertia.mass).sum();
     let _ = writeln!(s, "moving mass: {moving:.3} kg");
-    match SphericalWristIk::new(robot) {
+    match ClosedFormIk::new(robot) {
         Ok(ik) => {
-            let w = ik.wrist_centre();
-            let _ = writeln!(
-                s,
-                "IK: closed form (ortho-parallel arm, spherical wrist; wrist centre at zero: [{:.4}, {:.4}, {:.4}] m)",
-                w.x, w.y, w.z
-            );
+            let _ = writeln!(s, "IK: closed form ({})", ik.family_name());
         }
         Err(e) => {
             let _ = writeln!(s, "IK: numeric only ({e})");

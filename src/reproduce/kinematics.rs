@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rotcal_core::kinematics::{IkOptions, NumericIk, NumericIkOptions, SphericalWristIk};
+use rotcal_core::kinematics::{ClosedFormIk, IkOptions, NumericIk, NumericIkOptions};
 use rotcal_core::math::{pose_distance, wrap_angle};
 use rotcal_core::robots;
 use serde_json::json;
@@ -51,7 +51,7 @@ pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
          zero pose is upright (see `data/rotcal6.toml`).\n"
     );
 
-    let ik = SphericalWristIk::new(&robot).map_err(|e| e.to_string())?;
+    let ik = ClosedFormIk::new(&robot).map_err(|e| e.to_string())?;
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let mut counts = [0usize; 9];
     let (mut worst_p, mut worst_r) = (0.0f64, 0.0f64);

@@ -13,7 +13,7 @@
 use nalgebra::{Isometry3, Point2, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rotcal_core::kinematics::SphericalWristIk;
+use rotcal_core::kinematics::ClosedFormIk;
 use rotcal_core::simulation::Gaussian;
 use rotcal_core::Robot;
 
@@ -185,7 +185,7 @@ pub fn simulate_tool_error(robot: &Robot, config: &ToolErrorConfig) -> Result<To
             "grid spacing and camera height must be positive".into(),
         ));
     }
-    let ik = SphericalWristIk::new(robot)?;
+    let ik = ClosedFormIk::new(robot)?;
     let true_tool = c.nominal_tool + c.tool_error;
     let tool_m = robot.tool();
     let mut gauss = Gaussian::new(c.seed);

@@ -1,17 +1,21 @@
-//! Closed-form IK: round trips on 10,000 seeded configurations of rotcal6 and the KUKA KR16.
+//! Closed-form IK: round trips on 10,000 seeded configurations of every family (rotcal6, the
+//! KUKA KR16, the UR5, a UR10-class and a UR5e-class arm, the Panda with joint 7 fixed and
+//! synthetic arms of the other positionings), near-singular cases, and family detection.
 
 mod common;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rotcal_core::kinematics::{IkOptions, SphericalWristIk};
+use rotcal_core::kinematics::{ClosedFormIk, IkFamily, IkOptions, Positioning};
 use rotcal_core::math::{pose_distance, wrap_angle};
+use rotcal_core::model::dh::DhTable;
+use rotcal_core::model::urdf::{load_urdf_str, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{robots, CoreError, Robot};
 
-/// Solves 10,000 random reachable poses; every solution must reproduce the target to 1e-9 and
-/// the generating configuration must be among them (away from singularities).
-fn round_trip(robot: &Robot, samples: usize) {
-    let ik = SphericalWristIk::new(robot).unwrap();
+/// Solves `samples` random reachable poses; every solution must reproduce the target to 1e-9
+/// and the generating configuration must be among them (away from singularities).
+fn round_trip(robot: &Robot, samples: usize) -> ClosedFormIk {
+    let ik = ClosedFormIk::new(robot).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut worst_p: f64 = 0.0;
     let mut worst_r: f64 = 0.0;
@@ -46,10 +50,11 @@ fn round_trip(robot: &Robot, samples: usize) {
         if !generating {
             // Allowed only close to a singularity, where the solution is not isolated.
             let w = robot.manipulability(&q).unwrap();
-            if w < 1e-4 || sols.iter().any(|s| s.singularity.any()) {
+            if w < 1e-6 || sols.iter().any(|s| s.singularity.any()) {
                 near_singular += 1;
             } else {
                 missing += 1;
+                eprintln!("{}: missing {q:?} among {:?}", robot.name(), sols);
             }
         }
     }
@@ -79,6 +84,76 @@ fn round_trip(robot: &Robot, samples: usize) {
         "{}: too few solutions",
         robot.name()
     );
+    ik
+}
+
+/// A robot from standard D-H rows `(a, alpha_deg, d)`, joint limits ±`limit_deg`.
+fn standard_dh(name: &str, rows: &[(f64, f64, f64)], limit_deg: f64) -> Robot {
+    let mut text = format!("name = \"{name}\"\nconvention = \"standard\"\n");
+    for (i, (a, alpha, d)) in rows.iter().enumerate() {
+        text += &format!(
+            "[[joints]]\nname = \"j{}\"\na = {a:?}\nalpha_deg = {alpha:?}\nd = {d:?}\nlower_deg = {}\nupper_deg = {limit_deg:?}\n",
+            i + 1,
+            -limit_deg
+        );
+    }
+    DhTable::from_toml_str(&text, name)
+        .unwrap()
+        .to_robot()
+        .unwrap()
+}
+
+/// UR10 (CB3) nominal D-H parameters, an independent description of the UR geometry.
+fn ur10() -> Robot {
+    standard_dh(
+        "ur10",
+        &[
+            (0.0, 90.0, 0.1273),
+            (-0.612, 0.0, 0.0),
+            (-0.5723, 0.0, 0.0),
+            (0.0, 90.0, 0.163941),
+            (0.0, -90.0, 0.1157),
+            (0.0, 0.0, 0.0922),
+        ],
+        360.0,
+    )
+}
+
+/// UR5e nominal D-H parameters.
+fn ur5e() -> Robot {
+    standard_dh(
+        "ur5e",
+        &[
+            (0.0, 90.0, 0.1625),
+            (-0.425, 0.0, 0.0),
+            (-0.3922, 0.0, 0.0),
+            (0.0, 90.0, 0.1333),
+            (0.0, -90.0, 0.0997),
+            (0.0, 0.0, 0.0996),
+        ],
+        180.0,
+    )
+}
+
+/// The Panda of `../shared` with joint 7 fixed (at zero): a spherical shoulder seen from the
+/// flange, so it is solved from the tip.
+fn panda_joint7_fixed() -> Option<Robot> {
+    let dir = common::shared_dir()?.join("robots/example-robot-data/robots");
+    let path = dir.join("panda_description/urdf/panda.urdf");
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        "<joint name=\"panda_joint7\" type=\"revolute\">",
+        "<joint name=\"panda_joint7\" type=\"fixed\">",
+    );
+    let options = UrdfOptions {
+        package_dirs: vec![dir],
+        missing_meshes: MissingMeshPolicy::Skip,
+        tip: Some("panda_hand".into()),
+    };
+    Some(
+        load_urdf_str(&text, "panda.urdf", path.parent(), &options)
+            .unwrap()
+            .robot,
+    )
 }
 
 #[test]
@@ -97,7 +172,7 @@ fn kr16_round_trip() {
 #[test]
 fn rotcal6_has_poses_with_eight_distinct_solutions() {
     let robot = robots::rotcal6();
-    let ik = SphericalWristIk::new(&robot).unwrap();
+    let ik = ClosedFormIk::new(&robot).unwrap();
     let options = IkOptions {
         respect_limits: false,
         ..IkOptions::default()
@@ -131,7 +206,7 @@ fn rotcal6_has_poses_with_eight_distinct_solutions() {
 #[test]
 fn solutions_sorted_by_seed_distance() {
     let robot = robots::rotcal6();
-    let ik = SphericalWristIk::new(&robot).unwrap();
+    let ik = ClosedFormIk::new(&robot).unwrap();
     let q = [0.1, 0.3, 0.2, -0.6, 0.8, 1.0];
     let target = robot.fk(&q).unwrap();
     let seed = [0.12, 0.28, 0.21, -0.55, 0.82, 0.97];
@@ -151,7 +226,7 @@ fn solutions_sorted_by_seed_distance() {
 #[test]
 fn wrist_singularity_is_flagged_and_solved() {
     let robot = robots::rotcal6();
-    let ik = SphericalWristIk::new(&robot).unwrap();
+    let ik = ClosedFormIk::new(&robot).unwrap();
     let q = [0.2, 0.1, -0.3, 0.4, 0.0, 0.3];
     let target = robot.fk(&q).unwrap();
     let seed = [0.2, 0.1, -0.3, 0.9, 0.0, 0.0];
@@ -175,7 +250,7 @@ fn shoulder_singularity_is_flagged_and_solved() {
     let robot = robots::rotcal6()
         .with_position_limits(&[-3.0; 6], &[3.0; 6])
         .unwrap();
-    let ik = SphericalWristIk::new(&robot).unwrap();
+    let ik = ClosedFormIk::new(&robot).unwrap();
     let wc = |q: &[f64]| {
         let t = robot.fk(q).unwrap();
         // wrist centre = TCP - d6 along the tool z axis.
@@ -230,7 +305,7 @@ fn shoulder_singularity_is_flagged_and_solved() {
 #[test]
 fn unreachable_pose_has_no_solution() {
     let robot = robots::rotcal6();
-    let ik = SphericalWristIk::new(&robot).unwrap();
+    let ik = ClosedFormIk::new(&robot).unwrap();
     let far = nalgebra::Isometry3::translation(3.0, 0.0, 0.5);
     assert!(ik.solve(&far, &IkOptions::default()).unwrap().is_empty());
     let err = ik.solve_nearest(&far, &[0.0; 6]).unwrap_err();
@@ -245,7 +320,7 @@ fn all_turns_enumerates_equivalent_angles() {
     let Some((robot, _)) = common::reference_robot("kr16_2") else {
         return;
     };
-    let ik = SphericalWristIk::new(&robot).unwrap();
+    let ik = ClosedFormIk::new(&robot).unwrap();
     // KR16 joints 4 and 6 have ±350°: most angles have two equivalents within limits.
     let q = [0.3, -1.0, 0.8, 0.5, 0.7, -0.2];
     let target = robot.fk(&q).unwrap();
@@ -269,15 +344,265 @@ fn all_turns_enumerates_equivalent_angles() {
 }
 
 #[test]
-fn robots_outside_the_class_are_named() {
-    if let Some((ur5, _)) = common::reference_robot("ur5") {
-        match SphericalWristIk::new(&ur5) {
-            Err(CoreError::NotAnalyticClass(m)) => assert!(m.contains("do not meet"), "{m}"),
-            other => panic!("UR5 accepted: {other:?}"),
+fn ur5_round_trip() {
+    let Some((robot, _)) = common::reference_robot("ur5") else {
+        return;
+    };
+    let ik = round_trip(&robot, 10_000);
+    assert_eq!(ik.family(), IkFamily::ThreeParallel);
+    assert!(!ik.reversed());
+    assert_eq!(
+        ik.family_name(),
+        "axes 2 ∥ 3 ∥ 4 parallel; axes 5 and 6 meet"
+    );
+}
+
+#[test]
+fn ur10_class_round_trip() {
+    let ik = round_trip(&ur10(), 10_000);
+    assert_eq!(ik.family(), IkFamily::ThreeParallel);
+}
+
+#[test]
+fn ur5e_round_trip() {
+    round_trip(&ur5e(), 10_000);
+}
+
+#[test]
+fn panda_with_joint_7_fixed_round_trip() {
+    let Some(robot) = panda_joint7_fixed() else {
+        eprintln!("skipping: ../shared/robots is absent");
+        return;
+    };
+    let ik = round_trip(&robot, 10_000);
+    assert_eq!(
+        ik.family(),
+        IkFamily::SphericalWrist(Positioning::Intersecting12)
+    );
+    assert!(ik.reversed());
+    assert_eq!(
+        ik.family_name(),
+        "axes 1, 2, 3 meet (spherical shoulder); axes 5 and 6 meet"
+    );
+}
+
+#[test]
+fn kr16_and_rotcal6_are_ortho_parallel() {
+    let ik = ClosedFormIk::new(&robots::rotcal6()).unwrap();
+    assert_eq!(
+        ik.family(),
+        IkFamily::SphericalWrist(Positioning::Parallel23)
+    );
+    assert_eq!(
+        ik.family_name(),
+        "axes 4, 5, 6 meet (spherical wrist); axes 2 ∥ 3 parallel"
+    );
+}
+
+/// Synthetic arms for the positionings no shipped robot has, each with a spherical wrist.
+#[test]
+fn other_positionings_round_trip() {
+    let wrist = [(0.0, -90.0, 0.35), (0.0, 90.0, 0.0), (0.0, 0.0, 0.08)];
+    type Row = (f64, f64, f64);
+    let cases: [(&str, [Row; 3], Positioning); 3] = [
+        (
+            "meeting_12",
+            [(0.0, 90.0, 0.3), (0.4, 60.0, 0.0), (0.05, 90.0, 0.02)],
+            Positioning::Intersecting12,
+        ),
+        (
+            "parallel_12",
+            [(0.3, 0.0, 0.4), (0.25, 90.0, 0.0), (0.1, 90.0, 0.05)],
+            Positioning::Parallel12,
+        ),
+        (
+            "meeting_23",
+            [(0.15, 90.0, 0.4), (0.0, 60.0, 0.1), (0.3, 90.0, 0.0)],
+            Positioning::Intersecting23,
+        ),
+    ];
+    for (name, arm, positioning) in cases {
+        let rows: Vec<_> = arm.iter().chain(wrist.iter()).copied().collect();
+        let robot = standard_dh(name, &rows, 170.0);
+        let ik = round_trip(&robot, 10_000);
+        assert_eq!(ik.family(), IkFamily::SphericalWrist(positioning), "{name}");
+        assert!(!ik.reversed(), "{name}");
+    }
+}
+
+/// A spherical shoulder with a UR-like forearm, solved from the tip (three parallel axes seen
+/// from the flange would need axes 3, 4, 5 parallel: also covered by reversal).
+#[test]
+fn reversed_chains_round_trip() {
+    let shoulder = standard_dh(
+        "spherical_shoulder",
+        &[
+            (0.0, -90.0, 0.35),
+            (0.0, 90.0, 0.0),
+            (0.4, 0.0, 0.3),
+            (0.3, 90.0, 0.0),
+            (0.0, -90.0, 0.1),
+            (0.0, 0.0, 0.1),
+        ],
+        170.0,
+    );
+    let ik = round_trip(&shoulder, 10_000);
+    assert!(ik.reversed());
+    // Axes 3 ∥ 4 ∥ 5 with axes 1 and 2 meeting: the UR structure mirrored.
+    let mirrored = standard_dh(
+        "mirrored_ur",
+        &[
+            (0.0, 90.0, 0.1),
+            (0.0, -90.0, 0.12),
+            (0.4, 0.0, 0.0),
+            (0.35, 0.0, 0.0),
+            (0.0, 90.0, 0.11),
+            (0.0, 0.0, 0.09),
+        ],
+        180.0,
+    );
+    let ik = round_trip(&mirrored, 10_000);
+    assert_eq!(ik.family(), IkFamily::ThreeParallel);
+    assert!(ik.reversed());
+}
+
+/// Twists off by 1e-9 rad (the rounding of real descriptions) are still detected, and the
+/// solutions polished on the exact chain keep the 1e-9 pose error.
+#[test]
+fn noisy_description_is_detected_and_polished() {
+    let noise = 1e-9_f64.to_degrees();
+    let robot = standard_dh(
+        "noisy_ur5e",
+        &[
+            (0.0, 90.0 + noise, 0.1625),
+            (-0.425, noise, 0.0),
+            (-0.3922, -noise, 0.0),
+            (0.0, 90.0 - noise, 0.1333),
+            (0.0, -90.0 + noise, 0.0997),
+            (0.0, 0.0, 0.0996),
+        ],
+        180.0,
+    );
+    let ik = round_trip(&robot, 10_000);
+    assert_eq!(ik.family(), IkFamily::ThreeParallel);
+}
+
+/// Checks that every solution reproduces `q`'s pose and, when `expect_generating`, that `q`
+/// itself is among them within `tol` rad.
+fn check_pose_and_generating(robot: &Robot, q: &[f64], expect_generating: Option<f64>) {
+    let ik = ClosedFormIk::new(robot).unwrap();
+    let target = robot.fk(q).unwrap();
+    let options = IkOptions {
+        seed: Some(&[q[0], q[1], q[2], q[3], q[4], q[5]]),
+        ..IkOptions::default()
+    };
+    let sols = ik.solve(&target, &options).unwrap();
+    assert!(!sols.is_empty(), "{}: no solution for {q:?}", robot.name());
+    for s in &sols {
+        let (dp, dr) = pose_distance(&robot.fk(&s.q).unwrap(), &target);
+        assert!(
+            dp < 1e-9 && dr < 1e-9,
+            "{}: {q:?}: {dp:e} {dr:e}",
+            robot.name()
+        );
+    }
+    if let Some(tol) = expect_generating {
+        let best = sols
+            .iter()
+            .map(|s| {
+                (0..6)
+                    .map(|k| wrap_angle(s.q[k] - q[k]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            best < tol,
+            "{}: {q:?}: nearest solution {best:e} away",
+            robot.name()
+        );
+    }
+}
+
+#[test]
+fn ur_wrist_flip_near_and_at_the_singularity() {
+    for robot in [ur10(), ur5e()] {
+        for q5 in [1e-3, 1e-5, 1e-6, -1e-6] {
+            check_pose_and_generating(&robot, &[0.3, -1.1, 1.2, -0.4, q5, 0.7], Some(1e-6));
+        }
+        // At q5 = 0 axes 2, 3, 4 and 6 are parallel: a one-parameter family of solutions.
+        let q = [0.3, -1.1, 1.2, -0.4, 0.0, 0.7];
+        check_pose_and_generating(&robot, &q, Some(1e-9));
+        let ik = ClosedFormIk::new(&robot).unwrap();
+        let sols = ik
+            .solve(&robot.fk(&q).unwrap(), &IkOptions::default())
+            .unwrap();
+        assert!(sols.iter().any(|s| s.singularity.wrist));
+    }
+}
+
+/// UR shoulder singularity: the point where axes 5 and 6 meet passes over axis 1 (its radial
+/// distance in the arm plane is zero), so the two shoulder branches coincide.
+#[test]
+fn ur_shoulder_over_the_base() {
+    let robot = ur10();
+    // Radial coordinate of the wrist point in the arm plane at q1 = 0, from plain FK: the
+    // link-5 frame origin lies on axes 5 and 6 in the standard D-H description.
+    let frame = robot.frame_index("link_5").unwrap();
+    let radial = |q3: f64| {
+        let q = [0.0, -1.0, q3, 0.2, 0.6, 0.1];
+        robot.fk_frame(&q, frame).unwrap().translation.vector.x
+    };
+    let (mut lo, mut hi) = (0.0, 3.0);
+    assert!(radial(lo).signum() != radial(hi).signum(), "no sign change");
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if radial(lo).signum() == radial(mid).signum() {
+            lo = mid;
+        } else {
+            hi = mid;
         }
     }
+    let q3 = 0.5 * (lo + hi);
+    let q = [0.4, -1.0, q3, 0.2, 0.6, 0.1];
+    check_pose_and_generating(&robot, &q, Some(1e-6));
+    let ik = ClosedFormIk::new(&robot).unwrap();
+    let sols = ik
+        .solve(&robot.fk(&q).unwrap(), &IkOptions::default())
+        .unwrap();
+    assert!(sols.iter().all(|s| s.singularity.shoulder), "{sols:?}");
+    check_pose_and_generating(&robot, &[0.4, -1.0, q3 + 1e-4, 0.2, 0.6, 0.1], Some(1e-9));
+}
+
+#[test]
+fn robots_outside_every_family_are_named() {
+    // Offsets everywhere: no two axes meet and none are parallel.
+    let generic = standard_dh(
+        "generic",
+        &[
+            (0.1, 80.0, 0.3),
+            (0.4, 20.0, 0.05),
+            (0.05, 70.0, 0.02),
+            (0.02, -60.0, 0.3),
+            (0.03, 50.0, 0.01),
+            (0.0, 0.0, 0.08),
+        ],
+        170.0,
+    );
+    match ClosedFormIk::new(&generic) {
+        Err(CoreError::NotAnalyticClass(m)) => {
+            for part in [
+                "spherical wrist, axes 2 ∥ 3 from the root: spherical wrist: axes 4 and 5 do not meet",
+                "three parallel axes from the root: three parallel axes: axes 2 and 3 are not parallel",
+                "from the tip",
+                "use the numeric solver",
+            ] {
+                assert!(m.contains(part), "{part} missing in: {m}");
+            }
+        }
+        other => panic!("generic arm accepted: {other:?}"),
+    }
     if let Some((panda, _)) = common::reference_robot("panda") {
-        match SphericalWristIk::new(&panda) {
+        match ClosedFormIk::new(&panda) {
             Err(CoreError::NotAnalyticClass(m)) => assert!(m.contains("7 movable joints"), "{m}"),
             other => panic!("Panda accepted: {other:?}"),
         }

@@ -18,7 +18,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rotcal_core::kinematics::cartesian::{self, CartesianOptions};
 use rotcal_core::kinematics::{
-    IkOptions, IkStatus, NumericIkOptions, NumericIkResult, SphericalWristIk,
+    ClosedFormIk, IkOptions, IkStatus, NumericIkOptions, NumericIkResult,
 };
 use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
@@ -53,7 +53,7 @@ fn rotcal6() -> PyRobot {
 pub struct PyRobot {
     pub(crate) inner: Robot,
     /// The closed-form IK solver, built on first use (or why the robot has none).
-    analytic: OnceLock<rotcal_core::Result<SphericalWristIk>>,
+    analytic: OnceLock<rotcal_core::Result<ClosedFormIk>>,
     /// The D-H table the robot was compiled from, if any (kinematic identification needs it).
     pub(crate) table: Option<DhTable>,
 }
@@ -90,9 +90,9 @@ impl PyRobot {
         Ok(Self::new(robot.map_err(core_err)?, table))
     }
 
-    fn analytic(&self) -> PyResult<&SphericalWristIk> {
+    fn analytic(&self) -> PyResult<&ClosedFormIk> {
         self.analytic
-            .get_or_init(|| SphericalWristIk::new(&self.inner))
+            .get_or_init(|| ClosedFormIk::new(&self.inner))
             .as_ref()
             .map_err(|e| core_err(e.clone()))
     }

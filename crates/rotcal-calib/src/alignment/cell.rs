@@ -15,7 +15,7 @@
 use nalgebra::{Isometry3, Point2, Point3, Translation3, Unit, UnitQuaternion, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rotcal_core::kinematics::SphericalWristIk;
+use rotcal_core::kinematics::ClosedFormIk;
 use rotcal_core::math::align_z_to;
 use rotcal_core::model::dh::DhTable;
 use rotcal_core::robots::rotcal6_table;
@@ -95,7 +95,7 @@ pub struct AlignmentCell {
     /// The arm as built (seeded D-H errors).
     pub truth: MdhArm,
     nominal_robot: Robot,
-    ik: SphericalWristIk,
+    ik: ClosedFormIk,
     /// The stations (holes 1–3).
     pub stations: Vec<Station>,
     /// The global camera.
@@ -191,7 +191,7 @@ impl AlignmentCell {
             r.theta_offset += options.angle_error * g.sample();
         }
         let nominal_robot = nominal.to_robot(table)?;
-        let ik = SphericalWristIk::new(&nominal_robot)?;
+        let ik = ClosedFormIk::new(&nominal_robot)?;
         let global_pose = look_at(Point3::new(-0.35, 0.0, 1.45), Point3::new(0.5, 0.0, 0.25));
         let global_pose_calibrated = perturb(
             &mut g,

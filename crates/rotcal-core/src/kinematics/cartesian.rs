@@ -4,7 +4,7 @@
 
 use nalgebra::{Isometry3, Translation3};
 
-use super::{IkOptions, NumericIk, NumericIkOptions, SphericalWristIk};
+use super::{ClosedFormIk, IkOptions, NumericIk, NumericIkOptions};
 use crate::error::{CoreError, Result};
 use crate::model::Robot;
 
@@ -118,7 +118,7 @@ pub fn joint_path(
     }
     let mut out: Vec<Vec<f64>> = Vec::with_capacity(count);
     let mut prev = q_start.to_vec();
-    match SphericalWristIk::new(robot) {
+    match ClosedFormIk::new(robot) {
         Ok(ik) => {
             let chain = *ik.chain();
             let mut branch = None;

@@ -1,14 +1,16 @@
 //! Kinematics: forward kinematics, Jacobians, analytic and numeric inverse kinematics, and
 //! Cartesian (linear + SLERP) paths mapped to joint space.
 
-mod analytic;
 pub mod cartesian;
+mod closed_form;
 mod fk;
 mod jacobian;
 mod numeric;
 mod subproblems;
 
-pub use analytic::{Branch, IkOptions, IkSolution, Singularity, SphericalWristIk};
+pub use closed_form::{
+    Branch, ClosedFormIk, IkFamily, IkOptions, IkSolution, Positioning, Singularity,
+};
 pub use fk::KinematicsData;
 pub(crate) use fk::{joint_pose, joint_pose_sc, joint_sin_cos};
 pub use jacobian::JacobianFrame;

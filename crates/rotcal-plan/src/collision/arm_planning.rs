@@ -3,7 +3,7 @@
 use nalgebra::Isometry3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rotcal_core::kinematics::{IkOptions, NumericIkOptions, SphericalWristIk};
+use rotcal_core::kinematics::{ClosedFormIk, IkOptions, NumericIkOptions};
 
 use super::arm_space::ArmSpace;
 use crate::error::{PlanError, Result};
@@ -45,7 +45,7 @@ fn ik_candidates<const N: usize>(
             }
         }
     };
-    match SphericalWristIk::new(robot) {
+    match ClosedFormIk::new(robot) {
         Ok(ik) => {
             let chain = *ik.chain();
             for sol in ik.solve(pose, &IkOptions::default())? {

@@ -1,35 +1,69 @@
-//! Closed-form inverse kinematics of six-axis arms with an ortho-parallel arm and a spherical
-//! wrist (rotcal6, KUKA KR, ABB IRB, Fanuc, Stäubli-type arms).
+//! Closed-form inverse kinematics of six-joint arms by subproblem decomposition (Paden–Kahan
+//! subproblems, organised as in IK-Geo, Elias & Wen 2022).
 //!
 //! The solver works on the screw axes of the zero configuration, read off the model itself, so
 //! it needs no hand-entered parameters and is independent of how the description places its
-//! frames (modified or standard D-H, URDF). The class it accepts: six revolute joints from the
-//! root to the tip, axis 1 not parallel to axis 2, axes 2 and 3 parallel, axes 4, 5 and 6
-//! meeting in one point (the wrist centre), axis 4 not parallel to 5 nor 5 to 6. The
-//! constructor checks every condition and names the first that fails, then verifies itself on
-//! sample configurations.
+//! frames (modified or standard D-H, URDF). [`ClosedFormIk::new`] detects the family of the
+//! TCP chain ([`IkFamily`]) from the root or, with the chain inverted, from the tip:
 //!
-//! Solving uses Paden–Kahan subproblems: joint 1 from the plane that joints 2 and 3 keep the
-//! wrist centre in (two shoulder branches), joint 3 from the distance of the wrist centre to
-//! axis 2 (two elbow branches), joint 2 by a single rotation, joints 4 and 5 from the direction
-//! of axis 6 (two wrist branches) and joint 6 by a single rotation: up to eight solutions.
-//! At a shoulder singularity (wrist centre on axis 1) joint 1 is free and at a wrist
-//! singularity (axes 4 and 6 aligned) only the sum of joints 4 and 6 is fixed; the free angle
-//! then takes its value from the seed (or zero) and the solution is flagged.
+//! - a spherical wrist (axes 4, 5, 6 meet) positioned by axes 2 ∥ 3 (ortho-parallel arms:
+//!   rotcal6, KUKA KR, ABB IRB, Fanuc, Stäubli), by axes 1 and 2 meeting, by axes 1 ∥ 2, or by
+//!   axes 2 and 3 meeting (and the same from the tip: spherical shoulders such as a Panda with
+//!   one joint fixed);
+//! - three parallel axes 2 ∥ 3 ∥ 4 with axes 5 and 6 meeting (the UR family, shoulder and
+//!   wrist offsets included).
+//!
+//! Every family has at most eight solutions (three two-way subproblems). Detection tolerates
+//! the rounding of real descriptions (see [`STRUCTURE_TOL`](screws)); a chain that fits only
+//! within the tolerance has its solutions polished by Newton steps on its exact screws. A chain
+//! outside every family gets an error that names, for each family, the condition that failed;
+//! the numeric solver stays the fallback. The constructor then verifies itself on sample
+//! configurations.
+//!
+//! At a singularity a subproblem loses its isolated roots: the free angle takes its value from
+//! the seed (or zero) and the solution is flagged ([`Singularity`]).
 
-use nalgebra::{Isometry3, IsometryMatrix3, Point3, Vector3};
+mod family;
+mod parallel;
+mod polish;
+mod screws;
+mod spherical;
 
-use super::subproblems::{
-    cos_sin_equation, intersect_cones, perp, rotate_to_distance, rotation_angle,
-};
+use nalgebra::{Isometry3, IsometryMatrix3, Rotation3, Vector3};
+
+use super::subproblems::{cos_sin_equation, perp, rotation_angle};
 use crate::error::{CoreError, Result};
-use crate::math::{rotation_about, to_matrix_isometry};
+use crate::math::to_matrix_isometry;
 use crate::model::{JointKind, JointLimits, Robot};
+pub use family::{IkFamily, Positioning};
+use screws::Screws;
+use spherical::distinct;
 
-/// Which singularities a solution lies on.
+/// Structural deviation (relative) above which solutions are polished on the exact screws.
+const POLISH_ABOVE: f64 = 1e-13;
+
+/// A short label of a family for error messages.
+fn family_label(family: IkFamily) -> &'static str {
+    match family {
+        IkFamily::SphericalWrist(Positioning::Parallel23) => "spherical wrist, axes 2 ∥ 3",
+        IkFamily::SphericalWrist(Positioning::Intersecting12) => {
+            "spherical wrist, axes 1 and 2 meeting"
+        }
+        IkFamily::SphericalWrist(Positioning::Parallel12) => "spherical wrist, axes 1 ∥ 2",
+        IkFamily::SphericalWrist(Positioning::Intersecting23) => {
+            "spherical wrist, axes 2 and 3 meeting"
+        }
+        IkFamily::ThreeParallel => "three parallel axes",
+    }
+}
+
+/// Which singularities a solution lies on. The names are those of an arm solved from its root;
+/// for one solved from its tip (see [`ClosedFormIk::reversed`]) they refer to the subproblems in
+/// the same order: first (shoulder), second (elbow), third (wrist).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Singularity {
-    /// The wrist centre lies on axis 1: joint 1 was taken from the seed.
+    /// The first subproblem is degenerate: its two roots coincide (e.g. a UR wrist passing over
+    /// the base), or its joint is free and was taken from the seed (the wrist centre on axis 1).
     pub shoulder: bool,
     /// The arm is fully stretched or folded: the two elbow branches coincide.
     pub elbow: bool,
@@ -58,7 +92,7 @@ pub struct Branch {
 /// One inverse-kinematics solution.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkSolution {
-    /// Values of the six chain joints, in chain order (see [`SphericalWristIk::chain`]).
+    /// Values of the six chain joints, in chain order (see [`ClosedFormIk::chain`]).
     pub q: [f64; 6],
     /// The branch the solution came from.
     pub branch: Branch,
@@ -66,7 +100,7 @@ pub struct IkSolution {
     pub singularity: Singularity,
 }
 
-/// Options of [`SphericalWristIk::solve`].
+/// Options of [`ClosedFormIk::solve`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkOptions<'a> {
     /// A configuration (chain order, six values) to sort solutions by and to pick 2π-equivalent
@@ -90,24 +124,35 @@ impl Default for IkOptions<'_> {
     }
 }
 
-/// Closed-form IK of one robot; see the module docs for the class of robots it accepts.
+/// Closed-form IK of one robot: the family its TCP chain belongs to, with the geometry read off
+/// the model at the zero configuration; see the module docs.
 #[derive(Debug, Clone)]
-pub struct SphericalWristIk {
+pub struct ClosedFormIk {
     chain: [usize; 6],
-    axis: [Vector3<f64>; 6],
-    point: [Vector3<f64>; 6],
-    wrist_centre: Vector3<f64>,
+    family: IkFamily,
+    reversed: bool,
+    /// The screws in solving order (reversed when solving from the tip).
+    screws: Screws,
+    /// The family's special point (wrist centre, or where axes 5 and 6 meet), zero configuration.
+    centre: Vector3<f64>,
+    /// Where axes 1 and 2 (or 2 and 3) meet, for the positionings that have such a point.
+    point: Vector3<f64>,
     home_inverse: IsometryMatrix3<f64>,
-    reference_perp6: Vector3<f64>,
+    /// A unit vector perpendicular to the last solving axis, to read its joint angle from.
+    reference_perp: Vector3<f64>,
+    /// Joint limits in chain order.
     limits: [JointLimits; 6],
-    scale: f64,
+    /// Joint limits in solving order.
+    solving_limits: [JointLimits; 6],
+    /// Whether the chain fits its family only within the tolerance, so that solutions are
+    /// polished on the exact screws.
+    polish: bool,
 }
 
-const PARALLEL_TOL: f64 = 1e-9;
-
-impl SphericalWristIk {
-    /// Reads the zero-configuration geometry of `robot`'s TCP chain and checks that it belongs
-    /// to the solver's class; [`CoreError::NotAnalyticClass`] says which condition fails.
+impl ClosedFormIk {
+    /// Reads the zero-configuration geometry of `robot`'s TCP chain and finds a family it
+    /// belongs to (solved from the root or from the tip); [`CoreError::NotAnalyticClass`]
+    /// lists, for every family, the condition that fails.
     pub fn new(robot: &Robot) -> Result<Self> {
         let not = |m: String| Err(CoreError::NotAnalyticClass(m));
         let chain = robot.chain();
@@ -139,69 +184,86 @@ impl SphericalWristIk {
             .map(|p| (p - point[0]).norm())
             .fold(0.0, f64::max)
             .max(1e-3);
-        let angle = |a: &Vector3<f64>, b: &Vector3<f64>| a.cross(b).norm().asin().to_degrees();
-        if axis[0].cross(&axis[1]).norm() < 1e-6 {
-            return not("axes 1 and 2 are parallel".into());
-        }
-        if axis[1].cross(&axis[2]).norm() > PARALLEL_TOL {
-            return not(format!(
-                "axes 2 and 3 are not parallel (angle {:.4}°)",
-                angle(&axis[1], &axis[2])
-            ));
-        }
-        if axis[3].cross(&axis[4]).norm() < 1e-6 || axis[4].cross(&axis[5]).norm() < 1e-6 {
-            return not("wrist axes 4 and 5, or 5 and 6, are parallel".into());
-        }
-        let w45 = closest_point(&point[3], &axis[3], &point[4], &axis[4]);
-        let w56 = closest_point(&point[4], &axis[4], &point[5], &axis[5]);
-        let wrist_centre = 0.5 * (w45 + w56);
-        for k in 3..6 {
-            let d = perp(&axis[k], &(wrist_centre - point[k])).norm();
-            if d > 1e-9 * scale {
-                return not(format!(
-                    "axes 4, 5 and 6 do not meet in one point (axis {} misses the wrist centre by {:.3e} m)",
-                    k + 1,
-                    d
-                ));
-            }
-        }
-        if perp(&axis[2], &(wrist_centre - point[2])).norm() < 1e-9 * scale {
-            return not("the wrist centre lies on axis 3".into());
-        }
-        if perp(&axis[2], &(point[1] - point[2])).norm() < 1e-9 * scale {
-            return not("axes 2 and 3 coincide".into());
-        }
-        let any = if axis[5].x.abs() < 0.9 {
-            Vector3::x()
-        } else {
-            Vector3::y()
-        };
+        let forward = Screws { axis, point, scale };
         let mut limits = [JointLimits::unbounded(); 6];
         for (k, &j) in chain.iter().enumerate() {
             limits[k] = joints[j].limits;
         }
-        let solver = Self {
-            chain: [chain[0], chain[1], chain[2], chain[3], chain[4], chain[5]],
-            axis,
-            point,
-            wrist_centre,
-            home_inverse: home.inverse(),
-            reference_perp6: perp(&axis[5], &any).normalize(),
-            limits,
-            scale,
-        };
-        solver.self_check(robot)?;
-        Ok(solver)
+        let mut reasons = Vec::new();
+        for reversed in [false, true] {
+            let screws = if reversed {
+                forward.reversed()
+            } else {
+                forward
+            };
+            for family in IkFamily::ALL {
+                let found = match family.detect(&screws) {
+                    Ok(found) => found,
+                    Err(reason) => {
+                        let from = if reversed {
+                            "from the tip"
+                        } else {
+                            "from the root"
+                        };
+                        let line = format!("{} {from}: {reason}", family_label(family));
+                        if !reasons.contains(&line) {
+                            reasons.push(line);
+                        }
+                        continue;
+                    }
+                };
+                let last = screws.axis[5];
+                let any = if last.x.abs() < 0.9 {
+                    Vector3::x()
+                } else {
+                    Vector3::y()
+                };
+                let solver = Self {
+                    chain: [chain[0], chain[1], chain[2], chain[3], chain[4], chain[5]],
+                    family,
+                    reversed,
+                    screws,
+                    centre: found.centre,
+                    point: found.point,
+                    home_inverse: home.inverse(),
+                    reference_perp: perp(&last, &any).normalize(),
+                    limits,
+                    solving_limits: if reversed {
+                        std::array::from_fn(|k| limits[5 - k])
+                    } else {
+                        limits
+                    },
+                    polish: found.noise > POLISH_ABOVE,
+                };
+                solver.self_check(robot)?;
+                return Ok(solver);
+            }
+        }
+        not(format!(
+            "no closed-form family fits the chain ({}); use the numeric solver",
+            reasons.join("; ")
+        ))
+    }
+
+    /// The family the chain was found to belong to.
+    pub fn family(&self) -> IkFamily {
+        self.family
+    }
+
+    /// Whether the chain is solved from its tip (the family's joint 1 is the chain's joint 6).
+    pub fn reversed(&self) -> bool {
+        self.reversed
+    }
+
+    /// The family as a readable name in the chain's own joint numbers, e.g.
+    /// "axes 2 ∥ 3 ∥ 4 parallel; axes 5 and 6 meet".
+    pub fn family_name(&self) -> String {
+        self.family.describe(self.reversed)
     }
 
     /// The robot's joint indices of the six chain joints, in chain order.
     pub fn chain(&self) -> &[usize; 6] {
         &self.chain
-    }
-
-    /// The wrist centre at the zero configuration, in world coordinates.
-    pub fn wrist_centre(&self) -> Point3<f64> {
-        Point3::from(self.wrist_centre)
     }
 
     /// All solutions for the TCP pose `target` (world frame).
@@ -211,7 +273,7 @@ impl SphericalWristIk {
         Ok(out)
     }
 
-    /// [`SphericalWristIk::solve`] into a reused vector (cleared first). Allocates only if
+    /// [`ClosedFormIk::solve`] into a reused vector (cleared first). Allocates only if
     /// `out` has too little capacity.
     pub fn solve_into(
         &self,
@@ -224,14 +286,27 @@ impl SphericalWristIk {
             crate::error::check_finite("IK seed value", seed)?;
         }
         out.clear();
-        let g = to_matrix_isometry(target) * self.home_inverse;
+        let mut g = to_matrix_isometry(target) * self.home_inverse;
+        let reversed_seed;
+        let mut seed = options.seed;
+        if self.reversed {
+            g = g.inverse();
+            reversed_seed = options.seed.map(reverse);
+            seed = reversed_seed.as_ref();
+        }
         let mut raw = [IkSolution {
             q: [0.0; 6],
             branch: Branch::default(),
             singularity: Singularity::default(),
         }; 8];
-        let n = self.solve_raw(&g, options.seed, options.respect_limits, &mut raw);
-        for sol in &raw[..n] {
+        let n = self.solve_raw(&g, seed, options.respect_limits, &mut raw);
+        for sol in &mut raw[..n] {
+            if self.polish {
+                self.polish(&g, &mut sol.q);
+            }
+            if self.reversed {
+                sol.q = reverse(&sol.q);
+            }
             self.push_within_limits(sol, options, out);
         }
         if let Some(seed) = options.seed {
@@ -264,9 +339,9 @@ impl SphericalWristIk {
         )))
     }
 
-    /// Geometric solutions of `g = T · M⁻¹` (product of the six joint exponentials).
-    /// With `prune`, arm branches whose joint 1, 2 or 3 has no 2π-equivalent within its
-    /// limits are dropped before the wrist is solved.
+    /// Geometric solutions of `g = T · M⁻¹` (product of the six joint motions), in solving
+    /// order. With `prune`, branches with a joint that has no 2π-equivalent within its limits
+    /// are dropped early.
     fn solve_raw(
         &self,
         g: &IsometryMatrix3<f64>,
@@ -274,119 +349,59 @@ impl SphericalWristIk {
         prune: bool,
         out: &mut [IkSolution; 8],
     ) -> usize {
-        let admissible = |k: usize, angle: f64| !prune || self.admissible(k, angle);
-        let [u1, u2, u3, u4, u5, u6] = &self.axis;
-        let [p1, p2, p3, ..] = &self.point;
-        let tol = 1e-10;
-        let eps = 1e-12 * self.scale;
-        let w = g * Point3::from(self.wrist_centre);
-        let v = w.coords - p1;
-        // Joint 1: u2 · Rot(u1, -θ1) v = u2 · (W - p1).
+        match self.family {
+            IkFamily::SphericalWrist(p) => self.solve_spherical(p, g, seed, prune, out),
+            IkFamily::ThreeParallel => self.solve_three_parallel(g, seed, prune, out),
+        }
+    }
+
+    /// Angles of joint 1 that keep the point `w` (the image of `c`) in the plane of motion
+    /// that joint 2 (and joints parallel to it) keep `c` in: `u2 · Rot(u1, −θ)(w − p1) =
+    /// u2 · (c − p1)`. Up to two roots, the count, and whether the shoulder is singular: the
+    /// roots coincide, or joint 1 is free (`w` on axis 1: the seed's value, or zero, is used).
+    fn first_joint_from_plane(
+        &self,
+        w: &Vector3<f64>,
+        c: &Vector3<f64>,
+        seed: Option<&[f64; 6]>,
+    ) -> Option<([f64; 2], usize, bool)> {
+        let [u1, u2, ..] = &self.screws.axis;
+        let p1 = &self.screws.point[0];
+        let scale = self.screws.scale;
+        let v = w - p1;
         let v_par = u1 * u1.dot(&v);
         let v_perp = v - v_par;
         let a = u2.dot(&v_perp);
         let b = -u2.dot(&u1.cross(&v_perp));
-        let c = u2.dot(&(self.wrist_centre - p1)) - u2.dot(&v_par);
-        let mut shoulder_singular = false;
-        let q1s: [f64; 2] = if a.hypot(b) < 1e-9 * self.scale {
-            if c.abs() > 1e-9 * self.scale {
-                return 0;
+        let rhs = u2.dot(&(c - p1)) - u2.dot(&v_par);
+        if a.hypot(b) < 1e-9 * scale {
+            if rhs.abs() > 1e-9 * scale {
+                return None;
             }
-            shoulder_singular = true;
             let s = seed.map_or(0.0, |s| s[0]);
-            [s, s]
-        } else {
-            match cos_sin_equation(a, b, c, tol) {
-                Some(r) => r,
-                None => return 0,
-            }
-        };
-        let shoulder_count = if shoulder_singular { 1 } else { 2 };
-        let mut n = 0;
-        for (si, &q1) in q1s.iter().take(shoulder_count).enumerate() {
-            if !admissible(0, q1) {
-                continue;
-            }
-            let r1 = rotation_about(u1, q1);
-            let w1 = r1.inverse() * v + p1;
-            let delta = (w1 - p2).norm();
-            let Some(q3s) = rotate_to_distance(u3, p3, &self.wrist_centre, p2, delta, tol) else {
-                continue;
-            };
-            let elbow_singular = (crate::math::wrap_angle(q3s[0] - q3s[1])).abs() < 1e-7;
-            for (ei, &q3) in q3s.iter().enumerate() {
-                if elbow_singular && ei == 1 {
-                    break;
-                }
-                if !admissible(2, q3) {
-                    continue;
-                }
-                let r3 = rotation_about(u3, q3);
-                let x2 = r3 * (self.wrist_centre - p3) + p3;
-                let Some(q2) = rotation_angle(u2, &(x2 - p2), &(w1 - p2), eps) else {
-                    continue;
-                };
-                if !admissible(1, q2) {
-                    continue;
-                }
-                let r2 = rotation_about(u2, q2);
-                let rw = (r1 * r2 * r3).inverse() * g.rotation;
-                let t = rw * u6;
-                let Some(zs) = intersect_cones(u4, u5, u6, &t, 1e-9) else {
-                    continue;
-                };
-                // Singular when axis 6 is aligned with axis 4 (t = R4 R5 u6 parallel to u4); tested on t
-                // itself, which is exact, rather than on the square-root-sensitive cone solution.
-                let wrist_singular = t.cross(u4).norm() < 1e-10;
-                let wrist_count = if wrist_singular || (zs[0] - zs[1]).norm() < 1e-12 {
-                    1
-                } else {
-                    2
-                };
-                for (wi, z) in zs.iter().take(wrist_count).enumerate() {
-                    let (q4, q5) = if wrist_singular {
-                        let q4 = seed.map_or(0.0, |s| s[3]);
-                        let r4 = rotation_about(u4, q4);
-                        (
-                            q4,
-                            rotation_angle(u5, u6, &(r4.inverse() * t), 1e-12).unwrap_or(0.0),
-                        )
-                    } else {
-                        (
-                            rotation_angle(u4, z, &t, 1e-12).unwrap_or(0.0),
-                            rotation_angle(u5, u6, z, 1e-12).unwrap_or(0.0),
-                        )
-                    };
-                    let r4 = rotation_about(u4, q4);
-                    let r5 = rotation_about(u5, q5);
-                    let r6 = (r4 * r5).inverse() * rw;
-                    let e = self.reference_perp6;
-                    let q6 = rotation_angle(u6, &e, &(r6 * e), 1e-12).unwrap_or(0.0);
-                    out[n] = IkSolution {
-                        q: [q1, q2, q3, q4, q5, q6],
-                        branch: Branch {
-                            shoulder: si as u8,
-                            elbow: ei as u8,
-                            wrist: wi as u8,
-                        },
-                        singularity: Singularity {
-                            shoulder: shoulder_singular,
-                            elbow: elbow_singular,
-                            wrist: wrist_singular,
-                        },
-                    };
-                    n += 1;
-                }
-            }
+            return Some(([s, s], 1, true));
         }
-        n
+        let roots = cos_sin_equation(a, b, rhs, 1e-10)?;
+        let count = distinct(&roots);
+        Some((roots, count, count == 1))
     }
 
-    /// Whether some 2π-equivalent of `angle` lies within chain joint `k`'s limits.
+    /// The angle of the last solving joint from its rotation `r6`.
     #[inline]
-    fn admissible(&self, k: usize, angle: f64) -> bool {
+    fn last_joint(&self, r6: &Rotation3<f64>) -> f64 {
+        let e = self.reference_perp;
+        rotation_angle(&self.screws.axis[5], &e, &(r6 * e), 1e-12).unwrap_or(0.0)
+    }
+
+    /// Whether some 2π-equivalent of `angle` lies within the limits of solving joint `k`
+    /// (always true without `prune`).
+    #[inline]
+    fn admissible(&self, k: usize, angle: f64, prune: bool) -> bool {
         use std::f64::consts::TAU;
-        let lim = &self.limits[k];
+        if !prune {
+            return true;
+        }
+        let lim = &self.solving_limits[k];
         if !lim.is_bounded() || lim.upper - lim.lower >= TAU {
             return true;
         }
@@ -503,7 +518,7 @@ impl SphericalWristIk {
                     &crate::math::to_isometry(&robot.tcp_unchecked(&full)),
                     &target,
                 );
-                dp < 1e-7 * self.scale && dr < 1e-7
+                dp < 1e-7 * self.screws.scale && dr < 1e-7
             });
             if !found {
                 return Err(CoreError::NotAnalyticClass(
@@ -521,18 +536,8 @@ fn distance2(a: &[f64; 6], b: &[f64; 6]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
-/// The point of line (p1, u1) closest to line (p2, u2) (lines not parallel).
-fn closest_point(
-    p1: &Vector3<f64>,
-    u1: &Vector3<f64>,
-    p2: &Vector3<f64>,
-    u2: &Vector3<f64>,
-) -> Vector3<f64> {
-    let r = p1 - p2;
-    let b = u1.dot(u2);
-    let d = u1.dot(&r);
-    let e = u2.dot(&r);
-    let denom = 1.0 - b * b;
-    let s = (b * e - d) / denom;
-    p1 + u1 * s
+/// A chain configuration in reversed order.
+#[inline]
+fn reverse(q: &[f64; 6]) -> [f64; 6] {
+    std::array::from_fn(|k| q[5 - k])
 }
