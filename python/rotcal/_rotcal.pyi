@@ -101,16 +101,34 @@ class Robot:
     def from_urdf(
         path: _Path,
         package_dirs: Sequence[_Path] | None = None,
-        skip_missing_meshes: bool = False,
+        skip_missing_meshes: bool = True,
         tip: str | None = None,
+        strict: bool = False,
+        balance_inertia: bool = False,
     ) -> Robot:
-        """Loads a URDF file.
+        """Loads a URDF file as shipped.
 
-        ``package_dirs`` are the search roots of ``package://`` paths; with
-        ``skip_missing_meshes`` a mesh that cannot be found is dropped instead of failing;
-        ``tip`` names the frame the tool is mounted on (default: the end of the longest
-        chain).
+        ``package_dirs`` are the search roots of ``package://`` paths (then
+        ``ROS_PACKAGE_PATH`` and ``AMENT_PREFIX_PATH``). Missing visual meshes, missing
+        collision meshes (unless ``skip_missing_meshes=False``), inconsistent inertias and
+        mimic joints each give a ``UserWarning`` naming them; ``strict`` makes missing
+        collision meshes and inconsistent inertias errors, ``balance_inertia`` repairs such
+        inertias (MuJoCo's balanceinertia). ``tip`` names the frame the tool is mounted on
+        (default: the end of the longest chain).
         """
+
+    @staticmethod
+    def from_urdf_string(
+        text: str,
+        package_dirs: Sequence[_Path] | None = None,
+        base_dir: _Path | None = None,
+        skip_missing_meshes: bool = True,
+        tip: str | None = None,
+        strict: bool = False,
+        balance_inertia: bool = False,
+    ) -> Robot:
+        """Loads URDF text; options as :meth:`from_urdf`, relative mesh paths against
+        ``base_dir``."""
 
     @staticmethod
     def from_mdh(
@@ -354,8 +372,29 @@ class Robot:
 
         Sorted nearest to ``seed`` first when a seed is given; joints off the TCP chain keep
         the seed's (or the neutral) values. ``all_turns`` also returns every 2*pi-equivalent
-        angle within the limits. Raises :class:`RotcalError` (with the reason) when the robot
-        is not an ortho-parallel arm with a spherical wrist; an unreachable pose gives (0, n).
+        angle within the limits. The solver is built once per robot and cached. Raises
+        :class:`RotcalError` when the chain fits no closed-form family (see ``ik_family``),
+        naming the condition each family fails; an unreachable pose gives (0, n).
+        """
+
+    @property
+    def ik_family(self) -> str | None:
+        """The closed-form IK family of the TCP chain (e.g. ``"axes 2 ∥ 3 ∥ 4 parallel; axes
+        5 and 6 meet"``), or None when it has none."""
+
+    def ik_batch(
+        self,
+        targets: ArrayLike,
+        seed: ArrayLike | None = None,
+        respect_limits: bool = True,
+        out: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.uint32]]:
+        """Closed-form IK for a batch of TCP poses (N, 4, 4): ``(solutions, counts)``.
+
+        ``solutions`` is (N, 8, n): the ``counts[i]`` solutions of target i first (nearest to
+        the seed first when seeded), NaN rows after them. ``seed``: one joint vector (n,) or
+        one per target (N, n). ``out``: an optional writeable C-contiguous float64 (N, 8, n)
+        array. Runs in parallel without the GIL; results do not depend on the thread count.
         """
 
     def ik_numeric(
@@ -373,6 +412,27 @@ class Robot:
 
         ``q0`` defaults to the neutral configuration; the result says whether it solved and,
         if not, why.
+        """
+
+    def ik_numeric_batch(
+        self,
+        targets: ArrayLike,
+        q0: ArrayLike | None = None,
+        seed: int = 0,
+        max_iterations: int = 60,
+        max_restarts: int = 100,
+        position_tolerance: float = 1e-9,
+        orientation_tolerance: float = 1e-9,
+        respect_limits: bool = True,
+        out: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
+        """Numeric IK for a batch of TCP poses (N, 4, 4): ``(q, status)``.
+
+        ``q`` (N, n); ``status`` (N,) codes 0 solved, 1 unreachable, 2 joint_limits,
+        3 iteration_limit. ``q0``: one start (n,) or one per target (N, n). Target i restarts
+        from the sampler seeded with ``seed + i``. ``out``: an optional writeable C-contiguous
+        float64 (N, n) array. Runs in parallel without the GIL; results do not depend on the
+        thread count.
         """
 
     def cartesian_path(

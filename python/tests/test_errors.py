@@ -172,8 +172,11 @@ def test_missing_mesh_policy(tmp_path) -> None:
     urdf = tmp_path / "two.urdf"
     urdf.write_text(URDF_WITH_MESH)
     with pytest.raises(RotcalError, match="missing mesh 'package://nowhere/meshes/arm.stl' of link 'arm'"):
-        rotcal.Robot.from_urdf(urdf, package_dirs=[tmp_path])
-    r = rotcal.Robot.from_urdf(urdf, package_dirs=[tmp_path], skip_missing_meshes=True)
+        rotcal.Robot.from_urdf(urdf, package_dirs=[tmp_path], strict=True)
+    with pytest.raises(RotcalError, match="missing mesh 'package://nowhere/meshes/arm.stl' of link 'arm'"):
+        rotcal.Robot.from_urdf(urdf, package_dirs=[tmp_path], skip_missing_meshes=False)
+    with pytest.warns(UserWarning, match="collision mesh not found.*arm: package://nowhere/meshes/arm.stl"):
+        r = rotcal.Robot.from_urdf(urdf, package_dirs=[tmp_path])
     assert r.joint_names == ["j1"]
     np.testing.assert_allclose(r.fk([0.0])[:3, 3], [0, 0, 0.5])
     with pytest.raises(RotcalError, match="unknown"):

@@ -44,12 +44,29 @@ def test_ik_unreachable_and_not_analytic() -> None:
     far = np.eye(4)
     far[0, 3] = 5.0
     assert robot.ik(far).shape == (0, 6)
+    panda = SHARED_ROBOTS / "example-robot-data/robots/panda_description/urdf/panda.urdf"
+    if not panda.exists():
+        pytest.skip("../shared/robots is absent")
+    arm = rotcal.Robot.from_urdf(panda, skip_missing_meshes=True, tip="panda_hand")
+    with pytest.raises(rotcal.RotcalError, match="7 movable joints"):
+        arm.ik(arm.fk(arm.neutral()))
+
+
+def test_ur5_closed_form_round_trip() -> None:
     ur5 = SHARED_ROBOTS / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
     if not ur5.exists():
         pytest.skip("../shared/robots is absent")
     arm = rotcal.Robot.from_urdf(ur5, skip_missing_meshes=True, tip="tool0")
-    with pytest.raises(rotcal.RotcalError, match="spherical wrist"):
-        arm.ik(arm.fk(arm.neutral()))
+    for seed in range(200):
+        q = arm.random_configuration(seed)
+        target = arm.fk(q)
+        sols = arm.ik(target)
+        assert 1 <= len(sols) <= 8
+        for s in sols:
+            dp, dr = pose_error(arm.fk(s), target)
+            assert dp < 1e-9 and dr < 1e-9
+        wrapped = np.angle(np.exp(1j * (sols - q)))
+        assert np.any(np.all(np.abs(wrapped) < 1e-7, axis=1)), "generating configuration missing"
 
 
 def test_numeric_ik() -> None:
@@ -93,3 +110,97 @@ def test_cartesian_path() -> None:
     far[0, 3] += 2.0
     with pytest.raises(rotcal.RotcalError, match="unreachable"):
         robot.cartesian_path(q0, far)
+
+
+STATUS_CODES = {"solved": 0, "unreachable": 1, "joint_limits": 2, "iteration_limit": 3}
+
+
+def _targets(robot: rotcal.Robot, count: int) -> np.ndarray:
+    return np.stack([robot.fk(robot.random_configuration(s)) for s in range(count)])
+
+
+def test_ik_family_is_reported() -> None:
+    assert rotcal.robots.rotcal6().ik_family == "axes 4, 5, 6 meet (spherical wrist); axes 2 ∥ 3 parallel"
+
+
+def test_ik_batch_equals_single_calls() -> None:
+    robot = rotcal.robots.rotcal6()
+    targets = _targets(robot, 64)
+    targets[5, 0, 3] = 5.0  # unreachable: no solution
+    sols, counts = robot.ik_batch(targets)
+    assert sols.shape == (64, 8, 6) and counts.shape == (64,) and counts.dtype == np.uint32
+    seeds = np.stack([robot.random_configuration(100 + s) for s in range(64)])
+    seeded, seeded_counts = robot.ik_batch(targets, seed=seeds)
+    for i, t in enumerate(targets):
+        single = robot.ik(t)
+        assert counts[i] == len(single)
+        np.testing.assert_array_equal(sols[i, : counts[i]], single)
+        assert np.isnan(sols[i, counts[i] :]).all()
+        one_seed = robot.ik(t, seed=seeds[i])
+        assert seeded_counts[i] == len(one_seed)
+        np.testing.assert_array_equal(seeded[i, : seeded_counts[i]], one_seed)
+    assert counts[5] == 0
+    out = np.zeros((64, 8, 6))
+    again, _ = robot.ik_batch(targets, out=out)
+    assert again is out
+    np.testing.assert_array_equal(out, sols)
+
+
+def test_ik_batch_rejects_bad_input() -> None:
+    robot = rotcal.robots.rotcal6()
+    targets = _targets(robot, 4)
+    with pytest.raises(rotcal.RotcalError, match=r"expected shape \(N, 4, 4\)"):
+        robot.ik_batch(targets[:, :3, :])
+    bad = targets.copy()
+    bad[2, 1, 1] = np.nan
+    with pytest.raises(rotcal.RotcalError, match="target 2"):
+        robot.ik_batch(bad)
+    with pytest.raises(rotcal.RotcalError, match="target 2"):
+        robot.ik_numeric_batch(bad)
+    with pytest.raises(rotcal.RotcalError, match="float64"):
+        robot.ik_batch(targets, out=np.zeros((4, 8, 6), dtype=np.float32))
+    with pytest.raises(rotcal.RotcalError, match="expected shape"):
+        robot.ik_batch(targets, out=np.zeros((4, 7, 6)))
+    with pytest.raises(rotcal.RotcalError, match="C-contiguous"):
+        robot.ik_batch(targets, out=np.zeros((4, 8, 12))[:, :, ::2])
+    with pytest.raises(rotcal.RotcalError, match="C-contiguous"):
+        robot.ik_numeric_batch(targets, out=np.zeros((4, 6), order="F"))
+    with pytest.raises(rotcal.RotcalError, match="IK seed"):
+        robot.ik_batch(targets, seed=np.zeros((3, 6)))
+    with pytest.raises(rotcal.RotcalError):
+        robot.ik_numeric_batch(targets, q0=np.full(6, np.nan))
+
+
+def test_ik_numeric_batch_equals_single_calls() -> None:
+    robot = rotcal.robots.rotcal6()
+    targets = _targets(robot, 24)
+    targets[3, 2, 3] = 4.0  # unreachable
+    q, status = robot.ik_numeric_batch(targets, seed=11)
+    assert q.shape == (24, 6) and status.dtype == np.uint8
+    for i, t in enumerate(targets):
+        single = robot.ik_numeric(t, seed=11 + i)
+        np.testing.assert_array_equal(q[i], single.q)
+        assert status[i] == STATUS_CODES[single.status]
+    assert status[3] == STATUS_CODES["unreachable"]
+    assert (status == 0).sum() >= 20
+
+
+def test_batches_do_not_depend_on_the_thread_count() -> None:
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import hashlib, numpy as np, rotcal\n"
+        "r = rotcal.robots.rotcal6()\n"
+        "t = np.stack([r.fk(r.random_configuration(s)) for s in range(300)])\n"
+        "a, c = r.ik_batch(t)\n"
+        "q, s = r.ik_numeric_batch(t[:60], seed=5)\n"
+        "print(hashlib.sha256(a.tobytes() + c.tobytes() + q.tobytes() + s.tobytes()).hexdigest())\n"
+    )
+    digests = []
+    for threads in ("1", "2", "3"):
+        env = dict(os.environ, RAYON_NUM_THREADS=threads)
+        run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
+        digests.append(run.stdout.strip())
+    assert len(set(digests)) == 1, digests

@@ -75,10 +75,11 @@ pub fn load_model(model: &str, package_dirs: &[PathBuf]) -> Result<Robot, String
                 package_dirs: package_dirs.to_vec(),
                 missing_meshes: MissingMeshPolicy::Skip,
                 tip: None,
+                ..UrdfOptions::default()
             };
             let load = load_urdf_file(path, &options).map_err(|e| e.to_string())?;
-            for skipped in &load.skipped_meshes {
-                eprintln!("warning: missing mesh skipped: {skipped}");
+            for warning in &load.warnings {
+                eprintln!("warning: {warning}");
             }
             Ok(load.robot)
         }

@@ -144,6 +144,7 @@ fn load(model: &str, package_dirs: &[PathBuf]) -> Result<(Model, Robot), String>
                 package_dirs: package_dirs.to_vec(),
                 missing_meshes: MissingMeshPolicy::Skip,
                 tip: None,
+                ..UrdfOptions::default()
             };
             let robot = load_urdf_str(&text, model, path.parent(), &options)
                 .map_err(|e| e.to_string())?

@@ -148,6 +148,7 @@ fn panda_joint7_fixed() -> Option<Robot> {
         package_dirs: vec![dir],
         missing_meshes: MissingMeshPolicy::Skip,
         tip: Some("panda_hand".into()),
+        ..UrdfOptions::default()
     };
     Some(
         load_urdf_str(&text, "panda.urdf", path.parent(), &options)
@@ -607,4 +608,80 @@ fn robots_outside_every_family_are_named() {
             other => panic!("Panda accepted: {other:?}"),
         }
     }
+}
+
+/// The batch form equals single solves bit for bit, on one thread and on several.
+#[test]
+fn batch_equals_single_solves_for_any_thread_count() {
+    use rotcal_core::kinematics::{BatchStart, MAX_SOLUTIONS};
+    let robot = ur5e();
+    let ik = ClosedFormIk::new(&robot).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let rows = 500;
+    let mut targets = Vec::with_capacity(rows * 16);
+    for _ in 0..rows {
+        let q = robot.random_configuration(&mut rng);
+        let m = robot.fk(&q).unwrap().to_homogeneous();
+        for r in 0..4 {
+            for c in 0..4 {
+                targets.push(m[(r, c)]);
+            }
+        }
+    }
+    let neutral = robot.neutral();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut out = vec![0.0; rows * MAX_SOLUTIONS * 6];
+        let mut counts = vec![0u32; rows];
+        let start = BatchStart {
+            values: &neutral,
+            per_target: false,
+            seeded: false,
+        };
+        pool.install(|| {
+            ik.solve_batch_into(
+                &targets,
+                start,
+                &IkOptions::default(),
+                &mut out,
+                &mut counts,
+            )
+        })
+        .unwrap();
+        (out, counts)
+    };
+    let (one, counts) = run(1);
+    let (three, counts3) = run(3);
+    assert_eq!(counts, counts3);
+    assert!(one
+        .iter()
+        .zip(&three)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+    for (i, m) in targets.chunks_exact(16).enumerate() {
+        let pose = rotcal_core::math::pose_from_row_major(m, 1e-6, "t").unwrap();
+        let sols = ik.solve(&pose, &IkOptions::default()).unwrap();
+        assert_eq!(sols.len(), counts[i] as usize);
+        for (s, sol) in sols.iter().enumerate() {
+            let row = &one[(i * MAX_SOLUTIONS + s) * 6..(i * MAX_SOLUTIONS + s + 1) * 6];
+            assert_eq!(row, &sol.q[..]);
+        }
+        let pad = &one[(i * MAX_SOLUTIONS + sols.len()) * 6..(i + 1) * MAX_SOLUTIONS * 6];
+        assert!(pad.iter().all(|v| v.is_nan()));
+    }
+    let mut bad = targets.clone();
+    bad[16 * 7 + 5] = f64::NAN;
+    let mut out = vec![0.0; rows * MAX_SOLUTIONS * 6];
+    let mut counts = vec![0u32; rows];
+    let start = BatchStart {
+        values: &neutral,
+        per_target: false,
+        seeded: false,
+    };
+    let err = ik
+        .solve_batch_into(&bad, start, &IkOptions::default(), &mut out, &mut counts)
+        .unwrap_err();
+    assert!(err.to_string().contains("target 7"), "{err}");
 }

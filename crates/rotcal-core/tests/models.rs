@@ -331,7 +331,11 @@ fn missing_meshes_error_or_skip() {
         r#"<link name="b"/>"#,
         r#"<link name="b"><collision><geometry><mesh filename="package://nope/m.stl"/></geometry></collision></link>"#,
     );
-    match load_urdf_str(&text, "<t>", None, &UrdfOptions::default()) {
+    let strict = UrdfOptions {
+        missing_meshes: MissingMeshPolicy::Error,
+        ..UrdfOptions::default()
+    };
+    match load_urdf_str(&text, "<t>", None, &strict) {
         Err(CoreError::MissingMesh { link, filename, .. }) => {
             assert_eq!(link, "b");
             assert_eq!(filename, "package://nope/m.stl");
@@ -362,6 +366,7 @@ fn package_meshes_resolve_against_search_roots() {
         package_dirs: vec![robots.clone()],
         missing_meshes: MissingMeshPolicy::Skip,
         tip: None,
+        ..UrdfOptions::default()
     };
     let load = load_urdf_file(&urdf, &options).unwrap();
     assert!(

@@ -8,13 +8,13 @@
 
 use std::borrow::Cow;
 
-use nalgebra::{Isometry3, Matrix3, Matrix6xX, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix6xX};
 use numpy::ndarray::{Array2, Array3};
 use numpy::prelude::*;
 use numpy::IntoPyArray;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
 use pyo3::prelude::*;
-use rotcal_core::math::rotation_from_matrix;
+use rotcal_core::math::pose_from_row_major;
 
 use crate::RotcalError;
 
@@ -201,25 +201,8 @@ pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
             shape_text(a.shape())
         )));
     }
-    let v = a.values();
-    if v[12..] != [0.0, 0.0, 0.0, 1.0] {
-        return Err(RotcalError::new_err(format!(
-            "{what}: the bottom row of a homogeneous matrix must be [0, 0, 0, 1], got {:?}",
-            &v[12..]
-        )));
-    }
-    if v.iter().any(|x| !x.is_finite()) {
-        return Err(RotcalError::new_err(format!(
-            "{what}: matrix has non-finite entries"
-        )));
-    }
-    let rotation = Matrix3::new(v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]);
-    let rotation = rotation_from_matrix(&rotation, ROTATION_TOLERANCE)
-        .map_err(|e| RotcalError::new_err(format!("{what}: {e}")))?;
-    Ok(Isometry3::from_parts(
-        Translation3::new(v[3], v[7], v[11]),
-        UnitQuaternion::from_rotation_matrix(&rotation),
-    ))
+    pose_from_row_major(&a.values(), ROTATION_TOLERANCE, what)
+        .map_err(|e| RotcalError::new_err(e.to_string()))
 }
 
 /// A pose as a new `(4, 4)` float64 array.

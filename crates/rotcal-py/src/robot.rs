@@ -18,10 +18,12 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rotcal_core::kinematics::cartesian::{self, CartesianOptions};
 use rotcal_core::kinematics::{
-    ClosedFormIk, IkOptions, IkStatus, NumericIkOptions, NumericIkResult,
+    BatchStart, ClosedFormIk, IkOptions, IkStatus, NumericIkOptions, NumericIkResult, MAX_SOLUTIONS,
 };
 use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
-use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
+use rotcal_core::model::urdf::{
+    load_urdf_file, load_urdf_str, InertiaPolicy, MissingMeshPolicy, UrdfOptions,
+};
 use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
 
 use crate::convert::{
@@ -97,6 +99,36 @@ impl PyRobot {
             .map_err(|e| core_err(e.clone()))
     }
 
+    /// Start vectors of a batch: the neutral configuration, one vector (n,) or one per target
+    /// (N, n), checked; and whether there is one per target.
+    fn batch_starts(
+        &self,
+        q: Option<&Bound<'_, PyAny>>,
+        rows: usize,
+        what: &str,
+    ) -> PyResult<(Vec<f64>, bool)> {
+        let n = self.inner.dof();
+        let Some(q) = q else {
+            return Ok((self.inner.neutral(), false));
+        };
+        let a = FloatArray::extract(q, what)?;
+        let per_target = match *a.shape() {
+            [m] if m == n => false,
+            [r, m] if r == rows && m == n => true,
+            _ => {
+                return Err(RotcalError::new_err(format!(
+                    "{what}: expected shape ({n},) or ({rows}, {n}), got {}",
+                    shape_text(a.shape())
+                )))
+            }
+        };
+        let values = a.values().into_owned();
+        for row in values.chunks_exact(n.max(1)) {
+            crate::error_check(self.inner.check_q(row))?;
+        }
+        Ok((values, per_target))
+    }
+
     /// A full joint vector: `q` if given (checked), else the neutral configuration.
     fn joint_vector_or_neutral(
         &self,
@@ -123,6 +155,65 @@ impl PyRobot {
 
     fn frame(&self, name: &str) -> PyResult<usize> {
         self.inner.frame_index(name).map_err(core_err)
+    }
+}
+
+/// URDF loading options from the Python arguments.
+fn urdf_options(
+    package_dirs: Option<Vec<PathBuf>>,
+    skip_missing_meshes: bool,
+    tip: Option<String>,
+    strict: bool,
+    balance_inertia: bool,
+) -> PyResult<UrdfOptions> {
+    if strict && balance_inertia {
+        return Err(RotcalError::new_err(
+            "strict and balance_inertia exclude each other (strict refuses what balancing repairs)",
+        ));
+    }
+    Ok(UrdfOptions {
+        package_dirs: package_dirs.unwrap_or_default(),
+        missing_meshes: if skip_missing_meshes && !strict {
+            MissingMeshPolicy::Skip
+        } else {
+            MissingMeshPolicy::Error
+        },
+        inertia: if strict {
+            InertiaPolicy::Strict
+        } else if balance_inertia {
+            InertiaPolicy::Balance
+        } else {
+            InertiaPolicy::Warn
+        },
+        tip,
+    })
+}
+
+/// The robot of a URDF load, its warnings issued as Python `UserWarning`s.
+fn finish_urdf_load(
+    py: Python<'_>,
+    load: rotcal_core::Result<rotcal_core::model::urdf::UrdfLoad>,
+) -> PyResult<PyRobot> {
+    let load = load.map_err(core_err)?;
+    if !load.warnings.is_empty() {
+        let warnings = py.import("warnings")?;
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        for w in &load.warnings {
+            warnings.call_method1("warn", (w.as_str(), &category, 3))?;
+        }
+    }
+    Ok(PyRobot::new(load.robot, None))
+}
+
+/// Reads a batch of poses: an (N, 4, 4) array (the values are checked by the core).
+fn pose_batch<'py>(targets: &Bound<'py, PyAny>) -> PyResult<FloatArray<'py>> {
+    let t = FloatArray::extract(targets, "IK targets")?;
+    match *t.shape() {
+        [_, 4, 4] => Ok(t),
+        _ => Err(RotcalError::new_err(format!(
+            "IK targets: expected shape (N, 4, 4), got {}",
+            shape_text(t.shape())
+        ))),
     }
 }
 
@@ -269,27 +360,62 @@ fn from_table(
 
 #[pymethods]
 impl PyRobot {
-    /// Loads a URDF file. `package_dirs` are the search roots of `package://` paths; with
-    /// `skip_missing_meshes` a mesh that cannot be found is dropped instead of failing; `tip`
-    /// names the frame the tool is mounted on (default: the end of the longest chain).
+    /// Loads a URDF file as shipped. `package_dirs` are the search roots of `package://`
+    /// paths (then `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`). A missing visual mesh, a
+    /// missing collision mesh (unless `skip_missing_meshes=False`), an inconsistent inertia and
+    /// a mimic joint each give a Python warning naming it; `strict=True` makes missing
+    /// collision meshes and inconsistent inertias errors, `balance_inertia=True` repairs such
+    /// inertias (MuJoCo's balanceinertia). `tip` names the frame the tool is mounted on
+    /// (default: the end of the longest chain).
     #[staticmethod]
-    #[pyo3(signature = (path, package_dirs=None, skip_missing_meshes=false, tip=None))]
+    #[pyo3(signature = (path, package_dirs=None, skip_missing_meshes=true, tip=None, strict=false,
+                        balance_inertia=false))]
     fn from_urdf(
+        py: Python<'_>,
         path: PathBuf,
         package_dirs: Option<Vec<PathBuf>>,
         skip_missing_meshes: bool,
         tip: Option<String>,
+        strict: bool,
+        balance_inertia: bool,
     ) -> PyResult<Self> {
-        let options = UrdfOptions {
-            package_dirs: package_dirs.unwrap_or_default(),
-            missing_meshes: if skip_missing_meshes {
-                MissingMeshPolicy::Skip
-            } else {
-                MissingMeshPolicy::Error
-            },
+        let options = urdf_options(
+            package_dirs,
+            skip_missing_meshes,
             tip,
-        };
-        Self::wrap(load_urdf_file(path, &options).map(|load| load.robot))
+            strict,
+            balance_inertia,
+        )?;
+        finish_urdf_load(py, load_urdf_file(path, &options))
+    }
+
+    /// Loads URDF text; options as `from_urdf`. Relative mesh paths resolve against
+    /// `base_dir` (default: the current folder).
+    #[staticmethod]
+    #[pyo3(signature = (text, package_dirs=None, base_dir=None, skip_missing_meshes=true, tip=None,
+                        strict=false, balance_inertia=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_urdf_string(
+        py: Python<'_>,
+        text: &str,
+        package_dirs: Option<Vec<PathBuf>>,
+        base_dir: Option<PathBuf>,
+        skip_missing_meshes: bool,
+        tip: Option<String>,
+        strict: bool,
+        balance_inertia: bool,
+    ) -> PyResult<Self> {
+        let options = urdf_options(
+            package_dirs,
+            skip_missing_meshes,
+            tip,
+            strict,
+            balance_inertia,
+        )?;
+        finish_urdf_load(
+            py,
+            load_urdf_str(text, "<URDF string>", base_dir.as_deref(), &options),
+        )
     }
 
     /// A robot from a modified (Craig) D-H table: row i is
@@ -728,9 +854,10 @@ impl PyRobot {
 
     /// All closed-form inverse-kinematics solutions for the TCP pose `target` (4, 4), as a
     /// (k, n) array, nearest to `seed` first when a seed is given. Joints off the TCP chain keep
-    /// the seed's values (or the neutral ones). Raises RotcalError when the robot is not an
-    /// ortho-parallel arm with a spherical wrist (use `ik_numeric`), with the reason. An
-    /// unreachable pose gives an empty (0, n) array.
+    /// the seed's values (or the neutral ones). The solver (see `ik_family`) is built on first
+    /// use and cached. Raises RotcalError when the chain fits no closed-form family (use
+    /// `ik_numeric`), naming the condition each family fails. An unreachable pose gives an
+    /// empty (0, n) array.
     #[pyo3(signature = (target, seed=None, respect_limits=true, all_turns=false))]
     fn ik<'py>(
         &self,
@@ -762,6 +889,96 @@ impl PyRobot {
             }
         }
         Ok(out.into_pyarray(py))
+    }
+
+    /// The closed-form IK family of the TCP chain, e.g. "axes 2 ∥ 3 ∥ 4 parallel; axes 5 and
+    /// 6 meet", or None when the robot has none (`ik` then raises with the reason).
+    #[getter]
+    fn ik_family(&self) -> Option<String> {
+        self.analytic().ok().map(ClosedFormIk::family_name)
+    }
+
+    /// Closed-form IK for a batch of TCP poses `targets` (N, 4, 4), in parallel with the GIL
+    /// released. Returns `(solutions, counts)`: solutions (N, 8, n) with the `counts[i]`
+    /// solutions of target i first (nearest to the seed first when seeded) and NaN rows after
+    /// them; counts (N,) uint32. `seed` is one joint vector (n,) or one per target (N, n);
+    /// joints off the TCP chain keep its (or the neutral) values. `out`: an optional (N, 8, n)
+    /// C-contiguous float64 array to write the solutions into.
+    #[pyo3(signature = (targets, seed=None, respect_limits=true, out=None))]
+    fn ik_batch<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        seed: Option<&Bound<'py, PyAny>>,
+        respect_limits: bool,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArray1<u32>>)> {
+        let solver = self.analytic()?;
+        let targets = pose_batch(targets)?;
+        let rows = targets.shape()[0];
+        let n = self.inner.dof();
+        let (start, per_target) = self.batch_starts(seed, rows, "IK seed")?;
+        let mut counts = vec![0u32; rows];
+        let options = IkOptions {
+            respect_limits,
+            ..IkOptions::default()
+        };
+        let start = BatchStart {
+            values: &start,
+            per_target,
+            seeded: seed.is_some(),
+        };
+        let values = targets.values();
+        let array = fill_out(py, out, &[rows, MAX_SOLUTIONS, n], |flat| {
+            solver.solve_batch_into(&values, start, &options, flat, &mut counts)
+        })?;
+        let counts = PyArray1::from_vec(py, counts);
+        Ok((array, counts))
+    }
+
+    /// Numeric IK for a batch of TCP poses `targets` (N, 4, 4), in parallel with the GIL
+    /// released; options as `ik_numeric`, `q0` one start (n,) or one per target (N, n). Target
+    /// i restarts from the sampler seeded with `seed + i` (results do not depend on the thread
+    /// count). Returns `(q, status)`: q (N, n) and status (N,) uint8 codes: 0 solved,
+    /// 1 unreachable, 2 joint_limits, 3 iteration_limit. `out`: an optional (N, n)
+    /// C-contiguous float64 array for q.
+    #[pyo3(signature = (targets, q0=None, seed=0, max_iterations=60, max_restarts=100,
+                        position_tolerance=1e-9, orientation_tolerance=1e-9, respect_limits=true,
+                        out=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_numeric_batch<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        q0: Option<&Bound<'py, PyAny>>,
+        seed: u64,
+        max_iterations: usize,
+        max_restarts: usize,
+        position_tolerance: f64,
+        orientation_tolerance: f64,
+        respect_limits: bool,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArray1<u8>>)> {
+        let targets = pose_batch(targets)?;
+        let rows = targets.shape()[0];
+        let n = self.inner.dof();
+        let (starts, _) = self.batch_starts(q0, rows, "IK start configuration")?;
+        let options = NumericIkOptions {
+            position_tolerance,
+            orientation_tolerance,
+            max_iterations,
+            max_restarts,
+            seed,
+            respect_limits,
+        };
+        let mut status = vec![IkStatus::IterationLimit; rows];
+        let values = targets.values();
+        let robot = &self.inner;
+        let array = fill_out(py, out, &[rows, n], |flat| {
+            robot.ik_numeric_batch_into(&values, &starts, &options, flat, &mut status)
+        })?;
+        let codes: Vec<u8> = status.iter().map(|s| *s as u8).collect();
+        Ok((array, PyArray1::from_vec(py, codes)))
     }
 
     /// Numeric inverse kinematics (Levenberg–Marquardt with joint limits and seeded random

@@ -9,7 +9,8 @@ mod numeric;
 mod subproblems;
 
 pub use closed_form::{
-    Branch, ClosedFormIk, IkFamily, IkOptions, IkSolution, Positioning, Singularity,
+    BatchStart, Branch, ClosedFormIk, IkFamily, IkOptions, IkSolution, Positioning, Singularity,
+    MAX_SOLUTIONS,
 };
 pub use fk::KinematicsData;
 pub(crate) use fk::{joint_pose, joint_pose_sc, joint_sin_cos};

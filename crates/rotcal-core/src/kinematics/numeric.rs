@@ -77,6 +77,22 @@ impl NumericIkResult {
     }
 }
 
+/// Largest joint step of one iteration (rad or m).
+const MAX_STEP: f64 = 1.0;
+
+/// Iterations over which an attempt must halve its cost to go on.
+const STALL: usize = 10;
+
+/// What one solve found (the configuration stays in the solver's buffer).
+#[derive(Debug, Clone, Copy)]
+struct Outcome {
+    status: IkStatus,
+    position_error: f64,
+    orientation_error: f64,
+    iterations: usize,
+    restarts: usize,
+}
+
 /// A reusable numeric IK solver for one robot (holds the work buffers).
 #[derive(Debug, Clone)]
 pub struct NumericIk {
@@ -141,44 +157,58 @@ impl NumericIk {
         robot.check_data(&self.data)?;
         crate::math::check_pose("IK target pose", target)?;
         check_options(options)?;
-        let target_m = to_matrix_isometry(target);
-        let mut result = NumericIkResult {
-            q: q0.to_vec(),
+        let outcome = self.solve_unchecked(robot, &to_matrix_isometry(target), q0, options);
+        Ok(NumericIkResult {
+            q: self.best.clone(),
+            status: outcome.status,
+            position_error: outcome.position_error,
+            orientation_error: outcome.orientation_error,
+            iterations: outcome.iterations,
+            restarts: outcome.restarts,
+        })
+    }
+
+    /// [`NumericIk::solve`] without checks or allocation: the configuration is left in
+    /// `self.best`.
+    fn solve_unchecked(
+        &mut self,
+        robot: &Robot,
+        target_m: &IsometryMatrix3<f64>,
+        q0: &[f64],
+        options: &NumericIkOptions,
+    ) -> Outcome {
+        let mut result = Outcome {
             status: IkStatus::IterationLimit,
             position_error: f64::INFINITY,
             orientation_error: f64::INFINITY,
             iterations: 0,
             restarts: 0,
         };
+        self.best.copy_from_slice(q0);
         if let Some(&first) = robot.chain().first() {
             let base_joint = self.first_joint_position(robot, q0, first);
-            if (target.translation.vector - base_joint).norm()
+            if (target_m.translation.vector - base_joint).norm()
                 > self.reach * (1.0 + 1e-9) + options.position_tolerance
             {
-                let (pe, oe) = self.errors_at(robot, q0, &target_m);
+                let (pe, oe) = self.errors_at(robot, q0, target_m);
                 result.status = IkStatus::Unreachable;
                 result.position_error = pe;
                 result.orientation_error = oe;
-                return Ok(result);
+                return result;
             }
         }
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
         let mut best_cost = f64::INFINITY;
-        self.best.copy_from_slice(q0);
         for attempt in 0..=options.max_restarts {
             self.q.copy_from_slice(q0);
             if attempt > 0 {
-                for &j in robot.chain() {
-                    let joint = &robot.joints()[j];
-                    let (lo, hi) = joint.limits.sampling_range(joint.kind);
-                    self.q[j] = lo + (hi - lo) * rng.random::<f64>();
-                }
+                self.sample_chain(robot, &mut rng);
             }
             if options.respect_limits {
                 clamp_to_limits(robot, &mut self.q);
             }
             let (solved, iterations, cost) =
-                self.attempt(robot, &target_m, options, options.respect_limits);
+                self.attempt(robot, target_m, options, options.respect_limits);
             result.iterations += iterations;
             result.restarts = attempt;
             if cost < best_cost {
@@ -189,26 +219,47 @@ impl NumericIk {
                 break;
             }
         }
-        let (pe, oe) = self.errors_at(robot, &self.best.clone(), &target_m);
-        result.q.copy_from_slice(&self.best);
+        let (pe, oe) = {
+            let tcp = robot.fk_chain_unchecked(&self.best, &mut self.data);
+            let e = pose_error(target_m, &tcp);
+            (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm())
+        };
         result.position_error = pe;
         result.orientation_error = oe;
         if pe <= options.position_tolerance && oe <= options.orientation_tolerance {
             result.status = IkStatus::Solved;
         } else if options.respect_limits {
             // Would it converge without limits? Then the limits are what prevents a solution.
+            // Tried from the best configuration, then from as many restarts as allowed.
             let unlimited = NumericIkOptions {
                 respect_limits: false,
                 ..*options
             };
-            self.q.copy_from_slice(&self.best);
-            let (solved, iterations, _) = self.attempt(robot, &target_m, &unlimited, false);
-            result.iterations += iterations;
-            if solved {
-                result.status = IkStatus::JointLimits;
+            for attempt in 0..=options.max_restarts {
+                if attempt == 0 {
+                    self.q.copy_from_slice(&self.best);
+                } else {
+                    self.q.copy_from_slice(q0);
+                    self.sample_chain(robot, &mut rng);
+                }
+                let (solved, iterations, _) = self.attempt(robot, target_m, &unlimited, false);
+                result.iterations += iterations;
+                if solved {
+                    result.status = IkStatus::JointLimits;
+                    break;
+                }
             }
         }
-        Ok(result)
+        result
+    }
+
+    /// A restart: the chain joints of `self.q` drawn uniformly within their sampling ranges.
+    fn sample_chain(&mut self, robot: &Robot, rng: &mut ChaCha8Rng) {
+        for &j in robot.chain() {
+            let joint = &robot.joints()[j];
+            let (lo, hi) = joint.limits.sampling_range(joint.kind);
+            self.q[j] = lo + (hi - lo) * rng.random::<f64>();
+        }
     }
 
     fn first_joint_position(
@@ -228,6 +279,7 @@ impl NumericIk {
     }
 
     /// One Levenberg–Marquardt run from `self.q`; returns (solved, iterations, final cost).
+    /// A run that stalls gives up early (a restart is cheaper).
     fn attempt(
         &mut self,
         robot: &Robot,
@@ -240,11 +292,20 @@ impl NumericIk {
         let mut e = pose_error(target, &tcp);
         let mut cost = e.norm_squared();
         let mut lambda = 1e-4;
+        let mut checkpoint = cost;
         for it in 0..options.max_iterations {
             let converged = e.fixed_rows::<3>(0).norm() <= options.position_tolerance
                 && e.fixed_rows::<3>(3).norm() <= options.orientation_tolerance;
             if converged {
                 return (true, it, cost);
+            }
+            // A run that has not halved its cost over the last STALL iterations is creeping
+            // along a valley or sits in a local minimum: a restart is cheaper.
+            if it > 0 && it % STALL == 0 {
+                if cost > 0.5 * checkpoint {
+                    return (false, it, cost);
+                }
+                checkpoint = cost;
             }
             // Jacobian of the chain (world axes, about the TCP), from the current joint poses.
             let p = tcp.translation.vector;
@@ -274,9 +335,21 @@ impl NumericIk {
                     continue;
                 };
                 let y = chol.solve(&e);
+                // Far from the target, Gauss–Newton steps through near-singular poses are
+                // huge and get rejected one damping increase after another: cap the largest
+                // joint step instead (a trust region in joint space).
+                let largest = chain
+                    .iter()
+                    .map(|&j| self.jacobian.column(j).dot(&y).abs())
+                    .fold(0.0, f64::max);
+                let shrink = if largest > MAX_STEP {
+                    MAX_STEP / largest
+                } else {
+                    1.0
+                };
                 self.trial.copy_from_slice(&self.q);
                 for &j in chain {
-                    self.trial[j] += self.jacobian.column(j).dot(&y);
+                    self.trial[j] += shrink * self.jacobian.column(j).dot(&y);
                 }
                 if limits {
                     clamp_to_limits(robot, &mut self.trial);
@@ -327,6 +400,87 @@ fn check_options(o: &NumericIkOptions) -> Result<()> {
 }
 
 impl Robot {
+    /// Numeric IK for a batch: `targets` holds N row-major 4x4 homogeneous matrices (16 values
+    /// each), `starts` one start configuration (n values) or one per target (N · n). Writes
+    /// the configurations into `out` (N · n) and the outcomes into `status` (N), in parallel
+    /// over the batch (rayon). Target i restarts from the sampler seeded with
+    /// `options.seed + i`, so the result does not depend on the thread count. Targets are
+    /// validated before any is solved; an invalid one is an error naming its index.
+    pub fn ik_numeric_batch_into(
+        &self,
+        targets: &[f64],
+        starts: &[f64],
+        options: &NumericIkOptions,
+        out: &mut [f64],
+        status: &mut [IkStatus],
+    ) -> Result<()> {
+        use rayon::prelude::*;
+        let n = self.dof();
+        check_options(options)?;
+        if !targets.len().is_multiple_of(16) {
+            return Err(CoreError::InvalidArgument(format!(
+                "IK targets: {} values is not a whole number of 4x4 matrices",
+                targets.len()
+            )));
+        }
+        let rows = targets.len() / 16;
+        let per_target = starts.len() == rows * n && rows != 1;
+        if !(per_target || starts.len() == n) {
+            return Err(CoreError::WrongLength {
+                what: "IK batch starts (n or N x n values)",
+                expected: rows * n,
+                got: starts.len(),
+            });
+        }
+        for (what, len, expected) in [
+            ("IK batch output (N x n)", out.len(), rows * n),
+            ("IK batch status (N)", status.len(), rows),
+        ] {
+            if len != expected {
+                return Err(CoreError::WrongLength {
+                    what,
+                    expected,
+                    got: len,
+                });
+            }
+        }
+        for q in starts.chunks_exact(n.max(1)) {
+            self.check_q(q)?;
+        }
+        let mut poses = Vec::with_capacity(rows);
+        for (i, m) in targets.chunks_exact(16).enumerate() {
+            let pose = crate::math::pose_from_row_major(
+                m,
+                super::closed_form::ROTATION_TOLERANCE,
+                "IK target",
+            )
+            .map_err(|e| CoreError::InvalidArgument(format!("target {i}: {e}")))?;
+            poses.push(to_matrix_isometry(&pose));
+        }
+        poses
+            .par_iter()
+            .zip(out.par_chunks_mut(n.max(1)).zip(status.par_iter_mut()))
+            .enumerate()
+            .with_min_len(8)
+            .for_each_init(
+                || NumericIk::new(self),
+                |solver, (i, (target, (row, st)))| {
+                    let q0 = if per_target {
+                        &starts[i * n..(i + 1) * n]
+                    } else {
+                        starts
+                    };
+                    let opts = NumericIkOptions {
+                        seed: options.seed.wrapping_add(i as u64),
+                        ..*options
+                    };
+                    *st = solver.solve_unchecked(self, target, q0, &opts).status;
+                    row.copy_from_slice(&solver.best);
+                },
+            );
+        Ok(())
+    }
+
     /// Numeric IK of the TCP from `q0` with fresh buffers; see [`NumericIk`] to reuse them.
     pub fn ik_numeric(
         &self,

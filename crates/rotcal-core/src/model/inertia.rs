@@ -50,8 +50,22 @@ impl Inertia {
         Self::new(mass, com, i)
     }
 
-    /// Checks physical consistency; see [`Inertia::new`].
-    pub fn validate(&self) -> Result<()> {
+    /// The six URDF-style entries as written, without any check (see
+    /// [`Inertia::validate`]); for descriptions that are loaded despite inconsistencies.
+    pub fn from_components_unchecked(
+        mass: f64,
+        com: Vector3<f64>,
+        [ixx, iyy, izz, ixy, ixz, iyz]: [f64; 6],
+    ) -> Self {
+        Self {
+            mass,
+            com,
+            inertia_com: Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz),
+        }
+    }
+
+    /// Checks what no policy can accept: finite values and a non-negative mass.
+    pub fn check_finite_and_mass(&self) -> Result<()> {
         let finite = self.mass.is_finite()
             && self.com.iter().all(|v| v.is_finite())
             && self.inertia_com.iter().all(|v| v.is_finite());
@@ -66,6 +80,40 @@ impl Inertia {
                 self.mass
             )));
         }
+        Ok(())
+    }
+
+    /// The same body with its principal moments replaced by their mean when they violate the
+    /// triangle inequality or are negative, principal axes kept (MuJoCo's `balanceinertia`);
+    /// unchanged otherwise. The tensor is symmetrised first.
+    pub fn balanced(&self) -> Self {
+        let sym = 0.5 * (self.inertia_com + self.inertia_com.transpose());
+        let eig = sym.symmetric_eigen();
+        let [a, b, c] = [eig.eigenvalues[0], eig.eigenvalues[1], eig.eigenvalues[2]];
+        let tol = 1e-9 * sym.abs().max().max(1e-12);
+        let consistent = a >= -tol
+            && b >= -tol
+            && c >= -tol
+            && a + b >= c - tol
+            && a + c >= b - tol
+            && b + c >= a - tol;
+        if consistent {
+            return Self {
+                inertia_com: sym,
+                ..*self
+            };
+        }
+        let mean = (a + b + c) / 3.0;
+        let v = eig.eigenvectors;
+        Self {
+            inertia_com: v * Matrix3::from_diagonal_element(mean) * v.transpose(),
+            ..*self
+        }
+    }
+
+    /// Checks physical consistency; see [`Inertia::new`].
+    pub fn validate(&self) -> Result<()> {
+        self.check_finite_and_mass()?;
         let i = &self.inertia_com;
         let scale = i.abs().max().max(1e-12);
         if (i - i.transpose()).abs().max() > 1e-9 * scale {
@@ -152,6 +200,28 @@ mod tests {
         );
         let moved = body.transformed(&pose);
         assert!((moved.com - Vector3::new(0.0, 0.6, 0.0)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn balancing_repairs_the_triangle_inequality_and_keeps_the_axes() {
+        // The xArm6 link2 moments, rotated off the frame axes.
+        let r = crate::math::rot_z(0.4) * crate::math::rot_x(-0.7);
+        let d = Matrix3::from_diagonal(&Vector3::new(2.690e-2, 3.058e-3, 2.364e-2));
+        let tensor = r.matrix() * d * r.matrix().transpose();
+        let bad = Inertia {
+            mass: 1.7,
+            com: Vector3::zeros(),
+            inertia_com: tensor,
+        };
+        assert!(bad.validate().is_err());
+        let fixed = bad.balanced();
+        fixed.validate().unwrap();
+        let mean = (2.690e-2 + 3.058e-3 + 2.364e-2) / 3.0;
+        assert!((fixed.inertia_com - Matrix3::identity() * mean).abs().max() < 1e-15);
+        assert!((fixed.inertia_com.trace() - tensor.trace()).abs() < 1e-15);
+        let good = Inertia::from_components(1.0, Vector3::zeros(), [1.0, 1.2, 1.4, 0.1, 0.0, 0.0])
+            .unwrap();
+        assert!((good.balanced().inertia_com - good.inertia_com).abs().max() < 1e-15);
     }
 
     #[test]

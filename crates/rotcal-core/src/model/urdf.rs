@@ -2,13 +2,22 @@
 //!
 //! Supported: revolute, continuous, prismatic and fixed joints with origins, axes, limits and
 //! `<dynamics>` damping/friction; link inertials; collision and visual geometry (box, cylinder,
-//! capsule, sphere, mesh). Mimic joints are loaded as independent joints (as Pinocchio does).
-//! Floating, planar and spherical joints are rejected with an error naming the joint.
+//! capsule, sphere, mesh). Mimic joints are loaded as independent joints (as Pinocchio does),
+//! with a warning naming them. Floating, planar and spherical joints are rejected with an error
+//! naming the joint.
+//!
+//! Vendor files are loaded as shipped, as Pinocchio loads them: a physically inconsistent
+//! inertia (e.g. principal moments off the triangle inequality by a fraction of a percent) is
+//! kept with a warning, or repaired ([`InertiaPolicy::Balance`], MuJoCo's `balanceinertia`),
+//! or refused ([`InertiaPolicy::Strict`]); non-finite values and negative masses are always
+//! errors. A missing visual mesh is only a warning (visuals are never needed to build the
+//! model); a missing collision mesh is a warning unless [`MissingMeshPolicy::Error`] is asked.
 //!
 //! Mesh filenames resolve as follows: `package://NAME/rest` against each search root (as
-//! `ROOT/NAME/rest`, or `ROOT/rest` when the root itself is called `NAME`) and then against the
-//! ancestors of the URDF's folder that are called `NAME`; `file://` and absolute paths as they
-//! are; relative paths against the URDF's folder.
+//! `ROOT/NAME/rest`, or `ROOT/rest` when the root itself is called `NAME`), then against the
+//! roots of `ROS_PACKAGE_PATH` the same way and `PREFIX/share/NAME/rest` for each prefix of
+//! `AMENT_PREFIX_PATH`, then against the ancestors of the URDF's folder that are called `NAME`;
+//! `file://` and absolute paths as they are; relative paths against the URDF's folder.
 
 use std::path::{Path, PathBuf};
 
@@ -21,14 +30,29 @@ use super::{
 use crate::error::{CoreError, Result};
 use crate::math::rpy;
 
-/// What to do with a mesh file that cannot be found.
+/// What to do with a collision mesh file that cannot be found (a missing visual mesh is always
+/// dropped with a warning).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MissingMeshPolicy {
     /// Fail with [`CoreError::MissingMesh`].
-    #[default]
     Error,
-    /// Drop that geometry element and report it in [`UrdfLoad::skipped_meshes`].
+    /// Drop that geometry element with a warning, and list it in [`UrdfLoad::skipped_meshes`].
+    #[default]
     Skip,
+}
+
+/// What to do with a physically inconsistent inertia (not positive semi-definite, or principal
+/// moments that violate the triangle inequality).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InertiaPolicy {
+    /// Keep it as written, with a warning (as Pinocchio does).
+    #[default]
+    Warn,
+    /// Fail with an error naming the link.
+    Strict,
+    /// Replace the principal moments by their mean when they are inconsistent, keeping the
+    /// principal axes (MuJoCo's `balanceinertia`), with a warning.
+    Balance,
 }
 
 /// Options for loading a URDF.
@@ -36,8 +60,10 @@ pub enum MissingMeshPolicy {
 pub struct UrdfOptions {
     /// Search roots for `package://` paths.
     pub package_dirs: Vec<PathBuf>,
-    /// Missing-mesh behaviour.
+    /// Missing collision-mesh behaviour.
     pub missing_meshes: MissingMeshPolicy,
+    /// Inconsistent-inertia behaviour.
+    pub inertia: InertiaPolicy,
     /// The tip frame (default: see [`ModelBuilder::build`]).
     pub tip: Option<String>,
 }
@@ -49,6 +75,9 @@ pub struct UrdfLoad {
     pub robot: Robot,
     /// `link: filename` of every geometry element dropped because its mesh was missing.
     pub skipped_meshes: Vec<String>,
+    /// What was accepted with reservations (inconsistent or repaired inertias, missing
+    /// meshes, mimic joints), one sentence each; callers should show them to the user.
+    pub warnings: Vec<String>,
 }
 
 /// Reads and compiles a URDF file.
@@ -75,35 +104,46 @@ pub fn load_urdf_str(
     let urdf = urdf_rs::read_from_string(text).map_err(|e| err(format!("malformed URDF: {e}")))?;
     let mut builder = ModelBuilder::new(urdf.name.clone());
     let mut skipped = Vec::new();
+    let mut warnings = Vec::new();
     for link in &urdf.links {
-        let inertia = convert_inertial(&link.inertial)
+        let inertia = convert_inertial(&link.inertial, options.inertia)
             .map_err(|m| err(format!("link '{}': {m}", link.name)))?;
-        let mut geometry = LinkGeometry::default();
-        for c in &link.collision {
-            match convert_geometry(
-                &link.name,
-                c.name.clone(),
-                &c.origin,
-                &c.geometry,
-                base_dir,
-                options,
-            ) {
-                Ok(g) => geometry.collision.push(g),
-                Err(Skipped(what)) => skipped.push(what),
-                Err(Failed(e)) => return Err(e),
-            }
+        if let Some(w) = inertia.1 {
+            warnings.push(format!("link '{}': {w}", link.name));
         }
-        for v in &link.visual {
+        let inertia = inertia.0;
+        let mut geometry = LinkGeometry::default();
+        let collision = link
+            .collision
+            .iter()
+            .map(|c| (&c.name, &c.origin, &c.geometry, false));
+        let visual = link
+            .visual
+            .iter()
+            .map(|v| (&v.name, &v.origin, &v.geometry, true));
+        for (name, origin, shape, visual) in collision.chain(visual) {
+            // Visual meshes are never needed to build the model.
+            let policy = if visual {
+                MissingMeshPolicy::Skip
+            } else {
+                options.missing_meshes
+            };
+            let kind = if visual { "visual" } else { "collision" };
             match convert_geometry(
                 &link.name,
-                v.name.clone(),
-                &v.origin,
-                &v.geometry,
+                name.clone(),
+                origin,
+                shape,
                 base_dir,
                 options,
+                policy,
             ) {
-                Ok(g) => geometry.visual.push(g),
-                Err(Skipped(what)) => skipped.push(what),
+                Ok(g) if visual => geometry.visual.push(g),
+                Ok(g) => geometry.collision.push(g),
+                Err(Skipped(what)) => {
+                    warnings.push(format!("{kind} mesh not found, geometry dropped: {what}"));
+                    skipped.push(what);
+                }
                 Err(Failed(e)) => return Err(e),
             }
         }
@@ -126,6 +166,16 @@ pub fn load_urdf_str(
                 )))
             }
         };
+        if let Some(m) = &j.mimic {
+            warnings.push(format!(
+                "joint '{}' mimics '{}' (multiplier {}, offset {}): loaded as an independent joint; \
+                 keep it equal to multiplier · leader + offset yourself",
+                j.name,
+                m.joint,
+                m.multiplier.unwrap_or(1.0),
+                m.offset.unwrap_or(0.0)
+            ));
+        }
         let l = &j.limit;
         // A revolute or prismatic joint without <limit> position bounds (both zero) is treated as
         // unbounded, as Pinocchio does.
@@ -167,12 +217,14 @@ pub fn load_urdf_str(
     Ok(UrdfLoad {
         robot,
         skipped_meshes: skipped,
+        warnings,
     })
 }
 
 impl Robot {
-    /// Loads a URDF file with default options plus the given `package://` search roots;
-    /// missing meshes are an error. See [`load_urdf_file`] for full control.
+    /// Loads a URDF file with default options plus the given `package://` search roots
+    /// (missing meshes and inconsistent inertias are accepted; their warnings are dropped).
+    /// See [`load_urdf_file`] for full control and the warnings.
     pub fn from_urdf_file(path: impl AsRef<Path>, package_dirs: &[PathBuf]) -> Result<Robot> {
         let options = UrdfOptions {
             package_dirs: package_dirs.to_vec(),
@@ -199,17 +251,44 @@ fn pose(p: &urdf_rs::Pose) -> std::result::Result<Isometry3<f64>, String> {
     ))
 }
 
-fn convert_inertial(i: &urdf_rs::Inertial) -> std::result::Result<Option<Inertia>, String> {
+/// The inertia of a link (None when it has no mass and no inertia) and, if it was accepted
+/// with reservations under `policy`, the warning.
+fn convert_inertial(
+    i: &urdf_rs::Inertial,
+    policy: InertiaPolicy,
+) -> std::result::Result<(Option<Inertia>, Option<String>), String> {
     let t = &i.inertia;
     let comps = [t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz];
     if i.mass.value == 0.0 && comps.iter().all(|v| *v == 0.0) {
-        return Ok(None);
+        return Ok((None, None));
     }
     let origin = pose(&i.origin)?;
-    let local = Inertia::from_components(i.mass.value, Vector3::zeros(), comps)
-        .map_err(|e| format!("inertial: {e}"))?;
-    Ok(Some(
-        local.transformed(&crate::math::to_matrix_isometry(&origin)),
+    let (local, warning) = match Inertia::from_components(i.mass.value, Vector3::zeros(), comps) {
+        Ok(local) => (local, None),
+        Err(e) => {
+            let written = Inertia::from_components_unchecked(i.mass.value, Vector3::zeros(), comps);
+            if policy == InertiaPolicy::Strict || written.check_finite_and_mass().is_err() {
+                return Err(format!("inertial: {e}"));
+            }
+            if policy == InertiaPolicy::Balance {
+                let balanced = written.balanced();
+                balanced
+                    .validate()
+                    .map_err(|e2| format!("inertial: {e}; balancing does not repair it ({e2})"))?;
+                (
+                    balanced,
+                    Some(format!(
+                        "inertial: {e}; principal moments replaced by their mean"
+                    )),
+                )
+            } else {
+                (written, Some(format!("inertial: {e}; kept as written")))
+            }
+        }
+    };
+    Ok((
+        Some(local.transformed(&crate::math::to_matrix_isometry(&origin))),
+        warning,
     ))
 }
 
@@ -220,6 +299,7 @@ fn convert_geometry(
     geometry: &urdf_rs::Geometry,
     base_dir: Option<&Path>,
     options: &UrdfOptions,
+    missing: MissingMeshPolicy,
 ) -> std::result::Result<Geometry, GeometryOutcome> {
     let invalid = |m: String| {
         Failed(CoreError::InvalidModel(format!(
@@ -256,7 +336,7 @@ fn convert_geometry(
         urdf_rs::Geometry::Mesh { filename, scale } => {
             let candidates = mesh_candidates(filename, base_dir, &options.package_dirs);
             let found = candidates.iter().find(|p| p.is_file()).cloned();
-            let path = match (found, options.missing_meshes) {
+            let path = match (found, missing) {
                 (Some(p), _) => p,
                 (None, MissingMeshPolicy::Skip) => {
                     return Err(Skipped(format!("{link}: {filename}")))
@@ -306,11 +386,15 @@ pub fn mesh_candidates(
     if let Some(rest) = filename.strip_prefix("package://") {
         let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
         let mut out = Vec::new();
-        for root in package_dirs {
+        let ros_roots = env_paths("ROS_PACKAGE_PATH");
+        for root in package_dirs.iter().chain(&ros_roots) {
             out.push(root.join(package).join(inner));
             if root.file_name().is_some_and(|n| n == package) {
                 out.push(root.join(inner));
             }
+        }
+        for prefix in env_paths("AMENT_PREFIX_PATH") {
+            out.push(prefix.join("share").join(package).join(inner));
         }
         if let Some(dir) = base_dir {
             for ancestor in dir.ancestors() {
@@ -332,4 +416,15 @@ pub fn mesh_candidates(
             vec![base_dir.unwrap_or(Path::new(".")).join(p)]
         }
     }
+}
+
+/// The folders of a `:`-separated (`;` on Windows) path list in the environment.
+fn env_paths(var: &str) -> Vec<PathBuf> {
+    std::env::var_os(var)
+        .map(|v| {
+            std::env::split_paths(&v)
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        })
+        .unwrap_or_default()
 }

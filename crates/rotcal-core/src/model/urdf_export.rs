@@ -17,9 +17,9 @@ impl Robot {
         let _ = writeln!(
             s,
             "<!-- Written by rotcal from the model '{}'. -->",
-            self.name()
+            self.name().replace("--", "- -")
         );
-        let _ = writeln!(s, "<robot name=\"{}\">", self.name());
+        let _ = writeln!(s, "<robot name=\"{}\">", xml(self.name()));
         let frames = self.frames();
         let joints = self.joints();
         // The link frame that each joint moves (its child link).
@@ -30,7 +30,7 @@ impl Robot {
             }
         };
         for f in frames {
-            let _ = writeln!(s, "  <link name=\"{}\">", f.name);
+            let _ = writeln!(s, "  <link name=\"{}\">", xml(&f.name));
             if let Some(i) = &f.inertia {
                 let m = &i.inertia_com;
                 let _ = writeln!(s, "    <inertial>");
@@ -70,10 +70,14 @@ impl Robot {
                         (JointKind::Revolute, false) => "revolute",
                         (JointKind::Prismatic, _) => "prismatic",
                     };
-                    let _ = writeln!(s, "  <joint name=\"{}\" type=\"{kind}\">", j.name);
+                    let _ = writeln!(s, "  <joint name=\"{}\" type=\"{kind}\">", xml(&j.name));
                     let _ = writeln!(s, "    {}", origin_tag(&origin));
-                    let _ = writeln!(s, "    <parent link=\"{}\"/>", frames[parent_link].name);
-                    let _ = writeln!(s, "    <child link=\"{}\"/>", f.name);
+                    let _ = writeln!(
+                        s,
+                        "    <parent link=\"{}\"/>",
+                        xml(&frames[parent_link].name)
+                    );
+                    let _ = writeln!(s, "    <child link=\"{}\"/>", xml(&f.name));
                     let _ = writeln!(s, "    <axis xyz=\"{}\"/>", vec3(&axis));
                     let finite_or_zero = |v: f64| if v.is_finite() { v } else { 0.0 };
                     let l = &j.limits;
@@ -142,10 +146,10 @@ fn write_fixed(
     child: &str,
     origin: &IsometryMatrix3<f64>,
 ) {
-    let _ = writeln!(s, "  <joint name=\"{name}\" type=\"fixed\">");
+    let _ = writeln!(s, "  <joint name=\"{}\" type=\"fixed\">", xml(name));
     let _ = writeln!(s, "    {}", origin_tag(origin));
-    let _ = writeln!(s, "    <parent link=\"{parent}\"/>");
-    let _ = writeln!(s, "    <child link=\"{child}\"/>");
+    let _ = writeln!(s, "    <parent link=\"{}\"/>", xml(parent));
+    let _ = writeln!(s, "    <child link=\"{}\"/>", xml(child));
     let _ = writeln!(s, "  </joint>");
 }
 
@@ -167,7 +171,7 @@ fn write_geometry(s: &mut String, tag: &str, g: &Geometry) {
     let name = g
         .name
         .as_ref()
-        .map(|n| format!(" name=\"{n}\""))
+        .map(|n| format!(" name=\"{}\"", xml(n)))
         .unwrap_or_default();
     let _ = writeln!(s, "    <{tag}{name}>");
     let _ = writeln!(s, "      {}", origin_tag(&to_matrix_isometry(&g.origin)));
@@ -182,8 +186,31 @@ fn write_geometry(s: &mut String, tag: &str, g: &Geometry) {
         Shape::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
         Shape::Mesh {
             filename, scale, ..
-        } => format!("<mesh filename=\"{filename}\" scale=\"{}\"/>", vec3(scale)),
+        } => format!(
+            "<mesh filename=\"{}\" scale=\"{}\"/>",
+            xml(filename),
+            vec3(scale)
+        ),
     };
     let _ = writeln!(s, "      <geometry>{shape}</geometry>");
     let _ = writeln!(s, "    </{tag}>");
+}
+
+/// `text` escaped for an XML attribute value (`&`, `<`, `>`, `"` and `'`).
+fn xml(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.contains(['&', '<', '>', '"', '\'']) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
 }

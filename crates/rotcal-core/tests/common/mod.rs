@@ -38,6 +38,7 @@ pub fn reference_robot(name: &str) -> Option<(Robot, serde_json::Value)> {
         package_dirs: vec![robots.clone(), robots.join("example-robot-data/robots")],
         missing_meshes: MissingMeshPolicy::Skip,
         tip: Some(tip),
+        ..UrdfOptions::default()
     };
     let robot = load_urdf_file(&urdf, &options).unwrap().robot;
     Some((robot, reference))

@@ -23,6 +23,7 @@
 //! At a singularity a subproblem loses its isolated roots: the free angle takes its value from
 //! the seed (or zero) and the solution is flagged ([`Singularity`]).
 
+mod batch;
 mod family;
 mod parallel;
 mod polish;
@@ -35,6 +36,8 @@ use super::subproblems::{cos_sin_equation, perp, rotation_angle};
 use crate::error::{CoreError, Result};
 use crate::math::to_matrix_isometry;
 use crate::model::{JointKind, JointLimits, Robot};
+pub(crate) use batch::ROTATION_TOLERANCE;
+pub use batch::{BatchStart, MAX_SOLUTIONS};
 pub use family::{IkFamily, Positioning};
 use screws::Screws;
 use spherical::distinct;

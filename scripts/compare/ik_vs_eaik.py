@@ -1,0 +1,131 @@
+"""Closed-form IK side by side with EAIK (pip `eaik`, subproblem decomposition after IK-Geo).
+
+For each robot (the UR5 and KR16 of ../shared, and the Panda with joint 7 fixed), both
+libraries solve the same random configurations' poses, each in its own frame convention (each
+computes its targets with its own forward kinematics from the same joint values), in one run:
+
+- coverage: the share of poses whose generating configuration is among the solutions;
+- pose error: the worst position / rotation error of any returned solution (own FK);
+- time per call from Python (a loop of single calls) and per pose in a batch (EAIK's
+  IK_batched, rotcal's ik_batch on one thread: the compiled loop, without Python per pose).
+
+Usage: python scripts/compare/ik_vs_eaik.py [--samples 2000] [--shared ../shared]
+Run with RAYON_NUM_THREADS=1 so that batch figures are per core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+import rotcal
+
+try:
+    from eaik.IK_URDF import UrdfRobot
+except ImportError as e:  # pragma: no cover
+    raise SystemExit(f"needs the eaik wheel: pip install eaik ({e})")
+
+
+def pose_error(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    r = a[:3, :3].T @ b[:3, :3]
+    s = np.linalg.norm([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2
+    return float(np.linalg.norm(a[:3, 3] - b[:3, 3])), float(np.arctan2(s, (np.trace(r) - 1) / 2))
+
+
+def contains(solutions: np.ndarray, q: np.ndarray, tol: float = 1e-6) -> bool:
+    if len(solutions) == 0:
+        return False
+    d = np.angle(np.exp(1j * (np.asarray(solutions) - q)))
+    return bool(np.any(np.all(np.abs(d) < tol, axis=1)))
+
+
+def best_time(fn, repeats: int = 3) -> float:
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def run(name: str, urdf: Path, tip: str, fixed: list[tuple[int, float]], samples: int) -> dict:
+    text = urdf.read_text()
+    for index, _ in fixed:
+        joint = f"panda_joint{index + 1}"
+        text = text.replace(f'<joint name="{joint}" type="revolute">', f'<joint name="{joint}" type="fixed">')
+    robot = rotcal.Robot.from_urdf_string(text, base_dir=urdf.parent, tip=tip)
+    eaik = UrdfRobot(str(urdf), fixed_axes=fixed) if fixed else UrdfRobot(str(urdf))
+    rng = np.random.default_rng(1)
+    lo, hi = robot.lower_limits, robot.upper_limits
+    lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+    qs = lo + (hi - lo) * rng.random((samples, robot.dof))
+    ours_targets = np.stack([robot.fk(q) for q in qs])
+    theirs_targets = np.stack([eaik.fwdKin(q) for q in qs])
+
+    # Coverage and pose error.
+    ours_cov = theirs_cov = 0
+    ours_err = [0.0, 0.0]
+    theirs_err = [0.0, 0.0]
+    for q, t_ours, t_theirs in zip(qs, ours_targets, theirs_targets):
+        sols = robot.ik(t_ours, respect_limits=False)
+        ours_cov += contains(sols, q)
+        for s in sols:
+            dp, dr = pose_error(robot.fk(s), t_ours)
+            ours_err = [max(ours_err[0], dp), max(ours_err[1], dr)]
+        res = eaik.IK(t_theirs)
+        exact = [s for s, ls in zip(res.Q, res.is_LS) if not ls]
+        theirs_cov += contains(np.array(exact), q)
+        for s in exact:
+            dp, dr = pose_error(eaik.fwdKin(s), t_theirs)
+            theirs_err = [max(theirs_err[0], dp), max(theirs_err[1], dr)]
+
+    # Timing: single calls from Python, then batches.
+    n_time = min(samples, 2000)
+    ours_call = best_time(lambda: [robot.ik(t, respect_limits=False) for t in ours_targets[:n_time]]) / n_time
+    theirs_call = best_time(lambda: [eaik.IK(t) for t in theirs_targets[:n_time]]) / n_time
+    ours_batch = best_time(lambda: robot.ik_batch(ours_targets, respect_limits=False)) / samples
+    theirs_batch = best_time(lambda: eaik.IK_batched(list(theirs_targets))) / samples
+    return {
+        "robot": name,
+        "family (rotcal)": robot.ik_family,
+        "family (EAIK)": eaik.getKinematicFamily(),
+        "coverage": (ours_cov / samples, theirs_cov / samples),
+        "pose error": (ours_err, theirs_err),
+        "python call us": (ours_call * 1e6, theirs_call * 1e6),
+        "batch per pose us": (ours_batch * 1e6, theirs_batch * 1e6),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=2000)
+    parser.add_argument("--shared", type=Path, default=Path(__file__).resolve().parents[2] / "../shared")
+    args = parser.parse_args()
+    robots = args.shared / "robots"
+    if not robots.is_dir():
+        raise SystemExit(f"{robots} is absent")
+    cases = [
+        ("UR5", robots / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf", "tool0", []),
+        ("KR16-2", robots / "kuka_kr16_support/urdf/kr16_2.urdf", "tool0", []),
+        ("Panda, joint 7 fixed", robots / "example-robot-data/robots/panda_description/urdf/panda.urdf", "panda_link8", [(6, 0.0)]),
+    ]
+    print(f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}, {args.samples} poses per robot\n")
+    print("| robot | family (rotcal / EAIK) | coverage rotcal / EAIK | worst pose error rotcal / EAIK (m, rad) | Python call µs rotcal / EAIK (ratio) | batch µs per pose rotcal / EAIK (ratio) |")
+    print("|---|---|---|---|---|---|")
+    for name, urdf, tip, fixed in cases:
+        r = run(name, urdf, tip, fixed, args.samples)
+        (oc, tc), (oe, te) = r["coverage"], r["pose error"]
+        (op, tp), (ob, tb) = r["python call us"], r["batch per pose us"]
+        print(
+            f"| {name} | {r['family (rotcal)']} / {r['family (EAIK)']} | {oc:.4f} / {tc:.4f} | "
+            f"{oe[0]:.1e}, {oe[1]:.1e} / {te[0]:.1e}, {te[1]:.1e} | {op:.2f} / {tp:.2f} ({tp / op:.1f}x) | "
+            f"{ob:.3f} / {tb:.3f} ({tb / ob:.1f}x) |"
+        )
+
+
+if __name__ == "__main__":
+    main()
