@@ -468,6 +468,35 @@ pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
     }
 }
 
+/// A pose from a row-major 4x4 homogeneous matrix (16 values): finite entries, bottom row
+/// `[0, 0, 0, 1]`, rotation block orthonormal to within `tol` (it is re-orthonormalised).
+/// `what` names the matrix in errors. Every binding and batch reads poses through this one
+/// function, so a pose gives bit-identical results whichever way it comes in.
+pub fn pose_from_row_major(v: &[f64], tol: f64, what: &str) -> Result<Isometry3<f64>> {
+    let err = |m: String| CoreError::InvalidArgument(format!("{what}: {m}"));
+    if v.len() != 16 {
+        return Err(err(format!(
+            "expected 16 values of a (4, 4) matrix, got {}",
+            v.len()
+        )));
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(err("matrix has non-finite entries".into()));
+    }
+    if v[12..] != [0.0, 0.0, 0.0, 1.0] {
+        return Err(err(format!(
+            "the bottom row of a homogeneous matrix must be [0, 0, 0, 1], got {:?}",
+            &v[12..]
+        )));
+    }
+    let m = Matrix3::new(v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]);
+    let rotation = rotation_from_matrix(&m, tol).map_err(|e| err(e.to_string()))?;
+    Ok(Isometry3::from_parts(
+        nalgebra::Translation3::new(v[3], v[7], v[11]),
+        UnitQuaternion::from_rotation_matrix(&rotation),
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -646,33 +675,4 @@ mod tests {
         assert!(rotation_from_matrix(&m, 1e-9).is_err());
         assert!(rotation_from_matrix(&Matrix3::identity(), 1e-9).is_ok());
     }
-}
-
-/// A pose from a row-major 4x4 homogeneous matrix (16 values): finite entries, bottom row
-/// `[0, 0, 0, 1]`, rotation block orthonormal to within `tol` (it is re-orthonormalised).
-/// `what` names the matrix in errors. Every binding and batch reads poses through this one
-/// function, so a pose gives bit-identical results whichever way it comes in.
-pub fn pose_from_row_major(v: &[f64], tol: f64, what: &str) -> Result<Isometry3<f64>> {
-    let err = |m: String| CoreError::InvalidArgument(format!("{what}: {m}"));
-    if v.len() != 16 {
-        return Err(err(format!(
-            "expected 16 values of a (4, 4) matrix, got {}",
-            v.len()
-        )));
-    }
-    if v.iter().any(|x| !x.is_finite()) {
-        return Err(err("matrix has non-finite entries".into()));
-    }
-    if v[12..] != [0.0, 0.0, 0.0, 1.0] {
-        return Err(err(format!(
-            "the bottom row of a homogeneous matrix must be [0, 0, 0, 1], got {:?}",
-            &v[12..]
-        )));
-    }
-    let m = Matrix3::new(v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]);
-    let rotation = rotation_from_matrix(&m, tol).map_err(|e| err(e.to_string()))?;
-    Ok(Isometry3::from_parts(
-        nalgebra::Translation3::new(v[3], v[7], v[11]),
-        UnitQuaternion::from_rotation_matrix(&rotation),
-    ))
 }

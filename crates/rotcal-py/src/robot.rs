@@ -205,6 +205,9 @@ fn finish_urdf_load(
     Ok(PyRobot::new(load.robot, None))
 }
 
+/// A batch result with one integer per sample (solution counts, status codes).
+type ArrayAndCodes<'py, T> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArray1<T>>);
+
 /// Reads a batch of poses: an (N, 4, 4) array (the values are checked by the core).
 fn pose_batch<'py>(targets: &Bound<'py, PyAny>) -> PyResult<FloatArray<'py>> {
     let t = FloatArray::extract(targets, "IK targets")?;
@@ -912,7 +915,7 @@ impl PyRobot {
         seed: Option<&Bound<'py, PyAny>>,
         respect_limits: bool,
         out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArray1<u32>>)> {
+    ) -> PyResult<ArrayAndCodes<'py, u32>> {
         let solver = self.analytic()?;
         let targets = pose_batch(targets)?;
         let rows = targets.shape()[0];
@@ -958,7 +961,7 @@ impl PyRobot {
         orientation_tolerance: f64,
         respect_limits: bool,
         out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArray1<u8>>)> {
+    ) -> PyResult<ArrayAndCodes<'py, u8>> {
         let targets = pose_batch(targets)?;
         let rows = targets.shape()[0];
         let n = self.inner.dof();

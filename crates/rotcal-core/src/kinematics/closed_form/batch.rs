@@ -2,7 +2,6 @@
 //! and a count per target out, in parallel over the batch (rayon; each target is solved
 //! independently, so the result does not depend on the thread count).
 
-use nalgebra::Isometry3;
 use rayon::prelude::*;
 
 use super::{ClosedFormIk, IkOptions, IkSolution};
@@ -84,35 +83,6 @@ impl ClosedFormIk {
             poses.push(pose);
         }
         let chain = self.chain;
-        let work = |sols: &mut Vec<IkSolution>,
-                    (i, (pose, (block, count))): (
-            usize,
-            (&Isometry3<f64>, (&mut [f64], &mut u32)),
-        )| {
-            let base = if per_target {
-                &start.values[i * dof..(i + 1) * dof]
-            } else {
-                start.values
-            };
-            let seed: [f64; 6] = std::array::from_fn(|k| base[chain[k]]);
-            let opts = IkOptions {
-                seed: start.seeded.then_some(&seed),
-                all_turns: false,
-                ..*options
-            };
-            // Validated above, so solving cannot fail.
-            if self.solve_into(pose, &opts, sols).is_err() {
-                sols.clear();
-            }
-            block.fill(f64::NAN);
-            for (row, sol) in block.chunks_exact_mut(dof).zip(sols.iter()) {
-                row.copy_from_slice(base);
-                for (k, &j) in chain.iter().enumerate() {
-                    row[j] = sol.q[k];
-                }
-            }
-            *count = sols.len().min(MAX_SOLUTIONS) as u32;
-        };
         poses
             .par_iter()
             .zip(
@@ -121,7 +91,34 @@ impl ClosedFormIk {
             )
             .enumerate()
             .with_min_len(64)
-            .for_each_init(|| Vec::with_capacity(MAX_SOLUTIONS), work);
+            .for_each_init(
+                || Vec::<IkSolution>::with_capacity(MAX_SOLUTIONS),
+                |sols, (i, (pose, (block, count)))| {
+                    let base = if per_target {
+                        &start.values[i * dof..(i + 1) * dof]
+                    } else {
+                        start.values
+                    };
+                    let seed: [f64; 6] = std::array::from_fn(|k| base[chain[k]]);
+                    let opts = IkOptions {
+                        seed: start.seeded.then_some(&seed),
+                        all_turns: false,
+                        ..*options
+                    };
+                    // Validated above, so solving cannot fail.
+                    if self.solve_into(pose, &opts, sols).is_err() {
+                        sols.clear();
+                    }
+                    block.fill(f64::NAN);
+                    for (row, sol) in block.chunks_exact_mut(dof).zip(sols.iter()) {
+                        row.copy_from_slice(base);
+                        for (k, &j) in chain.iter().enumerate() {
+                            row[j] = sol.q[k];
+                        }
+                    }
+                    *count = sols.len().min(MAX_SOLUTIONS) as u32;
+                },
+            );
         Ok(())
     }
 }
