@@ -8,7 +8,7 @@ or floating-point array (lists, int arrays, non-contiguous views); other input r
 """
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Literal, TypedDict, Union, final
 
 import numpy as np
@@ -43,6 +43,7 @@ __all__ = [
     "TriangleMesh",
     "World",
     "__version__",
+    "_template_from_bytes",
     "bilateral_filter",
     "compare_tracking",
     "coriolis_matrix",
@@ -60,6 +61,7 @@ __all__ = [
     "mass_matrix_batch",
     "nonlinear_effects",
     "pivot_calibration",
+    "read_point_cloud",
     "render_depth_scene",
     "resting_pose",
     "rnea",
@@ -74,6 +76,7 @@ __all__ = [
     "time_optimal_kinematic",
     "tracking_experiment",
     "voxel_downsample",
+    "write_point_cloud",
 ]
 
 __version__: str
@@ -1477,6 +1480,27 @@ class Template:
         seed: int = 0,
     ) -> Template:
         """Trains on ``mesh`` for a scene camera at ``distance`` m tilted ``tilt`` rad."""
+    @staticmethod
+    def for_part(mesh: TriangleMesh, samples: int = 20000, seed: int = 0) -> Template:
+        """Trains on ``mesh`` over the whole view sphere, every length sized by the part."""
+    @staticmethod
+    def from_cloud(points: ArrayLike, normals: ArrayLike | None = None) -> Template:
+        """Trains on a model cloud: (N, 6) points with normals, or (N, 3) and ``normals``."""
+    def save(self, path: _Path) -> None:
+        """Saves the trained template to ``path``."""
+    @staticmethod
+    def load(path: _Path) -> Template:
+        """Loads a template saved by :meth:`save`."""
+    def to_bytes(self) -> bytes:
+        """The template as bytes (the :meth:`save` format)."""
+    @staticmethod
+    def from_bytes(data: bytes) -> Template:
+        """A template from :meth:`to_bytes` output."""
+    def __reduce__(self) -> tuple[Callable[[bytes], Template], tuple[bytes]]:
+        """Pickling: rebuilt from its bytes by :func:`_template_from_bytes`."""
+    @property
+    def diameter(self) -> float:
+        """The bounding-box diagonal of the part, m."""
     @property
     def feature_points(self) -> NDArray[np.float64]:
         """The feature points (M, 3) in the part frame."""
@@ -1507,17 +1531,70 @@ class Registration:
     def ambiguity(self) -> _Ambiguity | None:
         """A clearly distinct pose that fits almost as well (symmetric parts), or None."""
     @property
+    def success(self) -> bool:
+        """The self-check (coverage, see-through violation, inlier RMSE); False: not found."""
+    @property
+    def score(self) -> float:
+        """The visibility-aware score: coverage less twice the violation."""
+    @property
+    def visibility(self) -> _Visibility:
+        """The visibility check of the pose."""
+    @property
+    def hypotheses(self) -> list[_Hypothesis]:
+        """The refined hypotheses with their scores, best first."""
+    @property
+    def times(self) -> _StageTimes:
+        """Seconds per stage."""
+    @property
     def plane(self) -> tuple[NDArray[np.float64], float] | None:
         """The removed support plane ``(normal (3,), offset)``, or None."""
+
+class _Visibility(TypedDict):
+    score: float
+    coverage: float
+    violation: float
+    occlusion: float
+    explained: int
+
+class _Hypothesis(_Visibility):
+    pose: NDArray[np.float64]
+    fitness: float
+    inlier_rmse: float
+
+class _StageTimes(TypedDict):
+    preprocess: float
+    features: float
+    coarse: float
+    refine: float
+    finish: float
+
+def _template_from_bytes(data: bytes) -> Template:
+    """Rebuilds a pickled template."""
+
+def read_point_cloud(
+    path: _Path, *, unit: str = "m"
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.uint8] | None]:
+    """Reads a PLY or PCD file: ``(points (N, 3) m, normals or None, colors uint8 or None)``."""
+
+def write_point_cloud(
+    path: _Path,
+    points: ArrayLike,
+    normals: ArrayLike | None = None,
+    colors: ArrayLike | None = None,
+    *,
+    encoding: str = "binary",
+    unit: str = "m",
+) -> None:
+    """Writes a ``.ply`` or ``.pcd`` file (``ascii``, ``binary`` or PCD ``binary_compressed``)."""
 
 def estimate_pose(
     points: ArrayLike,
     template: Template,
     *,
     viewpoint: ArrayLike | None = None,
-    voxel: float = 2e-3,
+    voxel: float | None = None,
     plane: bool = True,
-    plane_threshold: float = 1.5e-3,
+    plane_threshold: float | None = None,
     bilateral: bool = True,
     max_correspondence_distance: float | None = None,
     seed: int = 0,

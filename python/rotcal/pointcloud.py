@@ -6,7 +6,11 @@ meshes (:class:`TriangleMesh`: STL, procedural parts, sampling), template traini
 (:class:`Template`) and the pose-estimation pipeline (:func:`estimate_pose`: SAC-IA coarse and
 point-to-plane ICP fine registration, fitness, RMSE and an ambiguity warning), plus synthetic
 depth scenes with known ground truth (:func:`render_depth_scene`). Heavy calls run without
-the GIL.
+the GIL. Scan files: :func:`read_point_cloud` / :func:`write_point_cloud` (PLY ascii and
+binary, PCD ascii, binary and binary_compressed; normals, colours, a ``unit`` for mm files).
+Templates train on a mesh for a known camera (the paper's ``Template(mesh, camera)``), on the
+whole view sphere sized by the part (:meth:`Template.for_part`) or on a model cloud
+(:meth:`Template.from_cloud`); they save, load and pickle.
 """
 
 from ._rotcal import (
@@ -16,12 +20,14 @@ from ._rotcal import (
     bilateral_filter,
     estimate_normals,
     estimate_pose,
+    read_point_cloud,
     render_depth_scene,
     resting_pose,
     segment_plane,
     statistical_outlier_removal,
     tilted_camera_pose,
     voxel_downsample,
+    write_point_cloud,
 )
 
 __all__ = [
@@ -31,10 +37,12 @@ __all__ = [
     "bilateral_filter",
     "estimate_normals",
     "estimate_pose",
+    "read_point_cloud",
     "render_depth_scene",
     "resting_pose",
     "segment_plane",
     "statistical_outlier_removal",
     "tilted_camera_pose",
     "voxel_downsample",
+    "write_point_cloud",
 ]

@@ -108,3 +108,55 @@ def test_pose_estimation_recovers_the_rendered_pose() -> None:
         estimate_pose(points[:5], template)
     with pytest.raises(RotcalError, match=r"\(N, 3\)"):
         voxel_downsample(points[:, :2], 0.01)
+
+
+def _resting_scene(part: TriangleMesh, rot: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    camera = Camera(500.0, 500.0, 127.5, 99.5, 256, 200)
+    cam_pose = tilted_camera_pose(0.5, np.radians(35))
+    world_part = resting_pose(part, rot, 0.0, 0.0)
+    points, _ = render_depth_scene(camera, cam_pose, [(part, world_part)], table=(0.5, 0.5), depth_noise=3e-4, dropout=0.02, seed=seed)
+    return points, np.linalg.inv(cam_pose) @ world_part
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.degrees(np.arccos(np.clip((np.trace(a[:3, :3].T @ b[:3, :3]) - 1) / 2, -1, 1))))
+
+
+def test_part_sized_template_pickles_and_flags_success() -> None:
+    import pickle
+
+    part = TriangleMesh.box_with_bore([0.08, 0.06, 0.03], (0.018, 0.01), 0.01, 0.02)
+    template = Template.for_part(part)
+    assert template.diameter == pytest.approx(np.linalg.norm([0.08, 0.06, 0.03]), rel=1e-2)
+    # On its side (bore facing sideways), seen by a camera the template never assumed.
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+    points, truth = _resting_scene(part, rot, 5)
+    reg = estimate_pose(points, template, seed=0)
+    assert reg.success and reg.score > 0.8
+    assert np.linalg.norm(reg.pose[:3, 3] - truth[:3, 3]) < 0.5e-3 and _angle(reg.pose, truth) < 0.5
+    assert reg.hypotheses[0]["score"] >= max(h["score"] for h in reg.hypotheses)
+    assert set(reg.times) == {"preprocess", "features", "coarse", "refine", "finish"}
+    # Pickled and restored, the template gives the same answer.
+    again = estimate_pose(points, pickle.loads(pickle.dumps(template)), seed=0)
+    np.testing.assert_allclose(again.pose, reg.pose, atol=1e-12)
+    # A model cloud with normals trains a template too; (N, 6) scene arrays are accepted.
+    pts, nrm = part.sample(20000, seed=3)
+    from_cloud = Template.from_cloud(np.hstack([pts, nrm]))
+    reg2 = estimate_pose(np.hstack([points, np.tile([0.0, 0.0, -1.0], (len(points), 1))]), from_cloud)
+    assert reg2.success and np.linalg.norm(reg2.pose[:3, 3] - truth[:3, 3]) < 1e-3 and _angle(reg2.pose, truth) < 1.0
+
+
+def test_bad_scenes_fail_honestly() -> None:
+    part = TriangleMesh.box_with_bore([0.08, 0.06, 0.03], (0.018, 0.01), 0.01, 0.02)
+    template = Template.for_part(part)
+    points, _ = _resting_scene(part, np.eye(3), 6)
+    for bad in (np.zeros((0, 3)), np.zeros((1, 3))):
+        with pytest.raises(RotcalError, match="points"):
+            estimate_pose(bad, template)
+    with pytest.raises(RotcalError, match="finite"):
+        estimate_pose(np.vstack([points, [[np.nan, 0.0, 0.5]]]), template)
+    with pytest.raises(RotcalError, match="unit"):
+        estimate_pose(points * 1e3, template)
+    # A part that is not in the scene: an answer, flagged as not found.
+    other = Template.for_part(TriangleMesh.l_bracket(0.07, 0.05, 0.04, 0.006))
+    assert not estimate_pose(points, other).success

@@ -210,3 +210,24 @@ fn mismatched_units_are_an_error() {
     let e = estimate_pose(&cloud, &tpl_mm, &PipelineOptions::for_template(&tpl_mm)).unwrap_err();
     assert!(e.to_string().contains("unit"), "{e}");
 }
+
+/// A saved and loaded template gives the same pose as the original; corrupt files are errors.
+#[test]
+fn template_save_load_round_trip() {
+    let mesh = part();
+    let tpl =
+        Template::from_mesh(&mesh, &TemplateOptions::for_part(mesh.vertices()).unwrap()).unwrap();
+    let bytes = tpl.to_bytes();
+    let back = Template::from_bytes(&bytes).unwrap();
+    assert_eq!(back.to_bytes().len(), bytes.len());
+    let (cloud, _, _) = scene(&mesh, 0.9, 0.0, 0.3e-3, 41);
+    let options = PipelineOptions::for_template(&tpl);
+    let a = estimate_pose(&cloud, &tpl, &options).unwrap();
+    let b = estimate_pose(&cloud, &back, &options).unwrap();
+    let (dp, dr) = pose_distance(&a.pose, &b.pose);
+    assert!(dp < 1e-9 && dr < 1e-9, "{dp} {dr}");
+    for cut in [3, 100, bytes.len() / 2, bytes.len() - 1] {
+        assert!(Template::from_bytes(&bytes[..cut]).is_err());
+    }
+    assert!(Template::from_bytes(b"RTPL\x09\0\0\0").is_err());
+}

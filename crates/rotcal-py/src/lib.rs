@@ -28,6 +28,7 @@ pub mod identification;
 pub mod plan;
 pub mod pointcloud;
 pub mod robot;
+pub mod scan_files;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;

@@ -14,17 +14,18 @@ use rotcal_calib::pointcloud::filters::{
 use rotcal_calib::pointcloud::normals::{estimate_normals as normals_of, NormalOrientation};
 use rotcal_calib::pointcloud::plane::{segment_plane as ransac_plane, PlaneOptions};
 use rotcal_calib::pointcloud::registration::{
-    BilateralOptions, PipelineOptions, Registration, TemplateOptions,
+    BilateralOptions, PipelineOptions, Registration, ScoredPose, TemplateOptions, Visibility,
 };
 use rotcal_calib::pointcloud::scene::{
     render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
 };
-use rotcal_calib::pointcloud::{estimate_pose as pipeline, PointCloud, Template, TriangleMesh};
+use rotcal_calib::pointcloud::{estimate_pose as pipeline, Template, TriangleMesh};
 
 use crate::calib::{calib_err, PyCamera};
 use crate::convert::{
     points3, points_to_py, pose, pose_to_py, shape_text, vector3, vectors_to_py, FloatArray,
 };
+use crate::scan_files::cloud_from;
 use crate::RotcalError;
 
 /// Adds the point-cloud bindings to the native module.
@@ -40,7 +41,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(estimate_pose, m)?)?;
     m.add_function(wrap_pyfunction!(render_depth_scene, m)?)?;
     m.add_function(wrap_pyfunction!(camera_pose_tilted, m)?)?;
-    m.add_function(wrap_pyfunction!(resting_pose_on_table, m)?)
+    m.add_function(wrap_pyfunction!(resting_pose_on_table, m)?)?;
+    m.add_function(wrap_pyfunction!(_template_from_bytes, m)?)?;
+    crate::scan_files::register(m)
 }
 
 /// An `(N, 3)` float64 array.
@@ -48,22 +51,6 @@ type Points<'py> = Bound<'py, PyArray2<f64>>;
 
 /// Points `(N, 3)` with one value per point.
 type PointsAnd<'py, T> = (Points<'py>, Bound<'py, PyArray1<T>>);
-
-/// A cloud from `(N, 3)` points and optional `(N, 3)` normals.
-fn cloud(points: &Bound<'_, PyAny>, normals: Option<&Bound<'_, PyAny>>) -> PyResult<PointCloud> {
-    let p = points3(points, "points")?;
-    match normals {
-        None => PointCloud::new(p),
-        Some(n) => {
-            let n = points3(n, "normals")?
-                .into_iter()
-                .map(|q| q.coords)
-                .collect();
-            PointCloud::with_normals(p, n)
-        }
-    }
-    .map_err(calib_err)
-}
 
 /// Indices as a new int64 array.
 fn indices_to_py<'py>(py: Python<'py>, idx: &[usize]) -> Bound<'py, PyArray1<i64>> {
@@ -79,7 +66,7 @@ fn voxel_downsample<'py>(
     points: &Bound<'py, PyAny>,
     voxel_size: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let c = cloud(points, None)?;
+    let c = cloud_from(points, None, "points")?;
     let out = py.detach(|| voxel(&c, voxel_size)).map_err(calib_err)?;
     Ok(points_to_py(py, out.points()))
 }
@@ -95,7 +82,7 @@ fn statistical_outlier_removal<'py>(
     k: usize,
     std_ratio: f64,
 ) -> PyResult<PointsAnd<'py, i64>> {
-    let c = cloud(points, None)?;
+    let c = cloud_from(points, None, "points")?;
     let (kept, idx) = py.detach(|| sor(&c, k, std_ratio)).map_err(calib_err)?;
     Ok((points_to_py(py, kept.points()), indices_to_py(py, &idx)))
 }
@@ -122,7 +109,7 @@ fn estimate_normals<'py>(
         (Some(v), None) => NormalOrientation::Viewpoint(Point3::from(vector3(v, "viewpoint")?)),
         (None, None) => NormalOrientation::Viewpoint(Point3::origin()),
     };
-    let c = cloud(points, reference)?;
+    let c = cloud_from(points, reference, "points")?;
     let out = py
         .detach(|| normals_of(&c, k, orientation))
         .map_err(calib_err)?;
@@ -143,7 +130,7 @@ fn bilateral_filter<'py>(
     sigma_spatial: f64,
     sigma_range: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let c = cloud(points, Some(normals))?;
+    let c = cloud_from(points, Some(normals), "points")?;
     let out = py
         .detach(|| bilateral(&c, k, sigma_spatial, sigma_range))
         .map_err(calib_err)?;
@@ -162,7 +149,7 @@ fn segment_plane<'py>(
     iterations: usize,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let c = cloud(points, None)?;
+    let c = cloud_from(points, None, "points")?;
     let options = PlaneOptions {
         threshold,
         iterations,
@@ -355,6 +342,93 @@ impl PyTemplate {
         Ok(Self { inner })
     }
 
+    /// Trains on `mesh` with every length sized by the part (views over the whole sphere,
+    /// `samples` surface samples, seeded). Runs without the GIL.
+    #[staticmethod]
+    #[pyo3(signature = (mesh, samples=20000, seed=0))]
+    fn for_part(
+        py: Python<'_>,
+        mesh: &PyTriangleMesh,
+        samples: usize,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let m = &mesh.inner;
+        let inner = py
+            .detach(|| {
+                let mut o = TemplateOptions::for_part(m.vertices())?;
+                o.samples = samples;
+                o.seed = seed;
+                Template::from_mesh(m, &o)
+            })
+            .map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Trains on a model point cloud: `points` (N, 6) with outward normals, or (N, 3) with
+    /// `normals` (N, 3); views over the whole sphere, lengths sized by the part. Runs without
+    /// the GIL.
+    #[staticmethod]
+    #[pyo3(signature = (points, normals=None))]
+    fn from_cloud(
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        normals: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let c = cloud_from(points, normals, "points")?;
+        if c.normals().is_none() {
+            return Err(RotcalError::new_err(
+                "Template.from_cloud needs normals: (N, 6) points or a normals array",
+            ));
+        }
+        let inner = py
+            .detach(|| Template::from_cloud(&c, &TemplateOptions::for_part(c.points())?))
+            .map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Saves the trained template to `path`.
+    fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+        self.inner.save(&path).map_err(calib_err)
+    }
+
+    /// Loads a template saved by `save`.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let inner = py.detach(|| Template::load(&path)).map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// The template as bytes (the `save` format).
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        pyo3::types::PyBytes::new(py, &self.inner.to_bytes())
+    }
+
+    /// A template from `to_bytes` output.
+    #[staticmethod]
+    fn from_bytes(py: Python<'_>, data: Vec<u8>) -> PyResult<Self> {
+        let inner = py
+            .detach(|| Template::from_bytes(&data))
+            .map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Pickling: rebuilt from its bytes by `rotcal._rotcal._template_from_bytes`.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, pyo3::types::PyBytes>,))> {
+        let f = py
+            .import("rotcal._rotcal")?
+            .getattr("_template_from_bytes")?;
+        Ok((f, (self.to_bytes(py),)))
+    }
+
+    /// The bounding-box diagonal of the part, m.
+    #[getter]
+    fn diameter(&self) -> f64 {
+        self.inner.diameter()
+    }
+
     /// The template's feature points (M, 3) in the part frame.
     #[getter]
     fn feature_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
@@ -365,6 +439,12 @@ impl PyTemplate {
     fn __repr__(&self) -> String {
         format!("Template(features={})", self.inner.features().len())
     }
+}
+
+/// Rebuilds a pickled template (`Template.__reduce__`).
+#[pyfunction]
+fn _template_from_bytes(py: Python<'_>, data: Vec<u8>) -> PyResult<PyTemplate> {
+    PyTemplate::from_bytes(py, data)
 }
 
 /// The result of `estimate_pose`.
@@ -416,6 +496,56 @@ impl PyRegistration {
             .transpose()
     }
 
+    /// The self-check: the camera-facing part surface is explained (coverage), little is
+    /// seen through it (violation) and the inlier RMSE is small. False means "not found".
+    #[getter]
+    fn success(&self) -> bool {
+        self.inner.success
+    }
+
+    /// The visibility-aware score of the pose: coverage less twice the violation.
+    #[getter]
+    fn score(&self) -> f64 {
+        self.inner.visibility.score()
+    }
+
+    /// The visibility check of the pose: a dict with `coverage`, `violation`, `occlusion`
+    /// (fractions) and `explained` (direction bins).
+    #[getter]
+    fn visibility<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        visibility_dict(py, &self.inner.visibility)
+    }
+
+    /// The refined hypotheses, best first: dicts with `pose` (4, 4), `score`, `coverage`,
+    /// `violation`, `fitness` and `inlier_rmse`.
+    #[getter]
+    fn hypotheses<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .hypotheses
+            .iter()
+            .map(|h: &ScoredPose| {
+                let d = visibility_dict(py, &h.visibility)?;
+                d.set_item("pose", pose_to_py(py, &h.pose))?;
+                d.set_item("fitness", h.fitness)?;
+                d.set_item("inlier_rmse", h.inlier_rmse)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Seconds per stage: a dict with `preprocess`, `features`, `coarse`, `refine`, `finish`.
+    #[getter]
+    fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = &self.inner.times;
+        let d = PyDict::new(py);
+        d.set_item("preprocess", t.preprocess)?;
+        d.set_item("features", t.features)?;
+        d.set_item("coarse", t.coarse)?;
+        d.set_item("refine", t.refine)?;
+        d.set_item("finish", t.finish)?;
+        Ok(d)
+    }
+
     /// The support plane that was removed, `(normal (3,), offset)`, or None.
     #[getter]
     fn plane<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, f64)> {
@@ -424,10 +554,11 @@ impl PyRegistration {
             .map(|p| (PyArray1::from_slice(py, p.normal.as_slice()), p.offset))
     }
 
-    /// `Registration(fitness=..., inlier_rmse=..., ambiguous=...)`.
+    /// `Registration(success=..., fitness=..., inlier_rmse=..., ambiguous=...)`.
     fn __repr__(&self) -> String {
         format!(
-            "Registration(fitness={:.3}, inlier_rmse={:.3e}, ambiguous={})",
+            "Registration(success={}, fitness={:.3}, inlier_rmse={:.3e}, ambiguous={})",
+            self.inner.success,
             self.inner.fitness,
             self.inner.inlier_rmse,
             self.inner.ambiguity.is_some()
@@ -435,36 +566,49 @@ impl PyRegistration {
     }
 }
 
-/// Estimates the pose of `template`'s part in the scene `points` (N, 3, camera frame): voxel
-/// down-sampling (`voxel` m), support-plane removal (`plane=True`, RANSAC `plane_threshold`
-/// m), statistical outlier removal, normals towards `viewpoint` (default the origin),
-/// bilateral filtering (`bilateral=True`), FPFH + SAC-IA coarse registration (`seed`) and
-/// point-to-plane ICP (`max_correspondence_distance` m); the result warns when a clearly
-/// distinct pose fits almost as well. Runs without the GIL.
+/// A visibility check as a dict.
+fn visibility_dict<'py>(py: Python<'py>, v: &Visibility) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("score", v.score())?;
+    d.set_item("coverage", v.coverage())?;
+    d.set_item("violation", v.violation())?;
+    d.set_item("occlusion", v.occlusion())?;
+    d.set_item("explained", v.explained)?;
+    Ok(d)
+}
+
+/// Estimates the pose of `template`'s part in the scene `points` ((N, 3) or (N, 6), camera
+/// frame, m): voxel down-sampling (`voxel` m), support-plane removal (`plane=True`, RANSAC
+/// `plane_threshold` m), statistical outlier removal, normals towards `viewpoint` (default
+/// the origin), bilateral filtering (`bilateral=True`), FPFH + SAC-IA coarse registration
+/// (`seed`), point-to-plane ICP (`max_correspondence_distance` m) of several hypotheses,
+/// ranked by the visibility-aware score, and the self-check `success`. Lengths left as None
+/// are sized by the template's part. A scene and template in different units is an error.
+/// Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (points, template, *, viewpoint=None, voxel=2e-3, plane=true,
-                    plane_threshold=1.5e-3, bilateral=true, max_correspondence_distance=None, seed=0))]
+#[pyo3(signature = (points, template, *, viewpoint=None, voxel=None, plane=true,
+                    plane_threshold=None, bilateral=true, max_correspondence_distance=None, seed=0))]
 #[allow(clippy::too_many_arguments)]
 fn estimate_pose(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,
     template: &PyTemplate,
     viewpoint: Option<&Bound<'_, PyAny>>,
-    voxel: f64,
+    voxel: Option<f64>,
     plane: bool,
-    plane_threshold: f64,
+    plane_threshold: Option<f64>,
     bilateral: bool,
     max_correspondence_distance: Option<f64>,
     seed: u64,
 ) -> PyResult<PyRegistration> {
-    let scene = cloud(points, None)?;
-    let mut options = PipelineOptions {
-        voxel,
-        ..PipelineOptions::default()
-    };
+    let scene = cloud_from(points, None, "points")?;
+    let mut options = PipelineOptions::for_template(&template.inner);
+    if let Some(v) = voxel {
+        options.voxel = v;
+    }
     options.plane = match (plane, options.plane) {
         (true, Some(p)) => Some(PlaneOptions {
-            threshold: plane_threshold,
+            threshold: plane_threshold.unwrap_or(p.threshold),
             seed,
             ..p
         }),

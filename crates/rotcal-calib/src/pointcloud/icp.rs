@@ -183,6 +183,11 @@ impl IcpTarget {
         &self.cloud
     }
 
+    /// The mesh behind the samples and the triangle of each sample, when built from one.
+    pub fn mesh_sample(&self) -> Option<(&TriangleMesh, &[u32])> {
+        self.mesh.as_ref().map(|m| (&m.mesh, m.triangle.as_slice()))
+    }
+
     /// The k-d tree over the target points.
     pub fn tree(&self) -> &KdTree {
         self.index.tree()

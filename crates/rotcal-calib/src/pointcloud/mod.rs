@@ -18,6 +18,7 @@
 //! | [`registration`] | the pipeline: [`Template`], [`estimate_pose`], [`Registration`] with the ambiguity warning |
 //! | [`scan`] | PLY and PCD scan files: read, write, units |
 //! | [`template`] | [`Template`] training on ring or whole-sphere views, from a mesh or a model cloud; sizes from the part |
+//! | [`template_file`] | saving and loading trained templates |
 //! | [`visibility`] | visibility-aware scoring of a pose against a depth scan (coverage, see-through penalty) |
 //! | [`mesh`] | triangle meshes: STL reader, area-weighted sampling, procedural parts |
 //! | [`scene`] | synthetic depth-camera scenes (z-buffer, clutter, noise, dropout) |
@@ -42,6 +43,7 @@ pub mod scan;
 pub mod scene;
 pub mod surface_index;
 pub mod template;
+pub mod template_file;
 pub mod visibility;
 
 pub use cloud::PointCloud;

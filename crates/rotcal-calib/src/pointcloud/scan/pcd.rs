@@ -325,7 +325,8 @@ fn parse_ascii(h: &Header, c: &Columns, body: &[u8], raw: &mut RawScan) -> Resul
     Ok(())
 }
 
-/// Encodes a PCD file: `F 8` coordinates and normals, a packed `rgb` as `F 4`.
+/// Encodes a PCD file: coordinates and normals as `F 4` (float32, the type PCL and Open3D
+/// read back; Open3D's binary reader has no `F 8`), a packed `rgb` as `F 4`.
 pub(super) fn write(s: &RawScan, data: Data) -> Result<Vec<u8>> {
     let n = s.points.len();
     let mut names = vec!["x", "y", "z"];
@@ -336,9 +337,7 @@ pub(super) fn write(s: &RawScan, data: Data) -> Result<Vec<u8>> {
     if s.colors.is_some() {
         names.push("rgb");
     }
-    let sizes: Vec<&str> = (0..names.len())
-        .map(|k| if k < nf { "8" } else { "4" })
-        .collect();
+    let sizes = vec!["4"; names.len()];
     let mut h = String::from("# .PCD v0.7 - Point Cloud Data file format (written by rotcal)\n");
     h += "VERSION 0.7\n";
     h += &format!("FIELDS {}\n", names.join(" "));
@@ -352,10 +351,10 @@ pub(super) fn write(s: &RawScan, data: Data) -> Result<Vec<u8>> {
         Data::Compressed => "DATA binary_compressed\n",
     };
     let mut out = h.into_bytes();
-    let floats = |i: usize| -> Vec<f64> {
-        let mut v = s.points[i].to_vec();
+    let floats = |i: usize| -> Vec<f32> {
+        let mut v: Vec<f32> = s.points[i].iter().map(|&x| x as f32).collect();
         if let Some(ns) = &s.normals {
-            v.extend_from_slice(&ns[i]);
+            v.extend(ns[i].iter().map(|&x| x as f32));
         }
         v
     };
@@ -368,7 +367,10 @@ pub(super) fn write(s: &RawScan, data: Data) -> Result<Vec<u8>> {
     match data {
         Data::Ascii => {
             for i in 0..n {
-                let mut line: Vec<String> = floats(i).iter().map(|v| format!("{v:?}")).collect();
+                let mut line: Vec<String> = floats(i)
+                    .iter()
+                    .map(|&v| format!("{:?}", f64::from(v)))
+                    .collect();
                 if let Some(bits) = rgb(i) {
                     line.push(format!("{:e}", f32::from_bits(bits)));
                 }
@@ -387,7 +389,7 @@ pub(super) fn write(s: &RawScan, data: Data) -> Result<Vec<u8>> {
             }
         }
         Data::Compressed => {
-            let mut cols = Vec::with_capacity(n * (8 * nf + 4));
+            let mut cols = Vec::with_capacity(n * (4 * nf + 4));
             for k in 0..nf {
                 for i in 0..n {
                     let v = match (k, &s.normals) {
@@ -395,7 +397,7 @@ pub(super) fn write(s: &RawScan, data: Data) -> Result<Vec<u8>> {
                         (_, Some(ns)) => ns[i][k - 3],
                         (_, None) => 0.0,
                     };
-                    cols.extend_from_slice(&v.to_le_bytes());
+                    cols.extend_from_slice(&(v as f32).to_le_bytes());
                 }
             }
             for i in 0..n {

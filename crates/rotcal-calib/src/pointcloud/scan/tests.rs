@@ -6,7 +6,8 @@ use rand_chacha::ChaCha8Rng;
 
 use super::*;
 
-/// Positions and colours exactly, normals to rounding (readers normalise them again).
+/// Positions and colours exactly, normals to float32 rounding (readers normalise them again,
+/// PCD stores float32).
 fn assert_same(a: &Scan, b: &Scan, what: &str) {
     assert_eq!(a.cloud.points(), b.cloud.points(), "{what}");
     assert_eq!(a.colors, b.colors, "{what}");
@@ -15,7 +16,7 @@ fn assert_same(a: &Scan, b: &Scan, what: &str) {
         (None, None) => {}
         (Some(x), Some(y)) => {
             assert!(
-                x.iter().zip(y).all(|(u, v)| (u - v).norm() < 1e-15),
+                x.iter().zip(y).all(|(u, v)| (u - v).norm() < 1e-6),
                 "{what}"
             )
         }
@@ -27,11 +28,9 @@ fn sample(n: usize, normals: bool, colors: bool) -> Scan {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let pts: Vec<Point3<f64>> = (0..n)
         .map(|_| {
-            Point3::new(
-                rng.random(),
-                rng.random::<f64>() - 0.5,
-                1.0 + rng.random::<f64>(),
-            )
+            // float32-representable, so the float32 PCD files hold them exactly.
+            let mut f = |off: f32| f64::from(rng.random::<f32>() + off);
+            Point3::new(f(0.0), f(-0.5), f(1.0))
         })
         .collect();
     let mut cloud = PointCloud::new(pts).unwrap();
