@@ -44,9 +44,7 @@ pub(crate) struct HalfPlane {
 #[derive(Debug, Clone)]
 pub(crate) struct PathConstraints {
     pub dof: usize,
-    /// Grid spacing `Δs`.
-    pub ds: f64,
-    /// Grid parameters `s_k`, `k = 0..=K`.
+    /// Grid parameters `s_k`, `k = 0..=K`, strictly increasing (uniform unless refined).
     pub s: Vec<f64>,
     /// `q(s_k)`, `q'(s_k)`, `q''(s_k)`, row-major (samples x dof).
     pub q: Vec<f64>,
@@ -63,26 +61,16 @@ pub(crate) struct PathConstraints {
 }
 
 impl PathConstraints {
-    /// Samples `path` at `samples` uniformly spaced parameters and adds the velocity and
-    /// acceleration constraints (limits already validated; infinite ones are left out).
+    /// Samples `path` at the grid parameters `s` and adds the velocity and acceleration
+    /// constraints (limits already validated; infinite ones are left out).
     pub fn kinematic(
         path: &JointPath,
-        samples: usize,
+        s: Vec<f64>,
         velocity: &[f64],
         acceleration: &[f64],
     ) -> Self {
         let dof = path.dof();
-        let intervals = samples - 1;
-        let ds = path.length() / intervals as f64;
-        let s: Vec<f64> = (0..samples)
-            .map(|k| {
-                if k == intervals {
-                    path.length()
-                } else {
-                    k as f64 * ds
-                }
-            })
-            .collect();
+        let samples = s.len();
         let (mut q, mut dq, mut ddq) = (
             vec![0.0; samples * dof],
             vec![0.0; samples * dof],
@@ -121,7 +109,6 @@ impl PathConstraints {
         }
         Self {
             dof,
-            ds,
             s,
             q,
             dq,
@@ -294,6 +281,21 @@ impl PathConstraints {
          (and the boundary speed) at this sample"
             .to_string()
     }
+}
+
+/// `samples` uniformly spaced parameters from 0 to the length of `path` (the last exactly).
+pub(crate) fn uniform_grid(path: &JointPath, samples: usize) -> Vec<f64> {
+    let intervals = samples - 1;
+    let ds = path.length() / intervals as f64;
+    (0..samples)
+        .map(|k| {
+            if k == intervals {
+                path.length()
+            } else {
+                k as f64 * ds
+            }
+        })
+        .collect()
 }
 
 /// Relative tolerance by which every half-plane is widened in [`touches`].

@@ -1,15 +1,15 @@
 //! The second-order cone program of Verscheure et al. (2009), "Time-optimal path tracking for
 //! robots: a convex optimization approach", solved with clarabel.
 //!
-//! Discretisation (uniform grid `s_k = k Δs`, `k = 0..=K`): `b_k = ṡ²(s_k)` at the samples and
-//! a constant path acceleration `a_k = (b_{k+1} − b_k) / (2 Δs)` on each interval (so
-//! `b' = 2a` holds exactly and `b` is piecewise linear). The travel time of interval `k` is
-//! then exactly `2 Δs / (√b_k + √b_{k+1})`. Every acceleration and torque row is imposed at
+//! Discretisation (grid `s_k`, `k = 0..=K`, intervals `h_k = s_{k+1} − s_k`): `b_k = ṡ²(s_k)`
+//! at the samples and a constant path acceleration `a_k = (b_{k+1} − b_k) / (2 h_k)` on each
+//! interval (so `b' = 2a` holds exactly and `b` is piecewise linear). The travel time of
+//! interval `k` is then exactly `2 h_k / (√b_k + √b_{k+1})`. Every acceleration and torque row is imposed at
 //! both ends of every interval with that interval's `a_k`, so at each sample the limits hold
 //! for the accelerations on either side. Variables `x = (b_0..b_K, c_0..c_K, d_0..d_{K−1})`:
 //!
 //! ```text
-//! minimise   Σ_k 2 Δs d_k
+//! minimise   Σ_k 2 h_k d_k
 //! subject to b_0 = b_start, b_K = b_end,              (zero cone)
 //!            b_k ≤ b_max,k,  lo ≤ α a_k + β b ≤ hi,     (non-negative cone)
 //!            ‖(2 c_k, b_k − 1)‖ ≤ b_k + 1               (c_k ≤ √b_k, b_k ≥ 0)
@@ -60,17 +60,17 @@ impl Assembly {
     }
 }
 
-/// Solves the time-optimal program on the first `samples` grid samples of `constraints` with
-/// `b_0 = b_start` and `b_end` at the last of them (`None`: free).
+/// Solves the time-optimal program on the grid of `constraints` with `b_0 = b_start` and
+/// `b_K = b_end`.
 pub(crate) fn solve(
     constraints: &PathConstraints,
-    samples: usize,
     b_start: f64,
-    b_end: Option<f64>,
+    b_end: f64,
     max_iterations: u32,
 ) -> Result<Solved> {
+    let samples = constraints.samples();
     let intervals = samples - 1;
-    let ds = constraints.ds;
+    let h: Vec<f64> = constraints.s.windows(2).map(|w| w[1] - w[0]).collect();
     let (b, c, d) = (0, samples, 2 * samples);
     let n = 2 * samples + intervals;
     let per = 2 * constraints.kinds.len();
@@ -84,26 +84,24 @@ pub(crate) fn solve(
 
     // Boundary speeds.
     asm.row(&[(b, 1.0)], b_start);
-    if let Some(b_end) = b_end {
-        asm.row(&[(b + intervals, 1.0)], b_end);
-    }
+    asm.row(&[(b + intervals, 1.0)], b_end);
     cones.push(SupportedConeT::ZeroConeT(asm.rhs.len()));
 
     // Velocity bounds and the acceleration/torque rows at both ends of every interval.
     let first_linear = asm.rhs.len();
-    for (k, &bm) in constraints.b_max[..samples].iter().enumerate() {
+    for (k, &bm) in constraints.b_max.iter().enumerate() {
         if bm.is_finite() {
             asm.row(&[(b + k, 1.0)], bm);
         }
     }
-    let inv = 1.0 / (2.0 * ds);
     let planes: Vec<Vec<HalfPlane>> = (0..samples)
         .map(|k| constraints.bounding_half_planes(k))
         .collect();
     for k in 0..intervals {
+        let inv = 1.0 / (2.0 * h[k]);
         for (end, sample) in [(0, k), (1, k + 1)] {
             for h in &planes[sample] {
-                // alpha (b_{k+1} − b_k) / (2Δs) + beta b_sample ≤ bound
+                // alpha (b_{k+1} − b_k) / (2 h_k) + beta b_sample ≤ bound
                 let (mut ck, mut ck1) = (-h.alpha * inv, h.alpha * inv);
                 if end == 0 {
                     ck += h.beta;
@@ -138,7 +136,9 @@ pub(crate) fn solve(
     let a = CscMatrix::new_from_triplets(m, n, asm.rows, asm.cols, asm.vals);
     let p = CscMatrix::<f64>::zeros((n, n));
     let mut q = vec![0.0; n];
-    q[d..].fill(2.0 * ds);
+    for (qk, hk) in q[d..].iter_mut().zip(&h) {
+        *qk = 2.0 * hk;
+    }
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(max_iterations)

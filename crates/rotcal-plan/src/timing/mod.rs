@@ -1,15 +1,19 @@
 //! Time-optimal time parameterization of a joint path under joint velocity, acceleration and
-//! torque limits (issue 3), as the convex program of Verscheure et al. (2009), "Time-optimal
-//! path tracking for robots: a convex optimization approach", solved with clarabel.
+//! torque limits (issue 3): the discretised program of Verscheure et al. (2009), "Time-optimal
+//! path tracking for robots: a convex optimization approach", solved by reachability analysis
+//! (TOPP-RA, the default) or as their second-order cone program with clarabel, then checked
+//! densely on the exact motion (issue 15).
 //!
 //! | file | what it holds |
 //! |---|---|
 //! | `path.rs` | [`JointPath`]: natural cubic spline through waypoints, chord-length parameter |
 //! | `constraints.rs` | the limits as linear constraints on `(s̈, ṡ²)` per grid sample, dynamics coefficients, per-sample feasibility |
+//! | `reachability.rs` | the same program by controllable sets and a greedy forward pass (TOPP-RA) |
 //! | `convex.rs` | the second-order cone program and its clarabel solve |
+//! | `verify.rs` | the dense check of the exact motion and the local grid refinement |
 //! | `trajectory.rs` | [`TimedTrajectory`]: time-stamped samples, exact sampling, fixed-rate resampling |
 //!
-//! Two modes, both solved as the same second-order cone program:
+//! Two modes, both the same program:
 //! - [`time_optimal`] with torque limits through the robot's rigid-body dynamics
 //!   `τ = m(s) s̈ + c(s) ṡ² + g(s)` (gravity and payload from the [`DynamicsOptions`]; friction
 //!   and an external TCP wrench are not modelled);
@@ -25,19 +29,24 @@
 //! assert!((traj.duration() - 2.0).abs() < 1e-4);
 //! ```
 
+mod barrier;
 mod constraints;
 mod convex;
 mod path;
+mod reachability;
 mod trajectory;
+mod verify;
 
 use clarabel::solver::SolverStatus;
-use rotcal_core::{CoreError, DynamicsOptions, Robot};
+use rotcal_core::{CoreError, DynamicsData, DynamicsOptions, Robot};
 use thiserror::Error;
 
 use constraints::PathConstraints;
 use convex::Solved;
 pub use path::JointPath;
+use reachability::{Reach, Stages};
 pub use trajectory::TimedTrajectory;
+pub use verify::{VERIFY_RATE, VERIFY_TOLERANCE};
 
 /// Everything that can go wrong in a time parameterization.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -154,6 +163,19 @@ impl KinematicLimits {
     }
 }
 
+/// How the discretised program is solved; both give the same optimum on the same grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimingMethod {
+    /// Reachability analysis (TOPP-RA, Pham and Pham 2018): controllable sets backward through
+    /// per-interval 2-variable linear programs, then a greedy forward pass. The default: linear
+    /// in the number of samples and scale-free.
+    #[default]
+    Reachability,
+    /// The second-order cone program of Verscheure et al. (2009) solved with clarabel
+    /// (kept for comparison; slower, and its solver tolerances are absolute).
+    Socp,
+}
+
 /// Options of a time parameterization.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimingOptions {
@@ -164,8 +186,17 @@ pub struct TimingOptions {
     pub start_speed: f64,
     /// Path speed `ṡ` at the end (default 0: stop at rest).
     pub end_speed: f64,
-    /// Iteration limit of the interior-point solver (default 200).
+    /// Iteration limit of the interior-point solver of [`TimingMethod::Socp`] (default 200).
     pub max_iterations: u32,
+    /// The solver of the discretised program (default [`TimingMethod::Reachability`]).
+    pub method: TimingMethod,
+    /// Dense verification (default on): the exact motion is evaluated at
+    /// [`VERIFY_RATE`] and every grid interval where a velocity, acceleration or torque limit
+    /// (torque by `rnea`) is exceeded by more than [`VERIFY_TOLERANCE`] is split in two, and
+    /// the program solved again, until every limit holds to that tolerance. The limits hold
+    /// exactly only at the grid samples otherwise (between them the motion can overshoot by a
+    /// few per cent on a coarse grid). Refined grids are no longer uniform.
+    pub refine: bool,
 }
 
 impl Default for TimingOptions {
@@ -175,6 +206,8 @@ impl Default for TimingOptions {
             start_speed: 0.0,
             end_speed: 0.0,
             max_iterations: 200,
+            method: TimingMethod::default(),
+            refine: true,
         }
     }
 }
@@ -185,8 +218,7 @@ pub fn time_optimal_kinematic(
     limits: &KinematicLimits,
     options: &TimingOptions,
 ) -> Result<TimedTrajectory> {
-    let constraints = kinematic_constraints(path, limits, options)?;
-    solve(path, &constraints, options)
+    parameterize(path, limits, None, options)
 }
 
 /// Time-optimal parameterization of `path` under velocity, acceleration and torque limits
@@ -215,17 +247,85 @@ pub fn time_optimal(
         });
     }
     check_limits("torque", torque)?;
-    let mut constraints = kinematic_constraints(path, limits, options)?;
-    constraints.add_torque(robot, dynamics, torque)?;
-    solve(path, &constraints, options)
+    parameterize(
+        path,
+        limits,
+        Some(TorqueModel {
+            torque,
+            robot,
+            dynamics,
+            data: robot.dynamics_data(),
+        }),
+        options,
+    )
 }
 
-/// Validates the options and limits against `path` and samples its kinematic constraints.
-fn kinematic_constraints(
+/// Torque limits with the dynamics that turn a motion into torques.
+pub(crate) struct TorqueModel<'a> {
+    /// `|τ_i| ≤ torque[i]`.
+    pub torque: &'a [f64],
+    /// The rigid-body model.
+    pub robot: &'a Robot,
+    /// Gravity and payload.
+    pub dynamics: &'a DynamicsOptions,
+    /// The dynamics workspace of `robot`.
+    pub data: DynamicsData,
+}
+
+/// Validates, solves on the uniform grid and, with [`TimingOptions::refine`], refines the grid
+/// until the dense check passes.
+fn parameterize(
+    path: &JointPath,
+    limits: &KinematicLimits,
+    mut torque: Option<TorqueModel<'_>>,
+    options: &TimingOptions,
+) -> Result<TimedTrajectory> {
+    check_options(path, limits, options)?;
+    let finite = |v: &[f64]| v.iter().any(|x| x.is_finite());
+    if !finite(&limits.velocity)
+        && !finite(&limits.acceleration)
+        && !torque.as_ref().is_some_and(|t| finite(t.torque))
+    {
+        return Err(TimingError::InvalidArgument(
+            "every velocity, acceleration and torque limit is infinite: nothing bounds the \
+             path speed, so there is no time-optimal motion"
+                .to_string(),
+        ));
+    }
+    let mut grid = constraints::uniform_grid(path, options.samples);
+    let mut round = 0;
+    loop {
+        let mut constraints =
+            PathConstraints::kinematic(path, grid, &limits.velocity, &limits.acceleration);
+        if let Some(t) = torque.as_mut() {
+            constraints.add_torque(t.robot, t.dynamics, t.torque)?;
+        }
+        let trajectory = solve(path, &constraints, options)?;
+        if !options.refine {
+            return Ok(trajectory);
+        }
+        let check = verify::check(&trajectory, limits, torque.as_mut())?;
+        let Some(worst) = check.worst else {
+            return Ok(trajectory);
+        };
+        if round == verify::MAX_ROUNDS {
+            return Err(TimingError::Infeasible(format!(
+                "the dense check still finds {worst} after {round} grid refinements \
+                 ({} samples)",
+                constraints.samples()
+            )));
+        }
+        grid = verify::split(&constraints.s, &check.intervals);
+        round += 1;
+    }
+}
+
+/// Validates the options and limits against `path`.
+fn check_options(
     path: &JointPath,
     limits: &KinematicLimits,
     options: &TimingOptions,
-) -> Result<PathConstraints> {
+) -> Result<()> {
     if limits.dof() != path.dof() {
         return Err(TimingError::WrongLength {
             what: "kinematic limits (one per path joint)",
@@ -249,12 +349,7 @@ fn kinematic_constraints(
             )));
         }
     }
-    Ok(PathConstraints::kinematic(
-        path,
-        options.samples,
-        &limits.velocity,
-        &limits.acceleration,
-    ))
+    Ok(())
 }
 
 /// Solves the program and turns its result into a trajectory, or diagnoses why it has none.
@@ -266,20 +361,49 @@ fn solve(
     let b_start = options.start_speed * options.start_speed;
     let b_end = options.end_speed * options.end_speed;
     let samples = constraints.samples();
-    let iterations = options.max_iterations;
-    match convex::solve(constraints, samples, b_start, Some(b_end), iterations)? {
-        Solved::Optimal(mut b) => {
-            b[0] = b_start;
-            b[samples - 1] = b_end;
-            TimedTrajectory::new(
-                path,
-                &constraints.s,
-                (&constraints.q, &constraints.dq, &constraints.ddq),
-                &b,
-            )
-        }
+    let stages = Stages::new(constraints);
+    let mut b = match options.method {
+        TimingMethod::Reachability => match stages.solve(b_start, b_end) {
+            Reach::Optimal(greedy) => match barrier::polish(&stages, &greedy) {
+                Some(b) => b,
+                None => cone(constraints, &stages, b_start, b_end, options)?,
+            },
+            Reach::Infeasible => return Err(diagnose(constraints, &stages, b_start, b_end)),
+            Reach::Unbounded(k) => {
+                return Err(TimingError::InfeasibleSample {
+                    sample: k + 1,
+                    samples,
+                    s: constraints.s[k + 1],
+                    reason: "no finite limit bounds the path speed here (no limited joint \
+                             moves), so there is no time-optimal motion"
+                        .to_string(),
+                })
+            }
+        },
+        TimingMethod::Socp => cone(constraints, &stages, b_start, b_end, options)?,
+    };
+    b[0] = b_start;
+    b[samples - 1] = b_end;
+    TimedTrajectory::new(
+        path,
+        &constraints.s,
+        (&constraints.q, &constraints.dq, &constraints.ddq),
+        &b,
+    )
+}
+
+/// The squared speeds of the cone program's optimum, or why there is none.
+fn cone(
+    constraints: &PathConstraints,
+    stages: &Stages,
+    b_start: f64,
+    b_end: f64,
+    options: &TimingOptions,
+) -> Result<Vec<f64>> {
+    match convex::solve(constraints, b_start, b_end, options.max_iterations)? {
+        Solved::Optimal(b) => Ok(b),
         Solved::NotSolved(status) if is_infeasible(status) => {
-            Err(diagnose(constraints, b_start, b_end, iterations)?)
+            Err(diagnose(constraints, stages, b_start, b_end))
         }
         Solved::NotSolved(status) => Err(TimingError::Solver(format!(
             "clarabel stopped with status {status:?}"
@@ -289,13 +413,13 @@ fn solve(
 
 /// Why the program on `constraints` is infeasible: the first sample that admits no motion on
 /// its own; else the first sample that no motion leaving the start as required can reach
-/// (by bisection over the path prefixes with a free end speed); else the end speed.
+/// (the first empty forward reachable set with a free end); else the end speed.
 fn diagnose(
     constraints: &PathConstraints,
+    stages: &Stages,
     b_start: f64,
     b_end: f64,
-    iterations: u32,
-) -> Result<TimingError> {
+) -> TimingError {
     let samples = constraints.samples();
     let at = |sample: usize, reason: String| TimingError::InfeasibleSample {
         sample,
@@ -310,41 +434,22 @@ fn diagnose(
             _ => (0.0, f64::INFINITY),
         };
         if let Some(reason) = constraints.infeasibility(k, lo, hi) {
-            return Ok(at(k, reason));
+            return at(k, reason);
         }
     }
-    // Prefixes of `len` samples: feasible for len = 1 (checked above), infeasible ones grow.
-    let feasible = |len: usize| -> Result<bool> {
-        match convex::solve(constraints, len, b_start, None, iterations)? {
-            Solved::Optimal(_) => Ok(true),
-            Solved::NotSolved(status) if is_infeasible(status) => Ok(false),
-            Solved::NotSolved(status) => Err(TimingError::Solver(format!(
-                "clarabel stopped with status {status:?} while locating the infeasibility"
-            ))),
-        }
-    };
-    if feasible(samples)? {
-        return Ok(TimingError::Infeasible(format!(
+    match stages.first_unreachable_sample(b_start) {
+        Some(k) => at(
+            k,
+            "each sample admits some motion on its own, but no motion that leaves the start as \
+             required reaches this one within the limits (typically a torque limit that only a \
+             particular acceleration can meet, which the samples before cannot sustain)"
+                .to_string(),
+        ),
+        None => TimingError::Infeasible(format!(
             "the path can be followed, but not so as to end at path speed {:.6}",
             b_end.sqrt()
-        )));
+        )),
     }
-    let (mut good, mut bad) = (1, samples);
-    while bad - good > 1 {
-        let mid = (good + bad) / 2;
-        if feasible(mid)? {
-            good = mid;
-        } else {
-            bad = mid;
-        }
-    }
-    Ok(at(
-        bad - 1,
-        "each sample admits some motion on its own, but no motion that leaves the start as \
-         required reaches this one within the limits (typically a torque limit that only a \
-         particular acceleration can meet, which the samples before cannot sustain)"
-            .to_string(),
-    ))
 }
 
 /// Whether the solver proved the problem infeasible.

@@ -143,13 +143,17 @@ impl TimedTrajectory {
     /// [`TimedTrajectory::dof`] entries of `q`, `v`, `a`. Times outside `[0, duration]` give
     /// the first or last sample. Does not allocate.
     pub fn sample(&self, t: f64, q: &mut [f64], v: &mut [f64], a: &mut [f64]) {
-        let n = self.times.len();
         let t = if t.is_nan() {
             0.0
         } else {
             t.clamp(0.0, self.duration())
         };
-        let k = (self.times.partition_point(|&x| x <= t).max(1) - 1).min(n - 2);
+        self.sample_in(self.interval_at(t), t, q, v, a);
+    }
+
+    /// [`TimedTrajectory::sample`] at a time `t` of grid interval `k` (the motion of that
+    /// interval, so that both sides of a sample can be evaluated).
+    pub(crate) fn sample_in(&self, k: usize, t: f64, q: &mut [f64], v: &mut [f64], a: &mut [f64]) {
         let tau = t - self.times[k];
         let acc = self.sddot[k];
         let s = (self.s[k] + self.sdot[k] * tau + 0.5 * acc * tau * tau)
@@ -160,6 +164,12 @@ impl TimedTrajectory {
             a[i] = v[i] * acc + a[i] * sdot * sdot;
             v[i] *= sdot;
         }
+    }
+
+    /// The grid interval that holds time `t` (clamped to the trajectory's).
+    fn interval_at(&self, t: f64) -> usize {
+        let n = self.times.len();
+        (self.times.partition_point(|&x| x <= t).max(1) - 1).min(n - 2)
     }
 
     /// Samples the positions at a fixed rate (Hz) from 0 to the duration (the last sample at
