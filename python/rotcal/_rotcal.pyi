@@ -1100,6 +1100,8 @@ def time_optimal(
     gravity: ArrayLike | None = None,
     payload: _Payload | None = None,
     max_iterations: int = 200,
+    method: Literal["reachability", "socp"] = "reachability",
+    refine: bool = True,
 ) -> Trajectory:
     """Time-optimal parameterization (Verscheure et al. 2009) of a joint path for ``robot``.
 
@@ -1108,7 +1110,10 @@ def time_optimal(
     ``torque`` through the rigid-body dynamics (default: the robot's effort limits; gravity
     and payload as in :func:`rotcal.dynamics.rnea`); each a scalar or an (n,) array, inf
     meaning none. Rest to rest unless ``start_speed`` / ``end_speed`` (path speed) are given.
-    Runs without the GIL.
+    ``method``: ``"reachability"`` (TOPP-RA, default) or ``"socp"`` (clarabel, for
+    comparison; ``max_iterations`` applies to it). ``refine``: check the exact motion at 1 kHz
+    and refine the grid locally until every limit holds to 0.1 % (default on; off gives the
+    plain ``samples``-point grid). Runs without the GIL.
     """
 
 def time_optimal_kinematic(
@@ -1120,8 +1125,13 @@ def time_optimal_kinematic(
     start_speed: float = 0.0,
     end_speed: float = 0.0,
     max_iterations: int = 200,
+    method: Literal["reachability", "socp"] = "reachability",
+    refine: bool = True,
 ) -> Trajectory:
-    """Time-optimal parameterization under velocity and acceleration limits only (no robot)."""
+    """Time-optimal parameterization under velocity and acceleration limits only (no robot).
+
+    ``method`` and ``refine`` as in :func:`time_optimal`.
+    """
 
 # --- control and simulation (rotcal.control) --------------------------------------------
 

@@ -25,7 +25,7 @@ use rotcal_plan::planner::NearSelection;
 use rotcal_plan::scenario::{ObstacleSpec, Scenario};
 use rotcal_plan::timing::{
     time_optimal as topp, time_optimal_kinematic as topp_kinematic, JointPath, KinematicLimits,
-    TimedTrajectory, TimingError, TimingOptions,
+    TimedTrajectory, TimingError, TimingMethod, TimingOptions,
 };
 use rotcal_plan::{
     Bounds, ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Map2, Map3, PlanError,
@@ -1439,22 +1439,36 @@ impl PyTrajectory {
     }
 }
 
+/// The solver named by the `method` argument of the time parameterizations.
+fn timing_method(method: &str) -> PyResult<TimingMethod> {
+    match method {
+        "reachability" => Ok(TimingMethod::Reachability),
+        "socp" => Ok(TimingMethod::Socp),
+        other => Err(RotcalError::new_err(format!(
+            "method: expected \"reachability\" or \"socp\", got {other:?}"
+        ))),
+    }
+}
+
 /// The natural cubic spline through waypoints (K, n).
 fn joint_path(waypoints: &Bound<'_, PyAny>, n: usize) -> PyResult<JointPath> {
     let w = FloatArray::rows(waypoints, "waypoints", n)?;
     JointPath::through_waypoints(&w.values(), n).map_err(timing_err)
 }
 
-/// Time-optimal parameterization (Verscheure et al. 2009, clarabel) of the natural cubic
+/// Time-optimal parameterization (the program of Verscheure et al. 2009) of the natural cubic
 /// spline through `waypoints` (K, n) for `robot` under joint velocity limits (default: the
 /// robot's), `acceleration` limits (required) and torque limits through the rigid-body
 /// dynamics (default: the robot's effort limits; gravity and payload as in
 /// `rotcal.dynamics.rnea`). Limits are scalars or (n,) arrays, inf meaning none. Rest to rest
-/// unless `start_speed` / `end_speed` (path speed) are given; `samples` grid points. Runs
-/// without the GIL.
+/// unless `start_speed` / `end_speed` (path speed) are given; `samples` grid points.
+/// `method`: "reachability" (TOPP-RA, default) or "socp" (clarabel, `max_iterations`);
+/// `refine`: dense check at 1 kHz with local grid refinement until every limit holds to
+/// 0.1 % (default on). Runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (robot, waypoints, velocity=None, *, acceleration, torque=None, samples=100,
-                    start_speed=0.0, end_speed=0.0, gravity=None, payload=None, max_iterations=200))]
+                    start_speed=0.0, end_speed=0.0, gravity=None, payload=None, max_iterations=200,
+                    method="reachability", refine=true))]
 #[allow(clippy::too_many_arguments)]
 fn time_optimal(
     py: Python<'_>,
@@ -1469,6 +1483,8 @@ fn time_optimal(
     gravity: Option<&Bound<'_, PyAny>>,
     payload: Option<&Bound<'_, PyAny>>,
     max_iterations: u32,
+    method: &str,
+    refine: bool,
 ) -> PyResult<PyTrajectory> {
     let r = &robot.inner;
     let n = r.dof();
@@ -1489,6 +1505,8 @@ fn time_optimal(
         start_speed,
         end_speed,
         max_iterations,
+        method: timing_method(method)?,
+        refine,
     };
     let inner = py
         .detach(|| topp(&path, &kinematic, &torque, r, &dynamics, &options))
@@ -1506,7 +1524,7 @@ fn time_optimal(
 /// model needed. Runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (waypoints, velocity, acceleration, *, samples=100, start_speed=0.0,
-                    end_speed=0.0, max_iterations=200))]
+                    end_speed=0.0, max_iterations=200, method="reachability", refine=true))]
 #[allow(clippy::too_many_arguments)]
 fn time_optimal_kinematic(
     py: Python<'_>,
@@ -1517,6 +1535,8 @@ fn time_optimal_kinematic(
     start_speed: f64,
     end_speed: f64,
     max_iterations: u32,
+    method: &str,
+    refine: bool,
 ) -> PyResult<PyTrajectory> {
     let n = match *FloatArray::extract(waypoints, "waypoints")?.shape() {
         [_, n] => n,
@@ -1538,6 +1558,8 @@ fn time_optimal_kinematic(
         start_speed,
         end_speed,
         max_iterations,
+        method: timing_method(method)?,
+        refine,
     };
     let inner = py
         .detach(|| topp_kinematic(&path, &kinematic, &options))
