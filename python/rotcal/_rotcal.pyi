@@ -651,6 +651,9 @@ class NinePointFit:
     def inliers(self) -> NDArray[np.bool_]:
         """Which points the map explains."""
     @property
+    def iterations(self) -> int:
+        """Minimal samples RANSAC drew (adaptive) or Huber rounds; 0 for a plain fit."""
+    @property
     def is_reflection(self) -> bool:
         """Whether the map mirrors."""
     def apply(self, pixels: ArrayLike) -> NDArray[np.float64]:
@@ -663,11 +666,17 @@ def fit_nine_point(
     robot_points: ArrayLike,
     model: Literal["similarity", "affine", "homography"] = "affine",
     robust: Literal["ransac", "huber"] | None = None,
-    threshold: float = 1e-3,
+    threshold: float | None = None,
     iterations: int = 500,
     seed: int = 0,
 ) -> NinePointFit:
-    """Nine-point calibration generalised to N >= 3 points (optionally robust)."""
+    """Nine-point calibration generalised to N >= 3 points (optionally robust).
+
+    RANSAC draws at most ``iterations`` minimal samples, stopping once the running inlier
+    ratio makes an all-inlier sample 99.9 % likely. ``threshold`` (robot units; RANSAC
+    inlier residual or Huber delta) defaults to 0.5 % of the robot points' RMS spread about
+    their centroid, so robot XY in metres or millimetres behave alike.
+    """
 
 class _PivotResult(TypedDict):
     tool_offset: NDArray[np.float64]

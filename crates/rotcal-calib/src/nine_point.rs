@@ -165,11 +165,15 @@ pub fn fit_map(pixels: &[Point2<f64>], robot: &[Point2<f64>], model: MapModel) -
 /// How [`fit_robust`] resists outliers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Robust {
-    /// RANSAC on minimal samples, then a least-squares refit on the consensus set.
+    /// RANSAC on minimal samples, then a least-squares refit on the consensus set. The number
+    /// of samples adapts to the best consensus so far: it stops once
+    /// `ln(1 − RANSAC_CONFIDENCE) / ln(1 − w^s)` samples are drawn (`w` the inlier ratio of the
+    /// best consensus, `s` the minimal sample size; at once when every point agrees), so clean
+    /// data takes a handful of samples. See [`relative_threshold`] for a scale-free threshold.
     Ransac {
         /// A point is an inlier when its residual is at most this (robot units).
         threshold: f64,
-        /// Number of random minimal samples.
+        /// Upper bound on the number of random minimal samples.
         iterations: usize,
         /// Seed of the sampler.
         seed: u64,
@@ -195,6 +199,46 @@ pub struct RobustFit {
     pub inliers: Vec<bool>,
     /// Indices of the outliers, ascending.
     pub outliers: Vec<usize>,
+    /// Minimal samples RANSAC drew (adaptive, at most its `iterations`), or reweighting rounds
+    /// of Huber.
+    pub iterations: usize,
+}
+
+/// Probability that RANSAC has drawn at least one all-inlier sample when it stops.
+pub const RANSAC_CONFIDENCE: f64 = 0.999;
+
+/// A RANSAC threshold proportional to the data: `fraction` of the RMS distance of the robot
+/// points from their centroid (robot units). With `fraction = 5e-3`, a grid spread over
+/// 100 mm gets about 0.4 mm whether the points are given in metres or millimetres.
+pub fn relative_threshold(robot: &[Point2<f64>], fraction: f64) -> f64 {
+    if robot.is_empty() {
+        return f64::NAN;
+    }
+    let n = robot.len() as f64;
+    let c = robot.iter().fold(Vector2::zeros(), |a, p| a + p.coords) / n;
+    let ms = robot
+        .iter()
+        .map(|p| (p.coords - c).norm_squared())
+        .sum::<f64>()
+        / n;
+    fraction * ms.sqrt()
+}
+
+/// Samples RANSAC needs for [`RANSAC_CONFIDENCE`] with inlier ratio `w` and sample size `s`.
+fn adaptive_iterations(w: f64, s: usize) -> usize {
+    let good = w.powi(s as i32);
+    if good >= 1.0 {
+        return 1;
+    }
+    if good <= 0.0 {
+        return usize::MAX;
+    }
+    let needed = (1.0 - RANSAC_CONFIDENCE).ln() / (1.0 - good).ln();
+    if needed.is_finite() {
+        needed.ceil().max(1.0) as usize
+    } else {
+        usize::MAX
+    }
 }
 
 /// Fits a map while ignoring (RANSAC) or down-weighting (Huber) outliers, and names them.
@@ -208,7 +252,7 @@ pub fn fit_robust(
 ) -> Result<RobustFit> {
     validate(pixels, robot, model)?;
     let n = pixels.len();
-    let (map, inliers) = match *robust {
+    let (map, inliers, rounds) = match *robust {
         Robust::Ransac {
             threshold,
             iterations,
@@ -233,7 +277,9 @@ pub fn fit_robust(
             }
             let mut map = solve(pixels, robot, None, model)?;
             let mut weights = vec![1.0; n];
+            let mut rounds = 0;
             for _ in 0..max_iterations {
+                rounds += 1;
                 let fit = evaluate(map, pixels, robot);
                 let new: Vec<f64> = fit
                     .residuals
@@ -257,7 +303,7 @@ pub fn fit_robust(
                 .iter()
                 .map(|&r| r <= outlier_threshold)
                 .collect();
-            (map, inliers)
+            (map, inliers, rounds)
         }
     };
     let mut fit = evaluate(map, pixels, robot);
@@ -274,6 +320,7 @@ pub fn fit_robust(
         fit,
         inliers,
         outliers,
+        iterations: rounds,
     })
 }
 
@@ -284,14 +331,16 @@ fn ransac(
     threshold: f64,
     iterations: usize,
     seed: u64,
-) -> Result<(PlanarMap, Vec<bool>)> {
+) -> Result<(PlanarMap, Vec<bool>, usize)> {
     let n = pixels.len();
     let k = model.min_points();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut best: Option<(usize, f64, Vec<bool>)> = None;
     let mut idx = Vec::with_capacity(k);
     let (mut sp, mut sr) = (Vec::with_capacity(k), Vec::with_capacity(k));
-    for _ in 0..iterations {
+    let (mut drawn, mut needed) = (0, iterations);
+    while drawn < needed {
+        drawn += 1;
         idx.clear();
         while idx.len() < k {
             let i = rng.random_range(0..n);
@@ -323,6 +372,7 @@ fn ransac(
             .is_none_or(|(c, s, _)| count > *c || (count == *c && sse < *s))
         {
             best = Some((count, sse, inl));
+            needed = adaptive_iterations(count as f64 / n as f64, k).min(iterations);
         }
     }
     let need = model.required_points();
@@ -353,7 +403,7 @@ fn ransac(
         what: model.name(),
         reason: "the RANSAC consensus set is collinear".into(),
     })?;
-    Ok((map, inliers))
+    Ok((map, inliers, drawn))
 }
 
 /// Residuals of a map on the points.

@@ -2,7 +2,7 @@
 //! robust fitting and every degenerate input.
 
 use nalgebra::{Matrix3, Point2};
-use rotcal_calib::nine_point::{fit_map, fit_robust, MapModel, Robust};
+use rotcal_calib::nine_point::{fit_map, fit_robust, relative_threshold, MapModel, Robust};
 use rotcal_calib::CalibError;
 use rotcal_core::simulation::Gaussian;
 
@@ -235,4 +235,53 @@ fn degenerate_input_is_an_error() {
         .map(|p| Point2::new(p.x * 1e-4, 2.0 * p.x * 1e-4))
         .collect();
     assert!(fit_map(&px, &flat, MapModel::Affine).is_err());
+}
+
+#[test]
+fn ransac_stops_early_on_clean_data_and_adapts_to_outliers() {
+    let px = grid(4);
+    let h = true_affine(1e-5);
+    let mut g = Gaussian::new(5);
+    let clean: Vec<_> = px
+        .iter()
+        .map(|q| {
+            let r = apply(&h, q);
+            Point2::new(r.x + 2e-5 * g.sample(), r.y + 2e-5 * g.sample())
+        })
+        .collect();
+    let ransac = |robot: &[Point2<f64>]| Robust::Ransac {
+        threshold: relative_threshold(robot, 5e-3),
+        iterations: 500,
+        seed: 1,
+    };
+    let r = fit_robust(&px, &clean, MapModel::Affine, &ransac(&clean)).unwrap();
+    assert!(r.outliers.is_empty());
+    // Every point agrees with the first good sample: the bound is one sample.
+    assert!(r.iterations <= 3, "{} samples on clean data", r.iterations);
+
+    // A quarter outliers: the (1 − w³) bound at 99.9 % is 13 samples once found.
+    let mut dirty = clean.clone();
+    for (i, d) in [(2, 6e-3), (7, -8e-3), (9, 5e-3), (14, 1e-2)] {
+        dirty[i].x += d;
+        dirty[i].y -= 0.5 * d;
+    }
+    let r = fit_robust(&px, &dirty, MapModel::Affine, &ransac(&dirty)).unwrap();
+    assert_eq!(r.outliers, vec![2, 7, 9, 14]);
+    assert!(r.iterations < 60, "{} samples", r.iterations);
+
+    // The same points in millimetres: the relative threshold keeps the same inliers.
+    let mm: Vec<_> = dirty
+        .iter()
+        .map(|p| Point2::new(1e3 * p.x, 1e3 * p.y))
+        .collect();
+    let r_mm = fit_robust(&px, &mm, MapModel::Affine, &ransac(&mm)).unwrap();
+    assert_eq!(r_mm.inliers, r.inliers);
+    for p in &px {
+        assert!(
+            (r_mm.fit.map.apply(p) - 1e3 * r.fit.map.apply(p).coords)
+                .coords
+                .norm()
+                < 1e-6
+        );
+    }
 }

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
 use rotcal_calib::hand_eye::{self, Method, RefineOptions, Setup};
-use rotcal_calib::nine_point::{fit_map, fit_robust, MapFit, MapModel, Robust};
+use rotcal_calib::nine_point::{fit_map, fit_robust, relative_threshold, MapFit, MapModel, Robust};
 use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions, PivotWarning};
 use rotcal_calib::CalibError;
 
@@ -214,6 +214,7 @@ impl PyCamera {
 pub struct PyNinePointFit {
     fit: MapFit,
     inliers: Vec<bool>,
+    iterations: usize,
 }
 
 #[pymethods]
@@ -247,6 +248,12 @@ impl PyNinePointFit {
     #[getter]
     fn inliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
         PyArray1::from_slice(py, &self.inliers)
+    }
+
+    /// Minimal samples RANSAC drew (adaptive) or Huber reweighting rounds; 0 for a plain fit.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.iterations
     }
 
     /// Whether the map mirrors (pixel axes flipped against the robot's).
@@ -292,17 +299,19 @@ impl PyNinePointFit {
 /// Nine-point calibration generalised to N >= 3 points: a least-squares pixel → robot-plane map
 /// (`model`: "similarity", "affine" — the paper's eq. 28 — or "homography"; reflections
 /// allowed), optionally robust: `robust="ransac"` (residual `threshold` in robot units,
-/// `iterations`, `seed`) or `robust="huber"` (`threshold` = Huber delta; points above
-/// 3 x threshold are outliers). Collinear, duplicate or too few points raise RotcalError.
+/// at most `iterations` samples, adaptive, `seed`) or `robust="huber"` (`threshold` = Huber
+/// delta; points above 3 x threshold are outliers). `threshold=None`: 0.5 % of the robot
+/// points' RMS spread about their centroid (the same in m or mm). Collinear, duplicate or too
+/// few points raise RotcalError.
 #[pyfunction]
-#[pyo3(signature = (pixels, robot_points, model="affine", robust=None, threshold=1e-3, iterations=500, seed=0))]
+#[pyo3(signature = (pixels, robot_points, model="affine", robust=None, threshold=None, iterations=500, seed=0))]
 #[allow(clippy::too_many_arguments)]
 fn fit_nine_point(
     pixels: &Bound<'_, PyAny>,
     robot_points: &Bound<'_, PyAny>,
     model: &str,
     robust: Option<&str>,
-    threshold: f64,
+    threshold: Option<f64>,
     iterations: usize,
     seed: u64,
 ) -> PyResult<PyNinePointFit> {
@@ -320,6 +329,7 @@ fn fit_nine_point(
         points2(pixels, "pixels")?,
         points2(robot_points, "robot points")?,
     );
+    let threshold = threshold.unwrap_or_else(|| relative_threshold(&rb, 5e-3));
     let robust = match robust {
         None => None,
         Some("ransac") => Some(Robust::Ransac {
@@ -342,13 +352,18 @@ fn fit_nine_point(
         None => {
             let fit = fit_map(&px, &rb, model).map_err(calib_err)?;
             let inliers = vec![true; px.len()];
-            Ok(PyNinePointFit { fit, inliers })
+            Ok(PyNinePointFit {
+                fit,
+                inliers,
+                iterations: 0,
+            })
         }
         Some(r) => {
             let fit = fit_robust(&px, &rb, model, &r).map_err(calib_err)?;
             Ok(PyNinePointFit {
                 fit: fit.fit,
                 inliers: fit.inliers,
+                iterations: fit.iterations,
             })
         }
     }
