@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -116,8 +117,13 @@ def main() -> None:
     print(f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}, {args.samples} poses per robot\n")
     print("| robot | family (rotcal / EAIK) | coverage rotcal / EAIK | worst pose error rotcal / EAIK (m, rad) | Python call µs rotcal / EAIK (ratio) | batch µs per pose rotcal / EAIK (ratio) |")
     print("|---|---|---|---|---|---|")
+    warnings.simplefilter("ignore")  # the visual meshes are not shipped in ../shared
     for name, urdf, tip, fixed in cases:
-        r = run(name, urdf, tip, fixed, args.samples)
+        try:
+            r = run(name, urdf, tip, fixed, args.samples)
+        except RuntimeError as e:  # EAIK refuses the chain
+            print(f"| {name} | EAIK cannot load it: {e} | | | | |")
+            continue
         (oc, tc), (oe, te) = r["coverage"], r["pose error"]
         (op, tp), (ob, tb) = r["python call us"], r["batch per pose us"]
         print(
