@@ -1,7 +1,7 @@
 //! Calibration benches: nine-point fit, pivot calibration, hand-eye (closed forms and refined),
 //! kinematic identification.
 //!
-//! Run: `cargo bench --bench calib`. Figures are recorded in BENCH_CALIB.txt.
+//! Run: `cargo bench --bench calib`. Figures are recorded in BENCHMARKS.md (older logs: benches/results/calib.txt).
 
 use std::hint::black_box;
 use std::time::Duration;

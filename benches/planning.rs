@@ -5,7 +5,7 @@
 //! timing), one UR5 sphere-model validity check on the fast path and on the parry path, and one
 //! UR5 `box` plan.
 //!
-//! Run: `cargo bench --bench planning`. Figures are recorded in BENCH_PLANNING.txt. Each
+//! Run: `cargo bench --bench planning`. Figures are recorded in BENCHMARKS.md (older logs: benches/results/planning.txt). Each
 //! planning iteration uses the next seed, so the time distribution covers many random trees;
 //! the mean path cost over the same seeds is printed before the timing.
 

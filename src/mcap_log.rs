@@ -268,48 +268,73 @@ pub fn line_strip(points: &[nalgebra::Point3<f64>], thickness: f64, color: Value
     })
 }
 
-/// Foxglove scene entities for a robot's collision geometry: one frame-locked entity per link
-/// (frame id = link name, so `/tf` moves it), boxes as cubes, spheres, cylinders, and capsules
-/// as a cylinder with two end spheres. Meshes are left out.
-pub fn robot_entities(robot: &rotcal_core::Robot, t: f64) -> Vec<Value> {
+/// Foxglove primitives `(kind, primitive)` of one shape at `origin` (in the entity's frame):
+/// boxes as cubes, spheres, cylinders and hexagonal prisms as cylinders, capsules as a
+/// cylinder with two end spheres. Meshes and convex hulls have no primitive and are left out.
+pub fn shape_primitives(
+    shape: &rotcal_core::model::Shape,
+    origin: &Isometry3<f64>,
+    color: &Value,
+) -> Vec<(&'static str, Value)> {
     use rotcal_core::model::Shape;
+    let pose = pose_json(origin);
+    let ball = |centre: &Isometry3<f64>, d: f64| json!({"pose": pose_json(centre), "size": {"x": d, "y": d, "z": d}, "color": color});
+    let cylinder = |d: f64, length: f64| json!({"pose": pose, "size": {"x": d, "y": d, "z": length}, "bottom_scale": 1.0, "top_scale": 1.0, "color": color});
+    match shape {
+        Shape::Box { size } => vec![(
+            "cubes",
+            json!({"pose": pose, "size": {"x": size.x, "y": size.y, "z": size.z}, "color": color}),
+        )],
+        Shape::Sphere { radius } => vec![("spheres", ball(origin, 2.0 * radius))],
+        Shape::Cylinder { radius, length } => vec![("cylinders", cylinder(2.0 * radius, *length))],
+        Shape::Capsule { radius, length } => {
+            let mut out = vec![("cylinders", cylinder(2.0 * radius, *length))];
+            for end in [-0.5 * length, 0.5 * length] {
+                let cap = origin * nalgebra::Translation3::new(0.0, 0.0, end);
+                out.push(("spheres", ball(&cap, 2.0 * radius)));
+            }
+            out
+        }
+        Shape::HexagonalPrism {
+            circumradius,
+            height,
+        } => vec![("cylinders", cylinder(2.0 * circumradius, *height))],
+        Shape::ConvexHull { .. } | Shape::Mesh { .. } => Vec::new(),
+    }
+}
+
+/// Primitives grouped by kind, in the form [`entity`] takes.
+pub fn by_kind(primitives: Vec<(&'static str, Value)>) -> Vec<(&'static str, Vec<Value>)> {
+    let mut groups: Vec<(&'static str, Vec<Value>)> = Vec::new();
+    for (kind, p) in primitives {
+        match groups.iter_mut().find(|(k, _)| *k == kind) {
+            Some((_, list)) => list.push(p),
+            None => groups.push((kind, vec![p])),
+        }
+    }
+    groups
+}
+
+/// Foxglove scene entities for a robot's collision geometry: one frame-locked entity per link
+/// (frame id = link name, so `/tf` moves it), with the primitives of [`shape_primitives`].
+pub fn robot_entities(robot: &rotcal_core::Robot, t: f64) -> Vec<Value> {
     let colour = colour(0.9, 0.55, 0.1, 0.8);
     let mut out = Vec::new();
     for frame in robot.frames() {
-        let (mut cubes, mut spheres, mut cylinders) = (Vec::new(), Vec::new(), Vec::new());
-        for g in &frame.geometry.collision {
-            let pose = pose_json(&g.origin);
-            match &g.shape {
-                Shape::Box { size } => cubes.push(json!({"pose": pose, "size": {"x": size.x, "y": size.y, "z": size.z}, "color": colour})),
-                Shape::Sphere { radius } => {
-                    let d = 2.0 * radius;
-                    spheres.push(json!({"pose": pose, "size": {"x": d, "y": d, "z": d}, "color": colour}))
-                }
-                Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
-                    let d = 2.0 * radius;
-                    cylinders.push(json!({"pose": pose, "size": {"x": d, "y": d, "z": length}, "bottom_scale": 1.0, "top_scale": 1.0, "color": colour}));
-                    if matches!(g.shape, Shape::Capsule { .. }) {
-                        for end in [-0.5 * length, 0.5 * length] {
-                            let cap = g.origin * nalgebra::Translation3::new(0.0, 0.0, end);
-                            spheres.push(json!({"pose": pose_json(&cap), "size": {"x": d, "y": d, "z": d}, "color": colour}));
-                        }
-                    }
-                }
-                Shape::Mesh { .. } => {}
-            }
-        }
-        if cubes.is_empty() && spheres.is_empty() && cylinders.is_empty() {
+        let primitives: Vec<_> = frame
+            .geometry
+            .collision
+            .iter()
+            .flat_map(|g| shape_primitives(&g.shape, &g.origin, &colour))
+            .collect();
+        if primitives.is_empty() {
             continue;
         }
         out.push(entity(
             t,
             &frame.name,
             &format!("{}/{}", robot.name(), frame.name),
-            vec![
-                ("cubes", cubes),
-                ("spheres", spheres),
-                ("cylinders", cylinders),
-            ],
+            by_kind(primitives),
         ));
     }
     out

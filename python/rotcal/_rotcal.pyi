@@ -86,6 +86,60 @@ _DhRow = Mapping[str, Union[float, str]]
 _Payload = Mapping[str, Union[float, ArrayLike]]
 _PlanObstacle = Mapping[str, object]
 _PlannerName = Literal["rrt", "rrt_star", "rrt_connect", "improved_rrt"]
+_Pruning = Literal["none", "forward", "two_way", "farthest"]
+
+class _PlannerSpecRequired(TypedDict):
+    planner: _PlannerName
+    step: float
+
+class _PlannerSpec(_PlannerSpecRequired, total=False):
+    """A planner by name with its settings: the schema of ``rotcal_plan::planner::PlannerSpec``.
+
+    The keys are the arguments of :class:`Planner` (``planner`` for the name). A test checks
+    them against the Rust type.
+    """
+
+    goal_bias: float
+    pruning: _Pruning
+    smoothing: bool
+    rewire_factor: float
+    stop_at_first_solution: bool
+    virtual_goal: bool
+    adaptive_step: bool
+    safety_radius: float
+    growth: float
+    near_selection: bool
+    distance_gain: float
+    environment_gain: float
+
+class _WorldObstacleRequired(TypedDict):
+    shape: Literal[
+        "box", "sphere", "capsule", "cylinder", "hexagonal_prism", "convex_hull", "mesh", "stl"
+    ]
+
+class _WorldObstacle(_WorldObstacleRequired, total=False):
+    """A posed obstacle: the schema of ``rotcal_core::spec::geometry`` (scene files too).
+
+    ``shape`` with its parameters (``size``; ``radius``; ``radius`` and ``length``;
+    ``circumradius`` and ``height``; ``points``; ``path`` and ``scale``), and the placement as
+    ``pose`` (a (4, 4) matrix) or ``xyz`` with ``rpy``, ``rpy_deg`` or ``quat_xyzw`` (x, y, z,
+    w). A test checks the keys against the Rust type.
+    """
+
+    name: str
+    size: ArrayLike
+    radius: float
+    length: float
+    circumradius: float
+    height: float
+    points: ArrayLike
+    path: str
+    scale: ArrayLike
+    pose: ArrayLike
+    xyz: ArrayLike
+    rpy: ArrayLike
+    rpy_deg: ArrayLike
+    quat_xyzw: ArrayLike
 
 class RotcalError(ValueError):
     """Raised for bad input or a failed rotcal computation; the message names the problem."""
@@ -814,7 +868,7 @@ class Planner:
         step: float,
         *,
         goal_bias: float | None = None,
-        pruning: Literal["none", "forward", "two_way"] | None = None,
+        pruning: _Pruning | None = None,
         smoothing: bool | None = None,
         rewire_factor: float | None = None,
         stop_at_first_solution: bool | None = None,
@@ -836,6 +890,12 @@ class Planner:
         ``smoothing`` override the post-processing of any planner; ``virtual_goal``,
         ``adaptive_step`` and ``near_selection`` switch the improvements off for ablations.
         """
+    @staticmethod
+    def from_spec(spec: _PlannerSpec) -> Planner:
+        """A planner from its spec dict (the schema of planner files)."""
+    @property
+    def spec(self) -> _PlannerSpec:
+        """The planner's spec: the settings given (the others take their defaults)."""
     @property
     def name(self) -> str:
         """The planner's display name (e.g. ``"RRT*"``)."""
@@ -958,14 +1018,14 @@ def run_benchmark(
 class World:
     """The collision world of an arm: obstacles, the robot's collision model, its joint space.
 
-    Queries take joint vectors (n,) or batches (N, n). The world keeps one set of work
-    buffers: concurrent calls on the same world take turns (use one world per thread).
+    Queries take joint vectors (n,) or batches (N, n). The world is immutable and shared:
+    every call works on its own scratch, so threads can plan and query one world at once.
     """
 
     def __new__(
         cls,
         robot: Robot,
-        obstacles: Sequence[_PlanObstacle] | _Path | None = None,
+        obstacles: Sequence[_WorldObstacle] | _Path | None = None,
         *,
         capsule_radius: float | None = None,
         padding: float = 0.0,
@@ -1001,6 +1061,9 @@ class World:
         """Largest joint-space step (rad) between checked states of a motion."""
     def __len__(self) -> int:
         """Number of obstacles."""
+    @property
+    def obstacles(self) -> list[_WorldObstacle]:
+        """The obstacles as dicts of the scene-file schema, which ``World`` accepts back."""
     def is_valid(self, q: ArrayLike) -> bool:
         """Whether the robot at ``q`` (n,) is collision-free (joint limits are not checked)."""
     def is_valid_batch(self, qs: ArrayLike) -> NDArray[np.bool_]:

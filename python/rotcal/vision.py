@@ -200,19 +200,25 @@ def depth_to_point_cloud(
     depth: ArrayLike,
     camera_matrix: ArrayLike,
     depth_scale: float = 1.0,
+    dist_coeffs: Optional[ArrayLike] = None,
 ) -> NDArray[np.float64]:
     """Points ``(N, 3)`` in the camera frame from a depth image (``depth * depth_scale`` metres
     along the optical axis per pixel), row by row; pixels with no depth (0, negative or
-    non-finite) are left out. Lens distortion is not undone."""
+    non-finite) are left out. With ``dist_coeffs`` (OpenCV's k1, k2, p1, p2, k3) lens distortion
+    is undone. One implementation with :meth:`rotcal.Camera.depth_to_point_cloud`: this builds
+    that camera from the matrix and calls it."""
     d = np.asarray(depth, dtype=np.float64) * depth_scale
     if d.ndim != 2:
         raise RotcalError(f"depth image: expected a 2-D array, got shape {d.shape}")
     k = _camera(camera_matrix)
-    v, u = np.nonzero(np.isfinite(d) & (d > 0))
-    z = d[v, u]
-    x = (u - k[0, 2]) * z / k[0, 0]
-    y = (v - k[1, 2]) * z / k[1, 1]
-    return np.column_stack([x, y, z])
+    dist = None
+    if dist_coeffs is not None:
+        dist = tuple(float(c) for c in np.asarray(dist_coeffs, dtype=np.float64).ravel())
+        if len(dist) != 5:
+            raise RotcalError(f"dist_coeffs: expected 5 coefficients (k1, k2, p1, p2, k3), got {len(dist)}")
+    height, width = d.shape
+    camera = Camera(k[0, 0], k[1, 1], k[0, 2], k[1, 2], width, height, dist)
+    return camera.depth_to_point_cloud(d)
 
 
 # --- ArUco / ChArUco boards ---------------------------------------------------------------

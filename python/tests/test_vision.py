@@ -6,8 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import rotcal
 from rotcal import RotcalError
 from rotcal import vision
+
+cv2 = pytest.importorskip("cv2")
 
 K = np.array([[1200.0, 0.0, 639.5], [0.0, 1180.0, 479.5], [0.0, 0.0, 1.0]])
 SIZE = (960, 1280)
@@ -113,6 +116,24 @@ def test_depth_to_point_cloud() -> None:
     skewed[0, 1] = 0.5
     with pytest.raises(RotcalError, match="no skew"):
         vision.depth_to_point_cloud(depth_mm, skewed)
+
+
+def test_depth_to_point_cloud_undoes_distortion_as_opencv_does() -> None:
+    # One name, one behaviour: with distortion coefficients the vision helper gives
+    # Camera.depth_to_point_cloud's points, and their directions are OpenCV's undistortPoints.
+    h, w = 40, 52
+    k = np.array([[70.0, 0.0, 25.5], [0.0, 68.0, 19.5], [0.0, 0.0, 1.0]])
+    dist = np.array([-0.21, 0.05, 0.001, -0.002, 0.01])
+    depth = np.full((h, w), 0.9)
+    points = vision.depth_to_point_cloud(depth, k, dist_coeffs=dist)
+    camera = rotcal.Camera(70.0, 68.0, 25.5, 19.5, w, h, tuple(dist))
+    np.testing.assert_array_equal(points, camera.depth_to_point_cloud(depth))
+    v, u = np.mgrid[0:h, 0:w].astype(float)
+    pixels = np.column_stack([u.ravel(), v.ravel()]).reshape(-1, 1, 2)
+    rays = cv2.undistortPoints(pixels, k, dist, criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-14)).reshape(-1, 2)
+    np.testing.assert_allclose(points[:, :2] / points[:, 2:], rays, atol=1e-6)
+    with pytest.raises(RotcalError, match="5 coefficients"):
+        vision.depth_to_point_cloud(depth, k, dist_coeffs=[0.1, 0.2])
 
 
 def test_nine_point_round_trip_from_rendered_images() -> None:

@@ -8,14 +8,14 @@ use std::time::Duration;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rotcal_plan::collision::{
-    plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions, Obstacle,
-    ObstacleShape, RobotCollisionModel,
+    plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions,
+    RobotCollisionModel,
 };
 use rotcal_plan::planner::{ImprovedRrt, ImprovedRrtSettings, Limits};
-use serde_json::{json, Value};
+use serde_json::json;
 
 use super::{ReproduceOptions, Section};
-use crate::mcap_log::{colour, entity, line_strip, pose_json, McapLog};
+use crate::mcap_log::{by_kind, colour, entity, line_strip, shape_primitives, McapLog};
 
 /// Log time at which the planned motion starts (after the CTC run of Table 7).
 pub(crate) const START_TIME: f64 = 5.0;
@@ -32,43 +32,6 @@ fn down_pose(azimuth_deg: f64, radius: f64, z: f64) -> Isometry3<f64> {
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a)
             * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI),
     )
-}
-
-/// Foxglove primitives of one obstacle (shapes without a primitive are left out).
-fn obstacle_primitives(o: &Obstacle, out: &mut Vec<(&'static str, Value)>) {
-    let c = colour(0.45, 0.55, 0.65, 0.6);
-    let pose = pose_json(&o.pose);
-    match &o.shape {
-        ObstacleShape::Box { size } => out.push((
-            "cubes",
-            json!({"pose": pose, "size": {"x": size.x, "y": size.y, "z": size.z}, "color": c}),
-        )),
-        ObstacleShape::Sphere { radius } => {
-            let d = 2.0 * radius;
-            out.push((
-                "spheres",
-                json!({"pose": pose, "size": {"x": d, "y": d, "z": d}, "color": c}),
-            ));
-        }
-        ObstacleShape::Cylinder { radius, length } | ObstacleShape::Capsule { radius, length } => {
-            let d = 2.0 * radius;
-            out.push(("cylinders", json!({"pose": pose, "size": {"x": d, "y": d, "z": length}, "bottom_scale": 1.0, "top_scale": 1.0, "color": c})));
-            if matches!(o.shape, ObstacleShape::Capsule { .. }) {
-                for end in [-0.5 * length, 0.5 * length] {
-                    let cap = o.pose * Translation3::new(0.0, 0.0, end);
-                    out.push(("spheres", json!({"pose": pose_json(&cap), "size": {"x": d, "y": d, "z": d}, "color": c})));
-                }
-            }
-        }
-        ObstacleShape::HexagonalPrism {
-            circumradius,
-            height,
-        } => {
-            let d = 2.0 * circumradius;
-            out.push(("cylinders", json!({"pose": pose, "size": {"x": d, "y": d, "z": height}, "bottom_scale": 1.0, "top_scale": 1.0, "color": c})));
-        }
-        ObstacleShape::ConvexHull { .. } | ObstacleShape::StlMesh { .. } => {}
-    }
 }
 
 /// The path densified so that no joint moves more than `max_step` rad between states.
@@ -129,26 +92,16 @@ pub(crate) fn run(options: &ReproduceOptions, log: &mut McapLog) -> Result<Secti
         .collect::<Result<_, _>>()
         .map_err(|e| e.to_string())?;
 
-    let mut primitives = Vec::new();
-    for o in &scene {
-        obstacle_primitives(o, &mut primitives);
-    }
-    let mut by_kind: Vec<(&str, Vec<Value>)> = ["cubes", "spheres", "cylinders"]
+    let obstacle_colour = colour(0.45, 0.55, 0.65, 0.6);
+    let primitives = scene
         .iter()
-        .map(|k| {
-            let list = primitives
-                .iter()
-                .filter(|(kind, _)| kind == k)
-                .map(|(_, v)| v.clone())
-                .collect();
-            (*k, list)
-        })
+        .flat_map(|o| shape_primitives(&o.shape, &o.origin, &obstacle_colour))
         .collect();
     let mut entities = vec![entity(
         START_TIME,
         "world",
         "three-workstations",
-        std::mem::take(&mut by_kind),
+        by_kind(primitives),
     )];
     entities.push(entity(
         START_TIME,

@@ -12,6 +12,7 @@
 //! | [`control`] | joint-torque controllers: PID with anti-windup, computed torque |
 //! | [`simulation`] | integrators (RK4, semi-implicit Euler), joint trajectories, closed-loop simulation, Table-7 summaries |
 //! | [`robots`] | built-in models, among them the default arm `rotcal6` |
+//! | [`spec`] | the serde schemas of poses, posed shapes, D-H rows and inertials that every front end (TOML, Python, CLI) parses into |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`], joint vectors as `&[f64]`,
 //! batches row-major. Algorithms never panic on user input; they return [`CoreError`].
@@ -26,6 +27,7 @@ pub mod math;
 pub mod model;
 pub mod robots;
 pub mod simulation;
+pub mod spec;
 
 pub use dynamics::{DynamicsData, DynamicsOptions, STANDARD_GRAVITY};
 pub use error::{CoreError, Result};

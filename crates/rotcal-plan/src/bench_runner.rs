@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{PlanError, Result};
 use crate::planner::{
-    ImprovedRrt, ImprovedRrtSettings, Limits, NearSelection, PlanResult, Planner, Problem, Rrt,
+    AnyPlanner, ImprovedRrt, ImprovedRrtSettings, Limits, NearSelection, Planner, Problem, Rrt,
     RrtConnect, RrtConnectSettings, RrtSettings, RrtStar, RrtStarSettings,
 };
 use crate::postprocess::Pruning;
@@ -146,35 +146,6 @@ pub struct BenchReport {
     pub rows: Vec<BenchRow>,
 }
 
-#[derive(Debug, Clone, Copy)]
-enum Variant {
-    Rrt(RrtSettings),
-    RrtStar(RrtStarSettings),
-    RrtConnect(RrtConnectSettings),
-    Improved(ImprovedRrtSettings),
-}
-
-impl Variant {
-    fn solve<const N: usize, S: ConfigurationSpace<N>>(
-        &self,
-        space: &S,
-        problem: &Problem<N>,
-        limits: &Limits,
-        seed: u64,
-    ) -> Result<PlanResult<N>> {
-        match *self {
-            Self::Rrt(settings) => Rrt { settings }.solve(space, problem, limits, seed),
-            Self::RrtStar(settings) => RrtStar { settings }.solve(space, problem, limits, seed),
-            Self::RrtConnect(settings) => {
-                RrtConnect { settings }.solve(space, problem, limits, seed)
-            }
-            Self::Improved(settings) => {
-                ImprovedRrt { settings }.solve(space, problem, limits, seed)
-            }
-        }
-    }
-}
-
 /// The improved RRT as the benchmark runs it on `sc`: the paper's settings with the scenario's
 /// step and its distance and environment gains for the near-point selection.
 pub fn improved_settings(sc: &Scenario) -> ImprovedRrtSettings {
@@ -187,28 +158,34 @@ pub fn improved_settings(sc: &Scenario) -> ImprovedRrtSettings {
     ours
 }
 
-fn variants(sc: &Scenario, ablations: bool) -> Vec<(String, Variant, Option<usize>)> {
+fn variants(sc: &Scenario, ablations: bool) -> Vec<(String, AnyPlanner, Option<usize>)> {
     let step = sc.settings.step;
     let ours = improved_settings(sc);
     let mut v = vec![
         (
             "RRT".to_string(),
-            Variant::Rrt(RrtSettings::new(step)),
+            AnyPlanner::Rrt(Rrt {
+                settings: RrtSettings::new(step),
+            }),
             Some(0),
         ),
         (
             "RRT*".to_string(),
-            Variant::RrtStar(RrtStarSettings::new(step)),
+            AnyPlanner::RrtStar(RrtStar {
+                settings: RrtStarSettings::new(step),
+            }),
             Some(1),
         ),
         (
             "RRT-Connect".to_string(),
-            Variant::RrtConnect(RrtConnectSettings::new(step)),
+            AnyPlanner::RrtConnect(RrtConnect {
+                settings: RrtConnectSettings::new(step),
+            }),
             Some(2),
         ),
         (
             "Ours (improved RRT)".to_string(),
-            Variant::Improved(ours),
+            AnyPlanner::Improved(ImprovedRrt { settings: ours }),
             Some(3),
         ),
     ];
@@ -216,7 +193,11 @@ fn variants(sc: &Scenario, ablations: bool) -> Vec<(String, Variant, Option<usiz
         let mut add = |name: &str, f: &dyn Fn(&mut ImprovedRrtSettings)| {
             let mut s = ours;
             f(&mut s);
-            v.push((format!("Ours - {name}"), Variant::Improved(s), None));
+            v.push((
+                format!("Ours - {name}"),
+                AnyPlanner::Improved(ImprovedRrt { settings: s }),
+                None,
+            ));
         };
         add("virtual goal", &|s| s.virtual_goal = false);
         add("adaptive step", &|s| s.adaptive_step = false);
@@ -275,7 +256,8 @@ fn run_rows<const N: usize, S: ConfigurationSpace<N>>(
         let (mut cost, mut raw, mut time, mut nodes, mut checks) =
             (vec![], vec![], vec![], vec![], vec![]);
         for t in 0..trials {
-            let r = variant.solve(space, problem, &limits, options.seed + t as u64)?;
+            let r =
+                Planner::<N>::solve(&variant, space, problem, &limits, options.seed + t as u64)?;
             if r.solved {
                 cost.push(r.cost);
                 raw.push(r.raw_cost);

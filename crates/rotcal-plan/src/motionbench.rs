@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::bench_runner::{median, quantile};
 use crate::collision::{
-    ArmSpace, CollisionWorld, ModelOptions, Obstacle, ObstacleShape, RobotCollisionModel,
+    ArmSpace, CollisionWorld, ModelOptions, Obstacle, RobotCollisionModel, Shape,
 };
 use crate::error::{PlanError, Result};
 use crate::planner::{Limits, Planner, Problem, RrtConnect, RrtConnectSettings};
@@ -121,27 +121,26 @@ impl MbmProblem {
             .iter()
             .map(|o| {
                 Ok(match o {
-                    MbmObstacle::Box { size, pose } => Obstacle {
-                        shape: ObstacleShape::Box {
+                    MbmObstacle::Box { size, pose } => Obstacle::new(
+                        Shape::Box {
                             size: Vector3::from(*size),
                         },
-                        pose: to_isometry(pose)?,
-                    },
+                        to_isometry(pose)?,
+                    ),
                     MbmObstacle::Cylinder {
                         radius,
                         length,
                         pose,
-                    } => Obstacle {
-                        shape: ObstacleShape::Cylinder {
+                    } => Obstacle::new(
+                        Shape::Cylinder {
                             radius: *radius,
                             length: *length,
                         },
-                        pose: to_isometry(pose)?,
-                    },
-                    MbmObstacle::Sphere { radius, pose } => Obstacle {
-                        shape: ObstacleShape::Sphere { radius: *radius },
-                        pose: to_isometry(pose)?,
-                    },
+                        to_isometry(pose)?,
+                    ),
+                    MbmObstacle::Sphere { radius, pose } => {
+                        Obstacle::new(Shape::Sphere { radius: *radius }, to_isometry(pose)?)
+                    }
                 })
             })
             .collect()

@@ -9,7 +9,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rotcal_core::robots::rotcal6;
 use rotcal_plan::collision::{
     parse_stl, plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions,
-    Obstacle, ObstacleShape, RobotCollisionModel,
+    Obstacle, RobotCollisionModel, Shape,
 };
 use rotcal_plan::{ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits};
 
@@ -26,10 +26,10 @@ fn capsule_space(obstacles: &[Obstacle], padding: f64) -> ArmSpace<6> {
 }
 
 fn sphere(at: Point3<f64>, radius: f64) -> Obstacle {
-    Obstacle {
-        shape: ObstacleShape::Sphere { radius },
-        pose: Isometry3::translation(at.x, at.y, at.z),
-    }
+    Obstacle::new(
+        Shape::Sphere { radius },
+        Isometry3::translation(at.x, at.y, at.z),
+    )
 }
 
 /// Distance from `p` to the capsule chain of rotcal6 at `q`, from FK joint origins directly.
@@ -176,12 +176,15 @@ fn stl_meshes_read_and_collide() {
     // A 0.2 m cube (scaled mesh) around the TCP at q = 0 collides; moved 0.5 m aside it does not.
     let q = [0.0; 6];
     let tcp = rotcal6().fk(&q).unwrap().translation.vector;
-    let mesh = |offset: f64| Obstacle {
-        shape: ObstacleShape::StlMesh {
-            path: path.clone(),
-            scale: Vector3::repeat(0.2),
-        },
-        pose: Isometry3::translation(tcp.x - 0.1, tcp.y - 0.1 + offset, tcp.z - 0.1),
+    let mesh = |offset: f64| {
+        Obstacle::new(
+            Shape::Mesh {
+                path: path.clone(),
+                filename: path.display().to_string(),
+                scale: Vector3::repeat(0.2),
+            },
+            Isometry3::translation(tcp.x - 0.1, tcp.y - 0.1 + offset, tcp.z - 0.1),
+        )
     };
     assert!(!capsule_space(&[mesh(0.0)], 0.0).is_valid(&q));
     assert!(capsule_space(&[mesh(0.6)], 0.0).is_valid(&q));
@@ -311,8 +314,8 @@ fn shipped_scene_file_matches_the_builtin_scene() {
     assert_eq!(file.len(), builtin.len());
     for (a, b) in file.iter().zip(&builtin) {
         assert_eq!(a.shape, b.shape);
-        assert!((a.pose.translation.vector - b.pose.translation.vector).norm() < 1e-12);
-        assert!(a.pose.rotation.angle_to(&b.pose.rotation) < 1e-12);
+        assert!((a.origin.translation.vector - b.origin.translation.vector).norm() < 1e-12);
+        assert!(a.origin.rotation.angle_to(&b.origin.rotation) < 1e-12);
     }
     assert!(rotcal_plan::collision::load_scene(path.with_file_name("missing.toml")).is_err());
 }

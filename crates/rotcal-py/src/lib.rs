@@ -29,6 +29,7 @@ pub mod plan;
 pub mod pointcloud;
 pub mod robot;
 pub mod scan_files;
+pub mod spec;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;

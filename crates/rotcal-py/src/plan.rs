@@ -9,19 +9,19 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::Arc;
 use std::time::Duration;
 
-use nalgebra::{Isometry3, Point3, Vector3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rotcal_plan::bench_runner::{run_benchmark as bench, BenchOptions, BenchReport};
 use rotcal_plan::collision::{
-    load_scene, plan_between_poses as plan_poses, ArmPlan, ArmSpace, CollisionWorld, ModelOptions,
-    Obstacle, ObstacleShape, RobotCollisionModel,
+    load_scene, plan_between_poses as plan_poses, ArmModel, ArmPlan, ArmSpace, CollisionWorld,
+    ModelOptions, Obstacle, RobotCollisionModel,
 };
-use rotcal_plan::planner::NearSelection;
+use rotcal_core::spec::GeometrySpec;
+use rotcal_plan::planner::{AnyPlanner, PlannerSpec};
 use rotcal_plan::scenario::{ObstacleSpec, Scenario};
 use rotcal_plan::timing::{
     time_optimal as topp, time_optimal_kinematic as topp_kinematic, JointPath, KinematicLimits,
@@ -29,12 +29,12 @@ use rotcal_plan::timing::{
 };
 use rotcal_plan::{
     Bounds, ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Map2, Map3, PlanError,
-    PlanResult, Planner, PostProcess, Problem, Pruning, Rrt, RrtConnect, RrtConnectSettings,
-    RrtSettings, RrtStar, RrtStarSettings, Smoothing,
+    PlanResult, Planner, Problem, Pruning,
 };
 
-use crate::convert::{per_joint, pose, rows_to_py, shape_text, vector3, FloatArray};
+use crate::convert::{per_joint, pose, rows_to_py, shape_text, FloatArray};
 use crate::robot::PyRobot;
+use crate::spec::{from_py, to_py};
 use crate::RotcalError;
 
 /// Adds the planning bindings to the native module.
@@ -58,32 +58,6 @@ fn plan_err(e: PlanError) -> PyErr {
 
 fn timing_err(e: TimingError) -> PyErr {
     RotcalError::new_err(e.to_string())
-}
-
-fn json_err(what: &str, e: serde_json::Error) -> PyErr {
-    RotcalError::new_err(format!("{what}: {e}"))
-}
-
-/// `obj` as JSON text; numpy arrays and scalars are converted with their `tolist`.
-fn to_json(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<String> {
-    let py = obj.py();
-    let default = py
-        .import("operator")?
-        .getattr("methodcaller")?
-        .call1(("tolist",))?;
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("default", default)?;
-    kwargs.set_item("allow_nan", false)?;
-    py.import("json")?
-        .call_method("dumps", (obj,), Some(&kwargs))
-        .map_err(|e| RotcalError::new_err(format!("{what}: {e}")))?
-        .extract()
-}
-
-/// A serialisable value as Python objects (dicts, lists, floats; NaN becomes None).
-fn to_python<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(value).map_err(|e| json_err("serialise", e))?;
-    py.import("json")?.call_method1("loads", (text,))
 }
 
 /// A finite state of `N` coordinates.
@@ -198,13 +172,13 @@ impl PyScenario {
     /// `environment_gain` and `trials`.
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner.settings)
+        to_py(py, &self.inner.settings)
     }
 
     /// The obstacles as dicts in the file's format (`kind` plus its parameters).
     #[getter]
     fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner.obstacles)
+        to_py(py, &self.inner.obstacles)
     }
 
     /// The scenario's point map.
@@ -256,24 +230,27 @@ macro_rules! on_map {
     };
 }
 
-/// An arm space of either supported joint count.
+/// The shared arm model of either supported joint count.
 enum ArmN {
-    Six(ArmSpace<6>),
-    Seven(ArmSpace<7>),
+    Six(Arc<ArmModel<6>>),
+    Seven(Arc<ArmModel<7>>),
 }
 
-/// Runs `$body` with `$s` the arm space and `$n` its joint count as a constant.
+/// Runs `$body` with `$s` a fresh arm space (the shared model plus this call's scratch) and
+/// `$n` its joint count as a constant.
 macro_rules! on_arm {
     ($arm:expr, |$s:ident, $n:ident| $body:expr) => {
         match $arm {
-            ArmN::Six($s) => {
+            ArmN::Six(model) => {
                 #[allow(dead_code)]
                 const $n: usize = 6;
+                let $s = &ArmSpace::from_model(model.clone());
                 $body
             }
-            ArmN::Seven($s) => {
+            ArmN::Seven(model) => {
                 #[allow(dead_code)]
                 const $n: usize = 7;
+                let $s = &ArmSpace::from_model(model.clone());
                 $body
             }
         }
@@ -320,8 +297,7 @@ impl PyPointMap {
         let lower = FloatArray::vector(lower, "lower")?.values().into_owned();
         let upper = FloatArray::vector(upper, "upper")?.values().into_owned();
         let specs: Vec<ObstacleSpec> = match obstacles {
-            Some(o) => serde_json::from_str(&to_json(o, "obstacles")?)
-                .map_err(|e| json_err("obstacles", e))?,
+            Some(o) => from_py(o, "obstacles")?,
             None => Vec::new(),
         };
         let inner = match lower.len() {
@@ -429,79 +405,18 @@ impl PyPointMap {
 // ---------------------------------------------------------------------------------------------
 // Planners and results
 
-/// One of the planners of `rotcal_plan`, chosen by name.
-#[derive(Debug, Clone)]
-enum Choice {
-    Rrt(Rrt),
-    RrtStar(RrtStar),
-    RrtConnect(RrtConnect),
-    Improved(ImprovedRrt),
-}
-
-impl<const N: usize> Planner<N> for Choice {
-    fn name(&self) -> &'static str {
-        match self {
-            Self::Rrt(p) => Planner::<N>::name(p),
-            Self::RrtStar(p) => Planner::<N>::name(p),
-            Self::RrtConnect(p) => Planner::<N>::name(p),
-            Self::Improved(p) => Planner::<N>::name(p),
-        }
-    }
-
-    fn solve<S: ConfigurationSpace<N>>(
-        &self,
-        space: &S,
-        problem: &Problem<N>,
-        limits: &Limits,
-        seed: u64,
-    ) -> rotcal_plan::Result<PlanResult<N>> {
-        match self {
-            Self::Rrt(p) => p.solve(space, problem, limits, seed),
-            Self::RrtStar(p) => p.solve(space, problem, limits, seed),
-            Self::RrtConnect(p) => p.solve(space, problem, limits, seed),
-            Self::Improved(p) => p.solve(space, problem, limits, seed),
-        }
-    }
-}
-
 /// A planner with its settings: `"rrt"`, `"rrt_star"`, `"rrt_connect"` or `"improved_rrt"`.
 #[pyclass(name = "Planner", module = "rotcal", frozen)]
 pub struct PyPlanner {
-    choice: Choice,
+    spec: PlannerSpec,
+    choice: AnyPlanner,
 }
 
-/// Rejects settings given for a planner that does not have them.
-fn reject(planner: &str, given: &[(&str, bool)]) -> PyResult<()> {
-    match given.iter().find(|(_, g)| *g) {
-        Some((name, _)) => Err(RotcalError::new_err(format!(
-            "'{name}' is not a setting of the {planner} planner"
-        ))),
-        None => Ok(()),
+impl PyPlanner {
+    fn from_spec(spec: PlannerSpec) -> PyResult<Self> {
+        let choice = spec.build().map_err(plan_err)?;
+        Ok(Self { spec, choice })
     }
-}
-
-/// `post` with the given pruning ("none", "forward", "two_way") and smoothing switch.
-fn post_process(
-    mut post: PostProcess,
-    pruning: Option<&str>,
-    smoothing: Option<bool>,
-) -> PyResult<PostProcess> {
-    if let Some(p) = pruning {
-        post.pruning = match p {
-            "none" => Pruning::None,
-            "forward" => Pruning::Forward,
-            "two_way" => Pruning::TwoWay,
-            other => {
-                return Err(RotcalError::new_err(format!(
-                    "pruning must be 'none', 'forward' or 'two_way', got '{other}'"
-                )))
-            }
-        };
-    }
-    if let Some(s) = smoothing {
-        post.smoothing = s.then(Smoothing::default);
-    }
-    Ok(post)
 }
 
 #[pymethods]
@@ -534,75 +449,41 @@ impl PyPlanner {
         distance_gain: Option<f64>,
         environment_gain: Option<f64>,
     ) -> PyResult<Self> {
-        let star = [
-            ("rewire_factor", rewire_factor.is_some()),
-            ("stop_at_first_solution", stop_at_first_solution.is_some()),
-        ];
-        let improved = [
-            ("virtual_goal", virtual_goal.is_some()),
-            ("adaptive_step", adaptive_step.is_some()),
-            ("safety_radius", safety_radius.is_some()),
-            ("growth", growth.is_some()),
-            ("near_selection", near_selection.is_some()),
-            ("distance_gain", distance_gain.is_some()),
-            ("environment_gain", environment_gain.is_some()),
-        ];
-        let choice = match name {
-            "rrt" => {
-                reject(name, &star)?;
-                reject(name, &improved)?;
-                let mut s = RrtSettings::new(step);
-                s.goal_bias = goal_bias.unwrap_or(s.goal_bias);
-                s.post = post_process(s.post, pruning, smoothing)?;
-                Choice::Rrt(Rrt { settings: s })
-            }
-            "rrt_star" => {
-                reject(name, &improved)?;
-                let mut s = RrtStarSettings::new(step);
-                s.goal_bias = goal_bias.unwrap_or(s.goal_bias);
-                s.rewire_factor = rewire_factor.unwrap_or(s.rewire_factor);
-                s.stop_at_first_solution =
-                    stop_at_first_solution.unwrap_or(s.stop_at_first_solution);
-                s.post = post_process(s.post, pruning, smoothing)?;
-                Choice::RrtStar(RrtStar { settings: s })
-            }
-            "rrt_connect" => {
-                reject(name, &[("goal_bias", goal_bias.is_some())])?;
-                reject(name, &star)?;
-                reject(name, &improved)?;
-                let mut s = RrtConnectSettings::new(step);
-                s.post = post_process(s.post, pruning, smoothing)?;
-                Choice::RrtConnect(RrtConnect { settings: s })
-            }
-            "improved_rrt" => {
-                reject(name, &star)?;
-                let mut s = ImprovedRrtSettings::paper(step);
-                s.goal_bias = goal_bias.unwrap_or(s.goal_bias);
-                s.virtual_goal = virtual_goal.unwrap_or(s.virtual_goal);
-                s.adaptive_step = adaptive_step.unwrap_or(s.adaptive_step);
-                s.safety_radius = safety_radius.unwrap_or(s.safety_radius);
-                s.growth = growth.unwrap_or(s.growth);
-                if near_selection == Some(false) {
-                    s.near_selection = None;
-                }
-                if let Some(ns) = s.near_selection.as_mut() {
-                    *ns = NearSelection {
-                        distance_gain: distance_gain.unwrap_or(ns.distance_gain),
-                        environment_gain: environment_gain.unwrap_or(ns.environment_gain),
-                        ..*ns
-                    };
-                }
-                s.post = post_process(s.post, pruning, smoothing)?;
-                Choice::Improved(ImprovedRrt { settings: s })
-            }
-            other => {
-                return Err(RotcalError::new_err(format!(
-                    "unknown planner '{other}' (expected 'rrt', 'rrt_star', 'rrt_connect' or \
-                     'improved_rrt')"
-                )))
-            }
+        let spec = PlannerSpec {
+            planner: name.parse().map_err(plan_err)?,
+            step,
+            goal_bias,
+            pruning: pruning
+                .map(str::parse::<Pruning>)
+                .transpose()
+                .map_err(plan_err)?,
+            smoothing,
+            rewire_factor,
+            stop_at_first_solution,
+            virtual_goal,
+            adaptive_step,
+            safety_radius,
+            growth,
+            near_selection,
+            distance_gain,
+            environment_gain,
         };
-        Ok(Self { choice })
+        Self::from_spec(spec)
+    }
+
+    /// A planner from its spec dict, the schema of planner files:
+    /// `{"planner": "rrt_star", "step": 0.5, "rewire_factor": 2.0}` (keys as the constructor's
+    /// arguments, `planner` for the name).
+    #[staticmethod]
+    #[pyo3(name = "from_spec")]
+    fn from_spec_dict(spec: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::from_spec(from_py(spec, "planner spec")?)
+    }
+
+    /// The planner's spec as a dict (the settings given; the rest take their defaults).
+    #[getter]
+    fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.spec)
     }
 
     /// The planner's display name ("RRT", "RRT*", "RRT-Connect", "Improved RRT" ...).
@@ -646,16 +527,14 @@ impl PyPlanner {
             let goal = FloatArray::vector(goal, "goal")?.values().into_owned();
             let world = world.get();
             return py.detach(|| {
-                world.with_space(|arm| {
-                    on_arm!(arm, |s, N| {
-                        let problem = Problem {
-                            start: state::<N>(&start, "start")?,
-                            goal: state::<N>(&goal, "goal")?,
-                        };
-                        Planner::<N>::solve(choice, s, &problem, &limits, seed)
-                            .map(|r| PyPlanResult::new(&r))
-                            .map_err(plan_err)
-                    })
+                on_arm!(&world.space, |s, N| {
+                    let problem = Problem {
+                        start: state::<N>(&start, "start")?,
+                        goal: state::<N>(&goal, "goal")?,
+                    };
+                    Planner::<N>::solve(choice, s, &problem, &limits, seed)
+                        .map(|r| PyPlanResult::new(&r))
+                        .map_err(plan_err)
                 })
             });
         }
@@ -813,13 +692,13 @@ impl PyBenchReport {
     /// (the paper's `{cost, time_s, nodes}` or None); means over no solved trial are None.
     #[getter]
     fn rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner.rows)
+        to_py(py, &self.inner.rows)
     }
 
     /// The whole report as a dict (`scenario`, `dimension`, `straight_line`,
     /// `max_iterations`, `rows`).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner)
+        to_py(py, &self.inner)
     }
 
     /// CSV with a header line, one line per row.
@@ -880,95 +759,10 @@ fn run_benchmark(
 // ---------------------------------------------------------------------------------------------
 // Arm collision world
 
-/// One world obstacle from a dict `{"shape": ..., <parameters>, "pose": (4, 4)}`.
-fn obstacle<'py>(i: usize, dict: &Bound<'py, PyDict>) -> PyResult<Obstacle> {
-    let bad = |detail: String| RotcalError::new_err(format!("obstacle {i}: {detail}"));
-    let item = |key: &str| -> PyResult<Bound<'py, PyAny>> {
-        dict.get_item(key)?
-            .ok_or_else(|| bad(format!("missing key '{key}'")))
-    };
-    let number = |key: &str| -> PyResult<f64> {
-        let v = item(key)?;
-        v.extract::<f64>()
-            .map_err(|_| bad(format!("'{key}' must be a number, got {v:?}")))
-    };
-    let kind: String = item("shape")?
-        .extract()
-        .map_err(|_| bad("'shape' must be a string".into()))?;
-    let (shape, keys): (ObstacleShape, &[&str]) = match kind.as_str() {
-        "box" => (
-            ObstacleShape::Box {
-                size: vector3(&item("size")?, &format!("obstacle {i} size"))?,
-            },
-            &["size"],
-        ),
-        "sphere" => (
-            ObstacleShape::Sphere {
-                radius: number("radius")?,
-            },
-            &["radius"],
-        ),
-        "capsule" => (
-            ObstacleShape::Capsule {
-                radius: number("radius")?,
-                length: number("length")?,
-            },
-            &["radius", "length"],
-        ),
-        "cylinder" => (
-            ObstacleShape::Cylinder {
-                radius: number("radius")?,
-                length: number("length")?,
-            },
-            &["radius", "length"],
-        ),
-        "hexagonal_prism" => (
-            ObstacleShape::HexagonalPrism {
-                circumradius: number("circumradius")?,
-                height: number("height")?,
-            },
-            &["circumradius", "height"],
-        ),
-        "convex_hull" => {
-            let a = FloatArray::rows(&item("points")?, &format!("obstacle {i} points"), 3)?;
-            let points = a
-                .values()
-                .chunks_exact(3)
-                .map(|p| Point3::new(p[0], p[1], p[2]))
-                .collect();
-            (ObstacleShape::ConvexHull { points }, &["points"])
-        }
-        "stl" => {
-            let path: PathBuf = item("path")?
-                .extract()
-                .map_err(|_| bad("'path' must be a path".into()))?;
-            let scale = match dict.get_item("scale")? {
-                Some(s) => vector3(&s, &format!("obstacle {i} scale"))?,
-                None => Vector3::repeat(1.0),
-            };
-            (ObstacleShape::StlMesh { path, scale }, &["path", "scale"])
-        }
-        other => {
-            return Err(bad(format!(
-                "unknown shape '{other}' (expected box, sphere, capsule, cylinder, \
-                 hexagonal_prism, convex_hull, stl)"
-            )))
-        }
-    };
-    for key in dict.keys() {
-        let key: String = key.extract()?;
-        if key != "shape" && key != "pose" && !keys.contains(&key.as_str()) {
-            return Err(bad(format!(
-                "unknown key '{key}' for a {kind} (expected shape, pose, {})",
-                keys.join(", ")
-            )));
-        }
-    }
-    let pose = match dict.get_item("pose")? {
-        Some(p) => pose(&p, &format!("obstacle {i} pose"))?,
-        None => Isometry3::identity(),
-    };
-    Ok(Obstacle { shape, pose })
+/// Obstacles as dicts of the scene-file schema.
+fn specs<'py>(py: Python<'py>, obstacles: &[Obstacle]) -> PyResult<Bound<'py, PyAny>> {
+    let specs: Vec<GeometrySpec> = obstacles.iter().cloned().map(GeometrySpec).collect();
+    to_py(py, &specs)
 }
 
 /// Obstacles from a list of dicts or a scene-file path.
@@ -984,24 +778,33 @@ fn obstacles(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obstacle>> {
     })?;
     items
         .enumerate()
-        .map(|(i, item)| {
-            let item = item?;
-            let dict = item.cast::<PyDict>().map_err(|_| {
-                RotcalError::new_err(format!("obstacle {i}: expected a dict, got {item:?}"))
-            })?;
-            obstacle(i, dict)
-        })
+        .map(|(i, item)| obstacle(i, &item?))
         .collect()
+}
+
+/// One obstacle dict in the schema of `rotcal_core::spec::geometry`; its `pose`, when given,
+/// is a `(4, 4)` array read like every pose argument.
+fn obstacle(i: usize, item: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
+    let dict = item.cast::<PyDict>().map_err(|_| {
+        RotcalError::new_err(format!("obstacle {i}: expected a dict, got {item:?}"))
+    })?;
+    let dict = dict.copy()?;
+    if let Some(p) = dict.get_item("pose")? {
+        let m = pose(&p, &format!("obstacle {i} pose"))?.to_homogeneous();
+        let rows: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+        dict.set_item("pose", rows)?;
+    }
+    from_py::<GeometrySpec>(dict.as_any(), &format!("obstacle {i}")).map(|g| g.0)
 }
 
 /// The collision world of an arm: scene obstacles, the robot's collision model and its joint
 /// space. Queries take joint vectors (n,) or batches (N, n).
 ///
-/// The world keeps one set of work buffers; concurrent calls on the same world from several
-/// threads take turns (build one world per thread to run them in parallel).
+/// The world is immutable and shared: every call works on its own scratch, so threads can
+/// plan and query one world at the same time, without a lock (heavy calls release the GIL).
 #[pyclass(name = "World", module = "rotcal", frozen)]
 pub struct PyWorld {
-    space: Mutex<ArmN>,
+    space: ArmN,
     dof: usize,
     obstacles: usize,
     bodies: usize,
@@ -1010,14 +813,6 @@ pub struct PyWorld {
 }
 
 impl PyWorld {
-    fn with_space<T>(&self, f: impl FnOnce(&ArmN) -> PyResult<T>) -> PyResult<T> {
-        let guard = self
-            .space
-            .lock()
-            .map_err(|_| RotcalError::new_err("the world was poisoned by an earlier panic"))?;
-        f(&guard)
-    }
-
     /// A joint vector argument, converted while holding the GIL.
     fn joints(&self, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
         let q = FloatArray::vector(obj, what)?.values().into_owned();
@@ -1081,8 +876,12 @@ impl PyWorld {
         let world = CollisionWorld::new(&scene).map_err(plan_err)?;
         let dof = robot.dof();
         let space = match dof {
-            6 => ArmN::Six(ArmSpace::new(robot, model, world, resolution).map_err(plan_err)?),
-            7 => ArmN::Seven(ArmSpace::new(robot, model, world, resolution).map_err(plan_err)?),
+            6 => ArmN::Six(Arc::new(
+                ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
+            )),
+            7 => ArmN::Seven(Arc::new(
+                ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
+            )),
             d => {
                 return Err(RotcalError::new_err(format!(
                     "World supports robots with 6 or 7 joints, got {d}"
@@ -1090,7 +889,7 @@ impl PyWorld {
             }
         };
         Ok(Self {
-            space: Mutex::new(space),
+            space,
             dof,
             obstacles: scene.len(),
             bodies,
@@ -1128,11 +927,23 @@ impl PyWorld {
         self.obstacles
     }
 
+    /// The obstacles as dicts of the scene-file schema (`shape`, its parameters, `xyz` and
+    /// `quat_xyzw`), which `World` accepts back.
+    #[getter(obstacles)]
+    fn obstacle_specs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match &self.space {
+            ArmN::Six(m) => specs(py, m.world().obstacles()),
+            ArmN::Seven(m) => specs(py, m.world().obstacles()),
+        }
+    }
+
     /// Whether the robot at `q` (n,) is free of the obstacles (and of itself when
     /// self-collision is on). Joint limits are not checked.
     fn is_valid(&self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
         let q = self.joints(q, "joint vector")?;
-        self.with_space(|arm| on_arm!(arm, |s, N| Ok(s.is_valid(&state::<N>(&q, "joint vector")?))))
+        on_arm!(&self.space, |s, N| Ok(
+            s.is_valid(&state::<N>(&q, "joint vector")?)
+        ))
     }
 
     /// Validity of many configurations (N, n): a bool array (N,). Runs without the GIL.
@@ -1144,15 +955,13 @@ impl PyWorld {
         let a = FloatArray::rows(qs, "joint batch", self.dof)?;
         let values = a.values();
         let valid = py.detach(|| {
-            self.with_space(|arm| {
-                on_arm!(arm, |s, N| {
-                    let rows = values
-                        .chunks_exact(N)
-                        .enumerate()
-                        .map(|(k, r)| state::<N>(r, &format!("joint batch row {k}")))
-                        .collect::<PyResult<Vec<_>>>()?;
-                    Ok(s.batch_valid(&rows))
-                })
+            on_arm!(&self.space, |s, N| {
+                let rows = values
+                    .chunks_exact(N)
+                    .enumerate()
+                    .map(|(k, r)| state::<N>(r, &format!("joint batch row {k}")))
+                    .collect::<PyResult<Vec<_>>>()?;
+                PyResult::Ok(s.batch_valid(&rows))
             })
         })?;
         Ok(PyArray1::from_vec(py, valid))
@@ -1162,7 +971,9 @@ impl PyWorld {
     /// without obstacles); self-distance is not included.
     fn distance(&self, q: &Bound<'_, PyAny>) -> PyResult<f64> {
         let q = self.joints(q, "joint vector")?;
-        self.with_space(|arm| on_arm!(arm, |s, N| Ok(s.distance(&state::<N>(&q, "joint vector")?))))
+        on_arm!(&self.space, |s, N| Ok(
+            s.distance(&state::<N>(&q, "joint vector")?)
+        ))
     }
 
     /// Whether the straight joint-space motion from `qa` to `qb` (both (n,)) is collision-free,
@@ -1172,12 +983,10 @@ impl PyWorld {
             self.joints(qa, "motion start")?,
             self.joints(qb, "motion end")?,
         );
-        self.with_space(|arm| {
-            on_arm!(arm, |s, N| Ok(s.motion_valid(
-                &state::<N>(&a, "motion start")?,
-                &state::<N>(&b, "motion end")?
-            )))
-        })
+        on_arm!(&self.space, |s, N| Ok(s.motion_valid(
+            &state::<N>(&a, "motion start")?,
+            &state::<N>(&b, "motion end")?
+        )))
     }
 
     /// Plans between two TCP poses (4, 4): every collision-free IK solution of both poses is
@@ -1201,20 +1010,18 @@ impl PyWorld {
         let limits = limits(max_iterations, max_time)?;
         let choice = planner.map_or_else(
             || {
-                Choice::Improved(ImprovedRrt {
+                AnyPlanner::Improved(ImprovedRrt {
                     settings: ImprovedRrtSettings::paper(0.3),
                 })
             },
             |p| p.choice.clone(),
         );
         py.detach(|| {
-            self.with_space(|arm| {
-                on_arm!(arm, |s, N| plan_poses(
-                    s, &choice, &start, &goal, &limits, seed
-                )
-                .map(|p| PyArmPlan::new(&p))
-                .map_err(plan_err))
-            })
+            on_arm!(&self.space, |s, N| plan_poses(
+                s, &choice, &start, &goal, &limits, seed
+            )
+            .map(|p| PyArmPlan::new(&p))
+            .map_err(plan_err))
         })
     }
 

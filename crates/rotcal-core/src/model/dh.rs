@@ -34,20 +34,22 @@
 //!
 //! `inertia` lists `[ixx, iyy, izz, ixy, ixz, iyz]` about the centre of mass in link-frame
 //! axes; `com` is in the link frame. A `[[links]]`-free file is complete: the base link gets
-//! no inertia. Shapes: `box` (`size`), `cylinder` and `capsule` (`radius`, `length`), `sphere`
-//! (`radius`).
+//! no inertia. Each `[[joints]]` table is a [`DhRowSpec`], `base` and `tool` are
+//! [`PoseSpec`]s and collision entries are posed shapes in the flat form of
+//! [`crate::spec::geometry`] (the schema scene files and Python dicts use too).
 
 use std::path::Path;
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use serde::Deserialize;
 
 use super::{
     Geometry, Inertia, JointKind, JointLimits, JointSpec, JointSpecKind, LinkGeometry, LinkSpec,
-    ModelBuilder, Robot, Shape,
+    ModelBuilder, Robot,
 };
 use crate::error::{CoreError, Result};
-use crate::math::{rot_x, rot_z, rpy};
+use crate::math::{rot_x, rot_z};
+use crate::spec::{DhRowSpec, GeometrySpec, InertialSpec, PoseSpec, SpecError};
 
 /// Which D-H convention a table uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -232,9 +234,9 @@ impl DhTable {
             path: source_name.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
-        file.into_table().map_err(|message| CoreError::File {
+        file.into_table().map_err(|e| CoreError::File {
             path: source_name.to_string(),
-            message,
+            message: e.to_string(),
         })
     }
 
@@ -249,280 +251,44 @@ impl DhTable {
     }
 }
 
+/// A D-H table file: every entry is a spec of [`crate::spec`].
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DhFile {
     name: String,
     convention: DhConvention,
-    base: Option<PoseFile>,
-    tool: Option<PoseFile>,
-    base_inertial: Option<InertialFile>,
+    base: Option<PoseSpec>,
+    tool: Option<PoseSpec>,
+    base_inertial: Option<InertialSpec>,
     #[serde(default)]
-    base_collision: Vec<ShapeFile>,
-    joints: Vec<RowFile>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PoseFile {
-    #[serde(default)]
-    xyz: [f64; 3],
-    rpy_deg: Option<[f64; 3]>,
-    rpy: Option<[f64; 3]>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct InertialFile {
-    mass: f64,
-    #[serde(default)]
-    com: [f64; 3],
-    inertia: [f64; 6],
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ShapeFile {
-    shape: String,
-    size: Option<[f64; 3]>,
-    radius: Option<f64>,
-    length: Option<f64>,
-    #[serde(default)]
-    xyz: [f64; 3],
-    rpy_deg: Option<[f64; 3]>,
-    rpy: Option<[f64; 3]>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RowFile {
-    name: String,
-    #[serde(rename = "type", default = "revolute")]
-    kind: String,
-    #[serde(default)]
-    a: f64,
-    alpha: Option<f64>,
-    alpha_deg: Option<f64>,
-    #[serde(default)]
-    d: f64,
-    theta_offset: Option<f64>,
-    theta_offset_deg: Option<f64>,
-    lower: Option<f64>,
-    upper: Option<f64>,
-    lower_deg: Option<f64>,
-    upper_deg: Option<f64>,
-    velocity: Option<f64>,
-    effort: Option<f64>,
-    #[serde(default)]
-    damping: f64,
-    #[serde(default)]
-    friction: f64,
-    inertial: Option<InertialFile>,
-    #[serde(default)]
-    collision: Vec<ShapeFile>,
-}
-
-fn revolute() -> String {
-    "revolute".into()
-}
-
-/// One of a radian field or a degree field (not both); `default` when neither is present.
-fn angle(
-    rad: Option<f64>,
-    deg: Option<f64>,
-    what: &str,
-    default: Option<f64>,
-) -> Result<f64, String> {
-    match (rad, deg) {
-        (Some(_), Some(_)) => Err(format!(
-            "give {what} either in radians or in degrees, not both"
-        )),
-        (Some(r), None) => Ok(r),
-        (None, Some(d)) => Ok(d.to_radians()),
-        (None, None) => default.ok_or_else(|| format!("missing {what}")),
-    }
-}
-
-impl PoseFile {
-    fn to_isometry(&self, what: &str) -> Result<Isometry3<f64>, String> {
-        pose(self.xyz, rpy_radians(self.rpy, self.rpy_deg, what)?)
-    }
-}
-
-/// Roll-pitch-yaw in radians from a radian or a degree field (not both; zero when absent).
-fn rpy_radians(
-    rad: Option<[f64; 3]>,
-    deg: Option<[f64; 3]>,
-    what: &str,
-) -> Result<[f64; 3], String> {
-    match (rad, deg) {
-        (Some(_), Some(_)) => Err(format!("{what}: give rpy or rpy_deg, not both")),
-        (Some(r), None) => Ok(r),
-        (None, Some(d)) => Ok(d.map(f64::to_radians)),
-        (None, None) => Ok([0.0; 3]),
-    }
-}
-
-fn pose(xyz: [f64; 3], r: [f64; 3]) -> Result<Isometry3<f64>, String> {
-    if xyz.iter().chain(r.iter()).any(|v| !v.is_finite()) {
-        return Err("pose has non-finite values".into());
-    }
-    Ok(Isometry3::from_parts(
-        Translation3::new(xyz[0], xyz[1], xyz[2]),
-        UnitQuaternion::from_rotation_matrix(&rpy(r[0], r[1], r[2])),
-    ))
-}
-
-impl InertialFile {
-    fn to_inertia(&self, what: &str) -> Result<Inertia, String> {
-        Inertia::from_components(self.mass, Vector3::from(self.com), self.inertia)
-            .map_err(|e| format!("{what}: {e}"))
-    }
-}
-
-impl ShapeFile {
-    fn to_geometry(&self, what: &str) -> Result<Geometry, String> {
-        let need = |v: Option<f64>, field: &str| -> Result<f64, String> {
-            match v {
-                Some(x) if x.is_finite() && x > 0.0 => Ok(x),
-                Some(x) => Err(format!("{what}: {field} must be positive, got {x}")),
-                None => Err(format!("{what}: {} needs `{field}`", self.shape)),
-            }
-        };
-        let shape = match self.shape.as_str() {
-            "box" => {
-                let s = self
-                    .size
-                    .ok_or_else(|| format!("{what}: box needs `size`"))?;
-                if s.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                    return Err(format!("{what}: box sizes must be positive"));
-                }
-                Shape::Box {
-                    size: Vector3::from(s),
-                }
-            }
-            "cylinder" => Shape::Cylinder {
-                radius: need(self.radius, "radius")?,
-                length: need(self.length, "length")?,
-            },
-            "capsule" => Shape::Capsule {
-                radius: need(self.radius, "radius")?,
-                length: need(self.length, "length")?,
-            },
-            "sphere" => Shape::Sphere {
-                radius: need(self.radius, "radius")?,
-            },
-            other => {
-                return Err(format!(
-                    "{what}: unknown shape '{other}' (box, cylinder, capsule, sphere)"
-                ))
-            }
-        };
-        Ok(Geometry {
-            name: None,
-            origin: pose(self.xyz, rpy_radians(self.rpy, self.rpy_deg, what)?)?,
-            shape,
-        })
-    }
+    base_collision: Vec<GeometrySpec>,
+    joints: Vec<DhRowSpec>,
 }
 
 impl DhFile {
-    fn into_table(self) -> Result<DhTable, String> {
-        let mut rows = Vec::with_capacity(self.joints.len());
-        for (i, r) in self.joints.iter().enumerate() {
-            let what = format!("joint {} ('{}')", i + 1, r.name);
-            let kind = match r.kind.as_str() {
-                "revolute" => JointKind::Revolute,
-                "prismatic" => JointKind::Prismatic,
-                other => {
-                    return Err(format!(
-                        "{what}: unknown type '{other}' (revolute or prismatic)"
-                    ))
-                }
-            };
-            let (lower, upper) = match kind {
-                JointKind::Revolute => (
-                    angle(
-                        r.lower,
-                        r.lower_deg,
-                        &format!("{what} lower limit"),
-                        Some(f64::NEG_INFINITY),
-                    )?,
-                    angle(
-                        r.upper,
-                        r.upper_deg,
-                        &format!("{what} upper limit"),
-                        Some(f64::INFINITY),
-                    )?,
-                ),
-                JointKind::Prismatic => {
-                    if r.lower_deg.is_some() || r.upper_deg.is_some() {
-                        return Err(format!(
-                            "{what}: a prismatic joint's limits are lengths (lower/upper in m)"
-                        ));
-                    }
-                    (
-                        r.lower.unwrap_or(f64::NEG_INFINITY),
-                        r.upper.unwrap_or(f64::INFINITY),
-                    )
-                }
-            };
-            let mut row = DhRow {
-                name: r.name.clone(),
-                kind,
-                a: r.a,
-                alpha: angle(r.alpha, r.alpha_deg, &format!("{what} alpha"), Some(0.0))?,
-                d: r.d,
-                theta_offset: angle(
-                    r.theta_offset,
-                    r.theta_offset_deg,
-                    &format!("{what} theta offset"),
-                    Some(0.0),
-                )?,
-                limits: JointLimits {
-                    lower,
-                    upper,
-                    velocity: r.velocity.unwrap_or(f64::INFINITY),
-                    effort: r.effort.unwrap_or(f64::INFINITY),
-                },
-                inertia: None,
-                collision: Vec::new(),
-                damping: r.damping,
-                friction: r.friction,
-            };
-            if let Some(inertial) = &r.inertial {
-                row.inertia = Some(inertial.to_inertia(&what)?);
-            }
-            for (k, c) in r.collision.iter().enumerate() {
-                row.collision
-                    .push(c.to_geometry(&format!("{what} collision {}", k + 1))?);
-            }
-            rows.push(row);
-        }
-        let base_collision = self
-            .base_collision
+    fn into_table(self) -> std::result::Result<DhTable, SpecError> {
+        let rows = self
+            .joints
             .iter()
             .enumerate()
-            .map(|(k, c)| c.to_geometry(&format!("base collision {}", k + 1)))
-            .collect::<Result<Vec<_>, String>>()?;
+            .map(|(i, r)| r.to_row(i))
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        let placement = |p: &Option<PoseSpec>, what: &str| match p {
+            Some(p) => p.to_isometry(what),
+            None => Ok(Isometry3::identity()),
+        };
         Ok(DhTable {
             name: self.name,
             convention: self.convention,
             rows,
-            base: match &self.base {
-                Some(p) => p.to_isometry("base")?,
-                None => Isometry3::identity(),
-            },
-            tool: match &self.tool {
-                Some(p) => p.to_isometry("tool")?,
-                None => Isometry3::identity(),
-            },
+            base: placement(&self.base, "base")?,
+            tool: placement(&self.tool, "tool")?,
             base_inertia: self
                 .base_inertial
                 .as_ref()
                 .map(|i| i.to_inertia("base"))
                 .transpose()?,
-            base_collision,
+            base_collision: self.base_collision.into_iter().map(|g| g.0).collect(),
         })
     }
 }

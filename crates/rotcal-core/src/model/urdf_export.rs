@@ -167,7 +167,19 @@ fn origin_tag(m: &IsometryMatrix3<f64>) -> String {
     )
 }
 
+/// Writes one `<collision>` / `<visual>` element. Hexagonal prisms and convex hulls have no URDF
+/// form: they are left out, with an XML comment saying so.
 fn write_geometry(s: &mut String, tag: &str, g: &Geometry) {
+    if matches!(
+        g.shape,
+        Shape::HexagonalPrism { .. } | Shape::ConvexHull { .. }
+    ) {
+        let _ = writeln!(
+            s,
+            "    <!-- a {tag} shape without a URDF form (hexagonal prism or convex hull) is left out -->"
+        );
+        return;
+    }
     let name = g
         .name
         .as_ref()
@@ -191,6 +203,7 @@ fn write_geometry(s: &mut String, tag: &str, g: &Geometry) {
             xml(filename),
             vec3(scale)
         ),
+        Shape::HexagonalPrism { .. } | Shape::ConvexHull { .. } => return,
     };
     let _ = writeln!(s, "      <geometry>{shape}</geometry>");
     let _ = writeln!(s, "    </{tag}>");

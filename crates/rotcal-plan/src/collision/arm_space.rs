@@ -2,6 +2,7 @@
 //! freedom of the robot's collision model against the world (and itself).
 
 use std::cell::RefCell;
+use std::sync::Arc;
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Vector;
@@ -9,12 +10,15 @@ use rotcal_core::{KinematicsData, Robot};
 
 use super::convert::to_pose;
 use super::robot_model::{pair_collides, RobotCollisionModel};
-use super::spheres::SphereChecker;
+use super::spheres::{Placed, SphereChecker};
 use super::world::CollisionWorld;
 use crate::error::{PlanError, Result};
 use crate::space::{Bounds, ConfigurationSpace};
 
-/// An `N`-joint arm, its collision model and a scene.
+/// An `N`-joint arm, its collision model and a scene: the immutable, shareable (`Send + Sync`)
+/// half of the arm's joint space, as a Pinocchio `Model`. Queries go through an [`ArmSpace`]
+/// (model + per-thread scratch); any number of spaces, on any threads, can share one model
+/// through an `Arc`.
 ///
 /// Two validity paths that give the same verdicts:
 /// - the sphere fast path, used automatically when every body of the model is a ball and every
@@ -24,40 +28,59 @@ use crate::space::{Bounds, ConfigurationSpace};
 /// - the general parry path: every body's world box (loosened by its padding) is queried against
 ///   the scene's BVH; only overlapping obstacles reach parry's narrow phase. Self-collision pairs
 ///   are box-tested first as well.
-///
-/// The space is single-threaded (it keeps one FK buffer); build one per thread.
-pub struct ArmSpace<const N: usize> {
+pub struct ArmModel<const N: usize> {
     robot: Robot,
     model: RobotCollisionModel,
     world: CollisionWorld,
     bounds: Bounds<N>,
     resolution: f64,
-    data: RefCell<KinematicsData>,
     /// Distinct link frames carrying bodies, and each body's index into them: a frame's pose is
     /// converted once per query however many bodies it carries (40 spheres on 9 UR5 links).
     frames: Vec<usize>,
     slots: Vec<usize>,
-    frame_poses: RefCell<Vec<parry3d_f64::math::Pose>>,
-    poses: RefCell<Vec<parry3d_f64::math::Pose>>,
     spheres: Option<SphereChecker>,
+}
+
+/// The per-thread scratch of an [`ArmSpace`]: FK buffers, body poses, sphere positions.
+struct ArmData {
+    kinematics: KinematicsData,
+    frame_poses: Vec<parry3d_f64::math::Pose>,
+    poses: Vec<parry3d_f64::math::Pose>,
+    placed: Option<Placed>,
+}
+
+/// The joint space of an [`ArmModel`] as a [`ConfigurationSpace`]: the shared model plus this
+/// space's own scratch. A space is used by one thread at a time (it is `Send`, not `Sync`); make
+/// one per thread with [`ArmSpace::from_model`], which is cheap.
+pub struct ArmSpace<const N: usize> {
+    model: Arc<ArmModel<N>>,
+    data: RefCell<ArmData>,
     use_spheres: bool,
 }
 
-impl<const N: usize> std::fmt::Debug for ArmSpace<N> {
+impl<const N: usize> std::fmt::Debug for ArmModel<N> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ArmSpace")
+        f.debug_struct("ArmModel")
             .field("robot", &self.robot.name())
             .field("model", &self.model)
             .field("world", &self.world)
             .field("resolution", &self.resolution)
             .field("spheres", &self.spheres)
+            .finish()
+    }
+}
+
+impl<const N: usize> std::fmt::Debug for ArmSpace<N> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmSpace")
+            .field("model", &self.model)
             .field("use_spheres", &self.use_spheres)
             .finish()
     }
 }
 
-impl<const N: usize> ArmSpace<N> {
-    /// The space; `N` must equal the robot's DOF, all joints need finite limits, and
+impl<const N: usize> ArmModel<N> {
+    /// The model; `N` must equal the robot's DOF, all joints need finite limits, and
     /// `resolution` (rad, the largest joint-space step between checked states of a motion)
     /// must be positive.
     pub fn new(
@@ -84,8 +107,6 @@ impl<const N: usize> ArmSpace<N> {
             std::array::from_fn(|i| lo[i]),
             std::array::from_fn(|i| hi[i]),
         )?;
-        let data = RefCell::new(robot.kinematics_data());
-        let poses = RefCell::new(Vec::with_capacity(model.bodies.len()));
         let mut frames: Vec<usize> = model.bodies.iter().map(|b| b.frame).collect();
         frames.sort_unstable();
         frames.dedup();
@@ -94,21 +115,16 @@ impl<const N: usize> ArmSpace<N> {
             .iter()
             .map(|b| frames.binary_search(&b.frame).unwrap_or(0))
             .collect();
-        let frame_poses = RefCell::new(vec![parry3d_f64::math::Pose::IDENTITY; frames.len()]);
         let spheres = SphereChecker::new(&robot, &model, world.obstacles());
         Ok(Self {
-            use_spheres: spheres.is_some(),
             spheres,
             robot,
             model,
             world,
             bounds,
             resolution,
-            data,
             frames,
             slots,
-            frame_poses,
-            poses,
         })
     }
 
@@ -117,7 +133,70 @@ impl<const N: usize> ArmSpace<N> {
         &self.robot
     }
 
-    /// Whether validity checks take the sphere fast path (see the type docs).
+    /// The scene.
+    pub fn world(&self) -> &CollisionWorld {
+        &self.world
+    }
+
+    /// The configuration-space bounds (the joint limits).
+    pub fn bounds(&self) -> &Bounds<N> {
+        &self.bounds
+    }
+
+    /// Largest joint-space step (rad) between checked states of a motion.
+    pub fn resolution(&self) -> f64 {
+        self.resolution
+    }
+
+    /// Whether the model and scene allow the sphere fast path (see the type docs).
+    pub fn sphere_checker_available(&self) -> bool {
+        self.spheres.is_some()
+    }
+
+    fn data(&self) -> ArmData {
+        ArmData {
+            kinematics: self.robot.kinematics_data(),
+            frame_poses: vec![parry3d_f64::math::Pose::IDENTITY; self.frames.len()],
+            poses: Vec::with_capacity(self.model.bodies.len()),
+            placed: self.spheres.as_ref().map(SphereChecker::scratch),
+        }
+    }
+}
+
+impl<const N: usize> ArmSpace<N> {
+    /// A space over a new model (see [`ArmModel::new`]).
+    pub fn new(
+        robot: Robot,
+        model: RobotCollisionModel,
+        world: CollisionWorld,
+        resolution: f64,
+    ) -> Result<Self> {
+        Ok(Self::from_model(Arc::new(ArmModel::new(
+            robot, model, world, resolution,
+        )?)))
+    }
+
+    /// A space over a shared model, with its own scratch.
+    pub fn from_model(model: Arc<ArmModel<N>>) -> Self {
+        let data = RefCell::new(model.data());
+        Self {
+            use_spheres: model.spheres.is_some(),
+            model,
+            data,
+        }
+    }
+
+    /// The shared model.
+    pub fn model(&self) -> &Arc<ArmModel<N>> {
+        &self.model
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.model.robot
+    }
+
+    /// Whether validity checks take the sphere fast path (see [`ArmModel`]).
     pub fn sphere_checker_active(&self) -> bool {
         self.use_spheres
     }
@@ -125,18 +204,20 @@ impl<const N: usize> ArmSpace<N> {
     /// Switch the sphere fast path on or off (on only takes effect when the model and scene
     /// allow it); returns whether it is active. Off forces the parry path, e.g. to compare both.
     pub fn set_sphere_checker(&mut self, enabled: bool) -> bool {
-        self.use_spheres = enabled && self.spheres.is_some();
+        self.use_spheres = enabled && self.model.spheres.is_some();
         self.use_spheres
     }
 
     /// Validity on the parry path.
     fn parry_valid(&self, q: &[f64; N]) -> bool {
-        if !self.place(q) {
+        let mut data = self.data.borrow_mut();
+        if !self.place(q, &mut data) {
             return false;
         }
-        let poses = self.poses.borrow();
+        let m = &*self.model;
+        let poses = &data.poses;
         let mut boxes = Vec::with_capacity(poses.len());
-        for (b, p) in self.model.bodies.iter().zip(poses.iter()) {
+        for (b, p) in m.model.bodies.iter().zip(poses.iter()) {
             let aabb = match b.ball {
                 Some(r) => {
                     let r = r + b.padding;
@@ -144,14 +225,14 @@ impl<const N: usize> ArmSpace<N> {
                         p.translation - Vector::splat(r),
                         p.translation + Vector::splat(r),
                     );
-                    if self.world.collides_ball(p.translation, r, &aabb) {
+                    if m.world.collides_ball(p.translation, r, &aabb) {
                         return false;
                     }
                     aabb
                 }
                 None => {
                     let aabb = b.shape.compute_aabb(p).loosened(b.padding);
-                    if self.world.collides(&*b.shape.0, p, &aabb, b.padding) {
+                    if m.world.collides(&*b.shape.0, p, &aabb, b.padding) {
                         return false;
                     }
                     aabb
@@ -159,16 +240,11 @@ impl<const N: usize> ArmSpace<N> {
             };
             boxes.push(aabb);
         }
-        for &(i, j) in &self.model.self_pairs {
+        for &(i, j) in &m.model.self_pairs {
             if !boxes[i].intersects(&boxes[j]) {
                 continue;
             }
-            if pair_collides(
-                &self.model.bodies[i],
-                &poses[i],
-                &self.model.bodies[j],
-                &poses[j],
-            ) {
+            if pair_collides(&m.model.bodies[i], &poses[i], &m.model.bodies[j], &poses[j]) {
                 return false;
             }
         }
@@ -176,19 +252,17 @@ impl<const N: usize> ArmSpace<N> {
     }
 
     /// FK of every body into the pose buffer.
-    fn place(&self, q: &[f64; N]) -> bool {
-        let mut data = self.data.borrow_mut();
-        if self.robot.forward_kinematics(q, &mut data).is_err() {
+    fn place(&self, q: &[f64; N], data: &mut ArmData) -> bool {
+        let m = &*self.model;
+        if m.robot.forward_kinematics(q, &mut data.kinematics).is_err() {
             return false;
         }
-        let mut frame_poses = self.frame_poses.borrow_mut();
-        for (slot, &f) in frame_poses.iter_mut().zip(&self.frames) {
-            *slot = to_pose(&data.frame_pose(f));
+        for (slot, &f) in data.frame_poses.iter_mut().zip(&m.frames) {
+            *slot = to_pose(&data.kinematics.frame_pose(f));
         }
-        let mut poses = self.poses.borrow_mut();
-        poses.clear();
-        for (b, &slot) in self.model.bodies.iter().zip(&self.slots) {
-            poses.push(frame_poses[slot] * b.local);
+        data.poses.clear();
+        for (b, &slot) in m.model.bodies.iter().zip(&m.slots) {
+            data.poses.push(data.frame_poses[slot] * b.local);
         }
         true
     }
@@ -196,15 +270,16 @@ impl<const N: usize> ArmSpace<N> {
     /// Minimum distance between the robot and the scene at `q` (0 when in contact; `+inf` for an
     /// empty scene; `NaN` for a configuration FK rejects). Self-distance is not included.
     pub fn distance(&self, q: &[f64; N]) -> f64 {
-        if !self.place(q) {
+        let mut data = self.data.borrow_mut();
+        if !self.place(q, &mut data) {
             return f64::NAN;
         }
-        let poses = self.poses.borrow();
-        self.model
+        let m = &*self.model;
+        m.model
             .bodies
             .iter()
-            .zip(poses.iter())
-            .map(|(b, p)| (self.world.distance(&*b.shape.0, p) - b.padding).max(0.0))
+            .zip(data.poses.iter())
+            .map(|(b, p)| (m.world.distance(&*b.shape.0, p) - b.padding).max(0.0))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -216,23 +291,31 @@ impl<const N: usize> ArmSpace<N> {
 
 impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
     fn bounds(&self) -> &Bounds<N> {
-        &self.bounds
+        &self.model.bounds
     }
 
     fn is_valid(&self, q: &[f64; N]) -> bool {
-        match (&self.spheres, self.use_spheres) {
+        match (&self.model.spheres, self.use_spheres) {
             (Some(spheres), true) => {
-                let mut data = self.data.borrow_mut();
-                if self.robot.forward_kinematics_joints(q, &mut data).is_err() {
+                let data = &mut *self.data.borrow_mut();
+                if self
+                    .model
+                    .robot
+                    .forward_kinematics_joints(q, &mut data.kinematics)
+                    .is_err()
+                {
                     return false;
                 }
-                spheres.is_free(&data)
+                match data.placed.as_mut() {
+                    Some(placed) => spheres.is_free(&data.kinematics, placed),
+                    None => false,
+                }
             }
             _ => self.parry_valid(q),
         }
     }
 
     fn resolution(&self) -> f64 {
-        self.resolution
+        self.model.resolution
     }
 }

@@ -5,10 +5,10 @@
 //! |---|---|
 //! | `convert` | nalgebra → parry (glam) conversions, the only place they happen |
 //! | `stl` | a small binary/ASCII STL reader |
-//! | `world` | [`Obstacle`], [`ObstacleShape`], [`CollisionWorld`] |
+//! | `world` | [`Obstacle`] (a core `Geometry` placed in the world, of any core [`Shape`]), [`CollisionWorld`] |
 //! | `robot_model` | [`RobotCollisionModel`] from link geometry or per-link capsules, [`ModelOptions`] |
 //! | `spheres` | the sphere-model fast path: closed-form sphere vs primitive tests, SoA, bounding-sphere culling |
-//! | `arm_space` | [`ArmSpace`]: validity, distance, batch validity in joint space |
+//! | `arm_space` | [`ArmModel`] (immutable, `Sync`) and [`ArmSpace`] (model + per-thread scratch): validity, distance, batch validity in joint space |
 //! | `arm_planning` | [`plan_between_poses`]: IK on both ends (all branches), plan, smooth |
 //! | `scene_file` | TOML arm scenes ([`load_scene`], files in `data/scenes/`) |
 //! | `scenes` | built-in arm scenes ([`three_workstations`]) |
@@ -24,9 +24,10 @@ mod stl;
 mod world;
 
 pub use arm_planning::{plan_between_poses, ArmPlan};
-pub use arm_space::ArmSpace;
+pub use arm_space::{ArmModel, ArmSpace};
 pub use robot_model::{ModelOptions, RobotCollisionModel};
+pub use rotcal_core::model::Shape;
 pub use scene_file::load_scene;
 pub use scenes::three_workstations;
 pub use stl::{parse_stl, read_stl};
-pub use world::{CollisionWorld, Obstacle, ObstacleShape};
+pub use world::{CollisionWorld, Obstacle};

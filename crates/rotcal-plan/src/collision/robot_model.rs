@@ -6,11 +6,11 @@ use nalgebra::{Isometry3, Point3};
 use parry3d_f64::math::Pose;
 use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
-use rotcal_core::model::Shape as LinkShape;
+use rotcal_core::model::Shape;
 use rotcal_core::Robot;
 
 use super::convert::to_pose;
-use super::world::{build_shape, hull, local_frame, ObstacleShape};
+use super::world::{build_shape, hull, local_frame, mesh_vertices};
 use crate::error::{PlanError, Result};
 
 /// How to build a [`RobotCollisionModel`].
@@ -92,40 +92,11 @@ impl RobotCollisionModel {
         let mut bodies = Vec::new();
         for (f, frame) in robot.frames().iter().enumerate() {
             for g in &frame.geometry.collision {
-                let shape = match &g.shape {
-                    LinkShape::Box { size } => ObstacleShape::Box { size: *size },
-                    LinkShape::Sphere { radius } => ObstacleShape::Sphere { radius: *radius },
-                    LinkShape::Capsule { radius, length } => ObstacleShape::Capsule {
-                        radius: *radius,
-                        length: *length,
-                    },
-                    LinkShape::Cylinder { radius, length } => ObstacleShape::Cylinder {
-                        radius: *radius,
-                        length: *length,
-                    },
-                    LinkShape::Mesh { path, scale, .. } => ObstacleShape::StlMesh {
-                        path: path.clone(),
-                        scale: *scale,
-                    },
-                };
-                let built = match &shape {
-                    ObstacleShape::StlMesh { path, scale } => {
-                        let pts: Vec<_> = super::stl::read_stl(path)?
-                            .iter()
-                            .flatten()
-                            .map(|v| {
-                                parry3d_f64::math::Vector::new(
-                                    v[0] * scale.x,
-                                    v[1] * scale.y,
-                                    v[2] * scale.z,
-                                )
-                            })
-                            .collect();
-                        hull(&pts)?
-                    }
+                let built = match &g.shape {
+                    Shape::Mesh { path, scale, .. } => hull(&mesh_vertices(path, scale)?.0)?,
                     other => build_shape(other)?,
                 };
-                let local = g.origin * local_frame(&shape);
+                let local = g.origin * local_frame(&g.shape);
                 bodies.push((f, built, local));
             }
         }

@@ -2,7 +2,8 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use super::world::{Obstacle, ObstacleShape};
+use super::world::Obstacle;
+use rotcal_core::model::Shape;
 
 /// Three workstations around rotcal6 (base at the origin, joint 1 limited to ±90°): tables
 /// (0.4 x 0.6 x 0.3 m boxes, top at z = 0.3 m) centred 0.75 m from the base at azimuths
@@ -18,27 +19,29 @@ pub fn three_workstations() -> Vec<Obstacle> {
     };
     let mut scene: Vec<Obstacle> = [-75.0, 0.0, 75.0]
         .iter()
-        .map(|&az| Obstacle {
-            shape: ObstacleShape::Box {
-                size: Vector3::new(0.4, 0.6, 0.3),
-            },
-            pose: at(az, 0.75, 0.15),
+        .map(|&az| {
+            Obstacle::new(
+                Shape::Box {
+                    size: Vector3::new(0.4, 0.6, 0.3),
+                },
+                at(az, 0.75, 0.15),
+            )
         })
         .collect();
     for az in [-37.5, 37.5] {
-        scene.push(Obstacle {
-            shape: ObstacleShape::Cylinder {
+        scene.push(Obstacle::new(
+            Shape::Cylinder {
                 radius: 0.08,
                 length: 0.6,
             },
-            pose: at(az, 0.55, 0.3),
-        });
+            at(az, 0.55, 0.3),
+        ));
     }
-    scene.push(Obstacle {
-        shape: ObstacleShape::Box {
+    scene.push(Obstacle::new(
+        Shape::Box {
             size: Vector3::new(3.0, 3.0, 0.1),
         },
-        pose: Isometry3::translation(0.0, 0.0, -0.06),
-    });
+        Isometry3::translation(0.0, 0.0, -0.06),
+    ));
     scene
 }

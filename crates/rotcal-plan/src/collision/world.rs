@@ -1,114 +1,36 @@
 //! Obstacles of an arm scene and their broad phase (a parry BVH over the obstacles' boxes).
 
-use std::path::PathBuf;
+use std::path::Path;
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query;
-use parry3d_f64::shape::{Shape, SharedShape};
+use parry3d_f64::shape::{Shape as ParryShape, SharedShape};
+use rotcal_core::model::{Geometry, Shape};
 
 use super::convert::{point_to_vector, to_pose};
 use super::stl::read_stl;
 use crate::error::{PlanError, Result};
 
-/// The shape of one obstacle, in its own frame (SI units).
-#[derive(Debug, Clone, PartialEq)]
-pub enum ObstacleShape {
-    /// A box with full side lengths.
-    Box {
-        /// Full side lengths.
-        size: Vector3<f64>,
-    },
-    /// A ball.
-    Sphere {
-        /// Radius.
-        radius: f64,
-    },
-    /// A capsule along local z (`length` of the cylindrical part).
-    Capsule {
-        /// Radius.
-        radius: f64,
-        /// Cylinder length.
-        length: f64,
-    },
-    /// A cylinder along local z.
-    Cylinder {
-        /// Radius.
-        radius: f64,
-        /// Full length.
-        length: f64,
-    },
-    /// A regular hexagonal prism along local z, centred on the origin.
-    HexagonalPrism {
-        /// Circumradius of the hexagon.
-        circumradius: f64,
-        /// Full height.
-        height: f64,
-    },
-    /// The convex hull of points.
-    ConvexHull {
-        /// The points.
-        points: Vec<Point3<f64>>,
-    },
-    /// An STL triangle mesh (exact, non-convex), scaled per axis.
-    StlMesh {
-        /// File path.
-        path: PathBuf,
-        /// Scale along x, y, z.
-        scale: Vector3<f64>,
-    },
-}
-
-/// A posed obstacle.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Obstacle {
-    /// Shape in its own frame.
-    pub shape: ObstacleShape,
-    /// Pose of the shape frame in the world.
-    pub pose: Isometry3<f64>,
-}
-
-fn positive(name: &str, v: f64) -> Result<()> {
-    if v > 0.0 && v.is_finite() {
-        Ok(())
-    } else {
-        Err(PlanError::InvalidGeometry(format!(
-            "{name} must be > 0, got {v}"
-        )))
-    }
-}
+/// A posed obstacle: a core [`Geometry`] whose origin is its pose in the world. Scene files and
+/// Python dicts describe it with the one schema of `rotcal_core::spec::GeometrySpec`.
+pub type Obstacle = Geometry;
 
 /// Build the parry shape; meshes from files are read here.
-pub(crate) fn build_shape(shape: &ObstacleShape) -> Result<SharedShape> {
+pub(crate) fn build_shape(shape: &Shape) -> Result<SharedShape> {
+    shape.validate().map_err(PlanError::InvalidGeometry)?;
     Ok(match shape {
-        ObstacleShape::Box { size } => {
-            for v in size.iter() {
-                positive("box side", *v)?;
-            }
-            SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
-        }
-        ObstacleShape::Sphere { radius } => {
-            positive("sphere radius", *radius)?;
-            SharedShape::ball(*radius)
-        }
-        ObstacleShape::Capsule { radius, length } => {
-            positive("capsule radius", *radius)?;
-            SharedShape::capsule_z(length.max(0.0) / 2.0, *radius)
-        }
-        ObstacleShape::Cylinder { radius, length } => {
-            positive("cylinder radius", *radius)?;
-            positive("cylinder length", *length)?;
-            // parry cylinders run along y; a fixed rotation is folded in by `local_frame`.
-            SharedShape::cylinder(length / 2.0, *radius)
-        }
-        ObstacleShape::HexagonalPrism {
+        Shape::Box { size } => SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+        Shape::Sphere { radius } => SharedShape::ball(*radius),
+        Shape::Capsule { radius, length } => SharedShape::capsule_z(length / 2.0, *radius),
+        // parry cylinders run along y; a fixed rotation is folded in by `local_frame`.
+        Shape::Cylinder { radius, length } => SharedShape::cylinder(length / 2.0, *radius),
+        Shape::HexagonalPrism {
             circumradius,
             height,
         } => {
-            positive("prism circumradius", *circumradius)?;
-            positive("prism height", *height)?;
             let pts: Vec<Vector> = (0..12)
                 .map(|k| {
                     let t = std::f64::consts::PI / 3.0 * (k % 6) as f64;
@@ -118,23 +40,32 @@ pub(crate) fn build_shape(shape: &ObstacleShape) -> Result<SharedShape> {
                 .collect();
             hull(&pts)?
         }
-        ObstacleShape::ConvexHull { points } => {
+        Shape::ConvexHull { points } => {
             hull(&points.iter().map(point_to_vector).collect::<Vec<_>>())?
         }
-        ObstacleShape::StlMesh { path, scale } => {
-            let tris = read_stl(path)?;
-            let vertices: Vec<Vector> = tris
-                .iter()
-                .flatten()
-                .map(|v| Vector::new(v[0] * scale.x, v[1] * scale.y, v[2] * scale.z))
-                .collect();
-            let indices = (0..tris.len() as u32)
-                .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
-                .collect();
+        Shape::Mesh { path, scale, .. } => {
+            let (vertices, indices) = mesh_vertices(path, scale)?;
             SharedShape::trimesh(vertices, indices)
                 .map_err(|e| PlanError::InvalidGeometry(format!("{}: {e:?}", path.display())))?
         }
     })
+}
+
+/// The scaled vertices and triangle indices of a mesh file.
+pub(crate) fn mesh_vertices(
+    path: &Path,
+    scale: &Vector3<f64>,
+) -> Result<(Vec<Vector>, Vec<[u32; 3]>)> {
+    let tris = read_stl(path)?;
+    let vertices = tris
+        .iter()
+        .flatten()
+        .map(|v| Vector::new(v[0] * scale.x, v[1] * scale.y, v[2] * scale.z))
+        .collect();
+    let indices = (0..tris.len() as u32)
+        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+        .collect();
+    Ok((vertices, indices))
 }
 
 pub(crate) fn hull(points: &[Vector]) -> Result<SharedShape> {
@@ -147,11 +78,9 @@ pub(crate) fn hull(points: &[Vector]) -> Result<SharedShape> {
 }
 
 /// parry's cylinders are along y; rotcal's (URDF's) along z.
-pub(crate) fn local_frame(shape: &ObstacleShape) -> Isometry3<f64> {
+pub(crate) fn local_frame(shape: &Shape) -> Isometry3<f64> {
     match shape {
-        ObstacleShape::Cylinder { .. } => {
-            Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
-        }
+        Shape::Cylinder { .. } => Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2),
         _ => Isometry3::identity(),
     }
 }
@@ -181,7 +110,7 @@ impl CollisionWorld {
         let mut boxes = Vec::with_capacity(obstacles.len());
         for o in obstacles {
             let shape = build_shape(&o.shape)?;
-            let pose = to_pose(&(o.pose * local_frame(&o.shape)));
+            let pose = to_pose(&(o.origin * local_frame(&o.shape)));
             boxes.push(shape.compute_aabb(&pose));
             shapes.push(shape);
             poses.push(pose);
@@ -215,7 +144,7 @@ impl CollisionWorld {
     /// `padding` of any obstacle.
     pub(crate) fn collides(
         &self,
-        shape: &dyn Shape,
+        shape: &dyn ParryShape,
         pose: &Pose,
         aabb: &Aabb,
         padding: f64,
@@ -240,7 +169,7 @@ impl CollisionWorld {
         self.bvh.intersect_aabb(aabb).any(|i| hit(i as usize))
     }
 
-    fn narrow(&self, i: usize, shape: &dyn Shape, pose: &Pose, padding: f64) -> bool {
+    fn narrow(&self, i: usize, shape: &dyn ParryShape, pose: &Pose, padding: f64) -> bool {
         if padding > 0.0 {
             query::distance(pose, shape, &self.poses[i], &*self.shapes[i].0)
                 .map_or(true, |d| d.distance <= padding)
@@ -252,7 +181,7 @@ impl CollisionWorld {
 
     /// Smallest distance from `shape` at `pose` to any obstacle (0 when touching or
     /// penetrating, `+inf` for an empty scene). Unsupported shape pairs count as touching.
-    pub(crate) fn distance(&self, shape: &dyn Shape, pose: &Pose) -> f64 {
+    pub(crate) fn distance(&self, shape: &dyn ParryShape, pose: &Pose) -> f64 {
         (0..self.shapes.len())
             .map(|i| {
                 query::distance(pose, shape, &self.poses[i], &*self.shapes[i].0)

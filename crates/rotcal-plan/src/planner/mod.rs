@@ -12,6 +12,7 @@ mod improved;
 mod rrt;
 mod rrt_connect;
 mod rrt_star;
+mod spec;
 mod tree;
 pub mod virtual_goal;
 
@@ -19,6 +20,7 @@ pub use improved::{ImprovedRrt, ImprovedRrtSettings, NearSelection};
 pub use rrt::{Rrt, RrtSettings};
 pub use rrt_connect::{DynamicDomain, RrtConnect, RrtConnectSettings};
 pub use rrt_star::{RrtStar, RrtStarSettings};
+pub use spec::{AnyPlanner, PlannerKind, PlannerSpec};
 
 use std::cell::Cell;
 use std::time::{Duration, Instant};

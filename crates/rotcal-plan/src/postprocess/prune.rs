@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{PlanError, Result};
 use crate::space::path_length;
 
 /// Which redundant-node deletion to run.
@@ -18,6 +19,28 @@ pub enum Pruning {
     /// free straight motion, trying the farthest first (not the paper's rule; a colliding
     /// motion usually fails after a few states, so this costs about one check of the result).
     Farthest,
+}
+
+impl std::str::FromStr for Pruning {
+    type Err = PlanError;
+
+    /// The snake-case names of files and Python: `none`, `forward`, `two_way`, `farthest`.
+    fn from_str(name: &str) -> Result<Self> {
+        Ok(match name {
+            "none" => Self::None,
+            "forward" => Self::Forward,
+            "two_way" => Self::TwoWay,
+            "farthest" => Self::Farthest,
+            other => {
+                return Err(PlanError::InvalidSetting {
+                    name: "pruning",
+                    message: format!(
+                        "pruning must be 'none', 'forward', 'two_way' or 'farthest', got '{other}'"
+                    ),
+                })
+            }
+        })
+    }
 }
 
 /// One pass of §2.2.2 step (2): from the current anchor, connect to path point 1, 2, ... while

@@ -27,8 +27,6 @@
 //! their own exact test (radial and axial excess in the cylinder frame). A ball touches a shape
 //! when the distance from its centre is `<=` its radius (contact counts), as on the parry path.
 
-use std::cell::RefCell;
-
 use nalgebra::{Matrix3, Point3, Vector3};
 use rotcal_core::{KinematicsData, Robot};
 
@@ -83,9 +81,11 @@ struct BodyPair {
     groups: (usize, usize),
 }
 
-/// Scratch of one query: world sphere centres, link centres, obstacle candidates.
+/// Scratch of one query: world sphere centres, link centres, obstacle candidates. Made by
+/// [`SphereChecker::scratch`] (with the bodies fixed to the world already placed); one per
+/// thread.
 #[derive(Debug, Clone, Default)]
-struct Placed {
+pub(crate) struct Placed {
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
@@ -126,7 +126,9 @@ pub(crate) struct SphereChecker {
     pairs: usize,
     /// Whether a body fixed to the world touches the scene (then no state is free).
     fixed_collides: bool,
-    placed: RefCell<Placed>,
+    /// The scratch with the bodies fixed to the world placed: the start of every
+    /// [`SphereChecker::scratch`].
+    fixed_placed: Placed,
 }
 
 impl std::fmt::Debug for SphereChecker {
@@ -284,7 +286,7 @@ impl SphereChecker {
         }
         let n = lx.len();
         let mut checker = Self {
-            placed: RefCell::new(Placed {
+            fixed_placed: Placed {
                 x: vec![0.0; n],
                 y: vec![0.0; n],
                 z: vec![0.0; n],
@@ -292,7 +294,7 @@ impl SphereChecker {
                 excess: vec![0.0; primitives.len()],
                 candidates: Vec::with_capacity(primitives.len()),
                 body_centres: vec![[0.0; 3]; bodies.len()],
-            }),
+            },
             bodies,
             links,
             lx,
@@ -314,7 +316,7 @@ impl SphereChecker {
         };
         // Bodies fixed to the world: placed (identity, their centres are world coordinates)
         // and tested once; their scratch slots are never overwritten.
-        let mut placed = checker.placed.borrow().clone();
+        let mut placed = std::mem::take(&mut checker.fixed_placed);
         for bi in 0..checker.bodies.len() {
             if checker.bodies[bi].joint.is_none() {
                 let free =
@@ -322,8 +324,13 @@ impl SphereChecker {
                 checker.fixed_collides |= !free;
             }
         }
-        checker.placed = RefCell::new(placed);
+        checker.fixed_placed = placed;
         Some(checker)
+    }
+
+    /// A scratch for [`SphereChecker::is_free`] (one per thread).
+    pub(crate) fn scratch(&self) -> Placed {
+        self.fixed_placed.clone()
     }
 
     /// Place the spheres of rigid body `bi` with rotation `m` and translation `t` into `placed`
@@ -402,21 +409,15 @@ impl SphereChecker {
 
     /// Whether the robot, placed by the last [`Robot::forward_kinematics_joints`] call into `data`, is
     /// free of collisions with the scene and itself.
-    pub(crate) fn is_free(&self, data: &KinematicsData) -> bool {
+    pub(crate) fn is_free(&self, data: &KinematicsData, placed: &mut Placed) -> bool {
         if self.fixed_collides {
             return false;
         }
-        let mut placed = self.placed.borrow_mut();
         for (bi, body) in self.bodies.iter().enumerate() {
             // Bodies fixed to the world were placed and tested once, in `new`.
             let Some(j) = body.joint else { continue };
             let pose = data.joint_transform(j);
-            if !self.place_body(
-                bi,
-                pose.rotation.matrix(),
-                &pose.translation.vector,
-                &mut placed,
-            ) {
+            if !self.place_body(bi, pose.rotation.matrix(), &pose.translation.vector, placed) {
                 return false;
             }
         }
@@ -427,7 +428,7 @@ impl SphereChecker {
             link_centres,
             body_centres,
             ..
-        } = &*placed;
+        } = placed;
         for bp in &self.body_pairs {
             let reach = self.bodies[bp.a].radius + self.bodies[bp.b].radius;
             if dist2(body_centres[bp.a], body_centres[bp.b]) > reach * reach {

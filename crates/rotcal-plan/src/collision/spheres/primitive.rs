@@ -1,6 +1,7 @@
 //! Posed primitives in world coordinates and their exact sphere tests.
 
-use crate::collision::world::{Obstacle, ObstacleShape};
+use crate::collision::world::Obstacle;
+use rotcal_core::model::Shape;
 
 /// `max(v, 0)` as a plain select (vectorises to `maxpd`; `f64::max`'s NaN rules do not).
 #[inline(always)]
@@ -35,25 +36,25 @@ enum Kind {
 impl Primitive {
     pub(super) fn new(o: &Obstacle) -> Option<Self> {
         let kind = match o.shape {
-            ObstacleShape::Box { size } => Kind::RoundedBox {
+            Shape::Box { size } => Kind::RoundedBox {
                 half: [size.x / 2.0, size.y / 2.0, size.z / 2.0],
                 rounding: 0.0,
             },
-            ObstacleShape::Sphere { radius } => Kind::RoundedBox {
+            Shape::Sphere { radius } => Kind::RoundedBox {
                 half: [0.0; 3],
                 rounding: radius,
             },
-            ObstacleShape::Capsule { radius, length } => Kind::RoundedBox {
+            Shape::Capsule { radius, length } => Kind::RoundedBox {
                 half: [0.0, 0.0, length.max(0.0) / 2.0],
                 rounding: radius,
             },
-            ObstacleShape::Cylinder { radius, length } => Kind::Cylinder {
+            Shape::Cylinder { radius, length } => Kind::Cylinder {
                 radius,
                 half_length: length / 2.0,
             },
             _ => return None,
         };
-        let m = o.pose.rotation.to_rotation_matrix().into_inner();
+        let m = o.origin.rotation.to_rotation_matrix().into_inner();
         let axes = std::array::from_fn(|k| std::array::from_fn(|i| m[(i, k)]));
         let aabb = std::array::from_fn(|i| match kind {
             Kind::RoundedBox { half, rounding } => {
@@ -67,7 +68,7 @@ impl Primitive {
                 half_length * a.abs() + radius * (1.0 - a * a).max(0.0).sqrt()
             }
         });
-        let t = o.pose.translation.vector;
+        let t = o.origin.translation.vector;
         Some(Self {
             centre: [t.x, t.y, t.z],
             axes,

@@ -4,7 +4,7 @@ a reused ``out=`` array; and 1,000 rows, below the core's threading threshold), 
 arm rotcal6. With Pinocchio installed (``import pinocchio``) its Python loop over the same
 configurations of the same URDF is timed too.
 
-Run after ``pip install .``:  ``python3 python/bench_python.py``
+Run after ``pip install .``:  ``python3 scripts/bench_python.py``
 Each figure is the median of several repeats; the machine and versions are printed with them.
 """
 

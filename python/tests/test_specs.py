@@ -1,0 +1,123 @@
+"""One schema per concept: dicts, TOML files and the stubs' TypedDicts describe the same types.
+
+The Rust spec types (``rotcal_core::spec``, ``rotcal_plan::planner::PlannerSpec``) parse every
+front end; these tests build the same scene and planner from a TOML file and from Python dicts
+and check that the objects are identical, and that the stubs' TypedDicts name exactly the keys
+the Rust types accept.
+"""
+
+import ast
+import pathlib
+
+import numpy as np
+import pytest
+
+import rotcal
+from rotcal import Planner, RotcalError, World
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+STUB = ROOT / "python" / "rotcal" / "_rotcal.pyi"
+
+
+def typed_dict_keys(name: str) -> set[str]:
+    """The keys of a TypedDict in the stub, with those of its bases."""
+    classes = {c.name: c for c in ast.parse(STUB.read_text()).body if isinstance(c, ast.ClassDef)}
+    keys: set[str] = set()
+    todo = [name]
+    while todo:
+        cls = classes[todo.pop()]
+        keys |= {s.target.id for s in cls.body if isinstance(s, ast.AnnAssign)}
+        todo += [b.id for b in cls.bases if isinstance(b, ast.Name) and b.id in classes]
+    return keys
+
+
+def test_scene_from_toml_and_from_dicts_is_identical(tmp_path):
+    robot = rotcal.robots.rotcal6()
+    toml = tmp_path / "scene.toml"
+    toml.write_text(
+        'name = "cell"\n'
+        "[[obstacles]]\nshape = \"box\"\nsize = [0.4, 0.6, 0.3]\nxyz = [0.75, 0.0, 0.15]\n"
+        "rpy_deg = [0.0, 0.0, 30.0]\n"
+        "[[obstacles]]\nshape = \"cylinder\"\nradius = 0.08\nlength = 0.6\n"
+        "xyz = [0.4, -0.4, 0.3]\n"
+    )
+    yaw = np.radians(30.0)
+    pose = np.eye(4)
+    pose[:3, :3] = [[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]]
+    pose[:3, 3] = [0.75, 0.0, 0.15]
+    dicts = [
+        {"shape": "box", "size": np.array([0.4, 0.6, 0.3]), "pose": pose},
+        {"shape": "cylinder", "radius": 0.08, "length": 0.6, "xyz": [0.4, -0.4, 0.3]},
+    ]
+    from_file = World(robot, str(toml), capsule_radius=0.05)
+    from_dicts = World(robot, dicts, capsule_radius=0.05)
+    a, b = from_file.obstacles, from_dicts.obstacles
+    assert [o["shape"] for o in a] == [o["shape"] for o in b] == ["box", "cylinder"]
+    for x, y in zip(a, b):
+        assert x.keys() == y.keys()
+        for k in x:
+            np.testing.assert_allclose(np.asarray(x[k], float), np.asarray(y[k], float), atol=1e-12)
+    # The spec written back is accepted as it is, and gives the same world.
+    again = World(robot, a, capsule_radius=0.05)
+    rng = np.random.default_rng(3)
+    lo, hi = robot.lower_limits, robot.upper_limits
+    qs = rng.uniform(lo, hi, size=(200, 6))
+    np.testing.assert_array_equal(from_file.is_valid_batch(qs), from_dicts.is_valid_batch(qs))
+    np.testing.assert_array_equal(again.is_valid_batch(qs), from_dicts.is_valid_batch(qs))
+    assert [from_file.distance(q) for q in qs[:20]] == [from_dicts.distance(q) for q in qs[:20]]
+
+
+def test_planner_from_kwargs_from_spec_and_from_toml_is_identical():
+    tomllib = pytest.importorskip("tomllib")
+    spec = tomllib.loads('planner = "improved_rrt"\nstep = 30.0\npruning = "forward"\n')
+    from_toml = Planner.from_spec(spec)
+    from_kwargs = Planner("improved_rrt", 30.0, pruning="forward")
+    assert from_toml.spec == from_kwargs.spec == spec
+    space = rotcal.plan.Scenario.from_file(str(ROOT / "data" / "scenarios" / "paper_2d.toml")).map()
+    sc = rotcal.plan.Scenario.from_file(str(ROOT / "data" / "scenarios" / "paper_2d.toml"))
+    a = from_toml.solve(space, sc.start, sc.goal, seed=4, max_iterations=5000)
+    b = from_kwargs.solve(space, sc.start, sc.goal, seed=4, max_iterations=5000)
+    np.testing.assert_array_equal(a.path, b.path)
+
+
+def test_stub_typed_dicts_name_the_rust_keys():
+    planner_keys = typed_dict_keys("_PlannerSpec")
+    # Every stub key is accepted by the Rust type (unknown keys are refused) ...
+    values = {"goal_bias": 0.1, "pruning": "forward", "smoothing": True, "rewire_factor": 1.5,
+              "stop_at_first_solution": True, "virtual_goal": True, "adaptive_step": True,
+              "safety_radius": 1.0, "growth": 1.0, "near_selection": True, "distance_gain": 1.0,
+              "environment_gain": 2.0}
+    accepted = set()
+    for name in ["rrt", "rrt_star", "rrt_connect", "improved_rrt"]:
+        for key, value in values.items():
+            try:
+                Planner.from_spec({"planner": name, "step": 1.0, key: value})
+                accepted.add(key)
+            except RotcalError as e:
+                assert "is not a setting" in str(e), e
+    assert planner_keys == accepted | {"planner", "step"}
+    with pytest.raises(RotcalError, match="unknown field"):
+        Planner.from_spec({"planner": "rrt", "step": 1.0, "stpe": 2.0})
+    # ... and every key the Rust type writes back is in the stub.
+    full = Planner.from_spec({"planner": "improved_rrt", "step": 1.0, **{k: values[k] for k in
+                              ["goal_bias", "pruning", "smoothing", "virtual_goal", "adaptive_step",
+                               "safety_radius", "growth", "near_selection", "distance_gain",
+                               "environment_gain"]}})
+    assert set(full.spec) <= planner_keys
+
+    obstacle_keys = typed_dict_keys("_WorldObstacle")
+    robot = rotcal.robots.rotcal6()
+    samples = {"size": [1.0, 1.0, 1.0], "length": 1.0, "circumradius": 1.0, "height": 1.0,
+               "points": [[0.0, 0.0, 0.0]] * 4, "path": "part.stl", "scale": [1.0, 1.0, 1.0],
+               "pose": np.eye(4), "xyz": [0.0, 0.0, 2.0], "rpy": [0.0, 0.0, 0.0],
+               "rpy_deg": [0.0, 0.0, 0.0], "quat_xyzw": [0.0, 0.0, 0.0, 1.0]}
+    assert set(samples) == obstacle_keys - {"shape", "name", "radius"}
+    for key, value in samples.items():
+        try:
+            World(robot, [{"shape": "sphere", "radius": 0.1, key: value}], capsule_radius=0.05)
+        except RotcalError as e:
+            assert "unknown field" not in str(e) and f"unknown key '{key}'" in str(e), (key, e)
+    with pytest.raises(RotcalError, match="unknown field `xzy`"):
+        World(robot, [{"shape": "sphere", "radius": 0.1, "xzy": [1, 0, 0]}], capsule_radius=0.05)
+    written = World(robot, [{"shape": "sphere", "radius": 0.1, "name": "ball"}], capsule_radius=0.05)
+    assert set(written.obstacles[0]) <= obstacle_keys
