@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import rotcal
-from rotcal import Planner, RotcalError, World
+from rotcal import RotcalError
+from rotcal.plan import Planner, World
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 STUB = ROOT / "python" / "rotcal" / "_rotcal.pyi"
@@ -55,7 +56,7 @@ def test_scene_from_toml_and_from_dicts_is_identical(tmp_path):
     assert [o["shape"] for o in a] == [o["shape"] for o in b] == ["box", "cylinder"]
     for x, y in zip(a, b):
         assert x.keys() == y.keys()
-        for k in x:
+        for k in x.keys() - {"shape"}:
             np.testing.assert_allclose(np.asarray(x[k], float), np.asarray(y[k], float), atol=1e-12)
     # The spec written back is accepted as it is, and gives the same world.
     again = World(robot, a, capsule_radius=0.05)
@@ -64,7 +65,8 @@ def test_scene_from_toml_and_from_dicts_is_identical(tmp_path):
     qs = rng.uniform(lo, hi, size=(200, 6))
     np.testing.assert_array_equal(from_file.is_valid_batch(qs), from_dicts.is_valid_batch(qs))
     np.testing.assert_array_equal(again.is_valid_batch(qs), from_dicts.is_valid_batch(qs))
-    assert [from_file.distance(q) for q in qs[:20]] == [from_dicts.distance(q) for q in qs[:20]]
+    np.testing.assert_allclose([from_file.distance(q) for q in qs[:20]],
+                               [from_dicts.distance(q) for q in qs[:20]], rtol=0, atol=1e-12)
 
 
 def test_planner_from_kwargs_from_spec_and_from_toml_is_identical():

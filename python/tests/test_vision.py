@@ -126,7 +126,7 @@ def test_depth_to_point_cloud_undoes_distortion_as_opencv_does() -> None:
     dist = np.array([-0.21, 0.05, 0.001, -0.002, 0.01])
     depth = np.full((h, w), 0.9)
     points = vision.depth_to_point_cloud(depth, k, dist_coeffs=dist)
-    camera = rotcal.Camera(70.0, 68.0, 25.5, 19.5, w, h, tuple(dist))
+    camera = rotcal.calib.Camera(70.0, 68.0, 25.5, 19.5, w, h, tuple(dist))
     np.testing.assert_array_equal(points, camera.depth_to_point_cloud(depth))
     v, u = np.mgrid[0:h, 0:w].astype(float)
     pixels = np.column_stack([u.ravel(), v.ravel()]).reshape(-1, 1, 2)

@@ -278,7 +278,7 @@ where
         .iter()
         .map(convert)
         .collect::<rotcal_plan::Result<_>>()
-        .map_err(plan_err)?;
+        .map_err(|e| RotcalError::new_err(format!("obstacles: {e}")))?;
     rotcal_plan::map::WorkspaceMap::new(bounds, obstacles).map_err(plan_err)
 }
 

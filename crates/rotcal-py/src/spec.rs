@@ -13,7 +13,7 @@ use crate::RotcalError;
 pub const MAX_SPEC_DEPTH: usize = 32;
 
 /// `obj` read as the spec type `T`; `what` names it in errors ("obstacle 2", "D-H rows").
-/// numpy arrays and scalars are read as lists and numbers.
+/// numpy arrays and scalars are read as lists and numbers; the spec type checks the values.
 pub fn from_py<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<T> {
     let plain = plain(obj, what, 0)?;
     pythonize::depythonize(&plain).map_err(|e| RotcalError::new_err(format!("{what}: {e}")))
@@ -47,7 +47,7 @@ fn plain<'py>(obj: &Bound<'py, PyAny>, what: &str, depth: usize) -> PyResult<Bou
         return Ok(PyList::new(py, items)?.into_any());
     }
     if !obj.is_instance_of::<PyString>() && obj.hasattr("tolist")? {
-        return obj.call_method0("tolist");
+        return plain(&obj.call_method0("tolist")?, what, depth + 1);
     }
     Ok(obj.clone())
 }
