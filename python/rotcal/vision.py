@@ -211,11 +211,12 @@ def depth_to_point_cloud(
     if d.ndim != 2:
         raise RotcalError(f"depth image: expected a 2-D array, got shape {d.shape}")
     k = _camera(camera_matrix)
-    dist = None
+    dist: Optional[tuple[float, float, float, float, float]] = None
     if dist_coeffs is not None:
-        dist = tuple(float(c) for c in np.asarray(dist_coeffs, dtype=np.float64).ravel())
-        if len(dist) != 5:
-            raise RotcalError(f"dist_coeffs: expected 5 coefficients (k1, k2, p1, p2, k3), got {len(dist)}")
+        c = np.asarray(dist_coeffs, dtype=np.float64).ravel()
+        if c.size != 5:
+            raise RotcalError(f"dist_coeffs: expected 5 coefficients (k1, k2, p1, p2, k3), got {c.size}")
+        dist = (float(c[0]), float(c[1]), float(c[2]), float(c[3]), float(c[4]))
     height, width = d.shape
     camera = Camera(k[0, 0], k[1, 1], k[0, 2], k[1, 2], width, height, dist)
     return camera.depth_to_point_cloud(d)
