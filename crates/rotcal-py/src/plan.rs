@@ -15,12 +15,12 @@ use std::time::Duration;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rotcal_core::spec::GeometrySpec;
 use rotcal_plan::bench_runner::{run_benchmark as bench, BenchOptions, BenchReport};
 use rotcal_plan::collision::{
     load_scene, plan_between_poses as plan_poses, ArmModel, ArmPlan, ArmSpace, CollisionWorld,
     ModelOptions, Obstacle, RobotCollisionModel,
 };
-use rotcal_core::spec::GeometrySpec;
 use rotcal_plan::planner::{AnyPlanner, PlannerSpec};
 use rotcal_plan::scenario::{ObstacleSpec, Scenario};
 use rotcal_plan::timing::{

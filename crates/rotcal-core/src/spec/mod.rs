@@ -19,7 +19,7 @@ pub mod geometry;
 mod pose;
 
 pub use dh_row::{DhRowSpec, InertialSpec};
-pub(crate) use geometry::GeometryFields;
+pub use geometry::GeometrySpec;
 pub use pose::PoseSpec;
 
 /// A specification that does not describe a valid object: `what` names the object ("joint 2
