@@ -9,6 +9,7 @@
 //! | `rotcal-plan` | [`plan`] | collision world, planners, smoothing, time parameterization |
 //! | `rotcal-calib` | [`calib`] | cameras, calibration, point-cloud pose estimation, alignment |
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod cli;
 pub mod mcap_log;

@@ -20,6 +20,7 @@
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
 //! seed. Bad or degenerate input returns a [`CalibError`] that names the problem.
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod alignment;
 pub mod camera;

@@ -17,6 +17,7 @@
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`], joint vectors as `&[f64]`,
 //! batches row-major. Algorithms never panic on user input; they return [`CoreError`].
 #![warn(missing_docs)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 pub mod batch;
 pub mod control;
@@ -26,6 +27,7 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod robots;
+pub(crate) mod simd;
 pub mod simulation;
 pub mod spec;
 

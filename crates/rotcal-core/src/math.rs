@@ -295,8 +295,9 @@ pub fn floor_i64(x: f64) -> i64 {
 }
 
 /// How the hot kernels evaluate `a · b + c`: rounded twice ([`Plain`], every target) or once
-/// ([`Fused`], only inside functions compiled with the `fma` target feature, where it is one
-/// instruction; elsewhere `f64::mul_add` would be a slow library call).
+/// ([`Fused`], only with the AVX2 + FMA lanes of [`crate::simd`], inside functions compiled
+/// with the `fma` target feature, where it is one instruction; elsewhere `f64::mul_add` would
+/// be a slow library call).
 pub(crate) trait Arith {
     /// `a · b + c`.
     fn madd(a: f64, b: f64, c: f64) -> f64;
@@ -319,20 +320,6 @@ impl Arith for Fused {
     #[inline(always)]
     fn madd(a: f64, b: f64, c: f64) -> f64 {
         a.mul_add(b, c)
-    }
-}
-
-/// Whether this CPU runs the FMA code paths (x86-64 with AVX2 and FMA; detected once and
-/// cached by the standard library).
-#[inline(always)]
-pub(crate) fn has_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
     }
 }
 

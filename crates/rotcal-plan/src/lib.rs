@@ -21,6 +21,7 @@
 //! Conventions: states are `[f64; N]`; every random algorithm takes an explicit `u64` seed
 //! (ChaCha8); bad input returns [`PlanError`], never a panic.
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 // Coordinate loops over `0..N` index several fixed-size arrays at once; iterators would obscure them.
 #![allow(clippy::needless_range_loop)]
 

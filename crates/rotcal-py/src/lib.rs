@@ -18,6 +18,7 @@
 //! Every `rotcal_core::CoreError` and every rejected argument becomes a [`RotcalError`]
 //! (a `ValueError` subclass) carrying the Rust message.
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod alignment;
 pub mod calib;

@@ -8,12 +8,11 @@
 //! whole algorithm runs in a copy compiled with fused multiply-adds.
 
 use super::friction::friction_torque;
-use super::packed::{Lanes, Portable};
 use super::world::root_acceleration_world;
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
-use crate::math::{Arith, Plain};
 use crate::model::Robot;
+use crate::simd::{dispatch, Lanes};
 
 /// Relative size (to the data's inertia scale) below which a joint-space articulated inertia
 /// counts as zero.
@@ -54,32 +53,14 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) -> Result<()> {
-        #[cfg(target_arch = "x86_64")]
-        if crate::math::has_fma() {
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { self.aba_fma(q, v, tau, options, data) };
-        }
-        self.aba_with::<Plain, Portable>(q, v, tau, options, data)
-    }
-
-    /// [`Robot::aba`] compiled with fused multiply-adds.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn aba_fma(
-        &self,
-        q: &[f64],
-        v: &[f64],
-        tau: &[f64],
-        options: &DynamicsOptions,
-        data: &mut DynamicsData,
-    ) -> Result<()> {
-        self.aba_with::<crate::math::Fused, super::packed::Avx2>(q, v, tau, options, data)
+        dispatch!(|lanes| self.aba_with(lanes, q, v, tau, options, data))
     }
 
     /// The three passes of [`Robot::aba`]; inputs already checked.
     #[inline(always)]
-    pub(super) fn aba_with<A: Arith, L: Lanes>(
+    pub(super) fn aba_with<L: Lanes>(
         &self,
+        ln: L,
         q: &[f64],
         v: &[f64],
         tau: &[f64],
@@ -92,16 +73,16 @@ impl Robot {
 
         // Pass 1, root to leaves: world kinematics and body inertias, then bias forces and
         // each body's own `I S`.
-        self.world_first_pass::<A, L>(q, Some(v), self.payload_body(options), data);
+        self.world_first_pass(ln, q, Some(v), self.payload_body(options), data);
         let ws = &mut data.world_ws;
         for i in 0..n {
             let vi = ws.v[i];
-            ws.f[i] = vi.cross_force::<L>(ws.ia[i].apply::<L>(&vi));
-            let u = ws.ia[i].apply::<L>(&ws.s[i]);
+            ws.f[i] = vi.cross_force(ln, ws.ia[i].apply(ln, &vi));
+            let u = ws.ia[i].apply(ln, &ws.s[i]);
             ws.u[i] = u;
-            ws.d[i] = ws.s[i].dot_splat::<L>(u);
+            ws.d[i] = ws.s[i].dot_splat(ln, u);
         }
-        self.subtract_tip_wrench::<L>(options, data);
+        self.subtract_tip_wrench(ln, options, data);
 
         // Pass 2, leaves to root: articulated inertias and bias forces. A joint's `U = IA S`
         // and pivot `D = Sᵀ U` are summed into its parent's as each child is reduced
@@ -110,34 +91,34 @@ impl Robot {
         let limit = SINGULAR_TOLERANCE * self.dynamics.inertia_scale;
         let a0 = root_acceleration_world(options);
         let ws = &mut data.world_ws;
-        let one = L::splat(1.0);
+        let one = ln.splat(1.0);
         for (i, j) in joints.iter().enumerate().rev() {
             let (s, u, d) = (ws.s[i], ws.u[i], ws.d[i]);
             if d.0[0].is_nan() || d.0[0] <= limit {
                 return Err(singular_joint(&j.name, d.0[0]));
             }
-            let d_inv = L::div(one, d);
-            let w = u.scale_lanes::<L>(d_inv);
+            let d_inv = ln.div(one, d);
+            let w = u.scale_lanes(ln, d_inv);
             let mut t = tau[i];
             if options.friction() {
                 t -= friction_torque(j, v[i]);
             }
-            let uu = t - s.dot::<L>(ws.f[i]);
+            let uu = t - s.dot(ln, ws.f[i]);
             ws.w[i] = w;
-            ws.k[i] = L::splat((uu - ws.c[i].dot::<L>(u)) * d_inv.0[0]);
+            ws.k[i] = ln.splat((uu - ws.c[i].dot(ln, u)) * d_inv.0[0]);
             if let Some(p) = j.parent {
                 let sp = ws.s[p];
-                let ia_sp = ws.ia[i].apply::<L>(&sp);
+                let ia_sp = ws.ia[i].apply(ln, &sp);
                 // l = wᵀ S_p, also the coupling of this joint's q̈ to the parent's in pass 3.
-                let l = w.dot_splat::<L>(sp);
-                let usp = u.dot_splat::<L>(sp);
+                let l = w.dot_splat(ln, sp);
+                let usp = u.dot_splat(ln, sp);
                 ws.l[i] = l;
-                ws.u[p] = ws.u[p].add::<L>(u.nmadd_lanes::<L>(l, ia_sp));
-                ws.d[p] = L::add(ws.d[p], L::nmadd(usp, l, sp.dot_splat::<L>(ia_sp)));
-                let ia = ws.ia[i].minus_outer::<L>(&u, &w);
-                let pa = u.madd::<L>(uu * d_inv.0[0], ws.f[i].add::<L>(ia.apply::<L>(&ws.c[i])));
-                ws.ia[p].add_assign::<L>(&ia);
-                ws.f[p] = ws.f[p].add::<L>(pa);
+                ws.u[p] = ws.u[p].add(ln, u.nmadd_lanes(ln, l, ia_sp));
+                ws.d[p] = ln.add(ws.d[p], ln.nmadd(usp, l, sp.dot_splat(ln, ia_sp)));
+                let ia = ws.ia[i].minus_outer(ln, &u, &w);
+                let pa = u.madd(ln, uu * d_inv.0[0], ws.f[i].add(ln, ia.apply(ln, &ws.c[i])));
+                ws.ia[p].add_assign(ln, &ia);
+                ws.f[p] = ws.f[p].add(ln, pa);
             }
         }
 
@@ -149,13 +130,13 @@ impl Robot {
             let (qdd, parent_a) = match j.parent {
                 Some(p) => {
                     let (bp, qp) = (ws.a[p], ws.qdd[p]);
-                    let qdd = L::nmadd(ws.l[i], qp, L::sub(k, w.dot_splat::<L>(bp)));
-                    (qdd, ws.s[p].madd_lanes::<L>(qp, bp))
+                    let qdd = ln.nmadd(ws.l[i], qp, ln.sub(k, w.dot_splat(ln, bp)));
+                    (qdd, ws.s[p].madd_lanes(ln, qp, bp))
                 }
-                None => (L::sub(k, w.dot_splat::<L>(a0)), a0),
+                None => (ln.sub(k, w.dot_splat(ln, a0)), a0),
             };
             ws.qdd[i] = qdd;
-            ws.a[i] = parent_a.add::<L>(ws.c[i]);
+            ws.a[i] = parent_a.add(ln, ws.c[i]);
             data.qdd[i] = qdd.0[0];
         }
         Ok(())

@@ -2,11 +2,10 @@
 
 use nalgebra::DMatrix;
 
-use super::packed::{Lanes, Portable};
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::Result;
-use crate::math::{Arith, Plain};
 use crate::model::Robot;
+use crate::simd::{dispatch, Lanes};
 
 impl Robot {
     /// The joint-space mass matrix `M(q)` (dof x dof, symmetric, both halves filled; payload
@@ -36,46 +35,35 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        #[cfg(target_arch = "x86_64")]
-        if crate::math::has_fma() {
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { self.crba_fma(q, options, data) };
-        }
-        self.crba_with::<Plain, Portable>(q, options, data);
-    }
-
-    /// [`Robot::crba_unchecked`] compiled with fused multiply-adds.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn crba_fma(&self, q: &[f64], options: &DynamicsOptions, data: &mut DynamicsData) {
-        self.crba_with::<crate::math::Fused, super::packed::Avx2>(q, options, data);
+        dispatch!(|lanes| self.crba_with(lanes, q, options, data));
     }
 
     #[inline(always)]
-    pub(super) fn crba_with<A: Arith, L: Lanes>(
+    pub(super) fn crba_with<L: Lanes>(
         &self,
+        ln: L,
         q: &[f64],
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        self.world_first_pass::<A, L>(q, None, self.payload_body(options), data);
+        self.world_first_pass(ln, q, None, self.payload_body(options), data);
         let joints = self.joints();
         let ws = &mut data.world_ws;
         data.mass.fill(0.0);
         for (i, j) in joints.iter().enumerate().rev() {
             // ws.ia[i] is the composite inertia of the subtree at i: its children are done.
-            let f = ws.ia[i].apply::<L>(&ws.s[i]);
-            data.mass[(i, i)] = ws.s[i].dot::<L>(f);
+            let f = ws.ia[i].apply(ln, &ws.s[i]);
+            data.mass[(i, i)] = ws.s[i].dot(ln, f);
             let mut k = i;
             while let Some(a) = joints[k].parent {
-                let m = ws.s[a].dot::<L>(f);
+                let m = ws.s[a].dot(ln, f);
                 data.mass[(a, i)] = m;
                 data.mass[(i, a)] = m;
                 k = a;
             }
             if let Some(p) = j.parent {
                 let composite = ws.ia[i];
-                ws.ia[p].add_assign::<L>(&composite);
+                ws.ia[p].add_assign(ln, &composite);
             }
         }
     }

@@ -2,12 +2,11 @@
 //! Featherstone's spatial form), and the gravity and nonlinear-effect torques it yields.
 
 use super::friction::add_friction;
-use super::packed::{Lanes, Portable};
 use super::world::root_acceleration_world;
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, Result};
-use crate::math::{Arith, Plain};
 use crate::model::Robot;
+use crate::simd::{dispatch, Lanes};
 
 impl Robot {
     /// Inverse dynamics: the joint torques `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` for positions `q`,
@@ -84,32 +83,14 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        #[cfg(target_arch = "x86_64")]
-        if crate::math::has_fma() {
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { self.rnea_fma(q, v, a, extras, options, data) };
-        }
-        self.rnea_with::<Plain, Portable>(q, v, a, extras, options, data);
-    }
-
-    /// [`Robot::rnea_unchecked`] compiled with fused multiply-adds.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn rnea_fma(
-        &self,
-        q: &[f64],
-        v: Option<&[f64]>,
-        a: Option<&[f64]>,
-        extras: bool,
-        options: &DynamicsOptions,
-        data: &mut DynamicsData,
-    ) {
-        self.rnea_with::<crate::math::Fused, super::packed::Avx2>(q, v, a, extras, options, data);
+        dispatch!(|lanes| self.rnea_with(lanes, q, v, a, extras, options, data));
     }
 
     #[inline(always)]
-    pub(super) fn rnea_with<A: Arith, L: Lanes>(
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn rnea_with<L: Lanes>(
         &self,
+        ln: L,
         q: &[f64],
         v: Option<&[f64]>,
         a: Option<&[f64]>,
@@ -117,7 +98,7 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        self.world_first_pass::<A, L>(q, v, self.payload_body(options), data);
+        self.world_first_pass(ln, q, v, self.payload_body(options), data);
         let joints = self.joints();
         let a0 = root_acceleration_world(options);
         let ws = &mut data.world_ws;
@@ -127,28 +108,28 @@ impl Robot {
                 Some(p) => ws.a[p],
                 None => a0,
             };
-            let mut ai = parent.add::<L>(ws.c[i]);
+            let mut ai = parent.add(ln, ws.c[i]);
             if let Some(a) = a {
-                ai = ws.s[i].madd::<L>(a[i], ai);
+                ai = ws.s[i].madd(ln, a[i], ai);
             }
             ws.a[i] = ai;
             let inertia = &ws.ia[i];
-            let mut f = inertia.apply::<L>(&ai);
+            let mut f = inertia.apply(ln, &ai);
             if v.is_some() {
                 let vi = ws.v[i];
-                f = f.add::<L>(vi.cross_force::<L>(inertia.apply::<L>(&vi)));
+                f = f.add(ln, vi.cross_force(ln, inertia.apply(ln, &vi)));
             }
             ws.f[i] = f;
         }
         if extras {
-            self.subtract_tip_wrench::<L>(options, data);
+            self.subtract_tip_wrench(ln, options, data);
         }
         // Joint torques and subtree forces, leaves to root.
         let ws = &mut data.world_ws;
         for (i, j) in joints.iter().enumerate().rev() {
-            data.tau[i] = ws.s[i].dot::<L>(ws.f[i]);
+            data.tau[i] = ws.s[i].dot(ln, ws.f[i]);
             if let Some(p) = j.parent {
-                ws.f[p] = ws.f[p].add::<L>(ws.f[i]);
+                ws.f[p] = ws.f[p].add(ln, ws.f[i]);
             }
         }
         if extras && options.friction() {

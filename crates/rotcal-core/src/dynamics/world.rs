@@ -7,12 +7,12 @@
 //! chains) or independent (sines and cosines, body inertias), so that the CPU overlaps joints
 //! instead of waiting on one long dependency chain per joint.
 
-use super::packed::{Inertia6, Lanes, Spatial, V4};
+use super::packed::{Inertia6, Spatial};
 use super::spatial::RigidInertia;
 use super::{DynamicsData, DynamicsOptions};
 use crate::kinematics::{joint_pose_sc, joint_sin_cos};
-use crate::math::Arith;
 use crate::model::{JointKind, Robot};
+use crate::simd::{Lanes, V4};
 
 /// Per-joint buffers of the world-frame algorithms.
 #[derive(Debug, Clone)]
@@ -73,8 +73,9 @@ impl Robot {
     /// `payload` (from [`Robot::payload_body`]) on the tip body. Inputs must have been
     /// validated.
     #[inline(always)]
-    pub(crate) fn world_first_pass<A: Arith, L: Lanes>(
+    pub(crate) fn world_first_pass<L: Lanes>(
         &self,
+        ln: L,
         q: &[f64],
         v: Option<&[f64]>,
         payload: Option<(usize, RigidInertia)>,
@@ -84,16 +85,16 @@ impl Robot {
         let q = &q[..joints.len()];
         let ws = &mut data.world_ws;
         for ((sc, j), &qi) in ws.sc.iter_mut().zip(joints).zip(q) {
-            *sc = joint_sin_cos::<A>(j.kind, qi);
+            *sc = joint_sin_cos::<L::Arith>(j.kind, qi);
         }
         for (i, j) in joints.iter().enumerate() {
             let parent_pose = j.parent.map(|p| &data.world[p]);
-            let pose = joint_pose_sc::<A>(parent_pose, j, q[i], ws.sc[i]);
+            let pose = joint_pose_sc::<L::Arith>(parent_pose, j, q[i], ws.sc[i]);
             let r = pose.rotation.matrix();
             let z = V4::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]);
             ws.s[i] = match j.kind {
                 JointKind::Revolute => Spatial {
-                    lin: V4::from_vector(&pose.translation.vector).cross::<L>(z),
+                    lin: V4::from_vector(&pose.translation.vector).cross(ln, z),
                     ang: z,
                 },
                 JointKind::Prismatic => Spatial {
@@ -104,12 +105,12 @@ impl Robot {
             data.world[i] = pose;
         }
         for ((ia, body), pose) in ws.ia.iter_mut().zip(&self.dynamics.bodies).zip(&data.world) {
-            *ia = Inertia6::rigid_in_parent::<L>(body, pose);
+            *ia = Inertia6::rigid_in_parent(ln, body, pose);
         }
         if let Some((tip, _)) = payload {
             // The loaded tip body replaces the bare one (summed before moving it to the world).
             let body = self.body(tip, payload);
-            ws.ia[tip] = Inertia6::rigid_in_parent::<L>(&body, &data.world[tip]);
+            ws.ia[tip] = Inertia6::rigid_in_parent(ln, &body, &data.world[tip]);
         }
         let Some(v) = v else {
             ws.v.fill(Spatial::ZERO);
@@ -121,10 +122,10 @@ impl Robot {
                 Some(p) => ws.v[p],
                 None => Spatial::ZERO,
             };
-            let sv = ws.s[i].scale::<L>(v[i]);
-            let vi = parent_v.add::<L>(sv);
+            let sv = ws.s[i].scale(ln, v[i]);
+            let vi = parent_v.add(ln, sv);
             ws.v[i] = vi;
-            ws.c[i] = vi.cross_motion::<L>(sv);
+            ws.c[i] = vi.cross_motion(ln, sv);
         }
     }
 
@@ -133,15 +134,19 @@ impl Robot {
     #[inline(always)]
     pub(crate) fn subtract_tip_wrench<L: Lanes>(
         &self,
+        ln: L,
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
         if let Some((tip, w)) = self.tip_wrench_world(options, data) {
             let f = &mut data.world_ws.f[tip];
-            *f = f.sub::<L>(Spatial {
-                lin: V4::from_vector(&w.lin),
-                ang: V4::from_vector(&w.ang),
-            });
+            *f = f.sub(
+                ln,
+                Spatial {
+                    lin: V4::from_vector(&w.lin),
+                    ang: V4::from_vector(&w.ang),
+                },
+            );
         }
     }
 }
@@ -158,11 +163,10 @@ pub(crate) fn root_acceleration_world(options: &DynamicsOptions) -> Spatial {
 
 #[cfg(test)]
 mod tests {
-    use super::super::packed::Portable;
     use super::*;
-    use crate::math::Plain;
     use crate::model::{Inertia, JointLimits};
     use crate::model::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
+    use crate::simd::{dispatch, Portable};
     use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 
     /// A small tree: two revolute joints, then a revolute and a prismatic branch off the same
@@ -213,18 +217,19 @@ mod tests {
     }
 
     /// RNEA, CRBA and ABA on one lane implementation at one state, every option on.
-    fn run<A: Arith, L: Lanes>(
+    fn run<L: Lanes>(
+        ln: L,
         robot: &Robot,
         (o, data): (&DynamicsOptions, &mut DynamicsData),
         (q, v, tau): (&[f64], &[f64], &[f64]),
     ) -> (Vec<f64>, DMatrix<f64>, Vec<f64>, Vec<f64>) {
-        robot.aba_with::<A, L>(q, v, tau, o, data).unwrap();
+        robot.aba_with(ln, q, v, tau, o, data).unwrap();
         let qdd = data.qdd.clone();
-        robot.rnea_with::<A, L>(q, Some(v), Some(&qdd), true, o, data);
+        robot.rnea_with(ln, q, Some(v), Some(&qdd), true, o, data);
         let back = data.tau.clone();
-        robot.rnea_with::<A, L>(q, Some(v), None, true, o, data);
+        robot.rnea_with(ln, q, Some(v), None, true, o, data);
         let bias = data.tau.clone();
-        robot.crba_with::<A, L>(q, o, data);
+        robot.crba_with(ln, q, o, data);
         (qdd, data.mass.clone(), back, bias)
     }
 
@@ -269,8 +274,7 @@ mod tests {
         let robot = branched();
         let (o, mut data) = (options(), robot.dynamics_data());
         for (q, v, tau) in STATES {
-            let (qdd, mass, back, bias) =
-                run::<Plain, Portable>(&robot, (&o, &mut data), (&q, &v, &tau));
+            let (qdd, mass, back, bias) = run(Portable, &robot, (&o, &mut data), (&q, &v, &tau));
             assert!(
                 close(&back, &tau, 1e-11),
                 "rnea(aba(tau)) {back:?} vs {tau:?}"
@@ -284,29 +288,16 @@ mod tests {
         }
     }
 
-    /// The AVX2 + FMA lanes give the portable lanes' results to rounding.
-    #[cfg(target_arch = "x86_64")]
+    /// The best lanes of this CPU (AVX2 + FMA where it has them) give the portable lanes'
+    /// results to rounding.
     #[test]
-    fn avx2_lanes_agree_with_portable_lanes() {
-        if !crate::math::has_fma() {
-            eprintln!("skipped: this CPU has no AVX2 + FMA");
-            return;
-        }
-        // SAFETY: only called after the check above.
-        #[target_feature(enable = "avx2,fma")]
-        fn fused(
-            robot: &Robot,
-            data: (&DynamicsOptions, &mut DynamicsData),
-            state: (&[f64], &[f64], &[f64]),
-        ) -> (Vec<f64>, DMatrix<f64>, Vec<f64>, Vec<f64>) {
-            run::<crate::math::Fused, super::super::packed::Avx2>(robot, data, state)
-        }
+    fn best_lanes_agree_with_portable_lanes() {
         let robot = branched();
         let (o, mut data) = (options(), robot.dynamics_data());
         for (q, v, tau) in STATES {
             let state = (&q[..], &v[..], &tau[..]);
-            let p = run::<Plain, Portable>(&robot, (&o, &mut data), state);
-            let f = unsafe { fused(&robot, (&o, &mut data), state) };
+            let p = run(Portable, &robot, (&o, &mut data), state);
+            let f = dispatch!(|lanes| run(lanes, &robot, (&o, &mut data), state));
             assert!(close(&f.0, &p.0, 1e-12) && close(&f.2, &p.2, 1e-12));
             assert!(close(&f.3, &p.3, 1e-12));
             assert!(close(f.1.as_slice(), p.1.as_slice(), 1e-12));

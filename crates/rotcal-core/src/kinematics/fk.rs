@@ -3,10 +3,9 @@
 use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
 
 use crate::error::{CoreError, Result};
-#[cfg(target_arch = "x86_64")]
-use crate::math::Fused;
 use crate::math::{to_isometry, Arith, Plain};
 use crate::model::{Joint, JointKind, Robot};
+use crate::simd::{dispatch, Lanes};
 
 /// Preallocated buffers for kinematic algorithms on one robot (the "data" of the
 /// model/data split): world poses of every joint frame and link frame.
@@ -148,27 +147,15 @@ impl Robot {
     }
 
     fn fk_joints_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
-        #[cfg(target_arch = "x86_64")]
-        if crate::math::has_fma() {
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { self.fk_joints_fma(q, data) };
-        }
-        self.fk_joints_with::<Plain>(q, data);
-    }
-
-    /// [`Robot::fk_joints_unchecked`] compiled with fused multiply-adds.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn fk_joints_fma(&self, q: &[f64], data: &mut KinematicsData) {
-        self.fk_joints_with::<Fused>(q, data);
+        dispatch!(|lanes| self.fk_joints_with(lanes, q, data));
     }
 
     #[inline(always)]
-    fn fk_joints_with<A: Arith>(&self, q: &[f64], data: &mut KinematicsData) {
+    fn fk_joints_with<L: Lanes>(&self, _lanes: L, q: &[f64], data: &mut KinematicsData) {
         for (i, j) in self.joints().iter().enumerate() {
             let parent = j.parent.map(|p| data.joints[p]);
-            let sc = joint_sin_cos::<A>(j.kind, q[i]);
-            data.joints[i] = joint_pose_sc::<A>(parent.as_ref(), j, q[i], sc);
+            let sc = joint_sin_cos::<L::Arith>(j.kind, q[i]);
+            data.joints[i] = joint_pose_sc::<L::Arith>(parent.as_ref(), j, q[i], sc);
         }
     }
 
@@ -190,19 +177,7 @@ impl Robot {
         q: &[f64],
         data: &mut KinematicsData,
     ) -> IsometryMatrix3<f64> {
-        #[cfg(target_arch = "x86_64")]
-        if crate::math::has_fma() {
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { self.fk_chain_fma(q, data) };
-        }
-        self.walk_chain::<Plain>(q, |i, pose| data.joints[i] = *pose)
-    }
-
-    /// [`Robot::fk_chain_unchecked`] compiled with fused multiply-adds.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn fk_chain_fma(&self, q: &[f64], data: &mut KinematicsData) -> IsometryMatrix3<f64> {
-        self.walk_chain::<Fused>(q, |i, pose| data.joints[i] = *pose)
+        dispatch!(|lanes| self.walk_chain(lanes, q, |i, pose| data.joints[i] = *pose))
     }
 
     /// TCP pose as a rotation-matrix isometry, without checks or buffers.
@@ -212,26 +187,15 @@ impl Robot {
     /// the last bits can differ from other CPUs (well below 1e-15 m / rad).
     #[inline(always)]
     pub(crate) fn tcp_unchecked(&self, q: &[f64]) -> IsometryMatrix3<f64> {
-        #[cfg(target_arch = "x86_64")]
-        if crate::math::has_fma() {
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { self.tcp_fma(q) };
-        }
-        self.walk_chain::<Plain>(q, |_, _| {})
-    }
-
-    /// [`Robot::tcp_unchecked`] compiled with fused multiply-adds.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn tcp_fma(&self, q: &[f64]) -> IsometryMatrix3<f64> {
-        self.walk_chain::<Fused>(q, |_, _| {})
+        dispatch!(|lanes| self.walk_chain(lanes, q, |_, _| {}))
     }
 
     /// Composes the chain joints root to tip, handing each joint's world pose to `visit`, and
     /// returns the TCP pose. No checks: `q` must have been validated.
     #[inline(always)]
-    fn walk_chain<A: Arith>(
+    fn walk_chain<L: Lanes>(
         &self,
+        _lanes: L,
         q: &[f64],
         mut visit: impl FnMut(usize, &IsometryMatrix3<f64>),
     ) -> IsometryMatrix3<f64> {
@@ -239,7 +203,7 @@ impl Robot {
         let joints = self.joints();
         let chain = self.chain();
         let Some((&root, rest)) = chain.split_first() else {
-            return self.tcp_fast.fixed_pose::<A>(&self.base_m);
+            return self.tcp_fast.fixed_pose::<L::Arith>(&self.base_m);
         };
         let mut last;
         if chain.len() <= BATCH {
@@ -247,35 +211,35 @@ impl Robot {
             // pose products below form a dependent chain.
             let mut sc = [(0.0, 1.0); BATCH];
             for (slot, &i) in sc.iter_mut().zip(chain) {
-                *slot = joint_sin_cos::<A>(joints[i].kind, q[i]);
+                *slot = joint_sin_cos::<L::Arith>(joints[i].kind, q[i]);
             }
-            last = joint_pose_sc::<A>(None, &joints[root], q[root], sc[0]);
+            last = joint_pose_sc::<L::Arith>(None, &joints[root], q[root], sc[0]);
             visit(root, &last);
             for (&i, &sc) in rest.iter().zip(&sc[1..]) {
                 last = joints[i]
                     .fast
-                    .joint_pose::<A>(&last, joints[i].kind, q[i], sc);
+                    .joint_pose::<L::Arith>(&last, joints[i].kind, q[i], sc);
                 visit(i, &last);
             }
         } else {
-            last = joint_pose_sc::<A>(
+            last = joint_pose_sc::<L::Arith>(
                 None,
                 &joints[root],
                 q[root],
-                joint_sin_cos::<A>(joints[root].kind, q[root]),
+                joint_sin_cos::<L::Arith>(joints[root].kind, q[root]),
             );
             visit(root, &last);
             for &i in rest {
-                last = joints[i].fast.joint_pose::<A>(
+                last = joints[i].fast.joint_pose::<L::Arith>(
                     &last,
                     joints[i].kind,
                     q[i],
-                    joint_sin_cos::<A>(joints[i].kind, q[i]),
+                    joint_sin_cos::<L::Arith>(joints[i].kind, q[i]),
                 );
                 visit(i, &last);
             }
         }
-        self.tcp_fast.fixed_pose::<A>(&last)
+        self.tcp_fast.fixed_pose::<L::Arith>(&last)
     }
 
     /// World pose of the TCP (tip frame · tool). Does not allocate.

@@ -1,0 +1,320 @@
+//! Run-time selected SIMD: the [`Isa`] token, the [`Lanes`] of the packed spatial algebra and
+//! the one dispatch point, [`dispatch!`].
+//!
+//! The hot kernels (forward kinematics, RNEA, CRBA, ABA) are written once, generic over a
+//! [`Lanes`] value. [`Portable`] lanes are plain Rust and run everywhere. On x86-64, [`Avx2`]
+//! lanes run AVX2 and FMA intrinsics; an `Avx2` value can only be made from an [`Isa`], and an
+//! `Isa` only by [`Isa::detect`] after the CPU said it has both extensions, so holding one is
+//! the proof that its instructions may run. [`dispatch!`] detects once per call (the standard
+//! library caches the answer) and runs the kernel with the best lanes, compiled inside a
+//! function that enables the target features, so that every `#[inline(always)]` lane operation
+//! becomes one instruction.
+//!
+//! The scalar side follows the lanes: [`Lanes::Arith`] is [`Plain`] (multiply, then add) for
+//! the portable lanes and [`Fused`] (one rounding) for AVX2 + FMA, so the last bits of a result
+//! can differ between CPUs (well below 1e-15 relative).
+
+use crate::math::{Arith, Plain};
+
+/// Proof that this CPU runs AVX2 and FMA instructions: only [`Isa::detect`] makes one.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Isa {
+    _checked: (),
+}
+
+impl Isa {
+    /// The token, if this CPU has AVX2 and FMA (x86-64 only; `None` elsewhere).
+    #[inline(always)]
+    pub(crate) fn detect() -> Option<Isa> {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            return Some(Isa { _checked: () });
+        }
+        None
+    }
+
+    /// Runs `kernel` with AVX2 lanes inside a function compiled with the `avx2` and `fma`
+    /// target features, so that the kernel (inlined there) is compiled with them too.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(crate) fn run<R>(self, kernel: impl FnOnce(Avx2) -> R) -> R {
+        #[target_feature(enable = "avx2,fma")]
+        #[inline]
+        fn with_features<R>(lanes: Avx2, kernel: impl FnOnce(Avx2) -> R) -> R {
+            kernel(lanes)
+        }
+        // SAFETY: `self` exists only after `Isa::detect` found AVX2 and FMA on this CPU, which
+        // is all that calling a function with these target features requires.
+        unsafe { with_features(Avx2(self), kernel) }
+    }
+
+    /// Runs `kernel` with the portable lanes: without AVX2 there is no faster choice.
+    #[cfg(not(target_arch = "x86_64"))]
+    #[inline(always)]
+    pub(crate) fn run<R>(self, kernel: impl FnOnce(Portable) -> R) -> R {
+        kernel(Portable)
+    }
+}
+
+/// Runs a kernel written once over a [`Lanes`] value with the best lanes this CPU has:
+/// `dispatch!(|lanes| self.rnea_with(lanes, q, data))`. The body is the kernel, with `lanes`
+/// bound to [`Avx2`] after a successful [`Isa::detect`] and to [`Portable`] otherwise.
+macro_rules! dispatch {
+    (|$lanes:ident| $kernel:expr) => {
+        match $crate::simd::Isa::detect() {
+            Some(isa) => isa.run(
+                #[inline(always)]
+                |$lanes| $kernel,
+            ),
+            None => {
+                let $lanes = $crate::simd::Portable;
+                $kernel
+            }
+        }
+    };
+}
+pub(crate) use dispatch;
+
+/// A 3-vector in four lanes; the fourth lane is zero.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C, align(32))]
+pub(crate) struct V4(pub [f64; 4]);
+
+/// The lane-wise operations on [`V4`] that the packed algebra is built from, and the scalar
+/// multiply-add that goes with them. A value of the type is the permission to run them.
+pub(crate) trait Lanes: Copy {
+    /// How scalar `a · b + c` is evaluated alongside these lanes.
+    type Arith: Arith;
+    /// `a + b`.
+    fn add(self, a: V4, b: V4) -> V4;
+    /// `a − b`.
+    fn sub(self, a: V4, b: V4) -> V4;
+    /// `a · b`.
+    fn mul(self, a: V4, b: V4) -> V4;
+    /// `a · b + c`.
+    fn madd(self, a: V4, b: V4, c: V4) -> V4;
+    /// `c − a · b`.
+    fn nmadd(self, a: V4, b: V4, c: V4) -> V4;
+    /// Every lane `s`.
+    fn splat(self, s: f64) -> V4;
+    /// Every lane the `K`-th lane of `a` (`K` < 3).
+    fn broadcast<const K: usize>(self, a: V4) -> V4;
+    /// `(a[I₀], a[I₁], a[I₂], a[I₃])` for the lane indices packed two bits each in `IMM`
+    /// (lowest bits first, as `vpermpd` takes them).
+    fn permute<const IMM: i32>(self, a: V4) -> V4;
+    /// `(a₁, a₂, a₀, a₃)`.
+    fn yzx(self, a: V4) -> V4;
+    /// `(a₂, a₀, a₁, a₃)`.
+    fn zxy(self, a: V4) -> V4;
+    /// `a / b`.
+    fn div(self, a: V4, b: V4) -> V4;
+    /// The sum of the four lanes.
+    fn sum(self, a: V4) -> f64;
+    /// The sum of the four lanes, in every lane.
+    fn sum_splat(self, a: V4) -> V4;
+}
+
+/// Plain Rust lanes: what the compiler makes of them depends on the target (two SSE2 halves on
+/// baseline x86-64, NEON pairs with fused multiply-adds on AArch64).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Portable;
+
+impl Lanes for Portable {
+    type Arith = Plain;
+    #[inline(always)]
+    fn add(self, a: V4, b: V4) -> V4 {
+        let (a, b) = (a.0, b.0);
+        V4([a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]])
+    }
+    #[inline(always)]
+    fn sub(self, a: V4, b: V4) -> V4 {
+        let (a, b) = (a.0, b.0);
+        V4([a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]])
+    }
+    #[inline(always)]
+    fn mul(self, a: V4, b: V4) -> V4 {
+        let (a, b) = (a.0, b.0);
+        V4([a[0] * b[0], a[1] * b[1], a[2] * b[2], a[3] * b[3]])
+    }
+    #[inline(always)]
+    fn madd(self, a: V4, b: V4, c: V4) -> V4 {
+        // AArch64 always has fused multiply-add instructions; elsewhere `mul_add` may be a
+        // library call, so multiply and add separately.
+        #[cfg(target_arch = "aarch64")]
+        {
+            let (a, b, c) = (a.0, b.0, c.0);
+            V4([
+                a[0].mul_add(b[0], c[0]),
+                a[1].mul_add(b[1], c[1]),
+                a[2].mul_add(b[2], c[2]),
+                a[3].mul_add(b[3], c[3]),
+            ])
+        }
+        #[cfg(not(target_arch = "aarch64"))]
+        self.add(self.mul(a, b), c)
+    }
+    #[inline(always)]
+    fn nmadd(self, a: V4, b: V4, c: V4) -> V4 {
+        #[cfg(target_arch = "aarch64")]
+        {
+            let (a, b, c) = (a.0, b.0, c.0);
+            V4([
+                (-a[0]).mul_add(b[0], c[0]),
+                (-a[1]).mul_add(b[1], c[1]),
+                (-a[2]).mul_add(b[2], c[2]),
+                (-a[3]).mul_add(b[3], c[3]),
+            ])
+        }
+        #[cfg(not(target_arch = "aarch64"))]
+        self.sub(c, self.mul(a, b))
+    }
+    #[inline(always)]
+    fn splat(self, s: f64) -> V4 {
+        V4([s; 4])
+    }
+    #[inline(always)]
+    fn broadcast<const K: usize>(self, a: V4) -> V4 {
+        V4([a.0[K]; 4])
+    }
+    #[inline(always)]
+    fn permute<const IMM: i32>(self, a: V4) -> V4 {
+        let (a, i) = (a.0, IMM as usize);
+        V4([a[i & 3], a[(i >> 2) & 3], a[(i >> 4) & 3], a[(i >> 6) & 3]])
+    }
+    #[inline(always)]
+    fn yzx(self, a: V4) -> V4 {
+        let a = a.0;
+        V4([a[1], a[2], a[0], a[3]])
+    }
+    #[inline(always)]
+    fn zxy(self, a: V4) -> V4 {
+        let a = a.0;
+        V4([a[2], a[0], a[1], a[3]])
+    }
+    #[inline(always)]
+    fn div(self, a: V4, b: V4) -> V4 {
+        let (a, b) = (a.0, b.0);
+        V4([a[0] / b[0], a[1] / b[1], a[2] / b[2], a[3] / b[3]])
+    }
+    #[inline(always)]
+    fn sum(self, a: V4) -> f64 {
+        let a = a.0;
+        (a[0] + a[2]) + (a[1] + a[3])
+    }
+    #[inline(always)]
+    fn sum_splat(self, a: V4) -> V4 {
+        self.splat(self.sum(a))
+    }
+}
+
+/// AVX2 + FMA lanes (one `__m256d` per [`V4`]), made only from an [`Isa`].
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Avx2(Isa);
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Avx2, Lanes, V4};
+    use crate::math::Fused;
+    use std::arch::x86_64::*;
+
+    #[inline(always)]
+    fn ld(a: V4) -> __m256d {
+        // SAFETY: V4 is 32 bytes of f64 lanes, the layout of __m256d.
+        unsafe { std::mem::transmute::<V4, __m256d>(a) }
+    }
+
+    #[inline(always)]
+    fn st(a: __m256d) -> V4 {
+        // SAFETY: as in `ld`.
+        unsafe { std::mem::transmute::<__m256d, V4>(a) }
+    }
+
+    // SAFETY (every `unsafe` block below): each method takes `self`, an `Avx2` made from an
+    // `Isa`, which exists only after run-time detection found AVX2 and FMA on this CPU; the
+    // intrinsics need nothing else.
+    impl Lanes for Avx2 {
+        type Arith = Fused;
+        #[inline(always)]
+        fn add(self, a: V4, b: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_add_pd(ld(a), ld(b)) })
+        }
+        #[inline(always)]
+        fn sub(self, a: V4, b: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_sub_pd(ld(a), ld(b)) })
+        }
+        #[inline(always)]
+        fn mul(self, a: V4, b: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_mul_pd(ld(a), ld(b)) })
+        }
+        #[inline(always)]
+        fn madd(self, a: V4, b: V4, c: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_fmadd_pd(ld(a), ld(b), ld(c)) })
+        }
+        #[inline(always)]
+        fn nmadd(self, a: V4, b: V4, c: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_fnmadd_pd(ld(a), ld(b), ld(c)) })
+        }
+        #[inline(always)]
+        fn splat(self, s: f64) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_set1_pd(s) })
+        }
+        #[inline(always)]
+        fn broadcast<const K: usize>(self, a: V4) -> V4 {
+            let a = ld(a);
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe {
+                match K {
+                    0 => _mm256_permute4x64_pd::<0b00_00_00_00>(a),
+                    1 => _mm256_permute4x64_pd::<0b01_01_01_01>(a),
+                    _ => _mm256_permute4x64_pd::<0b10_10_10_10>(a),
+                }
+            })
+        }
+        #[inline(always)]
+        fn permute<const IMM: i32>(self, a: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_permute4x64_pd::<IMM>(ld(a)) })
+        }
+        #[inline(always)]
+        fn yzx(self, a: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_permute4x64_pd::<0b11_00_10_01>(ld(a)) })
+        }
+        #[inline(always)]
+        fn zxy(self, a: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_permute4x64_pd::<0b11_01_00_10>(ld(a)) })
+        }
+        #[inline(always)]
+        fn div(self, a: V4, b: V4) -> V4 {
+            // SAFETY: `self` proves AVX2 + FMA (see above).
+            st(unsafe { _mm256_div_pd(ld(a), ld(b)) })
+        }
+        #[inline(always)]
+        fn sum_splat(self, a: V4) -> V4 {
+            // SAFETY: as for every method here (see above).
+            unsafe {
+                let a = ld(a);
+                // (a0 + a2, a1 + a3) in both halves, then the two lanes of each half.
+                let s = _mm256_add_pd(a, _mm256_permute2f128_pd::<0x01>(a, a));
+                st(_mm256_add_pd(s, _mm256_permute_pd::<0b0101>(s)))
+            }
+        }
+        #[inline(always)]
+        fn sum(self, a: V4) -> f64 {
+            // SAFETY: as for every method here (see above).
+            unsafe {
+                let a = ld(a);
+                let s = _mm_add_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd::<1>(a));
+                _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
+            }
+        }
+    }
+}
