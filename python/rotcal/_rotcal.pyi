@@ -82,7 +82,6 @@ __all__ = [
 __version__: str
 
 _Path = Union[str, os.PathLike[str]]
-_DhRow = Mapping[str, Union[float, str]]
 _Payload = Mapping[str, Union[float, ArrayLike]]
 _PlanObstacle = Mapping[str, object]
 _PlannerName = Literal["rrt", "rrt_star", "rrt_connect", "improved_rrt"]
@@ -111,6 +110,45 @@ class _PlannerSpec(_PlannerSpecRequired, total=False):
     near_selection: bool
     distance_gain: float
     environment_gain: float
+
+class _InertialRequired(TypedDict):
+    mass: float
+    inertia: ArrayLike
+
+class _Inertial(_InertialRequired, total=False):
+    """A link's mass properties: ``mass`` (kg), ``com`` (m, link frame, default zero) and
+    ``inertia`` ``[ixx, iyy, izz, ixy, ixz, iyz]`` (kg m^2) about the centre of mass."""
+
+    com: ArrayLike
+
+class _DhRowRequired(TypedDict):
+    a: float
+    d: float
+
+class _DhRow(_DhRowRequired, total=False):
+    """One D-H row: the schema of ``rotcal_core::spec::DhRowSpec`` (D-H TOML ``[[joints]]``).
+
+    ``a``, ``d`` and ``alpha`` (radians) or ``alpha_deg`` are required; ``theta_offset`` and
+    revolute limits likewise in radians or with ``_deg``; absent limits are unbounded. A test
+    checks the keys against the Rust type.
+    """
+
+    name: str
+    type: Literal["revolute", "prismatic"]
+    alpha: float
+    alpha_deg: float
+    theta_offset: float
+    theta_offset_deg: float
+    lower: float
+    upper: float
+    lower_deg: float
+    upper_deg: float
+    velocity: float
+    effort: float
+    damping: float
+    friction: float
+    inertial: _Inertial
+    collision: Sequence[_WorldObstacle]
 
 class _WorldObstacleRequired(TypedDict):
     shape: Literal[
@@ -197,10 +235,10 @@ class Robot:
         """A robot from a modified (Craig) D-H table.
 
         Row i is ``RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(theta_i) TransZ(d_i)``. ``rows`` is
-        either a list of dicts with keys ``a``, ``alpha``, ``d`` (required), ``theta_offset``,
-        ``name``, ``type`` (``"revolute"`` or ``"prismatic"``), ``lower``, ``upper``,
-        ``velocity``, ``effort``; or an ``(n, 4)`` array of ``(a, alpha, d, theta_offset)``,
-        or ``(n, 6)`` with the ``(lower, upper)`` position limits appended (revolute joints).
+        either a list of dicts in the D-H TOML ``[[joints]]`` schema (:class:`_DhRow`: ``a``,
+        ``alpha`` or ``alpha_deg`` and ``d`` required; limits, friction, ``inertial`` and
+        ``collision`` optional); or an ``(n, 4)`` array of ``(a, alpha, d, theta_offset)``, or
+        ``(n, 6)`` with the ``(lower, upper)`` position limits appended (revolute joints).
         Angles in radians. ``tool`` (tip <- TCP) and ``base`` (world <- link_0) are (4, 4).
         """
 

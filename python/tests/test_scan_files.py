@@ -11,7 +11,8 @@ import pytest
 from rotcal import RotcalError
 from rotcal.pointcloud import read_point_cloud, write_point_cloud
 
-o3d = pytest.importorskip("open3d")
+# open3d needs libusb at import time; without it the module is there but cannot load.
+o3d = pytest.importorskip("open3d", exc_type=ImportError)
 
 # (suffix, write_ascii, compressed) for Open3D; (suffix, encoding) for rotcal.
 O3D_FORMATS = [(".ply", True, False), (".ply", False, False), (".pcd", True, False), (".pcd", False, False), (".pcd", False, True)]

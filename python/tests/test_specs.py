@@ -98,7 +98,7 @@ def test_stub_typed_dicts_name_the_rust_keys():
             except RotcalError as e:
                 assert "is not a setting" in str(e), e
     assert planner_keys == accepted | {"planner", "step"}
-    with pytest.raises(RotcalError, match="unknown field"):
+    with pytest.raises(RotcalError, match="unknown key 'stpe'"):
         Planner.from_spec({"planner": "rrt", "step": 1.0, "stpe": 2.0})
     # ... and every key the Rust type writes back is in the stub.
     full = Planner.from_spec({"planner": "improved_rrt", "step": 1.0, **{k: values[k] for k in
@@ -119,7 +119,91 @@ def test_stub_typed_dicts_name_the_rust_keys():
             World(robot, [{"shape": "sphere", "radius": 0.1, key: value}], capsule_radius=0.05)
         except RotcalError as e:
             assert "unknown field" not in str(e) and f"unknown key '{key}'" in str(e), (key, e)
-    with pytest.raises(RotcalError, match="unknown field `xzy`"):
+    with pytest.raises(RotcalError, match="obstacle 0: unknown key 'xzy' \\(expected one of"):
         World(robot, [{"shape": "sphere", "radius": 0.1, "xzy": [1, 0, 0]}], capsule_radius=0.05)
     written = World(robot, [{"shape": "sphere", "radius": 0.1, "name": "ball"}], capsule_radius=0.05)
     assert set(written.obstacles[0]) <= obstacle_keys
+
+
+DH_TOML = """name = "arm"
+convention = "modified"
+
+[[joints]]
+name = "shoulder"
+a = 0.0
+alpha_deg = 0.0
+d = 0.4
+lower_deg = -170.0
+upper_deg = 170.0
+velocity = 3.0
+effort = 200.0
+damping = 0.5
+friction = 1.5
+inertial = { mass = 12.0, com = [0.0, 0.02, -0.1], inertia = [0.12, 0.1, 0.08, 0.001, 0.0, 0.002] }
+collision = [{ shape = "capsule", radius = 0.08, length = 0.3, xyz = [0.0, 0.0, -0.15] }]
+
+[[joints]]
+name = "elbow"
+a = 0.15
+alpha = -1.5707963267948966
+d = 0.0
+theta_offset_deg = -90.0
+lower = -2.0
+upper = 2.0
+inertial = { mass = 8.0, com = [0.2, 0.0, 0.0], inertia = [0.02, 0.15, 0.15, 0.0, 0.0, 0.0] }
+
+[[joints]]
+name = "slide"
+type = "prismatic"
+a = 0.45
+alpha_deg = 90.0
+d = 0.0
+lower = 0.0
+upper = 0.3
+inertial = { mass = 2.0, inertia = [0.01, 0.01, 0.01, 0.0, 0.0, 0.0] }
+"""
+
+
+def test_robot_from_toml_and_from_dicts_is_identical(tmp_path):
+    tomllib = pytest.importorskip("tomllib")
+    path = tmp_path / "arm.toml"
+    path.write_text(DH_TOML)
+    from_file = rotcal.Robot.from_toml(str(path))
+    # The TOML rows, read by Python's own parser, are valid dicts for from_mdh ...
+    rows = tomllib.loads(DH_TOML)["joints"]
+    from_dicts = rotcal.Robot.from_mdh(rows, name="arm")
+    assert from_dicts.to_state() == from_file.to_state()
+    # ... and so are rows written the other way round (radians for degrees, numpy values).
+    rows[0] = {**rows[0], "alpha": 0.0, "lower": np.radians(-170.0), "upper": np.radians(170.0)}
+    for k in ["alpha_deg", "lower_deg", "upper_deg"]:
+        del rows[0][k]
+    rows[1]["inertial"] = {**rows[1]["inertial"], "com": np.array([0.2, 0.0, 0.0])}
+    again = rotcal.Robot.from_mdh(rows, name="arm")
+    q = np.array([0.3, -0.4, 0.1])
+    np.testing.assert_allclose(again.fk(q), from_file.fk(q), atol=1e-15)
+    np.testing.assert_allclose(again.lower_limits, from_file.lower_limits, atol=1e-15)
+    np.testing.assert_array_equal(again.link_masses, from_file.link_masses)
+
+
+def test_dh_row_stub_names_the_rust_keys():
+    keys = typed_dict_keys("_DhRow")
+    base = {"a": 0.1, "d": 0.2, "alpha": 0.0}
+    samples = {"name": "j", "type": "revolute", "alpha_deg": 0.0, "theta_offset": 0.1,
+               "theta_offset_deg": 5.0, "lower": -1.0, "upper": 1.0, "lower_deg": -30.0,
+               "upper_deg": 30.0, "velocity": 2.0, "effort": 10.0, "damping": 0.1, "friction": 0.2,
+               "inertial": {"mass": 1.0, "inertia": [0.01, 0.01, 0.01, 0.0, 0.0, 0.0]},
+               "collision": [{"shape": "sphere", "radius": 0.05}]}
+    assert set(samples) | set(base) == keys
+    for key, value in samples.items():
+        try:
+            rotcal.Robot.from_mdh([{**base, key: value}])
+        except RotcalError as e:
+            # Only the rule "one of radians or degrees" may refuse a known key here.
+            assert "not both" in str(e), (key, e)
+    assert typed_dict_keys("_Inertial") == {"mass", "com", "inertia"}
+    with pytest.raises(RotcalError, match="D-H row 1: unknown key 'alfa'"):
+        rotcal.Robot.from_mdh([{**base, "alfa": 0.0}])
+    with pytest.raises(RotcalError, match="D-H row 1: missing key 'alpha' \\(or 'alpha_deg'\\)"):
+        rotcal.Robot.from_mdh([{"a": 0.1, "d": 0.2}])
+    with pytest.raises(RotcalError, match="D-H row 2: 'inertial.mass' must be a number"):
+        rotcal.Robot.from_mdh([base, {**base, "inertial": {"mass": "heavy", "inertia": [0.0] * 6}}])

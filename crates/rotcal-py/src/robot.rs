@@ -24,12 +24,14 @@ use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
 use rotcal_core::model::urdf::{
     load_urdf_file, load_urdf_str, InertiaPolicy, MissingMeshPolicy, UrdfOptions,
 };
+use rotcal_core::spec::DhRowSpec;
 use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
 
 use crate::convert::{
     fill_out, homogeneous_to_py, matrix6x_to_py, matrix_pose_to_py, pose, pose_to_py, shape_text,
     vector_values, FloatArray,
 };
+use crate::spec::from_py;
 use crate::{core_err, RotcalError};
 
 /// Adds the robot bindings to the native module.
@@ -280,65 +282,12 @@ fn dh_rows(rows: &Bound<'_, PyAny>) -> PyResult<Vec<DhRow>> {
         .collect())
 }
 
-/// One D-H row from a dict with keys `a`, `alpha`, `d` (required), `theta_offset`, `name`,
-/// `type`, `lower`, `upper`, `velocity`, `effort`.
+/// One D-H row from a dict in the schema of [`DhRowSpec`] (the D-H TOML `[[joints]]` table).
 fn dh_row_from_dict(i: usize, dict: &Bound<'_, PyDict>) -> PyResult<DhRow> {
-    let bad = |detail: String| RotcalError::new_err(format!("D-H row {}: {detail}", i + 1));
-    let number = |key: &str, v: &Bound<'_, PyAny>| {
-        v.extract::<f64>()
-            .map_err(|_| bad(format!("'{key}' must be a number, got {v:?}")))
-    };
-    let (mut a, mut alpha, mut d) = (None, None, None);
-    let mut row = DhRow::revolute(
-        format!("joint_{}", i + 1),
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        JointLimits::unbounded(),
-    );
-    for (k, v) in dict.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| bad(format!("keys must be strings, got {k:?}")))?;
-        match key.as_str() {
-            "a" => a = Some(number(&key, &v)?),
-            "alpha" => alpha = Some(number(&key, &v)?),
-            "d" => d = Some(number(&key, &v)?),
-            "theta_offset" => row.theta_offset = number(&key, &v)?,
-            "lower" => row.limits.lower = number(&key, &v)?,
-            "upper" => row.limits.upper = number(&key, &v)?,
-            "velocity" => row.limits.velocity = number(&key, &v)?,
-            "effort" => row.limits.effort = number(&key, &v)?,
-            "name" => {
-                row.name = v
-                    .extract()
-                    .map_err(|_| bad(format!("'name' must be a string, got {v:?}")))?
-            }
-            "type" => {
-                row.kind = match v.extract::<String>().ok().as_deref() {
-                    Some("revolute") => JointKind::Revolute,
-                    Some("prismatic") => JointKind::Prismatic,
-                    _ => {
-                        return Err(bad(format!(
-                            "'type' must be 'revolute' or 'prismatic', got {v:?}"
-                        )))
-                    }
-                }
-            }
-            other => {
-                return Err(bad(format!(
-                    "unknown key '{other}' (expected a, alpha, d, theta_offset, name, type, \
-                     lower, upper, velocity, effort)"
-                )))
-            }
-        }
-    }
-    let missing = |key: &str| bad(format!("missing key '{key}'"));
-    row.a = a.ok_or_else(|| missing("a"))?;
-    row.alpha = alpha.ok_or_else(|| missing("alpha"))?;
-    row.d = d.ok_or_else(|| missing("d"))?;
-    Ok(row)
+    let what = format!("D-H row {}", i + 1);
+    from_py::<DhRowSpec>(dict.as_any(), &what)?
+        .to_row(i)
+        .map_err(|e| RotcalError::new_err(format!("{what}: {}", e.message)))
 }
 
 /// A robot from a D-H table given from Python.

@@ -12,11 +12,60 @@ use crate::RotcalError;
 /// Deepest nesting of dicts and lists accepted in a spec (a guard against hostile input).
 pub const MAX_SPEC_DEPTH: usize = 32;
 
-/// `obj` read as the spec type `T`; `what` names it in errors ("obstacle 2", "D-H rows").
+/// `obj` read as the spec type `T`; `what` names it in errors ("obstacle 2", "D-H row 1").
 /// numpy arrays and scalars are read as lists and numbers; the spec type checks the values.
+/// Errors name the key: "D-H row 1: 'a' must be a number, got string \"x\"", "obstacle 0:
+/// unknown key 'xzy' (expected one of ...)".
 pub fn from_py<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<T> {
     let plain = plain(obj, what, 0)?;
-    pythonize::depythonize(&plain).map_err(|e| RotcalError::new_err(format!("{what}: {e}")))
+    let mut de = pythonize::Depythonizer::from_object(&plain);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let key = e.path().to_string();
+        RotcalError::new_err(format!(
+            "{what}: {}",
+            readable(&key, &e.into_inner().to_string())
+        ))
+    })
+}
+
+/// serde's messages in the words of the rest of rotcal's errors: keys in quotes and named.
+fn readable(key: &str, message: &str) -> String {
+    let quoted = |s: &str| s.replace('`', "'");
+    if let Some(rest) = message.strip_prefix("unknown field ") {
+        return match rest.split_once(", expected ") {
+            Some((field, expected)) => {
+                format!(
+                    "unknown key {} (expected {})",
+                    quoted(field),
+                    quoted(expected)
+                )
+            }
+            None => format!("unknown key {}", quoted(rest)),
+        };
+    }
+    let at = if key == "." || key.is_empty() {
+        String::new()
+    } else {
+        format!("'{key}' ")
+    };
+    if let Some((got, expected)) = message
+        .strip_prefix("invalid type: ")
+        .and_then(|m| m.split_once(", expected "))
+    {
+        let expected = match expected {
+            "f64" | "f32" => "a number".to_string(),
+            "a string" | "a boolean" | "a sequence" => expected.to_string(),
+            "u64" | "usize" | "u32" | "i64" => "an integer".to_string(),
+            other => quoted(other),
+        };
+        return format!("{at}must be {expected}, got {got}");
+    }
+    // A Python number conversion that failed inside pythonize.
+    let message = message.strip_prefix("TypeError: ").unwrap_or(message);
+    if let Some(got) = message.strip_prefix("must be real number, not ") {
+        return format!("{at}must be a number, got {got}");
+    }
+    format!("{at}{message}").trim_start().to_string()
 }
 
 /// `value` as Python dicts, lists and numbers.

@@ -30,8 +30,8 @@ impl InertialSpec {
     }
 }
 
-/// The joint type of a row.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// The joint type of a row: `"revolute"` or `"prismatic"`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RowKind {
     /// A rotation about the row's z axis.
@@ -41,12 +41,25 @@ pub enum RowKind {
     Prismatic,
 }
 
+impl<'de> Deserialize<'de> for RowKind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        match name.as_str() {
+            "revolute" => Ok(Self::Revolute),
+            "prismatic" => Ok(Self::Prismatic),
+            _ => Err(serde::de::Error::custom(format!(
+                "must be 'revolute' or 'prismatic', got '{name}'"
+            ))),
+        }
+    }
+}
+
 /// One row of a modified or standard D-H table (see `model::dh` for the conventions).
 ///
 /// Angles are given in radians or in degrees (`alpha` or `alpha_deg`, never both); position
 /// limits of a revolute joint likewise (`lower` / `lower_deg`), of a prismatic joint in metres.
-/// Absent limits are unbounded; `a`, `d`, `alpha`, `theta_offset`, `damping` and `friction`
-/// default to zero.
+/// The geometry `a`, `d` and `alpha` (or `alpha_deg`) is required; absent limits are
+/// unbounded; `theta_offset`, `damping` and `friction` default to zero.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DhRowSpec {
@@ -57,8 +70,8 @@ pub struct DhRowSpec {
     #[serde(rename = "type", default)]
     pub kind: RowKind,
     /// Link length a (m).
-    #[serde(default)]
-    pub a: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<f64>,
     /// Link twist (rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha: Option<f64>,
@@ -66,8 +79,8 @@ pub struct DhRowSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha_deg: Option<f64>,
     /// Link offset d (m).
-    #[serde(default)]
-    pub d: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d: Option<f64>,
     /// Constant added to the joint variable for theta (rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub theta_offset: Option<f64>,
@@ -106,15 +119,15 @@ pub struct DhRowSpec {
     pub collision: Vec<GeometrySpec>,
 }
 
-/// One of a radian field or a degree field (not both); `default` when neither is present.
-fn angle(rad: Option<f64>, deg: Option<f64>, what: &str, default: f64) -> Result<f64, String> {
+/// One of a radian field or a degree field (not both); `None` when neither is present.
+fn angle(rad: Option<f64>, deg: Option<f64>, what: &str) -> Result<Option<f64>, String> {
     match (rad, deg) {
         (Some(_), Some(_)) => Err(format!(
             "give {what} either in radians or in degrees, not both"
         )),
-        (Some(r), None) => Ok(r),
-        (None, Some(d)) => Ok(d.to_radians()),
-        (None, None) => Ok(default),
+        (Some(r), None) => Ok(Some(r)),
+        (None, Some(d)) => Ok(Some(d.to_radians())),
+        (None, None) => Ok(None),
     }
 }
 
@@ -133,14 +146,12 @@ impl DhRowSpec {
         };
         let (lower, upper) = match kind {
             JointKind::Revolute => (
-                angle(
-                    self.lower,
-                    self.lower_deg,
-                    "the lower limit",
-                    f64::NEG_INFINITY,
-                )
-                .map_err(err)?,
-                angle(self.upper, self.upper_deg, "the upper limit", f64::INFINITY).map_err(err)?,
+                angle(self.lower, self.lower_deg, "the lower limit")
+                    .map_err(err)?
+                    .unwrap_or(f64::NEG_INFINITY),
+                angle(self.upper, self.upper_deg, "the upper limit")
+                    .map_err(err)?
+                    .unwrap_or(f64::INFINITY),
             ),
             JointKind::Prismatic => {
                 if self.lower_deg.is_some() || self.upper_deg.is_some() {
@@ -154,24 +165,24 @@ impl DhRowSpec {
                 )
             }
         };
-        let alpha = angle(self.alpha, self.alpha_deg, "alpha", 0.0).map_err(err)?;
-        let theta_offset = angle(
-            self.theta_offset,
-            self.theta_offset_deg,
-            "the theta offset",
-            0.0,
-        )
-        .map_err(err)?;
+        let alpha = angle(self.alpha, self.alpha_deg, "alpha").map_err(err)?;
+        let theta_offset = angle(self.theta_offset, self.theta_offset_deg, "the theta offset")
+            .map_err(err)?
+            .unwrap_or(0.0);
+        let missing = |key: &str| err(format!("missing key '{key}'"));
+        let a = self.a.ok_or_else(|| missing("a"))?;
+        let alpha = alpha.ok_or_else(|| err("missing key 'alpha' (or 'alpha_deg')".into()))?;
+        let d = self.d.ok_or_else(|| missing("d"))?;
         for (field, v) in [
-            ("a", self.a),
+            ("a", a),
             ("alpha", alpha),
-            ("d", self.d),
+            ("d", d),
             ("theta_offset", theta_offset),
             ("damping", self.damping),
             ("friction", self.friction),
         ] {
             if !v.is_finite() {
-                return Err(err(format!("{field} must be finite, got {v}")));
+                return Err(err(format!("non-finite parameter {field} = {v}")));
             }
         }
         let inertia = self
@@ -182,9 +193,9 @@ impl DhRowSpec {
         Ok(DhRow {
             name,
             kind,
-            a: self.a,
+            a,
             alpha,
-            d: self.d,
+            d,
             theta_offset,
             limits: JointLimits {
                 lower,
@@ -211,9 +222,9 @@ mod tests {
                 .unwrap();
         let rad = DhRowSpec {
             name: Some("j".into()),
-            a: 0.15,
+            a: Some(0.15),
             alpha: Some(-std::f64::consts::FRAC_PI_2),
-            d: 0.4,
+            d: Some(0.4),
             lower: Some(-std::f64::consts::FRAC_PI_2),
             ..DhRowSpec::default()
         };
@@ -230,14 +241,32 @@ mod tests {
         let e = both.to_row(2).unwrap_err().to_string();
         assert!(e.contains("joint 3") && e.contains("alpha"), "{e}");
         let nan = DhRowSpec {
-            d: f64::NAN,
+            a: Some(0.0),
+            alpha: Some(0.0),
+            d: Some(f64::NAN),
             ..DhRowSpec::default()
         };
         assert!(nan
             .to_row(0)
             .unwrap_err()
             .to_string()
-            .contains("d must be finite"));
+            .contains("non-finite parameter d"));
+        let no_d = DhRowSpec {
+            a: Some(0.0),
+            alpha_deg: Some(90.0),
+            ..DhRowSpec::default()
+        };
+        assert_eq!(no_d.to_row(0).unwrap_err().message, "missing key 'd'");
+        let no_alpha = DhRowSpec {
+            a: Some(0.0),
+            d: Some(0.0),
+            ..DhRowSpec::default()
+        };
+        assert!(no_alpha
+            .to_row(0)
+            .unwrap_err()
+            .message
+            .contains("alpha_deg"));
         assert!(toml::from_str::<DhRowSpec>("alpah = 1.0").is_err());
     }
 }
