@@ -1,4 +1,4 @@
-//! Calibration benches: nine-point fit, pivot calibration, hand-eye (closed forms and refined),
+//! Calibration benches: nine-point fit and RANSAC, pivot calibration, hand-eye (closed forms and refined),
 //! kinematic identification.
 //!
 //! Run: `cargo bench --bench calib`. Figures are recorded in BENCHMARKS.md (older logs: benches/results/calib.txt).
@@ -11,7 +11,7 @@ use nalgebra::{Isometry3, Point2, Point3, Translation3, UnitQuaternion, Vector3}
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rotcal::calib::hand_eye::{calibrate, Method, RefineOptions, Setup};
-use rotcal::calib::nine_point::{fit_map, MapModel};
+use rotcal::calib::nine_point::{fit_map, fit_robust, relative_threshold, MapModel, Robust};
 use rotcal::calib::tcp::{pivot_calibration, PivotOptions};
 
 fn random_rotation(rng: &mut ChaCha8Rng, max: f64) -> UnitQuaternion<f64> {
@@ -47,6 +47,56 @@ fn bench_nine_point(c: &mut Criterion) {
         c.bench_function(&format!("nine-point fit, 9 points, {model:?}"), |b| {
             b.iter(|| fit_map(black_box(&px), black_box(&robot), model).unwrap())
         });
+    }
+}
+
+/// A 5 x 5 grid (robot XY in mm) with `outliers` points moved by 4-12 mm, as
+/// `scripts/compare/nine_point_vs_opencv.py`.
+fn ransac_case(outliers: usize) -> (Vec<Point2<f64>>, Vec<Point2<f64>>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let px: Vec<_> = (0..25)
+        .map(|k| {
+            Point2::new(
+                200.0 + 400.0 * (k % 5) as f64 + rng.random_range(-3.0..3.0),
+                150.0 + 275.0 * (k / 5) as f64 + rng.random_range(-3.0..3.0),
+            )
+        })
+        .collect();
+    let mut robot: Vec<_> = px
+        .iter()
+        .map(|p| {
+            Point2::new(
+                120.0 - 0.1 * p.x + 0.03 * p.y + rng.random_range(-0.02..0.02),
+                -40.0 + 0.03 * p.x + 0.1 * p.y + rng.random_range(-0.02..0.02),
+            )
+        })
+        .collect();
+    for k in 0..outliers {
+        let angle: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+        let d = rng.random_range(4.0..12.0);
+        let i = (7 * k + 3) % 25;
+        robot[i] += nalgebra::Vector2::new(angle.cos(), angle.sin()) * d;
+    }
+    (px, robot)
+}
+
+fn bench_nine_point_ransac(c: &mut Criterion) {
+    for outliers in [0, 6] {
+        let (px, robot) = ransac_case(outliers);
+        let robust = Robust::Ransac {
+            threshold: relative_threshold(&robot, 5e-3),
+            iterations: 500,
+            seed: 1,
+        };
+        c.bench_function(
+            &format!("nine-point RANSAC affine, 25 points, {outliers} outliers"),
+            |b| {
+                b.iter(|| {
+                    fit_robust(black_box(&px), black_box(&robot), MapModel::Affine, &robust)
+                        .unwrap()
+                })
+            },
+        );
     }
 }
 
@@ -138,6 +188,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench_nine_point, bench_pivot, bench_hand_eye
+    targets = bench_nine_point, bench_nine_point_ransac, bench_pivot, bench_hand_eye
 }
 criterion_main!(benches);

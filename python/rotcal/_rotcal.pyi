@@ -776,13 +776,24 @@ class _PivotResult(TypedDict):
     residuals: NDArray[np.float64]
     rms: float
     condition_number: float
+    dof: int
+    residual_sigma: float
+    coverage_factor: float
     tool_offset_std: NDArray[np.float64]
     pivot_point_std: NDArray[np.float64]
     rotation_spread: float
+    weak: bool
     warnings: list[str]
 
 def pivot_calibration(flange_poses: ArrayLike) -> _PivotResult:
-    """Pivot (TCP) calibration from N >= 4 flange poses touching one fixed point."""
+    """Pivot (TCP) calibration from N >= 4 flange poses touching one fixed point.
+
+    ``tool_offset_std`` / ``pivot_point_std`` are the residual sigma (``dof`` = 3N - 6) times
+    a Student-t ``coverage_factor``, so +-3 sigma covers 99.73 % however few the poses.
+    ``rotation_spread`` is the tilt of the tool axis (spin about it does not count). Weak poses
+    (fewer than 6, under 30 degrees of tilt, ill-conditioned) set ``weak``, list ``warnings``
+    and raise a ``UserWarning``.
+    """
 
 class _HandEyeResult(TypedDict):
     x: NDArray[np.float64]

@@ -56,9 +56,36 @@ def test_pivot_calibration_recovers_tool_and_point() -> None:
     result = calib.pivot_calibration(np.stack(flanges))
     np.testing.assert_allclose(result["tool_offset"], tool, atol=1e-9)
     np.testing.assert_allclose(result["pivot_point"], point, atol=1e-9)
-    assert result["rms"] < 1e-9 and result["warnings"] == []
+    assert result["rms"] < 1e-9 and result["warnings"] == [] and not result["weak"]
+    assert result["dof"] == 3 * 10 - 6 and result["coverage_factor"] > 1.0
     with pytest.raises(rotcal.RotcalError):
         calib.pivot_calibration(np.stack(flanges[:3]))
+
+
+def test_pivot_calibration_warns_on_weak_poses() -> None:
+    rng = np.random.default_rng(6)
+    tool = np.array([0.0, 0.0, 0.12])
+    point = np.array([0.5, 0.0, 0.3])
+    flanges = []
+    for _ in range(4):
+        r = random_rotation(rng)
+        flanges.append(homogeneous(r, point - r @ tool + rng.normal(0.0, 5e-5, 3)))
+    with pytest.warns(UserWarning, match="only 4 poses"):
+        result = calib.pivot_calibration(np.stack(flanges))
+    assert result["weak"] and result["dof"] == 6
+    # Six degrees of freedom: the Student-t factor for 99.73 % at 3 sigma is about 1.63.
+    assert 1.5 < result["coverage_factor"] < 1.8
+    # sigma = k * sqrt(SSE / (3n - 6)) * sqrt(diag((A^T A)^-1)) with A = [R_i, -I] stacked.
+    a = np.concatenate([np.hstack([f[:3, :3], -np.eye(3)]) for f in flanges])
+    diag = np.sqrt(np.diag(np.linalg.inv(a.T @ a)))
+    sigma = np.sqrt(np.sum(result["residuals"] ** 2) / 6.0)
+    np.testing.assert_allclose(result["residual_sigma"], sigma, rtol=1e-9)
+    np.testing.assert_allclose(result["tool_offset_std"], result["coverage_factor"] * sigma * diag[:3], rtol=1e-6)
+    np.testing.assert_allclose(result["pivot_point_std"], result["coverage_factor"] * sigma * diag[3:], rtol=1e-6)
+    bad = np.stack(flanges)
+    bad[1, 0, 3] = np.nan
+    with pytest.raises(rotcal.RotcalError, match="finite"):
+        calib.pivot_calibration(bad)
 
 
 @pytest.mark.parametrize("method", ["tsai_lenz", "park_martin", "daniilidis"])

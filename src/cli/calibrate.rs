@@ -17,7 +17,7 @@ use clap::{Args, Subcommand, ValueEnum};
 use nalgebra::{Isometry3, Point2, Quaternion, Translation3, UnitQuaternion};
 use rotcal_calib::hand_eye::{self, Method, RefineOptions, Setup};
 use rotcal_calib::nine_point::{fit_map, fit_robust, MapFit, MapModel, Robust};
-use rotcal_calib::tcp::{pivot_calibration, PivotOptions, PivotWarning};
+use rotcal_calib::tcp::{pivot_calibration, PivotOptions};
 use serde_json::{json, Value};
 
 use super::csv_input::{self, NumericCsv};
@@ -364,19 +364,7 @@ fn tcp(file: &Path) -> Result<(String, Value), String> {
     for (k, e) in r.residuals.iter().enumerate() {
         let _ = writeln!(s, "    {}: {:.4} mm", csv.at(k), e * 1e3);
     }
-    let warnings: Vec<String> = r
-        .warnings
-        .iter()
-        .map(|w| match w {
-            PivotWarning::SmallRotationSpread { spread } => format!(
-                "small rotation spread ({:.1}°): the estimate is noise sensitive",
-                spread.to_degrees()
-            ),
-            PivotWarning::IllConditioned { condition } => {
-                format!("ill-conditioned system (condition number {condition:.0})")
-            }
-        })
-        .collect();
+    let warnings: Vec<String> = r.warnings.iter().map(ToString::to_string).collect();
     for w in &warnings {
         let _ = writeln!(s, "  warning: {w}");
     }

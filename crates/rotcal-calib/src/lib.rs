@@ -15,6 +15,7 @@
 //! | [`procrustes`] | the Kabsch rotation fit shared by the point-cloud rigid fit and Park–Martin hand–eye |
 //! | [`pointcloud`] | point-cloud template matching (§3.2): filters, normals, RANSAC plane, FPFH, SAC-IA, ICP, mesh templates, synthetic scenes, the Tables 2–4 experiments |
 //! | [`alignment`] | multi-station shaft-to-hole alignment in simulation (§4.3): coarse global + iterative local camera steps, Tables 8–9 |
+//! | [`stats`] | Student-t coverage factors for standard deviations estimated from few residuals |
 //! | [`error`] | the crate's error type [`CalibError`] |
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
@@ -32,6 +33,7 @@ pub mod mdh;
 pub mod nine_point;
 pub mod pointcloud;
 pub mod procrustes;
+pub mod stats;
 pub mod tcp;
 
 pub use error::{CalibError, Result};

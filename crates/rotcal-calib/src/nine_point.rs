@@ -13,9 +13,9 @@
 //! points) is an error, never a fit. [`fit_robust`] adds RANSAC (seeded) and Huber IRLS and
 //! names the outliers.
 
+mod ransac;
+
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Point2, Vector2, Vector3};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 use crate::error::{CalibError, Result};
 
@@ -224,23 +224,6 @@ pub fn relative_threshold(robot: &[Point2<f64>], fraction: f64) -> f64 {
     fraction * ms.sqrt()
 }
 
-/// Samples RANSAC needs for [`RANSAC_CONFIDENCE`] with inlier ratio `w` and sample size `s`.
-fn adaptive_iterations(w: f64, s: usize) -> usize {
-    let good = w.powi(s as i32);
-    if good >= 1.0 {
-        return 1;
-    }
-    if good <= 0.0 {
-        return usize::MAX;
-    }
-    let needed = (1.0 - RANSAC_CONFIDENCE).ln() / (1.0 - good).ln();
-    if needed.is_finite() {
-        needed.ceil().max(1.0) as usize
-    } else {
-        usize::MAX
-    }
-}
-
 /// Fits a map while ignoring (RANSAC) or down-weighting (Huber) outliers, and names them.
 /// Same input checks as [`fit_map`]; RANSAC fails when no sample reaches a consensus of
 /// [`MapModel::required_points`] points.
@@ -263,7 +246,7 @@ pub fn fit_robust(
                     "RANSAC needs a positive threshold and iterations, got {threshold} and {iterations}"
                 )));
             }
-            ransac(pixels, robot, model, threshold, iterations, seed)?
+            ransac::ransac(pixels, robot, model, threshold, iterations, seed)?
         }
         Robust::Huber {
             delta,
@@ -322,88 +305,6 @@ pub fn fit_robust(
         outliers,
         iterations: rounds,
     })
-}
-
-fn ransac(
-    pixels: &[Point2<f64>],
-    robot: &[Point2<f64>],
-    model: MapModel,
-    threshold: f64,
-    iterations: usize,
-    seed: u64,
-) -> Result<(PlanarMap, Vec<bool>, usize)> {
-    let n = pixels.len();
-    let k = model.min_points();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut best: Option<(usize, f64, Vec<bool>)> = None;
-    let mut idx = Vec::with_capacity(k);
-    let (mut sp, mut sr) = (Vec::with_capacity(k), Vec::with_capacity(k));
-    let (mut drawn, mut needed) = (0, iterations);
-    while drawn < needed {
-        drawn += 1;
-        idx.clear();
-        while idx.len() < k {
-            let i = rng.random_range(0..n);
-            if !idx.contains(&i) {
-                idx.push(i);
-            }
-        }
-        sp.clear();
-        sr.clear();
-        sp.extend(idx.iter().map(|&i| pixels[i]));
-        sr.extend(idx.iter().map(|&i| robot[i]));
-        if check_spread(&sp, &sr, model).is_err() {
-            continue;
-        }
-        let Ok(map) = solve(&sp, &sr, None, model) else {
-            continue;
-        };
-        let fit = evaluate(map, pixels, robot);
-        let inl: Vec<bool> = fit.residuals.iter().map(|&r| r <= threshold).collect();
-        let count = inl.iter().filter(|&&b| b).count();
-        let sse: f64 = fit
-            .residuals
-            .iter()
-            .filter(|&&r| r <= threshold)
-            .map(|r| r * r)
-            .sum();
-        if best
-            .as_ref()
-            .is_none_or(|(c, s, _)| count > *c || (count == *c && sse < *s))
-        {
-            best = Some((count, sse, inl));
-            needed = adaptive_iterations(count as f64 / n as f64, k).min(iterations);
-        }
-    }
-    let need = model.required_points();
-    let Some((count, _, mut inliers)) = best.filter(|(c, _, _)| *c >= need) else {
-        return Err(CalibError::Degenerate {
-            what: model.name(),
-            reason: format!("RANSAC found no consensus of {need} points within {threshold}"),
-        });
-    };
-    // Refit on the consensus set until it stops changing (at most a few rounds).
-    let mut map = None;
-    for _ in 0..5 {
-        let sp: Vec<_> = (0..n).filter(|&i| inliers[i]).map(|i| pixels[i]).collect();
-        let sr: Vec<_> = (0..n).filter(|&i| inliers[i]).map(|i| robot[i]).collect();
-        if check_spread(&sp, &sr, model).is_err() {
-            break;
-        }
-        let m = solve(&sp, &sr, None, model)?;
-        map = Some(m);
-        let fit = evaluate(m, pixels, robot);
-        let new: Vec<bool> = fit.residuals.iter().map(|&r| r <= threshold).collect();
-        if new == inliers || new.iter().filter(|&&b| b).count() < count.min(need) {
-            break;
-        }
-        inliers = new;
-    }
-    let map = map.ok_or_else(|| CalibError::Degenerate {
-        what: model.name(),
-        reason: "the RANSAC consensus set is collinear".into(),
-    })?;
-    Ok((map, inliers, drawn))
 }
 
 /// Residuals of a map on the points.
@@ -596,19 +497,48 @@ fn solve(
     let what = model.name();
     let hn = match model {
         MapModel::Affine => {
-            let mut a = DMatrix::zeros(n, 3);
-            let mut b = DMatrix::zeros(n, 2);
+            // Normal equations of `[x y 1] (a b c)ᵀ = x'` (and y') in normalised coordinates:
+            // well scaled, so the 3 x 3 system loses nothing against an SVD of the stacked rows.
+            let mut m = Matrix3::zeros();
+            let mut rhs = nalgebra::Matrix3x2::zeros();
             for i in 0..n {
-                let (p, r, w) = (tp.apply(&pixels[i]), tr.apply(&robot[i]), sw(i));
-                a[(i, 0)] = w * p.x;
-                a[(i, 1)] = w * p.y;
-                a[(i, 2)] = w;
-                b[(i, 0)] = w * r.x;
-                b[(i, 1)] = w * r.y;
+                let (p, r) = (tp.apply(&pixels[i]), tr.apply(&robot[i]));
+                let w = weights.map_or(1.0, |w| w[i]);
+                let v = Vector3::new(p.x, p.y, 1.0);
+                m += v * v.transpose() * w;
+                rhs += v * r.transpose() * w;
             }
-            let x = lstsq(a.clone(), b.column(0).into_owned(), what)?;
-            let y = lstsq(a, b.column(1).into_owned(), what)?;
-            Matrix3::new(x[0], x[1], x[2], y[0], y[1], y[2], 0.0, 0.0, 1.0)
+            let e = m.symmetric_eigenvalues();
+            let (hi, lo) = (e.max(), e.min());
+            // Eigenvalues of MᵀM are squared singular values of the stacked rows.
+            if lo.is_nan() || lo <= RANK_TOL * hi {
+                return Err(CalibError::Degenerate {
+                    what,
+                    reason: format!(
+                        "the system is rank deficient (singular values {:.3e} .. {:.3e})",
+                        hi.sqrt(),
+                        lo.max(0.0).sqrt()
+                    ),
+                });
+            }
+            let x = m
+                .cholesky()
+                .map(|c| c.solve(&rhs))
+                .ok_or_else(|| CalibError::Degenerate {
+                    what,
+                    reason: "the normal equations are not positive definite".into(),
+                })?;
+            Matrix3::new(
+                x[(0, 0)],
+                x[(1, 0)],
+                x[(2, 0)],
+                x[(0, 1)],
+                x[(1, 1)],
+                x[(2, 1)],
+                0.0,
+                0.0,
+                1.0,
+            )
         }
         MapModel::Similarity => {
             let mut best: Option<(f64, Matrix3<f64>)> = None;

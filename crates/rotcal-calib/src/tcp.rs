@@ -41,7 +41,9 @@
 //! `[Rᵢ  −I] (t; p) = −pᵢ`, solved through its closed-form normal equations; see
 //! [`pivot_calibration`].
 
-use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, SymmetricEigen, Vector3, Vector6};
+use nalgebra::{
+    Isometry3, Matrix3, Matrix6, Point3, SymmetricEigen, UnitQuaternion, Vector3, Vector6,
+};
 
 use crate::error::{CalibError, Result};
 use crate::mdh::MdhArm;
@@ -153,14 +155,17 @@ pub fn d6_closed_form(arm: &MdhArm, touches: &[D6Touch]) -> Result<D6Estimate> {
 /// Settings of [`pivot_calibration`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PivotOptions {
-    /// Below this spread of flange orientations (largest pairwise rotation angle, rad) the
-    /// calibration is refused (default 5°).
+    /// Below this spread of flange orientations the calibration is refused (rad, default 5°):
+    /// first the largest pairwise rotation angle, then the tilt spread of the tool axis (see
+    /// [`PivotResult::rotation_spread`]).
     pub min_rotation_spread: f64,
-    /// Below this spread a [`PivotWarning::SmallRotationSpread`] is attached (default 30°).
+    /// Below this tilt spread a [`PivotWarning::SmallRotationSpread`] is attached (default 30°).
     pub warn_rotation_spread: f64,
     /// Above this condition number of the stacked system a [`PivotWarning::IllConditioned`]
     /// is attached (default 1e3).
     pub warn_condition: f64,
+    /// With fewer poses than this a [`PivotWarning::FewPoses`] is attached (default 6).
+    pub warn_poses: usize,
 }
 
 impl Default for PivotOptions {
@@ -169,6 +174,7 @@ impl Default for PivotOptions {
             min_rotation_spread: 5f64.to_radians(),
             warn_rotation_spread: 30f64.to_radians(),
             warn_condition: 1e3,
+            warn_poses: 6,
         }
     }
 }
@@ -176,9 +182,10 @@ impl Default for PivotOptions {
 /// Conditions that weaken a pivot calibration without invalidating it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PivotWarning {
-    /// The flange orientations are close together: the estimates are noise sensitive.
+    /// The tool axis tilts little between the poses (spin about the tool axis does not count):
+    /// the tool length is noise sensitive.
     SmallRotationSpread {
-        /// The spread found, rad.
+        /// The tilt spread found, rad.
         spread: f64,
     },
     /// The stacked system is badly conditioned (rotations nearly about one axis).
@@ -186,6 +193,35 @@ pub enum PivotWarning {
         /// Its condition number.
         condition: f64,
     },
+    /// Few poses: the noise level rests on `3n − 6` degrees of freedom only, so the standard
+    /// deviations carry a large Student-t factor ([`PivotResult::coverage_factor`]).
+    FewPoses {
+        /// The number of poses.
+        poses: usize,
+    },
+}
+
+impl std::fmt::Display for PivotWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PivotWarning::SmallRotationSpread { spread } => write!(
+                f,
+                "small tilt spread of the tool axis ({:.1}°): the estimate is noise sensitive",
+                spread.to_degrees()
+            ),
+            PivotWarning::IllConditioned { condition } => {
+                write!(
+                    f,
+                    "ill-conditioned system (condition number {condition:.0})"
+                )
+            }
+            PivotWarning::FewPoses { poses } => write!(
+                f,
+                "only {poses} poses: the noise estimate has {} degrees of freedom",
+                3 * poses - 6
+            ),
+        }
+    }
 }
 
 /// Result of [`pivot_calibration`].
@@ -201,23 +237,42 @@ pub struct PivotResult {
     pub rms: f64,
     /// Ratio of the largest to the smallest singular value of `[Rᵢ  −I]`.
     pub condition_number: f64,
-    /// Standard deviations of the tool offset components, from the residual variance and
-    /// `(AᵀA)⁻¹`, m.
+    /// Degrees of freedom of the residuals: `3n − 6` (3n equations, 6 unknowns).
+    pub dof: usize,
+    /// Noise per axis estimated from the residuals, `σ̂ = √(Σ rᵢ² / (3n − 6))`, m.
+    pub residual_sigma: f64,
+    /// Student-t factor applied to the standard deviations below,
+    /// [`crate::stats::three_sigma_factor`] of [`PivotResult::dof`]: ±3σ then covers 99.73 %
+    /// under Gaussian noise however few the poses (1.63 for 4 poses, 1.04 for 20).
+    pub coverage_factor: f64,
+    /// Standard deviations of the tool offset components, `k σ̂ √((AᵀA)⁻¹)ₖₖ` with `k` the
+    /// [`PivotResult::coverage_factor`], m.
     pub tool_offset_std: Vector3<f64>,
-    /// Standard deviations of the pivot point components, m.
+    /// Standard deviations of the pivot point components (same construction), m.
     pub pivot_point_std: Vector3<f64>,
-    /// Largest pairwise rotation angle between the flange poses, rad.
+    /// Largest pairwise angle between the tool axes `Rᵢ â` in the world, rad: the rotation
+    /// spread about the two informative axes (normal to the tool axis `â`, the direction of
+    /// the tool offset, or the flange z axis for an offset under 1 mm). Spin about the tool
+    /// axis does not move the tip and does not count.
     pub rotation_spread: f64,
-    /// What weakens the result.
+    /// What weakens the result (weak poses: few, little tilt, ill-conditioned).
     pub warnings: Vec<PivotWarning>,
+}
+
+impl PivotResult {
+    /// Whether any [`PivotWarning`] applies.
+    pub fn is_weak(&self) -> bool {
+        !self.warnings.is_empty()
+    }
 }
 
 /// Least-squares pivot calibration from N >= 4 flange poses (world ← flange) that all touch
 /// one fixed point with the TCP.
 ///
 /// Errors: fewer than four poses, non-finite poses, a rotation spread below
-/// `options.min_rotation_spread`, or rotations about (nearly) a single axis: condition number
-/// above 1e4 (the offset along that axis is unobservable: rank 5).
+/// `options.min_rotation_spread` (first of the whole rotations, then of the tool-axis tilt),
+/// or rotations about (nearly) a single axis: condition number above 1e4 (the offset along
+/// that axis is unobservable: rank 5).
 pub fn pivot_calibration(
     flange_poses: &[Isometry3<f64>],
     options: &PivotOptions,
@@ -233,16 +288,18 @@ pub fn pivot_calibration(
         });
     }
     crate::error::check_poses("flange pose", flange_poses)?;
-    let spread = rotation_spread(flange_poses);
-    if spread < options.min_rotation_spread {
-        return Err(CalibError::Degenerate {
-            what: WHAT,
-            reason: format!(
-                "the poses are too similar: rotation spread {:.2}° < {:.2}°",
-                spread.to_degrees(),
-                options.min_rotation_spread.to_degrees()
-            ),
-        });
+    let too_similar = |kind: &str, spread: f64| CalibError::Degenerate {
+        what: WHAT,
+        reason: format!(
+            "the poses are too similar: {kind} spread {:.2}° < {:.2}°",
+            spread.to_degrees(),
+            options.min_rotation_spread.to_degrees()
+        ),
+    };
+    let rotations: Vec<UnitQuaternion<f64>> = flange_poses.iter().map(|p| p.rotation).collect();
+    let full_spread = max_pairwise(&rotations, |a, b| a.angle_to(b));
+    if full_spread < options.min_rotation_spread {
+        return Err(too_similar("rotation", full_spread));
     }
     // Normal equations in closed form: RᵢᵀRᵢ = I gives AᵀA = [[N I, −ΣRᵢᵀ], [−ΣRᵢ, N I]] and
     // Aᵀb = (−ΣRᵢᵀpᵢ, Σpᵢ). A is scaled by construction (its blocks are rotations and
@@ -281,16 +338,25 @@ pub fn pivot_calibration(
     let x = inv * atb;
     let t = Vector3::new(x[0], x[1], x[2]);
     let pivot = Vector3::new(x[3], x[4], x[5]);
+    let spread = tilt_spread(flange_poses, &t);
+    if spread < options.min_rotation_spread {
+        return Err(too_similar("tool-axis tilt", spread));
+    }
     let residuals: Vec<f64> = flange_poses
         .iter()
         .map(|pose| (pose.rotation * t + pose.translation.vector - pivot).norm())
         .collect();
     let sse: f64 = residuals.iter().map(|r| r * r).sum();
-    let sigma2 = sse / (3 * n - 6) as f64;
-    let std: Vec<f64> = (0..6).map(|k| (sigma2 * inv[(k, k)]).sqrt()).collect();
+    let dof = 3 * n - 6;
+    let sigma = (sse / dof as f64).sqrt();
+    let k = crate::stats::three_sigma_factor(dof);
+    let std: Vec<f64> = (0..6).map(|i| k * sigma * inv[(i, i)].sqrt()).collect();
     let (smax, smin) = (lmax.sqrt(), lmin.sqrt());
     let condition = smax / smin;
     let mut warnings = Vec::new();
+    if n < options.warn_poses {
+        warnings.push(PivotWarning::FewPoses { poses: n });
+    }
     if spread < options.warn_rotation_spread {
         warnings.push(PivotWarning::SmallRotationSpread { spread });
     }
@@ -300,9 +366,12 @@ pub fn pivot_calibration(
     Ok(PivotResult {
         tool_offset: t,
         pivot_point: Point3::from(pivot),
-        rms: (sse / n as f64).sqrt(),
+        rms: (sse / nf).sqrt(),
         residuals,
         condition_number: condition,
+        dof,
+        residual_sigma: sigma,
+        coverage_factor: k,
         tool_offset_std: Vector3::new(std[0], std[1], std[2]),
         pivot_point_std: Vector3::new(std[3], std[4], std[5]),
         rotation_spread: spread,
@@ -310,12 +379,27 @@ pub fn pivot_calibration(
     })
 }
 
-/// Largest pairwise rotation angle between the poses.
-fn rotation_spread(poses: &[Isometry3<f64>]) -> f64 {
+/// Offsets shorter than this (m) have no direction of their own: the flange z axis stands in
+/// as the tool axis.
+const SHORT_TOOL: f64 = 1e-3;
+
+/// Largest pairwise angle between the tool axes `Rᵢ â` (see [`PivotResult::rotation_spread`]).
+fn tilt_spread(poses: &[Isometry3<f64>], offset: &Vector3<f64>) -> f64 {
+    let axis = if offset.norm() > SHORT_TOOL {
+        offset.normalize()
+    } else {
+        Vector3::z()
+    };
+    let dirs: Vec<Vector3<f64>> = poses.iter().map(|p| p.rotation * axis).collect();
+    max_pairwise(&dirs, |a, b| a.angle(b))
+}
+
+/// Largest value of `angle` over all pairs of `items`.
+fn max_pairwise<T>(items: &[T], angle: impl Fn(&T, &T) -> f64) -> f64 {
     let mut best: f64 = 0.0;
-    for (i, a) in poses.iter().enumerate() {
-        for b in &poses[i + 1..] {
-            best = best.max(a.rotation.angle_to(&b.rotation));
+    for (i, a) in items.iter().enumerate() {
+        for b in &items[i + 1..] {
+            best = best.max(angle(a, b));
         }
     }
     best

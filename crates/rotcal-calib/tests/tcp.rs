@@ -131,8 +131,8 @@ fn pivot_calibration_is_exact_on_exact_data() {
 #[test]
 fn pivot_standard_deviations_match_monte_carlo() {
     // Noise on the flange positions only: the model is linear in the unknowns, so the
-    // covariance σ² (AᵀA)⁻¹ is exact; the reported σ (estimated from the residuals) must match
-    // the spread of the estimates over many trials.
+    // covariance σ² (AᵀA)⁻¹ is exact; the σ estimated from the residuals (3n − 6 degrees of
+    // freedom) must match the spread of the estimates over many trials.
     let tool = Vector3::new(0.0, 0.0, 0.12);
     let point = Point3::new(0.5, 0.0, 0.3);
     let base = pivot_poses(tool, point, 10, 0.7, 2);
@@ -154,7 +154,8 @@ fn pivot_standard_deviations_match_monte_carlo() {
         let e = r.tool_offset - tool;
         sum += e;
         sum2 += e.component_mul(&e);
-        reported += r.tool_offset_std / trials as f64;
+        // The raw σ̂ √((AᵀA)⁻¹)ₖₖ, without the Student-t coverage factor.
+        reported += r.tool_offset_std / (r.coverage_factor * trials as f64);
     }
     let mean = sum / trials as f64;
     let empirical = (sum2 / trials as f64 - mean.component_mul(&mean)).map(f64::sqrt);
@@ -204,6 +205,130 @@ fn pivot_calibration_rejects_degenerate_poses() {
         pivot_calibration(&nan, &PivotOptions::default()),
         Err(CalibError::NonFinite { index: 2, .. })
     ));
+}
+
+/// Flange poses measured with robot noise: `σ_t` per axis on the position, `σ_r` per axis on
+/// the orientation (about the flange origin).
+fn noisy(poses: &[Isometry3<f64>], g: &mut Gaussian, sr: f64, st: f64) -> Vec<Isometry3<f64>> {
+    poses
+        .iter()
+        .map(|p| {
+            let d = Vector3::new(g.sample(), g.sample(), g.sample());
+            let w = Vector3::new(g.sample(), g.sample(), g.sample());
+            Isometry3::from_parts(
+                Translation3::from(p.translation.vector + d * st),
+                p.rotation * UnitQuaternion::from_scaled_axis(w * sr),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn pivot_sigma_covers_three_sigma_over_a_thousand_trials() {
+    // 1,000 seeded trials: a quarter of them the weak case of issue 15 (4 poses, 15° tilts,
+    // 6 degrees of freedom), the rest 4-12 poses with tilts up to 15-60°; robot noise 50 µm
+    // per axis and 0.006° per axis (12 µm at the 120 mm tool). Every component of the tool
+    // offset and of the pivot point must fall within ±3σ in about 99.73 % of the cases.
+    let tool = Vector3::new(0.004, -0.006, 0.12);
+    let point = Point3::new(0.5, 0.05, 0.3);
+    let (sr, st) = (1e-4, 5e-5);
+    let mut g = Gaussian::new(31);
+    let mut rng = ChaCha8Rng::seed_from_u64(32);
+    let (mut inside, mut total) = (0usize, 0usize);
+    let (mut weak_inside, mut weak_raw_inside, mut weak_total) = (0usize, 0usize, 0usize);
+    for trial in 0..1000u64 {
+        let weak = trial % 4 == 0;
+        let (n, max_angle) = if weak {
+            (4, 15f64.to_radians())
+        } else {
+            (
+                rng.random_range(4..=12),
+                rng.random_range(15.0..60.0f64).to_radians(),
+            )
+        };
+        let poses = noisy(
+            &pivot_poses(tool, point, n, max_angle, 1000 + trial),
+            &mut g,
+            sr,
+            st,
+        );
+        let r = pivot_calibration(&poses, &PivotOptions::default()).unwrap();
+        assert_eq!(r.dof, 3 * n - 6);
+        let errors = [
+            (r.tool_offset - tool, r.tool_offset_std),
+            (r.pivot_point - point, r.pivot_point_std),
+        ];
+        for (e, s) in errors {
+            for k in 0..3 {
+                let ok = e[k].abs() <= 3.0 * s[k];
+                inside += ok as usize;
+                total += 1;
+                if weak {
+                    weak_inside += ok as usize;
+                    weak_raw_inside += (e[k].abs() <= 3.0 * s[k] / r.coverage_factor) as usize;
+                    weak_total += 1;
+                }
+            }
+        }
+        if weak {
+            assert!(r
+                .warnings
+                .iter()
+                .any(|w| matches!(w, PivotWarning::FewPoses { poses: 4 })));
+        }
+    }
+    let coverage = inside as f64 / total as f64;
+    let weak = weak_inside as f64 / weak_total as f64;
+    let weak_raw = weak_raw_inside as f64 / weak_total as f64;
+    eprintln!(
+        "3σ coverage {coverage:.4}; 4 poses at 15°: {weak:.4} (without the t factor {weak_raw:.4})"
+    );
+    assert!((0.994..=0.9995).contains(&coverage), "coverage {coverage}");
+    assert!(weak >= 0.99, "4-pose coverage {weak}");
+    // Without the factor the 6-dof σ̂ is too small about one time in forty (Student t).
+    assert!(weak_raw < weak, "{weak_raw} vs {weak}");
+}
+
+#[test]
+fn pivot_spread_counts_tool_tilt_not_spin() {
+    let tool = Vector3::new(0.0, 0.0, 0.15);
+    let point = Point3::new(0.5, 0.0, 0.3);
+    // Large spins about the tool axis (z of the flange), small tilts: the whole rotations
+    // spread by more than 90°, the tool axis by about 12°.
+    let poses_with = |tilt: f64| -> Vec<Isometry3<f64>> {
+        (0..8)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::FRAC_PI_4;
+                let tilt_axis = Vector3::new(a.cos(), a.sin(), 0.0);
+                let r = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+                    * UnitQuaternion::from_scaled_axis(tilt_axis * tilt * (1.0 + 0.1 * k as f64))
+                    * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.4 * k as f64);
+                Isometry3::from_parts(Translation3::from(point.coords - r * tool), r)
+            })
+            .collect()
+    };
+    let r = pivot_calibration(&poses_with(4f64.to_radians()), &PivotOptions::default()).unwrap();
+    assert!((r.tool_offset - tool).norm() < 1e-10);
+    assert!(
+        r.rotation_spread < 20f64.to_radians() && r.rotation_spread > 5f64.to_radians(),
+        "{}",
+        r.rotation_spread.to_degrees()
+    );
+    assert!(r.is_weak());
+    assert!(r
+        .warnings
+        .iter()
+        .any(|w| matches!(w, PivotWarning::SmallRotationSpread { .. })));
+    let text = r.warnings[0].to_string();
+    assert!(text.contains("tilt"), "{text}");
+    // Under 5° of tilt the spins do not rescue it: an error naming the tilt.
+    let e =
+        pivot_calibration(&poses_with(0.8f64.to_radians()), &PivotOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("tool-axis tilt"), "{e}");
+    // Eight poses with a good tilt: no warning at all.
+    let good = pivot_poses(tool, point, 8, 0.8, 40);
+    let r = pivot_calibration(&good, &PivotOptions::default()).unwrap();
+    assert!(!r.is_weak(), "{:?}", r.warnings);
 }
 
 #[test]

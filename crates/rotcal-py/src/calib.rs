@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
 use rotcal_calib::hand_eye::{self, Method, RefineOptions, Setup};
 use rotcal_calib::nine_point::{fit_map, fit_robust, relative_threshold, MapFit, MapModel, Robust};
-use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions, PivotWarning};
+use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions};
 use rotcal_calib::CalibError;
 
 use crate::convert::{pose, pose_to_py, rows_to_py, shape_text, FloatArray};
@@ -36,8 +36,9 @@ fn rows(obj: &Bound<'_, PyAny>, what: &str, cols: usize) -> PyResult<Vec<Vec<f64
 }
 
 fn points2(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Point2<f64>>> {
-    Ok(rows(obj, what, 2)?
-        .iter()
+    let a = FloatArray::rows(obj, what, 2)?;
+    Ok(a.values()
+        .chunks_exact(2)
         .map(|r| Point2::new(r[0], r[1]))
         .collect())
 }
@@ -371,8 +372,12 @@ fn fit_nine_point(
 
 /// Pivot (TCP) calibration from N >= 4 flange poses (N, 4, 4) that all touch one fixed point
 /// with the tool tip: returns a dict with `tool_offset` (3,) in the flange frame, `pivot_point`
-/// (3,) in the base frame, `residuals` (N,), `rms`, `condition_number`, `tool_offset_std`,
-/// `pivot_point_std`, `rotation_spread` (rad) and `warnings` (list of str).
+/// (3,) in the base frame, `residuals` (N,), `rms`, `condition_number`, `dof` (3N − 6),
+/// `residual_sigma` (noise per axis from the residuals), `coverage_factor` (Student t),
+/// `tool_offset_std`, `pivot_point_std` (±3σ covers 99.73 % for any N), `rotation_spread`
+/// (tilt of the tool axis, rad; spin about it does not count), `weak` and `warnings` (list of
+/// str). Weak poses (fewer than 6, under 30° of tilt, ill-conditioned) also raise a
+/// `UserWarning`.
 #[pyfunction]
 fn pivot_calibration<'py>(
     py: Python<'py>,
@@ -390,18 +395,22 @@ fn pivot_calibration<'py>(
     d.set_item("tool_offset_std", v3(&r.tool_offset_std))?;
     d.set_item("pivot_point_std", v3(&r.pivot_point_std))?;
     d.set_item("rotation_spread", r.rotation_spread)?;
-    let warnings: Vec<String> = r
-        .warnings
-        .iter()
-        .map(|w| match w {
-            PivotWarning::SmallRotationSpread { spread } => {
-                format!("small rotation spread ({:.1}°)", spread.to_degrees())
-            }
-            PivotWarning::IllConditioned { condition } => {
-                format!("ill-conditioned (condition number {condition:.3e})")
-            }
-        })
-        .collect();
+    d.set_item("dof", r.dof)?;
+    d.set_item("residual_sigma", r.residual_sigma)?;
+    d.set_item("coverage_factor", r.coverage_factor)?;
+    let warnings: Vec<String> = r.warnings.iter().map(ToString::to_string).collect();
+    if !warnings.is_empty() {
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        py.import("warnings")?.call_method1(
+            "warn",
+            (
+                format!("weak pivot calibration: {}", warnings.join("; ")),
+                &category,
+                2,
+            ),
+        )?;
+    }
+    d.set_item("weak", r.is_weak())?;
     d.set_item("warnings", warnings)?;
     Ok(d)
 }
