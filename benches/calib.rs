@@ -150,7 +150,7 @@ fn bench_hand_eye(c: &mut Criterion) {
         cam.push(x.inverse() * gi.inverse() * t * n);
         g.push(gi);
     }
-    for method in [Method::TsaiLenz, Method::ParkMartin, Method::Daniilidis] {
+    for method in Method::ALL {
         c.bench_function(&format!("hand-eye 15 poses, {method:?}"), |b| {
             b.iter(|| {
                 calibrate(

@@ -801,15 +801,32 @@ class _HandEyeResult(TypedDict):
     rotation_rms: float
     translation_rms: float
     iterations: int
+    rotation_std: NDArray[np.float64] | None
+    translation_std: NDArray[np.float64] | None
+    rotation_sigma: float | None
+    rotation_sigma_deg: float | None
+    translation_sigma: float | None
+    covariance: NDArray[np.float64] | None
+    noise_rotation: float | None
+    noise_translation: float | None
+    dof: int | None
 
 def hand_eye_calibration(
     robot_poses: ArrayLike,
     target_poses: ArrayLike,
     setup: Literal["eye_in_hand", "eye_to_hand"] = "eye_in_hand",
-    method: Literal["tsai_lenz", "park_martin", "daniilidis"] = "tsai_lenz",
+    method: Literal["tsai_lenz", "park_martin", "daniilidis", "horaud", "andreff"] = "tsai_lenz",
     refine: bool = True,
 ) -> _HandEyeResult:
-    """Hand-eye calibration AX = XB (closed form, then optional refinement)."""
+    """Hand-eye calibration AX = XB (closed form, then optional refinement).
+
+    ``horaud`` and ``andreff`` reproduce OpenCV's ``CALIB_HAND_EYE_HORAUD`` / ``ANDREFF``.
+    The refinement fits the rotations first (its rotation residual never exceeds the closed
+    form's), then the translations with the rotations fixed, weighted by the noise estimated
+    for this case; it adds the covariance of X (``rotation_std``, ``translation_std``,
+    ``covariance`` of (rotation vector, translation), ``dof`` = 6N - 12). These are None
+    without ``refine``.
+    """
 
 # --- planning (rotcal.plan) -------------------------------------------------------------
 

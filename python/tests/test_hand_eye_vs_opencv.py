@@ -1,4 +1,6 @@
-"""Hand-eye accuracy under equal noise: rotcal against OpenCV's ``calibrateHandEye``.
+"""Hand-eye calibration against OpenCV's ``calibrateHandEye``: Horaud and Andreff reproduce
+OpenCV's to rounding on noisy data, the refined result reports its covariance, and the
+accuracy under equal noise.
 
 OpenCV accepts its hand-eye solvers on 100-trial noise tests; the issue asks rotcal to be at
 least as accurate. Synthetic eye-in-hand data with known truth: 15 gripper poses looking at a
@@ -9,51 +11,32 @@ poses (base <- gripper) and the camera's target poses (camera <- target) with th
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+import rotcal
 from rotcal import calib
 
 cv2 = pytest.importorskip("cv2")
 
+# The pose helpers and OpenCV's methods come from the comparison script (one copy).
+_SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "compare" / "hand_eye_vs_opencv.py"
+_spec = importlib.util.spec_from_file_location("hand_eye_vs_opencv", _SCRIPT)
+assert _spec is not None and _spec.loader is not None
+compare = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(compare)
+OPENCV_METHODS = compare.OPENCV_METHODS
+rotvec_to_matrix = compare.rotvec_to_matrix
+homogeneous = compare.homogeneous
+rotation_angle = compare.rotation_angle
+perturb = compare.perturb
+errors = compare.errors
+
 TRIALS = 100
 POSES = 15
-OPENCV_METHODS = {
-    "TSAI": cv2.CALIB_HAND_EYE_TSAI,
-    "PARK": cv2.CALIB_HAND_EYE_PARK,
-    "HORAUD": cv2.CALIB_HAND_EYE_HORAUD,
-    "ANDREFF": cv2.CALIB_HAND_EYE_ANDREFF,
-    "DANIILIDIS": cv2.CALIB_HAND_EYE_DANIILIDIS,
-}
-
-
-def rotvec_to_matrix(v: np.ndarray) -> np.ndarray:
-    """Rodrigues' formula (independent of OpenCV's own)."""
-    angle = float(np.linalg.norm(v))
-    if angle < 1e-15:
-        return np.eye(3)
-    k = v / angle
-    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + np.sin(angle) * kx + (1.0 - np.cos(angle)) * kx @ kx
-
-
-def homogeneous(r: np.ndarray, t: np.ndarray) -> np.ndarray:
-    m = np.eye(4)
-    m[:3, :3] = r
-    m[:3, 3] = t
-    return m
-
-
-def rotation_angle(r: np.ndarray) -> float:
-    return float(np.arccos(np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0)))
-
-
-def perturb(m: np.ndarray, rng: np.random.Generator, sigma_r: float, sigma_t: float) -> np.ndarray:
-    """The pose with an isotropic rotation (sigma_r per axis) and translation noise."""
-    out = m.copy()
-    out[:3, :3] = m[:3, :3] @ rotvec_to_matrix(rng.normal(0.0, sigma_r, 3))
-    out[:3, 3] = m[:3, 3] + rng.normal(0.0, sigma_t, 3)
-    return out
 
 
 def scene(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
@@ -75,12 +58,56 @@ def scene(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, list[np.nda
     return x, target, grippers
 
 
-def errors(estimate: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
-    """Rotation (rad) and translation (m) error of an estimated X."""
-    return (
-        rotation_angle(estimate[:3, :3].T @ truth[:3, :3]),
-        float(np.linalg.norm(estimate[:3, 3] - truth[:3, 3])),
+def opencv_x(robot: list[np.ndarray], seen: list[np.ndarray], method: int) -> np.ndarray:
+    rc, tc = cv2.calibrateHandEye(
+        [m[:3, :3] for m in robot], [m[:3, 3] for m in robot], [m[:3, :3] for m in seen], [m[:3, 3] for m in seen], method=method
     )
+    return homogeneous(rc, tc.ravel())
+
+
+@pytest.mark.parametrize("method", ["horaud", "andreff"])
+def test_horaud_and_andreff_reproduce_opencv_on_noisy_data(method: str) -> None:
+    # Same poses, noisy: the closed forms must agree with OpenCV's to rounding, not just to
+    # the noise level.
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        x, target, grippers = scene(rng)
+        sigma_r, sigma_t = np.radians(0.3), 0.8e-3
+        robot = [perturb(g, rng, sigma_r, sigma_t) for g in grippers]
+        seen = [perturb(np.linalg.inv(x) @ np.linalg.inv(g) @ target, rng, sigma_r, sigma_t) for g in grippers]
+        ours = calib.hand_eye_calibration(np.stack(robot), np.stack(seen), method=method, refine=False)["x"]
+        theirs = opencv_x(robot, seen, OPENCV_METHODS[method.upper()])
+        # (Matrix entries: arccos of the trace cannot resolve angles below ~1e-8 rad.)
+        np.testing.assert_allclose(ours[:3, :3], theirs[:3, :3], atol=1e-9)
+        np.testing.assert_allclose(ours[:3, 3], theirs[:3, 3], atol=1e-9)
+        # ... and the noise moved them off the truth by far more than that.
+        assert errors(ours, x)[0] > 1e-5
+
+
+def test_refined_result_reports_its_uncertainty_and_keeps_the_rotation_residual() -> None:
+    rng = np.random.default_rng(8)
+    x, target, grippers = scene(rng)
+    sigma_r, sigma_t = np.radians(0.2), 0.5e-3
+    robot = np.stack([perturb(g, rng, sigma_r, sigma_t) for g in grippers])
+    seen = np.stack([perturb(np.linalg.inv(x) @ np.linalg.inv(g) @ target, rng, sigma_r, sigma_t) for g in grippers])
+    closed = calib.hand_eye_calibration(robot, seen, refine=False)
+    refined = calib.hand_eye_calibration(robot, seen)
+    assert closed["covariance"] is None and closed["rotation_std"] is None
+    assert refined["rotation_rms"] <= closed["rotation_rms"]
+    cov = refined["covariance"]
+    assert cov.shape == (6, 6) and np.allclose(cov, cov.T, atol=1e-18)
+    np.testing.assert_allclose(refined["rotation_std"], np.sqrt(np.diag(cov)[:3]), rtol=1e-12)
+    np.testing.assert_allclose(refined["translation_sigma"], np.sqrt(np.trace(cov[3:, 3:])), rtol=1e-12)
+    assert abs(np.degrees(refined["rotation_sigma"]) - refined["rotation_sigma_deg"]) < 1e-12
+    assert refined["dof"] == 6 * POSES - 12
+    # The estimated per-pose noise is near the one applied (15 poses: within 40 %).
+    assert 0.6 < refined["noise_rotation"] / sigma_r < 1.4
+    bad = robot.copy()
+    bad[2, 1, 3] = np.nan
+    with pytest.raises(rotcal.RotcalError, match="finite"):
+        calib.hand_eye_calibration(bad, seen)
+    with pytest.raises(rotcal.RotcalError, match="method"):
+        calib.hand_eye_calibration(robot, seen, method="shah")
 
 
 def test_rotcal_hand_eye_at_least_as_accurate_as_opencv_under_equal_noise() -> None:
@@ -99,14 +126,7 @@ def test_rotcal_hand_eye_at_least_as_accurate_as_opencv_under_equal_noise() -> N
         rot["rotcal"].append(e[0])
         trans["rotcal"].append(e[1])
         for name, method in OPENCV_METHODS.items():
-            rc, tc = cv2.calibrateHandEye(
-                [m[:3, :3] for m in robot],
-                [m[:3, 3] for m in robot],
-                [m[:3, :3] for m in seen],
-                [m[:3, 3] for m in seen],
-                method=method,
-            )
-            e = errors(homogeneous(rc, tc.ravel()), x)
+            e = errors(opencv_x(robot, seen, method), x)
             rot[name].append(e[0])
             trans[name].append(e[1])
     mean_rot = {n: float(np.degrees(np.mean(v))) for n, v in rot.items()}

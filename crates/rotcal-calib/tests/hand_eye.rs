@@ -1,5 +1,6 @@
-//! Hand–eye calibration on synthetic data with known X: exact recovery, seeded noise trials
-//! and degenerate input.
+//! Hand–eye calibration on synthetic data with known X: exact recovery, seeded noise trials,
+//! a refinement whose rotation residual never grows, covariance against Monte Carlo, and
+//! degenerate input.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -11,7 +12,7 @@ use rotcal_calib::CalibError;
 use rotcal_core::math::pose_distance;
 use rotcal_core::simulation::Gaussian;
 
-const METHODS: [Method; 3] = [Method::TsaiLenz, Method::ParkMartin, Method::Daniilidis];
+const METHODS: [Method; 5] = Method::ALL;
 
 fn iso(t: [f64; 3], axis_angle: [f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(
@@ -132,7 +133,7 @@ fn noisy_trials_stay_within_bounds_and_refinement_helps() {
             Setup::EyeToHand => 5e-3,
         };
         let trials = 100;
-        let mut mean = [[0.0; 2]; 4];
+        let mut mean = [[0.0; 2]; METHODS.len() + 1];
         for trial in 0..trials {
             let (robot, cam) = scene(setup, 15, 100 + trial);
             let cam: Vec<_> = cam.iter().map(|c| perturb(c, &mut g, sr, st)).collect();
@@ -149,24 +150,138 @@ fn noisy_trials_stay_within_bounds_and_refinement_helps() {
             }
             let r = refine(&robot, &cam, setup, &best_closed.unwrap(), &options).unwrap();
             let (dp, dr) = pose_distance(&r.x, &x);
-            mean[3][0] += dp / trials as f64;
-            mean[3][1] += dr / trials as f64;
+            mean[METHODS.len()][0] += dp / trials as f64;
+            mean[METHODS.len()][1] += dr / trials as f64;
         }
-        eprintln!("{setup:?}: mean errors (m, rad) tsai/park/dani/refined {mean:?}");
+        eprintln!("{setup:?}: mean errors (m, rad) tsai/park/dani/horaud/andreff/refined {mean:?}");
+        let refined = mean[METHODS.len()];
         for (k, [dp, dr]) in mean.iter().enumerate() {
+            // Andreff keeps the translation of its linear solve (as OpenCV): no bound on it.
+            let andreff = METHODS.get(k) == Some(&Method::Andreff);
             assert!(
-                *dp < trans_bound && *dr < rot_bound,
+                (andreff || *dp < trans_bound) && *dr < rot_bound,
                 "{setup:?} method {k}: {dp} m, {dr} rad"
             );
+            if k < METHODS.len() {
+                assert!(
+                    refined[0] <= *dp && refined[1] <= dr * 1.02,
+                    "{setup:?}: refined {refined:?} vs closed form {k} {:?}",
+                    mean[k]
+                );
+            }
         }
-        for k in 0..3 {
-            assert!(
-                mean[3][0] <= mean[k][0] && mean[3][1] <= mean[k][1] * 1.02,
-                "{setup:?}: refined {:?} vs closed form {k} {:?}",
-                mean[3],
-                mean[k]
-            );
+    }
+}
+
+/// Robot and camera poses both perturbed (σ_r per axis about the pose's origin, σ_t per
+/// axis).
+fn noisy_scene(
+    setup: Setup,
+    n: usize,
+    seed: u64,
+    g: &mut Gaussian,
+    sr: f64,
+    st: f64,
+) -> (Vec<Isometry3<f64>>, Vec<Isometry3<f64>>) {
+    let (robot, cam) = scene(setup, n, seed);
+    let rotate_right = |p: &Isometry3<f64>, g: &mut Gaussian| {
+        let noise = iso(
+            [0.0; 3],
+            [g.sample() * sr, g.sample() * sr, g.sample() * sr],
+        );
+        Isometry3::from_parts(
+            Translation3::from(
+                p.translation.vector + Vector3::new(g.sample(), g.sample(), g.sample()) * st,
+            ),
+            p.rotation * noise.rotation,
+        )
+    };
+    let robot = robot.iter().map(|p| rotate_right(p, g)).collect();
+    let cam = cam.iter().map(|p| rotate_right(p, g)).collect();
+    (robot, cam)
+}
+
+#[test]
+fn refinement_never_raises_the_rotation_residual() {
+    // A seeded sweep: both setups, 4-20 poses, 0.05-0.5° and 0.2-1 mm on robot and camera
+    // poses, every closed form as the start.
+    let mut g = Gaussian::new(15);
+    let mut count = 0;
+    for setup in [Setup::EyeInHand, Setup::EyeToHand] {
+        for (k, n) in [4, 8, 15, 20].into_iter().enumerate() {
+            for (sr_deg, st) in [(0.05, 0.2e-3), (0.1, 0.5e-3), (0.3, 1e-3), (0.5, 0.5e-3)] {
+                let seed = 500 + 10 * k as u64 + (100.0 * sr_deg) as u64;
+                let sr = f64::to_radians(sr_deg);
+                let (robot, cam) = noisy_scene(setup, n, seed, &mut g, sr, st);
+                for method in METHODS {
+                    let start = calibrate(&robot, &cam, setup, method, None).unwrap();
+                    let refined =
+                        calibrate(&robot, &cam, setup, method, Some(&RefineOptions::default()))
+                            .unwrap();
+                    assert!(
+                        refined.rotation_rms <= start.rotation_rms * (1.0 + 1e-9),
+                        "{setup:?} {n} poses {sr_deg}° {method:?}: rotation residual {} > {}",
+                        refined.rotation_rms,
+                        start.rotation_rms
+                    );
+                    assert!(refined.uncertainty.is_some() && start.uncertainty.is_none());
+                    count += 1;
+                }
+            }
         }
+    }
+    assert_eq!(count, 2 * 4 * 4 * METHODS.len());
+}
+
+#[test]
+fn reported_covariance_matches_the_errors() {
+    // Normalised estimation error squared: e_rᵀ C_r⁻¹ e_r averages 3 (rotation) and likewise
+    // for the translation when the covariance is right. 200 trials per setup, 15 poses,
+    // 0.2° and 0.5 mm on robot and camera poses; the noise levels are estimated per trial.
+    let (sr, st) = (0.2f64.to_radians(), 0.5e-3);
+    let mut g = Gaussian::new(16);
+    for setup in [Setup::EyeInHand, Setup::EyeToHand] {
+        let (x, _) = truth(setup);
+        let trials = 200;
+        let (mut nees_r, mut nees_t) = (0.0, 0.0);
+        let mut noise_r = 0.0;
+        for trial in 0..trials {
+            let (robot, cam) = noisy_scene(setup, 15, 2000 + trial, &mut g, sr, st);
+            let r = calibrate(
+                &robot,
+                &cam,
+                setup,
+                Method::TsaiLenz,
+                Some(&RefineOptions::default()),
+            )
+            .unwrap();
+            let u = r.uncertainty.unwrap();
+            assert_eq!((u.dof, u.rotation_dof), (6 * 15 - 12, 3 * 15 - 6));
+            let phi = (x.rotation.inverse() * r.x.rotation).scaled_axis();
+            let dt = r.x.translation.vector - x.translation.vector;
+            let cr = u.covariance.fixed_view::<3, 3>(0, 0).into_owned();
+            let ct = u.covariance.fixed_view::<3, 3>(3, 3).into_owned();
+            nees_r += phi.dot(&(cr.try_inverse().unwrap() * phi)) / (3.0 * trials as f64);
+            nees_t += dt.dot(&(ct.try_inverse().unwrap() * dt)) / (3.0 * trials as f64);
+            noise_r += u.noise.rotation / trials as f64;
+            assert!(u.rotation_sigma > 0.0 && u.translation_sigma > 0.0);
+        }
+        eprintln!(
+            "{setup:?}: NEES/3 rotation {nees_r:.3}, translation {nees_t:.3}, σ_r {:.4}°",
+            noise_r.to_degrees()
+        );
+        assert!(
+            (0.7..1.4).contains(&nees_r),
+            "{setup:?}: rotation NEES/3 {nees_r}"
+        );
+        assert!(
+            (0.7..1.4).contains(&nees_t),
+            "{setup:?}: translation NEES/3 {nees_t}"
+        );
+        assert!(
+            (noise_r / sr - 1.0).abs() < 0.1,
+            "σ_r estimated {noise_r} vs {sr}"
+        );
     }
 }
 
@@ -211,8 +326,32 @@ fn degenerate_motions_are_errors() {
         Err(CalibError::NonFinite { index: 1, .. })
     ));
     let m = motions(&g, &c, setup).unwrap();
-    assert!(matches!(
-        solve_closed_form(&m[..2], Method::TsaiLenz),
-        Err(CalibError::TooFew { .. })
-    ));
+    for method in METHODS {
+        assert!(matches!(
+            solve_closed_form(&m[..2], method),
+            Err(CalibError::TooFew { .. })
+        ));
+    }
+    // Parallel rotation axes are refused before any closed form runs.
+    let parallel: Vec<_> = m
+        .iter()
+        .map(|mo| rotcal_calib::hand_eye::Motion {
+            a: iso([0.1, 0.0, 0.0], [0.0, 0.0, 0.3]) * mo.a.translation,
+            b: mo.b,
+        })
+        .collect();
+    for method in METHODS {
+        let e = solve_closed_form(&parallel, method).unwrap_err();
+        assert!(e.to_string().contains("parallel"), "{method:?}: {e}");
+    }
+    // The refinement refuses a non-finite start and non-positive noise levels.
+    let mut bad_x = x;
+    bad_x.translation.vector.z = f64::NAN;
+    assert!(refine(&g, &c, setup, &bad_x, &RefineOptions::default()).is_err());
+    let zero = RefineOptions {
+        rotation_sigma: 0.0,
+        ..RefineOptions::default()
+    };
+    let e = refine(&g, &c, setup, &x, &zero).unwrap_err();
+    assert!(e.to_string().contains("positive"), "{e}");
 }

@@ -2,8 +2,7 @@
 //! pivot (TCP) calibration and hand–eye calibration.
 
 use nalgebra::{Isometry3, Point2, Point3};
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
@@ -12,7 +11,9 @@ use rotcal_calib::nine_point::{fit_map, fit_robust, relative_threshold, MapFit, 
 use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions};
 use rotcal_calib::CalibError;
 
-use crate::convert::{pose, pose_to_py, rows_to_py, shape_text, FloatArray};
+use rotcal_core::math::pose_from_row_major;
+
+use crate::convert::{pose_to_py, rows_to_py, shape_text, FloatArray, ROTATION_TOLERANCE};
 use crate::RotcalError;
 
 /// Adds the calibration bindings to the native module.
@@ -55,14 +56,12 @@ fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
             )))
         }
     }
-    let py = obj.py();
-    let values = a.values();
-    values
-        .chunks(16)
+    a.values()
+        .chunks_exact(16)
         .enumerate()
         .map(|(i, m)| {
-            let arr = Array2::from_shape_vec((4, 4), m.to_vec()).expect("16 values");
-            pose(arr.into_pyarray(py).as_any(), &format!("{what}[{i}]"))
+            pose_from_row_major(m, ROTATION_TOLERANCE, &format!("{what}[{i}]"))
+                .map_err(|e| RotcalError::new_err(e.to_string()))
         })
         .collect()
 }
@@ -417,9 +416,15 @@ fn pivot_calibration<'py>(
 
 /// Hand–eye calibration AX = XB from robot poses (base ← gripper, N x 4 x 4) and target poses
 /// seen by the camera (camera ← target, N x 4 x 4). `setup="eye_in_hand"` gives X = gripper ←
-/// camera, `"eye_to_hand"` X = base ← camera; `method` is "tsai_lenz", "park_martin" or
-/// "daniilidis"; `refine` adds a nonlinear least-squares refinement. Returns a dict with `x`
-/// (4, 4), `target` (4, 4), `rotation_rms` (rad), `translation_rms` (m) and `iterations`.
+/// camera, `"eye_to_hand"` X = base ← camera; `method` is "tsai_lenz", "park_martin",
+/// "daniilidis", "horaud" or "andreff" (the last two as OpenCV's); `refine` adds the two-stage
+/// refinement (rotations, then translations with the rotations fixed, noise estimated per
+/// case). Returns a dict with `x` (4, 4), `target` (4, 4), `rotation_rms` (rad),
+/// `translation_rms` (m), `iterations` and, when refined (else None): `rotation_std` (3,) rad
+/// per axis of X's frame, `translation_std` (3,) m, `rotation_sigma` / `rotation_sigma_deg`
+/// (RMS rotation error to expect), `translation_sigma` (m), `covariance` (6, 6) of (rotation
+/// vector, translation), `noise_rotation` / `noise_translation` (estimated per-pose noise) and
+/// `dof` (6N − 12).
 #[pyfunction]
 #[pyo3(signature = (robot_poses, target_poses, setup="eye_in_hand", method="tsai_lenz", refine=true))]
 fn hand_eye_calibration<'py>(
@@ -443,9 +448,11 @@ fn hand_eye_calibration<'py>(
         "tsai_lenz" => Method::TsaiLenz,
         "park_martin" => Method::ParkMartin,
         "daniilidis" => Method::Daniilidis,
+        "horaud" => Method::Horaud,
+        "andreff" => Method::Andreff,
         other => {
             return Err(RotcalError::new_err(format!(
-                "method must be 'tsai_lenz', 'park_martin' or 'daniilidis', got '{other}'"
+                "method must be 'tsai_lenz', 'park_martin', 'daniilidis', 'horaud' or 'andreff', got '{other}'"
             )))
         }
     };
@@ -463,5 +470,28 @@ fn hand_eye_calibration<'py>(
     d.set_item("rotation_rms", r.rotation_rms)?;
     d.set_item("translation_rms", r.translation_rms)?;
     d.set_item("iterations", r.iterations)?;
+    let u = r.uncertainty.as_ref();
+    let v3 = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice()).into_any();
+    d.set_item("rotation_std", u.map(|u| v3(&u.rotation_std)))?;
+    d.set_item("translation_std", u.map(|u| v3(&u.translation_std)))?;
+    d.set_item("rotation_sigma", u.map(|u| u.rotation_sigma))?;
+    d.set_item(
+        "rotation_sigma_deg",
+        u.map(|u| u.rotation_sigma.to_degrees()),
+    )?;
+    d.set_item("translation_sigma", u.map(|u| u.translation_sigma))?;
+    d.set_item(
+        "covariance",
+        u.map(|u| {
+            rows_to_py(
+                py,
+                (0..36).map(|k| u.covariance[(k / 6, k % 6)]).collect(),
+                6,
+            )
+        }),
+    )?;
+    d.set_item("noise_rotation", u.map(|u| u.noise.rotation))?;
+    d.set_item("noise_translation", u.map(|u| u.noise.translation))?;
+    d.set_item("dof", u.map(|u| u.dof))?;
     Ok(d)
 }

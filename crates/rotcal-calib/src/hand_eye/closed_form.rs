@@ -1,8 +1,8 @@
 //! The closed-form `AX = XB` solvers.
 
 use nalgebra::{
-    Isometry3, Matrix3, Quaternion, SMatrix, SymmetricEigen, Translation3, UnitQuaternion, Vector3,
-    Vector4,
+    Isometry3, Matrix3, Matrix4, Quaternion, SMatrix, SVector, SymmetricEigen, Translation3,
+    UnitQuaternion, Vector3, Vector4,
 };
 use rotcal_core::math::skew;
 
@@ -175,5 +175,121 @@ pub(super) fn daniilidis(motions: &[Motion]) -> Result<Isometry3<f64>> {
     Ok(Isometry3::from_parts(
         Translation3::from(t),
         UnitQuaternion::new_normalize(real),
+    ))
+}
+
+/// The motions as OpenCV's `calibrateHandEye` pairs them (`Hgij = Hgⱼ⁻¹ Hgᵢ`,
+/// `Hcij = Hcⱼ Hcᵢ⁻¹`): the inverses of [`Motion`]'s, which satisfy the same `AX = XB`. The
+/// Horaud and Andreff forms below use them so that they reproduce OpenCV's results.
+fn opencv_pairs(motions: &[Motion]) -> Vec<Motion> {
+    motions
+        .iter()
+        .map(|m| Motion {
+            a: m.a.inverse(),
+            b: m.b.inverse(),
+        })
+        .collect()
+}
+
+/// A quaternion `(w, x, y, z)` with `w >= 0`.
+fn quat_wxyz(q: &UnitQuaternion<f64>) -> Vector4<f64> {
+    let v = Vector4::new(q.w, q.i, q.j, q.k);
+    if q.w < 0.0 {
+        -v
+    } else {
+        v
+    }
+}
+
+/// Horaud and Dornaika (1995), as OpenCV's `CALIB_HAND_EYE_HORAUD`: the unit quaternion `q`
+/// of R_X minimising `Σ |q_A q − q q_B|² = qᵀ (Σ (Q(q_A) − W(q_B))ᵀ (Q(q_A) − W(q_B))) q`
+/// (Q, W the left and right product matrices) is the eigenvector of the smallest eigenvalue;
+/// the translation follows by least squares.
+pub(super) fn horaud(motions: &[Motion]) -> Result<Isometry3<f64>> {
+    let pairs = opencv_pairs(motions);
+    let mut a = Matrix4::zeros();
+    for m in &pairs {
+        let r = quat_wxyz(&m.a.rotation);
+        #[rustfmt::skip]
+        let q = Matrix4::new(
+            r[0], -r[1], -r[2], -r[3],
+            r[1],  r[0], -r[3],  r[2],
+            r[2],  r[3],  r[0], -r[1],
+            r[3], -r[2],  r[1],  r[0],
+        );
+        let r = quat_wxyz(&m.b.rotation);
+        #[rustfmt::skip]
+        let w = Matrix4::new(
+            r[0], -r[1], -r[2], -r[3],
+            r[1],  r[0],  r[3], -r[2],
+            r[2], -r[3],  r[0],  r[1],
+            r[3],  r[2], -r[1],  r[0],
+        );
+        let d = q - w;
+        a += d.transpose() * d;
+    }
+    let eig = SymmetricEigen::new(a);
+    let mut order = [0, 1, 2, 3];
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let scale = eig.eigenvalues.max().max(f64::MIN_POSITIVE);
+    if eig.eigenvalues[order[1]] <= 1e-12 * scale {
+        return Err(degenerate(
+            "the quaternion system has more than one null direction",
+        ));
+    }
+    let v = eig.eigenvectors.column(order[0]);
+    let r = UnitQuaternion::new_normalize(Quaternion::new(v[0], v[1], v[2], v[3]));
+    with_translation(&pairs, r)
+}
+
+/// Andreff, Horaud and Espiau (1999), as OpenCV's `CALIB_HAND_EYE_ANDREFF`: the linear system
+/// `(I₉ − R_A ⊗ R_B) vec R = 0`, `(I₃ ⊗ t_Bᵀ) vec R + (I₃ − R_A) t = t_A` (row-major `vec`)
+/// in all twelve unknowns by least squares, then R scaled to unit determinant and projected
+/// onto the rotations; t is kept from the linear solution (which is why its translation is
+/// poorer than the others' under noise).
+pub(super) fn andreff(motions: &[Motion]) -> Result<Isometry3<f64>> {
+    let pairs = opencv_pairs(motions);
+    let mut n = SMatrix::<f64, 12, 12>::zeros();
+    let mut rhs = SVector::<f64, 12>::zeros();
+    for m in &pairs {
+        let ra = m.a.rotation.to_rotation_matrix().into_inner();
+        let rb = m.b.rotation.to_rotation_matrix().into_inner();
+        let (ta, tb) = (m.a.translation.vector, m.b.translation.vector);
+        let mut rows = SMatrix::<f64, 12, 12>::zeros();
+        for i in 0..3 {
+            for j in 0..3 {
+                for k in 0..3 {
+                    for l in 0..3 {
+                        let id = if i == k && j == l { 1.0 } else { 0.0 };
+                        rows[(3 * i + j, 3 * k + l)] = id - ra[(i, k)] * rb[(j, l)];
+                    }
+                }
+            }
+            for l in 0..3 {
+                rows[(9 + i, 3 * i + l)] = tb[l];
+            }
+        }
+        rows.fixed_view_mut::<3, 3>(9, 9)
+            .copy_from(&(Matrix3::identity() - ra));
+        let mut b = SVector::<f64, 12>::zeros();
+        b.fixed_rows_mut::<3>(9).copy_from(&ta);
+        n += rows.transpose() * rows;
+        rhs += rows.transpose() * b;
+    }
+    let x = n
+        .cholesky()
+        .map(|c| c.solve(&rhs))
+        .ok_or_else(|| degenerate("the linear system is rank deficient"))?;
+    let r = Matrix3::new(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8]);
+    let det = r.determinant();
+    if !(det.is_finite() && det.abs() >= f64::from(f32::EPSILON)) {
+        return Err(degenerate("the linear rotation estimate is singular"));
+    }
+    let scaled = r * (det.signum() / det.abs()).cbrt();
+    let rot = crate::procrustes::kabsch_rotation(&scaled)
+        .ok_or_else(|| degenerate("the linear rotation estimate is singular"))?;
+    Ok(Isometry3::from_parts(
+        Translation3::new(x[9], x[10], x[11]),
+        UnitQuaternion::from_rotation_matrix(&rot),
     ))
 }

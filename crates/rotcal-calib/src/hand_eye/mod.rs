@@ -11,20 +11,25 @@
 //! | [`Setup::EyeToHand`] | base ← camera | gripper ← target |
 //!
 //! Every pair `i < j` gives a motion `A = Hᵢ⁻¹ Hⱼ`, `B = Cᵢ Cⱼ⁻¹` with `A X = X B`
-//! ([`motions`]). The closed forms ([`Method`]: Tsai–Lenz, Park–Martin, Daniilidis) solve that
-//! system; [`refine`] then minimises the pose residuals `T⁻¹ Hᵢ X Cᵢ` over X and T by a damped
-//! Gauss–Newton iteration on SE(3) × SE(3) (each pose used once, its residual whitened by
-//! its covariance under robot and camera pose noise). [`calibrate`] does both.
+//! ([`motions`]). The closed forms ([`Method`]: Tsai–Lenz, Park–Martin, Daniilidis, Horaud,
+//! Andreff) solve that system; [`refine`] then minimises the pose residuals `T⁻¹ Hᵢ X Cᵢ`
+//! (each pose used once) by damped Gauss–Newton on SE(3) × SE(3): first the rotations alone
+//! (so the rotation residual never grows over the closed form's), then the translations with
+//! the rotations fixed, whitened by the residual covariance under robot and camera pose noise
+//! estimated per case; it reports the covariance of X ([`HandEyeUncertainty`]).
+//! [`calibrate`] does both.
 //!
 //! The rotation axes of the motions must not all be parallel (then the translation of X along
 //! them, and for a single axis even the rotation, is undetermined): that is an error.
 
 mod closed_form;
 mod refine;
+mod uncertainty;
 
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 
 pub use refine::{refine, RefineOptions};
+pub use uncertainty::{HandEyeUncertainty, Noise};
 
 use crate::error::{CalibError, Result};
 
@@ -46,6 +51,23 @@ pub enum Method {
     ParkMartin,
     /// Daniilidis (1999): rotation and translation together from unit dual quaternions.
     Daniilidis,
+    /// Horaud and Dornaika (1995): rotation as the quaternion eigenvector, then translation
+    /// (OpenCV's `CALIB_HAND_EYE_HORAUD`).
+    Horaud,
+    /// Andreff, Horaud and Espiau (1999): one linear Kronecker-product system for rotation and
+    /// translation (OpenCV's `CALIB_HAND_EYE_ANDREFF`).
+    Andreff,
+}
+
+impl Method {
+    /// Every closed form.
+    pub const ALL: [Method; 5] = [
+        Method::TsaiLenz,
+        Method::ParkMartin,
+        Method::Daniilidis,
+        Method::Horaud,
+        Method::Andreff,
+    ];
 }
 
 /// One relative motion: `A X = X B`.
@@ -70,6 +92,9 @@ pub struct HandEyeResult {
     pub translation_rms: f64,
     /// Gauss–Newton iterations spent (0 for a closed form alone).
     pub iterations: usize,
+    /// Covariance and standard deviations of X (after [`refine`]; `None` for a closed form
+    /// alone).
+    pub uncertainty: Option<HandEyeUncertainty>,
 }
 
 /// Smallest ratio of the second to the first eigenvalue of `Σ ωᵢ ωᵢᵀ` (motion rotation
@@ -164,6 +189,8 @@ pub fn solve_closed_form(motions: &[Motion], method: Method) -> Result<Isometry3
         Method::TsaiLenz => closed_form::tsai_lenz(motions),
         Method::ParkMartin => closed_form::park_martin(motions),
         Method::Daniilidis => closed_form::daniilidis(motions),
+        Method::Horaud => closed_form::horaud(motions),
+        Method::Andreff => closed_form::andreff(motions),
     }
 }
 
@@ -182,6 +209,7 @@ fn evaluate(
         rotation_rms: rot,
         translation_rms: trans,
         iterations: 0,
+        uncertainty: None,
     }
 }
 

@@ -1,0 +1,184 @@
+//! Noise levels and covariance of a refined hand–eye solution.
+//!
+//! Noise per case: `σ_r` from the rotation residuals (`3n − 6` degrees of freedom: 3n
+//! equations, the rotations of X and T), `σ_t` from the whitened residuals (`6n − 12`: 6n
+//! equations, X and T). The refinement's result minimises `Σ rᵢᵀ Σᵢ⁻¹ rᵢ + μ Σ |θᵢ|²`
+//! (whitened residuals plus the extra rotation weight `μ` it settled on, `μ → ∞` being the
+//! staged solution); linearised there, `δp = −H⁻¹ Σ Aᵢ εᵢ` with
+//! `H = Σ Jᵢᵀ Σᵢ⁻¹ Jᵢ + μ J_θᵢᵀ J_θᵢ` and `Aᵢ = Jᵢᵀ Σᵢ⁻¹ + μ J_θᵢᵀ P_θ`, so the covariance of
+//! the estimate is `H⁻¹ (Σ Aᵢ Σᵢ Aᵢᵀ) H⁻¹` (the plain `H⁻¹` for `μ = 0`).
+
+use nalgebra::{Isometry3, Matrix3, Matrix6, SMatrix, Vector3};
+
+use super::refine::{covariances, residual_jacobian, whitened_cost, whitening, Residual};
+use super::Setup;
+
+/// Per-pose noise levels (per axis, robot and camera poses alike).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    /// Rotation noise, rad per axis.
+    pub rotation: f64,
+    /// Translation noise, m per axis.
+    pub translation: f64,
+}
+
+/// The uncertainty of a refined X.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandEyeUncertainty {
+    /// Covariance of `(φ, δt)`: the rotation error of X as a rotation vector in X's own frame
+    /// (`R_X exp φ`, rad) and the error of its translation in the parent frame (m).
+    pub covariance: Matrix6<f64>,
+    /// Standard deviation of the rotation per axis of X's frame, rad.
+    pub rotation_std: Vector3<f64>,
+    /// Standard deviation of the translation per axis of the parent frame, m.
+    pub translation_std: Vector3<f64>,
+    /// `√tr` of the rotation block: the RMS rotation error to expect, rad.
+    pub rotation_sigma: f64,
+    /// `√tr` of the translation block: the RMS translation error to expect, m.
+    pub translation_sigma: f64,
+    /// The per-pose noise levels the covariance rests on (estimated, or the options' scaled by
+    /// the variance factor).
+    pub noise: Noise,
+    /// Degrees of freedom of the rotation residuals, `3n − 6`.
+    pub rotation_dof: usize,
+    /// Degrees of freedom of all residuals, `6n − 12`.
+    pub dof: usize,
+}
+
+/// Smallest noise level considered (rad or m): exact data would make the weights singular.
+const NOISE_FLOOR: f64 = 1e-9;
+
+/// `Σ rᵢᵀ Σᵢ⁻¹ rᵢ` for `Σᵢ = vr Aᵢ + vt Bᵢ` (infinite when a `Σᵢ` is not positive definite).
+fn chi2(r: &[Residual], a: &[Matrix6<f64>], b: &[Matrix6<f64>], vr: f64, vt: f64) -> f64 {
+    let mut sum = 0.0;
+    for ((ri, ai), bi) in r.iter().zip(a).zip(b) {
+        let Some(ch) = (ai * vr + bi * vt).cholesky() else {
+            return f64::INFINITY;
+        };
+        sum += ri.dot(&ch.solve(ri));
+    }
+    sum
+}
+
+/// The noise levels of this case at (X, T): `σ_r² = Σ |θᵢ|² / (2 (3n − 6))` (the rotation
+/// residual's covariance is `2 σ_r² I`), then `σ_t` such that the whitened residuals have
+/// `χ² = 6n − 12` (bisection in log σ_t; the bounds 1e-9 m and 1 m when none fits).
+pub(super) fn estimate_noise(
+    h: &[Isometry3<f64>],
+    c: &[Isometry3<f64>],
+    x: &Isometry3<f64>,
+    t: &Isometry3<f64>,
+    setup: Setup,
+) -> Noise {
+    let n = h.len();
+    let r: Vec<Residual> = h
+        .iter()
+        .zip(c)
+        .map(|(hi, ci)| residual_jacobian(hi, ci, x, t, false).0)
+        .collect();
+    let rot2: f64 = r
+        .iter()
+        .map(|ri| ri.fixed_rows::<3>(0).norm_squared())
+        .sum();
+    let sr = (rot2 / (2.0 * (3 * n - 6) as f64)).sqrt().max(NOISE_FLOOR);
+    let unit = |rotation, translation| Noise {
+        rotation,
+        translation,
+    };
+    let a = covariances(h, c, x, t, setup, unit(1.0, 0.0));
+    let b = covariances(h, c, x, t, setup, unit(0.0, 1.0));
+    let target = (6 * n - 12) as f64;
+    let vr = sr * sr;
+    let f = |log_s: f64| chi2(&r, &a, &b, vr, (2.0 * log_s).exp()) - target;
+    let (mut lo, mut hi) = (NOISE_FLOOR.ln(), 0.0);
+    let st = if f(lo) <= 0.0 {
+        NOISE_FLOOR
+    } else if f(hi) >= 0.0 {
+        1.0
+    } else {
+        // χ² falls as σ_t grows; 16 halvings of the log range: 0.03 % in σ_t.
+        for _ in 0..16 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (0.5 * (lo + hi)).exp()
+    };
+    unit(sr, st)
+}
+
+/// The covariance of the estimate at (X, T) under `noise` (see the module docs), for the
+/// joint optimum with the extra rotation weight `mu`; with `scale`, `noise` is first scaled by
+/// the variance factor `χ² / (6n − 12)`. `None` when the information matrix is singular.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn uncertainty(
+    h: &[Isometry3<f64>],
+    c: &[Isometry3<f64>],
+    x: &Isometry3<f64>,
+    t: &Isometry3<f64>,
+    setup: Setup,
+    noise: Noise,
+    mu: f64,
+    scale: bool,
+) -> Option<HandEyeUncertainty> {
+    let n = h.len();
+    let dof = 6 * n - 12;
+    let noise = if scale {
+        let w = whitening(h, c, x, t, setup, noise)?;
+        let f = (whitened_cost(h, c, x, t, &w) / dof as f64).sqrt();
+        Noise {
+            rotation: noise.rotation * f,
+            translation: noise.translation * f,
+        }
+    } else {
+        noise
+    };
+    let sigma = covariances(h, c, x, t, setup, noise);
+    type M12 = SMatrix<f64, 12, 12>;
+    let mut info = M12::zeros();
+    let mut gains = Vec::with_capacity(n);
+    for ((hi, ci), s) in h.iter().zip(c).zip(&sigma) {
+        let (_, j) = residual_jacobian(hi, ci, x, t, true);
+        let w = s.cholesky()?.inverse();
+        // δp = −H⁻¹ Σ Aᵢ εᵢ with Aᵢ = Jᵢᵀ Wᵢ + μ Jᵢᵀ P_θ (P_θ: the rotation rows).
+        let mut a = j.transpose() * w;
+        let mut jt = j;
+        jt.fixed_rows_mut::<3>(3).fill(0.0);
+        a += jt.transpose() * mu;
+        info += j.transpose() * w * j + jt.transpose() * jt * mu;
+        gains.push(a);
+    }
+    let info_inv = info.try_inverse()?;
+    let mut middle = M12::zeros();
+    for (a, s) in gains.iter().zip(&sigma) {
+        middle += a * s * a.transpose();
+    }
+    // Covariance of (ρ_X, φ_X, ρ_T, φ_T).
+    let cov = info_inv * middle * info_inv.transpose();
+    let rx: Matrix3<f64> = x.rotation.to_rotation_matrix().into_inner();
+    let c_rr = cov.fixed_view::<3, 3>(0, 0).into_owned();
+    let c_pp = cov.fixed_view::<3, 3>(3, 3).into_owned();
+    let c_pr = cov.fixed_view::<3, 3>(3, 0).into_owned();
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&c_pp);
+    out.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(c_pr * rx.transpose()));
+    out.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&(rx * c_pr.transpose()));
+    out.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(rx * c_rr * rx.transpose()));
+    let diag = |k: usize| out[(k, k)].max(0.0).sqrt();
+    Some(HandEyeUncertainty {
+        covariance: out,
+        rotation_std: Vector3::new(diag(0), diag(1), diag(2)),
+        translation_std: Vector3::new(diag(3), diag(4), diag(5)),
+        rotation_sigma: (out[(0, 0)] + out[(1, 1)] + out[(2, 2)]).max(0.0).sqrt(),
+        translation_sigma: (out[(3, 3)] + out[(4, 4)] + out[(5, 5)]).max(0.0).sqrt(),
+        noise,
+        rotation_dof: 3 * n - 6,
+        dof,
+    })
+}
