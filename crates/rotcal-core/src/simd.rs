@@ -34,37 +34,55 @@ impl Isa {
     }
 
     /// Runs `kernel` with AVX2 lanes inside a function compiled with the `avx2` and `fma`
-    /// target features, so that the kernel (inlined there) is compiled with them too.
+    /// target features, so that the kernel (inlined there) is compiled with them too. `data`,
+    /// the buffers the kernel writes, is handed over as a parameter of that function, so the
+    /// compiler knows that nothing else the kernel reads aliases it.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    pub(crate) fn run<R>(self, kernel: impl FnOnce(Avx2) -> R) -> R {
+    pub(crate) fn run<D: ?Sized, R>(
+        self,
+        data: &mut D,
+        kernel: impl FnOnce(Avx2, &mut D) -> R,
+    ) -> R {
         #[target_feature(enable = "avx2,fma")]
         #[inline]
-        fn with_features<R>(lanes: Avx2, kernel: impl FnOnce(Avx2) -> R) -> R {
-            kernel(lanes)
+        fn with_features<D: ?Sized, R>(
+            lanes: Avx2,
+            data: &mut D,
+            kernel: impl FnOnce(Avx2, &mut D) -> R,
+        ) -> R {
+            kernel(lanes, data)
         }
         // SAFETY: `self` exists only after `Isa::detect` found AVX2 and FMA on this CPU, which
         // is all that calling a function with these target features requires.
-        unsafe { with_features(Avx2(self), kernel) }
+        unsafe { with_features(Avx2(self), data, kernel) }
     }
 
     /// Runs `kernel` with the portable lanes: without AVX2 there is no faster choice.
     #[cfg(not(target_arch = "x86_64"))]
     #[inline(always)]
-    pub(crate) fn run<R>(self, kernel: impl FnOnce(Portable) -> R) -> R {
-        kernel(Portable)
+    pub(crate) fn run<D: ?Sized, R>(
+        self,
+        data: &mut D,
+        kernel: impl FnOnce(Portable, &mut D) -> R,
+    ) -> R {
+        kernel(Portable, data)
     }
 }
 
-/// Runs a kernel written once over a [`Lanes`] value with the best lanes this CPU has:
-/// `dispatch!(|lanes| self.rnea_with(lanes, q, data))`. The body is the kernel, with `lanes`
-/// bound to [`Avx2`] after a successful [`Isa::detect`] and to [`Portable`] otherwise.
+/// Runs a kernel written once over a [`Lanes`] value with the best lanes this CPU has.
+///
+/// `dispatch!(data, |lanes| self.rnea_with(lanes, q, data))`: the body is the kernel, with
+/// `lanes` bound to [`Avx2`] after a successful [`Isa::detect`] and to [`Portable`] otherwise;
+/// `data` names the `&mut` buffers it writes (see [`Isa::run`]). `dispatch!(|lanes| ...)` is
+/// the form for a kernel that writes through no reference.
 macro_rules! dispatch {
-    (|$lanes:ident| $kernel:expr) => {
+    ($data:ident, |$lanes:ident| $kernel:expr) => {
         match $crate::simd::Isa::detect() {
             Some(isa) => isa.run(
+                $data,
                 #[inline(always)]
-                |$lanes| $kernel,
+                move |$lanes, $data| $kernel,
             ),
             None => {
                 let $lanes = $crate::simd::Portable;
@@ -72,6 +90,10 @@ macro_rules! dispatch {
             }
         }
     };
+    (|$lanes:ident| $kernel:expr) => {{
+        let _unit = &mut ();
+        $crate::simd::dispatch!(_unit, |$lanes| $kernel)
+    }};
 }
 pub(crate) use dispatch;
 

@@ -53,7 +53,7 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) -> Result<()> {
-        dispatch!(|lanes| self.aba_with(lanes, q, v, tau, options, data))
+        dispatch!(data, |lanes| self.aba_with(lanes, q, v, tau, options, data))
     }
 
     /// The three passes of [`Robot::aba`]; inputs already checked.

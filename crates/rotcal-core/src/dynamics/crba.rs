@@ -35,7 +35,7 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        dispatch!(|lanes| self.crba_with(lanes, q, options, data));
+        dispatch!(data, |lanes| self.crba_with(lanes, q, options, data));
     }
 
     #[inline(always)]

@@ -83,7 +83,8 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        dispatch!(|lanes| self.rnea_with(lanes, q, v, a, extras, options, data));
+        dispatch!(data, |lanes| self
+            .rnea_with(lanes, q, v, a, extras, options, data));
     }
 
     #[inline(always)]

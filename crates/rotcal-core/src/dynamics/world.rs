@@ -297,7 +297,9 @@ mod tests {
         for (q, v, tau) in STATES {
             let state = (&q[..], &v[..], &tau[..]);
             let p = run(Portable, &robot, (&o, &mut data), state);
-            let f = dispatch!(|lanes| run(lanes, &robot, (&o, &mut data), state));
+            let (r, opts, d) = (&robot, &o, &mut data);
+            let f = dispatch!(d, |lanes| run(lanes, r, (opts, d), state));
+
             assert!(close(&f.0, &p.0, 1e-12) && close(&f.2, &p.2, 1e-12));
             assert!(close(&f.3, &p.3, 1e-12));
             assert!(close(f.1.as_slice(), p.1.as_slice(), 1e-12));

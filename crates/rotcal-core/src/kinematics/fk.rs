@@ -147,7 +147,7 @@ impl Robot {
     }
 
     fn fk_joints_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
-        dispatch!(|lanes| self.fk_joints_with(lanes, q, data));
+        dispatch!(data, |lanes| self.fk_joints_with(lanes, q, data));
     }
 
     #[inline(always)]
@@ -177,7 +177,8 @@ impl Robot {
         q: &[f64],
         data: &mut KinematicsData,
     ) -> IsometryMatrix3<f64> {
-        dispatch!(|lanes| self.walk_chain(lanes, q, |i, pose| data.joints[i] = *pose))
+        dispatch!(data, |lanes| self
+            .walk_chain(lanes, q, |i, pose| data.joints[i] = *pose))
     }
 
     /// TCP pose as a rotation-matrix isometry, without checks or buffers.
