@@ -60,7 +60,8 @@ pub fn three_sigma_factor(nu: usize) -> f64 {
     while student_t_two_sided(hi, nu) < THREE_SIGMA_COVERAGE {
         hi *= 2.0;
     }
-    for _ in 0..80 {
+    // The bracket is a few units wide: 48 halvings reach 1e-13.
+    for _ in 0..48 {
         let mid = 0.5 * (lo + hi);
         if student_t_two_sided(mid, nu) < THREE_SIGMA_COVERAGE {
             lo = mid;

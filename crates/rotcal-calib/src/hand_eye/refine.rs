@@ -22,7 +22,7 @@
 //! 3. **Noise of this case** ([`RefineOptions::estimate_noise`], default on): `σ_r` from the
 //!    rotation residuals with their `3n − 6` degrees of freedom, then `σ_t` such that the
 //!    whitened residuals have their expected `χ² = 6n − 12`; stage 2 again with these weights
-//!    (twice).
+//!    (two rounds).
 //! 4. **Joint, within the rotation budget.** The translations carry rotation information too
 //!    (a lever arm of 0.5 m turns 0.5 mm into 0.06°), so all of X and T are then fitted to
 //!    `Σ rᵢᵀ Σᵢ⁻¹ rᵢ + μ Σ |θᵢ|²`. With `μ = 0` (the joint maximum likelihood) when its
@@ -93,15 +93,33 @@ pub(super) type Residual = SVector<f64, 6>;
 pub(super) const ROTATION_COLUMNS: [usize; 6] = [3, 4, 5, 9, 10, 11];
 pub(super) const TRANSLATION_COLUMNS: [usize; 6] = [0, 1, 2, 6, 7, 8];
 
+/// (X, T) with what every pose's residual needs of them.
+pub(super) struct At {
+    x: Isometry3<f64>,
+    t_inv: Isometry3<f64>,
+    rx: Matrix3<f64>,
+    rt_t: Matrix3<f64>,
+}
+
+impl At {
+    pub(super) fn new(x: &Isometry3<f64>, t: &Isometry3<f64>) -> Self {
+        Self {
+            x: *x,
+            t_inv: t.inverse(),
+            rx: x.rotation.to_rotation_matrix().into_inner(),
+            rt_t: t.rotation.to_rotation_matrix().into_inner().transpose(),
+        }
+    }
+}
+
 /// Residual of one pose and (with `jacobian`) its Jacobian at (X, T).
 pub(super) fn residual_jacobian(
     hi: &Isometry3<f64>,
     ci: &Isometry3<f64>,
-    x: &Isometry3<f64>,
-    t: &Isometry3<f64>,
+    at: &At,
     jacobian: bool,
 ) -> (Residual, Jacobian) {
-    let e = t.inverse() * hi * x * ci;
+    let e = at.t_inv * hi * at.x * ci;
     let theta = e.rotation.scaled_axis();
     let te = e.translation.vector;
     let mut r = Residual::zeros();
@@ -111,8 +129,7 @@ pub(super) fn residual_jacobian(
     if !jacobian {
         return (r, j);
     }
-    let rx = x.rotation.to_rotation_matrix().into_inner();
-    let rt_t = t.rotation.to_rotation_matrix().into_inner().transpose();
+    let (rx, rt_t) = (at.rx, at.rt_t);
     let jr_inv = Matrix3::identity() + skew(&theta) * 0.5;
     let rc = ci.rotation.to_rotation_matrix().into_inner();
     let re = e.rotation.to_rotation_matrix().into_inner();
@@ -182,8 +199,9 @@ fn normal_equations(
         Stage::Joint(_, mu) => mu,
         _ => 0.0,
     };
+    let at = At::new(x, t);
     for (i, (hi, ci)) in h.iter().zip(c).enumerate() {
-        let (r0, j0) = residual_jacobian(hi, ci, x, t, jacobian);
+        let (r0, j0) = residual_jacobian(hi, ci, &at, jacobian);
         let (r, mut j) = stage.rows(i, r0, j0);
         let theta = r0.fixed_rows::<3>(0);
         cost += r.norm_squared() + mu * theta.norm_squared();
@@ -192,12 +210,13 @@ fn normal_equations(
             for k in (0..12).filter(|k| !cols.contains(k)) {
                 j.column_mut(k).fill(0.0);
             }
-            jtj += j.transpose() * j;
-            jtr += j.transpose() * r;
+            // jtj += jᵀ j, jtr += jᵀ r in place (no 12 x 12 temporaries).
+            jtj.gemm_tr(1.0, &j, &j, 1.0);
+            jtr.gemv_tr(1.0, &j, &r, 1.0);
             if mu > 0.0 {
                 let jt = j0.fixed_rows::<3>(0);
-                jtj += jt.transpose() * jt * mu;
-                jtr += jt.transpose() * theta * mu;
+                jtj.gemm_tr(mu, &jt, &jt, 1.0);
+                jtr.gemv_tr(mu, &jt, &theta, 1.0);
             }
         }
     }
@@ -329,7 +348,7 @@ pub fn refine(
     iterations += it;
     let mut noise = prior;
     if o.estimate_noise {
-        for _ in 0..2 {
+        for _ in 0..NOISE_ROUNDS {
             noise = super::uncertainty::estimate_noise(&h, c, &x, &t, setup);
             let w = whitening(&h, c, &x, &t, setup, noise).ok_or_else(not_positive_definite)?;
             let (xn, tn, it) = minimise(&h, c, x, t, Stage::Translation(&w), o);
@@ -377,6 +396,9 @@ fn rotation_cost(
     normal_equations(h, c, x, t, Stage::Rotation, false).0
 }
 
+/// Rounds of noise estimation and reweighted translation stage.
+const NOISE_ROUNDS: usize = 2;
+
 /// A stage has converged when a step lowers its cost by less than this fraction.
 const RELATIVE_DECREASE: f64 = 1e-10;
 
@@ -387,7 +409,7 @@ const MAX_ROTATION_WEIGHT: f64 = 1e6;
 /// Stage 4 of the module docs from the staged solution (whose rotation cost is at most
 /// `start_cost`): the joint whitened optimum if its rotation cost stays at most `start_cost`,
 /// else the one with the smallest extra weight `μ` on `Σ |θᵢ|²` that does (bisection in
-/// log μ). Returns X, T, μ and the iterations.
+/// log μ; the staged solution is within the budget). Returns X, T, μ and the iterations.
 fn joint(
     h: &[Isometry3<f64>],
     c: &[Isometry3<f64>],
@@ -405,15 +427,13 @@ fn joint(
     if rotation_cost(h, c, &x0, &t0) <= allowed {
         return (x0, t0, 0.0, iterations);
     }
-    let (mu_max, mut feasible) = (MAX_ROTATION_WEIGHT * unit, staged);
-    let (xs, ts, it) = minimise(h, c, staged.0, staged.1, Stage::Joint(w, mu_max), o);
-    iterations += it;
-    let mut best_mu = mu_max;
-    if rotation_cost(h, c, &xs, &ts) <= allowed {
-        feasible = (xs, ts);
-    }
+    // Bisection in ln(μ / unit) between 1e-3 (the joint optimum above is outside the budget)
+    // and MAX_ROTATION_WEIGHT (the staged solution, inside it), warm-started from the last
+    // solution within the budget.
+    let mut feasible = staged;
+    let mut best_mu = MAX_ROTATION_WEIGHT * unit;
     let (mut lo, mut hi) = ((1e-3f64).ln(), MAX_ROTATION_WEIGHT.ln());
-    for _ in 0..8 {
+    for _ in 0..JOINT_SEARCH_STEPS {
         let mid = 0.5 * (lo + hi);
         let mu = mid.exp() * unit;
         let (xm, tm, it) = minimise(h, c, feasible.0, feasible.1, Stage::Joint(w, mu), o);
@@ -428,6 +448,9 @@ fn joint(
     }
     (feasible.0, feasible.1, best_mu, iterations)
 }
+
+/// Bisection steps of the search for the extra rotation weight (a factor 1.09 in μ).
+const JOINT_SEARCH_STEPS: usize = 8;
 
 /// Damped Gauss–Newton of one stage from (X, T): the optimum and the iterations. Only steps
 /// that do not raise the stage's cost are taken.
@@ -466,12 +489,12 @@ fn minimise(
             d.fixed_rows::<3>(6).into_owned(),
             d.fixed_rows::<3>(9).into_owned(),
         );
-        let (cn, _, _) = normal_equations(h, c, &xn, &tn, stage, false);
+        let (cn, jtj_n, jtr_n) = normal_equations(h, c, &xn, &tn, stage, true);
         if cn <= cost {
             x = xn;
             t = tn;
             let done = d.norm() < o.step_tolerance || cost - cn <= RELATIVE_DECREASE * cost;
-            (cost, jtj, jtr) = normal_equations(h, c, &x, &t, stage, true);
+            (cost, jtj, jtr) = (cn, jtj_n, jtr_n);
             lambda = (lambda * 0.1).max(1e-12);
             if done {
                 break;

@@ -10,7 +10,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Matrix6, SMatrix, Vector3};
 
-use super::refine::{covariances, residual_jacobian, whitened_cost, whitening, Residual};
+use super::refine::{covariances, residual_jacobian, whitened_cost, whitening, At, Residual};
 use super::Setup;
 
 /// Per-pose noise levels (per axis, robot and camera poses alike).
@@ -71,10 +71,11 @@ pub(super) fn estimate_noise(
     setup: Setup,
 ) -> Noise {
     let n = h.len();
+    let at = At::new(x, t);
     let r: Vec<Residual> = h
         .iter()
         .zip(c)
-        .map(|(hi, ci)| residual_jacobian(hi, ci, x, t, false).0)
+        .map(|(hi, ci)| residual_jacobian(hi, ci, &at, false).0)
         .collect();
     let rot2: f64 = r
         .iter()
@@ -96,8 +97,8 @@ pub(super) fn estimate_noise(
     } else if f(hi) >= 0.0 {
         1.0
     } else {
-        // χ² falls as σ_t grows; 16 halvings of the log range: 0.03 % in σ_t.
-        for _ in 0..16 {
+        // χ² falls as σ_t grows; 12 halvings of the log range: 0.5 % in σ_t.
+        for _ in 0..12 {
             let mid = 0.5 * (lo + hi);
             if f(mid) > 0.0 {
                 lo = mid;
@@ -140,15 +141,18 @@ pub(super) fn uncertainty(
     type M12 = SMatrix<f64, 12, 12>;
     let mut info = M12::zeros();
     let mut gains = Vec::with_capacity(n);
+    let at = At::new(x, t);
     for ((hi, ci), s) in h.iter().zip(c).zip(&sigma) {
-        let (_, j) = residual_jacobian(hi, ci, x, t, true);
+        let (_, j) = residual_jacobian(hi, ci, &at, true);
         let w = s.cholesky()?.inverse();
         // δp = −H⁻¹ Σ Aᵢ εᵢ with Aᵢ = Jᵢᵀ Wᵢ + μ Jᵢᵀ P_θ (P_θ: the rotation rows).
         let mut a = j.transpose() * w;
         let mut jt = j;
         jt.fixed_rows_mut::<3>(3).fill(0.0);
         a += jt.transpose() * mu;
-        info += j.transpose() * w * j + jt.transpose() * jt * mu;
+        let wj = w * j;
+        info.gemm_tr(1.0, &j, &wj, 1.0);
+        info.gemm_tr(mu, &jt, &jt, 1.0);
         gains.push(a);
     }
     let info_inv = info.try_inverse()?;
