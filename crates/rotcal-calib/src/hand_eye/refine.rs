@@ -93,6 +93,15 @@ pub(super) type Residual = SVector<f64, 6>;
 pub(super) const ROTATION_COLUMNS: [usize; 6] = [3, 4, 5, 9, 10, 11];
 pub(super) const TRANSLATION_COLUMNS: [usize; 6] = [0, 1, 2, 6, 7, 8];
 
+/// The measured poses of a refinement: the robot side `Hᵢ`, the camera side `Cᵢ` and the
+/// setup (which says how robot noise enters `Hᵢ`).
+#[derive(Clone, Copy)]
+pub(super) struct Data<'a> {
+    pub(super) h: &'a [Isometry3<f64>],
+    pub(super) c: &'a [Isometry3<f64>],
+    pub(super) setup: Setup,
+}
+
 /// (X, T) with what every pose's residual needs of them.
 pub(super) struct At {
     x: Isometry3<f64>,
@@ -185,8 +194,7 @@ impl Stage<'_> {
 
 /// Cost and (with `jacobian`) the normal equations of a stage over its six columns.
 fn normal_equations(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
+    d: Data<'_>,
     x: &Isometry3<f64>,
     t: &Isometry3<f64>,
     stage: Stage<'_>,
@@ -200,7 +208,7 @@ fn normal_equations(
         _ => 0.0,
     };
     let at = At::new(x, t);
-    for (i, (hi, ci)) in h.iter().zip(c).enumerate() {
+    for (i, (hi, ci)) in d.h.iter().zip(d.c).enumerate() {
         let (r0, j0) = residual_jacobian(hi, ci, &at, jacobian);
         let (r, mut j) = stage.rows(i, r0, j0);
         let theta = r0.fixed_rows::<3>(0);
@@ -230,14 +238,12 @@ fn normal_equations(
 /// `Lᵢ⁻¹` of every pose's residual covariance at (X, T) under `noise` (see the module docs);
 /// `None` when a covariance is not positive definite.
 pub(super) fn whitening(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
+    d: Data<'_>,
     x: &Isometry3<f64>,
     t: &Isometry3<f64>,
-    setup: Setup,
     noise: Noise,
 ) -> Option<Vec<Matrix6<f64>>> {
-    covariances(h, c, x, t, setup, noise)
+    covariances(d, x, t, noise)
         .iter()
         .map(|sigma| sigma.cholesky()?.l().try_inverse())
         .collect()
@@ -245,13 +251,12 @@ pub(super) fn whitening(
 
 /// Every pose's 6 x 6 residual covariance `Σᵢ` at (X, T) under `noise`.
 pub(super) fn covariances(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
+    d: Data<'_>,
     x: &Isometry3<f64>,
     t: &Isometry3<f64>,
-    setup: Setup,
     noise: Noise,
 ) -> Vec<Matrix6<f64>> {
+    let setup = d.setup;
     let (vr, vt) = (noise.rotation.powi(2), noise.translation.powi(2));
     let rx = x.rotation.to_rotation_matrix().into_inner();
     let rt_t = t.rotation.to_rotation_matrix().into_inner().transpose();
@@ -263,8 +268,8 @@ pub(super) fn covariances(
         }
         d * m.transpose()
     };
-    h.iter()
-        .zip(c)
+    d.h.iter()
+        .zip(d.c)
         .map(|(hi, ci)| {
             let rh = hi.rotation.to_rotation_matrix().into_inner();
             let w = x * ci;
@@ -302,13 +307,12 @@ fn retract(p: &Isometry3<f64>, rho: Vector3<f64>, phi: Vector3<f64>) -> Isometry
 
 /// The sum of squared whitened residuals at (X, T).
 pub(super) fn whitened_cost(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
+    d: Data<'_>,
     x: &Isometry3<f64>,
     t: &Isometry3<f64>,
     w: &[Matrix6<f64>],
 ) -> f64 {
-    normal_equations(h, c, x, t, Stage::Translation(w), false).0
+    normal_equations(d, x, t, Stage::Translation(w), false).0
 }
 
 /// Refines `x0` in the stages of the module docs. Input checks as [`super::motions`] (without
@@ -337,45 +341,45 @@ pub fn refine(
     };
     let h = robot_side(robot_poses, setup);
     let c = target_poses;
+    let d = Data { h: &h, c, setup };
     let ts: Vec<_> = h.iter().zip(c).map(|(h, c)| h * x0 * c).collect();
-    let (x, t, mut iterations) = minimise(&h, c, *x0, mean_pose(&ts), Stage::Rotation, o);
+    let (x, t, mut iterations) = minimise(d, *x0, mean_pose(&ts), Stage::Rotation, o);
     let prior = Noise {
         rotation: o.rotation_sigma,
         translation: o.translation_sigma,
     };
-    let w = whitening(&h, c, &x, &t, setup, prior).ok_or_else(not_positive_definite)?;
-    let (mut x, mut t, it) = minimise(&h, c, x, t, Stage::Translation(&w), o);
+    let w = whitening(d, &x, &t, prior).ok_or_else(not_positive_definite)?;
+    let (mut x, mut t, it) = minimise(d, x, t, Stage::Translation(&w), o);
     iterations += it;
     let mut noise = prior;
     if o.estimate_noise {
         for _ in 0..NOISE_ROUNDS {
-            noise = super::uncertainty::estimate_noise(&h, c, &x, &t, setup);
-            let w = whitening(&h, c, &x, &t, setup, noise).ok_or_else(not_positive_definite)?;
-            let (xn, tn, it) = minimise(&h, c, x, t, Stage::Translation(&w), o);
+            noise = super::uncertainty::estimate_noise(d, &x, &t);
+            let w = whitening(d, &x, &t, noise).ok_or_else(not_positive_definite)?;
+            let (xn, tn, it) = minimise(d, x, t, Stage::Translation(&w), o);
             (x, t) = (xn, tn);
             iterations += it;
         }
     }
     // Stage 4: the joint optimum with the least extra rotation weight that keeps the rotation
     // residual at or below the closed form's.
-    let w = whitening(&h, c, &x, &t, setup, noise).ok_or_else(not_positive_definite)?;
+    let w = whitening(d, &x, &t, noise).ok_or_else(not_positive_definite)?;
     let start_cost = {
         let ts: Vec<_> = h.iter().zip(c).map(|(h, c)| h * x0 * c).collect();
         let (rot, _) = residual_rms(&ts, &mean_pose(&ts));
         rot * rot * h.len() as f64
     };
-    let (xj, tj, mu, it) = joint(&h, c, (x, t), &w, noise.rotation, start_cost, o);
+    let (xj, tj, mu, it) = joint(d, (x, t), &w, noise.rotation, start_cost, o);
     (x, t) = (xj, tj);
     iterations += it;
     let ts: Vec<_> = h.iter().zip(c).map(|(h, c)| h * x * c).collect();
     let (rotation_rms, translation_rms) = residual_rms(&ts, &t);
-    let uncertainty =
-        uncertainty(&h, c, &x, &t, setup, noise, mu, !o.estimate_noise).ok_or_else(|| {
-            CalibError::Degenerate {
-                what: "hand-eye refinement",
-                reason: "the information matrix of X and T is singular".into(),
-            }
-        })?;
+    let uncertainty = uncertainty(d, &x, &t, noise, mu, !o.estimate_noise).ok_or_else(|| {
+        CalibError::Degenerate {
+            what: "hand-eye refinement",
+            reason: "the information matrix of X and T is singular".into(),
+        }
+    })?;
     Ok(HandEyeResult {
         x,
         target: t,
@@ -387,13 +391,8 @@ pub fn refine(
 }
 
 /// Rotation cost `Σ |θᵢ|²` at (X, T).
-fn rotation_cost(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
-    x: &Isometry3<f64>,
-    t: &Isometry3<f64>,
-) -> f64 {
-    normal_equations(h, c, x, t, Stage::Rotation, false).0
+fn rotation_cost(d: Data<'_>, x: &Isometry3<f64>, t: &Isometry3<f64>) -> f64 {
+    normal_equations(d, x, t, Stage::Rotation, false).0
 }
 
 /// Rounds of noise estimation and reweighted translation stage.
@@ -411,8 +410,7 @@ const MAX_ROTATION_WEIGHT: f64 = 1e6;
 /// else the one with the smallest extra weight `μ` on `Σ |θᵢ|²` that does (bisection in
 /// log μ; the staged solution is within the budget). Returns X, T, μ and the iterations.
 fn joint(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
+    d: Data<'_>,
     staged: (Isometry3<f64>, Isometry3<f64>),
     w: &[Matrix6<f64>],
     sigma_r: f64,
@@ -422,9 +420,9 @@ fn joint(
     let unit = 1.0 / (2.0 * sigma_r * sigma_r);
     let allowed = start_cost * (1.0 + 1e-12) + 1e-300;
     let mut iterations = 0;
-    let (x0, t0, it) = minimise(h, c, staged.0, staged.1, Stage::Joint(w, 0.0), o);
+    let (x0, t0, it) = minimise(d, staged.0, staged.1, Stage::Joint(w, 0.0), o);
     iterations += it;
-    if rotation_cost(h, c, &x0, &t0) <= allowed {
+    if rotation_cost(d, &x0, &t0) <= allowed {
         return (x0, t0, 0.0, iterations);
     }
     // Bisection in ln(μ / unit) between 1e-3 (the joint optimum above is outside the budget)
@@ -436,9 +434,9 @@ fn joint(
     for _ in 0..JOINT_SEARCH_STEPS {
         let mid = 0.5 * (lo + hi);
         let mu = mid.exp() * unit;
-        let (xm, tm, it) = minimise(h, c, feasible.0, feasible.1, Stage::Joint(w, mu), o);
+        let (xm, tm, it) = minimise(d, feasible.0, feasible.1, Stage::Joint(w, mu), o);
         iterations += it;
-        if rotation_cost(h, c, &xm, &tm) <= allowed {
+        if rotation_cost(d, &xm, &tm) <= allowed {
             feasible = (xm, tm);
             best_mu = mu;
             hi = mid;
@@ -455,8 +453,7 @@ const JOINT_SEARCH_STEPS: usize = 8;
 /// Damped Gauss–Newton of one stage from (X, T): the optimum and the iterations. Only steps
 /// that do not raise the stage's cost are taken.
 fn minimise(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
+    d: Data<'_>,
     mut x: Isometry3<f64>,
     mut t: Isometry3<f64>,
     stage: Stage<'_>,
@@ -464,7 +461,7 @@ fn minimise(
 ) -> (Isometry3<f64>, Isometry3<f64>, usize) {
     let mut lambda = 1e-6;
     let mut iterations = 0;
-    let (mut cost, mut jtj, mut jtr) = normal_equations(h, c, &x, &t, stage, true);
+    let (mut cost, mut jtj, mut jtr) = normal_equations(d, &x, &t, stage, true);
     while iterations < o.max_iterations {
         iterations += 1;
         let mut a = jtj;
@@ -478,22 +475,22 @@ fn minimise(
             }
             continue;
         };
-        let d = -ch.solve(&jtr);
+        let step = -ch.solve(&jtr);
         let xn = retract(
             &x,
-            d.fixed_rows::<3>(0).into_owned(),
-            d.fixed_rows::<3>(3).into_owned(),
+            step.fixed_rows::<3>(0).into_owned(),
+            step.fixed_rows::<3>(3).into_owned(),
         );
         let tn = retract(
             &t,
-            d.fixed_rows::<3>(6).into_owned(),
-            d.fixed_rows::<3>(9).into_owned(),
+            step.fixed_rows::<3>(6).into_owned(),
+            step.fixed_rows::<3>(9).into_owned(),
         );
-        let (cn, jtj_n, jtr_n) = normal_equations(h, c, &xn, &tn, stage, true);
+        let (cn, jtj_n, jtr_n) = normal_equations(d, &xn, &tn, stage, true);
         if cn <= cost {
             x = xn;
             t = tn;
-            let done = d.norm() < o.step_tolerance || cost - cn <= RELATIVE_DECREASE * cost;
+            let done = step.norm() < o.step_tolerance || cost - cn <= RELATIVE_DECREASE * cost;
             (cost, jtj, jtr) = (cn, jtj_n, jtr_n);
             lambda = (lambda * 0.1).max(1e-12);
             if done {

@@ -10,8 +10,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Matrix6, SMatrix, Vector3};
 
-use super::refine::{covariances, residual_jacobian, whitened_cost, whitening, At, Residual};
-use super::Setup;
+use super::refine::{covariances, residual_jacobian, whitened_cost, whitening, At, Data, Residual};
 
 /// Per-pose noise levels (per axis, robot and camera poses alike).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,20 +62,14 @@ fn chi2(r: &[Residual], a: &[Matrix6<f64>], b: &[Matrix6<f64>], vr: f64, vt: f64
 /// The noise levels of this case at (X, T): `σ_r² = Σ |θᵢ|² / (2 (3n − 6))` (the rotation
 /// residual's covariance is `2 σ_r² I`), then `σ_t` such that the whitened residuals have
 /// `χ² = 6n − 12` (bisection in log σ_t; the bounds 1e-9 m and 1 m when none fits).
-pub(super) fn estimate_noise(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
-    x: &Isometry3<f64>,
-    t: &Isometry3<f64>,
-    setup: Setup,
-) -> Noise {
-    let n = h.len();
+pub(super) fn estimate_noise(d: Data<'_>, x: &Isometry3<f64>, t: &Isometry3<f64>) -> Noise {
+    let n = d.h.len();
     let at = At::new(x, t);
-    let r: Vec<Residual> = h
-        .iter()
-        .zip(c)
-        .map(|(hi, ci)| residual_jacobian(hi, ci, &at, false).0)
-        .collect();
+    let r: Vec<Residual> =
+        d.h.iter()
+            .zip(d.c)
+            .map(|(hi, ci)| residual_jacobian(hi, ci, &at, false).0)
+            .collect();
     let rot2: f64 = r
         .iter()
         .map(|ri| ri.fixed_rows::<3>(0).norm_squared())
@@ -86,8 +79,8 @@ pub(super) fn estimate_noise(
         rotation,
         translation,
     };
-    let a = covariances(h, c, x, t, setup, unit(1.0, 0.0));
-    let b = covariances(h, c, x, t, setup, unit(0.0, 1.0));
+    let a = covariances(d, x, t, unit(1.0, 0.0));
+    let b = covariances(d, x, t, unit(0.0, 1.0));
     let target = (6 * n - 12) as f64;
     let vr = sr * sr;
     let f = |log_s: f64| chi2(&r, &a, &b, vr, (2.0 * log_s).exp()) - target;
@@ -114,22 +107,19 @@ pub(super) fn estimate_noise(
 /// The covariance of the estimate at (X, T) under `noise` (see the module docs), for the
 /// joint optimum with the extra rotation weight `mu`; with `scale`, `noise` is first scaled by
 /// the variance factor `χ² / (6n − 12)`. `None` when the information matrix is singular.
-#[allow(clippy::too_many_arguments)]
 pub(super) fn uncertainty(
-    h: &[Isometry3<f64>],
-    c: &[Isometry3<f64>],
+    d: Data<'_>,
     x: &Isometry3<f64>,
     t: &Isometry3<f64>,
-    setup: Setup,
     noise: Noise,
     mu: f64,
     scale: bool,
 ) -> Option<HandEyeUncertainty> {
-    let n = h.len();
+    let n = d.h.len();
     let dof = 6 * n - 12;
     let noise = if scale {
-        let w = whitening(h, c, x, t, setup, noise)?;
-        let f = (whitened_cost(h, c, x, t, &w) / dof as f64).sqrt();
+        let w = whitening(d, x, t, noise)?;
+        let f = (whitened_cost(d, x, t, &w) / dof as f64).sqrt();
         Noise {
             rotation: noise.rotation * f,
             translation: noise.translation * f,
@@ -137,12 +127,12 @@ pub(super) fn uncertainty(
     } else {
         noise
     };
-    let sigma = covariances(h, c, x, t, setup, noise);
+    let sigma = covariances(d, x, t, noise);
     type M12 = SMatrix<f64, 12, 12>;
     let mut info = M12::zeros();
     let mut gains = Vec::with_capacity(n);
     let at = At::new(x, t);
-    for ((hi, ci), s) in h.iter().zip(c).zip(&sigma) {
+    for ((hi, ci), s) in d.h.iter().zip(d.c).zip(&sigma) {
         let (_, j) = residual_jacobian(hi, ci, &at, true);
         let w = s.cholesky()?.inverse();
         // δp = −H⁻¹ Σ Aᵢ εᵢ with Aᵢ = Jᵢᵀ Wᵢ + μ Jᵢᵀ P_θ (P_θ: the rotation rows).
