@@ -176,3 +176,100 @@ pub(super) fn uncertainty(
         dof,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hand_eye::Setup;
+    use nalgebra::{Translation3, UnitQuaternion};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// True X and T, robot and camera poses.
+    type Scene = (
+        Isometry3<f64>,
+        Isometry3<f64>,
+        Vec<Isometry3<f64>>,
+        Vec<Isometry3<f64>>,
+    );
+
+    /// Eye-in-hand poses as `scripts/compare/hand_eye_vs_opencv.py` draws them: 15 gripper
+    /// poses 0.4 m from the target, 15-40° tilts, any yaw; the exact camera poses.
+    fn scene(rng: &mut ChaCha8Rng) -> Scene {
+        let x = Isometry3::from_parts(
+            Translation3::new(0.02, -0.03, 0.1),
+            UnitQuaternion::from_scaled_axis(Vector3::new(0.2, -0.1, 0.3)),
+        );
+        let t = Isometry3::from_parts(
+            Translation3::new(0.6, 0.1, 0.0),
+            UnitQuaternion::from_scaled_axis(Vector3::z()),
+        );
+        let (mut h, mut c) = (Vec::new(), Vec::new());
+        for _ in 0..15 {
+            let axis = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                0.0,
+            )
+            .normalize();
+            let tilt = rng.random_range(15.0f64..40.0).to_radians();
+            let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let r = UnitQuaternion::from_scaled_axis(axis * tilt)
+                * UnitQuaternion::from_scaled_axis(Vector3::z() * yaw)
+                * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+            let g = Isometry3::from_parts(
+                Translation3::from(t.translation.vector - r * Vector3::z() * 0.4),
+                r,
+            );
+            c.push(x.inverse() * g.inverse() * t);
+            h.push(g);
+        }
+        (x, t, h, c)
+    }
+
+    #[test]
+    fn joint_covariance_bounds_the_staged_one() {
+        // At the truth, the joint maximum likelihood (μ = 0: the Cramér–Rao bound of the
+        // noise model) can only be tighter than the staged estimate (μ → ∞), and both are
+        // positive definite. The medians over 200 eye-in-hand scenes at 0.3° / 0.75 mm show
+        // how little room the translation leaves (printed).
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let noise = Noise {
+            rotation: 0.3f64.to_radians(),
+            translation: 0.75e-3,
+        };
+        let unit = 1.0 / (2.0 * noise.rotation * noise.rotation);
+        let (mut joint_t, mut staged_t, mut joint_r, mut staged_r) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..200 {
+            let (x, t, h, c) = scene(&mut rng);
+            let d = Data {
+                h: &h,
+                c: &c,
+                setup: Setup::EyeInHand,
+            };
+            let joint = uncertainty(d, &x, &t, noise, 0.0, false).unwrap();
+            let staged = uncertainty(d, &x, &t, noise, 1e6 * unit, false).unwrap();
+            let gap = staged.covariance - joint.covariance;
+            let e = gap.symmetric_eigenvalues();
+            let scale = staged.covariance.norm();
+            assert!(e.min() > -1e-6 * scale, "staged − joint not PSD: {e}");
+            assert!(joint.covariance.cholesky().is_some());
+            joint_t.push(joint.translation_sigma);
+            staged_t.push(staged.translation_sigma);
+            joint_r.push(joint.rotation_sigma);
+            staged_r.push(staged.rotation_sigma);
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        eprintln!(
+            "median √tr σ: translation joint {:.3} / staged {:.3} mm, rotation joint {:.4}° / staged {:.4}°",
+            1e3 * median(&mut joint_t),
+            1e3 * median(&mut staged_t),
+            median(&mut joint_r).to_degrees(),
+            median(&mut staged_r).to_degrees()
+        );
+    }
+}
