@@ -46,8 +46,24 @@ pub fn student_t_two_sided(x: f64, nu: usize) -> f64 {
 /// multiplied so that ±3 kσ̂ covers [`THREE_SIGMA_COVERAGE`] of Student's t (as ±3σ does for
 /// a known σ): `k = t_ν⁻¹((1 + 0.9973) / 2) / 3`, 1.63 for ν = 6, 1.08 for ν = 30, → 1.
 pub fn three_sigma_factor(nu: usize) -> f64 {
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
     let nu = nu.max(1);
-    if nu > 200 {
+    if nu <= SERIES_LIMIT {
+        // The exact factors are computed once (about a millisecond for the table).
+        let table = TABLE.get_or_init(|| (0..=SERIES_LIMIT).map(exact_factor).collect());
+        return table[nu];
+    }
+    exact_factor(nu)
+}
+
+/// Up to this many degrees of freedom the factor comes from the series; above it from the
+/// Cornish–Fisher expansion.
+const SERIES_LIMIT: usize = 200;
+
+/// [`three_sigma_factor`] computed afresh.
+fn exact_factor(nu: usize) -> f64 {
+    let nu = nu.max(1);
+    if nu > SERIES_LIMIT {
         // Cornish–Fisher expansion of the t quantile about the normal one (error < 1e-6).
         let z: f64 = 3.0;
         let n = nu as f64;

@@ -448,7 +448,7 @@ fn joint(
 }
 
 /// Bisection steps of the search for the extra rotation weight (a factor 1.09 in μ).
-const JOINT_SEARCH_STEPS: usize = 8;
+const JOINT_SEARCH_STEPS: usize = 6;
 
 /// Damped Gauss–Newton of one stage from (X, T): the optimum and the iterations. Only steps
 /// that do not raise the stage's cost are taken.
