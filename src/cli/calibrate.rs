@@ -136,6 +136,10 @@ enum MethodArg {
     ParkMartin,
     /// Daniilidis (1999), dual quaternions.
     Daniilidis,
+    /// Horaud and Dornaika (1995), as OpenCV's CALIB_HAND_EYE_HORAUD.
+    Horaud,
+    /// Andreff, Horaud and Espiau (1999), as OpenCV's CALIB_HAND_EYE_ANDREFF.
+    Andreff,
 }
 
 /// The command-line spelling of a value (`eye-in-hand`, `park-martin`, …).
@@ -399,6 +403,8 @@ fn hand_eye(a: &HandEyeArgs) -> Result<(String, Value), String> {
         MethodArg::TsaiLenz => Method::TsaiLenz,
         MethodArg::ParkMartin => Method::ParkMartin,
         MethodArg::Daniilidis => Method::Daniilidis,
+        MethodArg::Horaud => Method::Horaud,
+        MethodArg::Andreff => Method::Andreff,
     };
     let refine = (!a.no_refine).then(RefineOptions::default);
     let r = hand_eye::calibrate(&robot, &target, setup, method, refine.as_ref())
@@ -440,6 +446,14 @@ fn hand_eye(a: &HandEyeArgs) -> Result<(String, Value), String> {
         r.translation_rms * 1e3,
         r.iterations
     );
+    if let Some(u) = &r.uncertainty {
+        let (rs, ts) = (u.rotation_std.map(f64::to_degrees), u.translation_std * 1e3);
+        let _ = writeln!(
+            s,
+            "  σ of X: rotation [{:.4}, {:.4}, {:.4}]° (X frame), translation [{:.4}, {:.4}, {:.4}] mm",
+            rs.x, rs.y, rs.z, ts.x, ts.y, ts.z
+        );
+    }
     for (k, (ang, dist)) in residuals.iter().enumerate() {
         let _ = writeln!(
             s,
@@ -459,6 +473,8 @@ fn hand_eye(a: &HandEyeArgs) -> Result<(String, Value), String> {
         "rotation_rms_rad": r.rotation_rms,
         "translation_rms_m": r.translation_rms,
         "iterations": r.iterations,
+        "rotation_std_rad": r.uncertainty.map(|u| u.rotation_std.as_slice().to_vec()),
+        "translation_std_m": r.uncertainty.map(|u| u.translation_std.as_slice().to_vec()),
         "residuals": residuals.iter().map(|(a, d)| json!({"rotation_rad": a, "translation_m": d})).collect::<Vec<_>>(),
     });
     Ok((s, json))
