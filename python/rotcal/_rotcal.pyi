@@ -1584,8 +1584,12 @@ class TriangleMesh:
     def __new__(cls, vertices: ArrayLike, triangles: ArrayLike) -> TriangleMesh:
         """A mesh from vertices (V, 3) and triangles (T, 3) of vertex indices."""
     @staticmethod
+    def read(path: _Path) -> TriangleMesh:
+        """Reads a mesh file: STL (ASCII or binary), OBJ, Collada ``.dae`` or PLY, by the
+        extension; units as stored (Collada by its ``<unit>``)."""
+    @staticmethod
     def read_stl(path: _Path) -> TriangleMesh:
-        """Reads a binary or ASCII STL file."""
+        """:meth:`read` under its earlier name (any of the formats)."""
     @staticmethod
     def cuboid(size: ArrayLike) -> TriangleMesh:
         """An axis-aligned box of ``size`` (3,) centred on the origin."""
@@ -1609,6 +1613,9 @@ class TriangleMesh:
     @property
     def area(self) -> float:
         """Surface area, m^2."""
+    @property
+    def volume(self) -> float:
+        """Enclosed volume, m^3 (meaningful for a closed mesh with outward faces)."""
     def transformed(self, pose_: ArrayLike) -> TriangleMesh:
         """The mesh moved by ``pose_`` (4, 4)."""
     def sample(self, n: int, seed: int = 0) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -9,6 +9,20 @@ import numpy as np
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SHARED_ROBOTS = REPO_ROOT.parent / "shared" / "robots"
 
+
+def erd_robots() -> Path:
+    """example-robot-data's robots folder (the PyPI wheel installs it under cmeel.prefix);
+    skips the calling test when the package is absent."""
+    import pytest
+    from importlib import metadata
+
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed (pip install '.[test]')")
+    return Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+
+
 # rotcal6, paper Table 1 (modified D-H): a_{i-1}, alpha_{i-1}, d_i per row.
 ROTCAL6_A = [0.0, 0.150, 0.450, 0.035, 0.0, 0.0]
 ROTCAL6_ALPHA_DEG = [0.0, -90.0, 0.0, -90.0, 90.0, -90.0]

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import rotcal
+from reference_math import erd_robots
 from rotcal import RotcalError, dynamics
 
 PAYLOAD = {"mass": 1.5, "com": [0.01, 0.0, 0.05], "inertia": np.diag([0.004, 0.005, 0.003])}
@@ -167,17 +168,6 @@ def test_bad_out_is_a_clear_error(robot: rotcal.Robot) -> None:
 
 
 ERD_URDFS = {"ur5": "ur_description/urdf/ur5_robot.urdf", "panda": "panda_description/urdf/panda.urdf"}
-
-
-def erd_robots() -> Path:
-    """example-robot-data's robots folder (the PyPI wheel installs it under cmeel.prefix)."""
-    from importlib import metadata
-
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed (pip install '.[test]')")
-    return Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
 
 
 def pinocchio_pair(name: str) -> tuple[rotcal.Robot, object, object, list[int]]:

@@ -60,7 +60,7 @@ def load_parts(shared: Path) -> dict[str, tuple[TriangleMesh, np.ndarray | None]
     if not root.is_dir():
         raise FileNotFoundError(f"{root} is absent: the real link meshes are not available")
     parts: dict[str, tuple[TriangleMesh, np.ndarray | None]] = {
-        name: (TriangleMesh.read_stl(root / rel), None) for name, rel in PART_FILES.items()
+        name: (TriangleMesh.read(root / rel), None) for name, rel in PART_FILES.items()
     }
     parts[DISC] = (TriangleMesh.cylinder(0.05, 0.02, 64), np.array([0.0, 0.0, 1.0]))
     return parts

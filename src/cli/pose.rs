@@ -101,7 +101,8 @@ pub fn run(args: PoseArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// A template from an STL mesh or a PLY/PCD model cloud with normals, sized by the part.
+/// A template from an STL, OBJ or Collada mesh or a PLY/PCD model cloud with normals, sized by
+/// the part.
 fn load_template(path: &Path, unit: LengthUnit) -> Result<Template, String> {
     let ext = path
         .extension()
@@ -109,8 +110,8 @@ fn load_template(path: &Path, unit: LengthUnit) -> Result<Template, String> {
         .map(str::to_ascii_lowercase);
     let s = unit.to_metres();
     let e = |e: rotcal_calib::CalibError| format!("'{}': {e}", path.display());
-    if ext.as_deref() == Some("stl") {
-        let raw = TriangleMesh::read_stl(path).map_err(e)?;
+    if matches!(ext.as_deref(), Some("stl" | "obj" | "dae")) {
+        let raw = TriangleMesh::read(path).map_err(e)?;
         let mesh = TriangleMesh::new(
             raw.vertices().iter().map(|p| p * s).collect(),
             raw.triangles().to_vec(),

@@ -6,6 +6,7 @@
 //! |---|---|
 //! | [`batch`] | batch forms over `N` samples, in parallel and deterministic: RNEA, gravity, mass matrix, forward dynamics, Jacobians |
 //! | [`math`] | elementary rotations, pose conversions and errors shared by all crates |
+//! | [`mesh`] | the one triangle-mesh reader: STL, OBJ, Collada and PLY files for collision models and part templates |
 //! | [`model`] | the immutable [`Robot`] model; modified/standard D-H tables; URDF import and export |
 //! | [`kinematics`] | forward kinematics, Jacobians, analytic + numeric IK, Cartesian paths |
 //! | [`dynamics`] | rigid-body dynamics: RNEA, mass matrix (CRBA), Coriolis matrix, forward dynamics (Cholesky and ABA), friction, payload |
@@ -25,6 +26,7 @@ pub mod dynamics;
 pub mod error;
 pub mod kinematics;
 pub mod math;
+pub mod mesh;
 pub mod model;
 pub mod robots;
 pub(crate) mod simd;

@@ -6,10 +6,11 @@ mod common;
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rotcal_core::mesh::{MeshFormat, TriMesh};
 use rotcal_core::robots::rotcal6;
 use rotcal_plan::collision::{
-    parse_stl, plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions,
-    Obstacle, RobotCollisionModel, Shape,
+    plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions, Obstacle,
+    RobotCollisionModel, Shape,
 };
 use rotcal_plan::{ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits};
 
@@ -163,11 +164,13 @@ fn stl_meshes_read_and_collide() {
         binary.extend_from_slice(&[0u8; 2]);
     }
     ascii.push_str("endsolid cube\n");
-    let a = parse_stl(ascii.as_bytes()).unwrap();
-    let b = parse_stl(&binary).unwrap();
-    assert_eq!(a.len(), 12);
-    assert_eq!(a, b);
-    assert!(parse_stl(b"solid x\nvertex 1 2\n").is_err());
+    // The workspace's one mesh reader (rotcal_core::mesh) reads both encodings alike.
+    let a = TriMesh::parse(ascii.as_bytes(), MeshFormat::Stl).unwrap();
+    let b = TriMesh::parse(&binary, MeshFormat::Stl).unwrap();
+    assert_eq!(a.triangles().len(), 12);
+    let corners = |m: &TriMesh| (0..12).map(|t| m.corners(t)).collect::<Vec<_>>();
+    assert_eq!(corners(&a), corners(&b));
+    assert!(TriMesh::parse(b"solid x\nvertex 1 2\n", MeshFormat::Stl).is_err());
 
     let dir = std::env::temp_dir().join(format!("rotcal_plan_stl_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -207,10 +207,17 @@ impl PyTriangleMesh {
         mesh(TriangleMesh::new(v, idx))
     }
 
-    /// Reads a binary or ASCII STL file (units as stored; rotcal expects m).
+    /// Reads a mesh file: STL (ASCII or binary), OBJ, Collada `.dae` or PLY, by the extension
+    /// (units as stored, Collada by its `<unit>`; rotcal expects m).
+    #[staticmethod]
+    fn read(path: std::path::PathBuf) -> PyResult<Self> {
+        mesh(TriangleMesh::read(&path))
+    }
+
+    /// [`PyTriangleMesh::read`] under its earlier name (any of the formats, not only STL).
     #[staticmethod]
     fn read_stl(path: std::path::PathBuf) -> PyResult<Self> {
-        mesh(TriangleMesh::read_stl(&path))
+        mesh(TriangleMesh::read(&path))
     }
 
     /// An axis-aligned box of `size` (3,) centred on the origin.
@@ -274,6 +281,12 @@ impl PyTriangleMesh {
     #[getter]
     fn area(&self) -> f64 {
         self.inner.area()
+    }
+
+    /// Enclosed volume (m³; meaningful for a closed mesh with outward faces).
+    #[getter]
+    fn volume(&self) -> f64 {
+        self.inner.volume()
     }
 
     /// The mesh moved by `pose` (4, 4).

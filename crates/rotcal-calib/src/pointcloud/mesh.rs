@@ -1,6 +1,7 @@
-//! Triangle meshes: a minimal STL reader (ASCII and binary), area-weighted seeded surface
-//! sampling, closest points on triangles, and procedural workpieces (box, box with a bore,
-//! L-bracket, cylinder).
+//! Triangle meshes: part meshes read from STL, OBJ, Collada or PLY files (through the
+//! workspace's one reader, [`rotcal_core::mesh`]), area-weighted seeded surface sampling,
+//! closest points on triangles, and procedural workpieces (box, box with a bore, L-bracket,
+//! cylinder).
 //!
 //! Triangles are wound counter-clockwise seen from outside, so `(b - a) × (c - a)` is the
 //! outward normal.
@@ -8,6 +9,8 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+use rotcal_core::mesh::{enclosed_volume, surface_area, MeshFormat, TriMesh};
 
 use super::cloud::{check_points, PointCloud};
 use crate::error::{CalibError, Result};
@@ -89,14 +92,17 @@ impl TriangleMesh {
 
     /// Total surface area, m².
     pub fn area(&self) -> f64 {
-        (0..self.triangles.len())
-            .map(|t| self.triangle_area(t))
-            .sum()
+        surface_area(&self.vertices, &self.triangles)
     }
 
     fn triangle_area(&self, t: usize) -> f64 {
-        let [a, b, c] = self.corners(t);
-        0.5 * (b - a).cross(&(c - a)).norm()
+        surface_area(&self.vertices, std::slice::from_ref(&self.triangles[t]))
+    }
+
+    /// Enclosed volume, m³ (meaningful for a closed mesh; see
+    /// [`rotcal_core::mesh::enclosed_volume`]).
+    pub fn volume(&self) -> f64 {
+        enclosed_volume(&self.vertices, &self.triangles)
     }
 
     /// The mesh moved by `pose`.
@@ -168,25 +174,24 @@ impl TriangleMesh {
         closest_point_on_triangle(p, &a, &b, &c)
     }
 
-    /// Parses an STL file (ASCII when it starts with `solid` and contains `facet`, else
-    /// binary). Vertices are not merged (each facet has its own three).
-    pub fn from_stl_bytes(bytes: &[u8]) -> Result<Self> {
-        let head = &bytes[..bytes.len().min(512)];
-        let ascii = head.starts_with(b"solid")
-            && std::str::from_utf8(bytes).is_ok_and(|s| s.contains("facet"));
-        if ascii {
-            parse_ascii_stl(std::str::from_utf8(bytes).unwrap_or_default())
-        } else {
-            parse_binary_stl(bytes)
-        }
+    /// Parses mesh bytes of `format` (STL, OBJ, Collada or PLY; see [`rotcal_core::mesh`]).
+    pub fn from_bytes(bytes: &[u8], format: MeshFormat) -> Result<Self> {
+        Self::from_core(TriMesh::parse(bytes, format)?)
     }
 
-    /// Reads an STL file from disk.
-    pub fn read_stl(path: &std::path::Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| {
-            CalibError::InvalidArgument(format!("cannot read STL '{}': {e}", path.display()))
-        })?;
-        Self::from_stl_bytes(&bytes)
+    /// Parses an STL file's bytes (ASCII or binary).
+    pub fn from_stl_bytes(bytes: &[u8]) -> Result<Self> {
+        Self::from_bytes(bytes, MeshFormat::Stl)
+    }
+
+    /// Reads a mesh file, its format by the extension (`.stl`, `.obj`, `.dae`, `.ply`), in
+    /// the file's length unit (Collada: metres by its `<unit>`).
+    pub fn read(path: &std::path::Path) -> Result<Self> {
+        Self::from_core(TriMesh::read(path)?)
+    }
+
+    fn from_core(mesh: TriMesh) -> Result<Self> {
+        Self::new(mesh.vertices().to_vec(), mesh.triangles().to_vec())
     }
 
     /// An axis-aligned box of the given edge lengths (m), centred on the origin.
@@ -434,69 +439,4 @@ pub(crate) fn closest_point_on_triangle(
     }
     let denom = 1.0 / (va + vb + vc);
     a + ab * (vb * denom) + ac * (vc * denom)
-}
-
-fn parse_ascii_stl(s: &str) -> Result<TriangleMesh> {
-    let mut vertices = Vec::new();
-    for (line_no, line) in s.lines().enumerate() {
-        let mut it = line.split_whitespace();
-        if it.next() == Some("vertex") {
-            let c: Vec<f64> = it
-                .map(|t| t.parse::<f64>())
-                .collect::<std::result::Result<_, _>>()
-                .map_err(|e| {
-                    CalibError::InvalidArgument(format!(
-                        "ASCII STL line {}: bad vertex: {e}",
-                        line_no + 1
-                    ))
-                })?;
-            if c.len() != 3 {
-                return Err(CalibError::InvalidArgument(format!(
-                    "ASCII STL line {}: a vertex needs 3 coordinates, got {}",
-                    line_no + 1,
-                    c.len()
-                )));
-            }
-            vertices.push(Point3::new(c[0], c[1], c[2]));
-        }
-    }
-    if vertices.is_empty() || vertices.len() % 3 != 0 {
-        return Err(CalibError::InvalidArgument(format!(
-            "ASCII STL: {} vertices is not a positive multiple of 3",
-            vertices.len()
-        )));
-    }
-    let triangles = (0..vertices.len() as u32 / 3)
-        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
-        .collect();
-    TriangleMesh::new(vertices, triangles)
-}
-
-fn parse_binary_stl(b: &[u8]) -> Result<TriangleMesh> {
-    if b.len() < 84 {
-        return Err(CalibError::InvalidArgument(format!(
-            "binary STL: {} bytes is shorter than the 84-byte header",
-            b.len()
-        )));
-    }
-    let n = u32::from_le_bytes([b[80], b[81], b[82], b[83]]) as usize;
-    if b.len() < 84 + 50 * n {
-        return Err(CalibError::InvalidArgument(format!(
-            "binary STL: header announces {n} triangles, the file holds {} bytes",
-            b.len()
-        )));
-    }
-    let f = |o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]) as f64;
-    let mut vertices = Vec::with_capacity(3 * n);
-    for t in 0..n {
-        let o = 84 + 50 * t + 12;
-        for v in 0..3 {
-            let q = o + 12 * v;
-            vertices.push(Point3::new(f(q), f(q + 4), f(q + 8)));
-        }
-    }
-    let triangles = (0..n as u32)
-        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
-        .collect();
-    TriangleMesh::new(vertices, triangles)
 }

@@ -20,7 +20,6 @@ mod robot_model;
 mod scene_file;
 mod scenes;
 mod spheres;
-mod stl;
 mod world;
 
 pub use arm_planning::{plan_between_poses, ArmPlan};
@@ -29,5 +28,4 @@ pub use robot_model::{ModelOptions, RobotCollisionModel};
 pub use rotcal_core::model::Shape;
 pub use scene_file::load_scene;
 pub use scenes::three_workstations;
-pub use stl::{parse_stl, read_stl};
 pub use world::{CollisionWorld, Obstacle};

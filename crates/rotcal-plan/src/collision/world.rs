@@ -8,10 +8,10 @@ use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query;
 use parry3d_f64::shape::{Shape as ParryShape, SharedShape};
+use rotcal_core::mesh::TriMesh;
 use rotcal_core::model::{Geometry, Shape};
 
 use super::convert::{point_to_vector, to_pose};
-use super::stl::read_stl;
 use crate::error::{PlanError, Result};
 
 /// A posed obstacle: a core [`Geometry`] whose origin is its pose in the world. Scene files and
@@ -56,16 +56,13 @@ pub(crate) fn mesh_vertices(
     path: &Path,
     scale: &Vector3<f64>,
 ) -> Result<(Vec<Vector>, Vec<[u32; 3]>)> {
-    let tris = read_stl(path)?;
-    let vertices = tris
+    let mesh = TriMesh::read(path)?.scaled(scale);
+    let vertices = mesh
+        .vertices()
         .iter()
-        .flatten()
-        .map(|v| Vector::new(v[0] * scale.x, v[1] * scale.y, v[2] * scale.z))
+        .map(|v| Vector::new(v.x, v.y, v.z))
         .collect();
-    let indices = (0..tris.len() as u32)
-        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
-        .collect();
-    Ok((vertices, indices))
+    Ok((vertices, mesh.triangles().to_vec()))
 }
 
 pub(crate) fn hull(points: &[Vector]) -> Result<SharedShape> {

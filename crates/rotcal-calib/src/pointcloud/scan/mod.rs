@@ -11,11 +11,12 @@
 
 mod lzf;
 mod pcd;
-mod ply;
 
 use std::path::Path;
 
 use nalgebra::{Point3, Vector3};
+use rotcal_core::mesh::ply::{self, PlyData};
+use rotcal_core::mesh::read_regular_file;
 
 use super::cloud::PointCloud;
 use crate::error::{CalibError, Result};
@@ -116,27 +117,17 @@ impl ScanFormat {
 /// Parses a PLY or PCD file's bytes (told apart by the `ply` magic), coordinates in `unit`.
 pub fn parse_scan(bytes: &[u8], unit: LengthUnit) -> Result<Scan> {
     let raw = if bytes.starts_with(b"ply") {
-        ply::parse(bytes)?
+        ply::parse(bytes).map_err(CalibError::InvalidArgument)?
     } else {
         pcd::parse(bytes)?
     };
-    raw.into_scan(unit)
+    into_scan(raw, unit)
 }
 
 /// Reads a PLY or PCD scan file (see the module docs).
 pub fn read_scan(path: &Path, unit: LengthUnit) -> Result<Scan> {
     let fail = |e: String| CalibError::InvalidArgument(format!("'{}': {e}", path.display()));
-    let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
-    if !meta.is_file() {
-        return Err(fail("not a regular file".into()));
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(fail(format!(
-            "{} bytes is over the {MAX_FILE_BYTES}-byte limit",
-            meta.len()
-        )));
-    }
-    let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+    let bytes = read_regular_file(path, MAX_FILE_BYTES).map_err(fail)?;
     parse_scan(&bytes, unit).map_err(|e| fail(e.to_string()))
 }
 
@@ -167,6 +158,7 @@ pub fn encode_scan(scan: &Scan, format: ScanFormat, unit: LengthUnit) -> Result<
         points,
         normals,
         colors: scan.colors.clone(),
+        faces: Vec::new(),
     };
     Ok(match format {
         ScanFormat::PlyAscii => ply::write(&view, false),
@@ -184,64 +176,47 @@ pub fn write_scan(path: &Path, scan: &Scan, format: ScanFormat, unit: LengthUnit
         .map_err(|e| CalibError::InvalidArgument(format!("'{}': {e}", path.display())))
 }
 
-/// What a reader found, in file units, before validation.
-#[derive(Debug, Default)]
-struct RawScan {
-    points: Vec<[f64; 3]>,
-    normals: Option<Vec<[f64; 3]>>,
-    colors: Option<Vec<[u8; 3]>>,
-}
+/// What a reader found, in file units, before validation (PLY's and PCD's readers share it).
+type RawScan = PlyData;
 
-impl RawScan {
-    /// Scales to metres, drops non-finite points and keeps the normals only when all the
-    /// kept ones are usable.
-    fn into_scan(self, unit: LengthUnit) -> Result<Scan> {
-        let s = unit.to_metres();
-        let keep: Vec<usize> = (0..self.points.len())
-            .filter(|&i| self.points[i].iter().all(|v| v.is_finite()))
-            .collect();
-        let points = keep
-            .iter()
-            .map(|&i| {
-                let p = self.points[i];
-                Point3::new(p[0] * s, p[1] * s, p[2] * s)
-            })
-            .collect();
-        let mut cloud = PointCloud::new(points)?;
-        if let Some(ns) = &self.normals {
-            let ns: Vec<Vector3<f64>> = keep
-                .iter()
-                .map(|&i| Vector3::new(ns[i][0], ns[i][1], ns[i][2]))
-                .collect();
-            // Zero or NaN normals (unestimated points) make the set unusable, not the file.
-            let _ = cloud.set_normals(ns);
-        }
-        let colors = self
-            .colors
-            .map(|c| keep.iter().map(|&i| c[i]).collect::<Vec<_>>());
-        Ok(Scan {
-            dropped: self.points.len() - keep.len(),
-            cloud,
-            colors,
+/// Scales to metres, drops non-finite points and keeps the normals only when all the kept
+/// ones are usable.
+fn into_scan(raw: RawScan, unit: LengthUnit) -> Result<Scan> {
+    let s = unit.to_metres();
+    let keep: Vec<usize> = (0..raw.points.len())
+        .filter(|&i| raw.points[i].iter().all(|v| v.is_finite()))
+        .collect();
+    let points = keep
+        .iter()
+        .map(|&i| {
+            let p = raw.points[i];
+            Point3::new(p[0] * s, p[1] * s, p[2] * s)
         })
+        .collect();
+    let mut cloud = PointCloud::new(points)?;
+    if let Some(ns) = &raw.normals {
+        let ns: Vec<Vector3<f64>> = keep
+            .iter()
+            .map(|&i| Vector3::new(ns[i][0], ns[i][1], ns[i][2]))
+            .collect();
+        // Zero or NaN normals (unestimated points) make the set unusable, not the file.
+        let _ = cloud.set_normals(ns);
     }
+    let colors = raw
+        .colors
+        .map(|c| keep.iter().map(|&i| c[i]).collect::<Vec<_>>());
+    Ok(Scan {
+        dropped: raw.points.len() - keep.len(),
+        cloud,
+        colors,
+    })
 }
 
 /// A header's point count, checked against [`MAX_POINTS`] and against the bytes left when
 /// each point needs at least `min_bytes` of them.
 fn checked_count(format: &str, count: usize, min_bytes: usize, left: usize) -> Result<usize> {
-    if count > MAX_POINTS {
-        return Err(CalibError::InvalidArgument(format!(
-            "{format}: the header announces {count} points, over the {MAX_POINTS} limit"
-        )));
-    }
-    if count.saturating_mul(min_bytes) > left {
-        return Err(CalibError::InvalidArgument(format!(
-            "{format}: truncated: the header announces {count} points of at least {min_bytes} \
-             bytes, {left} bytes follow"
-        )));
-    }
-    Ok(count)
+    ply::checked_count(format, count, MAX_POINTS, min_bytes, left)
+        .map_err(CalibError::InvalidArgument)
 }
 
 #[cfg(test)]

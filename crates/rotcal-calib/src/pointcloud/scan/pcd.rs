@@ -217,6 +217,7 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawScan> {
         points: Vec::with_capacity(n),
         normals: cols.normal.map(|_| Vec::with_capacity(n)),
         colors: cols.color.map(|_| Vec::with_capacity(n)),
+        faces: Vec::new(),
     };
     match h.data {
         Data::Ascii => parse_ascii(&h, &cols, body, &mut raw)?,

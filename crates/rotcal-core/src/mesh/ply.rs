@@ -1,13 +1,52 @@
 //! PLY (Turk 1994): the header's elements and properties, ASCII and binary bodies. The
 //! `vertex` element's `x y z`, `nx ny nz` and `red green blue` are read (any scalar type;
-//! float colours in 0..1 are scaled to 0..255); every other element and property, lists
-//! included, is parsed and skipped.
+//! float colours in 0..1 are scaled to 0..255), and the `face` element's `vertex_indices`
+//! (or `vertex_index`) lists, as triangle fans; every other element and property is parsed
+//! and skipped. Point clouds (scan files) and meshes share this reader.
 
-use super::{checked_count, RawScan};
-use crate::error::{CalibError, Result};
+/// Largest element count a PLY header may announce.
+pub const MAX_ELEMENTS: usize = 100_000_000;
 
-fn err(why: impl std::fmt::Display) -> CalibError {
-    CalibError::InvalidArgument(format!("PLY: {why}"))
+type Result<T> = std::result::Result<T, String>;
+
+fn err(why: impl std::fmt::Display) -> String {
+    format!("PLY: {why}")
+}
+
+/// A header's element count, checked against `max` and against the bytes left when each
+/// element needs at least `min_bytes` of them. `format` names the file kind in errors.
+pub fn checked_count(
+    format: &str,
+    count: usize,
+    max: usize,
+    min_bytes: usize,
+    left: usize,
+) -> Result<usize> {
+    if count > max {
+        return Err(format!(
+            "{format}: the header announces {count} points, over the {max} limit"
+        ));
+    }
+    if count.saturating_mul(min_bytes) > left {
+        return Err(format!(
+            "{format}: truncated: the header announces {count} points of at least {min_bytes} \
+             bytes, {left} bytes follow"
+        ));
+    }
+    Ok(count)
+}
+
+/// What a PLY file holds: vertex positions with optional normals and colours, and faces.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlyData {
+    /// Vertex positions, in the file's unit.
+    pub points: Vec<[f64; 3]>,
+    /// Vertex normals, when the file has `nx ny nz`.
+    pub normals: Option<Vec<[f64; 3]>>,
+    /// Vertex colours, when the file has `red green blue` (or `r g b`).
+    pub colors: Option<Vec<[u8; 3]>>,
+    /// Triangles (polygons split into fans), vertex indices checked in range.
+    pub faces: Vec<[u32; 3]>,
 }
 
 /// A scalar property type.
@@ -122,9 +161,9 @@ impl Columns {
 }
 
 /// Parses a PLY file.
-pub(super) fn parse(bytes: &[u8]) -> Result<RawScan> {
+pub fn parse(bytes: &[u8]) -> Result<PlyData> {
     let (encoding, elements, body) = header(bytes)?;
-    let mut raw = RawScan::default();
+    let mut raw = PlyData::default();
     let mut rest = body;
     let mut seen_vertex = false;
     for e in &elements {
@@ -147,10 +186,20 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawScan> {
         let count = checked_count(
             &format!("PLY element '{}'", e.name),
             e.count,
+            MAX_ELEMENTS,
             min_row,
             rest.len(),
         )?;
         let mut row = vec![0.0; e.props.len()];
+        // The vertex-index list of the (first) face element, read into `polygon` per row.
+        let indices = (e.name == "face" && raw.faces.is_empty())
+            .then(|| {
+                e.props.iter().position(|p| {
+                    p.list.is_some() && (p.name == "vertex_indices" || p.name == "vertex_index")
+                })
+            })
+            .flatten();
+        let mut polygon = Vec::new();
         if let Some(c) = &cols {
             raw.points.reserve(count);
             raw.normals = c.normal.map(|_| Vec::with_capacity(count));
@@ -163,8 +212,11 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawScan> {
         let little = encoding == Encoding::Binary { little: true };
         for r in 0..count {
             match &mut ascii {
-                Some(a) => a.row(e, &mut row, r)?,
-                None => rest = binary_row(rest, e, &mut row, little, r)?,
+                Some(a) => a.row(e, &mut row, r, indices, &mut polygon)?,
+                None => rest = binary_row(rest, e, &mut row, little, r, indices, &mut polygon)?,
+            }
+            if indices.is_some() {
+                fan(&polygon, raw.points.len(), r, &mut raw.faces)?;
             }
             if let Some(c) = &cols {
                 raw.points.push(c.xyz.map(|k| row[k]));
@@ -184,6 +236,27 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawScan> {
         return Err(err("no vertex element"));
     }
     Ok(raw)
+}
+
+/// Splits polygon `r` (vertex indices as read) into the triangle fan of its first vertex.
+fn fan(polygon: &[f64], vertices: usize, r: usize, faces: &mut Vec<[u32; 3]>) -> Result<()> {
+    if polygon.len() < 3 {
+        return Err(err(format!("face {r} has {} vertices", polygon.len())));
+    }
+    let index = |v: f64| -> Result<u32> {
+        if v >= 0.0 && v.fract() == 0.0 && (v as usize) < vertices {
+            Ok(v as u32)
+        } else {
+            Err(err(format!(
+                "face {r} names vertex {v}, but there are {vertices} vertices"
+            )))
+        }
+    };
+    let first = index(polygon[0])?;
+    for pair in polygon[1..].windows(2) {
+        faces.push([first, index(pair[0])?, index(pair[1])?]);
+    }
+    Ok(())
 }
 
 /// A colour channel as 0..255: integers clamped, floats taken as 0..1.
@@ -267,16 +340,19 @@ fn header(bytes: &[u8]) -> Result<(Encoding, Vec<Element>, &[u8])> {
     Ok((encoding, elements, &bytes[body_start..]))
 }
 
-/// Reads one binary row of `e` into `row` (list properties are skipped, their slot 0).
+/// Reads one binary row of `e` into `row` (list properties are skipped, their slot 0; the
+/// values of list property `keep`, if any, go to `list`).
 fn binary_row<'a>(
     mut b: &'a [u8],
     e: &Element,
     row: &mut [f64],
     little: bool,
     r: usize,
+    keep: Option<usize>,
+    list: &mut Vec<f64>,
 ) -> Result<&'a [u8]> {
     let short = || err(format!("truncated in row {r} of element '{}'", e.name));
-    for (slot, p) in row.iter_mut().zip(&e.props) {
+    for (k, (slot, p)) in row.iter_mut().zip(&e.props).enumerate() {
         match p.list {
             None => {
                 let n = p.kind.size();
@@ -290,8 +366,15 @@ fn binary_row<'a>(
                 if !(count >= 0.0 && count.fract() == 0.0) {
                     return Err(err(format!("bad list length {count} in row {r}")));
                 }
-                let skip = ct.size() + count as usize * p.kind.size();
-                b = b.get(skip..).ok_or_else(short)?;
+                let n = p.kind.size();
+                let values = b
+                    .get(ct.size()..ct.size() + count as usize * n)
+                    .ok_or_else(short)?;
+                if keep == Some(k) {
+                    list.clear();
+                    list.extend(values.chunks_exact(n).map(|v| p.kind.decode(v, little)));
+                }
+                b = &b[ct.size() + values.len()..];
                 *slot = 0.0;
             }
         }
@@ -311,7 +394,14 @@ impl<'a> AsciiRows<'a> {
         Ok(Self { rest: text })
     }
 
-    fn row(&mut self, e: &Element, row: &mut [f64], r: usize) -> Result<()> {
+    fn row(
+        &mut self,
+        e: &Element,
+        row: &mut [f64],
+        r: usize,
+        keep: Option<usize>,
+        list: &mut Vec<f64>,
+    ) -> Result<()> {
         let line = loop {
             if self.rest.is_empty() {
                 return Err(err(format!(
@@ -333,7 +423,7 @@ impl<'a> AsciiRows<'a> {
             t.parse::<f64>()
                 .map_err(|_| err(format!("row {r} of element '{}': bad number '{t}'", e.name)))
         };
-        for (slot, p) in row.iter_mut().zip(&e.props) {
+        for (k, (slot, p)) in row.iter_mut().zip(&e.props).enumerate() {
             match p.list {
                 None => *slot = next()?,
                 Some(_) => {
@@ -341,8 +431,14 @@ impl<'a> AsciiRows<'a> {
                     if !(count >= 0.0 && count.fract() == 0.0) {
                         return Err(err(format!("bad list length {count} in row {r}")));
                     }
+                    if keep == Some(k) {
+                        list.clear();
+                    }
                     for _ in 0..count as usize {
-                        next()?;
+                        let v = next()?;
+                        if keep == Some(k) {
+                            list.push(v);
+                        }
                     }
                     *slot = 0.0;
                 }
@@ -357,8 +453,9 @@ impl<'a> AsciiRows<'a> {
     }
 }
 
-/// Encodes a PLY file: `double` coordinates and normals, `uchar` colours.
-pub(super) fn write(s: &RawScan, binary: bool) -> Vec<u8> {
+/// Encodes a PLY point cloud: `double` coordinates and normals, `uchar` colours (faces are
+/// not written).
+pub fn write(s: &PlyData, binary: bool) -> Vec<u8> {
     let n = s.points.len();
     let mut h = String::from("ply\n");
     h += if binary {
