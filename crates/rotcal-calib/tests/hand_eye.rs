@@ -98,6 +98,35 @@ fn three_poses_suffice() {
         let (dp, dr) = pose_distance(&est, &x);
         assert!(dp < 1e-9 && dr < 1e-9, "{method:?}: {dp:e} {dr:e}");
     }
+    // The refinement too, exact and noisy (3n − 6 = 3 rotation degrees of freedom).
+    let r = calibrate(
+        &g,
+        &c,
+        setup,
+        Method::TsaiLenz,
+        Some(&RefineOptions::default()),
+    )
+    .unwrap();
+    let (dp, dr) = pose_distance(&r.x, &x);
+    assert!(dp < 1e-9 && dr < 1e-9, "refined: {dp:e} {dr:e}");
+    let mut gauss = Gaussian::new(3);
+    let noisy: Vec<_> = c
+        .iter()
+        .map(|p| perturb(p, &mut gauss, 1e-3, 5e-4))
+        .collect();
+    let r = calibrate(
+        &g,
+        &noisy,
+        setup,
+        Method::TsaiLenz,
+        Some(&RefineOptions::default()),
+    )
+    .unwrap();
+    let u = r.uncertainty.unwrap();
+    assert_eq!((u.rotation_dof, u.dof), (3, 6));
+    assert!(u.rotation_sigma.is_finite() && u.translation_sigma.is_finite());
+    let start = calibrate(&g, &noisy, setup, Method::TsaiLenz, None).unwrap();
+    assert!(r.rotation_rms <= start.rotation_rms * (1.0 + 1e-9));
 }
 
 /// Perturbs a pose on the right by Gaussian rotation (per axis, rad) and translation (m).
