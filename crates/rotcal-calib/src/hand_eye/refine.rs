@@ -27,8 +27,9 @@
 //!    (a lever arm of 0.5 m turns 0.5 mm into 0.06°), so all of X and T are then fitted to
 //!    `Σ rᵢᵀ Σᵢ⁻¹ rᵢ + μ Σ |θᵢ|²`. With `μ = 0` (the joint maximum likelihood) when its
 //!    rotation residual stays at most the closed form's; else with the smallest extra rotation
-//!    weight `μ` that keeps it there (bisection in log μ, warm-started from the last solution
-//!    within the budget; `μ → ∞` is the staged solution, which is within it). Rotation is
+//!    weight `μ` that keeps it there (predicted from the quadratic model of both costs at the
+//!    staged solution, then bisection in log μ warm-started from the last solution within
+//!    the budget; `μ → ∞` is the staged solution, which is within it). Rotation is
 //!    thus only traded for translation as far as the closed form's rotation residual allows.
 //!
 //! Increments act on the right, `X ← (t_X + R_X ρ_X, R_X exp φ_X)` and likewise for T; the
@@ -425,13 +426,28 @@ fn joint(
     if rotation_cost(d, &x0, &t0) <= allowed {
         return (x0, t0, 0.0, iterations);
     }
-    // Bisection in ln(μ / unit) between 1e-3 (the joint optimum above is outside the budget)
-    // and MAX_ROTATION_WEIGHT (the staged solution, inside it), warm-started from the last
-    // solution within the budget.
     let mut feasible = staged;
     let mut best_mu = MAX_ROTATION_WEIGHT * unit;
     let (mut lo, mut hi) = ((1e-3f64).ln(), MAX_ROTATION_WEIGHT.ln());
-    for _ in 0..JOINT_SEARCH_STEPS {
+    // Predict the weight from the quadratic model of both costs at the staged solution, and
+    // try it (a little heavier, to land within the budget) before bisecting.
+    if let Some(s_pred) = predicted_weight(d, staged, w, unit, allowed, (lo, hi)) {
+        let s_try = (s_pred + PREDICTION_MARGIN).min(hi);
+        let mu = s_try.exp() * unit;
+        let (xm, tm, it) = minimise(d, staged.0, staged.1, Stage::Joint(w, mu), o);
+        iterations += it;
+        if rotation_cost(d, &xm, &tm) <= allowed {
+            feasible = (xm, tm);
+            best_mu = mu;
+            hi = s_try;
+            lo = lo.max(s_pred - 2.0 * PREDICTION_MARGIN);
+        } else {
+            lo = s_try;
+        }
+    }
+    // Bisection in ln(μ / unit), warm-started from the last solution within the budget.
+    let steps = if hi - lo < 1.0 { 2 } else { JOINT_SEARCH_STEPS };
+    for _ in 0..steps {
         let mid = 0.5 * (lo + hi);
         let mu = mid.exp() * unit;
         let (xm, tm, it) = minimise(d, feasible.0, feasible.1, Stage::Joint(w, mu), o);
@@ -447,7 +463,46 @@ fn joint(
     (feasible.0, feasible.1, best_mu, iterations)
 }
 
-/// Bisection steps of the search for the extra rotation weight (a factor 1.09 in μ).
+/// The predicted `ln(μ / unit)` is tried this much heavier (a factor 1.35 in μ).
+const PREDICTION_MARGIN: f64 = 0.3;
+
+/// `ln(μ / unit)` at which the quadratic model at the staged solution (Gauss–Newton step of
+/// `Σ rᵢᵀ Σᵢ⁻¹ rᵢ + μ Σ |θᵢ|²`, rotation cost to second order) reaches the budget `allowed`,
+/// by bisection on the model within `range`; `None` when the model has no crossing there.
+fn predicted_weight(
+    d: Data<'_>,
+    staged: (Isometry3<f64>, Isometry3<f64>),
+    w: &[Matrix6<f64>],
+    unit: f64,
+    allowed: f64,
+    range: (f64, f64),
+) -> Option<f64> {
+    let (x, t) = (&staged.0, &staged.1);
+    let (_, h0, g0) = normal_equations(d, x, t, Stage::Joint(w, 0.0), true);
+    let (_, h1, g1) = normal_equations(d, x, t, Stage::Joint(w, 1.0), true);
+    let (h_rot, g_rot) = (h1 - h0, g1 - g0);
+    let base = rotation_cost(d, x, t);
+    let model = |s: f64| -> Option<f64> {
+        let mu = s.exp() * unit;
+        let step = -(h0 + h_rot * mu).cholesky()?.solve(&(g0 + g_rot * mu));
+        Some(base + 2.0 * g_rot.dot(&step) + step.dot(&(h_rot * step)))
+    };
+    let (mut lo, mut hi) = range;
+    if model(lo)? <= allowed || model(hi)? > allowed {
+        return None;
+    }
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if model(mid)? <= allowed {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
+/// Bisection steps of the search for the extra rotation weight without a usable prediction.
 const JOINT_SEARCH_STEPS: usize = 6;
 
 /// Damped Gauss–Newton of one stage from (X, T): the optimum and the iterations. Only steps
