@@ -817,6 +817,9 @@ def hand_eye_calibration(
     setup: Literal["eye_in_hand", "eye_to_hand"] = "eye_in_hand",
     method: Literal["tsai_lenz", "park_martin", "daniilidis", "horaud", "andreff"] = "tsai_lenz",
     refine: bool = True,
+    rotation_sigma: float | None = None,
+    translation_sigma: float | None = None,
+    estimate_noise: bool = True,
 ) -> _HandEyeResult:
     """Hand-eye calibration AX = XB (closed form, then optional refinement).
 
@@ -825,7 +828,9 @@ def hand_eye_calibration(
     form's), then the translations with the rotations fixed, weighted by the noise estimated
     for this case; it adds the covariance of X (``rotation_std``, ``translation_std``,
     ``covariance`` of (rotation vector, translation), ``dof`` = 6N - 12). These are None
-    without ``refine``.
+    without ``refine``. ``rotation_sigma`` (rad) and ``translation_sigma`` (m) are the per-pose
+    noise prior (default 0.1 degrees and 0.5 mm); with ``estimate_noise=False`` the weights keep
+    it and the covariance is scaled by the variance factor chi^2 / (6N - 12).
     """
 
 # --- planning (rotcal.plan) -------------------------------------------------------------

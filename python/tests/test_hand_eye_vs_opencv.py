@@ -102,6 +102,14 @@ def test_refined_result_reports_its_uncertainty_and_keeps_the_rotation_residual(
     assert refined["dof"] == 6 * POSES - 12
     # The estimated per-pose noise is near the one applied (15 poses: within 40 %).
     assert 0.6 < refined["noise_rotation"] / sigma_r < 1.4
+    # A noise prior without estimation: the covariance is scaled by the variance factor, so a
+    # prior ten times too large gives about the same sigma.
+    fixed = calib.hand_eye_calibration(robot, seen, estimate_noise=False, rotation_sigma=10 * sigma_r, translation_sigma=10 * sigma_t)
+    assert fixed["rotation_rms"] <= closed["rotation_rms"]
+    assert 0.5 < fixed["rotation_sigma"] / refined["rotation_sigma"] < 2.0
+    assert 0.5 < fixed["noise_rotation"] / sigma_r < 2.0
+    with pytest.raises(rotcal.RotcalError, match="positive"):
+        calib.hand_eye_calibration(robot, seen, rotation_sigma=0.0)
     bad = robot.copy()
     bad[2, 1, 3] = np.nan
     with pytest.raises(rotcal.RotcalError, match="finite"):

@@ -424,9 +424,12 @@ fn pivot_calibration<'py>(
 /// per axis of X's frame, `translation_std` (3,) m, `rotation_sigma` / `rotation_sigma_deg`
 /// (RMS rotation error to expect), `translation_sigma` (m), `covariance` (6, 6) of (rotation
 /// vector, translation), `noise_rotation` / `noise_translation` (estimated per-pose noise) and
-/// `dof` (6N − 12).
+/// `dof` (6N − 12). `rotation_sigma` (rad) / `translation_sigma` (m): the per-pose noise
+/// prior (defaults 0.1° and 0.5 mm); `estimate_noise=False` keeps it for the weights and scales
+/// the covariance by the variance factor instead.
 #[pyfunction]
-#[pyo3(signature = (robot_poses, target_poses, setup="eye_in_hand", method="tsai_lenz", refine=true))]
+#[pyo3(signature = (robot_poses, target_poses, setup="eye_in_hand", method="tsai_lenz", refine=true, rotation_sigma=None, translation_sigma=None, estimate_noise=true))]
+#[allow(clippy::too_many_arguments)]
 fn hand_eye_calibration<'py>(
     py: Python<'py>,
     robot_poses: &Bound<'py, PyAny>,
@@ -434,6 +437,9 @@ fn hand_eye_calibration<'py>(
     setup: &str,
     method: &str,
     refine: bool,
+    rotation_sigma: Option<f64>,
+    translation_sigma: Option<f64>,
+    estimate_noise: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let setup = match setup {
         "eye_in_hand" => Setup::EyeInHand,
@@ -460,7 +466,13 @@ fn hand_eye_calibration<'py>(
         poses(robot_poses, "robot poses")?,
         poses(target_poses, "target poses")?,
     );
-    let options = RefineOptions::default();
+    let defaults = RefineOptions::default();
+    let options = RefineOptions {
+        rotation_sigma: rotation_sigma.unwrap_or(defaults.rotation_sigma),
+        translation_sigma: translation_sigma.unwrap_or(defaults.translation_sigma),
+        estimate_noise,
+        ..defaults
+    };
     let r = py
         .detach(|| hand_eye::calibrate(&robot, &target, setup, method, refine.then_some(&options)))
         .map_err(calib_err)?;
