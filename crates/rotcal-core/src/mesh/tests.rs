@@ -319,3 +319,28 @@ fn files_are_named_in_errors_and_checked_before_reading() {
     assert!(e.contains("cut.stl") && e.contains("truncated"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn bad_units_and_huge_counts_are_errors() {
+    let (v, t) = cuboid([0.0; 3]);
+    let dae = collada_mm(&v, &t, [0.0; 3]);
+    for unit in ["-1", "nan", "inf", "0", "metre"] {
+        let bad = dae.replace("meter=\"0.001\"", &format!("meter=\"{unit}\""));
+        let e = TriMesh::parse(bad.as_bytes(), MeshFormat::Collada).unwrap_err();
+        assert!(
+            e.to_string().contains("not a positive number"),
+            "{unit}: {e}"
+        );
+    }
+    // A header announcing far more faces than the body holds is refused before allocating.
+    let huge = ply_ascii(&v, &t).replace("element face 6", "element face 18446744073709551615");
+    let e = TriMesh::parse(huge.as_bytes(), MeshFormat::Ply).unwrap_err();
+    assert!(e.to_string().contains("limit"), "{e}");
+    let many = ply_ascii(&v, &t).replace("element face 6", "element face 5000000");
+    let e = TriMesh::parse(many.as_bytes(), MeshFormat::Ply).unwrap_err();
+    assert!(e.to_string().contains("truncated"), "{e}");
+    // A binary STL whose header announces more triangles than it holds.
+    let mut bin = binary_stl(&v, &t);
+    bin[80..84].copy_from_slice(&u32::MAX.to_le_bytes());
+    assert!(TriMesh::parse(&bin, MeshFormat::Stl).is_err());
+}
