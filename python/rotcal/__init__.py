@@ -3,9 +3,13 @@
 The heavy lifting is done in Rust (the native module ``rotcal._rotcal``); this package
 re-exports it. Conventions: SI units (m, rad, s); poses are ``(4, 4)`` float64 homogeneous
 matrices (row-major); joint vectors are ``(n,)`` arrays and batches ``(N, n)`` arrays.
-Every bad input or failed computation raises :class:`RotcalError`, a ``ValueError``.
+Every bad input or failed computation raises a :class:`RotcalError`: a
+:class:`RotcalFileNotFoundError` (also a ``FileNotFoundError``) for a missing input file, a
+:class:`RotcalTypeError` (also a ``TypeError``) for an argument of the wrong type, and a
+:class:`RotcalValueError` (also a ``ValueError``) for everything else.
 
-Modules: :mod:`rotcal.robots` (built-in arms), :mod:`rotcal.dynamics` (RNEA, mass matrix,
+Modules: :mod:`rotcal.robots` (built-in arms), :mod:`rotcal.data` (the packaged robot, scenario,
+scene and example files by name), :mod:`rotcal.dynamics` (RNEA, mass matrix,
 forward dynamics), :mod:`rotcal.control` (PID, computed torque, closed-loop ``simulate``),
 :mod:`rotcal.plan` (planners, collision world, time parameterization), :mod:`rotcal.calib`
 (camera, nine-point, pivot, hand-eye, kinematic identification), :mod:`rotcal.pointcloud`
@@ -16,17 +20,29 @@ Camera helpers (mark rendering and detection, board pose, depth to point cloud) 
 :mod:`rotcal.vision`, which needs OpenCV (the ``vision`` extra); it is not imported here.
 """
 
-from . import alignment, calib, control, dynamics, plan, pointcloud, robots
-from ._rotcal import IkResult, Robot, RotcalError, __version__
+from . import alignment, calib, control, data, dynamics, plan, pointcloud, robots
+from ._rotcal import (
+    IkResult,
+    Robot,
+    RotcalError,
+    RotcalFileNotFoundError,
+    RotcalTypeError,
+    RotcalValueError,
+    __version__,
+)
 
 __all__ = [
     "IkResult",
     "Robot",
     "RotcalError",
+    "RotcalFileNotFoundError",
+    "RotcalTypeError",
+    "RotcalValueError",
     "__version__",
     "alignment",
     "calib",
     "control",
+    "data",
     "dynamics",
     "plan",
     "pointcloud",

@@ -9,7 +9,7 @@ or floating-point array (lists, int arrays, non-contiguous views); other input r
 
 import os
 from collections.abc import Callable, Mapping, Sequence
-from typing import Literal, TypedDict, Union, final
+from typing import Any, Literal, TypedDict, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,6 +34,9 @@ __all__ = [
     "Registration",
     "Robot",
     "RotcalError",
+    "RotcalFileNotFoundError",
+    "RotcalTypeError",
+    "RotcalValueError",
     "Scenario",
     "SimulationResult",
     "Template",
@@ -44,6 +47,7 @@ __all__ = [
     "World",
     "__version__",
     "_template_from_bytes",
+    "_unpickle",
     "bilateral_filter",
     "compare_tracking",
     "coriolis_matrix",
@@ -179,8 +183,19 @@ class _WorldObstacle(_WorldObstacleRequired, total=False):
     rpy_deg: ArrayLike
     quat_xyzw: ArrayLike
 
-class RotcalError(ValueError):
-    """Raised for bad input or a failed rotcal computation; the message names the problem."""
+class RotcalError(Exception):
+    """Base class of every error rotcal raises; the message names the problem. Each error is
+    one of the subclasses below, which also derive from the built-in exception of its kind."""
+
+class RotcalValueError(ValueError, RotcalError):
+    """A bad value (out of range, non-finite, wrong shape, inconsistent model or data) or a
+    failed computation."""
+
+class RotcalTypeError(TypeError, RotcalError):
+    """An argument of the wrong type (a string where numbers are expected, ...)."""
+
+class RotcalFileNotFoundError(FileNotFoundError, RotcalError):
+    """An input file (robot description, mesh, scene, scan, camera file) that does not exist."""
 
 @final
 class Robot:
@@ -376,8 +391,8 @@ class Robot:
     def from_state(text: str) -> Robot:
         """A robot from the text :meth:`to_state` wrote."""
 
-    def __reduce__(self) -> tuple[object, tuple[str]]:
-        """Pickle support: ``Robot.from_state(robot.to_state())``."""
+    def __reduce__(self) -> tuple[object, tuple[str, object]]:
+        """Pickle support: the robot's state (:meth:`to_state`) and its D-H table, if any."""
 
     def fk(self, q: ArrayLike) -> NDArray[np.float64]:
         """World pose of the TCP (tip frame times tool), shape (4, 4)."""
@@ -1132,6 +1147,8 @@ class World:
         """Largest joint-space step (rad) between checked states of a motion."""
     def __len__(self) -> int:
         """Number of obstacles."""
+    def __getnewargs_ex__(self) -> tuple[tuple[Robot, list[dict[str, Any]]], dict[str, Any]]:
+        """Pickle support: the constructor's arguments (mesh obstacles keep their paths)."""
     @property
     def obstacles(self) -> list[_WorldObstacle]:
         """The obstacles as dicts of the scene-file schema, which ``World`` accepts back."""
@@ -1727,6 +1744,10 @@ class _StageTimes(TypedDict):
     coarse: float
     refine: float
     finish: float
+
+def _unpickle(cls: str, state: object) -> object:
+    """Rebuilds a pickled rotcal object from its class name and state (what ``__reduce__``
+    returns)."""
 
 def _template_from_bytes(data: bytes) -> Template:
     """Rebuilds a pickled template."""

@@ -1,4 +1,5 @@
-"""Bad input becomes rotcal.RotcalError (a ValueError) with a message naming the problem, and
+"""Bad input becomes a rotcal.RotcalError with a message naming the problem (a
+RotcalValueError, RotcalTypeError or RotcalFileNotFoundError, each also the built-in kind), and
 array-likes that numpy can turn into real numbers are converted, never a crash."""
 
 from __future__ import annotations
@@ -12,10 +13,39 @@ from rotcal import RotcalError
 Q = np.array([0.1, -0.2, 0.3, -0.4, 0.5, -0.6])
 
 
-def test_rotcal_error_is_value_error() -> None:
-    assert issubclass(RotcalError, ValueError)
+def test_each_error_is_a_rotcal_error_and_the_built_in_of_its_kind(tmp_path) -> None:
+    for cls, builtin in [
+        (rotcal.RotcalValueError, ValueError),
+        (rotcal.RotcalTypeError, TypeError),
+        (rotcal.RotcalFileNotFoundError, FileNotFoundError),
+    ]:
+        assert issubclass(cls, RotcalError) and issubclass(cls, builtin), cls.__mro__
+        assert cls.__module__ == "rotcal"
+    assert not issubclass(RotcalError, (ValueError, TypeError, OSError))
+
+    with pytest.raises(rotcal.RotcalValueError, match="expected 6 values"):
+        rotcal.robots.rotcal6().fk([0.0])
     with pytest.raises(ValueError):
         rotcal.robots.rotcal6().fk([0.0])
+    with pytest.raises(rotcal.RotcalTypeError, match="joint vector"):
+        rotcal.robots.rotcal6().fk(["a"] * 6)
+    with pytest.raises(rotcal.RotcalTypeError, match="'a' must be a number"):
+        rotcal.Robot.from_mdh([{"a": "x", "d": 0.0, "alpha": 0.0}])
+
+    missing = tmp_path / "absent"
+    for load in [
+        lambda: rotcal.Robot.from_urdf(missing.with_suffix(".urdf")),
+        lambda: rotcal.Robot.from_toml(missing.with_suffix(".toml")),
+        lambda: rotcal.pointcloud.TriangleMesh.read(missing.with_suffix(".stl")),
+        lambda: rotcal.pointcloud.read_point_cloud(missing.with_suffix(".ply")),
+        lambda: rotcal.plan.World(rotcal.robots.rotcal6(), missing.with_suffix(".toml")),
+    ]:
+        with pytest.raises(FileNotFoundError, match="absent") as caught:
+            load()
+        assert isinstance(caught.value, rotcal.RotcalFileNotFoundError)
+        assert "no such file" in str(caught.value)
+    with pytest.raises(RotcalError, match="not a regular file"):
+        rotcal.Robot.from_urdf(tmp_path)
 
 
 @pytest.mark.parametrize("method", ["fk", "link_poses", "jacobian", "manipulability", "within_limits"])

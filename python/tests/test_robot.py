@@ -27,7 +27,7 @@ ROTCAL6_ALPHA = np.radians(ROTCAL6_ALPHA_DEG)
 
 def test_package_exports() -> None:
     assert isinstance(rotcal.__version__, str) and rotcal.__version__
-    assert issubclass(rotcal.RotcalError, ValueError)
+    assert issubclass(rotcal.RotcalValueError, ValueError)
     assert rotcal.Robot.__module__ == "rotcal"
     from rotcal.robots import rotcal6
 

@@ -29,7 +29,7 @@ use crate::error::{CalibError, Result};
 use crate::mdh::MdhArm;
 
 /// One identification parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Parameter {
     /// `a_{i-1}` of row `i` (index `i - 1`).
     A(usize),
@@ -90,7 +90,7 @@ pub struct Measurement {
 }
 
 /// A parameter fixed at its nominal value because the data cannot tell it apart.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FixedParameter {
     /// The parameter.
     pub parameter: Parameter,
@@ -100,7 +100,7 @@ pub struct FixedParameter {
 }
 
 /// Rank and conditioning of the identification problem.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Identifiability {
     /// Number of parameters that can be estimated (rank of the Jacobian).
     pub rank: usize,
@@ -134,7 +134,7 @@ impl Default for IdentificationOptions {
 }
 
 /// Result of [`identify`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IdentificationResult {
     /// The identified arm (D-H rows, base and tool translation).
     pub arm: MdhArm,

@@ -15,7 +15,7 @@ use rotcal_core::{JointKind, Robot};
 use crate::error::{CalibError, Result};
 
 /// The geometric parameters of one modified-D-H row (m, rad).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct MdhRow {
     /// Link length a_{i-1}.
     pub a: f64,
@@ -28,7 +28,7 @@ pub struct MdhRow {
 }
 
 /// A serial arm of revolute joints in modified D-H form, with base and tool.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MdhArm {
     /// The rows, base to tip.
     pub rows: Vec<MdhRow>,

@@ -25,7 +25,7 @@ const RANK_TOL: f64 = 1e-10;
 const DUPLICATE_TOL: f64 = 1e-9;
 
 /// The family of pixel → robot maps to fit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum MapModel {
     /// `x' = s R x + t` with R a rotation or a reflection (4 parameters).
     Similarity,
@@ -62,7 +62,7 @@ impl MapModel {
 
 /// A fitted planar map, stored as a 3x3 homogeneous matrix (last row `0 0 1` for similarity
 /// and affine maps).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlanarMap {
     model: MapModel,
     h: Matrix3<f64>,
@@ -139,7 +139,7 @@ impl PlanarMap {
 }
 
 /// A least-squares fit with its per-point residuals.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapFit {
     /// The map.
     pub map: PlanarMap,

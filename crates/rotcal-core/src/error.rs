@@ -81,6 +81,12 @@ pub enum CoreError {
         /// What is wrong, with a line number where one is known.
         message: String,
     },
+    /// An input file does not exist.
+    #[error("{path}: cannot read: no such file")]
+    FileNotFound {
+        /// The path that was given.
+        path: String,
+    },
     /// An argument is out of its valid range.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),

@@ -24,6 +24,7 @@ pub mod batch;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod files;
 pub mod kinematics;
 pub mod math;
 pub mod mesh;

@@ -4,8 +4,9 @@ use crate::error::Result;
 use crate::model::dh::DhTable;
 use crate::model::Robot;
 
-/// The TOML source of the default arm (`data/rotcal6.toml`).
-pub const ROTCAL6_TOML: &str = include_str!("../../../data/rotcal6.toml");
+/// The TOML source of the default arm (`crates/rotcal-core/data/rotcal6.toml`, linked from the
+/// repository's `data/rotcal6.toml`).
+pub const ROTCAL6_TOML: &str = include_str!("../data/rotcal6.toml");
 
 /// The D-H table of the default arm `rotcal6` (paper Table 1, modified D-H).
 pub fn rotcal6_table() -> DhTable {

@@ -51,6 +51,12 @@ pub enum PlanError {
     /// A geometric description is degenerate (zero radius, non-convex polygon, empty bounds ...).
     #[error("invalid geometry: {0}")]
     InvalidGeometry(String),
+    /// An input file does not exist.
+    #[error("{path}: cannot read: no such file")]
+    FileNotFound {
+        /// The path that was given.
+        path: String,
+    },
     /// A scenario or mesh file could not be read or parsed.
     #[error("{source_name}: {message}")]
     File {
@@ -72,3 +78,24 @@ pub enum PlanError {
 
 /// Shorthand for `Result<T, PlanError>`.
 pub type Result<T> = std::result::Result<T, PlanError>;
+
+impl PlanError {
+    /// The error of a failed read of `path`: [`PlanError::FileNotFound`] when nothing is
+    /// there, [`PlanError::File`] otherwise.
+    pub fn from_read(path: &std::path::Path, e: rotcal_core::files::ReadError) -> Self {
+        let path = path.display().to_string();
+        match e {
+            rotcal_core::files::ReadError::NotFound => PlanError::FileNotFound { path },
+            other => PlanError::File {
+                source_name: path,
+                message: format!("cannot read: {other}"),
+            },
+        }
+    }
+}
+
+/// Reads a text input file (scene, scenario, problem set) with the workspace's size cap.
+pub(crate) fn read_text(path: &std::path::Path) -> Result<String> {
+    rotcal_core::files::read_text_file(path, rotcal_core::files::MAX_TEXT_FILE_BYTES)
+        .map_err(|e| PlanError::from_read(path, e))
+}

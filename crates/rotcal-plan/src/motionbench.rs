@@ -152,10 +152,7 @@ impl MbmScenario {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| PlanError::File {
-            source_name: name.clone(),
-            message: e.to_string(),
-        })?;
+        let text = crate::error::read_text(path)?;
         let sc: Self = serde_json::from_str(&text).map_err(|e| PlanError::File {
             source_name: name.clone(),
             message: e.to_string(),
@@ -204,10 +201,7 @@ pub fn load_robot(dir: &Path, robot: &str) -> Result<MbmRobot> {
     };
     let robot_model = load_urdf_file(base.join(format!("{robot}_spherized.urdf")), &options)?.robot;
     let srdf_path = base.join(format!("{robot}.srdf"));
-    let srdf = std::fs::read_to_string(&srdf_path).map_err(|e| PlanError::File {
-        source_name: srdf_path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let srdf = crate::error::read_text(&srdf_path)?;
     let known: std::collections::HashSet<&str> = robot_model
         .frames()
         .iter()
@@ -523,7 +517,7 @@ pub fn vamp_reference(path: impl AsRef<Path>, robot: &str) -> Result<Vec<VampRef
         source_name: path.display().to_string(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+    let text = crate::error::read_text(path)?;
     let file: VampFile = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
     let scenarios = file
         .robots

@@ -13,9 +13,9 @@ use rotcal_calib::alignment::{
     CellOptions, Deviation, DeviationStats,
 };
 
-use crate::calib::calib_err;
+use crate::calib_err;
 use crate::convert::{pose_to_py, rows_to_py, FloatArray};
-use crate::RotcalError;
+use crate::RotcalValueError;
 
 /// Column names of a deviation row.
 const COLUMNS: [&str; 8] = [
@@ -65,7 +65,7 @@ fn options(
 }
 
 /// The simulated alignment cell of §4.3.
-#[pyclass(name = "AlignmentCell", module = "rotcal", frozen)]
+#[pyclass(name = "AlignmentCell", module = "rotcal.alignment", frozen)]
 pub struct PyAlignmentCell {
     inner: AlignmentCell,
 }
@@ -172,7 +172,7 @@ impl PyAlignmentCell {
                     .values()
                     .into_owned();
                 v.as_slice().try_into().map_err(|_| {
-                    RotcalError::new_err(format!(
+                    RotcalValueError::new_err(format!(
                         "start configuration: expected 6 values, got {}",
                         v.len()
                     ))
@@ -228,13 +228,20 @@ impl PyAlignmentCell {
 }
 
 /// One alignment: the deviation after every step.
-#[pyclass(name = "AlignmentRun", module = "rotcal", frozen)]
+#[pyclass(name = "AlignmentRun", module = "rotcal.alignment", frozen)]
 pub struct PyAlignmentRun {
     inner: AlignmentRun,
 }
 
+crate::pickling::pickle_inner!(PyAlignmentRun, "AlignmentRun", AlignmentRun);
+
 #[pymethods]
 impl PyAlignmentRun {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Station index.
     #[getter]
     fn station(&self) -> usize {
@@ -281,13 +288,20 @@ impl PyAlignmentRun {
 
 /// Statistics of repeated alignments (Table 9): over the runs' final deviations, per axis
 /// (alpha, beta, gamma in °, x, y, z in mm).
-#[pyclass(name = "AlignmentStats", module = "rotcal", frozen)]
+#[pyclass(name = "AlignmentStats", module = "rotcal.alignment", frozen)]
 pub struct PyAlignmentStats {
     inner: DeviationStats,
 }
 
+crate::pickling::pickle_inner!(PyAlignmentStats, "AlignmentStats", DeviationStats);
+
 #[pymethods]
 impl PyAlignmentStats {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Number of runs.
     #[getter]
     fn runs(&self) -> usize {

@@ -9,12 +9,11 @@ use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
 use rotcal_calib::hand_eye::{self, Method, RefineOptions, Setup};
 use rotcal_calib::nine_point::{fit_map, fit_robust, relative_threshold, MapFit, MapModel, Robust};
 use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions};
-use rotcal_calib::CalibError;
 
 use rotcal_core::math::pose_from_row_major;
 
 use crate::convert::{pose_to_py, rows_to_py, shape_text, FloatArray, ROTATION_TOLERANCE};
-use crate::RotcalError;
+use crate::{calib_err, RotcalError};
 
 /// Adds the calibration bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -23,11 +22,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_nine_point, m)?)?;
     m.add_function(wrap_pyfunction!(pivot_calibration, m)?)?;
     m.add_function(wrap_pyfunction!(hand_eye_calibration, m)?)
-}
-
-/// Turns a `rotcal_calib::CalibError` into a `RotcalError` with the Rust message.
-pub(crate) fn calib_err(e: CalibError) -> PyErr {
-    RotcalError::new_err(e.to_string())
 }
 
 /// An `(N, cols)` array as rows.
@@ -67,7 +61,7 @@ fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
 }
 
 /// A pinhole camera with Brown–Conrady distortion (OpenCV's k1, k2, p1, p2, k3).
-#[pyclass(name = "Camera", module = "rotcal", frozen)]
+#[pyclass(name = "Camera", module = "rotcal.calib", frozen)]
 pub struct PyCamera {
     pub(crate) inner: Camera,
 }
@@ -210,7 +204,7 @@ impl PyCamera {
 }
 
 /// A fitted pixel → robot-plane map (the nine-point calibration).
-#[pyclass(name = "NinePointFit", module = "rotcal", frozen)]
+#[pyclass(name = "NinePointFit", module = "rotcal.calib", frozen)]
 pub struct PyNinePointFit {
     fit: MapFit,
     inliers: Vec<bool>,

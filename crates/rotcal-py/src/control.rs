@@ -19,7 +19,7 @@ use rotcal_core::simulation::{
 use crate::convert::{per_joint, rows_to_py, shape_text, FloatArray};
 use crate::plan::PyTrajectory;
 use crate::robot::PyRobot;
-use crate::{core_err, RotcalError};
+use crate::{core_err, RotcalValueError};
 
 /// Adds the control and simulation bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -46,7 +46,7 @@ fn joints_of(dof: Option<usize>, args: &[Option<&Bound<'_, PyAny>>]) -> PyResult
             return Ok(n);
         }
     }
-    Err(RotcalError::new_err(
+    Err(RotcalValueError::new_err(
         "cannot tell the number of joints: give dof=n or one gain as an (n,) array",
     ))
 }
@@ -65,7 +65,7 @@ fn per_joint_or(
 fn joint_values(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
     let v = FloatArray::vector(obj, what)?.values().into_owned();
     if v.len() != n {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "{what}: expected {n} values, got {}",
             v.len()
         )));
@@ -92,7 +92,7 @@ fn step_torque<'py>(
     let vd = v_ref.map_or(Ok(vec![0.0; n]), |x| joint_values(x, "v_ref", n))?;
     let ad = a_ref.map_or(Ok(vec![0.0; n]), |x| joint_values(x, "a_ref", n))?;
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "dt must be finite and positive, got {dt}"
         )));
     }
@@ -111,7 +111,7 @@ fn step_torque<'py>(
 /// Per-joint PID control `tau = Kp e + Ki ∫e + Kd ė` (`e = q_ref − q`), clamped to
 /// `±torque_limit`, with conditional-integration anti-windup and an optional bound on the
 /// error integral.
-#[pyclass(name = "Pid", module = "rotcal", frozen)]
+#[pyclass(name = "Pid", module = "rotcal.control", frozen)]
 pub struct PyPid {
     inner: Mutex<Pid>,
 }
@@ -207,7 +207,7 @@ impl PyPid {
 
 /// Computed-torque control `tau = M(q) (a_ref + Kd ė + Kp e + Ki ∫e) + C(q, q̇) q̇ + G(q)` on the
 /// controller's own model, which may differ from the simulated robot (model mismatch).
-#[pyclass(name = "ComputedTorque", module = "rotcal", frozen)]
+#[pyclass(name = "ComputedTorque", module = "rotcal.control", frozen)]
 pub struct PyComputedTorque {
     inner: Mutex<ComputedTorque>,
 }
@@ -308,13 +308,20 @@ impl PyComputedTorque {
 
 /// A joint reference through time-stamped samples: a clamped cubic spline per joint (at rest
 /// at both ends, continuous acceleration).
-#[pyclass(name = "JointTrajectory", module = "rotcal", frozen)]
+#[pyclass(name = "JointTrajectory", module = "rotcal.control", frozen)]
 pub struct PyJointTrajectory {
     inner: JointTrajectory,
 }
 
+crate::pickling::pickle_inner!(PyJointTrajectory, "JointTrajectory", JointTrajectory);
+
 #[pymethods]
 impl PyJointTrajectory {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// A trajectory through `positions` (K, n) at `times` (K,) (s, strictly increasing,
     /// K >= 2).
     #[new]
@@ -322,13 +329,13 @@ impl PyJointTrajectory {
         let t = FloatArray::vector(times, "times")?.values().into_owned();
         let p = FloatArray::extract(positions, "positions")?;
         let [k, n] = *p.shape() else {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "positions: expected shape (K, n), got {}",
                 shape_text(p.shape())
             )));
         };
         if k != t.len() {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "positions: {k} rows for {} times",
                 t.len()
             )));
@@ -378,7 +385,7 @@ impl PyJointTrajectory {
     )> {
         let times = FloatArray::extract(t, "times")?;
         if times.shape().len() > 1 {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "times: expected a scalar or a 1-D array, got shape {}",
                 shape_text(times.shape())
             )));
@@ -411,13 +418,20 @@ impl PyJointTrajectory {
 }
 
 /// Time series of one closed-loop run, one sample per control step.
-#[pyclass(name = "SimulationResult", module = "rotcal", frozen)]
+#[pyclass(name = "SimulationResult", module = "rotcal.control", frozen)]
 pub struct PySimulationResult {
     inner: SimulationResult,
 }
 
+crate::pickling::pickle_inner!(PySimulationResult, "SimulationResult", SimulationResult);
+
 #[pymethods]
 impl PySimulationResult {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// The controller's name ("PID", "CTC").
     #[getter]
     fn controller(&self) -> &str {
@@ -484,13 +498,20 @@ impl PySimulationResult {
 }
 
 /// Maximum and final absolute tracking error per joint of one run (rad or m).
-#[pyclass(name = "TrackingSummary", module = "rotcal", frozen)]
+#[pyclass(name = "TrackingSummary", module = "rotcal.control", frozen)]
 pub struct PyTrackingSummary {
     inner: TrackingSummary,
 }
 
+crate::pickling::pickle_inner!(PyTrackingSummary, "TrackingSummary", TrackingSummary);
+
 #[pymethods]
 impl PyTrackingSummary {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// The controller's name.
     #[getter]
     fn controller(&self) -> &str {
@@ -533,13 +554,24 @@ impl PyTrackingSummary {
 
 /// A controller's errors against a baseline's, joint by joint (the paper's Table 7);
 /// `str()` gives the table in degrees.
-#[pyclass(name = "TrackingComparison", module = "rotcal", frozen)]
+#[pyclass(name = "TrackingComparison", module = "rotcal.control", frozen)]
 pub struct PyTrackingComparison {
     inner: TrackingComparison,
 }
 
+crate::pickling::pickle_inner!(
+    PyTrackingComparison,
+    "TrackingComparison",
+    TrackingComparison
+);
+
 #[pymethods]
 impl PyTrackingComparison {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// The controller under test.
     #[getter]
     fn candidate(&self) -> PyTrackingSummary {
@@ -590,7 +622,7 @@ fn reference_of(obj: &Bound<'_, PyAny>) -> PyResult<JointTrajectory> {
     if let Ok(t) = obj.cast::<PyTrajectory>() {
         return t.get().joint_trajectory();
     }
-    Err(RotcalError::new_err(format!(
+    Err(RotcalValueError::new_err(format!(
         "reference: expected a JointTrajectory or a rotcal.plan.Trajectory, got {}",
         obj.get_type().name()?
     )))
@@ -630,7 +662,7 @@ fn simulate(
         "rk4" => Integrator::Rk4,
         "euler" => Integrator::SemiImplicitEuler,
         other => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "integrator must be 'rk4' or 'euler', got '{other}'"
             )))
         }
@@ -664,7 +696,7 @@ fn simulate(
             run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
         })
     } else {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "controller: expected a Pid or a ComputedTorque, got {}",
             controller.get_type().name()?
         )));
@@ -682,7 +714,7 @@ fn compare_tracking(
     baseline: &PySimulationResult,
 ) -> PyResult<PyTrackingComparison> {
     if candidate.inner.joint_names != baseline.inner.joint_names {
-        return Err(RotcalError::new_err(
+        return Err(RotcalValueError::new_err(
             "compare_tracking: the runs simulate different joints",
         ));
     }
@@ -737,7 +769,7 @@ fn tracking_experiment<'py>(
                 .collect();
         }
         _ => {
-            return Err(RotcalError::new_err(
+            return Err(RotcalValueError::new_err(
                 "tracking_experiment: give both times and waypoints, or neither",
             ))
         }

@@ -16,7 +16,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyReadonlyArrayDyn, PyUnty
 use pyo3::prelude::*;
 use rotcal_core::math::pose_from_row_major;
 
-use crate::RotcalError;
+use crate::{RotcalTypeError, RotcalValueError};
 
 /// Largest orthonormality error accepted in the rotation block of an input pose.
 pub const ROTATION_TOLERANCE: f64 = 1e-6;
@@ -32,7 +32,7 @@ impl<'py> FloatArray<'py> {
         if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
             return Self::readonly(array, what);
         }
-        let bad = |detail: String| RotcalError::new_err(format!("{what}: {detail}"));
+        let bad = |detail: String| RotcalTypeError::new_err(format!("{what}: {detail}"));
         let np = numpy::get_array_module(obj.py())?;
         let any = np
             .call_method1("asarray", (obj,))
@@ -53,7 +53,7 @@ impl<'py> FloatArray<'py> {
     fn readonly(array: &Bound<'py, PyArrayDyn<f64>>, what: &str) -> PyResult<Self> {
         let array = array
             .try_readonly()
-            .map_err(|e| RotcalError::new_err(format!("{what}: {e}")))?;
+            .map_err(|e| RotcalValueError::new_err(format!("{what}: {e}")))?;
         Ok(Self { array })
     }
 
@@ -61,7 +61,7 @@ impl<'py> FloatArray<'py> {
     pub fn vector(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Self> {
         let a = Self::extract(obj, what)?;
         if a.shape().len() != 1 {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "{what}: expected a 1-D array, got shape {}",
                 shape_text(a.shape())
             )));
@@ -74,7 +74,7 @@ impl<'py> FloatArray<'py> {
         let a = Self::extract(obj, what)?;
         match *a.shape() {
             [_, c] if c == cols => Ok(a),
-            _ => Err(RotcalError::new_err(format!(
+            _ => Err(RotcalValueError::new_err(format!(
                 "{what}: expected shape (N, {cols}), got {}",
                 shape_text(a.shape())
             ))),
@@ -117,10 +117,10 @@ where
     {
         let mut view = array
             .try_readwrite()
-            .map_err(|e| RotcalError::new_err(format!("out: {e}")))?;
+            .map_err(|e| RotcalValueError::new_err(format!("out: {e}")))?;
         let flat = view
             .as_slice_mut()
-            .map_err(|_| RotcalError::new_err("out: must be a C-contiguous float64 array"))?;
+            .map_err(|_| RotcalValueError::new_err("out: must be a C-contiguous float64 array"))?;
         py.detach(|| fill(flat)).map_err(crate::core_err)?;
     }
     Ok(array)
@@ -138,12 +138,12 @@ fn checked_out<'py>(
             Ok(dtype) => format!("an array of dtype {dtype}"),
             Err(_) => got.get_type().to_string(),
         };
-        RotcalError::new_err(format!(
+        RotcalValueError::new_err(format!(
             "out: expected a float64 array of shape {want}, got {what}"
         ))
     })?;
     if array.shape() != shape {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "out: expected shape {want}, got {}",
             shape_text(array.shape())
         )));
@@ -153,7 +153,7 @@ fn checked_out<'py>(
     let mut step = std::mem::size_of::<f64>() as isize;
     for (&len, &stride) in shape.iter().zip(array.strides()).rev() {
         if len > 1 && stride != step {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "out: must be a C-contiguous float64 array (strides {:?} for shape {want})",
                 array.strides()
             )));
@@ -161,7 +161,7 @@ fn checked_out<'py>(
         step *= len as isize;
     }
     if !(array.data() as usize).is_multiple_of(std::mem::align_of::<f64>()) {
-        return Err(RotcalError::new_err(
+        return Err(RotcalValueError::new_err(
             "out: the array's data is not aligned for float64",
         ));
     }
@@ -196,13 +196,13 @@ pub fn shape_text(shape: &[usize]) -> String {
 pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
     let a = FloatArray::extract(obj, what)?;
     if a.shape() != [4, 4] {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "{what}: expected a (4, 4) homogeneous matrix, got shape {}",
             shape_text(a.shape())
         )));
     }
     pose_from_row_major(&a.values(), ROTATION_TOLERANCE, what)
-        .map_err(|e| RotcalError::new_err(e.to_string()))
+        .map_err(|e| RotcalValueError::new_err(e.to_string()))
 }
 
 /// A pose as a new `(4, 4)` float64 array.
@@ -257,7 +257,7 @@ pub fn per_joint(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f
     match *a.shape() {
         [] => Ok(vec![a.values()[0]; n]),
         [m] if m == n => Ok(a.values().into_owned()),
-        _ => Err(RotcalError::new_err(format!(
+        _ => Err(RotcalValueError::new_err(format!(
             "{what}: expected a scalar or shape ({n},), got {}",
             shape_text(a.shape())
         ))),
@@ -278,7 +278,7 @@ pub fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::Vector3
     let a = FloatArray::vector(obj, what)?;
     let v = a.values();
     if v.len() != 3 {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "{what}: expected 3 values, got {}",
             v.len()
         )));

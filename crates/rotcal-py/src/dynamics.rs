@@ -18,7 +18,7 @@ use rotcal_core::{DynamicsData, DynamicsOptions, Inertia, Robot};
 
 use crate::convert::{fill_out, shape_text, vector3, vector_values, FloatArray};
 use crate::robot::PyRobot;
-use crate::{core_err, RotcalError};
+use crate::{core_err, RotcalValueError};
 
 /// Adds the dynamics functions to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -38,21 +38,21 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// inertia about it, in the TCP frame; `com` and `inertia` default to zero).
 fn payload(obj: &Bound<'_, PyAny>) -> PyResult<Inertia> {
     let dict = obj.cast::<PyDict>().map_err(|_| {
-        RotcalError::new_err("payload: expected a dict with 'mass', 'com', 'inertia'")
+        RotcalValueError::new_err("payload: expected a dict with 'mass', 'com', 'inertia'")
     })?;
     for key in dict.keys() {
         let k: String = key.extract()?;
         if !matches!(k.as_str(), "mass" | "com" | "inertia") {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "payload: unknown key '{k}' (mass, com, inertia)"
             )));
         }
     }
     let mass: f64 = dict
         .get_item("mass")?
-        .ok_or_else(|| RotcalError::new_err("payload: 'mass' is required"))?
+        .ok_or_else(|| RotcalValueError::new_err("payload: 'mass' is required"))?
         .extract()
-        .map_err(|_| RotcalError::new_err("payload: 'mass' must be a number"))?;
+        .map_err(|_| RotcalValueError::new_err("payload: 'mass' must be a number"))?;
     let com = match dict.get_item("com")? {
         Some(c) => vector3(&c, "payload com")?,
         None => Vector3::zeros(),
@@ -61,7 +61,7 @@ fn payload(obj: &Bound<'_, PyAny>) -> PyResult<Inertia> {
         Some(i) => {
             let a = FloatArray::extract(&i, "payload inertia")?;
             if a.shape() != [3, 3] {
-                return Err(RotcalError::new_err(format!(
+                return Err(RotcalValueError::new_err(format!(
                     "payload inertia: expected shape (3, 3), got {}",
                     shape_text(a.shape())
                 )));
@@ -93,7 +93,7 @@ pub(crate) fn options(
         let a = FloatArray::vector(w, "TCP wrench")?;
         let v = a.values();
         if v.len() != 6 {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "TCP wrench: expected 6 values (fx fy fz mx my mz), got {}",
                 v.len()
             )));
@@ -155,7 +155,7 @@ fn forward_method(method: &str) -> PyResult<ForwardMethod> {
     match method {
         "cholesky" => Ok(ForwardMethod::Cholesky),
         "aba" => Ok(ForwardMethod::Aba),
-        other => Err(RotcalError::new_err(format!(
+        other => Err(RotcalValueError::new_err(format!(
             "method must be 'cholesky' or 'aba', got '{other}'"
         ))),
     }
@@ -311,7 +311,7 @@ pub(crate) fn batch<'py>(
 ) -> PyResult<FloatArray<'py>> {
     let a = FloatArray::rows(obj, what, n)?;
     match rows {
-        Some(r) if a.shape()[0] != r => Err(RotcalError::new_err(format!(
+        Some(r) if a.shape()[0] != r => Err(RotcalValueError::new_err(format!(
             "{what}: expected shape ({r}, {n}) like q, got {}",
             shape_text(a.shape())
         ))),

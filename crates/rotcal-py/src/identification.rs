@@ -17,10 +17,11 @@ use rotcal_calib::identification::{
 use rotcal_calib::mdh::MdhArm;
 use rotcal_core::model::dh::DhTable;
 
-use crate::calib::calib_err;
+use crate::calib_err;
 use crate::convert::{points3, pose_to_py, FloatArray};
+use crate::pickling::Pickle;
 use crate::robot::PyRobot;
-use crate::RotcalError;
+use crate::RotcalValueError;
 
 /// Adds the identification bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -32,7 +33,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// The robot's modified-D-H table and arm, or an error saying why there is none.
 fn arm_of(robot: &PyRobot) -> PyResult<(&DhTable, MdhArm)> {
     let table = robot.table.as_ref().ok_or_else(|| {
-        RotcalError::new_err(
+        RotcalValueError::new_err(
             "kinematic identification needs a robot built from a modified D-H table \
              (Robot.from_mdh, Robot.from_toml or rotcal.robots.rotcal6)",
         )
@@ -103,7 +104,7 @@ fn identify(
     let qs = configurations(q, arm.dof())?;
     let ps: Vec<Point3<f64>> = points3(positions, "measured positions")?;
     if ps.len() != qs.len() {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "identify: {} configurations but {} measured positions",
             qs.len(),
             ps.len()
@@ -130,7 +131,7 @@ fn identify(
 }
 
 /// The outcome of `identify`.
-#[pyclass(name = "IdentificationResult", module = "rotcal", frozen)]
+#[pyclass(name = "IdentificationResult", module = "rotcal.calib", frozen)]
 pub struct PyIdentificationResult {
     inner: IdentificationResult,
     robot: Py<PyRobot>,
@@ -138,6 +139,11 @@ pub struct PyIdentificationResult {
 
 #[pymethods]
 impl PyIdentificationResult {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// The identified robot (names, limits and inertia of the nominal one).
     #[getter]
     fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
@@ -216,5 +222,23 @@ impl PyIdentificationResult {
             "IdentificationResult(rms_before={:.3e}, rms_after={:.3e}, rank={})",
             self.inner.rms_before, self.inner.rms_after, self.inner.identifiability.rank
         )
+    }
+}
+
+impl Pickle for PyIdentificationResult {
+    const CLASS: &'static str = "IdentificationResult";
+    /// The result and the state of the identified robot.
+    type State = (IdentificationResult, <PyRobot as Pickle>::State);
+    fn state(&self, py: Python<'_>) -> PyResult<Self::State> {
+        Ok((
+            self.inner.clone(),
+            Pickle::state(&*self.robot.borrow(py), py)?,
+        ))
+    }
+    fn from_state(py: Python<'_>, (inner, robot): Self::State) -> PyResult<Self> {
+        Ok(Self {
+            inner,
+            robot: Py::new(py, <PyRobot as Pickle>::from_state(py, robot)?)?,
+        })
     }
 }

@@ -15,8 +15,10 @@
 //! | [`pointcloud`] | point-cloud filters, normals, RANSAC plane, meshes, templates, pose estimation, synthetic depth scenes |
 //! | [`robot`] | `rotcal_core::Robot`: model loading, forward kinematics, Jacobians, closed-form and numeric IK, Cartesian paths; the built-in robots |
 //!
-//! Every `rotcal_core::CoreError` and every rejected argument becomes a [`RotcalError`]
-//! (a `ValueError` subclass) carrying the Rust message.
+//! Every error is a [`RotcalError`] carrying the Rust message: a [`RotcalFileNotFoundError`]
+//! for a missing input file, a [`RotcalTypeError`] for an argument of the wrong type, a
+//! [`RotcalValueError`] for everything else (each also derives from the built-in exception
+//! of its kind).
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
@@ -26,6 +28,7 @@ pub mod control;
 pub mod convert;
 pub mod dynamics;
 pub mod identification;
+pub mod pickling;
 pub mod plan;
 pub mod pointcloud;
 pub mod robot;
@@ -33,22 +36,108 @@ pub mod scan_files;
 pub mod spec;
 
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyException, PyFileNotFoundError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 create_exception!(
     rotcal,
     RotcalError,
+    PyException,
+    "Base class of every error rotcal raises; the message names the problem. Each error is \
+     one of the subclasses RotcalValueError, RotcalTypeError or RotcalFileNotFoundError, \
+     which also derive from the built-in exception of the same kind."
+);
+create_exception!(
+    rotcal,
+    RotcalValueError,
     PyValueError,
-    "Raised for bad input or a failed rotcal computation; the message names the problem."
+    "A bad value (out of range, non-finite, wrong shape, inconsistent model or data) or a \
+     failed computation; a RotcalError and a ValueError."
+);
+create_exception!(
+    rotcal,
+    RotcalTypeError,
+    PyTypeError,
+    "An argument of the wrong type (a string where numbers are expected, ...); a \
+     RotcalError and a TypeError."
+);
+create_exception!(
+    rotcal,
+    RotcalFileNotFoundError,
+    PyFileNotFoundError,
+    "An input file (robot description, mesh, scene, scan, camera file) that does not exist; \
+     a RotcalError and a FileNotFoundError."
 );
 
-/// Turns a `rotcal_core::CoreError` into a [`RotcalError`] with the Rust message.
-pub fn core_err(e: rotcal_core::CoreError) -> PyErr {
-    RotcalError::new_err(e.to_string())
+/// Makes `RotcalError` a base of each subclass, after the built-in one: `(ValueError,
+/// RotcalError)` and so on. (`create_exception!` takes one base; the layouts are compatible, so
+/// Python accepts the second base.)
+fn add_exceptions(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    let base = py.get_type::<RotcalError>();
+    m.add("RotcalError", &base)?;
+    for (name, class, builtin) in [
+        (
+            "RotcalValueError",
+            py.get_type::<RotcalValueError>(),
+            py.get_type::<PyValueError>(),
+        ),
+        (
+            "RotcalTypeError",
+            py.get_type::<RotcalTypeError>(),
+            py.get_type::<PyTypeError>(),
+        ),
+        (
+            "RotcalFileNotFoundError",
+            py.get_type::<RotcalFileNotFoundError>(),
+            py.get_type::<PyFileNotFoundError>(),
+        ),
+    ] {
+        class.setattr("__bases__", PyTuple::new(py, [&builtin, &base])?)?;
+        m.add(name, class)?;
+    }
+    Ok(())
 }
 
-/// Maps a core result's error to a [`RotcalError`].
+/// Whether a core error means that a file is missing.
+fn is_missing_file(e: &rotcal_core::CoreError) -> bool {
+    matches!(
+        e,
+        rotcal_core::CoreError::FileNotFound { .. } | rotcal_core::CoreError::MissingMesh { .. }
+    )
+}
+
+/// Turns a `rotcal_core::CoreError` into a [`RotcalFileNotFoundError`] for a missing file and
+/// a [`RotcalValueError`] otherwise, with the Rust message.
+pub fn core_err(e: rotcal_core::CoreError) -> PyErr {
+    if is_missing_file(&e) {
+        RotcalFileNotFoundError::new_err(e.to_string())
+    } else {
+        RotcalValueError::new_err(e.to_string())
+    }
+}
+
+/// Turns a `rotcal_plan::PlanError` into a Python error, as [`core_err`] does.
+pub fn plan_err(e: rotcal_plan::PlanError) -> PyErr {
+    match e {
+        rotcal_plan::PlanError::FileNotFound { .. } => {
+            RotcalFileNotFoundError::new_err(e.to_string())
+        }
+        rotcal_plan::PlanError::Core(c) if is_missing_file(&c) => core_err(c),
+        other => RotcalValueError::new_err(other.to_string()),
+    }
+}
+
+/// Turns a `rotcal_calib::CalibError` into a Python error, as [`core_err`] does.
+pub fn calib_err(e: rotcal_calib::CalibError) -> PyErr {
+    match e {
+        rotcal_calib::CalibError::Core(c) => core_err(c),
+        other => RotcalValueError::new_err(other.to_string()),
+    }
+}
+
+/// Maps a core result's error to a Python error ([`core_err`]).
 pub fn error_check<T>(r: rotcal_core::Result<T>) -> PyResult<T> {
     r.map_err(core_err)
 }
@@ -57,7 +146,7 @@ pub fn error_check<T>(r: rotcal_core::Result<T>) -> PyResult<T> {
 #[pymodule]
 fn _rotcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("RotcalError", m.py().get_type::<RotcalError>())?;
+    add_exceptions(m)?;
     robot::register(m)?;
     dynamics::register(m)?;
     calib::register(m)?;
@@ -65,5 +154,6 @@ fn _rotcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     control::register(m)?;
     identification::register(m)?;
     pointcloud::register(m)?;
-    alignment::register(m)
+    alignment::register(m)?;
+    pickling::register(m)
 }

@@ -28,14 +28,14 @@ use rotcal_plan::timing::{
     TimedTrajectory, TimingError, TimingMethod, TimingOptions,
 };
 use rotcal_plan::{
-    Bounds, ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Map2, Map3, PlanError,
-    PlanResult, Planner, Problem, Pruning,
+    Bounds, ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Map2, Map3, PlanResult,
+    Planner, Problem, Pruning,
 };
 
 use crate::convert::{per_joint, pose, rows_to_py, shape_text, FloatArray};
 use crate::robot::PyRobot;
 use crate::spec::{from_py, to_py};
-use crate::RotcalError;
+use crate::{plan_err, RotcalValueError};
 
 /// Adds the planning bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -52,21 +52,17 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(time_optimal_kinematic, m)?)
 }
 
-fn plan_err(e: PlanError) -> PyErr {
-    RotcalError::new_err(e.to_string())
-}
-
 fn timing_err(e: TimingError) -> PyErr {
-    RotcalError::new_err(e.to_string())
+    RotcalValueError::new_err(e.to_string())
 }
 
 /// A finite state of `N` coordinates.
 fn state<const N: usize>(values: &[f64], what: &str) -> PyResult<[f64; N]> {
     let s: [f64; N] = values.try_into().map_err(|_| {
-        RotcalError::new_err(format!("{what}: expected {N} values, got {}", values.len()))
+        RotcalValueError::new_err(format!("{what}: expected {N} values, got {}", values.len()))
     })?;
     match s.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(RotcalError::new_err(format!(
+        Some(i) => Err(RotcalValueError::new_err(format!(
             "{what}: non-finite value at index {i}"
         ))),
         None => Ok(s),
@@ -94,7 +90,7 @@ fn limits(max_iterations: usize, max_time: Option<f64>) -> PyResult<Limits> {
     let time = match max_time {
         None => Duration::MAX,
         Some(t) => Duration::try_from_secs_f64(t).map_err(|e| {
-            RotcalError::new_err(format!("max_time must be >= 0 seconds, got {t} ({e})"))
+            RotcalValueError::new_err(format!("max_time must be >= 0 seconds, got {t} ({e})"))
         })?,
     };
     Ok(Limits::new(max_iterations, time))
@@ -104,13 +100,20 @@ fn limits(max_iterations: usize, max_time: Option<f64>) -> PyResult<Limits> {
 // Scenarios and point maps
 
 /// A scenario file: bounds, obstacles, a start–goal query and the experiment settings.
-#[pyclass(name = "Scenario", module = "rotcal", frozen)]
+#[pyclass(name = "Scenario", module = "rotcal.plan", frozen)]
 pub struct PyScenario {
     inner: Scenario,
 }
 
+crate::pickling::pickle_inner!(PyScenario, "Scenario", Scenario);
+
 #[pymethods]
 impl PyScenario {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Reads a scenario TOML file (the format of `data/scenarios/*.toml`).
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
@@ -203,7 +206,7 @@ impl PyScenario {
 }
 
 fn dimension_err(d: usize) -> PyErr {
-    RotcalError::new_err(format!("point maps are 2-D or 3-D, got dimension {d}"))
+    RotcalValueError::new_err(format!("point maps are 2-D or 3-D, got dimension {d}"))
 }
 
 /// A point map of either dimension.
@@ -259,7 +262,7 @@ macro_rules! on_arm {
 
 /// A 2-D or 3-D point map: a bounded box with exact obstacles (circles and convex polygons in
 /// 2-D, spheres and vertical prisms in 3-D), the configuration space of the paper's §4.1.
-#[pyclass(name = "PointMap", module = "rotcal", frozen)]
+#[pyclass(name = "PointMap", module = "rotcal.plan", frozen)]
 pub struct PyPointMap {
     inner: MapN,
 }
@@ -278,7 +281,7 @@ where
         .iter()
         .map(convert)
         .collect::<rotcal_plan::Result<_>>()
-        .map_err(|e| RotcalError::new_err(format!("obstacles: {e}")))?;
+        .map_err(|e| RotcalValueError::new_err(format!("obstacles: {e}")))?;
     rotcal_plan::map::WorkspaceMap::new(bounds, obstacles).map_err(plan_err)
 }
 
@@ -406,7 +409,7 @@ impl PyPointMap {
 // Planners and results
 
 /// A planner with its settings: `"rrt"`, `"rrt_star"`, `"rrt_connect"` or `"improved_rrt"`.
-#[pyclass(name = "Planner", module = "rotcal", frozen)]
+#[pyclass(name = "Planner", module = "rotcal.plan", frozen)]
 pub struct PyPlanner {
     spec: PlannerSpec,
     choice: AnyPlanner,
@@ -421,6 +424,11 @@ impl PyPlanner {
 
 #[pymethods]
 impl PyPlanner {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// A planner by name with extension step `step` (state units). Every other setting
     /// defaults to the Rust default of that planner: RRT, RRT* and RRT-Connect return the raw
     /// tree path (goal bias 0.05), the improved RRT uses the paper's configuration (goal bias
@@ -538,7 +546,7 @@ impl PyPlanner {
                 })
             });
         }
-        Err(RotcalError::new_err(format!(
+        Err(RotcalValueError::new_err(format!(
             "space must be a PointMap or a World, got {}",
             space.get_type().name()?
         )))
@@ -551,8 +559,8 @@ impl PyPlanner {
 }
 
 /// The outcome of one planning query.
-#[pyclass(name = "PlanResult", module = "rotcal", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "PlanResult", module = "rotcal.plan", frozen)]
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct PyPlanResult {
     solved: bool,
     path: Vec<f64>,
@@ -585,6 +593,11 @@ impl PyPlanResult {
 
 #[pymethods]
 impl PyPlanResult {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Whether a path was found.
     #[getter]
     fn solved(&self) -> bool {
@@ -656,13 +669,20 @@ impl PyPlanResult {
 // Benchmark
 
 /// The Table 5 / Table 6 benchmark report of one scenario.
-#[pyclass(name = "BenchReport", module = "rotcal", frozen)]
+#[pyclass(name = "BenchReport", module = "rotcal.plan", frozen)]
 pub struct PyBenchReport {
     inner: BenchReport,
 }
 
+crate::pickling::pickle_inner!(PyBenchReport, "BenchReport", BenchReport);
+
 #[pymethods]
 impl PyBenchReport {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Scenario name.
     #[getter]
     fn scenario(&self) -> &str {
@@ -740,7 +760,9 @@ fn run_benchmark(
         Ok(s) => &s.get().inner,
         Err(_) => {
             let path: PathBuf = scenario.extract().map_err(|_| {
-                RotcalError::new_err("scenario must be a Scenario or a path to a scenario file")
+                RotcalValueError::new_err(
+                    "scenario must be a Scenario or a path to a scenario file",
+                )
             })?;
             owned = Scenario::from_file(path).map_err(plan_err)?;
             &owned
@@ -774,7 +796,7 @@ fn obstacles(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obstacle>> {
         return load_scene(path).map_err(plan_err);
     }
     let items = obj.try_iter().map_err(|_| {
-        RotcalError::new_err("obstacles must be a list of dicts or a path to a scene file")
+        RotcalValueError::new_err("obstacles must be a list of dicts or a path to a scene file")
     })?;
     items
         .enumerate()
@@ -786,7 +808,7 @@ fn obstacles(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Obstacle>> {
 /// is a `(4, 4)` array read like every pose argument.
 fn obstacle(i: usize, item: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
     let dict = item.cast::<PyDict>().map_err(|_| {
-        RotcalError::new_err(format!("obstacle {i}: expected a dict, got {item:?}"))
+        RotcalValueError::new_err(format!("obstacle {i}: expected a dict, got {item:?}"))
     })?;
     let dict = dict.copy()?;
     if let Some(p) = dict.get_item("pose")? {
@@ -797,14 +819,21 @@ fn obstacle(i: usize, item: &Bound<'_, PyAny>) -> PyResult<Obstacle> {
     from_py::<GeometrySpec>(dict.as_any(), &format!("obstacle {i}")).map(|g| g.0)
 }
 
+/// A world's constructor arguments: `(robot, obstacle specs)` and the keyword options.
+type WorldArgs<'py> = ((Py<PyRobot>, Bound<'py, PyAny>), Bound<'py, PyDict>);
+
 /// The collision world of an arm: scene obstacles, the robot's collision model and its joint
 /// space. Queries take joint vectors (n,) or batches (N, n).
 ///
 /// The world is immutable and shared: every call works on its own scratch, so threads can
 /// plan and query one world at the same time, without a lock (heavy calls release the GIL).
-#[pyclass(name = "World", module = "rotcal", frozen)]
+#[pyclass(name = "World", module = "rotcal.plan", frozen)]
 pub struct PyWorld {
     space: ArmN,
+    /// The constructor's arguments, for pickling.
+    robot: Py<PyRobot>,
+    capsule_radius: Option<f64>,
+    options: ModelOptions,
     dof: usize,
     obstacles: usize,
     bodies: usize,
@@ -817,7 +846,7 @@ impl PyWorld {
     fn joints(&self, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
         let q = FloatArray::vector(obj, what)?.values().into_owned();
         if q.len() != self.dof {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "{what}: expected {} values, got {}",
                 self.dof,
                 q.len()
@@ -848,7 +877,7 @@ impl PyWorld {
                         ignore_pairs_colliding_at_neutral=false, resolution=0.02))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        robot: &PyRobot,
+        robot: Bound<'_, PyRobot>,
         obstacles: Option<&Bound<'_, PyAny>>,
         capsule_radius: Option<f64>,
         padding: f64,
@@ -859,7 +888,8 @@ impl PyWorld {
         resolution: f64,
     ) -> PyResult<Self> {
         let scene = self::obstacles(obstacles)?;
-        let robot = robot.inner.clone();
+        let robot_object = robot.clone().unbind();
+        let robot = robot.get().inner.clone();
         let options = ModelOptions {
             padding,
             link_padding: link_padding.unwrap_or_default(),
@@ -883,13 +913,16 @@ impl PyWorld {
                 ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
             )),
             d => {
-                return Err(RotcalError::new_err(format!(
+                return Err(RotcalValueError::new_err(format!(
                     "World supports robots with 6 or 7 joints, got {d}"
                 )))
             }
         };
         Ok(Self {
             space,
+            robot: robot_object,
+            capsule_radius,
+            options,
             dof,
             obstacles: scene.len(),
             bodies,
@@ -902,6 +935,24 @@ impl PyWorld {
     #[getter]
     fn dof(&self) -> usize {
         self.dof
+    }
+
+    /// Pickle support: a world pickles as its constructor's arguments (the robot, the
+    /// obstacles as specs, the options). Mesh obstacles keep their paths, so the files must
+    /// exist where the world is unpickled.
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<WorldArgs<'py>> {
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("capsule_radius", self.capsule_radius)?;
+        kwargs.set_item("padding", self.options.padding)?;
+        kwargs.set_item("link_padding", self.options.link_padding.clone())?;
+        kwargs.set_item("self_collision", self.options.self_collision)?;
+        kwargs.set_item("allowed_pairs", self.options.allowed_pairs.clone())?;
+        kwargs.set_item(
+            "ignore_pairs_colliding_at_neutral",
+            self.options.ignore_pairs_colliding_at_neutral,
+        )?;
+        kwargs.set_item("resolution", self.resolution)?;
+        Ok(((self.robot.clone_ref(py), self.obstacle_specs(py)?), kwargs))
     }
 
     /// Number of collision bodies of the robot model.
@@ -1035,7 +1086,8 @@ impl PyWorld {
 }
 
 /// A planned arm motion between two poses.
-#[pyclass(name = "ArmPlan", module = "rotcal", frozen)]
+#[pyclass(name = "ArmPlan", module = "rotcal.plan", frozen)]
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct PyArmPlan {
     result: PyPlanResult,
     start_q: Vec<f64>,
@@ -1056,6 +1108,11 @@ impl PyArmPlan {
 
 #[pymethods]
 impl PyArmPlan {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Whether a path was found.
     #[getter]
     fn solved(&self) -> bool {
@@ -1107,7 +1164,8 @@ impl PyArmPlan {
 // Time parameterization
 
 /// A time-parameterized joint path (the result of `time_optimal`).
-#[pyclass(name = "Trajectory", module = "rotcal", frozen)]
+#[pyclass(name = "Trajectory", module = "rotcal.plan", frozen)]
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct PyTrajectory {
     inner: TimedTrajectory,
     velocity_limits: Vec<f64>,
@@ -1129,6 +1187,11 @@ impl PyTrajectory {
 
 #[pymethods]
 impl PyTrajectory {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Total duration (s).
     #[getter]
     fn duration(&self) -> f64 {
@@ -1251,7 +1314,7 @@ fn timing_method(method: &str) -> PyResult<TimingMethod> {
     match method {
         "reachability" => Ok(TimingMethod::Reachability),
         "socp" => Ok(TimingMethod::Socp),
-        other => Err(RotcalError::new_err(format!(
+        other => Err(RotcalValueError::new_err(format!(
             "method: expected \"reachability\" or \"socp\", got {other:?}"
         ))),
     }
@@ -1348,7 +1411,7 @@ fn time_optimal_kinematic(
     let n = match *FloatArray::extract(waypoints, "waypoints")?.shape() {
         [_, n] => n,
         ref other => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "waypoints: expected shape (K, n), got {}",
                 shape_text(other)
             )))
@@ -1377,4 +1440,34 @@ fn time_optimal_kinematic(
         acceleration_limits: kinematic.acceleration().to_vec(),
         torque_limits: None,
     })
+}
+
+/// Implements [`crate::pickling::Pickle`] for a class that is its own serializable state.
+macro_rules! pickle_self {
+    ($class:ty, $name:literal) => {
+        impl crate::pickling::Pickle for $class {
+            const CLASS: &'static str = $name;
+            type State = Self;
+            fn state(&self, _py: Python<'_>) -> PyResult<Self> {
+                Ok(self.clone())
+            }
+            fn from_state(_py: Python<'_>, state: Self) -> PyResult<Self> {
+                Ok(state)
+            }
+        }
+    };
+}
+pickle_self!(PyPlanResult, "PlanResult");
+pickle_self!(PyArmPlan, "ArmPlan");
+pickle_self!(PyTrajectory, "Trajectory");
+
+impl crate::pickling::Pickle for PyPlanner {
+    const CLASS: &'static str = "Planner";
+    type State = PlannerSpec;
+    fn state(&self, _py: Python<'_>) -> PyResult<PlannerSpec> {
+        Ok(self.spec.clone())
+    }
+    fn from_state(_py: Python<'_>, spec: PlannerSpec) -> PyResult<Self> {
+        Self::from_spec(spec)
+    }
 }

@@ -21,12 +21,13 @@ use rotcal_calib::pointcloud::scene::{
 };
 use rotcal_calib::pointcloud::{estimate_pose as pipeline, Template, TriangleMesh};
 
-use crate::calib::{calib_err, PyCamera};
+use crate::calib::PyCamera;
+use crate::calib_err;
 use crate::convert::{
     points3, points_to_py, pose, pose_to_py, shape_text, vector3, vectors_to_py, FloatArray,
 };
 use crate::scan_files::cloud_from;
-use crate::RotcalError;
+use crate::RotcalValueError;
 
 /// Adds the point-cloud bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -101,7 +102,7 @@ fn estimate_normals<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let orientation = match (viewpoint, reference) {
         (Some(_), Some(_)) => {
-            return Err(RotcalError::new_err(
+            return Err(RotcalValueError::new_err(
                 "estimate_normals: give a viewpoint or reference normals, not both",
             ))
         }
@@ -170,10 +171,12 @@ fn segment_plane<'py>(
 }
 
 /// An indexed triangle mesh (m).
-#[pyclass(name = "TriangleMesh", module = "rotcal", frozen)]
+#[pyclass(name = "TriangleMesh", module = "rotcal.pointcloud", frozen)]
 pub struct PyTriangleMesh {
     inner: TriangleMesh,
 }
+
+crate::pickling::pickle_inner!(PyTriangleMesh, "TriangleMesh", TriangleMesh);
 
 fn mesh(r: rotcal_calib::Result<TriangleMesh>) -> PyResult<PyTriangleMesh> {
     r.map(|inner| PyTriangleMesh { inner }).map_err(calib_err)
@@ -181,6 +184,11 @@ fn mesh(r: rotcal_calib::Result<TriangleMesh>) -> PyResult<PyTriangleMesh> {
 
 #[pymethods]
 impl PyTriangleMesh {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// A mesh from vertices (V, 3) and triangles (T, 3) of vertex indices (counter-clockwise
     /// seen from outside).
     #[new]
@@ -195,7 +203,7 @@ impl PyTriangleMesh {
                 let mut tri = [0u32; 3];
                 for (slot, &x) in tri.iter_mut().zip(r) {
                     if !(x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64) {
-                        return Err(RotcalError::new_err(format!(
+                        return Err(RotcalValueError::new_err(format!(
                             "triangles: row {k} holds {x}, not a vertex index"
                         )));
                     }
@@ -324,7 +332,7 @@ impl PyTriangleMesh {
 
 /// A trained template of a part: dense surface samples (ICP target) and FPFH features of
 /// synthetic depth views of its mesh.
-#[pyclass(name = "Template", module = "rotcal", frozen)]
+#[pyclass(name = "Template", module = "rotcal.pointcloud", frozen)]
 pub struct PyTemplate {
     inner: Template,
 }
@@ -389,7 +397,7 @@ impl PyTemplate {
     ) -> PyResult<Self> {
         let c = cloud_from(points, normals, "points")?;
         if c.normals().is_none() {
-            return Err(RotcalError::new_err(
+            return Err(RotcalValueError::new_err(
                 "Template.from_cloud needs normals: (N, 6) points or a normals array",
             ));
         }
@@ -461,13 +469,20 @@ fn _template_from_bytes(py: Python<'_>, data: Vec<u8>) -> PyResult<PyTemplate> {
 }
 
 /// The result of `estimate_pose`.
-#[pyclass(name = "Registration", module = "rotcal", frozen)]
+#[pyclass(name = "Registration", module = "rotcal.pointcloud", frozen)]
 pub struct PyRegistration {
     inner: Registration,
 }
 
+crate::pickling::pickle_inner!(PyRegistration, "Registration", Registration);
+
 #[pymethods]
 impl PyRegistration {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Scene (camera) <- part, (4, 4).
     #[getter]
     fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
@@ -710,13 +725,13 @@ fn resting_pose_on_table<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let r = FloatArray::extract(rotation, "rotation")?;
     if r.shape() != [3, 3] {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "rotation: expected shape (3, 3), got {}",
             shape_text(r.shape())
         )));
     }
     let m = nalgebra::Matrix3::from_row_slice(&r.values());
     let rot = rotcal_core::math::rotation_from_matrix(&m, crate::convert::ROTATION_TOLERANCE)
-        .map_err(|e| RotcalError::new_err(format!("rotation: {e}")))?;
+        .map_err(|e| RotcalValueError::new_err(format!("rotation: {e}")))?;
     Ok(pose_to_py(py, &resting_pose(&mesh.inner, rot, x, y)))
 }

@@ -32,7 +32,7 @@ use crate::convert::{
     vector_values, FloatArray,
 };
 use crate::spec::from_py;
-use crate::{core_err, RotcalError};
+use crate::{core_err, RotcalValueError};
 
 /// Adds the robot bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -60,6 +60,19 @@ pub struct PyRobot {
     analytic: OnceLock<rotcal_core::Result<ClosedFormIk>>,
     /// The D-H table the robot was compiled from, if any (kinematic identification needs it).
     pub(crate) table: Option<DhTable>,
+}
+
+impl crate::pickling::Pickle for PyRobot {
+    const CLASS: &'static str = "Robot";
+    /// The state TOML and the D-H table.
+    type State = (String, Option<DhTable>);
+    fn state(&self, _py: Python<'_>) -> PyResult<Self::State> {
+        Ok((self.inner.to_state_toml(), self.table.clone()))
+    }
+    fn from_state(_py: Python<'_>, (state, table): Self::State) -> PyResult<Self> {
+        let robot = Robot::from_state_toml(&state).map_err(core_err)?;
+        Ok(Self::new(robot, table))
+    }
 }
 
 impl PyRobot {
@@ -118,7 +131,7 @@ impl PyRobot {
             [m] if m == n => false,
             [r, m] if r == rows && m == n => true,
             _ => {
-                return Err(RotcalError::new_err(format!(
+                return Err(RotcalValueError::new_err(format!(
                     "{what}: expected shape ({n},) or ({rows}, {n}), got {}",
                     shape_text(a.shape())
                 )))
@@ -169,7 +182,7 @@ fn urdf_options(
     balance_inertia: bool,
 ) -> PyResult<UrdfOptions> {
     if strict && balance_inertia {
-        return Err(RotcalError::new_err(
+        return Err(RotcalValueError::new_err(
             "strict and balance_inertia exclude each other (strict refuses what balancing repairs)",
         ));
     }
@@ -215,7 +228,7 @@ fn pose_batch<'py>(targets: &Bound<'py, PyAny>) -> PyResult<FloatArray<'py>> {
     let t = FloatArray::extract(targets, "IK targets")?;
     match *t.shape() {
         [_, 4, 4] => Ok(t),
-        _ => Err(RotcalError::new_err(format!(
+        _ => Err(RotcalValueError::new_err(format!(
             "IK targets: expected shape (N, 4, 4), got {}",
             shape_text(t.shape())
         ))),
@@ -227,7 +240,7 @@ fn jacobian_frame(name: &str) -> PyResult<JacobianFrame> {
     match name {
         "world" => Ok(JacobianFrame::World),
         "local" => Ok(JacobianFrame::Local),
-        other => Err(RotcalError::new_err(format!(
+        other => Err(RotcalValueError::new_err(format!(
             "Jacobian frame must be 'world' or 'local', got '{other}'"
         ))),
     }
@@ -260,7 +273,7 @@ fn dh_rows(rows: &Bound<'_, PyAny>) -> PyResult<Vec<DhRow>> {
     let cols = match *array.shape() {
         [_, c @ (4 | 6)] => c,
         _ => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "D-H rows: expected a list of dicts or an (n, 4) array of (a, alpha, d, \
                  theta_offset) or (n, 6) with (lower, upper) limits, got shape {}",
                 shape_text(array.shape())
@@ -287,7 +300,7 @@ fn dh_row_from_dict(i: usize, dict: &Bound<'_, PyDict>) -> PyResult<DhRow> {
     let what = format!("D-H row {}", i + 1);
     from_py::<DhRowSpec>(dict.as_any(), &what)?
         .to_row(i)
-        .map_err(|e| RotcalError::new_err(format!("{what}: {}", e.message)))
+        .map_err(|e| RotcalValueError::new_err(format!("{what}: {}", e.message)))
 }
 
 /// A robot from a D-H table given from Python.
@@ -634,10 +647,10 @@ impl PyRobot {
         Self::wrap(Robot::from_state_toml(text))
     }
 
-    /// Pickle support: `Robot.from_state(robot.to_state())`.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let from_state = slf.get_type().getattr("from_state")?;
-        Ok((from_state, (slf.get().inner.to_state_toml(),)))
+    /// Pickle support: the robot's state (`to_state()`) and the D-H table it was compiled
+    /// from, if any (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
     }
 
     /// World pose of the TCP (tip frame times tool), shape (4, 4).
@@ -1006,7 +1019,7 @@ impl PyRobot {
         let n = robot.dof();
         let flat: Vec<f64> = qs.concat();
         Ok(Array2::from_shape_vec((qs.len(), n), flat)
-            .map_err(|e| RotcalError::new_err(e.to_string()))?
+            .map_err(|e| RotcalValueError::new_err(e.to_string()))?
             .into_pyarray(py))
     }
 
@@ -1027,8 +1040,15 @@ pub struct PyIkResult {
     inner: NumericIkResult,
 }
 
+crate::pickling::pickle_inner!(PyIkResult, "IkResult", NumericIkResult);
+
 #[pymethods]
 impl PyIkResult {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// The best configuration found, shape (n,).
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

@@ -7,9 +7,9 @@ use pyo3::prelude::*;
 use rotcal_calib::pointcloud::scan::{read_scan, write_scan, LengthUnit, Scan, ScanFormat};
 use rotcal_calib::pointcloud::PointCloud;
 
-use crate::calib::calib_err;
+use crate::calib_err;
 use crate::convert::{points_to_py, shape_text, vectors_to_py, FloatArray};
-use crate::RotcalError;
+use crate::RotcalValueError;
 
 /// Adds the scan-file functions to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -28,7 +28,7 @@ pub fn cloud_from(
     let cols = match *a.shape() {
         [_, c @ (3 | 6)] => c,
         _ => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "{what}: expected shape (N, 3) or (N, 6), got {}",
                 shape_text(a.shape())
             )))
@@ -55,7 +55,7 @@ pub fn cloud_from(
         .transpose()?;
     let mut c = PointCloud::new(pts).map_err(calib_err)?;
     match (inline, separate) {
-        (Some(_), Some(_)) => Err(RotcalError::new_err(format!(
+        (Some(_), Some(_)) => Err(RotcalValueError::new_err(format!(
             "{what}: (N, 6) points already hold normals; do not pass normals too"
         ))),
         (Some(n), None) | (None, Some(n)) => {
@@ -84,7 +84,7 @@ fn colours(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u8; 3]>> {
             for (slot, &x) in c.iter_mut().zip(r) {
                 let v = x * scale;
                 if !(0.0..=255.0).contains(&v) {
-                    return Err(RotcalError::new_err(format!(
+                    return Err(RotcalValueError::new_err(format!(
                         "colors: row {i} holds {x}, outside {}",
                         if float { "0..1" } else { "0..255" }
                     )));

@@ -7,24 +7,28 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-use crate::RotcalError;
+use crate::{RotcalTypeError, RotcalValueError};
 
 /// Deepest nesting of dicts and lists accepted in a spec (a guard against hostile input).
 pub const MAX_SPEC_DEPTH: usize = 32;
 
 /// `obj` read as the spec type `T`; `what` names it in errors ("obstacle 2", "D-H row 1").
 /// numpy arrays and scalars are read as lists and numbers; the spec type checks the values.
-/// Errors name the key: "D-H row 1: 'a' must be a number, got string \"x\"", "obstacle 0:
-/// unknown key 'xzy' (expected one of ...)".
+/// Errors name the key: "D-H row 1: 'a' must be a number, got string \"x\"" (a
+/// `RotcalTypeError`), "obstacle 0: unknown key 'xzy' (expected one of ...)" (a
+/// `RotcalValueError`).
 pub fn from_py<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<T> {
     let plain = plain(obj, what, 0)?;
     let mut de = pythonize::Depythonizer::from_object(&plain);
     serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let key = e.path().to_string();
-        RotcalError::new_err(format!(
-            "{what}: {}",
-            readable(&key, &e.into_inner().to_string())
-        ))
+        let raw = e.into_inner().to_string();
+        let message = format!("{what}: {}", readable(&key, &raw));
+        if raw.starts_with("invalid type: ") || raw.contains("must be real number") {
+            RotcalTypeError::new_err(message)
+        } else {
+            RotcalValueError::new_err(message)
+        }
     })
 }
 
@@ -70,13 +74,13 @@ fn readable(key: &str, message: &str) -> String {
 
 /// `value` as Python dicts, lists and numbers.
 pub fn to_py<'py>(py: Python<'py>, value: &impl Serialize) -> PyResult<Bound<'py, PyAny>> {
-    pythonize::pythonize(py, value).map_err(|e| RotcalError::new_err(e.to_string()))
+    pythonize::pythonize(py, value).map_err(|e| RotcalValueError::new_err(e.to_string()))
 }
 
 /// `obj` with numpy arrays and scalars replaced by lists and Python numbers, recursively.
 fn plain<'py>(obj: &Bound<'py, PyAny>, what: &str, depth: usize) -> PyResult<Bound<'py, PyAny>> {
     if depth > MAX_SPEC_DEPTH {
-        return Err(RotcalError::new_err(format!(
+        return Err(RotcalValueError::new_err(format!(
             "{what}: nested deeper than {MAX_SPEC_DEPTH} levels"
         )));
     }

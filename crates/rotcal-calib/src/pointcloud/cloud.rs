@@ -5,7 +5,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use crate::error::{CalibError, Result};
 
 /// A set of 3-D points (m) with optional per-point unit normals.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct PointCloud {
     points: Vec<Point3<f64>>,
     normals: Option<Vec<Vector3<f64>>>,

@@ -16,7 +16,7 @@ use super::cloud::{check_points, PointCloud};
 use crate::error::{CalibError, Result};
 
 /// An indexed triangle mesh (m).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TriangleMesh {
     vertices: Vec<Point3<f64>>,
     triangles: Vec<[u32; 3]>,

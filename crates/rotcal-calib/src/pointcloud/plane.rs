@@ -9,7 +9,7 @@ use super::normals::pca_normal;
 use crate::error::{CalibError, Result};
 
 /// A plane `normal · x = offset`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Plane {
     /// Unit normal.
     pub normal: Unit<Vector3<f64>>,

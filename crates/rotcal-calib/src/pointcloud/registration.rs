@@ -165,7 +165,7 @@ impl PipelineOptions {
 }
 
 /// A distinct pose that fits almost as well as the reported one.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Ambiguity {
     /// The rival pose (camera ← template).
     pub pose: Isometry3<f64>,
@@ -178,7 +178,7 @@ pub struct Ambiguity {
 }
 
 /// The result of the pipeline.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Registration {
     /// Camera ← template.
     pub pose: Isometry3<f64>,
@@ -191,7 +191,8 @@ pub struct Registration {
     /// Set when a clearly distinct pose fits almost equally (symmetric parts fool fitness).
     pub ambiguity: Option<Ambiguity>,
     /// The scene's feature cloud (scene frame) and its descriptors, for diagnostics such as
-    /// the matching rate.
+    /// the matching rate. Not serialized (a deserialized registration has none).
+    #[serde(skip)]
     pub scene_features: (PointCloud, Vec<Fpfh>),
     /// The support plane that was removed, if any.
     pub plane: Option<Plane>,
@@ -208,7 +209,7 @@ pub struct Registration {
 }
 
 /// A refined hypothesis and its scores.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ScoredPose {
     /// Camera ← template.
     pub pose: Isometry3<f64>,
@@ -221,7 +222,7 @@ pub struct ScoredPose {
 }
 
 /// Wall-clock seconds per stage of [`estimate_pose`].
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct StageTimes {
     /// Down-sampling, plane removal, outlier removal, normals, bilateral filter.
     pub preprocess: f64,

@@ -17,6 +17,8 @@ use crate::error::{CalibError, Result};
 
 const MAGIC: &[u8; 4] = b"RTPL";
 const VERSION: u32 = 1;
+/// The largest template file [`Template::load`] reads: 1 GiB.
+const MAX_TEMPLATE_FILE_BYTES: u64 = 1 << 30;
 
 fn err(why: impl std::fmt::Display) -> CalibError {
     CalibError::InvalidArgument(format!("template file: {why}"))
@@ -197,12 +199,8 @@ impl Template {
 
     /// Loads a template saved by [`Template::save`].
     pub fn load(path: &Path) -> Result<Self> {
-        let meta =
-            std::fs::metadata(path).map_err(|e| err(format!("'{}': {e}", path.display())))?;
-        if !meta.is_file() {
-            return Err(err(format!("'{}' is not a regular file", path.display())));
-        }
-        let bytes = std::fs::read(path).map_err(|e| err(format!("'{}': {e}", path.display())))?;
+        let bytes = rotcal_core::files::read_regular_file(path, MAX_TEMPLATE_FILE_BYTES)
+            .map_err(|e| rotcal_core::CoreError::from_read(path, e))?;
         Self::from_bytes(&bytes)
     }
 }

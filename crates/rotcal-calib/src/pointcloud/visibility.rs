@@ -31,7 +31,7 @@ pub struct DepthBins {
 }
 
 /// The outcome of [`DepthBins::score`].
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Visibility {
     /// Bins of camera-facing part surface the scan explains.
     pub explained: usize,

@@ -41,7 +41,7 @@ impl Default for NumericIkOptions {
 }
 
 /// Outcome of a numeric IK solve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum IkStatus {
     /// Converged within the tolerances (and the limits, if asked).
     Solved,
@@ -54,7 +54,7 @@ pub enum IkStatus {
 }
 
 /// Result of [`NumericIk::solve`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NumericIkResult {
     /// Best configuration found (full joint vector; joints off the TCP chain unchanged).
     pub q: Vec<f64>,

@@ -15,6 +15,7 @@ use std::path::Path;
 use nalgebra::{Point3, Vector3};
 
 use crate::error::{CoreError, Result};
+use crate::files::read_regular_file;
 
 /// Largest mesh file read, bytes (1 GiB).
 pub const MAX_MESH_FILE_BYTES: u64 = 1 << 30;
@@ -97,7 +98,8 @@ impl TriMesh {
             message,
         };
         let format = MeshFormat::from_path(path)?;
-        let bytes = read_regular_file(path, MAX_MESH_FILE_BYTES).map_err(file_err)?;
+        let bytes = read_regular_file(path, MAX_MESH_FILE_BYTES)
+            .map_err(|e| CoreError::from_read(path, e))?;
         Self::parse(&bytes, format).map_err(|e| match e {
             CoreError::InvalidArgument(m) => file_err(m),
             other => other,
@@ -211,22 +213,6 @@ impl TriMesh {
         }
         (lo, hi)
     }
-}
-
-/// The bytes of a regular file of at most `max_bytes` (a FIFO, a device such as `/dev/zero`
-/// or a folder is refused before anything is read).
-pub fn read_regular_file(path: &Path, max_bytes: u64) -> std::result::Result<Vec<u8>, String> {
-    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
-    if !meta.is_file() {
-        return Err("not a regular file".into());
-    }
-    if meta.len() > max_bytes {
-        return Err(format!(
-            "{} bytes, over the {max_bytes}-byte limit",
-            meta.len()
-        ));
-    }
-    std::fs::read(path).map_err(|e| e.to_string())
 }
 
 /// The three corners of each triangle.

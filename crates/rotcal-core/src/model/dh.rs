@@ -52,7 +52,7 @@ use crate::math::{rot_x, rot_z};
 use crate::spec::{DhRowSpec, GeometrySpec, InertialSpec, PoseSpec, SpecError};
 
 /// Which D-H convention a table uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DhConvention {
     /// Craig's modified convention (as in the paper's Table 1).
@@ -62,7 +62,7 @@ pub enum DhConvention {
 }
 
 /// One row of a D-H table (SI units, radians).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DhRow {
     /// Joint name.
     pub name: String,
@@ -115,7 +115,7 @@ impl DhRow {
 }
 
 /// A complete D-H description.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DhTable {
     /// Robot name.
     pub name: String,
@@ -243,10 +243,8 @@ impl DhTable {
     /// Reads a TOML description from a file.
     pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| CoreError::File {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = crate::files::read_text_file(path, crate::files::MAX_TEXT_FILE_BYTES)
+            .map_err(|e| CoreError::from_read(path, e))?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 }

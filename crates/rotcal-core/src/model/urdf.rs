@@ -83,10 +83,8 @@ pub struct UrdfLoad {
 /// Reads and compiles a URDF file.
 pub fn load_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<UrdfLoad> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| CoreError::Urdf {
-        source_name: path.display().to_string(),
-        message: format!("cannot read: {e}"),
-    })?;
+    let text = crate::files::read_text_file(path, crate::files::MAX_TEXT_FILE_BYTES)
+        .map_err(|e| CoreError::from_read(path, e))?;
     load_urdf_str(&text, &path.display().to_string(), path.parent(), options)
 }
 

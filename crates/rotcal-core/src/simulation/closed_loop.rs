@@ -35,7 +35,7 @@ impl Default for SimulationOptions {
 }
 
 /// Time series of one closed-loop run, sampled once per step (row-major `samples x dof`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimulationResult {
     /// The controller's name.
     pub controller: String,

@@ -3,7 +3,7 @@
 use std::fmt;
 
 /// Maximum and final absolute tracking error per joint of one run (rad or m).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrackingSummary {
     /// The controller's name.
     pub controller: String,
@@ -40,7 +40,7 @@ impl TrackingSummary {
 
 /// A controller's errors against a baseline's, joint by joint, as in the paper's Table 7.
 /// Displays as a text table in degrees.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrackingComparison {
     /// The controller under test (e.g. CTC).
     pub candidate: TrackingSummary,

@@ -20,7 +20,7 @@ use crate::error::{check_finite, CoreError, Result};
 /// traj.sample(1.0, &mut q, &mut v, &mut a);
 /// assert!((q[0] - 1.0).abs() < 1e-12);
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct JointTrajectory {
     dof: usize,
     times: Vec<f64>,

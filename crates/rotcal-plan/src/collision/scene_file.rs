@@ -35,10 +35,7 @@ struct SceneFile {
 pub fn load_scene(path: impl AsRef<Path>) -> Result<Vec<Obstacle>> {
     let path = path.as_ref();
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| PlanError::File {
-        source_name: name.clone(),
-        message: e.to_string(),
-    })?;
+    let text = crate::error::read_text(path)?;
     let file: SceneFile = toml::from_str(&text).map_err(|e| PlanError::File {
         source_name: name,
         message: e.to_string(),

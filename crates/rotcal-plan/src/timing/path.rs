@@ -19,7 +19,7 @@ use super::{check_finite, Result, TimingError};
 /// path.evaluate(2.5, &mut q, &mut dq, &mut ddq);
 /// assert!((q[0] - 1.5).abs() < 1e-12 && (dq[1] - 0.8).abs() < 1e-12);
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct JointPath {
     dof: usize,
     /// Knot parameters `s_j` (cumulative chord length), strictly increasing, `knots[0] = 0`.

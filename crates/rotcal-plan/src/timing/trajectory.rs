@@ -14,7 +14,7 @@ use super::{JointPath, Result, TimingError};
 /// exact motion at any time; [`TimedTrajectory::resample`] and
 /// [`TimedTrajectory::to_joint_trajectory`] give fixed-rate samples for
 /// [`rotcal_core::simulation::simulate`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct TimedTrajectory {
     path: JointPath,
     s: Vec<f64>,

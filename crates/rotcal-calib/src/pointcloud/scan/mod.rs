@@ -15,8 +15,9 @@ mod pcd;
 use std::path::Path;
 
 use nalgebra::{Point3, Vector3};
+use rotcal_core::files::read_regular_file;
 use rotcal_core::mesh::ply::{self, PlyData};
-use rotcal_core::mesh::read_regular_file;
+use rotcal_core::CoreError;
 
 use super::cloud::PointCloud;
 use crate::error::{CalibError, Result};
@@ -127,7 +128,8 @@ pub fn parse_scan(bytes: &[u8], unit: LengthUnit) -> Result<Scan> {
 /// Reads a PLY or PCD scan file (see the module docs).
 pub fn read_scan(path: &Path, unit: LengthUnit) -> Result<Scan> {
     let fail = |e: String| CalibError::InvalidArgument(format!("'{}': {e}", path.display()));
-    let bytes = read_regular_file(path, MAX_FILE_BYTES).map_err(fail)?;
+    let bytes =
+        read_regular_file(path, MAX_FILE_BYTES).map_err(|e| CoreError::from_read(path, e))?;
     parse_scan(&bytes, unit).map_err(|e| fail(e.to_string()))
 }
 

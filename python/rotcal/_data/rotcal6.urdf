@@ -1,0 +1,1 @@
+../../../data/rotcal6.urdf
