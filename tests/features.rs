@@ -40,3 +40,36 @@ fn library_without_default_features_builds_no_cli_dependency() {
         );
     }
 }
+
+/// Every published crate packages on its own: description, licence, versioned path
+/// dependencies, and no file included from outside the crate.
+#[test]
+fn every_crate_packages() {
+    let target = tempfile::tempdir().expect("temporary folder");
+    let out = Command::new(env!("CARGO"))
+        .args([
+            "package",
+            "--workspace",
+            "--exclude",
+            "rotcal-py",
+            "--no-verify",
+            "--allow-dirty",
+            "--target-dir",
+        ])
+        .arg(target.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo runs");
+    assert!(
+        out.status.success(),
+        "cargo package failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for name in ["rotcal", "rotcal-core", "rotcal-plan", "rotcal-calib"] {
+        let file = target
+            .path()
+            .join("package")
+            .join(format!("{name}-{}.crate", env!("CARGO_PKG_VERSION")));
+        assert!(file.is_file(), "{} was not made", file.display());
+    }
+}
