@@ -46,6 +46,7 @@ __all__ = [
     "TriangleMesh",
     "World",
     "__version__",
+    "_camera_from_opencv",
     "_template_from_bytes",
     "_unpickle",
     "bilateral_filter",
@@ -703,7 +704,9 @@ def forward_dynamics_batch(
 
 @final
 class Camera:
-    """A pinhole camera with Brown-Conrady distortion (OpenCV's k1, k2, p1, p2, k3)."""
+    """A pinhole camera with OpenCV's distortion model (4, 5, 8, 12 or 14 coefficients in
+    OpenCV's order: k1, k2, p1, p2[, k3[, k4, k5, k6[, s1, s2, s3, s4[, tauX, tauY]]]]), as
+    ``cv2.projectPoints`` / ``cv2.undistortPoints`` apply it. Pickles exactly."""
 
     def __new__(
         cls,
@@ -713,9 +716,31 @@ class Camera:
         cy: float,
         width: int,
         height: int,
-        distortion: tuple[float, float, float, float, float] | None = None,
+        distortion: ArrayLike | None = None,
     ) -> Camera:
-        """A camera from intrinsics in pixels, the image size and optional distortion."""
+        """A camera from intrinsics in pixels, the image size and optional distortion (4, 5, 8,
+        12 or 14 coefficients; ``(k1, k2, p1, p2, k3)`` for Brown-Conrady)."""
+    @staticmethod
+    def from_opencv(camera_matrix: ArrayLike, dist_coeffs: ArrayLike | None, size: tuple[int, int]) -> Camera:
+        """A camera from OpenCV's results: the 3 x 3 matrix ``[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]``,
+        4, 5, 8, 12 or 14 distortion coefficients (``None``: none) and ``(width, height)``.
+        Anything else (skew, another last row, NaN, non-positive focal lengths, another
+        length) raises :class:`RotcalError` naming the problem."""
+    @staticmethod
+    def read(path: _Path, format: Literal["opencv-yaml", "opencv-json", "ros"] | None = None) -> Camera:
+        """Reads an OpenCV FileStorage YAML / JSON or ROS camera_info YAML calibration file;
+        ``format`` defaults to the extension (.json, .yaml / .yml with the dialect told by the
+        content). Malformed files raise :class:`RotcalError` naming the file, key and line."""
+    def write(
+        self,
+        path: _Path,
+        format: Literal["opencv-yaml", "opencv-json", "ros"] | None = None,
+        camera_name: str = "camera",
+    ) -> None:
+        """Writes a calibration file; ``format`` defaults to the extension (.json: OpenCV JSON,
+        .yaml / .yml: OpenCV YAML); ``camera_name`` goes into ROS files."""
+    def __reduce__(self) -> tuple[Callable[..., Camera], tuple[list[list[float]], list[float], tuple[int, int]]]:
+        """Pickling: rebuilt by :func:`_camera_from_opencv`."""
     @staticmethod
     def paper_global() -> Camera:
         """The paper's global camera: 2048 x 2048 px, 3.45 um pixels, 5 mm lens."""
@@ -727,7 +752,8 @@ class Camera:
         """The 3 x 3 camera matrix."""
     @property
     def distortion(self) -> NDArray[np.float64]:
-        """Distortion coefficients (k1, k2, p1, p2, k3)."""
+        """Distortion coefficients in OpenCV's order, as many as the camera was built with (5,
+        ``(k1, k2, p1, p2, k3)``, for a camera made without a distortion vector)."""
     @property
     def size(self) -> tuple[int, int]:
         """Image size (width, height) in pixels."""
@@ -1751,6 +1777,9 @@ def _unpickle(cls: str, state: object) -> object:
 
 def _template_from_bytes(data: bytes) -> Template:
     """Rebuilds a pickled template."""
+
+def _camera_from_opencv(camera_matrix: ArrayLike, dist_coeffs: ArrayLike | None, size: tuple[int, int]) -> Camera:
+    """Rebuilds a pickled camera (:meth:`Camera.from_opencv`)."""
 
 def read_point_cloud(
     path: _Path, *, unit: str = "m"

@@ -8,6 +8,13 @@ ArUco and ChArUco use the OpenCV >= 4.7 detector classes ``cv2.aruco.ArucoDetect
 ``cv2.aruco.CharucoDetector``. Board frames are OpenCV's: origin at the board's top-left
 corner, x to the right, y down the printed board, z into it; lengths in metres.
 
+Images: the detectors take grey or BGR(A) images of ``uint8`` or ``uint16`` (Mono12 / Mono16
+cameras). OpenCV's detectors see a ``uint16`` image as 8 bits by its actual bit depth ``b``,
+the bit length of its largest value (at least 8): ``value >> (b - 8)``, the top 8 of ``b``
+bits, so a 12-bit image with values up to 4095 maps onto 0..255 like a full 16-bit one.
+Sub-pixel steps (mark centroids, edge refinement) use the full-depth values; ``uint8`` images
+are processed as before.
+
 Conventions: pixel coordinates are ``(u, v)`` = (column, row) with the centre of the top-left
 pixel at ``(0, 0)``; ``camera_matrix`` is OpenCV's 3x3 pinhole matrix ``[[fx, 0, cx], [0, fy, cy],
 [0, 0, 1]]`` (no skew); poses are (4, 4) homogeneous matrices, ``camera <- object``; lengths in metres.
@@ -146,16 +153,13 @@ def detect_marks(
     """Sub-pixel centroids ``(rows * cols, 2)`` of dark round marks on a light background,
     ordered as :func:`order_grid` does (the nine-point calibration's default is 3 x 3).
 
-    Marks are segmented with Otsu's threshold; each centroid is weighted by how much darker
-    than the background each pixel around the mark is, which is exact for anti-aliased marks.
+    Marks are segmented with Otsu's threshold (on the 8-bit view of a ``uint16`` image, see
+    the module docs); each centroid is weighted by how much darker than the background each
+    pixel around the mark is (full-depth values), which is exact for anti-aliased marks.
     Raises :class:`rotcal.RotcalError` when the number of marks found differs.
     """
-    img = np.asarray(image)
-    if img.ndim == 3 and img.shape[2] in (3, 4):
-        img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY if img.shape[2] == 3 else cv2.COLOR_BGRA2GRAY)
-    if img.ndim != 2 or img.dtype != np.uint8:
-        raise RotcalError(f"detect_marks: expected a uint8 grey or BGR image, got {img.dtype} {img.shape}")
-    threshold, binary = cv2.threshold(img, 0, 255, cv2.THRESH_BINARY_INV | cv2.THRESH_OTSU)
+    img = _grey_image(image, "detect_marks")
+    threshold, binary = cv2.threshold(_to_uint8(img), 0, 255, cv2.THRESH_BINARY_INV | cv2.THRESH_OTSU)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
     marks = [i for i in range(1, count) if stats[i, cv2.CC_STAT_AREA] >= min_area]
     if len(marks) != rows * cols:
@@ -204,21 +208,16 @@ def depth_to_point_cloud(
 ) -> NDArray[np.float64]:
     """Points ``(N, 3)`` in the camera frame from a depth image (``depth * depth_scale`` metres
     along the optical axis per pixel), row by row; pixels with no depth (0, negative or
-    non-finite) are left out. With ``dist_coeffs`` (OpenCV's k1, k2, p1, p2, k3) lens distortion
-    is undone. One implementation with :meth:`rotcal.Camera.depth_to_point_cloud`: this builds
+    non-finite) are left out. With ``dist_coeffs`` (OpenCV's 4, 5, 8, 12 or 14 coefficients)
+    lens distortion is undone. One implementation with :meth:`rotcal.Camera.depth_to_point_cloud`: this builds
     that camera from the matrix and calls it."""
     d = np.asarray(depth, dtype=np.float64) * depth_scale
     if d.ndim != 2:
         raise RotcalError(f"depth image: expected a 2-D array, got shape {d.shape}")
     k = _camera(camera_matrix)
-    dist: Optional[tuple[float, float, float, float, float]] = None
-    if dist_coeffs is not None:
-        c = np.asarray(dist_coeffs, dtype=np.float64).ravel()
-        if c.size != 5:
-            raise RotcalError(f"dist_coeffs: expected 5 coefficients (k1, k2, p1, p2, k3), got {c.size}")
-        dist = (float(c[0]), float(c[1]), float(c[2]), float(c[3]), float(c[4]))
+    dist = None if dist_coeffs is None else np.asarray(dist_coeffs, dtype=np.float64).ravel()
     height, width = d.shape
-    camera = Camera(k[0, 0], k[1, 1], k[0, 2], k[1, 2], width, height, dist)
+    camera = Camera.from_opencv(k, dist, (width, height))
     return camera.depth_to_point_cloud(d)
 
 
@@ -360,13 +359,45 @@ def render_board(
     return np.clip(np.rint(image), 0, 255).astype(np.uint8)
 
 
-def _grey(image: ArrayLike, what: str) -> NDArray[np.uint8]:
+GreyImage = Union[NDArray[np.uint8], NDArray[np.uint16]]
+
+
+def _grey_image(image: ArrayLike, what: str) -> GreyImage:
+    """A 2-D ``uint8`` or ``uint16`` grey image (BGR and BGRA converted), C-contiguous."""
     img = np.asarray(image)
-    if img.ndim == 3 and img.shape[2] in (3, 4):
+    if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype in (np.uint8, np.uint16):
         img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY if img.shape[2] == 3 else cv2.COLOR_BGRA2GRAY)
-    if img.ndim != 2 or img.dtype != np.uint8:
-        raise RotcalError(f"{what}: expected a uint8 grey or BGR image, got {img.dtype} {img.shape}")
+    if img.ndim != 2 or img.dtype not in (np.uint8, np.uint16):
+        raise RotcalError(f"{what}: expected a uint8 or uint16 grey or BGR image, got {img.dtype} {img.shape}")
     return np.ascontiguousarray(img)
+
+
+def _bit_shift(img: GreyImage) -> int:
+    """``b - 8`` for an image of bit depth ``b``: 0 for ``uint8``; for ``uint16`` the bit length of
+    the largest value (at least 8) less 8."""
+    if img.dtype == np.uint8 or img.size == 0:
+        return 0
+    return max(int(img.max()).bit_length(), 8) - 8
+
+
+def _to_uint8(img: GreyImage) -> NDArray[np.uint8]:
+    """The 8-bit view of a grey image for OpenCV's detectors: the top 8 bits of its bit depth."""
+    if img.dtype == np.uint8:
+        return img.astype(np.uint8, copy=False)
+    return np.ascontiguousarray(img >> _bit_shift(img)).astype(np.uint8)
+
+
+def _levels(img: GreyImage) -> NDArray[np.float32]:
+    """Grey levels as ``float32`` on the 8-bit scale (``uint16`` divided by ``2**(b - 8)``, keeping
+    the fraction): the thresholds of the sub-pixel refinement are in 8-bit grey levels."""
+    levels = img.astype(np.float32)
+    shift = _bit_shift(img)
+    return levels / np.float32(2**shift) if shift else levels
+
+
+def _grey(image: ArrayLike, what: str) -> NDArray[np.uint8]:
+    """The 8-bit grey image OpenCV's detectors take (see :func:`_to_uint8`)."""
+    return _to_uint8(_grey_image(image, what))
 
 
 def _detector_parameters(refine: bool) -> Any:
@@ -448,14 +479,14 @@ def detect_aruco_markers(
     sub-pixel points of the marker's outer edges (more accurate than corner refinement, which
     is biased at the marker's L-shaped corners)."""
     d = aruco_dictionary(dictionary)
-    grey = _grey(image, "detect_aruco_markers")
+    grey = _grey_image(image, "detect_aruco_markers")
     detector = cv2.aruco.ArucoDetector(d, _detector_parameters(refine))
-    corners, ids, _ = detector.detectMarkers(grey)
+    corners, ids, _ = detector.detectMarkers(_to_uint8(grey))
     if ids is None:
         return {}
     found = {int(i): np.asarray(c, dtype=np.float64).reshape(4, 2) for i, c in zip(ids.ravel(), corners)}
     if refine:
-        img = grey.astype(np.float32)
+        img = _levels(grey)
         border = 0.7 / (d.markerSize + 2)  # 70 % of the black border's width
         for _ in range(2):
             found = {i: _refine_quad(img, q, border) for i, q in found.items()}
@@ -542,15 +573,15 @@ def detect_charuco_corners(image: ArrayLike, board: Board) -> tuple[NDArray[np.i
     """ChArUco corners of ``board`` found in ``image``: ``(ids (M,), pixels (M, 2))`` sorted by id
     (empty arrays when none is found). Detected by ``cv2.aruco.CharucoDetector``, then each
     corner refined as the intersection of the chessboard edge lines through it."""
-    grey = _grey(image, "detect_charuco_corners")
+    grey = _grey_image(image, "detect_charuco_corners")
     detector = cv2.aruco.CharucoDetector(board, cv2.aruco.CharucoParameters(), _detector_parameters(True))
-    corners, found, _, _ = detector.detectBoard(grey)
+    corners, found, _, _ = detector.detectBoard(_to_uint8(grey))
     if found is None or len(found) == 0:
         return np.zeros(0, dtype=np.int64), np.zeros((0, 2))
     raw: NDArray[np.int64] = np.asarray(found, dtype=np.int64).ravel()
     order = np.argsort(raw)
     ids, pixels = raw[order], np.asarray(corners, dtype=np.float64).reshape(-1, 2)[order]
-    image_f = grey.astype(np.float32)
+    image_f = _levels(grey)
     for _ in range(2):
         pixels = _refine_charuco(image_f, board, ids, pixels)
     return ids, pixels
@@ -606,9 +637,7 @@ class IntrinsicCalibration:
 
     def camera(self) -> Camera:
         """The calibrated :class:`rotcal.calib.Camera`."""
-        k, d = self.camera_matrix, self.dist_coeffs
-        return Camera(k[0, 0], k[1, 1], k[0, 2], k[1, 2], self.image_size[0], self.image_size[1],
-                      (float(d[0]), float(d[1]), float(d[2]), float(d[3]), float(d[4])))
+        return Camera.from_opencv(self.camera_matrix, self.dist_coeffs, self.image_size)
 
 
 def calibrate_intrinsics(
@@ -625,7 +654,7 @@ def calibrate_intrinsics(
     obj_points, img_points, used = [], [], []
     size: Optional[tuple[int, int]] = None
     for k, image in enumerate(images):
-        grey = _grey(image, f"calibrate_intrinsics image {k}")
+        grey = _grey_image(image, f"calibrate_intrinsics image {k}")
         if size is None:
             size = (grey.shape[1], grey.shape[0])
         elif size != (grey.shape[1], grey.shape[0]):

@@ -132,7 +132,7 @@ def test_depth_to_point_cloud_undoes_distortion_as_opencv_does() -> None:
     pixels = np.column_stack([u.ravel(), v.ravel()]).reshape(-1, 1, 2)
     rays = cv2.undistortPoints(pixels, k, dist, criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-14)).reshape(-1, 2)
     np.testing.assert_allclose(points[:, :2] / points[:, 2:], rays, atol=1e-6)
-    with pytest.raises(RotcalError, match="5 coefficients"):
+    with pytest.raises(RotcalError, match="expected 4, 5, 8, 12 or 14 values"):
         vision.depth_to_point_cloud(depth, k, dist_coeffs=[0.1, 0.2])
 
 

@@ -13,6 +13,7 @@ fn distorted() -> Camera {
             p1: 8e-4,
             p2: -5e-4,
             k3: -0.01,
+            ..Distortion::default()
         })
         .unwrap()
 }
@@ -54,6 +55,7 @@ fn distortion_follows_brown_conrady() {
         p1: 0.001,
         p2: 0.002,
         k3: 0.001,
+        ..Distortion::default()
     };
     let (x, y) = (0.3, -0.2);
     let r2: f64 = 0.13;

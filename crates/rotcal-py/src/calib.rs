@@ -1,11 +1,13 @@
 //! Bindings of `rotcal_calib`: the camera model, nine-point (pixel → robot plane) calibration,
 //! pivot (TCP) calibration and hand–eye calibration.
 
-use nalgebra::{Isometry3, Point2, Point3};
+use std::path::PathBuf;
+
+use nalgebra::{Isometry3, Matrix3, Point2, Point3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
+use rotcal_calib::camera::{Camera, CameraFileFormat, Distortion, Intrinsics};
 use rotcal_calib::hand_eye::{self, Method, RefineOptions, Setup};
 use rotcal_calib::nine_point::{fit_map, fit_robust, relative_threshold, MapFit, MapModel, Robust};
 use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions};
@@ -13,11 +15,12 @@ use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions};
 use rotcal_core::math::pose_from_row_major;
 
 use crate::convert::{pose_to_py, rows_to_py, shape_text, FloatArray, ROTATION_TOLERANCE};
-use crate::{calib_err, RotcalError};
+use crate::{calib_err, RotcalError, RotcalTypeError, RotcalValueError};
 
 /// Adds the calibration bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCamera>()?;
+    m.add_function(wrap_pyfunction!(_camera_from_opencv, m)?)?;
     m.add_class::<PyNinePointFit>()?;
     m.add_function(wrap_pyfunction!(fit_nine_point, m)?)?;
     m.add_function(wrap_pyfunction!(pivot_calibration, m)?)?;
@@ -60,16 +63,58 @@ fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
         .collect()
 }
 
-/// A pinhole camera with Brown–Conrady distortion (OpenCV's k1, k2, p1, p2, k3).
+/// A pinhole camera with OpenCV's distortion model (4, 5, 8, 12 or 14 coefficients).
 #[pyclass(name = "Camera", module = "rotcal.calib", frozen)]
 pub struct PyCamera {
     pub(crate) inner: Camera,
 }
 
+/// The arguments of `Camera.from_opencv` that rebuild a camera: matrix rows, distortion,
+/// size.
+type CameraArgs = (Vec<Vec<f64>>, Vec<f64>, (usize, usize));
+
+/// The intrinsics of a 3 x 3 camera matrix (array-like).
+fn camera_matrix(obj: &Bound<'_, PyAny>) -> PyResult<Intrinsics> {
+    let a = FloatArray::extract(obj, "camera matrix")?;
+    if a.shape() != [3, 3] {
+        return Err(RotcalValueError::new_err(format!(
+            "camera matrix: expected shape (3, 3), got {}",
+            shape_text(a.shape())
+        )));
+    }
+    Intrinsics::from_matrix(&Matrix3::from_row_slice(&a.values())).map_err(calib_err)
+}
+
+/// A distortion vector (array-like of any shape with 4, 5, 8, 12 or 14 values).
+fn distortion_values(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    let a = FloatArray::extract(obj, "distortion coefficients")?;
+    Ok(a.values().into_owned())
+}
+
+/// A path argument (`str` or `os.PathLike`).
+fn path_arg(obj: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
+    obj.extract::<PathBuf>().map_err(|_| {
+        RotcalTypeError::new_err(format!(
+            "path: expected a str or os.PathLike, got {}",
+            obj.get_type()
+                .name()
+                .map_or_else(|_| "?".into(), |n| n.to_string())
+        ))
+    })
+}
+
+fn file_format(format: Option<&str>) -> PyResult<Option<CameraFileFormat>> {
+    format
+        .map(CameraFileFormat::from_name)
+        .transpose()
+        .map_err(calib_err)
+}
+
 #[pymethods]
 impl PyCamera {
-    /// A camera from intrinsics in pixels, the image size and optional distortion
-    /// `(k1, k2, p1, p2, k3)`.
+    /// A camera from intrinsics in pixels, the image size and optional distortion in
+    /// OpenCV's order (4, 5, 8, 12 or 14 coefficients, `(k1, k2, p1, p2, k3)` for
+    /// Brown–Conrady).
     #[new]
     #[pyo3(signature = (fx, fy, cx, cy, width, height, distortion=None))]
     #[allow(clippy::too_many_arguments)]
@@ -80,18 +125,86 @@ impl PyCamera {
         cy: f64,
         width: usize,
         height: usize,
-        distortion: Option<[f64; 5]>,
+        distortion: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let d = distortion.map_or(Distortion::default(), |[k1, k2, p1, p2, k3]| Distortion {
-            k1,
-            k2,
-            p1,
-            p2,
-            k3,
-        });
-        let inner =
-            Camera::new(Intrinsics { fx, fy, cx, cy }, d, width, height).map_err(calib_err)?;
+        let k = Intrinsics { fx, fy, cx, cy };
+        let inner = match distortion {
+            None => Camera::new(k, Distortion::default(), width, height),
+            Some(d) => Camera::from_opencv(k, &distortion_values(d)?, width, height),
+        }
+        .map_err(calib_err)?;
         Ok(Self { inner })
+    }
+
+    /// A camera from OpenCV's calibration results: the 3 x 3 camera matrix
+    /// `[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]`, the distortion vector (4, 5, 8, 12 or 14
+    /// coefficients in OpenCV's order; `None` for none) and the image size `(width, height)`.
+    #[staticmethod]
+    #[pyo3(signature = (camera_matrix, dist_coeffs, size))]
+    fn from_opencv(
+        camera_matrix: &Bound<'_, PyAny>,
+        dist_coeffs: Option<&Bound<'_, PyAny>>,
+        size: (usize, usize),
+    ) -> PyResult<Self> {
+        let k = self::camera_matrix(camera_matrix)?;
+        let d = match dist_coeffs {
+            Some(d) => distortion_values(d)?,
+            None => vec![0.0; 5],
+        };
+        let inner = Camera::from_opencv(k, &d, size.0, size.1).map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Reads a calibration file: OpenCV `FileStorage` YAML or JSON (`camera_matrix`,
+    /// `distortion_coefficients`, `image_width`, `image_height`) or ROS `camera_info` YAML.
+    /// `format` ("opencv-yaml", "opencv-json", "ros") defaults to the extension (.json, or
+    /// .yaml / .yml with the dialect told by the content).
+    #[staticmethod]
+    #[pyo3(signature = (path, format=None))]
+    fn read(py: Python<'_>, path: &Bound<'_, PyAny>, format: Option<&str>) -> PyResult<Self> {
+        let path = path_arg(path)?;
+        let format = file_format(format)?;
+        let inner = py
+            .detach(|| Camera::read(&path, format))
+            .map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Writes a calibration file; `format` ("opencv-yaml", "opencv-json", "ros") defaults to
+    /// the extension (.json: OpenCV JSON, .yaml / .yml: OpenCV YAML). `camera_name` is
+    /// written into ROS files.
+    #[pyo3(signature = (path, format=None, camera_name="camera"))]
+    fn write(
+        &self,
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        format: Option<&str>,
+        camera_name: &str,
+    ) -> PyResult<()> {
+        let path = path_arg(path)?;
+        let format = file_format(format)?;
+        let camera = &self.inner;
+        py.detach(|| camera.write(&path, format, camera_name))
+            .map_err(calib_err)
+    }
+
+    /// Pickle support: rebuilt by `rotcal._rotcal._camera_from_opencv(camera_matrix,
+    /// distortion, size)` (`Camera.from_opencv`), exactly.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, CameraArgs)> {
+        let from_opencv = py
+            .import("rotcal._rotcal")?
+            .getattr("_camera_from_opencv")?;
+        let c = &self.inner;
+        let i = c.intrinsics();
+        let k = vec![
+            vec![i.fx, 0.0, i.cx],
+            vec![0.0, i.fy, i.cy],
+            vec![0.0, 0.0, 1.0],
+        ];
+        Ok((
+            from_opencv,
+            (k, c.opencv_distortion(), (c.width(), c.height())),
+        ))
     }
 
     /// The paper's global camera: 2048 x 2048 px, 3.45 µm pixels, 5 mm lens.
@@ -117,11 +230,11 @@ impl PyCamera {
         rows_to_py(py, vec![i.fx, 0.0, i.cx, 0.0, i.fy, i.cy, 0.0, 0.0, 1.0], 3)
     }
 
-    /// Distortion coefficients `(k1, k2, p1, p2, k3)`.
+    /// Distortion coefficients in OpenCV's order, as many as the camera was built with
+    /// (5, `(k1, k2, p1, p2, k3)`, for cameras made without a distortion vector).
     #[getter]
     fn distortion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let d = self.inner.distortion();
-        PyArray1::from_vec(py, vec![d.k1, d.k2, d.p1, d.p2, d.k3])
+        PyArray1::from_vec(py, self.inner.opencv_distortion())
     }
 
     /// Image size `(width, height)` in pixels.
@@ -201,6 +314,16 @@ impl PyCamera {
             self.inner.height()
         )
     }
+}
+
+/// Rebuilds a pickled camera (`Camera.__reduce__`): `Camera.from_opencv`.
+#[pyfunction]
+fn _camera_from_opencv(
+    camera_matrix: &Bound<'_, PyAny>,
+    dist_coeffs: Option<&Bound<'_, PyAny>>,
+    size: (usize, usize),
+) -> PyResult<PyCamera> {
+    PyCamera::from_opencv(camera_matrix, dist_coeffs, size)
 }
 
 /// A fitted pixel → robot-plane map (the nine-point calibration).
