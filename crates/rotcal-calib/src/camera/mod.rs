@@ -299,13 +299,18 @@ struct Tilt {
 }
 
 impl Tilt {
-    /// `computeTiltProjectionMatrix(τx, τy)`: the matrix and its inverse.
-    fn new(tau_x: f64, tau_y: f64) -> Self {
+    /// The rotation `R = R_y(τy) R_x(τx)` of the sensor.
+    fn rotation(tau_x: f64, tau_y: f64) -> Matrix3<f64> {
         let (sx, cx) = tau_x.sin_cos();
         let (sy, cy) = tau_y.sin_cos();
         let rot_x = Matrix3::new(1.0, 0.0, 0.0, 0.0, cx, sx, 0.0, -sx, cx);
         let rot_y = Matrix3::new(cy, 0.0, -sy, 0.0, 1.0, 0.0, sy, 0.0, cy);
-        let r = rot_y * rot_x;
+        rot_y * rot_x
+    }
+
+    /// `computeTiltProjectionMatrix(τx, τy)`: `P_z(R) R`.
+    fn matrix(tau_x: f64, tau_y: f64) -> Matrix3<f64> {
+        let r = Self::rotation(tau_x, tau_y);
         let proj_z = Matrix3::new(
             r[(2, 2)],
             0.0,
@@ -317,6 +322,12 @@ impl Tilt {
             0.0,
             1.0,
         );
+        proj_z * r
+    }
+
+    /// The tilt matrix and its inverse `Rᵀ P_z⁻¹`.
+    fn new(tau_x: f64, tau_y: f64) -> Self {
+        let r = Self::rotation(tau_x, tau_y);
         let inv_proj_z = Matrix3::new(
             1.0 / r[(2, 2)],
             0.0,
@@ -329,7 +340,7 @@ impl Tilt {
             1.0,
         );
         Self {
-            m: proj_z * r,
+            m: Self::matrix(tau_x, tau_y),
             inv: r.transpose() * inv_proj_z,
         }
     }
@@ -730,7 +741,15 @@ impl Camera {
         let d = match self.kind {
             Kind::Zero => x,
             Kind::BrownConrady => brown_conrady(&self.distortion, &x),
-            Kind::Full => Model::new(self.distortion).distort(&x),
+            Kind::Full => {
+                let d = &self.distortion;
+                let lens = full_lens(d, &x);
+                if d.tau_x != 0.0 || d.tau_y != 0.0 {
+                    Tilt::apply(&Tilt::matrix(d.tau_x, d.tau_y), &lens)
+                } else {
+                    lens
+                }
+            }
         };
         let i = &self.intrinsics;
         Ok(Point2::new(i.fx * d.x + i.cx, i.fy * d.y + i.cy))
