@@ -71,11 +71,16 @@ struct Line {
 
 /// Parses a YAML document of the supported subset.
 pub(crate) fn parse(text: &str) -> Result<Node, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let lines = logical_lines(text)?;
     if lines.is_empty() {
         return Err("the document is empty".into());
     }
-    let mut p = Parser { lines, pos: 0 };
+    let mut p = Parser {
+        lines,
+        pos: 0,
+        depth: 0,
+    };
     let root = p.node(None)?;
     if let Some(line) = p.lines.get(p.pos) {
         return Err(format!(
@@ -90,6 +95,7 @@ pub(crate) fn parse(text: &str) -> Result<Node, String> {
 /// a tree of nodes with line numbers, numbers kept as text (so they parse correctly rounded).
 /// Strict otherwise: quoted keys, JSON numbers and literals, no trailing commas.
 pub(crate) fn parse_json(text: &str) -> Result<Node, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut starts = vec![(0, 1)];
     for (i, b) in text.bytes().enumerate() {
         if b == b'\n' {
@@ -101,6 +107,7 @@ pub(crate) fn parse_json(text: &str) -> Result<Node, String> {
         pos: 0,
         starts: &starts,
         json: true,
+        depth: 0,
     };
     f.skip_ws()?;
     if f.pos == text.len() {
@@ -292,9 +299,18 @@ fn quoted(s: &str) -> Result<(String, usize), String> {
     Err("a quoted string does not end on its line".into())
 }
 
+/// Deepest nesting of collections read (calibration files nest three levels).
+const MAX_DEPTH: usize = 64;
+
+fn too_deep(line: usize) -> String {
+    format!("line {line}: collections nested deeper than {MAX_DEPTH} levels")
+}
+
 struct Parser {
     lines: Vec<Line>,
     pos: usize,
+    /// Collections open around the current node.
+    depth: usize,
 }
 
 impl Parser {
@@ -303,6 +319,22 @@ impl Parser {
     fn node(&mut self, parent: Option<usize>) -> Result<Node, String> {
         let line = &self.lines[self.pos];
         let (no, indent) = (line.no, line.indent);
+        if self.depth >= MAX_DEPTH {
+            return Err(too_deep(no));
+        }
+        self.depth += 1;
+        let node = self.node_inner(parent, no, indent);
+        self.depth -= 1;
+        node
+    }
+
+    fn node_inner(
+        &mut self,
+        parent: Option<usize>,
+        no: usize,
+        indent: usize,
+    ) -> Result<Node, String> {
+        let line = &self.lines[self.pos];
         if is_item(&line.text) {
             return self.seq(indent);
         }
@@ -462,6 +494,7 @@ impl Parser {
                 pos: 0,
                 starts: &starts,
                 json: false,
+                depth: self.depth,
             };
             return f.value();
         }
@@ -539,6 +572,8 @@ struct Flow<'a> {
     starts: &'a [(usize, usize)],
     /// JSON rules: comments, quoted keys, JSON scalars only, no trailing commas or tags.
     json: bool,
+    /// Collections open around the current value.
+    depth: usize,
 }
 
 /// The error of a collection opened on `line` that the text ends in.
@@ -614,6 +649,16 @@ impl Flow<'_> {
     }
 
     fn value(&mut self) -> Result<Node, String> {
+        if self.depth >= MAX_DEPTH {
+            return Err(too_deep(self.line()));
+        }
+        self.depth += 1;
+        let node = self.value_inner();
+        self.depth -= 1;
+        node
+    }
+
+    fn value_inner(&mut self) -> Result<Node, String> {
         self.skip_ws()?;
         let mut tag = None;
         if self.peek() == Some(b'!') && !self.json {
@@ -798,6 +843,19 @@ mod tests {
             assert!(e.starts_with(line), "{doc:?}: {e}");
         }
         assert!(parse("# only a comment\n").is_err());
+        let deep = format!("a: {}{}\n", "[".repeat(100_000), "]".repeat(100_000));
+        assert!(parse(&deep).unwrap_err().contains("nested deeper"));
+        let deep = format!("{}1{}", "[".repeat(100_000), "]".repeat(100_000));
+        assert!(parse_json(&deep).unwrap_err().contains("nested deeper"));
+        let mut deep = String::new();
+        for i in 0..1000 {
+            deep += &format!("{}k{i}:\n", " ".repeat(i));
+        }
+        assert!(parse(&deep).unwrap_err().contains("nested deeper"));
+        assert_eq!(
+            text(parse("\u{feff}a: 1\n").unwrap().get("a").unwrap()),
+            "1"
+        );
     }
 
     #[test]
