@@ -296,20 +296,33 @@ def test_uint16_images_give_the_same_marks(scale: int, label: str) -> None:
     assert np.abs(m16 - m8).max() < 1e-9, label
 
 
-def test_uint16_aruco_marks() -> None:
-    cv2 = pytest.importorskip("cv2")
+def board_view(board: object, distance: float) -> np.ndarray:
+    """Camera <- board, the board's centre on the optical axis, tilted a little."""
+    centre = np.asarray(board.getRightBottomCorner(), dtype=float) / 2  # type: ignore[attr-defined]
+    c, s = np.cos(0.2), np.sin(0.2)
+    r = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    pose = np.eye(4)
+    pose[:3, :3] = r
+    pose[:3, 3] = np.array([0.0, 0.0, distance]) - r @ centre
+    return pose
+
+
+@pytest.mark.parametrize("scale", [16, 257])
+def test_uint16_aruco_and_charuco(scale: int) -> None:
+    pytest.importorskip("cv2")
     from rotcal import vision
 
-    board = vision.aruco_grid_board(3, 3, 0.03, 0.012)
-    pose = np.eye(4)
-    pose[:3, 3] = [-0.05, -0.05, 0.35]
-    img8 = vision.render_board(board, K, pose, (SIZE[1], SIZE[0]), quiet_zone=0.02)
-    for scale in (16, 257):
-        img16 = img8.astype(np.uint16) * scale
-        a = vision.detect_aruco_marks(img8)
-        b = vision.detect_aruco_marks(img16)
-        assert np.abs(a - b).max() < 1e-4
-    assert cv2 is not None
+    grid = vision.aruco_grid_board()
+    img8 = vision.render_board(grid, K, board_view(grid, 0.3), (SIZE[1], SIZE[0]))
+    a = vision.detect_aruco_marks(img8)
+    b = vision.detect_aruco_marks(img8.astype(np.uint16) * scale)
+    assert np.abs(a - b).max() < 1e-4
+    board = vision.charuco_board()
+    img8 = vision.render_board(board, K, board_view(board, 0.45), (SIZE[1], SIZE[0]))
+    ids8, px8 = vision.detect_charuco_corners(img8, board)
+    ids16, px16 = vision.detect_charuco_corners(img8.astype(np.uint16) * scale, board)
+    assert len(ids8) == 24 and np.array_equal(ids8, ids16)
+    assert np.abs(px8 - px16).max() < 1e-4
 
 
 def test_bad_image_dtype_is_an_error() -> None:
