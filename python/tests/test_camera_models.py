@@ -379,8 +379,11 @@ def test_bad_focal_length_shape_and_size() -> None:
             Camera.from_opencv(k, np.zeros(5), SIZE)
     with pytest.raises(rotcal.RotcalError, match=r"expected shape \(3, 3\)"):
         Camera.from_opencv(K[:2], np.zeros(5), SIZE)
-    with pytest.raises(rotcal.RotcalError, match="image size"):
-        Camera.from_opencv(K, np.zeros(5), (0, 480))
+    for size in [(0, 480), (640, -480), (640,), "640x480", (640.5, 480)]:
+        with pytest.raises(rotcal.RotcalError, match="image size"):
+            Camera.from_opencv(K, np.zeros(5), size)
+    assert Camera.from_opencv(K, None, [640, 480]).size == (640, 480)
+    assert Camera.from_opencv(K, None, np.array([640, 480])).size == (640, 480)
     with pytest.raises(rotcal.RotcalError, match="tilt must be below 90"):
         Camera.from_opencv(K, np.r_[np.zeros(12), 2.0, 0.0], SIZE)
 

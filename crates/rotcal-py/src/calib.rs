@@ -85,6 +85,21 @@ fn camera_matrix(obj: &Bound<'_, PyAny>) -> PyResult<Intrinsics> {
     Intrinsics::from_matrix(&Matrix3::from_row_slice(&a.values())).map_err(calib_err)
 }
 
+/// An image size `(width, height)`: two positive integers.
+fn image_size(obj: &Bound<'_, PyAny>) -> PyResult<(usize, usize)> {
+    let bad = || {
+        RotcalError::new_err(format!(
+            "image size: expected (width, height), two positive integers, got {}",
+            obj.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+        ))
+    };
+    let v: Vec<i64> = obj.extract().map_err(|_| bad())?;
+    match v[..] {
+        [w, h] if w > 0 && h > 0 => Ok((w as usize, h as usize)),
+        _ => Err(bad()),
+    }
+}
+
 /// A distortion vector (array-like of any shape with 4, 5, 8, 12 or 14 values).
 fn distortion_values(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     let a = FloatArray::extract(obj, "distortion coefficients")?;
@@ -144,9 +159,10 @@ impl PyCamera {
     fn from_opencv(
         camera_matrix: &Bound<'_, PyAny>,
         dist_coeffs: Option<&Bound<'_, PyAny>>,
-        size: (usize, usize),
+        size: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
         let k = self::camera_matrix(camera_matrix)?;
+        let size = image_size(size)?;
         let d = match dist_coeffs {
             Some(d) => distortion_values(d)?,
             None => vec![0.0; 5],
@@ -321,7 +337,7 @@ impl PyCamera {
 fn _camera_from_opencv(
     camera_matrix: &Bound<'_, PyAny>,
     dist_coeffs: Option<&Bound<'_, PyAny>>,
-    size: (usize, usize),
+    size: &Bound<'_, PyAny>,
 ) -> PyResult<PyCamera> {
     PyCamera::from_opencv(camera_matrix, dist_coeffs, size)
 }
