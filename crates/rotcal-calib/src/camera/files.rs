@@ -584,6 +584,18 @@ mod tests {
     }
 
     #[test]
+    fn ros_files_in_flow_and_block_styles() {
+        let text = "image_width: 640\nimage_height: 480\ncamera_name: 'cam'\n\
+                    camera_matrix: {rows: 3, cols: 3, data: [500.0, 0, 319.5, 0, 501, 239.5, 0, 0, 1]}\n\
+                    distortion_model: \"plumb_bob\"\n\
+                    distortion_coefficients:\n  rows: 1\n  cols: 5\n  data:\n  - -0.1\n  - 0.01\n  - 0\n  - 0\n  - 0\n";
+        let cam = Camera::parse_calibration(text, None).unwrap();
+        assert_eq!(cam.intrinsics().fy, 501.0);
+        assert_eq!(cam.opencv_distortion(), vec![-0.1, 0.01, 0.0, 0.0, 0.0]);
+        assert_eq!((cam.width(), cam.height()), (640, 480));
+    }
+
+    #[test]
     fn numbers_read_back_as_reals() {
         assert_eq!(
             numbers(&[1e-7, 1000.0, -0.0, 0.1]),
