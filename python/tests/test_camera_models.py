@@ -457,8 +457,12 @@ def test_malformed_ros_and_json(tmp_path: Path) -> None:
 
 
 def test_missing_file_format_and_path(tmp_path: Path) -> None:
-    with pytest.raises(rotcal.RotcalError, match="nope.yaml"):
+    with pytest.raises(rotcal.RotcalError, match="nope.yaml") as missing:
         Camera.read(tmp_path / "nope.yaml")
+    assert isinstance(missing.value, FileNotFoundError)
+    with pytest.raises(rotcal.RotcalError, match="path: expected a str or os.PathLike") as wrong:
+        Camera.read(42)  # type: ignore[arg-type]
+    assert isinstance(wrong.value, TypeError)
     with pytest.raises(rotcal.RotcalError, match="not a regular file"):
         Camera.read(tmp_path, format="opencv-yaml")
     (tmp_path / "c.txt").write_text(opencv_yaml())

@@ -88,7 +88,7 @@ fn camera_matrix(obj: &Bound<'_, PyAny>) -> PyResult<Intrinsics> {
 /// An image size `(width, height)`: two positive integers.
 fn image_size(obj: &Bound<'_, PyAny>) -> PyResult<(usize, usize)> {
     let bad = || {
-        RotcalError::new_err(format!(
+        RotcalValueError::new_err(format!(
             "image size: expected (width, height), two positive integers, got {}",
             obj.repr().map_or_else(|_| "?".into(), |r| r.to_string())
         ))
