@@ -89,6 +89,8 @@ fn check_mcap(out: &std::path::Path) {
     let mut schemas: BTreeMap<String, String> = BTreeMap::new();
     let mut clouds: BTreeMap<String, Vec<[f32; 3]>> = BTreeMap::new();
     let mut tcp_line_points = 0;
+    let mut transforms_per_message: BTreeMap<usize, usize> = BTreeMap::new();
+    let mut first_log_time = u64::MAX;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let topic = m.channel.topic.clone();
@@ -97,6 +99,12 @@ fn check_mcap(out: &std::path::Path) {
         assert_eq!(schema.encoding, "jsonschema");
         schemas.insert(topic.clone(), schema.name.clone());
         let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        first_log_time = first_log_time.min(m.log_time);
+        if schema.name == "foxglove.FrameTransforms" {
+            *transforms_per_message
+                .entry(v["transforms"].as_array().unwrap().len())
+                .or_default() += 1;
+        }
         if schema.name == "foxglove.PointCloud" {
             assert_eq!(v["point_stride"], 12);
             let data = base64::engine::general_purpose::STANDARD
@@ -132,7 +140,8 @@ fn check_mcap(out: &std::path::Path) {
     // planned move: joint states every state, link poses every other one; one camera pose.
     let samples: usize = 4501;
     let joint_states = samples.div_ceil(10);
-    let tf = (samples.div_ceil(20) + planned.div_ceil(2)) * frames + 1;
+    let instants = samples.div_ceil(20) + planned.div_ceil(2);
+    let tf = instants + 1;
     let expected: BTreeMap<String, usize> = [
         ("/tf", tf),
         ("/scene", 1),
@@ -149,15 +158,25 @@ fn check_mcap(out: &std::path::Path) {
     .collect();
     assert_eq!(counts, expected);
     for (topic, schema) in [
-        ("/tf", "foxglove.FrameTransform"),
+        ("/tf", "foxglove.FrameTransforms"),
         ("/scene", "foxglove.SceneUpdate"),
         ("/arm_path/scene", "foxglove.SceneUpdate"),
         ("/pointcloud/scene", "foxglove.PointCloud"),
-        ("/joint_states/ctc", "rotcal.JointState"),
+        ("/joint_states/ctc", "foxglove.JointStates"),
     ] {
         assert_eq!(schemas[topic], schema);
     }
     assert_eq!(tcp_line_points, planned);
+    // Every link pose of an instant in one message; the camera pose on its own.
+    assert_eq!(
+        transforms_per_message,
+        [(1, 1), (frames, instants)].into_iter().collect()
+    );
+    // Log times are wall-clock times (after 2020-01-01), not seconds from 0.
+    assert!(
+        first_log_time > 1_577_836_800_000_000_000,
+        "{first_log_time}"
+    );
     let scene = &clouds["/pointcloud/scene"];
     assert_eq!(
         scene.len() as u64,

@@ -30,7 +30,7 @@ use rotcal_core::{robots, Inertia, Robot};
 use serde_json::{json, Value};
 
 use super::csv_input;
-use super::output::prepare_dir;
+use super::output::{check_writable, prepare_dir};
 
 /// Arguments of `rotcal simulate`.
 #[derive(Debug, Args)]
@@ -92,6 +92,10 @@ pub struct SimulateArgs {
     /// Output directory.
     #[arg(long, default_value = "out/simulate")]
     out: PathBuf,
+    /// Also write an MCAP log for Foxglove (robot scene, link poses, desired and measured
+    /// joint states at 100 Hz) to this file.
+    #[arg(long)]
+    mcap: Option<PathBuf>,
     /// Overwrite existing output files.
     #[arg(long)]
     force: bool,
@@ -327,6 +331,9 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
         ControllerArg::Pid => vec!["pid.csv", "summary.json"],
         ControllerArg::Both => vec!["ctc.csv", "pid.csv", "summary.json"],
     };
+    if let Some(path) = &args.mcap {
+        check_writable(path, args.force)?;
+    }
     let (model, plant) = load(&args.robot, &args.package_dirs)?;
     let (times, positions) = waypoints(&args, &plant)?;
     let defaults = TrackingExperiment::default();
@@ -392,6 +399,7 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
         controllers.push(("pid", Box::new(pid)));
     }
     let mut runs = Vec::new();
+    let mut run_names = Vec::new();
     for (file, mut c) in controllers {
         let r = simulate(&plant, &plant_options, c.as_mut(), &trajectory, &options)
             .map_err(|e| format!("{} run: {e}", c.name()))?;
@@ -399,6 +407,14 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
         std::fs::write(&path, series_csv(&r, &trajectory, args.every))
             .map_err(|e| format!("{}: {e}", path.display()))?;
         runs.push(r);
+        run_names.push(file);
+    }
+    if let Some(path) = &args.mcap {
+        let mut log = crate::mcap_log::McapLog::create(path)?;
+        let named: Vec<(&str, &SimulationResult)> = run_names.iter().copied().zip(&runs).collect();
+        let stride = (0.01 / args.step).round().max(1.0) as usize;
+        log.closed_loop_runs(&plant, &trajectory, &named, stride)?;
+        log.finish()?;
     }
     let summaries: Vec<TrackingSummary> = runs.iter().map(SimulationResult::summary).collect();
     let comparison = (summaries.len() == 2).then(|| TrackingComparison {

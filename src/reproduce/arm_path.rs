@@ -97,14 +97,15 @@ pub(crate) fn run(options: &ReproduceOptions, log: &mut McapLog) -> Result<Secti
         .iter()
         .flat_map(|o| shape_primitives(&o.shape, &o.origin, &obstacle_colour))
         .collect();
+    let stamp = log.stamp(START_TIME);
     let mut entities = vec![entity(
-        START_TIME,
+        &stamp,
         "world",
         "three-workstations",
         by_kind(primitives),
     )];
     entities.push(entity(
-        START_TIME,
+        &stamp,
         "world",
         "planned-tcp-path",
         vec![(
@@ -119,14 +120,7 @@ pub(crate) fn run(options: &ReproduceOptions, log: &mut McapLog) -> Result<Secti
         let t = START_TIME + 0.02 * k as f64;
         log.joint_state("/joint_states/planned", t, &names, q, &[], &[])?;
         if k % 2 == 0 {
-            let poses = robot.link_poses(q).map_err(|e| e.to_string())?;
-            let children: Vec<(&str, Isometry3<f64>)> = robot
-                .frames()
-                .iter()
-                .zip(poses)
-                .map(|(f, p)| (f.name.as_str(), p))
-                .collect();
-            log.frame_transforms(t, "world", &children)?;
+            log.link_poses(t, &robot, q)?;
         }
     }
     let duration = 0.02 * dense.len().saturating_sub(1) as f64;

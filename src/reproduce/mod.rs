@@ -100,15 +100,15 @@ pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
     }
     let _ = writeln!(
         report,
-        "## Log\n\n`rotcal.mcap` opens in Foxglove (File > Open local file; JSON messages with Foxglove's schema names):\n\n\
+        "## Log\n\n`rotcal.mcap` opens in Foxglove (File > Open local file; JSON messages with Foxglove's published schemas; times are the wall clock of the run):\n\n\
          | topic | schema | what |\n|---|---|---|\n\
-         | `/tf` | foxglove.FrameTransform | link poses: the CTC run of Table 7 (0–4.5 s), then the planned move between workstations (from {start} s); the depth camera |\n\
-         | `/scene` | foxglove.SceneUpdate | the robot's collision shapes, attached to the link frames |\n\
+         | `/tf` | foxglove.FrameTransforms | link poses: the CTC run of Table 7 (0–4.5 s), then the planned move between workstations (from {start} s); the depth camera |\n\
+         | `/scene` | foxglove.SceneUpdate | the robot's shapes (visual, else collision; meshes as triangle lists), attached to the link frames |\n\
          | `/arm_path/scene` | foxglove.SceneUpdate | the three-workstation cell and the planned TCP path (line strip) |\n\
          | `/pointcloud/scene` | foxglove.PointCloud | the depth scene of the registration figure, frame `depth_camera` |\n\
          | `/pointcloud/template` | foxglove.PointCloud | the template at the estimated pose, frame `depth_camera` |\n\
-         | `/joint_states/desired`, `/joint_states/ctc`, `/joint_states/pid` | rotcal.JointState | Table 7 run, 100 Hz |\n\
-         | `/joint_states/planned` | rotcal.JointState | the planned move, 50 Hz |\n",
+         | `/joint_states/desired`, `/joint_states/ctc`, `/joint_states/pid` | foxglove.JointStates | Table 7 run, 100 Hz |\n\
+         | `/joint_states/planned` | foxglove.JointStates | the planned move, 50 Hz |\n",
         start = arm_path::START_TIME
     );
     let path = options.out.join("report.md");

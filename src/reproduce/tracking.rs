@@ -8,7 +8,7 @@ use serde_json::json;
 
 use super::figures::{line_plot, Series};
 use super::{ReproduceOptions, Section};
-use crate::mcap_log::{robot_entities, McapLog};
+use crate::mcap_log::McapLog;
 
 /// The paper's Table 7: joint errors at the target (1e-5 rad), ours (CTC) and PID.
 const PAPER_TABLE7: [(f64, f64, f64); 6] = [
@@ -248,47 +248,16 @@ fn write_figures(
 }
 
 /// The desired, CTC and PID joint states at 100 Hz, the CTC run's link poses at 50 Hz and the
-/// robot's collision scene.
+/// robot's scene.
 fn write_log(
     log: &mut McapLog,
     r: &rotcal_core::simulation::TrackingExperimentResult,
 ) -> Result<(), String> {
     let robot = rotcal_core::robots::rotcal6();
-    log.scene_update("/scene", 0.0, robot_entities(&robot, 0.0))?;
-    let n = r.ctc.dof();
-    let names = &r.ctc.joint_names;
-    let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for k in (0..r.ctc.samples()).step_by(10) {
-        let t = r.ctc.time[k];
-        r.trajectory.sample(t, &mut q, &mut v, &mut a);
-        log.joint_state("/joint_states/desired", t, names, &q, &v, &[])?;
-        let row = k * n..(k + 1) * n;
-        log.joint_state(
-            "/joint_states/ctc",
-            t,
-            names,
-            &r.ctc.q[row.clone()],
-            &r.ctc.v[row.clone()],
-            &r.ctc.tau[row.clone()],
-        )?;
-        log.joint_state(
-            "/joint_states/pid",
-            t,
-            names,
-            &r.pid.q[row.clone()],
-            &r.pid.v[row.clone()],
-            &r.pid.tau[row.clone()],
-        )?;
-        if k % 20 == 0 {
-            let poses = robot.link_poses(&r.ctc.q[row]).map_err(|e| e.to_string())?;
-            let children: Vec<(&str, nalgebra::Isometry3<f64>)> = robot
-                .frames()
-                .iter()
-                .zip(poses)
-                .map(|(f, p)| (f.name.as_str(), p))
-                .collect();
-            log.frame_transforms(t, "world", &children)?;
-        }
-    }
-    Ok(())
+    log.closed_loop_runs(
+        &robot,
+        &r.trajectory,
+        &[("ctc", &r.ctc), ("pid", &r.pid)],
+        10,
+    )
 }
