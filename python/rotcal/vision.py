@@ -32,7 +32,7 @@ from typing import Any, Optional, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._rotcal import Camera, RotcalError
+from ._rotcal import Camera, RotcalValueError
 
 if importlib.util.find_spec("cv2") is None:
     raise ImportError("rotcal.vision needs OpenCV: pip install 'rotcal[vision]' (opencv-python-headless)")
@@ -64,9 +64,9 @@ __all__ = [
 def _camera(camera_matrix: ArrayLike) -> NDArray[np.float64]:
     k = np.asarray(camera_matrix, dtype=np.float64)
     if k.shape != (3, 3) or not np.all(np.isfinite(k)):
-        raise RotcalError(f"camera matrix: expected a finite (3, 3) array, got shape {k.shape}")
+        raise RotcalValueError(f"camera matrix: expected a finite (3, 3) array, got shape {k.shape}")
     if k[0, 1] != 0 or k[1, 0] != 0 or k[2, 0] != 0 or k[2, 1] != 0 or k[2, 2] != 1:
-        raise RotcalError(
+        raise RotcalValueError(
             "camera matrix: expected [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] (OpenCV's pinhole model has no skew)"
         )
     return k
@@ -75,7 +75,7 @@ def _camera(camera_matrix: ArrayLike) -> NDArray[np.float64]:
 def _points(points: ArrayLike, dim: int, what: str) -> NDArray[np.float64]:
     p = np.asarray(points, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != dim or not np.all(np.isfinite(p)):
-        raise RotcalError(f"{what}: expected a finite (N, {dim}) array, got shape {p.shape}")
+        raise RotcalValueError(f"{what}: expected a finite (N, {dim}) array, got shape {p.shape}")
     return p
 
 
@@ -94,7 +94,7 @@ def project_points(
     p = _points(points, 3, "object points")
     t = np.asarray(pose, dtype=np.float64)
     if t.shape != (4, 4):
-        raise RotcalError(f"pose: expected a (4, 4) homogeneous matrix, got shape {t.shape}")
+        raise RotcalValueError(f"pose: expected a (4, 4) homogeneous matrix, got shape {t.shape}")
     rvec, _ = cv2.Rodrigues(t[:3, :3])
     uv, _ = cv2.projectPoints(p, rvec, t[:3, 3], _camera(camera_matrix), _distortion(dist_coeffs))
     return np.asarray(uv, dtype=np.float64).reshape(-1, 2)
@@ -117,7 +117,7 @@ def render_marks(
     c = _points(centers, 2, "mark centres")
     height, width = image_size
     if radius <= 0 or supersample < 1:
-        raise RotcalError("render_marks: radius must be positive and supersample at least 1")
+        raise RotcalValueError("render_marks: radius must be positive and supersample at least 1")
     coverage = np.zeros((height, width))
     offsets = (np.arange(supersample) + 0.5) / supersample - 0.5
     for u, v in c:
@@ -139,7 +139,7 @@ def order_grid(points: ArrayLike, rows: int, cols: int) -> NDArray[np.float64]:
     the angle between neighbouring rows)."""
     p = _points(points, 2, "grid points")
     if len(p) != rows * cols:
-        raise RotcalError(f"order_grid: expected {rows * cols} points, got {len(p)}")
+        raise RotcalValueError(f"order_grid: expected {rows * cols} points, got {len(p)}")
     by_row = p[np.argsort(p[:, 1], kind="stable")].reshape(rows, cols, 2)
     return np.stack([r[np.argsort(r[:, 0], kind="stable")] for r in by_row]).reshape(-1, 2)
 
@@ -163,7 +163,7 @@ def detect_marks(
     count, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
     marks = [i for i in range(1, count) if stats[i, cv2.CC_STAT_AREA] >= min_area]
     if len(marks) != rows * cols:
-        raise RotcalError(f"detect_marks: expected {rows * cols} marks, found {len(marks)}")
+        raise RotcalValueError(f"detect_marks: expected {rows * cols} marks, found {len(marks)}")
     background = float(np.median(img[binary == 0]))
     centres = []
     for i in marks:
@@ -188,12 +188,12 @@ def board_pose(
     obj = _points(object_points, 3, "object points")
     img = _points(image_points, 2, "image points")
     if len(obj) != len(img) or len(obj) < 4:
-        raise RotcalError(f"board_pose: need as many image as object points, at least 4 (got {len(obj)}, {len(img)})")
+        raise RotcalValueError(f"board_pose: need as many image as object points, at least 4 (got {len(obj)}, {len(img)})")
     planar = bool(np.allclose(obj[:, 2], 0.0))
     flags = cv2.SOLVEPNP_IPPE if planar else cv2.SOLVEPNP_ITERATIVE
     ok, rvec, tvec = cv2.solvePnP(obj, img, _camera(camera_matrix), _distortion(dist_coeffs), flags=flags)
     if not ok:
-        raise RotcalError("board_pose: solvePnP found no pose")
+        raise RotcalValueError("board_pose: solvePnP found no pose")
     pose = np.eye(4)
     pose[:3, :3] = cv2.Rodrigues(rvec)[0]
     pose[:3, 3] = tvec.ravel()
@@ -213,7 +213,7 @@ def depth_to_point_cloud(
     that camera from the matrix and calls it."""
     d = np.asarray(depth, dtype=np.float64) * depth_scale
     if d.ndim != 2:
-        raise RotcalError(f"depth image: expected a 2-D array, got shape {d.shape}")
+        raise RotcalValueError(f"depth image: expected a 2-D array, got shape {d.shape}")
     k = _camera(camera_matrix)
     dist = None if dist_coeffs is None else np.asarray(dist_coeffs, dtype=np.float64).ravel()
     height, width = d.shape
@@ -235,7 +235,7 @@ def aruco_dictionary(name: DictionaryName = "DICT_4X4_50") -> Any:
     if isinstance(name, str):
         code = getattr(cv2.aruco, name, None)
         if not isinstance(code, int) or not name.startswith("DICT_"):
-            raise RotcalError(f"aruco_dictionary: unknown dictionary '{name}'")
+            raise RotcalValueError(f"aruco_dictionary: unknown dictionary '{name}'")
         name = code
     return cv2.aruco.getPredefinedDictionary(name)
 
@@ -252,7 +252,7 @@ def aruco_grid_board(
     left) of side ``marker_length`` with ``separation`` between them (m): the ArUco version of
     the nine-point calibration's 3 x 3 marks."""
     if rows < 1 or cols < 1 or not (marker_length > 0 and separation >= 0):
-        raise RotcalError("aruco_grid_board: need rows, cols >= 1, marker_length > 0, separation >= 0")
+        raise RotcalValueError("aruco_grid_board: need rows, cols >= 1, marker_length > 0, separation >= 0")
     ids = np.arange(first_id, first_id + rows * cols, dtype=np.int32)
     return cv2.aruco.GridBoard((cols, rows), marker_length, separation, aruco_dictionary(dictionary), ids)
 
@@ -267,7 +267,7 @@ def charuco_board(
     with ArUco markers of ``marker_length`` in the white squares (m). Its chessboard corners
     (ids 0 .. (columns-1)(rows-1) - 1, row by row) are the calibration points."""
     if min(squares) < 2 or not (0 < marker_length < square_length):
-        raise RotcalError("charuco_board: need at least 2 x 2 squares and 0 < marker_length < square_length")
+        raise RotcalValueError("charuco_board: need at least 2 x 2 squares and 0 < marker_length < square_length")
     return cv2.aruco.CharucoBoard(squares, square_length, marker_length, aruco_dictionary(dictionary))
 
 
@@ -323,16 +323,16 @@ def render_board(
     k = _camera(camera_matrix)
     t = np.asarray(pose, dtype=np.float64)
     if t.shape != (4, 4) or not np.all(np.isfinite(t)):
-        raise RotcalError(f"pose: expected a finite (4, 4) homogeneous matrix, got shape {t.shape}")
+        raise RotcalValueError(f"pose: expected a finite (4, 4) homogeneous matrix, got shape {t.shape}")
     height, width = image_size
     if supersample < 1 or height < 1 or width < 1 or quiet_zone < 0:
-        raise RotcalError("render_board: need a positive image size, supersample >= 1 and quiet_zone >= 0")
+        raise RotcalValueError("render_board: need a positive image size, supersample >= 1 and quiet_zone >= 0")
     extent = np.asarray(board.getRightBottomCorner(), dtype=np.float64)[:2]
     # Texture resolution: at least two texels per supersampled pixel at the board's nearest point.
     depth = (t[:3, :3] @ np.array([[0, 0, 0], [extent[0], 0, 0], [0, extent[1], 0], [extent[0], extent[1], 0]]).T).T[:, 2]
     z_min = float(np.min(depth + t[2, 3]))
     if z_min <= 0:
-        raise RotcalError("render_board: part of the board is behind the camera")
+        raise RotcalValueError("render_board: part of the board is behind the camera")
     # A whole number of texels per millimetre: boards dimensioned in whole millimetres then
     # have every square and marker edge on a texel boundary (no resampling inside OpenCV).
     ppm = 1000.0 * np.ceil(2.0 * supersample * max(k[0, 0], k[1, 1]) / z_min / 1000.0)
@@ -368,7 +368,7 @@ def _grey_image(image: ArrayLike, what: str) -> GreyImage:
     if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype in (np.uint8, np.uint16):
         img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY if img.shape[2] == 3 else cv2.COLOR_BGRA2GRAY)
     if img.ndim != 2 or img.dtype not in (np.uint8, np.uint16):
-        raise RotcalError(f"{what}: expected a uint8 or uint16 grey or BGR image, got {img.dtype} {img.shape}")
+        raise RotcalValueError(f"{what}: expected a uint8 or uint16 grey or BGR image, got {img.dtype} {img.shape}")
     return np.ascontiguousarray(img)
 
 
@@ -514,7 +514,7 @@ def detect_aruco_marks(
     found = detect_aruco_markers(image, dictionary)
     missing = [i for i in wanted if i not in found]
     if missing:
-        raise RotcalError(f"detect_aruco_marks: markers {missing} not found (found {sorted(found)})")
+        raise RotcalValueError(f"detect_aruco_marks: markers {missing} not found (found {sorted(found)})")
     return np.array([_quad_centre(found[i]) for i in wanted])
 
 
@@ -595,7 +595,7 @@ def detect_charuco_marks(image: ArrayLike, board: Board, ids: Sequence[int]) -> 
     where = {int(i): k for k, i in enumerate(found_ids)}
     missing = [i for i in ids if i not in where]
     if missing:
-        raise RotcalError(f"detect_charuco_marks: corners {missing} not found")
+        raise RotcalValueError(f"detect_charuco_marks: corners {missing} not found")
     return pixels[[where[i] for i in ids]]
 
 
@@ -658,14 +658,14 @@ def calibrate_intrinsics(
         if size is None:
             size = (grey.shape[1], grey.shape[0])
         elif size != (grey.shape[1], grey.shape[0]):
-            raise RotcalError(f"calibrate_intrinsics: image {k} is {grey.shape[1]}x{grey.shape[0]}, the first {size[0]}x{size[1]}")
+            raise RotcalValueError(f"calibrate_intrinsics: image {k} is {grey.shape[1]}x{grey.shape[0]}, the first {size[0]}x{size[1]}")
         obj, img = detect_board(grey, board)
         if len(obj) >= min_points:
             obj_points.append(obj.astype(np.float32))
             img_points.append(img.astype(np.float32))
             used.append(len(obj))
     if size is None or len(obj_points) < 3:
-        raise RotcalError(f"calibrate_intrinsics: need at least 3 views with {min_points} board points, got {len(obj_points)}")
+        raise RotcalValueError(f"calibrate_intrinsics: need at least 3 views with {min_points} board points, got {len(obj_points)}")
     flags = cv2.CALIB_FIX_K3 if fix_k3 else 0
     criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 200, 1e-12)
     rms, matrix, d, rvecs, tvecs = cv2.calibrateCamera(obj_points, img_points, size, None, None, flags=flags, criteria=criteria)

@@ -35,6 +35,7 @@ def test_plan_and_simulate() -> None:
 
 
 def test_calibrate_from_images() -> None:
+    pytest.importorskip("cv2", reason="the example uses rotcal.vision, which needs OpenCV")
     out = run("calibrate_from_images.py")
     fx = float(re.search(r"fx:\s+([\d.]+)", out).group(1))  # type: ignore[union-attr]
     assert fx == pytest.approx(900.0, abs=1.0)

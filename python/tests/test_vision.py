@@ -8,9 +8,9 @@ import pytest
 
 import rotcal
 from rotcal import RotcalError
-from rotcal import vision
 
-cv2 = pytest.importorskip("cv2")
+cv2 = pytest.importorskip("cv2", reason="rotcal.vision needs OpenCV (the 'vision' extra)")
+from rotcal import vision  # noqa: E402
 
 K = np.array([[1200.0, 0.0, 639.5], [0.0, 1180.0, 479.5], [0.0, 0.0, 1.0]])
 SIZE = (960, 1280)

@@ -5,7 +5,7 @@
 //!
 //! | module | what it holds |
 //! |---|---|
-//! | [`camera`] | pinhole camera with Brown–Conrady distortion; project, unproject, depth image → points; the paper's camera presets |
+//! | [`camera`] | pinhole camera with OpenCV's distortion models (4–14 coefficients); project, unproject, depth image → points; OpenCV FileStorage and ROS `camera_info` files; the paper's camera presets |
 //! | [`nine_point`] | nine-point calibration (§3.1.1) for N points: similarity, affine and homography pixel → robot maps, residuals, inverse, RANSAC / Huber |
 //! | [`mdh`] | a revolute modified-D-H arm with its parameters as numbers (to change and differentiate them) |
 //! | [`tcp`] | tool length: the corrected closed form for d6 (eq. 35) and least-squares pivot calibration |

@@ -15,7 +15,7 @@ use rotcal_calib::tcp::{pivot_calibration as pivot, PivotOptions};
 use rotcal_core::math::pose_from_row_major;
 
 use crate::convert::{pose_to_py, rows_to_py, shape_text, FloatArray, ROTATION_TOLERANCE};
-use crate::{calib_err, RotcalError, RotcalTypeError, RotcalValueError};
+use crate::{calib_err, RotcalTypeError, RotcalValueError};
 
 /// Adds the calibration bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -47,7 +47,7 @@ fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
     match *a.shape() {
         [_, 4, 4] => {}
         _ => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "{what}: expected shape (N, 4, 4), got {}",
                 shape_text(a.shape())
             )))
@@ -58,7 +58,7 @@ fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
         .enumerate()
         .map(|(i, m)| {
             pose_from_row_major(m, ROTATION_TOLERANCE, &format!("{what}[{i}]"))
-                .map_err(|e| RotcalError::new_err(e.to_string()))
+                .map_err(|e| RotcalValueError::new_err(e.to_string()))
         })
         .collect()
 }
@@ -300,7 +300,7 @@ impl PyCamera {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let a = FloatArray::extract(depth, "depth image")?;
         let [h, w] = *a.shape() else {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "depth image: expected a 2-D array, got shape {}",
                 shape_text(a.shape())
             )));
@@ -453,7 +453,7 @@ fn fit_nine_point(
         "affine" => MapModel::Affine,
         "homography" => MapModel::Homography,
         other => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "model must be 'similarity', 'affine' or 'homography', got '{other}'"
             )))
         }
@@ -476,7 +476,7 @@ fn fit_nine_point(
             max_iterations: iterations.min(100),
         }),
         Some(other) => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "robust must be None, 'ransac' or 'huber', got '{other}'"
             )))
         }
@@ -578,7 +578,7 @@ fn hand_eye_calibration<'py>(
         "eye_in_hand" => Setup::EyeInHand,
         "eye_to_hand" => Setup::EyeToHand,
         other => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "setup must be 'eye_in_hand' or 'eye_to_hand', got '{other}'"
             )))
         }
@@ -590,7 +590,7 @@ fn hand_eye_calibration<'py>(
         "horaud" => Method::Horaud,
         "andreff" => Method::Andreff,
         other => {
-            return Err(RotcalError::new_err(format!(
+            return Err(RotcalValueError::new_err(format!(
                 "method must be 'tsai_lenz', 'park_martin', 'daniilidis', 'horaud' or 'andreff', got '{other}'"
             )))
         }
