@@ -92,6 +92,18 @@ def test_results_round_trip(robot: rotcal.Robot) -> None:
     np.testing.assert_array_equal(result.path, again.path)
     round_trip(plan.run_benchmark(sc, trials=1, ablations=False, max_time=5.0))
 
+    robot_xy = np.array([[x, y] for x in (0.40, 0.45, 0.50) for y in (-0.05, 0.0, 0.05)])
+    pixels = robot_xy @ [[30.0, -4000.0], [4000.0, 30.0]] + [640.0, 2200.0]
+    fit = round_trip(rotcal.calib.fit_nine_point(pixels, robot_xy, robust="ransac"))
+    np.testing.assert_array_equal(fit.matrix, pickle.loads(pickle.dumps(fit)).matrix)
+
+    # A PID keeps its integrator state: the copy's next torque is the original's.
+    pid = rotcal.control.Pid(100.0, 50.0, 5.0, dof=6)
+    q0 = np.zeros(6)
+    pid.torque(q0, q0, np.full(6, 0.1), dt=0.01)
+    copy = pickle.loads(pickle.dumps(pid))
+    np.testing.assert_array_equal(copy.torque(q0, q0, np.full(6, 0.1), dt=0.01), pid.torque(q0, q0, np.full(6, 0.1), dt=0.01))
+
     cell = AlignmentCell.paper(seed=0)
     round_trip(cell.align(0, seed=1))
     round_trip(cell.repeat(0, runs=2, seed=1))

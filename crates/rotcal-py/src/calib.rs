@@ -344,6 +344,7 @@ fn _camera_from_opencv(
 
 /// A fitted pixel → robot-plane map (the nine-point calibration).
 #[pyclass(name = "NinePointFit", module = "rotcal.calib", frozen)]
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct PyNinePointFit {
     fit: MapFit,
     inliers: Vec<bool>,
@@ -352,6 +353,11 @@ pub struct PyNinePointFit {
 
 #[pymethods]
 impl PyNinePointFit {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// The map as a 3 x 3 homogeneous matrix acting on `(u, v, 1)`.
     #[getter]
     fn matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
@@ -639,4 +645,15 @@ fn hand_eye_calibration<'py>(
     d.set_item("noise_translation", u.map(|u| u.noise.translation))?;
     d.set_item("dof", u.map(|u| u.dof))?;
     Ok(d)
+}
+
+impl crate::pickling::Pickle for PyNinePointFit {
+    const CLASS: &'static str = "NinePointFit";
+    type State = Self;
+    fn state(&self, _py: Python<'_>) -> PyResult<Self> {
+        Ok(self.clone())
+    }
+    fn from_state(_py: Python<'_>, state: Self) -> PyResult<Self> {
+        Ok(state)
+    }
 }

@@ -34,6 +34,20 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tracking_experiment, m)?)
 }
 
+impl crate::pickling::Pickle for PyPid {
+    const CLASS: &'static str = "Pid";
+    /// The gains, limits and integrator state.
+    type State = Pid;
+    fn state(&self, _py: Python<'_>) -> PyResult<Pid> {
+        Ok(self.lock().clone())
+    }
+    fn from_state(_py: Python<'_>, pid: Pid) -> PyResult<Self> {
+        Ok(Self {
+            inner: Mutex::new(pid),
+        })
+    }
+}
+
 /// The number of joints of a controller built from per-joint arguments: `dof` if given, else
 /// the length of the first `(n,)` array among them.
 fn joints_of(dof: Option<usize>, args: &[Option<&Bound<'_, PyAny>>]) -> PyResult<usize> {
@@ -118,6 +132,11 @@ pub struct PyPid {
 
 #[pymethods]
 impl PyPid {
+    /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
+        crate::pickling::reduce(py, self)
+    }
+
     /// Gains and limits are scalars (the same for every joint) or `(n,)` arrays; `n` is `dof`
     /// or the length of the array arguments. `torque_limit` defaults to none (inf),
     /// `integral_limit` (rad·s) to none.

@@ -13,8 +13,9 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use crate::alignment::{PyAlignmentRun, PyAlignmentStats};
+use crate::calib::PyNinePointFit;
 use crate::control::{
-    PyJointTrajectory, PySimulationResult, PyTrackingComparison, PyTrackingSummary,
+    PyJointTrajectory, PyPid, PySimulationResult, PyTrackingComparison, PyTrackingSummary,
 };
 use crate::identification::PyIdentificationResult;
 use crate::plan::{PyArmPlan, PyBenchReport, PyPlanResult, PyPlanner, PyScenario, PyTrajectory};
@@ -70,6 +71,8 @@ fn _unpickle(class: &str, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         PyIdentificationResult::CLASS => restore::<PyIdentificationResult>(state),
         PyIkResult::CLASS => restore::<PyIkResult>(state),
         PyJointTrajectory::CLASS => restore::<PyJointTrajectory>(state),
+        PyNinePointFit::CLASS => restore::<PyNinePointFit>(state),
+        PyPid::CLASS => restore::<PyPid>(state),
         PyPlanResult::CLASS => restore::<PyPlanResult>(state),
         PyPlanner::CLASS => restore::<PyPlanner>(state),
         PyRegistration::CLASS => restore::<PyRegistration>(state),

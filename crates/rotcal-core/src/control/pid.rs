@@ -9,7 +9,7 @@ use crate::error::{CoreError, Result};
 /// Anti-windup: the integral is not advanced in a step where the output would saturate and
 /// the error would push it further into saturation (conditional integration), and it is
 /// always kept within `±integral_limit` (∞ by default).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Pid {
     kp: Vec<f64>,
     ki: Vec<f64>,
