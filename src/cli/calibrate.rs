@@ -21,7 +21,7 @@ use rotcal_calib::tcp::{pivot_calibration, PivotOptions};
 use serde_json::{json, Value};
 
 use super::csv_input::{self, NumericCsv};
-use super::output::{check_writable, write_new};
+use super::output::{check_not_input, check_writable, print_line, print_out, write_new};
 
 /// Header of a pose: translation (m) and unit quaternion (x, y, z, w).
 const POSE_COLUMNS: [&str; 7] = ["x", "y", "z", "qx", "qy", "qz", "qw"];
@@ -156,6 +156,7 @@ pub fn run(command: CalibrateCommand) -> Result<(), String> {
         CalibrateCommand::HandEye(a) => &a.common,
     };
     if let Some(out) = &common.out {
+        check_not_input(out, &common.file)?;
         check_writable(out, common.force)?;
     }
     let (common, (text, json)) = match command {
@@ -172,11 +173,11 @@ pub fn run(command: CalibrateCommand) -> Result<(), String> {
             (a.common, r)
         }
     };
-    print!("{text}");
+    print_out(&text)?;
     if let Some(out) = &common.out {
         let body = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
         write_new(out, &(body + "\n"), common.force)?;
-        println!("result written to {}", out.display());
+        print_line(&format!("result written to {}", out.display()))?;
     }
     Ok(())
 }

@@ -29,13 +29,19 @@ pub(crate) struct Record {
 
 /// Reads and parses a file (see the module docs).
 pub(crate) fn read(path: &Path) -> Result<NumericCsv, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let text = rotcal_core::files::read_text_file(path, rotcal_core::files::MAX_TEXT_FILE_BYTES)
+        .map_err(|e| rotcal_core::CoreError::from_read(path, e).to_string())?;
     parse(&text, &path.display().to_string())
 }
 
-/// Parses CSV text (see the module docs); `source` names it in errors.
+/// Parses CSV text (see the module docs); `source` names it in errors. A leading UTF-8
+/// byte-order mark is skipped, and lines may end in LF, CRLF or a lone CR (old Mac files).
 pub(crate) fn parse(text: &str, source: &str) -> Result<NumericCsv, String> {
+    let text = text
+        .strip_prefix('\u{feff}')
+        .unwrap_or(text)
+        .replace("\r\n", "\n")
+        .replace('\r', "\n");
     let mut lines = text
         .lines()
         .enumerate()

@@ -62,7 +62,7 @@ pub fn run() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            output::print_err(&format!("error: {e}"));
             ExitCode::FAILURE
         }
     }

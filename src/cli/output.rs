@@ -13,6 +13,22 @@ pub(crate) fn check_writable(path: &Path, force: bool) -> Result<(), String> {
     Ok(())
 }
 
+/// Fails when the output `out` is the input file `input` (also through links or `..`), which
+/// writing would destroy.
+pub(crate) fn check_not_input(out: &Path, input: &Path) -> Result<(), String> {
+    let same = match (std::fs::canonicalize(out), std::fs::canonicalize(input)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => out == input,
+    };
+    if same {
+        return Err(format!(
+            "{}: the output would overwrite the input file",
+            out.display()
+        ));
+    }
+    Ok(())
+}
+
 /// Writes `contents` to `path` after [`check_writable`].
 pub(crate) fn write_new(path: &Path, contents: &str, force: bool) -> Result<(), String> {
     check_writable(path, force)?;
@@ -26,4 +42,28 @@ pub(crate) fn prepare_dir(dir: &Path, files: &[&str], force: bool) -> Result<(),
         check_writable(&dir.join(f), force)?;
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))
+}
+
+/// Writes `text` to standard output. A closed pipe (`rotcal robot info arm.urdf | head -1`)
+/// ends the program quietly with success, as a pipeline expects; any other failure (a full
+/// disk: `> /dev/full`) is an error naming standard output.
+pub(crate) fn print_out(text: &str) -> Result<(), String> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => Err(format!("standard output: {e}")),
+    }
+}
+
+/// [`print_out`] of `text` and a newline.
+pub(crate) fn print_line(text: &str) -> Result<(), String> {
+    print_out(&format!("{text}\n"))
+}
+
+/// Writes a line to standard error, ignoring failures (there is nowhere left to report them).
+pub(crate) fn print_err(text: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{text}");
 }

@@ -15,7 +15,7 @@ use rotcal_plan::obstacles::{Obstacle2, Obstacle3};
 use rotcal_plan::ConfigurationSpace;
 use serde_json::{json, Value};
 
-use super::output::{check_writable, prepare_dir, write_new};
+use super::output::{check_writable, prepare_dir, print_line, write_new};
 use crate::mcap_log::{self, McapLog};
 use crate::reproduce::planning::{PAPER_2D, PAPER_3D};
 
@@ -118,12 +118,18 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
                 ))
             }
         };
-    println!(
+    print_line(&format!(
         "scenario {}: solved {solved}, cost {cost:.1}, {} path states, {nodes} tree nodes, {iterations} iterations, {:.3} ms",
         scenario.name,
         path.len(),
         time.as_secs_f64() * 1e3
-    );
+    ))?;
+    if !solved {
+        return Err(format!(
+            "{}: no path found in {iterations} iterations; nothing written",
+            args.scenario.display()
+        ));
+    }
     if let Some(out) = args.out {
         let text: String = path
             .iter()
@@ -267,7 +273,7 @@ pub fn bench(args: BenchArgs) -> Result<(), String> {
     };
     for scenario in &scenarios {
         let report = run_benchmark(scenario, &options).map_err(|e| e.to_string())?;
-        println!("{}", report.to_markdown());
+        print_line(&report.to_markdown())?;
         if let Some(out) = &args.out {
             let csv = out.join(format!("{}.csv", scenario.name));
             let json = out.join(format!("{}.json", scenario.name));

@@ -10,7 +10,7 @@ use rotcal_calib::pointcloud::{
 };
 use serde_json::{json, Value};
 
-use super::output::{check_writable, write_new};
+use super::output::{check_writable, print_line, write_new};
 
 /// Arguments of `rotcal pose`.
 #[derive(Debug, Args)]
@@ -90,14 +90,14 @@ pub fn run(args: PoseArgs) -> Result<(), String> {
     });
     let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     write_new(&args.out, &(text + "\n"), args.force)?;
-    println!(
+    print_line(&format!(
         "{}: success {}, score {:.3}, fitness {:.3}, inlier RMSE {:.3} mm",
         args.out.display(),
         reg.success,
         v.score(),
         reg.fitness,
         reg.inlier_rmse * 1e3
-    );
+    ))?;
     Ok(())
 }
 

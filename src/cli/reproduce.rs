@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use super::output::print_line;
+
 use crate::reproduce::{self, ReproduceOptions};
 
 /// Arguments of `rotcal reproduce`.
@@ -39,6 +41,6 @@ pub fn run(args: ReproduceArgs) -> Result<(), String> {
         force: args.force,
     };
     let report = reproduce::run(&options)?;
-    println!("report written to {}", report.display());
+    print_line(&format!("report written to {}", report.display()))?;
     Ok(())
 }

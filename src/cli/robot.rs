@@ -8,7 +8,7 @@ use rotcal_core::model::dh::DhTable;
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{robots, Robot};
 
-use super::output::{check_writable, write_new};
+use super::output::{check_writable, print_err, print_out, write_new};
 
 /// Subcommands of `rotcal robot`.
 #[derive(Debug, Subcommand)]
@@ -43,7 +43,7 @@ pub fn run(command: RobotCommand) -> Result<(), String> {
             package_dirs,
         } => {
             let robot = load_model(&model, &package_dirs)?;
-            print!("{}", describe(&robot));
+            print_out(&describe(&robot))?;
             Ok(())
         }
         RobotCommand::Urdf { model, out, force } => {
@@ -54,7 +54,7 @@ pub fn run(command: RobotCommand) -> Result<(), String> {
             match out {
                 Some(out) => write_new(&out, &robot.to_urdf_string(), force),
                 None => {
-                    print!("{}", robot.to_urdf_string());
+                    print_out(&robot.to_urdf_string())?;
                     Ok(())
                 }
             }
@@ -79,7 +79,7 @@ pub fn load_model(model: &str, package_dirs: &[PathBuf]) -> Result<Robot, String
             };
             let load = load_urdf_file(path, &options).map_err(|e| e.to_string())?;
             for warning in &load.warnings {
-                eprintln!("warning: {warning}");
+                print_err(&format!("warning: {warning}"));
             }
             Ok(load.robot)
         }

@@ -30,7 +30,7 @@ use rotcal_core::{robots, Inertia, Robot};
 use serde_json::{json, Value};
 
 use super::csv_input;
-use super::output::{check_writable, prepare_dir};
+use super::output::{check_writable, prepare_dir, print_line, print_out};
 
 /// Arguments of `rotcal simulate`.
 #[derive(Debug, Args)]
@@ -458,12 +458,12 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
             }
         }
     }
-    print!("{text}");
+    print_out(&text)?;
     let summary = summary_json(&args, &plant, &experiment, &summaries, comparison.as_ref());
     let path = args.out.join("summary.json");
     let body = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     std::fs::write(&path, body + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
-    println!("written to {}", args.out.display());
+    print_line(&format!("written to {}", args.out.display()))?;
     Ok(())
 }
 

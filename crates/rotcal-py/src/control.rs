@@ -6,7 +6,7 @@
 //! Controllers keep their integrator state behind a mutex so a (frozen) Python object can be
 //! stepped by hand with `torque(...)` or handed to `simulate`, which runs without the GIL.
 
-use std::sync::Mutex;
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -38,13 +38,28 @@ impl crate::pickling::Pickle for PyPid {
     const CLASS: &'static str = "Pid";
     /// The gains, limits and integrator state.
     type State = Pid;
-    fn state(&self, _py: Python<'_>) -> PyResult<Pid> {
-        Ok(self.lock().clone())
+    fn state(&self, py: Python<'_>) -> PyResult<Pid> {
+        Ok(self.lock(py).clone())
     }
     fn from_state(_py: Python<'_>, pid: Pid) -> PyResult<Self> {
         Ok(Self {
             inner: Mutex::new(pid),
         })
+    }
+}
+
+/// Locks `mutex` without holding the GIL while it waits: while `simulate` runs a controller
+/// (without the GIL), a call on that controller from another thread waits with the GIL
+/// released, so every other Python thread keeps running.
+fn lock_detached<'a, T>(py: Python<'_>, mutex: &'a Mutex<T>) -> MutexGuard<'a, T> {
+    loop {
+        match mutex.try_lock() {
+            Ok(guard) => return guard,
+            Err(TryLockError::Poisoned(e)) => return e.into_inner(),
+            Err(TryLockError::WouldBlock) => {
+                py.detach(|| std::thread::sleep(std::time::Duration::from_micros(100)));
+            }
+        }
     }
 }
 
@@ -173,25 +188,25 @@ impl PyPid {
 
     /// Number of joints.
     #[getter]
-    fn dof(&self) -> usize {
-        self.lock().dof()
+    fn dof(&self, py: Python<'_>) -> usize {
+        self.lock(py).dof()
     }
 
     /// "PID".
     #[getter]
-    fn name(&self) -> String {
-        self.lock().name().to_string()
+    fn name(&self, py: Python<'_>) -> String {
+        self.lock(py).name().to_string()
     }
 
     /// The current error integrals (n,).
     #[getter]
     fn integral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.lock().integral())
+        PyArray1::from_slice(py, self.lock(py).integral())
     }
 
     /// Clears the integrators.
-    fn reset(&self) {
-        self.lock().reset();
+    fn reset(&self, py: Python<'_>) {
+        self.lock(py).reset();
     }
 
     /// One control step: the torques (n,) for the measured `q`, `v` and the reference
@@ -209,18 +224,19 @@ impl PyPid {
         a_ref: Option<&Bound<'py, PyAny>>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        step_torque(py, &mut *self.lock(), q, v, q_ref, v_ref, a_ref, dt)
+        step_torque(py, &mut *self.lock(py), q, v, q_ref, v_ref, a_ref, dt)
     }
 
     /// `Pid(dof=...)`.
-    fn __repr__(&self) -> String {
-        format!("Pid(dof={})", self.lock().dof())
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!("Pid(dof={})", self.lock(py).dof())
     }
 }
 
 impl PyPid {
-    fn lock(&self) -> std::sync::MutexGuard<'_, Pid> {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    /// The controller, locked without holding the GIL while it waits (see [`lock_detached`]).
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, Pid> {
+        lock_detached(py, &self.inner)
     }
 }
 
@@ -276,19 +292,19 @@ impl PyComputedTorque {
 
     /// Number of joints.
     #[getter]
-    fn dof(&self) -> usize {
-        self.lock().dof()
+    fn dof(&self, py: Python<'_>) -> usize {
+        self.lock(py).dof()
     }
 
     /// "CTC".
     #[getter]
-    fn name(&self) -> String {
-        self.lock().name().to_string()
+    fn name(&self, py: Python<'_>) -> String {
+        self.lock(py).name().to_string()
     }
 
     /// Clears the integrator.
-    fn reset(&self) {
-        self.lock().reset();
+    fn reset(&self, py: Python<'_>) {
+        self.lock(py).reset();
     }
 
     /// One control step: the torques (n,) for the measured `q`, `v` and the reference
@@ -305,12 +321,12 @@ impl PyComputedTorque {
         a_ref: Option<&Bound<'py, PyAny>>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        step_torque(py, &mut *self.lock(), q, v, q_ref, v_ref, a_ref, dt)
+        step_torque(py, &mut *self.lock(py), q, v, q_ref, v_ref, a_ref, dt)
     }
 
     /// `ComputedTorque(model=..., dof=...)`.
-    fn __repr__(&self) -> String {
-        let c = self.lock();
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let c = self.lock(py);
         format!(
             "ComputedTorque(model='{}', dof={})",
             c.model().name(),
@@ -320,8 +336,9 @@ impl PyComputedTorque {
 }
 
 impl PyComputedTorque {
-    fn lock(&self) -> std::sync::MutexGuard<'_, ComputedTorque> {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    /// The controller, locked without holding the GIL while it waits (see [`lock_detached`]).
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, ComputedTorque> {
+        lock_detached(py, &self.inner)
     }
 }
 
@@ -705,13 +722,13 @@ fn simulate(
     let result = if let Ok(pid) = controller.cast::<PyPid>() {
         let pid = pid.get();
         py.detach(|| {
-            let mut c = pid.lock();
+            let mut c = pid.inner.lock().unwrap_or_else(|e| e.into_inner());
             run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
         })
     } else if let Ok(ctc) = controller.cast::<PyComputedTorque>() {
         let ctc = ctc.get();
         py.detach(|| {
-            let mut c = ctc.lock();
+            let mut c = ctc.inner.lock().unwrap_or_else(|e| e.into_inner());
             run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
         })
     } else {

@@ -69,6 +69,44 @@ pub struct CellOptions {
     pub seed: u64,
 }
 
+impl CellOptions {
+    /// Checks the options: finite error levels and noise `>= 0`, a positive shaft diameter and
+    /// length, a standoff `>= 0`.
+    pub fn validate(&self) -> Result<()> {
+        let non_negative = [
+            ("length_error", self.length_error),
+            ("angle_error", self.angle_error),
+            ("pixel_noise", self.pixel_noise),
+            (
+                "hand_eye_translation_error",
+                self.hand_eye_translation_error,
+            ),
+            ("hand_eye_rotation_error", self.hand_eye_rotation_error),
+            ("global_translation_error", self.global_translation_error),
+            ("global_rotation_error", self.global_rotation_error),
+            ("standoff", self.standoff),
+        ];
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(CalibError::InvalidArgument(format!(
+                    "alignment cell: {name} must be finite and >= 0, got {v}"
+                )));
+            }
+        }
+        for (name, v) in [
+            ("shaft_diameter", self.shaft_diameter),
+            ("shaft_length", self.shaft_length),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(CalibError::InvalidArgument(format!(
+                    "alignment cell: {name} must be finite and > 0, got {v}"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for CellOptions {
     fn default() -> Self {
         Self {
@@ -169,6 +207,7 @@ impl AlignmentCell {
 
     /// A cell on the arm of `table` with the given stations.
     pub fn new(table: &DhTable, stations: Vec<Station>, options: &CellOptions) -> Result<Self> {
+        options.validate()?;
         if stations.is_empty() {
             return Err(CalibError::TooFew {
                 what: "alignment cell",

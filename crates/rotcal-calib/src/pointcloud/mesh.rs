@@ -15,6 +15,13 @@ use rotcal_core::mesh::{enclosed_volume, surface_area, MeshFormat, TriMesh};
 use super::cloud::{check_points, PointCloud};
 use crate::error::{CalibError, Result};
 
+/// The most points [`TriangleMesh::sample`] draws (with normals, about 1 GB).
+pub const MAX_MESH_SAMPLES: usize = 20_000_000;
+
+/// The most segments of [`TriangleMesh::cylinder`] and of the bore of
+/// [`TriangleMesh::box_with_bore`].
+pub const MAX_CYLINDER_SEGMENTS: usize = 100_000;
+
 /// An indexed triangle mesh (m).
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TriangleMesh {
@@ -126,12 +133,18 @@ impl TriangleMesh {
     }
 
     /// `n` points sampled uniformly over the surface (triangles chosen with probability
-    /// proportional to area, then uniform barycentric coordinates), seeded.
+    /// proportional to area, then uniform barycentric coordinates), seeded; at most
+    /// [`MAX_MESH_SAMPLES`].
     pub fn sample(&self, n: usize, seed: u64) -> Result<MeshSample> {
         if n == 0 {
             return Err(CalibError::InvalidArgument(
                 "mesh sampling needs at least one point".into(),
             ));
+        }
+        if n > MAX_MESH_SAMPLES {
+            return Err(CalibError::InvalidArgument(format!(
+                "mesh sampling: {n} points asked, over the limit of {MAX_MESH_SAMPLES}"
+            )));
         }
         let mut cdf = Vec::with_capacity(self.triangles.len());
         let mut acc = 0.0;
@@ -242,10 +255,10 @@ impl TriangleMesh {
                 "the bore must lie inside the top face and be shallower than the box".into(),
             ));
         }
-        if segments < 8 {
-            return Err(CalibError::InvalidArgument(
-                "a bore needs at least 8 segments".into(),
-            ));
+        if !(8..=MAX_CYLINDER_SEGMENTS).contains(&segments) {
+            return Err(CalibError::InvalidArgument(format!(
+                "a bore needs 8 to {MAX_CYLINDER_SEGMENTS} segments, got {segments}"
+            )));
         }
         // Everything but the top face comes from the box.
         let full = Self::cuboid(size)?;
@@ -339,10 +352,10 @@ impl TriangleMesh {
     /// `segments`-gon prism (clutter objects).
     pub fn cylinder(radius: f64, length: f64, segments: usize) -> Result<Self> {
         positive_dims("cylinder", &[radius, length])?;
-        if segments < 3 {
-            return Err(CalibError::InvalidArgument(
-                "a cylinder needs at least 3 segments".into(),
-            ));
+        if !(3..=MAX_CYLINDER_SEGMENTS).contains(&segments) {
+            return Err(CalibError::InvalidArgument(format!(
+                "a cylinder needs 3 to {MAX_CYLINDER_SEGMENTS} segments, got {segments}"
+            )));
         }
         let mut vertices = Vec::with_capacity(2 * segments + 2);
         for k in 0..segments {

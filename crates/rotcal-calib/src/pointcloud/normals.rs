@@ -24,13 +24,13 @@ pub fn estimate_normals(
     k: usize,
     orientation: NormalOrientation,
 ) -> Result<PointCloud> {
-    check_k("normal estimation", cloud, k.max(2))?;
-    estimate_normals_with(
-        cloud,
-        &Neighbourhoods::knn(cloud, k.max(2))?,
-        k,
-        orientation,
-    )
+    if k < 2 {
+        return Err(CalibError::InvalidArgument(format!(
+            "normal estimation needs k >= 2 neighbours, got {k}"
+        )));
+    }
+    check_k("normal estimation", cloud, k)?;
+    estimate_normals_with(cloud, &Neighbourhoods::knn(cloud, k)?, k, orientation)
 }
 
 /// [`estimate_normals`] with precomputed neighbourhoods (the first `k`, at least two, of

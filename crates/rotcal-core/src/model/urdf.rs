@@ -88,6 +88,60 @@ pub fn load_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<U
     load_urdf_str(&text, &path.display().to_string(), path.parent(), options)
 }
 
+/// The deepest element nesting a URDF may have (real ones have about 4); deeper text is
+/// refused before it reaches the XML parser, whose recursion it would exhaust.
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// The nesting depth of `text`'s elements when it exceeds `limit` (`None` otherwise). A small
+/// scanner: comments, CDATA, processing instructions and declarations are skipped, quoted
+/// attribute values may hold `>`, and `<a/>` does not nest.
+fn xml_depth_over(text: &str, limit: usize) -> Option<usize> {
+    let bytes = text.as_bytes();
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(offset) = bytes[i..].iter().position(|&b| b == b'<') {
+        i += offset;
+        let rest = &text[i..];
+        let skip_to = |end: &str| rest.find(end).map(|k| i + k + end.len());
+        let next = if rest.starts_with("<!--") {
+            skip_to("-->")
+        } else if rest.starts_with("<![CDATA[") {
+            skip_to("]]>")
+        } else if rest.starts_with("<?") {
+            skip_to("?>")
+        } else if rest.starts_with("<!") {
+            skip_to(">")
+        } else {
+            // A tag: find its end outside quotes.
+            let mut quote = None;
+            let mut end = None;
+            for (k, &b) in rest.as_bytes().iter().enumerate().skip(1) {
+                match (quote, b) {
+                    (None, b'"' | b'\'') => quote = Some(b),
+                    (Some(q), _) if b == q => quote = None,
+                    (None, b'>') => {
+                        end = Some(k);
+                        break;
+                    }
+                    _ => {}
+                }
+            }
+            let k = end?;
+            if rest.starts_with("</") {
+                depth = depth.saturating_sub(1);
+            } else if rest.as_bytes()[k - 1] != b'/' {
+                depth += 1;
+                if depth > limit {
+                    return Some(depth);
+                }
+            }
+            Some(i + k + 1)
+        };
+        i = next?;
+    }
+    None
+}
+
 /// Compiles URDF text. `base_dir` is the folder relative mesh paths are resolved against.
 pub fn load_urdf_str(
     text: &str,
@@ -99,6 +153,11 @@ pub fn load_urdf_str(
         source_name: source_name.to_string(),
         message,
     };
+    if let Some(depth) = xml_depth_over(text, MAX_XML_DEPTH) {
+        return Err(err(format!(
+            "elements nested deeper than {MAX_XML_DEPTH} levels (at least {depth}): not a URDF"
+        )));
+    }
     let urdf = urdf_rs::read_from_string(text).map_err(|e| err(format!("malformed URDF: {e}")))?;
     let mut builder = ModelBuilder::new(urdf.name.clone());
     let mut skipped = Vec::new();
@@ -425,4 +484,30 @@ fn env_paths(var: &str) -> Vec<PathBuf> {
                 .collect()
         })
         .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nesting_depth_is_measured_outside_comments_and_quotes() {
+        let ok = r#"<?xml version="1.0"?><!-- <a><a><a> --><robot name="x>"><link name="a"/><![CDATA[<b><b>]]></robot>"#;
+        assert_eq!(xml_depth_over(ok, 1), None);
+        assert_eq!(xml_depth_over("<a><b><c/></b></a>", 2), None);
+        assert_eq!(xml_depth_over("<a><b><c></c></b></a>", 2), Some(3));
+        // An unterminated tag is left to the XML parser.
+        assert_eq!(xml_depth_over("<a><b", 0), Some(1));
+    }
+
+    #[test]
+    fn a_hugely_nested_file_is_refused_before_parsing() {
+        let text = format!(
+            "<robot name=\"deep\">{}{}</robot>",
+            "<link>".repeat(100_000),
+            "</link>".repeat(100_000)
+        );
+        let e = load_urdf_str(&text, "deep.urdf", None, &UrdfOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("nested deeper than 256"), "{e}");
+    }
 }

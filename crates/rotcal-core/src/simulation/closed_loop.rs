@@ -34,6 +34,10 @@ impl Default for SimulationOptions {
     }
 }
 
+/// The most integration steps one [`simulate`] call takes (its result keeps every step: 10^7
+/// steps of a 6-joint arm are about 2 GB).
+pub const MAX_SIMULATION_STEPS: usize = 10_000_000;
+
 /// Time series of one closed-loop run, sampled once per step (row-major `samples x dof`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimulationResult {
@@ -113,7 +117,14 @@ pub fn simulate(
     let mut stepper = Stepper::new(options.integrator, n, h)?;
     let t0 = reference.start_time();
     let duration = reference.end_time() - t0 + options.settle_time;
-    let steps = (duration / h).round() as usize;
+    let steps = duration / h;
+    if !(steps.is_finite() && steps <= MAX_SIMULATION_STEPS as f64) {
+        return Err(CoreError::InvalidArgument(format!(
+            "a {duration} s simulation at step {h} s takes {steps:.3e} steps, over the limit of \
+             {MAX_SIMULATION_STEPS}: use a larger step or a shorter trajectory / settle time"
+        )));
+    }
+    let steps = steps.round() as usize;
     stepper.set_time(t0);
 
     let mut gauss = options.noise.map(|s| (s, Gaussian::new(s.seed)));

@@ -9,7 +9,7 @@ use super::{
     simulate, JointTrajectory, SensorNoise, SimulationOptions, SimulationResult, TrackingComparison,
 };
 use crate::control::{ComputedTorque, Pid};
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::model::dh::DhTable;
 use crate::{Inertia, Robot};
 
@@ -89,6 +89,11 @@ pub struct TrackingExperimentResult {
 impl TrackingExperiment {
     /// The controllers' model: `table`'s link masses and inertias scaled by `1 ± error`.
     pub fn mismatched_model(table: &DhTable, error: f64) -> Result<Robot> {
+        if !(error.is_finite() && (0.0..1.0).contains(&error)) {
+            return Err(CoreError::InvalidArgument(format!(
+                "model mass error must be in [0, 1) (a fraction of each mass), got {error}"
+            )));
+        }
         let mut table = table.clone();
         for (k, row) in table.rows.iter_mut().enumerate() {
             let s = if k % 2 == 0 { 1.0 + error } else { 1.0 - error };

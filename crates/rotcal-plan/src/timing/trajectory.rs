@@ -4,6 +4,9 @@ use rotcal_core::simulation::JointTrajectory;
 
 use super::{JointPath, Result, TimingError};
 
+/// The most samples [`TimedTrajectory::resample`] makes.
+pub const MAX_RESAMPLE_SAMPLES: usize = 10_000_000;
+
 /// A joint path with its time law `s(t)`: constant path acceleration `s̈ = a_k` between the
 /// grid samples `s_k`, so `s(t)` is piecewise quadratic and `ṡ` continuous.
 ///
@@ -173,7 +176,7 @@ impl TimedTrajectory {
     }
 
     /// Samples the positions at a fixed rate (Hz) from 0 to the duration (the last sample at
-    /// exactly the duration): `(times, positions row-major)`.
+    /// exactly the duration): `(times, positions row-major)`, at most [`MAX_RESAMPLE_SAMPLES`].
     pub fn resample(&self, rate: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         if !(rate.is_finite() && rate > 0.0) {
             return Err(TimingError::InvalidArgument(format!(
@@ -183,7 +186,14 @@ impl TimedTrajectory {
         let dof = self.dof();
         let duration = self.duration();
         let step = 1.0 / rate;
-        let steps = (duration * rate).floor() as usize;
+        let steps = (duration * rate).floor();
+        if !(steps.is_finite() && steps <= MAX_RESAMPLE_SAMPLES as f64) {
+            return Err(TimingError::InvalidArgument(format!(
+                "resampling {duration} s at {rate} Hz gives {steps:.3e} samples, over the limit \
+                 of {MAX_RESAMPLE_SAMPLES}"
+            )));
+        }
+        let steps = steps as usize;
         let mut times: Vec<f64> = (0..=steps).map(|i| i as f64 * step).collect();
         if duration - times[times.len() - 1] > 1e-9 * step {
             times.push(duration);

@@ -1,0 +1,112 @@
+"""Inputs that once crashed the process, hung or gave silent garbage (issue 17): each now gives
+a clean RotcalError naming the problem. Crash cases run in a subprocess, so an abort fails the
+test instead of killing the test runner."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import rotcal
+
+PRELUDE = """
+import numpy as np, rotcal
+from rotcal import control, plan, pointcloud
+robot = rotcal.robots.rotcal6()
+def expect(call, words):
+    try:
+        call()
+    except rotcal.RotcalError as e:
+        assert all(w in str(e) for w in words), str(e)
+        print("clean:", e)
+    else:
+        raise AssertionError("no error")
+"""
+
+CASES = {
+    "simulate for 1e9 s": """
+ref = control.JointTrajectory([0.0, 0.5], [np.zeros(6), np.full(6, 0.1)])
+expect(lambda: control.simulate(robot, control.Pid(100.0, 0.0, 10.0, dof=6), ref, settle_time=1e9), ["steps", "limit"])
+expect(lambda: control.simulate(robot, control.Pid(100.0, 0.0, 10.0, dof=6), ref, step=1e-300), ["limit"])
+""",
+    "resample at 1e12 Hz": """
+traj = plan.time_optimal_kinematic(np.array([np.zeros(6), np.full(6, 0.3)]), 1.0, 2.0, samples=20)
+expect(lambda: traj.resample(1e12), ["samples", "limit"])
+""",
+    "a mesh sampled 10**11 and 2**62 times": """
+box = pointcloud.TriangleMesh.cuboid([0.1, 0.1, 0.1])
+expect(lambda: box.sample(10**11), ["limit"])
+expect(lambda: box.sample(2**62), ["limit"])
+""",
+    "a cylinder of 10**9 segments": """
+expect(lambda: pointcloud.TriangleMesh.cylinder(0.01, 0.02, segments=10**9), ["segments"])
+""",
+    "a URDF nested 100,000 deep": """
+import tempfile, pathlib
+d = pathlib.Path(tempfile.mkdtemp())
+(d / "deep.urdf").write_text('<robot name="d">' + "<link>" * 100000 + "</link>" * 100000 + "</robot>")
+expect(lambda: rotcal.Robot.from_urdf(d / "deep.urdf"), ["nested deeper"])
+expect(lambda: rotcal.Robot.from_urdf_string(('<robot name="d">' + "<a>" * 100000)), ["nested deeper"])
+""",
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_once_crashing_inputs_are_clean_errors(name: str) -> None:
+    code = PRELUDE + textwrap.dedent(CASES[name])
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, f"{name}: exit {done.returncode}\n{done.stdout}\n{done.stderr}"
+    assert "clean:" in done.stdout
+
+
+def test_silent_garbage_cases_are_refused() -> None:
+    points = np.random.default_rng(0).uniform(-1, 1, (50, 3))
+    for k in (0, 1):
+        with pytest.raises(rotcal.RotcalError, match="k >= 2"):
+            rotcal.pointcloud.estimate_normals(points, k=k)
+    with pytest.raises(rotcal.RotcalError, match="mass error"):
+        rotcal.control.tracking_experiment(model_mass_error=2.0)
+    with pytest.raises(rotcal.RotcalError, match="shaft_diameter"):
+        rotcal.alignment.AlignmentCell.paper(shaft_diameter=0.0)
+    with pytest.raises(rotcal.RotcalError, match="standoff"):
+        rotcal.alignment.AlignmentCell.paper(standoff=float("nan"))
+
+
+def test_a_controller_in_use_does_not_freeze_other_threads(robot: rotcal.Robot) -> None:
+    """While `simulate` runs a controller without the GIL, another thread's call on that
+    controller waits without the GIL: a pure-Python ticker keeps running meanwhile."""
+    ref = rotcal.control.JointTrajectory([0.0, 20.0], [np.zeros(6), np.full(6, 0.2)])
+    ctc = rotcal.control.ComputedTorque(robot, 400.0, 40.0)
+    started = threading.Event()
+
+    def run() -> None:
+        started.set()
+        rotcal.control.simulate(robot, ctc, ref, step=1e-4)
+
+    def tick_rate(until: "threading.Thread | float") -> float:
+        ticks, t0 = 0, time.perf_counter()
+        while (until.is_alive() if isinstance(until, threading.Thread) else time.perf_counter() - t0 < until):
+            ticks += 1
+        return ticks / (time.perf_counter() - t0)
+
+    solo = tick_rate(0.2)
+    sim = threading.Thread(target=run)
+    sim.start()
+    started.wait()
+    time.sleep(0.2)
+    assert sim.is_alive(), "the simulation ended too soon to test"
+    waiter = threading.Thread(target=ctc.reset)
+    waiter.start()
+    rate = tick_rate(waiter)
+    sim.join()
+    waiter.join()
+    # With the GIL held by the waiting call, the ticker would stop until the simulation ended
+    # (a rate near 0); released, it keeps most of its solo rate (the issue asks >= 90 %; the
+    # bound here is loose, for loaded CI machines).
+    assert rate > 0.3 * solo, (rate, solo)
