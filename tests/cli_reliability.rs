@@ -130,3 +130,21 @@ size = [40.0, 1200.0]
     assert!(stderr.contains("no path found"), "{stderr}");
     assert!(!path.exists() && !log.exists());
 }
+
+#[test]
+fn a_simulation_with_a_useless_step_fails_instead_of_reporting_zero_error() {
+    let dir = tempfile::tempdir().unwrap();
+    for step in ["10", "0.3"] {
+        let out = rotcal()
+            .args(["simulate", "--controller", "ctc", "--step", step, "--out"])
+            .arg(dir.path().join(step))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "--step {step}: {stderr}");
+        assert!(
+            stderr.contains("steps") || stderr.contains("diverged"),
+            "--step {step}: {stderr}"
+        );
+    }
+}

@@ -78,6 +78,20 @@ def test_silent_garbage_cases_are_refused() -> None:
         rotcal.alignment.AlignmentCell.paper(standoff=float("nan"))
 
 
+def test_unstable_or_unresolved_simulations_are_errors(robot: rotcal.Robot) -> None:
+    ref = rotcal.control.JointTrajectory([0.0, 5.0, 10.0], [np.zeros(6), np.full(6, 0.5), np.zeros(6)])
+    ctc = rotcal.control.ComputedTorque(robot, 400.0, 40.0)
+    # The step is far beyond the stable bound for these gains: the loop blows up.
+    with pytest.raises(rotcal.RotcalError, match="diverged.*unstable"):
+        rotcal.control.simulate(robot, ctc, ref, step=0.3)
+    # A step longer than the motion resolves nothing.
+    with pytest.raises(rotcal.RotcalError, match="at least 10 steps"):
+        rotcal.control.simulate(robot, ctc, ref, step=10.0)
+    # A sane step still runs and tracks.
+    run = rotcal.control.simulate(robot, ctc, ref, step=1e-3)
+    assert np.abs(run.error).max() < 0.01
+
+
 def test_a_controller_in_use_does_not_freeze_other_threads(robot: rotcal.Robot) -> None:
     """While `simulate` runs a controller without the GIL, another thread's call on that
     controller waits without the GIL: a pure-Python ticker keeps running meanwhile."""

@@ -34,6 +34,14 @@ impl Default for SimulationOptions {
     }
 }
 
+/// The fewest integration steps a [`simulate`] call accepts: a step this coarse cannot resolve
+/// the motion.
+pub const MIN_SIMULATION_STEPS: usize = 10;
+
+/// A tracking error (rad or m) beyond which [`simulate`] reports the run as diverged: half a
+/// turn, far beyond any controlled motion.
+pub const MAX_TRACKING_ERROR: f64 = std::f64::consts::PI;
+
 /// The most integration steps one [`simulate`] call takes (its result keeps every step: 10^7
 /// steps of a 6-joint arm are about 2 GB).
 pub const MAX_SIMULATION_STEPS: usize = 10_000_000;
@@ -125,6 +133,12 @@ pub fn simulate(
         )));
     }
     let steps = steps.round() as usize;
+    if steps < MIN_SIMULATION_STEPS {
+        return Err(CoreError::InvalidArgument(format!(
+            "a step of {h} s leaves only {steps} steps for the {duration} s simulation: use at \
+             least {MIN_SIMULATION_STEPS} steps"
+        )));
+    }
     stepper.set_time(t0);
 
     let mut gauss = options.noise.map(|s| (s, Gaussian::new(s.seed)));
@@ -170,6 +184,21 @@ pub fn simulate(
         out.v.extend_from_slice(&v);
         out.tau.extend_from_slice(&tau);
         out.error.extend(qd.iter().zip(&q).map(|(d, x)| d - x));
+        if let Some(j) = qd
+            .iter()
+            .zip(&q)
+            .position(|(d, x)| (d - x).abs() > MAX_TRACKING_ERROR)
+        {
+            return Err(CoreError::SimulationDiverged {
+                time: t,
+                reason: format!(
+                    "joint {} is {:.3} rad from its reference (more than {MAX_TRACKING_ERROR:.4} rad): \
+                     the closed loop is unstable (step too large for the gains?)",
+                    j + 1,
+                    (qd[j] - q[j]).abs()
+                ),
+            });
+        }
         if k == steps {
             break;
         }
