@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use clap::Args;
 use rotcal_plan::bench_runner::{improved_settings, run_benchmark, BenchOptions};
-use rotcal_plan::planner::{ImprovedRrt, Limits, Planner};
+use rotcal_plan::planner::{ImprovedRrt, Limits, PlanResult, Planner};
 use rotcal_plan::scenario::Scenario;
 
 use nalgebra::{Isometry3, Point3};
@@ -72,8 +72,6 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
     };
     let limits = Limits::new(scenario.settings.max_iterations, Duration::from_secs(30));
     let obstacle_colour = mcap_log::colour(0.45, 0.55, 0.65, 0.7);
-    // (solved, cost, tree nodes, iterations, time, path states)
-    type Outcome = (bool, f64, usize, usize, Duration, Vec<Vec<f64>>);
     let ((solved, cost, nodes, iterations, time, path), obstacles): (Outcome, Primitives) =
         match scenario.dimension() {
             2 => {
@@ -84,14 +82,7 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
                 let b = map.bounds();
                 let height = 0.02 * (b.upper[0] - b.lower[0]).max(b.upper[1] - b.lower[1]);
                 (
-                    (
-                        r.solved,
-                        r.cost,
-                        r.tree_nodes,
-                        r.iterations,
-                        r.time,
-                        r.path.iter().map(|s| s.to_vec()).collect(),
-                    ),
+                    outcome(&r),
                     map2_primitives(&map, height, &obstacle_colour)?,
                 )
             }
@@ -100,17 +91,7 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
                 let r = planner
                     .solve(&map, &problem, &limits, args.seed)
                     .map_err(|e| e.to_string())?;
-                (
-                    (
-                        r.solved,
-                        r.cost,
-                        r.tree_nodes,
-                        r.iterations,
-                        r.time,
-                        r.path.iter().map(|s| s.to_vec()).collect(),
-                    ),
-                    map3_primitives(&map, &obstacle_colour)?,
-                )
+                (outcome(&r), map3_primitives(&map, &obstacle_colour)?)
             }
             d => {
                 return Err(format!(
@@ -160,6 +141,21 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
         log.finish()?;
     }
     Ok(())
+}
+
+/// What `rotcal plan` reports of a run: solved, cost, tree nodes, iterations, time, path states.
+type Outcome = (bool, f64, usize, usize, Duration, Vec<Vec<f64>>);
+
+/// The [`Outcome`] of a planning result of either dimension.
+fn outcome<const N: usize>(r: &PlanResult<N>) -> Outcome {
+    (
+        r.solved,
+        r.cost,
+        r.tree_nodes,
+        r.iterations,
+        r.time,
+        r.path.iter().map(|s| s.to_vec()).collect(),
+    )
 }
 
 /// Foxglove primitives `(kind, primitive)`.
