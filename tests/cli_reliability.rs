@@ -148,3 +148,29 @@ fn a_simulation_with_a_useless_step_fails_instead_of_reporting_zero_error() {
         );
     }
 }
+
+#[test]
+fn an_mcap_path_that_cannot_be_written_is_a_clean_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenarios/paper_2d.toml");
+    let missing = dir.path().join("no/such/folder/plan.mcap");
+    let out = rotcal()
+        .args(["plan", scenario, "--mcap"])
+        .arg(&missing)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("plan.mcap") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    // A folder given as the file.
+    let out = rotcal()
+        .args(["plan", scenario, "--mcap"])
+        .arg(dir.path())
+        .arg("--force")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+}

@@ -21,8 +21,10 @@ _ROOT = Path(__file__).resolve().parent / "_data"
 
 
 def _pick(folder: Path, name: str, suffix: str, what: str) -> Path:
-    path = folder / (name if name.endswith(suffix) else name + suffix)
-    if not path.is_file():
+    # A plain file name only: no folders, so "../x" cannot reach another kind of file.
+    plain = isinstance(name, str) and name not in ("", ".", "..") and not any(c in name for c in "/\\\0")
+    path = folder / (name if plain and name.endswith(suffix) else f"{name}{suffix}")
+    if not (plain and path.is_file()):
         known = sorted(p.name.removesuffix(suffix) for p in folder.glob(f"*{suffix}"))
         raise RotcalFileNotFoundError(f"no packaged {what} '{name}' (packaged: {', '.join(known)})")
     return path

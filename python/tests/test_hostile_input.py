@@ -124,3 +124,24 @@ def test_a_controller_in_use_does_not_freeze_other_threads(robot: rotcal.Robot) 
     # (a rate near 0); released, it keeps most of its solo rate (the issue asks >= 90 %; the
     # bound here is loose, for loaded CI machines).
     assert rate > 0.3 * solo, (rate, solo)
+
+
+def test_packaged_data_names_are_checked() -> None:
+    for bad in ["nope", "", "../rotcal6", "nan", "\x00"]:
+        with pytest.raises(FileNotFoundError, match="no packaged"):
+            rotcal.data.scene(bad)
+        with pytest.raises(rotcal.RotcalFileNotFoundError):
+            rotcal.data.scenario(bad)
+    with pytest.raises(rotcal.RotcalValueError, match="'toml' or 'urdf'"):
+        rotcal.data.robot("rotcal6", format="stl")
+    assert rotcal.data.robot("rotcal6.toml") == rotcal.data.robot("rotcal6")
+    assert "scenes/three_workstations.toml" in rotcal.data.files()
+
+
+def test_pickle_states_of_the_wrong_shape_are_clean_errors() -> None:
+    import rotcal._rotcal as native
+
+    for state in [None, float("nan"), 1e308, -1, "x" * 10, [1, 2, 3], {"inner": [float("inf")]}]:
+        for cls in ["SimulationResult", "Pid", "Robot", "PlanResult", "NinePointFit"]:
+            with pytest.raises(rotcal.RotcalError, match=f"unpickling {cls}"):
+                native._unpickle(cls, state)
