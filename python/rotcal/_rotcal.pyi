@@ -865,6 +865,8 @@ def hand_eye_calibration(
     """Hand-eye calibration AX = XB (closed form, then optional refinement).
 
     ``horaud`` and ``andreff`` reproduce OpenCV's ``CALIB_HAND_EYE_HORAUD`` / ``ANDREFF``.
+    Up to 64 poses every pair of poses is a motion; above, each pose pairs with 32 fixed
+    offsets, so time and memory grow linearly with N.
     The refinement fits the rotations first (its rotation residual never exceeds the closed
     form's), then the translations with the rotations fixed, weighted by the noise estimated
     for this case; it adds the covariance of X (``rotation_std``, ``translation_std``,
@@ -1297,9 +1299,10 @@ def time_optimal(
     and payload as in :func:`rotcal.dynamics.rnea`); each a scalar or an (n,) array, inf
     meaning none. Rest to rest unless ``start_speed`` / ``end_speed`` (path speed) are given.
     ``method``: ``"reachability"`` (TOPP-RA, default) or ``"socp"`` (clarabel, for
-    comparison; ``max_iterations`` applies to it). ``refine``: check the exact motion at 1 kHz
-    and refine the grid locally until every limit holds to 0.1 % (default on; off gives the
-    plain ``samples``-point grid). Runs without the GIL.
+    comparison; ``max_iterations`` applies to it). ``samples``: 3 to 20,000 grid points.
+    ``refine``: check the exact motion at 1 kHz and refine the grid locally until every limit
+    holds to 0.1 % (default on; off gives the plain ``samples``-point grid). Runs without the
+    GIL.
     """
 
 def time_optimal_kinematic(

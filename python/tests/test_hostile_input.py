@@ -47,6 +47,15 @@ expect(lambda: box.sample(2**62), ["limit"])
     "a cylinder of 10**9 segments": """
 expect(lambda: pointcloud.TriangleMesh.cylinder(0.01, 0.02, segments=10**9), ["segments"])
 """,
+    "a part mesh in millimetres": """
+part = pointcloud.TriangleMesh.box_with_bore([80, 60, 30], (18, 10), 10, 20)
+camera = rotcal.calib.Camera(600.0, 600.0, 320.0, 240.0, 640, 480)
+expect(lambda: pointcloud.Template(part, camera), ["cells", "millimetres"])
+""",
+    "a time-optimal grid of 1e5 samples": """
+path = np.array([np.zeros(6), np.full(6, 0.3), np.full(6, 0.1)])
+expect(lambda: plan.time_optimal_kinematic(path, 1.0, 2.0, samples=100_000), ["samples", "limit"])
+""",
     "a URDF nested 100,000 deep": """
 import tempfile, pathlib
 d = pathlib.Path(tempfile.mkdtemp())

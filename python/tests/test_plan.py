@@ -497,7 +497,7 @@ def test_timing_errors(robot: rotcal.Robot) -> None:
         time_optimal(robot, WAYPOINTS, acceleration=[1, 1, -1, 1, 1, 1])
     with pytest.raises(RotcalError, match=r"acceleration limits: expected a scalar or shape \(6,\)"):
         time_optimal(robot, WAYPOINTS, acceleration=[1.0, 2.0])
-    with pytest.raises(RotcalError, match="at least 3 samples"):
+    with pytest.raises(RotcalError, match="3 to 20000 samples"):
         time_optimal(robot, WAYPOINTS, acceleration=1.0, samples=2)
     with pytest.raises(RotcalError, match="torque limits"):
         time_optimal(robot, WAYPOINTS, acceleration=1.0, torque=np.zeros(3))

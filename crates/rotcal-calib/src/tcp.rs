@@ -253,7 +253,9 @@ pub struct PivotResult {
     /// Largest pairwise angle between the tool axes `Rᵢ â` in the world, rad: the rotation
     /// spread about the two informative axes (normal to the tool axis `â`, the direction of
     /// the tool offset, or the flange z axis for an offset under 1 mm). Spin about the tool
-    /// axis does not move the tip and does not count.
+    /// axis does not move the tip and does not count. Above [`EXACT_SPREAD_POSES`] poses it
+    /// comes from farthest-point sweeps (O(N), at least half the exact value and usually
+    /// equal to it) instead of all pairs.
     pub rotation_spread: f64,
     /// What weakens the result (weak poses: few, little tilt, ill-conditioned).
     pub warnings: Vec<PivotWarning>,
@@ -394,13 +396,79 @@ fn tilt_spread(poses: &[Isometry3<f64>], offset: &Vector3<f64>) -> f64 {
     max_pairwise(&dirs, |a, b| a.angle(b))
 }
 
-/// Largest value of `angle` over all pairs of `items`.
+/// Up to this many poses the spreads are exact maxima over all pairs (about two million angles
+/// at the bound); above it [`max_pairwise`] sweeps, in O(N).
+pub const EXACT_SPREAD_POSES: usize = 2048;
+
+/// Farthest-point sweeps of [`max_pairwise`] above [`EXACT_SPREAD_POSES`].
+const SPREAD_SWEEPS: usize = 4;
+
+/// Largest value of `angle` (a metric: rotation or direction angles) over all pairs of
+/// `items`: exact up to [`EXACT_SPREAD_POSES`] items; above, the best pair of a few
+/// farthest-point sweeps (start at the first item, move to the item farthest from it, and so
+/// on). That is a lower bound of the true maximum and, by the triangle inequality, at least
+/// half of it (any pair `u, v` has `d(u, v) <= d(u, a) + d(a, v) <= 2 max d(a, ·)`); on pose
+/// sets spread around their mean it is the maximum itself or close to it.
 fn max_pairwise<T>(items: &[T], angle: impl Fn(&T, &T) -> f64) -> f64 {
     let mut best: f64 = 0.0;
-    for (i, a) in items.iter().enumerate() {
-        for b in &items[i + 1..] {
-            best = best.max(angle(a, b));
+    if items.len() <= EXACT_SPREAD_POSES {
+        for (i, a) in items.iter().enumerate() {
+            for b in &items[i + 1..] {
+                best = best.max(angle(a, b));
+            }
         }
+        return best;
+    }
+    let mut from = 0;
+    for _ in 0..SPREAD_SWEEPS {
+        let (far, d) = items
+            .iter()
+            .enumerate()
+            .map(|(j, b)| (j, angle(&items[from], b)))
+            .fold((from, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        best = best.max(d);
+        if far == from {
+            break;
+        }
+        from = far;
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sweep_finds_the_spread_of_a_large_pose_set_and_never_exceeds_it() {
+        // Directions within a cone of half-angle 20° about z, plus one pair at 35° and -35°.
+        let n = EXACT_SPREAD_POSES + 500;
+        let mut dirs: Vec<Vector3<f64>> = (0..n)
+            .map(|i| {
+                let t = i as f64 * 2.399_963;
+                let r = 20f64.to_radians() * ((i % 97) as f64 / 97.0);
+                Vector3::new(r.sin() * t.cos(), r.sin() * t.sin(), r.cos())
+            })
+            .collect();
+        let tilt = |a: f64| Vector3::new(a.to_radians().sin(), 0.0, a.to_radians().cos());
+        dirs[n / 3] = tilt(35.0);
+        dirs[2 * n / 3] = tilt(-35.0);
+        let angle = |a: &Vector3<f64>, b: &Vector3<f64>| a.angle(b);
+        let swept = max_pairwise(&dirs, angle);
+        let exact = {
+            let mut best: f64 = 0.0;
+            for (i, a) in dirs.iter().enumerate() {
+                for b in &dirs[i + 1..] {
+                    best = best.max(a.angle(b));
+                }
+            }
+            best
+        };
+        assert!((exact - 70f64.to_radians()).abs() < 1e-9, "{exact}");
+        assert!(
+            swept <= exact + 1e-12 && swept >= 0.5 * exact,
+            "{swept} vs {exact}"
+        );
+        assert!((swept - exact).abs() < 1e-9, "{swept} vs {exact}");
+    }
 }

@@ -384,3 +384,33 @@ fn degenerate_motions_are_errors() {
     let e = refine(&g, &c, setup, &x, &zero).unwrap_err();
     assert!(e.to_string().contains("positive"), "{e}");
 }
+
+#[test]
+fn many_poses_use_linearly_many_motions_and_stay_accurate() {
+    use rotcal_calib::hand_eye::{ALL_PAIRS_POSES, MOTION_STRIDES};
+    let setup = Setup::EyeInHand;
+    let (x, _) = truth(setup);
+    // At the bound every pair; above it, at most MOTION_STRIDES per pose (all pairs of 3,000
+    // poses would be 4.5 million motions).
+    let (g, c) = scene(setup, ALL_PAIRS_POSES, 4);
+    let n = ALL_PAIRS_POSES;
+    assert_eq!(motions(&g, &c, setup).unwrap().len(), n * (n - 1) / 2);
+    let n = 3000;
+    let (g, c) = scene(setup, n, 5);
+    let m = motions(&g, &c, setup).unwrap();
+    assert!(m.len() <= MOTION_STRIDES * n && m.len() > n, "{}", m.len());
+    let mut gauss = Gaussian::new(6);
+    let noisy: Vec<_> = c
+        .iter()
+        .map(|p| perturb(p, &mut gauss, 1e-3, 5e-4))
+        .collect();
+    for method in METHODS {
+        let exact = calibrate(&g, &c, setup, method, None).unwrap();
+        let (dp, dr) = pose_distance(&exact.x, &x);
+        assert!(dp < 1e-9 && dr < 1e-9, "{method:?}: {dp:e} {dr:e}");
+        // 3,000 noisy poses average the noise down: well under the per-pose 0.5 mm / 1 mrad.
+        let est = calibrate(&g, &noisy, setup, method, None).unwrap();
+        let (dp, dr) = pose_distance(&est.x, &x);
+        assert!(dp < 5e-4 && dr < 1e-3, "{method:?}: {dp:e} {dr:e}");
+    }
+}

@@ -231,3 +231,21 @@ fn template_save_load_round_trip() {
     }
     assert!(Template::from_bytes(b"RTPL\x09\0\0\0").is_err());
 }
+
+#[test]
+fn a_part_in_millimetres_is_refused_before_anything_is_allocated() {
+    // The Table-2 box given in millimetres with metre-sized feature lengths: its occupancy
+    // grid at the 1.5 mm score cell would be 4e13 cells (42 TB).
+    let mm =
+        TriangleMesh::box_with_bore(Vector3::new(80.0, 60.0, 30.0), [18.0, 10.0], 10.0, 20.0, 32)
+            .unwrap();
+    let e = Template::from_mesh(&mm, &TemplateOptions::for_camera(camera(), 0.5, TILT))
+        .expect_err("a 100 m part at a 1.5 mm cell is refused");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("cells") && msg.contains("millimetres"),
+        "{msg}"
+    );
+    // Sized by the part it trains (every length scales with it).
+    Template::from_mesh(&mm, &TemplateOptions::for_part(mm.vertices()).unwrap()).unwrap();
+}

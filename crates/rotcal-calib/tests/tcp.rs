@@ -361,3 +361,29 @@ fn improved_nine_point_recovers_a_tool_length_error() {
         r.pivot.tool_offset
     );
 }
+
+#[test]
+fn a_large_pivot_set_is_solved_and_its_spread_found_without_all_pairs() {
+    // 30,000 poses (the 109 s case): the spreads come from O(N) sweeps above
+    // EXACT_SPREAD_POSES. The tilt of the tool axis spans up to 2 x 0.6 rad about the pivot.
+    let tool = Vector3::new(0.0, 0.0, 0.12);
+    let point = Point3::new(0.5, 0.0, 0.3);
+    let poses = pivot_poses(tool, point, 30_000, 0.6, 9);
+    assert!(poses.len() > rotcal_calib::tcp::EXACT_SPREAD_POSES);
+    let r = pivot_calibration(&poses, &PivotOptions::default()).unwrap();
+    assert!((r.tool_offset - tool).norm() < 1e-10);
+    // No pair is more than 1.2 rad apart; the sweep finds at least half of the spread
+    // present in the first EXACT_SPREAD_POSES poses (exact there) and usually all of it.
+    let head = pivot_calibration(
+        &poses[..rotcal_calib::tcp::EXACT_SPREAD_POSES],
+        &PivotOptions::default(),
+    )
+    .unwrap();
+    assert!(r.rotation_spread <= 1.2 + 1e-9, "{}", r.rotation_spread);
+    assert!(
+        r.rotation_spread >= 0.95 * head.rotation_spread,
+        "{} vs {}",
+        r.rotation_spread,
+        head.rotation_spread
+    );
+}

@@ -461,3 +461,24 @@ fn computed_torque_tracks_the_time_optimal_reference_within_the_torque_limits() 
         "torque ratio {worst_tau}"
     );
 }
+
+#[test]
+fn grids_beyond_the_sample_limit_are_refused() {
+    use rotcal_plan::timing::MAX_TIMING_SAMPLES;
+    let limits = KinematicLimits::new(vec![1.0], vec![2.0]).unwrap();
+    for samples in [MAX_TIMING_SAMPLES + 1, 100_000, usize::MAX] {
+        let e = time_optimal_kinematic(&line(1.0), &limits, &options(samples)).unwrap_err();
+        assert!(e.to_string().contains("limit of `samples`"), "{e}");
+    }
+    // Tiny limits are met like large ones (the program is scale-free).
+    for scale in [1e-6, 1e-4, 1.0, 1e3] {
+        let limits = KinematicLimits::new(vec![scale], vec![2.0 * scale]).unwrap();
+        let traj = time_optimal_kinematic(&line(1.0), &limits, &options(50)).unwrap();
+        let peak = traj
+            .velocities()
+            .iter()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
+        assert!(peak <= scale * (1.0 + 1e-3), "{scale}: {peak}");
+    }
+}

@@ -7,6 +7,11 @@ use nalgebra::{
 use rotcal_core::math::skew;
 
 use super::Motion;
+
+/// The motions a closed form reads, streamed (each form passes over them once or twice):
+/// a slice's or [`super::pair_motions`]' iterator.
+pub(super) trait Motions: Iterator<Item = Motion> + Clone {}
+impl<I: Iterator<Item = Motion> + Clone> Motions for I {}
 use crate::error::{CalibError, Result};
 
 const WHAT: &str = "hand-eye calibration";
@@ -19,7 +24,7 @@ fn degenerate(reason: &str) -> CalibError {
 }
 
 /// Least-squares translation for a known rotation: `(R_A − I) t = R t_B − t_A`.
-fn translation(motions: &[Motion], r: &UnitQuaternion<f64>) -> Result<Vector3<f64>> {
+fn translation(motions: impl Motions, r: &UnitQuaternion<f64>) -> Result<Vector3<f64>> {
     let mut n = Matrix3::zeros();
     let mut rhs = Vector3::zeros();
     for m in motions {
@@ -33,17 +38,17 @@ fn translation(motions: &[Motion], r: &UnitQuaternion<f64>) -> Result<Vector3<f6
         .ok_or_else(|| degenerate("the translation is undetermined (parallel rotation axes)"))
 }
 
-fn with_translation(motions: &[Motion], r: UnitQuaternion<f64>) -> Result<Isometry3<f64>> {
+fn with_translation(motions: impl Motions, r: UnitQuaternion<f64>) -> Result<Isometry3<f64>> {
     let t = translation(motions, &r)?;
     Ok(Isometry3::from_parts(Translation3::from(t), r))
 }
 
 /// Tsai–Lenz: with `P = 2 sin(θ/2) n`, `[P_A + P_B]× c = P_B − P_A` for
 /// `c = tan(θ_X/2) n_X` (Cayley's relation between `P_A = R_X P_B` and `P_B`).
-pub(super) fn tsai_lenz(motions: &[Motion]) -> Result<Isometry3<f64>> {
+pub(super) fn tsai_lenz(motions: impl Motions) -> Result<Isometry3<f64>> {
     let mut n = Matrix3::zeros();
     let mut rhs = Vector3::zeros();
-    for m in motions {
+    for m in motions.clone() {
         let pa = modified_rodrigues(&m.a.rotation);
         let pb = modified_rodrigues(&m.b.rotation);
         let s = skew(&(pa + pb));
@@ -75,9 +80,9 @@ fn modified_rodrigues(q: &UnitQuaternion<f64>) -> Vector3<f64> {
 
 /// Park–Martin: `R_X = (MᵀM)^(-1/2) Mᵀ` with `M = Σ β αᵀ` (α, β the rotation vectors of A
 /// and B), computed as the orthogonal Procrustes solution `V Uᵀ` of `M = U Σ Vᵀ`.
-pub(super) fn park_martin(motions: &[Motion]) -> Result<Isometry3<f64>> {
+pub(super) fn park_martin(motions: impl Motions) -> Result<Isometry3<f64>> {
     let mut m = Matrix3::zeros();
-    for mo in motions {
+    for mo in motions.clone() {
         let alpha = mo.a.rotation.scaled_axis();
         let beta = mo.b.rotation.scaled_axis();
         m += beta * alpha.transpose();
@@ -93,7 +98,7 @@ pub(super) fn park_martin(motions: &[Motion]) -> Result<Isometry3<f64>> {
 /// `(a' − b') q₀ + [a' + b']× q + (a − b) q'₀ + [a + b]× q' = 0` (vector parts). The stacked
 /// 6 x 8 blocks have a two-dimensional null space `λ₁ v₁ + λ₂ v₂`; the unit conditions
 /// `|q| = 1`, `q · q' = 0` fix λ.
-pub(super) fn daniilidis(motions: &[Motion]) -> Result<Isometry3<f64>> {
+pub(super) fn daniilidis(motions: impl Motions) -> Result<Isometry3<f64>> {
     let mut tt = SMatrix::<f64, 8, 8>::zeros();
     for m in motions {
         let qa = m.a.rotation.into_inner();
@@ -181,14 +186,11 @@ pub(super) fn daniilidis(motions: &[Motion]) -> Result<Isometry3<f64>> {
 /// The motions as OpenCV's `calibrateHandEye` pairs them (`Hgij = Hgⱼ⁻¹ Hgᵢ`,
 /// `Hcij = Hcⱼ Hcᵢ⁻¹`): the inverses of [`Motion`]'s, which satisfy the same `AX = XB`. The
 /// Horaud and Andreff forms below use them so that they reproduce OpenCV's results.
-fn opencv_pairs(motions: &[Motion]) -> Vec<Motion> {
-    motions
-        .iter()
-        .map(|m| Motion {
-            a: m.a.inverse(),
-            b: m.b.inverse(),
-        })
-        .collect()
+fn opencv_pairs(motions: impl Motions) -> impl Motions {
+    motions.map(|m| Motion {
+        a: m.a.inverse(),
+        b: m.b.inverse(),
+    })
 }
 
 /// A quaternion `(w, x, y, z)` with `w >= 0`.
@@ -205,10 +207,10 @@ fn quat_wxyz(q: &UnitQuaternion<f64>) -> Vector4<f64> {
 /// of R_X minimising `Σ |q_A q − q q_B|² = qᵀ (Σ (Q(q_A) − W(q_B))ᵀ (Q(q_A) − W(q_B))) q`
 /// (Q, W the left and right product matrices) is the eigenvector of the smallest eigenvalue;
 /// the translation follows by least squares.
-pub(super) fn horaud(motions: &[Motion]) -> Result<Isometry3<f64>> {
+pub(super) fn horaud(motions: impl Motions) -> Result<Isometry3<f64>> {
     let pairs = opencv_pairs(motions);
     let mut a = Matrix4::zeros();
-    for m in &pairs {
+    for m in pairs.clone() {
         let r = quat_wxyz(&m.a.rotation);
         #[rustfmt::skip]
         let q = Matrix4::new(
@@ -239,7 +241,7 @@ pub(super) fn horaud(motions: &[Motion]) -> Result<Isometry3<f64>> {
     }
     let v = eig.eigenvectors.column(order[0]);
     let r = UnitQuaternion::new_normalize(Quaternion::new(v[0], v[1], v[2], v[3]));
-    with_translation(&pairs, r)
+    with_translation(pairs, r)
 }
 
 /// Andreff, Horaud and Espiau (1999), as OpenCV's `CALIB_HAND_EYE_ANDREFF`: the linear system
@@ -247,11 +249,11 @@ pub(super) fn horaud(motions: &[Motion]) -> Result<Isometry3<f64>> {
 /// in all twelve unknowns by least squares, then R scaled to unit determinant and projected
 /// onto the rotations; t is kept from the linear solution (which is why its translation is
 /// poorer than the others' under noise).
-pub(super) fn andreff(motions: &[Motion]) -> Result<Isometry3<f64>> {
+pub(super) fn andreff(motions: impl Motions) -> Result<Isometry3<f64>> {
     let pairs = opencv_pairs(motions);
     let mut n = SMatrix::<f64, 12, 12>::zeros();
     let mut rhs = SVector::<f64, 12>::zeros();
-    for m in &pairs {
+    for m in pairs {
         let ra = m.a.rotation.to_rotation_matrix().into_inner();
         let rb = m.b.rotation.to_rotation_matrix().into_inner();
         let (ta, tb) = (m.a.translation.vector, m.b.translation.vector);

@@ -11,7 +11,10 @@
 //! | [`Setup::EyeToHand`] | base ← camera | gripper ← target |
 //!
 //! Every pair `i < j` gives a motion `A = Hᵢ⁻¹ Hⱼ`, `B = Cᵢ Cⱼ⁻¹` with `A X = X B`
-//! ([`motions`]). The closed forms ([`Method`]: Tsai–Lenz, Park–Martin, Daniilidis, Horaud,
+//! ([`motions`]). Up to [`ALL_PAIRS_POSES`] poses every pair is used; above, each pose pairs
+//! with the poses [`MOTION_STRIDES`] fixed offsets after it (offsets spread geometrically
+//! from 1 to N/2), so the work and the memory grow linearly with N, and [`calibrate`] streams
+//! the motions without storing them. The closed forms ([`Method`]: Tsai–Lenz, Park–Martin, Daniilidis, Horaud,
 //! Andreff) solve that system; [`refine`] then minimises the pose residuals `T⁻¹ Hᵢ X Cᵢ`
 //! (each pose used once) by damped Gauss–Newton on SE(3) × SE(3): first the rotations alone
 //! (so the rotation residual never grows over the closed form's), then the translations with
@@ -129,8 +132,45 @@ fn check_inputs(robot_poses: &[Isometry3<f64>], target_poses: &[Isometry3<f64>])
     crate::error::check_poses("target pose", target_poses)
 }
 
-/// All motions `i < j` from the poses, after checking them: equal lengths, at least three
-/// poses, finite values, rotation axes not all parallel.
+/// Up to this many poses every pair `i < j` is a motion (2,016 motions at the bound).
+pub const ALL_PAIRS_POSES: usize = 64;
+
+/// Above [`ALL_PAIRS_POSES`] poses, the number of pair offsets per pose: at most
+/// `MOTION_STRIDES · N` motions.
+pub const MOTION_STRIDES: usize = 32;
+
+/// The pair offsets `j − i` for `n` poses: all of `1..n` up to [`ALL_PAIRS_POSES`], else
+/// [`MOTION_STRIDES`] offsets spread geometrically over `1..=n/2`.
+fn strides(n: usize) -> Vec<usize> {
+    if n <= ALL_PAIRS_POSES {
+        return (1..n).collect();
+    }
+    let top = (n / 2) as f64;
+    let mut out: Vec<usize> = (0..MOTION_STRIDES)
+        .map(|k| top.powf(k as f64 / (MOTION_STRIDES - 1) as f64).round() as usize)
+        .collect();
+    out.dedup();
+    out
+}
+
+/// The motions of the pairs of [`strides`] from the robot side `h` and the target poses `c`,
+/// computed as they are read.
+fn pair_motions<'a>(
+    h: &'a [Isometry3<f64>],
+    c: &'a [Isometry3<f64>],
+) -> impl Iterator<Item = Motion> + Clone + 'a {
+    let n = h.len().min(c.len());
+    strides(n).into_iter().flat_map(move |s| {
+        (0..n - s).map(move |i| Motion {
+            a: h[i].inverse() * h[i + s],
+            b: c[i] * c[i + s].inverse(),
+        })
+    })
+}
+
+/// The motions from the poses (all pairs `i < j` up to [`ALL_PAIRS_POSES`] poses, else the
+/// pairs at [`MOTION_STRIDES`] offsets; see the module docs), after checking them: equal
+/// lengths, at least three poses, finite values, rotation axes not all parallel.
 pub fn motions(
     robot_poses: &[Isometry3<f64>],
     target_poses: &[Isometry3<f64>],
@@ -138,23 +178,13 @@ pub fn motions(
 ) -> Result<Vec<Motion>> {
     check_inputs(robot_poses, target_poses)?;
     let h = robot_side(robot_poses, setup);
-    let n = h.len();
-    let mut out = Vec::with_capacity(n * (n - 1) / 2);
-    for i in 0..n {
-        let hi = h[i].inverse();
-        for j in i + 1..n {
-            out.push(Motion {
-                a: hi * h[j],
-                b: target_poses[i] * target_poses[j].inverse(),
-            });
-        }
-    }
-    check_axes(&out)?;
+    let out: Vec<Motion> = pair_motions(&h, target_poses).collect();
+    check_axes(out.iter().copied())?;
     Ok(out)
 }
 
 /// Refuses motion sets whose rotation axes are (nearly) parallel.
-fn check_axes(motions: &[Motion]) -> Result<()> {
+fn check_axes(motions: impl Iterator<Item = Motion>) -> Result<()> {
     let mut m = Matrix3::zeros();
     for mo in motions {
         let w = mo.a.rotation.scaled_axis();
@@ -184,7 +214,12 @@ pub fn solve_closed_form(motions: &[Motion], method: Method) -> Result<Isometry3
             got: motions.len(),
         });
     }
-    check_axes(motions)?;
+    check_axes(motions.iter().copied())?;
+    solve_streamed(motions.iter().copied(), method)
+}
+
+/// The closed form `method` over checked motions.
+fn solve_streamed(motions: impl closed_form::Motions, method: Method) -> Result<Isometry3<f64>> {
     match method {
         Method::TsaiLenz => closed_form::tsai_lenz(motions),
         Method::ParkMartin => closed_form::park_martin(motions),
@@ -250,10 +285,12 @@ pub fn calibrate(
     method: Method,
     refine_options: Option<&RefineOptions>,
 ) -> Result<HandEyeResult> {
-    let m = motions(robot_poses, target_poses, setup)?;
-    let x0 = solve_closed_form(&m, method)?;
+    check_inputs(robot_poses, target_poses)?;
+    let h = robot_side(robot_poses, setup);
+    check_axes(pair_motions(&h, target_poses))?;
+    let x0 = solve_streamed(pair_motions(&h, target_poses), method)?;
     match refine_options {
         Some(o) => refine(robot_poses, target_poses, setup, &x0, o),
-        None => Ok(evaluate(&robot_side(robot_poses, setup), target_poses, &x0)),
+        None => Ok(evaluate(&h, target_poses, &x0)),
     }
 }

@@ -3,6 +3,36 @@
 
 use nalgebra::{Point3, Vector3};
 
+use crate::error::{CalibError, Result};
+
+/// Most cells an [`OccupancyGrid`] may hold (one byte each): 100 million, 100 MB. The grid of
+/// a part spans its bounding box at the score cell, so a part 1000 times too large for its
+/// cell (a mesh in millimetres with lengths meant in metres) exceeds it by far.
+pub const MAX_OCCUPANCY_CELLS: usize = 100_000_000;
+
+/// The grid dimensions (cells per axis, padding included) of points spanning `lo..hi` at cell
+/// edge `cell`, checked against [`MAX_OCCUPANCY_CELLS`] before anything is allocated.
+pub fn grid_dims(lo: &Vector3<f64>, hi: &Vector3<f64>, cell: f64) -> Result<[usize; 3]> {
+    let span = hi - lo;
+    let per_axis = span.map(|x| (x / cell).ceil() + 5.0);
+    let total = per_axis.x * per_axis.y * per_axis.z;
+    if !(cell.is_finite() && cell > 0.0 && total.is_finite()) || total > MAX_OCCUPANCY_CELLS as f64
+    {
+        return Err(CalibError::InvalidArgument(format!(
+            "the surface occupancy grid would need {total:.3e} cells (a part {:.4} x {:.4} x \
+             {:.4} m at a {cell:.3e} m cell), over the limit of {MAX_OCCUPANCY_CELLS}: the part \
+             is far too large for the feature lengths (lengths are in metres; a mesh in \
+             millimetres must be scaled by 0.001, or use lengths sized by the part)",
+            span.x, span.y, span.z
+        )));
+    }
+    Ok([
+        per_axis.x as usize,
+        per_axis.y as usize,
+        per_axis.z as usize,
+    ])
+}
+
 /// A dilated occupancy grid: a point within `cell` of one of the points always lands in a
 /// marked cell, and a marked cell lies within 2·√3 cells of one.
 #[derive(Debug, Clone)]
@@ -16,17 +46,33 @@ pub struct OccupancyGrid {
 impl OccupancyGrid {
     /// The grid of cell edge `cell` (m) marking the cells of `points` and their 26
     /// neighbours.
-    pub fn new(points: &[Point3<f64>], cell: f64) -> Self {
+    ///
+    /// Errors: no points, non-finite points, or a grid over [`MAX_OCCUPANCY_CELLS`].
+    pub fn new(points: &[Point3<f64>], cell: f64) -> Result<Self> {
         let mut lo = Vector3::repeat(f64::INFINITY);
         let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-        for p in points {
+        for (index, p) in points.iter().enumerate() {
+            if !p.coords.iter().all(|x| x.is_finite()) {
+                return Err(CalibError::NonFinite {
+                    what: "surface point",
+                    index,
+                });
+            }
             lo = lo.inf(&p.coords);
             hi = hi.sup(&p.coords);
         }
+        if points.is_empty() {
+            return Err(CalibError::TooFew {
+                what: "surface occupancy grid",
+                unit: "points",
+                needed: 1,
+                got: 0,
+            });
+        }
+        // Cells per axis: the span and two cells of padding below, three above.
+        let dims = grid_dims(&lo, &hi, cell)?;
         let origin = lo - Vector3::repeat(2.0 * cell);
         let inv = 1.0 / cell;
-        let ext = (hi - origin) * inv;
-        let dims = [0, 1, 2].map(|a| ext[a].ceil() as usize + 3);
         let mut bits = vec![false; dims[0] * dims[1] * dims[2]];
         for p in points {
             let c = (p.coords - origin) * inv;
@@ -39,12 +85,12 @@ impl OccupancyGrid {
                 }
             }
         }
-        Self {
+        Ok(Self {
             origin,
             inv,
             dims,
             bits,
-        }
+        })
     }
 
     /// Whether `p` falls into a marked cell.

@@ -19,7 +19,7 @@ use super::fpfh::{compute_fpfh, Fpfh};
 use super::icp::IcpTarget;
 use super::mesh::TriangleMesh;
 use super::normals::{estimate_normals, NormalOrientation};
-use super::occupancy::OccupancyGrid;
+use super::occupancy::{grid_dims, OccupancyGrid};
 use super::sac_ia::SacIaTarget;
 use super::scene::{render, tilted_camera_pose, SceneObject, SceneSpec};
 use crate::error::{CalibError, Result};
@@ -145,6 +145,13 @@ impl TemplateOptions {
 
 /// The bounding-box diagonal of `points` (`None` when it is not positive and finite).
 pub fn extent(points: &[Point3<f64>]) -> Option<f64> {
+    let (lo, hi) = bounds(points);
+    let d = (hi - lo).norm();
+    (d.is_finite() && d > 0.0).then_some(d)
+}
+
+/// The corners `(min, max)` of the bounding box of `points` (`(+∞, −∞)` for none).
+fn bounds(points: &[Point3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
     let (mut lo, mut hi) = (
         Vector3::repeat(f64::INFINITY),
         Vector3::repeat(f64::NEG_INFINITY),
@@ -153,8 +160,7 @@ pub fn extent(points: &[Point3<f64>]) -> Option<f64> {
         lo = lo.inf(&p.coords);
         hi = hi.sup(&p.coords);
     }
-    let d = (hi - lo).norm();
-    (d.is_finite() && d > 0.0).then_some(d)
+    (lo, hi)
 }
 
 /// The offline part ("training"): the template's dense surface samples for ICP and its
@@ -171,6 +177,7 @@ impl Template {
     /// Trains a template on `mesh` (see [`TemplateOptions`]).
     pub fn from_mesh(mesh: &TriangleMesh, options: &TemplateOptions) -> Result<Self> {
         check_options(options)?;
+        check_size(mesh.vertices(), &options.features)?;
         let s = mesh.sample(options.samples, options.seed)?;
         let (pts, nrm, features) = match &options.views {
             ring @ Views::Ring { .. } => ring_features(mesh, ring, &options.features)?,
@@ -186,6 +193,7 @@ impl Template {
     /// samples of its CAD surface); it needs [`Views::Sphere`].
     pub fn from_cloud(model: &PointCloud, options: &TemplateOptions) -> Result<Self> {
         check_options(options)?;
+        check_size(model.points(), &options.features)?;
         model.require_normals("a template from a point cloud")?;
         let Views::Sphere { count, cell } = options.views else {
             return Err(CalibError::InvalidArgument(
@@ -211,7 +219,7 @@ impl Template {
                 reason: "the training views saw (almost) nothing of the part".into(),
             });
         }
-        let surface = OccupancyGrid::new(target.cloud().points(), options.score_cell);
+        let surface = OccupancyGrid::new(target.cloud().points(), options.score_cell)?;
         let diameter = extent(target.cloud().points()).unwrap_or(0.0);
         Ok(Self {
             target,
@@ -269,6 +277,17 @@ fn check_options(options: &TemplateOptions) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// Refuses, before any sampling, a part too large for the feature lengths: its surface
+/// occupancy grid at the score cell would exceed [`super::occupancy::MAX_OCCUPANCY_CELLS`] (a mesh in
+/// millimetres trained with lengths in metres).
+fn check_size(points: &[Point3<f64>], fo: &FeatureOptions) -> Result<()> {
+    if points.is_empty() {
+        return Ok(());
+    }
+    let (lo, hi) = bounds(points);
+    grid_dims(&lo, &hi, fo.score_cell).map(|_| ())
 }
 
 /// Feature points, normals and descriptors of one view's cloud (template frame) seen from

@@ -176,10 +176,16 @@ pub enum TimingMethod {
     Socp,
 }
 
+/// Most grid samples [`TimingOptions::samples`] may ask for: 20,000 (about a second of work;
+/// the cost grows a little faster than linearly, ~16 s at 100,000). A grid refinement adds
+/// samples only where the dense check needs them.
+pub const MAX_TIMING_SAMPLES: usize = 20_000;
+
 /// Options of a time parameterization.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimingOptions {
-    /// Number of uniformly spaced grid samples along the path (at least 3; default 100).
+    /// Number of uniformly spaced grid samples along the path (3 to [`MAX_TIMING_SAMPLES`];
+    /// default 100).
     pub samples: usize,
     /// Path speed `ṡ` at the start (default 0: start at rest). The joint velocity there is
     /// `q'(0) ṡ`, with `s` the chord-length parameter of [`JointPath`].
@@ -333,9 +339,9 @@ fn check_options(
             got: limits.dof(),
         });
     }
-    if options.samples < 3 {
+    if !(3..=MAX_TIMING_SAMPLES).contains(&options.samples) {
         return Err(TimingError::InvalidArgument(format!(
-            "the grid needs at least 3 samples, got {}",
+            "the grid needs 3 to {MAX_TIMING_SAMPLES} samples (the limit of `samples`), got {}",
             options.samples
         )));
     }
