@@ -13,16 +13,30 @@ use rotcal::core::kinematics::{ClosedFormIk, IkOptions, NumericIk, NumericIkOpti
 use rotcal::core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal::core::{robots, JacobianFrame, Robot};
 
-/// The UR5 from ../shared when present (a 6-DOF chain without a spherical wrist).
-fn ur5() -> Option<Robot> {
+/// A robot of ../shared when present: `path` below `robots/`, tip frame `tip`.
+fn shared_robot(path: &str, tip: &str) -> Option<Robot> {
     let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/robots");
-    let urdf = robots.join("example-robot-data/robots/ur_description/urdf/ur5_robot.urdf");
     let options = UrdfOptions {
         missing_meshes: MissingMeshPolicy::Skip,
-        tip: Some("tool0".into()),
+        tip: Some(tip.into()),
         ..UrdfOptions::default()
     };
-    load_urdf_file(urdf, &options).ok().map(|l| l.robot)
+    load_urdf_file(robots.join(path), &options)
+        .ok()
+        .map(|l| l.robot)
+}
+
+/// The UR5 from ../shared when present (a 6-DOF chain without a spherical wrist).
+fn ur5() -> Option<Robot> {
+    shared_robot(
+        "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf",
+        "tool0",
+    )
+}
+
+/// The KUKA KR16-2 from ../shared when present (a spherical wrist, rounded URDF origins).
+fn kr16() -> Option<Robot> {
+    shared_robot("kuka_kr16_support/urdf/kr16_2.urdf", "tool0")
 }
 
 /// Inputs cycled through per bench: a power of two, so the next index is a mask (a `%` by a
@@ -72,17 +86,17 @@ fn bench_fk_jacobian(c: &mut Criterion) {
     });
 }
 
-fn bench_ik(c: &mut Criterion) {
-    let robot = robots::rotcal6();
-    let ik = ClosedFormIk::new(&robot).unwrap();
-    let targets: Vec<Isometry3<f64>> = configurations(&robot, SAMPLES)
+/// Closed-form IK, all solutions within the limits, of the poses of random configurations.
+fn bench_analytic(c: &mut Criterion, name: &str, robot: &Robot) {
+    let ik = ClosedFormIk::new(robot).unwrap();
+    let targets: Vec<Isometry3<f64>> = configurations(robot, SAMPLES)
         .iter()
         .map(|q| robot.fk(q).unwrap())
         .collect();
     let mut sols = Vec::with_capacity(16);
     let options = IkOptions::default();
     let mut i = 0;
-    c.bench_function("analytic ik rotcal6 (all solutions)", |b| {
+    c.bench_function(&format!("analytic ik {name} (all solutions)"), |b| {
         b.iter(|| {
             i = (i + 1) & (SAMPLES - 1);
             ik.solve_into(black_box(&targets[i]), &options, &mut sols)
@@ -90,6 +104,21 @@ fn bench_ik(c: &mut Criterion) {
             black_box(sols.len())
         })
     });
+}
+
+fn bench_ik(c: &mut Criterion) {
+    let robot = robots::rotcal6();
+    bench_analytic(c, "rotcal6", &robot);
+    for (name, arm) in [("ur5", ur5()), ("kr16", kr16())] {
+        if let Some(arm) = arm {
+            bench_analytic(c, name, &arm);
+        }
+    }
+    let targets: Vec<Isometry3<f64>> = configurations(&robot, SAMPLES)
+        .iter()
+        .map(|q| robot.fk(q).unwrap())
+        .collect();
+    let mut i = 0;
     let mut solver = NumericIk::new(&robot);
     let start = robot.neutral();
     let numeric = NumericIkOptions::default();

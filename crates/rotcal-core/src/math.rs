@@ -128,7 +128,24 @@ pub fn rotation_from_matrix(m: &Matrix3<f64>, tol: f64) -> Result<Rotation3<f64>
             m.determinant()
         )));
     }
-    Ok(Rotation3::from_matrix(m))
+    Ok(nearest_rotation(m))
+}
+
+/// The rotation nearest to `m` (its orthogonal polar factor) for a matrix that is already
+/// orthonormal to within ~1e-3, by Newton–Schulz steps `X ← X (3I − XᵀX) / 2`. Each step
+/// squares the orthonormality error, so an input within 1e-6 takes two steps and an exact
+/// rotation none (nalgebra's general `Rotation3::from_matrix` iterates from the identity and
+/// costs about a microsecond).
+fn nearest_rotation(m: &Matrix3<f64>) -> Rotation3<f64> {
+    let mut x = *m;
+    for _ in 0..6 {
+        let e = x.transpose() * x - Matrix3::identity();
+        if e.amax() <= 1e-15 {
+            break;
+        }
+        x -= 0.5 * x * e;
+    }
+    Rotation3::from_matrix_unchecked(x)
 }
 
 /// Checks that a pose has finite translation and rotation.
@@ -330,6 +347,19 @@ pub fn wrap_angle(a: f64) -> f64 {
     if (-PI..PI).contains(&a) {
         return a;
     }
+    if a.abs() < 64.0 {
+        // A few turns out (the common case: sums and differences of wrapped angles): one
+        // multiple of 2π, rounded once (≤ 1e-14 rad off the exact remainder), is several times
+        // cheaper than the exact `rem_euclid` (a software fmod).
+        let r = a - TAU * ((a + PI) / TAU).floor();
+        return if r >= PI {
+            r - TAU
+        } else if r < -PI {
+            r + TAU
+        } else {
+            r
+        };
+    }
     let r = (a + PI).rem_euclid(TAU) - PI;
     if r >= PI {
         r - TAU
@@ -480,7 +510,7 @@ pub fn pose_from_row_major(v: &[f64], tol: f64, what: &str) -> Result<Isometry3<
     let rotation = rotation_from_matrix(&m, tol).map_err(|e| err(e.to_string()))?;
     Ok(Isometry3::from_parts(
         nalgebra::Translation3::new(v[3], v[7], v[11]),
-        UnitQuaternion::from_rotation_matrix(&rotation),
+        quaternion_from_rotation(&rotation),
     ))
 }
 
@@ -511,6 +541,36 @@ mod tests {
                 ((a - w) / std::f64::consts::TAU).fract().abs() < 1e-12
                     || ((a - w) / std::f64::consts::TAU).fract().abs() > 1.0 - 1e-12
             );
+        }
+    }
+
+    #[test]
+    fn wrap_angle_matches_the_exact_remainder() {
+        use std::f64::consts::{PI, TAU};
+        let exact = |a: f64| {
+            let r = (a + PI).rem_euclid(TAU) - PI;
+            if r >= PI {
+                r - TAU
+            } else {
+                r
+            }
+        };
+        let mut a = -70.0;
+        while a < 70.0 {
+            let (w, e) = (wrap_angle(a), exact(a));
+            assert!((-PI..PI).contains(&w), "{a}: {w}");
+            // Equal, or the two ends of the interval for an angle on the boundary.
+            assert!(
+                (w - e).abs() < 1e-14 || (w - e).abs() > TAU - 1e-14,
+                "{a}: {w} vs {e}"
+            );
+            a += 0.001_234_567;
+        }
+        for k in -10..=10 {
+            let boundary = PI + f64::from(k) * TAU;
+            for a in [boundary, boundary.next_up(), boundary.next_down()] {
+                assert!((-PI..PI).contains(&wrap_angle(a)), "{a}");
+            }
         }
     }
 
@@ -653,6 +713,28 @@ mod tests {
                 );
                 assert!((a.to_rotation_matrix().matrix() - r.matrix()).abs().max() < 1e-15);
             }
+        }
+    }
+
+    #[test]
+    fn nearest_rotation_is_the_polar_factor() {
+        let mut rng = 0.3f64;
+        for k in 0..200 {
+            let axis = Vector3::new((k as f64 * 0.37).sin(), (k as f64 * 0.91).cos(), 0.4);
+            let r = Rotation3::from_axis_angle(&Unit::new_normalize(axis), -3.1 + 0.031 * k as f64);
+            let mut m = *r.matrix();
+            for v in m.iter_mut() {
+                rng = (rng * 997.0 + 0.123).fract();
+                *v += (rng - 0.5) * 2e-6 * (k % 3) as f64;
+            }
+            let ours = rotation_from_matrix(&m, 1e-5).unwrap();
+            let reference = Rotation3::from_matrix_eps(&m, 1e-16, 1000, r);
+            let q = ours.matrix();
+            assert!(
+                (q.transpose() * q - Matrix3::identity()).amax() < 2e-15,
+                "{k}"
+            );
+            assert!((q - reference.matrix()).amax() < 1e-13, "{k}");
         }
     }
 

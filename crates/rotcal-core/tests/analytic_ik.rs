@@ -467,25 +467,28 @@ fn reversed_chains_round_trip() {
     assert!(ik.reversed());
 }
 
-/// Twists off by 1e-9 rad (the rounding of real descriptions) are still detected, and the
-/// solutions polished on the exact chain keep the 1e-9 pose error.
+/// Twists off by 1e-11 to 5e-8 rad (the rounding of real descriptions, and worse) are still
+/// detected, and the solutions polished on the exact chain (one Newton step up to 1e-9, two
+/// above) keep the 1e-9 pose error.
 #[test]
 fn noisy_description_is_detected_and_polished() {
-    let noise = 1e-9_f64.to_degrees();
-    let robot = standard_dh(
-        "noisy_ur5e",
-        &[
-            (0.0, 90.0 + noise, 0.1625),
-            (-0.425, noise, 0.0),
-            (-0.3922, -noise, 0.0),
-            (0.0, 90.0 - noise, 0.1333),
-            (0.0, -90.0 + noise, 0.0997),
-            (0.0, 0.0, 0.0996),
-        ],
-        180.0,
-    );
-    let ik = round_trip(&robot, 10_000);
-    assert_eq!(ik.family(), IkFamily::ThreeParallel);
+    for noise_rad in [1e-11_f64, 1e-9, 5e-8] {
+        let noise = noise_rad.to_degrees();
+        let robot = standard_dh(
+            "noisy_ur5e",
+            &[
+                (0.0, 90.0 + noise, 0.1625),
+                (-0.425, noise, 0.0),
+                (-0.3922, -noise, 0.0),
+                (0.0, 90.0 - noise, 0.1333),
+                (0.0, -90.0 + noise, 0.0997),
+                (0.0, 0.0, 0.0996),
+            ],
+            180.0,
+        );
+        let ik = round_trip(&robot, 10_000);
+        assert_eq!(ik.family(), IkFamily::ThreeParallel, "noise {noise_rad:e}");
+    }
 }
 
 /// Checks that every solution reproduces `q`'s pose and, when `expect_generating`, that `q`

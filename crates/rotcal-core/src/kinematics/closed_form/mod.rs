@@ -147,9 +147,12 @@ pub struct ClosedFormIk {
     limits: [JointLimits; 6],
     /// Joint limits in solving order.
     solving_limits: [JointLimits; 6],
-    /// Whether the chain fits its family only within the tolerance, so that solutions are
-    /// polished on the exact screws.
-    polish: bool,
+    /// Newton steps that polish each solution on the exact screws: 0 for a chain that fits its
+    /// family exactly, 1–2 for one that fits only within the tolerance.
+    polish_steps: u8,
+    /// Axes 4 and 6 are parallel and axis 5 is perpendicular to them (exactly, to rounding):
+    /// the second wrist solution is the first turned, `(q4 + π, −q5, q6 + π)`.
+    euler_wrist: bool,
 }
 
 impl ClosedFormIk {
@@ -236,7 +239,9 @@ impl ClosedFormIk {
                     } else {
                         limits
                     },
-                    polish: found.noise > POLISH_ABOVE,
+                    polish_steps: polish::polish_steps(found.noise, POLISH_ABOVE),
+                    euler_wrist: screws.axis[3].cross(&screws.axis[5]).norm() <= POLISH_ABOVE
+                        && screws.axis[3].dot(&screws.axis[4]).abs() <= POLISH_ABOVE,
                 };
                 solver.self_check(robot)?;
                 return Ok(solver);
@@ -304,9 +309,7 @@ impl ClosedFormIk {
         }; 8];
         let n = self.solve_raw(&g, seed, options.respect_limits, &mut raw);
         for sol in &mut raw[..n] {
-            if self.polish {
-                self.polish(&g, &mut sol.q);
-            }
+            self.polish(&g, &mut sol.q);
             if self.reversed {
                 sol.q = reverse(&sol.q);
             }

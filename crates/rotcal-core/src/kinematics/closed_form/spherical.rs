@@ -80,6 +80,22 @@ impl ClosedFormIk {
             2
         };
         for (wi, z) in zs.iter().take(count).enumerate() {
+            if wi == 1 && self.euler_wrist {
+                // R4(q4 + π) R5(−q5) R6(q6 + π) = R4 R5 R6 when u6 = ±u4 and u5 ⊥ u4: turning
+                // by π about u4 reverses u5 and commutes with R6.
+                let [.., q4, q5, q6] = out[n - 1].q;
+                let pi = std::f64::consts::PI;
+                out[n] = IkSolution {
+                    q: [arm.q[0], arm.q[1], arm.q[2], q4 + pi, -q5, q6 + pi],
+                    branch: Branch {
+                        wrist: 1,
+                        ..out[n - 1].branch
+                    },
+                    ..out[n - 1]
+                };
+                n += 1;
+                continue;
+            }
             let (q4, q5) = if wrist_singular {
                 let q4 = seed.map_or(0.0, |s| s[3]);
                 let r4 = rotation_about(u4, q4);
