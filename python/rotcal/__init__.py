@@ -5,8 +5,10 @@ re-exports it. Conventions: SI units (m, rad, s); poses are ``(4, 4)`` float64 h
 matrices (row-major); joint vectors are ``(n,)`` arrays and batches ``(N, n)`` arrays.
 Every bad input or failed computation raises a :class:`RotcalError`: a
 :class:`RotcalFileNotFoundError` (also a ``FileNotFoundError``) for a missing input file, a
-:class:`RotcalTypeError` (also a ``TypeError``) for an argument of the wrong type, and a
-:class:`RotcalValueError` (also a ``ValueError``) for everything else.
+:class:`RotcalTypeError` (also a ``TypeError``) for an argument of the wrong type, a
+:class:`RotcalOverflowError` (also an ``OverflowError``) for an integer argument out of the
+range of its type, and a :class:`RotcalValueError` (also a ``ValueError``) for everything
+else.
 
 Modules: :mod:`rotcal.robots` (built-in arms), :mod:`rotcal.data` (the packaged robot, scenario,
 scene and example files by name), :mod:`rotcal.dynamics` (RNEA, mass matrix,
@@ -26,6 +28,7 @@ from ._rotcal import (
     Robot,
     RotcalError,
     RotcalFileNotFoundError,
+    RotcalOverflowError,
     RotcalTypeError,
     RotcalValueError,
     __version__,
@@ -36,6 +39,7 @@ __all__ = [
     "Robot",
     "RotcalError",
     "RotcalFileNotFoundError",
+    "RotcalOverflowError",
     "RotcalTypeError",
     "RotcalValueError",
     "__version__",

@@ -35,6 +35,7 @@ __all__ = [
     "Robot",
     "RotcalError",
     "RotcalFileNotFoundError",
+    "RotcalOverflowError",
     "RotcalTypeError",
     "RotcalValueError",
     "Scenario",
@@ -194,6 +195,9 @@ class RotcalValueError(ValueError, RotcalError):
 
 class RotcalTypeError(TypeError, RotcalError):
     """An argument of the wrong type (a string where numbers are expected, ...)."""
+
+class RotcalOverflowError(OverflowError, RotcalError):
+    """An integer argument out of the range of its type (a negative count or seed, 2**64)."""
 
 class RotcalFileNotFoundError(FileNotFoundError, RotcalError):
     """An input file (robot description, mesh, scene, scan, camera file) that does not exist."""

@@ -154,3 +154,45 @@ def test_pickle_states_of_the_wrong_shape_are_clean_errors() -> None:
         for cls in ["SimulationResult", "Pid", "Robot", "PlanResult", "NinePointFit"]:
             with pytest.raises(rotcal.RotcalError, match=f"unpickling {cls}"):
                 native._unpickle(cls, state)
+
+
+def test_integers_out_of_range_and_wrong_argument_types_are_rotcal_errors(robot: rotcal.Robot) -> None:
+    """pyo3 rejected these with a bare OverflowError or TypeError; they stay an OverflowError
+    / TypeError and are RotcalErrors, and the note names the argument."""
+    box = rotcal.pointcloud.TriangleMesh.cuboid([0.1, 0.1, 0.1])
+    points = np.random.default_rng(0).uniform(-1, 1, (50, 3))
+    overflowing = [
+        (lambda: box.sample(10, seed=-1), "seed"),
+        (lambda: box.sample(10, seed=2**64), "seed"),
+        (lambda: box.sample(-1), "n"),
+        (lambda: rotcal.pointcloud.estimate_normals(points, k=-1), "k"),
+        (lambda: rotcal.calib.Camera(600.0, 600.0, 320.0, 240.0, -1, 480), "width"),
+        (lambda: rotcal.pointcloud.segment_plane(points, iterations=-1), "iterations"),
+        (lambda: rotcal.control.Pid(1.0, 0.0, 0.0, dof=-1), "dof"),
+        (lambda: robot.ik_numeric(np.eye(4), max_iterations=-1), "max_iterations"),
+    ]
+    for call, name in overflowing:
+        with pytest.raises(rotcal.RotcalOverflowError, match="expected an integer from") as info:
+            call()
+        assert isinstance(info.value, OverflowError) and isinstance(info.value, rotcal.RotcalError)
+        assert f"while processing '{name}'" in (info.value.__notes__ or [])
+    urdf = rotcal.data.robot("rotcal6", format="urdf")
+    wrong_type = [
+        (lambda: rotcal.Robot.from_urdf(str(urdf).encode()), "got bytes"),
+        (lambda: rotcal.Robot.from_urdf(urdf, package_dirs="/tmp"), "list of paths"),
+        (lambda: box.sample(1.5), "expected an integer"),
+        (lambda: rotcal.control.Pid("x", 0.0, 0.0, dof=6), "real numbers"),
+        (lambda: rotcal.control.ComputedTorque("robot", 1.0, 1.0), "expected a Robot"),
+        (lambda: rotcal.pointcloud.segment_plane(points, threshold="x"), "real number"),
+        (lambda: rotcal.pointcloud.TriangleMesh.box_with_bore([0.1] * 3, "ab", 0.01, 0.01), "got str"),
+    ]
+    for call, words in wrong_type:
+        with pytest.raises(rotcal.RotcalTypeError, match=words) as info:
+            call()
+        assert isinstance(info.value, TypeError)
+    # In range, they work as before.
+    assert box.sample(10, seed=2**64 - 1)[0].shape == (10, 3)
+    assert rotcal.Robot.from_urdf(urdf, package_dirs=[urdf.parent]).dof == 6
+    # RANSAC iterations are bounded (a huge count was an endless loop).
+    with pytest.raises(rotcal.RotcalValueError, match="iterations"):
+        rotcal.pointcloud.segment_plane(points, iterations=10**12)

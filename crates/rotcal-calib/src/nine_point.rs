@@ -241,9 +241,11 @@ pub fn fit_robust(
             iterations,
             seed,
         } => {
-            if !(threshold.is_finite() && threshold > 0.0) || iterations == 0 {
+            let limit = crate::pointcloud::plane::MAX_RANSAC_ITERATIONS;
+            if !(threshold.is_finite() && threshold > 0.0 && (1..=limit).contains(&iterations)) {
                 return Err(CalibError::InvalidArgument(format!(
-                    "RANSAC needs a positive threshold and iterations, got {threshold} and {iterations}"
+                    "RANSAC needs a positive threshold and 1 to {limit} iterations (the limit), \
+                     got {threshold} and {iterations}"
                 )));
             }
             ransac::ransac(pixels, robot, model, threshold, iterations, seed)?

@@ -84,17 +84,17 @@ impl PyAlignmentCell {
                         shaft_diameter=9.95e-3, shaft_length=0.15, standoff=0.02, seed=0))]
     #[allow(clippy::too_many_arguments)]
     fn paper(
-        length_error: f64,
-        angle_error: f64,
-        pixel_noise: f64,
-        hand_eye_translation_error: f64,
-        hand_eye_rotation_error: f64,
-        global_translation_error: f64,
-        global_rotation_error: f64,
-        shaft_diameter: f64,
-        shaft_length: f64,
-        standoff: f64,
-        seed: u64,
+        #[pyo3(from_py_with = crate::args::real)] length_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] angle_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] pixel_noise: f64,
+        #[pyo3(from_py_with = crate::args::real)] hand_eye_translation_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] hand_eye_rotation_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] global_translation_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] global_rotation_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] shaft_diameter: f64,
+        #[pyo3(from_py_with = crate::args::real)] shaft_length: f64,
+        #[pyo3(from_py_with = crate::args::real)] standoff: f64,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<Self> {
         let options = CellOptions {
             length_error,
@@ -142,7 +142,11 @@ impl PyAlignmentCell {
     }
 
     /// A seeded random start configuration near the home pose (6,).
-    fn start_configuration<'py>(&self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f64>> {
+    fn start_configuration<'py>(
+        &self,
+        py: Python<'py>,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+    ) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.inner.start_configuration(seed))
     }
 
@@ -157,13 +161,13 @@ impl PyAlignmentCell {
     fn align(
         &self,
         py: Python<'_>,
-        station: usize,
+        #[pyo3(from_py_with = crate::args::int)] station: usize,
         start: Option<&Bound<'_, PyAny>>,
-        seed: u64,
-        gain: f64,
-        translation_tolerance: f64,
-        rotation_tolerance: f64,
-        max_fine_steps: usize,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+        #[pyo3(from_py_with = crate::args::real)] gain: f64,
+        #[pyo3(from_py_with = crate::args::real)] translation_tolerance: f64,
+        #[pyo3(from_py_with = crate::args::real)] rotation_tolerance: f64,
+        #[pyo3(from_py_with = crate::args::int)] max_fine_steps: usize,
     ) -> PyResult<PyAlignmentRun> {
         let q: [f64; 6] = match start {
             None => self.inner.start_configuration(seed),
@@ -200,13 +204,13 @@ impl PyAlignmentCell {
     fn repeat(
         &self,
         py: Python<'_>,
-        station: usize,
-        runs: usize,
-        seed: u64,
-        gain: f64,
-        translation_tolerance: f64,
-        rotation_tolerance: f64,
-        max_fine_steps: usize,
+        #[pyo3(from_py_with = crate::args::int)] station: usize,
+        #[pyo3(from_py_with = crate::args::int)] runs: usize,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+        #[pyo3(from_py_with = crate::args::real)] gain: f64,
+        #[pyo3(from_py_with = crate::args::real)] translation_tolerance: f64,
+        #[pyo3(from_py_with = crate::args::real)] rotation_tolerance: f64,
+        #[pyo3(from_py_with = crate::args::int)] max_fine_steps: usize,
     ) -> PyResult<PyAlignmentStats> {
         let o = options(
             gain,

@@ -134,12 +134,12 @@ impl PyCamera {
     #[pyo3(signature = (fx, fy, cx, cy, width, height, distortion=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        fx: f64,
-        fy: f64,
-        cx: f64,
-        cy: f64,
-        width: usize,
-        height: usize,
+        #[pyo3(from_py_with = crate::args::real)] fx: f64,
+        #[pyo3(from_py_with = crate::args::real)] fy: f64,
+        #[pyo3(from_py_with = crate::args::real)] cx: f64,
+        #[pyo3(from_py_with = crate::args::real)] cy: f64,
+        #[pyo3(from_py_with = crate::args::int)] width: usize,
+        #[pyo3(from_py_with = crate::args::int)] height: usize,
         distortion: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let k = Intrinsics { fx, fy, cx, cy };
@@ -177,7 +177,12 @@ impl PyCamera {
     /// .yaml / .yml with the dialect told by the content).
     #[staticmethod]
     #[pyo3(signature = (path, format=None))]
-    fn read(py: Python<'_>, path: &Bound<'_, PyAny>, format: Option<&str>) -> PyResult<Self> {
+    fn read(
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = crate::args::opt_text)] format: Option<pyo3::pybacked::PyBackedStr>,
+    ) -> PyResult<Self> {
+        let format: Option<&str> = format.as_deref();
         let path = path_arg(path)?;
         let format = file_format(format)?;
         let inner = py
@@ -194,9 +199,10 @@ impl PyCamera {
         &self,
         py: Python<'_>,
         path: &Bound<'_, PyAny>,
-        format: Option<&str>,
+        #[pyo3(from_py_with = crate::args::opt_text)] format: Option<pyo3::pybacked::PyBackedStr>,
         camera_name: &str,
     ) -> PyResult<()> {
+        let format: Option<&str> = format.as_deref();
         let path = path_arg(path)?;
         let format = file_format(format)?;
         let camera = &self.inner;
@@ -281,7 +287,7 @@ impl PyCamera {
         &self,
         py: Python<'py>,
         pixels: &Bound<'py, PyAny>,
-        z: f64,
+        #[pyo3(from_py_with = crate::args::real)] z: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let mut out = Vec::new();
         for p in points2(pixels, "pixels")? {
@@ -449,11 +455,12 @@ fn fit_nine_point(
     pixels: &Bound<'_, PyAny>,
     robot_points: &Bound<'_, PyAny>,
     model: &str,
-    robust: Option<&str>,
-    threshold: Option<f64>,
-    iterations: usize,
-    seed: u64,
+    #[pyo3(from_py_with = crate::args::opt_text)] robust: Option<pyo3::pybacked::PyBackedStr>,
+    #[pyo3(from_py_with = crate::args::opt_real)] threshold: Option<f64>,
+    #[pyo3(from_py_with = crate::args::int)] iterations: usize,
+    #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<PyNinePointFit> {
+    let robust: Option<&str> = robust.as_deref();
     let model = match model {
         "similarity" => MapModel::Similarity,
         "affine" => MapModel::Affine,
@@ -575,10 +582,10 @@ fn hand_eye_calibration<'py>(
     target_poses: &Bound<'py, PyAny>,
     setup: &str,
     method: &str,
-    refine: bool,
-    rotation_sigma: Option<f64>,
-    translation_sigma: Option<f64>,
-    estimate_noise: bool,
+    #[pyo3(from_py_with = crate::args::flag)] refine: bool,
+    #[pyo3(from_py_with = crate::args::opt_real)] rotation_sigma: Option<f64>,
+    #[pyo3(from_py_with = crate::args::opt_real)] translation_sigma: Option<f64>,
+    #[pyo3(from_py_with = crate::args::flag)] estimate_noise: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let setup = match setup {
         "eye_in_hand" => Setup::EyeInHand,

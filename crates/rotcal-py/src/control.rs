@@ -163,7 +163,7 @@ impl PyPid {
         kd: &Bound<'_, PyAny>,
         torque_limit: Option<&Bound<'_, PyAny>>,
         integral_limit: Option<&Bound<'_, PyAny>>,
-        dof: Option<usize>,
+        #[pyo3(from_py_with = crate::args::opt_int)] dof: Option<usize>,
     ) -> PyResult<Self> {
         let n = joints_of(
             dof,
@@ -222,7 +222,7 @@ impl PyPid {
         q_ref: &Bound<'py, PyAny>,
         v_ref: Option<&Bound<'py, PyAny>>,
         a_ref: Option<&Bound<'py, PyAny>>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::args::real)] dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         step_torque(py, &mut *self.lock(py), q, v, q_ref, v_ref, a_ref, dt)
     }
@@ -257,15 +257,16 @@ impl PyComputedTorque {
     #[pyo3(signature = (model, kp, kd, ki=None, *, torque_limit=None, payload=None, gravity=None, friction=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        model: &PyRobot,
+        #[pyo3(from_py_with = crate::args::class)] model: PyRef<'_, PyRobot>,
         kp: &Bound<'_, PyAny>,
         kd: &Bound<'_, PyAny>,
         ki: Option<&Bound<'_, PyAny>>,
         torque_limit: Option<&Bound<'_, PyAny>>,
         payload: Option<&Bound<'_, PyAny>>,
         gravity: Option<&Bound<'_, PyAny>>,
-        friction: bool,
+        #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     ) -> PyResult<Self> {
+        let model: &PyRobot = &model;
         let robot = &model.inner;
         let n = robot.dof();
         let limits = match torque_limit {
@@ -319,7 +320,7 @@ impl PyComputedTorque {
         q_ref: &Bound<'py, PyAny>,
         v_ref: Option<&Bound<'py, PyAny>>,
         a_ref: Option<&Bound<'py, PyAny>>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::args::real)] dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         step_torque(py, &mut *self.lock(py), q, v, q_ref, v_ref, a_ref, dt)
     }
@@ -383,7 +384,10 @@ impl PyJointTrajectory {
     /// The spline through the grid samples `(times, positions)` of a time-parameterized
     /// `rotcal.plan.Trajectory` (rest to rest), for `simulate`.
     #[staticmethod]
-    fn from_trajectory(trajectory: &PyTrajectory) -> PyResult<Self> {
+    fn from_trajectory(
+        #[pyo3(from_py_with = crate::args::class)] trajectory: PyRef<'_, PyTrajectory>,
+    ) -> PyResult<Self> {
+        let trajectory: &PyTrajectory = &trajectory;
         Ok(Self {
             inner: trajectory.joint_trajectory()?,
         })
@@ -680,20 +684,21 @@ fn reference_of(obj: &Bound<'_, PyAny>) -> PyResult<JointTrajectory> {
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     controller: &Bound<'_, PyAny>,
     reference: &Bound<'_, PyAny>,
-    step: f64,
+    #[pyo3(from_py_with = crate::args::real)] step: f64,
     integrator: &str,
-    noise_q: f64,
-    noise_v: f64,
-    seed: u64,
-    settle_time: f64,
+    #[pyo3(from_py_with = crate::args::real)] noise_q: f64,
+    #[pyo3(from_py_with = crate::args::real)] noise_v: f64,
+    #[pyo3(from_py_with = crate::args::int)] seed: u64,
+    #[pyo3(from_py_with = crate::args::real)] settle_time: f64,
     payload: Option<&Bound<'_, PyAny>>,
     gravity: Option<&Bound<'_, PyAny>>,
-    friction: bool,
+    #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySimulationResult> {
+    let robot: &PyRobot = &robot;
     let integrator = match integrator {
         "rk4" => Integrator::Rk4,
         "euler" => Integrator::SemiImplicitEuler,
@@ -746,9 +751,11 @@ fn simulate(
 /// `SimulationResult` of the same robot).
 #[pyfunction]
 fn compare_tracking(
-    candidate: &PySimulationResult,
-    baseline: &PySimulationResult,
+    #[pyo3(from_py_with = crate::args::class)] candidate: PyRef<'_, PySimulationResult>,
+    #[pyo3(from_py_with = crate::args::class)] baseline: PyRef<'_, PySimulationResult>,
 ) -> PyResult<PyTrackingComparison> {
+    let candidate: &PySimulationResult = &candidate;
+    let baseline: &PySimulationResult = &baseline;
     if candidate.inner.joint_names != baseline.inner.joint_names {
         return Err(RotcalValueError::new_err(
             "compare_tracking: the runs simulate different joints",
@@ -777,12 +784,12 @@ fn tracking_experiment<'py>(
     py: Python<'py>,
     times: Option<&Bound<'py, PyAny>>,
     waypoints: Option<&Bound<'py, PyAny>>,
-    model_mass_error: f64,
-    bandwidth: f64,
-    noise_q: f64,
-    noise_v: f64,
-    settle_time: f64,
-    seed: u64,
+    #[pyo3(from_py_with = crate::args::real)] model_mass_error: f64,
+    #[pyo3(from_py_with = crate::args::real)] bandwidth: f64,
+    #[pyo3(from_py_with = crate::args::real)] noise_q: f64,
+    #[pyo3(from_py_with = crate::args::real)] noise_v: f64,
+    #[pyo3(from_py_with = crate::args::real)] settle_time: f64,
+    #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let mut exp = TrackingExperiment {
         model_mass_error,

@@ -170,15 +170,16 @@ fn forward_method(method: &str) -> PyResult<ForwardMethod> {
 #[allow(clippy::too_many_arguments)]
 fn rnea<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     a: &Bound<'py, PyAny>,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
-    friction: bool,
+    #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let robot: &PyRobot = &robot;
     let o = options(gravity, payload, friction, tcp_wrench)?;
     let (q, v, a) = (
         vector_values(q, "q")?,
@@ -197,10 +198,11 @@ fn rnea<'py>(
 #[pyo3(signature = (robot, q, *, payload=None))]
 fn mass_matrix<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let robot: &PyRobot = &robot;
     let o = options(None, payload, false, None)?;
     let q = vector_values(q, "q")?;
     let r = &robot.inner;
@@ -215,11 +217,12 @@ fn mass_matrix<'py>(
 #[pyo3(signature = (robot, q, *, gravity=None, payload=None))]
 fn gravity_torque<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let robot: &PyRobot = &robot;
     let o = options(gravity, payload, false, None)?;
     let q = vector_values(q, "q")?;
     let r = &robot.inner;
@@ -234,12 +237,13 @@ fn gravity_torque<'py>(
 #[pyo3(signature = (robot, q, v, *, gravity=None, payload=None))]
 fn nonlinear_effects<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let robot: &PyRobot = &robot;
     let o = options(gravity, payload, false, None)?;
     let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
     let r = &robot.inner;
@@ -254,11 +258,12 @@ fn nonlinear_effects<'py>(
 #[pyo3(signature = (robot, q, v, *, payload=None))]
 fn coriolis_matrix<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let robot: &PyRobot = &robot;
     let o = options(None, payload, false, None)?;
     let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
     let r = &robot.inner;
@@ -275,16 +280,17 @@ fn coriolis_matrix<'py>(
 #[allow(clippy::too_many_arguments)]
 fn forward_dynamics<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     tau: &Bound<'py, PyAny>,
     method: &str,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
-    friction: bool,
+    #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let robot: &PyRobot = &robot;
     let method = forward_method(method)?;
     let o = options(gravity, payload, friction, tcp_wrench)?;
     let (q, v, tau) = (
@@ -328,16 +334,17 @@ pub(crate) fn batch<'py>(
 #[allow(clippy::too_many_arguments)]
 fn rnea_batch<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     a: &Bound<'py, PyAny>,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
-    friction: bool,
+    #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let robot: &PyRobot = &robot;
     let o = options(gravity, payload, friction, tcp_wrench)?;
     let (r, n) = (&robot.inner, robot.inner.dof());
     let q = batch(q, "q", n, None)?;
@@ -354,12 +361,13 @@ fn rnea_batch<'py>(
 #[pyo3(signature = (robot, q, *, gravity=None, payload=None, out=None))]
 fn gravity_batch<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let robot: &PyRobot = &robot;
     let o = options(gravity, payload, false, None)?;
     let (r, n) = (&robot.inner, robot.inner.dof());
     let q = batch(q, "q", n, None)?;
@@ -374,11 +382,12 @@ fn gravity_batch<'py>(
 #[pyo3(signature = (robot, q, *, payload=None, out=None))]
 fn mass_matrix_batch<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     payload: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let robot: &PyRobot = &robot;
     let o = options(None, payload, false, None)?;
     let (r, n) = (&robot.inner, robot.inner.dof());
     let q = batch(q, "q", n, None)?;
@@ -395,17 +404,18 @@ fn mass_matrix_batch<'py>(
 #[allow(clippy::too_many_arguments)]
 fn forward_dynamics_batch<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     tau: &Bound<'py, PyAny>,
     method: &str,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
-    friction: bool,
+    #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let robot: &PyRobot = &robot;
     let method = forward_method(method)?;
     let o = options(gravity, payload, friction, tcp_wrench)?;
     let (r, n) = (&robot.inner, robot.inner.dof());

@@ -72,10 +72,11 @@ fn report_to_py<'py>(py: Python<'py>, r: &Identifiability) -> PyResult<Bound<'py
 #[pyo3(signature = (robot, q, rank_tolerance=1e-6))]
 fn identifiability<'py>(
     py: Python<'py>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'py, PyAny>,
-    rank_tolerance: f64,
+    #[pyo3(from_py_with = crate::args::real)] rank_tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let robot: &PyRobot = &robot;
     let (_, arm) = arm_of(robot)?;
     let qs = configurations(q, arm.dof())?;
     let refs: Vec<&[f64]> = qs.iter().map(Vec::as_slice).collect();
@@ -93,13 +94,14 @@ fn identifiability<'py>(
 #[pyo3(signature = (robot, q, positions, *, max_iterations=50, rank_tolerance=1e-6, tolerance=1e-14))]
 fn identify(
     py: Python<'_>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     q: &Bound<'_, PyAny>,
     positions: &Bound<'_, PyAny>,
-    max_iterations: usize,
-    rank_tolerance: f64,
-    tolerance: f64,
+    #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
+    #[pyo3(from_py_with = crate::args::real)] rank_tolerance: f64,
+    #[pyo3(from_py_with = crate::args::real)] tolerance: f64,
 ) -> PyResult<PyIdentificationResult> {
+    let robot: &PyRobot = &robot;
     let (table, arm) = arm_of(robot)?;
     let qs = configurations(q, arm.dof())?;
     let ps: Vec<Point3<f64>> = points3(positions, "measured positions")?;

@@ -17,12 +17,14 @@
 //!
 //! Every error is a [`RotcalError`] carrying the Rust message: a [`RotcalFileNotFoundError`]
 //! for a missing input file, a [`RotcalTypeError`] for an argument of the wrong type, a
-//! [`RotcalValueError`] for everything else (each also derives from the built-in exception
-//! of its kind).
+//! [`RotcalOverflowError`] for an integer argument out of the range of its type (the
+//! extractors of [`args`]), a [`RotcalValueError`] for everything else (each also derives
+//! from the built-in exception of its kind).
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
 pub mod alignment;
+pub mod args;
 pub mod calib;
 pub mod control;
 pub mod convert;
@@ -36,7 +38,9 @@ pub mod scan_files;
 pub mod spec;
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyFileNotFoundError, PyTypeError, PyValueError};
+use pyo3::exceptions::{
+    PyException, PyFileNotFoundError, PyOverflowError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -45,7 +49,8 @@ create_exception!(
     RotcalError,
     PyException,
     "Base class of every error rotcal raises; the message names the problem. Each error is \
-     one of the subclasses RotcalValueError, RotcalTypeError or RotcalFileNotFoundError, \
+     one of the subclasses RotcalValueError, RotcalTypeError, RotcalOverflowError or \
+     RotcalFileNotFoundError, \
      which also derive from the built-in exception of the same kind."
 );
 create_exception!(
@@ -61,6 +66,13 @@ create_exception!(
     PyTypeError,
     "An argument of the wrong type (a string where numbers are expected, ...); a \
      RotcalError and a TypeError."
+);
+create_exception!(
+    rotcal,
+    RotcalOverflowError,
+    PyOverflowError,
+    "An integer argument out of the range of its type (a negative count or seed, 2**64); a \
+     RotcalError and an OverflowError."
 );
 create_exception!(
     rotcal,
@@ -87,6 +99,11 @@ fn add_exceptions(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "RotcalTypeError",
             py.get_type::<RotcalTypeError>(),
             py.get_type::<PyTypeError>(),
+        ),
+        (
+            "RotcalOverflowError",
+            py.get_type::<RotcalOverflowError>(),
+            py.get_type::<PyOverflowError>(),
         ),
         (
             "RotcalFileNotFoundError",

@@ -62,7 +62,11 @@ fn restore<T: Pickle>(state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
 
 /// Rebuilds a pickled object (the reconstructor that `__reduce__` names).
 #[pyfunction]
-fn _unpickle(class: &str, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+fn _unpickle(
+    #[pyo3(from_py_with = crate::args::text)] class: pyo3::pybacked::PyBackedStr,
+    state: &Bound<'_, PyAny>,
+) -> PyResult<Py<PyAny>> {
+    let class: &str = &class;
     match class {
         PyAlignmentRun::CLASS => restore::<PyAlignmentRun>(state),
         PyAlignmentStats::CLASS => restore::<PyAlignmentStats>(state),

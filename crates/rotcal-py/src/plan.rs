@@ -116,7 +116,7 @@ impl PyScenario {
 
     /// Reads a scenario TOML file (the format of `data/scenarios/*.toml`).
     #[staticmethod]
-    fn from_file(path: PathBuf) -> PyResult<Self> {
+    fn from_file(#[pyo3(from_py_with = crate::args::path)] path: PathBuf) -> PyResult<Self> {
         let inner = Scenario::from_file(path).map_err(plan_err)?;
         Ok(Self { inner })
     }
@@ -124,7 +124,11 @@ impl PyScenario {
     /// Parses scenario TOML text; `source_name` names it in errors.
     #[staticmethod]
     #[pyo3(signature = (text, source_name="<string>"))]
-    fn from_toml(text: &str, source_name: &str) -> PyResult<Self> {
+    fn from_toml(
+        #[pyo3(from_py_with = crate::args::text)] text: pyo3::pybacked::PyBackedStr,
+        source_name: &str,
+    ) -> PyResult<Self> {
+        let text: &str = &text;
         let inner = Scenario::from_toml_str(text, source_name).map_err(plan_err)?;
         Ok(Self { inner })
     }
@@ -442,21 +446,23 @@ impl PyPlanner {
                         distance_gain=None, environment_gain=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        name: &str,
-        step: f64,
-        goal_bias: Option<f64>,
-        pruning: Option<&str>,
-        smoothing: Option<bool>,
-        rewire_factor: Option<f64>,
-        stop_at_first_solution: Option<bool>,
-        virtual_goal: Option<bool>,
-        adaptive_step: Option<bool>,
-        safety_radius: Option<f64>,
-        growth: Option<f64>,
-        near_selection: Option<bool>,
-        distance_gain: Option<f64>,
-        environment_gain: Option<f64>,
+        #[pyo3(from_py_with = crate::args::text)] name: pyo3::pybacked::PyBackedStr,
+        #[pyo3(from_py_with = crate::args::real)] step: f64,
+        #[pyo3(from_py_with = crate::args::opt_real)] goal_bias: Option<f64>,
+        #[pyo3(from_py_with = crate::args::opt_text)] pruning: Option<pyo3::pybacked::PyBackedStr>,
+        #[pyo3(from_py_with = crate::args::opt_flag)] smoothing: Option<bool>,
+        #[pyo3(from_py_with = crate::args::opt_real)] rewire_factor: Option<f64>,
+        #[pyo3(from_py_with = crate::args::opt_flag)] stop_at_first_solution: Option<bool>,
+        #[pyo3(from_py_with = crate::args::opt_flag)] virtual_goal: Option<bool>,
+        #[pyo3(from_py_with = crate::args::opt_flag)] adaptive_step: Option<bool>,
+        #[pyo3(from_py_with = crate::args::opt_real)] safety_radius: Option<f64>,
+        #[pyo3(from_py_with = crate::args::opt_real)] growth: Option<f64>,
+        #[pyo3(from_py_with = crate::args::opt_flag)] near_selection: Option<bool>,
+        #[pyo3(from_py_with = crate::args::opt_real)] distance_gain: Option<f64>,
+        #[pyo3(from_py_with = crate::args::opt_real)] environment_gain: Option<f64>,
     ) -> PyResult<Self> {
+        let name: &str = &name;
+        let pruning: Option<&str> = pruning.as_deref();
         let spec = PlannerSpec {
             planner: name.parse().map_err(plan_err)?,
             step,
@@ -512,9 +518,9 @@ impl PyPlanner {
         space: &Bound<'_, PyAny>,
         start: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
-        seed: u64,
-        max_iterations: usize,
-        max_time: Option<f64>,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+        #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
+        #[pyo3(from_py_with = crate::args::opt_real)] max_time: Option<f64>,
     ) -> PyResult<PyPlanResult> {
         let limits = limits(max_iterations, max_time)?;
         let choice = &self.choice;
@@ -750,10 +756,10 @@ impl PyBenchReport {
 fn run_benchmark(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
-    trials: Option<usize>,
-    seed: u64,
-    max_time: f64,
-    ablations: bool,
+    #[pyo3(from_py_with = crate::args::opt_int)] trials: Option<usize>,
+    #[pyo3(from_py_with = crate::args::int)] seed: u64,
+    #[pyo3(from_py_with = crate::args::real)] max_time: f64,
+    #[pyo3(from_py_with = crate::args::flag)] ablations: bool,
 ) -> PyResult<PyBenchReport> {
     let owned;
     let sc = match scenario.cast::<PyScenario>() {
@@ -877,15 +883,15 @@ impl PyWorld {
                         ignore_pairs_colliding_at_neutral=false, resolution=0.02))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        robot: Bound<'_, PyRobot>,
+        #[pyo3(from_py_with = crate::args::typed)] robot: Bound<'_, PyRobot>,
         obstacles: Option<&Bound<'_, PyAny>>,
-        capsule_radius: Option<f64>,
-        padding: f64,
-        link_padding: Option<HashMap<String, f64>>,
-        self_collision: bool,
-        allowed_pairs: Option<Vec<(String, String)>>,
-        ignore_pairs_colliding_at_neutral: bool,
-        resolution: f64,
+        #[pyo3(from_py_with = crate::args::opt_real)] capsule_radius: Option<f64>,
+        #[pyo3(from_py_with = crate::args::real)] padding: f64,
+        #[pyo3(from_py_with = crate::args::typed)] link_padding: Option<HashMap<String, f64>>,
+        #[pyo3(from_py_with = crate::args::flag)] self_collision: bool,
+        #[pyo3(from_py_with = crate::args::typed)] allowed_pairs: Option<Vec<(String, String)>>,
+        #[pyo3(from_py_with = crate::args::flag)] ignore_pairs_colliding_at_neutral: bool,
+        #[pyo3(from_py_with = crate::args::real)] resolution: f64,
     ) -> PyResult<Self> {
         let scene = self::obstacles(obstacles)?;
         let robot_object = robot.clone().unbind();
@@ -1052,11 +1058,12 @@ impl PyWorld {
         py: Python<'_>,
         start: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
-        planner: Option<&PyPlanner>,
-        seed: u64,
-        max_iterations: usize,
-        max_time: Option<f64>,
+        #[pyo3(from_py_with = crate::args::opt_class)] planner: Option<PyRef<'_, PyPlanner>>,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+        #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
+        #[pyo3(from_py_with = crate::args::opt_real)] max_time: Option<f64>,
     ) -> PyResult<PyArmPlan> {
+        let planner: Option<&PyPlanner> = planner.as_deref();
         let (start, goal) = (pose(start, "start pose")?, pose(goal, "goal pose")?);
         let limits = limits(max_iterations, max_time)?;
         let choice = planner.map_or_else(
@@ -1267,7 +1274,7 @@ impl PyTrajectory {
     fn sample<'py>(
         &self,
         py: Python<'py>,
-        t: f64,
+        #[pyo3(from_py_with = crate::args::real)] t: f64,
     ) -> (
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
@@ -1289,7 +1296,7 @@ impl PyTrajectory {
     fn resample<'py>(
         &self,
         py: Python<'py>,
-        rate: f64,
+        #[pyo3(from_py_with = crate::args::real)] rate: f64,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
         let (times, positions) = self.inner.resample(rate).map_err(timing_err)?;
         Ok((
@@ -1342,20 +1349,21 @@ fn joint_path(waypoints: &Bound<'_, PyAny>, n: usize) -> PyResult<JointPath> {
 #[allow(clippy::too_many_arguments)]
 fn time_optimal(
     py: Python<'_>,
-    robot: &PyRobot,
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
     waypoints: &Bound<'_, PyAny>,
     velocity: Option<&Bound<'_, PyAny>>,
     acceleration: &Bound<'_, PyAny>,
     torque: Option<&Bound<'_, PyAny>>,
-    samples: usize,
-    start_speed: f64,
-    end_speed: f64,
+    #[pyo3(from_py_with = crate::args::int)] samples: usize,
+    #[pyo3(from_py_with = crate::args::real)] start_speed: f64,
+    #[pyo3(from_py_with = crate::args::real)] end_speed: f64,
     gravity: Option<&Bound<'_, PyAny>>,
     payload: Option<&Bound<'_, PyAny>>,
-    max_iterations: u32,
+    #[pyo3(from_py_with = crate::args::int)] max_iterations: u32,
     method: &str,
-    refine: bool,
+    #[pyo3(from_py_with = crate::args::flag)] refine: bool,
 ) -> PyResult<PyTrajectory> {
+    let robot: &PyRobot = &robot;
     let r = &robot.inner;
     let n = r.dof();
     let path = joint_path(waypoints, n)?;
@@ -1401,12 +1409,12 @@ fn time_optimal_kinematic(
     waypoints: &Bound<'_, PyAny>,
     velocity: &Bound<'_, PyAny>,
     acceleration: &Bound<'_, PyAny>,
-    samples: usize,
-    start_speed: f64,
-    end_speed: f64,
-    max_iterations: u32,
+    #[pyo3(from_py_with = crate::args::int)] samples: usize,
+    #[pyo3(from_py_with = crate::args::real)] start_speed: f64,
+    #[pyo3(from_py_with = crate::args::real)] end_speed: f64,
+    #[pyo3(from_py_with = crate::args::int)] max_iterations: u32,
     method: &str,
-    refine: bool,
+    #[pyo3(from_py_with = crate::args::flag)] refine: bool,
 ) -> PyResult<PyTrajectory> {
     let n = match *FloatArray::extract(waypoints, "waypoints")?.shape() {
         [_, n] => n,

@@ -65,7 +65,7 @@ fn indices_to_py<'py>(py: Python<'py>, idx: &[usize]) -> Bound<'py, PyArray1<i64
 fn voxel_downsample<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
-    voxel_size: f64,
+    #[pyo3(from_py_with = crate::args::real)] voxel_size: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let c = cloud_from(points, None, "points")?;
     let out = py.detach(|| voxel(&c, voxel_size)).map_err(calib_err)?;
@@ -80,8 +80,8 @@ fn voxel_downsample<'py>(
 fn statistical_outlier_removal<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
-    k: usize,
-    std_ratio: f64,
+    #[pyo3(from_py_with = crate::args::int)] k: usize,
+    #[pyo3(from_py_with = crate::args::real)] std_ratio: f64,
 ) -> PyResult<PointsAnd<'py, i64>> {
     let c = cloud_from(points, None, "points")?;
     let (kept, idx) = py.detach(|| sor(&c, k, std_ratio)).map_err(calib_err)?;
@@ -96,7 +96,7 @@ fn statistical_outlier_removal<'py>(
 fn estimate_normals<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
-    k: usize,
+    #[pyo3(from_py_with = crate::args::int)] k: usize,
     viewpoint: Option<&Bound<'py, PyAny>>,
     reference: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -127,9 +127,9 @@ fn bilateral_filter<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
     normals: &Bound<'py, PyAny>,
-    k: usize,
-    sigma_spatial: f64,
-    sigma_range: f64,
+    #[pyo3(from_py_with = crate::args::int)] k: usize,
+    #[pyo3(from_py_with = crate::args::real)] sigma_spatial: f64,
+    #[pyo3(from_py_with = crate::args::real)] sigma_range: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let c = cloud_from(points, Some(normals), "points")?;
     let out = py
@@ -146,9 +146,9 @@ fn bilateral_filter<'py>(
 fn segment_plane<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
-    threshold: f64,
-    iterations: usize,
-    seed: u64,
+    #[pyo3(from_py_with = crate::args::real)] threshold: f64,
+    #[pyo3(from_py_with = crate::args::int)] iterations: usize,
+    #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let c = cloud_from(points, None, "points")?;
     let options = PlaneOptions {
@@ -218,13 +218,15 @@ impl PyTriangleMesh {
     /// Reads a mesh file: STL (ASCII or binary), OBJ, Collada `.dae` or PLY, by the extension
     /// (units as stored, Collada by its `<unit>`; rotcal expects m).
     #[staticmethod]
-    fn read(path: std::path::PathBuf) -> PyResult<Self> {
+    fn read(#[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf) -> PyResult<Self> {
         mesh(TriangleMesh::read(&path))
     }
 
     /// [`PyTriangleMesh::read`] under its earlier name (any of the formats, not only STL).
     #[staticmethod]
-    fn read_stl(path: std::path::PathBuf) -> PyResult<Self> {
+    fn read_stl(
+        #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
+    ) -> PyResult<Self> {
         mesh(TriangleMesh::read(&path))
     }
 
@@ -240,10 +242,10 @@ impl PyTriangleMesh {
     #[pyo3(signature = (size, centre, radius, depth, segments=32))]
     fn box_with_bore(
         size: &Bound<'_, PyAny>,
-        centre: [f64; 2],
-        radius: f64,
-        depth: f64,
-        segments: usize,
+        #[pyo3(from_py_with = crate::args::typed)] centre: [f64; 2],
+        #[pyo3(from_py_with = crate::args::real)] radius: f64,
+        #[pyo3(from_py_with = crate::args::real)] depth: f64,
+        #[pyo3(from_py_with = crate::args::int)] segments: usize,
     ) -> PyResult<Self> {
         mesh(TriangleMesh::box_with_bore(
             vector3(size, "size")?,
@@ -256,14 +258,23 @@ impl PyTriangleMesh {
 
     /// An L-shaped bracket.
     #[staticmethod]
-    fn l_bracket(length: f64, height: f64, width: f64, thickness: f64) -> PyResult<Self> {
+    fn l_bracket(
+        #[pyo3(from_py_with = crate::args::real)] length: f64,
+        #[pyo3(from_py_with = crate::args::real)] height: f64,
+        #[pyo3(from_py_with = crate::args::real)] width: f64,
+        #[pyo3(from_py_with = crate::args::real)] thickness: f64,
+    ) -> PyResult<Self> {
         mesh(TriangleMesh::l_bracket(length, height, width, thickness))
     }
 
     /// A closed cylinder along z centred on the origin, `segments` facets.
     #[staticmethod]
     #[pyo3(signature = (radius, length, segments=32))]
-    fn cylinder(radius: f64, length: f64, segments: usize) -> PyResult<Self> {
+    fn cylinder(
+        #[pyo3(from_py_with = crate::args::real)] radius: f64,
+        #[pyo3(from_py_with = crate::args::real)] length: f64,
+        #[pyo3(from_py_with = crate::args::int)] segments: usize,
+    ) -> PyResult<Self> {
         mesh(TriangleMesh::cylinder(radius, length, segments))
     }
 
@@ -310,8 +321,8 @@ impl PyTriangleMesh {
     fn sample<'py>(
         &self,
         py: Python<'py>,
-        n: usize,
-        seed: u64,
+        #[pyo3(from_py_with = crate::args::int)] n: usize,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<(Points<'py>, Points<'py>)> {
         let s = self.inner.sample(n, seed).map_err(calib_err)?;
         Ok((
@@ -346,13 +357,15 @@ impl PyTemplate {
     #[pyo3(signature = (mesh, camera, distance=0.5, tilt=0.6108652381980153, samples=20000, seed=0))]
     fn new(
         py: Python<'_>,
-        mesh: &PyTriangleMesh,
-        camera: &PyCamera,
-        distance: f64,
-        tilt: f64,
-        samples: usize,
-        seed: u64,
+        #[pyo3(from_py_with = crate::args::class)] mesh: PyRef<'_, PyTriangleMesh>,
+        #[pyo3(from_py_with = crate::args::class)] camera: PyRef<'_, PyCamera>,
+        #[pyo3(from_py_with = crate::args::real)] distance: f64,
+        #[pyo3(from_py_with = crate::args::real)] tilt: f64,
+        #[pyo3(from_py_with = crate::args::int)] samples: usize,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<Self> {
+        let mesh: &PyTriangleMesh = &mesh;
+        let camera: &PyCamera = &camera;
         let mut options = TemplateOptions::for_camera(camera.inner, distance, tilt);
         options.samples = samples;
         options.seed = seed;
@@ -369,10 +382,11 @@ impl PyTemplate {
     #[pyo3(signature = (mesh, samples=20000, seed=0))]
     fn for_part(
         py: Python<'_>,
-        mesh: &PyTriangleMesh,
-        samples: usize,
-        seed: u64,
+        #[pyo3(from_py_with = crate::args::class)] mesh: PyRef<'_, PyTriangleMesh>,
+        #[pyo3(from_py_with = crate::args::int)] samples: usize,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<Self> {
+        let mesh: &PyTriangleMesh = &mesh;
         let m = &mesh.inner;
         let inner = py
             .detach(|| {
@@ -408,13 +422,19 @@ impl PyTemplate {
     }
 
     /// Saves the trained template to `path`.
-    fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+    fn save(
+        &self,
+        #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
+    ) -> PyResult<()> {
         self.inner.save(&path).map_err(calib_err)
     }
 
     /// Loads a template saved by `save`.
     #[staticmethod]
-    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+    fn load(
+        py: Python<'_>,
+        #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
+    ) -> PyResult<Self> {
         let inner = py.detach(|| Template::load(&path)).map_err(calib_err)?;
         Ok(Self { inner })
     }
@@ -426,7 +446,10 @@ impl PyTemplate {
 
     /// A template from `to_bytes` output.
     #[staticmethod]
-    fn from_bytes(py: Python<'_>, data: Vec<u8>) -> PyResult<Self> {
+    fn from_bytes(
+        py: Python<'_>,
+        #[pyo3(from_py_with = crate::args::typed)] data: Vec<u8>,
+    ) -> PyResult<Self> {
         let inner = py
             .detach(|| Template::from_bytes(&data))
             .map_err(calib_err)?;
@@ -464,7 +487,10 @@ impl PyTemplate {
 
 /// Rebuilds a pickled template (`Template.__reduce__`).
 #[pyfunction]
-fn _template_from_bytes(py: Python<'_>, data: Vec<u8>) -> PyResult<PyTemplate> {
+fn _template_from_bytes(
+    py: Python<'_>,
+    #[pyo3(from_py_with = crate::args::typed)] data: Vec<u8>,
+) -> PyResult<PyTemplate> {
     PyTemplate::from_bytes(py, data)
 }
 
@@ -620,15 +646,16 @@ fn visibility_dict<'py>(py: Python<'py>, v: &Visibility) -> PyResult<Bound<'py, 
 fn estimate_pose(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,
-    template: &PyTemplate,
+    #[pyo3(from_py_with = crate::args::class)] template: PyRef<'_, PyTemplate>,
     viewpoint: Option<&Bound<'_, PyAny>>,
-    voxel: Option<f64>,
-    plane: bool,
-    plane_threshold: Option<f64>,
-    bilateral: bool,
-    max_correspondence_distance: Option<f64>,
-    seed: u64,
+    #[pyo3(from_py_with = crate::args::opt_real)] voxel: Option<f64>,
+    #[pyo3(from_py_with = crate::args::flag)] plane: bool,
+    #[pyo3(from_py_with = crate::args::opt_real)] plane_threshold: Option<f64>,
+    #[pyo3(from_py_with = crate::args::flag)] bilateral: bool,
+    #[pyo3(from_py_with = crate::args::opt_real)] max_correspondence_distance: Option<f64>,
+    #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<PyRegistration> {
+    let template: &PyTemplate = &template;
     let scene = cloud_from(points, None, "points")?;
     let mut options = PipelineOptions::for_template(&template.inner);
     if let Some(v) = voxel {
@@ -670,14 +697,18 @@ fn estimate_pose(
 #[allow(clippy::too_many_arguments)]
 fn render_depth_scene<'py>(
     py: Python<'py>,
-    camera: &PyCamera,
+    #[pyo3(from_py_with = crate::args::class)] camera: PyRef<'_, PyCamera>,
     camera_pose: &Bound<'py, PyAny>,
-    objects: Vec<(PyRef<'py, PyTriangleMesh>, Bound<'py, PyAny>)>,
-    table: Option<[f64; 2]>,
-    depth_noise: f64,
-    dropout: f64,
-    seed: u64,
+    #[pyo3(from_py_with = crate::args::typed)] objects: Vec<(
+        PyRef<'py, PyTriangleMesh>,
+        Bound<'py, PyAny>,
+    )>,
+    #[pyo3(from_py_with = crate::args::typed)] table: Option<[f64; 2]>,
+    #[pyo3(from_py_with = crate::args::real)] depth_noise: f64,
+    #[pyo3(from_py_with = crate::args::real)] dropout: f64,
+    #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<PointsAnd<'py, u32>> {
+    let camera: &PyCamera = &camera;
     let objects = objects
         .iter()
         .enumerate()
@@ -708,7 +739,11 @@ fn render_depth_scene<'py>(
 /// its optical axis tilted `tilt` rad from straight down towards -y.
 #[pyfunction]
 #[pyo3(name = "tilted_camera_pose")]
-fn camera_pose_tilted(py: Python<'_>, distance: f64, tilt: f64) -> Bound<'_, PyArray2<f64>> {
+fn camera_pose_tilted(
+    py: Python<'_>,
+    #[pyo3(from_py_with = crate::args::real)] distance: f64,
+    #[pyo3(from_py_with = crate::args::real)] tilt: f64,
+) -> Bound<'_, PyArray2<f64>> {
     pose_to_py(py, &tilted_camera_pose(distance, tilt))
 }
 
@@ -718,11 +753,12 @@ fn camera_pose_tilted(py: Python<'_>, distance: f64, tilt: f64) -> Bound<'_, PyA
 #[pyo3(name = "resting_pose")]
 fn resting_pose_on_table<'py>(
     py: Python<'py>,
-    mesh: &PyTriangleMesh,
+    #[pyo3(from_py_with = crate::args::class)] mesh: PyRef<'_, PyTriangleMesh>,
     rotation: &Bound<'py, PyAny>,
-    x: f64,
-    y: f64,
+    #[pyo3(from_py_with = crate::args::real)] x: f64,
+    #[pyo3(from_py_with = crate::args::real)] y: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let mesh: &PyTriangleMesh = &mesh;
     let r = FloatArray::extract(rotation, "rotation")?;
     if r.shape() != [3, 3] {
         return Err(RotcalValueError::new_err(format!(

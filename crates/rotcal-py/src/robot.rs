@@ -337,8 +337,8 @@ impl PyRobot {
                         balance_inertia=false))]
     fn from_urdf(
         py: Python<'_>,
-        path: PathBuf,
-        package_dirs: Option<Vec<PathBuf>>,
+        #[pyo3(from_py_with = crate::args::path)] path: PathBuf,
+        #[pyo3(from_py_with = crate::args::opt_path_list)] package_dirs: Option<Vec<PathBuf>>,
         skip_missing_meshes: bool,
         tip: Option<String>,
         strict: bool,
@@ -363,8 +363,8 @@ impl PyRobot {
     fn from_urdf_string(
         py: Python<'_>,
         text: &str,
-        package_dirs: Option<Vec<PathBuf>>,
-        base_dir: Option<PathBuf>,
+        #[pyo3(from_py_with = crate::args::opt_path_list)] package_dirs: Option<Vec<PathBuf>>,
+        #[pyo3(from_py_with = crate::args::opt_path)] base_dir: Option<PathBuf>,
         skip_missing_meshes: bool,
         tip: Option<String>,
         strict: bool,
@@ -411,7 +411,7 @@ impl PyRobot {
 
     /// Loads a D-H description from a TOML file (the format of `data/rotcal6.toml`).
     #[staticmethod]
-    fn from_toml(path: PathBuf) -> PyResult<Self> {
+    fn from_toml(#[pyo3(from_py_with = crate::args::path)] path: PathBuf) -> PyResult<Self> {
         Self::from_table(DhTable::from_toml_file(path).map_err(core_err)?)
     }
 
@@ -807,7 +807,11 @@ impl PyRobot {
 
     /// A uniformly random configuration within the joints' sampling ranges, shape (n,); the
     /// same seed gives the same configuration.
-    fn random_configuration<'py>(&self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f64>> {
+    fn random_configuration<'py>(
+        &self,
+        py: Python<'py>,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+    ) -> Bound<'py, PyArray1<f64>> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         PyArray1::from_vec(py, self.inner.random_configuration(&mut rng))
     }
@@ -916,9 +920,9 @@ impl PyRobot {
         py: Python<'py>,
         targets: &Bound<'py, PyAny>,
         q0: Option<&Bound<'py, PyAny>>,
-        seed: u64,
-        max_iterations: usize,
-        max_restarts: usize,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+        #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
+        #[pyo3(from_py_with = crate::args::int)] max_restarts: usize,
         position_tolerance: f64,
         orientation_tolerance: f64,
         respect_limits: bool,
@@ -958,9 +962,9 @@ impl PyRobot {
         py: Python<'_>,
         target: &Bound<'_, PyAny>,
         q0: Option<&Bound<'_, PyAny>>,
-        seed: u64,
-        max_iterations: usize,
-        max_restarts: usize,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+        #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
+        #[pyo3(from_py_with = crate::args::int)] max_restarts: usize,
         position_tolerance: f64,
         orientation_tolerance: f64,
         respect_limits: bool,

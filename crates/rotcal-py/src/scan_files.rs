@@ -111,7 +111,7 @@ type ScanArrays<'py> = (
 #[pyo3(signature = (path, *, unit="m"))]
 fn read_point_cloud<'py>(
     py: Python<'py>,
-    path: std::path::PathBuf,
+    #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
     unit: &str,
 ) -> PyResult<ScanArrays<'py>> {
     let unit = LengthUnit::parse(unit).map_err(calib_err)?;
@@ -135,7 +135,7 @@ fn read_point_cloud<'py>(
 #[pyo3(signature = (path, points, normals=None, colors=None, *, encoding="binary", unit="m"))]
 fn write_point_cloud(
     py: Python<'_>,
-    path: std::path::PathBuf,
+    #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
     points: &Bound<'_, PyAny>,
     normals: Option<&Bound<'_, PyAny>>,
     colors: Option<&Bound<'_, PyAny>>,

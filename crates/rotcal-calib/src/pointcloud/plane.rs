@@ -56,14 +56,23 @@ pub struct PlaneSegmentation {
     pub outliers: Vec<usize>,
 }
 
+/// Most iterations a RANSAC of this crate runs ([`segment_plane`], the robust nine-point
+/// fit): one million (each tests every point; a 99.9 % chance of a clean three-point sample
+/// with 10 % inliers takes ~7,000).
+pub const MAX_RANSAC_ITERATIONS: usize = 1_000_000;
+
 /// Finds the plane with the most points within `threshold` (seeded RANSAC on three-point
 /// samples), refits it to its inliers (PCA) and splits the cloud. Fewer than three points or
 /// no non-degenerate sample is an error.
 pub fn segment_plane(cloud: &PointCloud, options: &PlaneOptions) -> Result<PlaneSegmentation> {
     cloud.check_min("plane segmentation", 3)?;
-    if !(options.threshold.is_finite() && options.threshold > 0.0) || options.iterations == 0 {
+    if !(options.threshold.is_finite()
+        && options.threshold > 0.0
+        && (1..=MAX_RANSAC_ITERATIONS).contains(&options.iterations))
+    {
         return Err(CalibError::InvalidArgument(format!(
-            "plane segmentation needs a positive threshold and iterations, got {} and {}",
+            "plane segmentation needs a positive threshold and 1 to {MAX_RANSAC_ITERATIONS} \
+             iterations (the limit), got {} and {}",
             options.threshold, options.iterations
         )));
     }
