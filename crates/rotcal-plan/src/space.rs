@@ -110,31 +110,41 @@ pub trait ConfigurationSpace<const N: usize> {
     }
 
     /// Whether the straight motion from `a` to `b` (both valid) is collision-free. The default
-    /// checks states spaced at most [`Self::resolution`] apart, in van der Corput (bisection)
-    /// order so that a collision is usually found early. Spaces with exact segment tests override.
+    /// is [`discrete_motion_valid`]; spaces with exact or certified segment tests override it.
     fn motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> bool {
-        let n = (distance(a, b) / self.resolution()).ceil() as usize;
-        if n <= 1 {
-            return self.is_valid(b);
-        }
-        if !self.is_valid(b) {
-            return false;
-        }
-        // Interior points 1..n in bisection order.
-        let mut stride = n.next_power_of_two();
-        while stride > 1 {
-            let half = stride / 2;
-            let mut k = half;
-            while k < n {
-                if !self.is_valid(&interpolate(a, b, k as f64 / n as f64)) {
-                    return false;
-                }
-                k += stride;
-            }
-            stride = half;
-        }
-        true
+        discrete_motion_valid(self, a, b)
     }
+}
+
+/// The sampled motion check: states spaced at most [`ConfigurationSpace::resolution`] apart, in
+/// van der Corput (bisection) order so that a collision is usually found early. It can miss an
+/// obstacle thinner than a step between two samples.
+pub fn discrete_motion_valid<const N: usize, S: ConfigurationSpace<N> + ?Sized>(
+    space: &S,
+    a: &[f64; N],
+    b: &[f64; N],
+) -> bool {
+    let n = (distance(a, b) / space.resolution()).ceil() as usize;
+    if n <= 1 {
+        return space.is_valid(b);
+    }
+    if !space.is_valid(b) {
+        return false;
+    }
+    // Interior points 1..n in bisection order.
+    let mut stride = n.next_power_of_two();
+    while stride > 1 {
+        let half = stride / 2;
+        let mut k = half;
+        while k < n {
+            if !space.is_valid(&interpolate(a, b, k as f64 / n as f64)) {
+                return false;
+            }
+            k += stride;
+        }
+        stride = half;
+    }
+    true
 }
 
 /// Check that a state is finite and inside `bounds`; `what` names it in the error.

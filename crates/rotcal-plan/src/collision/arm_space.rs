@@ -11,9 +11,26 @@ use rotcal_core::{KinematicsData, Robot};
 use super::convert::to_pose;
 use super::robot_model::{pair_collides, RobotCollisionModel};
 use super::spheres::{Placed, SphereChecker};
+use super::sweep::{certify, Levers};
 use super::world::CollisionWorld;
 use crate::error::{PlanError, Result};
-use crate::space::{Bounds, ConfigurationSpace};
+use crate::space::{discrete_motion_valid, interpolate, Bounds, ConfigurationSpace};
+
+/// How an [`ArmSpace`] checks a straight joint-space motion between two states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MotionCheck {
+    /// Proven collision-free (the default): every body's displacement over the motion is
+    /// bounded by the joint steps times its lever arms (a Lipschitz bound on forward
+    /// kinematics), and the motion is bisected until, for every piece, the piece's midpoint
+    /// with every body grown by its displacement over half the piece is free (see
+    /// `collision::sweep`). A motion that passes within 1 µm of an obstacle is refused. On the
+    /// sphere fast path and the parry path alike; padding is added on top.
+    #[default]
+    Certified,
+    /// States at most the space's resolution apart: the earlier check, kept for comparison.
+    /// It can miss an obstacle thinner than a step between two samples.
+    Discrete,
+}
 
 /// An `N`-joint arm, its collision model and a scene: the immutable, shareable (`Send + Sync`)
 /// half of the arm's joint space, as a Pinocchio `Model`. Queries go through an [`ArmSpace`]
@@ -39,6 +56,9 @@ pub struct ArmModel<const N: usize> {
     frames: Vec<usize>,
     slots: Vec<usize>,
     spheres: Option<SphereChecker>,
+    /// Lever arms of the model's bodies (parry path), for certified motions; `None` when a
+    /// prismatic joint of unbounded travel carries other joints.
+    levers: Option<Levers>,
 }
 
 /// The per-thread scratch of an [`ArmSpace`]: FK buffers, body poses, sphere positions.
@@ -56,6 +76,7 @@ pub struct ArmSpace<const N: usize> {
     model: Arc<ArmModel<N>>,
     data: RefCell<ArmData>,
     use_spheres: bool,
+    motion_check: MotionCheck,
 }
 
 impl<const N: usize> std::fmt::Debug for ArmModel<N> {
@@ -116,8 +137,29 @@ impl<const N: usize> ArmModel<N> {
             .map(|b| frames.binary_search(&b.frame).unwrap_or(0))
             .collect();
         let spheres = SphereChecker::new(&robot, &model, world.obstacles());
+        let levers = Levers::new(
+            &robot,
+            model.bodies.iter().map(|b| {
+                let frame = &robot.frames()[b.frame];
+                // The body in its joint's frame: the ball's centre, or every corner of the box
+                // around the shape.
+                let local = to_pose(&rotcal_core::math::to_isometry(&frame.placement)) * b.local;
+                let reach = match b.ball {
+                    Some(_) => local.translation.length(),
+                    None => {
+                        let aabb = b.shape.compute_aabb(&local);
+                        aabb.vertices()
+                            .iter()
+                            .map(|v| v.length())
+                            .fold(0.0, f64::max)
+                    }
+                };
+                (frame.parent_joint, reach)
+            }),
+        );
         Ok(Self {
             spheres,
+            levers,
             robot,
             model,
             world,
@@ -183,6 +225,7 @@ impl<const N: usize> ArmSpace<N> {
             use_spheres: model.spheres.is_some(),
             model,
             data,
+            motion_check: MotionCheck::default(),
         }
     }
 
@@ -208,19 +251,88 @@ impl<const N: usize> ArmSpace<N> {
         self.use_spheres
     }
 
-    /// Validity on the parry path.
-    fn parry_valid(&self, q: &[f64; N]) -> bool {
+    /// How straight motions are checked (see [`MotionCheck`]).
+    pub fn motion_check(&self) -> MotionCheck {
+        self.motion_check
+    }
+
+    /// Choose how straight motions are checked.
+    pub fn set_motion_check(&mut self, check: MotionCheck) {
+        self.motion_check = check;
+    }
+
+    /// The certified motion check (see [`MotionCheck::Certified`]); falls back to the sampled
+    /// one when no lever bound exists (a prismatic joint of unbounded travel).
+    fn certified_motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> bool {
+        let levers = match (&self.model.spheres, self.use_spheres) {
+            (Some(spheres), true) => spheres.levers(),
+            _ => self.model.levers.as_ref(),
+        };
+        let Some(levers) = levers else {
+            return discrete_motion_valid(self, a, b);
+        };
+        let step: [f64; N] = std::array::from_fn(|i| (b[i] - a[i]).abs());
+        let largest = (0..levers.len())
+            .map(|g| levers.displacement(g, &step))
+            .fold(0.0, f64::max);
+        certify(largest, |t, scale| {
+            self.valid_grown(&interpolate(a, b, t), &step, scale)
+        })
+    }
+
+    /// Validity at `q` with every body grown by `scale` times its displacement over a motion of
+    /// joint steps `step` (plain validity for `scale = 0`).
+    fn valid_grown(&self, q: &[f64; N], step: &[f64; N], scale: f64) -> bool {
+        match (&self.model.spheres, self.use_spheres) {
+            (Some(spheres), true) => self.sphere_valid(spheres, q, Some((step, scale))),
+            _ => self.parry_valid(q, Some((step, scale))),
+        }
+    }
+
+    /// Validity on the sphere fast path, grown as in [`ArmSpace::parry_valid`].
+    fn sphere_valid(
+        &self,
+        spheres: &SphereChecker,
+        q: &[f64; N],
+        grow: Option<(&[f64; N], f64)>,
+    ) -> bool {
+        let data = &mut *self.data.borrow_mut();
+        if self
+            .model
+            .robot
+            .forward_kinematics_joints(q, &mut data.kinematics)
+            .is_err()
+        {
+            return false;
+        }
+        match (data.placed.as_mut(), grow) {
+            (Some(placed), None) => spheres.is_free(&data.kinematics, placed),
+            (Some(placed), Some((step, scale))) => {
+                spheres.is_free_grown(&data.kinematics, placed, step, scale)
+            }
+            (None, _) => false,
+        }
+    }
+
+    /// Validity on the parry path, with every body grown by `scale` times its displacement
+    /// over a motion of joint steps `step` when `grow` is given.
+    fn parry_valid(&self, q: &[f64; N], grow: Option<(&[f64; N], f64)>) -> bool {
         let mut data = self.data.borrow_mut();
         if !self.place(q, &mut data) {
             return false;
         }
         let m = &*self.model;
+        let growth = |bi: usize| match (grow, &m.levers) {
+            (Some((step, scale)), Some(levers)) => scale * levers.displacement(bi, step),
+            _ => 0.0,
+        };
         let poses = &data.poses;
         let mut boxes = Vec::with_capacity(poses.len());
-        for (b, p) in m.model.bodies.iter().zip(poses.iter()) {
+        for (bi, (b, p)) in m.model.bodies.iter().zip(poses.iter()).enumerate() {
+            let grown = b.padding + growth(bi);
             let aabb = match b.ball {
                 Some(r) => {
-                    let r = r + b.padding;
+                    let r = r + grown;
                     let aabb = Aabb::new(
                         p.translation - Vector::splat(r),
                         p.translation + Vector::splat(r),
@@ -231,8 +343,8 @@ impl<const N: usize> ArmSpace<N> {
                     aabb
                 }
                 None => {
-                    let aabb = b.shape.compute_aabb(p).loosened(b.padding);
-                    if m.world.collides(&*b.shape.0, p, &aabb, b.padding) {
+                    let aabb = b.shape.compute_aabb(p).loosened(grown);
+                    if m.world.collides(&*b.shape.0, p, &aabb, grown) {
                         return false;
                     }
                     aabb
@@ -244,7 +356,14 @@ impl<const N: usize> ArmSpace<N> {
             if !boxes[i].intersects(&boxes[j]) {
                 continue;
             }
-            if pair_collides(&m.model.bodies[i], &poses[i], &m.model.bodies[j], &poses[j]) {
+            let extra = growth(i) + growth(j);
+            if pair_collides(
+                &m.model.bodies[i],
+                &poses[i],
+                &m.model.bodies[j],
+                &poses[j],
+                extra,
+            ) {
                 return false;
             }
         }
@@ -296,26 +415,19 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
 
     fn is_valid(&self, q: &[f64; N]) -> bool {
         match (&self.model.spheres, self.use_spheres) {
-            (Some(spheres), true) => {
-                let data = &mut *self.data.borrow_mut();
-                if self
-                    .model
-                    .robot
-                    .forward_kinematics_joints(q, &mut data.kinematics)
-                    .is_err()
-                {
-                    return false;
-                }
-                match data.placed.as_mut() {
-                    Some(placed) => spheres.is_free(&data.kinematics, placed),
-                    None => false,
-                }
-            }
-            _ => self.parry_valid(q),
+            (Some(spheres), true) => self.sphere_valid(spheres, q, None),
+            _ => self.parry_valid(q, None),
         }
     }
 
     fn resolution(&self) -> f64 {
         self.model.resolution
+    }
+
+    fn motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> bool {
+        match self.motion_check {
+            MotionCheck::Certified => self.certified_motion_valid(a, b),
+            MotionCheck::Discrete => discrete_motion_valid(self, a, b),
+        }
     }
 }

@@ -8,7 +8,8 @@
 //! | `world` | [`Obstacle`] (a core `Geometry` placed in the world, of any core [`Shape`]), [`CollisionWorld`] |
 //! | `robot_model` | [`RobotCollisionModel`] from link geometry or per-link capsules, [`ModelOptions`] |
 //! | `spheres` | the sphere-model fast path: closed-form sphere vs primitive tests, SoA, bounding-sphere culling |
-//! | `arm_space` | [`ArmModel`] (immutable, `Sync`) and [`ArmSpace`] (model + per-thread scratch): validity, distance, batch validity in joint space |
+//! | `arm_space` | [`ArmModel`] (immutable, `Sync`) and [`ArmSpace`] (model + per-thread scratch): validity, certified or sampled motion checks ([`MotionCheck`]), distance, batch validity in joint space |
+//! | `sweep` | Lipschitz bounds on how far bodies move over a joint-space motion, and the bisection that certifies a motion |
 //! | `arm_planning` | [`plan_between_poses`]: IK on both ends (all branches), plan, smooth |
 //! | `scene_file` | TOML arm scenes ([`load_scene`], files in `data/scenes/`) |
 //! | `scenes` | built-in arm scenes ([`three_workstations`]) |
@@ -20,10 +21,11 @@ mod robot_model;
 mod scene_file;
 mod scenes;
 mod spheres;
+mod sweep;
 mod world;
 
 pub use arm_planning::{plan_between_poses, ArmPlan};
-pub use arm_space::{ArmModel, ArmSpace};
+pub use arm_space::{ArmModel, ArmSpace, MotionCheck};
 pub use robot_model::{ModelOptions, RobotCollisionModel};
 pub use rotcal_core::model::Shape;
 pub use scene_file::load_scene;

@@ -59,9 +59,10 @@ impl std::fmt::Debug for RobotCollisionModel {
     }
 }
 
-/// Whether two placed bodies come within the sum of their paddings (unsupported pairs count).
-pub(crate) fn pair_collides(a: &Body, pa: &Pose, b: &Body, pb: &Pose) -> bool {
-    let pad = a.padding + b.padding;
+/// Whether two placed bodies come within the sum of their paddings plus `extra` (unsupported
+/// pairs count).
+pub(crate) fn pair_collides(a: &Body, pa: &Pose, b: &Body, pb: &Pose, extra: f64) -> bool {
+    let pad = a.padding + b.padding + extra;
     if let (Some(ra), Some(rb)) = (a.ball, b.ball) {
         let r = ra + rb + pad;
         return pa.translation.distance_squared(pb.translation) <= r * r;
@@ -223,8 +224,9 @@ impl RobotCollisionModel {
                 .iter()
                 .map(|b| to_pose(&data.frame_pose(b.frame)) * b.local)
                 .collect();
-            self_pairs
-                .retain(|&(i, j)| !pair_collides(&bodies[i], &poses[i], &bodies[j], &poses[j]));
+            self_pairs.retain(|&(i, j)| {
+                !pair_collides(&bodies[i], &poses[i], &bodies[j], &poses[j], 0.0)
+            });
         }
         Ok(Self { bodies, self_pairs })
     }

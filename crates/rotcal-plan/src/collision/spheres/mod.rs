@@ -35,6 +35,7 @@ mod primitive;
 use primitive::{pos, Primitive};
 
 use super::robot_model::RobotCollisionModel;
+use super::sweep::Levers;
 use super::world::Obstacle;
 
 /// The spheres of one link (frame).
@@ -96,6 +97,8 @@ pub(crate) struct Placed {
     excess: Vec<f64>,
     /// Obstacles whose box the current body's bounding sphere touches.
     candidates: Vec<usize>,
+    /// Per rigid body, how much its spheres are grown in a swept check (m).
+    grow: Vec<f64>,
 }
 
 /// Sphere model + primitive scene (see the module docs). Built by [`SphereChecker::new`] only
@@ -129,6 +132,9 @@ pub(crate) struct SphereChecker {
     /// The scratch with the bodies fixed to the world placed: the start of every
     /// [`SphereChecker::scratch`].
     fixed_placed: Placed,
+    /// Lever arms of the rigid bodies (sphere centres), for swept checks; `None` when a
+    /// prismatic joint of unbounded travel carries other joints.
+    levers: Option<Levers>,
 }
 
 impl std::fmt::Debug for SphereChecker {
@@ -294,7 +300,17 @@ impl SphereChecker {
                 excess: vec![0.0; primitives.len()],
                 candidates: Vec::with_capacity(primitives.len()),
                 body_centres: vec![[0.0; 3]; bodies.len()],
+                grow: vec![0.0; bodies.len()],
             },
+            levers: Levers::new(
+                robot,
+                bodies.iter().map(|b| {
+                    let reach = (b.spheres.0..b.spheres.1)
+                        .map(|i| dist2([lx[i], ly[i], lz[i]], [0.0; 3]).sqrt())
+                        .fold(0.0, f64::max);
+                    (b.joint, if b.joint.is_some() { reach } else { 0.0 })
+                }),
+            ),
             bodies,
             links,
             lx,
@@ -319,8 +335,13 @@ impl SphereChecker {
         let mut placed = std::mem::take(&mut checker.fixed_placed);
         for bi in 0..checker.bodies.len() {
             if checker.bodies[bi].joint.is_none() {
-                let free =
-                    checker.place_body(bi, &Matrix3::identity(), &Vector3::zeros(), &mut placed);
+                let free = checker.place_body(
+                    bi,
+                    &Matrix3::identity(),
+                    &Vector3::zeros(),
+                    0.0,
+                    &mut placed,
+                );
                 checker.fixed_collides |= !free;
             }
         }
@@ -333,13 +354,19 @@ impl SphereChecker {
         self.fixed_placed.clone()
     }
 
+    /// The lever arms of the rigid bodies, if swept checks are possible.
+    pub(crate) fn levers(&self) -> Option<&Levers> {
+        self.levers.as_ref()
+    }
+
     /// Place the spheres of rigid body `bi` with rotation `m` and translation `t` into `placed`
-    /// and test them against the scene; `false` on contact.
+    /// and test them, grown by `grow` (m), against the scene; `false` on contact.
     fn place_body(
         &self,
         bi: usize,
         m: &Matrix3<f64>,
         t: &Vector3<f64>,
+        grow: f64,
         placed: &mut Placed,
     ) -> bool {
         let body = &self.bodies[bi];
@@ -352,6 +379,7 @@ impl SphereChecker {
             body_centres,
             excess,
             candidates,
+            ..
         } = placed;
         let place = |c: [f64; 3]| {
             let w = m * Vector3::from(c) + t;
@@ -366,7 +394,7 @@ impl SphereChecker {
         let excess = &mut excess[..n];
         let (ox, oy, oz) = (&self.ox[..n], &self.oy[..n], &self.oz[..n]);
         let (hx, hy, hz) = (&self.hx[..n], &self.hy[..n], &self.hz[..n]);
-        let r2 = body.radius * body.radius;
+        let r2 = (body.radius + grow) * (body.radius + grow);
         for k in 0..n {
             let ex = pos((cb[0] - ox[k]).abs() - hx[k]);
             let ey = pos((cb[1] - oy[k]).abs() - hy[k]);
@@ -389,15 +417,16 @@ impl SphereChecker {
             link_centres[li] = c;
             for &k in candidates.iter() {
                 let p = &self.primitives[k];
-                if !single && !p.box_touches(c, l.radius) {
+                if !single && !p.box_touches(c, l.radius + grow) {
                     continue;
                 }
-                if p.touches(c, l.radius)
+                if p.touches(c, l.radius + grow)
                     && p.touches_any(
                         &x[l.start..l.end],
                         &y[l.start..l.end],
                         &z[l.start..l.end],
                         &self.r[l.start..l.end],
+                        grow,
                     )
                 {
                     return false;
@@ -410,6 +439,29 @@ impl SphereChecker {
     /// Whether the robot, placed by the last [`Robot::forward_kinematics_joints`] call into `data`, is
     /// free of collisions with the scene and itself.
     pub(crate) fn is_free(&self, data: &KinematicsData, placed: &mut Placed) -> bool {
+        self.free(data, placed, false)
+    }
+
+    /// [`SphereChecker::is_free`] with the spheres of every rigid body grown by `scale` times
+    /// its displacement over a motion of joint steps `step` (`|Δq_i|`): the robot's sweep from
+    /// the placed state over any motion within half that one. Needs [`SphereChecker::levers`].
+    pub(crate) fn is_free_grown(
+        &self,
+        data: &KinematicsData,
+        placed: &mut Placed,
+        step: &[f64],
+        scale: f64,
+    ) -> bool {
+        let Some(levers) = &self.levers else {
+            return false;
+        };
+        for (b, g) in placed.grow.iter_mut().enumerate() {
+            *g = scale * levers.displacement(b, step);
+        }
+        self.free(data, placed, scale > 0.0)
+    }
+
+    fn free(&self, data: &KinematicsData, placed: &mut Placed, grown: bool) -> bool {
         if self.fixed_collides {
             return false;
         }
@@ -417,7 +469,14 @@ impl SphereChecker {
             // Bodies fixed to the world were placed and tested once, in `new`.
             let Some(j) = body.joint else { continue };
             let pose = data.joint_transform(j);
-            if !self.place_body(bi, pose.rotation.matrix(), &pose.translation.vector, placed) {
+            let grow = if grown { placed.grow[bi] } else { 0.0 };
+            if !self.place_body(
+                bi,
+                pose.rotation.matrix(),
+                &pose.translation.vector,
+                grow,
+                placed,
+            ) {
                 return false;
             }
         }
@@ -427,17 +486,19 @@ impl SphereChecker {
             z,
             link_centres,
             body_centres,
+            grow,
             ..
         } = placed;
         for bp in &self.body_pairs {
-            let reach = self.bodies[bp.a].radius + self.bodies[bp.b].radius;
+            let g = if grown { grow[bp.a] + grow[bp.b] } else { 0.0 };
+            let reach = self.bodies[bp.a].radius + self.bodies[bp.b].radius + g;
             if dist2(body_centres[bp.a], body_centres[bp.b]) > reach * reach {
                 continue;
             }
-            for g in &self.groups[bp.groups.0..bp.groups.1] {
-                let (la, lb) = (&self.links[g.a], &self.links[g.b]);
-                let reach = la.radius + lb.radius;
-                if dist2(link_centres[g.a], link_centres[g.b]) > reach * reach {
+            for group in &self.groups[bp.groups.0..bp.groups.1] {
+                let (la, lb) = (&self.links[group.a], &self.links[group.b]);
+                let reach = la.radius + lb.radius + g;
+                if dist2(link_centres[group.a], link_centres[group.b]) > reach * reach {
                     continue;
                 }
                 let nb = lb.end - lb.start;
@@ -448,19 +509,31 @@ impl SphereChecker {
                 );
                 // A count, not a `bool` OR: integer sums vectorise.
                 let mut hits = 0u32;
-                let cb = link_centres[g.b];
-                for (i, row) in (la.start..la.end).zip(self.reach2[g.offset..].chunks_exact(nb)) {
+                let cb = link_centres[group.b];
+                for (i, row) in (la.start..la.end).zip(self.reach2[group.offset..].chunks_exact(nb))
+                {
                     let (ax, ay, az) = (x[i], y[i], z[i]);
                     // Row cull: sphere i against link b's bounding sphere.
-                    let reach = self.r[i] + lb.radius;
+                    let reach = self.r[i] + lb.radius + g;
                     if dist2([ax, ay, az], cb) > reach * reach {
                         continue;
                     }
                     let n = nb.min(row.len());
                     let (bx, by, bz, row) = (&bx[..n], &by[..n], &bz[..n], &row[..n]);
-                    for j in 0..n {
-                        let (dx, dy, dz) = (ax - bx[j], ay - by[j], az - bz[j]);
-                        hits += u32::from(dx * dx + dy * dy + dz * dz <= row[j]);
+                    if g == 0.0 {
+                        for j in 0..n {
+                            let (dx, dy, dz) = (ax - bx[j], ay - by[j], az - bz[j]);
+                            hits += u32::from(dx * dx + dy * dy + dz * dz <= row[j]);
+                        }
+                    } else {
+                        // Grown: the contact distance of each checked pair plus the growth.
+                        for j in 0..n {
+                            let (dx, dy, dz) = (ax - bx[j], ay - by[j], az - bz[j]);
+                            let reach = row[j].max(0.0).sqrt() + g;
+                            hits += u32::from(
+                                row[j] >= 0.0 && dx * dx + dy * dy + dz * dz <= reach * reach,
+                            );
+                        }
                     }
                 }
                 if hits > 0 {

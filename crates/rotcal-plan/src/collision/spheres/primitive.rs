@@ -113,10 +113,17 @@ impl Primitive {
         }
     }
 
-    /// Whether any of the balls `(x[i], y[i], z[i], r[i])` touches the primitive: a branch-free
-    /// loop over the slices (vectorised), one match outside it.
+    /// Whether any of the balls `(x[i], y[i], z[i], r[i] + grow)` touches the primitive: a
+    /// branch-free loop over the slices (vectorised), one match outside it.
     #[inline(always)]
-    pub(super) fn touches_any(&self, x: &[f64], y: &[f64], z: &[f64], r: &[f64]) -> bool {
+    pub(super) fn touches_any(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        z: &[f64],
+        r: &[f64],
+        grow: f64,
+    ) -> bool {
         let n = x.len().min(y.len()).min(z.len()).min(r.len());
         let (x, y, z, r) = (&x[..n], &y[..n], &z[..n], &r[..n]);
         let [a0, a1, a2] = self.axes;
@@ -129,7 +136,7 @@ impl Primitive {
                     let ex = pos((a0[0] * dx + a0[1] * dy + a0[2] * dz).abs() - half[0]);
                     let ey = pos((a1[0] * dx + a1[1] * dy + a1[2] * dz).abs() - half[1]);
                     let ez = pos((a2[0] * dx + a2[1] * dy + a2[2] * dz).abs() - half[2]);
-                    let rr = r[i] + rounding;
+                    let rr = r[i] + grow + rounding;
                     hit |= ex * ex + ey * ey + ez * ez <= rr * rr;
                 }
             }
@@ -144,7 +151,8 @@ impl Primitive {
                     let lz = a2[0] * dx + a2[1] * dy + a2[2] * dz;
                     let dr = pos((lx * lx + ly * ly).sqrt() - radius);
                     let dh = pos(lz.abs() - half_length);
-                    hit |= dr * dr + dh * dh <= r[i] * r[i];
+                    let rr = r[i] + grow;
+                    hit |= dr * dr + dh * dh <= rr * rr;
                 }
             }
         }

@@ -1,0 +1,143 @@
+//! Bounds on how far the robot's bodies move over a straight joint-space motion: the basis of
+//! the certified motion check of [`ArmSpace`](super::ArmSpace).
+//!
+//! A point `p` carried by joint `k` moves, when the joints turn at rates `q̇`, with velocity
+//! `Σ_i ω_i × (p − o_i)` over the joints `i` from the root to `k` (prismatic joints add their
+//! rate along their axis), so its speed is at most `Σ_i ρ_i |q̇_i|` with `ρ_i` any bound on the
+//! distance of `p` from joint `i`'s axis, and over a straight motion `Δq` its displacement is at
+//! most `Σ_i ρ_i |Δq_i|`: a Lipschitz bound on forward kinematics. `ρ_i` is bounded without
+//! knowing the configuration by the triangle inequality along the chain: the body's reach from
+//! its own joint origin plus the lengths of the joint placements between joint `i` and it (plus
+//! the largest travel of any prismatic joint in between).
+//!
+//! A body whose every point moves at most `δ` stays inside its placement at the motion's
+//! midpoint grown by `δ` on each side, so "the midpoint, with every body grown by its `δ`, is
+//! collision-free" proves the whole motion free. The check bisects the motion until that holds
+//! for every piece, or a piece's midpoint collides.
+
+use rotcal_core::model::JointKind;
+use rotcal_core::Robot;
+
+/// Lever arms of the rigid groups of a robot: for group `g`, `levers[g * dof + i]` bounds the
+/// distance from joint `i`'s axis to any point of the group (1 for a prismatic joint; 0 for a
+/// joint that does not move the group).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Levers {
+    dof: usize,
+    levers: Vec<f64>,
+}
+
+impl Levers {
+    /// Lever arms of groups given as (joint that moves the group, or `None` for one fixed to
+    /// the root; the group's reach: the largest distance of its points from that joint's origin).
+    /// `None` when a prismatic joint with unbounded travel carries another joint: the bound does
+    /// not exist and motions can only be checked by samples.
+    pub(crate) fn new(
+        robot: &Robot,
+        groups: impl IntoIterator<Item = (Option<usize>, f64)>,
+    ) -> Option<Self> {
+        let dof = robot.dof();
+        let mut levers = Vec::new();
+        for (joint, reach) in groups {
+            let start = levers.len();
+            levers.resize(start + dof, 0.0);
+            let row = &mut levers[start..];
+            let mut distance = reach;
+            let mut current = joint;
+            while let Some(j) = current {
+                let joint = &robot.joints()[j];
+                let travel = match joint.kind {
+                    JointKind::Revolute => {
+                        row[j] = distance;
+                        0.0
+                    }
+                    JointKind::Prismatic => {
+                        row[j] = 1.0;
+                        let travel = joint.limits.lower.abs().max(joint.limits.upper.abs());
+                        if !travel.is_finite() && joint.parent.is_some() {
+                            return None;
+                        }
+                        travel
+                    }
+                };
+                distance += joint.placement.translation.vector.norm() + travel;
+                current = joint.parent;
+            }
+        }
+        Some(Self { dof, levers })
+    }
+
+    /// How far any point of group `g` moves over the straight motion of joint-space length
+    /// `|Δq_i| = step[i]`.
+    #[inline]
+    pub(crate) fn displacement(&self, g: usize, step: &[f64]) -> f64 {
+        self.levers[g * self.dof..(g + 1) * self.dof]
+            .iter()
+            .zip(step)
+            .map(|(l, s)| l * s)
+            .sum()
+    }
+
+    /// Number of groups.
+    pub(crate) fn len(&self) -> usize {
+        self.levers.len() / self.dof.max(1)
+    }
+}
+
+/// Smallest growth (m) the bisection goes down to: a motion that passes closer than this to an
+/// obstacle (or to another link) without touching it is reported as colliding.
+pub(crate) const MIN_GROWTH: f64 = 1e-6;
+
+/// Most midpoint checks one certified motion may take before it is reported as colliding (a
+/// motion grazing an obstacle along a long stretch).
+pub(crate) const MAX_CHECKS: usize = 100_000;
+
+/// Proves the straight motion over `[0, 1]` free by bisection (see the module docs):
+/// `free_grown(t, scale)` must say whether the state at `t`, with every group grown by `scale`
+/// times its displacement over the whole motion, is free; `scale` is half the piece's length.
+/// `largest` is the largest displacement of any group over the whole motion.
+pub(crate) fn certify(largest: f64, mut free_grown: impl FnMut(f64, f64) -> bool) -> bool {
+    let mut stack: Vec<(f64, f64)> = Vec::with_capacity(64);
+    stack.push((0.0, 1.0));
+    let mut checks = 0;
+    while let Some((t0, t1)) = stack.pop() {
+        let half = 0.5 * (t1 - t0);
+        let mid = t0 + half;
+        checks += 1;
+        if free_grown(mid, half) {
+            continue;
+        }
+        if largest * half < MIN_GROWTH || checks >= MAX_CHECKS || !free_grown(mid, 0.0) {
+            return false;
+        }
+        stack.push((mid, t1));
+        stack.push((t0, mid));
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 1-D "robot": a point moving from `a` to `b`, obstacles as intervals, and a displacement
+    /// bound twice the true one (lever arms overestimate, as on a real arm).
+    fn free_between(obstacles: &[(f64, f64)], a: f64, b: f64) -> bool {
+        let at = |t: f64| a + (b - a) * t;
+        let bound = 2.0 * (b - a).abs();
+        certify(bound, |t, scale| {
+            let (p, g) = (at(t), bound * scale);
+            obstacles.iter().all(|&(lo, hi)| p + g < lo || p - g > hi)
+        })
+    }
+
+    #[test]
+    fn a_thin_obstacle_between_samples_is_found() {
+        // 1e-4 wide, between the samples a 0.02 step would take.
+        assert!(!free_between(&[(0.5101, 0.5102)], 0.0, 1.0));
+        assert!(free_between(&[(1.2, 1.3)], 0.0, 1.0));
+        // A clearance of 1e-5 is proven, 1e-7 is below the resolution and refused.
+        assert!(free_between(&[(1.00001, 1.1)], 0.0, 1.0));
+        assert!(!free_between(&[(1.0000001, 1.1)], 0.0, 1.0));
+    }
+}

@@ -1,0 +1,227 @@
+//! Certified motion checks (`MotionCheck::Certified`): a thin obstacle between two samples of
+//! the discrete check is found, certified motions are collision-free under a dense re-check,
+//! and the paths planned on shipped MotionBenchMaker problems pass a 0.001 rad re-check.
+
+mod common;
+
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rotcal_core::model::urdf::{load_urdf_str, UrdfOptions};
+use rotcal_core::robots::rotcal6;
+use rotcal_plan::collision::{
+    three_workstations, ArmSpace, CollisionWorld, ModelOptions, MotionCheck, Obstacle,
+    RobotCollisionModel, Shape,
+};
+use rotcal_plan::motionbench::{load_robot, MbmScenario, SCENARIOS};
+use rotcal_plan::space::{distance, interpolate};
+use rotcal_plan::{
+    ConfigurationSpace, Limits, Planner, PostProcess, Problem, RrtConnect, RrtConnectSettings,
+};
+
+/// A one-joint arm (about z) carrying a 5 mm ball 1 m out along x.
+fn one_ball_arm() -> rotcal_core::Robot {
+    let urdf = r#"<robot name="stick">
+      <link name="base"/>
+      <link name="tip"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="tip"/>
+        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    </robot>"#;
+    load_urdf_str(urdf, "stick.urdf", None, &UrdfOptions::default())
+        .unwrap()
+        .robot
+}
+
+/// A plate 2 mm thick across the ball's circle at azimuth `phi` (radial, vertical).
+fn plate(phi: f64) -> Obstacle {
+    Obstacle::new(
+        Shape::Box {
+            size: Vector3::new(0.2, 0.002, 0.1),
+        },
+        Isometry3::from_parts(
+            Translation3::new(phi.cos(), phi.sin(), 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), phi),
+        ),
+    )
+}
+
+#[test]
+fn a_thin_obstacle_between_two_samples_is_found() {
+    let robot = one_ball_arm();
+    let model = RobotCollisionModel::from_robot(&robot, &ModelOptions::default()).unwrap();
+    // Samples every 0.02 rad from -0.3: at 0.00 and 0.02 the ball is 10 mm from the plate at
+    // 0.01 rad, more than its 5 mm radius plus the plate's 1 mm half thickness.
+    let world = CollisionWorld::new(&[plate(0.01)]).unwrap();
+    let mut space = ArmSpace::<1>::new(robot, model, world, 0.02).unwrap();
+    assert!(space.sphere_checker_active());
+    let (a, b, clear) = ([-0.3], [0.3], [-0.05]);
+    for spheres in [true, false] {
+        space.set_sphere_checker(spheres);
+        assert!(space.is_valid(&a) && space.is_valid(&b));
+        assert_eq!(space.motion_check(), MotionCheck::Certified);
+        assert!(
+            !space.motion_valid(&a, &b),
+            "spheres {spheres}: certified passed"
+        );
+        assert!(
+            space.motion_valid(&a, &clear),
+            "spheres {spheres}: free motion refused"
+        );
+        assert!(space.motion_valid(&clear, &a));
+        space.set_motion_check(MotionCheck::Discrete);
+        assert!(
+            space.motion_valid(&a, &b),
+            "spheres {spheres}: the sampled check sees it"
+        );
+        space.set_motion_check(MotionCheck::Certified);
+    }
+}
+
+/// Random motions between valid states; every certified one must be free at every `dense` rad
+/// along it. Returns (certified, refused).
+fn certified_implies_free<const N: usize>(
+    space: &ArmSpace<N>,
+    motions: usize,
+    dense: f64,
+    seed: u64,
+) -> (usize, usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let bounds = *space.bounds();
+    let (mut certified, mut refused) = (0, 0);
+    while certified + refused < motions {
+        let a = bounds.sample(&mut rng);
+        if !space.is_valid(&a) {
+            continue;
+        }
+        // Both ends anywhere: long motions, many of them through obstacles.
+        let b = bounds.sample(&mut rng);
+        if !space.is_valid(&b) {
+            continue;
+        }
+        if space.motion_valid(&a, &b) {
+            let n = (distance(&a, &b) / dense).ceil() as usize;
+            for k in 0..=n {
+                let q = interpolate(&a, &b, k as f64 / n as f64);
+                assert!(space.is_valid(&q), "certified motion collides at {q:?}");
+            }
+            certified += 1;
+        } else {
+            refused += 1;
+        }
+    }
+    (certified, refused)
+}
+
+#[test]
+fn certified_motions_are_free_under_a_dense_recheck() {
+    // rotcal6's capsules among the three workstations and two shelves at shoulder height
+    // (the parry path), 1e-4 rad re-check.
+    let robot = rotcal6();
+    let model = RobotCollisionModel::capsules(&robot, 0.06, &ModelOptions::default()).unwrap();
+    let mut obstacles = three_workstations();
+    for y in [-0.35, 0.35] {
+        obstacles.push(Obstacle::new(
+            Shape::Box {
+                size: Vector3::new(0.3, 0.05, 0.4),
+            },
+            Isometry3::translation(0.45, y, 0.7),
+        ));
+    }
+    let world = CollisionWorld::new(&obstacles).unwrap();
+    let space = ArmSpace::<6>::new(robot, model, world, 0.02).unwrap();
+    let (certified, refused) = certified_implies_free(&space, 40, 1e-4, 3);
+    assert!(
+        certified > 10 && refused > 10,
+        "{certified} certified, {refused} refused: both must occur"
+    );
+}
+
+#[test]
+fn certified_mbm_motions_are_free_under_a_dense_recheck() {
+    let Some(dir) = common::mbm_dir() else { return };
+    for (name, scenario) in [("ur5", "table_pick"), ("panda", "bookshelf_thin")] {
+        let robot = load_robot(&dir, name).unwrap();
+        let sc = MbmScenario::from_file(dir.join(name).join(format!("{scenario}.json"))).unwrap();
+        let p = &sc.problems[0];
+        let world = CollisionWorld::new(&p.obstacles().unwrap()).unwrap();
+        let (certified, refused) = if name == "ur5" {
+            let space = ArmSpace::<6>::new(robot.robot, robot.model, world, 0.02).unwrap();
+            assert!(space.sphere_checker_active());
+            certified_implies_free(&space, 60, 1e-4, 5)
+        } else {
+            let space = ArmSpace::<7>::new(robot.robot, robot.model, world, 0.02).unwrap();
+            assert!(space.sphere_checker_active());
+            certified_implies_free(&space, 60, 1e-4, 5)
+        };
+        assert!(
+            certified > 10 && refused > 10,
+            "{name}: {certified} certified, {refused} refused"
+        );
+    }
+}
+
+/// Plans the first problems of every shipped scenario and re-checks every returned path with
+/// the sphere checker every 0.001 rad.
+fn planned_paths_pass_a_dense_recheck<const N: usize>(name: &str, per_scenario: usize) {
+    let Some(dir) = common::mbm_dir() else { return };
+    let robot = load_robot(&dir, name).unwrap();
+    let planner = RrtConnect {
+        settings: RrtConnectSettings::vamp(1.0, PostProcess::paper()),
+    };
+    let mut paths = 0;
+    for sc in SCENARIOS {
+        let file = MbmScenario::from_file(dir.join(name).join(format!("{sc}.json"))).unwrap();
+        for p in file.problems.iter().take(per_scenario) {
+            let world = CollisionWorld::new(&p.obstacles().unwrap()).unwrap();
+            let space =
+                ArmSpace::<N>::new(robot.robot.clone(), robot.model.clone(), world, 0.02).unwrap();
+            let q = |v: &[f64]| <[f64; N]>::try_from(v).unwrap();
+            let problem = Problem {
+                start: q(&p.start),
+                goal: q(&p.goal),
+            };
+            if !space.is_valid(&problem.start) || !space.is_valid(&problem.goal) {
+                continue;
+            }
+            let r = planner
+                .solve(
+                    &space,
+                    &problem,
+                    &Limits::new(500_000, Duration::from_secs(5)),
+                    0,
+                )
+                .unwrap();
+            if !r.solved {
+                continue;
+            }
+            for w in r.path.windows(2) {
+                let n = (distance(&w[0], &w[1]) / 1e-3).ceil().max(1.0) as usize;
+                for k in 0..=n {
+                    let x = interpolate(&w[0], &w[1], k as f64 / n as f64);
+                    assert!(
+                        space.is_valid(&x),
+                        "{name} {sc} problem {}: collides at {x:?}",
+                        p.id
+                    );
+                }
+            }
+            paths += 1;
+        }
+    }
+    assert!(
+        paths >= SCENARIOS.len(),
+        "{name}: only {paths} paths planned"
+    );
+}
+
+#[test]
+fn planned_ur5_paths_pass_a_dense_recheck() {
+    planned_paths_pass_a_dense_recheck::<6>("ur5", 4);
+}
+
+#[test]
+fn planned_panda_paths_pass_a_dense_recheck() {
+    planned_paths_pass_a_dense_recheck::<7>("panda", 4);
+}
