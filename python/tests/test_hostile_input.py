@@ -99,6 +99,10 @@ def test_unstable_or_unresolved_simulations_are_errors(robot: rotcal.Robot) -> N
     # A sane step still runs and tracks.
     run = rotcal.control.simulate(robot, ctc, ref, step=1e-3)
     assert np.abs(run.error).max() < 0.01
+    # At a 70 ms step the joint speeds blow up (71 rad/s on joint 5, limit 6.5) while the
+    # tracking error is still below half a turn.
+    with pytest.raises(rotcal.RotcalError, match="times its velocity limit"):
+        rotcal.control.simulate(robot, ctc, ref, step=0.07)
 
 
 def test_a_controller_in_use_does_not_freeze_other_threads(robot: rotcal.Robot) -> None:

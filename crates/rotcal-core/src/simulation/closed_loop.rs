@@ -42,6 +42,11 @@ pub const MIN_SIMULATION_STEPS: usize = 10;
 /// turn, far beyond any controlled motion.
 pub const MAX_TRACKING_ERROR: f64 = std::f64::consts::PI;
 
+/// A joint speed beyond this multiple of the joint's velocity limit (where it has one) makes
+/// [`simulate`] report the run as diverged: no controller commands it; an unstable loop
+/// reaches it long before its tracking error exceeds [`MAX_TRACKING_ERROR`].
+pub const MAX_VELOCITY_FACTOR: f64 = 10.0;
+
 /// The most integration steps one [`simulate`] call takes (its result keeps every step: 10^7
 /// steps of a 6-joint arm are about 2 GB).
 pub const MAX_SIMULATION_STEPS: usize = 10_000_000;
@@ -89,7 +94,9 @@ impl SimulationResult {
 /// plus [`SimulationOptions::settle_time`]. Each step the controller sees the (noisy) state
 /// and sets a torque that is held while the plant is integrated by forward dynamics
 /// ([`Robot::aba`]). Fails with [`CoreError::SimulationDiverged`] (and the time) when the
-/// state stops being finite or the dynamics fail, instead of returning NaN. Allocates the
+/// state stops being finite or the dynamics fail, instead of returning NaN, and when the
+/// loop is evidently unstable: a tracking error beyond [`MAX_TRACKING_ERROR`] or a joint
+/// speed beyond [`MAX_VELOCITY_FACTOR`] times its velocity limit. Allocates the
 /// result and one set of work buffers.
 pub fn simulate(
     plant: &Robot,
@@ -155,6 +162,7 @@ pub fn simulate(
         tau: Vec::with_capacity((steps + 1) * n),
         error: Vec::with_capacity((steps + 1) * n),
     };
+    let speed_limits: Vec<f64> = plant.joints().iter().map(|j| j.limits.velocity).collect();
     controller.reset();
     for k in 0..=steps {
         let t = t0 + k as f64 * h;
@@ -196,6 +204,19 @@ pub fn simulate(
                      the closed loop is unstable (step too large for the gains?)",
                     j + 1,
                     (qd[j] - q[j]).abs()
+                ),
+            });
+        }
+        if let Some(j) = (0..n).find(|&j| v[j].abs() > MAX_VELOCITY_FACTOR * speed_limits[j]) {
+            return Err(CoreError::SimulationDiverged {
+                time: t,
+                reason: format!(
+                    "joint {} moves at {:.3} /s, more than {MAX_VELOCITY_FACTOR} times its \
+                     velocity limit of {}: the closed loop is unstable (step too large for \
+                     the gains?)",
+                    j + 1,
+                    v[j].abs(),
+                    speed_limits[j]
                 ),
             });
         }
