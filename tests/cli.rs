@@ -71,12 +71,15 @@ fn reproduce_quick_writes_report_and_protects_it() {
         .unwrap();
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    // --force replaces the folder as a whole: no file of the earlier run survives.
+    std::fs::write(out.join("stale.txt"), "from an earlier run").unwrap();
     let forced = rotcal()
         .args(["reproduce", "--quick", "--trials", "50", "--force", "--out"])
         .arg(&out)
         .status()
         .unwrap();
     assert!(forced.success());
+    assert!(!out.join("stale.txt").exists() && out.join("report.md").is_file());
 }
 
 /// Reads `rotcal.mcap` back and checks the message count of every topic against what the
@@ -279,7 +282,7 @@ fn plan_and_bench_commands() {
             "--no-ablations",
             "--out",
         ])
-        .arg(dir.path())
+        .arg(dir.path().join("bench"))
         .output()
         .unwrap();
     assert!(
@@ -288,7 +291,23 @@ fn plan_and_bench_commands() {
         String::from_utf8_lossy(&bench.stderr)
     );
     assert!(String::from_utf8_lossy(&bench.stdout).contains("RRT-Connect"));
-    assert!(dir.path().join("paper-2d.csv").is_file());
+    assert!(dir.path().join("bench/paper-2d.csv").is_file());
+    // A folder holding other files is replaced only with --force (as a whole).
+    let refused = rotcal()
+        .args([
+            "bench",
+            scenario,
+            "--trials",
+            "1",
+            "--no-ablations",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("not empty (use --force"));
+    assert!(path.is_file());
     let bad = rotcal()
         .args(["plan", "/nonexistent.toml"])
         .output()

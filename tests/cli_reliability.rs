@@ -174,3 +174,167 @@ fn an_mcap_path_that_cannot_be_written_is_a_clean_error() {
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
 }
+
+/// The entries of `dir` whose names mark a temporary or set-aside output of a run.
+fn leftovers(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".rotcal-"))
+        .collect()
+}
+
+/// Runs `args` (whose output goes into `parent`), waits until its temporary output exists
+/// (or `wait_for_staging` is false: a fixed 300 ms), sends SIGINT and returns the exit code.
+fn interrupt(
+    args: &[&std::ffi::OsStr],
+    parent: &std::path::Path,
+    wait_for_staging: bool,
+) -> Option<i32> {
+    let mut child = rotcal()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        let staged = !leftovers(parent).is_empty();
+        if (wait_for_staging && staged) || (!wait_for_staging && start.elapsed().as_millis() > 300)
+        {
+            break;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("{args:?} ended before the interrupt: {status:?}");
+        }
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "{args:?}: no temporary output appeared"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let killed = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    out.status.code()
+}
+
+#[test]
+fn an_interrupted_run_leaves_the_old_output_intact_and_no_partial_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let old = |name: &str| {
+        let folder = dir.path().join(name);
+        std::fs::create_dir_all(&folder).unwrap();
+        std::fs::write(folder.join("old.txt"), "the earlier run").unwrap();
+        folder
+    };
+    let intact = |folder: &std::path::Path| {
+        let names: Vec<_> = std::fs::read_dir(folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["old.txt"], "{}", folder.display());
+        assert_eq!(
+            std::fs::read_to_string(folder.join("old.txt")).unwrap(),
+            "the earlier run"
+        );
+    };
+    let os = |s: &'static str| std::ffi::OsStr::new(s);
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenarios/paper_2d.toml");
+
+    let reproduce = old("report");
+    let args = [
+        os("reproduce"),
+        os("--quick"),
+        os("--force"),
+        os("--out"),
+        reproduce.as_os_str(),
+    ];
+    assert_eq!(interrupt(&args, dir.path(), true), Some(130));
+    intact(&reproduce);
+
+    let bench = old("bench");
+    let args = [
+        os("bench"),
+        os(scenario),
+        os("--trials"),
+        os("200"),
+        os("--force"),
+        os("--out"),
+        bench.as_os_str(),
+    ];
+    assert_eq!(interrupt(&args, dir.path(), true), Some(130));
+    intact(&bench);
+
+    let simulate = old("simulate");
+    let args = [
+        os("simulate"),
+        os("--step"),
+        os("2e-5"),
+        os("--force"),
+        os("--out"),
+        simulate.as_os_str(),
+    ];
+    assert_eq!(interrupt(&args, dir.path(), true), Some(130));
+    intact(&simulate);
+
+    // `plan` stages its file at the end of the search: interrupted during the search (an
+    // unsolvable scenario searched for up to 30 s), it leaves the old file alone.
+    let blocked = dir.path().join("blocked.toml");
+    std::fs::write(
+        &blocked,
+        std::fs::read_to_string(scenario).unwrap().replace("max_iterations = ", "max_iterations = 100000000 #")
+            + "\n[[obstacles]]\nkind = \"rectangle\"\ncenter = [500.0, 500.0]\nsize = [40.0, 1200.0]\n",
+    )
+    .unwrap();
+    let path = dir.path().join("path.csv");
+    std::fs::write(&path, "the earlier run").unwrap();
+    let args = [
+        os("plan"),
+        blocked.as_os_str(),
+        os("--force"),
+        os("--out"),
+        path.as_os_str(),
+    ];
+    assert_eq!(interrupt(&args, dir.path(), false), Some(130));
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "the earlier run");
+
+    assert_eq!(leftovers(dir.path()), Vec::<String>::new());
+}
+
+#[test]
+fn a_failed_run_leaves_the_old_output_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("simulate");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("old.txt"), "the earlier run").unwrap();
+    // The loop diverges after the output folder was staged: nothing of it is left.
+    let run = rotcal()
+        .args([
+            "simulate",
+            "--controller",
+            "ctc",
+            "--step",
+            "0.3",
+            "--force",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("diverged"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("old.txt")).unwrap(),
+        "the earlier run"
+    );
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1);
+    assert_eq!(leftovers(dir.path()), Vec::<String>::new());
+}

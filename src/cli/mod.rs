@@ -8,6 +8,7 @@ mod pose;
 mod reproduce;
 mod robot;
 mod simulate;
+pub(crate) mod staging;
 
 use std::process::ExitCode;
 
@@ -47,9 +48,11 @@ enum Command {
     },
 }
 
-/// Parses the command line and runs the chosen subcommand; errors go to stderr.
+/// Parses the command line and runs the chosen subcommand; errors go to stderr. Outputs are
+/// written whole or not at all ([`staging`]), also when the run is interrupted.
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
+    staging::install_interrupt_handler();
     let result = match cli.command {
         Command::Reproduce(args) => reproduce::run(args),
         Command::Plan(args) => planning::plan(args),
@@ -59,6 +62,11 @@ pub fn run() -> ExitCode {
         Command::Robot { command } => robot::run(command),
         Command::Pose(args) => pose::run(args),
     };
+    if staging::interrupted() {
+        // The handler is removing the temporary output and exits with its own status.
+        std::thread::sleep(std::time::Duration::from_secs(60));
+        std::process::exit(staging::INTERRUPTED);
+    }
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -2,6 +2,8 @@
 
 use std::path::Path;
 
+use super::staging::Staged;
+
 /// Fails when `path` exists and `force` is not set.
 pub(crate) fn check_writable(path: &Path, force: bool) -> Result<(), String> {
     if path.exists() && !force {
@@ -29,19 +31,12 @@ pub(crate) fn check_not_input(out: &Path, input: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Writes `contents` to `path` after [`check_writable`].
+/// Writes `contents` to `path` (an existing file needs `force`) through a temporary sibling
+/// renamed into place ([`Staged::file`]): the file appears whole or not at all.
 pub(crate) fn write_new(path: &Path, contents: &str, force: bool) -> Result<(), String> {
-    check_writable(path, force)?;
-    std::fs::write(path, contents).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// Creates the directory `dir` (and its parents) after checking that none of `files` exists
-/// in it unless `force` is set, so that a refused run writes nothing.
-pub(crate) fn prepare_dir(dir: &Path, files: &[&str], force: bool) -> Result<(), String> {
-    for f in files {
-        check_writable(&dir.join(f), force)?;
-    }
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))
+    let staged = Staged::file(path, force)?;
+    std::fs::write(staged.path(), contents).map_err(|e| format!("{}: {e}", path.display()))?;
+    staged.commit().map(|_| ())
 }
 
 /// Writes `text` to standard output. A closed pipe (`rotcal robot info arm.urdf | head -1`)

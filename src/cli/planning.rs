@@ -15,7 +15,8 @@ use rotcal_plan::obstacles::{Obstacle2, Obstacle3};
 use rotcal_plan::ConfigurationSpace;
 use serde_json::{json, Value};
 
-use super::output::{check_writable, prepare_dir, print_line, write_new};
+use super::output::{check_writable, print_line};
+use super::staging::Staged;
 use crate::mcap_log::{self, McapLog};
 use crate::reproduce::planning::{PAPER_2D, PAPER_3D};
 
@@ -111,7 +112,9 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
             args.scenario.display()
         ));
     }
-    if let Some(out) = args.out {
+    // Both outputs under temporary names, renamed into place together (see `staging`).
+    let mut staged = Vec::new();
+    if let Some(out) = &args.out {
         let text: String = path
             .iter()
             .map(|s| {
@@ -122,11 +125,14 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
                     + "\n"
             })
             .collect();
-        write_new(&out, &text, args.force)?;
+        let file = Staged::file(out, args.force)?;
+        std::fs::write(file.path(), text).map_err(|e| format!("{}: {e}", out.display()))?;
+        staged.push(file);
     }
-    if let Some(file) = &args.mcap {
+    if let Some(mcap) = &args.mcap {
         let points = path_points(&path);
-        let mut log = McapLog::create(file)?;
+        let file = Staged::file(mcap, args.force)?;
+        let mut log = McapLog::create(file.path())?;
         let stamp = log.stamp(0.0);
         let line = mcap_log::line_strip(
             &points,
@@ -139,6 +145,10 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
         ];
         log.scene_update("/plan/scene", 0.0, entities)?;
         log.finish()?;
+        staged.push(file);
+    }
+    for file in staged {
+        file.commit()?;
     }
     Ok(())
 }
@@ -253,14 +263,13 @@ pub fn bench(args: BenchArgs) -> Result<(), String> {
             .map(|p| Scenario::from_file(p).map_err(|e| e.to_string()))
             .collect::<Result<_, _>>()?
     };
-    if let Some(out) = &args.out {
-        let files: Vec<String> = scenarios
-            .iter()
-            .flat_map(|s| [format!("{}.csv", s.name), format!("{}.json", s.name)])
-            .collect();
-        let names: Vec<&str> = files.iter().map(String::as_str).collect();
-        prepare_dir(out, &names, args.force)?;
-    }
+    // Every scenario's files go into a temporary folder, renamed into place once all have run
+    // (see `staging`): a failing scenario leaves no partial output.
+    let staged = args
+        .out
+        .as_ref()
+        .map(|out| Staged::dir(out, args.force))
+        .transpose()?;
     let options = BenchOptions {
         trials: args.trials,
         seed: args.seed,
@@ -270,13 +279,17 @@ pub fn bench(args: BenchArgs) -> Result<(), String> {
     for scenario in &scenarios {
         let report = run_benchmark(scenario, &options).map_err(|e| e.to_string())?;
         print_line(&report.to_markdown())?;
-        if let Some(out) = &args.out {
-            let csv = out.join(format!("{}.csv", scenario.name));
-            let json = out.join(format!("{}.json", scenario.name));
-            write_new(&csv, &report.to_csv(), args.force)?;
+        if let Some(out) = staged.as_ref().map(Staged::path) {
+            let write = |path: PathBuf, text: String| {
+                std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))
+            };
+            write(out.join(format!("{}.csv", scenario.name)), report.to_csv())?;
             let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-            write_new(&json, &text, args.force)?;
+            write(out.join(format!("{}.json", scenario.name)), text)?;
         }
+    }
+    if let Some(staged) = staged {
+        staged.commit()?;
     }
     Ok(())
 }

@@ -30,7 +30,8 @@ use rotcal_core::{robots, Inertia, Robot};
 use serde_json::{json, Value};
 
 use super::csv_input;
-use super::output::{check_writable, prepare_dir, print_line, print_out};
+use super::output::{check_writable, print_line, print_out};
+use super::staging::Staged;
 
 /// Arguments of `rotcal simulate`.
 #[derive(Debug, Args)]
@@ -326,11 +327,6 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
             args.mass_error
         ));
     }
-    let files: Vec<&str> = match args.controller {
-        ControllerArg::Ctc => vec!["ctc.csv", "summary.json"],
-        ControllerArg::Pid => vec!["pid.csv", "summary.json"],
-        ControllerArg::Both => vec!["ctc.csv", "pid.csv", "summary.json"],
-    };
     if let Some(path) = &args.mcap {
         check_writable(path, args.force)?;
     }
@@ -386,7 +382,9 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
         }),
         settle_time: args.settle,
     };
-    prepare_dir(&args.out, &files, args.force)?;
+    // Written under a temporary name, renamed into place at the end (see `staging`).
+    let staged = Staged::dir(&args.out, args.force)?;
+    let out = staged.path().to_path_buf();
     let mut plant_options = rotcal_core::DynamicsOptions::default();
     plant_options
         .set_payload(Some(true_payload))
@@ -403,18 +401,21 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
     for (file, mut c) in controllers {
         let r = simulate(&plant, &plant_options, c.as_mut(), &trajectory, &options)
             .map_err(|e| format!("{} run: {e}", c.name()))?;
-        let path = args.out.join(format!("{file}.csv"));
+        let path = out.join(format!("{file}.csv"));
         std::fs::write(&path, series_csv(&r, &trajectory, args.every))
             .map_err(|e| format!("{}: {e}", path.display()))?;
         runs.push(r);
         run_names.push(file);
     }
+    let mut staged_mcap = None;
     if let Some(path) = &args.mcap {
-        let mut log = crate::mcap_log::McapLog::create(path)?;
+        let file = Staged::file(path, args.force)?;
+        let mut log = crate::mcap_log::McapLog::create(file.path())?;
         let named: Vec<(&str, &SimulationResult)> = run_names.iter().copied().zip(&runs).collect();
         let stride = (0.01 / args.step).round().max(1.0) as usize;
         log.closed_loop_runs(&plant, &trajectory, &named, stride)?;
         log.finish()?;
+        staged_mcap = Some(file);
     }
     let summaries: Vec<TrackingSummary> = runs.iter().map(SimulationResult::summary).collect();
     let comparison = (summaries.len() == 2).then(|| TrackingComparison {
@@ -460,9 +461,13 @@ pub fn run(args: SimulateArgs) -> Result<(), String> {
     }
     print_out(&text)?;
     let summary = summary_json(&args, &plant, &experiment, &summaries, comparison.as_ref());
-    let path = args.out.join("summary.json");
+    let path = out.join("summary.json");
     let body = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     std::fs::write(&path, body + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    staged.commit()?;
+    if let Some(file) = staged_mcap {
+        file.commit()?;
+    }
     print_line(&format!("written to {}", args.out.display()))?;
     Ok(())
 }

@@ -17,10 +17,11 @@ mod tracking;
 
 use std::fmt::Write as _;
 use std::io::IsTerminal as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::cli::staging::Staged;
 use crate::mcap_log::McapLog;
 
 /// Settings of a reproduction run.
@@ -49,8 +50,22 @@ pub(crate) struct Section {
 }
 
 /// Runs every available experiment and writes the report; returns the report path.
+///
+/// The report is written into a temporary sibling folder and renamed into place when every
+/// section has succeeded (`--force` replaces the old folder as a whole); a failed or
+/// interrupted run leaves the old output as it was.
 pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
-    prepare_output(&options.out, options.force)?;
+    let staged = Staged::dir(&options.out, options.force)?;
+    let staged_options = ReproduceOptions {
+        out: staged.path().to_path_buf(),
+        ..options.clone()
+    };
+    write_report(&staged_options)?;
+    Ok(staged.commit()?.join("report.md"))
+}
+
+/// The report's files, written into `options.out`.
+fn write_report(options: &ReproduceOptions) -> Result<(), String> {
     let mut log = McapLog::create(&options.out.join("rotcal.mcap"))?;
     fn context(name: &'static str) -> impl FnOnce(String) -> String {
         move |e| format!("{name} section: {e}")
@@ -112,8 +127,7 @@ pub fn run(options: &ReproduceOptions) -> Result<PathBuf, String> {
         start = arm_path::START_TIME
     );
     let path = options.out.join("report.md");
-    std::fs::write(&path, report).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
+    std::fs::write(&path, report).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// A progress bar on stderr, hidden when stderr is not a terminal or `CI` is set to `true`
@@ -133,21 +147,4 @@ fn progress_bar(len: u64) -> ProgressBar {
     }
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
     bar
-}
-
-/// Creates the output directory; an existing non-empty one needs `force`.
-fn prepare_output(out: &Path, force: bool) -> Result<(), String> {
-    if out.exists() {
-        let non_empty = std::fs::read_dir(out)
-            .map_err(|e| format!("{}: {e}", out.display()))?
-            .next()
-            .is_some();
-        if non_empty && !force {
-            return Err(format!(
-                "{} exists and is not empty (use --force to overwrite)",
-                out.display()
-            ));
-        }
-    }
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))
 }
