@@ -338,3 +338,67 @@ fn a_failed_run_leaves_the_old_output_intact() {
     assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1);
     assert_eq!(leftovers(dir.path()), Vec::<String>::new());
 }
+
+#[test]
+fn errors_about_a_file_name_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenarios/paper_2d.toml");
+    let text = std::fs::read_to_string(scenario)
+        .unwrap()
+        .replace("start = [50.0, 50.0]", "start = [500.0, 500.0]")
+        + "\n[[obstacles]]\nkind = \"circle\"\ncenter = [500.0, 500.0]\nradius = 30.0\n";
+    let collides = write("collides.toml", &text);
+    let geometry = write(
+        "geometry.urdf",
+        r#"<robot name="x"><link name="a"><visual><geometry><box size="-1 1 1"/></geometry></visual></link></robot>"#,
+    );
+    let looped = write(
+        "looped.urdf",
+        r#"<robot name="x"><link name="a"/><link name="b"/>
+<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
+<joint name="k" type="fixed"><parent link="b"/><child link="a"/></joint></robot>"#,
+    );
+    let sim = dir.path().join("sim");
+    let cases: [(&[&std::ffi::OsStr], &std::path::Path, &str); 4] = [
+        (
+            &["plan".as_ref(), collides.as_os_str()],
+            &collides,
+            "in collision",
+        ),
+        (
+            &["robot".as_ref(), "info".as_ref(), geometry.as_os_str()],
+            &geometry,
+            "invalid robot model",
+        ),
+        (
+            &["robot".as_ref(), "info".as_ref(), looped.as_os_str()],
+            &looped,
+            "kinematic loop",
+        ),
+        (
+            &[
+                "simulate".as_ref(),
+                "--robot".as_ref(),
+                geometry.as_os_str(),
+                "--out".as_ref(),
+                sim.as_os_str(),
+            ],
+            &geometry,
+            "invalid robot model",
+        ),
+    ];
+    for (args, file, words) in cases {
+        let out = rotcal().args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(&file.display().to_string()) && stderr.contains(words),
+            "{args:?}: {stderr}"
+        );
+    }
+}

@@ -4,6 +4,20 @@ use std::path::Path;
 
 use super::staging::Staged;
 
+/// Names the file `path` in an error of reading or using it, unless the message names it
+/// already: `paper_2d.toml: start state is in collision`.
+pub(crate) fn in_file<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
+    move |e| {
+        let message = e.to_string();
+        let shown = path.display().to_string();
+        if message.contains(&shown) {
+            message
+        } else {
+            format!("{shown}: {message}")
+        }
+    }
+}
+
 /// Fails when `path` exists and `force` is not set.
 pub(crate) fn check_writable(path: &Path, force: bool) -> Result<(), String> {
     if path.exists() && !force {

@@ -15,7 +15,7 @@ use rotcal_plan::obstacles::{Obstacle2, Obstacle3};
 use rotcal_plan::ConfigurationSpace;
 use serde_json::{json, Value};
 
-use super::output::{check_writable, print_line};
+use super::output::{check_writable, in_file, print_line};
 use super::staging::Staged;
 use crate::mcap_log::{self, McapLog};
 use crate::reproduce::planning::{PAPER_2D, PAPER_3D};
@@ -67,7 +67,8 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
     for path in [&args.out, &args.mcap].into_iter().flatten() {
         check_writable(path, args.force)?;
     }
-    let scenario = Scenario::from_file(&args.scenario).map_err(|e| e.to_string())?;
+    let file = in_file(&args.scenario);
+    let scenario = Scenario::from_file(&args.scenario).map_err(&file)?;
     let planner = ImprovedRrt {
         settings: improved_settings(&scenario),
     };
@@ -76,10 +77,10 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
     let ((solved, cost, nodes, iterations, time, path), obstacles): (Outcome, Primitives) =
         match scenario.dimension() {
             2 => {
-                let (map, problem) = scenario.map2().map_err(|e| e.to_string())?;
+                let (map, problem) = scenario.map2().map_err(&file)?;
                 let r = planner
                     .solve(&map, &problem, &limits, args.seed)
-                    .map_err(|e| e.to_string())?;
+                    .map_err(&file)?;
                 let b = map.bounds();
                 let height = 0.02 * (b.upper[0] - b.lower[0]).max(b.upper[1] - b.lower[1]);
                 (
@@ -88,10 +89,10 @@ pub fn plan(args: PlanArgs) -> Result<(), String> {
                 )
             }
             3 => {
-                let (map, problem) = scenario.map3().map_err(|e| e.to_string())?;
+                let (map, problem) = scenario.map3().map_err(&file)?;
                 let r = planner
                     .solve(&map, &problem, &limits, args.seed)
-                    .map_err(|e| e.to_string())?;
+                    .map_err(&file)?;
                 (outcome(&r), map3_primitives(&map, &obstacle_colour)?)
             }
             d => {
@@ -260,7 +261,7 @@ pub fn bench(args: BenchArgs) -> Result<(), String> {
     } else {
         args.scenarios
             .iter()
-            .map(|p| Scenario::from_file(p).map_err(|e| e.to_string()))
+            .map(|p| Scenario::from_file(p).map_err(in_file(p)))
             .collect::<Result<_, _>>()?
     };
     // Every scenario's files go into a temporary folder, renamed into place once all have run
@@ -277,7 +278,8 @@ pub fn bench(args: BenchArgs) -> Result<(), String> {
         ..BenchOptions::default()
     };
     for scenario in &scenarios {
-        let report = run_benchmark(scenario, &options).map_err(|e| e.to_string())?;
+        let report = run_benchmark(scenario, &options)
+            .map_err(|e| format!("scenario '{}': {e}", scenario.name))?;
         print_line(&report.to_markdown())?;
         if let Some(out) = staged.as_ref().map(Staged::path) {
             let write = |path: PathBuf, text: String| {

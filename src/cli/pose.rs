@@ -10,7 +10,7 @@ use rotcal_calib::pointcloud::{
 };
 use serde_json::{json, Value};
 
-use super::output::{check_writable, print_line, write_new};
+use super::output::{check_writable, in_file, print_line, write_new};
 
 /// Arguments of `rotcal pose`.
 #[derive(Debug, Args)]
@@ -46,7 +46,7 @@ pub fn run(args: PoseArgs) -> Result<(), String> {
         Some(u) => LengthUnit::parse(u).map_err(|e| e.to_string())?,
         None => unit,
     };
-    let scene = read_scan(&args.scene, unit).map_err(|e| e.to_string())?;
+    let scene = read_scan(&args.scene, unit).map_err(in_file(&args.scene))?;
     let template = load_template(&args.model, model_unit)?;
     let mut options = PipelineOptions::for_template(&template);
     options.sac_ia.seed = args.seed;

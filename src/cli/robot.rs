@@ -8,7 +8,7 @@ use rotcal_core::model::dh::DhTable;
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{robots, Robot};
 
-use super::output::{check_writable, print_err, print_out, write_new};
+use super::output::{check_writable, in_file, print_err, print_out, write_new};
 
 /// Subcommands of `rotcal robot`.
 #[derive(Debug, Subcommand)]
@@ -69,7 +69,7 @@ pub fn load_model(model: &str, package_dirs: &[PathBuf]) -> Result<Robot, String
     match path.extension().and_then(|e| e.to_str()) {
         Some("toml") => DhTable::from_toml_file(path)
             .and_then(|t| t.to_robot())
-            .map_err(|e| e.to_string()),
+            .map_err(in_file(path)),
         Some("urdf") => {
             let options = UrdfOptions {
                 package_dirs: package_dirs.to_vec(),
@@ -77,7 +77,7 @@ pub fn load_model(model: &str, package_dirs: &[PathBuf]) -> Result<Robot, String
                 tip: None,
                 ..UrdfOptions::default()
             };
-            let load = load_urdf_file(path, &options).map_err(|e| e.to_string())?;
+            let load = load_urdf_file(path, &options).map_err(in_file(path))?;
             for warning in &load.warnings {
                 print_err(&format!("warning: {warning}"));
             }

@@ -30,7 +30,7 @@ use rotcal_core::{robots, Inertia, Robot};
 use serde_json::{json, Value};
 
 use super::csv_input;
-use super::output::{check_writable, print_line, print_out};
+use super::output::{check_writable, in_file, print_line, print_out};
 use super::staging::Staged;
 
 /// Arguments of `rotcal simulate`.
@@ -138,13 +138,14 @@ fn load(model: &str, package_dirs: &[PathBuf]) -> Result<(Model, Robot), String>
     let path = Path::new(model);
     match path.extension().and_then(|e| e.to_str()) {
         Some("toml") => {
-            let table = DhTable::from_toml_file(path).map_err(|e| e.to_string())?;
-            let robot = table.to_robot().map_err(|e| e.to_string())?;
+            let table = DhTable::from_toml_file(path).map_err(in_file(path))?;
+            let robot = table.to_robot().map_err(in_file(path))?;
             Ok((Model::Dh(table), robot))
         }
         Some("urdf") => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+            let text =
+                rotcal_core::files::read_text_file(path, rotcal_core::files::MAX_TEXT_FILE_BYTES)
+                    .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
             let options = UrdfOptions {
                 package_dirs: package_dirs.to_vec(),
                 missing_meshes: MissingMeshPolicy::Skip,
@@ -152,7 +153,7 @@ fn load(model: &str, package_dirs: &[PathBuf]) -> Result<(Model, Robot), String>
                 ..UrdfOptions::default()
             };
             let robot = load_urdf_str(&text, model, path.parent(), &options)
-                .map_err(|e| e.to_string())?
+                .map_err(in_file(path))?
                 .robot;
             let urdf = urdf_rs::read_from_string(&text)
                 .map_err(|e| format!("{}: malformed URDF: {e}", path.display()))?;
