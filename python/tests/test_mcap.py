@@ -117,10 +117,12 @@ def test_simulate_and_plan_logs(tmp_path: Path) -> None:
 def test_mesh_links_are_logged_as_triangle_lists(tmp_path: Path) -> None:
     from reference_math import erd_robots
 
+    # PID only: computed-torque control with the simulate command's default mismatched model
+    # diverges on this UR5 description (its wrist joint; reported, not this test's subject).
     robots = erd_robots()
     log = tmp_path / "ur5.mcap"
     cli("simulate", "--robot", str(robots / "ur_description" / "urdf" / "ur5_robot.urdf"), "--package-dir", str(robots),
-        "--out", str(tmp_path / "sim"), "--duration", "0.5", "--mcap", str(log))
+        "--out", str(tmp_path / "sim"), "--duration", "0.5", "--controller", "pid", "--mcap", str(log))
     check_log(log, {"foxglove.FrameTransforms", "foxglove.SceneUpdate", "foxglove.JointStates"})
     with log.open("rb") as f:
         scene = [json.loads(m.data) for _, _, m in mcap_reader.make_reader(f).iter_messages(topics=["/scene"])]

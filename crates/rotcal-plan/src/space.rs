@@ -114,6 +114,20 @@ pub trait ConfigurationSpace<const N: usize> {
     fn motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> bool {
         discrete_motion_valid(self, a, b)
     }
+
+    /// The certified check of a segment of a returned path, when [`Self::motion_valid`] is not
+    /// already one: `Some(proven free)`, or `None` when there is nothing more to check (the
+    /// default). Planners check every segment of the path they return with it.
+    fn certify_motion(&self, _a: &[f64; N], _b: &[f64; N]) -> Option<bool> {
+        None
+    }
+
+    /// Makes [`Self::motion_valid`] the certified check (`on`) or restores the space's own
+    /// choice; returns whether the space has a certified check. Planners switch it on to plan
+    /// again when a returned path fails [`Self::certify_motion`]; the default has none.
+    fn certify_every_motion(&self, _on: bool) -> bool {
+        false
+    }
 }
 
 /// The sampled motion check: states spaced at most [`ConfigurationSpace::resolution`] apart, in

@@ -60,7 +60,12 @@ fn a_thin_obstacle_between_two_samples_is_found() {
     for spheres in [true, false] {
         space.set_sphere_checker(spheres);
         assert!(space.is_valid(&a) && space.is_valid(&b));
-        assert_eq!(space.motion_check(), MotionCheck::Certified);
+        // The default samples motions while searching and certifies returned paths.
+        assert_eq!(space.motion_check(), MotionCheck::CertifiedPath);
+        assert!(space.motion_valid(&a, &b));
+        assert_eq!(space.certify_motion(&a, &b), Some(false));
+        assert_eq!(space.certify_motion(&a, &clear), Some(true));
+        space.set_motion_check(MotionCheck::Certified);
         assert!(
             !space.motion_valid(&a, &b),
             "spheres {spheres}: certified passed"
@@ -70,12 +75,73 @@ fn a_thin_obstacle_between_two_samples_is_found() {
             "spheres {spheres}: free motion refused"
         );
         assert!(space.motion_valid(&clear, &a));
+        assert_eq!(space.certify_motion(&a, &b), None);
         space.set_motion_check(MotionCheck::Discrete);
         assert!(
             space.motion_valid(&a, &b),
-            "spheres {spheres}: the sampled check sees it"
+            "spheres {spheres}: the sampled check passes"
         );
-        space.set_motion_check(MotionCheck::Certified);
+        assert_eq!(space.certify_motion(&a, &b), None);
+        space.set_motion_check(MotionCheck::CertifiedPath);
+    }
+}
+
+/// A two-joint arm: about z, then about y at the base, carrying the same ball 1 m out.
+fn two_joint_ball_arm() -> rotcal_core::Robot {
+    let urdf = r#"<robot name="stick2">
+      <link name="base"/><link name="turn"/>
+      <link name="tip"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="turn"/>
+        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="turn"/><child link="tip"/>
+        <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    </robot>"#;
+    load_urdf_str(urdf, "stick2.urdf", None, &UrdfOptions::default())
+        .unwrap()
+        .robot
+}
+
+#[test]
+fn a_returned_path_through_a_thin_obstacle_is_replanned_or_not_solved() {
+    let planner = RrtConnect {
+        settings: RrtConnectSettings::vamp(1.0, PostProcess::paper()),
+    };
+    let limits = Limits::new(20_000, Duration::from_secs(5));
+    // One joint: the only way from -0.3 to 0.3 crosses the plate.
+    let robot = one_ball_arm();
+    let model = RobotCollisionModel::from_robot(&robot, &ModelOptions::default()).unwrap();
+    let world = CollisionWorld::new(&[plate(0.01)]).unwrap();
+    let mut space = ArmSpace::<1>::new(robot, model, world, 0.02).unwrap();
+    let problem = Problem {
+        start: [-0.3],
+        goal: [0.3],
+    };
+    space.set_motion_check(MotionCheck::Discrete);
+    assert!(planner.solve(&space, &problem, &limits, 0).unwrap().solved);
+    space.set_motion_check(MotionCheck::CertifiedPath);
+    let r = planner.solve(&space, &problem, &limits, 0).unwrap();
+    assert!(
+        !r.solved,
+        "a path through the plate was reported: {:?}",
+        r.path
+    );
+    // Two joints: the ball can pass over the plate; the re-planned path is certified.
+    let robot = two_joint_ball_arm();
+    let model = RobotCollisionModel::from_robot(&robot, &ModelOptions::default()).unwrap();
+    let world = CollisionWorld::new(&[plate(0.01)]).unwrap();
+    let space = ArmSpace::<2>::new(robot, model, world, 0.02).unwrap();
+    let problem = Problem {
+        start: [-0.3, 0.0],
+        goal: [0.3, 0.0],
+    };
+    let r = planner.solve(&space, &problem, &limits, 0).unwrap();
+    assert!(r.solved);
+    for w in r.path.windows(2) {
+        assert_eq!(space.certify_motion(&w[0], &w[1]), Some(true));
+        let n = (distance(&w[0], &w[1]) / 1e-4).ceil() as usize;
+        for k in 0..=n {
+            assert!(space.is_valid(&interpolate(&w[0], &w[1], k as f64 / n as f64)));
+        }
     }
 }
 
@@ -130,7 +196,8 @@ fn certified_motions_are_free_under_a_dense_recheck() {
         ));
     }
     let world = CollisionWorld::new(&obstacles).unwrap();
-    let space = ArmSpace::<6>::new(robot, model, world, 0.02).unwrap();
+    let mut space = ArmSpace::<6>::new(robot, model, world, 0.02).unwrap();
+    space.set_motion_check(MotionCheck::Certified);
     let (certified, refused) = certified_implies_free(&space, 40, 1e-4, 3);
     assert!(
         certified > 10 && refused > 10,
@@ -147,11 +214,13 @@ fn certified_mbm_motions_are_free_under_a_dense_recheck() {
         let p = &sc.problems[0];
         let world = CollisionWorld::new(&p.obstacles().unwrap()).unwrap();
         let (certified, refused) = if name == "ur5" {
-            let space = ArmSpace::<6>::new(robot.robot, robot.model, world, 0.02).unwrap();
+            let mut space = ArmSpace::<6>::new(robot.robot, robot.model, world, 0.02).unwrap();
+            space.set_motion_check(MotionCheck::Certified);
             assert!(space.sphere_checker_active());
             certified_implies_free(&space, 60, 1e-4, 5)
         } else {
-            let space = ArmSpace::<7>::new(robot.robot, robot.model, world, 0.02).unwrap();
+            let mut space = ArmSpace::<7>::new(robot.robot, robot.model, world, 0.02).unwrap();
+            space.set_motion_check(MotionCheck::Certified);
             assert!(space.sphere_checker_active());
             certified_implies_free(&space, 60, 1e-4, 5)
         };

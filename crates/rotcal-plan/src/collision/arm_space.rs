@@ -11,24 +11,32 @@ use rotcal_core::{KinematicsData, Robot};
 use super::convert::to_pose;
 use super::robot_model::{pair_collides, RobotCollisionModel};
 use super::spheres::{Placed, SphereChecker};
-use super::sweep::{certify, Levers};
+use super::sweep::{certify, Group, Levers};
 use super::world::CollisionWorld;
 use crate::error::{PlanError, Result};
 use crate::space::{discrete_motion_valid, interpolate, Bounds, ConfigurationSpace};
 
-/// How an [`ArmSpace`] checks a straight joint-space motion between two states.
+/// How an [`ArmSpace`] checks straight joint-space motions between two states.
+///
+/// The certified check proves a motion collision-free: every body's displacement over the
+/// motion is bounded by the joint steps times its lever arms (a Lipschitz bound on forward
+/// kinematics, tightened at each checked state), and the motion is bisected until, for every
+/// piece, the piece's midpoint with every body grown by its displacement over half the piece
+/// is free (see `collision::sweep`). A motion that passes within 1 µm of an obstacle is
+/// refused. It works on the sphere fast path and the parry path alike; padding is added on top.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MotionCheck {
-    /// Proven collision-free (the default): every body's displacement over the motion is
-    /// bounded by the joint steps times its lever arms (a Lipschitz bound on forward
-    /// kinematics), and the motion is bisected until, for every piece, the piece's midpoint
-    /// with every body grown by its displacement over half the piece is free (see
-    /// `collision::sweep`). A motion that passes within 1 µm of an obstacle is refused. On the
-    /// sphere fast path and the parry path alike; padding is added on top.
+    /// The default: the search and post-processing sample motions (fast), and every segment of
+    /// a returned path is certified; when one fails, the planner plans again with every motion
+    /// certified, and reports "not solved" if that path cannot be certified either. Returned
+    /// paths are proven collision-free; tree edges that are never executed are not.
     #[default]
+    CertifiedPath,
+    /// Every motion the planners and post-processing accept is certified (several times slower
+    /// in clutter).
     Certified,
-    /// States at most the space's resolution apart: the earlier check, kept for comparison.
-    /// It can miss an obstacle thinner than a step between two samples.
+    /// States at most the space's resolution apart, and nothing else: the earlier check, kept
+    /// for comparison. It can miss an obstacle thinner than a step between two samples.
     Discrete,
 }
 
@@ -77,6 +85,9 @@ pub struct ArmSpace<const N: usize> {
     data: RefCell<ArmData>,
     use_spheres: bool,
     motion_check: MotionCheck,
+    /// Set by a planner re-planning after a path failed certification (see
+    /// [`ConfigurationSpace::certify_every_motion`]).
+    certify_all: std::cell::Cell<bool>,
 }
 
 impl<const N: usize> std::fmt::Debug for ArmModel<N> {
@@ -137,26 +148,34 @@ impl<const N: usize> ArmModel<N> {
             .map(|b| frames.binary_search(&b.frame).unwrap_or(0))
             .collect();
         let spheres = SphereChecker::new(&robot, &model, world.obstacles());
-        let levers = Levers::new(
-            &robot,
-            model.bodies.iter().map(|b| {
+        let groups = model
+            .bodies
+            .iter()
+            .map(|b| {
                 let frame = &robot.frames()[b.frame];
-                // The body in its joint's frame: the ball's centre, or every corner of the box
-                // around the shape.
+                // The body in its joint's frame: a ball's centre (its radius is grown, not
+                // moved), or the box around any other shape.
                 let local = to_pose(&rotcal_core::math::to_isometry(&frame.placement)) * b.local;
-                let reach = match b.ball {
-                    Some(_) => local.translation.length(),
+                let (centre, spread) = match b.ball {
+                    Some(_) => (local.translation, 0.0),
                     None => {
                         let aabb = b.shape.compute_aabb(&local);
-                        aabb.vertices()
-                            .iter()
-                            .map(|v| v.length())
-                            .fold(0.0, f64::max)
+                        (aabb.center(), aabb.half_extents().length())
                     }
                 };
-                (frame.parent_joint, reach)
-            }),
-        );
+                let centre = nalgebra::Vector3::new(centre.x, centre.y, centre.z);
+                let centre = match frame.parent_joint {
+                    Some(_) => centre,
+                    None => robot.base() * centre,
+                };
+                Group {
+                    joint: frame.parent_joint,
+                    centre,
+                    spread,
+                }
+            })
+            .collect();
+        let levers = Levers::new(&robot, groups);
         Ok(Self {
             spheres,
             levers,
@@ -226,6 +245,7 @@ impl<const N: usize> ArmSpace<N> {
             model,
             data,
             motion_check: MotionCheck::default(),
+            certify_all: std::cell::Cell::new(false),
         }
     }
 
@@ -323,7 +343,9 @@ impl<const N: usize> ArmSpace<N> {
         }
         let m = &*self.model;
         let growth = |bi: usize| match (grow, &m.levers) {
-            (Some((step, scale)), Some(levers)) => scale * levers.displacement(bi, step),
+            (Some((step, scale)), Some(levers)) if scale > 0.0 => {
+                levers.growth(bi, &data.kinematics, step, scale)
+            }
             _ => 0.0,
         };
         let poses = &data.poses;
@@ -425,9 +447,26 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
     }
 
     fn motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> bool {
-        match self.motion_check {
-            MotionCheck::Certified => self.certified_motion_valid(a, b),
-            MotionCheck::Discrete => discrete_motion_valid(self, a, b),
+        match (self.motion_check, self.certify_all.get()) {
+            (MotionCheck::Certified, _) | (MotionCheck::CertifiedPath, true) => {
+                self.certified_motion_valid(a, b)
+            }
+            _ => discrete_motion_valid(self, a, b),
         }
+    }
+
+    fn certify_motion(&self, a: &[f64; N], b: &[f64; N]) -> Option<bool> {
+        match (self.motion_check, self.certify_all.get()) {
+            (MotionCheck::CertifiedPath, false) => Some(self.certified_motion_valid(a, b)),
+            _ => None,
+        }
+    }
+
+    fn certify_every_motion(&self, on: bool) -> bool {
+        if self.motion_check != MotionCheck::CertifiedPath {
+            return false;
+        }
+        self.certify_all.set(on);
+        true
     }
 }

@@ -10,65 +10,96 @@
 //! its own joint origin plus the lengths of the joint placements between joint `i` and it (plus
 //! the largest travel of any prismatic joint in between).
 //!
+//! At a known configuration the bound tightens: the distance of a group's points from joint
+//! `i`'s axis is measured there (the group's centre, plus its spread), and can change over a
+//! piece of the motion only by the motion of the joints between `i` and the group, so over a
+//! piece of half-length `h` around the measured state a point moves at most
+//! `Σ_i |Δq_i| (ρ_i h + ½ W_i h²)`, with `W_i` the global bound of that inner motion per unit
+//! of the piece parameter ([`Levers::growth`], never above the global bound).
+//!
 //! A body whose every point moves at most `δ` stays inside its placement at the motion's
 //! midpoint grown by `δ` on each side, so "the midpoint, with every body grown by its `δ`, is
 //! collision-free" proves the whole motion free. The check bisects the motion until that holds
 //! for every piece, or a piece's midpoint collides.
 
+use nalgebra::{Point3, Vector3};
 use rotcal_core::model::JointKind;
-use rotcal_core::Robot;
+use rotcal_core::{KinematicsData, Robot};
+
+/// One rigid group of points (a body, or all spheres one joint carries): the joint that moves
+/// it, its centre in that joint's frame and how far its points lie from the centre.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Group {
+    /// The joint that moves the group (`None`: fixed to the root).
+    pub joint: Option<usize>,
+    /// Centre of the group in the joint's frame (world frame for a group fixed to the root).
+    pub centre: Vector3<f64>,
+    /// Largest distance of the group's points from the centre.
+    pub spread: f64,
+}
 
 /// Lever arms of the rigid groups of a robot: for group `g`, `levers[g * dof + i]` bounds the
 /// distance from joint `i`'s axis to any point of the group (1 for a prismatic joint; 0 for a
-/// joint that does not move the group).
+/// joint that does not move the group), plus what [`Levers::growth`] needs to tighten it.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Levers {
     dof: usize,
     levers: Vec<f64>,
+    groups: Vec<Group>,
+    /// Per group, the range of `path` holding the joints from its own up to the root.
+    paths: Vec<(usize, usize)>,
+    path: Vec<usize>,
+    prismatic: Vec<bool>,
 }
 
 impl Levers {
-    /// Lever arms of groups given as (joint that moves the group, or `None` for one fixed to
-    /// the root; the group's reach: the largest distance of its points from that joint's origin).
-    /// `None` when a prismatic joint with unbounded travel carries another joint: the bound does
-    /// not exist and motions can only be checked by samples.
-    pub(crate) fn new(
-        robot: &Robot,
-        groups: impl IntoIterator<Item = (Option<usize>, f64)>,
-    ) -> Option<Self> {
+    /// Lever arms of `groups`. `None` when a prismatic joint with unbounded travel carries
+    /// another joint: the bound does not exist and motions can only be checked by samples.
+    pub(crate) fn new(robot: &Robot, groups: Vec<Group>) -> Option<Self> {
         let dof = robot.dof();
-        let mut levers = Vec::new();
-        for (joint, reach) in groups {
-            let start = levers.len();
-            levers.resize(start + dof, 0.0);
-            let row = &mut levers[start..];
-            let mut distance = reach;
-            let mut current = joint;
+        let prismatic: Vec<bool> = robot
+            .joints()
+            .iter()
+            .map(|j| j.kind == JointKind::Prismatic)
+            .collect();
+        let mut levers = vec![0.0; groups.len() * dof];
+        let (mut paths, mut path) = (Vec::with_capacity(groups.len()), Vec::new());
+        for (g, group) in groups.iter().enumerate() {
+            let row = &mut levers[g * dof..(g + 1) * dof];
+            let first = path.len();
+            let mut distance = group.centre.norm() + group.spread;
+            let mut current = group.joint;
             while let Some(j) = current {
+                path.push(j);
                 let joint = &robot.joints()[j];
-                let travel = match joint.kind {
-                    JointKind::Revolute => {
-                        row[j] = distance;
-                        0.0
+                let travel = if prismatic[j] {
+                    row[j] = 1.0;
+                    let travel = joint.limits.lower.abs().max(joint.limits.upper.abs());
+                    if !travel.is_finite() && joint.parent.is_some() {
+                        return None;
                     }
-                    JointKind::Prismatic => {
-                        row[j] = 1.0;
-                        let travel = joint.limits.lower.abs().max(joint.limits.upper.abs());
-                        if !travel.is_finite() && joint.parent.is_some() {
-                            return None;
-                        }
-                        travel
-                    }
+                    travel
+                } else {
+                    row[j] = distance;
+                    0.0
                 };
                 distance += joint.placement.translation.vector.norm() + travel;
                 current = joint.parent;
             }
+            paths.push((first, path.len()));
         }
-        Some(Self { dof, levers })
+        Some(Self {
+            dof,
+            levers,
+            groups,
+            paths,
+            path,
+            prismatic,
+        })
     }
 
     /// How far any point of group `g` moves over the straight motion of joint-space length
-    /// `|Δq_i| = step[i]`.
+    /// `|Δq_i| = step[i]` (the global bound).
     #[inline]
     pub(crate) fn displacement(&self, g: usize, step: &[f64]) -> f64 {
         self.levers[g * self.dof..(g + 1) * self.dof]
@@ -78,9 +109,44 @@ impl Levers {
             .sum()
     }
 
+    /// How far any point of group `g` moves over the piece of half-length `h` (a fraction of
+    /// the whole motion, whose joint steps are `step`) around the state placed in `data`: the
+    /// tightened bound of the module docs, never above `h` times [`Levers::displacement`].
+    pub(crate) fn growth(&self, g: usize, data: &KinematicsData, step: &[f64], h: f64) -> f64 {
+        let group = &self.groups[g];
+        let Some(k) = group.joint else {
+            return 0.0;
+        };
+        let row = &self.levers[g * self.dof..(g + 1) * self.dof];
+        let centre = data.joint_transform(k) * Point3::from(group.centre);
+        let (first, end) = self.paths[g];
+        // `inner`: how fast the joints between joint i and the group can move its points
+        // relative to joint i's frame (global bound), accumulated from the group upwards.
+        let (mut inner, mut total, mut global) = (0.0, 0.0, 0.0);
+        for &i in &self.path[first..end] {
+            let s = step[i];
+            global += row[i] * s;
+            let rho = if self.prismatic[i] {
+                1.0
+            } else {
+                let pose = data.joint_transform(i);
+                let arm = centre - Point3::from(pose.translation.vector);
+                pose.rotation.matrix().column(2).cross(&arm).norm() + group.spread
+            };
+            let inner_term = if self.prismatic[i] {
+                0.0
+            } else {
+                0.5 * inner * h
+            };
+            total += s * h * (rho + inner_term);
+            inner += row[i] * s;
+        }
+        total.min(global * h)
+    }
+
     /// Number of groups.
     pub(crate) fn len(&self) -> usize {
-        self.levers.len() / self.dof.max(1)
+        self.groups.len()
     }
 }
 

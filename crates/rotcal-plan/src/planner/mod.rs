@@ -164,6 +164,10 @@ impl<'a, const N: usize, S: ConfigurationSpace<N>> Checker<'a, N, S> {
         self.checks.set(self.checks.get() + 1);
         self.space.motion_valid(a, b)
     }
+    pub(crate) fn certify(&self, a: &[f64; N], b: &[f64; N]) -> Option<bool> {
+        self.checks.set(self.checks.get() + 1);
+        self.space.certify_motion(a, b)
+    }
     pub(crate) fn clearance(&self, s: &[f64; N]) -> Option<f64> {
         self.checks.set(self.checks.get() + 1);
         self.space.clearance(s)
@@ -178,6 +182,34 @@ pub(crate) struct SearchOutcome<const N: usize> {
     pub path: Option<Vec<[f64; N]>>,
     pub tree: SearchTree<N>,
     pub iterations: usize,
+}
+
+/// A post-processed path and the lengths on the way.
+struct Processed<const N: usize> {
+    path: Vec<[f64; N]>,
+    raw_cost: f64,
+    pruned_cost: f64,
+    raw_states: usize,
+}
+
+/// Prunes, shortcuts and smooths a raw path with `post`.
+fn post_process<const N: usize, S: ConfigurationSpace<N>>(
+    checker: &Checker<N, S>,
+    post: &PostProcess,
+    raw: Vec<[f64; N]>,
+) -> Processed<N> {
+    let raw_cost = path_length(&raw);
+    let raw_states = raw.len();
+    let mut motion = |a: &[f64; N], b: &[f64; N]| checker.motion(a, b);
+    let shortened = post.shorten(raw, &mut motion);
+    let pruned_cost = path_length(&shortened);
+    let path = post.smooth(shortened, &mut motion);
+    Processed {
+        path,
+        raw_cost,
+        pruned_cost,
+        raw_states,
+    }
 }
 
 /// A wall-clock deadline checked once per iteration.
@@ -216,14 +248,20 @@ pub(crate) fn check_probability(name: &'static str, value: f64) -> Result<()> {
     }
 }
 
-/// The common frame of every planner: validate, search, post-process, report.
+/// The common frame of every planner: validate, search, post-process, certify, report.
+///
+/// When the space has a certified motion check that the search did not use
+/// ([`ConfigurationSpace::certify_motion`]), every segment of the post-processed path is
+/// certified; if one fails, the search and post-processing run again (same seed, within the
+/// same deadline) with every motion certified ([`ConfigurationSpace::certify_every_motion`]),
+/// and a path that still cannot be certified is reported as not solved.
 pub(crate) fn run<const N: usize, S: ConfigurationSpace<N>>(
     space: &S,
     problem: &Problem<N>,
     limits: &Limits,
     seed: u64,
     post: &PostProcess,
-    search: impl FnOnce(&Checker<N, S>, &mut ChaCha8Rng, &Deadline) -> SearchOutcome<N>,
+    search: impl Fn(&Checker<N, S>, &mut ChaCha8Rng, &Deadline) -> SearchOutcome<N>,
 ) -> Result<PlanResult<N>> {
     let start_time = Instant::now();
     let bounds = space.bounds();
@@ -236,23 +274,36 @@ pub(crate) fn run<const N: usize, S: ConfigurationSpace<N>>(
         return Err(PlanError::InCollision { what: "goal" });
     }
     let checker = Checker::new(space);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let deadline = Deadline {
         start: start_time,
         limit: limits.max_time,
     };
-    let outcome = search(&checker, &mut rng, &deadline);
-    let post_start = Instant::now();
-    let (solved, path, raw_cost, pruned_cost, raw_states) = match outcome.path {
-        Some(raw) => {
-            let raw_cost = path_length(&raw);
-            let raw_states = raw.len();
-            let mut motion = |a: &[f64; N], b: &[f64; N]| checker.motion(a, b);
-            let shortened = post.shorten(raw, &mut motion);
-            let pruned_cost = path_length(&shortened);
-            let path = post.smooth(shortened, &mut motion);
-            (true, path, raw_cost, pruned_cost, raw_states)
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut outcome = search(&checker, &mut rng, &deadline);
+    let mut post_start = Instant::now();
+    let mut processed = outcome
+        .path
+        .take()
+        .map(|raw| post_process(&checker, post, raw));
+    let uncertified = |path: &[[f64; N]]| {
+        path.windows(2)
+            .any(|w| checker.certify(&w[0], &w[1]) == Some(false))
+    };
+    if processed.as_ref().is_some_and(|p| uncertified(&p.path)) {
+        processed = None;
+        if space.certify_every_motion(true) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            outcome = search(&checker, &mut rng, &deadline);
+            post_start = Instant::now();
+            processed = outcome
+                .path
+                .take()
+                .map(|raw| post_process(&checker, post, raw));
+            space.certify_every_motion(false);
         }
+    }
+    let (solved, path, raw_cost, pruned_cost, raw_states) = match processed {
+        Some(p) => (true, p.path, p.raw_cost, p.pruned_cost, p.raw_states),
         None => (false, Vec::new(), f64::INFINITY, f64::INFINITY, 0),
     };
     let post_time = post_start.elapsed();

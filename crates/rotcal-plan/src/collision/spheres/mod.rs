@@ -35,7 +35,7 @@ mod primitive;
 use primitive::{pos, Primitive};
 
 use super::robot_model::RobotCollisionModel;
-use super::sweep::Levers;
+use super::sweep::{Group, Levers};
 use super::world::Obstacle;
 
 /// The spheres of one link (frame).
@@ -97,8 +97,10 @@ pub(crate) struct Placed {
     excess: Vec<f64>,
     /// Obstacles whose box the current body's bounding sphere touches.
     candidates: Vec<usize>,
-    /// Per rigid body, how much its spheres are grown in a swept check (m).
+    /// Per link, how much its spheres are grown in a swept check (m).
     grow: Vec<f64>,
+    /// Per rigid body, the largest growth of its links.
+    body_grow: Vec<f64>,
 }
 
 /// Sphere model + primitive scene (see the module docs). Built by [`SphereChecker::new`] only
@@ -300,16 +302,22 @@ impl SphereChecker {
                 excess: vec![0.0; primitives.len()],
                 candidates: Vec::with_capacity(primitives.len()),
                 body_centres: vec![[0.0; 3]; bodies.len()],
-                grow: vec![0.0; bodies.len()],
+                grow: vec![0.0; links.len()],
+                body_grow: vec![0.0; bodies.len()],
             },
+            // One lever group per link: a link's spheres grow by its own displacement bound.
             levers: Levers::new(
                 robot,
-                bodies.iter().map(|b| {
-                    let reach = (b.spheres.0..b.spheres.1)
-                        .map(|i| dist2([lx[i], ly[i], lz[i]], [0.0; 3]).sqrt())
-                        .fold(0.0, f64::max);
-                    (b.joint, if b.joint.is_some() { reach } else { 0.0 })
-                }),
+                links
+                    .iter()
+                    .map(|l| Group {
+                        joint: bodies[l.body].joint,
+                        centre: Vector3::from(l.centre),
+                        spread: (l.start..l.end)
+                            .map(|i| dist2([lx[i], ly[i], lz[i]], l.centre).sqrt())
+                            .fold(0.0, f64::max),
+                    })
+                    .collect(),
             ),
             bodies,
             links,
@@ -339,7 +347,7 @@ impl SphereChecker {
                     bi,
                     &Matrix3::identity(),
                     &Vector3::zeros(),
-                    0.0,
+                    false,
                     &mut placed,
                 );
                 checker.fixed_collides |= !free;
@@ -360,13 +368,14 @@ impl SphereChecker {
     }
 
     /// Place the spheres of rigid body `bi` with rotation `m` and translation `t` into `placed`
-    /// and test them, grown by `grow` (m), against the scene; `false` on contact.
+    /// and test them (each link's grown by its growth in `placed` when `grown`) against the
+    /// scene; `false` on contact.
     fn place_body(
         &self,
         bi: usize,
         m: &Matrix3<f64>,
         t: &Vector3<f64>,
-        grow: f64,
+        grown: bool,
         placed: &mut Placed,
     ) -> bool {
         let body = &self.bodies[bi];
@@ -379,7 +388,8 @@ impl SphereChecker {
             body_centres,
             excess,
             candidates,
-            ..
+            grow,
+            body_grow,
         } = placed;
         let place = |c: [f64; 3]| {
             let w = m * Vector3::from(c) + t;
@@ -394,7 +404,8 @@ impl SphereChecker {
         let excess = &mut excess[..n];
         let (ox, oy, oz) = (&self.ox[..n], &self.oy[..n], &self.oz[..n]);
         let (hx, hy, hz) = (&self.hx[..n], &self.hy[..n], &self.hz[..n]);
-        let r2 = (body.radius + grow) * (body.radius + grow);
+        let reach = body.radius + if grown { body_grow[bi] } else { 0.0 };
+        let r2 = reach * reach;
         for k in 0..n {
             let ex = pos((cb[0] - ox[k]).abs() - hx[k]);
             let ey = pos((cb[1] - oy[k]).abs() - hy[k]);
@@ -415,6 +426,7 @@ impl SphereChecker {
             let l = &self.links[li];
             let c = if single { cb } else { place(l.centre) };
             link_centres[li] = c;
+            let grow = if grown { grow[li] } else { 0.0 };
             for &k in candidates.iter() {
                 let p = &self.primitives[k];
                 if !single && !p.box_touches(c, l.radius + grow) {
@@ -442,9 +454,10 @@ impl SphereChecker {
         self.free(data, placed, false)
     }
 
-    /// [`SphereChecker::is_free`] with the spheres of every rigid body grown by `scale` times
-    /// its displacement over a motion of joint steps `step` (`|Δq_i|`): the robot's sweep from
-    /// the placed state over any motion within half that one. Needs [`SphereChecker::levers`].
+    /// [`SphereChecker::is_free`] with the spheres of every link grown by its displacement
+    /// bound over the piece of half-length `scale` (a fraction of a motion of joint steps
+    /// `step`, `|Δq_i|`) around the placed state: its sweep over that piece. Needs
+    /// [`SphereChecker::levers`].
     pub(crate) fn is_free_grown(
         &self,
         data: &KinematicsData,
@@ -455,8 +468,13 @@ impl SphereChecker {
         let Some(levers) = &self.levers else {
             return false;
         };
-        for (b, g) in placed.grow.iter_mut().enumerate() {
-            *g = scale * levers.displacement(b, step);
+        for (li, g) in placed.grow.iter_mut().enumerate() {
+            *g = levers.growth(li, data, step, scale);
+        }
+        for (b, body) in self.bodies.iter().enumerate() {
+            placed.body_grow[b] = placed.grow[body.links.0..body.links.1]
+                .iter()
+                .fold(0.0, |a, &g| a.max(g));
         }
         self.free(data, placed, scale > 0.0)
     }
@@ -469,12 +487,11 @@ impl SphereChecker {
             // Bodies fixed to the world were placed and tested once, in `new`.
             let Some(j) = body.joint else { continue };
             let pose = data.joint_transform(j);
-            let grow = if grown { placed.grow[bi] } else { 0.0 };
             if !self.place_body(
                 bi,
                 pose.rotation.matrix(),
                 &pose.translation.vector,
-                grow,
+                grown,
                 placed,
             ) {
                 return false;
@@ -487,16 +504,26 @@ impl SphereChecker {
             link_centres,
             body_centres,
             grow,
+            body_grow,
             ..
         } = placed;
         for bp in &self.body_pairs {
-            let g = if grown { grow[bp.a] + grow[bp.b] } else { 0.0 };
+            let g = if grown {
+                body_grow[bp.a] + body_grow[bp.b]
+            } else {
+                0.0
+            };
             let reach = self.bodies[bp.a].radius + self.bodies[bp.b].radius + g;
             if dist2(body_centres[bp.a], body_centres[bp.b]) > reach * reach {
                 continue;
             }
             for group in &self.groups[bp.groups.0..bp.groups.1] {
                 let (la, lb) = (&self.links[group.a], &self.links[group.b]);
+                let g = if grown {
+                    grow[group.a] + grow[group.b]
+                } else {
+                    0.0
+                };
                 let reach = la.radius + lb.radius + g;
                 if dist2(link_centres[group.a], link_centres[group.b]) > reach * reach {
                     continue;
