@@ -12,6 +12,9 @@
 //! The `cli` feature (on by default) adds the command-line tool's modules, `cli`, `reproduce`
 //! and `mcap_log`, and their dependencies (clap, plotters, indicatif, mcap). A library user
 //! turns it off with `default-features = false` and builds only the three crates.
+// No `unwrap` / `expect` outside tests (issue 17): a panic across the FFI or in the CLI is a
+// crash; the few invariants that remain carry an `allow` with their reason.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 

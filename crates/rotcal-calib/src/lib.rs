@@ -20,6 +20,9 @@
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`]; every random algorithm takes a
 //! seed. Bad or degenerate input returns a [`CalibError`] that names the problem.
+// No `unwrap` / `expect` outside tests (issue 17): a panic across the FFI or in the CLI is a
+// crash; the few invariants that remain carry an `allow` with their reason.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 

@@ -17,6 +17,9 @@
 //!
 //! Conventions: SI units, poses as [`nalgebra::Isometry3`], joint vectors as `&[f64]`,
 //! batches row-major. Algorithms never panic on user input; they return [`CoreError`].
+// No `unwrap` / `expect` outside tests (issue 17): a panic across the FFI or in the CLI is a
+// crash; the few invariants that remain carry an `allow` with their reason.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 #![warn(missing_docs)]
 #![deny(clippy::undocumented_unsafe_blocks)]
 

@@ -20,6 +20,9 @@
 //!
 //! Conventions: states are `[f64; N]`; every random algorithm takes an explicit `u64` seed
 //! (ChaCha8); bad input returns [`PlanError`], never a panic.
+// No `unwrap` / `expect` outside tests (issue 17): a panic across the FFI or in the CLI is a
+// crash; the few invariants that remain carry an `allow` with their reason.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 // Coordinate loops over `0..N` index several fixed-size arrays at once; iterators would obscure them.

@@ -230,6 +230,7 @@ pub fn matrix_pose_to_py<'py>(
 
 /// Row-major homogeneous matrices (16 values per pose, as
 /// `Robot::fk_batch_homogeneous_into` writes them) as a new `(N, 4, 4)` float64 array.
+#[allow(clippy::expect_used, reason = "the length is 16 n by construction")]
 pub fn homogeneous_to_py(py: Python<'_>, values: Vec<f64>) -> Bound<'_, PyArray3<f64>> {
     let n = values.len() / 16;
     let array = Array3::from_shape_vec((n, 4, 4), values).expect("callers pass 16 values per pose");
@@ -245,6 +246,7 @@ pub fn matrix6x_to_py<'py>(py: Python<'py>, m: &Matrix6xX<f64>) -> Bound<'py, Py
 }
 
 /// Row-major values as a new `(len / cols, cols)` float64 array.
+#[allow(clippy::expect_used, reason = "callers pass whole rows")]
 pub fn rows_to_py(py: Python<'_>, values: Vec<f64>, cols: usize) -> Bound<'_, PyArray2<f64>> {
     Array2::from_shape_vec((values.len() / cols.max(1), cols), values)
         .expect("whole rows")

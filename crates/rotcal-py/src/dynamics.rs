@@ -135,6 +135,7 @@ fn with_data<R>(robot: &Robot, f: impl FnOnce(&mut DynamicsData) -> R) -> R {
 }
 
 /// A square matrix as a new `(n, n)` array; `symmetric` ones are copied as they are stored.
+#[allow(clippy::expect_used, reason = "a square matrix holds n * n values")]
 fn square_to_py<'py>(
     py: Python<'py>,
     m: &DMatrix<f64>,

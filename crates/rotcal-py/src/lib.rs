@@ -20,6 +20,9 @@
 //! [`RotcalOverflowError`] for an integer argument out of the range of its type (the
 //! extractors of [`args`]), a [`RotcalValueError`] for everything else (each also derives
 //! from the built-in exception of its kind).
+// No `unwrap` / `expect` outside tests (issue 17): a panic across the FFI or in the CLI is a
+// crash; the few invariants that remain carry an `allow` with their reason.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 

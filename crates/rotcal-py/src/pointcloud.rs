@@ -286,14 +286,14 @@ impl PyTriangleMesh {
 
     /// The triangles (T, 3) as vertex indices.
     #[getter]
-    fn triangles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+    fn triangles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let t: Vec<Vec<i64>> = self
             .inner
             .triangles()
             .iter()
             .map(|t| t.iter().map(|&i| i as i64).collect())
             .collect();
-        PyArray2::from_vec2(py, &t).expect("rows of three")
+        Ok(PyArray2::from_vec2(py, &t)?)
     }
 
     /// Surface area, m².

@@ -44,6 +44,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// The default arm rotcal6 (paper Table 1, modified D-H): 6 revolute joints, d1 = 0.400,
 /// a1 = 0.150, a2 = 0.450, a3 = 0.035, d4 = 0.420, d6 = 0.080 m.
 #[pyfunction]
+#[allow(
+    clippy::expect_used,
+    reason = "the shipped description is checked by the tests"
+)]
 fn rotcal6() -> PyRobot {
     PyRobot::from_table(rotcal_core::robots::rotcal6_table())
         .expect("the shipped rotcal6 description is valid")

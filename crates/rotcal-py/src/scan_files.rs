@@ -116,10 +116,13 @@ fn read_point_cloud<'py>(
 ) -> PyResult<ScanArrays<'py>> {
     let unit = LengthUnit::parse(unit).map_err(calib_err)?;
     let s = py.detach(|| read_scan(&path, unit)).map_err(calib_err)?;
-    let colors = s.colors.map(|c| {
-        let rows: Vec<Vec<u8>> = c.iter().map(|c| c.to_vec()).collect();
-        PyArray2::from_vec2(py, &rows).expect("rows of three")
-    });
+    let colors = s
+        .colors
+        .map(|c| {
+            let rows: Vec<Vec<u8>> = c.iter().map(|c| c.to_vec()).collect();
+            PyArray2::from_vec2(py, &rows)
+        })
+        .transpose()?;
     Ok((
         points_to_py(py, s.cloud.points()),
         s.cloud.normals().map(|n| vectors_to_py(py, n)),

@@ -668,6 +668,10 @@ impl Camera {
 
     /// The paper's global camera (§4.3): MER-502-79U3M, 2048 x 2048 px of 3.45 µm, 5 mm lens
     /// (fx = fy ≈ 1449.3 px), no distortion.
+    #[allow(
+        clippy::expect_used,
+        reason = "a fixed preset within every check of from_lens"
+    )]
     pub fn paper_global() -> Self {
         Self::from_lens(
             5e-3,
@@ -680,6 +684,10 @@ impl Camera {
 
     /// The paper's local (eye-in-hand) camera (§4.3): MER-502-79U3M with a 9 mm lens
     /// (fx = fy ≈ 2608.7 px), no distortion.
+    #[allow(
+        clippy::expect_used,
+        reason = "a fixed preset within every check of from_lens"
+    )]
     pub fn paper_local() -> Self {
         Self::from_lens(
             9e-3,

@@ -94,6 +94,10 @@ impl TryFrom<RobotState> for Robot {
 
 impl Robot {
     /// The robot as TOML text ([`RobotState`]), read back exactly by [`Robot::from_state_toml`].
+    #[allow(
+        clippy::expect_used,
+        reason = "a robot state is plain data: serialising it cannot fail"
+    )]
     pub fn to_state_toml(&self) -> String {
         toml::to_string(self).expect("a robot state is plain data")
     }
