@@ -99,10 +99,15 @@ def test_unstable_or_unresolved_simulations_are_errors(robot: rotcal.Robot) -> N
     # A sane step still runs and tracks.
     run = rotcal.control.simulate(robot, ctc, ref, step=1e-3)
     assert np.abs(run.error).max() < 0.01
-    # At a 70 ms step the joint speeds blow up (71 rad/s on joint 5, limit 6.5) while the
-    # tracking error is still below half a turn.
+    # Computed torque with these gains is stable up to 2 / K_d = 50 ms (its sampled error
+    # dynamics): a longer step is refused before the run.
+    with pytest.raises(rotcal.RotcalError, match=r"above the stable bound.*5\.000e-2 s"):
+        rotcal.control.simulate(robot, ctc, ref, step=0.055)
+    assert np.abs(rotcal.control.simulate(robot, ctc, ref, step=0.05).error).max() < 0.01
+    # A PID on the wrist's small inertia at a 10 ms step: the joint speeds blow up (300 rad/s
+    # on joint 5, limit 6.5) while the tracking error is still below half a turn.
     with pytest.raises(rotcal.RotcalError, match="times its velocity limit"):
-        rotcal.control.simulate(robot, ctc, ref, step=0.07)
+        rotcal.control.simulate(robot, rotcal.control.Pid(100.0, 0.0, 10.0, dof=6), ref, step=0.01)
 
 
 def test_a_controller_in_use_does_not_freeze_other_threads(robot: rotcal.Robot) -> None:

@@ -133,3 +133,50 @@ fn bad_simulation_input_is_rejected() {
         Err(CoreError::WrongLength { .. })
     ));
 }
+
+#[test]
+fn a_step_above_the_stable_bound_of_the_gains_is_refused() {
+    use rotcal_core::control::Controller;
+    let robot = robots::rotcal6();
+    let plant = rotcal_core::DynamicsOptions::default();
+    // K_p = 400, K_d = 40 (ω = 20 rad/s, critically damped): the held-acceleration error
+    // dynamics are stable up to 2 / K_d = 50 ms.
+    let mut ctc = ComputedTorque::new(
+        robot.clone(),
+        vec![400.0; 6],
+        vec![40.0; 6],
+        vec![f64::INFINITY; 6],
+    )
+    .unwrap();
+    assert_eq!(ctc.stable_at(0.049), Some(true));
+    assert_eq!(ctc.stable_at(0.051), Some(false));
+    let at = |step: f64| SimulationOptions {
+        step,
+        noise: None,
+        ..options(1)
+    };
+    match simulate(&robot, &plant, &mut ctc, &trajectory(), &at(0.055)) {
+        Err(CoreError::SimulationDiverged { reason, .. }) => {
+            assert!(reason.contains("stable bound"), "{reason}")
+        }
+        other => panic!(
+            "expected a refused step, got {:?}",
+            other.map(|r| r.samples())
+        ),
+    }
+    // An integral gain within K_p K_d keeps the loop stable; beyond it (Routh-Hurwitz) the
+    // loop is unstable at any step.
+    let with_ki = |ki: f64| {
+        ComputedTorque::new(
+            robot.clone(),
+            vec![400.0; 6],
+            vec![40.0; 6],
+            vec![f64::INFINITY; 6],
+        )
+        .unwrap()
+        .with_integral_gain(vec![ki; 6])
+        .unwrap()
+    };
+    assert_eq!(with_ki(4000.0).stable_at(0.01), Some(true));
+    assert_eq!(with_ki(20_000.0).stable_at(1e-3), Some(false));
+}

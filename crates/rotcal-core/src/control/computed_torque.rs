@@ -74,9 +74,35 @@ impl ComputedTorque {
     }
 }
 
+/// Spectral radius of the sampled error dynamics of one joint under computed torque with an
+/// exact model: the commanded error acceleration `−(K_p e + K_d ė + K_i (σ + e h))` held for
+/// the period `h` (the integral `σ` advancing by `e h`), the state `(σ, e, ė)` mapped by
+/// `Φ = A − B K` with `A` the exact step of a double integrator plus integral.
+fn error_spectral_radius(kp: f64, kd: f64, ki: f64, h: f64) -> f64 {
+    use nalgebra::{Matrix3, Vector3};
+    let a = Matrix3::new(1.0, h, 0.0, 0.0, 1.0, h, 0.0, 0.0, 1.0);
+    let b = Vector3::new(0.0, 0.5 * h * h, h);
+    let k = Vector3::new(ki, kp + ki * h, kd);
+    let phi = a - b * k.transpose();
+    phi.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
 impl Controller for ComputedTorque {
     fn name(&self) -> &str {
         "CTC"
+    }
+
+    /// Stable when the sampled error dynamics of every joint ([`error_spectral_radius`])
+    /// do not grow.
+    fn stable_at(&self, dt: f64) -> Option<bool> {
+        Some(
+            (0..self.kp.len()).all(|i| {
+                error_spectral_radius(self.kp[i], self.kd[i], self.ki[i], dt) <= 1.0 + 1e-9
+            }),
+        )
     }
 
     fn dof(&self) -> usize {

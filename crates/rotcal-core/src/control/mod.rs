@@ -31,6 +31,15 @@ pub trait Controller {
     /// Clears internal state (integrators) before a new run.
     fn reset(&mut self);
 
+    /// Whether the loop is stable at the control period `dt` (s), where the controller can
+    /// tell from its gains alone: `Some(false)` when even an exact model and unbounded torques
+    /// would diverge at that period. `None` (the default) when stability depends on the plant
+    /// (PID on the arm's inertia).
+    fn stable_at(&self, dt: f64) -> Option<bool> {
+        let _ = dt;
+        None
+    }
+
     /// Writes the joint torques for the measured state `(q, v)`, the reference, and the
     /// control period `dt` (s) into `tau`.
     fn torque(

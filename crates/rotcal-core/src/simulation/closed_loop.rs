@@ -51,6 +51,21 @@ pub const MAX_VELOCITY_FACTOR: f64 = 10.0;
 /// steps of a 6-joint arm are about 2 GB).
 pub const MAX_SIMULATION_STEPS: usize = 10_000_000;
 
+/// The largest period below `unstable` at which `controller` is stable (bisection; `0` when
+/// none is found).
+fn stable_bound(controller: &dyn Controller, unstable: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, unstable);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if controller.stable_at(mid) == Some(true) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
 /// Time series of one closed-loop run, sampled once per step (row-major `samples x dof`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimulationResult {
@@ -96,7 +111,9 @@ impl SimulationResult {
 /// ([`Robot::aba`]). Fails with [`CoreError::SimulationDiverged`] (and the time) when the
 /// state stops being finite or the dynamics fail, instead of returning NaN, and when the
 /// loop is evidently unstable: a tracking error beyond [`MAX_TRACKING_ERROR`] or a joint
-/// speed beyond [`MAX_VELOCITY_FACTOR`] times its velocity limit. Allocates the
+/// speed beyond [`MAX_VELOCITY_FACTOR`] times its velocity limit. A step at which the
+/// controller's gains alone are unstable ([`Controller::stable_at`]: computed torque) is
+/// refused before the run. Allocates the
 /// result and one set of work buffers.
 pub fn simulate(
     plant: &Robot,
@@ -145,6 +162,18 @@ pub fn simulate(
             "a step of {h} s leaves only {steps} steps for the {duration} s simulation: use at \
              least {MIN_SIMULATION_STEPS} steps"
         )));
+    }
+    if controller.stable_at(h) == Some(false) {
+        // Refused before the run: it would diverge from the first steps.
+        return Err(CoreError::SimulationDiverged {
+            time: t0,
+            reason: format!(
+                "the step of {h} s is above the stable bound of the {} controller's gains \
+                 (about {:.3e} s): the closed loop is unstable at this step; use a smaller step",
+                controller.name(),
+                stable_bound(controller, h)
+            ),
+        });
     }
     stepper.set_time(t0);
 
