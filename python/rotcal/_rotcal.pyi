@@ -1152,6 +1152,7 @@ class World:
         allowed_pairs: Sequence[tuple[str, str]] | None = None,
         ignore_pairs_colliding_at_neutral: bool = False,
         resolution: float = 0.02,
+        motion_check: Literal["certified_path", "certified", "discrete"] | None = None,
     ) -> World:
         """A world for ``robot`` (6 or 7 joints, finite position limits) among ``obstacles``.
 
@@ -1163,7 +1164,11 @@ class World:
         a scene TOML file (``data/scenes/``). The robot model is its links' collision geometry
         or, with ``capsule_radius``, one capsule per chain link; ``padding`` (m) inflates every
         link, ``link_padding`` per link name; ``self_collision`` checks non-adjacent link pairs
-        except ``allowed_pairs``. Motions are checked every ``resolution`` rad.
+        except ``allowed_pairs``. Motions are sampled every ``resolution`` rad;
+        ``motion_check`` says what is proven: ``"certified_path"`` (default: every returned path
+        is certified collision-free, re-planned or reported unsolved when it cannot be, and
+        ``motion_valid`` is certified), ``"certified"`` (every motion a planner accepts) or
+        ``"discrete"`` (samples only).
         """
     @property
     def dof(self) -> int:
@@ -1177,6 +1182,9 @@ class World:
     @property
     def resolution(self) -> float:
         """Largest joint-space step (rad) between checked states of a motion."""
+    @property
+    def motion_check(self) -> Literal["certified_path", "certified", "discrete"]:
+        """The motion check (see the constructor)."""
     def __len__(self) -> int:
         """Number of obstacles."""
     def __getnewargs_ex__(self) -> tuple[tuple[Robot, list[dict[str, Any]]], dict[str, Any]]:
@@ -1191,7 +1199,8 @@ class World:
     def distance(self, q: ArrayLike) -> float:
         """Minimum robot-obstacle distance (m) at ``q`` (0 in contact, inf without obstacles)."""
     def motion_valid(self, qa: ArrayLike, qb: ArrayLike) -> bool:
-        """Whether the straight joint-space motion ``qa`` -> ``qb`` is collision-free."""
+        """Whether the straight joint-space motion ``qa`` -> ``qb`` is collision-free: proven,
+        or sampled every ``resolution`` rad with ``motion_check="discrete"``."""
     def plan_between_poses(
         self,
         start: ArrayLike,

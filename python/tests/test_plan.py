@@ -270,6 +270,28 @@ def test_configuration_inside_an_obstacle_is_invalid(robot: rotcal.Robot) -> Non
     assert not World(robot, [{"shape": "box", "size": [0.2, 0.2, 0.2], "pose": box}]).is_valid(q)
 
 
+def test_motion_between_coarse_samples_is_certified(robot: rotcal.Robot) -> None:
+    # Joint 1 from -0.6 to 0.6 rad, sampled every 0.5 rad: states at -0.6, -0.2, 0.2 and 0.6.
+    # A small ball where the flange passes at 0 rad is missed by the samples.
+    qa, qb = np.array([-0.6, -0.4, 0.5, 0.2, 0.7, -0.3]), np.array([0.6, -0.4, 0.5, 0.2, 0.7, -0.3])
+    mid = 0.5 * (qa + qb)
+    ball = [sphere(robot.fk(mid)[:3, 3], 0.01)]
+    sampled = World(robot, ball, capsule_radius=CAPSULE, resolution=0.5, motion_check="discrete")
+    assert not sampled.is_valid(mid)
+    assert all(sampled.is_valid(q) for q in (qa, qb, qa + (qb - qa) / 3, qa + 2 * (qb - qa) / 3))
+    assert sampled.motion_valid(qa, qb)
+    for check in ("certified_path", "certified"):
+        world = World(robot, ball, capsule_radius=CAPSULE, resolution=0.5, motion_check=check)
+        assert world.motion_check == check
+        assert not world.motion_valid(qa, qb)
+    default = World(robot, ball, capsule_radius=CAPSULE)
+    assert default.motion_check == "certified_path"
+    # Far from the ball, the same motion is proven free.
+    assert default.motion_valid(qa, qa + np.array([0.3, 0, 0, 0, 0, 0]))
+    with pytest.raises(rotcal.RotcalError, match="motion_check"):
+        World(robot, ball, motion_check="sometimes")  # type: ignore[arg-type]
+
+
 def test_batch_equals_looped(robot: rotcal.Robot) -> None:
     world = World(robot, SCENE, capsule_radius=CAPSULE)
     assert len(world) > 0 and world.dof == 6

@@ -19,7 +19,7 @@ use rotcal_core::spec::GeometrySpec;
 use rotcal_plan::bench_runner::{run_benchmark as bench, BenchOptions, BenchReport};
 use rotcal_plan::collision::{
     load_scene, plan_between_poses as plan_poses, ArmModel, ArmPlan, ArmSpace, CollisionWorld,
-    ModelOptions, Obstacle, RobotCollisionModel,
+    ModelOptions, MotionCheck, Obstacle, RobotCollisionModel,
 };
 use rotcal_plan::planner::{AnyPlanner, PlannerSpec};
 use rotcal_plan::scenario::{ObstacleSpec, Scenario};
@@ -246,22 +246,47 @@ enum ArmN {
 /// Runs `$body` with `$s` a fresh arm space (the shared model plus this call's scratch) and
 /// `$n` its joint count as a constant.
 macro_rules! on_arm {
-    ($arm:expr, |$s:ident, $n:ident| $body:expr) => {
+    ($arm:expr, $check:expr, |$s:ident, $n:ident| $body:expr) => {
         match $arm {
             ArmN::Six(model) => {
                 #[allow(dead_code)]
                 const $n: usize = 6;
-                let $s = &ArmSpace::from_model(model.clone());
+                let mut space = ArmSpace::from_model(model.clone());
+                space.set_motion_check($check);
+                let $s = &space;
                 $body
             }
             ArmN::Seven(model) => {
                 #[allow(dead_code)]
                 const $n: usize = 7;
-                let $s = &ArmSpace::from_model(model.clone());
+                let mut space = ArmSpace::from_model(model.clone());
+                space.set_motion_check($check);
+                let $s = &space;
                 $body
             }
         }
     };
+}
+
+/// The motion checks a `World` offers, by their Python names.
+const MOTION_CHECKS: [(&str, MotionCheck); 3] = [
+    ("certified_path", MotionCheck::CertifiedPath),
+    ("certified", MotionCheck::Certified),
+    ("discrete", MotionCheck::Discrete),
+];
+
+/// A motion check from its Python name.
+fn motion_check(name: &str) -> PyResult<MotionCheck> {
+    MOTION_CHECKS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|&(_, c)| c)
+        .ok_or_else(|| {
+            RotcalValueError::new_err(format!(
+                "motion_check: unknown check '{name}' (expected one of: {})",
+                MOTION_CHECKS.map(|(n, _)| n).join(", ")
+            ))
+        })
 }
 
 /// A 2-D or 3-D point map: a bounded box with exact obstacles (circles and convex polygons in
@@ -541,7 +566,7 @@ impl PyPlanner {
             let goal = FloatArray::vector(goal, "goal")?.values().into_owned();
             let world = world.get();
             return py.detach(|| {
-                on_arm!(&world.space, |s, N| {
+                on_arm!(&world.space, world.motion_check, |s, N| {
                     let problem = Problem {
                         start: state::<N>(&start, "start")?,
                         goal: state::<N>(&goal, "goal")?,
@@ -845,6 +870,7 @@ pub struct PyWorld {
     bodies: usize,
     self_pairs: usize,
     resolution: f64,
+    motion_check: MotionCheck,
 }
 
 impl PyWorld {
@@ -876,11 +902,16 @@ impl PyWorld {
     /// one capsule per chain link. `padding` (m) inflates every link, `link_padding` maps link
     /// names to their own padding; `self_collision` also checks non-adjacent link pairs except
     /// `allowed_pairs` (and, with `ignore_pairs_colliding_at_neutral`, the pairs already in
-    /// contact at the neutral configuration). Motions are checked every `resolution` rad.
+    /// contact at the neutral configuration). Motions are sampled every `resolution` rad;
+    /// `motion_check` says what is proven: "certified_path" (default: every returned path is
+    /// certified collision-free, re-planned or reported unsolved when it cannot be, and
+    /// `motion_valid` is certified), "certified" (every motion a planner accepts is certified)
+    /// or "discrete" (samples only, the earlier behaviour).
     #[new]
     #[pyo3(signature = (robot, obstacles=None, *, capsule_radius=None, padding=0.0,
                         link_padding=None, self_collision=false, allowed_pairs=None,
-                        ignore_pairs_colliding_at_neutral=false, resolution=0.02))]
+                        ignore_pairs_colliding_at_neutral=false, resolution=0.02,
+                        motion_check=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         #[pyo3(from_py_with = crate::args::typed)] robot: Bound<'_, PyRobot>,
@@ -892,7 +923,14 @@ impl PyWorld {
         #[pyo3(from_py_with = crate::args::typed)] allowed_pairs: Option<Vec<(String, String)>>,
         #[pyo3(from_py_with = crate::args::flag)] ignore_pairs_colliding_at_neutral: bool,
         #[pyo3(from_py_with = crate::args::real)] resolution: f64,
+        #[pyo3(from_py_with = crate::args::opt_text)] motion_check: Option<
+            pyo3::pybacked::PyBackedStr,
+        >,
     ) -> PyResult<Self> {
+        let motion_check = match motion_check {
+            Some(name) => self::motion_check(&name)?,
+            None => MotionCheck::default(),
+        };
         let scene = self::obstacles(obstacles)?;
         let robot_object = robot.clone().unbind();
         let robot = robot.get().inner.clone();
@@ -934,6 +972,7 @@ impl PyWorld {
             bodies,
             self_pairs,
             resolution,
+            motion_check,
         })
     }
 
@@ -958,6 +997,7 @@ impl PyWorld {
             self.options.ignore_pairs_colliding_at_neutral,
         )?;
         kwargs.set_item("resolution", self.resolution)?;
+        kwargs.set_item("motion_check", self.motion_check_name())?;
         Ok(((self.robot.clone_ref(py), self.obstacle_specs(py)?), kwargs))
     }
 
@@ -979,6 +1019,15 @@ impl PyWorld {
         self.resolution
     }
 
+    /// The motion check: "certified_path", "certified" or "discrete" (see the constructor).
+    #[getter(motion_check)]
+    fn motion_check_name(&self) -> &'static str {
+        MOTION_CHECKS
+            .iter()
+            .find(|(_, c)| *c == self.motion_check)
+            .map_or("certified_path", |(n, _)| n)
+    }
+
     /// Number of obstacles.
     fn __len__(&self) -> usize {
         self.obstacles
@@ -998,7 +1047,7 @@ impl PyWorld {
     /// self-collision is on). Joint limits are not checked.
     fn is_valid(&self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
         let q = self.joints(q, "joint vector")?;
-        on_arm!(&self.space, |s, N| Ok(
+        on_arm!(&self.space, self.motion_check, |s, N| Ok(
             s.is_valid(&state::<N>(&q, "joint vector")?)
         ))
     }
@@ -1012,7 +1061,7 @@ impl PyWorld {
         let a = FloatArray::rows(qs, "joint batch", self.dof)?;
         let values = a.values();
         let valid = py.detach(|| {
-            on_arm!(&self.space, |s, N| {
+            on_arm!(&self.space, self.motion_check, |s, N| {
                 let rows = values
                     .chunks_exact(N)
                     .enumerate()
@@ -1028,22 +1077,27 @@ impl PyWorld {
     /// without obstacles); self-distance is not included.
     fn distance(&self, q: &Bound<'_, PyAny>) -> PyResult<f64> {
         let q = self.joints(q, "joint vector")?;
-        on_arm!(&self.space, |s, N| Ok(
+        on_arm!(&self.space, self.motion_check, |s, N| Ok(
             s.distance(&state::<N>(&q, "joint vector")?)
         ))
     }
 
-    /// Whether the straight joint-space motion from `qa` to `qb` (both (n,)) is collision-free,
-    /// checked every `resolution` rad.
+    /// Whether the straight joint-space motion from `qa` to `qb` (both (n,)) is collision-free:
+    /// proven by the certified check, or with `motion_check="discrete"` sampled every
+    /// `resolution` rad.
     fn motion_valid(&self, qa: &Bound<'_, PyAny>, qb: &Bound<'_, PyAny>) -> PyResult<bool> {
         let (a, b) = (
             self.joints(qa, "motion start")?,
             self.joints(qb, "motion end")?,
         );
-        on_arm!(&self.space, |s, N| Ok(s.motion_valid(
-            &state::<N>(&a, "motion start")?,
-            &state::<N>(&b, "motion end")?
-        )))
+        on_arm!(&self.space, self.motion_check, |s, N| {
+            let (a, b) = (
+                state::<N>(&a, "motion start")?,
+                state::<N>(&b, "motion end")?,
+            );
+            Ok(s.certify_motion(&a, &b)
+                .unwrap_or_else(|| s.motion_valid(&a, &b)))
+        })
     }
 
     /// Plans between two TCP poses (4, 4): every collision-free IK solution of both poses is
@@ -1075,7 +1129,7 @@ impl PyWorld {
             |p| p.choice.clone(),
         );
         py.detach(|| {
-            on_arm!(&self.space, |s, N| plan_poses(
+            on_arm!(&self.space, self.motion_check, |s, N| plan_poses(
                 s, &choice, &start, &goal, &limits, seed
             )
             .map(|p| PyArmPlan::new(&p))
