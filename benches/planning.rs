@@ -20,7 +20,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rotcal::core::robots::rotcal6;
 use rotcal::plan::collision::{
-    plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions,
+    plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions, MotionCheck,
     RobotCollisionModel,
 };
 use rotcal::plan::motionbench::{
@@ -166,11 +166,19 @@ fn bench_motionbenchmaker(c: &mut Criterion) {
         repetitions: 5,
         ..MbmOptions::default()
     };
-    for robot in ["ur5", "panda"] {
-        let reports = run_motionbenchmaker(&dir, robot, &options).unwrap();
-        let vamp = vamp_reference(dir.join("vamp_reference_timing.json"), robot).unwrap();
-        println!("{}", reports_to_markdown(&reports));
-        println!("{}", comparison_to_markdown(&reports, &vamp));
+    // Returned paths certified (the default), then sampled checks only (VAMP's kind of check).
+    for motion_check in [MotionCheck::CertifiedPath, MotionCheck::Discrete] {
+        let options = MbmOptions {
+            motion_check,
+            ..options
+        };
+        println!("motion check: {motion_check:?}");
+        for robot in ["ur5", "panda"] {
+            let reports = run_motionbenchmaker(&dir, robot, &options).unwrap();
+            let vamp = vamp_reference(dir.join("vamp_reference_timing.json"), robot).unwrap();
+            println!("{}", reports_to_markdown(&reports));
+            println!("{}", comparison_to_markdown(&reports, &vamp));
+        }
     }
 
     let ur5 = load_robot(&dir, "ur5").unwrap();

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::bench_runner::{median, quantile};
 use crate::collision::{
-    ArmSpace, CollisionWorld, ModelOptions, Obstacle, RobotCollisionModel, Shape,
+    ArmSpace, CollisionWorld, ModelOptions, MotionCheck, Obstacle, RobotCollisionModel, Shape,
 };
 use crate::error::{PlanError, Result};
 use crate::planner::{Limits, Planner, Problem, RrtConnect, RrtConnectSettings};
@@ -246,6 +246,9 @@ pub struct MbmOptions {
     /// RRT-Connect with VAMP's options ([`RrtConnectSettings::vamp`]: direct try, balanced
     /// trees, dynamic domain); `false`: plain RRT-Connect.
     pub vamp_options: bool,
+    /// How motions are checked (default: returned paths certified).
+    #[serde(default)]
+    pub motion_check: MotionCheck,
 }
 
 impl Default for MbmOptions {
@@ -260,6 +263,7 @@ impl Default for MbmOptions {
             post: PostProcess::shortest(),
             repetitions: 1,
             vamp_options: true,
+            motion_check: MotionCheck::default(),
         }
     }
 }
@@ -341,12 +345,13 @@ fn run_n<const N: usize>(
     let (mut raw, mut pruned, mut smooth) = (Vec::new(), Vec::new(), Vec::new());
     for (k, p) in sc.problems.iter().take(n).enumerate() {
         let world = CollisionWorld::new(&p.obstacles()?)?;
-        let space = ArmSpace::<N>::new(
+        let mut space = ArmSpace::<N>::new(
             robot.robot.clone(),
             robot.model.clone(),
             world,
             options.resolution,
         )?;
+        space.set_motion_check(options.motion_check);
         let problem = Problem {
             start: to_q(&p.start)?,
             goal: to_q(&p.goal)?,

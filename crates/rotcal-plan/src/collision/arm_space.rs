@@ -24,7 +24,8 @@ use crate::space::{discrete_motion_valid, interpolate, Bounds, ConfigurationSpac
 /// piece, the piece's midpoint with every body grown by its displacement over half the piece
 /// is free (see `collision::sweep`). A motion that passes within 1 µm of an obstacle is
 /// refused. It works on the sphere fast path and the parry path alike; padding is added on top.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum MotionCheck {
     /// The default: the search and post-processing sample motions (fast), and every segment of
     /// a returned path is certified; when one fails, the planner plans again with every motion
