@@ -79,6 +79,8 @@ def test_silent_garbage_cases_are_refused() -> None:
     for k in (0, 1):
         with pytest.raises(rotcal.RotcalError, match="k >= 2"):
             rotcal.pointcloud.estimate_normals(points, k=k)
+    with pytest.raises(rotcal.RotcalError, match="use a larger voxel"):
+        rotcal.pointcloud.voxel_downsample(points, 1e-300)
     with pytest.raises(rotcal.RotcalError, match="mass error"):
         rotcal.control.tracking_experiment(model_mass_error=2.0)
     with pytest.raises(rotcal.RotcalError, match="shaft_diameter"):

@@ -39,13 +39,37 @@ fn check_positive(what: &str, v: f64) -> Result<()> {
     Ok(())
 }
 
+/// Most voxels a cloud may span along one axis in [`voxel_downsample`]: 2^21 (the keys pack
+/// 21 bits per axis).
+pub const MAX_VOXELS_PER_AXIS: usize = 1 << 21;
+
 /// Replaces the points of each cubic voxel of edge `voxel` (m) by their centroid (normals,
 /// when present, by their normalised sum). Voxels are visited in order of first occurrence,
-/// so the output is deterministic.
+/// so the output is deterministic. A cloud spanning more than [`MAX_VOXELS_PER_AXIS`] voxels
+/// along an axis (a voxel far too small for it, e.g. 1e-300 m) is an error.
 pub fn voxel_downsample(cloud: &PointCloud, voxel: f64) -> Result<PointCloud> {
     check_positive("voxel size", voxel)?;
     cloud.check_min("voxel down-sampling", 1)?;
     let inv = 1.0 / voxel;
+    // The keys keep 21 bits per axis: a cloud spanning more voxels than that along an axis
+    // would fold distant voxels together.
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for p in cloud.points() {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    let span = (0..3)
+        .map(|a| (hi[a] * inv).floor() - (lo[a] * inv).floor() + 1.0)
+        .fold(0.0, f64::max);
+    if span.is_nan() || span >= MAX_VOXELS_PER_AXIS as f64 {
+        return Err(CalibError::InvalidArgument(format!(
+            "voxel down-sampling: the cloud spans {span:.3e} voxels of {voxel:e} m along an \
+             axis, over the limit of {MAX_VOXELS_PER_AXIS}: use a larger voxel"
+        )));
+    }
     let mut slot: HashMap<u64, usize, BuildHasherDefault<VoxelHasher>> =
         HashMap::with_capacity_and_hasher(cloud.len() / 4 + 16, Default::default());
     let mut sums: Vec<(Vector3<f64>, Vector3<f64>, u32)> = Vec::new();
@@ -180,4 +204,27 @@ pub fn bilateral_filter_with(
         })
         .collect();
     PointCloud::with_normals(moved, normals.to_vec())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_voxel_too_small_for_the_cloud_is_refused_not_folded() {
+        let cloud = PointCloud::new(vec![
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(0.5, 0.2, 0.1),
+            Point3::new(1.0, 1.0, 1.0),
+        ])
+        .unwrap();
+        // At 1e-300 m every coordinate maps to a key far beyond 21 bits: the three points
+        // once came back as one.
+        for voxel in [1e-300, 1e-7] {
+            let e = voxel_downsample(&cloud, voxel).unwrap_err();
+            assert!(e.to_string().contains("use a larger voxel"), "{e}");
+        }
+        assert_eq!(voxel_downsample(&cloud, 1e-3).unwrap().len(), 3);
+        assert_eq!(voxel_downsample(&cloud, 10.0).unwrap().len(), 1);
+    }
 }
