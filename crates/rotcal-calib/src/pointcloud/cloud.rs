@@ -131,3 +131,16 @@ pub(crate) fn check_points(what: &'static str, points: &[Point3<f64>]) -> Result
         None => Ok(()),
     }
 }
+
+/// The corners `(min, max)` of the bounding box of `points` (`(+∞, −∞)` for none).
+pub(crate) fn bounds(points: &[Point3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for p in points {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    (lo, hi)
+}

@@ -6,7 +6,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 use nalgebra::{Point3, Vector3};
 
-use super::cloud::PointCloud;
+use super::cloud::{bounds, PointCloud};
 use super::neighbours::{check_k, Neighbourhoods};
 use crate::error::{CalibError, Result};
 
@@ -53,14 +53,7 @@ pub fn voxel_downsample(cloud: &PointCloud, voxel: f64) -> Result<PointCloud> {
     let inv = 1.0 / voxel;
     // The keys keep 21 bits per axis: a cloud spanning more voxels than that along an axis
     // would fold distant voxels together.
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
-    for p in cloud.points() {
-        lo = lo.inf(&p.coords);
-        hi = hi.sup(&p.coords);
-    }
+    let (lo, hi) = bounds(cloud.points());
     let span = (0..3)
         .map(|a| (hi[a] * inv).floor() - (lo[a] * inv).floor() + 1.0)
         .fold(0.0, f64::max);

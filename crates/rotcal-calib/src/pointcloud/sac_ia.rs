@@ -23,7 +23,7 @@ use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::cloud::PointCloud;
+use super::cloud::{bounds, PointCloud};
 use super::fpfh::{descriptor_distance2, Fpfh, FPFH_LEN};
 use super::matching::DescriptorIndex;
 use super::occupancy::OccupancyGrid;
@@ -132,14 +132,7 @@ impl SacIaTarget {
         let ranked = distinctive(&features, 1.0, 0);
         let ranked_features: Vec<Fpfh> = ranked.iter().map(|&i| features[i]).collect();
         let ranked_index = DescriptorIndex::new(&ranked_features);
-        let (mut lo, mut hi) = (
-            Vector3::repeat(f64::INFINITY),
-            Vector3::repeat(f64::NEG_INFINITY),
-        );
-        for p in cloud.points() {
-            lo = lo.inf(&p.coords);
-            hi = hi.sup(&p.coords);
-        }
+        let (lo, hi) = bounds(cloud.points());
         Ok(Self {
             cloud,
             features,

@@ -13,7 +13,7 @@ use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 
 use crate::camera::Camera;
 
-use super::cloud::PointCloud;
+use super::cloud::{bounds, PointCloud};
 use super::filters::voxel_downsample;
 use super::fpfh::{compute_fpfh, Fpfh};
 use super::icp::IcpTarget;
@@ -148,19 +148,6 @@ pub fn extent(points: &[Point3<f64>]) -> Option<f64> {
     let (lo, hi) = bounds(points);
     let d = (hi - lo).norm();
     (d.is_finite() && d > 0.0).then_some(d)
-}
-
-/// The corners `(min, max)` of the bounding box of `points` (`(+∞, −∞)` for none).
-fn bounds(points: &[Point3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
-    for p in points {
-        lo = lo.inf(&p.coords);
-        hi = hi.sup(&p.coords);
-    }
-    (lo, hi)
 }
 
 /// The offline part ("training"): the template's dense surface samples for ICP and its
