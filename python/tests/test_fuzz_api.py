@@ -23,13 +23,11 @@ CASES_PER_BATCH = 3000
 BATCH_TIMEOUT = 120
 
 # Bare TypeErrors of pyo3's own argument conversion still left, by callable and message:
-# the scalar, bool and str parameters of rotcal.Robot's methods (robot.rs, not converted
-# yet) and str parameters with a string default (pyo3 needs the default to have the
-# parameter's own type, so they keep `&str`; see rotcal-py's args.rs).
+# the str parameters of rotcal.Robot's methods (robot.rs) and str parameters with a string
+# default (pyo3 needs the default to have the parameter's own type, so they keep `&str`; see
+# rotcal-py's args.rs).
 KNOWN: list[tuple[str, str, str]] = [
-    (r"Robot\.\w+", "TypeError", r"is not an instance of '(str|bool)'|must be real number|"
-     r"only 0-dimensional arrays|only length-1 arrays|cannot be converted|"
-     r"object cannot be interpreted as an integer"),
+    (r"Robot\.\w+", "TypeError", r"is not an instance of 'str'"),
     (r"fit_nine_point|write_point_cloud|read_point_cloud|simulate|hand_eye_calibration|"
      r"forward_dynamics(_batch)?|Camera\.write|time_optimal(_kinematic)?|Scenario\.from_toml",
      "TypeError", r"is not an instance of 'str'"),

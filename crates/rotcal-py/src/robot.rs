@@ -343,10 +343,10 @@ impl PyRobot {
         py: Python<'_>,
         #[pyo3(from_py_with = crate::args::path)] path: PathBuf,
         #[pyo3(from_py_with = crate::args::opt_path_list)] package_dirs: Option<Vec<PathBuf>>,
-        skip_missing_meshes: bool,
+        #[pyo3(from_py_with = crate::args::flag)] skip_missing_meshes: bool,
         tip: Option<String>,
-        strict: bool,
-        balance_inertia: bool,
+        #[pyo3(from_py_with = crate::args::flag)] strict: bool,
+        #[pyo3(from_py_with = crate::args::flag)] balance_inertia: bool,
     ) -> PyResult<Self> {
         let options = urdf_options(
             package_dirs,
@@ -369,10 +369,10 @@ impl PyRobot {
         text: &str,
         #[pyo3(from_py_with = crate::args::opt_path_list)] package_dirs: Option<Vec<PathBuf>>,
         #[pyo3(from_py_with = crate::args::opt_path)] base_dir: Option<PathBuf>,
-        skip_missing_meshes: bool,
+        #[pyo3(from_py_with = crate::args::flag)] skip_missing_meshes: bool,
         tip: Option<String>,
-        strict: bool,
-        balance_inertia: bool,
+        #[pyo3(from_py_with = crate::args::flag)] strict: bool,
+        #[pyo3(from_py_with = crate::args::flag)] balance_inertia: bool,
     ) -> PyResult<Self> {
         let options = urdf_options(
             package_dirs,
@@ -837,8 +837,8 @@ impl PyRobot {
         py: Python<'py>,
         target: &Bound<'py, PyAny>,
         seed: Option<&Bound<'py, PyAny>>,
-        respect_limits: bool,
-        all_turns: bool,
+        #[pyo3(from_py_with = crate::args::flag)] respect_limits: bool,
+        #[pyo3(from_py_with = crate::args::flag)] all_turns: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let solver = self.analytic()?;
         let target = pose(target, "IK target pose")?;
@@ -883,7 +883,7 @@ impl PyRobot {
         py: Python<'py>,
         targets: &Bound<'py, PyAny>,
         seed: Option<&Bound<'py, PyAny>>,
-        respect_limits: bool,
+        #[pyo3(from_py_with = crate::args::flag)] respect_limits: bool,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<ArrayAndCodes<'py, u32>> {
         let solver = self.analytic()?;
@@ -927,9 +927,9 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
         #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
         #[pyo3(from_py_with = crate::args::int)] max_restarts: usize,
-        position_tolerance: f64,
-        orientation_tolerance: f64,
-        respect_limits: bool,
+        #[pyo3(from_py_with = crate::args::real)] position_tolerance: f64,
+        #[pyo3(from_py_with = crate::args::real)] orientation_tolerance: f64,
+        #[pyo3(from_py_with = crate::args::flag)] respect_limits: bool,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<ArrayAndCodes<'py, u8>> {
         let targets = pose_batch(targets)?;
@@ -969,9 +969,9 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
         #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
         #[pyo3(from_py_with = crate::args::int)] max_restarts: usize,
-        position_tolerance: f64,
-        orientation_tolerance: f64,
-        respect_limits: bool,
+        #[pyo3(from_py_with = crate::args::real)] position_tolerance: f64,
+        #[pyo3(from_py_with = crate::args::real)] orientation_tolerance: f64,
+        #[pyo3(from_py_with = crate::args::flag)] respect_limits: bool,
     ) -> PyResult<PyIkResult> {
         let target = pose(target, "IK target pose")?;
         let start = self.joint_vector_or_neutral(q0, "IK start configuration")?;
@@ -1001,9 +1001,9 @@ impl PyRobot {
         py: Python<'py>,
         q_start: &Bound<'py, PyAny>,
         goal: &Bound<'py, PyAny>,
-        max_translation: f64,
-        max_rotation: f64,
-        max_joint_step: f64,
+        #[pyo3(from_py_with = crate::args::real)] max_translation: f64,
+        #[pyo3(from_py_with = crate::args::real)] max_rotation: f64,
+        #[pyo3(from_py_with = crate::args::real)] max_joint_step: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let start = self.joint_vector_or_neutral(Some(q_start), "path start configuration")?;
         let goal = pose(goal, "path goal pose")?;
