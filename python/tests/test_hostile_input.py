@@ -207,3 +207,20 @@ def test_integers_out_of_range_and_wrong_argument_types_are_rotcal_errors(robot:
     # RANSAC iterations are bounded (a huge count was an endless loop).
     with pytest.raises(rotcal.RotcalValueError, match="iterations"):
         rotcal.pointcloud.segment_plane(points, iterations=10**12)
+
+
+def test_a_nan_sample_time_is_refused() -> None:
+    traj = rotcal.plan.time_optimal_kinematic(np.array([np.zeros(6), np.full(6, 0.3)]), 1.0, 2.0, samples=20)
+    with pytest.raises(rotcal.RotcalValueError, match="NaN"):
+        traj.sample(float("nan"))
+    q_end, _, _ = traj.sample(float("inf"))
+    assert np.allclose(q_end, 0.3)
+
+
+
+def test_dynamics_that_overflow_are_refused() -> None:
+    robot = rotcal.robots.rotcal6()
+    with pytest.raises(rotcal.RotcalError, match="overflowed"):
+        rotcal.dynamics.rnea(robot, np.zeros(6), np.full(6, 1e200), np.zeros(6))
+    # Large but representable velocities still compute.
+    assert np.all(np.isfinite(rotcal.dynamics.rnea(robot, np.zeros(6), np.full(6, 1e3), np.zeros(6))))

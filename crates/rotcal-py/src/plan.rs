@@ -1323,25 +1323,30 @@ impl PyTrajectory {
     }
 
     /// Positions, velocities and accelerations (each (n,)) of the exact motion at time `t`
-    /// (s); times outside [0, duration] give the first or last sample.
+    /// (s); times outside [0, duration] give the first or last sample, NaN is an error.
     #[allow(clippy::type_complexity)]
     fn sample<'py>(
         &self,
         py: Python<'py>,
         #[pyo3(from_py_with = crate::args::real)] t: f64,
-    ) -> (
+    ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
-    ) {
+    )> {
+        if t.is_nan() {
+            return Err(RotcalValueError::new_err(
+                "trajectory sample time: got NaN, expected a time in seconds",
+            ));
+        }
         let n = self.inner.dof();
         let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.inner.sample(t, &mut q, &mut v, &mut a);
-        (
+        Ok((
             PyArray1::from_vec(py, q),
             PyArray1::from_vec(py, v),
             PyArray1::from_vec(py, a),
-        )
+        ))
     }
 
     /// Positions sampled at a fixed `rate` (Hz) from 0 to the duration (the last sample at

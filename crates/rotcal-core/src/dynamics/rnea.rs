@@ -4,7 +4,7 @@
 use super::friction::add_friction;
 use super::world::root_acceleration_world;
 use super::{DynamicsData, DynamicsOptions};
-use crate::error::{check_vector, Result};
+use crate::error::{check_vector, CoreError, Result};
 use crate::model::Robot;
 use crate::simd::{dispatch, Lanes};
 
@@ -36,7 +36,7 @@ impl Robot {
         check_vector("joint acceleration", a, self.dof())?;
         self.check_dynamics(options, data)?;
         self.rnea_unchecked(q, Some(v), Some(a), true, options, data);
-        Ok(&data.tau)
+        overflow_check("RNEA", &data.tau)
     }
 
     /// The gravity torque `G(q)` (payload included, friction and external wrench not).
@@ -65,7 +65,7 @@ impl Robot {
         check_vector("joint velocity", v, self.dof())?;
         self.check_dynamics(options, data)?;
         self.rnea_unchecked(q, Some(v), None, false, options, data);
-        Ok(&data.tau)
+        overflow_check("nonlinear effects", &data.tau)
     }
 
     /// RNEA into `data.tau`. `None` velocities or accelerations count as zero; `extras` adds
@@ -139,4 +139,16 @@ impl Robot {
             }
         }
     }
+}
+
+/// `tau` if every entry is finite; finite inputs so large that the products overflow (joint
+/// velocities of 1e200 rad/s) are an error instead of a vector of NaN.
+fn overflow_check<'d>(what: &str, tau: &'d [f64]) -> Result<&'d [f64]> {
+    if tau.iter().all(|t| t.is_finite()) {
+        return Ok(tau);
+    }
+    Err(CoreError::InvalidArgument(format!(
+        "{what}: the torques overflowed (not finite); joint velocities or accelerations are \
+         too large to compute with"
+    )))
 }
