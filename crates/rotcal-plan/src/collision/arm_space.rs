@@ -351,8 +351,14 @@ impl<const N: usize> ArmSpace<N> {
         };
         let poses = &data.poses;
         let mut boxes = Vec::with_capacity(poses.len());
+        // Each body's growth once, for its scene test and its self-collision pairs (empty: none).
+        let growths: Vec<f64> = match grow {
+            Some(_) => (0..poses.len()).map(growth).collect(),
+            None => Vec::new(),
+        };
+        let growth_of = |bi: usize| growths.get(bi).copied().unwrap_or(0.0);
         for (bi, (b, p)) in m.model.bodies.iter().zip(poses.iter()).enumerate() {
-            let grown = b.padding + growth(bi);
+            let grown = b.padding + growth_of(bi);
             let aabb = match b.ball {
                 Some(r) => {
                     let r = r + grown;
@@ -379,7 +385,7 @@ impl<const N: usize> ArmSpace<N> {
             if !boxes[i].intersects(&boxes[j]) {
                 continue;
             }
-            let extra = growth(i) + growth(j);
+            let extra = growth_of(i) + growth_of(j);
             if pair_collides(
                 &m.model.bodies[i],
                 &poses[i],
