@@ -529,3 +529,19 @@ def test_timing_errors(robot: rotcal.Robot) -> None:
         time_optimal_kinematic([[0.0], [1.0]], 1.0, 1.0).resample(0.0)
     with pytest.raises(RotcalError, match=r"expected shape \(K, n\)"):
         time_optimal_kinematic([0.0, 1.0], 1.0, 1.0)
+
+
+def test_certified_motion_check_refuses_bad_states(robot: rotcal.Robot) -> None:
+    world = World(robot, SCENE, capsule_radius=CAPSULE)
+    q = robot.neutral()
+    for bad in (np.full(6, np.nan), np.full(6, np.inf)):
+        with pytest.raises(rotcal.RotcalValueError, match="non-finite"):
+            world.motion_valid(q, bad)
+    with pytest.raises(rotcal.RotcalValueError, match="expected 6 values"):
+        world.motion_valid(q, np.zeros(5))
+    with pytest.raises(rotcal.RotcalTypeError):
+        world.motion_valid(q, "x")  # type: ignore[arg-type]
+    # Huge but finite: a motion far outside the joint box is not proven free (and returns fast).
+    assert not world.motion_valid(q, np.full(6, 1e300))
+    with pytest.raises(rotcal.RotcalTypeError):
+        World(robot, SCENE, motion_check=3)  # type: ignore[arg-type]
