@@ -11,7 +11,7 @@
 //! | [`tcp`] | tool length: the corrected closed form for d6 (eq. 35) and least-squares pivot calibration |
 //! | [`improved_nine_point`] | the improved nine-point method (§3.1.2): refit with the calibrated tool; simulation of a tool-length error on an arm |
 //! | [`hand_eye`] | hand–eye `AX = XB` (eye-in-hand, eye-to-hand): Tsai–Lenz, Park–Martin, Daniilidis, Horaud, Andreff; staged Gauss–Newton refinement on SE(3) with covariance |
-//! | [`identification`] | kinematic parameter identification (Levenberg–Marquardt on modified D-H, base, tool) with an identifiability report |
+//! | [`identification`] | kinematic identification: the complete local-POE model of any serial robot (positions, poses, distances; base, placements, tool, gravity compliance) and the modified-D-H model; identifiability report, warnings by name, O1 pose selection |
 //! | [`procrustes`] | the Kabsch rotation fit shared by the point-cloud rigid fit and Park–Martin hand–eye |
 //! | [`pointcloud`] | point-cloud template matching (§3.2): filters, normals, RANSAC plane, FPFH, SAC-IA, ICP, mesh templates, synthetic scenes, the Tables 2–4 experiments |
 //! | [`alignment`] | multi-station shaft-to-hole alignment in simulation (§4.3): coarse global + iterative local camera steps, Tables 8–9 |

@@ -10,6 +10,7 @@ pub mod dh;
 mod geometry;
 mod inertia;
 mod placement;
+mod recalibrate;
 pub mod state;
 pub mod urdf;
 mod urdf_export;

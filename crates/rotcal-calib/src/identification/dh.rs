@@ -1,5 +1,5 @@
-//! Kinematic parameter identification from measured TCP positions (laser-tracker style):
-//! Levenberg–Marquardt on the modified-D-H parameters, the base pose and the tool offset, with
+//! Kinematic parameter identification of a modified-D-H arm from measured TCP positions
+//! (laser-tracker style): Levenberg–Marquardt on the modified-D-H parameters, the base pose and the tool offset, with
 //! an identifiability report.
 //!
 //! Model: `p(q) = B · T₁(q₁) ··· Tₙ(qₙ) · t` ([`MdhArm`]), with B the base pose (tracker ←
@@ -23,6 +23,10 @@
 use std::fmt;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+use super::checks::{self, IdentificationWarning};
+use super::columns;
+use super::solver::{self, StopReason};
 use rotcal_core::math::skew;
 
 use crate::error::{CalibError, Result};
@@ -89,35 +93,19 @@ pub struct Measurement {
     pub position: Point3<f64>,
 }
 
-/// A parameter fixed at its nominal value because the data cannot tell it apart.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct FixedParameter {
-    /// The parameter.
-    pub parameter: Parameter,
-    /// The estimated parameters whose combination reproduces its effect (empty: the
-    /// parameter does not move the TCP, e.g. theta6 with the TCP on axis 6).
-    pub merges_with: Vec<Parameter>,
-}
+/// A fixed D-H parameter (see [`columns::FixedParameter`]).
+pub type FixedParameter = columns::FixedParameter<Parameter>;
 
-/// Rank and conditioning of the identification problem.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Identifiability {
-    /// Number of parameters that can be estimated (rank of the Jacobian).
-    pub rank: usize,
-    /// Condition number of the column-scaled Jacobian of the estimated parameters.
-    pub condition_number: f64,
-    /// The estimated parameters.
-    pub estimated: Vec<Parameter>,
-    /// The fixed (unidentifiable) parameters.
-    pub fixed: Vec<FixedParameter>,
-}
+/// The D-H identifiability report (see [`columns::Identifiability`]).
+pub type Identifiability = columns::Identifiability<Parameter>;
 
 /// Settings of [`identify`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IdentificationOptions {
     /// Iteration cap (default 50).
     pub max_iterations: usize,
-    /// A scaled Jacobian column that adds less new direction than this is fixed (default 1e-6).
+    /// A scaled Jacobian column that adds less new direction than this is fixed (default
+    /// 1e-6); must lie in (0, 1).
     pub rank_tolerance: f64,
     /// Stop when the relative cost decrease falls below this (default 1e-14).
     pub tolerance: f64,
@@ -149,6 +137,13 @@ pub struct IdentificationResult {
     pub rms_after: f64,
     /// Iterations spent.
     pub iterations: usize,
+    /// Whether the fit reached its optimum (see [`StopReason::converged`]); `false` with
+    /// `max_iterations = 0`.
+    pub converged: bool,
+    /// Why the iteration stopped.
+    pub stop_reason: StopReason,
+    /// What looks wrong with the data (ill-conditioning), by name.
+    pub warnings: Vec<IdentificationWarning>,
 }
 
 /// Predicted TCP positions and the full Jacobian (3M x P).
@@ -253,73 +248,7 @@ pub fn identifiability(
     }
     let params = all_parameters(arm.dof());
     let (_, jac) = predict(arm, qs, &params, true)?;
-    let norms: Vec<f64> = jac.column_iter().map(|c| c.norm()).collect();
-    let largest = norms.iter().cloned().fold(0.0, f64::max);
-    let mut scaled = jac.clone();
-    for (mut c, &n) in scaled.column_iter_mut().zip(&norms) {
-        if n > 0.0 {
-            c /= n;
-        }
-    }
-    // Gram–Schmidt in parameter order (twice, for orthogonality in floating point).
-    let mut basis: Vec<DVector<f64>> = Vec::new();
-    let mut kept = Vec::new();
-    let mut dropped = Vec::new();
-    for (c, &norm) in norms.iter().enumerate() {
-        let mut v = scaled.column(c).into_owned();
-        // A parameter that (nearly) does not move the TCP at all.
-        if norm <= rank_tolerance * largest {
-            dropped.push(c);
-            continue;
-        }
-        for _ in 0..2 {
-            for b in &basis {
-                let d = b.dot(&v);
-                v.axpy(-d, b, 1.0);
-            }
-        }
-        let n = v.norm();
-        if n < rank_tolerance {
-            dropped.push(c);
-        } else {
-            basis.push(v / n);
-            kept.push(c);
-        }
-    }
-    let k = DMatrix::from_fn(scaled.nrows(), kept.len(), |r, j| scaled[(r, kept[j])]);
-    let svd = k.clone().svd(true, true);
-    let s = &svd.singular_values;
-    let condition = s.max() / s.min();
-    let fixed = dropped
-        .iter()
-        .map(|&c| {
-            if norms[c] <= rank_tolerance * largest {
-                return FixedParameter {
-                    parameter: params[c],
-                    merges_with: Vec::new(),
-                };
-            }
-            let coeff = svd
-                .solve(&scaled.column(c).into_owned(), 1e-12 * s.max())
-                .unwrap_or_else(|_| DVector::zeros(kept.len()));
-            let big = coeff.amax();
-            FixedParameter {
-                parameter: params[c],
-                merges_with: kept
-                    .iter()
-                    .zip(coeff.iter())
-                    .filter(|(_, v)| big > 0.0 && v.abs() > 1e-3 * big)
-                    .map(|(&j, _)| params[j])
-                    .collect(),
-            }
-        })
-        .collect();
-    Ok(Identifiability {
-        rank: kept.len(),
-        condition_number: condition,
-        estimated: kept.iter().map(|&c| params[c]).collect(),
-        fixed,
-    })
+    Ok(columns::analyse("kinematic identification", &jac, rank_tolerance)?.report(&params))
 }
 
 /// Identifies the arm's parameters from measured TCP positions, starting at `nominal`
@@ -332,6 +261,8 @@ pub fn identify(
 ) -> Result<IdentificationResult> {
     const WHAT: &str = "kinematic identification";
     check_measurements(nominal, measurements)?;
+    solver::check_settings(options.max_iterations, options.tolerance)?;
+    columns::check_rank_tolerance(options.rank_tolerance)?;
     // More coordinates than the full parameter set, whatever the data turn out to identify.
     let needed = all_parameters(nominal.dof()).len() / 3 + 1;
     if measurements.len() < needed {
@@ -354,60 +285,26 @@ pub fn identify(
         }
         Ok((r, j))
     };
-    let mut arm = nominal.clone();
-    let (mut r, mut j) = residual(&arm, true)?;
-    let rms_before = (r.norm_squared() / n_obs as f64).sqrt();
-    let mut cost = r.norm_squared();
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    while iterations < options.max_iterations {
-        iterations += 1;
-        let jtj = j.transpose() * &j;
-        let jtr = j.transpose() * &r;
-        let mut a = jtj.clone();
-        for k in 0..params.len() {
-            a[(k, k)] += lambda * jtj[(k, k)];
-        }
-        let Some(ch) = a.cholesky() else {
-            lambda *= 10.0;
-            continue;
-        };
-        let delta = ch.solve(&jtr);
-        let mut trial = arm.clone();
-        apply(&mut trial, &params, &delta);
-        let (rn, _) = residual(&trial, false)?;
-        let cn = rn.norm_squared();
-        if cn <= cost {
-            let done = cost - cn <= options.tolerance * cost;
-            arm = trial;
-            cost = cn;
-            (r, j) = residual(&arm, true)?;
-            lambda = (lambda * 0.1).max(1e-12);
-            if done {
-                break;
-            }
-        } else {
-            lambda *= 10.0;
-            if lambda > 1e10 {
-                break;
-            }
-        }
-    }
-    if !cost.is_finite() {
-        return Err(CalibError::NoConvergence {
-            what: WHAT,
-            iterations,
-            detail: "the cost is not finite".into(),
-        });
-    }
-    let sigma2 = cost / (n_obs - params.len()) as f64;
-    let jtj = j.transpose() * &j;
-    let std = match jtj.clone().try_inverse() {
-        Some(inv) => (0..params.len())
-            .map(|k| (sigma2 * inv[(k, k)]).sqrt())
-            .collect(),
-        None => vec![f64::NAN; params.len()],
+    let (nominal_pred, _) = predict(nominal, &qs, &params, false)?;
+    let measured: Vec<Point3<f64>> = measurements.iter().map(|m| m.position).collect();
+    checks::units(WHAT, &measured, &nominal_pred)?;
+    let settings = solver::Settings {
+        max_iterations: options.max_iterations,
+        tolerance: options.tolerance,
     };
+    let out = solver::levenberg_marquardt(WHAT, nominal.clone(), settings, residual, |arm, d| {
+        let mut trial = arm.clone();
+        apply(&mut trial, &params, d);
+        trial
+    })?;
+    let cost = out.residual.norm_squared();
+    let std = solver::parameter_std(&out.jacobian, cost);
+    let rms_before = (out.residual_before.norm_squared() / n_obs as f64).sqrt();
+    let arm = out.model;
+    let iterations = out.iterations;
+    let warnings = checks::condition(report.condition_number)
+        .into_iter()
+        .collect();
     Ok(IdentificationResult {
         arm,
         identifiability: report,
@@ -415,5 +312,8 @@ pub fn identify(
         rms_before,
         rms_after: (cost / n_obs as f64).sqrt(),
         iterations,
+        converged: out.reason.converged(),
+        stop_reason: out.reason,
+        warnings,
     })
 }
