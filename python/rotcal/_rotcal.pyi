@@ -33,6 +33,7 @@ __all__ = [
     "PointMap",
     "Registration",
     "Robot",
+    "RobotIdentification",
     "RotcalError",
     "RotcalFileNotFoundError",
     "RotcalOverflowError",
@@ -63,8 +64,10 @@ __all__ = [
     "hand_eye_calibration",
     "identifiability",
     "identify",
+    "identify_robot",
     "mass_matrix",
     "mass_matrix_batch",
+    "model_identifiability",
     "nonlinear_effects",
     "pivot_calibration",
     "read_point_cloud",
@@ -75,6 +78,7 @@ __all__ = [
     "rotcal6",
     "run_benchmark",
     "segment_plane",
+    "select_poses",
     "simulate",
     "statistical_outlier_removal",
     "tilted_camera_pose",
@@ -1594,6 +1598,15 @@ class IdentificationResult:
     @property
     def iterations(self) -> int:
         """Levenberg-Marquardt iterations spent."""
+    @property
+    def converged(self) -> bool:
+        """Whether the fit reached its optimum (False with ``max_iterations=0``)."""
+    @property
+    def stop_reason(self) -> str:
+        """Why the iteration stopped, in words."""
+    @property
+    def warnings(self) -> list[str]:
+        """Data warnings, each starting with its name (``condition_number``)."""
 
 def identify(
     robot: Robot,
@@ -1605,6 +1618,110 @@ def identify(
     tolerance: float = 1e-14,
 ) -> IdentificationResult:
     """Identifies D-H rows, base and tool offset from measured TCP positions (M, 3) at ``q`` (M, n)."""
+
+class _GroupStats(TypedDict):
+    count: int
+    rms: float
+    max: float
+
+class _ResidualStats(TypedDict, total=False):
+    position: _GroupStats
+    orientation: _GroupStats
+    distance: _GroupStats
+
+@final
+class RobotIdentification:
+    """The outcome of :func:`identify_robot`."""
+
+    @property
+    def robot(self) -> Robot:
+        """The identified robot (placements, base and tool replaced); its FK reproduces the fit."""
+    @property
+    def converged(self) -> bool:
+        """Whether the fit reached its optimum (False with ``max_iterations=0``)."""
+    @property
+    def stop_reason(self) -> str:
+        """Why the iteration stopped, in words."""
+    @property
+    def iterations(self) -> int:
+        """Levenberg-Marquardt iterations spent."""
+    @property
+    def estimated(self) -> list[str]:
+        """Names of the estimated parameters."""
+    @property
+    def values(self) -> NDArray[np.float64]:
+        """Values of the estimated parameters relative to the nominal model, in ``estimated`` order."""
+    @property
+    def std(self) -> NDArray[np.float64]:
+        """Standard deviations of the estimated parameters, in ``estimated`` order."""
+    @property
+    def compliance(self) -> NDArray[np.float64]:
+        """Identified gravity compliance of every joint (0 where not identified)."""
+    @property
+    def identifiability(self) -> _Identifiability:
+        """The identifiability report of the complete model."""
+    @property
+    def before(self) -> _ResidualStats:
+        """Residuals with the nominal model, by kind."""
+    @property
+    def after(self) -> _ResidualStats:
+        """Residuals with the identified model, by kind."""
+    @property
+    def noise_ratio(self) -> float | None:
+        """RMS of the noise-whitened residual per degree of freedom (None without a stated noise)."""
+    @property
+    def warnings(self) -> list[str]:
+        """The data warnings, each starting with its name."""
+    @property
+    def screws(self) -> NDArray[np.float64]:
+        """Each chain joint's screw axis ``(w, v)`` in the world frame at q = 0, (k, 6)."""
+    def predict(self, q: ArrayLike) -> NDArray[np.float64]:
+        """TCP poses (N, 4, 4) at the joint readings ``q`` (N, n), gravity deflection included."""
+
+def identify_robot(
+    robot: Robot,
+    q: ArrayLike,
+    positions: ArrayLike | None = None,
+    *,
+    poses: ArrayLike | None = None,
+    distances: ArrayLike | None = None,
+    q_other: ArrayLike | None = None,
+    weights: ArrayLike | None = None,
+    position_noise: float | None = None,
+    orientation_noise: float | None = None,
+    compliance: bool = False,
+    gravity: ArrayLike | None = None,
+    max_iterations: int = 100,
+    tolerance: float = 1e-14,
+    rank_tolerance: float = 1e-6,
+    min_coverage: float = 0.1,
+    max_condition_number: float = 1e4,
+    strict: bool = False,
+) -> RobotIdentification:
+    """Identifies the complete kinematic model of any serial robot from positions, poses or distances."""
+
+def model_identifiability(
+    robot: Robot,
+    q: ArrayLike,
+    *,
+    poses: bool = False,
+    compliance: bool = False,
+    rank_tolerance: float = 1e-6,
+) -> _Identifiability:
+    """Which parameters of ``robot``'s complete model measurements at ``q`` (M, n) can identify."""
+
+def select_poses(
+    robot: Robot,
+    candidates: ArrayLike,
+    count: int,
+    *,
+    seed: int = 0,
+    poses: bool = False,
+    compliance: bool = False,
+    rank_tolerance: float = 1e-6,
+    max_passes: int = 20,
+) -> tuple[NDArray[np.int64], float]:
+    """Picks ``count`` candidates (K, n) within the limits that maximise O1: ``(indices, o1)``."""
 
 # --- point clouds (rotcal.pointcloud) ---------------------------------------------------
 

@@ -42,7 +42,7 @@ fn points2(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Point2<f64>>> {
 }
 
 /// A stack of `(N, 4, 4)` homogeneous matrices as poses.
-fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
+pub(crate) fn poses(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry3<f64>>> {
     let a = FloatArray::extract(obj, what)?;
     match *a.shape() {
         [_, 4, 4] => {}

@@ -17,6 +17,7 @@ use crate::calib::PyNinePointFit;
 use crate::control::{
     PyJointTrajectory, PyPid, PySimulationResult, PyTrackingComparison, PyTrackingSummary,
 };
+use crate::identification::model::PyRobotIdentification;
 use crate::identification::PyIdentificationResult;
 use crate::plan::{PyArmPlan, PyBenchReport, PyPlanResult, PyPlanner, PyScenario, PyTrajectory};
 use crate::pointcloud::{PyRegistration, PyTriangleMesh};
@@ -81,6 +82,7 @@ fn _unpickle(
         PyPlanner::CLASS => restore::<PyPlanner>(state),
         PyRegistration::CLASS => restore::<PyRegistration>(state),
         PyRobot::CLASS => restore::<PyRobot>(state),
+        PyRobotIdentification::CLASS => restore::<PyRobotIdentification>(state),
         PyScenario::CLASS => restore::<PyScenario>(state),
         PySimulationResult::CLASS => restore::<PySimulationResult>(state),
         PyTrackingComparison::CLASS => restore::<PyTrackingComparison>(state),

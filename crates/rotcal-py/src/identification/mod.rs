@@ -11,7 +11,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rotcal_calib::identification::{
-    identifiability as report_of, identify as run_identify, Identifiability, IdentificationOptions,
+    columns, identifiability as report_of, identify as run_identify, IdentificationOptions,
     IdentificationResult, Measurement,
 };
 use rotcal_calib::mdh::MdhArm;
@@ -23,8 +23,11 @@ use crate::pickling::Pickle;
 use crate::robot::PyRobot;
 use crate::RotcalValueError;
 
+pub mod model;
+
 /// Adds the identification bindings to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    model::register(m)?;
     m.add_class::<PyIdentificationResult>()?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(identifiability, m)?)
@@ -47,17 +50,22 @@ fn configurations(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vec<f64>>> {
     Ok(a.values().chunks_exact(n).map(<[f64]>::to_vec).collect())
 }
 
-/// The report as a dict.
-fn report_to_py<'py>(py: Python<'py>, r: &Identifiability) -> PyResult<Bound<'py, PyDict>> {
+/// The report as a dict (`rank`, `condition_number`, `estimated`, `fixed`), each parameter
+/// named by `name`.
+pub(crate) fn report_to_py<'py, P>(
+    py: Python<'py>,
+    r: &columns::Identifiability<P>,
+    name: impl Fn(&P) -> String,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("rank", r.rank)?;
     d.set_item("condition_number", r.condition_number)?;
-    let names: Vec<String> = r.estimated.iter().map(ToString::to_string).collect();
+    let names: Vec<String> = r.estimated.iter().map(&name).collect();
     d.set_item("estimated", names)?;
     let fixed = PyDict::new(py);
     for f in &r.fixed {
-        let merges: Vec<String> = f.merges_with.iter().map(ToString::to_string).collect();
-        fixed.set_item(f.parameter.to_string(), merges)?;
+        let merges: Vec<String> = f.merges_with.iter().map(&name).collect();
+        fixed.set_item(name(&f.parameter), merges)?;
     }
     d.set_item("fixed", fixed)?;
     Ok(d)
@@ -83,7 +91,7 @@ fn identifiability<'py>(
     let r = py
         .detach(|| report_of(&arm, &refs, rank_tolerance))
         .map_err(calib_err)?;
-    report_to_py(py, &r)
+    report_to_py(py, &r, ToString::to_string)
 }
 
 /// Identifies `robot`'s kinematic parameters from measured TCP positions `positions` (M, 3,
@@ -197,7 +205,7 @@ impl PyIdentificationResult {
     /// The identifiability report (as returned by `identifiability`).
     #[getter]
     fn identifiability<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        report_to_py(py, &self.inner.identifiability)
+        report_to_py(py, &self.inner.identifiability, ToString::to_string)
     }
 
     /// RMS position residual per coordinate with the nominal arm, m.
@@ -216,6 +224,28 @@ impl PyIdentificationResult {
     #[getter]
     fn iterations(&self) -> usize {
         self.inner.iterations
+    }
+
+    /// Whether the fit reached its optimum (False with `max_iterations=0`).
+    #[getter]
+    fn converged(&self) -> bool {
+        self.inner.converged
+    }
+
+    /// Why the iteration stopped, in words.
+    #[getter]
+    fn stop_reason(&self) -> String {
+        self.inner.stop_reason.to_string()
+    }
+
+    /// Data warnings, each starting with its name (`condition_number`).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner
+            .warnings
+            .iter()
+            .map(ToString::to_string)
+            .collect()
     }
 
     /// `IdentificationResult(rms_before=..., rms_after=..., rank=...)`.
