@@ -324,3 +324,23 @@ def test_o1_selected_poses_respect_the_world_and_beat_random_ones() -> None:
         pytest.skip("no candidate collides in this scene")
     idx, _ = select_poses(nominal, candidates, 10, world=world)
     assert valid[idx].all()
+
+
+def test_dh_identify_is_honest_too(robot: rotcal.Robot) -> None:
+    """The D-H entry point: warnings by name, no panic on a bad rank tolerance, and
+    max_iterations=0 is not a success."""
+    from rotcal.calib import identify
+
+    rng = np.random.default_rng(61)
+    tiny = rng.uniform(-5e-4, 5e-4, (40, 6)) + 0.2
+    with pytest.warns(UserWarning, match="joint_coverage"):
+        res = identify(robot, tiny, robot.fk_batch(tiny)[:, :3, 3])
+    assert sum(w.startswith("joint_coverage") for w in res.warnings) == 6
+    qs = configs(robot, 40, 62)
+    good = robot.fk_batch(qs)[:, :3, 3]
+    for bad in (1.0, 2.0, 0.0, -1.0):
+        with pytest.raises(RotcalValueError, match="rank_tolerance"):
+            identify(robot, qs, good, rank_tolerance=bad)
+    none = identify(robot, qs, good, max_iterations=0)
+    assert not none.converged and none.iterations == 0
+    assert identify(robot, qs, good).converged

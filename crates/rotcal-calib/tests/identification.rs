@@ -190,3 +190,71 @@ fn bad_measurements_are_errors() {
         Err(CalibError::WrongLength { .. })
     ));
 }
+
+#[test]
+fn degenerate_data_and_settings_are_reported() {
+    let nominal = nominal();
+    let centre = [0.1, -0.2, 0.3, 0.1, 0.4, -0.3];
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let tiny: Vec<Measurement> = (0..40)
+        .map(|_| {
+            let q: Vec<f64> = centre
+                .iter()
+                .map(|c| c + rng.random_range(-5e-4..5e-4))
+                .collect();
+            Measurement {
+                position: Point3::from(nominal.tcp(&q).unwrap().translation.vector),
+                q,
+            }
+        })
+        .collect();
+    let r = identify(&nominal, &tiny, &IdentificationOptions::default()).unwrap();
+    let low = r
+        .warnings
+        .iter()
+        .filter(|w| w.name() == "joint_coverage")
+        .count();
+    assert_eq!(low, 6, "{:?}", r.warnings);
+    // Millimetres, rank tolerances outside (0, 1), and no iterations.
+    let good: Vec<Measurement> = configurations(30, 9)
+        .into_iter()
+        .map(|q| Measurement {
+            position: Point3::from(nominal.tcp(&q).unwrap().translation.vector * 1000.0),
+            q,
+        })
+        .collect();
+    let e = identify(&nominal, &good, &IdentificationOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("millimetres"), "{e}");
+    let metres: Vec<Measurement> = good
+        .iter()
+        .map(|m| Measurement {
+            position: Point3::from(m.position.coords / 1000.0),
+            q: m.q.clone(),
+        })
+        .collect();
+    for t in [0.0, 1.0, 2.0, -1.0, f64::NAN] {
+        let o = IdentificationOptions {
+            rank_tolerance: t,
+            ..Default::default()
+        };
+        assert!(matches!(
+            identify(&nominal, &metres, &o),
+            Err(CalibError::InvalidArgument(_))
+        ));
+        let refs: Vec<&[f64]> = metres.iter().map(|m| m.q.as_slice()).collect();
+        assert!(identifiability(&nominal, &refs, t).is_err());
+    }
+    let o = IdentificationOptions {
+        max_iterations: 0,
+        ..Default::default()
+    };
+    let r = identify(&nominal, &metres, &o).unwrap();
+    assert!(!r.converged && r.iterations == 0 && r.arm == nominal);
+    let r = identify(&nominal, &metres, &IdentificationOptions::default()).unwrap();
+    assert!(
+        r.converged && r.warnings.is_empty(),
+        "{:?} {:?}",
+        r.stop_reason,
+        r.warnings
+    );
+}

@@ -142,7 +142,8 @@ pub struct IdentificationResult {
     pub converged: bool,
     /// Why the iteration stopped.
     pub stop_reason: StopReason,
-    /// What looks wrong with the data (ill-conditioning), by name.
+    /// What looks wrong with the data (joints spanning less than a tenth of a turn,
+    /// ill-conditioning), by name.
     pub warnings: Vec<IdentificationWarning>,
 }
 
@@ -302,9 +303,12 @@ pub fn identify(
     let rms_before = (out.residual_before.norm_squared() / n_obs as f64).sqrt();
     let arm = out.model;
     let iterations = out.iterations;
-    let warnings = checks::condition(report.condition_number)
-        .into_iter()
+    // The arm carries no joint limits: coverage is measured against a full turn.
+    let ranges: Vec<(usize, String, f64)> = (0..nominal.dof())
+        .map(|k| (k, format!("joint {}", k + 1), std::f64::consts::TAU))
         .collect();
+    let mut warnings = checks::coverage(&qs, &ranges, checks::DEFAULT_MIN_COVERAGE);
+    warnings.extend(checks::condition(report.condition_number));
     Ok(IdentificationResult {
         arm,
         identifiability: report,

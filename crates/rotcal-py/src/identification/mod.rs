@@ -133,11 +133,22 @@ fn identify(
     let result = py
         .detach(|| run_identify(&arm, &measurements, &options))
         .map_err(calib_err)?;
+    warn_all(py, result.warnings.iter().map(ToString::to_string))?;
     let identified = PyRobot::from_table(result.arm.to_table(table).map_err(calib_err)?)?;
     Ok(PyIdentificationResult {
         inner: result,
         robot: Py::new(py, identified)?,
     })
+}
+
+/// Issues every message as a `UserWarning` (attributed to the caller).
+pub(crate) fn warn_all(py: Python<'_>, messages: impl Iterator<Item = String>) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    let warnings = py.import("warnings")?;
+    for m in messages {
+        warnings.call_method1("warn", (m, &category, 2))?;
+    }
+    Ok(())
 }
 
 /// The outcome of `identify`.

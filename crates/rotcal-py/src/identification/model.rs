@@ -211,13 +211,7 @@ fn identify_robot(
     let result = py
         .detach(|| run_identify(&nominal, &obs, &options))
         .map_err(calib_err)?;
-    if !result.warnings.is_empty() {
-        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
-        let warn = py.import("warnings")?;
-        for w in &result.warnings {
-            warn.call_method1("warn", (w.to_string(), &category, 2))?;
-        }
-    }
+    super::warn_all(py, result.warnings.iter().map(ToString::to_string))?;
     Ok(PyRobotIdentification {
         robot: py_robot(py, &result.robot)?,
         nominal,
