@@ -44,6 +44,14 @@ fn loaded() -> DynamicsOptions {
     o
 }
 
+/// Payload, friction and tilted gravity without a TCP wrench (the sample-lane kernels; a
+/// wrench takes the world-frame one).
+fn loaded_without_wrench() -> DynamicsOptions {
+    let mut o = loaded();
+    o.set_tcp_wrench(None).unwrap();
+    o
+}
+
 fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
@@ -147,7 +155,11 @@ fn batches_equal_single_samples_bit_for_bit_on_any_thread_count() {
             .collect();
         let v = random_rows(&mut rng, rows * n, 1.5);
         let a = random_rows(&mut rng, rows * n, 3.0);
-        for o in [DynamicsOptions::default(), loaded()] {
+        for o in [
+            DynamicsOptions::default(),
+            loaded(),
+            loaded_without_wrench(),
+        ] {
             let single = single_outputs(&robot, &o, &q, &v, &a);
             for threads in [1, 3] {
                 let pool = rayon::ThreadPoolBuilder::new()
