@@ -99,7 +99,7 @@ impl DynamicsData {
             fingerprint: robot.dynamics.fingerprint,
             v: vec![Motion::zero(); n],
             world_ws: WorldWorkspace::new(n),
-            lanes: LaneWorkspace::new(n),
+            lanes: LaneWorkspace::new(robot),
             world: vec![IsometryMatrix3::identity(); n],
             world_s: vec![Vector6::zeros(); n],
             world_ds: vec![Vector6::zeros(); n],

@@ -43,9 +43,53 @@ pub(crate) struct Body4 {
     i: [V4; 6],
 }
 
+/// A rotation matrix (rows) in every lane.
+type Rot4 = [[V4; 3]; 3];
+
+/// A joint's constants in every lane: its placement (`base · placement` for a joint on the
+/// root link) and its body inertia.
+#[derive(Debug, Clone)]
+struct JointLanes {
+    r: Rot4,
+    t: X3,
+    body: Body4,
+}
+
+impl JointLanes {
+    fn new(j: &Joint, body: &RigidInertia) -> Self {
+        let p = if j.parent.is_some() {
+            &j.placement
+        } else {
+            &j.world_placement
+        };
+        let (m, t) = (p.rotation.matrix(), p.translation.vector);
+        Self {
+            r: std::array::from_fn(|a| std::array::from_fn(|b| V4([m[(a, b)]; 4]))),
+            t: X3 {
+                x: V4([t.x; 4]),
+                y: V4([t.y; 4]),
+                z: V4([t.z; 4]),
+            },
+            body: splat_body(crate::simd::Portable, body),
+        }
+    }
+
+    /// The joint axis (the placement's z axis) in the parent's frame.
+    #[inline(always)]
+    fn axis(&self) -> X3 {
+        X3 {
+            x: self.r[0][2],
+            y: self.r[1][2],
+            z: self.r[2][2],
+        }
+    }
+}
+
 /// Per-joint buffers of the lane kernels.
 #[derive(Debug, Clone)]
 pub(crate) struct LaneWorkspace {
+    /// The joints' constants.
+    joints: Vec<JointLanes>,
     /// Joint positions, velocities and accelerations (or torques), one sample per lane.
     pub q: Vec<V4>,
     pub qd: Vec<V4>,
@@ -65,9 +109,16 @@ pub(crate) struct LaneWorkspace {
 }
 
 impl LaneWorkspace {
-    /// Buffers for `n` joints.
-    pub(crate) fn new(n: usize) -> Self {
+    /// Buffers for `robot`.
+    pub(crate) fn new(robot: &Robot) -> Self {
+        let n = robot.dof();
         Self {
+            joints: robot
+                .joints()
+                .iter()
+                .zip(&robot.dynamics.bodies)
+                .map(|(j, b)| JointLanes::new(j, b))
+                .collect(),
             q: vec![V4::ZERO; n],
             qd: vec![V4::ZERO; n],
             qdd: vec![V4::ZERO; n],
@@ -166,7 +217,7 @@ impl<L: Lanes> Ops<L> {
 
     /// `Rᵀ x` for a constant rotation `r` (rows of the matrix).
     #[inline(always)]
-    fn rot_t(self, r: &[[f64; 3]; 3], x: X3) -> X3 {
+    fn rot_t(self, r: &Rot4, x: X3) -> X3 {
         X3 {
             x: self.dot(r[0][0], r[1][0], r[2][0], x),
             y: self.dot(r[0][1], r[1][1], r[2][1], x),
@@ -176,7 +227,7 @@ impl<L: Lanes> Ops<L> {
 
     /// `R x` for a constant rotation `r`.
     #[inline(always)]
-    fn rot(self, r: &[[f64; 3]; 3], x: X3) -> X3 {
+    fn rot(self, r: &Rot4, x: X3) -> X3 {
         X3 {
             x: self.dot(r[0][0], r[0][1], r[0][2], x),
             y: self.dot(r[1][0], r[1][1], r[1][2], x),
@@ -184,15 +235,11 @@ impl<L: Lanes> Ops<L> {
         }
     }
 
-    /// `(a, b, c) · x` for constants `a`, `b`, `c`.
+    /// `(a, b, c) · x`.
     #[inline(always)]
-    fn dot(self, a: f64, b: f64, c: f64, x: X3) -> V4 {
+    fn dot(self, a: V4, b: V4, c: V4, x: X3) -> V4 {
         let l = self.0;
-        l.madd(
-            l.splat(c),
-            x.z,
-            l.madd(l.splat(b), x.y, l.mul(l.splat(a), x.x)),
-        )
+        l.madd(c, x.z, l.madd(b, x.y, l.mul(a, x.x)))
     }
 
     /// Entry `(a, b)` of `t gᵀ + g tᵀ`.
@@ -231,7 +278,7 @@ impl<L: Lanes> Ops<L> {
     /// A vector of the parent's frame in the joint's: `Rz(q)ᵀ Rᵀ x` (`sc` of a revolute
     /// joint), `Rᵀ x` (prismatic).
     #[inline(always)]
-    fn to_child(self, r: &[[f64; 3]; 3], sc: Option<(V4, V4)>, x: X3) -> X3 {
+    fn to_child(self, r: &Rot4, sc: Option<(V4, V4)>, x: X3) -> X3 {
         let y = self.rot_t(r, x);
         match sc {
             Some(sc) => self.rz_t(sc, y),
@@ -241,7 +288,7 @@ impl<L: Lanes> Ops<L> {
 
     /// A vector of the joint's frame in the parent's: `R Rz(q) x`, `R x` (prismatic).
     #[inline(always)]
-    fn to_parent(self, r: &[[f64; 3]; 3], sc: Option<(V4, V4)>, x: X3) -> X3 {
+    fn to_parent(self, r: &Rot4, sc: Option<(V4, V4)>, x: X3) -> X3 {
         match sc {
             Some(sc) => self.rot(r, self.rz(sc, x)),
             None => self.rot(r, x),
@@ -251,7 +298,7 @@ impl<L: Lanes> Ops<L> {
     /// `R K Rᵀ` of a symmetric `K` (upper triangle `xx yy zz xy xz yz`) and a constant
     /// rotation `r`.
     #[inline(always)]
-    fn rotate_symmetric(self, r: &[[f64; 3]; 3], k: [V4; 6]) -> [V4; 6] {
+    fn rotate_symmetric(self, r: &Rot4, k: [V4; 6]) -> [V4; 6] {
         let [xx, yy, zz, xy, xz, yz] = k;
         let cols = [
             X3 {
@@ -288,16 +335,12 @@ impl<L: Lanes> Ops<L> {
 
     /// `Σ_c B[a][c] r[c]` for `B` given by its columns.
     #[inline(always)]
-    fn entry(self, b: &[X3; 3], a: usize, r: &[f64; 3]) -> V4 {
+    fn entry(self, b: &[X3; 3], a: usize, r: &[V4; 3]) -> V4 {
         let l = self.0;
         l.madd(
             component(&b[2], a),
-            l.splat(r[2]),
-            l.madd(
-                component(&b[1], a),
-                l.splat(r[1]),
-                l.mul(component(&b[0], a), l.splat(r[0])),
-            ),
+            r[2],
+            l.madd(component(&b[1], a), r[1], l.mul(component(&b[0], a), r[0])),
         )
     }
 
@@ -330,27 +373,6 @@ impl<L: Lanes> Ops<L> {
             lin: self.cross(v.ang, f.lin),
         }
     }
-}
-
-/// A joint's constant transform to its parent: the placement's rotation (rows) and
-/// translation, `base · placement` for a joint on the root link.
-#[inline(always)]
-fn placement(j: &Joint) -> ([[f64; 3]; 3], [f64; 3]) {
-    let p = if j.parent.is_some() {
-        &j.placement
-    } else {
-        &j.world_placement
-    };
-    let m = p.rotation.matrix();
-    let t = p.translation.vector;
-    (
-        [
-            [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-            [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-            [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
-        ],
-        [t.x, t.y, t.z],
-    )
 }
 
 /// Component `a` (0, 1, 2: x, y, z) of `x`.
@@ -429,15 +451,14 @@ impl Robot {
             lin: splat3(l, [-g.x, -g.y, -g.z]),
         };
         for (i, j) in joints.iter().enumerate() {
-            let (r, p) = placement(j);
-            let mut t = splat3(l, p);
+            let c = &ws.joints[i];
+            let (r, mut t) = (&c.r, c.t);
             let revolute = j.kind == JointKind::Revolute;
             if revolute {
                 ws.sc[i] = sin_cos_lanes::<L>(ws.q[i], same);
             } else {
                 // The joint frame slides along the placement's z axis.
-                let z = splat3(l, [r[0][2], r[1][2], r[2][2]]);
-                t = o.add(t, o.scale(z, ws.q[i]));
+                t = o.add(t, o.scale(c.axis(), ws.q[i]));
             }
             let sc = revolute.then_some(ws.sc[i]);
             let (vp, ap) = match j.parent {
@@ -446,15 +467,15 @@ impl Robot {
             };
             // Accelerations from the parent, plus S q̈.
             let mut ai = Sv {
-                ang: o.to_child(&r, sc, ap.ang),
-                lin: o.to_child(&r, sc, o.add(ap.lin, o.cross(ap.ang, t))),
+                ang: o.to_child(r, sc, ap.ang),
+                lin: o.to_child(r, sc, o.add(ap.lin, o.cross(ap.ang, t))),
             };
             let qdd = if acceleration { ws.qdd[i] } else { V4::ZERO };
             let vi = if velocity {
                 let qd = ws.qd[i];
                 let mut vi = Sv {
-                    ang: o.to_child(&r, sc, vp.ang),
-                    lin: o.to_child(&r, sc, o.add(vp.lin, o.cross(vp.ang, t))),
+                    ang: o.to_child(r, sc, vp.ang),
+                    lin: o.to_child(r, sc, o.add(vp.lin, o.cross(vp.ang, t))),
                 };
                 // v × S q̇ (before S q̇ is added, which does not change it).
                 let (cx, cy) = if revolute {
@@ -486,10 +507,17 @@ impl Robot {
             } else {
                 ai.lin.z = l.add(ai.lin.z, qdd);
             }
-            let body = splat_body(l, &self.body(i, payload));
-            let mut f = o.apply(&body, ai);
+            let loaded;
+            let body = match payload {
+                Some((tip, _)) if tip == i => {
+                    loaded = splat_body(l, &self.body(i, payload));
+                    &loaded
+                }
+                _ => &c.body,
+            };
+            let mut f = o.apply(body, ai);
             if velocity {
-                f = o.sv_add(f, o.cross_force(vi, o.apply(&body, vi)));
+                f = o.sv_add(f, o.cross_force(vi, o.apply(body, vi)));
             }
             ws.v[i] = vi;
             ws.a[i] = ai;
@@ -525,7 +553,10 @@ impl Robot {
             if j.kind == JointKind::Revolute {
                 ws.sc[i] = sin_cos_lanes::<L>(ws.q[i], same);
             }
-            ws.ic[i] = splat_body(l, &self.body(i, payload));
+            ws.ic[i] = match payload {
+                Some((tip, _)) if tip == i => splat_body(l, &self.body(i, payload)),
+                _ => ws.joints[i].body,
+            };
         }
         ws.mass.fill(V4::ZERO);
         for (i, j) in joints.iter().enumerate().rev() {
@@ -591,21 +622,16 @@ impl Robot {
     /// The origin of joint `i`'s frame in its parent's frame, and the rotation `Rz(q)` of a
     /// revolute joint (`None` for a prismatic one), with the constant placement rotation.
     #[inline(always)]
-    fn joint_transform<L: Lanes>(
+    fn joint_transform<'w, L: Lanes>(
         &self,
         o: Ops<L>,
         i: usize,
-        ws: &LaneWorkspace,
-    ) -> ([[f64; 3]; 3], X3, Option<(V4, V4)>) {
-        let j = &self.joints()[i];
-        let (r, p) = placement(j);
-        let t = splat3(o.0, p);
-        match j.kind {
-            JointKind::Revolute => (r, t, Some(ws.sc[i])),
-            JointKind::Prismatic => {
-                let z = splat3(o.0, [r[0][2], r[1][2], r[2][2]]);
-                (r, o.add(t, o.scale(z, ws.q[i])), None)
-            }
+        ws: &'w LaneWorkspace,
+    ) -> (&'w Rot4, X3, Option<(V4, V4)>) {
+        let c = &ws.joints[i];
+        match self.joints()[i].kind {
+            JointKind::Revolute => (&c.r, c.t, Some(ws.sc[i])),
+            JointKind::Prismatic => (&c.r, o.add(c.t, o.scale(c.axis(), ws.q[i])), None),
         }
     }
 
@@ -613,9 +639,9 @@ impl Robot {
     #[inline(always)]
     fn force_to_parent<L: Lanes>(&self, o: Ops<L>, i: usize, ws: &LaneWorkspace, f: Sv) -> Sv {
         let (r, t, sc) = self.joint_transform(o, i, ws);
-        let fl = o.to_parent(&r, sc, f.lin);
+        let fl = o.to_parent(r, sc, f.lin);
         Sv {
-            ang: o.add(o.to_parent(&r, sc, f.ang), o.cross(t, fl)),
+            ang: o.add(o.to_parent(r, sc, f.ang), o.cross(t, fl)),
             lin: fl,
         }
     }
@@ -653,8 +679,8 @@ impl Robot {
             }
             None => (b.i, b.h),
         };
-        let rkr = o.rotate_symmetric(&r, k);
-        let hr = o.rot(&r, h);
+        let rkr = o.rotate_symmetric(r, k);
+        let hr = o.rot(r, h);
         let mt = o.scale(t, b.m);
         let g = o.add(hr, o.scale(mt, l.splat(0.5)));
         let d = l.mul(
