@@ -16,13 +16,10 @@
 use nalgebra::Matrix6xX;
 use rayon::prelude::*;
 
-use crate::dynamics::friction::add_friction;
-use crate::dynamics::rnea::overflow_check;
 use crate::dynamics::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::kinematics::JacobianFrame;
 use crate::model::Robot;
-use crate::simd::dispatch;
 
 /// Samples per unit of parallel work.
 pub const BATCH_CHUNK: usize = 64;
@@ -99,29 +96,11 @@ where
     I: Fn() -> S + Sync + Send,
     W: Fn(&mut S, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
-    for_each_group(out, width, 1, init, |scratch, i, row| {
-        work(scratch, i, row).map_err(|e| (i, e))
-    })
-}
-
-/// [`for_each_sample`] by groups of `group` consecutive samples (fewer in the last one):
-/// `work(scratch, first, rows)` gets the index of the group's first sample and its output
-/// rows, and names a failing sample by its index. `group` must divide [`BATCH_CHUNK`].
-pub(crate) fn for_each_group<S, I, W>(
-    out: &mut [f64],
-    width: usize,
-    group: usize,
-    init: I,
-    work: W,
-) -> Result<()>
-where
-    I: Fn() -> S + Sync + Send,
-    W: Fn(&mut S, usize, &mut [f64]) -> std::result::Result<(), (usize, CoreError)> + Sync + Send,
-{
     let chunk = |scratch: &mut S, c: usize, block: &mut [f64]| -> Option<(usize, CoreError)> {
-        for (k, rows) in block.chunks_mut(group * width).enumerate() {
-            if let Err(failed) = work(scratch, c * BATCH_CHUNK + k * group, rows) {
-                return Some(failed);
+        for (k, row) in block.chunks_exact_mut(width).enumerate() {
+            let sample = c * BATCH_CHUNK + k;
+            if let Err(e) = work(scratch, sample, row) {
+                return Some((sample, e));
             }
         }
         None
@@ -147,15 +126,6 @@ where
     }
 }
 
-/// Samples per pass of the sample-lane kernels.
-const LANES: usize = 4;
-
-/// The batch rows of a group of `count` (1 to 4) samples from `first`, one per lane; lanes
-/// past the group repeat its last sample.
-fn lane_rows(first: usize, count: usize) -> [usize; LANES] {
-    [0, 1, 2, 3].map(|k| first + k.min(count - 1))
-}
-
 impl Robot {
     /// [`Robot::rnea`] for every row of `q`, `v`, `a` (`N x dof` each) into `out` (`N x dof`).
     pub fn rnea_batch(
@@ -172,33 +142,10 @@ impl Robot {
         check_out(out, rows, n)?;
         options.check_for(self)?;
         let init = || DynamicsData::new(self);
-        if options.tcp_wrench().is_some() {
-            // The single-sample function's world-frame kernel, sample by sample.
-            return for_each_sample(out, n, init, |data, i, row| {
-                let r = i * n..(i + 1) * n;
-                let tau = self.rnea(&q[r.clone()], &v[r.clone()], &a[r], options, data)?;
-                row.copy_from_slice(tau);
-                Ok(())
-            });
-        }
-        for_each_group(out, n, LANES, init, |data, first, block| {
-            let ws = data.lanes_and_outputs().0;
-            ws.load_four(lane_rows(first, block.len() / n), q, Some(v), Some(a));
-            dispatch!(ws, |lanes| self.rnea_lanes(
-                lanes,
-                (true, true, false),
-                options,
-                ws
-            ));
-            for (k, row) in block.chunks_exact_mut(n).enumerate() {
-                for (x, t) in row.iter_mut().zip(&ws.tau) {
-                    *x = t.0[k];
-                }
-                if options.friction() {
-                    add_friction(self.joints(), &v[(first + k) * n..][..n], row);
-                }
-                overflow_check("RNEA", row).map_err(|e| (first + k, e))?;
-            }
+        for_each_sample(out, n, init, |data, i, row| {
+            let r = i * n..(i + 1) * n;
+            let tau = self.rnea(&q[r.clone()], &v[r.clone()], &a[r], options, data)?;
+            row.copy_from_slice(tau);
             Ok(())
         })
     }
@@ -214,20 +161,8 @@ impl Robot {
         check_out(out, rows, n)?;
         options.check_for(self)?;
         let init = || DynamicsData::new(self);
-        for_each_group(out, n, LANES, init, |data, first, block| {
-            let ws = data.lanes_and_outputs().0;
-            ws.load_four(lane_rows(first, block.len() / n), q, None, None);
-            dispatch!(ws, |lanes| self.rnea_lanes(
-                lanes,
-                (false, false, false),
-                options,
-                ws
-            ));
-            for (k, row) in block.chunks_exact_mut(n).enumerate() {
-                for (x, t) in row.iter_mut().zip(&ws.tau) {
-                    *x = t.0[k];
-                }
-            }
+        for_each_sample(out, n, init, |data, i, row| {
+            row.copy_from_slice(self.gravity_torque(&q[i * n..(i + 1) * n], options, data)?);
             Ok(())
         })
     }
@@ -244,15 +179,11 @@ impl Robot {
         check_out(out, rows, n * n)?;
         options.check_for(self)?;
         let init = || DynamicsData::new(self);
-        for_each_group(out, n * n, LANES, init, |data, first, block| {
-            let ws = data.lanes_and_outputs().0;
-            ws.load_four(lane_rows(first, block.len() / (n * n)), q, None, None);
-            dispatch!(ws, |lanes| self.crba_lanes(lanes, false, options, ws));
-            for (k, matrix) in block.chunks_exact_mut(n * n).enumerate() {
-                for (x, m) in matrix.iter_mut().zip(&ws.mass) {
-                    *x = m.0[k];
-                }
-            }
+        for_each_sample(out, n * n, init, |data, i, block| {
+            let m = self.mass_matrix(&q[i * n..(i + 1) * n], options, data)?;
+            // M is symmetric with both halves written from the same value: its column-major
+            // storage is its row-major one.
+            block.copy_from_slice(m.as_slice());
             Ok(())
         })
     }
@@ -275,43 +206,14 @@ impl Robot {
         check_out(out, rows, n)?;
         options.check_for(self)?;
         let init = || DynamicsData::new(self);
-        if method == ForwardMethod::Aba || options.tcp_wrench().is_some() {
-            return for_each_sample(out, n, init, |data, i, row| {
-                let r = i * n..(i + 1) * n;
-                let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
-                let qdd = match method {
-                    ForwardMethod::Cholesky => self.forward_dynamics(q, v, tau, options, data)?,
-                    ForwardMethod::Aba => self.aba(q, v, tau, options, data)?,
-                };
-                row.copy_from_slice(qdd);
-                Ok(())
-            });
-        }
-        // Bias torques and mass matrices four samples per pass, then each sample's solve.
-        for_each_group(out, n, LANES, init, |data, first, block| {
-            let ws = data.lanes_and_outputs().0;
-            ws.load_four(lane_rows(first, block.len() / n), q, Some(v), None);
-            dispatch!(ws, |lanes| {
-                self.rnea_lanes(lanes, (true, false, false), options, ws);
-                self.crba_lanes(lanes, false, options, ws)
-            });
-            for (k, row) in block.chunks_exact_mut(n).enumerate() {
-                let sample = first + k;
-                let (ws, bias, mass) = data.lanes_and_outputs();
-                for (b, t) in bias.iter_mut().zip(&ws.tau) {
-                    *b = t.0[k];
-                }
-                if options.friction() {
-                    add_friction(self.joints(), &v[sample * n..][..n], bias);
-                }
-                for (idx, m) in ws.mass.iter().enumerate() {
-                    mass[(idx / n, idx % n)] = m.0[k];
-                }
-                let qdd = self
-                    .solve_forward(&tau[sample * n..][..n], data)
-                    .map_err(|e| (sample, e))?;
-                row.copy_from_slice(qdd);
-            }
+        for_each_sample(out, n, init, |data, i, row| {
+            let r = i * n..(i + 1) * n;
+            let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
+            let qdd = match method {
+                ForwardMethod::Cholesky => self.forward_dynamics(q, v, tau, options, data)?,
+                ForwardMethod::Aba => self.aba(q, v, tau, options, data)?,
+            };
+            row.copy_from_slice(qdd);
             Ok(())
         })
     }

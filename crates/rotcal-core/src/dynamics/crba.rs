@@ -5,7 +5,7 @@ use nalgebra::DMatrix;
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::Result;
 use crate::model::Robot;
-use crate::simd::dispatch;
+use crate::simd::{dispatch, Lanes};
 
 impl Robot {
     /// The joint-space mass matrix `M(q)` (dof x dof, symmetric, both halves filled; payload
@@ -25,21 +25,46 @@ impl Robot {
 
     /// CRBA into `data.mass`; `q` must have been validated.
     ///
-    /// In the joint frames with the sample in every lane of [`super::sample_lanes`] (the
-    /// batch runs four samples per pass there, so both agree bit for bit). On CPUs with AVX2
-    /// and FMA (detected at run time) it runs in a copy compiled with fused multiply-adds.
+    /// World-frame, in the padded lanes of [`super::packed`] with the RNEA's first pass: the
+    /// composite inertias are plain sums (no change of frame) and `M[a][i] = S_aᵀ I^c_i S_i`
+    /// for every ancestor `a`. On CPUs with AVX2 and FMA (detected at run time) it runs in a
+    /// copy compiled with fused multiply-adds.
     pub(crate) fn crba_unchecked(
         &self,
         q: &[f64],
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        let ws = &mut data.lanes;
-        ws.load_one(q, None, None);
-        dispatch!(ws, |lanes| self.crba_lanes(lanes, true, options, ws));
-        let n = self.dof();
-        for (k, m) in data.lanes.mass.iter().enumerate() {
-            data.mass[(k / n, k % n)] = m.0[0];
+        dispatch!(data, |lanes| self.crba_with(lanes, q, options, data));
+    }
+
+    #[inline(always)]
+    pub(super) fn crba_with<L: Lanes>(
+        &self,
+        ln: L,
+        q: &[f64],
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+    ) {
+        self.world_first_pass(ln, q, None, self.payload_body(options), data);
+        let joints = self.joints();
+        let ws = &mut data.world_ws;
+        data.mass.fill(0.0);
+        for (i, j) in joints.iter().enumerate().rev() {
+            // ws.ia[i] is the composite inertia of the subtree at i: its children are done.
+            let f = ws.ia[i].apply(ln, &ws.s[i]);
+            data.mass[(i, i)] = ws.s[i].dot(ln, f);
+            let mut k = i;
+            while let Some(a) = joints[k].parent {
+                let m = ws.s[a].dot(ln, f);
+                data.mass[(a, i)] = m;
+                data.mass[(i, a)] = m;
+                k = a;
+            }
+            if let Some(p) = j.parent {
+                let composite = ws.ia[i];
+                ws.ia[p].add_assign(ln, &composite);
+            }
         }
     }
 }

@@ -29,16 +29,6 @@ impl Robot {
         self.check_dynamics(options, data)?;
         self.rnea_unchecked(q, Some(v), None, true, options, data);
         self.crba_unchecked(q, options, data);
-        self.solve_forward(tau, data)
-    }
-
-    /// `q̈ = M⁻¹ (τ − b)` into `data.qdd`, with the bias `b` in `data.tau` and `M` in
-    /// `data.mass`.
-    pub(crate) fn solve_forward<'d>(
-        &self,
-        tau: &[f64],
-        data: &'d mut DynamicsData,
-    ) -> Result<&'d [f64]> {
         for ((out, t), b) in data.qdd.iter_mut().zip(tau).zip(&data.tau) {
             *out = t - b;
         }

@@ -24,27 +24,23 @@
 //! gravity in the world frame (default `[0, 0, -9.81]` m/s²), joint torques in N·m (N for
 //! prismatic joints).
 //!
-//! Implementation: RNEA and CRBA run in the joint frames with one sample per SIMD lane
-//! (`sample_lanes.rs`): a single call fills the four lanes with its sample, a batch call
-//! computes four samples per pass, and both give the same bits. ABA (and the RNEA with a TCP
-//! wrench) runs in world-frame spatial coordinates (`world.rs`; quantities in world axes
-//! about the world origin, as Pinocchio's ABA does) on padded SIMD lanes (`packed.rs`). On
-//! x86-64 CPUs with AVX2 and FMA, detected at run time, they use AVX2/FMA instructions and
-//! round once per multiply-add, so their last bits can differ from other CPUs'; elsewhere the
-//! same code runs on plain arrays. In the world-frame kernels moments about the world origin
-//! grow with the distance of the robot from it, and so does their rounding: a robot placed
-//! metres away keeps about as many correct digits as Pinocchio's world-frame ABA.
+//! Implementation: RNEA, CRBA and ABA share one first pass in world-frame spatial coordinates
+//! (`world.rs`; quantities in world axes about the world origin, as Pinocchio's ABA does) and
+//! run on padded SIMD lanes (`packed.rs`). On x86-64 CPUs with AVX2 and FMA, detected at run
+//! time, they use AVX2/FMA instructions and round once per multiply-add, so their last bits can
+//! differ from other CPUs'; elsewhere the same code runs on plain arrays. Moments about the
+//! world origin grow with the distance of the robot from it, and so does their rounding: a
+//! robot placed metres away keeps about as many correct digits as Pinocchio's world-frame ABA.
 
 mod aba;
 mod coriolis;
 mod crba;
 mod forward;
-pub(crate) mod friction;
+mod friction;
 pub(crate) mod model;
 mod options;
 mod packed;
-pub(crate) mod rnea;
-pub(crate) mod sample_lanes;
+mod rnea;
 pub(crate) mod spatial;
 mod world;
 
@@ -53,7 +49,6 @@ use nalgebra::{DMatrix, IsometryMatrix3, Matrix6, Vector3, Vector6};
 use crate::error::{CoreError, Result};
 use crate::model::{JointKind, Robot};
 pub use options::DynamicsOptions;
-use sample_lanes::LaneWorkspace;
 use spatial::{Force, Motion, RigidInertia};
 use world::WorldWorkspace;
 
@@ -75,8 +70,6 @@ pub struct DynamicsData {
     v: Vec<Motion>,
     /// Buffers of the world-frame packed algorithms (RNEA, CRBA, ABA).
     world_ws: WorldWorkspace,
-    /// Buffers of the sample-lane RNEA and CRBA.
-    lanes: LaneWorkspace,
     /// Coriolis buffers (`world` also for RNEA, CRBA and ABA), world frame: joint pose, motion subspace, its time derivative,
     /// inertia and the `B(I, v)` matrix, summed over subtrees in the backward pass.
     world: Vec<IsometryMatrix3<f64>>,
@@ -99,7 +92,6 @@ impl DynamicsData {
             fingerprint: robot.dynamics.fingerprint,
             v: vec![Motion::zero(); n],
             world_ws: WorldWorkspace::new(n),
-            lanes: LaneWorkspace::new(robot),
             world: vec![IsometryMatrix3::identity(); n],
             world_s: vec![Vector6::zeros(); n],
             world_ds: vec![Vector6::zeros(); n],
@@ -111,14 +103,6 @@ impl DynamicsData {
             chol: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
         }
-    }
-
-    /// The sample-lane buffers, with the scalar ones (`tau`, `mass`) the lane results are
-    /// copied into.
-    pub(crate) fn lanes_and_outputs(
-        &mut self,
-    ) -> (&mut LaneWorkspace, &mut [f64], &mut DMatrix<f64>) {
-        (&mut self.lanes, &mut self.tau, &mut self.mass)
     }
 
     /// Whether this data was made for `robot` (or a model identical to it).

@@ -71,10 +71,8 @@ impl Robot {
     /// RNEA into `data.tau`. `None` velocities or accelerations count as zero; `extras` adds
     /// friction and the external wrench. Inputs must have been validated.
     ///
-    /// In the joint frames with the sample in every lane of [`super::sample_lanes`] (the
-    /// batch runs four samples per pass there, so both agree bit for bit); with a TCP wrench,
-    /// world-frame in the padded lanes of [`super::packed`] with the first pass shared with
-    /// [`Robot::aba`]. On CPUs with AVX2 and FMA (detected at run time) both run in a copy
+    /// World-frame, in the padded lanes of [`super::packed`] with the first pass shared with
+    /// [`Robot::aba`]; on CPUs with AVX2 and FMA (detected at run time) it runs in a copy
     /// compiled with fused multiply-adds, so the last bits can differ from other CPUs.
     pub(crate) fn rnea_unchecked(
         &self,
@@ -85,23 +83,8 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        if extras && options.tcp_wrench().is_some() {
-            dispatch!(data, |lanes| self
-                .rnea_with(lanes, q, v, a, extras, options, data));
-            return;
-        }
-        let ws = &mut data.lanes;
-        ws.load_one(q, v, a);
-        let flags = (v.is_some(), a.is_some(), true);
-        dispatch!(ws, |lanes| self.rnea_lanes(lanes, flags, options, ws));
-        for (t, l) in data.tau.iter_mut().zip(&data.lanes.tau) {
-            *t = l.0[0];
-        }
-        if extras && options.friction() {
-            if let Some(v) = v {
-                add_friction(self.joints(), v, &mut data.tau);
-            }
-        }
+        dispatch!(data, |lanes| self
+            .rnea_with(lanes, q, v, a, extras, options, data));
     }
 
     #[inline(always)]
@@ -160,7 +143,7 @@ impl Robot {
 
 /// `tau` if every entry is finite; finite inputs so large that the products overflow (joint
 /// velocities of 1e200 rad/s) are an error instead of a vector of NaN.
-pub(crate) fn overflow_check<'d>(what: &str, tau: &'d [f64]) -> Result<&'d [f64]> {
+fn overflow_check<'d>(what: &str, tau: &'d [f64]) -> Result<&'d [f64]> {
     if tau.iter().all(|t| t.is_finite()) {
         return Ok(tau);
     }

@@ -229,11 +229,8 @@ mod tests {
         let back = data.tau.clone();
         robot.rnea_with(ln, q, Some(v), None, true, o, data);
         let bias = data.tau.clone();
-        data.lanes.load_one(q, None, None);
-        robot.crba_lanes(ln, true, o, &mut data.lanes);
-        let n = robot.dof();
-        let mass = DMatrix::from_fn(n, n, |r, c| data.lanes.mass[r * n + c].0[0]);
-        (qdd, mass, back, bias)
+        robot.crba_with(ln, q, o, data);
+        (qdd, data.mass.clone(), back, bias)
     }
 
     fn options() -> DynamicsOptions {
