@@ -1970,6 +1970,13 @@ class _Station(TypedDict):
     hole: NDArray[np.float64]
     diameter: float
 
+class _Insertion(TypedDict):
+    clearance_mm: float
+    mouth_offset_mm: float
+    depth_offset_mm: float
+    tilt_deg: float
+    inserted: bool
+
 @final
 class AlignmentRun:
     """One alignment: the deviation after every step."""
@@ -1985,7 +1992,22 @@ class AlignmentRun:
         """The final deviation, column -> value."""
     @property
     def converged(self) -> bool:
-        """Whether the measured correction fell below the tolerances."""
+        """Whether the verified final error is within the tolerances."""
+    @property
+    def status(self) -> Literal["converged", "stopped", "failed"]:
+        """How the run ended."""
+    @property
+    def estimated_error(self) -> dict[str, float] | None:
+        """The touch-off's estimate of the remaining error (None for a failed run)."""
+    @property
+    def insertion(self) -> _Insertion | None:
+        """The insertion check of the final pose (None for a failed run)."""
+    @property
+    def reacquisitions(self) -> int:
+        """Times the hole was re-acquired by the search pattern."""
+    @property
+    def failure(self) -> str | None:
+        """Why a failed run stopped."""
 
 @final
 class AlignmentStats:
@@ -2011,7 +2033,21 @@ class AlignmentStats:
         """Mean total position error, mm."""
     @property
     def converged(self) -> int:
-        """Runs whose measured correction met the tolerances."""
+        """Runs whose verified final error met the tolerances."""
+    @property
+    def stopped(self) -> int:
+        """Runs stopped with a verified error above the tolerances."""
+    @property
+    def failed(self) -> int:
+        """Runs that could not finish."""
+    @property
+    def within_tolerance(self) -> int:
+        """Runs whose true final error is within the tolerances."""
+    @property
+    def insertion_rate(self) -> float:
+        """Fraction of the runs whose shaft enters the hole."""
+    def insertion_rate_vs_clearance(self, clearances_mm: ArrayLike) -> NDArray[np.float64]:
+        """The insertion success rate at each radial clearance (mm)."""
     @property
     def finals(self) -> NDArray[np.float64]:
         """Final deviations of every run (runs, 8)."""
@@ -2033,6 +2069,7 @@ class AlignmentCell:
         shaft_diameter: float = 9.95e-3,
         shaft_length: float = 0.15,
         standoff: float = 0.02,
+        insertion_depth: float = 0.015,
         seed: int = 0,
     ) -> AlignmentCell:
         """The paper's cell with seeded arm and calibration errors."""
@@ -2057,6 +2094,10 @@ class AlignmentCell:
         translation_tolerance: float = 0.03e-3,
         rotation_tolerance: float = 0.0005235987755982988,
         max_fine_steps: int = 8,
+        verify_translation_noise: float = 3e-6,
+        verify_rotation_noise: float = 3.490658503988659e-5,
+        max_verified_corrections: int = 0,
+        search_steps: int = 24,
     ) -> AlignmentRun:
         """Coarse (global camera) then fine (local camera) alignment with hole ``station``."""
     def repeat(
@@ -2069,5 +2110,9 @@ class AlignmentCell:
         translation_tolerance: float = 0.03e-3,
         rotation_tolerance: float = 0.0005235987755982988,
         max_fine_steps: int = 8,
+        verify_translation_noise: float = 3e-6,
+        verify_rotation_noise: float = 3.490658503988659e-5,
+        max_verified_corrections: int = 0,
+        search_steps: int = 24,
     ) -> AlignmentStats:
         """``runs`` alignments of ``station`` (run k seeded ``seed + k``): Table-9 statistics."""

@@ -138,9 +138,46 @@ pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
     }
     let _ = writeln!(
         md,
-        "\nMean total error {:.3}° and {:.3} mm over {runs} runs ({} met the step tolerance before the step cap); the paper: \
-         angular error below 0.06°, positional below 0.20 mm. Figure: `figure13_alignment.svg`.\n",
-        stats.mean_angle_deg, stats.mean_distance_mm, stats.converged
+        "\nMean total error {:.3}° and {:.3} mm over {runs} runs; the paper: angular error below 0.06°, positional \
+         below 0.20 mm. Figure: `figure13_alignment.svg`.\n",
+        stats.mean_angle_deg, stats.mean_distance_mm
+    );
+    let _ = writeln!(
+        md,
+        "Outcome against the tolerances ({:.3} mm, {:.3}°), verified by an independent touch-off: {} converged, {} \
+         stopped with the estimated remaining error, {} failed; {} runs are truly within the tolerances.\n",
+        settings.translation_tolerance * 1e3,
+        settings.rotation_tolerance.to_degrees(),
+        stats.converged,
+        stats.stopped,
+        stats.failed,
+        stats.within_tolerance
+    );
+    let clearances = [0.01, 0.02, 0.03, 0.05, 0.1, 0.2, 0.5];
+    let rates = stats.insertion_rate_vs_clearance(&clearances);
+    let _ = writeln!(
+        md,
+        "Insertion into hole 1 ({:.2} mm shaft, {:.3} mm radial clearance, {:.0} mm deep): {:.0} % of the runs. \
+         Insertion rate against radial clearance (the same final poses):\n",
+        cell_options.shaft_diameter * 1e3,
+        (cell.stations[0].diameter - cell_options.shaft_diameter) * 0.5e3,
+        cell_options.insertion_depth * 1e3,
+        100.0 * stats.insertion_rate
+    );
+    let _ = writeln!(
+        md,
+        "| radial clearance / mm | {} |",
+        clearances.map(|c| format!("{c:.2}")).join(" | ")
+    );
+    let _ = writeln!(md, "|---|{}", "---|".repeat(clearances.len()));
+    let _ = writeln!(
+        md,
+        "| insertion rate | {} |\n",
+        rates
+            .iter()
+            .map(|r| format!("{:.0} %", 100.0 * r))
+            .collect::<Vec<_>>()
+            .join(" | ")
     );
     write_figure(&options.out.join("figure13_alignment.svg"), &stats)?;
     Ok(Section {
@@ -149,7 +186,9 @@ pub(crate) fn run(options: &ReproduceOptions) -> Result<Section, String> {
         json: json!({"table8": first, "stations": stations, "table9": {
             "runs": stats.runs, "mean": stats.mean, "max": stats.max, "std": stats.std,
             "mean_angle_deg": stats.mean_angle_deg, "mean_distance_mm": stats.mean_distance_mm,
-            "converged": stats.converged}}),
+            "converged": stats.converged, "stopped": stats.stopped, "failed": stats.failed,
+            "within_tolerance": stats.within_tolerance, "insertion_rate": stats.insertion_rate},
+            "insertion_rate_vs_clearance": {"clearance_mm": clearances, "rate": rates}}),
     })
 }
 

@@ -79,3 +79,171 @@ fn stations_stay_reachable_for_other_error_draws_and_starts() {
         }
     }
 }
+
+/// 100 seeded cells × 3 stations, with the issue's harsh settings too (1 px noise, 5× the
+/// hand–eye error): no run raises, every converged run is truly within the tolerances, and
+/// the insertion rate falls as the clearance shrinks.
+#[test]
+fn converged_means_aligned_over_a_hundred_cells() {
+    use rotcal_calib::alignment::{insertion, AlignmentStatus};
+    let options = AlignmentOptions::default();
+    for (pixel_noise, hand_eye_scale) in [(0.2, 1.0), (1.0, 1.0), (0.2, 5.0)] {
+        let (mut converged, mut failed, mut stopped, mut reacquired) = (0, 0, 0, 0);
+        let mut required = Vec::new();
+        for cell_seed in 0..100u64 {
+            let defaults = CellOptions::default();
+            let cell = AlignmentCell::paper(&CellOptions {
+                seed: cell_seed,
+                pixel_noise,
+                hand_eye_translation_error: defaults.hand_eye_translation_error * hand_eye_scale,
+                hand_eye_rotation_error: defaults.hand_eye_rotation_error * hand_eye_scale,
+                ..defaults
+            })
+            .unwrap();
+            for st in 0..3 {
+                let seed = 1000 * cell_seed + st as u64;
+                let run =
+                    align(&cell, st, &cell.start_configuration(seed), &options, seed).unwrap();
+                reacquired += run.reacquisitions;
+                match run.status {
+                    AlignmentStatus::Converged => {
+                        converged += 1;
+                        let d = run.last();
+                        assert!(
+                            d.within(options.translation_tolerance, options.rotation_tolerance),
+                            "cell {cell_seed} station {st}: converged but {d:?}"
+                        );
+                    }
+                    AlignmentStatus::Stopped => {
+                        stopped += 1;
+                        assert!(run.estimated_error.is_some());
+                    }
+                    AlignmentStatus::Failed => failed += 1,
+                }
+                required.push(
+                    run.insertion
+                        .map_or(f64::INFINITY, |i| i.required_clearance_mm()),
+                );
+            }
+        }
+        let clearances = [0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.5, 2.0];
+        let rates = insertion::success_rate(&required, &clearances);
+        eprintln!(
+            "pixel noise {pixel_noise} px, hand-eye x{hand_eye_scale}: {converged} converged, {stopped} stopped, \
+             {failed} failed, {reacquired} re-acquisitions; insertion rate {rates:?} at {clearances:?} mm"
+        );
+        assert!(failed <= 3, "{failed} failed runs");
+        assert!(rates.windows(2).all(|w| w[0] <= w[1]), "{rates:?}");
+        assert!(rates[0] < 0.5 && rates[rates.len() - 1] > 0.95, "{rates:?}");
+        if hand_eye_scale > 1.0 {
+            // The camera loop cannot see the hand-eye error: few runs are aligned, and the
+            // verification says so.
+            assert!(
+                stopped > converged,
+                "{converged} converged vs {stopped} stopped"
+            );
+        }
+    }
+}
+
+#[test]
+fn touch_off_corrections_and_settings() {
+    let cell = AlignmentCell::paper(&CellOptions::default()).unwrap();
+    let corrected = AlignmentOptions {
+        max_verified_corrections: 3,
+        ..Default::default()
+    };
+    let stats = repeat_alignment(&cell, 0, 20, &corrected, 5).unwrap();
+    let plain = repeat_alignment(&cell, 0, 20, &AlignmentOptions::default(), 5).unwrap();
+    eprintln!(
+        "corrected: {} converged, {:.4} mm; camera only: {} converged, {:.4} mm",
+        stats.converged, stats.mean_distance_mm, plain.converged, plain.mean_distance_mm
+    );
+    assert!(stats.converged > plain.converged);
+    assert!(stats.mean_distance_mm < plain.mean_distance_mm);
+    assert_eq!(stats.converged + stats.stopped + stats.failed, 20);
+    // Bad settings and starts are errors, not runs.
+    let q = cell.start_configuration(0);
+    for bad in [
+        AlignmentOptions {
+            translation_tolerance: f64::NAN,
+            ..Default::default()
+        },
+        AlignmentOptions {
+            rotation_tolerance: -1.0,
+            ..Default::default()
+        },
+        AlignmentOptions {
+            max_fine_steps: 0,
+            ..Default::default()
+        },
+    ] {
+        assert!(align(&cell, 0, &q, &bad, 0).is_err());
+    }
+    assert!(align(
+        &cell,
+        0,
+        &[0.0, 9.0, 0.0, 0.0, 0.0, 0.0],
+        &AlignmentOptions::default(),
+        0
+    )
+    .is_err());
+    assert!(align(&cell, 0, &[f64::NAN; 6], &AlignmentOptions::default(), 0).is_err());
+    for bad in [
+        CellOptions {
+            pixel_noise: -1.0,
+            ..Default::default()
+        },
+        CellOptions {
+            standoff: -0.01,
+            ..Default::default()
+        },
+        CellOptions {
+            shaft_diameter: 10.5e-3, // wider than hole 1
+            ..Default::default()
+        },
+    ] {
+        assert!(AlignmentCell::paper(&bad).is_err());
+    }
+}
+
+/// A badly calibrated global camera sends the coarse step far off: implausible estimates are
+/// replaced by the station's CAD pose, a hole out of the local camera's view is re-acquired
+/// with the search pattern (see the unit test in `recovery`), and no run raises or fails.
+#[test]
+fn bad_coarse_steps_are_recovered() {
+    use rotcal_calib::alignment::AlignmentStatus;
+    let (mut reacquired, mut failed) = (0, 0);
+    for cell_seed in 0..10u64 {
+        let cell = AlignmentCell::paper(&CellOptions {
+            seed: cell_seed,
+            global_translation_error: 0.012,
+            global_rotation_error: 0.6f64.to_radians(),
+            ..CellOptions::default()
+        })
+        .unwrap();
+        for st in 0..3 {
+            let run = align(
+                &cell,
+                st,
+                &cell.start_configuration(cell_seed),
+                &AlignmentOptions::default(),
+                cell_seed,
+            )
+            .unwrap();
+            reacquired += run.reacquisitions;
+            if run.status == AlignmentStatus::Failed {
+                failed += 1;
+                assert!(run.failure.is_some());
+            } else {
+                assert!(
+                    run.last().distance_mm < 0.3,
+                    "cell {cell_seed} station {st}: {:?}",
+                    run.last()
+                );
+            }
+        }
+    }
+    eprintln!("{reacquired} re-acquisitions, {failed} failed of 30");
+    assert_eq!(failed, 0);
+}

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rotcal_calib::alignment::{
     align as run_align, repeat_alignment, AlignmentCell, AlignmentOptions, AlignmentRun,
-    CellOptions, Deviation, DeviationStats,
+    AlignmentStatus, CellOptions, Deviation, DeviationStats, Insertion, Verification,
 };
 
 use crate::calib_err;
@@ -50,18 +50,51 @@ fn row(d: &Deviation) -> [f64; 8] {
     ]
 }
 
+/// The alignment settings of `align` and `repeat`.
+#[allow(clippy::too_many_arguments)]
 fn options(
     gain: f64,
     translation_tolerance: f64,
     rotation_tolerance: f64,
     max_fine_steps: usize,
+    verify_translation_noise: f64,
+    verify_rotation_noise: f64,
+    max_verified_corrections: usize,
+    search_steps: usize,
 ) -> AlignmentOptions {
     AlignmentOptions {
         gain,
         translation_tolerance,
         rotation_tolerance,
         max_fine_steps,
+        verification: Verification {
+            translation_noise: verify_translation_noise,
+            rotation_noise: verify_rotation_noise,
+            ..Verification::default()
+        },
+        max_verified_corrections,
+        search_steps,
     }
+}
+
+/// A deviation as a dict column -> value.
+fn deviation_dict<'py>(py: Python<'py>, d: &Deviation) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    for (k, v) in COLUMNS.iter().zip(row(d)) {
+        out.set_item(k, v)?;
+    }
+    Ok(out)
+}
+
+/// An insertion check as a dict.
+fn insertion_dict<'py>(py: Python<'py>, i: &Insertion) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("clearance_mm", i.clearance_mm)?;
+    d.set_item("mouth_offset_mm", i.mouth_offset_mm)?;
+    d.set_item("depth_offset_mm", i.depth_offset_mm)?;
+    d.set_item("tilt_deg", i.tilt_deg)?;
+    d.set_item("inserted", i.inserted)?;
+    Ok(d)
 }
 
 /// The simulated alignment cell of §4.3.
@@ -81,7 +114,7 @@ impl PyAlignmentCell {
     #[pyo3(signature = (*, length_error=0.3e-3, angle_error=0.0005235987755982988, pixel_noise=0.2,
                         hand_eye_translation_error=0.02e-3, hand_eye_rotation_error=0.00017453292519943296,
                         global_translation_error=1e-3, global_rotation_error=0.0017453292519943296,
-                        shaft_diameter=9.95e-3, shaft_length=0.15, standoff=0.02, seed=0))]
+                        shaft_diameter=9.95e-3, shaft_length=0.15, standoff=0.02, insertion_depth=0.015, seed=0))]
     #[allow(clippy::too_many_arguments)]
     fn paper(
         #[pyo3(from_py_with = crate::args::real)] length_error: f64,
@@ -94,6 +127,7 @@ impl PyAlignmentCell {
         #[pyo3(from_py_with = crate::args::real)] shaft_diameter: f64,
         #[pyo3(from_py_with = crate::args::real)] shaft_length: f64,
         #[pyo3(from_py_with = crate::args::real)] standoff: f64,
+        #[pyo3(from_py_with = crate::args::real)] insertion_depth: f64,
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<Self> {
         let options = CellOptions {
@@ -107,6 +141,7 @@ impl PyAlignmentCell {
             shaft_diameter,
             shaft_length,
             standoff,
+            insertion_depth,
             seed,
         };
         let inner = AlignmentCell::paper(&options).map_err(calib_err)?;
@@ -153,10 +188,17 @@ impl PyAlignmentCell {
     /// Aligns the shaft with hole `station` (0-based) from `start` (6,) (default: the
     /// seeded start configuration of `seed`), with pixel-noise seed `seed`: coarse step with
     /// the global camera, then fine steps with the local camera applying `gain` times the
-    /// measured correction until it is below the tolerances (m, rad) or `max_fine_steps`.
-    /// Runs without the GIL.
+    /// measured correction until it is below the tolerances (m, rad) or `max_fine_steps`
+    /// (re-acquiring a hole out of view with up to `search_steps` search poses); then a
+    /// touch-off (noise `verify_translation_noise` m, `verify_rotation_noise` rad per axis)
+    /// verifies the final error, correcting it up to `max_verified_corrections` times. The run
+    /// is `converged` only when the verified error is within the tolerances (with a 3-sigma
+    /// margin), else `stopped` (or `failed` when it cannot continue); it raises only for bad
+    /// arguments. Runs without the GIL.
     #[pyo3(signature = (station, start=None, seed=0, *, gain=0.8, translation_tolerance=0.03e-3,
-                        rotation_tolerance=0.0005235987755982988, max_fine_steps=8))]
+                        rotation_tolerance=0.0005235987755982988, max_fine_steps=8,
+                        verify_translation_noise=3e-6, verify_rotation_noise=3.490658503988659e-5,
+                        max_verified_corrections=0, search_steps=24))]
     #[allow(clippy::too_many_arguments)]
     fn align(
         &self,
@@ -168,6 +210,10 @@ impl PyAlignmentCell {
         #[pyo3(from_py_with = crate::args::real)] translation_tolerance: f64,
         #[pyo3(from_py_with = crate::args::real)] rotation_tolerance: f64,
         #[pyo3(from_py_with = crate::args::int)] max_fine_steps: usize,
+        #[pyo3(from_py_with = crate::args::real)] verify_translation_noise: f64,
+        #[pyo3(from_py_with = crate::args::real)] verify_rotation_noise: f64,
+        #[pyo3(from_py_with = crate::args::int)] max_verified_corrections: usize,
+        #[pyo3(from_py_with = crate::args::int)] search_steps: usize,
     ) -> PyResult<PyAlignmentRun> {
         let q: [f64; 6] = match start {
             None => self.inner.start_configuration(seed),
@@ -188,6 +234,10 @@ impl PyAlignmentCell {
             translation_tolerance,
             rotation_tolerance,
             max_fine_steps,
+            verify_translation_noise,
+            verify_rotation_noise,
+            max_verified_corrections,
+            search_steps,
         );
         let cell = &self.inner;
         let inner = py
@@ -199,7 +249,9 @@ impl PyAlignmentCell {
     /// Repeats the alignment of `station` `runs` times (run k from the start configuration
     /// and pixel noise of seed `seed + k`): the Table-9 statistics. Runs without the GIL.
     #[pyo3(signature = (station, runs, seed=0, *, gain=0.8, translation_tolerance=0.03e-3,
-                        rotation_tolerance=0.0005235987755982988, max_fine_steps=8))]
+                        rotation_tolerance=0.0005235987755982988, max_fine_steps=8,
+                        verify_translation_noise=3e-6, verify_rotation_noise=3.490658503988659e-5,
+                        max_verified_corrections=0, search_steps=24))]
     #[allow(clippy::too_many_arguments)]
     fn repeat(
         &self,
@@ -211,12 +263,20 @@ impl PyAlignmentCell {
         #[pyo3(from_py_with = crate::args::real)] translation_tolerance: f64,
         #[pyo3(from_py_with = crate::args::real)] rotation_tolerance: f64,
         #[pyo3(from_py_with = crate::args::int)] max_fine_steps: usize,
+        #[pyo3(from_py_with = crate::args::real)] verify_translation_noise: f64,
+        #[pyo3(from_py_with = crate::args::real)] verify_rotation_noise: f64,
+        #[pyo3(from_py_with = crate::args::int)] max_verified_corrections: usize,
+        #[pyo3(from_py_with = crate::args::int)] search_steps: usize,
     ) -> PyResult<PyAlignmentStats> {
         let o = options(
             gain,
             translation_tolerance,
             rotation_tolerance,
             max_fine_steps,
+            verify_translation_noise,
+            verify_rotation_noise,
+            max_verified_corrections,
+            search_steps,
         );
         let cell = &self.inner;
         let inner = py
@@ -259,34 +319,74 @@ impl PyAlignmentRun {
         rows_to_py(py, self.inner.steps.iter().flat_map(row).collect(), 8)
     }
 
-    /// The final deviation as a dict column -> value.
+    /// The final (true) deviation as a dict column -> value.
     #[getter]
     fn last<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for (k, v) in COLUMNS.iter().zip(row(self.inner.last())) {
-            d.set_item(k, v)?;
-        }
-        Ok(d)
+        deviation_dict(py, self.inner.last())
     }
 
-    /// Whether the measured correction fell below the tolerances.
+    /// Whether the verified final error is within the tolerances.
     #[getter]
     fn converged(&self) -> bool {
         self.inner.converged
     }
 
-    /// `AlignmentRun(station=..., steps=..., converged=...)`.
+    /// How the run ended: `"converged"`, `"stopped"` or `"failed"`.
+    #[getter]
+    fn status(&self) -> &'static str {
+        status_name(self.inner.status)
+    }
+
+    /// The touch-off's estimate of the remaining error (dict as `last`), None for a failed run.
+    #[getter]
+    fn estimated_error<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.inner
+            .estimated_error
+            .as_ref()
+            .map(|d| deviation_dict(py, d))
+            .transpose()
+    }
+
+    /// The insertion check of the final pose (`clearance_mm`, `mouth_offset_mm`,
+    /// `depth_offset_mm`, `tilt_deg`, `inserted`), None for a failed run.
+    #[getter]
+    fn insertion<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.inner
+            .insertion
+            .as_ref()
+            .map(|i| insertion_dict(py, i))
+            .transpose()
+    }
+
+    /// Times the hole was re-acquired by the search pattern.
+    #[getter]
+    fn reacquisitions(&self) -> usize {
+        self.inner.reacquisitions
+    }
+
+    /// Why a failed run stopped (None otherwise).
+    #[getter]
+    fn failure(&self) -> Option<String> {
+        self.inner.failure.clone()
+    }
+
+    /// `AlignmentRun(station=..., steps=..., status=...)`.
     fn __repr__(&self) -> String {
         format!(
-            "AlignmentRun(station={}, steps={}, converged={})",
+            "AlignmentRun(station={}, steps={}, status='{}')",
             self.inner.station,
             self.inner.steps.len(),
-            if self.inner.converged {
-                "True"
-            } else {
-                "False"
-            }
+            status_name(self.inner.status)
         )
+    }
+}
+
+/// The Python name of a run's status.
+fn status_name(s: AlignmentStatus) -> &'static str {
+    match s {
+        AlignmentStatus::Converged => "converged",
+        AlignmentStatus::Stopped => "stopped",
+        AlignmentStatus::Failed => "failed",
     }
 }
 
@@ -342,10 +442,53 @@ impl PyAlignmentStats {
         self.inner.mean_distance_mm
     }
 
-    /// Runs whose measured correction met the tolerances.
+    /// Runs whose verified final error met the tolerances.
     #[getter]
     fn converged(&self) -> usize {
         self.inner.converged
+    }
+
+    /// Runs stopped with a verified error above the tolerances.
+    #[getter]
+    fn stopped(&self) -> usize {
+        self.inner.stopped
+    }
+
+    /// Runs that could not finish.
+    #[getter]
+    fn failed(&self) -> usize {
+        self.inner.failed
+    }
+
+    /// Runs whose true final error is within the tolerances.
+    #[getter]
+    fn within_tolerance(&self) -> usize {
+        self.inner.within_tolerance
+    }
+
+    /// Fraction of the runs whose shaft enters the hole.
+    #[getter]
+    fn insertion_rate(&self) -> f64 {
+        self.inner.insertion_rate
+    }
+
+    /// The insertion success rate (fraction of all runs) at each radial clearance of
+    /// `clearances_mm` (mm): the runs' final poses checked against other shaft diameters.
+    fn insertion_rate_vs_clearance<'py>(
+        &self,
+        py: Python<'py>,
+        clearances_mm: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let c = FloatArray::vector(clearances_mm, "clearances_mm")?
+            .values()
+            .into_owned();
+        if c.iter().any(|v| v.is_nan()) {
+            return Err(RotcalValueError::new_err("clearances_mm: NaN"));
+        }
+        Ok(PyArray1::from_vec(
+            py,
+            self.inner.insertion_rate_vs_clearance(&c),
+        ))
     }
 
     /// The final deviations of every run (runs, 8), columns `DEVIATION_COLUMNS`.

@@ -32,6 +32,10 @@ const PLATE_HALF: f64 = 0.03;
 const RIM_POINTS: usize = 8;
 /// Gauss–Newton iterations of the PnP.
 const PNP_ITERATIONS: usize = 15;
+/// Clearance every joint keeps from its limits at a station, rad.
+pub const LIMIT_MARGIN: f64 = 0.05;
+/// A PnP whose RMS reprojection error exceeds this (px) has not found the hole.
+const PNP_MAX_RMS: f64 = 5.0;
 
 /// One station: a hole.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,13 +69,15 @@ pub struct CellOptions {
     pub shaft_length: f64,
     /// Tip height above the hole mouth at alignment, m.
     pub standoff: f64,
+    /// Depth below the mouth to which the insertion check follows the shaft, m.
+    pub insertion_depth: f64,
     /// Seed of the arm and calibration errors.
     pub seed: u64,
 }
 
 impl CellOptions {
-    /// Checks the options: finite error levels and noise `>= 0`, a positive shaft diameter and
-    /// length, a standoff `>= 0`.
+    /// Checks the options: finite error levels and noise `>= 0`, a positive shaft diameter,
+    /// length and insertion depth, a standoff `>= 0`.
     pub fn validate(&self) -> Result<()> {
         let non_negative = [
             ("length_error", self.length_error),
@@ -96,6 +102,7 @@ impl CellOptions {
         for (name, v) in [
             ("shaft_diameter", self.shaft_diameter),
             ("shaft_length", self.shaft_length),
+            ("insertion_depth", self.insertion_depth),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(CalibError::InvalidArgument(format!(
@@ -120,6 +127,7 @@ impl Default for CellOptions {
             shaft_diameter: 9.95e-3,
             shaft_length: 0.15,
             standoff: 0.02,
+            insertion_depth: 0.015,
             seed: 0,
         }
     }
@@ -184,8 +192,10 @@ impl AlignmentCell {
             Station {
                 hole: Isometry3::from_parts(
                     // Axis tilted 42.7° from the vertical, towards the robot; placed where
-                    // rotcal6 reaches it well inside its joint limits for any small D-H error.
-                    Translation3::new(0.55, 0.25, 0.30),
+                    // rotcal6 reaches it with every joint at least LIMIT_MARGIN inside its
+                    // limits for small D-H errors (at (0.55, 0.25, 0.30) joint 3 came within
+                    // 0.02 rad of its limit).
+                    Translation3::new(0.60, 0.20, 0.32),
                     UnitQuaternion::from_rotation_matrix(&align_z_to(&Unit::new_normalize(
                         Vector3::new(-0.7, -0.6, 1.0),
                     ))),
@@ -215,6 +225,16 @@ impl AlignmentCell {
                 needed: 1,
                 got: 0,
             });
+        }
+        for (k, st) in stations.iter().enumerate() {
+            crate::error::check_poses("station hole pose", &[st.hole])?;
+            if !(st.diameter.is_finite() && st.diameter > options.shaft_diameter) {
+                return Err(CalibError::InvalidArgument(format!(
+                    "alignment cell: station {k}: the hole diameter {} m must be finite and larger \
+                     than the shaft diameter {} m",
+                    st.diameter, options.shaft_diameter
+                )));
+            }
         }
         let mut nominal = MdhArm::from_table(table)?;
         nominal.tool = Isometry3::from_parts(
@@ -249,7 +269,7 @@ impl AlignmentCell {
             options.hand_eye_translation_error,
             options.hand_eye_rotation_error,
         );
-        Ok(Self {
+        let cell = Self {
             nominal,
             truth,
             nominal_robot,
@@ -262,7 +282,85 @@ impl AlignmentCell {
             hand_eye,
             hand_eye_calibrated,
             options: *options,
-        })
+        };
+        for k in 0..cell.stations.len() {
+            cell.check_station(k)?;
+        }
+        Ok(cell)
+    }
+
+    /// Refuses a station the arm cannot serve: the aligned pose and the first search poses
+    /// around it need an IK solution at least [`LIMIT_MARGIN`] inside every joint limit, and
+    /// the global camera must see the hole's markers.
+    fn check_station(&self, k: usize) -> Result<()> {
+        let st = &self.stations[k];
+        let refuse = |why: String| {
+            Err(CalibError::InvalidArgument(format!(
+                "alignment cell: station {k} (hole at {:.3?} m) {why}",
+                st.hole.translation.vector.as_slice()
+            )))
+        };
+        let home = self.start_configuration(0);
+        let (lo, hi) = self.nominal_robot.position_limits();
+        let mut targets = vec![st.hole * self.aligned_in_hole()];
+        targets.extend(
+            (0..4).map(|i| {
+                super::recovery::pattern_pose(i, &st.hole, &st.hole, self.options.standoff)
+            }),
+        );
+        for t in &targets {
+            let q = match self.solve_nominal(t, &home) {
+                Ok(q) => q,
+                Err(e) => return refuse(format!("cannot be reached: {e}")),
+            };
+            for j in 0..6 {
+                let margin = (q[j] - lo[j]).min(hi[j] - q[j]);
+                if margin < LIMIT_MARGIN {
+                    return refuse(format!(
+                        "is reached with joint {} at {:.3} rad, {margin:.3} rad from its limit \
+                         (at least {LIMIT_MARGIN} needed)",
+                        j + 1,
+                        q[j]
+                    ));
+                }
+            }
+        }
+        let in_camera = self.global_pose.inverse() * st.hole;
+        for m in Self::markers(st) {
+            let visible = self
+                .global_camera
+                .project(&(in_camera * m))
+                .is_ok_and(|p| self.global_camera.in_image(&p));
+            if !visible {
+                return refuse("is not in the global camera's view".into());
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks a start configuration: finite and within the joint limits.
+    pub fn check_start(&self, q: &[f64; 6]) -> Result<()> {
+        crate::error::check_finite("start configuration", q, 1)?;
+        if !self.nominal_robot.within_limits(q) {
+            return Err(CalibError::InvalidArgument(format!(
+                "start configuration {q:?} is outside the joint limits"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Measures camera ← hole with the local camera at the joint values `q`, the PnP starting
+    /// from the hole estimate `hole_world`.
+    pub fn measure_local(
+        &self,
+        q: &[f64; 6],
+        station: &Station,
+        hole_world: &Isometry3<f64>,
+        noise: &mut Gaussian,
+    ) -> Result<Isometry3<f64>> {
+        let cam_true = self.truth.flange(q)? * self.hand_eye;
+        let guess = (self.nominal.flange(q)? * self.hand_eye_calibrated).inverse() * hole_world;
+        self.measure(&self.local_camera, &cam_true, station, &guess, noise)
     }
 
     /// The nominal robot model (for IK seeds and limits).
@@ -389,6 +487,14 @@ fn pnp(
         if d.norm() < 1e-12 {
             break;
         }
+    }
+    let r = residuals(&t)?;
+    let rms = (r.iter().map(|v| v * v).sum::<f64>() / (r.len() / 2).max(1) as f64).sqrt();
+    if rms.is_nan() || rms > PNP_MAX_RMS {
+        return Err(CalibError::Degenerate {
+            what: "PnP",
+            reason: format!("the marker image does not fit the hole ({rms:.1} px RMS)"),
+        });
     }
     Ok(t)
 }

@@ -3,10 +3,18 @@
 //! | module | what it holds |
 //! |---|---|
 //! | [`cell`] | the simulated cell: true and nominal arm, stations, global and eye-in-hand cameras, PnP measurement of a hole |
-//! | [`run`] | the coarse (global camera) + iterative fine (local camera) alignment, per-step deviations and repeated-run statistics |
+//! | [`run`] | the coarse (global camera) + iterative fine (local camera) alignment, touch-off verification, per-step deviations and repeated-run statistics |
+//! | [`recovery`] | re-acquisition of a hole out of view by a search pattern |
+//! | [`insertion`] | clearance, the insertion check and the insertion rate against clearance |
 
 pub mod cell;
+pub mod insertion;
+pub mod recovery;
 pub mod run;
 
 pub use cell::{AlignmentCell, CellOptions, Station};
-pub use run::{align, repeat_alignment, AlignmentOptions, AlignmentRun, Deviation, DeviationStats};
+pub use insertion::Insertion;
+pub use run::{
+    align, repeat_alignment, statistics, AlignmentOptions, AlignmentRun, AlignmentStatus,
+    Deviation, DeviationStats, Verification,
+};

@@ -1,0 +1,64 @@
+"""Alignment whose "converged" means aligned (issue 20): over 100 seeded cells x 3 stations no
+run raises, every converged run is truly within the tolerances, the insertion rate falls with
+the clearance, and bad settings are errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rotcal import RotcalValueError
+from rotcal.alignment import AlignmentCell
+
+
+def test_converged_runs_are_within_tolerance_over_a_hundred_cells() -> None:
+    tol_mm, tol_deg = 0.03, 0.03
+    statuses = {"converged": 0, "stopped": 0, "failed": 0}
+    required = []
+    for cell_seed in range(100):
+        cell = AlignmentCell.paper(seed=cell_seed, pixel_noise=0.5)
+        for station in range(3):
+            run = cell.align(station, seed=1000 * cell_seed + station)
+            statuses[run.status] += 1
+            if run.converged:
+                assert run.status == "converged"
+                assert run.last["distance_mm"] <= tol_mm and run.last["angle_deg"] <= tol_deg
+            if run.status == "failed":
+                assert run.failure and run.insertion is None
+            else:
+                est = run.estimated_error
+                assert est is not None and run.insertion is not None
+                # The touch-off estimate tracks the true remaining error to a few micrometres.
+                assert abs(est["distance_mm"] - run.last["distance_mm"]) < 0.02
+                required.append(max(run.insertion["mouth_offset_mm"], run.insertion["depth_offset_mm"]))
+    assert statuses["failed"] <= 3, statuses
+    required_arr = np.array(required)
+    rates = [float(np.mean(required_arr <= c)) for c in (0.01, 0.03, 0.1, 1.0)]
+    assert rates == sorted(rates) and rates[0] < 0.5 < rates[-1], rates
+
+
+def test_insertion_rate_against_clearance_and_touch_off_corrections() -> None:
+    cell = AlignmentCell.paper(seed=3)
+    plain = cell.repeat(0, 20, seed=1)
+    corrected = cell.repeat(0, 20, seed=1, max_verified_corrections=3)
+    assert plain.converged + plain.stopped + plain.failed == 20
+    assert corrected.converged > plain.converged
+    assert corrected.within_tolerance >= corrected.converged
+    rates = plain.insertion_rate_vs_clearance([0.001, 0.03, 0.1, 1.0])
+    assert np.all(np.diff(rates) >= 0) and rates[0] == 0.0 and rates[-1] == 1.0
+    # Hole 1 (10.01 mm) leaves 0.03 mm for the 9.95 mm shaft: its rate is the 0.03 mm one.
+    assert plain.insertion_rate == pytest.approx(rates[1])
+    # A thinner shaft (more clearance) inserts at least as often.
+    thin = AlignmentCell.paper(seed=3, shaft_diameter=9.8e-3).repeat(0, 20, seed=1)
+    assert thin.insertion_rate >= plain.insertion_rate
+
+
+def test_alignment_settings_are_validated() -> None:
+    cell = AlignmentCell.paper()
+    with pytest.raises(RotcalValueError, match="translation_tolerance"):
+        cell.align(0, translation_tolerance=float("nan"))
+    with pytest.raises(RotcalValueError, match="limits"):
+        cell.align(0, start=np.array([0.0, 3.0, 0.0, 0.0, 0.0, 0.0]))
+    for bad in ({"pixel_noise": -1.0}, {"standoff": -0.01}, {"shaft_diameter": 10.5e-3}, {"insertion_depth": 0.0}):
+        with pytest.raises(RotcalValueError):
+            AlignmentCell.paper(**bad)
