@@ -31,6 +31,15 @@ fn reproduce_quick_writes_report_and_protects_it() {
         serde_json::from_str(&std::fs::read_to_string(out.join("alignment.json")).unwrap())
             .unwrap();
     assert!(alignment["table9"]["mean_distance_mm"].as_f64().unwrap() < 0.2);
+    // Issue 20: the insertion rate, and the identification section (the complete model ends
+    // below the D-H one, both below the nominal arm).
+    assert!(alignment["table9"]["insertion_rate"].as_f64().is_some());
+    assert!(report.contains("Kinematic identification"));
+    let ident: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("identification.json")).unwrap())
+            .unwrap();
+    let rms = |k: &str| ident["validation_rms_m"][k].as_f64().unwrap();
+    assert!(rms("complete") < rms("dh") && rms("dh") < rms("nominal"));
     for figure in [
         "figure7_planners_2d.svg",
         "figure8_planners_3d.svg",

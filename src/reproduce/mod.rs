@@ -8,6 +8,7 @@ mod alignment;
 mod arm_path;
 mod calibration;
 mod figures;
+mod identification;
 mod kinematics;
 mod planner_figures;
 pub mod planning;
@@ -75,6 +76,7 @@ fn write_report(options: &ReproduceOptions) -> Result<(), String> {
         ("kinematics", Box::new(|_| kinematics::run(options))),
         ("Table 7", Box::new(|log| tracking::run(options, log))),
         ("nine-point", Box::new(|_| calibration::run(options))),
+        ("identification", Box::new(|_| identification::run(options))),
         ("Tables 2-4", Box::new(|_| pointcloud::run(options))),
         (
             "registration figure",
