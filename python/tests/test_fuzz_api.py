@@ -3,9 +3,9 @@ native module (issue 17): NaN, inf, huge, negative, wrong-type and wrong-shape v
 10,000+ seeded cases per run in worker subprocesses (fuzz_worker.py), each batch under a
 timeout, so an abort or a hang fails this test instead of killing pytest.
 
-Every case must return or raise a RotcalError subclass. The exceptions still allowed are
-listed in KNOWN, each by callable and message, so that any new kind of unclean outcome (a
-PanicException above all) fails the test."""
+Every case must return or raise a RotcalError subclass. Exceptions still allowed would be
+listed in KNOWN, each by callable and message (it is empty: pyo3's own conversion errors are
+all replaced), so that any unclean outcome (a PanicException above all) fails the test."""
 
 from __future__ import annotations
 
@@ -22,16 +22,9 @@ BATCHES = 4
 CASES_PER_BATCH = 3000
 BATCH_TIMEOUT = 120
 
-# Bare TypeErrors of pyo3's own argument conversion still left, by callable and message:
-# the str parameters of rotcal.Robot's methods (robot.rs) and str parameters with a string
-# default (pyo3 needs the default to have the parameter's own type, so they keep `&str`; see
-# rotcal-py's args.rs).
-KNOWN: list[tuple[str, str, str]] = [
-    (r"Robot\.\w+", "TypeError", r"is not an instance of 'str'"),
-    (r"fit_nine_point|write_point_cloud|read_point_cloud|simulate|hand_eye_calibration|"
-     r"forward_dynamics(_batch)?|Camera\.write|time_optimal(_kinematic)?|Scenario\.from_toml",
-     "TypeError", r"is not an instance of 'str'"),
-]
+# Bare TypeErrors of pyo3's own argument conversion still left, by callable and message
+# (none: every parameter goes through rotcal-py's args.rs extractors).
+KNOWN: list[tuple[str, str, str]] = []
 
 
 def known(line: str) -> bool:

@@ -129,11 +129,13 @@ def test_a_controller_in_use_does_not_freeze_other_threads(robot: rotcal.Robot) 
             ticks += 1
         return ticks / (time.perf_counter() - t0)
 
-    solo = tick_rate(0.2)
     sim = threading.Thread(target=run)
     sim.start()
     started.wait()
-    time.sleep(0.2)
+    time.sleep(0.1)
+    # The ticker's rate beside the running simulation (the same competition for the cores
+    # as below, whatever else loads the machine), then while a call waits on the controller.
+    beside = tick_rate(0.2)
     assert sim.is_alive(), "the simulation ended too soon to test"
     waiter = threading.Thread(target=ctc.reset)
     waiter.start()
@@ -141,9 +143,9 @@ def test_a_controller_in_use_does_not_freeze_other_threads(robot: rotcal.Robot) 
     sim.join()
     waiter.join()
     # With the GIL held by the waiting call, the ticker would stop until the simulation ended
-    # (a rate near 0); released, it keeps most of its solo rate (the issue asks >= 90 %; the
-    # bound here is loose, for loaded CI machines).
-    assert rate > 0.3 * solo, (rate, solo)
+    # (a rate near 0); released, it keeps most of its rate (the issue asks >= 90 %; the bound
+    # here is loose, for loaded CI machines).
+    assert rate > 0.5 * beside, (rate, beside)
 
 
 def test_packaged_data_names_are_checked() -> None:

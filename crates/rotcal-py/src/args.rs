@@ -18,7 +18,11 @@
 //! | [`typed`] | any other pyo3-convertible type (`[f64; 2]`, `Vec<u8>`, a dict, tuples) | what pyo3 refuses |
 //!
 //! The bindings take these through `#[pyo3(from_py_with = crate::args::...)]`; a `&str` or
-//! `&T` parameter becomes the owning type above, re-borrowed on the function's first line.
+//! `&T` parameter becomes the owning type above, re-borrowed on the function's first line. A
+//! `str` parameter with a string default (`method="cholesky"`) takes [`opt_text`] with a `None`
+//! default in `signature`, the real default in an explicit `text_signature` (what Python's
+//! `inspect` and the stubs show), and `unwrap_or("cholesky")` on the first line: pyo3 needs a
+//! default of the parameter's own type, and a `PyBackedStr` has no literal.
 
 use std::path::PathBuf;
 

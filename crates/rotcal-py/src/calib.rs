@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use nalgebra::{Isometry3, Matrix3, Point2, Point3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedStr;
 use pyo3::types::PyDict;
 use rotcal_calib::camera::{Camera, CameraFileFormat, Distortion, Intrinsics};
 use rotcal_calib::hand_eye::{self, Method, RefineOptions, Setup};
@@ -194,14 +195,16 @@ impl PyCamera {
     /// Writes a calibration file; `format` ("opencv-yaml", "opencv-json", "ros") defaults to
     /// the extension (.json: OpenCV JSON, .yaml / .yml: OpenCV YAML). `camera_name` is
     /// written into ROS files.
-    #[pyo3(signature = (path, format=None, camera_name="camera"))]
+    #[pyo3(signature = (path, format=None, camera_name=None))]
+    #[pyo3(text_signature = "($self, path, format=None, camera_name='camera')")]
     fn write(
         &self,
         py: Python<'_>,
         path: &Bound<'_, PyAny>,
         #[pyo3(from_py_with = crate::args::opt_text)] format: Option<pyo3::pybacked::PyBackedStr>,
-        camera_name: &str,
+        #[pyo3(from_py_with = crate::args::opt_text)] camera_name: Option<PyBackedStr>,
     ) -> PyResult<()> {
+        let camera_name: &str = camera_name.as_deref().unwrap_or("camera");
         let format: Option<&str> = format.as_deref();
         let path = path_arg(path)?;
         let format = file_format(format)?;
@@ -449,17 +452,21 @@ impl PyNinePointFit {
 /// points' RMS spread about their centroid (the same in m or mm). Collinear, duplicate or too
 /// few points raise RotcalError.
 #[pyfunction]
-#[pyo3(signature = (pixels, robot_points, model="affine", robust=None, threshold=None, iterations=500, seed=0))]
+#[pyo3(signature = (pixels, robot_points, model=None, robust=None, threshold=None, iterations=500, seed=0))]
+#[pyo3(
+    text_signature = "(pixels, robot_points, model='affine', robust=None, threshold=None, iterations=500, seed=0)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn fit_nine_point(
     pixels: &Bound<'_, PyAny>,
     robot_points: &Bound<'_, PyAny>,
-    model: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] model: Option<PyBackedStr>,
     #[pyo3(from_py_with = crate::args::opt_text)] robust: Option<pyo3::pybacked::PyBackedStr>,
     #[pyo3(from_py_with = crate::args::opt_real)] threshold: Option<f64>,
     #[pyo3(from_py_with = crate::args::int)] iterations: usize,
     #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<PyNinePointFit> {
+    let model: &str = model.as_deref().unwrap_or("affine");
     let robust: Option<&str> = robust.as_deref();
     let model = match model {
         "similarity" => MapModel::Similarity,
@@ -574,19 +581,24 @@ fn pivot_calibration<'py>(
 /// prior (defaults 0.1° and 0.5 mm); `estimate_noise=False` keeps it for the weights and scales
 /// the covariance by the variance factor instead.
 #[pyfunction]
-#[pyo3(signature = (robot_poses, target_poses, setup="eye_in_hand", method="tsai_lenz", refine=true, rotation_sigma=None, translation_sigma=None, estimate_noise=true))]
+#[pyo3(signature = (robot_poses, target_poses, setup=None, method=None, refine=true, rotation_sigma=None, translation_sigma=None, estimate_noise=true))]
+#[pyo3(
+    text_signature = "(robot_poses, target_poses, setup='eye_in_hand', method='tsai_lenz', refine=True, rotation_sigma=None, translation_sigma=None, estimate_noise=True)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn hand_eye_calibration<'py>(
     py: Python<'py>,
     robot_poses: &Bound<'py, PyAny>,
     target_poses: &Bound<'py, PyAny>,
-    setup: &str,
-    method: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] setup: Option<PyBackedStr>,
+    #[pyo3(from_py_with = crate::args::opt_text)] method: Option<PyBackedStr>,
     #[pyo3(from_py_with = crate::args::flag)] refine: bool,
     #[pyo3(from_py_with = crate::args::opt_real)] rotation_sigma: Option<f64>,
     #[pyo3(from_py_with = crate::args::opt_real)] translation_sigma: Option<f64>,
     #[pyo3(from_py_with = crate::args::flag)] estimate_noise: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let setup: &str = setup.as_deref().unwrap_or("eye_in_hand");
+    let method: &str = method.as_deref().unwrap_or("tsai_lenz");
     let setup = match setup {
         "eye_in_hand" => Setup::EyeInHand,
         "eye_to_hand" => Setup::EyeToHand,

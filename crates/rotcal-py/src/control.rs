@@ -10,6 +10,7 @@ use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedStr;
 use rotcal_core::control::{ComputedTorque, Controller, JointReference, Pid};
 use rotcal_core::simulation::{
     simulate as run_simulation, Integrator, JointTrajectory, SensorNoise, SimulationOptions,
@@ -678,9 +679,12 @@ fn reference_of(obj: &Bound<'_, PyAny>) -> PyResult<JointTrajectory> {
 /// starts at rest on the first sample and lasts until the last plus `settle_time`. Runs
 /// without the GIL; raises RotcalError (with the time) if the simulation diverges.
 #[pyfunction]
-#[pyo3(signature = (robot, controller, reference, *, step=1e-3, integrator="rk4", noise_q=0.0,
+#[pyo3(signature = (robot, controller, reference, *, step=1e-3, integrator=None, noise_q=0.0,
                     noise_v=0.0, seed=0, settle_time=0.0, payload=None, gravity=None,
                     friction=false, tcp_wrench=None))]
+#[pyo3(
+    text_signature = "(robot, controller, reference, *, step=1e-3, integrator='rk4', noise_q=0.0, noise_v=0.0, seed=0, settle_time=0.0, payload=None, gravity=None, friction=False, tcp_wrench=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -688,7 +692,7 @@ fn simulate(
     controller: &Bound<'_, PyAny>,
     reference: &Bound<'_, PyAny>,
     #[pyo3(from_py_with = crate::args::real)] step: f64,
-    integrator: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] integrator: Option<PyBackedStr>,
     #[pyo3(from_py_with = crate::args::real)] noise_q: f64,
     #[pyo3(from_py_with = crate::args::real)] noise_v: f64,
     #[pyo3(from_py_with = crate::args::int)] seed: u64,
@@ -698,6 +702,7 @@ fn simulate(
     #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySimulationResult> {
+    let integrator: &str = integrator.as_deref().unwrap_or("rk4");
     let robot: &PyRobot = &robot;
     let integrator = match integrator {
         "rk4" => Integrator::Rk4,

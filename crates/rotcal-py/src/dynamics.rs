@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedStr;
 use pyo3::types::PyDict;
 use rotcal_core::batch::ForwardMethod;
 use rotcal_core::{DynamicsData, DynamicsOptions, Inertia, Robot};
@@ -277,7 +278,10 @@ fn coriolis_matrix<'py>(
 /// Forward dynamics: joint accelerations (n,) under torques `tau`, by Cholesky of M
 /// (`method="cholesky"`, eq. 25 of the paper) or the articulated-body algorithm (`"aba"`).
 #[pyfunction]
-#[pyo3(signature = (robot, q, v, tau, *, method="cholesky", gravity=None, payload=None, friction=false, tcp_wrench=None))]
+#[pyo3(signature = (robot, q, v, tau, *, method=None, gravity=None, payload=None, friction=false, tcp_wrench=None))]
+#[pyo3(
+    text_signature = "(robot, q, v, tau, *, method='cholesky', gravity=None, payload=None, friction=False, tcp_wrench=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn forward_dynamics<'py>(
     py: Python<'py>,
@@ -285,12 +289,13 @@ fn forward_dynamics<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     tau: &Bound<'py, PyAny>,
-    method: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] method: Option<PyBackedStr>,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
     #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let method: &str = method.as_deref().unwrap_or("cholesky");
     let robot: &PyRobot = &robot;
     let method = forward_method(method)?;
     let o = options(gravity, payload, friction, tcp_wrench)?;
@@ -401,7 +406,10 @@ fn mass_matrix_batch<'py>(
 /// Forward dynamics for a batch: accelerations (N, n) for rows of `q`, `v`, `tau` (N, n), with
 /// the method and settings of `forward_dynamics`; `out` and threads as in `rnea_batch`.
 #[pyfunction]
-#[pyo3(signature = (robot, q, v, tau, *, method="cholesky", gravity=None, payload=None, friction=false, tcp_wrench=None, out=None))]
+#[pyo3(signature = (robot, q, v, tau, *, method=None, gravity=None, payload=None, friction=false, tcp_wrench=None, out=None))]
+#[pyo3(
+    text_signature = "(robot, q, v, tau, *, method='cholesky', gravity=None, payload=None, friction=False, tcp_wrench=None, out=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn forward_dynamics_batch<'py>(
     py: Python<'py>,
@@ -409,13 +417,14 @@ fn forward_dynamics_batch<'py>(
     q: &Bound<'py, PyAny>,
     v: &Bound<'py, PyAny>,
     tau: &Bound<'py, PyAny>,
-    method: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] method: Option<PyBackedStr>,
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
     #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let method: &str = method.as_deref().unwrap_or("cholesky");
     let robot: &PyRobot = &robot;
     let method = forward_method(method)?;
     let o = options(gravity, payload, friction, tcp_wrench)?;

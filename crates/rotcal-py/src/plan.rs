@@ -14,6 +14,7 @@ use std::time::Duration;
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedStr;
 use pyo3::types::PyDict;
 use rotcal_core::spec::GeometrySpec;
 use rotcal_plan::bench_runner::{run_benchmark as bench, BenchOptions, BenchReport};
@@ -123,11 +124,13 @@ impl PyScenario {
 
     /// Parses scenario TOML text; `source_name` names it in errors.
     #[staticmethod]
-    #[pyo3(signature = (text, source_name="<string>"))]
+    #[pyo3(signature = (text, source_name=None))]
+    #[pyo3(text_signature = "(text, source_name='<string>')")]
     fn from_toml(
         #[pyo3(from_py_with = crate::args::text)] text: pyo3::pybacked::PyBackedStr,
-        source_name: &str,
+        #[pyo3(from_py_with = crate::args::opt_text)] source_name: Option<PyBackedStr>,
     ) -> PyResult<Self> {
+        let source_name: &str = source_name.as_deref().unwrap_or("<string>");
         let text: &str = &text;
         let inner = Scenario::from_toml_str(text, source_name).map_err(plan_err)?;
         Ok(Self { inner })
@@ -1404,7 +1407,10 @@ fn joint_path(waypoints: &Bound<'_, PyAny>, n: usize) -> PyResult<JointPath> {
 #[pyfunction]
 #[pyo3(signature = (robot, waypoints, velocity=None, *, acceleration, torque=None, samples=100,
                     start_speed=0.0, end_speed=0.0, gravity=None, payload=None, max_iterations=200,
-                    method="reachability", refine=true))]
+                    method=None, refine=true))]
+#[pyo3(
+    text_signature = "(robot, waypoints, velocity=None, *, acceleration, torque=None, samples=100, start_speed=0.0, end_speed=0.0, gravity=None, payload=None, max_iterations=200, method='reachability', refine=True)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn time_optimal(
     py: Python<'_>,
@@ -1419,9 +1425,10 @@ fn time_optimal(
     gravity: Option<&Bound<'_, PyAny>>,
     payload: Option<&Bound<'_, PyAny>>,
     #[pyo3(from_py_with = crate::args::int)] max_iterations: u32,
-    method: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] method: Option<PyBackedStr>,
     #[pyo3(from_py_with = crate::args::flag)] refine: bool,
 ) -> PyResult<PyTrajectory> {
+    let method: &str = method.as_deref().unwrap_or("reachability");
     let robot: &PyRobot = &robot;
     let r = &robot.inner;
     let n = r.dof();
@@ -1461,7 +1468,10 @@ fn time_optimal(
 /// model needed. Runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (waypoints, velocity, acceleration, *, samples=100, start_speed=0.0,
-                    end_speed=0.0, max_iterations=200, method="reachability", refine=true))]
+                    end_speed=0.0, max_iterations=200, method=None, refine=true))]
+#[pyo3(
+    text_signature = "(waypoints, velocity, acceleration, *, samples=100, start_speed=0.0, end_speed=0.0, max_iterations=200, method='reachability', refine=True)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn time_optimal_kinematic(
     py: Python<'_>,
@@ -1472,9 +1482,10 @@ fn time_optimal_kinematic(
     #[pyo3(from_py_with = crate::args::real)] start_speed: f64,
     #[pyo3(from_py_with = crate::args::real)] end_speed: f64,
     #[pyo3(from_py_with = crate::args::int)] max_iterations: u32,
-    method: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] method: Option<PyBackedStr>,
     #[pyo3(from_py_with = crate::args::flag)] refine: bool,
 ) -> PyResult<PyTrajectory> {
+    let method: &str = method.as_deref().unwrap_or("reachability");
     let n = match *FloatArray::extract(waypoints, "waypoints")?.shape() {
         [_, n] => n,
         ref other => {

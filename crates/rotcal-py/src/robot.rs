@@ -13,6 +13,7 @@ use numpy::ndarray::Array2;
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedStr;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -181,7 +182,7 @@ impl PyRobot {
 fn urdf_options(
     package_dirs: Option<Vec<PathBuf>>,
     skip_missing_meshes: bool,
-    tip: Option<String>,
+    tip: Option<PyBackedStr>,
     strict: bool,
     balance_inertia: bool,
 ) -> PyResult<UrdfOptions> {
@@ -204,7 +205,7 @@ fn urdf_options(
         } else {
             InertiaPolicy::Warn
         },
-        tip,
+        tip: tip.as_deref().map(str::to_owned),
     })
 }
 
@@ -344,7 +345,7 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::path)] path: PathBuf,
         #[pyo3(from_py_with = crate::args::opt_path_list)] package_dirs: Option<Vec<PathBuf>>,
         #[pyo3(from_py_with = crate::args::flag)] skip_missing_meshes: bool,
-        tip: Option<String>,
+        #[pyo3(from_py_with = crate::args::opt_text)] tip: Option<PyBackedStr>,
         #[pyo3(from_py_with = crate::args::flag)] strict: bool,
         #[pyo3(from_py_with = crate::args::flag)] balance_inertia: bool,
     ) -> PyResult<Self> {
@@ -366,11 +367,11 @@ impl PyRobot {
     #[allow(clippy::too_many_arguments)]
     fn from_urdf_string(
         py: Python<'_>,
-        text: &str,
+        #[pyo3(from_py_with = crate::args::text)] text: PyBackedStr,
         #[pyo3(from_py_with = crate::args::opt_path_list)] package_dirs: Option<Vec<PathBuf>>,
         #[pyo3(from_py_with = crate::args::opt_path)] base_dir: Option<PathBuf>,
         #[pyo3(from_py_with = crate::args::flag)] skip_missing_meshes: bool,
-        tip: Option<String>,
+        #[pyo3(from_py_with = crate::args::opt_text)] tip: Option<PyBackedStr>,
         #[pyo3(from_py_with = crate::args::flag)] strict: bool,
         #[pyo3(from_py_with = crate::args::flag)] balance_inertia: bool,
     ) -> PyResult<Self> {
@@ -383,33 +384,37 @@ impl PyRobot {
         )?;
         finish_urdf_load(
             py,
-            load_urdf_str(text, "<URDF string>", base_dir.as_deref(), &options),
+            load_urdf_str(&text, "<URDF string>", base_dir.as_deref(), &options),
         )
     }
 
     /// A robot from a modified (Craig) D-H table: row i is
     /// RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(theta_i) TransZ(d_i).
     #[staticmethod]
-    #[pyo3(signature = (rows, name="robot", tool=None, base=None))]
+    #[pyo3(signature = (rows, name=None, tool=None, base=None))]
+    #[pyo3(text_signature = "(rows, name='robot', tool=None, base=None)")]
     fn from_mdh(
         rows: &Bound<'_, PyAny>,
-        name: &str,
+        #[pyo3(from_py_with = crate::args::opt_text)] name: Option<PyBackedStr>,
         tool: Option<&Bound<'_, PyAny>>,
         base: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let name: &str = name.as_deref().unwrap_or("robot");
         from_table(DhConvention::Modified, rows, name, tool, base)
     }
 
     /// A robot from a standard (distal) D-H table: row i is
     /// RotZ(theta_i) TransZ(d_i) TransX(a_i) RotX(alpha_i).
     #[staticmethod]
-    #[pyo3(signature = (rows, name="robot", tool=None, base=None))]
+    #[pyo3(signature = (rows, name=None, tool=None, base=None))]
+    #[pyo3(text_signature = "(rows, name='robot', tool=None, base=None)")]
     fn from_dh(
         rows: &Bound<'_, PyAny>,
-        name: &str,
+        #[pyo3(from_py_with = crate::args::opt_text)] name: Option<PyBackedStr>,
         tool: Option<&Bound<'_, PyAny>>,
         base: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let name: &str = name.as_deref().unwrap_or("robot");
         from_table(DhConvention::Standard, rows, name, tool, base)
     }
 
@@ -629,8 +634,11 @@ impl PyRobot {
     }
 
     /// A copy whose tip (the frame the tool is mounted on) is the frame called `name`.
-    fn with_tip(&self, name: &str) -> PyResult<Self> {
-        Self::wrap(self.inner.with_tip(name))
+    fn with_tip(
+        &self,
+        #[pyo3(from_py_with = crate::args::text)] name: PyBackedStr,
+    ) -> PyResult<Self> {
+        Self::wrap(self.inner.with_tip(&name))
     }
 
     /// The model as a URDF document.
@@ -647,8 +655,8 @@ impl PyRobot {
 
     /// A robot from the text `to_state` wrote.
     #[staticmethod]
-    fn from_state(text: &str) -> PyResult<Self> {
-        Self::wrap(Robot::from_state_toml(text))
+    fn from_state(#[pyo3(from_py_with = crate::args::text)] text: PyBackedStr) -> PyResult<Self> {
+        Self::wrap(Robot::from_state_toml(&text))
     }
 
     /// Pickle support: the robot's state (`to_state()`) and the D-H table it was compiled
@@ -691,14 +699,16 @@ impl PyRobot {
     /// gives it (bit for bit); `frame` as in `jacobian`. Written into one new array or into
     /// `out` (writeable, C-ordered float64 (N, 6, n), returned). Runs without the GIL, in
     /// parallel (bounded by RAYON_NUM_THREADS).
-    #[pyo3(signature = (qs, frame="world", out=None))]
+    #[pyo3(signature = (qs, frame=None, out=None))]
+    #[pyo3(text_signature = "($self, qs, frame='world', out=None)")]
     fn jacobian_batch<'py>(
         &self,
         py: Python<'py>,
         qs: &Bound<'py, PyAny>,
-        frame: &str,
+        #[pyo3(from_py_with = crate::args::opt_text)] frame: Option<PyBackedStr>,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let frame: &str = frame.as_deref().unwrap_or("world");
         let reference = jacobian_frame(frame)?;
         let n = self.inner.dof();
         let qs = FloatArray::rows(qs, "joint batch", n)?;
@@ -712,15 +722,18 @@ impl PyRobot {
     /// Jacobians of the link frame called `name` for a batch of configurations (N, n), shape
     /// (N, 6, n), each as `frame_jacobian` gives it (bit for bit); `out` and threads as in
     /// `jacobian_batch`.
-    #[pyo3(signature = (qs, name, frame="world", out=None))]
+    #[pyo3(signature = (qs, name, frame=None, out=None))]
+    #[pyo3(text_signature = "($self, qs, name, frame='world', out=None)")]
     fn frame_jacobian_batch<'py>(
         &self,
         py: Python<'py>,
         qs: &Bound<'py, PyAny>,
-        name: &str,
-        frame: &str,
+        #[pyo3(from_py_with = crate::args::text)] name: PyBackedStr,
+        #[pyo3(from_py_with = crate::args::opt_text)] frame: Option<PyBackedStr>,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let name: &str = &name;
+        let frame: &str = frame.as_deref().unwrap_or("world");
         let reference = jacobian_frame(frame)?;
         let index = self.frame(name)?;
         let n = self.inner.dof();
@@ -752,8 +765,9 @@ impl PyRobot {
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        name: &str,
+        #[pyo3(from_py_with = crate::args::text)] name: PyBackedStr,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let name: &str = &name;
         let frame = self.frame(name)?;
         let q = FloatArray::vector(q, "joint vector")?;
         let pose = self.inner.fk_frame(&q.values(), frame).map_err(core_err)?;
@@ -762,13 +776,15 @@ impl PyRobot {
 
     /// Geometric Jacobian of the TCP, shape (6, n), rows (vx, vy, vz, wx, wy, wz), about the
     /// TCP; `frame` chooses world-aligned ("world") or TCP ("local") axes.
-    #[pyo3(signature = (q, frame="world"))]
+    #[pyo3(signature = (q, frame=None))]
+    #[pyo3(text_signature = "($self, q, frame='world')")]
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        frame: &str,
+        #[pyo3(from_py_with = crate::args::opt_text)] frame: Option<PyBackedStr>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let frame: &str = frame.as_deref().unwrap_or("world");
         let reference = jacobian_frame(frame)?;
         let q = vector_values(q, "joint vector")?;
         let j = self.inner.jacobian(&q, reference).map_err(core_err)?;
@@ -777,14 +793,17 @@ impl PyRobot {
 
     /// Geometric Jacobian of the link frame called `name`, shape (6, n), about that frame's
     /// origin, in world-aligned ("world") or that frame's ("local") axes.
-    #[pyo3(signature = (q, name, frame="world"))]
+    #[pyo3(signature = (q, name, frame=None))]
+    #[pyo3(text_signature = "($self, q, name, frame='world')")]
     fn frame_jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        name: &str,
-        frame: &str,
+        #[pyo3(from_py_with = crate::args::text)] name: PyBackedStr,
+        #[pyo3(from_py_with = crate::args::opt_text)] frame: Option<PyBackedStr>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let name: &str = &name;
+        let frame: &str = frame.as_deref().unwrap_or("world");
         let reference = jacobian_frame(frame)?;
         let index = self.frame(name)?;
         let q = vector_values(q, "joint vector")?;

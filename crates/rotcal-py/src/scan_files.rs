@@ -4,6 +4,7 @@
 use numpy::prelude::*;
 use numpy::{PyArray2, PyUntypedArray};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedStr;
 use rotcal_calib::pointcloud::scan::{read_scan, write_scan, LengthUnit, Scan, ScanFormat};
 use rotcal_calib::pointcloud::PointCloud;
 
@@ -108,12 +109,14 @@ type ScanArrays<'py> = (
 /// coordinate are dropped. Returns `(points (N, 3), normals (N, 3) or None, colors (N, 3)
 /// uint8 or None)`. Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (path, *, unit="m"))]
+#[pyo3(signature = (path, *, unit=None))]
+#[pyo3(text_signature = "(path, *, unit='m')")]
 fn read_point_cloud<'py>(
     py: Python<'py>,
     #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
-    unit: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] unit: Option<PyBackedStr>,
 ) -> PyResult<ScanArrays<'py>> {
+    let unit: &str = unit.as_deref().unwrap_or("m");
     let unit = LengthUnit::parse(unit).map_err(calib_err)?;
     let s = py.detach(|| read_scan(&path, unit)).map_err(calib_err)?;
     let colors = s
@@ -135,16 +138,21 @@ fn read_point_cloud<'py>(
 /// "binary" (default), "ascii" or, for PCD, "binary_compressed"; coordinates are written in
 /// `unit` ("m" or "mm"). Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (path, points, normals=None, colors=None, *, encoding="binary", unit="m"))]
+#[pyo3(signature = (path, points, normals=None, colors=None, *, encoding=None, unit=None))]
+#[pyo3(
+    text_signature = "(path, points, normals=None, colors=None, *, encoding='binary', unit='m')"
+)]
 fn write_point_cloud(
     py: Python<'_>,
     #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
     points: &Bound<'_, PyAny>,
     normals: Option<&Bound<'_, PyAny>>,
     colors: Option<&Bound<'_, PyAny>>,
-    encoding: &str,
-    unit: &str,
+    #[pyo3(from_py_with = crate::args::opt_text)] encoding: Option<PyBackedStr>,
+    #[pyo3(from_py_with = crate::args::opt_text)] unit: Option<PyBackedStr>,
 ) -> PyResult<()> {
+    let encoding: &str = encoding.as_deref().unwrap_or("binary");
+    let unit: &str = unit.as_deref().unwrap_or("m");
     let unit = LengthUnit::parse(unit).map_err(calib_err)?;
     let format = ScanFormat::from_path(&path, encoding).map_err(calib_err)?;
     let scan = Scan {
