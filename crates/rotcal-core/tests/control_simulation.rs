@@ -180,3 +180,49 @@ fn a_step_above_the_stable_bound_of_the_gains_is_refused() {
     assert_eq!(with_ki(4000.0).stable_at(0.01), Some(true));
     assert_eq!(with_ki(20_000.0).stable_at(1e-3), Some(false));
 }
+
+#[test]
+fn a_pid_step_above_the_bound_of_its_gains_over_the_joint_inertias_is_refused() {
+    use rotcal_core::control::{Controller, Pid};
+    let robot = robots::rotcal6();
+    let plant = rotcal_core::DynamicsOptions::default();
+    let reference = trajectory();
+    let (mut start, mut v, mut a) = (vec![0.0; 6], vec![0.0; 6], vec![0.0; 6]);
+    reference.sample(reference.start_time(), &mut start, &mut v, &mut a);
+    let mut data = robot.dynamics_data();
+    let m = robot.mass_matrix(&start, &plant, &mut data).unwrap();
+    let inertia: Vec<f64> = (0..6).map(|i| m[(i, i)]).collect();
+    // K_p = 400 m, K_d = 40 m per joint: over the inertias m the error dynamics are those of
+    // computed torque with K_p = 400, K_d = 40, stable up to 2 / 40 = 50 ms.
+    let scaled = |g: f64| inertia.iter().map(|m| g * m).collect::<Vec<f64>>();
+    let mut pid = Pid::new(
+        scaled(400.0),
+        vec![0.0; 6],
+        scaled(40.0),
+        vec![f64::INFINITY; 6],
+    )
+    .unwrap();
+    assert_eq!(pid.stable_at(0.049), None, "gains alone do not tell");
+    assert_eq!(pid.stable_on(0.049, &inertia), Some(true));
+    assert_eq!(pid.stable_on(0.051, &inertia), Some(false));
+    assert_eq!(pid.stable_on(0.051, &inertia[..5]), None);
+    let at = |step: f64| SimulationOptions {
+        step,
+        noise: None,
+        ..options(1)
+    };
+    match simulate(&robot, &plant, &mut pid, &trajectory(), &at(0.055)) {
+        Err(CoreError::SimulationDiverged { reason, .. }) => {
+            assert!(
+                reason.contains("stable bound") && reason.contains("PID"),
+                "{reason}"
+            )
+        }
+        other => panic!(
+            "expected a refused step, got {:?}",
+            other.map(|r| r.samples())
+        ),
+    }
+    // Well inside the bound the run goes ahead.
+    assert!(simulate(&robot, &plant, &mut pid, &trajectory(), &at(0.01)).is_ok());
+}

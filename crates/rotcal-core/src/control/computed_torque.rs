@@ -3,7 +3,10 @@
 //! default) is the classical law; a non-zero `K_i` is the PID outer loop of the paper's
 //! Figure 3, which removes steady errors a wrong model leaves.
 
-use super::{check_gains, check_inputs, check_torque_limits, Controller, JointReference};
+use super::{
+    check_gains, check_inputs, check_torque_limits, error_spectral_radius, Controller,
+    JointReference,
+};
 use crate::dynamics::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::model::Robot;
@@ -72,22 +75,6 @@ impl ComputedTorque {
     pub fn options_mut(&mut self) -> &mut DynamicsOptions {
         &mut self.options
     }
-}
-
-/// Spectral radius of the sampled error dynamics of one joint under computed torque with an
-/// exact model: the commanded error acceleration `−(K_p e + K_d ė + K_i (σ + e h))` held for
-/// the period `h` (the integral `σ` advancing by `e h`), the state `(σ, e, ė)` mapped by
-/// `Φ = A − B K` with `A` the exact step of a double integrator plus integral.
-fn error_spectral_radius(kp: f64, kd: f64, ki: f64, h: f64) -> f64 {
-    use nalgebra::{Matrix3, Vector3};
-    let a = Matrix3::new(1.0, h, 0.0, 0.0, 1.0, h, 0.0, 0.0, 1.0);
-    let b = Vector3::new(0.0, 0.5 * h * h, h);
-    let k = Vector3::new(ki, kp + ki * h, kd);
-    let phi = a - b * k.transpose();
-    phi.complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
 }
 
 impl Controller for ComputedTorque {

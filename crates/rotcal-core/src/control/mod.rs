@@ -40,6 +40,15 @@ pub trait Controller {
         None
     }
 
+    /// [`Controller::stable_at`] on a plant whose joints drive the inertias `inertia` (the
+    /// diagonal of its mass matrix at the start of a run): controllers whose stability depends
+    /// on the plant (PID) judge it from their gains over these inertias, each joint taken as
+    /// a decoupled double integrator; `None` when they cannot tell.
+    fn stable_on(&self, dt: f64, inertia: &[f64]) -> Option<bool> {
+        let _ = inertia;
+        self.stable_at(dt)
+    }
+
     /// Writes the joint torques for the measured state `(q, v)`, the reference, and the
     /// control period `dt` (s) into `tau`.
     fn torque(
@@ -50,6 +59,23 @@ pub trait Controller {
         dt: f64,
         tau: &mut [f64],
     ) -> Result<()>;
+}
+
+/// Spectral radius of the sampled error dynamics of one joint driven by acceleration gains
+/// (computed torque with an exact model, or PID gains over the joint's inertia): the
+/// commanded error acceleration `−(K_p e + K_d ė + K_i (σ + e h))` held for the period `h`
+/// (the integral `σ` advancing by `e h`), the state `(σ, e, ė)` mapped by `Φ = A − B K` with
+/// `A` the exact step of a double integrator plus integral.
+pub(crate) fn error_spectral_radius(kp: f64, kd: f64, ki: f64, h: f64) -> f64 {
+    use nalgebra::{Matrix3, Vector3};
+    let a = Matrix3::new(1.0, h, 0.0, 0.0, 1.0, h, 0.0, 0.0, 1.0);
+    let b = Vector3::new(0.0, 0.5 * h * h, h);
+    let k = Vector3::new(ki, kp + ki * h, kd);
+    let phi = a - b * k.transpose();
+    phi.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
 }
 
 /// Checks gains or limits: `dof` finite, non-negative entries.

@@ -57,6 +57,20 @@ impl Pid {
 }
 
 impl Controller for Pid {
+    /// Stable when every joint's gains over its inertia, `K / m` (a decoupled double
+    /// integrator), give sampled error dynamics within the unit circle
+    /// ([`super::error_spectral_radius`]); `None` without a positive, finite inertia per joint.
+    fn stable_on(&self, dt: f64, inertia: &[f64]) -> Option<bool> {
+        if inertia.len() != self.dof() || !inertia.iter().all(|m| m.is_finite() && *m > 0.0) {
+            return None;
+        }
+        Some((0..self.dof()).all(|i| {
+            let m = inertia[i];
+            super::error_spectral_radius(self.kp[i] / m, self.kd[i] / m, self.ki[i] / m, dt)
+                <= 1.0 + 1e-9
+        }))
+    }
+
     fn name(&self) -> &str {
         "PID"
     }

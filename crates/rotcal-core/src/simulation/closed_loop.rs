@@ -53,11 +53,11 @@ pub const MAX_SIMULATION_STEPS: usize = 10_000_000;
 
 /// The largest period below `unstable` at which `controller` is stable (bisection; `0` when
 /// none is found).
-fn stable_bound(controller: &dyn Controller, unstable: f64) -> f64 {
+fn stable_bound(controller: &dyn Controller, inertia: &[f64], unstable: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, unstable);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if controller.stable_at(mid) == Some(true) {
+        if controller.stable_on(mid, inertia) == Some(true) {
             lo = mid;
         } else {
             hi = mid;
@@ -112,8 +112,8 @@ impl SimulationResult {
 /// state stops being finite or the dynamics fail, instead of returning NaN, and when the
 /// loop is evidently unstable: a tracking error beyond [`MAX_TRACKING_ERROR`] or a joint
 /// speed beyond [`MAX_VELOCITY_FACTOR`] times its velocity limit. A step at which the
-/// controller's gains alone are unstable ([`Controller::stable_at`]: computed torque) is
-/// refused before the run. Allocates the
+/// controller's gains are unstable ([`Controller::stable_on`]: computed torque from its gains,
+/// PID from its gains over the plant's joint inertias at the start) is refused before the run. Allocates the
 /// result and one set of work buffers.
 pub fn simulate(
     plant: &Robot,
@@ -163,7 +163,13 @@ pub fn simulate(
              least {MIN_SIMULATION_STEPS} steps"
         )));
     }
-    if controller.stable_at(h) == Some(false) {
+    // The joint inertias at the start, for controllers whose stability depends on them.
+    let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
+    let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    reference.sample(t0, &mut q, &mut vd, &mut ad);
+    let mass = plant.mass_matrix(&q, plant_options, &mut plant_data)?;
+    let inertia: Vec<f64> = (0..n).map(|i| mass[(i, i)]).collect();
+    if controller.stable_on(h, &inertia) == Some(false) {
         // Refused before the run: it would diverge from the first steps.
         return Err(CoreError::SimulationDiverged {
             time: t0,
@@ -171,17 +177,14 @@ pub fn simulate(
                 "the step of {h} s is above the stable bound of the {} controller's gains \
                  (about {:.3e} s): the closed loop is unstable at this step; use a smaller step",
                 controller.name(),
-                stable_bound(controller, h)
+                stable_bound(controller, &inertia, h)
             ),
         });
     }
     stepper.set_time(t0);
 
     let mut gauss = options.noise.map(|s| (s, Gaussian::new(s.seed)));
-    let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
-    let (mut qd, mut vd, mut ad) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let (mut qm, mut vm, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    reference.sample(t0, &mut q, &mut vd, &mut ad);
     let mut out = SimulationResult {
         controller: controller.name().to_string(),
         joint_names: plant.joints().iter().map(|j| j.name.clone()).collect(),
