@@ -2056,6 +2056,42 @@ class AlignmentStats:
 class AlignmentCell:
     """The simulated multi-station shaft-to-hole cell of section 4.3."""
 
+    def __new__(
+        cls,
+        stations: Sequence[Mapping[str, Any]],
+        *,
+        robot: Robot | None = None,
+        global_camera_pose: ArrayLike | None = None,
+        global_camera_pose_calibrated: ArrayLike | None = None,
+        hand_eye: ArrayLike | None = None,
+        hand_eye_calibrated: ArrayLike | None = None,
+        global_camera: Camera | None = None,
+        local_camera: Camera | None = None,
+        length_error: float = 0.3e-3,
+        angle_error: float = 0.0005235987755982988,
+        pixel_noise: float = 0.2,
+        hand_eye_translation_error: float = 0.02e-3,
+        hand_eye_rotation_error: float = 0.00017453292519943296,
+        global_translation_error: float = 1e-3,
+        global_rotation_error: float = 0.0017453292519943296,
+        shaft_diameter: float = 9.95e-3,
+        shaft_length: float = 0.15,
+        standoff: float = 0.02,
+        insertion_depth: float = 0.015,
+        seed: int = 0,
+    ) -> AlignmentCell:
+        """A custom cell: stations (dicts with ``hole`` (4, 4) and ``diameter``), robot, cameras
+        and calibration results; unreachable or unseen stations are refused."""
+    @staticmethod
+    def from_toml(path: _Path) -> AlignmentCell:
+        """A custom cell from a TOML file (robot, stations, camera poses, calibration results, options)."""
+    @property
+    def global_camera_pose_calibrated(self) -> NDArray[np.float64]:
+        """World <- global camera as calibrated, (4, 4)."""
+    @property
+    def hand_eye_calibrated(self) -> NDArray[np.float64]:
+        """Flange <- local camera as calibrated, (4, 4)."""
+
     @staticmethod
     def paper(
         *,

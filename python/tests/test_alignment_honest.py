@@ -4,9 +4,12 @@ the clearance, and bad settings are errors."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+import rotcal
 from rotcal import RotcalValueError
 from rotcal.alignment import AlignmentCell
 
@@ -62,3 +65,33 @@ def test_alignment_settings_are_validated() -> None:
     for bad in ({"pixel_noise": -1.0}, {"standoff": -0.01}, {"shaft_diameter": 10.5e-3}, {"insertion_depth": 0.0}):
         with pytest.raises(RotcalValueError):
             AlignmentCell.paper(**bad)
+
+
+def test_custom_cells_from_python_and_toml(tmp_path: Path) -> None:
+    paper = AlignmentCell.paper(seed=2)
+    hole = np.eye(4)
+    hole[:3, 3] = [0.55, 0.0, 0.2]
+    stations = [{"hole": hole, "diameter": 10.05e-3}]
+    exact = AlignmentCell(stations, hand_eye_calibrated=paper.hand_eye, seed=2)
+    default = AlignmentCell(stations, seed=2)
+    np.testing.assert_allclose(exact.hand_eye_calibrated, paper.hand_eye)
+    ok_exact = sum(exact.align(0, seed=k).converged for k in range(10))
+    ok_default = sum(default.align(0, seed=k).converged for k in range(10))
+    assert ok_exact > ok_default
+    with pytest.raises(RotcalValueError, match="station 0"):
+        far = np.eye(4)
+        far[:3, 3] = [2.5, 0.0, 0.2]
+        AlignmentCell([{"hole": far, "diameter": 10.05e-3}])
+    with pytest.raises(RotcalValueError, match="D-H"):
+        AlignmentCell(stations, robot=rotcal.robots.rotcal6().with_tip("link_5"))
+    cell_file = tmp_path / "cell.toml"
+    cell_file.write_text(
+        'robot = "rotcal6"\n[options]\nseed = 2\n'
+        "[[stations]]\nhole = { xyz = [0.55, 0.0, 0.2] }\ndiameter = 10.05e-3\n"
+    )
+    from_file = AlignmentCell.from_toml(cell_file)
+    np.testing.assert_allclose(from_file.hand_eye_calibrated, default.hand_eye_calibrated)
+    assert from_file.align(0, seed=1).steps.tolist() == default.align(0, seed=1).steps.tolist()
+    cell_file.write_text("stations = []\nnonsense = 3\n")
+    with pytest.raises(RotcalValueError, match="nonsense"):
+        AlignmentCell.from_toml(cell_file)

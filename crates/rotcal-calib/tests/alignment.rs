@@ -247,3 +247,83 @@ fn bad_coarse_steps_are_recovered() {
     eprintln!("{reacquired} re-acquisitions, {failed} failed of 30");
     assert_eq!(failed, 0);
 }
+
+/// A custom cell from TOML: stations, camera poses and the calibration results. A perfect
+/// hand–eye result lets the camera loop itself converge; an unreachable station or one the
+/// global camera cannot see is refused when the cell is defined, by index.
+#[test]
+fn custom_cells_from_toml() {
+    use rotcal_calib::alignment::{AlignmentStatus, CellSpec};
+    let paper = AlignmentCell::paper(&CellOptions::default()).unwrap();
+    let he = paper.hand_eye;
+    let (t, q) = (he.translation.vector, he.rotation.coords);
+    let text = |stations: &str, calibrated: bool| {
+        let mut s =
+            format!("robot = \"rotcal6\"\n{stations}\n[options]\npixel_noise = 0.1\nseed = 4\n");
+        if calibrated {
+            s = format!(
+                "hand_eye_calibrated = {{ xyz = [{}, {}, {}], quat_xyzw = [{}, {}, {}, {}] }}\n{s}",
+                t.x, t.y, t.z, q.x, q.y, q.z, q.w
+            );
+        }
+        s
+    };
+    let two = "[[stations]]\nhole = { xyz = [0.55, 0.0, 0.20] }\ndiameter = 10.05e-3\n\
+               [[stations]]\nhole = { xyz = [0.5, -0.2, 0.25], rpy_deg = [10.0, 0.0, 0.0] }\ndiameter = 10.2e-3\n";
+    let dir = std::path::Path::new(".");
+    let exact = CellSpec::from_toml_str(&text(two, true), "cell.toml")
+        .unwrap()
+        .build(dir)
+        .unwrap();
+    let plain = CellSpec::from_toml_str(&text(two, false), "cell.toml")
+        .unwrap()
+        .build(dir)
+        .unwrap();
+    assert_eq!(exact.stations.len(), 2);
+    let (dt, dr) = rotcal_core::math::pose_distance(&exact.hand_eye_calibrated, &paper.hand_eye);
+    assert!(dt < 1e-12 && dr < 1e-12);
+    let count = |cell: &AlignmentCell| {
+        (0..2)
+            .flat_map(|st| (0..10).map(move |k| (st, k)))
+            .filter(|&(st, k)| {
+                align(
+                    cell,
+                    st,
+                    &cell.start_configuration(k),
+                    &AlignmentOptions::default(),
+                    k,
+                )
+                .unwrap()
+                .status
+                    == AlignmentStatus::Converged
+            })
+            .count()
+    };
+    let (c_exact, c_plain) = (count(&exact), count(&plain));
+    eprintln!("converged with an exact hand-eye result: {c_exact}/20, with the default error: {c_plain}/20");
+    assert!(c_exact > c_plain);
+    // Refused at definition, by index.
+    let far = "[[stations]]\nhole = { xyz = [0.55, 0.0, 0.20] }\ndiameter = 10.05e-3\n\
+               [[stations]]\nhole = { xyz = [2.5, 0.0, 0.2] }\ndiameter = 10.05e-3\n";
+    let e = CellSpec::from_toml_str(&text(far, false), "cell.toml")
+        .unwrap()
+        .build(dir)
+        .unwrap_err();
+    assert!(e.to_string().contains("station 1"), "{e}");
+    let narrow = "[[stations]]\nhole = { xyz = [0.55, 0.0, 0.20] }\ndiameter = 9.0e-3\n";
+    let e = CellSpec::from_toml_str(&text(narrow, false), "cell.toml")
+        .unwrap()
+        .build(dir)
+        .unwrap_err();
+    assert!(e.to_string().contains("shaft diameter"), "{e}");
+    let e = CellSpec::from_toml_str("stations = []\nbogus = 1\n", "cell.toml").unwrap_err();
+    assert!(e.to_string().contains("bogus"), "{e}");
+    let e = CellSpec::from_toml_str(
+        &text(two, false).replace("pixel_noise = 0.1", "pixel_noise = -0.1"),
+        "c",
+    )
+    .unwrap()
+    .build(dir)
+    .unwrap_err();
+    assert!(e.to_string().contains("pixel_noise"), "{e}");
+}

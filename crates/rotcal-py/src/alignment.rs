@@ -10,7 +10,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rotcal_calib::alignment::{
     align as run_align, repeat_alignment, AlignmentCell, AlignmentOptions, AlignmentRun,
-    AlignmentStatus, CellOptions, Deviation, DeviationStats, Insertion, Verification,
+    AlignmentStatus, CellOptions, CellSetup, Deviation, DeviationStats, Insertion, Station,
+    Verification,
 };
 
 use crate::calib_err;
@@ -103,8 +104,150 @@ pub struct PyAlignmentCell {
     inner: AlignmentCell,
 }
 
+/// The stations of a custom cell: a list of dicts with `hole` (world <- hole, (4, 4), z out
+/// of the hole) and `diameter` (m).
+fn stations_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Station>> {
+    let list = obj
+        .cast::<pyo3::types::PyList>()
+        .map_err(|_| crate::RotcalTypeError::new_err("stations: expected a list of dicts"))?;
+    list.iter()
+        .enumerate()
+        .map(|(k, item)| {
+            let d = item.cast::<PyDict>().map_err(|_| {
+                crate::RotcalTypeError::new_err(format!("stations[{k}]: expected a dict"))
+            })?;
+            let get = |key: &str| {
+                d.get_item(key)?.ok_or_else(|| {
+                    RotcalValueError::new_err(format!("stations[{k}]: missing '{key}'"))
+                })
+            };
+            Ok(Station {
+                hole: crate::convert::pose(&get("hole")?, &format!("stations[{k}].hole"))?,
+                diameter: crate::args::real(&get("diameter")?)?,
+            })
+        })
+        .collect()
+}
+
+/// An optional (4, 4) pose argument.
+fn opt_pose(
+    obj: Option<&Bound<'_, PyAny>>,
+    what: &str,
+) -> PyResult<Option<nalgebra::Isometry3<f64>>> {
+    obj.map(|o| crate::convert::pose(o, what)).transpose()
+}
+
 #[pymethods]
 impl PyAlignmentCell {
+    /// A custom cell: `stations` (a list of dicts with `hole`, world <- hole (4, 4) with z out
+    /// of the hole, and `diameter` m) served by `robot` (a robot built from a modified D-H
+    /// table; default rotcal6 with the paper's shaft). Camera poses (4, 4) default to the
+    /// paper's; the calibrated ones (for instance from `hand_eye_calibration`) default to the
+    /// true ones perturbed by the error levels; `global_camera` / `local_camera` are
+    /// `rotcal.calib.Camera`s (default the paper's). The remaining keywords are those of
+    /// `paper`. Stations the arm cannot reach with a 0.05 rad joint margin, or the global
+    /// camera cannot see, are refused.
+    #[new]
+    #[pyo3(signature = (stations, *, robot=None, global_camera_pose=None,
+                        global_camera_pose_calibrated=None, hand_eye=None, hand_eye_calibrated=None,
+                        global_camera=None, local_camera=None,
+                        length_error=0.3e-3, angle_error=0.0005235987755982988, pixel_noise=0.2,
+                        hand_eye_translation_error=0.02e-3, hand_eye_rotation_error=0.00017453292519943296,
+                        global_translation_error=1e-3, global_rotation_error=0.0017453292519943296,
+                        shaft_diameter=9.95e-3, shaft_length=0.15, standoff=0.02, insertion_depth=0.015, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        stations: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = crate::args::opt_class)] robot: Option<
+            PyRef<'_, crate::robot::PyRobot>,
+        >,
+        global_camera_pose: Option<&Bound<'_, PyAny>>,
+        global_camera_pose_calibrated: Option<&Bound<'_, PyAny>>,
+        hand_eye: Option<&Bound<'_, PyAny>>,
+        hand_eye_calibrated: Option<&Bound<'_, PyAny>>,
+        #[pyo3(from_py_with = crate::args::opt_class)] global_camera: Option<
+            PyRef<'_, crate::calib::PyCamera>,
+        >,
+        #[pyo3(from_py_with = crate::args::opt_class)] local_camera: Option<
+            PyRef<'_, crate::calib::PyCamera>,
+        >,
+        #[pyo3(from_py_with = crate::args::real)] length_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] angle_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] pixel_noise: f64,
+        #[pyo3(from_py_with = crate::args::real)] hand_eye_translation_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] hand_eye_rotation_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] global_translation_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] global_rotation_error: f64,
+        #[pyo3(from_py_with = crate::args::real)] shaft_diameter: f64,
+        #[pyo3(from_py_with = crate::args::real)] shaft_length: f64,
+        #[pyo3(from_py_with = crate::args::real)] standoff: f64,
+        #[pyo3(from_py_with = crate::args::real)] insertion_depth: f64,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+    ) -> PyResult<Self> {
+        let table = match &robot {
+            None => rotcal_core::robots::rotcal6_table(),
+            Some(r) => r.table.clone().ok_or_else(|| {
+                RotcalValueError::new_err(
+                    "AlignmentCell: the robot must be built from a modified D-H table \
+                     (Robot.from_mdh, Robot.from_toml or rotcal.robots.rotcal6)",
+                )
+            })?,
+        };
+        let defaults = CellSetup::default();
+        let setup = CellSetup {
+            global_camera: global_camera.map_or(defaults.global_camera, |c| c.inner),
+            local_camera: local_camera.map_or(defaults.local_camera, |c| c.inner),
+            global_pose: opt_pose(global_camera_pose, "global_camera_pose")?,
+            global_pose_calibrated: opt_pose(
+                global_camera_pose_calibrated,
+                "global_camera_pose_calibrated",
+            )?,
+            hand_eye: opt_pose(hand_eye, "hand_eye")?,
+            hand_eye_calibrated: opt_pose(hand_eye_calibrated, "hand_eye_calibrated")?,
+        };
+        let options = CellOptions {
+            length_error,
+            angle_error,
+            pixel_noise,
+            hand_eye_translation_error,
+            hand_eye_rotation_error,
+            global_translation_error,
+            global_rotation_error,
+            shaft_diameter,
+            shaft_length,
+            standoff,
+            insertion_depth,
+            seed,
+        };
+        let stations = stations_from_py(stations)?;
+        let inner =
+            AlignmentCell::with_setup(&table, stations, &setup, &options).map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// A custom cell from a TOML file: `robot`, `[[stations]]` (`hole` pose, `diameter`),
+    /// the camera poses and calibration results, camera intrinsics files and `[options]`
+    /// (the keywords of `paper`); see the Rust docs of `rotcal_calib::alignment::spec`.
+    #[staticmethod]
+    fn from_toml(
+        #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
+    ) -> PyResult<Self> {
+        let inner = AlignmentCell::from_toml_file(&path).map_err(calib_err)?;
+        Ok(Self { inner })
+    }
+
+    /// World <- global camera as calibrated (what the controller uses), (4, 4).
+    #[getter]
+    fn global_camera_pose_calibrated<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        pose_to_py(py, &self.inner.global_pose_calibrated)
+    }
+
+    /// Flange <- local camera as calibrated, (4, 4).
+    #[getter]
+    fn hand_eye_calibrated<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        pose_to_py(py, &self.inner.hand_eye_calibrated)
+    }
+
     /// The paper's cell: rotcal6 with a 150 mm shaft, holes 1-3 (10.01, 10.18, 10.95 mm;
     /// vertical, tilted 42.7°, horizontal), the global camera 1.1-1.6 m away (5 mm lens) and
     /// the local camera 60 mm beside the shaft (9 mm lens). The true arm carries seeded D-H

@@ -46,8 +46,9 @@ pub struct Station {
     pub diameter: f64,
 }
 
-/// Settings of the cell.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Settings of the cell (every field optional in a cell file, defaults as the paper's).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CellOptions {
     /// Standard deviation of the true arm's length errors (a, d), m.
     pub length_error: f64,
@@ -129,6 +130,40 @@ impl Default for CellOptions {
             standoff: 0.02,
             insertion_depth: 0.015,
             seed: 0,
+        }
+    }
+}
+
+/// The cameras and their calibration results of a custom cell. `None` poses take the paper's
+/// (global camera 1.1–1.6 m from the holes, local camera 60 mm beside the shaft); `None`
+/// calibrated poses are the true ones perturbed by the error levels of [`CellOptions`]. Give
+/// the calibrated poses that a calibration produced (e.g. `hand_eye::calibrate`) to simulate
+/// a cell with those results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellSetup {
+    /// The global camera's intrinsics.
+    pub global_camera: Camera,
+    /// The local (eye-in-hand) camera's intrinsics.
+    pub local_camera: Camera,
+    /// World ← global camera, true.
+    pub global_pose: Option<Isometry3<f64>>,
+    /// World ← global camera as calibrated.
+    pub global_pose_calibrated: Option<Isometry3<f64>>,
+    /// Flange ← local camera, true.
+    pub hand_eye: Option<Isometry3<f64>>,
+    /// Flange ← local camera as calibrated.
+    pub hand_eye_calibrated: Option<Isometry3<f64>>,
+}
+
+impl Default for CellSetup {
+    fn default() -> Self {
+        Self {
+            global_camera: Camera::paper_global(),
+            local_camera: Camera::paper_local(),
+            global_pose: None,
+            global_pose_calibrated: None,
+            hand_eye: None,
+            hand_eye_calibrated: None,
         }
     }
 }
@@ -215,9 +250,31 @@ impl AlignmentCell {
         Self::new(&rotcal6_table(), stations, options)
     }
 
-    /// A cell on the arm of `table` with the given stations.
+    /// A cell on the arm of `table` with the given stations and the paper's cameras.
     pub fn new(table: &DhTable, stations: Vec<Station>, options: &CellOptions) -> Result<Self> {
+        Self::with_setup(table, stations, &CellSetup::default(), options)
+    }
+
+    /// A custom cell: the arm of `table`, the stations, the cameras and their calibration
+    /// results. Refuses stations the arm cannot serve (see [`LIMIT_MARGIN`]) or the global
+    /// camera cannot see, and holes not wider than the shaft.
+    pub fn with_setup(
+        table: &DhTable,
+        stations: Vec<Station>,
+        setup: &CellSetup,
+        options: &CellOptions,
+    ) -> Result<Self> {
         options.validate()?;
+        let poses: Vec<Isometry3<f64>> = [
+            setup.global_pose,
+            setup.global_pose_calibrated,
+            setup.hand_eye,
+            setup.hand_eye_calibrated,
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        crate::error::check_poses("camera pose", &poses)?;
         if stations.is_empty() {
             return Err(CalibError::TooFew {
                 what: "alignment cell",
@@ -251,34 +308,39 @@ impl AlignmentCell {
         }
         let nominal_robot = nominal.to_robot(table)?;
         let ik = ClosedFormIk::new(&nominal_robot)?;
-        let global_pose = look_at(Point3::new(-0.35, 0.0, 1.45), Point3::new(0.5, 0.0, 0.25));
-        let global_pose_calibrated = perturb(
+        let global_pose = setup
+            .global_pose
+            .unwrap_or_else(|| look_at(Point3::new(-0.35, 0.0, 1.45), Point3::new(0.5, 0.0, 0.25)));
+        // Drawn in any case, so that a given seed draws the same arm and hand-eye errors.
+        let perturbed = perturb(
             &mut g,
             &global_pose,
             options.global_translation_error,
             options.global_rotation_error,
         );
+        let global_pose_calibrated = setup.global_pose_calibrated.unwrap_or(perturbed);
         // Local camera 60 mm beside the shaft, looking at the point on the shaft axis one
         // standoff beyond the tip (where the hole mouth is at alignment).
         let flange_eye = Point3::new(0.06, 0.0, 0.05);
         let aim = Point3::new(0.0, 0.0, options.shaft_length + options.standoff);
-        let hand_eye = look_at(flange_eye, aim);
-        let hand_eye_calibrated = perturb(
+        let hand_eye = setup.hand_eye.unwrap_or_else(|| look_at(flange_eye, aim));
+        let perturbed = perturb(
             &mut g,
             &hand_eye,
             options.hand_eye_translation_error,
             options.hand_eye_rotation_error,
         );
+        let hand_eye_calibrated = setup.hand_eye_calibrated.unwrap_or(perturbed);
         let cell = Self {
             nominal,
             truth,
             nominal_robot,
             ik,
             stations,
-            global_camera: Camera::paper_global(),
+            global_camera: setup.global_camera,
             global_pose,
             global_pose_calibrated,
-            local_camera: Camera::paper_local(),
+            local_camera: setup.local_camera,
             hand_eye,
             hand_eye_calibrated,
             options: *options,
