@@ -581,7 +581,7 @@ fn o1_optimal_poses_beat_random_poses() {
     let fresh = configurations(&nominal, 150, 52);
     let (mut opt_err, mut rnd_err) = (0.0, 0.0);
     let (mut opt_o1, mut rnd_o1) = (0.0, 0.0);
-    let seeds = 0..5u64;
+    let seeds = 0..8u64;
     let n_seeds = seeds.clone().count() as f64;
     for seed in seeds {
         let truth = perturbed(&nominal, 100 + seed);
@@ -604,7 +604,9 @@ fn o1_optimal_poses_beat_random_poses() {
             *o1 += observability_index(&nominal, &refs, &options).unwrap() / n_seeds;
             let obs = noisy_positions(&truth, &qs, sigma, 300 + seed);
             let r = identify_robot(&nominal, &obs, &RobotIdentificationOptions::default()).unwrap();
-            *err += validation(&r.robot, &truth, &fresh).0 / n_seeds;
+            let v = validation(&r.robot, &truth, &fresh).0;
+            eprintln!("seed {seed}: {} poses, validation {v:e}", set.len());
+            *err += v / n_seeds;
         }
     }
     eprintln!("O1 {opt_o1:e} vs {rnd_o1:e}; validation {opt_err:e} (O1) vs {rnd_err:e} (random)");

@@ -24,6 +24,10 @@ const WHAT: &str = "pose selection";
 /// Largest accepted candidate set.
 pub const MAX_CANDIDATES: usize = 100_000;
 
+/// Largest accepted product of the number of poses to pick and the number of candidates
+/// (the greedy start and each exchange pass cost that many small solves).
+pub const MAX_SELECTION_WORK: usize = 2_000_000;
+
 /// Settings of [`select_poses`] and [`observability_index`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseSelectionOptions {
@@ -209,6 +213,13 @@ pub fn select_poses(
             needed: options.count,
             got: valid.len(),
         });
+    }
+    if options.count.saturating_mul(valid.len()) > MAX_SELECTION_WORK {
+        return Err(CalibError::InvalidArgument(format!(
+            "picking {} of {} candidates exceeds the limit of {MAX_SELECTION_WORK} (count x candidates)",
+            options.count,
+            valid.len()
+        )));
     }
     let qs: Vec<&[f64]> = valid.iter().map(|&i| candidates[i].as_slice()).collect();
     let b = blocks(robot, &qs, options)?;
