@@ -37,8 +37,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 fn arm_of(robot: &PyRobot) -> PyResult<(&DhTable, MdhArm)> {
     let table = robot.table.as_ref().ok_or_else(|| {
         RotcalValueError::new_err(
-            "kinematic identification needs a robot built from a modified D-H table \
-             (Robot.from_mdh, Robot.from_toml or rotcal.robots.rotcal6)",
+            "identify needs a robot built from a modified D-H table \
+             (Robot.from_mdh, Robot.from_toml or rotcal.robots.rotcal6); \
+             rotcal.calib.identify_robot identifies any serial robot, URDF ones included",
         )
     })?;
     Ok((table, MdhArm::from_table(table).map_err(calib_err)?))
