@@ -95,3 +95,27 @@ def test_custom_cells_from_python_and_toml(tmp_path: Path) -> None:
     cell_file.write_text("stations = []\nnonsense = 3\n")
     with pytest.raises(RotcalValueError, match="nonsense"):
         AlignmentCell.from_toml(cell_file)
+
+
+def test_a_cell_runs_on_a_hand_eye_calibration_result() -> None:
+    """The calibrated hand-eye transform of a custom cell comes from rotcal.calib's
+    hand-eye calibration of simulated views of a board (eye-in-hand)."""
+    from rotcal import calib
+
+    paper = AlignmentCell.paper(seed=6)
+    x = paper.hand_eye  # flange <- local camera, true
+    robot = rotcal.robots.rotcal6()
+    board = np.eye(4)
+    board[:3, 3] = [0.6, 0.0, 0.0]  # world <- board
+    rng = np.random.default_rng(7)
+    qs = rng.uniform(0.5 * robot.lower_limits, 0.5 * robot.upper_limits, (12, 6))
+    flanges = robot.fk_batch(qs)
+    views = np.linalg.inv(x) @ np.linalg.inv(flanges) @ board  # camera <- board
+    views[:, :3, 3] += rng.normal(0.0, 2e-6, (12, 3))
+    estimate = calib.hand_eye_calibration(flanges, views)["x"]
+    stations = [{"hole": s["hole"], "diameter": s["diameter"]} for s in paper.stations]
+    cell = AlignmentCell(stations, hand_eye_calibrated=estimate, seed=6)
+    np.testing.assert_allclose(cell.hand_eye_calibrated, estimate)
+    calibrated = sum(cell.align(st, seed=k).converged for st in range(3) for k in range(5))
+    default = sum(paper.align(st, seed=k).converged for st in range(3) for k in range(5))
+    assert calibrated > default, (calibrated, default)
