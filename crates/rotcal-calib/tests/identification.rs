@@ -251,10 +251,9 @@ fn degenerate_data_and_settings_are_reported() {
     let r = identify(&nominal, &metres, &o).unwrap();
     assert!(!r.converged && r.iterations == 0 && r.arm == nominal);
     let r = identify(&nominal, &metres, &IdentificationOptions::default()).unwrap();
-    assert!(
-        r.converged && r.warnings.is_empty(),
-        "{:?} {:?}",
-        r.stop_reason,
-        r.warnings
-    );
+    // rotcal6's axes 2 and 3 are parallel: the only warning of good data, by name.
+    assert!(r.converged, "{:?}", r.stop_reason);
+    let names: Vec<&str> = r.warnings.iter().map(|w| w.name()).collect();
+    assert_eq!(names, ["parallel_axes"], "{:?}", r.warnings);
+    assert!(r.warnings[0].to_string().contains("joints 2 and 3"));
 }

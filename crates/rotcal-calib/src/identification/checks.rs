@@ -33,6 +33,12 @@ pub enum IdentificationWarning {
         /// The limit it exceeds.
         limit: f64,
     },
+    /// Consecutive joint axes of a D-H model are (nearly) parallel: modified D-H cannot
+    /// represent a tilt between them, so a real arm's error there is left in the residual.
+    ParallelAxes {
+        /// The first joint of the pair (1-based, as in D-H tables).
+        joint: usize,
+    },
     /// The residual is far above the stated measurement noise: the model or the noise figure
     /// is wrong (or the data contain outliers).
     ResidualAboveNoise {
@@ -42,12 +48,14 @@ pub enum IdentificationWarning {
 }
 
 impl IdentificationWarning {
-    /// A short name: `joint_coverage`, `condition_number` or `residual_above_noise`.
+    /// A short name: `joint_coverage`, `condition_number`, `residual_above_noise` or
+    /// `parallel_axes`.
     pub fn name(&self) -> &'static str {
         match self {
             IdentificationWarning::LowJointCoverage { .. } => "joint_coverage",
             IdentificationWarning::IllConditioned { .. } => "condition_number",
             IdentificationWarning::ResidualAboveNoise { .. } => "residual_above_noise",
+            IdentificationWarning::ParallelAxes { .. } => "parallel_axes",
         }
     }
 }
@@ -72,6 +80,12 @@ impl std::fmt::Display for IdentificationWarning {
                 f,
                 "condition_number: the scaled identification Jacobian has condition number \
                  {condition_number:.3e} (above {limit:.1e}); spread the configurations"
+            ),
+            IdentificationWarning::ParallelAxes { joint } => write!(
+                f,
+                "parallel_axes: the axes of joints {joint} and {} are parallel; modified D-H cannot \
+                 represent a tilt between them (identify_robot's complete model can)",
+                joint + 1
             ),
             IdentificationWarning::ResidualAboveNoise { ratio } => write!(
                 f,

@@ -143,7 +143,7 @@ pub struct IdentificationResult {
     /// Why the iteration stopped.
     pub stop_reason: StopReason,
     /// What looks wrong with the data (joints spanning less than a tenth of a turn,
-    /// ill-conditioning), by name.
+    /// ill-conditioning) or the model (parallel consecutive axes), by name.
     pub warnings: Vec<IdentificationWarning>,
 }
 
@@ -309,6 +309,12 @@ pub fn identify(
         .collect();
     let mut warnings = checks::coverage(&qs, &ranges, checks::DEFAULT_MIN_COVERAGE);
     warnings.extend(checks::condition(report.condition_number));
+    // Twists within 1° of 0 or π: parallel consecutive axes (rows k and k + 1 share alpha_k).
+    for (k, row) in nominal.rows.iter().enumerate().skip(1) {
+        if row.alpha.sin().abs() < 1f64.to_radians().sin() {
+            warnings.push(IdentificationWarning::ParallelAxes { joint: k });
+        }
+    }
     Ok(IdentificationResult {
         arm,
         identifiability: report,
