@@ -629,3 +629,40 @@ fn o1_optimal_poses_beat_random_poses() {
     assert!(!sel.indices.contains(&0) && sel.rejected == 1);
     assert!(select_poses(&nominal, &candidates[..3], &options, |_| true).is_err());
 }
+
+/// A SCARA-like arm with a prismatic joint: its placements are recovered too (a prismatic
+X
+#[test]
+fn a_prismatic_joint_is_handled() {
+    let urdf = r#"<robot name="scara">
+      <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
+      <joint name="j1" type="revolute"><origin xyz="0 0 0.4"/><parent link="base"/><child link="l1"/>
+        <axis xyz="0 0 1"/><limit lower="-2.5" upper="2.5" effort="10" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><origin xyz="0.35 0 0"/><parent link="l1"/><child link="l2"/>
+        <axis xyz="0 0 1"/><limit lower="-2.5" upper="2.5" effort="10" velocity="1"/></joint>
+      <joint name="j3" type="prismatic"><origin xyz="0.3 0 0"/><parent link="l2"/><child link="l3"/>
+        <axis xyz="0 0 -1"/><limit lower="0" upper="0.2" effort="10" velocity="1"/></joint>
+      <joint name="j4" type="revolute"><origin xyz="0 0 -0.05"/><parent link="l3"/><child link="l4"/>
+        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+    </robot>"#;
+    let nominal = load_urdf_str(urdf, "scara", None, &UrdfOptions::default())
+        .unwrap()
+        .robot
+        .with_tool(Isometry3::from_parts(
+            Translation3::new(0.05, 0.02, -0.03),
+            UnitQuaternion::identity(),
+        ))
+        .unwrap();
+    let truth = perturbed(&nominal, 61);
+    let qs = configurations(&nominal, 80, 62);
+    let obs: Vec<Observation> = qs
+        .iter()
+        .map(|q| Observation::pose(q.clone(), truth.fk(q).unwrap()))
+        .collect();
+    let r = identify_robot(&nominal, &obs, &RobotIdentificationOptions::default()).unwrap();
+    assert!(r.converged, "{:?}", r.stop_reason);
+    // 4·3 + 2·1 + 6 = 20 independent parameters for poses.
+    assert_eq!(r.identifiability.rank, 20, "{:?}", r.identifiability.fixed);
+    let (val, rot) = validation(&r.robot, &truth, &configurations(&nominal, 100, 63));
+    assert!(val < 1e-9 && rot < 1e-9, "{val:e} {rot:e}");
+}
