@@ -631,7 +631,7 @@ fn o1_optimal_poses_beat_random_poses() {
 }
 
 /// A SCARA-like arm with a prismatic joint: its placements are recovered too (a prismatic
-X
+/// joint's axis has a direction but no position: 4R + 2P + 6 independent parameters).
 #[test]
 fn a_prismatic_joint_is_handled() {
     let urdf = r#"<robot name="scara">
