@@ -834,14 +834,15 @@ class _PivotResult(TypedDict):
     weak: bool
     warnings: list[str]
 
-def pivot_calibration(flange_poses: ArrayLike) -> _PivotResult:
+def pivot_calibration(flange_poses: ArrayLike, noise: float | None = None) -> _PivotResult:
     """Pivot (TCP) calibration from N >= 4 flange poses touching one fixed point.
 
     ``tool_offset_std`` / ``pivot_point_std`` are the residual sigma (``dof`` = 3N - 6) times
     a Student-t ``coverage_factor``, so +-3 sigma covers 99.73 % however few the poses.
     ``rotation_spread`` is the tilt of the tool axis (spin about it does not count). Weak poses
-    (fewer than 6, under 30 degrees of tilt, ill-conditioned) set ``weak``, list ``warnings``
-    and raise a ``UserWarning``.
+    (fewer than 6, under 30 degrees of tilt, ill-conditioned) and residuals far above the
+    stated ``noise`` (residual sigma over 3 times it; per axis, m, default 0.5 mm: the poses
+    did not all touch one point) set ``weak``, list ``warnings`` and raise a ``UserWarning``.
     """
 
 class _HandEyeResult(TypedDict):

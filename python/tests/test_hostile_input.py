@@ -233,3 +233,60 @@ def test_dynamics_that_overflow_are_refused() -> None:
         rotcal.dynamics.rnea(robot, np.zeros(6), np.full(6, 1e200), np.zeros(6))
     # Large but representable velocities still compute.
     assert np.all(np.isfinite(rotcal.dynamics.rnea(robot, np.zeros(6), np.full(6, 1e3), np.zeros(6))))
+
+
+def _pose(rotvec: list[float], t: list[float]) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    out = np.eye(4)
+    out[:3, :3] = Rotation.from_rotvec(rotvec).as_matrix()
+    out[:3, 3] = t
+    return out
+
+
+def test_hand_eye_half_turn_motions_are_left_out_or_refused() -> None:
+    """Tsai-Lenz and Daniilidis cannot tell the sign of a half-turn motion's axis: such
+    motions are left out (exact X from the others) or, with too few others, refused by name.
+    They used to give X 4 mm and 26 mm off without an error."""
+    x = _pose([0.1, -0.2, 0.3], [0.05, 0.02, 0.1])
+    world = _pose([0.0, 0.1, 0.0], [0.8, 0.1, 0.3])
+    robots = [
+        _pose([0, 0, 0], [0.5, 0, 0.5]),
+        _pose([np.pi, 0, 0], [0.5, 0.1, 0.5]),
+        _pose([0, np.pi, 0], [0.4, 0, 0.6]),
+        _pose([0, 0, np.pi], [0.6, 0.05, 0.5]),
+        _pose([np.pi / 2, 0, 0], [0.5, 0, 0.4]),
+        _pose([0.3, 0.5, -0.2], [0.45, -0.05, 0.55]),
+        _pose([-0.4, 0.2, 0.6], [0.55, 0.1, 0.45]),
+    ]
+    targets = [np.linalg.inv(x) @ np.linalg.inv(r) @ world for r in robots]
+    for method in ["tsai_lenz", "daniilidis", "park_martin", "horaud", "andreff"]:
+        got = rotcal.calib.hand_eye_calibration(robots, targets, method=method, refine=False)["x"]
+        assert np.abs(got - x).max() < 1e-9, method
+    # Only half turns between the poses (identity and half turns about x, y and z: every
+    # relative rotation is one): refused, naming the cause and the methods that can.
+    halves = robots[:4]
+    targets = [np.linalg.inv(x) @ np.linalg.inv(r) @ world for r in halves]
+    for method in ["tsai_lenz", "daniilidis"]:
+        with pytest.raises(rotcal.RotcalError, match="180 degrees.*park_martin"):
+            rotcal.calib.hand_eye_calibration(halves, targets, method=method, refine=False)
+
+
+def test_pivot_residuals_far_above_the_stated_noise_warn() -> None:
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(0)
+    tip, point = np.array([0.0, 0.0, 0.12]), np.array([0.5, 0.0, 0.3])
+    poses = []
+    for k in range(8):
+        r = Rotation.from_rotvec(rng.normal(size=3) * 0.5).as_matrix()
+        touched = point + (np.array([0.03, -0.01, 0.02]) if k % 2 else 0.0)
+        poses.append(_pose(Rotation.from_matrix(r).as_rotvec().tolist(), (touched - r @ tip).tolist()))
+    with pytest.warns(UserWarning, match="do not all touch one point"):
+        result = rotcal.calib.pivot_calibration(np.stack(poses))
+    assert result["weak"] and any("stated noise" in w for w in result["warnings"])
+    # With 2 cm of stated noise the same residuals pass without that warning.
+    result = rotcal.calib.pivot_calibration(np.stack(poses), noise=0.02)
+    assert not any("stated noise" in w for w in result["warnings"])
+    with pytest.raises(rotcal.RotcalError, match="stated noise"):
+        rotcal.calib.pivot_calibration(np.stack(poses), noise=-1.0)

@@ -166,7 +166,15 @@ pub struct PivotOptions {
     pub warn_condition: f64,
     /// With fewer poses than this a [`PivotWarning::FewPoses`] is attached (default 6).
     pub warn_poses: usize,
+    /// The stated noise of the touch positions per axis (m, default 0.5 mm): a residual sigma
+    /// above [`RESIDUAL_NOISE_FACTOR`] times it attaches a [`PivotWarning::LargeResidual`]
+    /// (the poses did not all touch one point, or the noise is larger than stated).
+    pub noise: f64,
 }
+
+/// How many times the stated noise the residual sigma of a pivot calibration may reach
+/// before [`PivotWarning::LargeResidual`].
+pub const RESIDUAL_NOISE_FACTOR: f64 = 3.0;
 
 impl Default for PivotOptions {
     fn default() -> Self {
@@ -175,6 +183,7 @@ impl Default for PivotOptions {
             warn_rotation_spread: 30f64.to_radians(),
             warn_condition: 1e3,
             warn_poses: 6,
+            noise: 5e-4,
         }
     }
 }
@@ -199,6 +208,14 @@ pub enum PivotWarning {
         /// The number of poses.
         poses: usize,
     },
+    /// The residuals are far above the stated noise ([`PivotOptions::noise`]): the poses do
+    /// not all touch one point, or the noise is larger than stated.
+    LargeResidual {
+        /// The residual sigma per axis, m.
+        sigma: f64,
+        /// The stated noise, m.
+        noise: f64,
+    },
 }
 
 impl std::fmt::Display for PivotWarning {
@@ -219,6 +236,14 @@ impl std::fmt::Display for PivotWarning {
                 f,
                 "only {poses} poses: the noise estimate has {} degrees of freedom",
                 3 * poses - 6
+            ),
+            PivotWarning::LargeResidual { sigma, noise } => write!(
+                f,
+                "residual sigma {:.3} mm is {:.0} times the stated noise {:.3} mm: the poses \
+                 do not all touch one point, or the noise is larger than stated",
+                sigma * 1e3,
+                sigma / noise,
+                noise * 1e3
             ),
         }
     }
@@ -257,7 +282,8 @@ pub struct PivotResult {
     /// comes from farthest-point sweeps (O(N), at least half the exact value and usually
     /// equal to it) instead of all pairs.
     pub rotation_spread: f64,
-    /// What weakens the result (weak poses: few, little tilt, ill-conditioned).
+    /// What weakens the result (weak poses: few, little tilt, ill-conditioned; residuals far
+    /// above the stated noise).
     pub warnings: Vec<PivotWarning>,
 }
 
@@ -290,6 +316,12 @@ pub fn pivot_calibration(
         });
     }
     crate::error::check_poses("flange pose", flange_poses)?;
+    if !(options.noise.is_finite() && options.noise > 0.0) {
+        return Err(CalibError::InvalidArgument(format!(
+            "{WHAT}: the stated noise must be finite and > 0 m, got {}",
+            options.noise
+        )));
+    }
     let too_similar = |kind: &str, spread: f64| CalibError::Degenerate {
         what: WHAT,
         reason: format!(
@@ -364,6 +396,12 @@ pub fn pivot_calibration(
     }
     if condition > options.warn_condition {
         warnings.push(PivotWarning::IllConditioned { condition });
+    }
+    if sigma > RESIDUAL_NOISE_FACTOR * options.noise {
+        warnings.push(PivotWarning::LargeResidual {
+            sigma,
+            noise: options.noise,
+        });
     }
     Ok(PivotResult {
         tool_offset: t,

@@ -387,3 +387,46 @@ fn a_large_pivot_set_is_solved_and_its_spread_found_without_all_pairs() {
         head.rotation_spread
     );
 }
+
+#[test]
+fn pivot_residuals_far_above_the_stated_noise_are_flagged() {
+    let tool = Vector3::new(0.0, 0.0, 0.12);
+    let point = Point3::new(0.5, 0.0, 0.3);
+    let mut poses = pivot_poses(tool, point, 10, 0.8, 21);
+    let large = |r: &rotcal_calib::tcp::PivotResult| {
+        r.warnings
+            .iter()
+            .any(|w| matches!(w, PivotWarning::LargeResidual { .. }))
+    };
+    // One point touched: no residual warning.
+    let r = pivot_calibration(&poses, &PivotOptions::default()).unwrap();
+    assert!(!large(&r), "{:?}", r.warnings);
+    // Every other pose touches a point 3 cm away: the residual sigma (~1 cm) is far above
+    // the 0.5 mm stated by default, and the warning says so.
+    for p in poses.iter_mut().skip(1).step_by(2) {
+        p.translation.vector += Vector3::new(0.03, -0.01, 0.02);
+    }
+    let r = pivot_calibration(&poses, &PivotOptions::default()).unwrap();
+    assert!(large(&r) && r.is_weak(), "{:?}", r.warnings);
+    assert!(r
+        .warnings
+        .iter()
+        .any(|w| w.to_string().contains("do not all touch one point")));
+    // Stated as 1 cm noise, the same residuals are within it.
+    let loose = PivotOptions {
+        noise: 0.01,
+        ..PivotOptions::default()
+    };
+    assert!(!large(&pivot_calibration(&poses, &loose).unwrap()));
+    // A stated noise must be finite and positive.
+    for noise in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        let bad = PivotOptions {
+            noise,
+            ..PivotOptions::default()
+        };
+        assert!(matches!(
+            pivot_calibration(&poses, &bad),
+            Err(CalibError::InvalidArgument(_))
+        ));
+    }
+}

@@ -528,15 +528,21 @@ fn fit_nine_point(
 /// `residual_sigma` (noise per axis from the residuals), `coverage_factor` (Student t),
 /// `tool_offset_std`, `pivot_point_std` (±3σ covers 99.73 % for any N), `rotation_spread`
 /// (tilt of the tool axis, rad; spin about it does not count), `weak` and `warnings` (list of
-/// str). Weak poses (fewer than 6, under 30° of tilt, ill-conditioned) also raise a
-/// `UserWarning`.
+/// str). Weak poses (fewer than 6, under 30° of tilt, ill-conditioned) and a residual sigma
+/// above 3 times the stated `noise` (per axis, m; default 0.5 mm) also raise a `UserWarning`.
 #[pyfunction]
+#[pyo3(signature = (flange_poses, noise=None))]
 fn pivot_calibration<'py>(
     py: Python<'py>,
     flange_poses: &Bound<'py, PyAny>,
+    #[pyo3(from_py_with = crate::args::opt_real)] noise: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let poses = poses(flange_poses, "flange poses")?;
-    let r = pivot(&poses, &PivotOptions::default()).map_err(calib_err)?;
+    let mut options = PivotOptions::default();
+    if let Some(noise) = noise {
+        options.noise = noise;
+    }
+    let r = pivot(&poses, &options).map_err(calib_err)?;
     let d = PyDict::new(py);
     let v3 = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice());
     d.set_item("tool_offset", v3(&r.tool_offset))?;

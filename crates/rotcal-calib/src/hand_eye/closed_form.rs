@@ -43,12 +43,38 @@ fn with_translation(motions: impl Motions, r: UnitQuaternion<f64>) -> Result<Iso
     Ok(Isometry3::from_parts(Translation3::from(t), r))
 }
 
+/// Below this `|cos(θ/2)|` (rotations within about 1.1° of a half turn) the sign of a motion's
+/// quaternion, and so of its axis in the Tsai–Lenz and Daniilidis forms, is set by rounding
+/// and noise: those forms leave such motions out.
+const HALF_TURN_MARGIN: f64 = 1e-2;
+
+/// Whether a motion turns by about half a turn on either side ([`HALF_TURN_MARGIN`]).
+fn near_half_turn(m: &Motion) -> bool {
+    m.a.rotation.w.abs() < HALF_TURN_MARGIN || m.b.rotation.w.abs() < HALF_TURN_MARGIN
+}
+
+/// The motions a sign-sensitive form can use: those not near a half turn; an error when that
+/// leaves none while some were given.
+fn away_from_half_turns(motions: impl Motions, form: &str) -> Result<impl Motions> {
+    let (all, kept) = motions.clone().fold((0usize, 0usize), |(a, k), m| {
+        (a + 1, k + usize::from(!near_half_turn(&m)))
+    });
+    if kept < 2 && all > kept {
+        return Err(degenerate(&format!(
+            "{} of {all} motions rotate by about 180 degrees, where {form} cannot tell the              sign of their axes, and fewer than 2 others remain: use park_martin, horaud or              andreff, or poses whose relative rotations are not half turns",
+            all - kept
+        )));
+    }
+    Ok(motions.filter(|m| !near_half_turn(m)))
+}
+
 /// Tsai–Lenz: with `P = 2 sin(θ/2) n`, `[P_A + P_B]× c = P_B − P_A` for
-/// `c = tan(θ_X/2) n_X` (Cayley's relation between `P_A = R_X P_B` and `P_B`).
+/// `c = tan(θ_X/2) n_X` (Cayley's relation between `P_A = R_X P_B` and `P_B`). Motions of
+/// about half a turn are left out (their `P` has no reliable sign).
 pub(super) fn tsai_lenz(motions: impl Motions) -> Result<Isometry3<f64>> {
     let mut n = Matrix3::zeros();
     let mut rhs = Vector3::zeros();
-    for m in motions.clone() {
+    for m in away_from_half_turns(motions.clone(), "Tsai-Lenz")? {
         let pa = modified_rodrigues(&m.a.rotation);
         let pb = modified_rodrigues(&m.b.rotation);
         let s = skew(&(pa + pb));
@@ -97,10 +123,11 @@ pub(super) fn park_martin(motions: impl Motions) -> Result<Isometry3<f64>> {
 /// satisfies (with equal scalar parts of a and b) `(a − b) q₀ + [a + b]× q = 0` and
 /// `(a' − b') q₀ + [a' + b']× q + (a − b) q'₀ + [a + b]× q' = 0` (vector parts). The stacked
 /// 6 x 8 blocks have a two-dimensional null space `λ₁ v₁ + λ₂ v₂`; the unit conditions
-/// `|q| = 1`, `q · q' = 0` fix λ.
+/// `|q| = 1`, `q · q' = 0` fix λ. Motions of about half a turn are left out (the relative sign
+/// of their quaternions is set by rounding).
 pub(super) fn daniilidis(motions: impl Motions) -> Result<Isometry3<f64>> {
     let mut tt = SMatrix::<f64, 8, 8>::zeros();
-    for m in motions {
+    for m in away_from_half_turns(motions, "Daniilidis")? {
         let qa = m.a.rotation.into_inner();
         let mut qb = m.b.rotation.into_inner();
         if qa.w * qb.w < 0.0 {
