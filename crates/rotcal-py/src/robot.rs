@@ -5,10 +5,11 @@
 //! [`crate::convert`], calls the core and converts the result back; further queries of the
 //! core (inverse kinematics, dynamics) are added here the same way, one method each.
 
+use std::cell::RefCell;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Matrix6xX};
 use numpy::ndarray::Array2;
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn};
@@ -19,7 +20,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rotcal_core::kinematics::cartesian::{self, CartesianOptions};
 use rotcal_core::kinematics::{
-    BatchStart, ClosedFormIk, IkOptions, IkStatus, NumericIkOptions, NumericIkResult, MAX_SOLUTIONS,
+    BatchStart, ClosedFormIk, IkOptions, IkStatus, KinematicsData, NumericIkOptions,
+    NumericIkResult, MAX_SOLUTIONS,
 };
 use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
 use rotcal_core::model::urdf::{
@@ -176,6 +178,38 @@ impl PyRobot {
     fn frame(&self, name: &str) -> PyResult<usize> {
         self.inner.frame_index(name).map_err(core_err)
     }
+}
+
+thread_local! {
+    /// Per-thread buffers of the single-sample Jacobian calls (no lock: each thread has its
+    /// own), sized for the last robot used.
+    static JACOBIAN_SCRATCH: RefCell<Option<(KinematicsData, Matrix6xX<f64>)>> =
+        const { RefCell::new(None) };
+}
+
+/// Runs `f` with this thread's Jacobian buffers sized for `robot` (fresh ones if the thread's
+/// are in use, e.g. by a call re-entered from a finalizer).
+fn with_jacobian_buffers<R>(
+    robot: &Robot,
+    f: impl FnOnce(&mut KinematicsData, &mut Matrix6xX<f64>) -> R,
+) -> R {
+    let fresh = || (robot.kinematics_data(), Matrix6xX::zeros(robot.dof()));
+    JACOBIAN_SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut slot) => {
+            let fits = slot
+                .as_ref()
+                .is_some_and(|(d, j)| d.is_for(robot) && j.ncols() == robot.dof());
+            let (data, jac) = match &mut *slot {
+                Some(buffers) if fits => buffers,
+                other => other.insert(fresh()),
+            };
+            f(data, jac)
+        }
+        Err(_) => {
+            let (mut data, mut jac) = fresh();
+            f(&mut data, &mut jac)
+        }
+    })
 }
 
 /// URDF loading options from the Python arguments.
@@ -787,8 +821,12 @@ impl PyRobot {
         let frame: &str = frame.as_deref().unwrap_or("world");
         let reference = jacobian_frame(frame)?;
         let q = vector_values(q, "joint vector")?;
-        let j = self.inner.jacobian(&q, reference).map_err(core_err)?;
-        Ok(matrix6x_to_py(py, &j))
+        with_jacobian_buffers(&self.inner, |data, j| {
+            self.inner
+                .jacobian_into(&q, reference, data, j)
+                .map_err(core_err)?;
+            Ok(matrix6x_to_py(py, j))
+        })
     }
 
     /// Geometric Jacobian of the link frame called `name`, shape (6, n), about that frame's
@@ -807,11 +845,12 @@ impl PyRobot {
         let reference = jacobian_frame(frame)?;
         let index = self.frame(name)?;
         let q = vector_values(q, "joint vector")?;
-        let j = self
-            .inner
-            .frame_jacobian(&q, index, reference)
-            .map_err(core_err)?;
-        Ok(matrix6x_to_py(py, &j))
+        with_jacobian_buffers(&self.inner, |data, j| {
+            self.inner
+                .frame_jacobian_into(&q, index, reference, data, j)
+                .map_err(core_err)?;
+            Ok(matrix6x_to_py(py, j))
+        })
     }
 
     /// Yoshikawa manipulability sqrt(det(J J^T)) of the TCP.

@@ -24,6 +24,12 @@ impl KinematicsData {
         }
     }
 
+    /// Whether these buffers fit `robot` (its numbers of joints and link frames): a robot
+    /// accepts any data of its sizes, the buffers hold results only.
+    pub fn is_for(&self, robot: &Robot) -> bool {
+        robot.check_data(self).is_ok()
+    }
+
     /// World pose of joint frame `j` from the last [`Robot::forward_kinematics`] call.
     pub fn joint_pose(&self, j: usize) -> Isometry3<f64> {
         to_isometry(&self.joints[j])
