@@ -194,6 +194,19 @@ pub fn shape_text(shape: &[usize]) -> String {
 /// Reads a `(4, 4)` homogeneous matrix as a pose: the bottom row must be `[0, 0, 0, 1]` and the
 /// rotation block orthonormal to within [`ROTATION_TOLERANCE`] (it is re-orthonormalised).
 pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
+    let parse = |values: &[f64]| {
+        pose_from_row_major(values, ROTATION_TOLERANCE, what)
+            .map_err(|e| RotcalValueError::new_err(e.to_string()))
+    };
+    // A C-ordered float64 (4, 4) array is copied out without numpy's borrow bookkeeping (a
+    // third of the binding's cost of an IK call).
+    if let Ok(array) = obj.cast::<PyArray2<f64>>() {
+        if array.shape() == [4, 4] && array.is_c_contiguous() {
+            if let Ok(values) = array.to_vec() {
+                return parse(&values);
+            }
+        }
+    }
     let a = FloatArray::extract(obj, what)?;
     if a.shape() != [4, 4] {
         return Err(RotcalValueError::new_err(format!(
@@ -201,8 +214,7 @@ pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
             shape_text(a.shape())
         )));
     }
-    pose_from_row_major(&a.values(), ROTATION_TOLERANCE, what)
-        .map_err(|e| RotcalValueError::new_err(e.to_string()))
+    parse(&a.values())
 }
 
 /// A pose as a new `(4, 4)` float64 array.
