@@ -31,6 +31,18 @@ def test_closed_form_ik_round_trip() -> None:
         assert np.any(np.all(np.abs(wrapped) < 1e-7, axis=1)), "generating configuration missing"
 
 
+def test_pose_arguments_in_any_memory_order_give_the_same_solutions() -> None:
+    """C-ordered float64 poses take a copy-out fast path; Fortran-ordered, strided, integer or
+    list poses the general one: all give the same solutions."""
+    robot = rotcal.robots.rotcal6()
+    target = robot.fk(robot.random_configuration(3))
+    expected = robot.ik(target)
+    strided = np.zeros((4, 8))
+    strided[:, ::2] = target
+    for variant in [np.asfortranarray(target), strided[:, ::2], target.tolist(), target.T.copy().T]:
+        assert np.array_equal(robot.ik(variant), expected)
+
+
 def test_ik_seed_sorts_solutions() -> None:
     robot = rotcal.robots.rotcal6()
     q = np.array([0.1, 0.3, 0.2, -0.6, 0.8, 1.0])
