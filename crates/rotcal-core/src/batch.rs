@@ -4,7 +4,8 @@
 //! Every function takes row-major slices (`N x dof` joint values, one sample per row) and
 //! writes row-major results into a caller's slice: torques and accelerations `N x dof`, mass
 //! matrices `N x dof x dof`, Jacobians `N x 6 x dof` (rows `vx vy vz wx wy wz`, as
-//! [`Robot::jacobian`]). Inputs are checked whole before any work (lengths, finite values); a
+//! [`Robot::jacobian`]). Inputs are checked whole before any work (lengths, finite values, the
+//! settings), after which each sample runs the single-sample kernel without re-checking; a
 //! sample that fails during the work (a singular mass matrix) stops the call with
 //! [`CoreError::BatchSample`], naming the first such sample.
 //!
@@ -16,6 +17,7 @@
 use nalgebra::Matrix6xX;
 use rayon::prelude::*;
 
+use crate::dynamics::rnea::overflow_check;
 use crate::dynamics::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::kinematics::JacobianFrame;
@@ -144,8 +146,9 @@ impl Robot {
         let init = || DynamicsData::new(self);
         for_each_sample(out, n, init, |data, i, row| {
             let r = i * n..(i + 1) * n;
-            let tau = self.rnea(&q[r.clone()], &v[r.clone()], &a[r], options, data)?;
-            row.copy_from_slice(tau);
+            let (q, v, a) = (&q[r.clone()], &v[r.clone()], &a[r]);
+            self.rnea_unchecked(q, Some(v), Some(a), true, options, data);
+            row.copy_from_slice(overflow_check("RNEA", &data.tau)?);
             Ok(())
         })
     }
@@ -162,7 +165,8 @@ impl Robot {
         options.check_for(self)?;
         let init = || DynamicsData::new(self);
         for_each_sample(out, n, init, |data, i, row| {
-            row.copy_from_slice(self.gravity_torque(&q[i * n..(i + 1) * n], options, data)?);
+            self.rnea_unchecked(&q[i * n..(i + 1) * n], None, None, false, options, data);
+            row.copy_from_slice(&data.tau);
             Ok(())
         })
     }
@@ -180,7 +184,8 @@ impl Robot {
         options.check_for(self)?;
         let init = || DynamicsData::new(self);
         for_each_sample(out, n * n, init, |data, i, block| {
-            let m = self.mass_matrix(&q[i * n..(i + 1) * n], options, data)?;
+            self.crba_unchecked(&q[i * n..(i + 1) * n], options, data);
+            let m = &data.mass;
             // M is symmetric with both halves written from the same value: its column-major
             // storage is its row-major one.
             block.copy_from_slice(m.as_slice());
@@ -209,11 +214,15 @@ impl Robot {
         for_each_sample(out, n, init, |data, i, row| {
             let r = i * n..(i + 1) * n;
             let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
-            let qdd = match method {
-                ForwardMethod::Cholesky => self.forward_dynamics(q, v, tau, options, data)?,
-                ForwardMethod::Aba => self.aba(q, v, tau, options, data)?,
-            };
-            row.copy_from_slice(qdd);
+            match method {
+                ForwardMethod::Cholesky => {
+                    row.copy_from_slice(self.forward_dynamics_unchecked(q, v, tau, options, data)?)
+                }
+                ForwardMethod::Aba => {
+                    self.aba_unchecked(q, v, tau, options, data)?;
+                    row.copy_from_slice(&data.qdd);
+                }
+            }
             Ok(())
         })
     }

@@ -27,6 +27,18 @@ impl Robot {
         check_vector("joint velocity", v, self.dof())?;
         check_vector("joint torque", tau, self.dof())?;
         self.check_dynamics(options, data)?;
+        self.forward_dynamics_unchecked(q, v, tau, options, data)
+    }
+
+    /// [`Robot::forward_dynamics`] without the input checks (validated by the caller).
+    pub(crate) fn forward_dynamics_unchecked<'d>(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        options: &DynamicsOptions,
+        data: &'d mut DynamicsData,
+    ) -> Result<&'d [f64]> {
         self.rnea_unchecked(q, Some(v), None, true, options, data);
         self.crba_unchecked(q, options, data);
         for ((out, t), b) in data.qdd.iter_mut().zip(tau).zip(&data.tau) {

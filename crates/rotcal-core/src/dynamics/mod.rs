@@ -40,7 +40,7 @@ mod friction;
 pub(crate) mod model;
 mod options;
 mod packed;
-mod rnea;
+pub(crate) mod rnea;
 pub(crate) mod spatial;
 mod world;
 
@@ -77,9 +77,9 @@ pub struct DynamicsData {
     world_ds: Vec<Vector6<f64>>,
     world_i: Vec<Matrix6<f64>>,
     world_b: Vec<Matrix6<f64>>,
-    tau: Vec<f64>,
-    qdd: Vec<f64>,
-    mass: DMatrix<f64>,
+    pub(crate) tau: Vec<f64>,
+    pub(crate) qdd: Vec<f64>,
+    pub(crate) mass: DMatrix<f64>,
     chol: DMatrix<f64>,
     coriolis: DMatrix<f64>,
 }

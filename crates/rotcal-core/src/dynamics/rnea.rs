@@ -143,7 +143,7 @@ impl Robot {
 
 /// `tau` if every entry is finite; finite inputs so large that the products overflow (joint
 /// velocities of 1e200 rad/s) are an error instead of a vector of NaN.
-fn overflow_check<'d>(what: &str, tau: &'d [f64]) -> Result<&'d [f64]> {
+pub(crate) fn overflow_check<'d>(what: &str, tau: &'d [f64]) -> Result<&'d [f64]> {
     if tau.iter().all(|t| t.is_finite()) {
         return Ok(tau);
     }
