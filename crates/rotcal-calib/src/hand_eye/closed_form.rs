@@ -53,19 +53,35 @@ fn near_half_turn(m: &Motion) -> bool {
     m.a.rotation.w.abs() < HALF_TURN_MARGIN || m.b.rotation.w.abs() < HALF_TURN_MARGIN
 }
 
-/// The motions a sign-sensitive form can use: those not near a half turn; an error when that
-/// leaves none while some were given.
-fn away_from_half_turns(motions: impl Motions, form: &str) -> Result<impl Motions> {
-    let (all, kept) = motions.clone().fold((0usize, 0usize), |(a, k), m| {
-        (a + 1, k + usize::from(!near_half_turn(&m)))
-    });
-    if kept < 2 && all > kept {
-        return Err(degenerate(&format!(
-            "{} of {all} motions rotate by about 180 degrees, where {form} cannot tell the              sign of their axes, and fewer than 2 others remain: use park_martin, horaud or              andreff, or poses whose relative rotations are not half turns",
-            all - kept
-        )));
+/// Counts the motions a sign-sensitive form leaves out ([`near_half_turn`]) while it reads
+/// them in its own pass (no second pass over streamed motions).
+#[derive(Default)]
+struct HalfTurns {
+    seen: usize,
+    left_out: usize,
+}
+
+impl HalfTurns {
+    /// Whether the form may use `m` (counted either way).
+    fn keep(&mut self, m: &Motion) -> bool {
+        self.seen += 1;
+        let near = near_half_turn(m);
+        self.left_out += usize::from(near);
+        !near
     }
-    Ok(motions.filter(|m| !near_half_turn(m)))
+
+    /// An error when the half turns left fewer than 2 usable motions while some were given.
+    fn check(&self, form: &str) -> Result<()> {
+        if self.left_out > 0 && self.seen - self.left_out < 2 {
+            return Err(degenerate(&format!(
+                "{} of {} motions rotate by about 180 degrees, where {form} cannot tell the \
+                 sign of their axes, and fewer than 2 others remain: use park_martin, horaud or \
+                 andreff, or poses whose relative rotations are not half turns",
+                self.left_out, self.seen
+            )));
+        }
+        Ok(())
+    }
 }
 
 /// Tsai–Lenz: with `P = 2 sin(θ/2) n`, `[P_A + P_B]× c = P_B − P_A` for
@@ -74,13 +90,15 @@ fn away_from_half_turns(motions: impl Motions, form: &str) -> Result<impl Motion
 pub(super) fn tsai_lenz(motions: impl Motions) -> Result<Isometry3<f64>> {
     let mut n = Matrix3::zeros();
     let mut rhs = Vector3::zeros();
-    for m in away_from_half_turns(motions.clone(), "Tsai-Lenz")? {
+    let mut half_turns = HalfTurns::default();
+    for m in motions.clone().filter(|m| half_turns.keep(m)) {
         let pa = modified_rodrigues(&m.a.rotation);
         let pb = modified_rodrigues(&m.b.rotation);
         let s = skew(&(pa + pb));
         n += s.transpose() * s;
         rhs += s.transpose() * (pb - pa);
     }
+    half_turns.check("Tsai-Lenz")?;
     let c = n
         .cholesky()
         .map(|ch| ch.solve(&rhs))
@@ -127,7 +145,8 @@ pub(super) fn park_martin(motions: impl Motions) -> Result<Isometry3<f64>> {
 /// of their quaternions is set by rounding).
 pub(super) fn daniilidis(motions: impl Motions) -> Result<Isometry3<f64>> {
     let mut tt = SMatrix::<f64, 8, 8>::zeros();
-    for m in away_from_half_turns(motions, "Daniilidis")? {
+    let mut half_turns = HalfTurns::default();
+    for m in motions.filter(|m| half_turns.keep(m)) {
         let qa = m.a.rotation.into_inner();
         let mut qb = m.b.rotation.into_inner();
         if qa.w * qb.w < 0.0 {
@@ -148,6 +167,7 @@ pub(super) fn daniilidis(motions: impl Motions) -> Result<Isometry3<f64>> {
         s.fixed_view_mut::<3, 3>(3, 5).copy_from(&skew(&(a + b)));
         tt += s.transpose() * s;
     }
+    half_turns.check("Daniilidis")?;
     let eig = SymmetricEigen::new(tt);
     let mut order: Vec<usize> = (0..8).collect();
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
