@@ -7,8 +7,9 @@ Every bad input or failed computation raises a :class:`RotcalError`: a
 :class:`RotcalFileNotFoundError` (also a ``FileNotFoundError``) for a missing input file, a
 :class:`RotcalTypeError` (also a ``TypeError``) for an argument of the wrong type, a
 :class:`RotcalOverflowError` (also an ``OverflowError``) for an integer argument out of the
-range of its type, and a :class:`RotcalValueError` (also a ``ValueError``) for everything
-else.
+range of its type, a :class:`RotcalInternalError` (also a ``RuntimeError``) for a bug
+caught at the boundary (a Rust panic), and a :class:`RotcalValueError` (also a ``ValueError``)
+for everything else.
 
 Modules: :mod:`rotcal.robots` (built-in arms), :mod:`rotcal.data` (the packaged robot, scenario,
 scene and example files by name), :mod:`rotcal.dynamics` (RNEA, mass matrix,
@@ -28,6 +29,7 @@ from ._rotcal import (
     Robot,
     RotcalError,
     RotcalFileNotFoundError,
+    RotcalInternalError,
     RotcalOverflowError,
     RotcalTypeError,
     RotcalValueError,
@@ -39,6 +41,7 @@ __all__ = [
     "Robot",
     "RotcalError",
     "RotcalFileNotFoundError",
+    "RotcalInternalError",
     "RotcalOverflowError",
     "RotcalTypeError",
     "RotcalValueError",

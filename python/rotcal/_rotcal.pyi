@@ -36,6 +36,7 @@ __all__ = [
     "RobotIdentification",
     "RotcalError",
     "RotcalFileNotFoundError",
+    "RotcalInternalError",
     "RotcalOverflowError",
     "RotcalTypeError",
     "RotcalValueError",
@@ -49,6 +50,8 @@ __all__ = [
     "World",
     "__version__",
     "_camera_from_opencv",
+    "_clear_injected_panic",
+    "_inject_panic",
     "_template_from_bytes",
     "_unpickle",
     "bilateral_filter",
@@ -67,6 +70,7 @@ __all__ = [
     "identify_robot",
     "mass_matrix",
     "mass_matrix_batch",
+    "mechanical_energy",
     "model_identifiability",
     "nonlinear_effects",
     "pivot_calibration",
@@ -202,6 +206,10 @@ class RotcalTypeError(TypeError, RotcalError):
 
 class RotcalOverflowError(OverflowError, RotcalError):
     """An integer argument out of the range of its type (a negative count or seed, 2**64)."""
+
+class RotcalInternalError(RuntimeError, RotcalError):
+    """A bug in rotcal: a Rust panic caught at the Python boundary, with its message. Please
+    report it."""
 
 class RotcalFileNotFoundError(FileNotFoundError, RotcalError):
     """An input file (robot description, mesh, scene, scan, camera file) that does not exist."""
@@ -624,6 +632,19 @@ def gravity_torque(
     robot: Robot, q: ArrayLike, *, gravity: ArrayLike | None = None, payload: _Payload | None = None
 ) -> NDArray[np.float64]:
     """Gravity torque G(q), shape (n,)."""
+
+def mechanical_energy(
+    robot: Robot,
+    q: ArrayLike,
+    v: ArrayLike,
+    *,
+    gravity: ArrayLike | None = None,
+    payload: _Payload | None = None,
+) -> tuple[float, float]:
+    """The mechanical energy at (q, v): ``(kinetic, potential)`` in J, the kinetic energy
+    ``½ vᵀ M(q) v`` and the gravitational potential energy ``−Σ mᵢ g·cᵢ`` (zero at the world
+    origin), payload included (Pinocchio's ``computeKineticEnergy`` and
+    ``computePotentialEnergy``)."""
 
 def nonlinear_effects(
     robot: Robot,
@@ -1904,6 +1925,13 @@ class _StageTimes(TypedDict):
     coarse: float
     refine: float
     finish: float
+
+def _inject_panic() -> bool:
+    """Test hook: the next call of any rotcal function panics inside its panic guard (raising
+    :class:`RotcalInternalError`); returns whether a panic was already pending."""
+
+def _clear_injected_panic() -> bool:
+    """Test hook: clears a pending injected panic; returns whether one was pending."""
 
 def _unpickle(cls: str, state: object) -> object:
     """Rebuilds a pickled rotcal object from its class name and state (what ``__reduce__``

@@ -29,8 +29,11 @@ import rotcal._rotcal as native
 NAN, INF = float("nan"), float("inf")
 
 # Not called here: the pickling helpers (fuzzed by test_pickle.py and
-# test_hostile_input.py).
-SKIP = {"_unpickle", "_template_from_bytes", "_camera_from_opencv"}
+# test_hostile_input.py) and the panic-injection hooks (test_panic_guard.py).
+SKIP = {
+    "_unpickle", "_template_from_bytes", "_camera_from_opencv", "_inject_panic",
+    "_clear_injected_panic",
+}
 
 
 def hostile_values(rng: random.Random) -> list[Any]:

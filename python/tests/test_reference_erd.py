@@ -1,7 +1,7 @@
 """rotcal against Pinocchio on every 6- and 7-joint arm of example-robot-data (both from PyPI,
-so these checks run on any clone): FK of every link frame, frame Jacobians, RNEA, CRBA, ABA and
-gravity on random states, to 1e-9, with the robots loaded from the package's own files and
-``package://`` paths resolved by rotcal."""
+so these checks run on any clone): FK of every link frame, frame Jacobians, RNEA, CRBA, ABA,
+gravity and the kinetic and potential energy on random states, to 1e-9, with the robots loaded
+from the package's own files and ``package://`` paths resolved by rotcal."""
 
 from __future__ import annotations
 
@@ -122,3 +122,6 @@ def test_kinematics_and_dynamics_match_pinocchio(urdf: Path) -> None:
         a_ref = pair.ours(pin.aba(model, data, qp, vp, pair.pin_v(tau)))
         close(dynamics.forward_dynamics(robot, q[k], v[k], tau, method="aba"), a_ref, f"{urdf.stem} ABA")
         close(dynamics.forward_dynamics(robot, q[k], v[k], tau), a_ref, f"{urdf.stem} forward dynamics")
+        kinetic, potential = dynamics.mechanical_energy(robot, q[k], v[k])
+        close(np.array([kinetic]), np.array([pin.computeKineticEnergy(model, data, qp, vp)]), f"{urdf.stem} kinetic energy")
+        close(np.array([potential]), np.array([pin.computePotentialEnergy(model, data, qp)]), f"{urdf.stem} potential energy")

@@ -37,7 +37,7 @@ pub(crate) mod simd;
 pub mod simulation;
 pub mod spec;
 
-pub use dynamics::{DynamicsData, DynamicsOptions, STANDARD_GRAVITY};
+pub use dynamics::{DynamicsData, DynamicsOptions, MechanicalEnergy, STANDARD_GRAVITY};
 pub use error::{CoreError, Result};
 pub use kinematics::{JacobianFrame, KinematicsData};
 pub use model::{Inertia, Joint, JointKind, JointLimits, Robot};

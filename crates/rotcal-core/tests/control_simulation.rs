@@ -226,3 +226,97 @@ fn a_pid_step_above_the_bound_of_its_gains_over_the_joint_inertias_is_refused() 
     // Well inside the bound the run goes ahead.
     assert!(simulate(&robot, &plant, &mut pid, &trajectory(), &at(0.01)).is_ok());
 }
+
+/// rotcal6 with a viscous damping on the last joint that makes semi-implicit Euler at 1 ms
+/// unstable for that joint alone (`h b / m ≈ 4`, above the bound of 2), while the controller's
+/// gains are stable at that step.
+fn stiffly_damped_wrist(step: f64) -> (rotcal_core::Robot, rotcal_core::DynamicsOptions) {
+    let mut table = robots::rotcal6_table();
+    let robot = table.to_robot().unwrap();
+    let mut plant = rotcal_core::DynamicsOptions::default();
+    let mut data = robot.dynamics_data();
+    let m = robot.mass_matrix(&[0.0; 6], &plant, &mut data).unwrap();
+    let wrist_inertia = m[(5, 5)];
+    table.rows[5].damping = 4.0 * wrist_inertia / step;
+    plant.set_friction(true);
+    (table.to_robot().unwrap(), plant)
+}
+
+#[test]
+fn energy_created_by_an_unstable_integration_stops_the_run() {
+    use rotcal_core::control::Pid;
+    let step = 1e-3;
+    let (robot, plant) = stiffly_damped_wrist(step);
+    // Gains over the joint inertias, well inside the controller's stable bound at 1 ms.
+    let mut data = robot.dynamics_data();
+    let m = robot.mass_matrix(&[0.0; 6], &plant, &mut data).unwrap();
+    let scaled = |g: f64| (0..6).map(|i| g * m[(i, i)]).collect::<Vec<f64>>();
+    let mut pid = Pid::new(
+        scaled(100.0),
+        vec![0.0; 6],
+        scaled(20.0),
+        vec![f64::INFINITY; 6],
+    )
+    .unwrap();
+    let at = |integrator| SimulationOptions {
+        step,
+        integrator,
+        noise: None,
+        ..options(1)
+    };
+    match simulate(
+        &robot,
+        &plant,
+        &mut pid,
+        &trajectory(),
+        &at(Integrator::SemiImplicitEuler),
+    ) {
+        Err(CoreError::SimulationDiverged { time, reason }) => {
+            assert!(
+                reason.contains("created") && reason.contains("J"),
+                "{reason}"
+            );
+            // Caught within a few dozen steps of the start, long before the speed check.
+            assert!(time < 0.05, "caught only at {time} s: {reason}");
+        }
+        other => panic!("expected divergence, got {:?}", other.map(|r| r.samples())),
+    }
+    // The same plant at a step where h b / m ≈ 0.4 runs through.
+    let stable = SimulationOptions {
+        step: step / 10.0,
+        ..at(Integrator::SemiImplicitEuler)
+    };
+    assert!(simulate(&robot, &plant, &mut pid, &trajectory(), &stable).is_ok());
+}
+
+#[test]
+fn the_energy_balance_holds_for_a_free_fall_and_for_a_friction_dissipating_arm() {
+    use rotcal_core::control::Pid;
+    // Zero gains: the arm falls freely under gravity (conservative; RK4 keeps the energy), and
+    // with friction on it only loses energy. Neither may be flagged.
+    let robot = robots::rotcal6();
+    let mut free = Pid::new(
+        vec![0.0; 6],
+        vec![0.0; 6],
+        vec![0.0; 6],
+        vec![f64::INFINITY; 6],
+    )
+    .unwrap();
+    let options = SimulationOptions {
+        noise: None,
+        ..options(1)
+    };
+    let mut plant = rotcal_core::DynamicsOptions::default();
+    for friction in [false, true] {
+        plant.set_friction(friction);
+        match simulate(&robot, &plant, &mut free, &trajectory(), &options) {
+            Ok(r) => assert_eq!(r.samples(), 4501),
+            // A free fall may swing faster than the joints' limits allow; that, not the
+            // energy balance, is what may stop it.
+            Err(CoreError::SimulationDiverged { reason, .. }) => {
+                assert!(!reason.contains("created"), "friction {friction}: {reason}")
+            }
+            Err(e) => panic!("{e}"),
+        }
+    }
+}

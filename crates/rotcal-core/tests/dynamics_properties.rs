@@ -293,6 +293,60 @@ fn potential_energy(robot: &Robot, q: &[f64], gravity: &Vector3<f64>) -> f64 {
 }
 
 #[test]
+fn mechanical_energy_is_half_v_m_v_and_the_potential_of_the_centres_of_mass() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for robot in robots_under_test() {
+        let n = robot.dof();
+        let mut data = robot.dynamics_data();
+        let mut opts = rotcal_core::DynamicsOptions::default();
+        for tilted in [false, true] {
+            if tilted {
+                opts.set_gravity(Vector3::new(1.5, -2.0, -9.3)).unwrap();
+            }
+            for _ in 0..20 {
+                let q = robot.random_configuration(&mut rng);
+                let v = random_vec(&mut rng, n, 2.0);
+                let e = robot.mechanical_energy(&q, &v, &opts, &mut data).unwrap();
+                let m = robot.mass_matrix(&q, &opts, &mut data).unwrap();
+                let vv = DVector::from_column_slice(&v);
+                let kinetic = 0.5 * vv.dot(&(m * &vv));
+                let potential = potential_energy(&robot, &q, &opts.gravity());
+                assert!(
+                    (e.kinetic - kinetic).abs() <= 1e-10 * kinetic.max(1.0),
+                    "{}",
+                    robot.name()
+                );
+                assert!((e.potential - potential).abs() <= 1e-10 * potential.abs().max(1.0));
+                assert_eq!(e.total(), e.kinetic + e.potential);
+            }
+        }
+        // A payload adds its own energy: at rest, exactly its mass times its height against g.
+        let q = robot.random_configuration(&mut rng);
+        let zero = vec![0.0; n];
+        let bare = robot
+            .mechanical_energy(&q, &zero, &opts, &mut data)
+            .unwrap();
+        let mut loaded = opts.clone();
+        let part = Inertia::new(
+            2.0,
+            Vector3::new(0.0, 0.0, 0.05),
+            Matrix3::identity() * 1e-3,
+        );
+        loaded.set_payload(Some(part.unwrap())).unwrap();
+        let with = robot
+            .mechanical_energy(&q, &zero, &loaded, &mut data)
+            .unwrap();
+        let tcp = robot.fk(&q).unwrap() * nalgebra::Point3::new(0.0, 0.0, 0.05);
+        let expected = -2.0 * opts.gravity().dot(&tcp.coords);
+        assert!((with.potential - bare.potential - expected).abs() < 1e-10);
+        assert_eq!(with.kinetic, 0.0);
+        assert!(robot
+            .mechanical_energy(&q, &zero[..n - 1], &opts, &mut data)
+            .is_err());
+    }
+}
+
+#[test]
 fn free_motion_conserves_energy_with_rk4_at_1khz() {
     let robot = robots::rotcal6();
     let n = robot.dof();

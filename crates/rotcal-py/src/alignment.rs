@@ -184,45 +184,47 @@ impl PyAlignmentCell {
         #[pyo3(from_py_with = crate::args::real)] insertion_depth: f64,
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<Self> {
-        let table = match &robot {
-            None => rotcal_core::robots::rotcal6_table(),
-            Some(r) => r.table.clone().ok_or_else(|| {
-                RotcalValueError::new_err(
-                    "AlignmentCell: the robot must be built from a modified D-H table \
+        crate::guard::guarded(|| {
+            let table = match &robot {
+                None => rotcal_core::robots::rotcal6_table(),
+                Some(r) => r.table.clone().ok_or_else(|| {
+                    RotcalValueError::new_err(
+                        "AlignmentCell: the robot must be built from a modified D-H table \
                      (Robot.from_mdh, Robot.from_toml or rotcal.robots.rotcal6)",
-                )
-            })?,
-        };
-        let defaults = CellSetup::default();
-        let setup = CellSetup {
-            global_camera: global_camera.map_or(defaults.global_camera, |c| c.inner),
-            local_camera: local_camera.map_or(defaults.local_camera, |c| c.inner),
-            global_pose: opt_pose(global_camera_pose, "global_camera_pose")?,
-            global_pose_calibrated: opt_pose(
-                global_camera_pose_calibrated,
-                "global_camera_pose_calibrated",
-            )?,
-            hand_eye: opt_pose(hand_eye, "hand_eye")?,
-            hand_eye_calibrated: opt_pose(hand_eye_calibrated, "hand_eye_calibrated")?,
-        };
-        let options = CellOptions {
-            length_error,
-            angle_error,
-            pixel_noise,
-            hand_eye_translation_error,
-            hand_eye_rotation_error,
-            global_translation_error,
-            global_rotation_error,
-            shaft_diameter,
-            shaft_length,
-            standoff,
-            insertion_depth,
-            seed,
-        };
-        let stations = stations_from_py(stations)?;
-        let inner =
-            AlignmentCell::with_setup(&table, stations, &setup, &options).map_err(calib_err)?;
-        Ok(Self { inner })
+                    )
+                })?,
+            };
+            let defaults = CellSetup::default();
+            let setup = CellSetup {
+                global_camera: global_camera.map_or(defaults.global_camera, |c| c.inner),
+                local_camera: local_camera.map_or(defaults.local_camera, |c| c.inner),
+                global_pose: opt_pose(global_camera_pose, "global_camera_pose")?,
+                global_pose_calibrated: opt_pose(
+                    global_camera_pose_calibrated,
+                    "global_camera_pose_calibrated",
+                )?,
+                hand_eye: opt_pose(hand_eye, "hand_eye")?,
+                hand_eye_calibrated: opt_pose(hand_eye_calibrated, "hand_eye_calibrated")?,
+            };
+            let options = CellOptions {
+                length_error,
+                angle_error,
+                pixel_noise,
+                hand_eye_translation_error,
+                hand_eye_rotation_error,
+                global_translation_error,
+                global_rotation_error,
+                shaft_diameter,
+                shaft_length,
+                standoff,
+                insertion_depth,
+                seed,
+            };
+            let stations = stations_from_py(stations)?;
+            let inner =
+                AlignmentCell::with_setup(&table, stations, &setup, &options).map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// A custom cell from a TOML file: `robot`, `[[stations]]` (`hole` pose, `diameter`),
@@ -232,20 +234,25 @@ impl PyAlignmentCell {
     fn from_toml(
         #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
     ) -> PyResult<Self> {
-        let inner = AlignmentCell::from_toml_file(&path).map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let inner = AlignmentCell::from_toml_file(&path).map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// World <- global camera as calibrated (what the controller uses), (4, 4).
     #[getter]
-    fn global_camera_pose_calibrated<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pose_to_py(py, &self.inner.global_pose_calibrated)
+    fn global_camera_pose_calibrated<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, &self.inner.global_pose_calibrated)))
     }
 
     /// Flange <- local camera as calibrated, (4, 4).
     #[getter]
-    fn hand_eye_calibrated<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pose_to_py(py, &self.inner.hand_eye_calibrated)
+    fn hand_eye_calibrated<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, &self.inner.hand_eye_calibrated)))
     }
 
     /// The paper's cell: rotcal6 with a 150 mm shaft, holes 1-3 (10.01, 10.18, 10.95 mm;
@@ -273,50 +280,54 @@ impl PyAlignmentCell {
         #[pyo3(from_py_with = crate::args::real)] insertion_depth: f64,
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<Self> {
-        let options = CellOptions {
-            length_error,
-            angle_error,
-            pixel_noise,
-            hand_eye_translation_error,
-            hand_eye_rotation_error,
-            global_translation_error,
-            global_rotation_error,
-            shaft_diameter,
-            shaft_length,
-            standoff,
-            insertion_depth,
-            seed,
-        };
-        let inner = AlignmentCell::paper(&options).map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let options = CellOptions {
+                length_error,
+                angle_error,
+                pixel_noise,
+                hand_eye_translation_error,
+                hand_eye_rotation_error,
+                global_translation_error,
+                global_rotation_error,
+                shaft_diameter,
+                shaft_length,
+                standoff,
+                insertion_depth,
+                seed,
+            };
+            let inner = AlignmentCell::paper(&options).map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// The stations: a list of dicts with `hole` (world <- hole, (4, 4); z out of the hole)
     /// and `diameter` (m).
     #[getter]
     fn stations<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.inner
-            .stations
-            .iter()
-            .map(|s| {
-                let d = PyDict::new(py);
-                d.set_item("hole", pose_to_py(py, &s.hole))?;
-                d.set_item("diameter", s.diameter)?;
-                Ok(d)
-            })
-            .collect()
+        crate::guard::guarded(|| {
+            self.inner
+                .stations
+                .iter()
+                .map(|s| {
+                    let d = PyDict::new(py);
+                    d.set_item("hole", pose_to_py(py, &s.hole))?;
+                    d.set_item("diameter", s.diameter)?;
+                    Ok(d)
+                })
+                .collect()
+        })
     }
 
     /// World <- global camera (true), (4, 4).
     #[getter]
-    fn global_camera_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pose_to_py(py, &self.inner.global_pose)
+    fn global_camera_pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, &self.inner.global_pose)))
     }
 
     /// Flange <- local camera (true hand-eye transform), (4, 4).
     #[getter]
-    fn hand_eye<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pose_to_py(py, &self.inner.hand_eye)
+    fn hand_eye<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, &self.inner.hand_eye)))
     }
 
     /// A seeded random start configuration near the home pose (6,).
@@ -324,8 +335,13 @@ impl PyAlignmentCell {
         &self,
         py: Python<'py>,
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
-    ) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.start_configuration(seed))
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(PyArray1::from_slice(
+                py,
+                &self.inner.start_configuration(seed),
+            ))
+        })
     }
 
     /// Aligns the shaft with hole `station` (0-based) from `start` (6,) (default: the
@@ -358,35 +374,37 @@ impl PyAlignmentCell {
         #[pyo3(from_py_with = crate::args::int)] max_verified_corrections: usize,
         #[pyo3(from_py_with = crate::args::int)] search_steps: usize,
     ) -> PyResult<PyAlignmentRun> {
-        let q: [f64; 6] = match start {
-            None => self.inner.start_configuration(seed),
-            Some(s) => {
-                let v = FloatArray::vector(s, "start configuration")?
-                    .values()
-                    .into_owned();
-                v.as_slice().try_into().map_err(|_| {
-                    RotcalValueError::new_err(format!(
-                        "start configuration: expected 6 values, got {}",
-                        v.len()
-                    ))
-                })?
-            }
-        };
-        let o = options(
-            gain,
-            translation_tolerance,
-            rotation_tolerance,
-            max_fine_steps,
-            verify_translation_noise,
-            verify_rotation_noise,
-            max_verified_corrections,
-            search_steps,
-        );
-        let cell = &self.inner;
-        let inner = py
-            .detach(|| run_align(cell, station, &q, &o, seed))
-            .map_err(calib_err)?;
-        Ok(PyAlignmentRun { inner })
+        crate::guard::guarded(|| {
+            let q: [f64; 6] = match start {
+                None => self.inner.start_configuration(seed),
+                Some(s) => {
+                    let v = FloatArray::vector(s, "start configuration")?
+                        .values()
+                        .into_owned();
+                    v.as_slice().try_into().map_err(|_| {
+                        RotcalValueError::new_err(format!(
+                            "start configuration: expected 6 values, got {}",
+                            v.len()
+                        ))
+                    })?
+                }
+            };
+            let o = options(
+                gain,
+                translation_tolerance,
+                rotation_tolerance,
+                max_fine_steps,
+                verify_translation_noise,
+                verify_rotation_noise,
+                max_verified_corrections,
+                search_steps,
+            );
+            let cell = &self.inner;
+            let inner = py
+                .detach(|| run_align(cell, station, &q, &o, seed))
+                .map_err(calib_err)?;
+            Ok(PyAlignmentRun { inner })
+        })
     }
 
     /// Repeats the alignment of `station` `runs` times (run k from the start configuration
@@ -411,26 +429,33 @@ impl PyAlignmentCell {
         #[pyo3(from_py_with = crate::args::int)] max_verified_corrections: usize,
         #[pyo3(from_py_with = crate::args::int)] search_steps: usize,
     ) -> PyResult<PyAlignmentStats> {
-        let o = options(
-            gain,
-            translation_tolerance,
-            rotation_tolerance,
-            max_fine_steps,
-            verify_translation_noise,
-            verify_rotation_noise,
-            max_verified_corrections,
-            search_steps,
-        );
-        let cell = &self.inner;
-        let inner = py
-            .detach(|| repeat_alignment(cell, station, runs, &o, seed))
-            .map_err(calib_err)?;
-        Ok(PyAlignmentStats { inner })
+        crate::guard::guarded(|| {
+            let o = options(
+                gain,
+                translation_tolerance,
+                rotation_tolerance,
+                max_fine_steps,
+                verify_translation_noise,
+                verify_rotation_noise,
+                max_verified_corrections,
+                search_steps,
+            );
+            let cell = &self.inner;
+            let inner = py
+                .detach(|| repeat_alignment(cell, station, runs, &o, seed))
+                .map_err(calib_err)?;
+            Ok(PyAlignmentStats { inner })
+        })
     }
 
     /// `AlignmentCell(stations=...)`.
-    fn __repr__(&self) -> String {
-        format!("AlignmentCell(stations={})", self.inner.stations.len())
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "AlignmentCell(stations={})",
+                self.inner.stations.len()
+            ))
+        })
     }
 }
 
@@ -446,81 +471,93 @@ crate::pickling::pickle_inner!(PyAlignmentRun, "AlignmentRun", AlignmentRun);
 impl PyAlignmentRun {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Station index.
     #[getter]
-    fn station(&self) -> usize {
-        self.inner.station
+    fn station(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.station))
     }
 
     /// Deviation per step (S, 8), columns `DEVIATION_COLUMNS`; row 0 is the start, row 1
     /// the coarse step, then the fine steps.
     #[getter]
-    fn steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.inner.steps.iter().flat_map(row).collect(), 8)
+    fn steps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(rows_to_py(
+                py,
+                self.inner.steps.iter().flat_map(row).collect(),
+                8,
+            ))
+        })
     }
 
     /// The final (true) deviation as a dict column -> value.
     #[getter]
     fn last<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        deviation_dict(py, self.inner.last())
+        crate::guard::guarded(|| deviation_dict(py, self.inner.last()))
     }
 
     /// Whether the verified final error is within the tolerances.
     #[getter]
-    fn converged(&self) -> bool {
-        self.inner.converged
+    fn converged(&self) -> PyResult<bool> {
+        crate::guard::guarded(|| Ok(self.inner.converged))
     }
 
     /// How the run ended: `"converged"`, `"stopped"` or `"failed"`.
     #[getter]
-    fn status(&self) -> &'static str {
-        status_name(self.inner.status)
+    fn status(&self) -> PyResult<&'static str> {
+        crate::guard::guarded(|| Ok(status_name(self.inner.status)))
     }
 
     /// The touch-off's estimate of the remaining error (dict as `last`), None for a failed run.
     #[getter]
     fn estimated_error<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.inner
-            .estimated_error
-            .as_ref()
-            .map(|d| deviation_dict(py, d))
-            .transpose()
+        crate::guard::guarded(|| {
+            self.inner
+                .estimated_error
+                .as_ref()
+                .map(|d| deviation_dict(py, d))
+                .transpose()
+        })
     }
 
     /// The insertion check of the final pose (`clearance_mm`, `mouth_offset_mm`,
     /// `depth_offset_mm`, `tilt_deg`, `inserted`), None for a failed run.
     #[getter]
     fn insertion<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.inner
-            .insertion
-            .as_ref()
-            .map(|i| insertion_dict(py, i))
-            .transpose()
+        crate::guard::guarded(|| {
+            self.inner
+                .insertion
+                .as_ref()
+                .map(|i| insertion_dict(py, i))
+                .transpose()
+        })
     }
 
     /// Times the hole was re-acquired by the search pattern.
     #[getter]
-    fn reacquisitions(&self) -> usize {
-        self.inner.reacquisitions
+    fn reacquisitions(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.reacquisitions))
     }
 
     /// Why a failed run stopped (None otherwise).
     #[getter]
-    fn failure(&self) -> Option<String> {
-        self.inner.failure.clone()
+    fn failure(&self) -> PyResult<Option<String>> {
+        crate::guard::guarded(|| Ok(self.inner.failure.clone()))
     }
 
     /// `AlignmentRun(station=..., steps=..., status=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "AlignmentRun(station={}, steps={}, status='{}')",
-            self.inner.station,
-            self.inner.steps.len(),
-            status_name(self.inner.status)
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "AlignmentRun(station={}, steps={}, status='{}')",
+                self.inner.station,
+                self.inner.steps.len(),
+                status_name(self.inner.status)
+            ))
+        })
     }
 }
 
@@ -546,73 +583,73 @@ crate::pickling::pickle_inner!(PyAlignmentStats, "AlignmentStats", DeviationStat
 impl PyAlignmentStats {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Number of runs.
     #[getter]
-    fn runs(&self) -> usize {
-        self.inner.runs
+    fn runs(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.runs))
     }
 
     /// Mean of |deviation| per axis (6,).
     #[getter]
-    fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.mean)
+    fn mean<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.mean)))
     }
 
     /// Maximum of |deviation| per axis (6,).
     #[getter]
-    fn max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.max)
+    fn max<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.max)))
     }
 
     /// Standard deviation of |deviation| per axis (6,).
     #[getter]
-    fn std<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.std)
+    fn std<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.std)))
     }
 
     /// Mean total rotation error, °.
     #[getter]
-    fn mean_angle_deg(&self) -> f64 {
-        self.inner.mean_angle_deg
+    fn mean_angle_deg(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.mean_angle_deg))
     }
 
     /// Mean total position error, mm.
     #[getter]
-    fn mean_distance_mm(&self) -> f64 {
-        self.inner.mean_distance_mm
+    fn mean_distance_mm(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.mean_distance_mm))
     }
 
     /// Runs whose verified final error met the tolerances.
     #[getter]
-    fn converged(&self) -> usize {
-        self.inner.converged
+    fn converged(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.converged))
     }
 
     /// Runs stopped with a verified error above the tolerances.
     #[getter]
-    fn stopped(&self) -> usize {
-        self.inner.stopped
+    fn stopped(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.stopped))
     }
 
     /// Runs that could not finish.
     #[getter]
-    fn failed(&self) -> usize {
-        self.inner.failed
+    fn failed(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.failed))
     }
 
     /// Runs whose true final error is within the tolerances.
     #[getter]
-    fn within_tolerance(&self) -> usize {
-        self.inner.within_tolerance
+    fn within_tolerance(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.within_tolerance))
     }
 
     /// Fraction of the runs whose shaft enters the hole.
     #[getter]
-    fn insertion_rate(&self) -> f64 {
-        self.inner.insertion_rate
+    fn insertion_rate(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.insertion_rate))
     }
 
     /// The insertion success rate (fraction of all runs) at each radial clearance of
@@ -622,33 +659,39 @@ impl PyAlignmentStats {
         py: Python<'py>,
         clearances_mm: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let c = FloatArray::vector(clearances_mm, "clearances_mm")?
-            .values()
-            .into_owned();
-        if c.iter().any(|v| v.is_nan()) {
-            return Err(RotcalValueError::new_err("clearances_mm: NaN"));
-        }
-        Ok(PyArray1::from_vec(
-            py,
-            self.inner.insertion_rate_vs_clearance(&c),
-        ))
+        crate::guard::guarded(|| {
+            let c = FloatArray::vector(clearances_mm, "clearances_mm")?
+                .values()
+                .into_owned();
+            if c.iter().any(|v| v.is_nan()) {
+                return Err(RotcalValueError::new_err("clearances_mm: NaN"));
+            }
+            Ok(PyArray1::from_vec(
+                py,
+                self.inner.insertion_rate_vs_clearance(&c),
+            ))
+        })
     }
 
     /// The final deviations of every run (runs, 8), columns `DEVIATION_COLUMNS`.
     #[getter]
-    fn finals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(
-            py,
-            self.inner.all.iter().flat_map(|r| row(r.last())).collect(),
-            8,
-        )
+    fn finals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(rows_to_py(
+                py,
+                self.inner.all.iter().flat_map(|r| row(r.last())).collect(),
+                8,
+            ))
+        })
     }
 
     /// `AlignmentStats(runs=..., mean_distance_mm=..., mean_angle_deg=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "AlignmentStats(runs={}, mean_distance_mm={:.4}, mean_angle_deg={:.4})",
-            self.inner.runs, self.inner.mean_distance_mm, self.inner.mean_angle_deg
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "AlignmentStats(runs={}, mean_distance_mm={:.4}, mean_angle_deg={:.4})",
+                self.inner.runs, self.inner.mean_distance_mm, self.inner.mean_angle_deg
+            ))
+        })
     }
 }

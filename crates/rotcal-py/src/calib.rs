@@ -143,13 +143,15 @@ impl PyCamera {
         #[pyo3(from_py_with = crate::args::int)] height: usize,
         distortion: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let k = Intrinsics { fx, fy, cx, cy };
-        let inner = match distortion {
-            None => Camera::new(k, Distortion::default(), width, height),
-            Some(d) => Camera::from_opencv(k, &distortion_values(d)?, width, height),
-        }
-        .map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let k = Intrinsics { fx, fy, cx, cy };
+            let inner = match distortion {
+                None => Camera::new(k, Distortion::default(), width, height),
+                Some(d) => Camera::from_opencv(k, &distortion_values(d)?, width, height),
+            }
+            .map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// A camera from OpenCV's calibration results: the 3 x 3 camera matrix
@@ -162,14 +164,16 @@ impl PyCamera {
         dist_coeffs: Option<&Bound<'_, PyAny>>,
         size: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let k = self::camera_matrix(camera_matrix)?;
-        let size = image_size(size)?;
-        let d = match dist_coeffs {
-            Some(d) => distortion_values(d)?,
-            None => vec![0.0; 5],
-        };
-        let inner = Camera::from_opencv(k, &d, size.0, size.1).map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let k = self::camera_matrix(camera_matrix)?;
+            let size = image_size(size)?;
+            let d = match dist_coeffs {
+                Some(d) => distortion_values(d)?,
+                None => vec![0.0; 5],
+            };
+            let inner = Camera::from_opencv(k, &d, size.0, size.1).map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// Reads a calibration file: OpenCV `FileStorage` YAML or JSON (`camera_matrix`,
@@ -183,13 +187,15 @@ impl PyCamera {
         path: &Bound<'_, PyAny>,
         #[pyo3(from_py_with = crate::args::opt_text)] format: Option<pyo3::pybacked::PyBackedStr>,
     ) -> PyResult<Self> {
-        let format: Option<&str> = format.as_deref();
-        let path = path_arg(path)?;
-        let format = file_format(format)?;
-        let inner = py
-            .detach(|| Camera::read(&path, format))
-            .map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let format: Option<&str> = format.as_deref();
+            let path = path_arg(path)?;
+            let format = file_format(format)?;
+            let inner = py
+                .detach(|| Camera::read(&path, format))
+                .map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// Writes a calibration file; `format` ("opencv-yaml", "opencv-json", "ros") defaults to
@@ -204,68 +210,82 @@ impl PyCamera {
         #[pyo3(from_py_with = crate::args::opt_text)] format: Option<pyo3::pybacked::PyBackedStr>,
         #[pyo3(from_py_with = crate::args::opt_text)] camera_name: Option<PyBackedStr>,
     ) -> PyResult<()> {
-        let camera_name: &str = camera_name.as_deref().unwrap_or("camera");
-        let format: Option<&str> = format.as_deref();
-        let path = path_arg(path)?;
-        let format = file_format(format)?;
-        let camera = &self.inner;
-        py.detach(|| camera.write(&path, format, camera_name))
-            .map_err(calib_err)
+        crate::guard::guarded(|| {
+            let camera_name: &str = camera_name.as_deref().unwrap_or("camera");
+            let format: Option<&str> = format.as_deref();
+            let path = path_arg(path)?;
+            let format = file_format(format)?;
+            let camera = &self.inner;
+            py.detach(|| camera.write(&path, format, camera_name))
+                .map_err(calib_err)
+        })
     }
 
     /// Pickle support: rebuilt by `rotcal._rotcal._camera_from_opencv(camera_matrix,
     /// distortion, size)` (`Camera.from_opencv`), exactly.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, CameraArgs)> {
-        let from_opencv = py
-            .import("rotcal._rotcal")?
-            .getattr("_camera_from_opencv")?;
-        let c = &self.inner;
-        let i = c.intrinsics();
-        let k = vec![
-            vec![i.fx, 0.0, i.cx],
-            vec![0.0, i.fy, i.cy],
-            vec![0.0, 0.0, 1.0],
-        ];
-        Ok((
-            from_opencv,
-            (k, c.opencv_distortion(), (c.width(), c.height())),
-        ))
+        crate::guard::guarded(|| {
+            let from_opencv = py
+                .import("rotcal._rotcal")?
+                .getattr("_camera_from_opencv")?;
+            let c = &self.inner;
+            let i = c.intrinsics();
+            let k = vec![
+                vec![i.fx, 0.0, i.cx],
+                vec![0.0, i.fy, i.cy],
+                vec![0.0, 0.0, 1.0],
+            ];
+            Ok((
+                from_opencv,
+                (k, c.opencv_distortion(), (c.width(), c.height())),
+            ))
+        })
     }
 
     /// The paper's global camera: 2048 x 2048 px, 3.45 µm pixels, 5 mm lens.
     #[staticmethod]
-    fn paper_global() -> Self {
-        Self {
-            inner: Camera::paper_global(),
-        }
+    fn paper_global() -> PyResult<Self> {
+        crate::guard::guarded(|| {
+            Ok(Self {
+                inner: Camera::paper_global(),
+            })
+        })
     }
 
     /// The paper's local (eye-in-hand) camera: 2048 x 2048 px, 3.45 µm pixels, 9 mm lens.
     #[staticmethod]
-    fn paper_local() -> Self {
-        Self {
-            inner: Camera::paper_local(),
-        }
+    fn paper_local() -> PyResult<Self> {
+        crate::guard::guarded(|| {
+            Ok(Self {
+                inner: Camera::paper_local(),
+            })
+        })
     }
 
     /// The 3 x 3 camera matrix `[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]`.
     #[getter]
-    fn camera_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let i = self.inner.intrinsics();
-        rows_to_py(py, vec![i.fx, 0.0, i.cx, 0.0, i.fy, i.cy, 0.0, 0.0, 1.0], 3)
+    fn camera_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            let i = self.inner.intrinsics();
+            Ok(rows_to_py(
+                py,
+                vec![i.fx, 0.0, i.cx, 0.0, i.fy, i.cy, 0.0, 0.0, 1.0],
+                3,
+            ))
+        })
     }
 
     /// Distortion coefficients in OpenCV's order, as many as the camera was built with
     /// (5, `(k1, k2, p1, p2, k3)`, for cameras made without a distortion vector).
     #[getter]
-    fn distortion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.opencv_distortion())
+    fn distortion<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.opencv_distortion())))
     }
 
     /// Image size `(width, height)` in pixels.
     #[getter]
-    fn size(&self) -> (usize, usize) {
-        (self.inner.width(), self.inner.height())
+    fn size(&self) -> PyResult<(usize, usize)> {
+        crate::guard::guarded(|| Ok((self.inner.width(), self.inner.height())))
     }
 
     /// Pixels (N, 2) of camera-frame points (N, 3) in front of the camera.
@@ -274,15 +294,17 @@ impl PyCamera {
         py: Python<'py>,
         points: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let mut out = Vec::new();
-        for r in rows(points, "points", 3)? {
-            let p = self
-                .inner
-                .project(&Point3::new(r[0], r[1], r[2]))
-                .map_err(calib_err)?;
-            out.extend([p.x, p.y]);
-        }
-        Ok(rows_to_py(py, out, 2))
+        crate::guard::guarded(|| {
+            let mut out = Vec::new();
+            for r in rows(points, "points", 3)? {
+                let p = self
+                    .inner
+                    .project(&Point3::new(r[0], r[1], r[2]))
+                    .map_err(calib_err)?;
+                out.extend([p.x, p.y]);
+            }
+            Ok(rows_to_py(py, out, 2))
+        })
     }
 
     /// Camera-frame points (N, 3) at depth `z` (m, scalar) behind pixels (N, 2).
@@ -292,12 +314,14 @@ impl PyCamera {
         pixels: &Bound<'py, PyAny>,
         #[pyo3(from_py_with = crate::args::real)] z: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let mut out = Vec::new();
-        for p in points2(pixels, "pixels")? {
-            let q = self.inner.unproject(&p, z).map_err(calib_err)?;
-            out.extend([q.x, q.y, q.z]);
-        }
-        Ok(rows_to_py(py, out, 3))
+        crate::guard::guarded(|| {
+            let mut out = Vec::new();
+            for p in points2(pixels, "pixels")? {
+                let q = self.inner.unproject(&p, z).map_err(calib_err)?;
+                out.extend([q.x, q.y, q.z]);
+            }
+            Ok(rows_to_py(py, out, 3))
+        })
     }
 
     /// A depth image (height, width) in m to camera-frame points (M, 3); pixels with no
@@ -307,37 +331,41 @@ impl PyCamera {
         py: Python<'py>,
         depth: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let a = FloatArray::extract(depth, "depth image")?;
-        let [h, w] = *a.shape() else {
-            return Err(RotcalValueError::new_err(format!(
-                "depth image: expected a 2-D array, got shape {}",
-                shape_text(a.shape())
-            )));
-        };
-        let values = a.values();
-        let camera = &self.inner;
-        let points = py
-            .detach(|| camera.depth_to_point_cloud(&values, w, h))
-            .map_err(calib_err)?;
-        Ok(rows_to_py(
-            py,
-            points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
-            3,
-        ))
+        crate::guard::guarded(|| {
+            let a = FloatArray::extract(depth, "depth image")?;
+            let [h, w] = *a.shape() else {
+                return Err(RotcalValueError::new_err(format!(
+                    "depth image: expected a 2-D array, got shape {}",
+                    shape_text(a.shape())
+                )));
+            };
+            let values = a.values();
+            let camera = &self.inner;
+            let points = py
+                .detach(|| camera.depth_to_point_cloud(&values, w, h))
+                .map_err(calib_err)?;
+            Ok(rows_to_py(
+                py,
+                points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+                3,
+            ))
+        })
     }
 
     /// `Camera(fx=..., fy=..., cx=..., cy=..., size=(w, h))`.
-    fn __repr__(&self) -> String {
-        let i = self.inner.intrinsics();
-        format!(
-            "Camera(fx={:.3}, fy={:.3}, cx={:.3}, cy={:.3}, size=({}, {}))",
-            i.fx,
-            i.fy,
-            i.cx,
-            i.cy,
-            self.inner.width(),
-            self.inner.height()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            let i = self.inner.intrinsics();
+            Ok(format!(
+                "Camera(fx={:.3}, fy={:.3}, cx={:.3}, cy={:.3}, size=({}, {}))",
+                i.fx,
+                i.fy,
+                i.cx,
+                i.cy,
+                self.inner.width(),
+                self.inner.height()
+            ))
+        })
     }
 }
 
@@ -348,7 +376,7 @@ fn _camera_from_opencv(
     dist_coeffs: Option<&Bound<'_, PyAny>>,
     size: &Bound<'_, PyAny>,
 ) -> PyResult<PyCamera> {
-    PyCamera::from_opencv(camera_matrix, dist_coeffs, size)
+    crate::guard::guarded(|| PyCamera::from_opencv(camera_matrix, dist_coeffs, size))
 }
 
 /// A fitted pixel → robot-plane map (the nine-point calibration).
@@ -364,50 +392,56 @@ pub struct PyNinePointFit {
 impl PyNinePointFit {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// The map as a 3 x 3 homogeneous matrix acting on `(u, v, 1)`.
     #[getter]
-    fn matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let m = self.fit.map.matrix();
-        rows_to_py(py, (0..9).map(|k| m[(k / 3, k % 3)]).collect(), 3)
+    fn matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            let m = self.fit.map.matrix();
+            Ok(rows_to_py(
+                py,
+                (0..9).map(|k| m[(k / 3, k % 3)]).collect(),
+                3,
+            ))
+        })
     }
 
     /// Residual per point (robot units), outliers included.
     #[getter]
-    fn residuals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.fit.residuals)
+    fn residuals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.fit.residuals)))
     }
 
     /// RMS residual over the inliers.
     #[getter]
-    fn rms(&self) -> f64 {
-        self.fit.rms
+    fn rms(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.fit.rms))
     }
 
     /// Largest inlier residual.
     #[getter]
-    fn max(&self) -> f64 {
-        self.fit.max
+    fn max(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.fit.max))
     }
 
     /// Which points the map explains (all true without a robust fit).
     #[getter]
-    fn inliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        PyArray1::from_slice(py, &self.inliers)
+    fn inliers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inliers)))
     }
 
     /// Minimal samples RANSAC drew (adaptive) or Huber reweighting rounds; 0 for a plain fit.
     #[getter]
-    fn iterations(&self) -> usize {
-        self.iterations
+    fn iterations(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.iterations))
     }
 
     /// Whether the map mirrors (pixel axes flipped against the robot's).
     #[getter]
-    fn is_reflection(&self) -> bool {
-        self.fit.map.is_reflection()
+    fn is_reflection(&self) -> PyResult<bool> {
+        crate::guard::guarded(|| Ok(self.fit.map.is_reflection()))
     }
 
     /// Robot-plane points (N, 2) of pixels (N, 2).
@@ -416,14 +450,16 @@ impl PyNinePointFit {
         py: Python<'py>,
         pixels: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let out: Vec<f64> = points2(pixels, "pixels")?
-            .iter()
-            .flat_map(|p| {
-                let q = self.fit.map.apply(p);
-                [q.x, q.y]
-            })
-            .collect();
-        Ok(rows_to_py(py, out, 2))
+        crate::guard::guarded(|| {
+            let out: Vec<f64> = points2(pixels, "pixels")?
+                .iter()
+                .flat_map(|p| {
+                    let q = self.fit.map.apply(p);
+                    [q.x, q.y]
+                })
+                .collect();
+            Ok(rows_to_py(py, out, 2))
+        })
     }
 
     /// Pixels (N, 2) of robot-plane points (N, 2) (the inverse map).
@@ -432,15 +468,17 @@ impl PyNinePointFit {
         py: Python<'py>,
         points: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let inverse = self.fit.map.inverse().map_err(calib_err)?;
-        let out: Vec<f64> = points2(points, "robot points")?
-            .iter()
-            .flat_map(|p| {
-                let q = inverse.apply(p);
-                [q.x, q.y]
-            })
-            .collect();
-        Ok(rows_to_py(py, out, 2))
+        crate::guard::guarded(|| {
+            let inverse = self.fit.map.inverse().map_err(calib_err)?;
+            let out: Vec<f64> = points2(points, "robot points")?
+                .iter()
+                .flat_map(|p| {
+                    let q = inverse.apply(p);
+                    [q.x, q.y]
+                })
+                .collect();
+            Ok(rows_to_py(py, out, 2))
+        })
     }
 }
 
@@ -466,60 +504,62 @@ fn fit_nine_point(
     #[pyo3(from_py_with = crate::args::int)] iterations: usize,
     #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<PyNinePointFit> {
-    let model: &str = model.as_deref().unwrap_or("affine");
-    let robust: Option<&str> = robust.as_deref();
-    let model = match model {
-        "similarity" => MapModel::Similarity,
-        "affine" => MapModel::Affine,
-        "homography" => MapModel::Homography,
-        other => {
-            return Err(RotcalValueError::new_err(format!(
-                "model must be 'similarity', 'affine' or 'homography', got '{other}'"
-            )))
+    crate::guard::guarded(|| {
+        let model: &str = model.as_deref().unwrap_or("affine");
+        let robust: Option<&str> = robust.as_deref();
+        let model = match model {
+            "similarity" => MapModel::Similarity,
+            "affine" => MapModel::Affine,
+            "homography" => MapModel::Homography,
+            other => {
+                return Err(RotcalValueError::new_err(format!(
+                    "model must be 'similarity', 'affine' or 'homography', got '{other}'"
+                )))
+            }
+        };
+        let (px, rb) = (
+            points2(pixels, "pixels")?,
+            points2(robot_points, "robot points")?,
+        );
+        let threshold = threshold.unwrap_or_else(|| relative_threshold(&rb, 5e-3));
+        let robust = match robust {
+            None => None,
+            Some("ransac") => Some(Robust::Ransac {
+                threshold,
+                iterations,
+                seed,
+            }),
+            Some("huber") => Some(Robust::Huber {
+                delta: threshold,
+                outlier_threshold: 3.0 * threshold,
+                max_iterations: iterations.min(100),
+            }),
+            Some(other) => {
+                return Err(RotcalValueError::new_err(format!(
+                    "robust must be None, 'ransac' or 'huber', got '{other}'"
+                )))
+            }
+        };
+        match robust {
+            None => {
+                let fit = fit_map(&px, &rb, model).map_err(calib_err)?;
+                let inliers = vec![true; px.len()];
+                Ok(PyNinePointFit {
+                    fit,
+                    inliers,
+                    iterations: 0,
+                })
+            }
+            Some(r) => {
+                let fit = fit_robust(&px, &rb, model, &r).map_err(calib_err)?;
+                Ok(PyNinePointFit {
+                    fit: fit.fit,
+                    inliers: fit.inliers,
+                    iterations: fit.iterations,
+                })
+            }
         }
-    };
-    let (px, rb) = (
-        points2(pixels, "pixels")?,
-        points2(robot_points, "robot points")?,
-    );
-    let threshold = threshold.unwrap_or_else(|| relative_threshold(&rb, 5e-3));
-    let robust = match robust {
-        None => None,
-        Some("ransac") => Some(Robust::Ransac {
-            threshold,
-            iterations,
-            seed,
-        }),
-        Some("huber") => Some(Robust::Huber {
-            delta: threshold,
-            outlier_threshold: 3.0 * threshold,
-            max_iterations: iterations.min(100),
-        }),
-        Some(other) => {
-            return Err(RotcalValueError::new_err(format!(
-                "robust must be None, 'ransac' or 'huber', got '{other}'"
-            )))
-        }
-    };
-    match robust {
-        None => {
-            let fit = fit_map(&px, &rb, model).map_err(calib_err)?;
-            let inliers = vec![true; px.len()];
-            Ok(PyNinePointFit {
-                fit,
-                inliers,
-                iterations: 0,
-            })
-        }
-        Some(r) => {
-            let fit = fit_robust(&px, &rb, model, &r).map_err(calib_err)?;
-            Ok(PyNinePointFit {
-                fit: fit.fit,
-                inliers: fit.inliers,
-                iterations: fit.iterations,
-            })
-        }
-    }
+    })
 }
 
 /// Pivot (TCP) calibration from N >= 4 flange poses (N, 4, 4) that all touch one fixed point
@@ -537,40 +577,42 @@ fn pivot_calibration<'py>(
     flange_poses: &Bound<'py, PyAny>,
     #[pyo3(from_py_with = crate::args::opt_real)] noise: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let poses = poses(flange_poses, "flange poses")?;
-    let mut options = PivotOptions::default();
-    if let Some(noise) = noise {
-        options.noise = noise;
-    }
-    let r = pivot(&poses, &options).map_err(calib_err)?;
-    let d = PyDict::new(py);
-    let v3 = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice());
-    d.set_item("tool_offset", v3(&r.tool_offset))?;
-    d.set_item("pivot_point", v3(&r.pivot_point.coords))?;
-    d.set_item("residuals", PyArray1::from_slice(py, &r.residuals))?;
-    d.set_item("rms", r.rms)?;
-    d.set_item("condition_number", r.condition_number)?;
-    d.set_item("tool_offset_std", v3(&r.tool_offset_std))?;
-    d.set_item("pivot_point_std", v3(&r.pivot_point_std))?;
-    d.set_item("rotation_spread", r.rotation_spread)?;
-    d.set_item("dof", r.dof)?;
-    d.set_item("residual_sigma", r.residual_sigma)?;
-    d.set_item("coverage_factor", r.coverage_factor)?;
-    let warnings: Vec<String> = r.warnings.iter().map(ToString::to_string).collect();
-    if !warnings.is_empty() {
-        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
-        py.import("warnings")?.call_method1(
-            "warn",
-            (
-                format!("weak pivot calibration: {}", warnings.join("; ")),
-                &category,
-                2,
-            ),
-        )?;
-    }
-    d.set_item("weak", r.is_weak())?;
-    d.set_item("warnings", warnings)?;
-    Ok(d)
+    crate::guard::guarded(|| {
+        let poses = poses(flange_poses, "flange poses")?;
+        let mut options = PivotOptions::default();
+        if let Some(noise) = noise {
+            options.noise = noise;
+        }
+        let r = pivot(&poses, &options).map_err(calib_err)?;
+        let d = PyDict::new(py);
+        let v3 = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice());
+        d.set_item("tool_offset", v3(&r.tool_offset))?;
+        d.set_item("pivot_point", v3(&r.pivot_point.coords))?;
+        d.set_item("residuals", PyArray1::from_slice(py, &r.residuals))?;
+        d.set_item("rms", r.rms)?;
+        d.set_item("condition_number", r.condition_number)?;
+        d.set_item("tool_offset_std", v3(&r.tool_offset_std))?;
+        d.set_item("pivot_point_std", v3(&r.pivot_point_std))?;
+        d.set_item("rotation_spread", r.rotation_spread)?;
+        d.set_item("dof", r.dof)?;
+        d.set_item("residual_sigma", r.residual_sigma)?;
+        d.set_item("coverage_factor", r.coverage_factor)?;
+        let warnings: Vec<String> = r.warnings.iter().map(ToString::to_string).collect();
+        if !warnings.is_empty() {
+            let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+            py.import("warnings")?.call_method1(
+                "warn",
+                (
+                    format!("weak pivot calibration: {}", warnings.join("; ")),
+                    &category,
+                    2,
+                ),
+            )?;
+        }
+        d.set_item("weak", r.is_weak())?;
+        d.set_item("warnings", warnings)?;
+        Ok(d)
+    })
 }
 
 /// Hand–eye calibration AX = XB from robot poses (base ← gripper, N x 4 x 4) and target poses
@@ -603,18 +645,19 @@ fn hand_eye_calibration<'py>(
     #[pyo3(from_py_with = crate::args::opt_real)] translation_sigma: Option<f64>,
     #[pyo3(from_py_with = crate::args::flag)] estimate_noise: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let setup: &str = setup.as_deref().unwrap_or("eye_in_hand");
-    let method: &str = method.as_deref().unwrap_or("tsai_lenz");
-    let setup = match setup {
-        "eye_in_hand" => Setup::EyeInHand,
-        "eye_to_hand" => Setup::EyeToHand,
-        other => {
-            return Err(RotcalValueError::new_err(format!(
-                "setup must be 'eye_in_hand' or 'eye_to_hand', got '{other}'"
-            )))
-        }
-    };
-    let method = match method {
+    crate::guard::guarded(|| {
+        let setup: &str = setup.as_deref().unwrap_or("eye_in_hand");
+        let method: &str = method.as_deref().unwrap_or("tsai_lenz");
+        let setup = match setup {
+            "eye_in_hand" => Setup::EyeInHand,
+            "eye_to_hand" => Setup::EyeToHand,
+            other => {
+                return Err(RotcalValueError::new_err(format!(
+                    "setup must be 'eye_in_hand' or 'eye_to_hand', got '{other}'"
+                )))
+            }
+        };
+        let method = match method {
         "tsai_lenz" => Method::TsaiLenz,
         "park_martin" => Method::ParkMartin,
         "daniilidis" => Method::Daniilidis,
@@ -626,50 +669,53 @@ fn hand_eye_calibration<'py>(
             )))
         }
     };
-    let (robot, target) = (
-        poses(robot_poses, "robot poses")?,
-        poses(target_poses, "target poses")?,
-    );
-    let defaults = RefineOptions::default();
-    let options = RefineOptions {
-        rotation_sigma: rotation_sigma.unwrap_or(defaults.rotation_sigma),
-        translation_sigma: translation_sigma.unwrap_or(defaults.translation_sigma),
-        estimate_noise,
-        ..defaults
-    };
-    let r = py
-        .detach(|| hand_eye::calibrate(&robot, &target, setup, method, refine.then_some(&options)))
-        .map_err(calib_err)?;
-    let d = PyDict::new(py);
-    d.set_item("x", pose_to_py(py, &r.x))?;
-    d.set_item("target", pose_to_py(py, &r.target))?;
-    d.set_item("rotation_rms", r.rotation_rms)?;
-    d.set_item("translation_rms", r.translation_rms)?;
-    d.set_item("iterations", r.iterations)?;
-    let u = r.uncertainty.as_ref();
-    let v3 = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice()).into_any();
-    d.set_item("rotation_std", u.map(|u| v3(&u.rotation_std)))?;
-    d.set_item("translation_std", u.map(|u| v3(&u.translation_std)))?;
-    d.set_item("rotation_sigma", u.map(|u| u.rotation_sigma))?;
-    d.set_item(
-        "rotation_sigma_deg",
-        u.map(|u| u.rotation_sigma.to_degrees()),
-    )?;
-    d.set_item("translation_sigma", u.map(|u| u.translation_sigma))?;
-    d.set_item(
-        "covariance",
-        u.map(|u| {
-            rows_to_py(
-                py,
-                (0..36).map(|k| u.covariance[(k / 6, k % 6)]).collect(),
-                6,
-            )
-        }),
-    )?;
-    d.set_item("noise_rotation", u.map(|u| u.noise.rotation))?;
-    d.set_item("noise_translation", u.map(|u| u.noise.translation))?;
-    d.set_item("dof", u.map(|u| u.dof))?;
-    Ok(d)
+        let (robot, target) = (
+            poses(robot_poses, "robot poses")?,
+            poses(target_poses, "target poses")?,
+        );
+        let defaults = RefineOptions::default();
+        let options = RefineOptions {
+            rotation_sigma: rotation_sigma.unwrap_or(defaults.rotation_sigma),
+            translation_sigma: translation_sigma.unwrap_or(defaults.translation_sigma),
+            estimate_noise,
+            ..defaults
+        };
+        let r = py
+            .detach(|| {
+                hand_eye::calibrate(&robot, &target, setup, method, refine.then_some(&options))
+            })
+            .map_err(calib_err)?;
+        let d = PyDict::new(py);
+        d.set_item("x", pose_to_py(py, &r.x))?;
+        d.set_item("target", pose_to_py(py, &r.target))?;
+        d.set_item("rotation_rms", r.rotation_rms)?;
+        d.set_item("translation_rms", r.translation_rms)?;
+        d.set_item("iterations", r.iterations)?;
+        let u = r.uncertainty.as_ref();
+        let v3 = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice()).into_any();
+        d.set_item("rotation_std", u.map(|u| v3(&u.rotation_std)))?;
+        d.set_item("translation_std", u.map(|u| v3(&u.translation_std)))?;
+        d.set_item("rotation_sigma", u.map(|u| u.rotation_sigma))?;
+        d.set_item(
+            "rotation_sigma_deg",
+            u.map(|u| u.rotation_sigma.to_degrees()),
+        )?;
+        d.set_item("translation_sigma", u.map(|u| u.translation_sigma))?;
+        d.set_item(
+            "covariance",
+            u.map(|u| {
+                rows_to_py(
+                    py,
+                    (0..36).map(|k| u.covariance[(k / 6, k % 6)]).collect(),
+                    6,
+                )
+            }),
+        )?;
+        d.set_item("noise_rotation", u.map(|u| u.noise.rotation))?;
+        d.set_item("noise_translation", u.map(|u| u.noise.translation))?;
+        d.set_item("dof", u.map(|u| u.dof))?;
+        Ok(d)
+    })
 }
 
 impl crate::pickling::Pickle for PyNinePointFit {

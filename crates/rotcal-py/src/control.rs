@@ -150,7 +150,7 @@ pub struct PyPid {
 impl PyPid {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Gains and limits are scalars (the same for every joint) or `(n,)` arrays; `n` is `dof`
@@ -166,48 +166,54 @@ impl PyPid {
         integral_limit: Option<&Bound<'_, PyAny>>,
         #[pyo3(from_py_with = crate::args::opt_int)] dof: Option<usize>,
     ) -> PyResult<Self> {
-        let n = joints_of(
-            dof,
-            &[Some(kp), Some(ki), Some(kd), torque_limit, integral_limit],
-        )?;
-        let mut pid = Pid::new(
-            per_joint(kp, "proportional gains", n)?,
-            per_joint(ki, "integral gains", n)?,
-            per_joint(kd, "derivative gains", n)?,
-            per_joint_or(torque_limit, "torque limits", n, f64::INFINITY)?,
-        )
-        .map_err(core_err)?;
-        if let Some(limit) = integral_limit {
-            pid = pid
-                .with_integral_limit(per_joint(limit, "integral limits", n)?)
-                .map_err(core_err)?;
-        }
-        Ok(Self {
-            inner: Mutex::new(pid),
+        crate::guard::guarded(|| {
+            let n = joints_of(
+                dof,
+                &[Some(kp), Some(ki), Some(kd), torque_limit, integral_limit],
+            )?;
+            let mut pid = Pid::new(
+                per_joint(kp, "proportional gains", n)?,
+                per_joint(ki, "integral gains", n)?,
+                per_joint(kd, "derivative gains", n)?,
+                per_joint_or(torque_limit, "torque limits", n, f64::INFINITY)?,
+            )
+            .map_err(core_err)?;
+            if let Some(limit) = integral_limit {
+                pid = pid
+                    .with_integral_limit(per_joint(limit, "integral limits", n)?)
+                    .map_err(core_err)?;
+            }
+            Ok(Self {
+                inner: Mutex::new(pid),
+            })
         })
     }
 
     /// Number of joints.
     #[getter]
-    fn dof(&self, py: Python<'_>) -> usize {
-        self.lock(py).dof()
+    fn dof(&self, py: Python<'_>) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.lock(py).dof()))
     }
 
     /// "PID".
     #[getter]
-    fn name(&self, py: Python<'_>) -> String {
-        self.lock(py).name().to_string()
+    fn name(&self, py: Python<'_>) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.lock(py).name().to_string()))
     }
 
     /// The current error integrals (n,).
     #[getter]
-    fn integral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.lock(py).integral())
+    fn integral<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, self.lock(py).integral())))
     }
 
     /// Clears the integrators.
-    fn reset(&self, py: Python<'_>) {
-        self.lock(py).reset();
+    fn reset(&self, py: Python<'_>) -> PyResult<()> {
+        crate::guard::guarded(|| {
+            self.lock(py).reset();
+
+            Ok(())
+        })
     }
 
     /// One control step: the torques (n,) for the measured `q`, `v` and the reference
@@ -225,12 +231,14 @@ impl PyPid {
         a_ref: Option<&Bound<'py, PyAny>>,
         #[pyo3(from_py_with = crate::args::real)] dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        step_torque(py, &mut *self.lock(py), q, v, q_ref, v_ref, a_ref, dt)
+        crate::guard::guarded(|| {
+            step_torque(py, &mut *self.lock(py), q, v, q_ref, v_ref, a_ref, dt)
+        })
     }
 
     /// `Pid(dof=...)`.
-    fn __repr__(&self, py: Python<'_>) -> String {
-        format!("Pid(dof={})", self.lock(py).dof())
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(format!("Pid(dof={})", self.lock(py).dof())))
     }
 }
 
@@ -267,46 +275,52 @@ impl PyComputedTorque {
         gravity: Option<&Bound<'_, PyAny>>,
         #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     ) -> PyResult<Self> {
-        let model: &PyRobot = &model;
-        let robot = &model.inner;
-        let n = robot.dof();
-        let limits = match torque_limit {
-            Some(t) => per_joint(t, "torque limits", n)?,
-            None => robot.joints().iter().map(|j| j.limits.effort).collect(),
-        };
-        let mut ctc = ComputedTorque::new(
-            robot.clone(),
-            per_joint(kp, "proportional gains", n)?,
-            per_joint(kd, "derivative gains", n)?,
-            limits,
-        )
-        .map_err(core_err)?;
-        if let Some(ki) = ki {
-            ctc = ctc
-                .with_integral_gain(per_joint(ki, "integral gains", n)?)
-                .map_err(core_err)?;
-        }
-        *ctc.options_mut() = crate::dynamics::options(gravity, payload, friction, None)?;
-        Ok(Self {
-            inner: Mutex::new(ctc),
+        crate::guard::guarded(|| {
+            let model: &PyRobot = &model;
+            let robot = &model.inner;
+            let n = robot.dof();
+            let limits = match torque_limit {
+                Some(t) => per_joint(t, "torque limits", n)?,
+                None => robot.joints().iter().map(|j| j.limits.effort).collect(),
+            };
+            let mut ctc = ComputedTorque::new(
+                robot.clone(),
+                per_joint(kp, "proportional gains", n)?,
+                per_joint(kd, "derivative gains", n)?,
+                limits,
+            )
+            .map_err(core_err)?;
+            if let Some(ki) = ki {
+                ctc = ctc
+                    .with_integral_gain(per_joint(ki, "integral gains", n)?)
+                    .map_err(core_err)?;
+            }
+            *ctc.options_mut() = crate::dynamics::options(gravity, payload, friction, None)?;
+            Ok(Self {
+                inner: Mutex::new(ctc),
+            })
         })
     }
 
     /// Number of joints.
     #[getter]
-    fn dof(&self, py: Python<'_>) -> usize {
-        self.lock(py).dof()
+    fn dof(&self, py: Python<'_>) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.lock(py).dof()))
     }
 
     /// "CTC".
     #[getter]
-    fn name(&self, py: Python<'_>) -> String {
-        self.lock(py).name().to_string()
+    fn name(&self, py: Python<'_>) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.lock(py).name().to_string()))
     }
 
     /// Clears the integrator.
-    fn reset(&self, py: Python<'_>) {
-        self.lock(py).reset();
+    fn reset(&self, py: Python<'_>) -> PyResult<()> {
+        crate::guard::guarded(|| {
+            self.lock(py).reset();
+
+            Ok(())
+        })
     }
 
     /// One control step: the torques (n,) for the measured `q`, `v` and the reference
@@ -323,17 +337,21 @@ impl PyComputedTorque {
         a_ref: Option<&Bound<'py, PyAny>>,
         #[pyo3(from_py_with = crate::args::real)] dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        step_torque(py, &mut *self.lock(py), q, v, q_ref, v_ref, a_ref, dt)
+        crate::guard::guarded(|| {
+            step_torque(py, &mut *self.lock(py), q, v, q_ref, v_ref, a_ref, dt)
+        })
     }
 
     /// `ComputedTorque(model=..., dof=...)`.
-    fn __repr__(&self, py: Python<'_>) -> String {
-        let c = self.lock(py);
-        format!(
-            "ComputedTorque(model='{}', dof={})",
-            c.model().name(),
-            c.dof()
-        )
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            let c = self.lock(py);
+            Ok(format!(
+                "ComputedTorque(model='{}', dof={})",
+                c.model().name(),
+                c.dof()
+            ))
+        })
     }
 }
 
@@ -357,29 +375,31 @@ crate::pickling::pickle_inner!(PyJointTrajectory, "JointTrajectory", JointTrajec
 impl PyJointTrajectory {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// A trajectory through `positions` (K, n) at `times` (K,) (s, strictly increasing,
     /// K >= 2).
     #[new]
     fn new(times: &Bound<'_, PyAny>, positions: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let t = FloatArray::vector(times, "times")?.values().into_owned();
-        let p = FloatArray::extract(positions, "positions")?;
-        let [k, n] = *p.shape() else {
-            return Err(RotcalValueError::new_err(format!(
-                "positions: expected shape (K, n), got {}",
-                shape_text(p.shape())
-            )));
-        };
-        if k != t.len() {
-            return Err(RotcalValueError::new_err(format!(
-                "positions: {k} rows for {} times",
-                t.len()
-            )));
-        }
-        let inner = JointTrajectory::from_samples(&t, &p.values(), n).map_err(core_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let t = FloatArray::vector(times, "times")?.values().into_owned();
+            let p = FloatArray::extract(positions, "positions")?;
+            let [k, n] = *p.shape() else {
+                return Err(RotcalValueError::new_err(format!(
+                    "positions: expected shape (K, n), got {}",
+                    shape_text(p.shape())
+                )));
+            };
+            if k != t.len() {
+                return Err(RotcalValueError::new_err(format!(
+                    "positions: {k} rows for {} times",
+                    t.len()
+                )));
+            }
+            let inner = JointTrajectory::from_samples(&t, &p.values(), n).map_err(core_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// The spline through the grid samples `(times, positions)` of a time-parameterized
@@ -388,28 +408,30 @@ impl PyJointTrajectory {
     fn from_trajectory(
         #[pyo3(from_py_with = crate::args::class)] trajectory: PyRef<'_, PyTrajectory>,
     ) -> PyResult<Self> {
-        let trajectory: &PyTrajectory = &trajectory;
-        Ok(Self {
-            inner: trajectory.joint_trajectory()?,
+        crate::guard::guarded(|| {
+            let trajectory: &PyTrajectory = &trajectory;
+            Ok(Self {
+                inner: trajectory.joint_trajectory()?,
+            })
         })
     }
 
     /// Number of joints.
     #[getter]
-    fn dof(&self) -> usize {
-        self.inner.dof()
+    fn dof(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.dof()))
     }
 
     /// Time of the first sample (s).
     #[getter]
-    fn start_time(&self) -> f64 {
-        self.inner.start_time()
+    fn start_time(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.start_time()))
     }
 
     /// Time of the last sample (s).
     #[getter]
-    fn end_time(&self) -> f64 {
-        self.inner.end_time()
+    fn end_time(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.end_time()))
     }
 
     /// Positions, velocities and accelerations (each (N, n)) at the times `t` (N,) (a scalar
@@ -424,37 +446,41 @@ impl PyJointTrajectory {
         Bound<'py, PyArray2<f64>>,
         Bound<'py, PyArray2<f64>>,
     )> {
-        let times = FloatArray::extract(t, "times")?;
-        if times.shape().len() > 1 {
-            return Err(RotcalValueError::new_err(format!(
-                "times: expected a scalar or a 1-D array, got shape {}",
-                shape_text(times.shape())
-            )));
-        }
-        let times = times.values();
-        let n = self.inner.dof();
-        let len = times.len() * n;
-        let (mut q, mut v, mut a) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
-        for (k, &t) in times.iter().enumerate() {
-            let r = k * n..(k + 1) * n;
-            self.inner
-                .sample(t, &mut q[r.clone()], &mut v[r.clone()], &mut a[r]);
-        }
-        Ok((
-            rows_to_py(py, q, n),
-            rows_to_py(py, v, n),
-            rows_to_py(py, a, n),
-        ))
+        crate::guard::guarded(|| {
+            let times = FloatArray::extract(t, "times")?;
+            if times.shape().len() > 1 {
+                return Err(RotcalValueError::new_err(format!(
+                    "times: expected a scalar or a 1-D array, got shape {}",
+                    shape_text(times.shape())
+                )));
+            }
+            let times = times.values();
+            let n = self.inner.dof();
+            let len = times.len() * n;
+            let (mut q, mut v, mut a) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+            for (k, &t) in times.iter().enumerate() {
+                let r = k * n..(k + 1) * n;
+                self.inner
+                    .sample(t, &mut q[r.clone()], &mut v[r.clone()], &mut a[r]);
+            }
+            Ok((
+                rows_to_py(py, q, n),
+                rows_to_py(py, v, n),
+                rows_to_py(py, a, n),
+            ))
+        })
     }
 
     /// `JointTrajectory(dof=..., start=..., end=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "JointTrajectory(dof={}, start={:.3}, end={:.3})",
-            self.inner.dof(),
-            self.inner.start_time(),
-            self.inner.end_time()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "JointTrajectory(dof={}, start={:.3}, end={:.3})",
+                self.inner.dof(),
+                self.inner.start_time(),
+                self.inner.end_time()
+            ))
+        })
     }
 }
 
@@ -470,71 +496,75 @@ crate::pickling::pickle_inner!(PySimulationResult, "SimulationResult", Simulatio
 impl PySimulationResult {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// The controller's name ("PID", "CTC").
     #[getter]
-    fn controller(&self) -> &str {
-        &self.inner.controller
+    fn controller(&self) -> PyResult<&str> {
+        crate::guard::guarded(|| Ok(self.inner.controller.as_str()))
     }
 
     /// Joint names of the simulated robot.
     #[getter]
-    fn joint_names(&self) -> Vec<String> {
-        self.inner.joint_names.clone()
+    fn joint_names(&self) -> PyResult<Vec<String>> {
+        crate::guard::guarded(|| Ok(self.inner.joint_names.clone()))
     }
 
     /// Sample times (K,) in s.
     #[getter]
-    fn time<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.time)
+    fn time<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.time)))
     }
 
     /// True joint positions (K, n).
     #[getter]
-    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.inner.q.clone(), self.inner.dof())
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(rows_to_py(py, self.inner.q.clone(), self.inner.dof())))
     }
 
     /// True joint velocities (K, n).
     #[getter]
-    fn v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.inner.v.clone(), self.inner.dof())
+    fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(rows_to_py(py, self.inner.v.clone(), self.inner.dof())))
     }
 
     /// Commanded joint torques (K, n).
     #[getter]
-    fn tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.inner.tau.clone(), self.inner.dof())
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(rows_to_py(py, self.inner.tau.clone(), self.inner.dof())))
     }
 
     /// Tracking error `q_ref − q` of the true state (K, n).
     #[getter]
-    fn error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.inner.error.clone(), self.inner.dof())
+    fn error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(rows_to_py(py, self.inner.error.clone(), self.inner.dof())))
     }
 
     /// Maximum and final absolute tracking error per joint.
-    fn summary(&self) -> PyTrackingSummary {
-        PyTrackingSummary {
-            inner: self.inner.summary(),
-        }
+    fn summary(&self) -> PyResult<PyTrackingSummary> {
+        crate::guard::guarded(|| {
+            Ok(PyTrackingSummary {
+                inner: self.inner.summary(),
+            })
+        })
     }
 
     /// Number of samples.
-    fn __len__(&self) -> usize {
-        self.inner.samples()
+    fn __len__(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.samples()))
     }
 
     /// `SimulationResult(controller=..., samples=..., dof=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "SimulationResult(controller='{}', samples={}, dof={})",
-            self.inner.controller,
-            self.inner.samples(),
-            self.inner.dof()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "SimulationResult(controller='{}', samples={}, dof={})",
+                self.inner.controller,
+                self.inner.samples(),
+                self.inner.dof()
+            ))
+        })
     }
 }
 
@@ -550,46 +580,48 @@ crate::pickling::pickle_inner!(PyTrackingSummary, "TrackingSummary", TrackingSum
 impl PyTrackingSummary {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// The controller's name.
     #[getter]
-    fn controller(&self) -> &str {
-        &self.inner.controller
+    fn controller(&self) -> PyResult<&str> {
+        crate::guard::guarded(|| Ok(self.inner.controller.as_str()))
     }
 
     /// Joint names.
     #[getter]
-    fn joint_names(&self) -> Vec<String> {
-        self.inner.joint_names.clone()
+    fn joint_names(&self) -> PyResult<Vec<String>> {
+        crate::guard::guarded(|| Ok(self.inner.joint_names.clone()))
     }
 
     /// Largest |q_ref − q| over the run (n,).
     #[getter]
-    fn max_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.max_error)
+    fn max_error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.max_error)))
     }
 
     /// |q_ref − q| at the last sample (n,).
     #[getter]
-    fn final_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.final_error)
+    fn final_error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.final_error)))
     }
 
     /// `TrackingSummary(controller=..., max_error_deg=[...])`.
-    fn __repr__(&self) -> String {
-        let deg: Vec<String> = self
-            .inner
-            .max_error
-            .iter()
-            .map(|e| format!("{:.4}", e.to_degrees()))
-            .collect();
-        format!(
-            "TrackingSummary(controller='{}', max_error_deg=[{}])",
-            self.inner.controller,
-            deg.join(", ")
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            let deg: Vec<String> = self
+                .inner
+                .max_error
+                .iter()
+                .map(|e| format!("{:.4}", e.to_degrees()))
+                .collect();
+            Ok(format!(
+                "TrackingSummary(controller='{}', max_error_deg=[{}])",
+                self.inner.controller,
+                deg.join(", ")
+            ))
+        })
     }
 }
 
@@ -610,48 +642,54 @@ crate::pickling::pickle_inner!(
 impl PyTrackingComparison {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// The controller under test.
     #[getter]
-    fn candidate(&self) -> PyTrackingSummary {
-        PyTrackingSummary {
-            inner: self.inner.candidate.clone(),
-        }
+    fn candidate(&self) -> PyResult<PyTrackingSummary> {
+        crate::guard::guarded(|| {
+            Ok(PyTrackingSummary {
+                inner: self.inner.candidate.clone(),
+            })
+        })
     }
 
     /// The baseline.
     #[getter]
-    fn baseline(&self) -> PyTrackingSummary {
-        PyTrackingSummary {
-            inner: self.inner.baseline.clone(),
-        }
+    fn baseline(&self) -> PyResult<PyTrackingSummary> {
+        crate::guard::guarded(|| {
+            Ok(PyTrackingSummary {
+                inner: self.inner.baseline.clone(),
+            })
+        })
     }
 
     /// Reduction of the maximum error per joint, `100 (1 − candidate / baseline)` % (n,).
     #[getter]
-    fn max_reduction_percent<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.max_reduction_percent())
+    fn max_reduction_percent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.max_reduction_percent())))
     }
 
     /// Reduction of the final error per joint in % (n,).
     #[getter]
-    fn final_reduction_percent<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.final_reduction_percent())
+    fn final_reduction_percent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.final_reduction_percent())))
     }
 
     /// The Table-7 style text table (errors in degrees).
-    fn __str__(&self) -> String {
-        self.inner.to_string()
+    fn __str__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.inner.to_string()))
     }
 
     /// `TrackingComparison(candidate=..., baseline=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "TrackingComparison(candidate='{}', baseline='{}')",
-            self.inner.candidate.controller, self.inner.baseline.controller
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "TrackingComparison(candidate='{}', baseline='{}')",
+                self.inner.candidate.controller, self.inner.baseline.controller
+            ))
+        })
     }
 }
 
@@ -702,53 +740,55 @@ fn simulate(
     #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySimulationResult> {
-    let integrator: &str = integrator.as_deref().unwrap_or("rk4");
-    let robot: &PyRobot = &robot;
-    let integrator = match integrator {
-        "rk4" => Integrator::Rk4,
-        "euler" => Integrator::SemiImplicitEuler,
-        other => {
+    crate::guard::guarded(|| {
+        let integrator: &str = integrator.as_deref().unwrap_or("rk4");
+        let robot: &PyRobot = &robot;
+        let integrator = match integrator {
+            "rk4" => Integrator::Rk4,
+            "euler" => Integrator::SemiImplicitEuler,
+            other => {
+                return Err(RotcalValueError::new_err(format!(
+                    "integrator must be 'rk4' or 'euler', got '{other}'"
+                )))
+            }
+        };
+        let trajectory = reference_of(reference)?;
+        let plant_options = crate::dynamics::options(gravity, payload, friction, tcp_wrench)?;
+        let noise = (noise_q != 0.0 || noise_v != 0.0).then_some(SensorNoise {
+            q_std: noise_q,
+            v_std: noise_v,
+            seed,
+        });
+        let options = SimulationOptions {
+            step,
+            integrator,
+            noise,
+            settle_time,
+        };
+        let plant = &robot.inner;
+        // The controller's lock is taken without the GIL: a second thread simulating with the same
+        // controller waits for it without blocking the first one's return.
+        let result = if let Ok(pid) = controller.cast::<PyPid>() {
+            let pid = pid.get();
+            py.detach(|| {
+                let mut c = pid.inner.lock().unwrap_or_else(|e| e.into_inner());
+                run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
+            })
+        } else if let Ok(ctc) = controller.cast::<PyComputedTorque>() {
+            let ctc = ctc.get();
+            py.detach(|| {
+                let mut c = ctc.inner.lock().unwrap_or_else(|e| e.into_inner());
+                run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
+            })
+        } else {
             return Err(RotcalValueError::new_err(format!(
-                "integrator must be 'rk4' or 'euler', got '{other}'"
-            )))
-        }
-    };
-    let trajectory = reference_of(reference)?;
-    let plant_options = crate::dynamics::options(gravity, payload, friction, tcp_wrench)?;
-    let noise = (noise_q != 0.0 || noise_v != 0.0).then_some(SensorNoise {
-        q_std: noise_q,
-        v_std: noise_v,
-        seed,
-    });
-    let options = SimulationOptions {
-        step,
-        integrator,
-        noise,
-        settle_time,
-    };
-    let plant = &robot.inner;
-    // The controller's lock is taken without the GIL: a second thread simulating with the same
-    // controller waits for it without blocking the first one's return.
-    let result = if let Ok(pid) = controller.cast::<PyPid>() {
-        let pid = pid.get();
-        py.detach(|| {
-            let mut c = pid.inner.lock().unwrap_or_else(|e| e.into_inner());
-            run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
+                "controller: expected a Pid or a ComputedTorque, got {}",
+                controller.get_type().name()?
+            )));
+        };
+        Ok(PySimulationResult {
+            inner: result.map_err(core_err)?,
         })
-    } else if let Ok(ctc) = controller.cast::<PyComputedTorque>() {
-        let ctc = ctc.get();
-        py.detach(|| {
-            let mut c = ctc.inner.lock().unwrap_or_else(|e| e.into_inner());
-            run_simulation(plant, &plant_options, &mut *c, &trajectory, &options)
-        })
-    } else {
-        return Err(RotcalValueError::new_err(format!(
-            "controller: expected a Pid or a ComputedTorque, got {}",
-            controller.get_type().name()?
-        )));
-    };
-    Ok(PySimulationResult {
-        inner: result.map_err(core_err)?,
     })
 }
 
@@ -759,18 +799,20 @@ fn compare_tracking(
     #[pyo3(from_py_with = crate::args::class)] candidate: PyRef<'_, PySimulationResult>,
     #[pyo3(from_py_with = crate::args::class)] baseline: PyRef<'_, PySimulationResult>,
 ) -> PyResult<PyTrackingComparison> {
-    let candidate: &PySimulationResult = &candidate;
-    let baseline: &PySimulationResult = &baseline;
-    if candidate.inner.joint_names != baseline.inner.joint_names {
-        return Err(RotcalValueError::new_err(
-            "compare_tracking: the runs simulate different joints",
-        ));
-    }
-    Ok(PyTrackingComparison {
-        inner: TrackingComparison {
-            candidate: candidate.inner.summary(),
-            baseline: baseline.inner.summary(),
-        },
+    crate::guard::guarded(|| {
+        let candidate: &PySimulationResult = &candidate;
+        let baseline: &PySimulationResult = &baseline;
+        if candidate.inner.joint_names != baseline.inner.joint_names {
+            return Err(RotcalValueError::new_err(
+                "compare_tracking: the runs simulate different joints",
+            ));
+        }
+        Ok(PyTrackingComparison {
+            inner: TrackingComparison {
+                candidate: candidate.inner.summary(),
+                baseline: baseline.inner.summary(),
+            },
+        })
     })
 }
 
@@ -796,47 +838,49 @@ fn tracking_experiment<'py>(
     #[pyo3(from_py_with = crate::args::real)] settle_time: f64,
     #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
-    let mut exp = TrackingExperiment {
-        model_mass_error,
-        bandwidth,
-        noise_q,
-        noise_v,
-        settle_time,
-        seed,
-        ..TrackingExperiment::default()
-    };
-    match (times, waypoints) {
-        (None, None) => {}
-        (Some(t), Some(w)) => {
-            exp.times = FloatArray::vector(t, "times")?.values().into_owned();
-            let rows = FloatArray::rows(w, "waypoints", 6)?;
-            exp.waypoints = rows
-                .values()
-                .chunks_exact(6)
-                .map(|r| std::array::from_fn(|i| r[i]))
-                .collect();
+    crate::guard::guarded(|| {
+        let mut exp = TrackingExperiment {
+            model_mass_error,
+            bandwidth,
+            noise_q,
+            noise_v,
+            settle_time,
+            seed,
+            ..TrackingExperiment::default()
+        };
+        match (times, waypoints) {
+            (None, None) => {}
+            (Some(t), Some(w)) => {
+                exp.times = FloatArray::vector(t, "times")?.values().into_owned();
+                let rows = FloatArray::rows(w, "waypoints", 6)?;
+                exp.waypoints = rows
+                    .values()
+                    .chunks_exact(6)
+                    .map(|r| std::array::from_fn(|i| r[i]))
+                    .collect();
+            }
+            _ => {
+                return Err(RotcalValueError::new_err(
+                    "tracking_experiment: give both times and waypoints, or neither",
+                ))
+            }
         }
-        _ => {
-            return Err(RotcalValueError::new_err(
-                "tracking_experiment: give both times and waypoints, or neither",
-            ))
-        }
-    }
-    let r = py.detach(|| exp.run()).map_err(core_err)?;
-    let d = pyo3::types::PyDict::new(py);
-    d.set_item("ctc", PySimulationResult { inner: r.ctc })?;
-    d.set_item("pid", PySimulationResult { inner: r.pid })?;
-    d.set_item(
-        "comparison",
-        PyTrackingComparison {
-            inner: r.comparison,
-        },
-    )?;
-    d.set_item(
-        "reference",
-        PyJointTrajectory {
-            inner: r.trajectory,
-        },
-    )?;
-    Ok(d)
+        let r = py.detach(|| exp.run()).map_err(core_err)?;
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("ctc", PySimulationResult { inner: r.ctc })?;
+        d.set_item("pid", PySimulationResult { inner: r.pid })?;
+        d.set_item(
+            "comparison",
+            PyTrackingComparison {
+                inner: r.comparison,
+            },
+        )?;
+        d.set_item(
+            "reference",
+            PyJointTrajectory {
+                inner: r.trajectory,
+            },
+        )?;
+        Ok(d)
+    })
 }

@@ -28,6 +28,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gravity_torque, m)?)?;
     m.add_function(wrap_pyfunction!(nonlinear_effects, m)?)?;
     m.add_function(wrap_pyfunction!(coriolis_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(mechanical_energy, m)?)?;
     m.add_function(wrap_pyfunction!(forward_dynamics, m)?)?;
     m.add_function(wrap_pyfunction!(rnea_batch, m)?)?;
     m.add_function(wrap_pyfunction!(gravity_batch, m)?)?;
@@ -181,17 +182,19 @@ fn rnea<'py>(
     #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let robot: &PyRobot = &robot;
-    let o = options(gravity, payload, friction, tcp_wrench)?;
-    let (q, v, a) = (
-        vector_values(q, "q")?,
-        vector_values(v, "v")?,
-        vector_values(a, "a")?,
-    );
-    let r = &robot.inner;
-    with_data(r, |data| {
-        let tau = r.rnea(&q, &v, &a, &o, data);
-        Ok(PyArray1::from_slice(py, tau.map_err(core_err)?))
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(gravity, payload, friction, tcp_wrench)?;
+        let (q, v, a) = (
+            vector_values(q, "q")?,
+            vector_values(v, "v")?,
+            vector_values(a, "a")?,
+        );
+        let r = &robot.inner;
+        with_data(r, |data| {
+            let tau = r.rnea(&q, &v, &a, &o, data);
+            Ok(PyArray1::from_slice(py, tau.map_err(core_err)?))
+        })
     })
 }
 
@@ -204,13 +207,15 @@ fn mass_matrix<'py>(
     q: &Bound<'py, PyAny>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let robot: &PyRobot = &robot;
-    let o = options(None, payload, false, None)?;
-    let q = vector_values(q, "q")?;
-    let r = &robot.inner;
-    with_data(r, |data| {
-        let m = r.mass_matrix(&q, &o, data).map_err(core_err)?;
-        Ok(square_to_py(py, m, true))
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(None, payload, false, None)?;
+        let q = vector_values(q, "q")?;
+        let r = &robot.inner;
+        with_data(r, |data| {
+            let m = r.mass_matrix(&q, &o, data).map_err(core_err)?;
+            Ok(square_to_py(py, m, true))
+        })
     })
 }
 
@@ -224,13 +229,40 @@ fn gravity_torque<'py>(
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let robot: &PyRobot = &robot;
-    let o = options(gravity, payload, false, None)?;
-    let q = vector_values(q, "q")?;
-    let r = &robot.inner;
-    with_data(r, |data| {
-        let g = r.gravity_torque(&q, &o, data).map_err(core_err)?;
-        Ok(PyArray1::from_slice(py, g))
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(gravity, payload, false, None)?;
+        let q = vector_values(q, "q")?;
+        let r = &robot.inner;
+        with_data(r, |data| {
+            let g = r.gravity_torque(&q, &o, data).map_err(core_err)?;
+            Ok(PyArray1::from_slice(py, g))
+        })
+    })
+}
+
+/// The mechanical energy at `(q, v)`: `(kinetic, potential)` in J, the kinetic energy
+/// `½ vᵀ M(q) v` and the gravitational potential energy `−Σ mᵢ g·cᵢ` (zero at the world
+/// origin), payload included (Pinocchio's `computeKineticEnergy` and
+/// `computePotentialEnergy`).
+#[pyfunction]
+#[pyo3(signature = (robot, q, v, *, gravity=None, payload=None))]
+fn mechanical_energy<'py>(
+    #[pyo3(from_py_with = crate::args::class)] robot: PyRef<'_, PyRobot>,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    gravity: Option<&Bound<'py, PyAny>>,
+    payload: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(f64, f64)> {
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(gravity, payload, false, None)?;
+        let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
+        let r = &robot.inner;
+        with_data(r, |data| {
+            let e = r.mechanical_energy(&q, &v, &o, data).map_err(core_err)?;
+            Ok((e.kinetic, e.potential))
+        })
     })
 }
 
@@ -245,13 +277,15 @@ fn nonlinear_effects<'py>(
     gravity: Option<&Bound<'py, PyAny>>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let robot: &PyRobot = &robot;
-    let o = options(gravity, payload, false, None)?;
-    let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
-    let r = &robot.inner;
-    with_data(r, |data| {
-        let h = r.nonlinear_effects(&q, &v, &o, data).map_err(core_err)?;
-        Ok(PyArray1::from_slice(py, h))
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(gravity, payload, false, None)?;
+        let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
+        let r = &robot.inner;
+        with_data(r, |data| {
+            let h = r.nonlinear_effects(&q, &v, &o, data).map_err(core_err)?;
+            Ok(PyArray1::from_slice(py, h))
+        })
     })
 }
 
@@ -265,13 +299,15 @@ fn coriolis_matrix<'py>(
     v: &Bound<'py, PyAny>,
     payload: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let robot: &PyRobot = &robot;
-    let o = options(None, payload, false, None)?;
-    let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
-    let r = &robot.inner;
-    with_data(r, |data| {
-        let c = r.coriolis_matrix(&q, &v, &o, data).map_err(core_err)?;
-        Ok(square_to_py(py, c, false))
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(None, payload, false, None)?;
+        let (q, v) = (vector_values(q, "q")?, vector_values(v, "v")?);
+        let r = &robot.inner;
+        with_data(r, |data| {
+            let c = r.coriolis_matrix(&q, &v, &o, data).map_err(core_err)?;
+            Ok(square_to_py(py, c, false))
+        })
     })
 }
 
@@ -295,22 +331,24 @@ fn forward_dynamics<'py>(
     #[pyo3(from_py_with = crate::args::flag)] friction: bool,
     tcp_wrench: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let method: &str = method.as_deref().unwrap_or("cholesky");
-    let robot: &PyRobot = &robot;
-    let method = forward_method(method)?;
-    let o = options(gravity, payload, friction, tcp_wrench)?;
-    let (q, v, tau) = (
-        vector_values(q, "q")?,
-        vector_values(v, "v")?,
-        vector_values(tau, "tau")?,
-    );
-    let r = &robot.inner;
-    with_data(r, |data| {
-        let qdd = match method {
-            ForwardMethod::Cholesky => r.forward_dynamics(&q, &v, &tau, &o, data),
-            ForwardMethod::Aba => r.aba(&q, &v, &tau, &o, data),
-        };
-        Ok(PyArray1::from_slice(py, qdd.map_err(core_err)?))
+    crate::guard::guarded(|| {
+        let method: &str = method.as_deref().unwrap_or("cholesky");
+        let robot: &PyRobot = &robot;
+        let method = forward_method(method)?;
+        let o = options(gravity, payload, friction, tcp_wrench)?;
+        let (q, v, tau) = (
+            vector_values(q, "q")?,
+            vector_values(v, "v")?,
+            vector_values(tau, "tau")?,
+        );
+        let r = &robot.inner;
+        with_data(r, |data| {
+            let qdd = match method {
+                ForwardMethod::Cholesky => r.forward_dynamics(&q, &v, &tau, &o, data),
+                ForwardMethod::Aba => r.aba(&q, &v, &tau, &o, data),
+            };
+            Ok(PyArray1::from_slice(py, qdd.map_err(core_err)?))
+        })
     })
 }
 
@@ -350,15 +388,17 @@ fn rnea_batch<'py>(
     tcp_wrench: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let robot: &PyRobot = &robot;
-    let o = options(gravity, payload, friction, tcp_wrench)?;
-    let (r, n) = (&robot.inner, robot.inner.dof());
-    let q = batch(q, "q", n, None)?;
-    let rows = Some(q.shape()[0]);
-    let (v, a) = (batch(v, "v", n, rows)?, batch(a, "a", n, rows)?);
-    let (q, v, a) = (q.values(), v.values(), a.values());
-    fill_out(py, out, &[q.len() / n, n], |out| {
-        r.rnea_batch(&q, &v, &a, &o, out)
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(gravity, payload, friction, tcp_wrench)?;
+        let (r, n) = (&robot.inner, robot.inner.dof());
+        let q = batch(q, "q", n, None)?;
+        let rows = Some(q.shape()[0]);
+        let (v, a) = (batch(v, "v", n, rows)?, batch(a, "a", n, rows)?);
+        let (q, v, a) = (q.values(), v.values(), a.values());
+        fill_out(py, out, &[q.len() / n, n], |out| {
+            r.rnea_batch(&q, &v, &a, &o, out)
+        })
     })
 }
 
@@ -373,13 +413,15 @@ fn gravity_batch<'py>(
     payload: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let robot: &PyRobot = &robot;
-    let o = options(gravity, payload, false, None)?;
-    let (r, n) = (&robot.inner, robot.inner.dof());
-    let q = batch(q, "q", n, None)?;
-    let q = q.values();
-    fill_out(py, out, &[q.len() / n, n], |out| {
-        r.gravity_batch(&q, &o, out)
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(gravity, payload, false, None)?;
+        let (r, n) = (&robot.inner, robot.inner.dof());
+        let q = batch(q, "q", n, None)?;
+        let q = q.values();
+        fill_out(py, out, &[q.len() / n, n], |out| {
+            r.gravity_batch(&q, &o, out)
+        })
     })
 }
 
@@ -393,13 +435,15 @@ fn mass_matrix_batch<'py>(
     payload: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let robot: &PyRobot = &robot;
-    let o = options(None, payload, false, None)?;
-    let (r, n) = (&robot.inner, robot.inner.dof());
-    let q = batch(q, "q", n, None)?;
-    let q = q.values();
-    fill_out(py, out, &[q.len() / n, n, n], |out| {
-        r.mass_matrix_batch(&q, &o, out)
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let o = options(None, payload, false, None)?;
+        let (r, n) = (&robot.inner, robot.inner.dof());
+        let q = batch(q, "q", n, None)?;
+        let q = q.values();
+        fill_out(py, out, &[q.len() / n, n, n], |out| {
+            r.mass_matrix_batch(&q, &o, out)
+        })
     })
 }
 
@@ -424,16 +468,18 @@ fn forward_dynamics_batch<'py>(
     tcp_wrench: Option<&Bound<'py, PyAny>>,
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let method: &str = method.as_deref().unwrap_or("cholesky");
-    let robot: &PyRobot = &robot;
-    let method = forward_method(method)?;
-    let o = options(gravity, payload, friction, tcp_wrench)?;
-    let (r, n) = (&robot.inner, robot.inner.dof());
-    let q = batch(q, "q", n, None)?;
-    let rows = Some(q.shape()[0]);
-    let (v, tau) = (batch(v, "v", n, rows)?, batch(tau, "tau", n, rows)?);
-    let (q, v, tau) = (q.values(), v.values(), tau.values());
-    fill_out(py, out, &[q.len() / n, n], |out| {
-        r.forward_dynamics_batch(&q, &v, &tau, method, &o, out)
+    crate::guard::guarded(|| {
+        let method: &str = method.as_deref().unwrap_or("cholesky");
+        let robot: &PyRobot = &robot;
+        let method = forward_method(method)?;
+        let o = options(gravity, payload, friction, tcp_wrench)?;
+        let (r, n) = (&robot.inner, robot.inner.dof());
+        let q = batch(q, "q", n, None)?;
+        let rows = Some(q.shape()[0]);
+        let (v, tau) = (batch(v, "v", n, rows)?, batch(tau, "tau", n, rows)?);
+        let (q, v, tau) = (q.values(), v.values(), tau.values());
+        fill_out(py, out, &[q.len() / n, n], |out| {
+            r.forward_dynamics_batch(&q, &v, &tau, method, &o, out)
+        })
     })
 }

@@ -18,8 +18,9 @@
 //! Every error is a [`RotcalError`] carrying the Rust message: a [`RotcalFileNotFoundError`]
 //! for a missing input file, a [`RotcalTypeError`] for an argument of the wrong type, a
 //! [`RotcalOverflowError`] for an integer argument out of the range of its type (the
-//! extractors of [`args`]), a [`RotcalValueError`] for everything else (each also derives
-//! from the built-in exception of its kind).
+//! extractors of [`args`]), a [`RotcalInternalError`] for a Rust panic (a bug, caught by
+//! [`guard`] at every entry point), a [`RotcalValueError`] for everything else (each also
+//! derives from the built-in exception of its kind).
 // No `unwrap` / `expect` outside tests (issue 17): a panic across the FFI or in the CLI is a
 // crash; the few invariants that remain carry an `allow` with their reason.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
@@ -32,6 +33,7 @@ pub mod calib;
 pub mod control;
 pub mod convert;
 pub mod dynamics;
+pub mod guard;
 pub mod identification;
 pub mod pickling;
 pub mod plan;
@@ -42,7 +44,7 @@ pub mod spec;
 
 use pyo3::create_exception;
 use pyo3::exceptions::{
-    PyException, PyFileNotFoundError, PyOverflowError, PyTypeError, PyValueError,
+    PyException, PyFileNotFoundError, PyOverflowError, PyRuntimeError, PyTypeError, PyValueError,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -62,6 +64,13 @@ create_exception!(
     PyValueError,
     "A bad value (out of range, non-finite, wrong shape, inconsistent model or data) or a \
      failed computation; a RotcalError and a ValueError."
+);
+create_exception!(
+    rotcal,
+    RotcalInternalError,
+    PyRuntimeError,
+    "A bug in rotcal: a Rust panic caught at the Python boundary, with its message; a \
+     RotcalError and a RuntimeError. Please report it."
 );
 create_exception!(
     rotcal,
@@ -107,6 +116,11 @@ fn add_exceptions(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "RotcalOverflowError",
             py.get_type::<RotcalOverflowError>(),
             py.get_type::<PyOverflowError>(),
+        ),
+        (
+            "RotcalInternalError",
+            py.get_type::<RotcalInternalError>(),
+            py.get_type::<PyRuntimeError>(),
         ),
         (
             "RotcalFileNotFoundError",
@@ -175,5 +189,7 @@ fn _rotcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     identification::register(m)?;
     pointcloud::register(m)?;
     alignment::register(m)?;
+    m.add_function(wrap_pyfunction!(guard::_inject_panic, m)?)?;
+    m.add_function(wrap_pyfunction!(guard::_clear_injected_panic, m)?)?;
     pickling::register(m)
 }

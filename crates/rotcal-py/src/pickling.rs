@@ -67,32 +67,34 @@ fn _unpickle(
     #[pyo3(from_py_with = crate::args::text)] class: pyo3::pybacked::PyBackedStr,
     state: &Bound<'_, PyAny>,
 ) -> PyResult<Py<PyAny>> {
-    let class: &str = &class;
-    match class {
-        PyAlignmentRun::CLASS => restore::<PyAlignmentRun>(state),
-        PyAlignmentStats::CLASS => restore::<PyAlignmentStats>(state),
-        PyArmPlan::CLASS => restore::<PyArmPlan>(state),
-        PyBenchReport::CLASS => restore::<PyBenchReport>(state),
-        PyIdentificationResult::CLASS => restore::<PyIdentificationResult>(state),
-        PyIkResult::CLASS => restore::<PyIkResult>(state),
-        PyJointTrajectory::CLASS => restore::<PyJointTrajectory>(state),
-        PyNinePointFit::CLASS => restore::<PyNinePointFit>(state),
-        PyPid::CLASS => restore::<PyPid>(state),
-        PyPlanResult::CLASS => restore::<PyPlanResult>(state),
-        PyPlanner::CLASS => restore::<PyPlanner>(state),
-        PyRegistration::CLASS => restore::<PyRegistration>(state),
-        PyRobot::CLASS => restore::<PyRobot>(state),
-        PyRobotIdentification::CLASS => restore::<PyRobotIdentification>(state),
-        PyScenario::CLASS => restore::<PyScenario>(state),
-        PySimulationResult::CLASS => restore::<PySimulationResult>(state),
-        PyTrackingComparison::CLASS => restore::<PyTrackingComparison>(state),
-        PyTrackingSummary::CLASS => restore::<PyTrackingSummary>(state),
-        PyTrajectory::CLASS => restore::<PyTrajectory>(state),
-        PyTriangleMesh::CLASS => restore::<PyTriangleMesh>(state),
-        other => Err(RotcalValueError::new_err(format!(
-            "unpickling: unknown rotcal class '{other}'"
-        ))),
-    }
+    crate::guard::guarded(|| {
+        let class: &str = &class;
+        match class {
+            PyAlignmentRun::CLASS => restore::<PyAlignmentRun>(state),
+            PyAlignmentStats::CLASS => restore::<PyAlignmentStats>(state),
+            PyArmPlan::CLASS => restore::<PyArmPlan>(state),
+            PyBenchReport::CLASS => restore::<PyBenchReport>(state),
+            PyIdentificationResult::CLASS => restore::<PyIdentificationResult>(state),
+            PyIkResult::CLASS => restore::<PyIkResult>(state),
+            PyJointTrajectory::CLASS => restore::<PyJointTrajectory>(state),
+            PyNinePointFit::CLASS => restore::<PyNinePointFit>(state),
+            PyPid::CLASS => restore::<PyPid>(state),
+            PyPlanResult::CLASS => restore::<PyPlanResult>(state),
+            PyPlanner::CLASS => restore::<PyPlanner>(state),
+            PyRegistration::CLASS => restore::<PyRegistration>(state),
+            PyRobot::CLASS => restore::<PyRobot>(state),
+            PyRobotIdentification::CLASS => restore::<PyRobotIdentification>(state),
+            PyScenario::CLASS => restore::<PyScenario>(state),
+            PySimulationResult::CLASS => restore::<PySimulationResult>(state),
+            PyTrackingComparison::CLASS => restore::<PyTrackingComparison>(state),
+            PyTrackingSummary::CLASS => restore::<PyTrackingSummary>(state),
+            PyTrajectory::CLASS => restore::<PyTrajectory>(state),
+            PyTriangleMesh::CLASS => restore::<PyTriangleMesh>(state),
+            other => Err(RotcalValueError::new_err(format!(
+                "unpickling: unknown rotcal class '{other}'"
+            ))),
+        }
+    })
 }
 
 /// Implements [`Pickle`] for a wrapper whose whole state is its `inner` field.

@@ -112,14 +112,16 @@ crate::pickling::pickle_inner!(PyScenario, "Scenario", Scenario);
 impl PyScenario {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Reads a scenario TOML file (the format of `data/scenarios/*.toml`).
     #[staticmethod]
     fn from_file(#[pyo3(from_py_with = crate::args::path)] path: PathBuf) -> PyResult<Self> {
-        let inner = Scenario::from_file(path).map_err(plan_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let inner = Scenario::from_file(path).map_err(plan_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// Parses scenario TOML text; `source_name` names it in errors.
@@ -130,85 +132,91 @@ impl PyScenario {
         #[pyo3(from_py_with = crate::args::text)] text: pyo3::pybacked::PyBackedStr,
         #[pyo3(from_py_with = crate::args::opt_text)] source_name: Option<PyBackedStr>,
     ) -> PyResult<Self> {
-        let source_name: &str = source_name.as_deref().unwrap_or("<string>");
-        let text: &str = &text;
-        let inner = Scenario::from_toml_str(text, source_name).map_err(plan_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let source_name: &str = source_name.as_deref().unwrap_or("<string>");
+            let text: &str = &text;
+            let inner = Scenario::from_toml_str(text, source_name).map_err(plan_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// Short name.
     #[getter]
-    fn name(&self) -> &str {
-        &self.inner.name
+    fn name(&self) -> PyResult<&str> {
+        crate::guard::guarded(|| Ok(self.inner.name.as_str()))
     }
 
     /// Free-text description.
     #[getter]
-    fn description(&self) -> &str {
-        &self.inner.description
+    fn description(&self) -> PyResult<&str> {
+        crate::guard::guarded(|| Ok(self.inner.description.as_str()))
     }
 
     /// The map's dimension (2 or 3 for the shipped files).
     #[getter]
-    fn dimension(&self) -> usize {
-        self.inner.dimension()
+    fn dimension(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.dimension()))
     }
 
     /// Lower bounds, shape (d,).
     #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.lower)
+    fn lower<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.lower)))
     }
 
     /// Upper bounds, shape (d,).
     #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.upper)
+    fn upper<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.upper)))
     }
 
     /// Start state, shape (d,).
     #[getter]
-    fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.start)
+    fn start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.start)))
     }
 
     /// Goal state, shape (d,).
     #[getter]
-    fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.goal)
+    fn goal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.goal)))
     }
 
     /// The experiment settings: a dict with `step`, `max_iterations`, `distance_gain`,
     /// `environment_gain` and `trials`.
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.inner.settings)
+        crate::guard::guarded(|| to_py(py, &self.inner.settings))
     }
 
     /// The obstacles as dicts in the file's format (`kind` plus its parameters).
     #[getter]
     fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.inner.obstacles)
+        crate::guard::guarded(|| to_py(py, &self.inner.obstacles))
     }
 
     /// The scenario's point map.
     fn map(&self) -> PyResult<PyPointMap> {
-        let inner = match self.inner.dimension() {
-            2 => MapN::Two(self.inner.map2().map_err(plan_err)?.0),
-            3 => MapN::Three(self.inner.map3().map_err(plan_err)?.0),
-            d => return Err(dimension_err(d)),
-        };
-        Ok(PyPointMap { inner })
+        crate::guard::guarded(|| {
+            let inner = match self.inner.dimension() {
+                2 => MapN::Two(self.inner.map2().map_err(plan_err)?.0),
+                3 => MapN::Three(self.inner.map3().map_err(plan_err)?.0),
+                d => return Err(dimension_err(d)),
+            };
+            Ok(PyPointMap { inner })
+        })
     }
 
     /// `Scenario(name=..., dimension=..., obstacles=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "Scenario(name='{}', dimension={}, obstacles={})",
-            self.inner.name,
-            self.inner.dimension(),
-            self.inner.obstacles.len()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "Scenario(name='{}', dimension={}, obstacles={})",
+                self.inner.name,
+                self.inner.dimension(),
+                self.inner.obstacles.len()
+            ))
+        })
     }
 }
 
@@ -329,54 +337,62 @@ impl PyPointMap {
         upper: &Bound<'_, PyAny>,
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let lower = FloatArray::vector(lower, "lower")?.values().into_owned();
-        let upper = FloatArray::vector(upper, "upper")?.values().into_owned();
-        let specs: Vec<ObstacleSpec> = match obstacles {
-            Some(o) => from_py(o, "obstacles")?,
-            None => Vec::new(),
-        };
-        let inner = match lower.len() {
-            2 => MapN::Two(map_from(&lower, &upper, &specs, ObstacleSpec::to_2d)?),
-            3 => MapN::Three(map_from(&lower, &upper, &specs, ObstacleSpec::to_3d)?),
-            d => return Err(dimension_err(d)),
-        };
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let lower = FloatArray::vector(lower, "lower")?.values().into_owned();
+            let upper = FloatArray::vector(upper, "upper")?.values().into_owned();
+            let specs: Vec<ObstacleSpec> = match obstacles {
+                Some(o) => from_py(o, "obstacles")?,
+                None => Vec::new(),
+            };
+            let inner = match lower.len() {
+                2 => MapN::Two(map_from(&lower, &upper, &specs, ObstacleSpec::to_2d)?),
+                3 => MapN::Three(map_from(&lower, &upper, &specs, ObstacleSpec::to_3d)?),
+                d => return Err(dimension_err(d)),
+            };
+            Ok(Self { inner })
+        })
     }
 
     /// The dimension d (2 or 3).
     #[getter]
-    fn dimension(&self) -> usize {
-        on_map!(&self.inner, |_m, N| N)
+    fn dimension(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(on_map!(&self.inner, |_m, N| N)))
     }
 
     /// Lower bounds, shape (d,).
     #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        on_map!(&self.inner, |m, N| PyArray1::from_slice(
-            py,
-            &ConfigurationSpace::<N>::bounds(m).lower
-        ))
+    fn lower<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(on_map!(&self.inner, |m, N| PyArray1::from_slice(
+                py,
+                &ConfigurationSpace::<N>::bounds(m).lower
+            )))
+        })
     }
 
     /// Upper bounds, shape (d,).
     #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        on_map!(&self.inner, |m, N| PyArray1::from_slice(
-            py,
-            &ConfigurationSpace::<N>::bounds(m).upper
-        ))
+    fn upper<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(on_map!(&self.inner, |m, N| PyArray1::from_slice(
+                py,
+                &ConfigurationSpace::<N>::bounds(m).upper
+            )))
+        })
     }
 
     /// Number of obstacles.
-    fn __len__(&self) -> usize {
-        on_map!(&self.inner, |m, _N| m.obstacles().len())
+    fn __len__(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(on_map!(&self.inner, |m, _N| m.obstacles().len())))
     }
 
     /// Whether the point `p` (d,) is outside every obstacle (bounds are not checked).
     fn is_valid(&self, p: &Bound<'_, PyAny>) -> PyResult<bool> {
-        on_map!(&self.inner, |m, N| Ok(
-            m.is_valid(&vector_state::<N>(p, "point")?)
-        ))
+        crate::guard::guarded(|| {
+            on_map!(&self.inner, |m, N| Ok(
+                m.is_valid(&vector_state::<N>(p, "point")?)
+            ))
+        })
     }
 
     /// Validity of many points (N, d): a bool array (N,). Runs without the GIL.
@@ -385,19 +401,23 @@ impl PyPointMap {
         py: Python<'py>,
         points: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let valid = on_map!(&self.inner, |m, N| {
-            let ps = state_rows::<N>(points, "points")?;
-            py.detach(|| ps.iter().map(|p| m.is_valid(p)).collect::<Vec<bool>>())
-        });
-        Ok(PyArray1::from_vec(py, valid))
+        crate::guard::guarded(|| {
+            let valid = on_map!(&self.inner, |m, N| {
+                let ps = state_rows::<N>(points, "points")?;
+                py.detach(|| ps.iter().map(|p| m.is_valid(p)).collect::<Vec<bool>>())
+            });
+            Ok(PyArray1::from_vec(py, valid))
+        })
     }
 
     /// Whether the straight segment from `a` to `b` (both (d,)) misses every obstacle (exact).
     fn motion_valid(&self, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<bool> {
-        on_map!(&self.inner, |m, N| Ok(m.motion_valid(
-            &vector_state::<N>(a, "segment start")?,
-            &vector_state::<N>(b, "segment end")?
-        )))
+        crate::guard::guarded(|| {
+            on_map!(&self.inner, |m, N| Ok(m.motion_valid(
+                &vector_state::<N>(a, "segment start")?,
+                &vector_state::<N>(b, "segment end")?
+            )))
+        })
     }
 
     /// Validity of every segment of a polyline (K, d): a bool array (K - 1,).
@@ -406,34 +426,40 @@ impl PyPointMap {
         py: Python<'py>,
         path: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let valid = on_map!(&self.inner, |m, N| {
-            let ps = state_rows::<N>(path, "path")?;
-            py.detach(|| {
-                ps.windows(2)
-                    .map(|w| m.motion_valid(&w[0], &w[1]))
-                    .collect::<Vec<bool>>()
-            })
-        });
-        Ok(PyArray1::from_vec(py, valid))
+        crate::guard::guarded(|| {
+            let valid = on_map!(&self.inner, |m, N| {
+                let ps = state_rows::<N>(path, "path")?;
+                py.detach(|| {
+                    ps.windows(2)
+                        .map(|w| m.motion_valid(&w[0], &w[1]))
+                        .collect::<Vec<bool>>()
+                })
+            });
+            Ok(PyArray1::from_vec(py, valid))
+        })
     }
 
     /// Exact signed distance from `p` (d,) to the nearest obstacle (negative inside, inf
     /// without obstacles).
     fn clearance(&self, p: &Bound<'_, PyAny>) -> PyResult<f64> {
-        on_map!(&self.inner, |m, N| Ok(m.signed_clearance(&vector_state::<
-            N,
-        >(
-            p, "point"
-        )?)))
+        crate::guard::guarded(|| {
+            on_map!(&self.inner, |m, N| Ok(m.signed_clearance(&vector_state::<
+                N,
+            >(
+                p, "point"
+            )?)))
+        })
     }
 
     /// `PointMap(dimension=..., obstacles=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "PointMap(dimension={}, obstacles={})",
-            self.dimension(),
-            self.__len__()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "PointMap(dimension={}, obstacles={})",
+                self.dimension()?,
+                self.__len__()?
+            ))
+        })
     }
 }
 
@@ -458,7 +484,7 @@ impl PyPlanner {
 impl PyPlanner {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// A planner by name with extension step `step` (state units). Every other setting
@@ -489,28 +515,30 @@ impl PyPlanner {
         #[pyo3(from_py_with = crate::args::opt_real)] distance_gain: Option<f64>,
         #[pyo3(from_py_with = crate::args::opt_real)] environment_gain: Option<f64>,
     ) -> PyResult<Self> {
-        let name: &str = &name;
-        let pruning: Option<&str> = pruning.as_deref();
-        let spec = PlannerSpec {
-            planner: name.parse().map_err(plan_err)?,
-            step,
-            goal_bias,
-            pruning: pruning
-                .map(str::parse::<Pruning>)
-                .transpose()
-                .map_err(plan_err)?,
-            smoothing,
-            rewire_factor,
-            stop_at_first_solution,
-            virtual_goal,
-            adaptive_step,
-            safety_radius,
-            growth,
-            near_selection,
-            distance_gain,
-            environment_gain,
-        };
-        Self::from_spec(spec)
+        crate::guard::guarded(|| {
+            let name: &str = &name;
+            let pruning: Option<&str> = pruning.as_deref();
+            let spec = PlannerSpec {
+                planner: name.parse().map_err(plan_err)?,
+                step,
+                goal_bias,
+                pruning: pruning
+                    .map(str::parse::<Pruning>)
+                    .transpose()
+                    .map_err(plan_err)?,
+                smoothing,
+                rewire_factor,
+                stop_at_first_solution,
+                virtual_goal,
+                adaptive_step,
+                safety_radius,
+                growth,
+                near_selection,
+                distance_gain,
+                environment_gain,
+            };
+            Self::from_spec(spec)
+        })
     }
 
     /// A planner from its spec dict, the schema of planner files:
@@ -519,19 +547,19 @@ impl PyPlanner {
     #[staticmethod]
     #[pyo3(name = "from_spec")]
     fn from_spec_dict(spec: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Self::from_spec(from_py(spec, "planner spec")?)
+        crate::guard::guarded(|| Self::from_spec(from_py(spec, "planner spec")?))
     }
 
     /// The planner's spec as a dict (the settings given; the rest take their defaults).
     #[getter]
     fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.spec)
+        crate::guard::guarded(|| to_py(py, &self.spec))
     }
 
     /// The planner's display name ("RRT", "RRT*", "RRT-Connect", "Improved RRT" ...).
     #[getter]
-    fn name(&self) -> &'static str {
-        Planner::<2>::name(&self.choice)
+    fn name(&self) -> PyResult<&'static str> {
+        crate::guard::guarded(|| Ok(Planner::<2>::name(&self.choice)))
     }
 
     /// Plans from `start` to `goal` in `space` (a `PointMap`, states (d,), or a `World`, joint
@@ -550,45 +578,47 @@ impl PyPlanner {
         #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
         #[pyo3(from_py_with = crate::args::opt_real)] max_time: Option<f64>,
     ) -> PyResult<PyPlanResult> {
-        let limits = limits(max_iterations, max_time)?;
-        let choice = &self.choice;
-        if let Ok(map) = space.cast::<PyPointMap>() {
-            return on_map!(&map.get().inner, |m, N| {
-                let problem = Problem {
-                    start: vector_state::<N>(start, "start")?,
-                    goal: vector_state::<N>(goal, "goal")?,
-                };
-                let r = py
-                    .detach(|| Planner::<N>::solve(choice, m, &problem, &limits, seed))
-                    .map_err(plan_err)?;
-                Ok(PyPlanResult::new(&r))
-            });
-        }
-        if let Ok(world) = space.cast::<PyWorld>() {
-            let start = FloatArray::vector(start, "start")?.values().into_owned();
-            let goal = FloatArray::vector(goal, "goal")?.values().into_owned();
-            let world = world.get();
-            return py.detach(|| {
-                on_arm!(&world.space, world.motion_check, |s, N| {
+        crate::guard::guarded(|| {
+            let limits = limits(max_iterations, max_time)?;
+            let choice = &self.choice;
+            if let Ok(map) = space.cast::<PyPointMap>() {
+                return on_map!(&map.get().inner, |m, N| {
                     let problem = Problem {
-                        start: state::<N>(&start, "start")?,
-                        goal: state::<N>(&goal, "goal")?,
+                        start: vector_state::<N>(start, "start")?,
+                        goal: vector_state::<N>(goal, "goal")?,
                     };
-                    Planner::<N>::solve(choice, s, &problem, &limits, seed)
-                        .map(|r| PyPlanResult::new(&r))
-                        .map_err(plan_err)
-                })
-            });
-        }
-        Err(RotcalValueError::new_err(format!(
-            "space must be a PointMap or a World, got {}",
-            space.get_type().name()?
-        )))
+                    let r = py
+                        .detach(|| Planner::<N>::solve(choice, m, &problem, &limits, seed))
+                        .map_err(plan_err)?;
+                    Ok(PyPlanResult::new(&r))
+                });
+            }
+            if let Ok(world) = space.cast::<PyWorld>() {
+                let start = FloatArray::vector(start, "start")?.values().into_owned();
+                let goal = FloatArray::vector(goal, "goal")?.values().into_owned();
+                let world = world.get();
+                return py.detach(|| {
+                    on_arm!(&world.space, world.motion_check, |s, N| {
+                        let problem = Problem {
+                            start: state::<N>(&start, "start")?,
+                            goal: state::<N>(&goal, "goal")?,
+                        };
+                        Planner::<N>::solve(choice, s, &problem, &limits, seed)
+                            .map(|r| PyPlanResult::new(&r))
+                            .map_err(plan_err)
+                    })
+                });
+            }
+            Err(RotcalValueError::new_err(format!(
+                "space must be a PointMap or a World, got {}",
+                space.get_type().name()?
+            )))
+        })
     }
 
     /// `Planner(name=...)`.
-    fn __repr__(&self) -> String {
-        format!("Planner(name='{}')", self.name())
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(format!("Planner(name='{}')", self.name()?)))
     }
 }
 
@@ -629,73 +659,75 @@ impl PyPlanResult {
 impl PyPlanResult {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Whether a path was found.
     #[getter]
-    fn solved(&self) -> bool {
-        self.solved
+    fn solved(&self) -> PyResult<bool> {
+        crate::guard::guarded(|| Ok(self.solved))
     }
 
     /// The post-processed path (K, d) from start to goal ((0, d) when not solved).
     #[getter]
-    fn path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.path.clone(), self.dim)
+    fn path<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(rows_to_py(py, self.path.clone(), self.dim)))
     }
 
     /// Euclidean length of `path` (inf when not solved).
     #[getter]
-    fn cost(&self) -> f64 {
-        self.cost
+    fn cost(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.cost))
     }
 
     /// Length of the raw tree path before post-processing (inf when not solved).
     #[getter]
-    fn raw_cost(&self) -> f64 {
-        self.raw_cost
+    fn raw_cost(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.raw_cost))
     }
 
     /// Number of raw-path states before post-processing (0 when not solved).
     #[getter]
-    fn raw_path_states(&self) -> usize {
-        self.raw_path_states
+    fn raw_path_states(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.raw_path_states))
     }
 
     /// Nodes in the tree(s), roots included.
     #[getter]
-    fn tree_nodes(&self) -> usize {
-        self.tree_nodes
+    fn tree_nodes(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.tree_nodes))
     }
 
     /// Iterations performed.
     #[getter]
-    fn iterations(&self) -> usize {
-        self.iterations
+    fn iterations(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.iterations))
     }
 
     /// Collision queries made (state, motion and clearance checks, post-processing included).
     #[getter]
-    fn collision_checks(&self) -> u64 {
-        self.collision_checks
+    fn collision_checks(&self) -> PyResult<u64> {
+        crate::guard::guarded(|| Ok(self.collision_checks))
     }
 
     /// Wall-clock time of the call (s), post-processing included.
     #[getter]
-    fn time(&self) -> f64 {
-        self.time
+    fn time(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.time))
     }
 
     /// `PlanResult(solved=..., cost=..., states=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "PlanResult(solved={}, cost={:.6}, states={}, tree_nodes={}, time={:.3e})",
-            if self.solved { "True" } else { "False" },
-            self.cost,
-            self.path.len() / self.dim.max(1),
-            self.tree_nodes,
-            self.time
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "PlanResult(solved={}, cost={:.6}, states={}, tree_nodes={}, time={:.3e})",
+                if self.solved { "True" } else { "False" },
+                self.cost,
+                self.path.len() / self.dim.max(1),
+                self.tree_nodes,
+                self.time
+            ))
+        })
     }
 }
 
@@ -714,31 +746,31 @@ crate::pickling::pickle_inner!(PyBenchReport, "BenchReport", BenchReport);
 impl PyBenchReport {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Scenario name.
     #[getter]
-    fn scenario(&self) -> &str {
-        &self.inner.scenario
+    fn scenario(&self) -> PyResult<&str> {
+        crate::guard::guarded(|| Ok(self.inner.scenario.as_str()))
     }
 
     /// Map dimension.
     #[getter]
-    fn dimension(&self) -> usize {
-        self.inner.dimension
+    fn dimension(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.dimension))
     }
 
     /// Straight-line start–goal distance (a lower bound on every path cost).
     #[getter]
-    fn straight_line(&self) -> f64 {
-        self.inner.straight_line
+    fn straight_line(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.straight_line))
     }
 
     /// Iteration limit per trial.
     #[getter]
-    fn max_iterations(&self) -> usize {
-        self.inner.max_iterations
+    fn max_iterations(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.max_iterations))
     }
 
     /// One dict per planner: `planner`, `trials`, `solved`, `mean_cost`, `mean_raw_cost`,
@@ -746,32 +778,34 @@ impl PyBenchReport {
     /// (the paper's `{cost, time_s, nodes}` or None); means over no solved trial are None.
     #[getter]
     fn rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.inner.rows)
+        crate::guard::guarded(|| to_py(py, &self.inner.rows))
     }
 
     /// The whole report as a dict (`scenario`, `dimension`, `straight_line`,
     /// `max_iterations`, `rows`).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.inner)
+        crate::guard::guarded(|| to_py(py, &self.inner))
     }
 
     /// CSV with a header line, one line per row.
-    fn to_csv(&self) -> String {
-        self.inner.to_csv()
+    fn to_csv(&self) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.inner.to_csv()))
     }
 
     /// A markdown table with the paper's numbers beside ours.
-    fn to_markdown(&self) -> String {
-        self.inner.to_markdown()
+    fn to_markdown(&self) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.inner.to_markdown()))
     }
 
     /// `BenchReport(scenario=..., rows=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "BenchReport(scenario='{}', rows={})",
-            self.inner.scenario,
-            self.inner.rows.len()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "BenchReport(scenario='{}', rows={})",
+                self.inner.scenario,
+                self.inner.rows.len()
+            ))
+        })
     }
 }
 
@@ -789,27 +823,29 @@ fn run_benchmark(
     #[pyo3(from_py_with = crate::args::real)] max_time: f64,
     #[pyo3(from_py_with = crate::args::flag)] ablations: bool,
 ) -> PyResult<PyBenchReport> {
-    let owned;
-    let sc = match scenario.cast::<PyScenario>() {
-        Ok(s) => &s.get().inner,
-        Err(_) => {
-            let path: PathBuf = scenario.extract().map_err(|_| {
-                RotcalValueError::new_err(
-                    "scenario must be a Scenario or a path to a scenario file",
-                )
-            })?;
-            owned = Scenario::from_file(path).map_err(plan_err)?;
-            &owned
-        }
-    };
-    let options = BenchOptions {
-        trials,
-        seed,
-        max_time: limits(0, Some(max_time))?.max_time,
-        ablations,
-    };
-    let inner = py.detach(|| bench(sc, &options)).map_err(plan_err)?;
-    Ok(PyBenchReport { inner })
+    crate::guard::guarded(|| {
+        let owned;
+        let sc = match scenario.cast::<PyScenario>() {
+            Ok(s) => &s.get().inner,
+            Err(_) => {
+                let path: PathBuf = scenario.extract().map_err(|_| {
+                    RotcalValueError::new_err(
+                        "scenario must be a Scenario or a path to a scenario file",
+                    )
+                })?;
+                owned = Scenario::from_file(path).map_err(plan_err)?;
+                &owned
+            }
+        };
+        let options = BenchOptions {
+            trials,
+            seed,
+            max_time: limits(0, Some(max_time))?.max_time,
+            ablations,
+        };
+        let inner = py.detach(|| bench(sc, &options)).map_err(plan_err)?;
+        Ok(PyBenchReport { inner })
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -930,129 +966,137 @@ impl PyWorld {
             pyo3::pybacked::PyBackedStr,
         >,
     ) -> PyResult<Self> {
-        let motion_check = match motion_check {
-            Some(name) => self::motion_check(&name)?,
-            None => MotionCheck::default(),
-        };
-        let scene = self::obstacles(obstacles)?;
-        let robot_object = robot.clone().unbind();
-        let robot = robot.get().inner.clone();
-        let options = ModelOptions {
-            padding,
-            link_padding: link_padding.unwrap_or_default(),
-            self_collision,
-            allowed_pairs: allowed_pairs.unwrap_or_default(),
-            ignore_pairs_colliding_at_neutral,
-        };
-        let model = match capsule_radius {
-            Some(r) => RobotCollisionModel::capsules(&robot, r, &options),
-            None => RobotCollisionModel::from_robot(&robot, &options),
-        }
-        .map_err(plan_err)?;
-        let (bodies, self_pairs) = (model.len(), model.self_pair_count());
-        let world = CollisionWorld::new(&scene).map_err(plan_err)?;
-        let dof = robot.dof();
-        let space = match dof {
-            6 => ArmN::Six(Arc::new(
-                ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
-            )),
-            7 => ArmN::Seven(Arc::new(
-                ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
-            )),
-            d => {
-                return Err(RotcalValueError::new_err(format!(
-                    "World supports robots with 6 or 7 joints, got {d}"
-                )))
+        crate::guard::guarded(|| {
+            let motion_check = match motion_check {
+                Some(name) => self::motion_check(&name)?,
+                None => MotionCheck::default(),
+            };
+            let scene = self::obstacles(obstacles)?;
+            let robot_object = robot.clone().unbind();
+            let robot = robot.get().inner.clone();
+            let options = ModelOptions {
+                padding,
+                link_padding: link_padding.unwrap_or_default(),
+                self_collision,
+                allowed_pairs: allowed_pairs.unwrap_or_default(),
+                ignore_pairs_colliding_at_neutral,
+            };
+            let model = match capsule_radius {
+                Some(r) => RobotCollisionModel::capsules(&robot, r, &options),
+                None => RobotCollisionModel::from_robot(&robot, &options),
             }
-        };
-        Ok(Self {
-            space,
-            robot: robot_object,
-            capsule_radius,
-            options,
-            dof,
-            obstacles: scene.len(),
-            bodies,
-            self_pairs,
-            resolution,
-            motion_check,
+            .map_err(plan_err)?;
+            let (bodies, self_pairs) = (model.len(), model.self_pair_count());
+            let world = CollisionWorld::new(&scene).map_err(plan_err)?;
+            let dof = robot.dof();
+            let space = match dof {
+                6 => ArmN::Six(Arc::new(
+                    ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
+                )),
+                7 => ArmN::Seven(Arc::new(
+                    ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
+                )),
+                d => {
+                    return Err(RotcalValueError::new_err(format!(
+                        "World supports robots with 6 or 7 joints, got {d}"
+                    )))
+                }
+            };
+            Ok(Self {
+                space,
+                robot: robot_object,
+                capsule_radius,
+                options,
+                dof,
+                obstacles: scene.len(),
+                bodies,
+                self_pairs,
+                resolution,
+                motion_check,
+            })
         })
     }
 
     /// Number of robot joints (length of a joint vector).
     #[getter]
-    fn dof(&self) -> usize {
-        self.dof
+    fn dof(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.dof))
     }
 
     /// Pickle support: a world pickles as its constructor's arguments (the robot, the
     /// obstacles as specs, the options). Mesh obstacles keep their paths, so the files must
     /// exist where the world is unpickled.
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<WorldArgs<'py>> {
-        let kwargs = PyDict::new(py);
-        kwargs.set_item("capsule_radius", self.capsule_radius)?;
-        kwargs.set_item("padding", self.options.padding)?;
-        kwargs.set_item("link_padding", self.options.link_padding.clone())?;
-        kwargs.set_item("self_collision", self.options.self_collision)?;
-        kwargs.set_item("allowed_pairs", self.options.allowed_pairs.clone())?;
-        kwargs.set_item(
-            "ignore_pairs_colliding_at_neutral",
-            self.options.ignore_pairs_colliding_at_neutral,
-        )?;
-        kwargs.set_item("resolution", self.resolution)?;
-        kwargs.set_item("motion_check", self.motion_check_name())?;
-        Ok(((self.robot.clone_ref(py), self.obstacle_specs(py)?), kwargs))
+        crate::guard::guarded(|| {
+            let kwargs = PyDict::new(py);
+            kwargs.set_item("capsule_radius", self.capsule_radius)?;
+            kwargs.set_item("padding", self.options.padding)?;
+            kwargs.set_item("link_padding", self.options.link_padding.clone())?;
+            kwargs.set_item("self_collision", self.options.self_collision)?;
+            kwargs.set_item("allowed_pairs", self.options.allowed_pairs.clone())?;
+            kwargs.set_item(
+                "ignore_pairs_colliding_at_neutral",
+                self.options.ignore_pairs_colliding_at_neutral,
+            )?;
+            kwargs.set_item("resolution", self.resolution)?;
+            kwargs.set_item("motion_check", self.motion_check_name()?)?;
+            Ok(((self.robot.clone_ref(py), self.obstacle_specs(py)?), kwargs))
+        })
     }
 
     /// Number of collision bodies of the robot model.
     #[getter]
-    fn body_count(&self) -> usize {
-        self.bodies
+    fn body_count(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.bodies))
     }
 
     /// Number of body pairs checked for self-collision.
     #[getter]
-    fn self_pair_count(&self) -> usize {
-        self.self_pairs
+    fn self_pair_count(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.self_pairs))
     }
 
     /// Largest joint-space step (rad) between checked states of a motion.
     #[getter]
-    fn resolution(&self) -> f64 {
-        self.resolution
+    fn resolution(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.resolution))
     }
 
     /// The motion check: "certified_path", "certified" or "discrete" (see the constructor).
     #[getter(motion_check)]
-    fn motion_check_name(&self) -> &'static str {
-        MOTION_CHECKS
-            .iter()
-            .find(|(_, c)| *c == self.motion_check)
-            .map_or("certified_path", |(n, _)| n)
+    fn motion_check_name(&self) -> PyResult<&'static str> {
+        crate::guard::guarded(|| {
+            Ok(MOTION_CHECKS
+                .iter()
+                .find(|(_, c)| *c == self.motion_check)
+                .map_or("certified_path", |(n, _)| n))
+        })
     }
 
     /// Number of obstacles.
-    fn __len__(&self) -> usize {
-        self.obstacles
+    fn __len__(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.obstacles))
     }
 
     /// The obstacles as dicts of the scene-file schema (`shape`, its parameters, `xyz` and
     /// `quat_xyzw`), which `World` accepts back.
     #[getter(obstacles)]
     fn obstacle_specs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        match &self.space {
+        crate::guard::guarded(|| match &self.space {
             ArmN::Six(m) => specs(py, m.world().obstacles()),
             ArmN::Seven(m) => specs(py, m.world().obstacles()),
-        }
+        })
     }
 
     /// Whether the robot at `q` (n,) is free of the obstacles (and of itself when
     /// self-collision is on). Joint limits are not checked.
     fn is_valid(&self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
-        let q = self.joints(q, "joint vector")?;
-        on_arm!(&self.space, self.motion_check, |s, N| Ok(
-            s.is_valid(&state::<N>(&q, "joint vector")?)
-        ))
+        crate::guard::guarded(|| {
+            let q = self.joints(q, "joint vector")?;
+            on_arm!(&self.space, self.motion_check, |s, N| Ok(
+                s.is_valid(&state::<N>(&q, "joint vector")?)
+            ))
+        })
     }
 
     /// Validity of many configurations (N, n): a bool array (N,). Runs without the GIL.
@@ -1061,45 +1105,51 @@ impl PyWorld {
         py: Python<'py>,
         qs: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let a = FloatArray::rows(qs, "joint batch", self.dof)?;
-        let values = a.values();
-        let valid = py.detach(|| {
-            on_arm!(&self.space, self.motion_check, |s, N| {
-                let rows = values
-                    .chunks_exact(N)
-                    .enumerate()
-                    .map(|(k, r)| state::<N>(r, &format!("joint batch row {k}")))
-                    .collect::<PyResult<Vec<_>>>()?;
-                PyResult::Ok(s.batch_valid(&rows))
-            })
-        })?;
-        Ok(PyArray1::from_vec(py, valid))
+        crate::guard::guarded(|| {
+            let a = FloatArray::rows(qs, "joint batch", self.dof)?;
+            let values = a.values();
+            let valid = py.detach(|| {
+                on_arm!(&self.space, self.motion_check, |s, N| {
+                    let rows = values
+                        .chunks_exact(N)
+                        .enumerate()
+                        .map(|(k, r)| state::<N>(r, &format!("joint batch row {k}")))
+                        .collect::<PyResult<Vec<_>>>()?;
+                    PyResult::Ok(s.batch_valid(&rows))
+                })
+            })?;
+            Ok(PyArray1::from_vec(py, valid))
+        })
     }
 
     /// Minimum distance (m) between the robot at `q` (n,) and the obstacles (0 in contact, inf
     /// without obstacles); self-distance is not included.
     fn distance(&self, q: &Bound<'_, PyAny>) -> PyResult<f64> {
-        let q = self.joints(q, "joint vector")?;
-        on_arm!(&self.space, self.motion_check, |s, N| Ok(
-            s.distance(&state::<N>(&q, "joint vector")?)
-        ))
+        crate::guard::guarded(|| {
+            let q = self.joints(q, "joint vector")?;
+            on_arm!(&self.space, self.motion_check, |s, N| Ok(
+                s.distance(&state::<N>(&q, "joint vector")?)
+            ))
+        })
     }
 
     /// Whether the straight joint-space motion from `qa` to `qb` (both (n,)) is collision-free:
     /// proven by the certified check, or with `motion_check="discrete"` sampled every
     /// `resolution` rad.
     fn motion_valid(&self, qa: &Bound<'_, PyAny>, qb: &Bound<'_, PyAny>) -> PyResult<bool> {
-        let (a, b) = (
-            self.joints(qa, "motion start")?,
-            self.joints(qb, "motion end")?,
-        );
-        on_arm!(&self.space, self.motion_check, |s, N| {
+        crate::guard::guarded(|| {
             let (a, b) = (
-                state::<N>(&a, "motion start")?,
-                state::<N>(&b, "motion end")?,
+                self.joints(qa, "motion start")?,
+                self.joints(qb, "motion end")?,
             );
-            Ok(s.certify_motion(&a, &b)
-                .unwrap_or_else(|| s.motion_valid(&a, &b)))
+            on_arm!(&self.space, self.motion_check, |s, N| {
+                let (a, b) = (
+                    state::<N>(&a, "motion start")?,
+                    state::<N>(&b, "motion end")?,
+                );
+                Ok(s.certify_motion(&a, &b)
+                    .unwrap_or_else(|| s.motion_valid(&a, &b)))
+            })
         })
     }
 
@@ -1120,32 +1170,36 @@ impl PyWorld {
         #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
         #[pyo3(from_py_with = crate::args::opt_real)] max_time: Option<f64>,
     ) -> PyResult<PyArmPlan> {
-        let planner: Option<&PyPlanner> = planner.as_deref();
-        let (start, goal) = (pose(start, "start pose")?, pose(goal, "goal pose")?);
-        let limits = limits(max_iterations, max_time)?;
-        let choice = planner.map_or_else(
-            || {
-                AnyPlanner::Improved(ImprovedRrt {
-                    settings: ImprovedRrtSettings::paper(0.3),
-                })
-            },
-            |p| p.choice.clone(),
-        );
-        py.detach(|| {
-            on_arm!(&self.space, self.motion_check, |s, N| plan_poses(
-                s, &choice, &start, &goal, &limits, seed
-            )
-            .map(|p| PyArmPlan::new(&p))
-            .map_err(plan_err))
+        crate::guard::guarded(|| {
+            let planner: Option<&PyPlanner> = planner.as_deref();
+            let (start, goal) = (pose(start, "start pose")?, pose(goal, "goal pose")?);
+            let limits = limits(max_iterations, max_time)?;
+            let choice = planner.map_or_else(
+                || {
+                    AnyPlanner::Improved(ImprovedRrt {
+                        settings: ImprovedRrtSettings::paper(0.3),
+                    })
+                },
+                |p| p.choice.clone(),
+            );
+            py.detach(|| {
+                on_arm!(&self.space, self.motion_check, |s, N| plan_poses(
+                    s, &choice, &start, &goal, &limits, seed
+                )
+                .map(|p| PyArmPlan::new(&p))
+                .map_err(plan_err))
+            })
         })
     }
 
     /// `World(dof=..., obstacles=..., bodies=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "World(dof={}, obstacles={}, bodies={}, self_pairs={})",
-            self.dof, self.obstacles, self.bodies, self.self_pairs
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "World(dof={}, obstacles={}, bodies={}, self_pairs={})",
+                self.dof, self.obstacles, self.bodies, self.self_pairs
+            ))
+        })
     }
 }
 
@@ -1174,53 +1228,55 @@ impl PyArmPlan {
 impl PyArmPlan {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Whether a path was found.
     #[getter]
-    fn solved(&self) -> bool {
-        self.result.solved
+    fn solved(&self) -> PyResult<bool> {
+        crate::guard::guarded(|| Ok(self.result.solved))
     }
 
     /// The joint path (K, n) from `start_q` to `goal_q` ((0, n) when not solved).
     #[getter]
-    fn path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        self.result.path(py)
+    fn path<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| self.result.path(py))
     }
 
     /// The planner's full result.
     #[getter]
-    fn result(&self) -> PyPlanResult {
-        self.result.clone()
+    fn result(&self) -> PyResult<PyPlanResult> {
+        crate::guard::guarded(|| Ok(self.result.clone()))
     }
 
     /// The IK solution used for the start pose, shape (n,).
     #[getter]
-    fn start_q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.start_q)
+    fn start_q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.start_q)))
     }
 
     /// The IK solution used for the goal pose, shape (n,).
     #[getter]
-    fn goal_q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.goal_q)
+    fn goal_q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.goal_q)))
     }
 
     /// Start/goal IK pairs tried (the last one solved when `solved`).
     #[getter]
-    fn pairs_tried(&self) -> usize {
-        self.pairs_tried
+    fn pairs_tried(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.pairs_tried))
     }
 
     /// `ArmPlan(solved=..., pairs_tried=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "ArmPlan(solved={}, pairs_tried={}, cost={:.6})",
-            if self.result.solved { "True" } else { "False" },
-            self.pairs_tried,
-            self.result.cost
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "ArmPlan(solved={}, pairs_tried={}, cost={:.6})",
+                if self.result.solved { "True" } else { "False" },
+                self.pairs_tried,
+                self.result.cost
+            ))
+        })
     }
 }
 
@@ -1253,76 +1309,97 @@ impl PyTrajectory {
 impl PyTrajectory {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Total duration (s).
     #[getter]
-    fn duration(&self) -> f64 {
-        self.inner.duration()
+    fn duration(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.duration()))
     }
 
     /// Number of joints.
     #[getter]
-    fn dof(&self) -> usize {
-        self.inner.dof()
+    fn dof(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.dof()))
     }
 
     /// Sample times (K,) from 0 to the duration (the grid samples).
     #[getter]
-    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.inner.times())
+    fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, self.inner.times())))
     }
 
     /// Joint positions (K, n) at the samples.
     #[getter]
-    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.inner.positions().to_vec(), self.inner.dof())
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(rows_to_py(
+                py,
+                self.inner.positions().to_vec(),
+                self.inner.dof(),
+            ))
+        })
     }
 
     /// Joint velocities (K, n) at the samples.
     #[getter]
-    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.inner.velocities().to_vec(), self.inner.dof())
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(rows_to_py(
+                py,
+                self.inner.velocities().to_vec(),
+                self.inner.dof(),
+            ))
+        })
     }
 
     /// Joint accelerations (K, n); sample k uses the interval after it (the last sample the
     /// last interval). The limits hold on both sides of every sample.
     #[getter]
-    fn accelerations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_py(py, self.inner.accelerations().to_vec(), self.inner.dof())
+    fn accelerations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(rows_to_py(
+                py,
+                self.inner.accelerations().to_vec(),
+                self.inner.dof(),
+            ))
+        })
     }
 
     /// Path parameters s_k (K,) of the samples (cumulative joint-space chord length).
     #[getter]
-    fn path_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.inner.path_parameters())
+    fn path_parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, self.inner.path_parameters())))
     }
 
     /// Path speeds ds/dt (K,) at the samples.
     #[getter]
-    fn path_speeds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.inner.path_speeds())
+    fn path_speeds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, self.inner.path_speeds())))
     }
 
     /// The velocity limits used (n,) (inf: none).
     #[getter]
-    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.velocity_limits)
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.velocity_limits)))
     }
 
     /// The acceleration limits used (n,) (inf: none).
     #[getter]
-    fn acceleration_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.acceleration_limits)
+    fn acceleration_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.acceleration_limits)))
     }
 
     /// The torque limits used (n,), or None for a kinematic parameterization.
     #[getter]
-    fn torque_limits<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.torque_limits
-            .as_ref()
-            .map(|t| PyArray1::from_slice(py, t))
+    fn torque_limits<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .torque_limits
+                .as_ref()
+                .map(|t| PyArray1::from_slice(py, t)))
+        })
     }
 
     /// Positions, velocities and accelerations (each (n,)) of the exact motion at time `t`
@@ -1337,19 +1414,21 @@ impl PyTrajectory {
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
     )> {
-        if t.is_nan() {
-            return Err(RotcalValueError::new_err(
-                "trajectory sample time: got NaN, expected a time in seconds",
-            ));
-        }
-        let n = self.inner.dof();
-        let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        self.inner.sample(t, &mut q, &mut v, &mut a);
-        Ok((
-            PyArray1::from_vec(py, q),
-            PyArray1::from_vec(py, v),
-            PyArray1::from_vec(py, a),
-        ))
+        crate::guard::guarded(|| {
+            if t.is_nan() {
+                return Err(RotcalValueError::new_err(
+                    "trajectory sample time: got NaN, expected a time in seconds",
+                ));
+            }
+            let n = self.inner.dof();
+            let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            self.inner.sample(t, &mut q, &mut v, &mut a);
+            Ok((
+                PyArray1::from_vec(py, q),
+                PyArray1::from_vec(py, v),
+                PyArray1::from_vec(py, a),
+            ))
+        })
     }
 
     /// Positions sampled at a fixed `rate` (Hz) from 0 to the duration (the last sample at
@@ -1360,21 +1439,25 @@ impl PyTrajectory {
         py: Python<'py>,
         #[pyo3(from_py_with = crate::args::real)] rate: f64,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
-        let (times, positions) = self.inner.resample(rate).map_err(timing_err)?;
-        Ok((
-            PyArray1::from_vec(py, times),
-            rows_to_py(py, positions, self.inner.dof()),
-        ))
+        crate::guard::guarded(|| {
+            let (times, positions) = self.inner.resample(rate).map_err(timing_err)?;
+            Ok((
+                PyArray1::from_vec(py, times),
+                rows_to_py(py, positions, self.inner.dof()),
+            ))
+        })
     }
 
     /// `Trajectory(duration=..., samples=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "Trajectory(duration={:.6}, samples={}, dof={})",
-            self.inner.duration(),
-            self.inner.len(),
-            self.inner.dof()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "Trajectory(duration={:.6}, samples={}, dof={})",
+                self.inner.duration(),
+                self.inner.len(),
+                self.inner.dof()
+            ))
+        })
     }
 }
 
@@ -1428,38 +1511,40 @@ fn time_optimal(
     #[pyo3(from_py_with = crate::args::opt_text)] method: Option<PyBackedStr>,
     #[pyo3(from_py_with = crate::args::flag)] refine: bool,
 ) -> PyResult<PyTrajectory> {
-    let method: &str = method.as_deref().unwrap_or("reachability");
-    let robot: &PyRobot = &robot;
-    let r = &robot.inner;
-    let n = r.dof();
-    let path = joint_path(waypoints, n)?;
-    let acceleration = per_joint(acceleration, "acceleration limits", n)?;
-    let kinematic = match velocity {
-        None => KinematicLimits::from_robot(r, acceleration),
-        Some(v) => KinematicLimits::new(per_joint(v, "velocity limits", n)?, acceleration),
-    }
-    .map_err(timing_err)?;
-    let torque = match torque {
-        None => r.joints().iter().map(|j| j.limits.effort).collect(),
-        Some(t) => per_joint(t, "torque limits", n)?,
-    };
-    let dynamics = crate::dynamics::options(gravity, payload, false, None)?;
-    let options = TimingOptions {
-        samples,
-        start_speed,
-        end_speed,
-        max_iterations,
-        method: timing_method(method)?,
-        refine,
-    };
-    let inner = py
-        .detach(|| topp(&path, &kinematic, &torque, r, &dynamics, &options))
+    crate::guard::guarded(|| {
+        let method: &str = method.as_deref().unwrap_or("reachability");
+        let robot: &PyRobot = &robot;
+        let r = &robot.inner;
+        let n = r.dof();
+        let path = joint_path(waypoints, n)?;
+        let acceleration = per_joint(acceleration, "acceleration limits", n)?;
+        let kinematic = match velocity {
+            None => KinematicLimits::from_robot(r, acceleration),
+            Some(v) => KinematicLimits::new(per_joint(v, "velocity limits", n)?, acceleration),
+        }
         .map_err(timing_err)?;
-    Ok(PyTrajectory {
-        inner,
-        velocity_limits: kinematic.velocity().to_vec(),
-        acceleration_limits: kinematic.acceleration().to_vec(),
-        torque_limits: Some(torque),
+        let torque = match torque {
+            None => r.joints().iter().map(|j| j.limits.effort).collect(),
+            Some(t) => per_joint(t, "torque limits", n)?,
+        };
+        let dynamics = crate::dynamics::options(gravity, payload, false, None)?;
+        let options = TimingOptions {
+            samples,
+            start_speed,
+            end_speed,
+            max_iterations,
+            method: timing_method(method)?,
+            refine,
+        };
+        let inner = py
+            .detach(|| topp(&path, &kinematic, &torque, r, &dynamics, &options))
+            .map_err(timing_err)?;
+        Ok(PyTrajectory {
+            inner,
+            velocity_limits: kinematic.velocity().to_vec(),
+            acceleration_limits: kinematic.acceleration().to_vec(),
+            torque_limits: Some(torque),
+        })
     })
 }
 
@@ -1485,38 +1570,40 @@ fn time_optimal_kinematic(
     #[pyo3(from_py_with = crate::args::opt_text)] method: Option<PyBackedStr>,
     #[pyo3(from_py_with = crate::args::flag)] refine: bool,
 ) -> PyResult<PyTrajectory> {
-    let method: &str = method.as_deref().unwrap_or("reachability");
-    let n = match *FloatArray::extract(waypoints, "waypoints")?.shape() {
-        [_, n] => n,
-        ref other => {
-            return Err(RotcalValueError::new_err(format!(
-                "waypoints: expected shape (K, n), got {}",
-                shape_text(other)
-            )))
-        }
-    };
-    let path = joint_path(waypoints, n)?;
-    let kinematic = KinematicLimits::new(
-        per_joint(velocity, "velocity limits", n)?,
-        per_joint(acceleration, "acceleration limits", n)?,
-    )
-    .map_err(timing_err)?;
-    let options = TimingOptions {
-        samples,
-        start_speed,
-        end_speed,
-        max_iterations,
-        method: timing_method(method)?,
-        refine,
-    };
-    let inner = py
-        .detach(|| topp_kinematic(&path, &kinematic, &options))
+    crate::guard::guarded(|| {
+        let method: &str = method.as_deref().unwrap_or("reachability");
+        let n = match *FloatArray::extract(waypoints, "waypoints")?.shape() {
+            [_, n] => n,
+            ref other => {
+                return Err(RotcalValueError::new_err(format!(
+                    "waypoints: expected shape (K, n), got {}",
+                    shape_text(other)
+                )))
+            }
+        };
+        let path = joint_path(waypoints, n)?;
+        let kinematic = KinematicLimits::new(
+            per_joint(velocity, "velocity limits", n)?,
+            per_joint(acceleration, "acceleration limits", n)?,
+        )
         .map_err(timing_err)?;
-    Ok(PyTrajectory {
-        inner,
-        velocity_limits: kinematic.velocity().to_vec(),
-        acceleration_limits: kinematic.acceleration().to_vec(),
-        torque_limits: None,
+        let options = TimingOptions {
+            samples,
+            start_speed,
+            end_speed,
+            max_iterations,
+            method: timing_method(method)?,
+            refine,
+        };
+        let inner = py
+            .detach(|| topp_kinematic(&path, &kinematic, &options))
+            .map_err(timing_err)?;
+        Ok(PyTrajectory {
+            inner,
+            velocity_limits: kinematic.velocity().to_vec(),
+            acceleration_limits: kinematic.acceleration().to_vec(),
+            torque_limits: None,
+        })
     })
 }
 

@@ -67,9 +67,11 @@ fn voxel_downsample<'py>(
     points: &Bound<'py, PyAny>,
     #[pyo3(from_py_with = crate::args::real)] voxel_size: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let c = cloud_from(points, None, "points")?;
-    let out = py.detach(|| voxel(&c, voxel_size)).map_err(calib_err)?;
-    Ok(points_to_py(py, out.points()))
+    crate::guard::guarded(|| {
+        let c = cloud_from(points, None, "points")?;
+        let out = py.detach(|| voxel(&c, voxel_size)).map_err(calib_err)?;
+        Ok(points_to_py(py, out.points()))
+    })
 }
 
 /// Drops the points (N, 3) whose mean distance to their `k` nearest neighbours exceeds the
@@ -83,9 +85,11 @@ fn statistical_outlier_removal<'py>(
     #[pyo3(from_py_with = crate::args::int)] k: usize,
     #[pyo3(from_py_with = crate::args::real)] std_ratio: f64,
 ) -> PyResult<PointsAnd<'py, i64>> {
-    let c = cloud_from(points, None, "points")?;
-    let (kept, idx) = py.detach(|| sor(&c, k, std_ratio)).map_err(calib_err)?;
-    Ok((points_to_py(py, kept.points()), indices_to_py(py, &idx)))
+    crate::guard::guarded(|| {
+        let c = cloud_from(points, None, "points")?;
+        let (kept, idx) = py.detach(|| sor(&c, k, std_ratio)).map_err(calib_err)?;
+        Ok((points_to_py(py, kept.points()), indices_to_py(py, &idx)))
+    })
 }
 
 /// Unit normals (N, 3) of the points (N, 3) by PCA over the `k` nearest neighbours, oriented
@@ -100,21 +104,23 @@ fn estimate_normals<'py>(
     viewpoint: Option<&Bound<'py, PyAny>>,
     reference: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let orientation = match (viewpoint, reference) {
-        (Some(_), Some(_)) => {
-            return Err(RotcalValueError::new_err(
-                "estimate_normals: give a viewpoint or reference normals, not both",
-            ))
-        }
-        (_, Some(_)) => NormalOrientation::Reference,
-        (Some(v), None) => NormalOrientation::Viewpoint(Point3::from(vector3(v, "viewpoint")?)),
-        (None, None) => NormalOrientation::Viewpoint(Point3::origin()),
-    };
-    let c = cloud_from(points, reference, "points")?;
-    let out = py
-        .detach(|| normals_of(&c, k, orientation))
-        .map_err(calib_err)?;
-    Ok(vectors_to_py(py, out.normals().unwrap_or_default()))
+    crate::guard::guarded(|| {
+        let orientation = match (viewpoint, reference) {
+            (Some(_), Some(_)) => {
+                return Err(RotcalValueError::new_err(
+                    "estimate_normals: give a viewpoint or reference normals, not both",
+                ))
+            }
+            (_, Some(_)) => NormalOrientation::Reference,
+            (Some(v), None) => NormalOrientation::Viewpoint(Point3::from(vector3(v, "viewpoint")?)),
+            (None, None) => NormalOrientation::Viewpoint(Point3::origin()),
+        };
+        let c = cloud_from(points, reference, "points")?;
+        let out = py
+            .detach(|| normals_of(&c, k, orientation))
+            .map_err(calib_err)?;
+        Ok(vectors_to_py(py, out.normals().unwrap_or_default()))
+    })
 }
 
 /// Bilateral filtering along the normals (Fleishman et al. 2003, PCL's `BilateralFilter`):
@@ -131,11 +137,13 @@ fn bilateral_filter<'py>(
     #[pyo3(from_py_with = crate::args::real)] sigma_spatial: f64,
     #[pyo3(from_py_with = crate::args::real)] sigma_range: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let c = cloud_from(points, Some(normals), "points")?;
-    let out = py
-        .detach(|| bilateral(&c, k, sigma_spatial, sigma_range))
-        .map_err(calib_err)?;
-    Ok(points_to_py(py, out.points()))
+    crate::guard::guarded(|| {
+        let c = cloud_from(points, Some(normals), "points")?;
+        let out = py
+            .detach(|| bilateral(&c, k, sigma_spatial, sigma_range))
+            .map_err(calib_err)?;
+        Ok(points_to_py(py, out.points()))
+    })
 }
 
 /// The dominant plane of the points (N, 3) by seeded RANSAC (`threshold` m inlier distance,
@@ -150,24 +158,26 @@ fn segment_plane<'py>(
     #[pyo3(from_py_with = crate::args::int)] iterations: usize,
     #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let c = cloud_from(points, None, "points")?;
-    let options = PlaneOptions {
-        threshold,
-        iterations,
-        seed,
-    };
-    let seg = py
-        .detach(|| ransac_plane(&c, &options))
-        .map_err(calib_err)?;
-    let d = PyDict::new(py);
-    d.set_item(
-        "normal",
-        PyArray1::from_slice(py, seg.plane.normal.as_slice()),
-    )?;
-    d.set_item("offset", seg.plane.offset)?;
-    d.set_item("inliers", indices_to_py(py, &seg.inliers))?;
-    d.set_item("outliers", indices_to_py(py, &seg.outliers))?;
-    Ok(d)
+    crate::guard::guarded(|| {
+        let c = cloud_from(points, None, "points")?;
+        let options = PlaneOptions {
+            threshold,
+            iterations,
+            seed,
+        };
+        let seg = py
+            .detach(|| ransac_plane(&c, &options))
+            .map_err(calib_err)?;
+        let d = PyDict::new(py);
+        d.set_item(
+            "normal",
+            PyArray1::from_slice(py, seg.plane.normal.as_slice()),
+        )?;
+        d.set_item("offset", seg.plane.offset)?;
+        d.set_item("inliers", indices_to_py(py, &seg.inliers))?;
+        d.set_item("outliers", indices_to_py(py, &seg.outliers))?;
+        Ok(d)
+    })
 }
 
 /// An indexed triangle mesh (m).
@@ -186,40 +196,42 @@ fn mesh(r: rotcal_calib::Result<TriangleMesh>) -> PyResult<PyTriangleMesh> {
 impl PyTriangleMesh {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// A mesh from vertices (V, 3) and triangles (T, 3) of vertex indices (counter-clockwise
     /// seen from outside).
     #[new]
     fn new(vertices: &Bound<'_, PyAny>, triangles: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let v = points3(vertices, "vertices")?;
-        let t = FloatArray::rows(triangles, "triangles", 3)?;
-        let idx = t
-            .values()
-            .chunks_exact(3)
-            .enumerate()
-            .map(|(k, r)| {
-                let mut tri = [0u32; 3];
-                for (slot, &x) in tri.iter_mut().zip(r) {
-                    if !(x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64) {
-                        return Err(RotcalValueError::new_err(format!(
-                            "triangles: row {k} holds {x}, not a vertex index"
-                        )));
+        crate::guard::guarded(|| {
+            let v = points3(vertices, "vertices")?;
+            let t = FloatArray::rows(triangles, "triangles", 3)?;
+            let idx = t
+                .values()
+                .chunks_exact(3)
+                .enumerate()
+                .map(|(k, r)| {
+                    let mut tri = [0u32; 3];
+                    for (slot, &x) in tri.iter_mut().zip(r) {
+                        if !(x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64) {
+                            return Err(RotcalValueError::new_err(format!(
+                                "triangles: row {k} holds {x}, not a vertex index"
+                            )));
+                        }
+                        *slot = x as u32;
                     }
-                    *slot = x as u32;
-                }
-                Ok(tri)
-            })
-            .collect::<PyResult<Vec<_>>>()?;
-        mesh(TriangleMesh::new(v, idx))
+                    Ok(tri)
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            mesh(TriangleMesh::new(v, idx))
+        })
     }
 
     /// Reads a mesh file: STL (ASCII or binary), OBJ, Collada `.dae` or PLY, by the extension
     /// (units as stored, Collada by its `<unit>`; rotcal expects m).
     #[staticmethod]
     fn read(#[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf) -> PyResult<Self> {
-        mesh(TriangleMesh::read(&path))
+        crate::guard::guarded(|| mesh(TriangleMesh::read(&path)))
     }
 
     /// [`PyTriangleMesh::read`] under its earlier name (any of the formats, not only STL).
@@ -227,13 +239,13 @@ impl PyTriangleMesh {
     fn read_stl(
         #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
     ) -> PyResult<Self> {
-        mesh(TriangleMesh::read(&path))
+        crate::guard::guarded(|| mesh(TriangleMesh::read(&path)))
     }
 
     /// An axis-aligned box of `size` (3,) centred on the origin.
     #[staticmethod]
     fn cuboid(size: &Bound<'_, PyAny>) -> PyResult<Self> {
-        mesh(TriangleMesh::cuboid(vector3(size, "size")?))
+        crate::guard::guarded(|| mesh(TriangleMesh::cuboid(vector3(size, "size")?)))
     }
 
     /// A box of `size` (3,) centred on the origin with a blind bore of `radius` and `depth`
@@ -247,13 +259,15 @@ impl PyTriangleMesh {
         #[pyo3(from_py_with = crate::args::real)] depth: f64,
         #[pyo3(from_py_with = crate::args::int)] segments: usize,
     ) -> PyResult<Self> {
-        mesh(TriangleMesh::box_with_bore(
-            vector3(size, "size")?,
-            centre,
-            radius,
-            depth,
-            segments,
-        ))
+        crate::guard::guarded(|| {
+            mesh(TriangleMesh::box_with_bore(
+                vector3(size, "size")?,
+                centre,
+                radius,
+                depth,
+                segments,
+            ))
+        })
     }
 
     /// An L-shaped bracket.
@@ -264,7 +278,7 @@ impl PyTriangleMesh {
         #[pyo3(from_py_with = crate::args::real)] width: f64,
         #[pyo3(from_py_with = crate::args::real)] thickness: f64,
     ) -> PyResult<Self> {
-        mesh(TriangleMesh::l_bracket(length, height, width, thickness))
+        crate::guard::guarded(|| mesh(TriangleMesh::l_bracket(length, height, width, thickness)))
     }
 
     /// A closed cylinder along z centred on the origin, `segments` facets.
@@ -275,43 +289,47 @@ impl PyTriangleMesh {
         #[pyo3(from_py_with = crate::args::real)] length: f64,
         #[pyo3(from_py_with = crate::args::int)] segments: usize,
     ) -> PyResult<Self> {
-        mesh(TriangleMesh::cylinder(radius, length, segments))
+        crate::guard::guarded(|| mesh(TriangleMesh::cylinder(radius, length, segments)))
     }
 
     /// The vertices (V, 3).
     #[getter]
-    fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        points_to_py(py, self.inner.vertices())
+    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(points_to_py(py, self.inner.vertices())))
     }
 
     /// The triangles (T, 3) as vertex indices.
     #[getter]
     fn triangles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
-        let t: Vec<Vec<i64>> = self
-            .inner
-            .triangles()
-            .iter()
-            .map(|t| t.iter().map(|&i| i as i64).collect())
-            .collect();
-        Ok(PyArray2::from_vec2(py, &t)?)
+        crate::guard::guarded(|| {
+            let t: Vec<Vec<i64>> = self
+                .inner
+                .triangles()
+                .iter()
+                .map(|t| t.iter().map(|&i| i as i64).collect())
+                .collect();
+            Ok(PyArray2::from_vec2(py, &t)?)
+        })
     }
 
     /// Surface area, m².
     #[getter]
-    fn area(&self) -> f64 {
-        self.inner.area()
+    fn area(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.area()))
     }
 
     /// Enclosed volume (m³; meaningful for a closed mesh with outward faces).
     #[getter]
-    fn volume(&self) -> f64 {
-        self.inner.volume()
+    fn volume(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.volume()))
     }
 
     /// The mesh moved by `pose` (4, 4).
     fn transformed(&self, pose_: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self {
-            inner: self.inner.transformed(&pose(pose_, "pose")?),
+        crate::guard::guarded(|| {
+            Ok(Self {
+                inner: self.inner.transformed(&pose(pose_, "pose")?),
+            })
         })
     }
 
@@ -324,20 +342,24 @@ impl PyTriangleMesh {
         #[pyo3(from_py_with = crate::args::int)] n: usize,
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<(Points<'py>, Points<'py>)> {
-        let s = self.inner.sample(n, seed).map_err(calib_err)?;
-        Ok((
-            points_to_py(py, s.cloud.points()),
-            vectors_to_py(py, s.cloud.normals().unwrap_or_default()),
-        ))
+        crate::guard::guarded(|| {
+            let s = self.inner.sample(n, seed).map_err(calib_err)?;
+            Ok((
+                points_to_py(py, s.cloud.points()),
+                vectors_to_py(py, s.cloud.normals().unwrap_or_default()),
+            ))
+        })
     }
 
     /// `TriangleMesh(vertices=..., triangles=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "TriangleMesh(vertices={}, triangles={})",
-            self.inner.vertices().len(),
-            self.inner.triangles().len()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "TriangleMesh(vertices={}, triangles={})",
+                self.inner.vertices().len(),
+                self.inner.triangles().len()
+            ))
+        })
     }
 }
 
@@ -364,16 +386,18 @@ impl PyTemplate {
         #[pyo3(from_py_with = crate::args::int)] samples: usize,
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<Self> {
-        let mesh: &PyTriangleMesh = &mesh;
-        let camera: &PyCamera = &camera;
-        let mut options = TemplateOptions::for_camera(camera.inner, distance, tilt);
-        options.samples = samples;
-        options.seed = seed;
-        let m = &mesh.inner;
-        let inner = py
-            .detach(|| Template::from_mesh(m, &options))
-            .map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let mesh: &PyTriangleMesh = &mesh;
+            let camera: &PyCamera = &camera;
+            let mut options = TemplateOptions::for_camera(camera.inner, distance, tilt);
+            options.samples = samples;
+            options.seed = seed;
+            let m = &mesh.inner;
+            let inner = py
+                .detach(|| Template::from_mesh(m, &options))
+                .map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// Trains on `mesh` with every length sized by the part (views over the whole sphere,
@@ -386,17 +410,19 @@ impl PyTemplate {
         #[pyo3(from_py_with = crate::args::int)] samples: usize,
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
     ) -> PyResult<Self> {
-        let mesh: &PyTriangleMesh = &mesh;
-        let m = &mesh.inner;
-        let inner = py
-            .detach(|| {
-                let mut o = TemplateOptions::for_part(m.vertices())?;
-                o.samples = samples;
-                o.seed = seed;
-                Template::from_mesh(m, &o)
-            })
-            .map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let mesh: &PyTriangleMesh = &mesh;
+            let m = &mesh.inner;
+            let inner = py
+                .detach(|| {
+                    let mut o = TemplateOptions::for_part(m.vertices())?;
+                    o.samples = samples;
+                    o.seed = seed;
+                    Template::from_mesh(m, &o)
+                })
+                .map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// Trains on a model point cloud: `points` (N, 6) with outward normals, or (N, 3) with
@@ -409,16 +435,18 @@ impl PyTemplate {
         points: &Bound<'_, PyAny>,
         normals: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let c = cloud_from(points, normals, "points")?;
-        if c.normals().is_none() {
-            return Err(RotcalValueError::new_err(
-                "Template.from_cloud needs normals: (N, 6) points or a normals array",
-            ));
-        }
-        let inner = py
-            .detach(|| Template::from_cloud(&c, &TemplateOptions::for_part(c.points())?))
-            .map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let c = cloud_from(points, normals, "points")?;
+            if c.normals().is_none() {
+                return Err(RotcalValueError::new_err(
+                    "Template.from_cloud needs normals: (N, 6) points or a normals array",
+                ));
+            }
+            let inner = py
+                .detach(|| Template::from_cloud(&c, &TemplateOptions::for_part(c.points())?))
+                .map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// Saves the trained template to `path`.
@@ -426,7 +454,7 @@ impl PyTemplate {
         &self,
         #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
     ) -> PyResult<()> {
-        self.inner.save(&path).map_err(calib_err)
+        crate::guard::guarded(|| self.inner.save(&path).map_err(calib_err))
     }
 
     /// Loads a template saved by `save`.
@@ -435,13 +463,15 @@ impl PyTemplate {
         py: Python<'_>,
         #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
     ) -> PyResult<Self> {
-        let inner = py.detach(|| Template::load(&path)).map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let inner = py.detach(|| Template::load(&path)).map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// The template as bytes (the `save` format).
-    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
-        pyo3::types::PyBytes::new(py, &self.inner.to_bytes())
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+        crate::guard::guarded(|| Ok(pyo3::types::PyBytes::new(py, &self.inner.to_bytes())))
     }
 
     /// A template from `to_bytes` output.
@@ -450,10 +480,12 @@ impl PyTemplate {
         py: Python<'_>,
         #[pyo3(from_py_with = crate::args::typed)] data: Vec<u8>,
     ) -> PyResult<Self> {
-        let inner = py
-            .detach(|| Template::from_bytes(&data))
-            .map_err(calib_err)?;
-        Ok(Self { inner })
+        crate::guard::guarded(|| {
+            let inner = py
+                .detach(|| Template::from_bytes(&data))
+                .map_err(calib_err)?;
+            Ok(Self { inner })
+        })
     }
 
     /// Pickling: rebuilt from its bytes by `rotcal._rotcal._template_from_bytes`.
@@ -461,27 +493,34 @@ impl PyTemplate {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, pyo3::types::PyBytes>,))> {
-        let f = py
-            .import("rotcal._rotcal")?
-            .getattr("_template_from_bytes")?;
-        Ok((f, (self.to_bytes(py),)))
+        crate::guard::guarded(|| {
+            let f = py
+                .import("rotcal._rotcal")?
+                .getattr("_template_from_bytes")?;
+            Ok((f, (self.to_bytes(py)?,)))
+        })
     }
 
     /// The bounding-box diagonal of the part, m.
     #[getter]
-    fn diameter(&self) -> f64 {
-        self.inner.diameter()
+    fn diameter(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.diameter()))
     }
 
     /// The template's feature points (M, 3) in the part frame.
     #[getter]
-    fn feature_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        points_to_py(py, self.inner.features_cloud().points())
+    fn feature_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(points_to_py(py, self.inner.features_cloud().points())))
     }
 
     /// `Template(features=...)`.
-    fn __repr__(&self) -> String {
-        format!("Template(features={})", self.inner.features().len())
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "Template(features={})",
+                self.inner.features().len()
+            ))
+        })
     }
 }
 
@@ -491,7 +530,7 @@ fn _template_from_bytes(
     py: Python<'_>,
     #[pyo3(from_py_with = crate::args::typed)] data: Vec<u8>,
 ) -> PyResult<PyTemplate> {
-    PyTemplate::from_bytes(py, data)
+    crate::guard::guarded(|| PyTemplate::from_bytes(py, data))
 }
 
 /// The result of `estimate_pose`.
@@ -506,117 +545,128 @@ crate::pickling::pickle_inner!(PyRegistration, "Registration", Registration);
 impl PyRegistration {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// Scene (camera) <- part, (4, 4).
     #[getter]
-    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pose_to_py(py, &self.inner.pose)
+    fn pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, &self.inner.pose)))
     }
 
     /// Fraction of the segmented scene points within the ICP distance of the part.
     #[getter]
-    fn fitness(&self) -> f64 {
-        self.inner.fitness
+    fn fitness(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.fitness))
     }
 
     /// RMS point-to-plane residual of those points, m.
     #[getter]
-    fn inlier_rmse(&self) -> f64 {
-        self.inner.inlier_rmse
+    fn inlier_rmse(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.inlier_rmse))
     }
 
     /// Iterations of the final ICP.
     #[getter]
-    fn iterations(&self) -> usize {
-        self.inner.iterations
+    fn iterations(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.iterations))
     }
 
     /// None, or a clearly distinct pose that fits almost as well (symmetric parts): a dict
     /// with `pose` (4, 4), `fitness`, `inlier_rmse` and `angle` (rad from the reported pose).
     #[getter]
     fn ambiguity<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.inner
-            .ambiguity
-            .map(|a| {
-                let d = PyDict::new(py);
-                d.set_item("pose", pose_to_py(py, &a.pose))?;
-                d.set_item("fitness", a.fitness)?;
-                d.set_item("inlier_rmse", a.inlier_rmse)?;
-                d.set_item("angle", a.angle)?;
-                Ok(d)
-            })
-            .transpose()
+        crate::guard::guarded(|| {
+            self.inner
+                .ambiguity
+                .map(|a| {
+                    let d = PyDict::new(py);
+                    d.set_item("pose", pose_to_py(py, &a.pose))?;
+                    d.set_item("fitness", a.fitness)?;
+                    d.set_item("inlier_rmse", a.inlier_rmse)?;
+                    d.set_item("angle", a.angle)?;
+                    Ok(d)
+                })
+                .transpose()
+        })
     }
 
     /// The self-check: the camera-facing part surface is explained (coverage), little is
     /// seen through it (violation) and the inlier RMSE is small. False means "not found".
     #[getter]
-    fn success(&self) -> bool {
-        self.inner.success
+    fn success(&self) -> PyResult<bool> {
+        crate::guard::guarded(|| Ok(self.inner.success))
     }
 
     /// The visibility-aware score of the pose: coverage less twice the violation.
     #[getter]
-    fn score(&self) -> f64 {
-        self.inner.visibility.score()
+    fn score(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.visibility.score()))
     }
 
     /// The visibility check of the pose: a dict with `coverage`, `violation`, `occlusion`
     /// (fractions) and `explained` (direction bins).
     #[getter]
     fn visibility<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        visibility_dict(py, &self.inner.visibility)
+        crate::guard::guarded(|| visibility_dict(py, &self.inner.visibility))
     }
 
     /// The refined hypotheses, best first: dicts with `pose` (4, 4), `score`, `coverage`,
     /// `violation`, `fitness` and `inlier_rmse`.
     #[getter]
     fn hypotheses<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.inner
-            .hypotheses
-            .iter()
-            .map(|h: &ScoredPose| {
-                let d = visibility_dict(py, &h.visibility)?;
-                d.set_item("pose", pose_to_py(py, &h.pose))?;
-                d.set_item("fitness", h.fitness)?;
-                d.set_item("inlier_rmse", h.inlier_rmse)?;
-                Ok(d)
-            })
-            .collect()
+        crate::guard::guarded(|| {
+            self.inner
+                .hypotheses
+                .iter()
+                .map(|h: &ScoredPose| {
+                    let d = visibility_dict(py, &h.visibility)?;
+                    d.set_item("pose", pose_to_py(py, &h.pose))?;
+                    d.set_item("fitness", h.fitness)?;
+                    d.set_item("inlier_rmse", h.inlier_rmse)?;
+                    Ok(d)
+                })
+                .collect()
+        })
     }
 
     /// Seconds per stage: a dict with `preprocess`, `features`, `coarse`, `refine`, `finish`.
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t = &self.inner.times;
-        let d = PyDict::new(py);
-        d.set_item("preprocess", t.preprocess)?;
-        d.set_item("features", t.features)?;
-        d.set_item("coarse", t.coarse)?;
-        d.set_item("refine", t.refine)?;
-        d.set_item("finish", t.finish)?;
-        Ok(d)
+        crate::guard::guarded(|| {
+            let t = &self.inner.times;
+            let d = PyDict::new(py);
+            d.set_item("preprocess", t.preprocess)?;
+            d.set_item("features", t.features)?;
+            d.set_item("coarse", t.coarse)?;
+            d.set_item("refine", t.refine)?;
+            d.set_item("finish", t.finish)?;
+            Ok(d)
+        })
     }
 
     /// The support plane that was removed, `(normal (3,), offset)`, or None.
     #[getter]
-    fn plane<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, f64)> {
-        self.inner
-            .plane
-            .map(|p| (PyArray1::from_slice(py, p.normal.as_slice()), p.offset))
+    fn plane<'py>(&self, py: Python<'py>) -> PyResult<Option<(Bound<'py, PyArray1<f64>>, f64)>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .inner
+                .plane
+                .map(|p| (PyArray1::from_slice(py, p.normal.as_slice()), p.offset)))
+        })
     }
 
     /// `Registration(success=..., fitness=..., inlier_rmse=..., ambiguous=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "Registration(success={}, fitness={:.3}, inlier_rmse={:.3e}, ambiguous={})",
-            self.inner.success,
-            self.inner.fitness,
-            self.inner.inlier_rmse,
-            self.inner.ambiguity.is_some()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "Registration(success={}, fitness={:.3}, inlier_rmse={:.3e}, ambiguous={})",
+                self.inner.success,
+                self.inner.fitness,
+                self.inner.inlier_rmse,
+                self.inner.ambiguity.is_some()
+            ))
+        })
     }
 }
 
@@ -655,35 +705,37 @@ fn estimate_pose(
     #[pyo3(from_py_with = crate::args::opt_real)] max_correspondence_distance: Option<f64>,
     #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<PyRegistration> {
-    let template: &PyTemplate = &template;
-    let scene = cloud_from(points, None, "points")?;
-    let mut options = PipelineOptions::for_template(&template.inner);
-    if let Some(v) = voxel {
-        options.voxel = v;
-    }
-    options.plane = match (plane, options.plane) {
-        (true, Some(p)) => Some(PlaneOptions {
-            threshold: plane_threshold.unwrap_or(p.threshold),
-            seed,
-            ..p
-        }),
-        _ => None,
-    };
-    if !bilateral {
-        options.bilateral = None::<BilateralOptions>;
-    }
-    if let Some(v) = viewpoint {
-        options.viewpoint = Point3::from(vector3(v, "viewpoint")?);
-    }
-    if let Some(d) = max_correspondence_distance {
-        options.icp.max_correspondence_distance = d;
-    }
-    options.sac_ia.seed = seed;
-    let t = &template.inner;
-    let inner = py
-        .detach(|| pipeline(&scene, t, &options))
-        .map_err(calib_err)?;
-    Ok(PyRegistration { inner })
+    crate::guard::guarded(|| {
+        let template: &PyTemplate = &template;
+        let scene = cloud_from(points, None, "points")?;
+        let mut options = PipelineOptions::for_template(&template.inner);
+        if let Some(v) = voxel {
+            options.voxel = v;
+        }
+        options.plane = match (plane, options.plane) {
+            (true, Some(p)) => Some(PlaneOptions {
+                threshold: plane_threshold.unwrap_or(p.threshold),
+                seed,
+                ..p
+            }),
+            _ => None,
+        };
+        if !bilateral {
+            options.bilateral = None::<BilateralOptions>;
+        }
+        if let Some(v) = viewpoint {
+            options.viewpoint = Point3::from(vector3(v, "viewpoint")?);
+        }
+        if let Some(d) = max_correspondence_distance {
+            options.icp.max_correspondence_distance = d;
+        }
+        options.sac_ia.seed = seed;
+        let t = &template.inner;
+        let inner = py
+            .detach(|| pipeline(&scene, t, &options))
+            .map_err(calib_err)?;
+        Ok(PyRegistration { inner })
+    })
 }
 
 /// Renders a synthetic depth scene (z-buffer, exact occlusion) seen by `camera`
@@ -708,31 +760,33 @@ fn render_depth_scene<'py>(
     #[pyo3(from_py_with = crate::args::real)] dropout: f64,
     #[pyo3(from_py_with = crate::args::int)] seed: u64,
 ) -> PyResult<PointsAnd<'py, u32>> {
-    let camera: &PyCamera = &camera;
-    let objects = objects
-        .iter()
-        .enumerate()
-        .map(|(k, (m, p))| {
-            Ok(SceneObject {
-                mesh: m.inner.clone(),
-                pose: pose(p, &format!("objects[{k}] pose"))?,
+    crate::guard::guarded(|| {
+        let camera: &PyCamera = &camera;
+        let objects = objects
+            .iter()
+            .enumerate()
+            .map(|(k, (m, p))| {
+                Ok(SceneObject {
+                    mesh: m.inner.clone(),
+                    pose: pose(p, &format!("objects[{k}] pose"))?,
+                })
             })
-        })
-        .collect::<PyResult<Vec<_>>>()?;
-    let spec = SceneSpec {
-        camera: camera.inner,
-        camera_pose: pose(camera_pose, "camera pose")?,
-        table,
-        objects,
-        depth_noise,
-        dropout,
-        seed,
-    };
-    let r = py.detach(|| render(&spec)).map_err(calib_err)?;
-    Ok((
-        points_to_py(py, r.cloud.points()),
-        PyArray1::from_slice(py, &r.labels),
-    ))
+            .collect::<PyResult<Vec<_>>>()?;
+        let spec = SceneSpec {
+            camera: camera.inner,
+            camera_pose: pose(camera_pose, "camera pose")?,
+            table,
+            objects,
+            depth_noise,
+            dropout,
+            seed,
+        };
+        let r = py.detach(|| render(&spec)).map_err(calib_err)?;
+        Ok((
+            points_to_py(py, r.cloud.points()),
+            PyArray1::from_slice(py, &r.labels),
+        ))
+    })
 }
 
 /// A camera (world <- camera, (4, 4)) at `distance` m from the world origin looking at it,
@@ -743,8 +797,8 @@ fn camera_pose_tilted(
     py: Python<'_>,
     #[pyo3(from_py_with = crate::args::real)] distance: f64,
     #[pyo3(from_py_with = crate::args::real)] tilt: f64,
-) -> Bound<'_, PyArray2<f64>> {
-    pose_to_py(py, &tilted_camera_pose(distance, tilt))
+) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    crate::guard::guarded(|| Ok(pose_to_py(py, &tilted_camera_pose(distance, tilt))))
 }
 
 /// The pose (world <- object, (4, 4)) that rests `mesh`, rotated by `rotation` (3, 3), on the
@@ -758,16 +812,18 @@ fn resting_pose_on_table<'py>(
     #[pyo3(from_py_with = crate::args::real)] x: f64,
     #[pyo3(from_py_with = crate::args::real)] y: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let mesh: &PyTriangleMesh = &mesh;
-    let r = FloatArray::extract(rotation, "rotation")?;
-    if r.shape() != [3, 3] {
-        return Err(RotcalValueError::new_err(format!(
-            "rotation: expected shape (3, 3), got {}",
-            shape_text(r.shape())
-        )));
-    }
-    let m = nalgebra::Matrix3::from_row_slice(&r.values());
-    let rot = rotcal_core::math::rotation_from_matrix(&m, crate::convert::ROTATION_TOLERANCE)
-        .map_err(|e| RotcalValueError::new_err(format!("rotation: {e}")))?;
-    Ok(pose_to_py(py, &resting_pose(&mesh.inner, rot, x, y)))
+    crate::guard::guarded(|| {
+        let mesh: &PyTriangleMesh = &mesh;
+        let r = FloatArray::extract(rotation, "rotation")?;
+        if r.shape() != [3, 3] {
+            return Err(RotcalValueError::new_err(format!(
+                "rotation: expected shape (3, 3), got {}",
+                shape_text(r.shape())
+            )));
+        }
+        let m = nalgebra::Matrix3::from_row_slice(&r.values());
+        let rot = rotcal_core::math::rotation_from_matrix(&m, crate::convert::ROTATION_TOLERANCE)
+            .map_err(|e| RotcalValueError::new_err(format!("rotation: {e}")))?;
+        Ok(pose_to_py(py, &resting_pose(&mesh.inner, rot, x, y)))
+    })
 }

@@ -51,9 +51,11 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     clippy::expect_used,
     reason = "the shipped description is checked by the tests"
 )]
-fn rotcal6() -> PyRobot {
-    PyRobot::from_table(rotcal_core::robots::rotcal6_table())
-        .expect("the shipped rotcal6 description is valid")
+fn rotcal6() -> PyResult<PyRobot> {
+    crate::guard::guarded(|| {
+        Ok(PyRobot::from_table(rotcal_core::robots::rotcal6_table())
+            .expect("the shipped rotcal6 description is valid"))
+    })
 }
 
 /// An immutable robot model (a kinematic tree with a base pose, a tip frame and a tool).
@@ -383,14 +385,16 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::flag)] strict: bool,
         #[pyo3(from_py_with = crate::args::flag)] balance_inertia: bool,
     ) -> PyResult<Self> {
-        let options = urdf_options(
-            package_dirs,
-            skip_missing_meshes,
-            tip,
-            strict,
-            balance_inertia,
-        )?;
-        finish_urdf_load(py, load_urdf_file(path, &options))
+        crate::guard::guarded(|| {
+            let options = urdf_options(
+                package_dirs,
+                skip_missing_meshes,
+                tip,
+                strict,
+                balance_inertia,
+            )?;
+            finish_urdf_load(py, load_urdf_file(path, &options))
+        })
     }
 
     /// Loads URDF text; options as `from_urdf`. Relative mesh paths resolve against
@@ -409,17 +413,19 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::flag)] strict: bool,
         #[pyo3(from_py_with = crate::args::flag)] balance_inertia: bool,
     ) -> PyResult<Self> {
-        let options = urdf_options(
-            package_dirs,
-            skip_missing_meshes,
-            tip,
-            strict,
-            balance_inertia,
-        )?;
-        finish_urdf_load(
-            py,
-            load_urdf_str(&text, "<URDF string>", base_dir.as_deref(), &options),
-        )
+        crate::guard::guarded(|| {
+            let options = urdf_options(
+                package_dirs,
+                skip_missing_meshes,
+                tip,
+                strict,
+                balance_inertia,
+            )?;
+            finish_urdf_load(
+                py,
+                load_urdf_str(&text, "<URDF string>", base_dir.as_deref(), &options),
+            )
+        })
     }
 
     /// A robot from a modified (Craig) D-H table: row i is
@@ -433,8 +439,10 @@ impl PyRobot {
         tool: Option<&Bound<'_, PyAny>>,
         base: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let name: &str = name.as_deref().unwrap_or("robot");
-        from_table(DhConvention::Modified, rows, name, tool, base)
+        crate::guard::guarded(|| {
+            let name: &str = name.as_deref().unwrap_or("robot");
+            from_table(DhConvention::Modified, rows, name, tool, base)
+        })
     }
 
     /// A robot from a standard (distal) D-H table: row i is
@@ -448,177 +456,195 @@ impl PyRobot {
         tool: Option<&Bound<'_, PyAny>>,
         base: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let name: &str = name.as_deref().unwrap_or("robot");
-        from_table(DhConvention::Standard, rows, name, tool, base)
+        crate::guard::guarded(|| {
+            let name: &str = name.as_deref().unwrap_or("robot");
+            from_table(DhConvention::Standard, rows, name, tool, base)
+        })
     }
 
     /// Loads a D-H description from a TOML file (the format of `data/rotcal6.toml`).
     #[staticmethod]
     fn from_toml(#[pyo3(from_py_with = crate::args::path)] path: PathBuf) -> PyResult<Self> {
-        Self::from_table(DhTable::from_toml_file(path).map_err(core_err)?)
+        crate::guard::guarded(|| Self::from_table(DhTable::from_toml_file(path).map_err(core_err)?))
     }
 
     /// The robot's name.
     #[getter]
-    fn name(&self) -> &str {
-        self.inner.name()
+    fn name(&self) -> PyResult<&str> {
+        crate::guard::guarded(|| Ok(self.inner.name()))
     }
 
     /// Number of movable joints (length of a joint vector).
     #[getter]
-    fn dof(&self) -> usize {
-        self.inner.dof()
+    fn dof(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.dof()))
     }
 
     /// Joint names in joint-vector order.
     #[getter]
-    fn joint_names(&self) -> Vec<&str> {
-        self.inner.joint_names()
+    fn joint_names(&self) -> PyResult<Vec<&str>> {
+        crate::guard::guarded(|| Ok(self.inner.joint_names()))
     }
 
     /// Names of every link frame.
     #[getter]
-    fn frame_names(&self) -> Vec<&str> {
-        self.inner
-            .frames()
-            .iter()
-            .map(|f| f.name.as_str())
-            .collect()
+    fn frame_names(&self) -> PyResult<Vec<&str>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .inner
+                .frames()
+                .iter()
+                .map(|f| f.name.as_str())
+                .collect())
+        })
     }
 
     /// Name of the tip frame (the flange the tool is mounted on).
     #[getter]
-    fn tip(&self) -> &str {
-        &self.inner.frames()[self.inner.tip()].name
+    fn tip(&self) -> PyResult<&str> {
+        crate::guard::guarded(|| Ok(self.inner.frames()[self.inner.tip()].name.as_str()))
     }
 
     /// Lower position limits, shape (n,) (-inf where unbounded).
     #[getter]
-    fn lower_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.position_limits().0)
+    fn lower_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.position_limits().0)))
     }
 
     /// Upper position limits, shape (n,) (inf where unbounded).
     #[getter]
-    fn upper_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.position_limits().1)
+    fn upper_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.position_limits().1)))
     }
 
     /// Velocity limits, shape (n,) (rad/s or m/s; inf where unknown).
     #[getter]
-    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.per_joint(py, |j| j.limits.velocity)
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.limits.velocity)))
     }
 
     /// Effort (torque or force) limits, shape (n,) (N·m or N; inf where unknown).
     #[getter]
-    fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.per_joint(py, |j| j.limits.effort)
+    fn effort_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.limits.effort)))
     }
 
     /// Viscous friction coefficients, shape (n,) (N·m·s/rad; 0 when absent).
     #[getter]
-    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.per_joint(py, |j| j.damping)
+    fn damping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.damping)))
     }
 
     /// Coulomb friction, shape (n,) (N·m; 0 when absent).
     #[getter]
-    fn coulomb_friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.per_joint(py, |j| j.friction)
+    fn coulomb_friction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.friction)))
     }
 
     /// Joint types in joint-vector order: "revolute" or "prismatic".
     #[getter]
-    fn joint_types(&self) -> Vec<&'static str> {
-        self.inner
-            .joints()
-            .iter()
-            .map(|j| match j.kind {
-                JointKind::Revolute => "revolute",
-                JointKind::Prismatic => "prismatic",
-            })
-            .collect()
+    fn joint_types(&self) -> PyResult<Vec<&'static str>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .inner
+                .joints()
+                .iter()
+                .map(|j| match j.kind {
+                    JointKind::Revolute => "revolute",
+                    JointKind::Prismatic => "prismatic",
+                })
+                .collect())
+        })
     }
 
     /// Whether each joint is continuous (no position limits), shape (n,).
     #[getter]
-    fn continuous<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        let c: Vec<bool> = self.inner.joints().iter().map(|j| j.continuous).collect();
-        PyArray1::from_vec(py, c)
+    fn continuous<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        crate::guard::guarded(|| {
+            let c: Vec<bool> = self.inner.joints().iter().map(|j| j.continuous).collect();
+            Ok(PyArray1::from_vec(py, c))
+        })
     }
 
     /// Joint placements at q = 0 (pose of each joint frame in its parent joint's frame, or in
     /// the root link's), shape (n, 4, 4) (Pinocchio's `model.jointPlacements`).
     #[getter]
-    fn joint_placements<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        let flat: Vec<f64> = self
-            .inner
-            .joints()
-            .iter()
-            .flat_map(|j| {
-                let m = j.placement.to_homogeneous();
-                (0..16).map(move |k| m[(k / 4, k % 4)])
-            })
-            .collect();
-        homogeneous_to_py(py, flat)
+    fn joint_placements<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        crate::guard::guarded(|| {
+            let flat: Vec<f64> = self
+                .inner
+                .joints()
+                .iter()
+                .flat_map(|j| {
+                    let m = j.placement.to_homogeneous();
+                    (0..16).map(move |k| m[(k / 4, k % 4)])
+                })
+                .collect();
+            Ok(homogeneous_to_py(py, flat))
+        })
     }
 
     /// Parent joint index of each joint (-1 when it hangs from the root link), shape (n,).
     #[getter]
-    fn parents<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        let p: Vec<i64> = self
-            .inner
-            .joints()
-            .iter()
-            .map(|j| j.parent.map_or(-1, |p| p as i64))
-            .collect();
-        PyArray1::from_vec(py, p)
+    fn parents<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        crate::guard::guarded(|| {
+            let p: Vec<i64> = self
+                .inner
+                .joints()
+                .iter()
+                .map(|j| j.parent.map_or(-1, |p| p as i64))
+                .collect();
+            Ok(PyArray1::from_vec(py, p))
+        })
     }
 
     /// Mass of what each joint moves rigidly (its child link and links fixed to it), shape
     /// (n,) in kg.
     #[getter]
-    fn link_masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.per_joint(py, |j| j.inertia.mass)
+    fn link_masses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.inertia.mass)))
     }
 
     /// Total mass of the moving links plus the root link, kg.
     #[getter]
-    fn mass(&self) -> f64 {
-        self.inner.root_inertia().mass
-            + self
-                .inner
-                .joints()
-                .iter()
-                .map(|j| j.inertia.mass)
-                .sum::<f64>()
+    fn mass(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| {
+            Ok(self.inner.root_inertia().mass
+                + self
+                    .inner
+                    .joints()
+                    .iter()
+                    .map(|j| j.inertia.mass)
+                    .sum::<f64>())
+        })
     }
 
     /// Number of position coordinates (Pinocchio's `nq`; equals `dof`).
     #[getter]
-    fn nq(&self) -> usize {
-        self.inner.dof()
+    fn nq(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.dof()))
     }
 
     /// Number of velocity coordinates (Pinocchio's `nv`; equals `dof`).
     #[getter]
-    fn nv(&self) -> usize {
-        self.inner.dof()
+    fn nv(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.dof()))
     }
 
     /// The modified / standard D-H parameters `(a, alpha, d, theta_offset)` per row, shape
     /// (n, 4), for robots built from a D-H table (`from_mdh`, `from_dh`, `from_toml`,
     /// `rotcal6`); None for URDF models.
     #[getter]
-    fn dh_parameters<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
-        self.table.as_ref().map(|t| {
-            let rows: Vec<f64> = t
-                .rows
-                .iter()
-                .flat_map(|r| [r.a, r.alpha, r.d, r.theta_offset])
-                .collect();
-            crate::convert::rows_to_py(py, rows, 4)
+    fn dh_parameters<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        crate::guard::guarded(|| {
+            Ok(self.table.as_ref().map(|t| {
+                let rows: Vec<f64> = t
+                    .rows
+                    .iter()
+                    .flat_map(|r| [r.a, r.alpha, r.d, r.theta_offset])
+                    .collect();
+                crate::convert::rows_to_py(py, rows, 4)
+            }))
         })
     }
 
@@ -628,43 +654,49 @@ impl PyRobot {
         lower: &Bound<'_, PyAny>,
         upper: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let lo = FloatArray::vector(lower, "lower limits")?
-            .values()
-            .into_owned();
-        let hi = FloatArray::vector(upper, "upper limits")?
-            .values()
-            .into_owned();
-        let robot = self.inner.with_position_limits(&lo, &hi);
-        self.derived(robot, |t| {
-            for (row, (l, u)) in t.rows.iter_mut().zip(lo.iter().zip(&hi)) {
-                row.limits.lower = *l;
-                row.limits.upper = *u;
-            }
+        crate::guard::guarded(|| {
+            let lo = FloatArray::vector(lower, "lower limits")?
+                .values()
+                .into_owned();
+            let hi = FloatArray::vector(upper, "upper limits")?
+                .values()
+                .into_owned();
+            let robot = self.inner.with_position_limits(&lo, &hi);
+            self.derived(robot, |t| {
+                for (row, (l, u)) in t.rows.iter_mut().zip(lo.iter().zip(&hi)) {
+                    row.limits.lower = *l;
+                    row.limits.upper = *u;
+                }
+            })
         })
     }
 
     /// The tool transform (pose of the TCP in the tip frame), shape (4, 4).
     #[getter]
-    fn tool<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pose_to_py(py, self.inner.tool())
+    fn tool<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, self.inner.tool())))
     }
 
     /// The base pose (pose of the root link in the world), shape (4, 4).
     #[getter]
-    fn base<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pose_to_py(py, self.inner.base())
+    fn base<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, self.inner.base())))
     }
 
     /// A copy with another tool transform (tip <- TCP, (4, 4)).
     fn with_tool(&self, tool: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let tool = pose(tool, "tool")?;
-        self.derived(self.inner.with_tool(tool), |t| t.tool = tool)
+        crate::guard::guarded(|| {
+            let tool = pose(tool, "tool")?;
+            self.derived(self.inner.with_tool(tool), |t| t.tool = tool)
+        })
     }
 
     /// A copy with another base pose (world <- root link, (4, 4)).
     fn with_base(&self, base: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let base = pose(base, "base")?;
-        self.derived(self.inner.with_base(base), |t| t.base = base)
+        crate::guard::guarded(|| {
+            let base = pose(base, "base")?;
+            self.derived(self.inner.with_base(base), |t| t.base = base)
+        })
     }
 
     /// A copy whose tip (the frame the tool is mounted on) is the frame called `name`.
@@ -672,31 +704,31 @@ impl PyRobot {
         &self,
         #[pyo3(from_py_with = crate::args::text)] name: PyBackedStr,
     ) -> PyResult<Self> {
-        Self::wrap(self.inner.with_tip(&name))
+        crate::guard::guarded(|| Self::wrap(self.inner.with_tip(&name)))
     }
 
     /// The model as a URDF document.
-    fn to_urdf(&self) -> String {
-        self.inner.to_urdf_string()
+    fn to_urdf(&self) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.inner.to_urdf_string()))
     }
 
     /// The compiled model as text (TOML) that `Robot.from_state` reads back exactly: the same
     /// kinematics and dynamics bit for bit. Pickling uses it. (A D-H table the robot was made
     /// from is not kept: kinematic identification needs the original robot.)
-    fn to_state(&self) -> String {
-        self.inner.to_state_toml()
+    fn to_state(&self) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.inner.to_state_toml()))
     }
 
     /// A robot from the text `to_state` wrote.
     #[staticmethod]
     fn from_state(#[pyo3(from_py_with = crate::args::text)] text: PyBackedStr) -> PyResult<Self> {
-        Self::wrap(Robot::from_state_toml(&text))
+        crate::guard::guarded(|| Self::wrap(Robot::from_state_toml(&text)))
     }
 
     /// Pickle support: the robot's state (`to_state()`) and the D-H table it was compiled
     /// from, if any (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// World pose of the TCP (tip frame times tool), shape (4, 4).
@@ -705,9 +737,11 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = vector_values(q, "joint vector")?;
-        let pose = self.inner.fk_matrix(&q).map_err(core_err)?;
-        Ok(matrix_pose_to_py(py, &pose))
+        crate::guard::guarded(|| {
+            let q = vector_values(q, "joint vector")?;
+            let pose = self.inner.fk_matrix(&q).map_err(core_err)?;
+            Ok(matrix_pose_to_py(py, &pose))
+        })
     }
 
     /// World poses of the TCP for a batch of configurations (N, n), shape (N, 4, 4), written
@@ -721,11 +755,13 @@ impl PyRobot {
         qs: &Bound<'py, PyAny>,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let qs = FloatArray::rows(qs, "joint batch", self.inner.dof())?;
-        let (values, rows) = (qs.values(), qs.shape()[0]);
-        let robot = &self.inner;
-        fill_out(py, out, &[rows, 4, 4], |flat| {
-            robot.fk_batch_homogeneous_into(&values, flat)
+        crate::guard::guarded(|| {
+            let qs = FloatArray::rows(qs, "joint batch", self.inner.dof())?;
+            let (values, rows) = (qs.values(), qs.shape()[0]);
+            let robot = &self.inner;
+            fill_out(py, out, &[rows, 4, 4], |flat| {
+                robot.fk_batch_homogeneous_into(&values, flat)
+            })
         })
     }
 
@@ -742,14 +778,16 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::opt_text)] frame: Option<PyBackedStr>,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let frame: &str = frame.as_deref().unwrap_or("world");
-        let reference = jacobian_frame(frame)?;
-        let n = self.inner.dof();
-        let qs = FloatArray::rows(qs, "joint batch", n)?;
-        let (values, rows) = (qs.values(), qs.shape()[0]);
-        let robot = &self.inner;
-        fill_out(py, out, &[rows, 6, n], |flat| {
-            robot.jacobian_batch(&values, reference, flat)
+        crate::guard::guarded(|| {
+            let frame: &str = frame.as_deref().unwrap_or("world");
+            let reference = jacobian_frame(frame)?;
+            let n = self.inner.dof();
+            let qs = FloatArray::rows(qs, "joint batch", n)?;
+            let (values, rows) = (qs.values(), qs.shape()[0]);
+            let robot = &self.inner;
+            fill_out(py, out, &[rows, 6, n], |flat| {
+                robot.jacobian_batch(&values, reference, flat)
+            })
         })
     }
 
@@ -766,16 +804,18 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::opt_text)] frame: Option<PyBackedStr>,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let name: &str = &name;
-        let frame: &str = frame.as_deref().unwrap_or("world");
-        let reference = jacobian_frame(frame)?;
-        let index = self.frame(name)?;
-        let n = self.inner.dof();
-        let qs = FloatArray::rows(qs, "joint batch", n)?;
-        let (values, rows) = (qs.values(), qs.shape()[0]);
-        let robot = &self.inner;
-        fill_out(py, out, &[rows, 6, n], |flat| {
-            robot.frame_jacobian_batch(&values, index, reference, flat)
+        crate::guard::guarded(|| {
+            let name: &str = &name;
+            let frame: &str = frame.as_deref().unwrap_or("world");
+            let reference = jacobian_frame(frame)?;
+            let index = self.frame(name)?;
+            let n = self.inner.dof();
+            let qs = FloatArray::rows(qs, "joint batch", n)?;
+            let (values, rows) = (qs.values(), qs.shape()[0]);
+            let robot = &self.inner;
+            fill_out(py, out, &[rows, 6, n], |flat| {
+                robot.frame_jacobian_batch(&values, index, reference, flat)
+            })
         })
     }
 
@@ -785,13 +825,15 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let q = FloatArray::vector(q, "joint vector")?;
-        let poses = self.inner.link_poses(&q.values()).map_err(core_err)?;
-        let dict = PyDict::new(py);
-        for (frame, pose) in self.inner.frames().iter().zip(&poses) {
-            dict.set_item(&frame.name, pose_to_py(py, pose))?;
-        }
-        Ok(dict)
+        crate::guard::guarded(|| {
+            let q = FloatArray::vector(q, "joint vector")?;
+            let poses = self.inner.link_poses(&q.values()).map_err(core_err)?;
+            let dict = PyDict::new(py);
+            for (frame, pose) in self.inner.frames().iter().zip(&poses) {
+                dict.set_item(&frame.name, pose_to_py(py, pose))?;
+            }
+            Ok(dict)
+        })
     }
 
     /// World pose of the link frame called `name`, shape (4, 4).
@@ -801,11 +843,13 @@ impl PyRobot {
         q: &Bound<'py, PyAny>,
         #[pyo3(from_py_with = crate::args::text)] name: PyBackedStr,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let name: &str = &name;
-        let frame = self.frame(name)?;
-        let q = FloatArray::vector(q, "joint vector")?;
-        let pose = self.inner.fk_frame(&q.values(), frame).map_err(core_err)?;
-        Ok(pose_to_py(py, &pose))
+        crate::guard::guarded(|| {
+            let name: &str = &name;
+            let frame = self.frame(name)?;
+            let q = FloatArray::vector(q, "joint vector")?;
+            let pose = self.inner.fk_frame(&q.values(), frame).map_err(core_err)?;
+            Ok(pose_to_py(py, &pose))
+        })
     }
 
     /// Geometric Jacobian of the TCP, shape (6, n), rows (vx, vy, vz, wx, wy, wz), about the
@@ -818,14 +862,16 @@ impl PyRobot {
         q: &Bound<'py, PyAny>,
         #[pyo3(from_py_with = crate::args::opt_text)] frame: Option<PyBackedStr>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let frame: &str = frame.as_deref().unwrap_or("world");
-        let reference = jacobian_frame(frame)?;
-        let q = vector_values(q, "joint vector")?;
-        with_jacobian_buffers(&self.inner, |data, j| {
-            self.inner
-                .jacobian_into(&q, reference, data, j)
-                .map_err(core_err)?;
-            Ok(matrix6x_to_py(py, j))
+        crate::guard::guarded(|| {
+            let frame: &str = frame.as_deref().unwrap_or("world");
+            let reference = jacobian_frame(frame)?;
+            let q = vector_values(q, "joint vector")?;
+            with_jacobian_buffers(&self.inner, |data, j| {
+                self.inner
+                    .jacobian_into(&q, reference, data, j)
+                    .map_err(core_err)?;
+                Ok(matrix6x_to_py(py, j))
+            })
         })
     }
 
@@ -840,31 +886,37 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::text)] name: PyBackedStr,
         #[pyo3(from_py_with = crate::args::opt_text)] frame: Option<PyBackedStr>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let name: &str = &name;
-        let frame: &str = frame.as_deref().unwrap_or("world");
-        let reference = jacobian_frame(frame)?;
-        let index = self.frame(name)?;
-        let q = vector_values(q, "joint vector")?;
-        with_jacobian_buffers(&self.inner, |data, j| {
-            self.inner
-                .frame_jacobian_into(&q, index, reference, data, j)
-                .map_err(core_err)?;
-            Ok(matrix6x_to_py(py, j))
+        crate::guard::guarded(|| {
+            let name: &str = &name;
+            let frame: &str = frame.as_deref().unwrap_or("world");
+            let reference = jacobian_frame(frame)?;
+            let index = self.frame(name)?;
+            let q = vector_values(q, "joint vector")?;
+            with_jacobian_buffers(&self.inner, |data, j| {
+                self.inner
+                    .frame_jacobian_into(&q, index, reference, data, j)
+                    .map_err(core_err)?;
+                Ok(matrix6x_to_py(py, j))
+            })
         })
     }
 
     /// Yoshikawa manipulability sqrt(det(J J^T)) of the TCP.
     fn manipulability(&self, q: &Bound<'_, PyAny>) -> PyResult<f64> {
-        let q = FloatArray::vector(q, "joint vector")?;
-        self.inner.manipulability(&q.values()).map_err(core_err)
+        crate::guard::guarded(|| {
+            let q = FloatArray::vector(q, "joint vector")?;
+            self.inner.manipulability(&q.values()).map_err(core_err)
+        })
     }
 
     /// Whether every joint value of `q` lies within its position limits.
     fn within_limits(&self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
-        let q = FloatArray::vector(q, "joint vector")?;
-        let q = q.values();
-        self.inner.check_q(&q).map_err(core_err)?;
-        Ok(self.inner.within_limits(&q))
+        crate::guard::guarded(|| {
+            let q = FloatArray::vector(q, "joint vector")?;
+            let q = q.values();
+            self.inner.check_q(&q).map_err(core_err)?;
+            Ok(self.inner.within_limits(&q))
+        })
     }
 
     /// A uniformly random configuration within the joints' sampling ranges, shape (n,); the
@@ -873,14 +925,19 @@ impl PyRobot {
         &self,
         py: Python<'py>,
         #[pyo3(from_py_with = crate::args::int)] seed: u64,
-    ) -> Bound<'py, PyArray1<f64>> {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        PyArray1::from_vec(py, self.inner.random_configuration(&mut rng))
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            Ok(PyArray1::from_vec(
+                py,
+                self.inner.random_configuration(&mut rng),
+            ))
+        })
     }
 
     /// The configuration in the middle of every joint's limits (0 where unbounded), shape (n,).
-    fn neutral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.inner.neutral())
+    fn neutral<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.neutral())))
     }
 
     /// All closed-form inverse-kinematics solutions for the TCP pose `target` (4, 4), as a
@@ -898,35 +955,37 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::flag)] respect_limits: bool,
         #[pyo3(from_py_with = crate::args::flag)] all_turns: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let solver = self.analytic()?;
-        let target = pose(target, "IK target pose")?;
-        let base = self.joint_vector_or_neutral(seed, "IK seed")?;
-        let chain = *solver.chain();
-        let chain_seed: [f64; 6] = std::array::from_fn(|k| base[chain[k]]);
-        let options = IkOptions {
-            seed: seed.map(|_| &chain_seed),
-            respect_limits,
-            all_turns,
-        };
-        let sols = solver.solve(&target, &options).map_err(core_err)?;
-        let n = self.inner.dof();
-        let mut out = Array2::<f64>::zeros((sols.len(), n));
-        for (row, sol) in sols.iter().enumerate() {
-            for j in 0..n {
-                out[(row, j)] = base[j];
+        crate::guard::guarded(|| {
+            let solver = self.analytic()?;
+            let target = pose(target, "IK target pose")?;
+            let base = self.joint_vector_or_neutral(seed, "IK seed")?;
+            let chain = *solver.chain();
+            let chain_seed: [f64; 6] = std::array::from_fn(|k| base[chain[k]]);
+            let options = IkOptions {
+                seed: seed.map(|_| &chain_seed),
+                respect_limits,
+                all_turns,
+            };
+            let sols = solver.solve(&target, &options).map_err(core_err)?;
+            let n = self.inner.dof();
+            let mut out = Array2::<f64>::zeros((sols.len(), n));
+            for (row, sol) in sols.iter().enumerate() {
+                for j in 0..n {
+                    out[(row, j)] = base[j];
+                }
+                for (k, &j) in chain.iter().enumerate() {
+                    out[(row, j)] = sol.q[k];
+                }
             }
-            for (k, &j) in chain.iter().enumerate() {
-                out[(row, j)] = sol.q[k];
-            }
-        }
-        Ok(out.into_pyarray(py))
+            Ok(out.into_pyarray(py))
+        })
     }
 
     /// The closed-form IK family of the TCP chain, e.g. "axes 2 ∥ 3 ∥ 4 parallel; axes 5 and
     /// 6 meet", or None when the robot has none (`ik` then raises with the reason).
     #[getter]
-    fn ik_family(&self) -> Option<String> {
-        self.analytic().ok().map(ClosedFormIk::family_name)
+    fn ik_family(&self) -> PyResult<Option<String>> {
+        crate::guard::guarded(|| Ok(self.analytic().ok().map(ClosedFormIk::family_name)))
     }
 
     /// Closed-form IK for a batch of TCP poses `targets` (N, 4, 4), in parallel with the GIL
@@ -944,27 +1003,29 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::flag)] respect_limits: bool,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<ArrayAndCodes<'py, u32>> {
-        let solver = self.analytic()?;
-        let targets = pose_batch(targets)?;
-        let rows = targets.shape()[0];
-        let n = self.inner.dof();
-        let (start, per_target) = self.batch_starts(seed, rows, "IK seed")?;
-        let mut counts = vec![0u32; rows];
-        let options = IkOptions {
-            respect_limits,
-            ..IkOptions::default()
-        };
-        let start = BatchStart {
-            values: &start,
-            per_target,
-            seeded: seed.is_some(),
-        };
-        let values = targets.values();
-        let array = fill_out(py, out, &[rows, MAX_SOLUTIONS, n], |flat| {
-            solver.solve_batch_into(&values, start, &options, flat, &mut counts)
-        })?;
-        let counts = PyArray1::from_vec(py, counts);
-        Ok((array, counts))
+        crate::guard::guarded(|| {
+            let solver = self.analytic()?;
+            let targets = pose_batch(targets)?;
+            let rows = targets.shape()[0];
+            let n = self.inner.dof();
+            let (start, per_target) = self.batch_starts(seed, rows, "IK seed")?;
+            let mut counts = vec![0u32; rows];
+            let options = IkOptions {
+                respect_limits,
+                ..IkOptions::default()
+            };
+            let start = BatchStart {
+                values: &start,
+                per_target,
+                seeded: seed.is_some(),
+            };
+            let values = targets.values();
+            let array = fill_out(py, out, &[rows, MAX_SOLUTIONS, n], |flat| {
+                solver.solve_batch_into(&values, start, &options, flat, &mut counts)
+            })?;
+            let counts = PyArray1::from_vec(py, counts);
+            Ok((array, counts))
+        })
     }
 
     /// Numeric IK for a batch of TCP poses `targets` (N, 4, 4), in parallel with the GIL
@@ -990,26 +1051,28 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::flag)] respect_limits: bool,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<ArrayAndCodes<'py, u8>> {
-        let targets = pose_batch(targets)?;
-        let rows = targets.shape()[0];
-        let n = self.inner.dof();
-        let (starts, _) = self.batch_starts(q0, rows, "IK start configuration")?;
-        let options = NumericIkOptions {
-            position_tolerance,
-            orientation_tolerance,
-            max_iterations,
-            max_restarts,
-            seed,
-            respect_limits,
-        };
-        let mut status = vec![IkStatus::IterationLimit; rows];
-        let values = targets.values();
-        let robot = &self.inner;
-        let array = fill_out(py, out, &[rows, n], |flat| {
-            robot.ik_numeric_batch_into(&values, &starts, &options, flat, &mut status)
-        })?;
-        let codes: Vec<u8> = status.iter().map(|s| *s as u8).collect();
-        Ok((array, PyArray1::from_vec(py, codes)))
+        crate::guard::guarded(|| {
+            let targets = pose_batch(targets)?;
+            let rows = targets.shape()[0];
+            let n = self.inner.dof();
+            let (starts, _) = self.batch_starts(q0, rows, "IK start configuration")?;
+            let options = NumericIkOptions {
+                position_tolerance,
+                orientation_tolerance,
+                max_iterations,
+                max_restarts,
+                seed,
+                respect_limits,
+            };
+            let mut status = vec![IkStatus::IterationLimit; rows];
+            let values = targets.values();
+            let robot = &self.inner;
+            let array = fill_out(py, out, &[rows, n], |flat| {
+                robot.ik_numeric_batch_into(&values, &starts, &options, flat, &mut status)
+            })?;
+            let codes: Vec<u8> = status.iter().map(|s| *s as u8).collect();
+            Ok((array, PyArray1::from_vec(py, codes)))
+        })
     }
 
     /// Numeric inverse kinematics (Levenberg–Marquardt with joint limits and seeded random
@@ -1031,21 +1094,23 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::real)] orientation_tolerance: f64,
         #[pyo3(from_py_with = crate::args::flag)] respect_limits: bool,
     ) -> PyResult<PyIkResult> {
-        let target = pose(target, "IK target pose")?;
-        let start = self.joint_vector_or_neutral(q0, "IK start configuration")?;
-        let options = NumericIkOptions {
-            position_tolerance,
-            orientation_tolerance,
-            max_iterations,
-            max_restarts,
-            seed,
-            respect_limits,
-        };
-        let robot = &self.inner;
-        let result = py
-            .detach(|| robot.ik_numeric(&target, &start, &options))
-            .map_err(core_err)?;
-        Ok(PyIkResult { inner: result })
+        crate::guard::guarded(|| {
+            let target = pose(target, "IK target pose")?;
+            let start = self.joint_vector_or_neutral(q0, "IK start configuration")?;
+            let options = NumericIkOptions {
+                position_tolerance,
+                orientation_tolerance,
+                max_iterations,
+                max_restarts,
+                seed,
+                respect_limits,
+            };
+            let robot = &self.inner;
+            let result = py
+                .detach(|| robot.ik_numeric(&target, &start, &options))
+                .map_err(core_err)?;
+            Ok(PyIkResult { inner: result })
+        })
     }
 
     /// A straight-line Cartesian path (linear position, SLERP orientation) from the TCP pose
@@ -1063,40 +1128,44 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::real)] max_rotation: f64,
         #[pyo3(from_py_with = crate::args::real)] max_joint_step: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let start = self.joint_vector_or_neutral(Some(q_start), "path start configuration")?;
-        let goal = pose(goal, "path goal pose")?;
-        let robot = &self.inner;
-        let qs = py
-            .detach(|| {
-                let from = robot.fk(&start)?;
-                let poses = cartesian::linear_path_with_resolution(
-                    &from,
-                    &goal,
-                    max_translation,
-                    max_rotation,
-                )?;
-                let options = CartesianOptions {
-                    max_joint_step,
-                    ..CartesianOptions::default()
-                };
-                cartesian::joint_path(robot, &poses, &start, &options)
-            })
-            .map_err(core_err)?;
-        let n = robot.dof();
-        let flat: Vec<f64> = qs.concat();
-        Ok(Array2::from_shape_vec((qs.len(), n), flat)
-            .map_err(|e| RotcalValueError::new_err(e.to_string()))?
-            .into_pyarray(py))
+        crate::guard::guarded(|| {
+            let start = self.joint_vector_or_neutral(Some(q_start), "path start configuration")?;
+            let goal = pose(goal, "path goal pose")?;
+            let robot = &self.inner;
+            let qs = py
+                .detach(|| {
+                    let from = robot.fk(&start)?;
+                    let poses = cartesian::linear_path_with_resolution(
+                        &from,
+                        &goal,
+                        max_translation,
+                        max_rotation,
+                    )?;
+                    let options = CartesianOptions {
+                        max_joint_step,
+                        ..CartesianOptions::default()
+                    };
+                    cartesian::joint_path(robot, &poses, &start, &options)
+                })
+                .map_err(core_err)?;
+            let n = robot.dof();
+            let flat: Vec<f64> = qs.concat();
+            Ok(Array2::from_shape_vec((qs.len(), n), flat)
+                .map_err(|e| RotcalValueError::new_err(e.to_string()))?
+                .into_pyarray(py))
+        })
     }
 
     /// `Robot(name=..., dof=..., tip=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "Robot(name='{}', dof={}, tip='{}')",
-            self.inner.name(),
-            self.inner.dof(),
-            self.tip()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "Robot(name='{}', dof={}, tip='{}')",
+                self.inner.name(),
+                self.inner.dof(),
+                self.tip()?
+            ))
+        })
     }
 }
 
@@ -1112,63 +1181,67 @@ crate::pickling::pickle_inner!(PyIkResult, "IkResult", NumericIkResult);
 impl PyIkResult {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// The best configuration found, shape (n,).
     #[getter]
-    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.q)
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.q)))
     }
 
     /// Whether the pose was reached within the tolerances (and limits).
     #[getter]
-    fn solved(&self) -> bool {
-        self.inner.solved()
+    fn solved(&self) -> PyResult<bool> {
+        crate::guard::guarded(|| Ok(self.inner.solved()))
     }
 
     /// "solved", "unreachable", "joint_limits" or "iteration_limit".
     #[getter]
-    fn status(&self) -> &'static str {
-        match self.inner.status {
-            IkStatus::Solved => "solved",
-            IkStatus::Unreachable => "unreachable",
-            IkStatus::JointLimits => "joint_limits",
-            IkStatus::IterationLimit => "iteration_limit",
-        }
+    fn status(&self) -> PyResult<&'static str> {
+        crate::guard::guarded(|| {
+            Ok(match self.inner.status {
+                IkStatus::Solved => "solved",
+                IkStatus::Unreachable => "unreachable",
+                IkStatus::JointLimits => "joint_limits",
+                IkStatus::IterationLimit => "iteration_limit",
+            })
+        })
     }
 
     /// Remaining position error (m).
     #[getter]
-    fn position_error(&self) -> f64 {
-        self.inner.position_error
+    fn position_error(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.position_error))
     }
 
     /// Remaining orientation error (rad).
     #[getter]
-    fn orientation_error(&self) -> f64 {
-        self.inner.orientation_error
+    fn orientation_error(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.orientation_error))
     }
 
     /// Iterations over all attempts.
     #[getter]
-    fn iterations(&self) -> usize {
-        self.inner.iterations
+    fn iterations(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.iterations))
     }
 
     /// Random restarts used.
     #[getter]
-    fn restarts(&self) -> usize {
-        self.inner.restarts
+    fn restarts(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.restarts))
     }
 
     /// `IkResult(status=..., position_error=..., orientation_error=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "IkResult(status='{}', position_error={:.3e}, orientation_error={:.3e})",
-            self.status(),
-            self.inner.position_error,
-            self.inner.orientation_error
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "IkResult(status='{}', position_error={:.3e}, orientation_error={:.3e})",
+                self.status()?,
+                self.inner.position_error,
+                self.inner.orientation_error
+            ))
+        })
     }
 }

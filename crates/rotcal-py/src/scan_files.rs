@@ -116,21 +116,23 @@ fn read_point_cloud<'py>(
     #[pyo3(from_py_with = crate::args::path)] path: std::path::PathBuf,
     #[pyo3(from_py_with = crate::args::opt_text)] unit: Option<PyBackedStr>,
 ) -> PyResult<ScanArrays<'py>> {
-    let unit: &str = unit.as_deref().unwrap_or("m");
-    let unit = LengthUnit::parse(unit).map_err(calib_err)?;
-    let s = py.detach(|| read_scan(&path, unit)).map_err(calib_err)?;
-    let colors = s
-        .colors
-        .map(|c| {
-            let rows: Vec<Vec<u8>> = c.iter().map(|c| c.to_vec()).collect();
-            PyArray2::from_vec2(py, &rows)
-        })
-        .transpose()?;
-    Ok((
-        points_to_py(py, s.cloud.points()),
-        s.cloud.normals().map(|n| vectors_to_py(py, n)),
-        colors,
-    ))
+    crate::guard::guarded(|| {
+        let unit: &str = unit.as_deref().unwrap_or("m");
+        let unit = LengthUnit::parse(unit).map_err(calib_err)?;
+        let s = py.detach(|| read_scan(&path, unit)).map_err(calib_err)?;
+        let colors = s
+            .colors
+            .map(|c| {
+                let rows: Vec<Vec<u8>> = c.iter().map(|c| c.to_vec()).collect();
+                PyArray2::from_vec2(py, &rows)
+            })
+            .transpose()?;
+        Ok((
+            points_to_py(py, s.cloud.points()),
+            s.cloud.normals().map(|n| vectors_to_py(py, n)),
+            colors,
+        ))
+    })
 }
 
 /// Writes points `(N, 3)` (or `(N, 6)` with normals), optional `normals (N, 3)` and
@@ -151,15 +153,17 @@ fn write_point_cloud(
     #[pyo3(from_py_with = crate::args::opt_text)] encoding: Option<PyBackedStr>,
     #[pyo3(from_py_with = crate::args::opt_text)] unit: Option<PyBackedStr>,
 ) -> PyResult<()> {
-    let encoding: &str = encoding.as_deref().unwrap_or("binary");
-    let unit: &str = unit.as_deref().unwrap_or("m");
-    let unit = LengthUnit::parse(unit).map_err(calib_err)?;
-    let format = ScanFormat::from_path(&path, encoding).map_err(calib_err)?;
-    let scan = Scan {
-        cloud: cloud_from(points, normals, "points")?,
-        colors: colors.map(colours).transpose()?,
-        dropped: 0,
-    };
-    py.detach(|| write_scan(&path, &scan, format, unit))
-        .map_err(calib_err)
+    crate::guard::guarded(|| {
+        let encoding: &str = encoding.as_deref().unwrap_or("binary");
+        let unit: &str = unit.as_deref().unwrap_or("m");
+        let unit = LengthUnit::parse(unit).map_err(calib_err)?;
+        let format = ScanFormat::from_path(&path, encoding).map_err(calib_err)?;
+        let scan = Scan {
+            cloud: cloud_from(points, normals, "points")?,
+            colors: colors.map(colours).transpose()?,
+            dropped: 0,
+        };
+        py.detach(|| write_scan(&path, &scan, format, unit))
+            .map_err(calib_err)
+    })
 }

@@ -10,6 +10,7 @@
 //! | mass matrix, composite rigid body | [`Robot::mass_matrix`] | `crba.rs` |
 //! | forward dynamics by Cholesky of `M` | [`Robot::forward_dynamics`] | `forward.rs` |
 //! | forward dynamics, articulated body | [`Robot::aba`] | `aba.rs` |
+//! | kinetic and potential energy | [`Robot::mechanical_energy`] | `energy.rs` |
 //!
 //! All of them follow the model/data split of the kinematics: the [`Robot`] is immutable (its
 //! dynamics part, body inertias and fingerprint, is derived once in `model.rs`), the
@@ -35,6 +36,7 @@
 mod aba;
 mod coriolis;
 mod crba;
+mod energy;
 mod forward;
 mod friction;
 pub(crate) mod model;
@@ -48,6 +50,7 @@ use nalgebra::{DMatrix, IsometryMatrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::{CoreError, Result};
 use crate::model::{JointKind, Robot};
+pub use energy::MechanicalEnergy;
 pub use options::DynamicsOptions;
 use spatial::{Force, Motion, RigidInertia};
 use world::WorldWorkspace;

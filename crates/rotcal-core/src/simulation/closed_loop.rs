@@ -1,6 +1,7 @@
 //! Closed-loop simulation: a controller tracks a joint trajectory on a simulated robot (paper
 //! Figure 3: controller → torque → forward dynamics → integration → measured state).
 
+use super::energy_balance::{EnergyBalance, MAX_CREATED_ENERGY_SHARE};
 use super::integrators::{Integrator, Stepper, DEFAULT_STEP};
 use super::noise::{Gaussian, SensorNoise};
 use super::summary::TrackingSummary;
@@ -110,8 +111,10 @@ impl SimulationResult {
 /// and sets a torque that is held while the plant is integrated by forward dynamics
 /// ([`Robot::aba`]). Fails with [`CoreError::SimulationDiverged`] (and the time) when the
 /// state stops being finite or the dynamics fail, instead of returning NaN, and when the
-/// loop is evidently unstable: a tracking error beyond [`MAX_TRACKING_ERROR`] or a joint
-/// speed beyond [`MAX_VELOCITY_FACTOR`] times its velocity limit. A step at which the
+/// loop is evidently unstable: a tracking error beyond [`MAX_TRACKING_ERROR`], a joint
+/// speed beyond [`MAX_VELOCITY_FACTOR`] times its velocity limit, or energy created by the
+/// integration beyond the work of the torques and the external wrench (more than
+/// [`MAX_CREATED_ENERGY_SHARE`] of the run's energy scale). A step at which the
 /// controller's gains are unstable ([`Controller::stable_on`]: computed torque from its gains,
 /// PID from its gains over the plant's joint inertias at the start) is refused before the run. Allocates the
 /// result and one set of work buffers.
@@ -182,6 +185,8 @@ pub fn simulate(
         });
     }
     stepper.set_time(t0);
+    let mut balance = EnergyBalance::new(plant, plant_options, &mut plant_data, &q, &v)?;
+    let mut q_before = vec![0.0; n];
 
     let mut gauss = options.noise.map(|s| (s, Gaussian::new(s.seed)));
     let (mut qm, mut vm, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -255,6 +260,7 @@ pub fn simulate(
         if k == steps {
             break;
         }
+        q_before.copy_from_slice(&q);
         stepper
             .step(&mut q, &mut v, |q, v, acc| {
                 acc.copy_from_slice(plant.aba(q, v, &tau, plant_options, &mut plant_data)?);
@@ -264,6 +270,28 @@ pub fn simulate(
                 CoreError::SimulationDiverged { .. } => e,
                 other => diverged(other),
             })?;
+        let created = balance
+            .step(
+                plant,
+                plant_options,
+                &mut plant_data,
+                &q_before,
+                &q,
+                &v,
+                &tau,
+            )
+            .map_err(diverged)?;
+        if let Some((created, scale)) = created {
+            return Err(CoreError::SimulationDiverged {
+                time: t + h,
+                reason: format!(
+                    "the integration created {created:.3e} J beyond the work of the torques, \
+                     more than {MAX_CREATED_ENERGY_SHARE} of the run's energy scale of \
+                     {scale:.3e} J: the step of {h} s is too long for the plant's dynamics \
+                     (stiff friction?); use a smaller step"
+                ),
+            });
+        }
     }
     Ok(out)
 }

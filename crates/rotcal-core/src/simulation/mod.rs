@@ -3,6 +3,7 @@
 //! summaries and the paper's CTC-versus-PID experiment.
 
 mod closed_loop;
+mod energy_balance;
 mod experiment;
 mod integrators;
 mod noise;
@@ -10,6 +11,7 @@ mod summary;
 mod trajectory;
 
 pub use closed_loop::{simulate, SimulationOptions, SimulationResult};
+pub use energy_balance::MAX_CREATED_ENERGY_SHARE;
 pub use experiment::{TrackingExperiment, TrackingExperimentResult};
 pub use integrators::{Integrator, Stepper, DEFAULT_STEP};
 pub use noise::{Gaussian, SensorNoise};

@@ -85,14 +85,16 @@ fn identifiability<'py>(
     q: &Bound<'py, PyAny>,
     #[pyo3(from_py_with = crate::args::real)] rank_tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let robot: &PyRobot = &robot;
-    let (_, arm) = arm_of(robot)?;
-    let qs = configurations(q, arm.dof())?;
-    let refs: Vec<&[f64]> = qs.iter().map(Vec::as_slice).collect();
-    let r = py
-        .detach(|| report_of(&arm, &refs, rank_tolerance))
-        .map_err(calib_err)?;
-    report_to_py(py, &r, ToString::to_string)
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let (_, arm) = arm_of(robot)?;
+        let qs = configurations(q, arm.dof())?;
+        let refs: Vec<&[f64]> = qs.iter().map(Vec::as_slice).collect();
+        let r = py
+            .detach(|| report_of(&arm, &refs, rank_tolerance))
+            .map_err(calib_err)?;
+        report_to_py(py, &r, ToString::to_string)
+    })
 }
 
 /// Identifies `robot`'s kinematic parameters from measured TCP positions `positions` (M, 3,
@@ -110,35 +112,37 @@ fn identify(
     #[pyo3(from_py_with = crate::args::real)] rank_tolerance: f64,
     #[pyo3(from_py_with = crate::args::real)] tolerance: f64,
 ) -> PyResult<PyIdentificationResult> {
-    let robot: &PyRobot = &robot;
-    let (table, arm) = arm_of(robot)?;
-    let qs = configurations(q, arm.dof())?;
-    let ps: Vec<Point3<f64>> = points3(positions, "measured positions")?;
-    if ps.len() != qs.len() {
-        return Err(RotcalValueError::new_err(format!(
-            "identify: {} configurations but {} measured positions",
-            qs.len(),
-            ps.len()
-        )));
-    }
-    let measurements: Vec<Measurement> = qs
-        .into_iter()
-        .zip(ps)
-        .map(|(q, position)| Measurement { q, position })
-        .collect();
-    let options = IdentificationOptions {
-        max_iterations,
-        rank_tolerance,
-        tolerance,
-    };
-    let result = py
-        .detach(|| run_identify(&arm, &measurements, &options))
-        .map_err(calib_err)?;
-    warn_all(py, result.warnings.iter().map(ToString::to_string))?;
-    let identified = PyRobot::from_table(result.arm.to_table(table).map_err(calib_err)?)?;
-    Ok(PyIdentificationResult {
-        inner: result,
-        robot: Py::new(py, identified)?,
+    crate::guard::guarded(|| {
+        let robot: &PyRobot = &robot;
+        let (table, arm) = arm_of(robot)?;
+        let qs = configurations(q, arm.dof())?;
+        let ps: Vec<Point3<f64>> = points3(positions, "measured positions")?;
+        if ps.len() != qs.len() {
+            return Err(RotcalValueError::new_err(format!(
+                "identify: {} configurations but {} measured positions",
+                qs.len(),
+                ps.len()
+            )));
+        }
+        let measurements: Vec<Measurement> = qs
+            .into_iter()
+            .zip(ps)
+            .map(|(q, position)| Measurement { q, position })
+            .collect();
+        let options = IdentificationOptions {
+            max_iterations,
+            rank_tolerance,
+            tolerance,
+        };
+        let result = py
+            .detach(|| run_identify(&arm, &measurements, &options))
+            .map_err(calib_err)?;
+        warn_all(py, result.warnings.iter().map(ToString::to_string))?;
+        let identified = PyRobot::from_table(result.arm.to_table(table).map_err(calib_err)?)?;
+        Ok(PyIdentificationResult {
+            inner: result,
+            robot: Py::new(py, identified)?,
+        })
     })
 }
 
@@ -163,109 +167,119 @@ pub struct PyIdentificationResult {
 impl PyIdentificationResult {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// The identified robot (names, limits and inertia of the nominal one).
     #[getter]
-    fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
-        self.robot.clone_ref(py)
+    fn robot(&self, py: Python<'_>) -> PyResult<Py<PyRobot>> {
+        crate::guard::guarded(|| Ok(self.robot.clone_ref(py)))
     }
 
     /// Identified modified-D-H rows `(a, alpha, d, theta_offset)`, shape (n, 4).
     #[getter]
-    fn dh_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        let rows: Vec<f64> = self
-            .inner
-            .arm
-            .rows
-            .iter()
-            .flat_map(|r| [r.a, r.alpha, r.d, r.theta_offset])
-            .collect();
-        crate::convert::rows_to_py(py, rows, 4)
+    fn dh_parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            let rows: Vec<f64> = self
+                .inner
+                .arm
+                .rows
+                .iter()
+                .flat_map(|r| [r.a, r.alpha, r.d, r.theta_offset])
+                .collect();
+            Ok(crate::convert::rows_to_py(py, rows, 4))
+        })
     }
 
     /// Identified base pose (device <- link_0), (4, 4).
     #[getter]
-    fn base<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        pose_to_py(py, &self.inner.arm.base)
+    fn base<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, &self.inner.arm.base)))
     }
 
     /// Identified tool transform (flange <- TCP; only its translation is identified), (4, 4).
     #[getter]
-    fn tool<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        pose_to_py(py, &self.inner.arm.tool)
+    fn tool<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        crate::guard::guarded(|| Ok(pose_to_py(py, &self.inner.arm.tool)))
     }
 
     /// Names of the estimated parameters.
     #[getter]
-    fn estimated(&self) -> Vec<String> {
-        self.inner
-            .identifiability
-            .estimated
-            .iter()
-            .map(ToString::to_string)
-            .collect()
+    fn estimated(&self) -> PyResult<Vec<String>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .inner
+                .identifiability
+                .estimated
+                .iter()
+                .map(ToString::to_string)
+                .collect())
+        })
     }
 
     /// Standard deviations of the estimated parameters (m or rad), in `estimated` order.
     #[getter]
-    fn std<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.std)
+    fn std<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.std)))
     }
 
     /// The identifiability report (as returned by `identifiability`).
     #[getter]
     fn identifiability<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        report_to_py(py, &self.inner.identifiability, ToString::to_string)
+        crate::guard::guarded(|| report_to_py(py, &self.inner.identifiability, ToString::to_string))
     }
 
     /// RMS position residual per coordinate with the nominal arm, m.
     #[getter]
-    fn rms_before(&self) -> f64 {
-        self.inner.rms_before
+    fn rms_before(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.rms_before))
     }
 
     /// RMS position residual per coordinate with the identified arm, m.
     #[getter]
-    fn rms_after(&self) -> f64 {
-        self.inner.rms_after
+    fn rms_after(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.rms_after))
     }
 
     /// Levenberg–Marquardt iterations spent.
     #[getter]
-    fn iterations(&self) -> usize {
-        self.inner.iterations
+    fn iterations(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.iterations))
     }
 
     /// Whether the fit reached its optimum (False with `max_iterations=0`).
     #[getter]
-    fn converged(&self) -> bool {
-        self.inner.converged
+    fn converged(&self) -> PyResult<bool> {
+        crate::guard::guarded(|| Ok(self.inner.converged))
     }
 
     /// Why the iteration stopped, in words.
     #[getter]
-    fn stop_reason(&self) -> String {
-        self.inner.stop_reason.to_string()
+    fn stop_reason(&self) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.inner.stop_reason.to_string()))
     }
 
     /// Data warnings, each starting with its name (`condition_number`).
     #[getter]
-    fn warnings(&self) -> Vec<String> {
-        self.inner
-            .warnings
-            .iter()
-            .map(ToString::to_string)
-            .collect()
+    fn warnings(&self) -> PyResult<Vec<String>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .inner
+                .warnings
+                .iter()
+                .map(ToString::to_string)
+                .collect())
+        })
     }
 
     /// `IdentificationResult(rms_before=..., rms_after=..., rank=...)`.
-    fn __repr__(&self) -> String {
-        format!(
-            "IdentificationResult(rms_before={:.3e}, rms_after={:.3e}, rank={})",
-            self.inner.rms_before, self.inner.rms_after, self.inner.identifiability.rank
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            Ok(format!(
+                "IdentificationResult(rms_before={:.3e}, rms_after={:.3e}, rank={})",
+                self.inner.rms_before, self.inner.rms_after, self.inner.identifiability.rank
+            ))
+        })
     }
 }
 

@@ -181,42 +181,44 @@ fn identify_robot(
     #[pyo3(from_py_with = crate::args::real)] max_condition_number: f64,
     #[pyo3(from_py_with = crate::args::flag)] strict: bool,
 ) -> PyResult<PyRobotIdentification> {
-    let nominal = robot.inner.clone();
-    let n = nominal.dof();
-    let qs = configurations(q, "joint configurations", n)?;
-    let dist = match (distances, q_other) {
-        (Some(d), Some(o)) => Some((o, d)),
-        (None, None) => None,
-        _ => {
-            return Err(RotcalValueError::new_err(
-                "identify_robot: distances and q_other go together",
-            ))
+    crate::guard::guarded(|| {
+        let nominal = robot.inner.clone();
+        let n = nominal.dof();
+        let qs = configurations(q, "joint configurations", n)?;
+        let dist = match (distances, q_other) {
+            (Some(d), Some(o)) => Some((o, d)),
+            (None, None) => None,
+            _ => {
+                return Err(RotcalValueError::new_err(
+                    "identify_robot: distances and q_other go together",
+                ))
+            }
+        };
+        let obs = observations(qs, n, positions, poses, dist, weights)?;
+        let mut options = RobotIdentificationOptions {
+            max_iterations,
+            tolerance,
+            rank_tolerance,
+            noise: noise(position_noise, orientation_noise)?,
+            compliance,
+            min_coverage,
+            max_condition_number,
+            strict,
+            ..Default::default()
+        };
+        if let Some(g) = gravity {
+            options.gravity = vector3(g, "gravity")?;
         }
-    };
-    let obs = observations(qs, n, positions, poses, dist, weights)?;
-    let mut options = RobotIdentificationOptions {
-        max_iterations,
-        tolerance,
-        rank_tolerance,
-        noise: noise(position_noise, orientation_noise)?,
-        compliance,
-        min_coverage,
-        max_condition_number,
-        strict,
-        ..Default::default()
-    };
-    if let Some(g) = gravity {
-        options.gravity = vector3(g, "gravity")?;
-    }
-    let result = py
-        .detach(|| run_identify(&nominal, &obs, &options))
-        .map_err(calib_err)?;
-    super::warn_all(py, result.warnings.iter().map(ToString::to_string))?;
-    Ok(PyRobotIdentification {
-        robot: py_robot(py, &result.robot)?,
-        nominal,
-        gravity: options.gravity,
-        inner: result,
+        let result = py
+            .detach(|| run_identify(&nominal, &obs, &options))
+            .map_err(calib_err)?;
+        super::warn_all(py, result.warnings.iter().map(ToString::to_string))?;
+        Ok(PyRobotIdentification {
+            robot: py_robot(py, &result.robot)?,
+            nominal,
+            gravity: options.gravity,
+            inner: result,
+        })
     })
 }
 
@@ -234,30 +236,32 @@ fn model_identifiability<'py>(
     #[pyo3(from_py_with = crate::args::flag)] compliance: bool,
     #[pyo3(from_py_with = crate::args::real)] rank_tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let robot = robot.inner.clone();
-    let qs = configurations(q, "joint configurations", robot.dof())?;
-    let r = py
-        .detach(|| {
-            let obs = qs
-                .into_iter()
-                .map(|q| {
-                    let tcp = robot.fk(&q)?;
-                    Ok(if poses {
-                        Observation::pose(q, tcp)
-                    } else {
-                        Observation::position(q, tcp.translation.vector.into())
+    crate::guard::guarded(|| {
+        let robot = robot.inner.clone();
+        let qs = configurations(q, "joint configurations", robot.dof())?;
+        let r = py
+            .detach(|| {
+                let obs = qs
+                    .into_iter()
+                    .map(|q| {
+                        let tcp = robot.fk(&q)?;
+                        Ok(if poses {
+                            Observation::pose(q, tcp)
+                        } else {
+                            Observation::position(q, tcp.translation.vector.into())
+                        })
                     })
-                })
-                .collect::<rotcal_calib::Result<Vec<_>>>()?;
-            let options = RobotIdentificationOptions {
-                compliance,
-                rank_tolerance,
-                ..Default::default()
-            };
-            report_of(&robot, &obs, &options)
-        })
-        .map_err(calib_err)?;
-    super::report_to_py(py, &r, |p| p.label(&robot))
+                    .collect::<rotcal_calib::Result<Vec<_>>>()?;
+                let options = RobotIdentificationOptions {
+                    compliance,
+                    rank_tolerance,
+                    ..Default::default()
+                };
+                report_of(&robot, &obs, &options)
+            })
+            .map_err(calib_err)?;
+        super::report_to_py(py, &r, |p| p.label(&robot))
+    })
 }
 
 /// Picks `count` configurations of `candidates` (K, n) that maximise the observability index
@@ -279,22 +283,24 @@ fn select_poses<'py>(
     #[pyo3(from_py_with = crate::args::real)] rank_tolerance: f64,
     #[pyo3(from_py_with = crate::args::int)] max_passes: usize,
 ) -> PyResult<(Bound<'py, PyArray1<i64>>, f64)> {
-    let robot = robot.inner.clone();
-    let qs = configurations(candidates, "candidate configurations", robot.dof())?;
-    let options = PoseSelectionOptions {
-        count,
-        seed,
-        poses,
-        compliance,
-        rank_tolerance,
-        max_passes,
-        ..Default::default()
-    };
-    let sel = py
-        .detach(|| run_select(&robot, &qs, &options, |_| true))
-        .map_err(calib_err)?;
-    let idx: Vec<i64> = sel.indices.iter().map(|&i| i as i64).collect();
-    Ok((PyArray1::from_vec(py, idx), sel.o1))
+    crate::guard::guarded(|| {
+        let robot = robot.inner.clone();
+        let qs = configurations(candidates, "candidate configurations", robot.dof())?;
+        let options = PoseSelectionOptions {
+            count,
+            seed,
+            poses,
+            compliance,
+            rank_tolerance,
+            max_passes,
+            ..Default::default()
+        };
+        let sel = py
+            .detach(|| run_select(&robot, &qs, &options, |_| true))
+            .map_err(calib_err)?;
+        let idx: Vec<i64> = sel.indices.iter().map(|&i| i as i64).collect();
+        Ok((PyArray1::from_vec(py, idx), sel.o1))
+    })
 }
 
 /// The outcome of `identify_robot`.
@@ -311,71 +317,76 @@ pub struct PyRobotIdentification {
 impl PyRobotIdentification {
     /// Pickle support: the class name and its state (see `rotcal._rotcal._unpickle`).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickling::Reduced<'py>> {
-        crate::pickling::reduce(py, self)
+        crate::guard::guarded(|| crate::pickling::reduce(py, self))
     }
 
     /// The identified robot: the nominal one with its joint placements, base and tool
     /// replaced (names, limits, inertia and geometry kept); its FK reproduces the fit.
     #[getter]
-    fn robot(&self, py: Python<'_>) -> Py<PyRobot> {
-        self.robot.clone_ref(py)
+    fn robot(&self, py: Python<'_>) -> PyResult<Py<PyRobot>> {
+        crate::guard::guarded(|| Ok(self.robot.clone_ref(py)))
     }
 
     /// Whether the fit reached its optimum (False with `max_iterations=0`).
     #[getter]
-    fn converged(&self) -> bool {
-        self.inner.converged
+    fn converged(&self) -> PyResult<bool> {
+        crate::guard::guarded(|| Ok(self.inner.converged))
     }
 
     /// Why the iteration stopped, in words.
     #[getter]
-    fn stop_reason(&self) -> String {
-        self.inner.stop_reason.to_string()
+    fn stop_reason(&self) -> PyResult<String> {
+        crate::guard::guarded(|| Ok(self.inner.stop_reason.to_string()))
     }
 
     /// Levenberg-Marquardt iterations spent.
     #[getter]
-    fn iterations(&self) -> usize {
-        self.inner.iterations
+    fn iterations(&self) -> PyResult<usize> {
+        crate::guard::guarded(|| Ok(self.inner.iterations))
     }
 
     /// Names of the estimated parameters.
     #[getter]
-    fn estimated(&self) -> Vec<String> {
-        let r = &self.inner.robot;
-        self.inner
-            .identifiability
-            .estimated
-            .iter()
-            .map(|p| p.label(r))
-            .collect()
+    fn estimated(&self) -> PyResult<Vec<String>> {
+        crate::guard::guarded(|| {
+            let r = &self.inner.robot;
+            Ok(self
+                .inner
+                .identifiability
+                .estimated
+                .iter()
+                .map(|p| p.label(r))
+                .collect())
+        })
     }
 
     /// Values of the estimated parameters relative to the nominal model (m, rad,
     /// rad/(N·m)), in `estimated` order.
     #[getter]
-    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.values)
+    fn values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.values)))
     }
 
     /// Standard deviations of the estimated parameters, in `estimated` order.
     #[getter]
-    fn std<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.std)
+    fn std<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.std)))
     }
 
     /// Identified gravity compliance of every joint (joint-vector order, 0 where not
     /// identified).
     #[getter]
-    fn compliance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.compliance)
+    fn compliance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| Ok(PyArray1::from_slice(py, &self.inner.compliance)))
     }
 
     /// The identifiability report (as `model_identifiability` returns it).
     #[getter]
     fn identifiability<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        super::report_to_py(py, &self.inner.identifiability, |p| {
-            p.label(&self.inner.robot)
+        crate::guard::guarded(|| {
+            super::report_to_py(py, &self.inner.identifiability, |p| {
+                p.label(&self.inner.robot)
+            })
         })
     }
 
@@ -383,39 +394,44 @@ impl PyRobotIdentification {
     /// (`position` m, `orientation` rad, `distance` m; rms of the error magnitude).
     #[getter]
     fn before<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        stats_to_py(py, &self.inner.before)
+        crate::guard::guarded(|| stats_to_py(py, &self.inner.before))
     }
 
     /// Residuals with the identified model (as `before`).
     #[getter]
     fn after<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        stats_to_py(py, &self.inner.after)
+        crate::guard::guarded(|| stats_to_py(py, &self.inner.after))
     }
 
     /// RMS of the noise-whitened residual per degree of freedom (about 1 when the model fits
     /// and the stated noise is right); None without a stated noise.
     #[getter]
-    fn noise_ratio(&self) -> Option<f64> {
-        self.inner.noise_ratio
+    fn noise_ratio(&self) -> PyResult<Option<f64>> {
+        crate::guard::guarded(|| Ok(self.inner.noise_ratio))
     }
 
     /// The data warnings, each starting with its name (`joint_coverage`,
     /// `condition_number`, `residual_above_noise`).
     #[getter]
-    fn warnings(&self) -> Vec<String> {
-        self.inner
-            .warnings
-            .iter()
-            .map(ToString::to_string)
-            .collect()
+    fn warnings(&self) -> PyResult<Vec<String>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .inner
+                .warnings
+                .iter()
+                .map(ToString::to_string)
+                .collect())
+        })
     }
 
     /// Each chain joint's screw axis `(w, v)` in the world frame at q = 0, root to tip, (k, 6).
     #[getter]
     fn screws<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let s = screws(&self.inner.robot).map_err(calib_err)?;
-        let rows: Vec<f64> = s.iter().flat_map(|v| v.iter().copied()).collect();
-        Ok(crate::convert::rows_to_py(py, rows, 6))
+        crate::guard::guarded(|| {
+            let s = screws(&self.inner.robot).map_err(calib_err)?;
+            let rows: Vec<f64> = s.iter().flat_map(|v| v.iter().copied()).collect();
+            Ok(crate::convert::rows_to_py(py, rows, 6))
+        })
     }
 
     /// TCP poses (N, 4, 4) the identified model predicts at the joint readings `q` (N, n),
@@ -425,46 +441,50 @@ impl PyRobotIdentification {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, numpy::PyArray3<f64>>> {
-        let qs = configurations(q, "joint configurations", self.nominal.dof())?;
-        let refs: Vec<&[f64]> = qs.iter().map(Vec::as_slice).collect();
-        let poses = py
-            .detach(|| {
-                let taus = if self.inner.compliance.iter().any(|c| *c != 0.0) {
-                    gravity_torques(&self.nominal, self.gravity, &refs)?
-                } else {
-                    vec![vec![0.0; self.nominal.dof()]; refs.len()]
-                };
-                refs.iter()
-                    .zip(&taus)
-                    .map(|(q, t)| self.inner.predict(q, t))
-                    .collect::<rotcal_calib::Result<Vec<_>>>()
-            })
-            .map_err(calib_err)?;
-        let values: Vec<f64> = poses
-            .iter()
-            .flat_map(|p| {
-                let m = p.to_homogeneous();
-                (0..16).map(move |k| m[(k / 4, k % 4)])
-            })
-            .collect();
-        Ok(crate::convert::homogeneous_to_py(py, values))
+        crate::guard::guarded(|| {
+            let qs = configurations(q, "joint configurations", self.nominal.dof())?;
+            let refs: Vec<&[f64]> = qs.iter().map(Vec::as_slice).collect();
+            let poses = py
+                .detach(|| {
+                    let taus = if self.inner.compliance.iter().any(|c| *c != 0.0) {
+                        gravity_torques(&self.nominal, self.gravity, &refs)?
+                    } else {
+                        vec![vec![0.0; self.nominal.dof()]; refs.len()]
+                    };
+                    refs.iter()
+                        .zip(&taus)
+                        .map(|(q, t)| self.inner.predict(q, t))
+                        .collect::<rotcal_calib::Result<Vec<_>>>()
+                })
+                .map_err(calib_err)?;
+            let values: Vec<f64> = poses
+                .iter()
+                .flat_map(|p| {
+                    let m = p.to_homogeneous();
+                    (0..16).map(move |k| m[(k / 4, k % 4)])
+                })
+                .collect();
+            Ok(crate::convert::homogeneous_to_py(py, values))
+        })
     }
 
     /// `RobotIdentification(converged=..., rank=..., position_rms_after=...)`.
-    fn __repr__(&self) -> String {
-        let rms = |s: &ResidualStats| {
-            s.position
-                .or(s.distance)
-                .map_or(f64::NAN, |g: GroupStats| g.rms)
-        };
-        format!(
+    fn __repr__(&self) -> PyResult<String> {
+        crate::guard::guarded(|| {
+            let rms = |s: &ResidualStats| {
+                s.position
+                    .or(s.distance)
+                    .map_or(f64::NAN, |g: GroupStats| g.rms)
+            };
+            Ok(format!(
             "RobotIdentification(converged={}, rank={}, rms_before={:.3e}, rms_after={:.3e}, warnings={})",
             if self.inner.converged { "True" } else { "False" },
             self.inner.identifiability.rank,
             rms(&self.inner.before),
             rms(&self.inner.after),
             self.inner.warnings.len()
-        )
+        ))
+        })
     }
 }
 

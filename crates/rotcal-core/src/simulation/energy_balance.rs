@@ -1,0 +1,119 @@
+//! The energy balance of a closed-loop run: energy that the integration creates, beyond the
+//! work of the torques and the external wrench, means that the integration has gone unstable
+//! (a step too long for the plant's stiffest dynamics, e.g. strong viscous friction).
+
+use crate::dynamics::{DynamicsData, DynamicsOptions};
+use crate::error::Result;
+use crate::model::Robot;
+
+/// The share of the run's energy scale that the integration may create before [`simulate`]
+/// reports the run as diverged. The scale is the largest kinetic energy so far, plus the
+/// largest change of potential energy, plus the work done on the arm (the magnitudes): a
+/// stable integration keeps its energy error far below it (fourth order in the step for RK4,
+/// a bounded oscillation of the order of `h ω` for semi-implicit Euler), an unstable one
+/// creates energy that grows exponentially and soon dominates it.
+///
+/// [`simulate`]: super::simulate
+pub const MAX_CREATED_ENERGY_SHARE: f64 = 0.5;
+
+/// Energy (J) below which the balance is not judged: rounding of the potential energy of a
+/// heavy arm, and runs that barely move.
+const ENERGY_FLOOR: f64 = 1e-6;
+
+/// Tracks `E(t) − E(0) − W(t)` over a run, with `E` the mechanical energy of the plant and `W`
+/// the work of the (held) torques and of the external wrench. Friction only removes energy,
+/// so it makes the balance negative, never a false alarm.
+pub(super) struct EnergyBalance {
+    energy: f64,
+    potential0: f64,
+    created: f64,
+    /// The largest kinetic energy plus change of potential energy so far.
+    peak: f64,
+    /// The magnitudes of the work done on the arm, summed over the steps.
+    work: f64,
+    /// The joint torques `Jᵀ w` of the external wrench at the last state and at the new one,
+    /// when the plant has a wrench.
+    wrench: Option<[Vec<f64>; 2]>,
+}
+
+impl EnergyBalance {
+    /// The balance at the initial state.
+    pub fn new(
+        plant: &Robot,
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+        q: &[f64],
+        v: &[f64],
+    ) -> Result<Self> {
+        let e = plant.mechanical_energy(q, v, options, data)?;
+        let wrench = options.tcp_wrench().map(|_| {
+            let mut before = vec![0.0; q.len()];
+            wrench_torque(plant, options, data, q, &mut before);
+            [before, vec![0.0; q.len()]]
+        });
+        Ok(Self {
+            energy: e.total(),
+            potential0: e.potential,
+            created: 0.0,
+            peak: e.kinetic,
+            work: 0.0,
+            wrench,
+        })
+    }
+
+    /// Adds one step from `q_before` to the state `(q, v)` under the held torques `tau`.
+    /// Returns the energy created so far and the scale it exceeded, when it exceeds
+    /// [`MAX_CREATED_ENERGY_SHARE`] of the scale. Does not allocate.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(
+        &mut self,
+        plant: &Robot,
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+        q_before: &[f64],
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+    ) -> Result<Option<(f64, f64)>> {
+        let dq = || q.iter().zip(q_before).map(|(a, b)| a - b);
+        // The torques are held over the step, so their work is exactly τ · Δq.
+        let mut work: f64 = tau.iter().zip(dq()).map(|(t, d)| t * d).sum();
+        if let Some([before, after]) = &mut self.wrench {
+            // Trapezoid rule over the step for the configuration-dependent wrench torque.
+            wrench_torque(plant, options, data, q, after);
+            work += dq()
+                .zip(before.iter().zip(after.iter()))
+                .map(|(d, (b, a))| 0.5 * (a + b) * d)
+                .sum::<f64>();
+            std::mem::swap(before, after);
+        }
+        let e = plant.mechanical_energy(q, v, options, data)?;
+        let total = e.total();
+        self.created += total - self.energy - work;
+        self.energy = total;
+        self.peak = self
+            .peak
+            .max(e.kinetic + (e.potential - self.potential0).abs());
+        self.work += work.abs();
+        let scale = self.peak + self.work;
+        let limit = MAX_CREATED_ENERGY_SHARE * scale + ENERGY_FLOOR;
+        Ok((self.created > limit).then_some((self.created, scale)))
+    }
+}
+
+/// Writes `Jᵀ w` into `out`: the joint torques with which the external wrench of `options`
+/// acts on the arm at `q` (the gravity torque minus the static torque with the wrench).
+fn wrench_torque(
+    plant: &Robot,
+    options: &DynamicsOptions,
+    data: &mut DynamicsData,
+    q: &[f64],
+    out: &mut [f64],
+) {
+    plant.rnea_unchecked(q, None, None, false, options, data);
+    out.copy_from_slice(&data.tau);
+    plant.rnea_unchecked(q, None, None, true, options, data);
+    for (o, t) in out.iter_mut().zip(&data.tau) {
+        *o -= t;
+    }
+}
