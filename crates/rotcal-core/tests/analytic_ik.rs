@@ -4,104 +4,13 @@
 
 mod common;
 
+use common::ik::{check_pose_and_generating, round_trip, standard_dh};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rotcal_core::kinematics::{ClosedFormIk, IkFamily, IkOptions, Positioning};
 use rotcal_core::math::{pose_distance, wrap_angle};
-use rotcal_core::model::dh::DhTable;
 use rotcal_core::model::urdf::{load_urdf_str, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::{robots, CoreError, Robot};
-
-/// Solves `samples` random reachable poses; every solution must reproduce the target to 1e-9
-/// and the generating configuration must be among them (away from singularities).
-fn round_trip(robot: &Robot, samples: usize) -> ClosedFormIk {
-    let ik = ClosedFormIk::new(robot).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let mut worst_p: f64 = 0.0;
-    let mut worst_r: f64 = 0.0;
-    let mut missing = 0;
-    let mut near_singular = 0;
-    let mut total_solutions = 0;
-    let mut full = robot.neutral();
-    for _ in 0..samples {
-        let q = robot.random_configuration(&mut rng);
-        let target = robot.fk(&q).unwrap();
-        let sols = ik.solve(&target, &IkOptions::default()).unwrap();
-        total_solutions += sols.len();
-        for s in &sols {
-            for (k, &j) in ik.chain().iter().enumerate() {
-                full[j] = s.q[k];
-            }
-            assert!(
-                robot.within_limits(&full),
-                "solution outside limits: {:?}",
-                s.q
-            );
-            let (dp, dr) = pose_distance(&robot.fk(&full).unwrap(), &target);
-            worst_p = worst_p.max(dp);
-            worst_r = worst_r.max(dr);
-        }
-        let generating = sols.iter().any(|s| {
-            ik.chain()
-                .iter()
-                .enumerate()
-                .all(|(k, &j)| wrap_angle(s.q[k] - q[j]).abs() < 1e-7)
-        });
-        if !generating {
-            // Allowed only close to a singularity, where the solution is not isolated.
-            let w = robot.manipulability(&q).unwrap();
-            if w < 1e-6 || sols.iter().any(|s| s.singularity.any()) {
-                near_singular += 1;
-            } else {
-                missing += 1;
-                eprintln!("{}: missing {q:?} among {:?}", robot.name(), sols);
-            }
-        }
-    }
-    assert!(
-        worst_p < 1e-9,
-        "{}: worst position error {worst_p:e}",
-        robot.name()
-    );
-    assert!(
-        worst_r < 1e-9,
-        "{}: worst rotation error {worst_r:e}",
-        robot.name()
-    );
-    assert_eq!(
-        missing,
-        0,
-        "{}: generating configuration missing {missing} times",
-        robot.name()
-    );
-    assert!(
-        near_singular * 1000 <= samples,
-        "{}: {near_singular} near-singular samples",
-        robot.name()
-    );
-    assert!(
-        total_solutions >= samples,
-        "{}: too few solutions",
-        robot.name()
-    );
-    ik
-}
-
-/// A robot from standard D-H rows `(a, alpha_deg, d)`, joint limits ±`limit_deg`.
-fn standard_dh(name: &str, rows: &[(f64, f64, f64)], limit_deg: f64) -> Robot {
-    let mut text = format!("name = \"{name}\"\nconvention = \"standard\"\n");
-    for (i, (a, alpha, d)) in rows.iter().enumerate() {
-        text += &format!(
-            "[[joints]]\nname = \"j{}\"\na = {a:?}\nalpha_deg = {alpha:?}\nd = {d:?}\nlower_deg = {}\nupper_deg = {limit_deg:?}\n",
-            i + 1,
-            -limit_deg
-        );
-    }
-    DhTable::from_toml_str(&text, name)
-        .unwrap()
-        .to_robot()
-        .unwrap()
-}
 
 /// UR10 (CB3) nominal D-H parameters, an independent description of the UR geometry.
 fn ur10() -> Robot {
@@ -491,42 +400,6 @@ fn noisy_description_is_detected_and_polished() {
     }
 }
 
-/// Checks that every solution reproduces `q`'s pose and, when `expect_generating`, that `q`
-/// itself is among them within `tol` rad.
-fn check_pose_and_generating(robot: &Robot, q: &[f64], expect_generating: Option<f64>) {
-    let ik = ClosedFormIk::new(robot).unwrap();
-    let target = robot.fk(q).unwrap();
-    let options = IkOptions {
-        seed: Some(&[q[0], q[1], q[2], q[3], q[4], q[5]]),
-        ..IkOptions::default()
-    };
-    let sols = ik.solve(&target, &options).unwrap();
-    assert!(!sols.is_empty(), "{}: no solution for {q:?}", robot.name());
-    for s in &sols {
-        let (dp, dr) = pose_distance(&robot.fk(&s.q).unwrap(), &target);
-        assert!(
-            dp < 1e-9 && dr < 1e-9,
-            "{}: {q:?}: {dp:e} {dr:e}",
-            robot.name()
-        );
-    }
-    if let Some(tol) = expect_generating {
-        let best = sols
-            .iter()
-            .map(|s| {
-                (0..6)
-                    .map(|k| wrap_angle(s.q[k] - q[k]).abs())
-                    .fold(0.0, f64::max)
-            })
-            .fold(f64::INFINITY, f64::min);
-        assert!(
-            best < tol,
-            "{}: {q:?}: nearest solution {best:e} away",
-            robot.name()
-        );
-    }
-}
-
 #[test]
 fn ur_wrist_flip_near_and_at_the_singularity() {
     for robot in [ur10(), ur5e()] {
@@ -597,6 +470,9 @@ fn robots_outside_every_family_are_named() {
             for part in [
                 "spherical wrist, axes 2 ∥ 3 from the root: spherical wrist: axes 4 and 5 do not meet",
                 "three parallel axes from the root: three parallel axes: axes 2 and 3 are not parallel",
+                "spherical wrist, axes 2 and 3 skew from the root: spherical wrist: axes 4 and 5 do not meet",
+                "three parallel axes with an offset wrist from the root: axes 2 ∥ 3 ∥ 4, offset wrist: axes 2 and 3 are not parallel",
+                "axes 1 ∥ 2 ∥ 3 with axes 5 and 6 meeting from the root: axes 1 ∥ 2 ∥ 3: axes 1 and 2 are not parallel",
                 "from the tip",
                 "use the numeric solver",
             ] {

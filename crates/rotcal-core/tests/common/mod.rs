@@ -1,6 +1,8 @@
 //! Shared helpers of the integration tests: locating `../shared` and loading reference files.
 #![allow(dead_code)]
 
+pub mod ik;
+
 use std::path::PathBuf;
 
 use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};

@@ -15,6 +15,9 @@ pub enum Positioning {
     Parallel12,
     /// Axes 2 and 3 meet in a point.
     Intersecting23,
+    /// Axes 2 and 3 are skew (neither parallel nor meeting), whatever axis 1 does: the wrist
+    /// centre by subproblem 5 (a quartic), up to four arm solutions.
+    General,
 }
 
 /// A family of six-joint chains with a closed-form inverse by subproblem decomposition
@@ -28,37 +31,73 @@ pub enum IkFamily {
     /// Axes 2, 3 and 4 are parallel and axes 5 and 6 meet (Universal Robots UR3/5/10/16 and
     /// their e-series, with shoulder and wrist offsets): up to 8 solutions.
     ThreeParallel,
+    /// Axes 1, 2 and 3 are parallel and axes 5 and 6 meet (a planar three-link shoulder, as
+    /// EAIK's "three parallel, two intersecting" class): up to 8 solutions.
+    ThreeParallelFirst,
+    /// Axes 2, 3 and 4 are parallel and axes 5 and 6 are skew (an offset wrist): joints 1 and
+    /// 5 by subproblem 6 (a quartic), up to 8 solutions.
+    ThreeParallelOffset,
 }
 
 /// A structural condition of a family, for its name.
 enum Condition {
     Meet(&'static [usize]),
     Parallel(&'static [usize]),
+    Skew(&'static [usize]),
 }
 
 impl IkFamily {
-    /// Every family, in the order they are tried.
-    pub const ALL: [IkFamily; 5] = [
+    /// Every family. [`super::ClosedFormIk::new`] tries those without a quartic first (from
+    /// the root, then from the tip), then those with one (see [`IkFamily::needs_quartic`]),
+    /// each group in this order.
+    pub const ALL: [IkFamily; 8] = [
         IkFamily::SphericalWrist(Positioning::Parallel23),
         IkFamily::ThreeParallel,
         IkFamily::SphericalWrist(Positioning::Intersecting12),
         IkFamily::SphericalWrist(Positioning::Parallel12),
         IkFamily::SphericalWrist(Positioning::Intersecting23),
+        IkFamily::ThreeParallelFirst,
+        IkFamily::SphericalWrist(Positioning::General),
+        IkFamily::ThreeParallelOffset,
     ];
 
-    fn conditions(&self) -> [Condition; 2] {
-        use Condition::{Meet, Parallel};
+    /// Whether the family's solution goes through a quartic (subproblem 5 or 6) rather than
+    /// only the one- and two-root subproblems 1–4.
+    pub fn needs_quartic(&self) -> bool {
+        matches!(
+            self,
+            IkFamily::SphericalWrist(Positioning::General) | IkFamily::ThreeParallelOffset
+        )
+    }
+
+    /// Whether the family's solutions that lie on or beside a singularity are polished on the
+    /// pose and dropped unless they meet it: the families whose subproblems accept tangent
+    /// roots within a slack (a quartic's double roots, near-tangent subproblems 3 and 4).
+    pub fn verifies_singular(&self) -> bool {
+        matches!(
+            self,
+            IkFamily::SphericalWrist(Positioning::General)
+                | IkFamily::ThreeParallelFirst
+                | IkFamily::ThreeParallelOffset
+        )
+    }
+
+    fn conditions(&self) -> Vec<Condition> {
+        use Condition::{Meet, Parallel, Skew};
         match self {
-            IkFamily::SphericalWrist(p) => [
+            IkFamily::SphericalWrist(p) => vec![
                 Meet(&[4, 5, 6]),
                 match p {
                     Positioning::Parallel23 => Parallel(&[2, 3]),
                     Positioning::Intersecting12 => Meet(&[1, 2]),
                     Positioning::Parallel12 => Parallel(&[1, 2]),
                     Positioning::Intersecting23 => Meet(&[2, 3]),
+                    Positioning::General => Skew(&[2, 3]),
                 },
             ],
-            IkFamily::ThreeParallel => [Parallel(&[2, 3, 4]), Meet(&[5, 6])],
+            IkFamily::ThreeParallel => vec![Parallel(&[2, 3, 4]), Meet(&[5, 6])],
+            IkFamily::ThreeParallelFirst => vec![Parallel(&[1, 2, 3]), Meet(&[5, 6])],
+            IkFamily::ThreeParallelOffset => vec![Parallel(&[2, 3, 4]), Skew(&[5, 6])],
         }
     }
 
@@ -85,6 +124,7 @@ impl IkFamily {
                 }
                 Condition::Meet(a) => format!("axes {} meet", list(a, " and ")),
                 Condition::Parallel(a) => format!("axes {} parallel", list(a, " ∥ ")),
+                Condition::Skew(a) => format!("axes {} skew", list(a, " and ")),
             })
             .collect();
         parts.join("; ")
@@ -104,6 +144,8 @@ impl IkFamily {
                 })
             }
             IkFamily::ThreeParallel => three_parallel(s),
+            IkFamily::ThreeParallelFirst => three_parallel_first(s),
+            IkFamily::ThreeParallelOffset => three_parallel_offset(s),
         }
     }
 }
@@ -112,7 +154,8 @@ impl IkFamily {
 /// structure (relative), so that noisy descriptions get their solutions polished.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Detected {
-    /// Spherical wrist: the wrist centre; three parallel: where axes 5 and 6 meet.
+    /// Spherical wrist: the wrist centre; three parallel (either): where axes 5 and 6 meet;
+    /// offset wrist: the point of axis 6.
     pub centre: Vector3<f64>,
     /// Where axes 1 and 2 (or 2 and 3) meet, for the positionings that have such a point.
     pub point: Vector3<f64>,
@@ -215,6 +258,19 @@ fn positioning(
             }
             Ok((o, s.deviation_point(&o, &[1, 2])))
         }
+        Positioning::General => {
+            if s.parallel(1, 2) {
+                return Err("axes 2 and 3 are parallel".into());
+            }
+            if s.meeting_point(1, 2).is_ok() {
+                return Err("axes 2 and 3 meet".into());
+            }
+            if s.coincide(0, 1) {
+                return Err("axes 1 and 2 coincide".into());
+            }
+            not_on(2, c, "the wrist centre")?;
+            Ok((*c, 0.0))
+        }
     }
 }
 
@@ -252,5 +308,80 @@ fn three_parallel(s: &Screws) -> Result<Detected, String> {
         centre: c,
         point: c,
         noise,
+    })
+}
+
+/// Axes 1, 2, 3 parallel and axes 5, 6 meeting (off axis 4).
+fn three_parallel_first(s: &Screws) -> Result<Detected, String> {
+    let name = "axes 1 ∥ 2 ∥ 3";
+    for (i, j) in [(0, 1), (1, 2)] {
+        if !s.parallel(i, j) {
+            return Err(format!(
+                "{name}: axes {} and {} are not parallel (angle {:.4}°)",
+                i + 1,
+                j + 1,
+                degrees(s.sine(i, j))
+            ));
+        }
+    }
+    if s.parallel(3, 0) {
+        return Err(format!("{name}: axis 4 is parallel to axes 1–3"));
+    }
+    if s.coincide(0, 1) || s.coincide(1, 2) || s.coincide(0, 2) {
+        return Err(format!("{name}: two of axes 1, 2 and 3 coincide"));
+    }
+    if s.parallel(4, 5) {
+        return Err(format!("{name}: axes 5 and 6 are parallel"));
+    }
+    let c = s
+        .meeting_point(4, 5)
+        .map_err(|m| format!("{name}: axes 5 and 6 do not meet (they miss by {m:.3e} m)"))?;
+    if s.distance_to_axis(3, &c) < STRUCTURE_TOL * s.scale {
+        return Err(format!(
+            "{name}: the point where axes 5 and 6 meet lies on axis 4"
+        ));
+    }
+    let noise = s
+        .deviation_parallel(&[(0, 1), (1, 2)])
+        .max(s.deviation_point(&c, &[4, 5]));
+    Ok(Detected {
+        centre: c,
+        point: c,
+        noise,
+    })
+}
+
+/// Axes 2, 3, 4 parallel and axes 5, 6 skew.
+fn three_parallel_offset(s: &Screws) -> Result<Detected, String> {
+    let name = "axes 2 ∥ 3 ∥ 4, offset wrist";
+    for (i, j) in [(1, 2), (2, 3)] {
+        if !s.parallel(i, j) {
+            return Err(format!(
+                "{name}: axes {} and {} are not parallel (angle {:.4}°)",
+                i + 1,
+                j + 1,
+                degrees(s.sine(i, j))
+            ));
+        }
+    }
+    if s.parallel(0, 1) {
+        return Err(format!("{name}: axis 1 is parallel to axes 2–4"));
+    }
+    if s.parallel(4, 1) {
+        return Err(format!("{name}: axis 5 is parallel to axes 2–4"));
+    }
+    if s.coincide(1, 2) || s.coincide(2, 3) {
+        return Err(format!("{name}: two of axes 2, 3 and 4 coincide"));
+    }
+    if s.parallel(4, 5) {
+        return Err(format!("{name}: axes 5 and 6 are parallel"));
+    }
+    if s.meeting_point(4, 5).is_ok() {
+        return Err(format!("{name}: axes 5 and 6 meet"));
+    }
+    Ok(Detected {
+        centre: s.point[5],
+        point: s.point[5],
+        noise: s.deviation_parallel(&[(1, 2), (2, 3)]),
     })
 }

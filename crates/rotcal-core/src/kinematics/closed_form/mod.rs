@@ -7,28 +7,37 @@
 //! TCP chain ([`IkFamily`]) from the root or, with the chain inverted, from the tip:
 //!
 //! - a spherical wrist (axes 4, 5, 6 meet) positioned by axes 2 ∥ 3 (ortho-parallel arms:
-//!   rotcal6, KUKA KR, ABB IRB, Fanuc, Stäubli), by axes 1 and 2 meeting, by axes 1 ∥ 2, or by
-//!   axes 2 and 3 meeting (and the same from the tip: spherical shoulders such as a Panda with
-//!   one joint fixed);
+//!   rotcal6, KUKA KR, ABB IRB, Fanuc, Stäubli), by axes 1 and 2 meeting, by axes 1 ∥ 2, by
+//!   axes 2 and 3 meeting, or by skew axes 2 and 3 with no special structure (subproblem 5, a
+//!   quartic; and the same from the tip: spherical shoulders such as a Panda with one joint
+//!   fixed);
 //! - three parallel axes 2 ∥ 3 ∥ 4 with axes 5 and 6 meeting (the UR family, shoulder and
-//!   wrist offsets included).
+//!   wrist offsets included), or with axes 5 and 6 skew (an offset wrist: subproblem 6, a
+//!   quartic);
+//! - three parallel axes 1 ∥ 2 ∥ 3 with axes 5 and 6 meeting.
 //!
-//! Every family has at most eight solutions (three two-way subproblems). Detection tolerates
-//! the rounding of real descriptions (see [`STRUCTURE_TOL`](screws)); a chain that fits only
-//! within the tolerance has its solutions polished by Newton steps on its exact screws. A chain
-//! outside every family gets an error that names, for each family, the condition that failed;
-//! the numeric solver stays the fallback. The constructor then verifies itself on sample
-//! configurations.
+//! These are the 6R families EAIK (Ostermeier et al. 2024) solves analytically. Every family
+//! has at most eight solutions: three two-way subproblems, or a quartic's four roots and one
+//! two-way subproblem. Detection tolerates the rounding of real descriptions (see
+//! [`STRUCTURE_TOL`](screws)); a chain that fits only within the tolerance has its solutions
+//! polished by Newton steps on its exact screws. A chain outside every family gets an error
+//! that names, for each family, the condition that failed; the numeric solver stays the
+//! fallback. The constructor then verifies itself on sample configurations.
 //!
 //! At a singularity a subproblem loses its isolated roots: the free angle takes its value from
-//! the seed (or zero) and the solution is flagged ([`Singularity`]).
+//! the seed (or zero) and the solution is flagged ([`Singularity`]). The newer families (those
+//! of [`IkFamily::verifies_singular`]) accept near-tangent and double roots, which rounding
+//! leaves off by about `√ε`, and polish and verify the solutions flagged singular.
 
 mod batch;
 mod family;
 mod parallel;
+mod parallel_first;
+mod parallel_offset;
 mod polish;
 mod screws;
 mod spherical;
+mod spherical_general;
 
 use nalgebra::{Isometry3, IsometryMatrix3, Rotation3, Vector3};
 
@@ -45,6 +54,15 @@ use spherical::distinct;
 /// Structural deviation (relative) above which solutions are polished on the exact screws.
 const POLISH_ABOVE: f64 = 1e-13;
 
+/// Relative slack by which a two-root subproblem of the families that verify their singular
+/// solutions ([`IkFamily::verifies_singular`]) may miss reachability and still give its
+/// tangent root: beside a singularity the subproblems before it leave errors of about `√ε`.
+pub(super) const TANGENT_SLACK: f64 = 1e-7;
+
+/// Pose residual (rotation in rad plus translation over the chain's scale) above which a
+/// verified singular solution is dropped.
+const VERIFIED_RESIDUAL: f64 = 1e-10;
+
 /// A short label of a family for error messages.
 fn family_label(family: IkFamily) -> &'static str {
     match family {
@@ -56,7 +74,10 @@ fn family_label(family: IkFamily) -> &'static str {
         IkFamily::SphericalWrist(Positioning::Intersecting23) => {
             "spherical wrist, axes 2 and 3 meeting"
         }
+        IkFamily::SphericalWrist(Positioning::General) => "spherical wrist, axes 2 and 3 skew",
         IkFamily::ThreeParallel => "three parallel axes",
+        IkFamily::ThreeParallelFirst => "axes 1 ∥ 2 ∥ 3 with axes 5 and 6 meeting",
+        IkFamily::ThreeParallelOffset => "three parallel axes with an offset wrist",
     }
 }
 
@@ -196,56 +217,62 @@ impl ClosedFormIk {
             limits[k] = joints[j].limits;
         }
         let mut reasons = Vec::new();
-        for reversed in [false, true] {
+        let tries = [false, true].into_iter().flat_map(|quartic| {
+            [false, true].into_iter().flat_map(move |reversed| {
+                IkFamily::ALL
+                    .into_iter()
+                    .filter(move |f| f.needs_quartic() == quartic)
+                    .map(move |f| (reversed, f))
+            })
+        });
+        for (reversed, family) in tries {
             let screws = if reversed {
                 forward.reversed()
             } else {
                 forward
             };
-            for family in IkFamily::ALL {
-                let found = match family.detect(&screws) {
-                    Ok(found) => found,
-                    Err(reason) => {
-                        let from = if reversed {
-                            "from the tip"
-                        } else {
-                            "from the root"
-                        };
-                        let line = format!("{} {from}: {reason}", family_label(family));
-                        if !reasons.contains(&line) {
-                            reasons.push(line);
-                        }
-                        continue;
-                    }
-                };
-                let last = screws.axis[5];
-                let any = if last.x.abs() < 0.9 {
-                    Vector3::x()
-                } else {
-                    Vector3::y()
-                };
-                let solver = Self {
-                    chain: [chain[0], chain[1], chain[2], chain[3], chain[4], chain[5]],
-                    family,
-                    reversed,
-                    screws,
-                    centre: found.centre,
-                    point: found.point,
-                    home_inverse: home.inverse(),
-                    reference_perp: perp(&last, &any).normalize(),
-                    limits,
-                    solving_limits: if reversed {
-                        std::array::from_fn(|k| limits[5 - k])
+            let found = match family.detect(&screws) {
+                Ok(found) => found,
+                Err(reason) => {
+                    let from = if reversed {
+                        "from the tip"
                     } else {
-                        limits
-                    },
-                    polish_steps: polish::polish_steps(found.noise, POLISH_ABOVE),
-                    euler_wrist: screws.axis[3].cross(&screws.axis[5]).norm() <= POLISH_ABOVE
-                        && screws.axis[3].dot(&screws.axis[4]).abs() <= POLISH_ABOVE,
-                };
-                solver.self_check(robot)?;
-                return Ok(solver);
-            }
+                        "from the root"
+                    };
+                    let line = format!("{} {from}: {reason}", family_label(family));
+                    if !reasons.contains(&line) {
+                        reasons.push(line);
+                    }
+                    continue;
+                }
+            };
+            let last = screws.axis[5];
+            let any = if last.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            };
+            let solver = Self {
+                chain: [chain[0], chain[1], chain[2], chain[3], chain[4], chain[5]],
+                family,
+                reversed,
+                screws,
+                centre: found.centre,
+                point: found.point,
+                home_inverse: home.inverse(),
+                reference_perp: perp(&last, &any).normalize(),
+                limits,
+                solving_limits: if reversed {
+                    std::array::from_fn(|k| limits[5 - k])
+                } else {
+                    limits
+                },
+                polish_steps: polish::polish_steps(found.noise, POLISH_ABOVE),
+                euler_wrist: screws.axis[3].cross(&screws.axis[5]).norm() <= POLISH_ABOVE
+                    && screws.axis[3].dot(&screws.axis[4]).abs() <= POLISH_ABOVE,
+            };
+            solver.self_check(robot)?;
+            return Ok(solver);
         }
         not(format!(
             "no closed-form family fits the chain ({}); use the numeric solver",
@@ -310,6 +337,12 @@ impl ClosedFormIk {
         let n = self.solve_raw(&g, seed, options.respect_limits, &mut raw);
         for sol in &mut raw[..n] {
             self.polish(&g, &mut sol.q);
+            if sol.singularity.any()
+                && self.family.verifies_singular()
+                && self.polish_singular(&g, &mut sol.q) > VERIFIED_RESIDUAL
+            {
+                continue;
+            }
             if self.reversed {
                 sol.q = reverse(&sol.q);
             }
@@ -358,6 +391,8 @@ impl ClosedFormIk {
         match self.family {
             IkFamily::SphericalWrist(p) => self.solve_spherical(p, g, seed, prune, out),
             IkFamily::ThreeParallel => self.solve_three_parallel(g, seed, prune, out),
+            IkFamily::ThreeParallelFirst => self.solve_three_parallel_first(g, seed, prune, out),
+            IkFamily::ThreeParallelOffset => self.solve_three_parallel_offset(g, seed, prune, out),
         }
     }
 

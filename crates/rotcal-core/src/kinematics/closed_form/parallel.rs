@@ -8,7 +8,7 @@
 //! and 3 place axis 4 like a planar two-link arm (subproblems 3 and 1); joint 4 is θ minus the
 //! other two. Up to 2 × 2 × 2 solutions.
 
-use nalgebra::{IsometryMatrix3, Point3};
+use nalgebra::{IsometryMatrix3, Point3, Vector3};
 
 use super::super::subproblems::{cos_sin_equation, rotate_to_distance, rotation_angle};
 use super::spherical::distinct;
@@ -24,11 +24,10 @@ impl ClosedFormIk {
         prune: bool,
         out: &mut [IkSolution; 8],
     ) -> usize {
-        let [u1, u2, u3, u4, u5, u6] = &self.screws.axis;
-        let [p1, p2, p3, p4, ..] = &self.screws.point;
+        let [u1, u2, .., u5, u6] = &self.screws.axis;
+        let p1 = &self.screws.point[0];
         // Joints 3 and 4 turn about axes parallel to axis 2, possibly anti-parallel.
-        let s3 = u3.dot(u2).signum();
-        let s4 = u4.dot(u2).signum();
+        let [s3, s4] = self.parallel_signs(1);
         let c = &self.centre;
         let w = (g * Point3::from(*c)).coords;
         let Some((q1s, count1, singular1)) = self.first_joint_from_plane(&w, c, seed) else {
@@ -64,25 +63,10 @@ impl ClosedFormIk {
                     None => (seed.map_or(0.0, |s| s[1] + s3 * s[2] + s4 * s[3]), true),
                 };
                 let r234 = rotation_about(u2, theta);
-                // Where joints 2 and 3 must put the point p4 of axis 4.
-                let y = y1 - r234 * (c - p4);
-                let Some(q3s) = rotate_to_distance(u3, p3, p4, p2, (y - p2).norm(), 1e-10) else {
-                    continue;
-                };
-                let count3 = distinct(&q3s);
                 let r6 = (r1 * r234 * r5).inverse() * g.rotation;
                 let q6 = self.last_joint(&r6);
-                for (i3, &q3) in q3s.iter().take(count3).enumerate() {
-                    if !self.admissible(2, q3, prune) {
-                        continue;
-                    }
-                    let x = rotation_about(u3, q3) * (p4 - p3) + p3;
-                    let Some(q2) =
-                        rotation_angle(u2, &(x - p2), &(y - p2), 1e-12 * self.screws.scale)
-                    else {
-                        continue;
-                    };
-                    let q4 = s4 * (theta - q2 - s3 * q3);
+                let planar = self.parallel_triple(1, &y1, theta, c, 1e-10, prune);
+                for (i3, &[q2, q3, q4]) in planar.q[..planar.count].iter().enumerate() {
                     out[n] = IkSolution {
                         q: [q1, q2, q3, q4, q5, q6],
                         branch: Branch {
@@ -92,7 +76,7 @@ impl ClosedFormIk {
                         },
                         singularity: Singularity {
                             shoulder: singular1,
-                            elbow: count3 == 1,
+                            elbow: planar.singular,
                             wrist: wrist_singular,
                         },
                     };
@@ -101,5 +85,81 @@ impl ClosedFormIk {
             }
         }
         n
+    }
+}
+
+/// Up to two solutions of three consecutive parallel joints (see
+/// [`ClosedFormIk::parallel_triple`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Planar {
+    /// The three angles of each solution, in joint order.
+    pub q: [[f64; 3]; 2],
+    pub count: usize,
+    /// The two elbow solutions coincide (stretched or folded).
+    pub singular: bool,
+}
+
+impl ClosedFormIk {
+    /// Whether solving axes `first + 1` and `first + 2` point along axis `first` (+1) or
+    /// against it (−1).
+    #[inline]
+    pub(super) fn parallel_signs(&self, first: usize) -> [f64; 2] {
+        let a = &self.screws.axis;
+        [
+            a[first + 1].dot(&a[first]).signum(),
+            a[first + 2].dot(&a[first]).signum(),
+        ]
+    }
+
+    /// Joints `first`, `first + 1`, `first + 2` (solving order, parallel axes) that carry the
+    /// point `x` (zero configuration) to `target` with the sum of their signed angles equal to
+    /// `theta`: the middle joint from the distance of the third axis' point to the first axis
+    /// (subproblem 3, reachable within the relative `slack`), the first by one rotation
+    /// (subproblem 1), the third from the sum.
+    pub(super) fn parallel_triple(
+        &self,
+        first: usize,
+        target: &Vector3<f64>,
+        theta: f64,
+        x: &Vector3<f64>,
+        slack: f64,
+        prune: bool,
+    ) -> Planar {
+        let (a, b, c) = (first, first + 1, first + 2);
+        let axis = &self.screws.axis;
+        let point = &self.screws.point;
+        let [sb, sc] = self.parallel_signs(first);
+        let mut out = Planar::default();
+        // Where the first two joints must put the point of the third axis.
+        let y = target - rotation_about(&axis[a], theta) * (x - point[c]);
+        let Some(qbs) = rotate_to_distance(
+            &axis[b],
+            &point[b],
+            &point[c],
+            &point[a],
+            (y - point[a]).norm(),
+            slack,
+        ) else {
+            return out;
+        };
+        let count = distinct(&qbs);
+        out.singular = count == 1;
+        for &qb in &qbs[..count] {
+            if !self.admissible(b, qb, prune) {
+                continue;
+            }
+            let moved = rotation_about(&axis[b], qb) * (point[c] - point[b]) + point[b];
+            let Some(qa) = rotation_angle(
+                &axis[a],
+                &(moved - point[a]),
+                &(y - point[a]),
+                1e-12 * self.screws.scale,
+            ) else {
+                continue;
+            };
+            out.q[out.count] = [qa, qb, sc * (theta - qa - sb * qb)];
+            out.count += 1;
+        }
+        out
     }
 }

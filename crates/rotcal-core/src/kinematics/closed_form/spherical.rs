@@ -3,7 +3,9 @@
 
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Vector3};
 
-use super::super::subproblems::{intersect_cones, perp, rotate_to_distance, rotation_angle};
+use super::super::subproblems::{
+    cos_sin_equation, intersect_cones, perp, rotate_to_distance, rotation_angle,
+};
 use super::{Branch, ClosedFormIk, IkSolution, Positioning, Singularity};
 use crate::math::{rotation_about, wrap_angle};
 
@@ -44,6 +46,7 @@ impl ClosedFormIk {
             Positioning::Intersecting12 => self.arms_intersecting12(&w, seed, prune, &mut arms),
             Positioning::Parallel12 => self.arms_parallel12(&w, seed, prune, &mut arms),
             Positioning::Intersecting23 => self.arms_intersecting23(&w, seed, prune, &mut arms),
+            Positioning::General => self.arms_general(&w, seed, prune, &mut arms),
         };
         let [u1, u2, u3, ..] = &self.screws.axis;
         let mut n = 0;
@@ -68,18 +71,31 @@ impl ClosedFormIk {
     ) -> usize {
         let [.., u4, u5, u6] = &self.screws.axis;
         let t = rw * u6;
-        let Some(zs) = intersect_cones(u4, u5, u6, &t, 1e-9) else {
-            return n;
-        };
-        // Singular when axis 6 is aligned with axis 4 (t = R4 R5 u6 parallel to u4); tested on t
-        // itself, which is exact, rather than on the square-root-sensitive cone solution.
-        let wrist_singular = t.cross(u4).norm() < 1e-10;
-        let count = if wrist_singular || (zs[0] - zs[1]).norm() < 1e-12 {
-            1
-        } else {
-            2
-        };
-        for (wi, z) in zs.iter().take(count).enumerate() {
+        // Singular when axis 6 is aligned with axis 4 (t = R4 R5 u6 parallel to u4).
+        let t_par = u4 * u4.dot(&t);
+        let t_perp = t - t_par;
+        let wrist_singular = t_perp.norm() < 1e-10;
+        // z = R4ᵀ t = R5 u6: t turned about axis 4 by θ = −q4 onto the cone of u6 about axis 5,
+        // u5 · Rot(u4, θ) t = u5 · u6 (subproblem 4). Its coefficients scale with t's distance
+        // from axis 4, so the roots stay accurate close to the wrist singularity (an
+        // intersection of the two cones by a square root would lose half the digits there).
+        let mut zs = [(0.0, t); 2];
+        let mut count = 1;
+        if !wrist_singular {
+            let Some(thetas) = cos_sin_equation(
+                u5.dot(&t_perp),
+                u5.dot(&u4.cross(&t_perp)),
+                u5.dot(u6) - u5.dot(&t_par),
+                1e-9,
+            ) else {
+                return n;
+            };
+            zs = thetas.map(|theta| (theta, rotation_about(u4, theta) * t));
+            if (zs[0].1 - zs[1].1).norm() >= 1e-12 {
+                count = 2;
+            }
+        }
+        for (wi, (theta, z)) in zs.iter().take(count).enumerate() {
             if wi == 1 && self.euler_wrist {
                 // R4(q4 + π) R5(−q5) R6(q6 + π) = R4 R5 R6 when u6 = ±u4 and u5 ⊥ u4: turning
                 // by π about u4 reverses u5 and commutes with R6.
@@ -104,10 +120,7 @@ impl ClosedFormIk {
                     rotation_angle(u5, u6, &(r4.inverse() * t), 1e-12).unwrap_or(0.0),
                 )
             } else {
-                (
-                    rotation_angle(u4, z, &t, 1e-12).unwrap_or(0.0),
-                    rotation_angle(u5, u6, z, 1e-12).unwrap_or(0.0),
-                )
+                (-theta, rotation_angle(u5, u6, z, 1e-12).unwrap_or(0.0))
             };
             let r45 = rotation_about(u4, q4) * rotation_about(u5, q5);
             let q6 = self.last_joint(&(r45.inverse() * rw));
