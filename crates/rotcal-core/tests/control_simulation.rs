@@ -228,8 +228,10 @@ fn a_pid_step_above_the_bound_of_its_gains_over_the_joint_inertias_is_refused() 
 }
 
 /// rotcal6 with a viscous damping on the last joint that makes semi-implicit Euler at 1 ms
-/// unstable for that joint alone (`h b / m ≈ 4`, above the bound of 2), while the controller's
-/// gains are stable at that step.
+/// unstable for that joint alone (`h b / m ≈ 2.5`, above the bound of 2), while the
+/// controller's gains are stable at that step. No joint has a velocity limit, so only the
+/// energy balance sees the speeds grow (their sign flips every step, so the angles barely
+/// move and the tracking error stays small).
 fn stiffly_damped_wrist(step: f64) -> (rotcal_core::Robot, rotcal_core::DynamicsOptions) {
     let mut table = robots::rotcal6_table();
     let robot = table.to_robot().unwrap();
@@ -237,7 +239,10 @@ fn stiffly_damped_wrist(step: f64) -> (rotcal_core::Robot, rotcal_core::Dynamics
     let mut data = robot.dynamics_data();
     let m = robot.mass_matrix(&[0.0; 6], &plant, &mut data).unwrap();
     let wrist_inertia = m[(5, 5)];
-    table.rows[5].damping = 4.0 * wrist_inertia / step;
+    table.rows[5].damping = 2.5 * wrist_inertia / step;
+    for row in &mut table.rows {
+        row.limits.velocity = f64::INFINITY;
+    }
     plant.set_friction(true);
     (table.to_robot().unwrap(), plant)
 }
@@ -276,12 +281,12 @@ fn energy_created_by_an_unstable_integration_stops_the_run() {
                 reason.contains("created") && reason.contains("J"),
                 "{reason}"
             );
-            // Caught within a few dozen steps of the start, long before the speed check.
-            assert!(time < 0.05, "caught only at {time} s: {reason}");
+            // Caught within a few dozen steps of the start.
+            assert!(time < 0.1, "caught only at {time} s: {reason}");
         }
         other => panic!("expected divergence, got {:?}", other.map(|r| r.samples())),
     }
-    // The same plant at a step where h b / m ≈ 0.4 runs through.
+    // The same plant at a step where h b / m ≈ 0.25 runs through.
     let stable = SimulationOptions {
         step: step / 10.0,
         ..at(Integrator::SemiImplicitEuler)

@@ -114,7 +114,7 @@ impl SimulationResult {
 /// loop is evidently unstable: a tracking error beyond [`MAX_TRACKING_ERROR`], a joint
 /// speed beyond [`MAX_VELOCITY_FACTOR`] times its velocity limit, or energy created by the
 /// integration beyond the work of the torques and the external wrench (more than
-/// [`MAX_CREATED_ENERGY_SHARE`] of the run's energy scale). A step at which the
+/// [`MAX_CREATED_ENERGY_SHARE`] of the energy they explain). A step at which the
 /// controller's gains are unstable ([`Controller::stable_on`]: computed torque from its gains,
 /// PID from its gains over the plant's joint inertias at the start) is refused before the run. Allocates the
 /// result and one set of work buffers.
@@ -281,14 +281,14 @@ pub fn simulate(
                 &tau,
             )
             .map_err(diverged)?;
-        if let Some((created, scale)) = created {
+        if let Some((created, explained)) = created {
             return Err(CoreError::SimulationDiverged {
                 time: t + h,
                 reason: format!(
                     "the integration created {created:.3e} J beyond the work of the torques, \
-                     more than {MAX_CREATED_ENERGY_SHARE} of the run's energy scale of \
-                     {scale:.3e} J: the step of {h} s is too long for the plant's dynamics \
-                     (stiff friction?); use a smaller step"
+                     more than {MAX_CREATED_ENERGY_SHARE} of the {explained:.3e} J that the \
+                     work and the motion explain: the step of {h} s is too long for the \
+                     plant's dynamics (stiff friction?); use a smaller step"
                 ),
             });
         }

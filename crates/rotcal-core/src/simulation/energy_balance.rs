@@ -6,15 +6,21 @@ use crate::dynamics::{DynamicsData, DynamicsOptions};
 use crate::error::Result;
 use crate::model::Robot;
 
-/// The share of the run's energy scale that the integration may create before [`simulate`]
-/// reports the run as diverged. The scale is the largest kinetic energy so far, plus the
-/// largest change of potential energy, plus the work done on the arm (the magnitudes): a
-/// stable integration keeps its energy error far below it (fourth order in the step for RK4,
-/// a bounded oscillation of the order of `h ω` for semi-implicit Euler), an unstable one
-/// creates energy that grows exponentially and soon dominates it.
+/// The share of the run's explained energy that the integration may create before
+/// [`simulate`] reports the run as diverged. The explained energy is the largest, over the
+/// run so far, of the kinetic energy plus the change of potential energy less the energy
+/// created, plus the net work done on the arm. A stable integration keeps the created energy
+/// many orders of magnitude below it (about 1e-11 of it for RK4 at 1 ms on the tests' runs;
+/// semi-implicit Euler with computed torque even loses energy), while an unstable one creates
+/// energy that grows exponentially against an explained energy that does not.
 ///
 /// [`simulate`]: super::simulate
-pub const MAX_CREATED_ENERGY_SHARE: f64 = 0.5;
+pub const MAX_CREATED_ENERGY_SHARE: f64 = 0.1;
+
+/// The balance's energy is evaluated every this many steps (the work of the torques is summed
+/// every step): an unstable integration grows exponentially, so a few steps' delay costs
+/// nothing, while an energy evaluation every step would add about 12 % to an RK4 run.
+pub const ENERGY_CHECK_INTERVAL: usize = 10;
 
 /// Energy (J) below which the balance is not judged: rounding of the potential energy of a
 /// heavy arm, and runs that barely move.
@@ -24,13 +30,15 @@ const ENERGY_FLOOR: f64 = 1e-6;
 /// the work of the (held) torques and of the external wrench. Friction only removes energy,
 /// so it makes the balance negative, never a false alarm.
 pub(super) struct EnergyBalance {
-    energy: f64,
+    /// Mechanical energy at the start.
+    energy0: f64,
     potential0: f64,
-    created: f64,
-    /// The largest kinetic energy plus change of potential energy so far.
+    /// Work done on the arm since the start.
+    work_done: f64,
+    steps: usize,
+    /// The largest kinetic energy plus change of potential energy, less the energy created,
+    /// so far.
     peak: f64,
-    /// The magnitudes of the work done on the arm, summed over the steps.
-    work: f64,
     /// The joint torques `Jᵀ w` of the external wrench at the last state and at the new one,
     /// when the plant has a wrench.
     wrench: Option<[Vec<f64>; 2]>,
@@ -52,18 +60,19 @@ impl EnergyBalance {
             [before, vec![0.0; q.len()]]
         });
         Ok(Self {
-            energy: e.total(),
+            energy0: e.total(),
             potential0: e.potential,
-            created: 0.0,
+            work_done: 0.0,
+            steps: 0,
             peak: e.kinetic,
-            work: 0.0,
             wrench,
         })
     }
 
     /// Adds one step from `q_before` to the state `(q, v)` under the held torques `tau`.
-    /// Returns the energy created so far and the scale it exceeded, when it exceeds
-    /// [`MAX_CREATED_ENERGY_SHARE`] of the scale. Does not allocate.
+    /// Every [`ENERGY_CHECK_INTERVAL`] steps, returns the energy created so far and the
+    /// explained energy, when the first exceeds [`MAX_CREATED_ENERGY_SHARE`] of the second.
+    /// Does not allocate.
     #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
@@ -87,17 +96,18 @@ impl EnergyBalance {
                 .sum::<f64>();
             std::mem::swap(before, after);
         }
+        self.work_done += work;
+        self.steps += 1;
+        if !self.steps.is_multiple_of(ENERGY_CHECK_INTERVAL) {
+            return Ok(None);
+        }
         let e = plant.mechanical_energy(q, v, options, data)?;
-        let total = e.total();
-        self.created += total - self.energy - work;
-        self.energy = total;
-        self.peak = self
-            .peak
-            .max(e.kinetic + (e.potential - self.potential0).abs());
-        self.work += work.abs();
-        let scale = self.peak + self.work;
-        let limit = MAX_CREATED_ENERGY_SHARE * scale + ENERGY_FLOOR;
-        Ok((self.created > limit).then_some((self.created, scale)))
+        let created = e.total() - self.energy0 - self.work_done;
+        let moved = e.kinetic + (e.potential - self.potential0).abs();
+        self.peak = self.peak.max(moved - created.max(0.0));
+        let explained = self.peak + self.work_done.abs();
+        let limit = MAX_CREATED_ENERGY_SHARE * explained + ENERGY_FLOOR;
+        Ok((created > limit).then_some((created, explained)))
     }
 }
 
