@@ -10,6 +10,7 @@ use nalgebra::{Isometry3, Matrix6xX};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rotcal::core::kinematics::{ClosedFormIk, IkOptions, NumericIk, NumericIkOptions};
+use rotcal::core::model::dh::DhTable;
 use rotcal::core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
 use rotcal::core::{robots, JacobianFrame, Robot};
 
@@ -37,6 +38,72 @@ fn ur5() -> Option<Robot> {
 /// The KUKA KR16-2 from ../shared when present (a spherical wrist, rounded URDF origins).
 fn kr16() -> Option<Robot> {
     shared_robot("kuka_kr16_support/urdf/kr16_2.urdf", "tool0")
+}
+
+/// A robot from standard D-H rows `(a, alpha_deg, d)`, joint limits ±170°.
+fn standard_dh(name: &str, rows: &[(f64, f64, f64)]) -> Robot {
+    let mut text = format!("name = \"{name}\"\nconvention = \"standard\"\n");
+    for (i, (a, alpha, d)) in rows.iter().enumerate() {
+        text += &format!(
+            "[[joints]]\nname = \"j{}\"\na = {a:?}\nalpha_deg = {alpha:?}\nd = {d:?}\nlower_deg = -170.0\nupper_deg = 170.0\n",
+            i + 1
+        );
+    }
+    DhTable::from_toml_str(&text, name)
+        .unwrap()
+        .to_robot()
+        .unwrap()
+}
+
+/// Synthetic arms of the families solved through a quartic or added with them (the arms of
+/// `crates/rotcal-core/tests/analytic_ik_families.rs`): a spherical wrist with skew axes 2
+/// and 3 (subproblem 5), axes 2 ∥ 3 ∥ 4 with an offset wrist (subproblem 6), and axes
+/// 1 ∥ 2 ∥ 3 with axes 5 and 6 meeting.
+fn new_family_arms() -> [(&'static str, Robot); 3] {
+    [
+        (
+            "skew positioning (SP5)",
+            standard_dh(
+                "skew_positioning",
+                &[
+                    (0.1, 80.0, 0.3),
+                    (0.4, 60.0, 0.05),
+                    (0.08, 90.0, 0.02),
+                    (0.0, -90.0, 0.35),
+                    (0.0, 90.0, 0.0),
+                    (0.0, 0.0, 0.08),
+                ],
+            ),
+        ),
+        (
+            "offset wrist (SP6)",
+            standard_dh(
+                "offset_wrist",
+                &[
+                    (0.0, 90.0, 0.16),
+                    (-0.425, 0.0, 0.0),
+                    (-0.39, 0.0, 0.0),
+                    (0.0, 90.0, 0.13),
+                    (0.05, -90.0, 0.1),
+                    (0.0, 0.0, 0.1),
+                ],
+            ),
+        ),
+        (
+            "planar shoulder",
+            standard_dh(
+                "planar_shoulder",
+                &[
+                    (0.3, 0.0, 0.4),
+                    (0.25, 0.0, 0.0),
+                    (0.1, 90.0, 0.05),
+                    (0.05, -90.0, 0.3),
+                    (0.0, 90.0, 0.1),
+                    (0.0, 0.0, 0.08),
+                ],
+            ),
+        ),
+    ]
 }
 
 /// Inputs cycled through per bench: a power of two, so the next index is a mask (a `%` by a
@@ -113,6 +180,9 @@ fn bench_ik(c: &mut Criterion) {
         if let Some(arm) = arm {
             bench_analytic(c, name, &arm);
         }
+    }
+    for (name, arm) in new_family_arms() {
+        bench_analytic(c, name, &arm);
     }
     let targets: Vec<Isometry3<f64>> = configurations(&robot, SAMPLES)
         .iter()
