@@ -231,8 +231,16 @@ def test_dynamics_that_overflow_are_refused() -> None:
     robot = rotcal.robots.rotcal6()
     with pytest.raises(rotcal.RotcalError, match="overflowed"):
         rotcal.dynamics.rnea(robot, np.zeros(6), np.full(6, 1e200), np.zeros(6))
+    # Forward dynamics, one sample and batches, by either method.
+    q, v = np.zeros(6), np.full(6, 1e200)
+    for method in ("cholesky", "aba"):
+        with pytest.raises(rotcal.RotcalError, match="overflowed"):
+            rotcal.dynamics.forward_dynamics(robot, q, v, q, method=method)
+        with pytest.raises(rotcal.RotcalError, match="overflowed"):
+            rotcal.dynamics.forward_dynamics_batch(robot, q[None], v[None], q[None], method=method)
     # Large but representable velocities still compute.
     assert np.all(np.isfinite(rotcal.dynamics.rnea(robot, np.zeros(6), np.full(6, 1e3), np.zeros(6))))
+    assert np.all(np.isfinite(rotcal.dynamics.forward_dynamics(robot, q, np.full(6, 1e3), q, method="aba")))
 
 
 def _pose(rotvec: list[float], t: list[float]) -> np.ndarray:

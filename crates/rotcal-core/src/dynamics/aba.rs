@@ -8,6 +8,7 @@
 //! whole algorithm runs in a copy compiled with fused multiply-adds.
 
 use super::friction::friction_torque;
+use super::rnea::overflow_check;
 use super::world::root_acceleration_world;
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
@@ -53,7 +54,8 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) -> Result<()> {
-        dispatch!(data, |lanes| self.aba_with(lanes, q, v, tau, options, data))
+        dispatch!(data, |lanes| self.aba_with(lanes, q, v, tau, options, data))?;
+        overflow_check("ABA", &data.qdd).map(|_| ())
     }
 
     /// The three passes of [`Robot::aba`]; inputs already checked.

@@ -1,6 +1,7 @@
 //! Forward dynamics through the mass matrix: `q̈ = M⁻¹ (τ − C q̇ − G)` (paper eq. 25) by a
 //! Cholesky factorisation of `M`.
 
+use super::rnea::overflow_check;
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
 use crate::math::{cholesky_in_place, cholesky_solve_in_place};
@@ -53,6 +54,6 @@ impl Robot {
             )));
         }
         cholesky_solve_in_place(&data.chol, &mut data.qdd);
-        Ok(&data.qdd)
+        overflow_check("forward dynamics", &data.qdd)
     }
 }

@@ -141,14 +141,15 @@ impl Robot {
     }
 }
 
-/// `tau` if every entry is finite; finite inputs so large that the products overflow (joint
-/// velocities of 1e200 rad/s) are an error instead of a vector of NaN.
-pub(crate) fn overflow_check<'d>(what: &str, tau: &'d [f64]) -> Result<&'d [f64]> {
-    if tau.iter().all(|t| t.is_finite()) {
-        return Ok(tau);
+/// `result` (torques or accelerations) if every entry is finite; finite inputs so large that
+/// the products overflow (joint velocities of 1e200 rad/s) are an error instead of a vector of
+/// NaN.
+pub(crate) fn overflow_check<'d>(what: &str, result: &'d [f64]) -> Result<&'d [f64]> {
+    if result.iter().all(|t| t.is_finite()) {
+        return Ok(result);
     }
     Err(CoreError::InvalidArgument(format!(
-        "{what}: the torques overflowed (not finite); joint velocities or accelerations are \
-         too large to compute with"
+        "{what}: the result overflowed (not finite); joint velocities, accelerations or \
+         torques are too large to compute with"
     )))
 }
