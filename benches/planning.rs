@@ -20,8 +20,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rotcal::core::robots::rotcal6;
 use rotcal::plan::collision::{
-    plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions, MotionCheck,
-    RobotCollisionModel,
+    plan_batch, plan_between_poses, three_workstations, ArmSpace, CollisionWorld, ModelOptions,
+    MotionCheck, RobotCollisionModel,
 };
 use rotcal::plan::motionbench::{
     comparison_to_markdown, load_robot, reports_to_markdown, run_motionbenchmaker, vamp_reference,
@@ -100,6 +100,56 @@ fn arm_space() -> ArmSpace<6> {
         0.02,
     )
     .unwrap()
+}
+
+/// `plan_batch` over 16 seeded problems in the three-workstation cell, on a pool of 1 and of 2
+/// threads: the thread scaling of planning many problems in one world.
+fn bench_plan_batch(c: &mut Criterion) {
+    let space = arm_space();
+    let robot = rotcal6();
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut free = Vec::new();
+    while free.len() < 32 {
+        let q = <[f64; 6]>::try_from(robot.random_configuration(&mut rng)).unwrap();
+        if space.is_valid(&q) {
+            free.push(q);
+        }
+    }
+    let problems: Vec<Problem<6>> = free
+        .chunks_exact(2)
+        .map(|p| Problem {
+            start: p[0],
+            goal: p[1],
+        })
+        .collect();
+    let model = space.model().clone();
+    let planner = RrtConnect {
+        settings: RrtConnectSettings::vamp(1.0, PostProcess::shortest()),
+    };
+    let limits = Limits::new(20_000, Duration::from_secs(3600));
+    let mut group = c.benchmark_group("plan_batch_16");
+    group.sample_size(20);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        group.bench_function(format!("threads_{threads}"), |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    black_box(plan_batch(
+                        &planner,
+                        &model,
+                        MotionCheck::CertifiedPath,
+                        &problems,
+                        &limits,
+                        0,
+                    ))
+                })
+            })
+        });
+    }
+    group.finish();
 }
 
 fn bench_arm(c: &mut Criterion) {
@@ -244,5 +294,11 @@ fn bench_motionbenchmaker(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_maps, bench_arm, bench_motionbenchmaker);
+criterion_group!(
+    benches,
+    bench_maps,
+    bench_arm,
+    bench_plan_batch,
+    bench_motionbenchmaker
+);
 criterion_main!(benches);

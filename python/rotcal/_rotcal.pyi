@@ -1180,7 +1180,7 @@ class World:
         resolution: float = 0.02,
         motion_check: Literal["certified_path", "certified", "discrete"] | None = None,
     ) -> World:
-        """A world for ``robot`` (6 or 7 joints, finite position limits) among ``obstacles``.
+        """A world for ``robot`` (1 to 9 joints, finite position limits) among ``obstacles``.
 
         ``obstacles`` is a list of dicts ``{"shape": "box", "size": (3,)}``, ``{"shape":
         "sphere", "radius": r}``, ``{"shape": "capsule" | "cylinder", "radius": r, "length":
@@ -1227,6 +1227,23 @@ class World:
     def motion_valid(self, qa: ArrayLike, qb: ArrayLike) -> bool:
         """Whether the straight joint-space motion ``qa`` -> ``qb`` is collision-free: proven,
         or sampled every ``resolution`` rad with ``motion_check="discrete"``."""
+    def plan_many(
+        self,
+        planner: Planner,
+        starts: ArrayLike,
+        goals: ArrayLike,
+        *,
+        seed: int = 0,
+        max_iterations: int = 1000,
+        max_time: float | None = None,
+    ) -> list[PlanResult]:
+        """Plans from each row of ``starts`` to the same row of ``goals`` ((K, n) each), in
+        parallel over the problems without the GIL (bounded by ``RAYON_NUM_THREADS``).
+
+        Problem ``k`` uses seed ``seed + k``; its result equals ``planner.solve(self,
+        starts[k], goals[k], seed=seed + k)`` for any thread count (unless ``max_time`` cuts a
+        search short). A problem whose start or goal is invalid raises :class:`RotcalError`
+        naming the problem."""
     def plan_between_poses(
         self,
         start: ArrayLike,

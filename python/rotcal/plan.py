@@ -3,7 +3,7 @@ the Table 5 / 6 benchmark, the arm collision world, and time-optimal time parame
 
 Point maps (:class:`PointMap`, from :meth:`Scenario.map` or from obstacle dicts) hold states
 ``(d,)`` with d = 2 or 3 in the scenario's units; a :class:`World` holds joint vectors ``(n,)``
-of a :class:`rotcal.Robot` (6 or 7 joints) in rad, obstacle sizes in m. A :class:`Planner` is
+of a :class:`rotcal.Robot` (1 to 9 joints) in rad, obstacle sizes in m. A :class:`Planner` is
 chosen by name and solves in either; every random algorithm takes an explicit ``seed``.
 """
 

@@ -545,3 +545,45 @@ def test_certified_motion_check_refuses_bad_states(robot: rotcal.Robot) -> None:
     assert not world.motion_valid(q, np.full(6, 1e300))
     with pytest.raises(rotcal.RotcalTypeError):
         World(robot, SCENE, motion_check=3)  # type: ignore[arg-type]
+
+
+def test_plan_many_equals_solving_one_by_one(robot: rotcal.Robot) -> None:
+    world = World(robot, SCENE, capsule_radius=CAPSULE)
+    rng = np.random.default_rng(11)
+    free = [q for q in rng.uniform(robot.lower_limits, robot.upper_limits, size=(200, 6)) if world.is_valid(q)]
+    starts, goals = np.array(free[0:12:2]), np.array(free[1:12:2])
+    planner = Planner("rrt_connect", 0.5)
+    many = world.plan_many(planner, starts, goals, seed=5, max_iterations=5000)
+    assert len(many) == len(starts)
+    for k, r in enumerate(many):
+        one = planner.solve(world, starts[k], goals[k], seed=5 + k, max_iterations=5000)
+        assert r.solved == one.solved and r.iterations == one.iterations
+        np.testing.assert_array_equal(r.path, one.path)
+    assert sum(r.solved for r in many) >= 5
+    assert world.plan_many(planner, np.zeros((0, 6)), np.zeros((0, 6))) == []
+    # A bad problem is named; mismatched or wrong-width arrays are refused.
+    colliding = next(q for q in rng.uniform(robot.lower_limits, robot.upper_limits, size=(200, 6)) if not world.is_valid(q))
+    with pytest.raises(RotcalError, match="problem 1"):
+        world.plan_many(planner, np.array([starts[0], colliding]), goals[:2])
+    with pytest.raises(RotcalError, match="starts and goals"):
+        world.plan_many(planner, starts, goals[:2])
+    with pytest.raises(RotcalError, match="goals"):
+        world.plan_many(planner, starts, goals[:, :5])
+
+
+def test_a_world_for_a_four_joint_arm_plans() -> None:
+    # A SCARA-like 4-joint arm from modified D-H rows: the planners are not limited to 6 or 7
+    # joints.
+    # Columns (a, alpha, d, theta_offset, lower, upper), angles in rad.
+    rows = [[0.0, 0.0, 0.3, 0.0, -2.5, 2.5], [0.35, 0.0, 0.0, 0.0, -2.5, 2.5],
+            [0.3, 0.0, 0.0, 0.0, -2.5, 2.5], [0.0, 0.0, -0.1, 0.0, -3.0, 3.0]]
+    arm = rotcal.Robot.from_mdh(rows)
+    world = World(arm, [{"shape": "sphere", "radius": 0.06, "xyz": [0.55, 0.0, 0.3]}], capsule_radius=0.03)
+    assert world.dof == 4
+    start, goal = np.array([-1.2, 0.3, 0.2, 0.0]), np.array([1.2, -0.3, -0.2, 0.5])
+    assert world.is_valid(start) and world.is_valid(goal) and not world.motion_valid(start, goal)
+    result = Planner("rrt_connect", 0.3).solve(world, start, goal, seed=1, max_iterations=20000)
+    assert result.solved and result.path.shape[1] == 4
+    assert all(world.motion_valid(a, b) for a, b in zip(result.path[:-1], result.path[1:]))
+    with pytest.raises(RotcalError, match="1 to 9 joints"):
+        World(rotcal.Robot.from_mdh([[0.1, 0.0, 0.0, 0.0, -1.0, 1.0]] * 10))

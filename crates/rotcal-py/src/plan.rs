@@ -3,8 +3,7 @@
 //! planning, and time-optimal time parameterization.
 //!
 //! The planners are generic over the state dimension; the bindings dispatch on the map's
-//! dimension (2 or 3) and on the robot's number of joints (6 or 7, as
-//! `rotcal_plan::motionbench` does). Obstacle dicts of point maps use the scenario-file format
+//! dimension (2 or 3) and on the robot's number of joints (1 to 9). Obstacle dicts of point maps use the scenario-file format
 //! and go through serde (`json.dumps` on the Python side, [`ObstacleSpec`] on the Rust side).
 
 use std::collections::HashMap;
@@ -19,8 +18,8 @@ use pyo3::types::PyDict;
 use rotcal_core::spec::GeometrySpec;
 use rotcal_plan::bench_runner::{run_benchmark as bench, BenchOptions, BenchReport};
 use rotcal_plan::collision::{
-    load_scene, plan_between_poses as plan_poses, ArmModel, ArmPlan, ArmSpace, CollisionWorld,
-    ModelOptions, MotionCheck, Obstacle, RobotCollisionModel,
+    load_scene, plan_batch, plan_between_poses as plan_poses, ArmModel, ArmPlan, ArmSpace,
+    CollisionWorld, ModelOptions, MotionCheck, Obstacle, RobotCollisionModel,
 };
 use rotcal_plan::planner::{AnyPlanner, PlannerSpec};
 use rotcal_plan::scenario::{ObstacleSpec, Scenario};
@@ -248,34 +247,85 @@ macro_rules! on_map {
     };
 }
 
-/// The shared arm model of either supported joint count.
-enum ArmN {
-    Six(Arc<ArmModel<6>>),
-    Seven(Arc<ArmModel<7>>),
+/// Calls `$mac!` with its arguments followed by `; [Variant count] ...`, one pair per joint
+/// count a `World` supports (the planners take their state size as a constant).
+macro_rules! with_arm_counts {
+    ($mac:ident!($($args:tt)*)) => {
+        $mac! {
+            $($args)* ; [One 1] [Two 2] [Three 3] [Four 4] [Five 5] [Six 6] [Seven 7]
+            [Eight 8] [Nine 9]
+        }
+    };
+}
+
+/// The joint counts a `World` supports: 1 to this.
+const MAX_WORLD_JOINTS: usize = 9;
+
+/// Defines [`ArmN`] over the joint counts of [`with_arm_counts`].
+macro_rules! define_arm_n {
+    (; $([$v:ident $k:literal])+) => {
+        /// The shared arm model of any supported joint count.
+        enum ArmN {
+            $(
+                #[doc = concat!("A ", stringify!($k), "-joint arm.")]
+                $v(Arc<ArmModel<$k>>),
+            )+
+        }
+
+        impl ArmN {
+            /// The shared model of `robot`, of its own joint count.
+            fn new(
+                robot: rotcal_core::Robot,
+                model: RobotCollisionModel,
+                world: CollisionWorld,
+                resolution: f64,
+            ) -> PyResult<Self> {
+                Ok(match robot.dof() {
+                    $($k => ArmN::$v(Arc::new(
+                        ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
+                    )),)+
+                    d => {
+                        return Err(RotcalValueError::new_err(format!(
+                            "World supports robots with 1 to {MAX_WORLD_JOINTS} joints, got {d}"
+                        )))
+                    }
+                })
+            }
+        }
+    };
+}
+with_arm_counts!(define_arm_n!());
+
+/// Runs `$body` with `$m` the shared arm model and `$n` its joint count as a constant.
+macro_rules! on_model {
+    ($arm:expr, |$m:ident, $n:ident| $body:expr) => {
+        with_arm_counts!(on_model_arms!($arm, $m, $n, $body))
+    };
+}
+
+/// The match of [`on_model`], one arm per joint count.
+macro_rules! on_model_arms {
+    ($arm:expr, $m:ident, $n:ident, $body:expr ; $([$v:ident $k:literal])+) => {
+        match $arm {
+            $(ArmN::$v($m) => {
+                #[allow(dead_code)]
+                const $n: usize = $k;
+                $body
+            })+
+        }
+    };
 }
 
 /// Runs `$body` with `$s` a fresh arm space (the shared model plus this call's scratch) and
 /// `$n` its joint count as a constant.
 macro_rules! on_arm {
     ($arm:expr, $check:expr, |$s:ident, $n:ident| $body:expr) => {
-        match $arm {
-            ArmN::Six(model) => {
-                #[allow(dead_code)]
-                const $n: usize = 6;
-                let mut space = ArmSpace::from_model(model.clone());
-                space.set_motion_check($check);
-                let $s = &space;
-                $body
-            }
-            ArmN::Seven(model) => {
-                #[allow(dead_code)]
-                const $n: usize = 7;
-                let mut space = ArmSpace::from_model(model.clone());
-                space.set_motion_check($check);
-                let $s = &space;
-                $body
-            }
-        }
+        on_model!($arm, |model, $n| {
+            let mut space = ArmSpace::from_model(model.clone());
+            space.set_motion_check($check);
+            let $s = &space;
+            $body
+        })
     };
 }
 
@@ -929,7 +979,7 @@ impl PyWorld {
 
 #[pymethods]
 impl PyWorld {
-    /// A world for `robot` (6 or 7 joints, finite position limits) among `obstacles`: a list
+    /// A world for `robot` (1 to 9 joints, finite position limits) among `obstacles`: a list
     /// of dicts `{"shape": "box", "size": (3,)}`, `{"shape": "sphere", "radius": r}`,
     /// `{"shape": "capsule" | "cylinder", "radius": r, "length": l}` (along local z),
     /// `{"shape": "hexagonal_prism", "circumradius": r, "height": h}`,
@@ -989,19 +1039,7 @@ impl PyWorld {
             let (bodies, self_pairs) = (model.len(), model.self_pair_count());
             let world = CollisionWorld::new(&scene).map_err(plan_err)?;
             let dof = robot.dof();
-            let space = match dof {
-                6 => ArmN::Six(Arc::new(
-                    ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
-                )),
-                7 => ArmN::Seven(Arc::new(
-                    ArmModel::new(robot, model, world, resolution).map_err(plan_err)?,
-                )),
-                d => {
-                    return Err(RotcalValueError::new_err(format!(
-                        "World supports robots with 6 or 7 joints, got {d}"
-                    )))
-                }
-            };
+            let space = ArmN::new(robot, model, world, resolution)?;
             Ok(Self {
                 space,
                 robot: robot_object,
@@ -1082,10 +1120,7 @@ impl PyWorld {
     /// `quat_xyzw`), which `World` accepts back.
     #[getter(obstacles)]
     fn obstacle_specs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::guard::guarded(|| match &self.space {
-            ArmN::Six(m) => specs(py, m.world().obstacles()),
-            ArmN::Seven(m) => specs(py, m.world().obstacles()),
-        })
+        crate::guard::guarded(|| on_model!(&self.space, |m, N| specs(py, m.world().obstacles())))
     }
 
     /// Whether the robot at `q` (n,) is free of the obstacles (and of itself when
@@ -1149,6 +1184,62 @@ impl PyWorld {
                 );
                 Ok(s.certify_motion(&a, &b)
                     .unwrap_or_else(|| s.motion_valid(&a, &b)))
+            })
+        })
+    }
+
+    /// Plans from each row of `starts` to the same row of `goals` ((K, n) each) with `planner`,
+    /// in parallel over the problems without the GIL (bounded by `RAYON_NUM_THREADS`): problem
+    /// `k` uses seed `seed + k`, and its result equals `planner.solve(self, starts[k],
+    /// goals[k], seed=seed + k)` for any thread count (unless `max_time` cuts a search short).
+    /// A problem whose start or goal is invalid raises RotcalError naming the problem.
+    #[pyo3(signature = (planner, starts, goals, *, seed=0, max_iterations=1000, max_time=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan_many(
+        &self,
+        py: Python<'_>,
+        #[pyo3(from_py_with = crate::args::class)] planner: PyRef<'_, PyPlanner>,
+        starts: &Bound<'_, PyAny>,
+        goals: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = crate::args::int)] seed: u64,
+        #[pyo3(from_py_with = crate::args::int)] max_iterations: usize,
+        #[pyo3(from_py_with = crate::args::opt_real)] max_time: Option<f64>,
+    ) -> PyResult<Vec<PyPlanResult>> {
+        crate::guard::guarded(|| {
+            let limits = limits(max_iterations, max_time)?;
+            let starts = FloatArray::rows(starts, "starts", self.dof)?;
+            let goals = FloatArray::rows(goals, "goals", self.dof)?;
+            let (starts, goals) = (starts.values(), goals.values());
+            if starts.len() != goals.len() {
+                return Err(RotcalValueError::new_err(format!(
+                    "starts and goals: {} against {} problems",
+                    starts.len() / self.dof.max(1),
+                    goals.len() / self.dof.max(1)
+                )));
+            }
+            let choice = &planner.choice;
+            py.detach(|| {
+                on_model!(&self.space, |model, N| {
+                    let problems = starts
+                        .chunks_exact(N)
+                        .zip(goals.chunks_exact(N))
+                        .enumerate()
+                        .map(|(k, (a, b))| {
+                            Ok(Problem {
+                                start: state::<N>(a, &format!("problem {k} start"))?,
+                                goal: state::<N>(b, &format!("problem {k} goal"))?,
+                            })
+                        })
+                        .collect::<PyResult<Vec<_>>>()?;
+                    plan_batch(choice, model, self.motion_check, &problems, &limits, seed)
+                        .into_iter()
+                        .enumerate()
+                        .map(|(k, r)| {
+                            r.map(|r| PyPlanResult::new(&r))
+                                .map_err(|e| RotcalValueError::new_err(format!("problem {k}: {e}")))
+                        })
+                        .collect()
+                })
             })
         })
     }
