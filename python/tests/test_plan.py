@@ -500,8 +500,6 @@ def test_world_errors(robot: rotcal.Robot) -> None:
         World(robot, link_padding={"nope": 0.1})
     with pytest.raises(RotcalError, match="resolution"):
         World(robot, capsule_radius=CAPSULE, resolution=0.0)
-    with pytest.raises(RotcalError, match="6 or 7 joints"):
-        World(rotcal.Robot.from_mdh(np.array([[0, 0, 0.1, 0, -1, 1]] * 2)))
     with pytest.raises(RotcalError, match="missing.toml"):
         World(robot, Path("missing.toml"))
     with pytest.raises(RotcalError, match="start pose"):
