@@ -22,7 +22,9 @@
 //! [`STRUCTURE_TOL`](screws)); a chain that fits only within the tolerance has its solutions
 //! polished by Newton steps on its exact screws. A chain outside every family gets an error
 //! that names, for each family, the condition that failed; the numeric solver stays the
-//! fallback. The constructor then verifies itself on sample configurations.
+//! fallback. The constructor then verifies itself on sample configurations. (The closed form
+//! solves the idealised chain: for a chain off by a deviation `δ`, a pair of solutions within
+//! about `√δ` of merging may have no counterpart there and be missed.)
 //!
 //! At a singularity a subproblem loses its isolated roots: the free angle takes its value from
 //! the seed (or zero) and the solution is flagged ([`Singularity`]). The newer families (those
@@ -336,12 +338,13 @@ impl ClosedFormIk {
         }; 8];
         let n = self.solve_raw(&g, seed, options.respect_limits, &mut raw);
         for sol in &mut raw[..n] {
-            self.polish(&g, &mut sol.q);
-            if sol.singularity.any()
-                && self.family.verifies_singular()
-                && self.polish_singular(&g, &mut sol.q) > VERIFIED_RESIDUAL
-            {
-                continue;
+            if sol.singularity.any() && self.family.verifies_singular() {
+                // Also polishes on the exact screws, so it replaces the plain polish.
+                if self.polish_singular(&g, &mut sol.q) > VERIFIED_RESIDUAL {
+                    continue;
+                }
+            } else {
+                self.polish(&g, &mut sol.q);
             }
             if self.reversed {
                 sol.q = reverse(&sol.q);

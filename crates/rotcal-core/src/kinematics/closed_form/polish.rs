@@ -33,6 +33,10 @@ pub(super) fn polish_steps(noise: f64, exact_up_to: f64) -> u8 {
     }
 }
 
+/// Newton steps of [`ClosedFormIk::polish_singular`]: beside a double root they converge only
+/// linearly (each about halves the error).
+const SINGULAR_STEPS: u8 = 16;
+
 /// Largest joint change of one step of [`ClosedFormIk::polish_singular`]: the closed form is
 /// then off by about `√ε`, so a larger step is a jump along a nearly singular direction.
 const DOUBLE_ROOT_STEP: f64 = 1e-4;
@@ -68,12 +72,13 @@ impl ClosedFormIk {
     /// which rounding leaves off by about `√ε` (its pose by as much), and returns its pose
     /// residual (rotation in rad plus translation over the chain's scale). The Jacobian is
     /// nearly singular there, so each step is the least-norm one of the truncated
-    /// pseudo-inverse, at most [`DOUBLE_ROOT_STEP`], and kept only if it lowers the residual.
+    /// pseudo-inverse, at most [`DOUBLE_ROOT_STEP`], halved up to three times until it lowers
+    /// the residual.
     pub(super) fn polish_singular(&self, g: &IsometryMatrix3<f64>, q: &mut [f64; 6]) -> f64 {
         let Some(mut current) = self.linearise(g, q) else {
             return 0.0;
         };
-        for _ in 0..EXTRA_STEPS {
+        for _ in 0..SINGULAR_STEPS {
             let (residual, jac, rhs) = current;
             let svd = jac.svd(true, true);
             let cutoff = 1e-10 * svd.singular_values.max();
@@ -83,15 +88,28 @@ impl ClosedFormIk {
             if step.amax() > DOUBLE_ROOT_STEP {
                 return residual;
             }
-            let trial: [f64; 6] = std::array::from_fn(|k| q[k] + step[k]);
-            let Some(next) = self.linearise(g, &trial) else {
-                // Below rounding.
-                *q = trial;
-                return 0.0;
-            };
-            if next.0 >= residual {
-                return residual;
+            // Next to a double root Newton's step overshoots (the residual is quadratic along
+            // the nearly singular direction): halve it until the residual drops.
+            let mut accepted = None;
+            for halving in 0..4 {
+                let scale = 0.5f64.powi(halving);
+                let trial: [f64; 6] = std::array::from_fn(|k| q[k] + scale * step[k]);
+                match self.linearise(g, &trial) {
+                    None => {
+                        // Below rounding.
+                        *q = trial;
+                        return 0.0;
+                    }
+                    Some(next) if next.0 < residual => {
+                        accepted = Some((trial, next));
+                        break;
+                    }
+                    Some(_) => {}
+                }
             }
+            let Some((trial, next)) = accepted else {
+                return residual;
+            };
             *q = trial;
             current = next;
         }

@@ -4,19 +4,19 @@
 //!
 //! The tangent half-angle `t = tan((θ − φ)/2)` turns `f = 0` into a real quartic in `t`. The
 //! shift `φ` is chosen so that `θ = φ + π` (where `t` is infinite) is as far from a root as eight
-//! samples can tell, which keeps the leading coefficient away from zero. The quartic's roots
-//! are the eigenvalues of its companion matrix (real Schur form); each nearly real one is then
-//! refined by Newton's method on `f` itself. A pair of roots that has merged into a complex
-//! pair with a tiny imaginary part (a tangency, within rounding) is kept once, at the
+//! samples can tell, which keeps the leading coefficient away from zero. The quartic's real
+//! roots are isolated between its critical points (the real roots of its derivative, found the
+//! same way down to a line), where it is monotone, and found there by Newton steps safeguarded
+//! by bisection: no root between two critical points can be missed. A critical point where the
+//! quartic vanishes within rounding (a tangency: a double root, or two that merged) is kept as
+//! a root. Each root is then refined by Newton's method on `f` itself; at a tangency, at the
 //! extremum of `f`, when `f` vanishes there within rounding.
-
-use nalgebra::{Matrix4, Schur};
 
 use crate::math::{atan2, sin_cos, wrap_angle};
 
-/// Imaginary parts (relative to `1 + |t|`) below which a companion eigenvalue is taken as a
-/// real root perturbed by rounding: double roots spread by about `√ε·|t|`.
-const NEARLY_REAL: f64 = 1e-4;
+/// Relative size (against its rounding scale, see [`evaluate`]) below which a polynomial's value
+/// at a critical point makes it a tangency candidate; the refinement on `f` then decides.
+const TANGENT_VALUE: f64 = 1e-10;
 
 /// Residual (relative to the coefficients' size) below which a refined angle is a root.
 const ROOT_RESIDUAL: f64 = 1e-12;
@@ -117,35 +117,20 @@ impl TrigQuadratic {
         let a0 = self.a0;
         // (1 + t²)² f = c4 t⁴ + c3 t³ + c2 t² + c1 t + c0.
         let c4 = a0 - a1 + a2;
-        let c = [
+        let quartic = [
             (a0 + a1 + a2) / c4,
             (2.0 * b1 + 4.0 * b2) / c4,
             (2.0 * a0 - 6.0 * a2) / c4,
             (2.0 * b1 - 4.0 * b2) / c4,
+            1.0,
         ];
-        #[rustfmt::skip]
-        let companion = Matrix4::new(
-            0.0, 0.0, 0.0, -c[0],
-            1.0, 0.0, 0.0, -c[1],
-            0.0, 1.0, 0.0, -c[2],
-            0.0, 0.0, 1.0, -c[3],
-        );
-        let Some(schur) = Schur::try_new(companion, f64::EPSILON, 200) else {
-            return none;
-        };
-        let eigenvalues = schur.complex_eigenvalues();
+        let mut ts = [0.0; 4];
+        let found = real_roots(&quartic, &mut ts);
         let mut roots = [0.0; 4];
         let mut double = [false; 4];
         let mut count = 0;
-        for z in eigenvalues.iter() {
-            if !(z.re.is_finite() && z.im.is_finite())
-                || z.im.abs() > NEARLY_REAL * (1.0 + z.re.abs())
-            {
-                continue;
-            }
-            // A nearly real conjugate pair r ± i·m stands for two real roots near r ± m (or a
-            // tangency at r): each eigenvalue starts Newton's method from one side.
-            let start = phi + 2.0 * atan2(z.re + z.im, 1.0);
+        for &t in &ts[..found] {
+            let start = phi + 2.0 * atan2(t, 1.0);
             let Some(root) = self.refine(start, size) else {
                 continue;
             };
@@ -211,6 +196,121 @@ impl TrigQuadratic {
         }
         (self.value(theta).abs() <= tol).then_some(theta)
     }
+}
+
+/// The value and derivative of `c[0] + c[1] t + … + c[n] tⁿ` at `t`, and the rounding scale
+/// of the value: `Σ |c_i| max(1, |t|)^i` (the coefficients carry errors relative to the
+/// largest of them, whatever the size of the terms at `t`).
+#[inline]
+fn evaluate(c: &[f64], t: f64) -> (f64, f64, f64) {
+    let (mut p, mut dp, mut scale) = (0.0, 0.0, 0.0);
+    let r = t.abs().max(1.0);
+    for &ci in c.iter().rev() {
+        dp = dp * t + p;
+        p = p * t + ci;
+        scale = scale * r + ci.abs();
+    }
+    (p, dp, scale)
+}
+
+/// The root in `(a, b)` of a polynomial monotone there with `p(a)`, `p(b)` of opposite signs:
+/// Newton steps, each replaced by a bisection when it would leave the bracket.
+fn bracketed_root(c: &[f64], a: f64, b: f64, pa: f64) -> f64 {
+    // p(lo) < 0 < p(hi).
+    let (mut lo, mut hi) = if pa < 0.0 { (a, b) } else { (b, a) };
+    let mut x = 0.5 * (a + b);
+    for _ in 0..100 {
+        let (p, dp, _) = evaluate(c, x);
+        if p == 0.0 {
+            return x;
+        }
+        if p < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let newton = x - p / dp;
+        let next = if newton.is_finite() && (newton - lo) * (newton - hi) < 0.0 {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE) {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
+/// The real roots, ascending, of `c[0] + c[1] t + … + c[n] tⁿ` (`1 ≤ n ≤ 4`, `c[n] ≠ 0`) into
+/// `out`; returns their count. Roots are isolated between the critical points (the derivative's
+/// real roots, by the same method); a critical point where the polynomial vanishes within
+/// [`TANGENT_VALUE`] while it keeps its sign on both sides counts once, as a tangency.
+fn real_roots(c: &[f64], out: &mut [f64; 4]) -> usize {
+    let n = c.len() - 1;
+    let lead = c[n];
+    if n == 1 {
+        out[0] = -c[0] / lead;
+        return usize::from(out[0].is_finite());
+    }
+    // Cauchy's bound on the roots.
+    let bound = 1.0
+        + c[..n]
+            .iter()
+            .map(|ci| (ci / lead).abs())
+            .fold(0.0, f64::max);
+    if !bound.is_finite() {
+        return 0;
+    }
+    let mut derivative = [0.0; 4];
+    for (i, d) in derivative.iter_mut().enumerate().take(n) {
+        *d = (i + 1) as f64 * c[i + 1];
+    }
+    let mut critical = [0.0; 4];
+    let m = real_roots(&derivative[..n], &mut critical);
+    // Interval ends: −bound, the critical points inside (−bound, bound), bound.
+    let mut ends = [0.0; 6];
+    let mut k = 0;
+    ends[k] = -bound;
+    k += 1;
+    for &x in &critical[..m] {
+        if x > -bound && x < bound {
+            ends[k] = x;
+            k += 1;
+        }
+    }
+    ends[k] = bound;
+    k += 1;
+    let values: [(f64, f64); 6] = std::array::from_fn(|i| {
+        if i < k {
+            let (p, _, size) = evaluate(c, ends[i]);
+            (p, size)
+        } else {
+            (0.0, 0.0)
+        }
+    });
+    let sign_change = |i: usize| values[i].0 * values[i + 1].0 < 0.0;
+    let mut count = 0;
+    for i in 0..k - 1 {
+        // A tangency at the critical point that starts this interval.
+        if i > 0 {
+            let (p, size) = values[i];
+            if (p == 0.0 || p.abs() <= TANGENT_VALUE * size)
+                && !sign_change(i - 1)
+                && !sign_change(i)
+                && count < 4
+            {
+                out[count] = ends[i];
+                count += 1;
+            }
+        }
+        if sign_change(i) && count < 4 {
+            out[count] = bracketed_root(c, ends[i], ends[i + 1], values[i].0);
+            count += 1;
+        }
+    }
+    count
 }
 
 #[cfg(test)]
@@ -289,6 +389,22 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn polynomial_roots_by_isolation() {
+        // (t − 1)(t + 2)(t − 0.5)(t − 3) = t⁴ − 2.5 t³ − 4 t² + 8.5 t − 3.
+        let mut out = [0.0; 4];
+        let n = real_roots(&[-3.0, 8.5, -4.0, -2.5, 1.0], &mut out);
+        assert_eq!(n, 4);
+        for (got, want) in out.iter().zip([-2.0, 0.5, 1.0, 3.0]) {
+            assert!((got - want).abs() < 1e-14, "{out:?}");
+        }
+        // (t − 1)² (t² + 1): one tangency; (t² + 1)(t² + 4): none.
+        let n = real_roots(&[1.0, -2.0, 2.0, -2.0, 1.0], &mut out);
+        assert_eq!(n, 1);
+        assert!((out[0] - 1.0).abs() < 1e-7);
+        assert_eq!(real_roots(&[4.0, 0.0, 5.0, 0.0, 1.0], &mut out), 0);
     }
 
     #[test]
