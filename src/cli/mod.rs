@@ -2,6 +2,7 @@
 
 mod calibrate;
 mod csv_input;
+mod mbm;
 mod output;
 mod planning;
 mod pose;

@@ -42,7 +42,11 @@ pub struct PlanArgs {
 
 /// Arguments of `rotcal bench`.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct BenchArgs {
+    /// Another benchmark instead of the scenario files' one.
+    #[command(subcommand)]
+    command: Option<BenchCommand>,
     /// Scenario files (default: the paper's 2-D and 3-D maps, Tables 5 and 6).
     scenarios: Vec<PathBuf>,
     /// Trials per planner (default: each scenario's).
@@ -60,6 +64,14 @@ pub struct BenchArgs {
     /// Overwrite existing files in `--out`.
     #[arg(long)]
     force: bool,
+}
+
+/// The benchmarks besides the planner benchmark on scenario files.
+#[derive(Debug, clap::Subcommand)]
+pub enum BenchCommand {
+    /// MotionBenchMaker problem files (`mbm-json-v1`) on any robot: RRT-Connect with VAMP's
+    /// options, the summary table, per-problem JSON with `--out`.
+    Mbm(super::mbm::MbmArgs),
 }
 
 /// Runs the improved RRT once on a 2-D or 3-D scenario and prints the result.
@@ -251,6 +263,9 @@ fn map3_primitives(map: &Map3, colour: &Value) -> Result<Primitives, String> {
 
 /// Runs the planner benchmark on each scenario and prints the markdown tables.
 pub fn bench(args: BenchArgs) -> Result<(), String> {
+    if let Some(BenchCommand::Mbm(mbm)) = args.command {
+        return super::mbm::run(mbm);
+    }
     let scenarios: Vec<Scenario> = if args.scenarios.is_empty() {
         vec![
             Scenario::from_toml_str(PAPER_2D, "data/scenarios/paper_2d.toml")

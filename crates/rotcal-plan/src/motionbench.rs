@@ -195,33 +195,50 @@ pub struct MbmRobot {
 /// Load `<dir>/<robot>/robot/<robot>_spherized.urdf` and `<robot>.srdf`.
 pub fn load_robot(dir: &Path, robot: &str) -> Result<MbmRobot> {
     let base = dir.join(robot).join("robot");
-    let options = UrdfOptions {
-        missing_meshes: MissingMeshPolicy::Skip,
-        ..UrdfOptions::default()
-    };
-    let robot_model = load_urdf_file(base.join(format!("{robot}_spherized.urdf")), &options)?.robot;
-    let srdf_path = base.join(format!("{robot}.srdf"));
-    let srdf = crate::error::read_text(&srdf_path)?;
-    let known: std::collections::HashSet<&str> = robot_model
-        .frames()
-        .iter()
-        .map(|f| f.name.as_str())
-        .collect();
-    let allowed_pairs = srdf_disabled_pairs(&srdf)
-        .into_iter()
-        .filter(|(a, b)| known.contains(a.as_str()) && known.contains(b.as_str()))
-        .collect();
-    let opts = ModelOptions {
-        self_collision: true,
-        allowed_pairs,
-        ignore_pairs_colliding_at_neutral: true,
-        ..ModelOptions::default()
-    };
-    let model = RobotCollisionModel::from_robot(&robot_model, &opts)?;
-    Ok(MbmRobot {
-        robot: robot_model,
-        model,
-    })
+    MbmRobot::from_urdf(
+        &base.join(format!("{robot}_spherized.urdf")),
+        Some(&base.join(format!("{robot}.srdf"))),
+    )
+}
+
+impl MbmRobot {
+    /// Any robot from its URDF (collision geometry as the model; missing meshes skipped), with
+    /// the `disable_collisions` pairs of an optional SRDF allowed.
+    pub fn from_urdf(urdf: &Path, srdf: Option<&Path>) -> Result<Self> {
+        let options = UrdfOptions {
+            missing_meshes: MissingMeshPolicy::Skip,
+            ..UrdfOptions::default()
+        };
+        let robot_model = load_urdf_file(urdf, &options)?.robot;
+        let disabled = match srdf {
+            Some(path) => srdf_disabled_pairs(&crate::error::read_text(path)?),
+            None => Vec::new(),
+        };
+        Self::with_disabled_pairs(robot_model, disabled)
+    }
+
+    fn with_disabled_pairs(robot_model: Robot, disabled: Vec<(String, String)>) -> Result<Self> {
+        let known: std::collections::HashSet<&str> = robot_model
+            .frames()
+            .iter()
+            .map(|f| f.name.as_str())
+            .collect();
+        let allowed_pairs = disabled
+            .into_iter()
+            .filter(|(a, b)| known.contains(a.as_str()) && known.contains(b.as_str()))
+            .collect();
+        let opts = ModelOptions {
+            self_collision: true,
+            allowed_pairs,
+            ignore_pairs_colliding_at_neutral: true,
+            ..ModelOptions::default()
+        };
+        let model = RobotCollisionModel::from_robot(&robot_model, &opts)?;
+        Ok(MbmRobot {
+            robot: robot_model,
+            model,
+        })
+    }
 }
 
 /// Runner options.
@@ -249,6 +266,10 @@ pub struct MbmOptions {
     /// How motions are checked (default: returned paths certified).
     #[serde(default)]
     pub motion_check: MotionCheck,
+    /// Keep each valid problem's outcome (path, time, clearance) for
+    /// [`run_scenario_problems`].
+    #[serde(default)]
+    pub per_problem: bool,
 }
 
 impl Default for MbmOptions {
@@ -264,6 +285,7 @@ impl Default for MbmOptions {
             repetitions: 1,
             vamp_options: true,
             motion_check: MotionCheck::default(),
+            per_problem: false,
         }
     }
 }
@@ -301,11 +323,54 @@ pub struct MbmReport {
     pub lengthened: usize,
 }
 
+/// The outcome of one problem of a scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MbmProblemResult {
+    /// The problem's `id` in the file.
+    pub id: u32,
+    /// Whether its start and goal are collision-free under the robot model (invalid problems
+    /// are skipped).
+    pub valid: bool,
+    /// Whether a path was found (and, with a certified motion check, certified).
+    pub solved: bool,
+    /// Planning time, post-processing included (s); the median run's.
+    pub time_s: f64,
+    /// Joint-space length of the returned path (rad; inf when not solved).
+    pub length: f64,
+    /// The returned path, in the file's joint order (empty when not solved).
+    pub path: Vec<Vec<f64>>,
+    /// The smallest robot–obstacle distance along the path, sampled every
+    /// [`CLEARANCE_SAMPLING`] rad (m; self-distance not included; inf without obstacles or
+    /// path): how far the certified path stays from touching.
+    pub clearance_m: f64,
+}
+
+/// The joint-space spacing (rad) at which [`MbmProblemResult::clearance_m`] samples a path.
+pub const CLEARANCE_SAMPLING: f64 = 0.005;
+
+/// The smallest distance from the robot to the obstacles along `path`, sampled every
+/// [`CLEARANCE_SAMPLING`] rad.
+fn path_clearance<const N: usize>(space: &ArmSpace<N>, path: &[[f64; N]]) -> f64 {
+    let mut least = f64::INFINITY;
+    for pair in path.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        let steps = (crate::space::distance(a, b) / CLEARANCE_SAMPLING)
+            .ceil()
+            .max(1.0) as usize;
+        for k in 0..=steps {
+            let t = k as f64 / steps as f64;
+            let q: [f64; N] = std::array::from_fn(|i| a[i] + t * (b[i] - a[i]));
+            least = least.min(space.distance(&q));
+        }
+    }
+    least
+}
+
 fn run_n<const N: usize>(
     robot: &MbmRobot,
     sc: &MbmScenario,
     options: &MbmOptions,
-) -> Result<MbmReport> {
+) -> Result<(MbmReport, Vec<MbmProblemResult>)> {
     let order: Vec<usize> = sc
         .joint_names
         .iter()
@@ -341,6 +406,7 @@ fn run_n<const N: usize>(
         .unwrap_or(sc.problems.len())
         .min(sc.problems.len());
     let mut valid = 0;
+    let mut results = Vec::with_capacity(n);
     let (mut times, mut search, mut post) = (Vec::new(), Vec::new(), Vec::new());
     let (mut raw, mut pruned, mut smooth) = (Vec::new(), Vec::new(), Vec::new());
     for (k, p) in sc.problems.iter().take(n).enumerate() {
@@ -357,6 +423,15 @@ fn run_n<const N: usize>(
             goal: to_q(&p.goal)?,
         };
         if !space.is_valid(&problem.start) || !space.is_valid(&problem.goal) {
+            results.push(MbmProblemResult {
+                id: p.id,
+                valid: false,
+                solved: false,
+                time_s: 0.0,
+                length: f64::INFINITY,
+                path: Vec::new(),
+                clearance_m: f64::INFINITY,
+            });
             continue;
         }
         valid += 1;
@@ -367,6 +442,25 @@ fn run_n<const N: usize>(
             .collect::<Result<Vec<_>>>()?;
         runs.sort_by_key(|r| r.time);
         let r = runs.swap_remove(runs.len() / 2);
+        if options.per_problem {
+            results.push(MbmProblemResult {
+                id: p.id,
+                valid: true,
+                solved: r.solved,
+                time_s: r.time.as_secs_f64(),
+                length: r.cost,
+                path: r
+                    .path
+                    .iter()
+                    .map(|q| order.iter().map(|&j| q[j]).collect())
+                    .collect(),
+                clearance_m: if r.solved {
+                    path_clearance(&space, &r.path)
+                } else {
+                    f64::INFINITY
+                },
+            });
+        }
         if r.solved {
             times.push(r.time.as_secs_f64());
             search.push((r.time - r.post_time).as_secs_f64());
@@ -383,7 +477,7 @@ fn run_n<const N: usize>(
             v.iter().sum::<f64>() / v.len() as f64
         }
     };
-    Ok(MbmReport {
+    let report = MbmReport {
         robot: sc.robot.clone(),
         scenario: sc.scenario.clone(),
         problems: n,
@@ -402,18 +496,42 @@ fn run_n<const N: usize>(
             .zip(&smooth)
             .filter(|(p, s)| **s > **p + 1e-9)
             .count(),
-    })
+    };
+    Ok((report, results))
 }
 
-/// Run one scenario file for a loaded robot (6 or 7 joints).
+/// Run one scenario file for a loaded robot (1 to 9 joints).
 pub fn run_scenario(robot: &MbmRobot, sc: &MbmScenario, options: &MbmOptions) -> Result<MbmReport> {
+    run_scenario_problems(robot, sc, options).map(|(report, _)| report)
+}
+
+/// [`run_scenario`], with each problem's outcome when [`MbmOptions::per_problem`] is set (an
+/// invalid problem's outcome is always kept).
+pub fn run_scenario_problems(
+    robot: &MbmRobot,
+    sc: &MbmScenario,
+    options: &MbmOptions,
+) -> Result<(MbmReport, Vec<MbmProblemResult>)> {
+    if sc.joint_names.len() != robot.robot.dof() {
+        return Err(PlanError::WrongLength {
+            what: "MotionBenchMaker joint names (the robot's joints)",
+            expected: robot.robot.dof(),
+            got: sc.joint_names.len(),
+        });
+    }
     match robot.robot.dof() {
+        1 => run_n::<1>(robot, sc, options),
+        2 => run_n::<2>(robot, sc, options),
+        3 => run_n::<3>(robot, sc, options),
+        4 => run_n::<4>(robot, sc, options),
+        5 => run_n::<5>(robot, sc, options),
         6 => run_n::<6>(robot, sc, options),
         7 => run_n::<7>(robot, sc, options),
-        d => Err(PlanError::WrongLength {
-            what: "MotionBenchMaker robot joints",
-            expected: 6,
-            got: d,
+        8 => run_n::<8>(robot, sc, options),
+        9 => run_n::<9>(robot, sc, options),
+        d => Err(PlanError::InvalidSetting {
+            name: "robot",
+            message: format!("the MotionBenchMaker runner takes robots of 1 to 9 joints, got {d}"),
         }),
     }
 }

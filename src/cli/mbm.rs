@@ -1,0 +1,137 @@
+//! `rotcal bench mbm`: any MotionBenchMaker problem files (`mbm-json-v1`) on any robot.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use clap::{Args, ValueEnum};
+use rotcal_plan::collision::MotionCheck;
+use rotcal_plan::motionbench::{
+    load_robot, reports_to_markdown, run_scenario_problems, MbmOptions, MbmRobot, MbmScenario,
+};
+use serde_json::json;
+
+use super::output::{in_file, print_line};
+use super::staging::Staged;
+
+/// Arguments of `rotcal bench mbm`.
+#[derive(Debug, Args)]
+pub struct MbmArgs {
+    /// Problem files in the `mbm-json-v1` format (one scenario each).
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// The robot: `ur5` or `panda` (the sphere model `robot/<name>_spherized.urdf` and
+    /// `<name>.srdf` beside each file, as MotionBenchMaker lays them out), or a URDF file.
+    #[arg(long)]
+    robot: String,
+    /// With a URDF `--robot`: an SRDF whose `disable_collisions` pairs are allowed.
+    #[arg(long)]
+    srdf: Option<PathBuf>,
+    /// How motions are checked.
+    #[arg(long, value_enum, default_value_t = Check::CertifiedPath)]
+    motion_check: Check,
+    /// Problems per file (default: all).
+    #[arg(long)]
+    max_problems: Option<usize>,
+    /// Seed of the first problem (problem k uses seed + k).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Time limit per problem (s).
+    #[arg(long, default_value_t = 2.0)]
+    max_time: f64,
+    /// Write `<scenario>.json` per file into this directory: the summary and each problem's
+    /// outcome (valid, solved, time, length, path in the file's joint order, clearance).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace `--out` if it exists.
+    #[arg(long)]
+    force: bool,
+}
+
+/// The motion checks, by their command-line names.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Check {
+    /// Motions sampled while searching, every segment of a returned path certified.
+    CertifiedPath,
+    /// Every motion certified.
+    Certified,
+    /// Motions sampled every `resolution` rad only.
+    Discrete,
+}
+
+impl From<Check> for MotionCheck {
+    fn from(c: Check) -> Self {
+        match c {
+            Check::CertifiedPath => MotionCheck::CertifiedPath,
+            Check::Certified => MotionCheck::Certified,
+            Check::Discrete => MotionCheck::Discrete,
+        }
+    }
+}
+
+/// The robot of `--robot` for problem file `file`.
+fn robot_for(args: &MbmArgs, file: &Path) -> Result<MbmRobot, String> {
+    if matches!(args.robot.as_str(), "ur5" | "panda") {
+        let dir = file
+            .parent()
+            .and_then(Path::parent)
+            .ok_or_else(|| format!("{}: no folder above the file", file.display()))?;
+        return load_robot(dir, &args.robot)
+            .map_err(|e| format!("robot '{}' beside {}: {e}", args.robot, file.display()));
+    }
+    let urdf = PathBuf::from(&args.robot);
+    MbmRobot::from_urdf(&urdf, args.srdf.as_deref()).map_err(in_file(&urdf))
+}
+
+/// Runs every file and prints the summary table; writes per-problem JSON with `--out`.
+pub fn run(args: MbmArgs) -> Result<(), String> {
+    if !(args.max_time.is_finite() && args.max_time > 0.0) {
+        return Err(format!(
+            "--max-time must be positive and finite, got {}",
+            args.max_time
+        ));
+    }
+    let options = MbmOptions {
+        max_problems: args.max_problems,
+        seed: args.seed,
+        max_time: Duration::from_secs_f64(args.max_time),
+        motion_check: args.motion_check.into(),
+        per_problem: args.out.is_some(),
+        ..MbmOptions::default()
+    };
+    let staged = args
+        .out
+        .as_ref()
+        .map(|out| Staged::dir(out, args.force))
+        .transpose()?;
+    let mut reports = Vec::new();
+    let mut robot: Option<MbmRobot> = None;
+    for file in &args.files {
+        let scenario = MbmScenario::from_file(file).map_err(in_file(file))?;
+        // A named robot is looked up beside each file; a URDF is loaded once.
+        let r = match &robot {
+            Some(r) if !matches!(args.robot.as_str(), "ur5" | "panda") => r.clone(),
+            _ => robot_for(&args, file)?,
+        };
+        let (report, problems) =
+            run_scenario_problems(&r, &scenario, &options).map_err(in_file(file))?;
+        if let Some(out) = staged.as_ref().map(Staged::path) {
+            let path = out.join(format!("{}.json", scenario.scenario));
+            let text = serde_json::to_string_pretty(&json!({
+                "file": file.display().to_string(),
+                "robot": args.robot,
+                "joint_names": scenario.joint_names,
+                "summary": report,
+                "problems": problems,
+            }))
+            .map_err(|e| e.to_string())?;
+            std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+        reports.push(report);
+        robot = Some(r);
+    }
+    print_line(&reports_to_markdown(&reports))?;
+    if let Some(staged) = staged {
+        staged.commit()?;
+    }
+    Ok(())
+}
