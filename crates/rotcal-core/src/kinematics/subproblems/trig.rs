@@ -57,20 +57,25 @@ impl TrigQuadratic {
     /// The value at `theta`.
     #[inline]
     pub fn value(&self, theta: f64) -> f64 {
-        let (s, c) = sin_cos(theta);
-        let (s2, c2) = (2.0 * s * c, c * c - s * s);
-        self.a0 + self.a1 * c + self.b1 * s + self.a2 * c2 + self.b2 * s2
+        self.with_derivatives(theta).0
     }
 
-    /// The first and second derivatives at `theta`.
+    /// The value and first and second derivatives at the angle of cosine `c` and sine `s`.
     #[inline]
-    fn derivatives(&self, theta: f64) -> (f64, f64) {
-        let (s, c) = sin_cos(theta);
+    fn at(&self, c: f64, s: f64) -> (f64, f64, f64) {
         let (s2, c2) = (2.0 * s * c, c * c - s * s);
         (
+            self.a0 + self.a1 * c + self.b1 * s + self.a2 * c2 + self.b2 * s2,
             -self.a1 * s + self.b1 * c - 2.0 * self.a2 * s2 + 2.0 * self.b2 * c2,
             -self.a1 * c - self.b1 * s - 4.0 * self.a2 * c2 - 4.0 * self.b2 * s2,
         )
+    }
+
+    /// The value and first and second derivatives at `theta`.
+    #[inline]
+    fn with_derivatives(&self, theta: f64) -> (f64, f64, f64) {
+        let (s, c) = sin_cos(theta);
+        self.at(c, s)
     }
 
     /// The size of the coefficients, for relative tolerances.
@@ -94,9 +99,20 @@ impl TrigQuadratic {
         // The shift: the sample (of eight) where |f| is largest becomes t = ∞.
         let mut phi = 0.0;
         let mut best = -1.0;
-        for k in 0..8 {
-            let theta = f64::from(k) * std::f64::consts::FRAC_PI_4;
-            let v = self.value(theta).abs();
+        let r = std::f64::consts::FRAC_1_SQRT_2;
+        let eighths = [
+            (1.0, 0.0),
+            (r, r),
+            (0.0, 1.0),
+            (-r, r),
+            (-1.0, 0.0),
+            (-r, -r),
+            (0.0, -1.0),
+            (r, -r),
+        ];
+        for (k, &(c, s)) in eighths.iter().enumerate() {
+            let theta = k as f64 * std::f64::consts::FRAC_PI_4;
+            let v = self.at(c, s).0.abs();
             if v > best {
                 best = v;
                 phi = theta - std::f64::consts::PI;
@@ -135,7 +151,7 @@ impl TrigQuadratic {
                 continue;
             };
             let root = wrap_angle(root);
-            let flat = self.derivatives(root).0.abs() <= DOUBLE_SLOPE * size;
+            let flat = self.with_derivatives(root).1.abs() <= DOUBLE_SLOPE * size;
             match roots[..count]
                 .iter()
                 .position(|r| wrap_angle(r - root).abs() <= SAME_ROOT)
@@ -160,23 +176,21 @@ impl TrigQuadratic {
     fn refine(&self, start: f64, size: f64) -> Option<f64> {
         let tol = ROOT_RESIDUAL * size;
         let mut theta = start;
-        let mut value = self.value(theta);
+        let (mut value, mut slope, _) = self.with_derivatives(theta);
         for _ in 0..12 {
             if value == 0.0 {
                 break;
             }
-            let (d1, _) = self.derivatives(theta);
-            let step = value / d1;
+            let step = value / slope;
             if !step.is_finite() || step.abs() > 0.5 {
                 break;
             }
             let next = theta - step;
-            let next_value = self.value(next);
+            let (next_value, next_slope, _) = self.with_derivatives(next);
             if next_value.abs() >= value.abs() {
                 break;
             }
-            theta = next;
-            value = next_value;
+            (theta, value, slope) = (next, next_value, next_slope);
         }
         if value.abs() <= tol {
             return Some(theta);
@@ -184,7 +198,7 @@ impl TrigQuadratic {
         // A tangency: Newton's method on f' finds the extremum.
         let mut theta = start;
         for _ in 0..12 {
-            let (d1, d2) = self.derivatives(theta);
+            let (_, d1, d2) = self.with_derivatives(theta);
             let step = d1 / d2;
             if !step.is_finite() || step.abs() > 0.5 {
                 break;
@@ -220,8 +234,9 @@ fn bracketed_root(c: &[f64], a: f64, b: f64, pa: f64) -> f64 {
     let (mut lo, mut hi) = if pa < 0.0 { (a, b) } else { (b, a) };
     let mut x = 0.5 * (a + b);
     for _ in 0..100 {
-        let (p, dp, _) = evaluate(c, x);
-        if p == 0.0 {
+        let (p, dp, scale) = evaluate(c, x);
+        // At the rounding floor of the value, Newton's steps are noise.
+        if p.abs() <= 4.0 * f64::EPSILON * scale {
             return x;
         }
         if p < 0.0 {
@@ -243,6 +258,35 @@ fn bracketed_root(c: &[f64], a: f64, b: f64, pa: f64) -> f64 {
     x
 }
 
+/// The real roots, ascending, of `c[0] + c[1] t + c[2] t²` (`c[2] ≠ 0`) by the formula that
+/// avoids cancellation; a negative discriminant within rounding ([`TANGENT_VALUE`] of the
+/// value's scale at the vertex) gives the vertex, once.
+fn quadratic_roots(c: &[f64], out: &mut [f64; 4]) -> usize {
+    let (c0, c1, c2) = (c[0], c[1], c[2]);
+    let disc = c1 * c1 - 4.0 * c2 * c0;
+    if !disc.is_finite() {
+        return 0;
+    }
+    if disc < 0.0 {
+        let vertex = -c1 / (2.0 * c2);
+        let (p, _, scale) = evaluate(c, vertex);
+        if p.abs() <= TANGENT_VALUE * scale {
+            out[0] = vertex;
+            return 1;
+        }
+        return 0;
+    }
+    let q = -0.5 * (c1 + disc.sqrt().copysign(c1));
+    if q == 0.0 {
+        out[0] = 0.0;
+        return 1;
+    }
+    let (r1, r2) = (q / c2, c0 / q);
+    out[0] = r1.min(r2);
+    out[1] = r1.max(r2);
+    2
+}
+
 /// The real roots, ascending, of `c[0] + c[1] t + … + c[n] tⁿ` (`1 ≤ n ≤ 4`, `c[n] ≠ 0`) into
 /// `out`; returns their count. Roots are isolated between the critical points (the derivative's
 /// real roots, by the same method); a critical point where the polynomial vanishes within
@@ -253,6 +297,9 @@ fn real_roots(c: &[f64], out: &mut [f64; 4]) -> usize {
     if n == 1 {
         out[0] = -c[0] / lead;
         return usize::from(out[0].is_finite());
+    }
+    if n == 2 {
+        return quadratic_roots(c, out);
     }
     // Cauchy's bound on the roots.
     let bound = 1.0
