@@ -89,7 +89,8 @@ fn family_label(family: IkFamily) -> &'static str {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Singularity {
     /// The first subproblem is degenerate: its two roots coincide (e.g. a UR wrist passing over
-    /// the base), or its joint is free and was taken from the seed (the wrist centre on axis 1).
+    /// the base; for the families solved through a quartic, two of its roots nearly do), or its
+    /// joint is free and was taken from the seed (the wrist centre on axis 1).
     pub shoulder: bool,
     /// The arm is fully stretched or folded: the two elbow branches coincide.
     pub elbow: bool,
@@ -107,7 +108,8 @@ impl Singularity {
 /// The branch a solution belongs to: which root each subproblem took (0 or 1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Branch {
-    /// Shoulder root (front / back).
+    /// Shoulder root (front / back; 0–3, the quartic's root, for the families solved through
+    /// one: [`IkFamily::needs_quartic`]).
     pub shoulder: u8,
     /// Elbow root (up / down).
     pub elbow: u8,
