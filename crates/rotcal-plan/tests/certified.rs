@@ -231,18 +231,18 @@ fn certified_mbm_motions_are_free_under_a_dense_recheck() {
     }
 }
 
-/// Plans the first problems of every shipped scenario and re-checks every returned path with
-/// the sphere checker every 0.001 rad.
-fn planned_paths_pass_a_dense_recheck<const N: usize>(name: &str, per_scenario: usize) {
+/// Plans every problem of every shipped scenario and re-checks every returned path with the
+/// sphere checker every 0.001 rad.
+fn planned_paths_pass_a_dense_recheck<const N: usize>(name: &str) {
     let Some(dir) = common::mbm_dir() else { return };
     let robot = load_robot(&dir, name).unwrap();
     let planner = RrtConnect {
         settings: RrtConnectSettings::vamp(1.0, PostProcess::paper()),
     };
-    let mut paths = 0;
+    let (mut paths, mut valid) = (0, 0);
     for sc in SCENARIOS {
         let file = MbmScenario::from_file(dir.join(name).join(format!("{sc}.json"))).unwrap();
-        for p in file.problems.iter().take(per_scenario) {
+        for p in &file.problems {
             let world = CollisionWorld::new(&p.obstacles().unwrap()).unwrap();
             let space =
                 ArmSpace::<N>::new(robot.robot.clone(), robot.model.clone(), world, 0.02).unwrap();
@@ -254,6 +254,7 @@ fn planned_paths_pass_a_dense_recheck<const N: usize>(name: &str, per_scenario: 
             if !space.is_valid(&problem.start) || !space.is_valid(&problem.goal) {
                 continue;
             }
+            valid += 1;
             let r = planner
                 .solve(
                     &space,
@@ -279,18 +280,19 @@ fn planned_paths_pass_a_dense_recheck<const N: usize>(name: &str, per_scenario: 
             paths += 1;
         }
     }
+    eprintln!("{name}: {paths} of {valid} valid problems solved and re-checked");
     assert!(
-        paths >= SCENARIOS.len(),
-        "{name}: only {paths} paths planned"
+        paths * 10 >= valid * 9 && paths > 0,
+        "{name}: only {paths} of {valid} valid problems solved"
     );
 }
 
 #[test]
 fn planned_ur5_paths_pass_a_dense_recheck() {
-    planned_paths_pass_a_dense_recheck::<6>("ur5", 4);
+    planned_paths_pass_a_dense_recheck::<6>("ur5");
 }
 
 #[test]
 fn planned_panda_paths_pass_a_dense_recheck() {
-    planned_paths_pass_a_dense_recheck::<7>("panda", 4);
+    planned_paths_pass_a_dense_recheck::<7>("panda");
 }
