@@ -1,7 +1,7 @@
 """Paths that rotcal returns on MotionBenchMaker problems are collision-free for an independent
-checker (issue 14): pybullet (from PyPI) re-checks every returned UR5 path every 0.005 rad
-against the problem's boxes and cylinders, with the same sphere model (the spherized URDF).
-Skipped when ``../shared/motionbenchmaker`` is absent."""
+checker (issue 14): pybullet (from PyPI) re-checks every returned UR5 and Panda path every
+0.005 rad against the problem's boxes and cylinders, with the same sphere model (the spherized
+URDF). Skipped when ``../shared/motionbenchmaker`` is absent."""
 
 from __future__ import annotations
 
@@ -20,7 +20,6 @@ from rotcal.plan import Planner, World
 pb = pytest.importorskip("pybullet")
 
 MBM = Path(__file__).resolve().parents[2].parent / "shared" / "motionbenchmaker"
-ROBOT_DIR = MBM / "ur5" / "robot"
 SCENARIOS = ["table_pick", "box", "bookshelf_small", "bookshelf_tall", "bookshelf_thin"]
 PROBLEMS_PER_SCENARIO = 4
 SPACING = 0.005  # rad between re-checked configurations
@@ -53,11 +52,11 @@ def pybullet_obstacle(client: int, o: dict[str, Any]) -> int:
     )
 
 
-def collision_only_urdf(tmp: Path) -> Path:
+def collision_only_urdf(name: str, tmp: Path) -> Path:
     """The spherized URDF without its visuals (pybullet does not resolve ``package://``)."""
-    text = (ROBOT_DIR / "ur5_spherized.urdf").read_text()
+    text = (MBM / name / "robot" / f"{name}_spherized.urdf").read_text()
     text = re.sub(r"<visual>.*?</visual>", "", text, flags=re.S)
-    out = tmp / "ur5_spheres.urdf"
+    out = tmp / f"{name}_spheres.urdf"
     out.write_text(text)
     return out
 
@@ -70,11 +69,12 @@ def dense(path: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-@pytest.mark.skipif(not ROBOT_DIR.is_dir(), reason="../shared/motionbenchmaker is absent")
-def test_returned_ur5_paths_are_collision_free_for_pybullet(tmp_path: Path) -> None:
-    urdf = collision_only_urdf(tmp_path)
+@pytest.mark.skipif(not MBM.is_dir(), reason="../shared/motionbenchmaker is absent")
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_returned_paths_are_collision_free_for_pybullet(name: str, tmp_path: Path) -> None:
+    urdf = collision_only_urdf(name, tmp_path)
     robot = rotcal.Robot.from_urdf(urdf)
-    srdf = (ROBOT_DIR / "ur5.srdf").read_text()
+    srdf = (MBM / name / "robot" / f"{name}.srdf").read_text()
     allowed = re.findall(r'<disable_collisions\s+link1="([^"]+)"\s+link2="([^"]+)"', srdf)
     frames = set(robot.frame_names)
     allowed = [(a, b) for a, b in allowed if a in frames and b in frames]
@@ -85,8 +85,8 @@ def test_returned_ur5_paths_are_collision_free_for_pybullet(tmp_path: Path) -> N
         joints = [index[name] for name in robot.joint_names]
         planner = Planner("rrt_connect", 1.0)
         checked = paths = 0
-        for name in SCENARIOS:
-            scenario = json.loads((MBM / "ur5" / f"{name}.json").read_text())
+        for scenario_name in SCENARIOS:
+            scenario = json.loads((MBM / name / f"{scenario_name}.json").read_text())
             order = [scenario["joint_names"].index(n) for n in robot.joint_names]
             for k, problem in enumerate(scenario["problems"][:PROBLEMS_PER_SCENARIO]):
                 world = World(
@@ -112,7 +112,7 @@ def test_returned_ur5_paths_are_collision_free_for_pybullet(tmp_path: Path) -> N
                     for obstacle in obstacles:
                         for contact in pb.getClosestPoints(body, obstacle, 0.0, physicsClientId=client):
                             assert contact[8] >= -TOLERANCE, (
-                                f"{name} problem {problem['id']}: pybullet finds link {contact[3]} "
+                                f"{name} {scenario_name} problem {problem['id']}: pybullet finds link {contact[3]} "
                                 f"{-contact[8] * 1e3:.3f} mm inside an obstacle at q = {q.tolist()}"
                             )
                     checked += 1

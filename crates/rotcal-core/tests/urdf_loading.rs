@@ -218,6 +218,18 @@ fn mimic_joints_are_reported() {
         "{:?}",
         load.warnings
     );
+    // A fixed joint with a <mimic> (the Panda's second finger in MotionBenchMaker's sphere
+    // model) does not move, so there is nothing to warn about.
+    let fixed = text.replace(
+        r#"<joint name="joint2" type="revolute">"#,
+        r#"<joint name="joint2" type="fixed">"#,
+    );
+    let load = load_str(&fixed, &UrdfOptions::default()).unwrap();
+    assert!(
+        load.warnings.iter().all(|w| !w.contains("mimics")),
+        "{:?}",
+        load.warnings
+    );
 }
 
 #[test]

@@ -223,7 +223,8 @@ pub fn load_urdf_str(
                 )))
             }
         };
-        if let Some(m) = &j.mimic {
+        // A fixed joint does not move, so its <mimic> has nothing to follow.
+        if let Some(m) = j.mimic.as_ref().filter(|_| kind != JointSpecKind::Fixed) {
             warnings.push(format!(
                 "joint '{}' mimics '{}' (multiplier {}, offset {}): loaded as an independent joint; \
                  keep it equal to multiplier · leader + offset yourself",
