@@ -117,3 +117,50 @@ fn bad_mbm_input_is_named() {
         "{err}"
     );
 }
+
+#[test]
+fn hostile_mbm_arguments_and_files_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = problem_file(dir.path());
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/data/rotcal6.urdf");
+    let run = |extra: &[&str], file: &std::path::Path| {
+        rotcal()
+            .args(["bench", "mbm"])
+            .arg(file)
+            .args(["--robot", urdf])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (extra, expected) in [
+        (&["--max-time", "nan"][..], "max-time"),
+        (&["--max-time", "inf"][..], "max-time"),
+        (&["--max-time=-1"][..], "max-time"),
+        (&["--max-time", "1e308"][..], "max-time"),
+        (&["--max-problems=-1"][..], "max-problems"),
+        (&["--seed", "x"][..], "seed"),
+        (&["--motion-check", "sometimes"][..], "motion-check"),
+    ] {
+        let out = run(extra, &file);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{extra:?} accepted");
+        assert!(err.contains(expected), "{extra:?}: {err}");
+    }
+    // Malformed, truncated, short and out-of-range problem files name the file.
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("0.6,"));
+    for (name, bad) in [
+        ("truncated.json", text[..text.len() / 2].to_string()),
+        ("not_json.json", "mbm".to_string()),
+        ("short.json", text.replacen("0.6,", "", 1)),
+        // A configuration far outside the joint limits.
+        ("huge.json", text.replacen("0.6,", "1e308,", 1)),
+    ] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bad).unwrap();
+        let out = run(&[], &path);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name} accepted");
+        assert!(err.contains(name), "{name}: {err}");
+    }
+}

@@ -298,3 +298,24 @@ def test_pivot_residuals_far_above_the_stated_noise_warn() -> None:
     assert not any("stated noise" in w for w in result["warnings"])
     with pytest.raises(rotcal.RotcalError, match="stated noise"):
         rotcal.calib.pivot_calibration(np.stack(poses), noise=-1.0)
+
+
+def test_mechanical_energy_refuses_hostile_input() -> None:
+    robot = rotcal.robots.rotcal6()
+    q = np.zeros(6)
+    for bad_q, bad_v in [
+        (np.full(6, np.nan), q),
+        (q, np.full(6, np.inf)),
+        (q, np.full(6, 1e200)),
+        (np.zeros(5), q),
+        (q, np.zeros((6, 1))),
+        ("x", q),
+    ]:
+        with pytest.raises(rotcal.RotcalError):
+            rotcal.dynamics.mechanical_energy(robot, bad_q, bad_v)
+    with pytest.raises(rotcal.RotcalError):
+        rotcal.dynamics.mechanical_energy(robot, q, q, payload={"mass": -1.0})
+    with pytest.raises(rotcal.RotcalError):
+        rotcal.dynamics.mechanical_energy(robot, q, q, gravity=[0.0, np.nan, -9.81])
+    kinetic, potential = rotcal.dynamics.mechanical_energy(robot, q, np.full(6, 0.5))
+    assert kinetic > 0 and np.isfinite(potential)

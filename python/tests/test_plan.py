@@ -585,3 +585,26 @@ def test_a_world_for_a_four_joint_arm_plans() -> None:
     assert all(world.motion_valid(a, b) for a, b in zip(result.path[:-1], result.path[1:]))
     with pytest.raises(RotcalError, match="1 to 9 joints"):
         World(rotcal.Robot.from_mdh([[0.1, 0.0, 0.0, 0.0, -1.0, 1.0]] * 10))
+
+
+def test_plan_many_refuses_hostile_arrays(robot: rotcal.Robot) -> None:
+    world = World(robot, SCENE, capsule_radius=CAPSULE)
+    planner = Planner("rrt_connect", 0.5)
+    good = np.zeros((2, 6))
+    for bad, message in [
+        (np.array([[0.0, np.nan, 0, 0, 0, 0]] * 2), "non-finite"),
+        (np.array([[np.inf, 0, 0, 0, 0, 0]] * 2), "non-finite"),
+        (np.full((2, 6), 1e300), "out of bounds|outside|limits|bounds"),
+        (np.zeros((2, 6, 1)), "shape"),
+        (np.array([["a"] * 6] * 2), "starts"),
+    ]:
+        with pytest.raises(RotcalError, match=message):
+            world.plan_many(planner, bad, good)
+    with pytest.raises(RotcalError):
+        world.plan_many(planner, good, good, seed=-1)
+    with pytest.raises(RotcalError):
+        world.plan_many(planner, good, good, max_iterations=-5)
+    with pytest.raises(RotcalError):
+        world.plan_many(planner, good, good, max_time=float("nan"))
+    with pytest.raises(RotcalError):
+        world.plan_many("rrt_connect", good, good)  # type: ignore[arg-type]

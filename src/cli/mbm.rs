@@ -13,6 +13,9 @@ use serde_json::json;
 use super::output::{in_file, print_line};
 use super::staging::Staged;
 
+/// The longest time limit per problem `--max-time` accepts (s): a day.
+const MAX_TIME_S: f64 = 86_400.0;
+
 /// Arguments of `rotcal bench mbm`.
 #[derive(Debug, Args)]
 pub struct MbmArgs {
@@ -35,7 +38,7 @@ pub struct MbmArgs {
     /// Seed of the first problem (problem k uses seed + k).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Time limit per problem (s).
+    /// Time limit per problem (s, at most a day).
     #[arg(long, default_value_t = 2.0)]
     max_time: f64,
     /// Write `<scenario>.json` per file into this directory: the summary and each problem's
@@ -84,16 +87,19 @@ fn robot_for(args: &MbmArgs, file: &Path) -> Result<MbmRobot, String> {
 
 /// Runs every file and prints the summary table; writes per-problem JSON with `--out`.
 pub fn run(args: MbmArgs) -> Result<(), String> {
-    if !(args.max_time.is_finite() && args.max_time > 0.0) {
-        return Err(format!(
-            "--max-time must be positive and finite, got {}",
-            args.max_time
-        ));
-    }
+    let max_time = Duration::try_from_secs_f64(args.max_time)
+        .ok()
+        .filter(|t| !t.is_zero() && args.max_time <= MAX_TIME_S)
+        .ok_or_else(|| {
+            format!(
+                "--max-time must be positive and at most {MAX_TIME_S} s, got {}",
+                args.max_time
+            )
+        })?;
     let options = MbmOptions {
         max_problems: args.max_problems,
         seed: args.seed,
-        max_time: Duration::from_secs_f64(args.max_time),
+        max_time,
         motion_check: args.motion_check.into(),
         per_problem: args.out.is_some(),
         ..MbmOptions::default()
