@@ -1906,6 +1906,9 @@ class Registration:
     def ambiguity(self) -> _Ambiguity | None:
         """A clearly distinct pose that fits almost as well (symmetric parts), or None."""
     @property
+    def below_support(self) -> float:
+        """Share of the part's surface samples beyond the removed support plane."""
+    @property
     def success(self) -> bool:
         """The self-check (coverage, see-through violation, inlier RMSE); False: not found."""
     @property
@@ -1935,6 +1938,8 @@ class _Hypothesis(_Visibility):
     pose: NDArray[np.float64]
     fitness: float
     inlier_rmse: float
+    below_support: float
+    rank: float
 
 class _StageTimes(TypedDict):
     preprocess: float

@@ -134,7 +134,7 @@ def test_part_sized_template_pickles_and_flags_success() -> None:
     reg = estimate_pose(points, template, seed=0)
     assert reg.success and reg.score > 0.8
     assert np.linalg.norm(reg.pose[:3, 3] - truth[:3, 3]) < 0.5e-3 and _angle(reg.pose, truth) < 0.5
-    assert reg.hypotheses[0]["score"] >= max(h["score"] for h in reg.hypotheses)
+    assert reg.hypotheses[0]["rank"] >= max(h["rank"] for h in reg.hypotheses)
     assert set(reg.times) == {"preprocess", "features", "coarse", "refine", "finish"}
     # Pickled and restored, the template gives the same answer.
     again = estimate_pose(points, pickle.loads(pickle.dumps(template)), seed=0)

@@ -140,7 +140,7 @@ fn bad_input_is_an_error() {
 
 /// Whole-sphere training sized by the part: the part resting on its side or upright is found
 /// (within 0.2 mm / 0.2 deg at 0.3 mm noise), passes the self-check, and the refined rivals
-/// (flips, 90° turns) score below it.
+/// (flips, 90° turns) rank below it.
 #[test]
 fn part_sized_template_finds_a_part_on_any_face() {
     let mesh = part();
@@ -160,13 +160,14 @@ fn part_sized_template_finds_a_part_on_any_face() {
             "roll {roll}: {dp} m, {dr} rad"
         );
         assert!(reg.success, "{:?}", reg.visibility);
-        let best = reg.hypotheses[0].visibility.score();
+        let best = reg.hypotheses[0].rank;
         for h in &reg.hypotheses[1..] {
             let (_, r) = pose_distance(&h.pose, &truth);
             if r.to_degrees() > 5.0 {
                 assert!(
-                    h.visibility.score() < best,
-                    "a rival scores {:?}",
+                    h.rank < best,
+                    "a rival ranks {} against {best}: {:?}",
+                    h.rank,
                     h.visibility
                 );
             }
@@ -248,4 +249,30 @@ fn a_part_in_millimetres_is_refused_before_anything_is_allocated() {
     );
     // Sized by the part it trains (every length scales with it).
     Template::from_mesh(&mm, &TemplateOptions::for_part(mm.vertices()).unwrap()).unwrap();
+}
+
+/// A table so large that its far corners pass behind the camera is clipped at the near
+/// plane, not dropped: it fills the view below the horizon.
+#[test]
+fn a_table_reaching_behind_the_camera_is_rendered() {
+    let cam = camera();
+    let spec = SceneSpec {
+        camera: cam,
+        camera_pose: tilted_camera_pose(0.5, TILT),
+        table: Some([5.0, 5.0]),
+        objects: vec![],
+        depth_noise: 0.0,
+        dropout: 0.0,
+        seed: 0,
+    };
+    let r = render(&spec).unwrap();
+    let table = r.labels.iter().filter(|&&l| l == 0).count();
+    assert!(
+        table > cam.width() * cam.height() / 2,
+        "{table} table pixels of {}",
+        cam.width() * cam.height()
+    );
+    // Every point lies on the table plane (world z = 0).
+    let world = spec.camera_pose;
+    assert!(r.cloud.points().iter().all(|p| (world * p).z.abs() < 1e-9));
 }

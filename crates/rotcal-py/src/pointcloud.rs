@@ -592,10 +592,18 @@ impl PyRegistration {
     }
 
     /// The self-check: the camera-facing part surface is explained (coverage), little is
-    /// seen through it (violation) and the inlier RMSE is small. False means "not found".
+    /// seen through it (violation), the part does not reach through the support plane
+    /// (`below_support`) and the inlier RMSE is small. False means "not found".
     #[getter]
     fn success(&self) -> PyResult<bool> {
         crate::guard::guarded(|| Ok(self.inner.success))
+    }
+
+    /// The share of the part's surface samples beyond the removed support plane (away
+    /// from the sensor, farther than the depth tolerance); 0 without a plane.
+    #[getter]
+    fn below_support(&self) -> PyResult<f64> {
+        crate::guard::guarded(|| Ok(self.inner.below_support))
     }
 
     /// The visibility-aware score of the pose: coverage less twice the violation.
@@ -612,7 +620,8 @@ impl PyRegistration {
     }
 
     /// The refined hypotheses, best first: dicts with `pose` (4, 4), `score`, `coverage`,
-    /// `violation`, `fitness` and `inlier_rmse`.
+    /// `violation`, `occlusion`, `explained`, `fitness`, `inlier_rmse`, `below_support`
+    /// (share of the part beyond the support plane) and `rank` (the ranking score).
     #[getter]
     fn hypotheses<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         crate::guard::guarded(|| {
@@ -624,6 +633,8 @@ impl PyRegistration {
                     d.set_item("pose", pose_to_py(py, &h.pose))?;
                     d.set_item("fitness", h.fitness)?;
                     d.set_item("inlier_rmse", h.inlier_rmse)?;
+                    d.set_item("below_support", h.below_support)?;
+                    d.set_item("rank", h.rank)?;
                     Ok(d)
                 })
                 .collect()

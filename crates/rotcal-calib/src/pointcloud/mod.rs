@@ -11,6 +11,7 @@
 //! | [`normals`] | PCA normals over k neighbours, oriented to a viewpoint or a reference |
 //! | [`occupancy`] | a dilated voxel occupancy grid for cheap hypothesis scoring |
 //! | [`plane`] | seeded RANSAC plane segmentation |
+//! | [`ppf`] | point-pair-feature voting (Drost et al. 2010) |
 //! | [`fpfh`] | FPFH descriptors |
 //! | [`matching`] | exact k-nearest descriptor matching with projected lower bounds |
 //! | [`sac_ia`] | SAC-IA coarse registration with edge-length pruning; Kabsch fit |
@@ -37,6 +38,7 @@ pub mod neighbours;
 pub mod normals;
 pub mod occupancy;
 pub mod plane;
+pub mod ppf;
 pub mod registration;
 pub mod sac_ia;
 pub mod scan;

@@ -88,6 +88,9 @@ pub struct Acceptance {
     pub max_rmse_ratio: f64,
     /// Least explained direction bins (a part seen by a handful of pixels is not found).
     pub min_explained: usize,
+    /// Largest [`ScoredPose::below_support`]: a part resting on the support plane does not
+    /// reach through it.
+    pub max_below_support: f64,
 }
 
 impl Default for Acceptance {
@@ -97,6 +100,7 @@ impl Default for Acceptance {
             max_violation: 0.1,
             max_rmse_ratio: 0.35,
             min_explained: 20,
+            max_below_support: 0.02,
         }
     }
 }
@@ -196,11 +200,14 @@ pub struct Registration {
     pub scene_features: (PointCloud, Vec<Fpfh>),
     /// The support plane that was removed, if any.
     pub plane: Option<Plane>,
-    /// The self-check ([`PipelineOptions::acceptance`] on [`Registration::visibility`] and
-    /// the inlier RMSE): `false` means "not found", whatever the pose says.
+    /// The self-check ([`PipelineOptions::acceptance`] on [`Registration::visibility`],
+    /// [`Registration::below_support`] and the inlier RMSE): `false` means "not found",
+    /// whatever the pose says.
     pub success: bool,
     /// The final pose's visibility check against the scan.
     pub visibility: Visibility,
+    /// The final pose's [`ScoredPose::below_support`].
+    pub below_support: f64,
     /// The refined hypotheses, best first (the first is the reported pose before the final
     /// ICP).
     pub hypotheses: Vec<ScoredPose>,
@@ -219,6 +226,40 @@ pub struct ScoredPose {
     pub inlier_rmse: f64,
     /// Its visibility check.
     pub visibility: Visibility,
+    /// Fraction of the part's dense samples farther than the depth tolerance beyond the
+    /// removed support plane, on the side away from the sensor (0 without a plane).
+    pub below_support: f64,
+    /// The visibility ranking score: [`Visibility::score`] less the inlier RMSE over the
+    /// depth tolerance, less twice `below_support` (higher is better).
+    pub rank: f64,
+}
+
+/// The visibility ranking of a refined hypothesis: [`Visibility::score`] less the inlier
+/// RMSE as a fraction of the depth `tolerance` (a loose fit that explains the view at the
+/// tolerance's edge loses against a tight one) and less twice the share below the support.
+fn visibility_rank(v: &Visibility, inlier_rmse: f64, below_support: f64, tolerance: f64) -> f64 {
+    v.score() - inlier_rmse / tolerance - 2.0 * below_support
+}
+
+/// The fraction of `samples` (template frame) that `pose` (camera ← template) puts farther
+/// than `tolerance` beyond `plane` on the side away from `viewpoint`.
+fn below_support(
+    samples: &PointCloud,
+    pose: &Isometry3<f64>,
+    plane: Option<&Plane>,
+    viewpoint: &Point3<f64>,
+    tolerance: f64,
+) -> f64 {
+    let Some(plane) = plane else {
+        return 0.0;
+    };
+    let side = plane.distance(viewpoint).signum();
+    let below = samples
+        .points()
+        .iter()
+        .filter(|s| side * plane.distance(&(pose * *s)) < -tolerance)
+        .count();
+    below as f64 / samples.len().max(1) as f64
 }
 
 /// Wall-clock seconds per stage of [`estimate_pose`].
@@ -292,13 +333,27 @@ pub fn estimate_pose(
     let fcloud = estimate_normals(&fdown, fo.normal_k, view)?;
     let ffeat = compute_fpfh(&fcloud, fo.radius)?;
     times.features = lap();
-    let hyps = sac_ia(
+    let sac = sac_ia(
         &fcloud,
         &ffeat,
         template.coarse_target(),
         template.target().surface_index(),
         &options.sac_ia,
-    )?;
+    );
+    // Coarse poses (template ← scene): SAC-IA's best, then the point-pair-feature clusters
+    // when the template has a table. SAC-IA finding nothing is an error only without one.
+    let mut coarse: Vec<Isometry3<f64>> = match (&sac, template.ppf()) {
+        (Ok(h), _) => h
+            .iter()
+            .take(options.candidates.max(1))
+            .map(|h| h.pose)
+            .collect(),
+        (Err(_), Some(_)) => Vec::new(),
+        (Err(e), None) => return Err(e.clone()),
+    };
+    if let Some(ppf) = template.ppf() {
+        coarse.extend(ppf.vote(&work)?.iter().map(|v| v.pose.inverse()));
+    }
     times.coarse = lap();
     // Refine the leading hypotheses on the working cloud and rank them.
     let target = template.target();
@@ -309,20 +364,19 @@ pub fn estimate_pose(
         ..options.icp
     };
     let work_pts = subsample(work.points(), 250);
-    // Wide-gate stage for every candidate; the tight stage only for those that fit within
-    // 80 % of the best wide fit (the others cannot rival the best) and that did not land
-    // where an earlier one did (they would refine to the same pose again).
-    let wide: Vec<IcpResult> = hyps
+    // Wide-gate stage for every candidate; the tight stage only for those that did not land
+    // where an earlier one did (they would refine to the same pose again). Fitness does
+    // not filter: in clutter a wrong pose across several objects explains more scene points
+    // than the right one.
+    let wide: Vec<IcpResult> = coarse
         .iter()
-        .take(options.candidates.max(1))
-        .filter_map(|h| {
-            icp_point_to_plane(&work_pts, target, &h.pose, &wide_gate(&coarse_icp)).ok()
+        .filter_map(|pose| {
+            icp_point_to_plane(&work_pts, target, pose, &wide_gate(&coarse_icp)).ok()
         })
         .collect();
-    let best_wide = wide.iter().map(|w| w.fitness).fold(0.0, f64::max);
     let mut refined: Vec<(f64, f64, Isometry3<f64>)> = Vec::new();
     let mut landed: Vec<Isometry3<f64>> = Vec::new();
-    for w in wide.iter().filter(|w| w.fitness >= 0.8 * best_wide) {
+    for w in &wide {
         if landed.iter().any(|p| same_landing(p, &w.pose)) {
             continue;
         }
@@ -337,11 +391,21 @@ pub fn estimate_pose(
         .iter()
         .map(|&(fitness, inlier_rmse, p)| {
             let pose = p.inverse();
+            let visibility = bins.score(target.cloud(), &pose, tolerance);
+            let below = below_support(
+                target.cloud(),
+                &pose,
+                plane.as_ref(),
+                &options.viewpoint,
+                tolerance,
+            );
             ScoredPose {
                 pose,
                 fitness,
                 inlier_rmse,
-                visibility: bins.score(target.cloud(), &pose, tolerance),
+                visibility,
+                below_support: below,
+                rank: visibility_rank(&visibility, inlier_rmse, below, tolerance),
             }
         })
         .collect();
@@ -352,12 +416,7 @@ pub fn estimate_pose(
     };
     match options.ranking {
         Ranking::Fitness => scored.sort_by(by_fit),
-        Ranking::Visibility => scored.sort_by(|a, b| {
-            b.visibility
-                .score()
-                .total_cmp(&a.visibility.score())
-                .then(by_fit(a, b))
-        }),
+        Ranking::Visibility => scored.sort_by(|a, b| b.rank.total_cmp(&a.rank).then(by_fit(a, b))),
     }
     let refined: Vec<(f64, f64, Isometry3<f64>)> = scored
         .iter()
@@ -367,7 +426,7 @@ pub fn estimate_pose(
     let Some(&(_, _, best)) = refined.first() else {
         return Err(CalibError::NoConvergence {
             what: "pose estimation",
-            iterations: hyps.len(),
+            iterations: coarse.len(),
             detail: "no coarse hypothesis could be refined".into(),
         });
     };
@@ -383,13 +442,13 @@ pub fn estimate_pose(
     };
     let raw = subsample(&raw, options.final_points.max(6));
     let fine = icp_point_to_plane(&raw, target, &best, &options.icp)?;
-    let best_score = scored[0].visibility.score();
+    let best_score = scored[0].rank;
     let ambiguity = scored.iter().skip(1).find_map(|h| {
         let p = h.pose.inverse();
         let (_, angle) = rotcal_core::math::pose_distance(&p, &best);
         let rivals = match options.ranking {
             Ranking::Fitness => h.fitness >= options.ambiguity_fitness_ratio * refined[0].0,
-            Ranking::Visibility => h.visibility.score() >= best_score - 0.05,
+            Ranking::Visibility => h.rank >= best_score - 0.05,
         };
         (angle > options.ambiguity_angle && rivals).then_some(Ambiguity {
             pose: h.pose,
@@ -400,14 +459,23 @@ pub fn estimate_pose(
     });
     let pose = fine.pose.inverse();
     let visibility = bins.score(target.cloud(), &pose, tolerance);
+    let below = below_support(
+        target.cloud(),
+        &pose,
+        plane.as_ref(),
+        &options.viewpoint,
+        tolerance,
+    );
     let a = &options.acceptance;
     let success = visibility.coverage() >= a.min_coverage
+        && below <= a.max_below_support
         && visibility.violation() <= a.max_violation
         && visibility.explained >= a.min_explained
         && fine.inlier_rmse <= a.max_rmse_ratio * options.icp.max_correspondence_distance;
     times.finish = lap();
     Ok(Registration {
         pose,
+        below_support: below,
         success,
         visibility,
         hypotheses: scored,

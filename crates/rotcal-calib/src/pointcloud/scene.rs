@@ -180,11 +180,42 @@ fn rasterise(
     zbuf: &mut [f64],
     label: &mut [u32],
 ) {
-    let [a, b, c] = m.corners(t);
-    // Behind or at the camera plane: not rendered (no clipping; scenes keep objects in front).
-    if a.z <= 1e-6 || b.z <= 1e-6 || c.z <= 1e-6 {
+    let corners = m.corners(t);
+    if corners.iter().all(|p| p.z > NEAR) {
+        rasterise_front(cam, corners, lab, zbuf, label);
         return;
     }
+    // Clip against the near plane z = NEAR (Sutherland–Hodgman), then draw the fan: a large
+    // table whose far corners pass behind the camera is still seen where it is in front.
+    let mut poly: Vec<Point3<f64>> = Vec::with_capacity(4);
+    for k in 0..3 {
+        let (p, q) = (corners[k], corners[(k + 1) % 3]);
+        if p.z > NEAR {
+            poly.push(p);
+        }
+        if (p.z > NEAR) != (q.z > NEAR) {
+            let s = (NEAR - p.z) / (q.z - p.z);
+            let mut x = p + (q - p) * s;
+            x.z = NEAR * (1.0 + 1e-9);
+            poly.push(x);
+        }
+    }
+    for k in 1..poly.len().saturating_sub(1) {
+        rasterise_front(cam, [poly[0], poly[k], poly[k + 1]], lab, zbuf, label);
+    }
+}
+
+/// The near clipping plane of [`render`], m in front of the camera.
+const NEAR: f64 = 1e-6;
+
+/// Draws a triangle wholly in front of the camera (camera frame) into the z-buffer.
+fn rasterise_front(
+    cam: &Camera,
+    [a, b, c]: [Point3<f64>; 3],
+    lab: u32,
+    zbuf: &mut [f64],
+    label: &mut [u32],
+) {
     let n = (b - a).cross(&(c - a));
     // Back-face culling: the camera (origin) must be on the outward side.
     let nd = n.dot(&a.coords);

@@ -20,6 +20,7 @@ use super::icp::IcpTarget;
 use super::mesh::TriangleMesh;
 use super::normals::{estimate_normals, NormalOrientation};
 use super::occupancy::{grid_dims, OccupancyGrid};
+use super::ppf::{PpfModel, PpfOptions};
 use super::sac_ia::SacIaTarget;
 use super::scene::{render, tilted_camera_pose, SceneObject, SceneSpec};
 use crate::error::{CalibError, Result};
@@ -102,6 +103,9 @@ pub struct TemplateOptions {
     pub views: Views,
     /// Seed of the surface sampling.
     pub seed: u64,
+    /// Point-pair-feature voting table trained beside the FPFH features (`None`: SAC-IA
+    /// only, the paper's pipeline).
+    pub ppf: Option<PpfOptions>,
 }
 
 impl TemplateOptions {
@@ -119,12 +123,13 @@ impl TemplateOptions {
                 azimuths: 8,
             },
             seed: 0,
+            ppf: None,
         }
     }
 
     /// Training sized by the part itself: 40 views over the whole sphere and feature
     /// lengths scaled by the bounding-box diagonal of `points` (a mesh's vertices or a model
-    /// cloud), 20,000 samples. An empty or single-point extent is an error.
+    /// cloud), 20,000 samples, and a point-pair-feature table. An empty or single-point extent is an error.
     pub fn for_part(points: &[Point3<f64>]) -> Result<Self> {
         let diameter = extent(points).ok_or_else(|| CalibError::Degenerate {
             what: "template",
@@ -139,6 +144,7 @@ impl TemplateOptions {
             },
             features,
             seed: 0,
+            ppf: Some(PpfOptions::default()),
         })
     }
 }
@@ -157,6 +163,7 @@ pub struct Template {
     pub(super) target: IcpTarget,
     pub(super) coarse: SacIaTarget,
     pub(super) options: FeatureOptions,
+    pub(super) ppf: Option<PpfModel>,
     diameter: f64,
 }
 
@@ -173,7 +180,7 @@ impl Template {
             }
         };
         let target = IcpTarget::from_mesh_sample(s.cloud, mesh.clone(), s.triangle)?;
-        Self::assemble(target, pts, nrm, features, options.features)
+        Self::assemble(target, pts, nrm, features, options.features, options.ppf)
     }
 
     /// Trains a template on a model point cloud with outward normals (a scan of the part or
@@ -189,7 +196,7 @@ impl Template {
         };
         let (pts, nrm, features) = sphere_features(model, count, cell, &options.features)?;
         let target = IcpTarget::new(model.clone())?;
-        Self::assemble(target, pts, nrm, features, options.features)
+        Self::assemble(target, pts, nrm, features, options.features, options.ppf)
     }
 
     /// Builds a template from trained parts (also used when loading one).
@@ -199,6 +206,7 @@ impl Template {
         nrm: Vec<Vector3<f64>>,
         features: Vec<Fpfh>,
         options: FeatureOptions,
+        ppf: Option<PpfOptions>,
     ) -> Result<Self> {
         if pts.len() < 3 {
             return Err(CalibError::Degenerate {
@@ -208,10 +216,14 @@ impl Template {
         }
         let surface = OccupancyGrid::new(target.cloud().points(), options.score_cell)?;
         let diameter = extent(target.cloud().points()).unwrap_or(0.0);
+        let ppf = ppf
+            .map(|o| PpfModel::new(target.cloud(), diameter, &o))
+            .transpose()?;
         Ok(Self {
             target,
             coarse: SacIaTarget::new(PointCloud::with_normals(pts, nrm)?, features, surface)?,
             options,
+            ppf,
             diameter,
         })
     }
@@ -239,6 +251,11 @@ impl Template {
     /// The feature settings.
     pub fn feature_options(&self) -> &FeatureOptions {
         &self.options
+    }
+
+    /// The point-pair-feature table, when trained with one.
+    pub fn ppf(&self) -> Option<&PpfModel> {
+        self.ppf.as_ref()
     }
 
     /// The bounding-box diagonal of the dense samples, m.

@@ -1,6 +1,7 @@
 //! Saving and loading trained [`Template`]s: a small versioned little-endian binary format
 //! (magic `RTPL`) holding the feature settings, the dense samples with normals, the mesh and
-//! each sample's triangle when trained on a mesh, and the feature points with their FPFH.
+//! each sample's triangle when trained on a mesh, the feature points with their FPFH, and
+//! the point-pair-feature settings (the table is rebuilt from the dense samples).
 //! Search structures are rebuilt on loading. Every count is checked against the bytes left,
 //! so a truncated or corrupted file is an error, never a panic or a huge allocation.
 
@@ -12,11 +13,13 @@ use super::cloud::PointCloud;
 use super::fpfh::{Fpfh, FPFH_LEN};
 use super::icp::IcpTarget;
 use super::mesh::TriangleMesh;
+use super::ppf::PpfOptions;
 use super::template::{FeatureOptions, Template};
 use crate::error::{CalibError, Result};
 
 const MAGIC: &[u8; 4] = b"RTPL";
-const VERSION: u32 = 1;
+/// Version 2 adds the point-pair-feature settings (version 1 files have none).
+const VERSION: u32 = 2;
 /// The largest template file [`Template::load`] reads: 1 GiB.
 const MAX_TEMPLATE_FILE_BYTES: u64 = 1 << 30;
 
@@ -126,6 +129,19 @@ impl Template {
                 w.0.extend_from_slice(&v.to_le_bytes());
             }
         }
+        match self.ppf() {
+            None => w.0.push(0),
+            Some(m) => {
+                let o = m.options();
+                w.0.push(1);
+                w.f64(o.step_ratio);
+                w.u64(o.angle_bins);
+                w.u64(o.reference_stride);
+                w.u64(o.keep);
+                w.f64(o.cluster_angle);
+                w.f64(o.cluster_distance_ratio);
+            }
+        }
         w.0
     }
 
@@ -136,7 +152,7 @@ impl Template {
             return Err(err("not a rotcal template (bad magic)"));
         }
         let v = r.u32()?;
-        if v != VERSION {
+        if v != VERSION && v != 1 {
             return Err(err(format!("version {v}, this build reads {VERSION}")));
         }
         let options = FeatureOptions {
@@ -182,6 +198,18 @@ impl Template {
             }
             features.push(f);
         }
+        let ppf = match if v == 1 { 0 } else { r.take(1)?[0] } {
+            0 => None,
+            1 => Some(PpfOptions {
+                step_ratio: r.f64()?,
+                angle_bins: r.u64()?.min(1 << 20) as usize,
+                reference_stride: r.u64()?.min(1 << 20) as usize,
+                keep: r.u64()?.min(1 << 20) as usize,
+                cluster_angle: r.f64()?,
+                cluster_distance_ratio: r.f64()?,
+            }),
+            k => return Err(err(format!("bad point-pair-feature flag {k}"))),
+        };
         if !r.0.is_empty() {
             return Err(err(format!("{} bytes after the end", r.0.len())));
         }
@@ -189,7 +217,7 @@ impl Template {
             fc.points().to_vec(),
             fc.normals().unwrap_or_default().to_vec(),
         );
-        Template::assemble(target, pts, nrm, features, options)
+        Template::assemble(target, pts, nrm, features, options, ppf)
     }
 
     /// Saves the template to a file.

@@ -8,8 +8,13 @@
 //! nearest one is the part surface the camera would see there (self-occlusion is exact to
 //! the bin). Each bin the part covers is then
 //! - *explained* when the scan's nearest depth is within `tolerance` of the part's,
-//! - *occluded* when the scan is nearer (something in front hides the part),
-//! - *violated* when the scan is farther: the camera saw through where the part would be,
+//! - *occluded* when the scan is nearer by more than [`TOUCHING`] tolerances (something
+//!   in front hides the part),
+//! - *violated* when the scan is farther (the camera saw through where the part would be),
+//!   or nearer by less than that: a surface just in front of the part's visible surface,
+//!   too close for an occluder to fit between, is the scene's own surface running on where
+//!   the part's edge should show (this catches a template whose visible faces another
+//!   object's faces explain, such as a bracket fitted into the corner of a box),
 //! - *missing* when the scan has no point there (dropout or out of view).
 //!
 //! Coverage is explained / (explained + violated + missing): the fraction of the
@@ -22,6 +27,10 @@ use std::collections::HashMap;
 use nalgebra::{Isometry3, Point3};
 
 use super::cloud::PointCloud;
+
+/// Occluders nearer than this many depth tolerances in front of the part's surface touch
+/// it and count as violations (see the module docs).
+pub const TOUCHING: f64 = 4.0;
 
 /// The binned nearest depths of a scan.
 #[derive(Debug, Clone)]
@@ -134,7 +143,7 @@ impl DepthBins {
             match self.depth.get(&k) {
                 None => v.missing += 1,
                 Some(&zs) if (zs - zm).abs() <= tolerance => v.explained += 1,
-                Some(&zs) if zs < zm => v.occluded += 1,
+                Some(&zs) if zm - zs > TOUCHING * tolerance => v.occluded += 1,
                 Some(_) => v.violated += 1,
             }
         }

@@ -1,0 +1,416 @@
+//! Point-pair-feature voting (Drost, Ulrich, Navab and Ilic, "Model globally, match locally",
+//! CVPR 2010): the method behind HALCON's surface-based matching and OpenCV's
+//! `ppf_match_3d`.
+//!
+//! **Training.** The template's surface samples are thinned to one point per cell of
+//! `step` (a fraction of the part's diameter). Every ordered pair of them `(m_r, m_i)` gets
+//! its feature `F = (|d|, ∠(n_r, d), ∠(n_i, d), ∠(n_r, n_i))` with `d = m_i − m_r`,
+//! quantised to `step` and `angle_bins` bins over `[0, π]`, and is filed under it in a flat
+//! table together with `α_m`, the angle about the reference normal that turns `m_i` into
+//! the half-plane `z = 0, y > 0` of the reference's local frame (the reference at the
+//! origin, its normal along `+x`).
+//!
+//! **Matching.** Every `reference_stride`-th scene point is paired with the scene points
+//! within the part's diameter. Each pair's feature is looked up (with the neighbouring bin
+//! of every component that lies within a quarter bin of a bin edge, as Vidal et al. 2018
+//! suggest against noise) and every model pair filed there votes for the model reference
+//! and the rotation `α = α_m − α_s` about the normal. The peak of each scene reference's
+//! accumulator is one pose, `scene ← model = T_s⁻¹ R_x(−α) T_m`. The poses are clustered
+//! (rotation and the position of the model's centre), cluster votes summed, and the best
+//! clusters returned, their votes as the score.
+//!
+//! Everything is deterministic: no random sampling is involved.
+
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+use super::cloud::PointCloud;
+use super::filters::voxel_downsample;
+use super::kdtree::KdTree;
+use crate::error::{CalibError, Result};
+
+/// Settings of [`PpfModel`] training and [`PpfModel::vote`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PpfOptions {
+    /// Sampling and distance step as a fraction of the part's diameter (Drost's τ_d).
+    pub step_ratio: f64,
+    /// Bins of each feature angle over `[0, π]` and of the voting angle over `[0, 2π)`.
+    pub angle_bins: usize,
+    /// Every how many-th scene point is a reference.
+    pub reference_stride: usize,
+    /// Clusters returned.
+    pub keep: usize,
+    /// Poses closer than this rotation (rad) whose model centres lie within
+    /// `cluster_distance_ratio` of the diameter join one cluster.
+    pub cluster_angle: f64,
+    /// See `cluster_angle`.
+    pub cluster_distance_ratio: f64,
+}
+
+impl Default for PpfOptions {
+    fn default() -> Self {
+        Self {
+            step_ratio: 0.05,
+            angle_bins: 30,
+            reference_stride: 5,
+            keep: 6,
+            cluster_angle: 20f64.to_radians(),
+            cluster_distance_ratio: 0.08,
+        }
+    }
+}
+
+/// The most model points a [`PpfModel`] keeps (its table holds their squared count): the
+/// thinning step grows until the sample fits.
+pub const MAX_PPF_MODEL_POINTS: usize = 1500;
+
+/// A trained point-pair-feature table of a part (template frame).
+#[derive(Debug, Clone)]
+pub struct PpfModel {
+    points: Vec<Point3<f64>>,
+    normals: Vec<Vector3<f64>>,
+    centre: Point3<f64>,
+    step: f64,
+    diameter: f64,
+    options: PpfOptions,
+    distance_bins: usize,
+    /// `offsets[key]..offsets[key + 1]` indexes `entries` of that key.
+    offsets: Vec<u32>,
+    /// (model reference, α_m) of each filed pair, grouped by key.
+    entries: Vec<(u32, f32)>,
+}
+
+/// A voted pose (scene ← model) and its cluster's votes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VotedPose {
+    /// Scene ← model.
+    pub pose: Isometry3<f64>,
+    /// Summed votes of the cluster.
+    pub votes: f64,
+}
+
+/// The local frame of an oriented point: `x ↦ R (x − p)` puts `p` at the origin and `n`
+/// along `+x`.
+#[derive(Debug, Clone, Copy)]
+struct LocalFrame {
+    rotation: Rotation3<f64>,
+    origin: Point3<f64>,
+}
+
+impl LocalFrame {
+    fn new(p: &Point3<f64>, n: &Vector3<f64>) -> Self {
+        let x = Vector3::x();
+        let rotation = Rotation3::rotation_between(n, &x).unwrap_or_else(|| {
+            // n is (anti)parallel to x: a half turn about y if antiparallel.
+            if n.x < 0.0 {
+                Rotation3::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI)
+            } else {
+                Rotation3::identity()
+            }
+        });
+        Self {
+            rotation,
+            origin: *p,
+        }
+    }
+
+    /// The angle about `+x` of `q` in this frame (`atan2(z, y)`).
+    fn alpha(&self, q: &Point3<f64>) -> f64 {
+        let v = self.rotation * (q - self.origin);
+        v.z.atan2(v.y)
+    }
+
+    fn isometry(&self) -> Isometry3<f64> {
+        let r = UnitQuaternion::from_rotation_matrix(&self.rotation);
+        Isometry3::from_parts(Translation3::from(-(r * self.origin.coords)), r)
+    }
+}
+
+/// The quantised feature of a pair, and for each component whether a neighbouring bin
+/// (−1 or +1) is also close.
+struct Quantised {
+    bins: [usize; 4],
+    near: [i8; 4],
+}
+
+impl PpfModel {
+    /// Trains the table on `model` (template frame, outward normals) for a part of
+    /// `diameter` m.
+    pub fn new(model: &PointCloud, diameter: f64, options: &PpfOptions) -> Result<Self> {
+        check_options(options)?;
+        if !(diameter.is_finite() && diameter > 0.0) {
+            return Err(CalibError::InvalidArgument(format!(
+                "point-pair features need a positive part diameter, got {diameter}"
+            )));
+        }
+        model.require_normals("point-pair-feature training")?;
+        let mut step = options.step_ratio * diameter;
+        let mut thin = voxel_downsample(model, step)?;
+        while thin.len() > MAX_PPF_MODEL_POINTS {
+            step *= 1.15;
+            thin = voxel_downsample(model, step)?;
+        }
+        thin.check_min("point-pair-feature training", 4)?;
+        let points = thin.points().to_vec();
+        let normals: Vec<Vector3<f64>> = thin
+            .normals()
+            .unwrap_or_default()
+            .iter()
+            .map(|n| n.normalize())
+            .collect();
+        let distance_bins = (diameter / step).floor() as usize + 1;
+        let keys = distance_bins * options.angle_bins.pow(3);
+        let mut shell = Self {
+            centre: thin.centroid()?,
+            points,
+            normals,
+            step,
+            diameter,
+            options: *options,
+            distance_bins,
+            offsets: Vec::new(),
+            entries: Vec::new(),
+        };
+        let frames: Vec<LocalFrame> = shell
+            .points
+            .iter()
+            .zip(&shell.normals)
+            .map(|(p, n)| LocalFrame::new(p, n))
+            .collect();
+        let n = shell.points.len();
+        let mut filed: Vec<(u32, u32, f32)> = Vec::with_capacity(n * (n - 1));
+        for (r, frame) in frames.iter().enumerate() {
+            let (p_r, n_r) = (&shell.points[r], &shell.normals[r]);
+            for (i, (p_i, n_i)) in shell.points.iter().zip(&shell.normals).enumerate() {
+                if i == r {
+                    continue;
+                }
+                if let Some(q) = shell.quantise_pair(p_r, n_r, p_i, n_i) {
+                    let alpha = frame.alpha(p_i) as f32;
+                    filed.push((shell.key(&q.bins) as u32, r as u32, alpha));
+                }
+            }
+        }
+        // Counting sort by key into the flat table.
+        let mut offsets = vec![0u32; keys + 1];
+        for &(k, _, _) in &filed {
+            offsets[k as usize + 1] += 1;
+        }
+        for k in 0..keys {
+            offsets[k + 1] += offsets[k];
+        }
+        let mut fill = offsets.clone();
+        let mut entries = vec![(0u32, 0f32); filed.len()];
+        for &(k, r, a) in &filed {
+            let slot = &mut fill[k as usize];
+            entries[*slot as usize] = (r, a);
+            *slot += 1;
+        }
+        shell.offsets = offsets;
+        shell.entries = entries;
+        Ok(shell)
+    }
+
+    /// The thinned model points (template frame).
+    pub fn points(&self) -> &[Point3<f64>] {
+        &self.points
+    }
+
+    /// The settings it was trained with.
+    pub fn options(&self) -> &PpfOptions {
+        &self.options
+    }
+
+    /// The sampling and distance step, m.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    fn key(&self, b: &[usize; 4]) -> usize {
+        let a = self.options.angle_bins;
+        ((b[0] * a + b[1]) * a + b[2]) * a + b[3]
+    }
+
+    /// The quantised feature of the pair `(p_r, n_r) → (p_i, n_i)`; `None` for coincident
+    /// points or a distance beyond the diameter.
+    fn quantise_pair(
+        &self,
+        p_r: &Point3<f64>,
+        n_r: &Vector3<f64>,
+        p_i: &Point3<f64>,
+        n_i: &Vector3<f64>,
+    ) -> Option<Quantised> {
+        let d = p_i - p_r;
+        let len = d.norm();
+        if len < 1e-12 * self.diameter {
+            return None;
+        }
+        let u = d / len;
+        let angle_step = std::f64::consts::PI / self.options.angle_bins as f64;
+        let values = [
+            len / self.step,
+            n_r.dot(&u).clamp(-1.0, 1.0).acos() / angle_step,
+            n_i.dot(&u).clamp(-1.0, 1.0).acos() / angle_step,
+            n_r.dot(n_i).clamp(-1.0, 1.0).acos() / angle_step,
+        ];
+        let limits = [
+            self.distance_bins,
+            self.options.angle_bins,
+            self.options.angle_bins,
+            self.options.angle_bins,
+        ];
+        let mut bins = [0usize; 4];
+        let mut near = [0i8; 4];
+        for c in 0..4 {
+            let v = values[c];
+            let b = v.floor();
+            if b >= limits[c] as f64 {
+                if c == 0 {
+                    return None;
+                }
+                bins[c] = limits[c] - 1;
+                continue;
+            }
+            bins[c] = b as usize;
+            let f = v - b;
+            near[c] = if f < 0.25 && bins[c] > 0 {
+                -1
+            } else if f > 0.75 && bins[c] + 1 < limits[c] {
+                1
+            } else {
+                0
+            };
+        }
+        Some(Quantised { bins, near })
+    }
+
+    /// Votes the model into `scene` (scene frame, normals towards the sensor) and returns
+    /// up to `options.keep` clustered poses, most votes first.
+    pub fn vote(&self, scene: &PointCloud) -> Result<Vec<VotedPose>> {
+        let normals = scene.require_normals("point-pair-feature matching")?;
+        scene.check_min("point-pair-feature matching", 4)?;
+        let thin = voxel_downsample(scene, self.step)?;
+        let pts = thin.points();
+        let nrm: Vec<Vector3<f64>> = thin
+            .normals()
+            .unwrap_or(normals)
+            .iter()
+            .map(|n| n.normalize())
+            .collect();
+        let tree = KdTree::new(pts);
+        let bins = self.options.angle_bins;
+        let n_model = self.points.len();
+        let mut acc = vec![0u32; n_model * bins];
+        let mut near = Vec::new();
+        let mut candidates: Vec<VotedPose> = Vec::new();
+        let model_frames: Vec<LocalFrame> = self
+            .points
+            .iter()
+            .zip(&self.normals)
+            .map(|(p, n)| LocalFrame::new(p, n))
+            .collect();
+        let two_pi = std::f64::consts::TAU;
+        for r in (0..pts.len()).step_by(self.options.reference_stride.max(1)) {
+            acc.iter_mut().for_each(|c| *c = 0);
+            let frame = LocalFrame::new(&pts[r], &nrm[r]);
+            tree.radius(&pts[r], self.diameter, &mut near);
+            for &(i, _) in near.iter() {
+                if i == r {
+                    continue;
+                }
+                let Some(q) = self.quantise_pair(&pts[r], &nrm[r], &pts[i], &nrm[i]) else {
+                    continue;
+                };
+                let alpha_s = frame.alpha(&pts[i]);
+                self.for_each_key(&q, |key| {
+                    let (a, b) = (self.offsets[key] as usize, self.offsets[key + 1] as usize);
+                    for &(m, alpha_m) in &self.entries[a..b] {
+                        let mut alpha = alpha_m as f64 - alpha_s;
+                        if alpha < 0.0 {
+                            alpha += two_pi;
+                        }
+                        let bin = ((alpha / two_pi * bins as f64) as usize).min(bins - 1);
+                        acc[m as usize * bins + bin] += 1;
+                    }
+                });
+            }
+            let Some((best, &count)) = acc.iter().enumerate().max_by_key(|&(i, &c)| (c, !i)) else {
+                continue;
+            };
+            if count == 0 {
+                continue;
+            }
+            let (m, bin) = (best / bins, best % bins);
+            let alpha = (bin as f64 + 0.5) / bins as f64 * two_pi;
+            let rx = Isometry3::rotation(Vector3::x() * -alpha);
+            let pose = frame.isometry().inverse() * rx * model_frames[m].isometry();
+            candidates.push(VotedPose {
+                pose,
+                votes: count as f64,
+            });
+        }
+        Ok(self.cluster(candidates))
+    }
+
+    /// Calls `f` with the table key of `q` and of each neighbouring-bin variant.
+    fn for_each_key(&self, q: &Quantised, mut f: impl FnMut(usize)) {
+        let mut variants = [q.bins; 16];
+        let mut count = 1;
+        for c in 0..4 {
+            if q.near[c] == 0 {
+                continue;
+            }
+            for v in 0..count {
+                let mut b = variants[v];
+                b[c] = (b[c] as isize + q.near[c] as isize) as usize;
+                variants[count + v] = b;
+            }
+            count *= 2;
+        }
+        for b in &variants[..count] {
+            f(self.key(b));
+        }
+    }
+
+    /// Greedy clustering of voted poses, strongest first.
+    fn cluster(&self, mut poses: Vec<VotedPose>) -> Vec<VotedPose> {
+        poses.sort_by(|a, b| b.votes.total_cmp(&a.votes));
+        let max_d = self.options.cluster_distance_ratio * self.diameter;
+        let mut clusters: Vec<(VotedPose, Point3<f64>)> = Vec::new();
+        for p in poses {
+            let c = p.pose * self.centre;
+            if let Some(k) = clusters.iter_mut().find(|(q, qc)| {
+                (qc - c).norm() < max_d
+                    && q.pose.rotation.angle_to(&p.pose.rotation) < self.options.cluster_angle
+            }) {
+                k.0.votes += p.votes;
+            } else {
+                clusters.push((p, c));
+            }
+        }
+        let mut out: Vec<VotedPose> = clusters.into_iter().map(|(p, _)| p).collect();
+        out.sort_by(|a, b| b.votes.total_cmp(&a.votes));
+        out.truncate(self.options.keep.max(1));
+        out
+    }
+}
+
+fn check_options(o: &PpfOptions) -> Result<()> {
+    let ok = o.step_ratio.is_finite()
+        && o.step_ratio > 0.0
+        && o.step_ratio <= 1.0
+        && (2..=180).contains(&o.angle_bins)
+        && o.reference_stride > 0
+        && o.keep > 0
+        && o.cluster_angle.is_finite()
+        && o.cluster_angle > 0.0
+        && o.cluster_distance_ratio.is_finite()
+        && o.cluster_distance_ratio > 0.0;
+    if ok {
+        Ok(())
+    } else {
+        Err(CalibError::InvalidArgument(format!(
+            "point-pair-feature settings out of range: {o:?} (step ratio in (0, 1], 2-180 angle \
+             bins, positive stride, count and cluster sizes)"
+        )))
+    }
+}
