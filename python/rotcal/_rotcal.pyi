@@ -1992,8 +1992,10 @@ def estimate_pose(
     bilateral: bool = True,
     max_correspondence_distance: float | None = None,
     seed: int = 0,
+    coarse: Literal["both", "sac_ia", "ppf"] = "both",
 ) -> Registration:
-    """The pose of ``template``'s part in the scene ``points`` (N, 3): filters, SAC-IA, ICP."""
+    """The pose of ``template``'s part in the scene ``points`` (N, 3): filters, SAC-IA and
+    point-pair-feature voting, ICP, visibility-aware ranking."""
 
 def render_depth_scene(
     camera: Camera,

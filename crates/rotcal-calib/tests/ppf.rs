@@ -20,13 +20,20 @@ fn the_strongest_cluster_is_the_part() {
     let mesh = table2_part().unwrap();
     let tpl =
         Template::from_mesh(&mesh, &TemplateOptions::for_part(mesh.vertices()).unwrap()).unwrap();
-    let ppf = tpl.ppf().expect("a part-sized template has a point-pair table");
+    let ppf = tpl
+        .ppf()
+        .expect("a part-sized template has a point-pair table");
     let half_pi = std::f64::consts::FRAC_PI_2;
     for (k, (roll, pitch, yaw)) in [(0.0, 0.0, 0.7), (half_pi, 0.0, 2.1), (0.0, half_pi, -1.2)]
         .into_iter()
         .enumerate()
     {
-        let pose = resting_pose(&mesh, Rotation3::from_euler_angles(roll, pitch, yaw), 0.0, 0.0);
+        let pose = resting_pose(
+            &mesh,
+            Rotation3::from_euler_angles(roll, pitch, yaw),
+            0.0,
+            0.0,
+        );
         let spec = SceneSpec {
             camera: table2_camera().unwrap(),
             camera_pose: tilted_camera_pose(0.5, TABLE2_TILT_DEG.to_radians()),

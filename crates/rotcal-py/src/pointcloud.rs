@@ -7,6 +7,7 @@
 use nalgebra::Point3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedStr;
 use pyo3::types::PyDict;
 use rotcal_calib::pointcloud::filters::{
     bilateral_filter as bilateral, statistical_outlier_removal as sor, voxel_downsample as voxel,
@@ -696,13 +697,18 @@ fn visibility_dict<'py>(py: Python<'py>, v: &Visibility) -> PyResult<Bound<'py, 
 /// frame, m): voxel down-sampling (`voxel` m), support-plane removal (`plane=True`, RANSAC
 /// `plane_threshold` m), statistical outlier removal, normals towards `viewpoint` (default
 /// the origin), bilateral filtering (`bilateral=True`), FPFH + SAC-IA coarse registration
-/// (`seed`), point-to-plane ICP (`max_correspondence_distance` m) of several hypotheses,
-/// ranked by the visibility-aware score, and the self-check `success`. Lengths left as None
-/// are sized by the template's part. A scene and template in different units is an error.
-/// Runs without the GIL.
+/// (`seed`) and point-pair-feature voting (`coarse`: "both", "sac_ia" or "ppf"; part-sized
+/// templates have a point-pair table), point-to-plane ICP (`max_correspondence_distance` m)
+/// of every coarse pose, ranked by the visibility-aware score, and the self-check `success`.
+/// Lengths left as None are sized by the template's part. A scene and template in different
+/// units is an error. Runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (points, template, *, viewpoint=None, voxel=None, plane=true,
-                    plane_threshold=None, bilateral=true, max_correspondence_distance=None, seed=0))]
+                    plane_threshold=None, bilateral=true, max_correspondence_distance=None, seed=0,
+                    coarse=None),
+       text_signature = "(points, template, *, viewpoint=None, voxel=None, plane=True, \
+                         plane_threshold=None, bilateral=True, max_correspondence_distance=None, \
+                         seed=0, coarse='both')")]
 #[allow(clippy::too_many_arguments)]
 fn estimate_pose(
     py: Python<'_>,
@@ -715,6 +721,7 @@ fn estimate_pose(
     #[pyo3(from_py_with = crate::args::flag)] bilateral: bool,
     #[pyo3(from_py_with = crate::args::opt_real)] max_correspondence_distance: Option<f64>,
     #[pyo3(from_py_with = crate::args::int)] seed: u64,
+    #[pyo3(from_py_with = crate::args::opt_text)] coarse: Option<PyBackedStr>,
 ) -> PyResult<PyRegistration> {
     crate::guard::guarded(|| {
         let template: &PyTemplate = &template;
@@ -741,6 +748,9 @@ fn estimate_pose(
             options.icp.max_correspondence_distance = d;
         }
         options.sac_ia.seed = seed;
+        if let Some(c) = coarse {
+            options.coarse = c.parse().map_err(calib_err)?;
+        }
         let t = &template.inner;
         let inner = py
             .detach(|| pipeline(&scene, t, &options))

@@ -65,6 +65,35 @@ pub struct PipelineOptions {
     pub ranking: Ranking,
     /// The self-check behind [`Registration::success`].
     pub acceptance: Acceptance,
+    /// Where the coarse poses come from.
+    pub coarse: Coarse,
+}
+
+/// The sources of coarse poses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Coarse {
+    /// SAC-IA's hypotheses and, when the template has a point-pair table, its clusters.
+    Both,
+    /// SAC-IA only (the paper's pipeline).
+    SacIa,
+    /// Point-pair-feature voting only (the template must have a table).
+    Ppf,
+}
+
+impl std::str::FromStr for Coarse {
+    type Err = CalibError;
+
+    /// `"both"`, `"sac_ia"` or `"ppf"`.
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "both" => Ok(Self::Both),
+            "sac_ia" => Ok(Self::SacIa),
+            "ppf" => Ok(Self::Ppf),
+            _ => Err(CalibError::InvalidArgument(format!(
+                "coarse registration '{s}': expected 'both', 'sac_ia' or 'ppf'"
+            ))),
+        }
+    }
 }
 
 /// How refined hypotheses are ranked.
@@ -131,6 +160,7 @@ impl Default for PipelineOptions {
             final_points: 1500,
             ranking: Ranking::Fitness,
             acceptance: Acceptance::default(),
+            coarse: Coarse::Both,
         }
     }
 }
@@ -333,26 +363,37 @@ pub fn estimate_pose(
     let fcloud = estimate_normals(&fdown, fo.normal_k, view)?;
     let ffeat = compute_fpfh(&fcloud, fo.radius)?;
     times.features = lap();
-    let sac = sac_ia(
-        &fcloud,
-        &ffeat,
-        template.coarse_target(),
-        template.target().surface_index(),
-        &options.sac_ia,
-    );
-    // Coarse poses (template ← scene): SAC-IA's best, then the point-pair-feature clusters
-    // when the template has a table. SAC-IA finding nothing is an error only without one.
-    let mut coarse: Vec<Isometry3<f64>> = match (&sac, template.ppf()) {
-        (Ok(h), _) => h
-            .iter()
-            .take(options.candidates.max(1))
-            .map(|h| h.pose)
-            .collect(),
-        (Err(_), Some(_)) => Vec::new(),
-        (Err(e), None) => return Err(e.clone()),
+    let ppf = match (options.coarse, template.ppf()) {
+        (Coarse::SacIa, _) => None,
+        (_, Some(m)) => Some(m),
+        (Coarse::Both, None) => None,
+        (Coarse::Ppf, None) => {
+            return Err(CalibError::InvalidArgument(
+                "point-pair-feature voting needs a template trained with a point-pair table \
+                 (TemplateOptions::ppf)"
+                    .into(),
+            ))
+        }
     };
-    if let Some(ppf) = template.ppf() {
-        coarse.extend(ppf.vote(&work)?.iter().map(|v| v.pose.inverse()));
+    // Coarse poses (template ← scene): SAC-IA's best, then the point-pair-feature clusters.
+    // SAC-IA finding nothing is an error only without the clusters.
+    let mut coarse: Vec<Isometry3<f64>> = Vec::new();
+    if options.coarse != Coarse::Ppf {
+        let sac = sac_ia(
+            &fcloud,
+            &ffeat,
+            template.coarse_target(),
+            template.target().surface_index(),
+            &options.sac_ia,
+        );
+        match (sac, ppf) {
+            (Ok(h), _) => coarse.extend(h.iter().take(options.candidates.max(1)).map(|h| h.pose)),
+            (Err(_), Some(_)) => {}
+            (Err(e), None) => return Err(e),
+        }
+    }
+    if let Some(m) = ppf {
+        coarse.extend(m.vote(&work)?.iter().map(|v| v.pose.inverse()));
     }
     times.coarse = lap();
     // Refine the leading hypotheses on the working cloud and rank them.
