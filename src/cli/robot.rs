@@ -103,7 +103,8 @@ fn describe(robot: &Robot) -> String {
         "{:<24} {:>9} {:>11} {:>11} {:>10} {:>10}",
         "joint", "type", "lower", "upper", "velocity", "effort"
     );
-    for j in robot.joints() {
+    for (k, l) in robot.coordinate_limits().iter().enumerate() {
+        let j = robot.coordinate_joint(k);
         let kind = match j.kind {
             rotcal_core::JointKind::Revolute if j.continuous => "continuous",
             rotcal_core::JointKind::Revolute => "revolute",
@@ -112,7 +113,14 @@ fn describe(robot: &Robot) -> String {
         let _ = writeln!(
             s,
             "{:<24} {:>9} {:>11.5} {:>11.5} {:>10.4} {:>10.4}",
-            j.name, kind, j.limits.lower, j.limits.upper, j.limits.velocity, j.limits.effort
+            j.name, kind, l.lower, l.upper, l.velocity, l.effort
+        );
+    }
+    for m in robot.mimics() {
+        let _ = writeln!(
+            s,
+            "mimic joint {} = {} * {} + {}",
+            m.joint, m.multiplier, m.leader, m.offset
         );
     }
     let tip = &robot.frames()[robot.tip()].name;

@@ -253,16 +253,17 @@ fn waypoints(args: &SimulateArgs, robot: &Robot) -> Result<(Vec<f64>, Vec<f64>),
                 }
             }
             for (k, r) in csv.rows.iter().enumerate() {
-                for (j, (v, joint)) in r.values[1..].iter().zip(robot.joints()).enumerate() {
-                    if !joint.limits.contains(*v) {
+                let limits = robot.coordinate_limits();
+                for (j, (v, l)) in r.values[1..].iter().zip(limits).enumerate() {
+                    if !l.contains(*v) {
                         return Err(format!(
                             "{}, column {} ({}): {v} is outside the limits [{}, {}] of {}",
                             csv.at(k),
                             j + 2,
                             csv.header[j + 1],
-                            joint.limits.lower,
-                            joint.limits.upper,
-                            joint.name
+                            l.lower,
+                            l.upper,
+                            robot.coordinate_joint(j).name
                         ));
                     }
                 }
@@ -512,7 +513,7 @@ fn summary_json(
         .collect();
     let joints: Vec<Value> = (0..plant.dof())
         .map(|j| {
-            let mut row = json!({"joint": j + 1, "name": plant.joints()[j].name});
+            let mut row = json!({"joint": j + 1, "name": plant.coordinate_joint(j).name});
             for s in summaries {
                 let c = s.controller.to_lowercase();
                 row[format!("{c}_max")] = json!(s.max_error[j]);

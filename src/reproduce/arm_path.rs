@@ -115,7 +115,7 @@ pub(crate) fn run(options: &ReproduceOptions, log: &mut McapLog) -> Result<Secti
     ));
     log.scene_update("/arm_path/scene", START_TIME, entities)?;
     // The motion at constant joint speed: densified states 0.02 s apart.
-    let names: Vec<String> = robot.joints().iter().map(|j| j.name.clone()).collect();
+    let names: Vec<String> = robot.joint_names().into_iter().map(str::to_owned).collect();
     for (k, q) in dense.iter().enumerate() {
         let t = START_TIME + 0.02 * k as f64;
         log.joint_state("/joint_states/planned", t, &names, q, &[], &[])?;

@@ -1,7 +1,8 @@
 //! Batch forms of the dynamics and kinematics queries: many samples in one call, for learning
 //! and data-generation pipelines (torque datasets, Jacobians of a million configurations).
 //!
-//! Every function takes row-major slices (`N x dof` joint values, one sample per row) and
+//! Every function takes row-major slices (`N x dof` joint values, one sample per row, in the
+//! robot's coordinates: see [`crate::model::coupling`] for mimic joints) and
 //! writes row-major results into a caller's slice: torques and accelerations `N x dof`, mass
 //! matrices `N x dof x dof`, Jacobians `N x 6 x dof` (rows `vx vy vz wx wy wz`, as
 //! [`Robot::jacobian`]). Inputs are checked whole before any work (lengths, finite values, the
@@ -147,8 +148,10 @@ impl Robot {
         for_each_sample(out, n, init, |data, i, row| {
             let r = i * n..(i + 1) * n;
             let (q, v, a) = (&q[r.clone()], &v[r.clone()], &a[r]);
-            self.rnea_unchecked(q, Some(v), Some(a), true, options, data);
-            row.copy_from_slice(overflow_check("RNEA", &data.tau)?);
+            row.copy_from_slice(overflow_check(
+                "RNEA",
+                self.rnea_coords(q, Some(v), Some(a), true, options, data),
+            )?);
             Ok(())
         })
     }
@@ -165,8 +168,8 @@ impl Robot {
         options.check_for(self)?;
         let init = || DynamicsData::new(self);
         for_each_sample(out, n, init, |data, i, row| {
-            self.rnea_unchecked(&q[i * n..(i + 1) * n], None, None, false, options, data);
-            row.copy_from_slice(&data.tau);
+            let q = &q[i * n..(i + 1) * n];
+            row.copy_from_slice(self.rnea_coords(q, None, None, false, options, data));
             Ok(())
         })
     }
@@ -184,8 +187,7 @@ impl Robot {
         options.check_for(self)?;
         let init = || DynamicsData::new(self);
         for_each_sample(out, n * n, init, |data, i, block| {
-            self.crba_unchecked(&q[i * n..(i + 1) * n], options, data);
-            let m = &data.mass;
+            let m = self.crba_coords(&q[i * n..(i + 1) * n], options, data);
             // M is symmetric with both halves written from the same value: its column-major
             // storage is its row-major one.
             block.copy_from_slice(m.as_slice());
@@ -210,6 +212,9 @@ impl Robot {
         check_rows("torque batch", tau, rows, n)?;
         check_out(out, rows, n)?;
         options.check_for(self)?;
+        if method == ForwardMethod::Aba {
+            self.refuse_mimic("ABA", "ForwardMethod::Cholesky")?;
+        }
         let init = || DynamicsData::new(self);
         for_each_sample(out, n, init, |data, i, row| {
             let r = i * n..(i + 1) * n;

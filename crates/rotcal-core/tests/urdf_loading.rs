@@ -4,7 +4,9 @@
 
 use std::path::Path;
 
-use rotcal_core::model::urdf::{load_urdf_str, InertiaPolicy, MissingMeshPolicy, UrdfOptions};
+use rotcal_core::model::urdf::{
+    load_urdf_str, InertiaPolicy, MimicPolicy, MissingMeshPolicy, UrdfOptions,
+};
 use rotcal_core::CoreError;
 
 /// A two-link arm; `inertia` is link2's `<inertia .../>` attributes, `extra` goes into link2.
@@ -204,17 +206,33 @@ fn package_paths_fall_back_to_ros_and_ament_environments() {
 }
 
 #[test]
-fn mimic_joints_are_reported() {
+fn mimic_joints_follow_by_default_and_are_reported_when_independent() {
     let text = arm(
         r#"ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0""#,
         "",
         r#"<mimic joint="joint1" multiplier="-1" offset="0.1"/>"#,
     );
+    // By default the mimic joint follows: one coordinate, no warning about it.
     let load = load_str(&text, &UrdfOptions::default()).unwrap();
+    assert_eq!(load.robot.dof(), 1);
+    assert_eq!(load.robot.joints().len(), 2);
+    assert!(
+        load.warnings.iter().all(|w| !w.contains("mimics")),
+        "{:?}",
+        load.warnings
+    );
+    let independent = UrdfOptions {
+        mimic: MimicPolicy::Independent,
+        ..UrdfOptions::default()
+    };
+    let load = load_str(&text, &independent).unwrap();
+    assert_eq!(load.robot.dof(), 2);
     assert!(
         load.warnings
             .iter()
-            .any(|w| w.contains("joint 'joint2' mimics 'joint1'") && w.contains("multiplier -1")),
+            .any(|w| w.contains("joint 'joint2' mimics 'joint1'")
+                && w.contains("multiplier -1")
+                && w.contains("independent")),
         "{:?}",
         load.warnings
     );
@@ -224,7 +242,8 @@ fn mimic_joints_are_reported() {
         r#"<joint name="joint2" type="revolute">"#,
         r#"<joint name="joint2" type="fixed">"#,
     );
-    let load = load_str(&fixed, &UrdfOptions::default()).unwrap();
+    let load = load_str(&fixed, &independent).unwrap();
+    assert_eq!(load.robot.dof(), 1);
     assert!(
         load.warnings.iter().all(|w| !w.contains("mimics")),
         "{:?}",

@@ -281,7 +281,7 @@ impl PyComputedTorque {
             let n = robot.dof();
             let limits = match torque_limit {
                 Some(t) => per_joint(t, "torque limits", n)?,
-                None => robot.joints().iter().map(|j| j.limits.effort).collect(),
+                None => robot.effort_limits(),
             };
             let mut ctc = ComputedTorque::new(
                 robot.clone(),

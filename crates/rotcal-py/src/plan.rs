@@ -1615,7 +1615,7 @@ fn time_optimal(
         }
         .map_err(timing_err)?;
         let torque = match torque {
-            None => r.joints().iter().map(|j| j.limits.effort).collect(),
+            None => r.effort_limits(),
             Some(t) => per_joint(t, "torque limits", n)?,
         };
         let dynamics = crate::dynamics::options(gravity, payload, false, None)?;

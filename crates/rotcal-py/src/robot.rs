@@ -25,7 +25,7 @@ use rotcal_core::kinematics::{
 };
 use rotcal_core::model::dh::{DhConvention, DhRow, DhTable};
 use rotcal_core::model::urdf::{
-    load_urdf_file, load_urdf_str, InertiaPolicy, MissingMeshPolicy, UrdfOptions,
+    load_urdf_file, load_urdf_str, InertiaPolicy, MimicPolicy, MissingMeshPolicy, UrdfOptions,
 };
 use rotcal_core::spec::DhRowSpec;
 use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
@@ -169,7 +169,19 @@ impl PyRobot {
         }
     }
 
-    fn per_joint<'py>(
+    /// `f` of each coordinate's joint (the independent joints: mimic joints left out).
+    fn per_coordinate<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&rotcal_core::Joint) -> f64,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let joints = self.inner.joints();
+        let values = self.inner.coordinate_joints().iter().map(|&j| f(&joints[j]));
+        PyArray1::from_vec(py, values.collect())
+    }
+
+    /// `f` of every movable joint of the tree, mimic joints included.
+    fn per_tree_joint<'py>(
         &self,
         py: Python<'py>,
         f: impl Fn(&rotcal_core::Joint) -> f64,
@@ -221,6 +233,7 @@ fn urdf_options(
     tip: Option<PyBackedStr>,
     strict: bool,
     balance_inertia: bool,
+    mimic: bool,
 ) -> PyResult<UrdfOptions> {
     if strict && balance_inertia {
         return Err(RotcalValueError::new_err(
@@ -242,6 +255,11 @@ fn urdf_options(
             InertiaPolicy::Warn
         },
         tip: tip.as_deref().map(str::to_owned),
+        mimic: if mimic {
+            MimicPolicy::Follow
+        } else {
+            MimicPolicy::Independent
+        },
     })
 }
 
@@ -368,14 +386,18 @@ fn from_table(
 impl PyRobot {
     /// Loads a URDF file as shipped. `package_dirs` are the search roots of `package://`
     /// paths (then `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH`). A missing visual mesh, a
-    /// missing collision mesh (unless `skip_missing_meshes=False`), an inconsistent inertia and
-    /// a mimic joint each give a Python warning naming it; `strict=True` makes missing
-    /// collision meshes and inconsistent inertias errors, `balance_inertia=True` repairs such
-    /// inertias (MuJoCo's balanceinertia). `tip` names the frame the tool is mounted on
-    /// (default: the end of the longest chain).
+    /// missing collision mesh (unless `skip_missing_meshes=False`) and an inconsistent inertia
+    /// each give a Python warning naming it; `strict=True` makes missing collision meshes and
+    /// inconsistent inertias errors, `balance_inertia=True` repairs such inertias (MuJoCo's
+    /// balanceinertia). `tip` names the frame the tool is mounted on (default: the end of the
+    /// longest chain). Mimic joints follow their leader (`mimic=True`, the default; as
+    /// Pinocchio's `buildModelFromUrdf(path, mimic=True)`): `dof` counts the independent joints
+    /// and every joint vector is in those coordinates. `mimic=False` (Pinocchio's default)
+    /// loads them as independent joints, with a warning naming each.
     #[staticmethod]
     #[pyo3(signature = (path, package_dirs=None, skip_missing_meshes=true, tip=None, strict=false,
-                        balance_inertia=false))]
+                        balance_inertia=false, mimic=true))]
+    #[allow(clippy::too_many_arguments)]
     fn from_urdf(
         py: Python<'_>,
         #[pyo3(from_py_with = crate::args::path)] path: PathBuf,
@@ -384,6 +406,7 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::opt_text)] tip: Option<PyBackedStr>,
         #[pyo3(from_py_with = crate::args::flag)] strict: bool,
         #[pyo3(from_py_with = crate::args::flag)] balance_inertia: bool,
+        #[pyo3(from_py_with = crate::args::flag)] mimic: bool,
     ) -> PyResult<Self> {
         crate::guard::guarded(|| {
             let options = urdf_options(
@@ -392,6 +415,7 @@ impl PyRobot {
                 tip,
                 strict,
                 balance_inertia,
+                mimic,
             )?;
             finish_urdf_load(py, load_urdf_file(path, &options))
         })
@@ -401,7 +425,7 @@ impl PyRobot {
     /// `base_dir` (default: the current folder).
     #[staticmethod]
     #[pyo3(signature = (text, package_dirs=None, base_dir=None, skip_missing_meshes=true, tip=None,
-                        strict=false, balance_inertia=false))]
+                        strict=false, balance_inertia=false, mimic=true))]
     #[allow(clippy::too_many_arguments)]
     fn from_urdf_string(
         py: Python<'_>,
@@ -412,6 +436,7 @@ impl PyRobot {
         #[pyo3(from_py_with = crate::args::opt_text)] tip: Option<PyBackedStr>,
         #[pyo3(from_py_with = crate::args::flag)] strict: bool,
         #[pyo3(from_py_with = crate::args::flag)] balance_inertia: bool,
+        #[pyo3(from_py_with = crate::args::flag)] mimic: bool,
     ) -> PyResult<Self> {
         crate::guard::guarded(|| {
             let options = urdf_options(
@@ -420,6 +445,7 @@ impl PyRobot {
                 tip,
                 strict,
                 balance_inertia,
+                mimic,
             )?;
             finish_urdf_load(
                 py,
@@ -474,16 +500,46 @@ impl PyRobot {
         crate::guard::guarded(|| Ok(self.inner.name()))
     }
 
-    /// Number of movable joints (length of a joint vector).
+    /// Number of coordinates (length of a joint vector): the movable joints less the mimic
+    /// joints that follow a leader.
     #[getter]
     fn dof(&self) -> PyResult<usize> {
         crate::guard::guarded(|| Ok(self.inner.dof()))
     }
 
-    /// Joint names in joint-vector order.
+    /// Joint names in joint-vector order (mimic joints that follow a leader left out).
     #[getter]
     fn joint_names(&self) -> PyResult<Vec<&str>> {
         crate::guard::guarded(|| Ok(self.inner.joint_names()))
+    }
+
+    /// Names of every movable joint of the tree, mimic joints included, in the order of
+    /// `parents`, `joint_placements` and `link_masses`.
+    #[getter]
+    fn tree_joint_names(&self) -> PyResult<Vec<&str>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .inner
+                .joints()
+                .iter()
+                .map(|j| j.name.as_str())
+                .collect())
+        })
+    }
+
+    /// The mimic joints that follow a leader, as declared: `(joint, leader, multiplier,
+    /// offset)` with `q_joint = multiplier * q_leader + offset` (a mimic of a mimic names its
+    /// direct leader). Empty without mimic joints.
+    #[getter]
+    fn mimic_joints(&self) -> PyResult<Vec<(String, String, f64, f64)>> {
+        crate::guard::guarded(|| {
+            Ok(self
+                .inner
+                .mimics()
+                .iter()
+                .map(|m| (m.joint.clone(), m.leader.clone(), m.multiplier, m.offset))
+                .collect())
+        })
     }
 
     /// Names of every link frame.
@@ -517,39 +573,42 @@ impl PyRobot {
         crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.position_limits().1)))
     }
 
-    /// Velocity limits, shape (n,) (rad/s or m/s; inf where unknown).
+    /// Velocity limits, shape (n,) (rad/s or m/s; inf where unknown). With mimic joints, each
+    /// coordinate's is also bounded by its mimic joints' own (over their multiplier).
     #[getter]
     fn velocity_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.limits.velocity)))
+        crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.velocity_limits())))
     }
 
     /// Effort (torque or force) limits, shape (n,) (N·m or N; inf where unknown).
     #[getter]
     fn effort_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.limits.effort)))
+        crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.effort_limits())))
     }
 
-    /// Viscous friction coefficients, shape (n,) (N·m·s/rad; 0 when absent).
+    /// Viscous friction coefficients, shape (n,) (N·m·s/rad; 0 when absent), of each
+    /// coordinate's own joint.
     #[getter]
     fn damping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.damping)))
+        crate::guard::guarded(|| Ok(self.per_coordinate(py, |j| j.damping)))
     }
 
-    /// Coulomb friction, shape (n,) (N·m; 0 when absent).
+    /// Coulomb friction, shape (n,) (N·m; 0 when absent), of each coordinate's own joint.
     #[getter]
     fn coulomb_friction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.friction)))
+        crate::guard::guarded(|| Ok(self.per_coordinate(py, |j| j.friction)))
     }
 
     /// Joint types in joint-vector order: "revolute" or "prismatic".
     #[getter]
     fn joint_types(&self) -> PyResult<Vec<&'static str>> {
         crate::guard::guarded(|| {
+            let joints = self.inner.joints();
             Ok(self
                 .inner
-                .joints()
+                .coordinate_joints()
                 .iter()
-                .map(|j| match j.kind {
+                .map(|&j| match joints[j].kind {
                     JointKind::Revolute => "revolute",
                     JointKind::Prismatic => "prismatic",
                 })
@@ -557,17 +616,22 @@ impl PyRobot {
         })
     }
 
-    /// Whether each joint is continuous (no position limits), shape (n,).
+    /// Whether each joint is continuous (no position limits), shape (n,). A coordinate with
+    /// mimic joints is continuous only if they are too.
     #[getter]
     fn continuous<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
         crate::guard::guarded(|| {
-            let c: Vec<bool> = self.inner.joints().iter().map(|j| j.continuous).collect();
+            let r = &self.inner;
+            let c: Vec<bool> = (0..r.dof())
+                .map(|k| r.coordinate_joint(k).continuous && !r.coordinate_limits()[k].is_bounded())
+                .collect();
             Ok(PyArray1::from_vec(py, c))
         })
     }
 
     /// Joint placements at q = 0 (pose of each joint frame in its parent joint's frame, or in
-    /// the root link's), shape (n, 4, 4) (Pinocchio's `model.jointPlacements`).
+    /// the root link's), shape (J, 4, 4) (Pinocchio's `model.jointPlacements`), one per movable
+    /// joint of the tree (`tree_joint_names`; J = dof without mimic joints).
     #[getter]
     fn joint_placements<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         crate::guard::guarded(|| {
@@ -584,7 +648,8 @@ impl PyRobot {
         })
     }
 
-    /// Parent joint index of each joint (-1 when it hangs from the root link), shape (n,).
+    /// Parent joint index of each joint (-1 when it hangs from the root link), shape (J,), over
+    /// the movable joints of the tree (`tree_joint_names`; J = dof without mimic joints).
     #[getter]
     fn parents<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<i64>>> {
         crate::guard::guarded(|| {
@@ -599,10 +664,10 @@ impl PyRobot {
     }
 
     /// Mass of what each joint moves rigidly (its child link and links fixed to it), shape
-    /// (n,) in kg.
+    /// (J,) in kg, over the movable joints of the tree (`tree_joint_names`).
     #[getter]
     fn link_masses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        crate::guard::guarded(|| Ok(self.per_joint(py, |j| j.inertia.mass)))
+        crate::guard::guarded(|| Ok(self.per_tree_joint(py, |j| j.inertia.mass)))
     }
 
     /// Total mass of the moving links plus the root link, kg.
@@ -619,7 +684,8 @@ impl PyRobot {
         })
     }
 
-    /// Number of position coordinates (Pinocchio's `nq`; equals `dof`).
+    /// Number of position coordinates (Pinocchio's `nq`; equals `dof`, mimic joints left out
+    /// as in Pinocchio's `mimic=True` models).
     #[getter]
     fn nq(&self) -> PyResult<usize> {
         crate::guard::guarded(|| Ok(self.inner.dof()))

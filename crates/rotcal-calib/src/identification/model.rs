@@ -148,6 +148,15 @@ pub(crate) struct ChainFrames {
 impl Chain {
     /// The chain of `robot` from its root to its TCP.
     pub fn new(robot: &Robot) -> Result<Self> {
+        if !robot.mimics().is_empty() {
+            let names: Vec<&str> = robot.mimics().iter().map(|m| m.joint.as_str()).collect();
+            return Err(CalibError::InvalidArgument(format!(
+                "robot '{}': kinematic identification does not support mimic joints ({}); \
+                 load the URDF with mimic joints as independent joints",
+                robot.name(),
+                names.join(", ")
+            )));
+        }
         let chain = robot.chain().to_vec();
         if chain.is_empty() {
             return Err(CalibError::InvalidArgument(format!(

@@ -28,7 +28,8 @@ impl Robot {
     /// Does not allocate.
     ///
     /// On CPUs with AVX2 and FMA it rounds once per multiply-add, so the last bits can differ
-    /// from other CPUs.
+    /// from other CPUs. A robot with mimic joints is refused (an error naming them): use
+    /// [`Robot::forward_dynamics`].
     pub fn aba<'d>(
         &self,
         q: &[f64],
@@ -45,7 +46,7 @@ impl Robot {
         Ok(&data.qdd)
     }
 
-    /// ABA into `data.qdd`; inputs must have been validated.
+    /// ABA into `data.qdd`; inputs must have been validated. Refuses mimic joints.
     pub(crate) fn aba_unchecked(
         &self,
         q: &[f64],
@@ -54,6 +55,7 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) -> Result<()> {
+        self.refuse_mimic("ABA", "forward_dynamics (method=\"cholesky\")")?;
         dispatch!(data, |lanes| self.aba_with(lanes, q, v, tau, options, data))?;
         overflow_check("ABA", &data.qdd).map(|_| ())
     }

@@ -18,7 +18,7 @@ use crate::model::Robot;
 impl Robot {
     /// The Coriolis matrix `C(q, q̇)` (dof x dof, payload included): `C q̇` equals
     /// [`Robot::nonlinear_effects`] minus [`Robot::gravity_torque`], and `Ṁ − 2C` is
-    /// skew-symmetric. Does not allocate.
+    /// skew-symmetric. With mimic joints it is `Gᵀ C G`. Does not allocate.
     pub fn coriolis_matrix<'d>(
         &self,
         q: &[f64],
@@ -29,6 +29,21 @@ impl Robot {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
         self.check_dynamics(options, data)?;
+        self.with_tree_state(q, v, data, |q, v, data| {
+            self.coriolis_tree(q, v, options, data)
+        });
+        Ok(self.reduce_coriolis(data))
+    }
+
+    /// The Coriolis matrix of the joint tree at joint positions `q` and velocities `v` into
+    /// `data.coriolis`.
+    fn coriolis_tree(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        options: &DynamicsOptions,
+        data: &mut DynamicsData,
+    ) {
         let joints = self.joints();
         let payload = self.payload_body(options);
         for (i, (&qi, &vi_rate)) in q.iter().zip(v).enumerate().take(joints.len()) {
@@ -65,6 +80,5 @@ impl Robot {
                 data.world_b[p] += b;
             }
         }
-        Ok(&data.coriolis)
     }
 }

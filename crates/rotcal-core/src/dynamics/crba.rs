@@ -9,8 +9,8 @@ use crate::simd::{dispatch, Lanes};
 
 impl Robot {
     /// The joint-space mass matrix `M(q)` (dof x dof, symmetric, both halves filled; payload
-    /// included). Entries for joints on different branches of the tree are zero. Does not
-    /// allocate.
+    /// included). Entries for joints on different branches of the tree are zero; with mimic
+    /// joints it is `Gᵀ M G`. Does not allocate.
     pub fn mass_matrix<'d>(
         &self,
         q: &[f64],
@@ -19,11 +19,11 @@ impl Robot {
     ) -> Result<&'d DMatrix<f64>> {
         self.check_q(q)?;
         self.check_dynamics(options, data)?;
-        self.crba_unchecked(q, options, data);
-        Ok(&data.mass)
+        Ok(self.crba_coords(q, options, data))
     }
 
-    /// CRBA into `data.mass`; `q` must have been validated.
+    /// CRBA into `data.mass`, on the joints of the tree (see [`Robot::crba_coords`]); `q`
+    /// must have been validated.
     ///
     /// World-frame, in the padded lanes of [`super::packed`] with the RNEA's first pass: the
     /// composite inertias are plain sums (no change of frame) and `M[a][i] = S_aᵀ I^c_i S_i`

@@ -50,7 +50,9 @@ impl Robot {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
         self.check_dynamics(options, data)?;
-        let energy = dispatch!(data, |lanes| self.energy_with(lanes, q, v, options, data));
+        let energy = self.with_tree_state(q, v, data, |q, v, data| {
+            dispatch!(data, |lanes| self.energy_with(lanes, q, v, options, data))
+        });
         if energy.kinetic.is_finite() && energy.potential.is_finite() {
             Ok(energy)
         } else {

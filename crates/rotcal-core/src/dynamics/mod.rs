@@ -1,6 +1,12 @@
 //! Rigid-body dynamics of the whole joint tree (every joint of [`Robot::joints`], also those
 //! off the TCP chain such as gripper fingers).
 //!
+//! With mimic joints ([`crate::model::coupling`]) every input and output is in the robot's
+//! reduced coordinates: the algorithms run on the tree at `q_full = G q + c`, `G v`, `G a`
+//! and return `Gᵀ τ`, `Gᵀ M G` and `Gᵀ C G` (`reduced.rs`); forward dynamics solves the
+//! reduced `M` by Cholesky, and [`Robot::aba`] refuses such a robot (use
+//! [`Robot::forward_dynamics`]). A robot without mimic joints runs the kernels directly.
+//!
 //! | algorithm | method | file |
 //! |---|---|---|
 //! | inverse dynamics, recursive Newton–Euler | [`Robot::rnea`] | `rnea.rs` |
@@ -42,6 +48,7 @@ mod friction;
 pub(crate) mod model;
 mod options;
 mod packed;
+mod reduced;
 pub(crate) mod rnea;
 pub(crate) mod spatial;
 mod world;
@@ -85,12 +92,14 @@ pub struct DynamicsData {
     pub(crate) mass: DMatrix<f64>,
     chol: DMatrix<f64>,
     coriolis: DMatrix<f64>,
+    /// Reduced-coordinate buffers (empty without mimic joints).
+    reduced: reduced::ReducedBuffers,
 }
 
 impl DynamicsData {
     /// A workspace for `robot`.
     pub fn new(robot: &Robot) -> Self {
-        let n = robot.dof();
+        let n = robot.joints().len();
         Self {
             fingerprint: robot.dynamics.fingerprint,
             v: vec![Motion::zero(); n],
@@ -105,12 +114,13 @@ impl DynamicsData {
             mass: DMatrix::zeros(n, n),
             chol: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
+            reduced: reduced::ReducedBuffers::new(robot),
         }
     }
 
     /// Whether this data was made for `robot` (or a model identical to it).
     pub fn is_for(&self, robot: &Robot) -> bool {
-        self.fingerprint == robot.dynamics.fingerprint && self.tau.len() == robot.dof()
+        self.fingerprint == robot.dynamics.fingerprint && self.tau.len() == robot.joints().len()
     }
 }
 

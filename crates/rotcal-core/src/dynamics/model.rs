@@ -7,7 +7,7 @@ use std::hash::{Hash, Hasher};
 use nalgebra::IsometryMatrix3;
 
 use super::spatial::RigidInertia;
-use crate::model::{Joint, JointKind};
+use crate::model::{Joint, JointCoupling, JointKind};
 
 /// The dynamics part of a compiled model (immutable, part of the [`Robot`]).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -23,8 +23,13 @@ pub(crate) struct DynamicsModel {
 
 impl DynamicsModel {
     /// The dynamics part of a model with these joints, root-link-to-world pose `base` and
-    /// TCP placement (in the last chain joint's frame) `tcp`.
-    pub fn new(joints: &[Joint], base: &IsometryMatrix3<f64>, tcp: &IsometryMatrix3<f64>) -> Self {
+    /// TCP placement (in the last chain joint's frame) `tcp` and mimic coupling `coupling`.
+    pub fn new(
+        joints: &[Joint],
+        base: &IsometryMatrix3<f64>,
+        tcp: &IsometryMatrix3<f64>,
+        coupling: Option<&JointCoupling>,
+    ) -> Self {
         let bodies = joints
             .iter()
             .map(|j| RigidInertia::from_inertia(&j.inertia))
@@ -51,6 +56,11 @@ impl DynamicsModel {
             ]);
         }
         bits(&[joints.len() as f64]);
+        if let Some(c) = coupling {
+            for j in 0..joints.len() {
+                bits(&[c.coordinate(j) as f64, c.multiplier(j), c.offset(j)]);
+            }
+        }
         Self {
             bodies,
             inertia_scale,

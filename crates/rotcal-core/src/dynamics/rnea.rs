@@ -35,8 +35,10 @@ impl Robot {
         check_vector("joint velocity", v, self.dof())?;
         check_vector("joint acceleration", a, self.dof())?;
         self.check_dynamics(options, data)?;
-        self.rnea_unchecked(q, Some(v), Some(a), true, options, data);
-        overflow_check("RNEA", &data.tau)
+        overflow_check(
+            "RNEA",
+            self.rnea_coords(q, Some(v), Some(a), true, options, data),
+        )
     }
 
     /// The gravity torque `G(q)` (payload included, friction and external wrench not).
@@ -48,8 +50,7 @@ impl Robot {
     ) -> Result<&'d [f64]> {
         self.check_q(q)?;
         self.check_dynamics(options, data)?;
-        self.rnea_unchecked(q, None, None, false, options, data);
-        Ok(&data.tau)
+        Ok(self.rnea_coords(q, None, None, false, options, data))
     }
 
     /// The nonlinear effects `C(q, q̇) q̇ + G(q)` (payload included, friction and external
@@ -64,12 +65,15 @@ impl Robot {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
         self.check_dynamics(options, data)?;
-        self.rnea_unchecked(q, Some(v), None, false, options, data);
-        overflow_check("nonlinear effects", &data.tau)
+        overflow_check(
+            "nonlinear effects",
+            self.rnea_coords(q, Some(v), None, false, options, data),
+        )
     }
 
-    /// RNEA into `data.tau`. `None` velocities or accelerations count as zero; `extras` adds
-    /// friction and the external wrench. Inputs must have been validated.
+    /// RNEA into `data.tau`, on the joints of the tree (see [`Robot::rnea_coords`] for
+    /// coordinates). `None` velocities or accelerations count as zero; `extras` adds friction
+    /// and the external wrench. Inputs must have been validated.
     ///
     /// World-frame, in the padded lanes of [`super::packed`] with the first pass shared with
     /// [`Robot::aba`]; on CPUs with AVX2 and FMA (detected at run time) it runs in a copy

@@ -4,11 +4,12 @@ use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
 
 use crate::error::{CoreError, Result};
 use crate::math::{to_isometry, Arith, Plain};
-use crate::model::{Joint, JointKind, Robot};
+use crate::model::{Joint, JointCoupling, JointKind, Robot};
 use crate::simd::{dispatch, Lanes};
 
 /// Preallocated buffers for kinematic algorithms on one robot (the "data" of the
-/// model/data split): world poses of every joint frame and link frame.
+/// model/data split): world poses of every joint frame (one per joint of [`Robot::joints`],
+/// mimic joints included) and link frame.
 #[derive(Debug, Clone)]
 pub struct KinematicsData {
     pub(crate) joints: Vec<IsometryMatrix3<f64>>,
@@ -19,7 +20,7 @@ impl KinematicsData {
     /// Buffers sized for `robot`.
     pub fn new(robot: &Robot) -> Self {
         Self {
-            joints: vec![IsometryMatrix3::identity(); robot.dof()],
+            joints: vec![IsometryMatrix3::identity(); robot.joints().len()],
             frames: vec![IsometryMatrix3::identity(); robot.frames().len()],
         }
     }
@@ -118,6 +119,25 @@ pub(crate) fn joint_pose_sc<A: Arith>(
     }
 }
 
+/// Joints up to which [`with_joint_values`] expands on the stack (beyond, it allocates).
+const STACK_JOINTS: usize = 32;
+
+/// Runs `f` on the joint positions of coordinates `q`, expanded through `coupling` (on the
+/// stack up to [`STACK_JOINTS`] joints).
+#[inline(always)]
+fn with_joint_values<R>(coupling: &JointCoupling, q: &[f64], f: impl FnOnce(&[f64]) -> R) -> R {
+    let n = coupling.joint_count();
+    if n <= STACK_JOINTS {
+        let mut full = [0.0; STACK_JOINTS];
+        coupling.expand_positions(q, &mut full[..n]);
+        f(&full[..n])
+    } else {
+        let mut full = vec![0.0; n];
+        coupling.expand_positions(q, &mut full);
+        f(&full)
+    }
+}
+
 impl Robot {
     /// A workspace for this robot's kinematic algorithms.
     pub fn kinematics_data(&self) -> KinematicsData {
@@ -142,7 +162,7 @@ impl Robot {
     }
 
     pub(crate) fn check_data(&self, data: &KinematicsData) -> Result<()> {
-        if data.joints.len() != self.dof() || data.frames.len() != self.frames().len() {
+        if data.joints.len() != self.joints().len() || data.frames.len() != self.frames().len() {
             return Err(CoreError::InvalidArgument(format!(
                 "kinematics data was made for another robot ({} joints, {} frames)",
                 data.joints.len(),
@@ -153,7 +173,18 @@ impl Robot {
     }
 
     fn fk_joints_unchecked(&self, q: &[f64], data: &mut KinematicsData) {
+        if let Some(coupling) = self.coupling() {
+            return self.fk_joints_coupled(coupling, q, data);
+        }
         dispatch!(data, |lanes| self.fk_joints_with(lanes, q, data));
+    }
+
+    /// [`Robot::fk_joints_unchecked`] through a coupling (kept out of the plain path).
+    #[inline(never)]
+    fn fk_joints_coupled(&self, coupling: &JointCoupling, q: &[f64], data: &mut KinematicsData) {
+        with_joint_values(coupling, q, |full| {
+            dispatch!(data, |lanes| self.fk_joints_with(lanes, full, data))
+        })
     }
 
     #[inline(always)]
@@ -177,14 +208,31 @@ impl Robot {
     }
 
     /// World poses of the chain joints into `data.joints` (other joints untouched), returning
-    /// the TCP pose. No checks: `q` must have been validated.
+    /// the TCP pose. No checks: `q` (coordinates) must have been validated.
     pub(crate) fn fk_chain_unchecked(
         &self,
         q: &[f64],
         data: &mut KinematicsData,
     ) -> IsometryMatrix3<f64> {
+        if let Some(coupling) = self.coupling() {
+            return self.fk_chain_coupled(coupling, q, data);
+        }
         dispatch!(data, |lanes| self
             .walk_chain(lanes, q, |i, pose| data.joints[i] = *pose))
+    }
+
+    /// [`Robot::fk_chain_unchecked`] through a coupling (kept out of the plain path).
+    #[inline(never)]
+    fn fk_chain_coupled(
+        &self,
+        coupling: &JointCoupling,
+        q: &[f64],
+        data: &mut KinematicsData,
+    ) -> IsometryMatrix3<f64> {
+        with_joint_values(coupling, q, |full| {
+            dispatch!(data, |lanes| self
+                .walk_chain(lanes, full, |i, pose| data.joints[i] = *pose))
+        })
     }
 
     /// TCP pose as a rotation-matrix isometry, without checks or buffers.
@@ -194,7 +242,18 @@ impl Robot {
     /// the last bits can differ from other CPUs (well below 1e-15 m / rad).
     #[inline(always)]
     pub(crate) fn tcp_unchecked(&self, q: &[f64]) -> IsometryMatrix3<f64> {
+        if let Some(coupling) = self.coupling() {
+            return self.tcp_coupled(coupling, q);
+        }
         dispatch!(|lanes| self.walk_chain(lanes, q, |_, _| {}))
+    }
+
+    /// [`Robot::tcp_unchecked`] through a coupling (kept out of the plain path).
+    #[inline(never)]
+    fn tcp_coupled(&self, coupling: &JointCoupling, q: &[f64]) -> IsometryMatrix3<f64> {
+        with_joint_values(coupling, q, |full| {
+            dispatch!(|lanes| self.walk_chain(lanes, full, |_, _| {}))
+        })
     }
 
     /// Composes the chain joints root to tip, handing each joint's world pose to `visit`, and
@@ -275,7 +334,8 @@ impl Robot {
         let mut j = f.parent_joint;
         while let Some(i) = j {
             let joint = &self.joints()[i];
-            pose = joint_motion(joint.placement, joint.kind, q[i]) * pose;
+            let qi = self.coupling().map_or_else(|| q[i], |c| c.position(i, q));
+            pose = joint_motion(joint.placement, joint.kind, qi) * pose;
             j = joint.parent;
         }
         Ok(to_isometry(&(self.base_m * pose)))

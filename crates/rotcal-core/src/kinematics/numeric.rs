@@ -56,7 +56,8 @@ pub enum IkStatus {
 /// Result of [`NumericIk::solve`].
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NumericIkResult {
-    /// Best configuration found (full joint vector; joints off the TCP chain unchanged).
+    /// Best configuration found (full joint vector, in coordinates; joints off the TCP chain
+    /// unchanged).
     pub q: Vec<f64>,
     /// Whether and why not it was solved.
     pub status: IkStatus,
@@ -253,12 +254,13 @@ impl NumericIk {
         result
     }
 
-    /// A restart: the chain joints of `self.q` drawn uniformly within their sampling ranges.
+    /// A restart: the chain coordinates of `self.q` drawn uniformly within their sampling
+    /// ranges.
     fn sample_chain(&mut self, robot: &Robot, rng: &mut ChaCha8Rng) {
-        for &j in robot.chain() {
-            let joint = &robot.joints()[j];
-            let (lo, hi) = joint.limits.sampling_range(joint.kind);
-            self.q[j] = lo + (hi - lo) * rng.random::<f64>();
+        for &k in robot.chain_coordinates() {
+            let kind = robot.coordinate_joint(k).kind;
+            let (lo, hi) = robot.coordinate_limits()[k].sampling_range(kind);
+            self.q[k] = lo + (hi - lo) * rng.random::<f64>();
         }
     }
 
@@ -287,7 +289,7 @@ impl NumericIk {
         options: &NumericIkOptions,
         limits: bool,
     ) -> (bool, usize, f64) {
-        let chain = robot.chain();
+        let chain = robot.chain_coordinates();
         let mut tcp = robot.fk_chain_unchecked(&self.q, &mut self.data);
         let mut e = pose_error(target, &tcp);
         let mut cost = e.norm_squared();
@@ -308,18 +310,7 @@ impl NumericIk {
                 checkpoint = cost;
             }
             // Jacobian of the chain (world axes, about the TCP), from the current joint poses.
-            let p = tcp.translation.vector;
-            for &j in chain {
-                let m = &self.data.joints[j];
-                let z = m.rotation.matrix().column(2).into_owned();
-                let (v, w) = match robot.joints()[j].kind {
-                    JointKind::Revolute => (z.cross(&(p - m.translation.vector)), z),
-                    JointKind::Prismatic => (z, nalgebra::Vector3::zeros()),
-                };
-                let mut col = self.jacobian.column_mut(j);
-                col.fixed_rows_mut::<3>(0).copy_from(&v);
-                col.fixed_rows_mut::<3>(3).copy_from(&w);
-            }
+            robot.chain_jacobian_world(&self.data, &tcp, &mut self.jacobian);
             let mut a = Matrix6::zeros();
             for &j in chain {
                 let c = self.jacobian.column(j);
@@ -380,8 +371,8 @@ impl NumericIk {
 }
 
 fn clamp_to_limits(robot: &Robot, q: &mut [f64]) {
-    for (v, j) in q.iter_mut().zip(robot.joints()) {
-        *v = v.clamp(j.limits.lower, j.limits.upper);
+    for (v, l) in q.iter_mut().zip(robot.coordinate_limits()) {
+        *v = v.clamp(l.lower, l.upper);
     }
 }
 

@@ -4,7 +4,9 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, IsometryMatrix3, Unit, Vector3};
 
-use super::{FastPlacement, Frame, Inertia, Joint, JointKind, JointLimits, LinkGeometry, Robot};
+use super::{
+    FastPlacement, Frame, Inertia, Joint, JointKind, JointLimits, LinkGeometry, Mimic, Robot,
+};
 use crate::error::{CoreError, Result};
 use crate::math::{align_z_to, rotation, to_matrix_isometry};
 
@@ -77,6 +79,7 @@ pub struct ModelBuilder {
     base: Option<Isometry3<f64>>,
     tool: Option<Isometry3<f64>>,
     tip: Option<String>,
+    mimics: Vec<Mimic>,
 }
 
 impl ModelBuilder {
@@ -112,6 +115,13 @@ impl ModelBuilder {
         self
     }
 
+    /// Makes joint `mimic.joint` follow `mimic.leader` (see [`super::coupling`]): the robot
+    /// then has one coordinate fewer. Checked by [`ModelBuilder::build`].
+    pub fn mimic(&mut self, mimic: Mimic) -> &mut Self {
+        self.mimics.push(mimic);
+        self
+    }
+
     /// Names the tip frame; by default the deepest leaf (see [`ModelBuilder::build`]).
     pub fn tip(&mut self, name: impl Into<String>) -> &mut Self {
         self.tip = Some(name.into());
@@ -124,7 +134,9 @@ impl ModelBuilder {
     /// parents, no cycles, non-zero finite axes, `lower <= upper`. Movable joints are ordered
     /// depth-first, children in the order their joints were added. The default tip is the leaf
     /// link with the most movable joints above it; among equally deep leaves a name like
-    /// `tool0`, `tcp`, `flange` or `ee_link` wins, else their deepest common ancestor.
+    /// `tool0`, `tcp`, `flange` or `ee_link` wins, else their deepest common ancestor. Mimic
+    /// relations are checked as [`super::coupling`] says; a mimic naming a fixed joint (as
+    /// follower or leader) is an error naming it.
     pub fn build(&self) -> Result<Robot> {
         let mut index: HashMap<&str, usize> = HashMap::new();
         for (i, l) in self.links.iter().enumerate() {
@@ -272,7 +284,20 @@ impl ModelBuilder {
         let tool = self.tool.unwrap_or_else(Isometry3::identity);
         crate::math::check_pose("base pose", &base)?;
         crate::math::check_pose("tool transform", &tool)?;
-        Ok(Robot::assemble(
+        for m in &self.mimics {
+            for (role, name) in [("mimic joint", &m.joint), ("leader", &m.leader)] {
+                let fixed = joint_names
+                    .get(name.as_str())
+                    .is_some_and(|&ji| self.joints[ji].kind == JointSpecKind::Fixed);
+                if fixed {
+                    return Err(CoreError::InvalidModel(format!(
+                        "mimic joint '{}' (follows '{}'): the {role} '{name}' is a fixed joint",
+                        m.joint, m.leader
+                    )));
+                }
+            }
+        }
+        Robot::assemble(
             self.name.clone(),
             joints,
             frames,
@@ -280,7 +305,8 @@ impl ModelBuilder {
             base,
             tool,
             tip,
-        ))
+            self.mimics.clone(),
+        )
     }
 }
 

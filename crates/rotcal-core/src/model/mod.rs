@@ -6,6 +6,7 @@
 //! description and are placed relative to their parent joint frame.
 
 mod builder;
+pub mod coupling;
 pub mod dh;
 mod geometry;
 mod inertia;
@@ -19,6 +20,7 @@ use nalgebra::{Isometry3, IsometryMatrix3};
 use serde::{Deserialize, Serialize};
 
 pub use builder::{JointSpec, JointSpecKind, LinkSpec, ModelBuilder};
+pub use coupling::{JointCoupling, Mimic};
 pub use geometry::{Geometry, LinkGeometry, Shape};
 pub use inertia::Inertia;
 pub(crate) use placement::FastPlacement;
@@ -138,9 +140,13 @@ pub struct Frame {
 /// An immutable robot model: a tree of movable joints, every link as a frame, a base pose
 /// (world ← root link), a tip frame and a tool transform (tip ← TCP).
 ///
-/// Joint vectors have [`Robot::dof`] entries in the order of [`Robot::joints`] (depth-first
-/// over the description). Kinematic queries about "the TCP" use the chain of joints from the
-/// root to the tip frame; joints off that chain (e.g. gripper fingers) keep their values.
+/// Joint vectors have [`Robot::dof`] entries, one per coordinate, in the order of
+/// [`Robot::joints`] (depth-first over the description). Without mimic joints the coordinates
+/// are the joints; with mimic joints ([`coupling`]) they are the independent joints
+/// ([`Robot::coordinate_joints`]) and every mimic joint follows its leader, so `q`, `v`, `a`
+/// and `tau` are in reduced coordinates everywhere. Kinematic queries about "the TCP" use the
+/// chain of joints from the root to the tip frame; joints off that chain (e.g. gripper
+/// fingers) keep their values.
 ///
 /// A robot serializes (serde) exactly, caches left out: see [`state`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -162,6 +168,14 @@ pub struct Robot {
     pub(crate) tcp_fast: FastPlacement,
     /// What the dynamics algorithms read: body inertias, inertia scale, fingerprint (cached).
     pub(crate) dynamics: crate::dynamics::model::DynamicsModel,
+    /// The mimic joints' coupling (`None`: every joint is a coordinate).
+    coupling: Option<JointCoupling>,
+    /// Per coordinate: its joint (cached).
+    coordinates: Vec<usize>,
+    /// Per coordinate: its effective limits (cached; see [`Robot::coordinate_limits`]).
+    coordinate_limits: Vec<JointLimits>,
+    /// The coordinates that move the TCP chain, root to tip (cached).
+    chain_coordinates: Vec<usize>,
 }
 
 impl Robot {
@@ -170,14 +184,49 @@ impl Robot {
         &self.name
     }
 
-    /// Number of movable joints (length of a joint vector).
+    /// Number of coordinates (length of a joint vector): the movable joints, less the mimic
+    /// joints.
+    #[inline(always)]
     pub fn dof(&self) -> usize {
-        self.joints.len()
+        self.coordinates.len()
     }
 
-    /// The movable joints, in joint-vector order.
+    /// Every movable joint of the tree, mimic joints included, depth-first from the root
+    /// (parents before children). Without mimic joints this is the joint-vector order; with
+    /// them, coordinate `k` is joint [`Robot::coordinate_joints`]`[k]`.
     pub fn joints(&self) -> &[Joint] {
         &self.joints
+    }
+
+    /// The mimic joints' coupling, if the robot has mimic joints that follow their leader.
+    #[inline(always)]
+    pub fn coupling(&self) -> Option<&JointCoupling> {
+        self.coupling.as_ref()
+    }
+
+    /// Per coordinate, the index in [`Robot::joints`] of the joint that carries it (`0..dof`
+    /// without mimic joints).
+    pub fn coordinate_joints(&self) -> &[usize] {
+        &self.coordinates
+    }
+
+    /// The joint of coordinate `k`.
+    pub fn coordinate_joint(&self, k: usize) -> &Joint {
+        &self.joints[self.coordinates[k]]
+    }
+
+    /// Per coordinate, its limits: the joint's own, intersected (position and velocity) with
+    /// those of the mimic joints that follow it, mapped back through their multiplier and
+    /// offset. The effort limit is the coordinate joint's.
+    pub fn coordinate_limits(&self) -> &[JointLimits] {
+        &self.coordinate_limits
+    }
+
+    /// The coordinates that move the TCP chain, root to tip ([`Robot::chain`] without mimic
+    /// joints).
+    #[inline(always)]
+    pub fn chain_coordinates(&self) -> &[usize] {
+        &self.chain_coordinates
     }
 
     /// Every link frame of the model.
@@ -185,20 +234,34 @@ impl Robot {
         &self.frames
     }
 
-    /// Joint names in joint-vector order.
+    /// Joint names in joint-vector order (one per coordinate: mimic joints left out).
     pub fn joint_names(&self) -> Vec<&str> {
-        self.joints.iter().map(|j| j.name.as_str()).collect()
+        self.coordinates
+            .iter()
+            .map(|&j| self.joints[j].name.as_str())
+            .collect()
     }
 
-    /// Index of the joint called `name`.
+    /// Index in the joint vector of the joint called `name` (a mimic joint has none: an
+    /// error naming its leader).
     pub fn joint_index(&self, name: &str) -> Result<usize> {
-        self.joints
+        let unknown = || CoreError::UnknownName {
+            kind: "joint",
+            name: name.to_string(),
+        };
+        let j = self
+            .joints
             .iter()
             .position(|j| j.name == name)
-            .ok_or_else(|| CoreError::UnknownName {
-                kind: "joint",
-                name: name.to_string(),
-            })
+            .ok_or_else(unknown)?;
+        match &self.coupling {
+            None => Ok(j),
+            Some(c) if c.is_mimic(j) => Err(CoreError::InvalidArgument(format!(
+                "joint '{name}' is a mimic joint of '{}': it has no coordinate of its own",
+                self.joints[c.independent_joints()[c.coordinate(j)]].name
+            ))),
+            Some(c) => Ok(c.coordinate(j)),
+        }
     }
 
     /// Index of the frame (link) called `name`.
@@ -238,6 +301,10 @@ impl Robot {
     }
 
     /// Assembles a model and fills the cached transforms.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the parts of a robot, each needed once, by its two builders"
+    )]
     pub(crate) fn assemble(
         name: String,
         joints: Vec<Joint>,
@@ -246,8 +313,10 @@ impl Robot {
         base: Isometry3<f64>,
         tool: Isometry3<f64>,
         tip: usize,
-    ) -> Self {
+        mimics: Vec<Mimic>,
+    ) -> Result<Self> {
         let chain = builder::chain_to(&joints, frames[tip].parent_joint);
+        let coupling = JointCoupling::new(&joints, mimics)?;
         let mut robot = Self {
             name,
             joints,
@@ -261,12 +330,22 @@ impl Robot {
             tcp_placement: IsometryMatrix3::identity(),
             tcp_fast: FastPlacement::factor(&mut IsometryMatrix3::identity()),
             dynamics: Default::default(),
+            coupling,
+            coordinates: Vec::new(),
+            coordinate_limits: Vec::new(),
+            chain_coordinates: Vec::new(),
         };
-        robot.refresh();
-        robot
+        robot.refresh()?;
+        Ok(robot)
     }
 
-    fn refresh(&mut self) {
+    /// The mimic relations as declared (empty without mimic joints).
+    pub fn mimics(&self) -> &[Mimic] {
+        self.coupling.as_ref().map_or(&[], |c| c.mimics())
+    }
+
+    /// Recomputes the caches; fails when the coupling does not fit the chain or the limits.
+    fn refresh(&mut self) -> Result<()> {
         let base_m = crate::math::to_matrix_isometry(&self.base);
         for j in self.joints.iter_mut().filter(|j| j.parent.is_none()) {
             j.world_placement = base_m * j.placement;
@@ -276,11 +355,37 @@ impl Robot {
         self.tcp_placement =
             self.frames[self.tip].placement * crate::math::to_matrix_isometry(&self.tool);
         self.tcp_fast = FastPlacement::factor(&mut self.tcp_placement);
+        self.refresh_coordinates()?;
         self.dynamics = crate::dynamics::model::DynamicsModel::new(
             &self.joints,
             &self.base_m,
             &self.tcp_placement,
+            self.coupling.as_ref(),
         );
+        Ok(())
+    }
+
+    /// The coordinate caches: joints, limits and the chain's coordinates.
+    fn refresh_coordinates(&mut self) -> Result<()> {
+        match &self.coupling {
+            None => {
+                self.coordinates = (0..self.joints.len()).collect();
+                self.coordinate_limits = self.joints.iter().map(|j| j.limits).collect();
+                self.chain_coordinates = self.chain.clone();
+            }
+            Some(c) => {
+                c.check_chain(&self.joints, &self.chain)?;
+                self.coordinates = c.independent_joints().to_vec();
+                self.coordinate_limits = c.coordinate_limits(&self.joints)?;
+                self.chain_coordinates = self
+                    .chain
+                    .iter()
+                    .filter(|&&j| !c.is_mimic(j))
+                    .map(|&j| c.coordinate(j))
+                    .collect();
+            }
+        }
+        Ok(())
     }
 
     /// A copy with another base pose (world ← root link).
@@ -290,7 +395,7 @@ impl Robot {
             base,
             ..self.clone()
         };
-        r.refresh();
+        r.refresh()?;
         Ok(r)
     }
 
@@ -301,7 +406,7 @@ impl Robot {
             tool,
             ..self.clone()
         };
-        r.refresh();
+        r.refresh()?;
         Ok(r)
     }
 
@@ -312,7 +417,7 @@ impl Robot {
             tip,
             ..self.clone()
         };
-        r.refresh();
+        r.refresh()?;
         Ok(r)
     }
 
@@ -324,7 +429,8 @@ impl Robot {
         }
     }
 
-    /// A copy with every joint's position limits replaced (`lower[i] <= upper[i]`).
+    /// A copy with every coordinate's position limits replaced (`lower[i] <= upper[i]`). The
+    /// mimic joints a coordinate drives get the image of its range as their own limits.
     pub fn with_position_limits(&self, lower: &[f64], upper: &[f64]) -> Result<Self> {
         if lower.len() != self.dof() || upper.len() != self.dof() {
             return Err(CoreError::WrongLength {
@@ -334,25 +440,47 @@ impl Robot {
             });
         }
         let mut r = self.clone();
-        for (i, j) in r.joints.iter_mut().enumerate() {
+        for i in 0..self.dof() {
             if lower[i].is_nan() || upper[i].is_nan() || lower[i] > upper[i] {
                 return Err(CoreError::InvalidArgument(format!(
                     "joint {i}: limits [{}, {}] are not an interval",
                     lower[i], upper[i]
                 )));
             }
-            j.limits.lower = lower[i];
-            j.limits.upper = upper[i];
         }
+        for (j, joint) in r.joints.iter_mut().enumerate() {
+            let (k, m, o) = match &self.coupling {
+                None => (j, 1.0, 0.0),
+                Some(c) => (c.coordinate(j), c.multiplier(j), c.offset(j)),
+            };
+            let (a, b) = (m * lower[k] + o, m * upper[k] + o);
+            // A multiplier of 0 pins the joint at its offset: its own limits stay.
+            if m != 0.0 {
+                joint.limits.lower = a.min(b);
+                joint.limits.upper = a.max(b);
+            }
+        }
+        r.refresh_coordinates()?;
         Ok(r)
     }
 
-    /// Position limits as `(lower, upper)` vectors.
+    /// Position limits of the coordinates as `(lower, upper)` vectors (see
+    /// [`Robot::coordinate_limits`]).
     pub fn position_limits(&self) -> (Vec<f64>, Vec<f64>) {
         (
-            self.joints.iter().map(|j| j.limits.lower).collect(),
-            self.joints.iter().map(|j| j.limits.upper).collect(),
+            self.coordinate_limits.iter().map(|l| l.lower).collect(),
+            self.coordinate_limits.iter().map(|l| l.upper).collect(),
         )
+    }
+
+    /// Velocity limits of the coordinates (see [`Robot::coordinate_limits`]).
+    pub fn velocity_limits(&self) -> Vec<f64> {
+        self.coordinate_limits.iter().map(|l| l.velocity).collect()
+    }
+
+    /// Effort limits of the coordinates (each the coordinate joint's own).
+    pub fn effort_limits(&self) -> Vec<f64> {
+        self.coordinate_limits.iter().map(|l| l.effort).collect()
     }
 
     /// Checks a joint vector: right length, finite values.
@@ -360,23 +488,24 @@ impl Robot {
         crate::error::check_vector("joint vector", q, self.dof())
     }
 
-    /// Whether every joint value is within its position limits.
+    /// Whether every coordinate is within its position limits (with mimic joints: every joint
+    /// within its own).
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.len() == self.dof()
             && self
-                .joints
+                .coordinate_limits
                 .iter()
                 .zip(q)
-                .all(|(j, &v)| j.limits.contains(v))
+                .all(|(l, &v)| l.contains(v))
     }
 
-    /// A configuration in the middle of every joint's sampling range (0 where unbounded).
+    /// A configuration in the middle of every coordinate's limits (0 where unbounded).
     pub fn neutral(&self) -> Vec<f64> {
-        self.joints
+        self.coordinate_limits
             .iter()
-            .map(|j| {
-                if j.limits.is_bounded() {
-                    0.5 * (j.limits.lower + j.limits.upper)
+            .map(|l| {
+                if l.is_bounded() {
+                    0.5 * (l.lower + l.upper)
                 } else {
                     0.0
                 }
@@ -384,12 +513,13 @@ impl Robot {
             .collect()
     }
 
-    /// A uniformly random configuration within the sampling ranges of every joint.
+    /// A uniformly random configuration within the sampling ranges of every coordinate.
     pub fn random_configuration<R: rand::Rng>(&self, rng: &mut R) -> Vec<f64> {
-        self.joints
+        self.coordinate_limits
             .iter()
-            .map(|j| {
-                let (lo, hi) = j.limits.sampling_range(j.kind);
+            .zip(&self.coordinates)
+            .map(|(l, &j)| {
+                let (lo, hi) = l.sampling_range(self.joints[j].kind);
                 lo + (hi - lo) * rng.random::<f64>()
             })
             .collect()

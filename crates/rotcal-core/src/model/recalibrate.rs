@@ -45,7 +45,7 @@ impl Robot {
             joint.fast = FastPlacement::factor(&mut p);
             joint.placement = p;
         }
-        r.refresh();
+        r.refresh()?;
         Ok(r)
     }
 }

@@ -6,7 +6,7 @@
 use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};
 
-use super::{Frame, Inertia, Joint, Robot};
+use super::{Frame, Inertia, Joint, Mimic, Robot};
 use crate::error::{CoreError, Result};
 
 /// The fields of a [`Robot`] that are not caches (see the module docs).
@@ -19,10 +19,14 @@ pub struct RobotState {
     base: Isometry3<f64>,
     tool: Isometry3<f64>,
     tip: usize,
+    /// The mimic relations as declared (absent without mimic joints).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    mimics: Vec<Mimic>,
 }
 
 impl From<Robot> for RobotState {
     fn from(r: Robot) -> Self {
+        let mimics = r.mimics().to_vec();
         Self {
             name: r.name,
             joints: r.joints,
@@ -31,6 +35,7 @@ impl From<Robot> for RobotState {
             base: r.base,
             tool: r.tool,
             tip: r.tip,
+            mimics,
         }
     }
 }
@@ -80,7 +85,7 @@ impl TryFrom<RobotState> for Robot {
         }
         crate::math::check_pose("base pose", &s.base)?;
         crate::math::check_pose("tool transform", &s.tool)?;
-        Ok(Robot::assemble(
+        Robot::assemble(
             s.name,
             s.joints,
             s.frames,
@@ -88,7 +93,9 @@ impl TryFrom<RobotState> for Robot {
             s.base,
             s.tool,
             s.tip,
-        ))
+            s.mimics,
+        )
+        .map_err(|e| bad(e.to_string()))
     }
 }
 

@@ -2,9 +2,14 @@
 //!
 //! Supported: revolute, continuous, prismatic and fixed joints with origins, axes, limits and
 //! `<dynamics>` damping/friction; link inertials; collision and visual geometry (box, cylinder,
-//! capsule, sphere, mesh). Mimic joints are loaded as independent joints (as Pinocchio does),
-//! with a warning naming them. Floating, planar and spherical joints are rejected with an error
-//! naming the joint.
+//! capsule, sphere, mesh). Mimic joints follow their leader by default ([`MimicPolicy::Follow`],
+//! Pinocchio's `buildModelFromUrdf(path, mimic=True)`): the robot has one coordinate per
+//! independent joint (see [`super::coupling`]). Pinocchio's own default, `mimic=False`, loads
+//! them as independent joints; that is [`MimicPolicy::Independent`] here, with a warning naming
+//! each. Following is the default because a mechanism described by mimic joints (a
+//! palletizer's parallelogram keeping the flange level, a gripper's coupled fingers) has the
+//! right poses only when they follow. Floating, planar and spherical joints are rejected with
+//! an error naming the joint.
 //!
 //! Vendor files are loaded as shipped, as Pinocchio loads them: a physically inconsistent
 //! inertia (e.g. principal moments off the triangle inequality by a fraction of a percent) is
@@ -24,8 +29,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use super::{
-    Geometry, Inertia, JointLimits, JointSpec, JointSpecKind, LinkGeometry, LinkSpec, ModelBuilder,
-    Robot, Shape,
+    Geometry, Inertia, JointLimits, JointSpec, JointSpecKind, LinkGeometry, LinkSpec, Mimic,
+    ModelBuilder, Robot, Shape,
 };
 use crate::error::{CoreError, Result};
 use crate::math::rpy;
@@ -55,6 +60,18 @@ pub enum InertiaPolicy {
     Balance,
 }
 
+/// What to do with the `<mimic>` of a movable joint (a fixed joint's is ignored: it has
+/// nothing to follow).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MimicPolicy {
+    /// The joint follows its leader: one coordinate fewer (Pinocchio's `mimic=True`).
+    #[default]
+    Follow,
+    /// The joint is an independent coordinate, with a warning naming it (Pinocchio's default
+    /// `mimic=False`): keeping it equal to `multiplier · leader + offset` is the caller's job.
+    Independent,
+}
+
 /// Options for loading a URDF.
 #[derive(Debug, Clone, Default)]
 pub struct UrdfOptions {
@@ -66,6 +83,8 @@ pub struct UrdfOptions {
     pub inertia: InertiaPolicy,
     /// The tip frame (default: see [`ModelBuilder::build`]).
     pub tip: Option<String>,
+    /// Mimic joints follow their leader (default) or are independent.
+    pub mimic: MimicPolicy,
 }
 
 /// A loaded URDF and what was dropped on the way.
@@ -76,7 +95,7 @@ pub struct UrdfLoad {
     /// `link: filename` of every geometry element dropped because its mesh was missing.
     pub skipped_meshes: Vec<String>,
     /// What was accepted with reservations (inconsistent or repaired inertias, missing
-    /// meshes, mimic joints), one sentence each; callers should show them to the user.
+    /// meshes, mimic joints loaded as independent), one sentence each; callers should show them to the user.
     pub warnings: Vec<String>,
 }
 
@@ -225,14 +244,23 @@ pub fn load_urdf_str(
         };
         // A fixed joint does not move, so its <mimic> has nothing to follow.
         if let Some(m) = j.mimic.as_ref().filter(|_| kind != JointSpecKind::Fixed) {
-            warnings.push(format!(
-                "joint '{}' mimics '{}' (multiplier {}, offset {}): loaded as an independent joint; \
-                 keep it equal to multiplier · leader + offset yourself",
-                j.name,
-                m.joint,
-                m.multiplier.unwrap_or(1.0),
-                m.offset.unwrap_or(0.0)
-            ));
+            let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+            match options.mimic {
+                MimicPolicy::Follow => {
+                    builder.mimic(Mimic {
+                        joint: j.name.clone(),
+                        leader: m.joint.clone(),
+                        multiplier,
+                        offset,
+                    });
+                }
+                MimicPolicy::Independent => warnings.push(format!(
+                    "joint '{}' mimics '{}' (multiplier {multiplier}, offset {offset}): loaded as \
+                     an independent joint (mimic joints not followed); keep it equal to \
+                     multiplier · leader + offset yourself",
+                    j.name, m.joint
+                )),
+            }
         }
         let l = &j.limit;
         // A revolute or prismatic joint without <limit> position bounds (both zero) is treated as

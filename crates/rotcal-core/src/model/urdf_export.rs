@@ -11,6 +11,8 @@ impl Robot {
     /// The model as a URDF document. Kinematics, limits, inertials and geometry are kept;
     /// links fixed to a moving body are attached directly to that body's link. A non-identity
     /// base adds a `world` root link, a non-identity tool adds a `tcp` link below the tip.
+    /// Mimic joints keep their `<mimic>` as declared, so the text loads back to the same
+    /// coordinates.
     pub fn to_urdf_string(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "<?xml version=\"1.0\"?>");
@@ -92,6 +94,15 @@ impl Robot {
                         finite_or_zero(l.effort),
                         finite_or_zero(l.velocity)
                     );
+                    if let Some(m) = self.mimics().iter().find(|m| m.joint == j.name) {
+                        let _ = writeln!(
+                            s,
+                            "    <mimic joint=\"{}\" multiplier=\"{}\" offset=\"{}\"/>",
+                            xml(&m.leader),
+                            m.multiplier,
+                            m.offset
+                        );
+                    }
                     if j.damping != 0.0 || j.friction != 0.0 {
                         let _ = writeln!(
                             s,

@@ -192,14 +192,14 @@ pub fn simulate(
     let (mut qm, mut vm, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut out = SimulationResult {
         controller: controller.name().to_string(),
-        joint_names: plant.joints().iter().map(|j| j.name.clone()).collect(),
+        joint_names: plant.joint_names().into_iter().map(str::to_owned).collect(),
         time: Vec::with_capacity(steps + 1),
         q: Vec::with_capacity((steps + 1) * n),
         v: Vec::with_capacity((steps + 1) * n),
         tau: Vec::with_capacity((steps + 1) * n),
         error: Vec::with_capacity((steps + 1) * n),
     };
-    let speed_limits: Vec<f64> = plant.joints().iter().map(|j| j.limits.velocity).collect();
+    let speed_limits: Vec<f64> = plant.velocity_limits();
     controller.reset();
     for k in 0..=steps {
         let t = t0 + k as f64 * h;

@@ -120,10 +120,9 @@ fn wrench_torque(
     q: &[f64],
     out: &mut [f64],
 ) {
-    plant.rnea_unchecked(q, None, None, false, options, data);
-    out.copy_from_slice(&data.tau);
-    plant.rnea_unchecked(q, None, None, true, options, data);
-    for (o, t) in out.iter_mut().zip(&data.tau) {
+    out.copy_from_slice(plant.rnea_coords(q, None, None, false, options, data));
+    let with_wrench = plant.rnea_coords(q, None, None, true, options, data);
+    for (o, t) in out.iter_mut().zip(with_wrench) {
         *o -= t;
     }
 }

@@ -117,7 +117,7 @@ impl TrackingExperiment {
         let n = model.dof();
         let w = self.bandwidth;
         let (kp, kd, ki) = (3.0 * w * w, 3.0 * w, w.powi(3));
-        let limits: Vec<f64> = model.joints().iter().map(|j| j.limits.effort).collect();
+        let limits: Vec<f64> = model.effort_limits();
         let mut ctc = ComputedTorque::new(model.clone(), vec![kp; n], vec![kd; n], limits.clone())?
             .with_integral_gain(vec![ki; n])?;
         ctc.options_mut().set_payload(Some(self.believed_payload))?;

@@ -5,7 +5,7 @@ pub mod ik;
 
 use std::path::PathBuf;
 
-use rotcal_core::model::urdf::{load_urdf_file, MissingMeshPolicy, UrdfOptions};
+use rotcal_core::model::urdf::{load_urdf_file, MimicPolicy, MissingMeshPolicy, UrdfOptions};
 use rotcal_core::Robot;
 
 /// The shared data folder, if present: `$ROTCAL_SHARED_DIR` when set (e.g. for a git
@@ -40,6 +40,8 @@ pub fn reference_robot(name: &str) -> Option<(Robot, serde_json::Value)> {
         package_dirs: vec![robots.clone(), robots.join("example-robot-data/robots")],
         missing_meshes: MissingMeshPolicy::Skip,
         tip: Some(tip),
+        // The reference values are Pinocchio's default model: mimic joints independent.
+        mimic: MimicPolicy::Independent,
         ..UrdfOptions::default()
     };
     let robot = load_urdf_file(&urdf, &options).unwrap().robot;

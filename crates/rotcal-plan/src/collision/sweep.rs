@@ -41,6 +41,9 @@ pub(crate) struct Group {
 /// Lever arms of the rigid groups of a robot: for group `g`, `levers[g * dof + i]` bounds the
 /// distance from joint `i`'s axis to any point of the group (1 for a prismatic joint; 0 for a
 /// joint that does not move the group), plus what [`Levers::growth`] needs to tighten it.
+///
+/// The levers are per coordinate: with mimic joints, joint `j` turns by `|m_j|` times its
+/// coordinate's step, so its lever arm, times `|m_j|`, adds to its coordinate's.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Levers {
     dof: usize,
@@ -48,8 +51,18 @@ pub(crate) struct Levers {
     groups: Vec<Group>,
     /// Per group, the range of `path` holding the joints from its own up to the root.
     paths: Vec<(usize, usize)>,
-    path: Vec<usize>,
+    path: Vec<PathJoint>,
     prismatic: Vec<bool>,
+}
+
+/// A joint on a group's path to the root: its coordinate, the factor from the coordinate's
+/// step to its own, and its lever arm for the group.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PathJoint {
+    joint: usize,
+    coordinate: usize,
+    factor: f64,
+    lever: f64,
 }
 
 impl Levers {
@@ -70,19 +83,27 @@ impl Levers {
             let mut distance = group.centre.norm() + group.spread;
             let mut current = group.joint;
             while let Some(j) = current {
-                path.push(j);
                 let joint = &robot.joints()[j];
-                let travel = if prismatic[j] {
-                    row[j] = 1.0;
+                let (coordinate, factor) = robot
+                    .coupling()
+                    .map_or((j, 1.0), |c| (c.coordinate(j), c.multiplier(j).abs()));
+                let (lever, travel) = if prismatic[j] {
+                    // The coordinate limits keep every joint within its own.
                     let travel = joint.limits.lower.abs().max(joint.limits.upper.abs());
                     if !travel.is_finite() && joint.parent.is_some() {
                         return None;
                     }
-                    travel
+                    (1.0, travel)
                 } else {
-                    row[j] = distance;
-                    0.0
+                    (distance, 0.0)
                 };
+                row[coordinate] += factor * lever;
+                path.push(PathJoint {
+                    joint: j,
+                    coordinate,
+                    factor,
+                    lever,
+                });
                 distance += joint.placement.translation.vector.norm() + travel;
                 current = joint.parent;
             }
@@ -117,15 +138,14 @@ impl Levers {
         let Some(k) = group.joint else {
             return 0.0;
         };
-        let row = &self.levers[g * self.dof..(g + 1) * self.dof];
         let centre = data.joint_transform(k) * Point3::from(group.centre);
         let (first, end) = self.paths[g];
         // `inner`: how fast the joints between joint i and the group can move its points
         // relative to joint i's frame (global bound), accumulated from the group upwards.
         let (mut inner, mut total, mut global) = (0.0, 0.0, 0.0);
-        for &i in &self.path[first..end] {
-            let s = step[i];
-            global += row[i] * s;
+        for p in &self.path[first..end] {
+            let (i, s) = (p.joint, step[p.coordinate] * p.factor);
+            global += p.lever * s;
             let rho = if self.prismatic[i] {
                 1.0
             } else {
@@ -139,7 +159,7 @@ impl Levers {
                 0.5 * inner * h
             };
             total += s * h * (rho + inner_term);
-            inner += row[i] * s;
+            inner += p.lever * s;
         }
         total.min(global * h)
     }

@@ -138,13 +138,10 @@ impl KinematicLimits {
         })
     }
 
-    /// The robot's velocity limits ([`rotcal_core::JointLimits::velocity`]) with the given
+    /// The robot's velocity limits per coordinate ([`Robot::velocity_limits`]) with the given
     /// acceleration limits (the model has none).
     pub fn from_robot(robot: &Robot, acceleration: Vec<f64>) -> Result<Self> {
-        Self::new(
-            robot.joints().iter().map(|j| j.limits.velocity).collect(),
-            acceleration,
-        )
+        Self::new(robot.velocity_limits(), acceleration)
     }
 
     /// Number of joints.

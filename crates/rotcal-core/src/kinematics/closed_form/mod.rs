@@ -187,6 +187,27 @@ impl ClosedFormIk {
     pub fn new(robot: &Robot) -> Result<Self> {
         let not = |m: String| Err(CoreError::NotAnalyticClass(m));
         let chain = robot.chain();
+        if let Some(c) = robot.coupling() {
+            let mimics: Vec<String> = chain
+                .iter()
+                .filter(|&&j| c.is_mimic(j))
+                .map(|&j| {
+                    let leader = c.independent_joints()[c.coordinate(j)];
+                    format!(
+                        "'{}' follows '{}'",
+                        robot.joints()[j].name,
+                        robot.joints()[leader].name
+                    )
+                })
+                .collect();
+            if !mimics.is_empty() {
+                return not(format!(
+                    "the chain to the tip has mimic joints ({}): no closed-form family is \
+                     detected on reduced coordinates; use the numeric solver (ik_numeric)",
+                    mimics.join(", ")
+                ));
+            }
+        }
         if chain.len() != 6 {
             return not(format!(
                 "the chain to the tip has {} movable joints, not 6",
@@ -216,9 +237,11 @@ impl ClosedFormIk {
             .fold(0.0, f64::max)
             .max(1e-3);
         let forward = Screws { axis, point, scale };
+        // No mimic joint on the chain: its joints are coordinates, in the same order.
+        let coordinates = robot.chain_coordinates();
         let mut limits = [JointLimits::unbounded(); 6];
-        for (k, &j) in chain.iter().enumerate() {
-            limits[k] = joints[j].limits;
+        for (k, &c) in coordinates.iter().enumerate() {
+            limits[k] = robot.coordinate_limits()[c];
         }
         let mut reasons = Vec::new();
         let tries = [false, true].into_iter().flat_map(|quartic| {
@@ -257,7 +280,7 @@ impl ClosedFormIk {
                 Vector3::y()
             };
             let solver = Self {
-                chain: [chain[0], chain[1], chain[2], chain[3], chain[4], chain[5]],
+                chain: std::array::from_fn(|k| coordinates[k]),
                 family,
                 reversed,
                 screws,
@@ -300,7 +323,8 @@ impl ClosedFormIk {
         self.family.describe(self.reversed)
     }
 
-    /// The robot's joint indices of the six chain joints, in chain order.
+    /// The joint-vector indices (coordinates) of the six chain joints, in chain order (the
+    /// indices in [`Robot::joints`] too when the robot has no mimic joints).
     pub fn chain(&self) -> &[usize; 6] {
         &self.chain
     }
@@ -549,7 +573,7 @@ impl ClosedFormIk {
         };
         for s in 0..8 {
             for (k, &j) in self.chain.iter().enumerate() {
-                let (lo, hi) = robot.joints()[j].limits.sampling_range(JointKind::Revolute);
+                let (lo, hi) = robot.coordinate_limits()[j].sampling_range(JointKind::Revolute);
                 let frac = (0.37 + 0.123 * s as f64 + 0.211 * k as f64).fract();
                 q[j] = lo + (hi - lo) * (0.1 + 0.8 * frac);
             }
