@@ -232,16 +232,23 @@ class Robot:
         tip: str | None = None,
         strict: bool = False,
         balance_inertia: bool = False,
+        mimic: bool = True,
     ) -> Robot:
         """Loads a URDF file as shipped.
 
         ``package_dirs`` are the search roots of ``package://`` paths (then
         ``ROS_PACKAGE_PATH`` and ``AMENT_PREFIX_PATH``). Missing visual meshes, missing
-        collision meshes (unless ``skip_missing_meshes=False``), inconsistent inertias and
-        mimic joints each give a ``UserWarning`` naming them; ``strict`` makes missing
-        collision meshes and inconsistent inertias errors, ``balance_inertia`` repairs such
-        inertias (MuJoCo's balanceinertia). ``tip`` names the frame the tool is mounted on
-        (default: the end of the longest chain).
+        collision meshes (unless ``skip_missing_meshes=False``) and inconsistent inertias
+        each give a ``UserWarning`` naming them; ``strict`` makes missing collision meshes
+        and inconsistent inertias errors, ``balance_inertia`` repairs such inertias (MuJoCo's
+        balanceinertia). ``tip`` names the frame the tool is mounted on (default: the end of
+        the longest chain).
+
+        Mimic joints follow their leader (``mimic=True``, the default, as Pinocchio's
+        ``buildModelFromUrdf(path, mimic=True)``): ``dof`` counts the independent joints and
+        every ``q``, ``v``, ``a`` and ``tau`` is in those coordinates (a mimic of a mimic
+        follows the root leader; a mimic joint's own limits narrow its leader's). ``mimic=False``
+        (Pinocchio's default) loads them as independent joints, with a ``UserWarning`` each.
         """
 
     @staticmethod
@@ -253,6 +260,7 @@ class Robot:
         tip: str | None = None,
         strict: bool = False,
         balance_inertia: bool = False,
+        mimic: bool = True,
     ) -> Robot:
         """Loads URDF text; options as :meth:`from_urdf`, relative mesh paths against
         ``base_dir``."""
@@ -297,11 +305,22 @@ class Robot:
 
     @property
     def dof(self) -> int:
-        """Number of movable joints (length of a joint vector)."""
+        """Number of coordinates (length of a joint vector): the movable joints less the
+        mimic joints that follow a leader."""
 
     @property
     def joint_names(self) -> list[str]:
-        """Joint names in joint-vector order."""
+        """Joint names in joint-vector order (mimic joints that follow a leader left out)."""
+
+    @property
+    def tree_joint_names(self) -> list[str]:
+        """Every movable joint of the tree, mimic joints included, in the order of
+        ``parents``, ``joint_placements`` and ``link_masses``."""
+
+    @property
+    def mimic_joints(self) -> list[tuple[str, str, float, float]]:
+        """The mimic joints that follow a leader, as declared: ``(joint, leader, multiplier,
+        offset)`` with ``q_joint = multiplier * q_leader + offset``; empty without them."""
 
     @property
     def frame_names(self) -> list[str]:
@@ -345,18 +364,21 @@ class Robot:
 
     @property
     def joint_placements(self) -> NDArray[np.float64]:
-        """Joint placements at q = 0 in the parent joint's frame, shape (n, 4, 4).
+        """Joint placements at q = 0 in the parent joint's frame, shape (J, 4, 4), one per
+        joint of ``tree_joint_names``.
 
         Pinocchio's ``model.jointPlacements``.
         """
 
     @property
     def parents(self) -> NDArray[np.int64]:
-        """Parent joint index of each joint (-1 when it hangs from the root link), (n,)."""
+        """Parent index of each joint of ``tree_joint_names`` (-1 when it hangs from the root
+        link), (J,)."""
 
     @property
     def link_masses(self) -> NDArray[np.float64]:
-        """Mass each joint moves rigidly (its child link and links fixed to it), (n,) kg."""
+        """Mass each joint of ``tree_joint_names`` moves rigidly (its child link and links
+        fixed to it), (J,) kg."""
 
     @property
     def mass(self) -> float:
@@ -364,7 +386,8 @@ class Robot:
 
     @property
     def nq(self) -> int:
-        """Number of position coordinates (Pinocchio's ``nq``; equals ``dof``)."""
+        """Number of position coordinates (Pinocchio's ``nq``; equals ``dof``, mimic joints
+        left out as in Pinocchio's ``mimic=True`` models)."""
 
     @property
     def nv(self) -> int:

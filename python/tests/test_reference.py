@@ -27,6 +27,8 @@ def load(name: str) -> tuple[rotcal.Robot, dict]:
         package_dirs=[SHARED_ROBOTS, SHARED_ROBOTS / "example-robot-data" / "robots"],
         skip_missing_meshes=True,
         tip=reference["jacobian_frame"],
+        # The reference values are Pinocchio's default model: mimic joints independent.
+        mimic=False,
     )
     return robot, reference
 

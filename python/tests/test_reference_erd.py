@@ -59,8 +59,10 @@ class Pair:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             self.model = pin.buildModelFromUrdf(str(urdf))
-            # package:// paths resolved from the package's own robots folder.
-            self.robot = rotcal.Robot.from_urdf(urdf, package_dirs=[erd_robots()])
+            # package:// paths resolved from the package's own robots folder. Pinocchio's
+            # default model has mimic joints (the Panda's second finger) independent: so has
+            # this one (test_reference_mimic.py checks mimic=True against Pinocchio's).
+            self.robot = rotcal.Robot.from_urdf(urdf, package_dirs=[erd_robots()], mimic=False)
         self.data = self.model.createData()
         names = [self.model.names[i] for i in range(1, self.model.njoints)]
         assert sorted(names) == sorted(self.robot.joint_names), (names, self.robot.joint_names)

@@ -176,7 +176,11 @@ impl PyRobot {
         f: impl Fn(&rotcal_core::Joint) -> f64,
     ) -> Bound<'py, PyArray1<f64>> {
         let joints = self.inner.joints();
-        let values = self.inner.coordinate_joints().iter().map(|&j| f(&joints[j]));
+        let values = self
+            .inner
+            .coordinate_joints()
+            .iter()
+            .map(|&j| f(&joints[j]));
         PyArray1::from_vec(py, values.collect())
     }
 

@@ -109,7 +109,8 @@ impl SimulationResult {
 /// The run starts at rest on the reference's first sample and lasts until its last sample
 /// plus [`SimulationOptions::settle_time`]. Each step the controller sees the (noisy) state
 /// and sets a torque that is held while the plant is integrated by forward dynamics
-/// ([`Robot::aba`]). Fails with [`CoreError::SimulationDiverged`] (and the time) when the
+/// ([`Robot::aba`]; [`Robot::forward_dynamics`] on the reduced coordinates of a robot with
+/// mimic joints, which ABA refuses). Fails with [`CoreError::SimulationDiverged`] (and the time) when the
 /// state stops being finite or the dynamics fail, instead of returning NaN, and when the
 /// loop is evidently unstable: a tracking error beyond [`MAX_TRACKING_ERROR`], a joint
 /// speed beyond [`MAX_VELOCITY_FACTOR`] times its velocity limit, or energy created by the
@@ -263,7 +264,12 @@ pub fn simulate(
         q_before.copy_from_slice(&q);
         stepper
             .step(&mut q, &mut v, |q, v, acc| {
-                acc.copy_from_slice(plant.aba(q, v, &tau, plant_options, &mut plant_data)?);
+                let qdd = if plant.coupling().is_some() {
+                    plant.forward_dynamics(q, v, &tau, plant_options, &mut plant_data)?
+                } else {
+                    plant.aba(q, v, &tau, plant_options, &mut plant_data)?
+                };
+                acc.copy_from_slice(qdd);
                 Ok(())
             })
             .map_err(|e| match e {
