@@ -17,6 +17,7 @@ import pytest
 
 import rotcal
 from mimic_urdfs import mimic_of_mimic, palletizer
+from reference_math import erd_robots
 from rotcal import dynamics
 
 pin = pytest.importorskip("pinocchio")
@@ -25,13 +26,12 @@ class Pair:
     """rotcal and Pinocchio models of one URDF with mimic joints following, and the map from
     rotcal's coordinates to Pinocchio's."""
 
-    def __init__(self, tmp: Path, ours: str, theirs: str, tip: str) -> None:
-        (tmp / "theirs.urdf").write_text(theirs)
+    def __init__(self, robot: rotcal.Robot, theirs: Path, tip: str) -> None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            self.model = pin.buildModelFromUrdf(str(tmp / "theirs.urdf"), mimic=True)
+            self.model = pin.buildModelFromUrdf(str(theirs), mimic=True)
         self.data = self.model.createData()
-        self.robot = rotcal.Robot.from_urdf_string(ours, tip=tip)
+        self.robot = robot
         self.tip = self.model.getFrameId(tip, pin.FrameType.BODY)
         assert self.model.nq == self.model.nv == self.robot.dof
         self.index = [self.model.joints[self.model.getJointId(n)].idx_v for n in self.robot.joint_names]
@@ -60,7 +60,23 @@ CASES = {
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_mimic_joints_match_pinocchio(case: str, tmp_path: Path) -> None:
-    pair = Pair(tmp_path, *CASES[case])
+    ours, theirs, tip = CASES[case]
+    (tmp_path / "theirs.urdf").write_text(theirs)
+    compare(case, Pair(rotcal.Robot.from_urdf_string(ours, tip=tip), tmp_path / "theirs.urdf", tip))
+
+
+def test_the_vendor_panda_with_its_finger_mimic_matches_pinocchio() -> None:
+    urdf = erd_robots() / "panda_description" / "urdf" / "panda.urdf"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = rotcal.Robot.from_urdf(urdf, package_dirs=[erd_robots()], tip="panda_hand")
+    assert robot.dof == 8 and ("panda_finger_joint2", "panda_finger_joint1", 1.0, 0.0) in robot.mimic_joints
+    compare("panda", Pair(robot, urdf, "panda_hand"))
+
+
+def compare(case: str, pair: Pair) -> None:
+    """FK and Jacobian of the tip, RNEA, gravity, the mass matrix and forward dynamics of
+    ``pair`` on random states."""
     robot, model, data = pair.robot, pair.model, pair.data
     rng = np.random.default_rng(13)
     lo, hi = robot.lower_limits, robot.upper_limits

@@ -124,11 +124,13 @@ fn describe(robot: &Robot) -> String {
         );
     }
     let tip = &robot.frames()[robot.tip()].name;
-    let _ = writeln!(
-        s,
-        "tip frame: {tip}; TCP chain: {} joints",
-        robot.chain().len()
-    );
+    let (joints, coordinates) = (robot.chain().len(), robot.chain_coordinates().len());
+    let coupled = if coordinates == joints {
+        String::new()
+    } else {
+        format!(" ({coordinates} coordinates: mimic joints follow their leader)")
+    };
+    let _ = writeln!(s, "tip frame: {tip}; TCP chain: {joints} joints{coupled}");
     let moving: f64 = robot.joints().iter().map(|j| j.inertia.mass).sum();
     let _ = writeln!(s, "moving mass: {moving:.3} kg");
     match ClosedFormIk::new(robot) {

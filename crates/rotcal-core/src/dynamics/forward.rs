@@ -9,7 +9,7 @@ use crate::model::Robot;
 impl Robot {
     /// Forward dynamics by Cholesky: the joint accelerations under torques `tau` at `(q, v)`,
     /// with the gravity, friction, payload and TCP wrench of `options`. Fails with
-    /// [`CoreError::InvalidModel`] when `M(q)` is not positive definite (a joint that moves no
+    /// [`crate::CoreError::InvalidModel`] when `M(q)` is not positive definite (a joint that moves no
     /// mass or inertia). See [`Robot::aba`] for the O(n) alternative. With mimic joints it
     /// solves the reduced `Gᵀ M G`. Does not allocate.
     pub fn forward_dynamics<'d>(
