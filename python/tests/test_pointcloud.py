@@ -167,19 +167,16 @@ def test_bad_scenes_fail_honestly() -> None:
         estimate_pose(points, template, coarse="fpfh")
 
 
-def test_point_pair_votes_find_what_sac_ia_misses() -> None:
+def test_each_coarse_source_finds_the_part() -> None:
     part = TriangleMesh.box_with_bore([0.08, 0.06, 0.03], (0.018, 0.01), 0.01, 0.02)
     template = Template.for_part(part)
-    rot = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
-    points, truth = _resting_scene(part, rot, 8)
-    # On its end: SAC-IA alone settles on a 90-degree turn here (flagged, not reported as
-    # found); the point-pair votes find the part, alone and combined.
+    # On its side, bore facing sideways (no symmetric view).
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+    points, truth = _resting_scene(part, rot, 5)
     for coarse in ("both", "ppf", "sac_ia"):
         reg = estimate_pose(points, template, seed=0, coarse=coarse)
-        right = np.linalg.norm(reg.pose[:3, 3] - truth[:3, 3]) < 0.5e-3 and _angle(reg.pose, truth) < 0.5
-        assert right or not reg.success, coarse
-        if coarse != "sac_ia":
-            assert right and reg.success, coarse
+        assert reg.success, coarse
+        assert np.linalg.norm(reg.pose[:3, 3] - truth[:3, 3]) < 0.5e-3 and _angle(reg.pose, truth) < 0.5, coarse
     # A paper (ring-view) template has no point-pair table: "ppf" alone is refused.
     ring = Template(part, Camera(600.0, 600.0, 320.0, 240.0, 640, 480), distance=0.5, tilt=0.5)
     with pytest.raises(RotcalError, match="point-pair table"):

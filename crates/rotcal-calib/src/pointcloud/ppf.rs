@@ -52,7 +52,7 @@ impl Default for PpfOptions {
             step_ratio: 0.05,
             angle_bins: 30,
             reference_stride: 5,
-            keep: 6,
+            keep: 8,
             cluster_angle: 20f64.to_radians(),
             cluster_distance_ratio: 0.08,
         }
@@ -75,8 +75,9 @@ pub struct PpfModel {
     distance_bins: usize,
     /// `offsets[key]..offsets[key + 1]` indexes `entries` of that key.
     offsets: Vec<u32>,
-    /// (model reference, α_m) of each filed pair, grouped by key.
-    entries: Vec<(u32, f32)>,
+    /// Each filed pair as `model reference << 16 | α_m` (α_m in 1/65536 turns), grouped by
+    /// key.
+    entries: Vec<u32>,
 }
 
 /// A voted pose (scene ← model) and its cluster's votes.
@@ -113,10 +114,12 @@ impl LocalFrame {
         }
     }
 
-    /// The angle about `+x` of `q` in this frame (`atan2(z, y)`).
-    fn alpha(&self, q: &Point3<f64>) -> f64 {
+    /// The angle about `+x` of `q` in this frame (`atan2(z, y)`) in 1/65536 turns, so that
+    /// differences wrap around the turn in `u16` arithmetic.
+    fn alpha(&self, q: &Point3<f64>) -> u16 {
         let v = self.rotation * (q - self.origin);
-        v.z.atan2(v.y)
+        let turns = v.z.atan2(v.y) / std::f64::consts::TAU;
+        (turns * 65536.0).round() as i64 as u16
     }
 
     fn isometry(&self) -> Isometry3<f64> {
@@ -177,7 +180,7 @@ impl PpfModel {
             .map(|(p, n)| LocalFrame::new(p, n))
             .collect();
         let n = shell.points.len();
-        let mut filed: Vec<(u32, u32, f32)> = Vec::with_capacity(n * (n - 1));
+        let mut filed: Vec<(u32, u32)> = Vec::with_capacity(n * (n - 1));
         for (r, frame) in frames.iter().enumerate() {
             let (p_r, n_r) = (&shell.points[r], &shell.normals[r]);
             for (i, (p_i, n_i)) in shell.points.iter().zip(&shell.normals).enumerate() {
@@ -185,24 +188,24 @@ impl PpfModel {
                     continue;
                 }
                 if let Some(q) = shell.quantise_pair(p_r, n_r, p_i, n_i) {
-                    let alpha = frame.alpha(p_i) as f32;
-                    filed.push((shell.key(&q.bins) as u32, r as u32, alpha));
+                    let alpha = frame.alpha(p_i) as u32;
+                    filed.push((shell.key(&q.bins) as u32, (r as u32) << 16 | alpha));
                 }
             }
         }
         // Counting sort by key into the flat table.
         let mut offsets = vec![0u32; keys + 1];
-        for &(k, _, _) in &filed {
+        for &(k, _) in &filed {
             offsets[k as usize + 1] += 1;
         }
         for k in 0..keys {
             offsets[k + 1] += offsets[k];
         }
         let mut fill = offsets.clone();
-        let mut entries = vec![(0u32, 0f32); filed.len()];
-        for &(k, r, a) in &filed {
+        let mut entries = vec![0u32; filed.len()];
+        for &(k, e) in &filed {
             let slot = &mut fill[k as usize];
-            entries[*slot as usize] = (r, a);
+            entries[*slot as usize] = e;
             *slot += 1;
         }
         shell.offsets = offsets;
@@ -248,9 +251,9 @@ impl PpfModel {
         let angle_step = std::f64::consts::PI / self.options.angle_bins as f64;
         let values = [
             len / self.step,
-            n_r.dot(&u).clamp(-1.0, 1.0).acos() / angle_step,
-            n_i.dot(&u).clamp(-1.0, 1.0).acos() / angle_step,
-            n_r.dot(n_i).clamp(-1.0, 1.0).acos() / angle_step,
+            acos(n_r.dot(&u)) / angle_step,
+            acos(n_i.dot(&u)) / angle_step,
+            acos(n_r.dot(n_i)) / angle_step,
         ];
         let limits = [
             self.distance_bins,
@@ -272,9 +275,9 @@ impl PpfModel {
             }
             bins[c] = b as usize;
             let f = v - b;
-            near[c] = if f < 0.25 && bins[c] > 0 {
+            near[c] = if f < NEAR_EDGE && bins[c] > 0 {
                 -1
-            } else if f > 0.75 && bins[c] + 1 < limits[c] {
+            } else if f > 1.0 - NEAR_EDGE && bins[c] + 1 < limits[c] {
                 1
             } else {
                 0
@@ -308,7 +311,6 @@ impl PpfModel {
             .zip(&self.normals)
             .map(|(p, n)| LocalFrame::new(p, n))
             .collect();
-        let two_pi = std::f64::consts::TAU;
         for r in (0..pts.len()).step_by(self.options.reference_stride.max(1)) {
             acc.iter_mut().for_each(|c| *c = 0);
             let frame = LocalFrame::new(&pts[r], &nrm[r]);
@@ -320,16 +322,13 @@ impl PpfModel {
                 let Some(q) = self.quantise_pair(&pts[r], &nrm[r], &pts[i], &nrm[i]) else {
                     continue;
                 };
+                // Vote for the bin of α = α_m − α_s (mod one turn, in u16 arithmetic).
                 let alpha_s = frame.alpha(&pts[i]);
                 self.for_each_key(&q, |key| {
                     let (a, b) = (self.offsets[key] as usize, self.offsets[key + 1] as usize);
-                    for &(m, alpha_m) in &self.entries[a..b] {
-                        let mut alpha = alpha_m as f64 - alpha_s;
-                        if alpha < 0.0 {
-                            alpha += two_pi;
-                        }
-                        let bin = ((alpha / two_pi * bins as f64) as usize).min(bins - 1);
-                        acc[m as usize * bins + bin] += 1;
+                    for &e in &self.entries[a..b] {
+                        let alpha = (e as u16).wrapping_sub(alpha_s) as usize;
+                        acc[(e >> 16) as usize * bins + ((alpha * bins) >> 16)] += 1;
                     }
                 });
             }
@@ -340,7 +339,7 @@ impl PpfModel {
                 continue;
             }
             let (m, bin) = (best / bins, best % bins);
-            let alpha = (bin as f64 + 0.5) / bins as f64 * two_pi;
+            let alpha = (bin as f64 + 0.5) / bins as f64 * std::f64::consts::TAU;
             let rx = Isometry3::rotation(Vector3::x() * -alpha);
             let pose = frame.isometry().inverse() * rx * model_frames[m].isometry();
             candidates.push(VotedPose {
@@ -412,5 +411,44 @@ fn check_options(o: &PpfOptions) -> Result<()> {
             "point-pair-feature settings out of range: {o:?} (step ratio in (0, 1], 2-180 angle \
              bins, positive stride, count and cluster sizes)"
         )))
+    }
+}
+
+/// A feature component within this fraction of a bin from a bin edge also looks up the
+/// neighbouring bin (noise moves features across edges).
+const NEAR_EDGE: f64 = 0.15;
+
+/// `acos` of `x` clamped to `[-1, 1]` by Abramowitz and Stegun 4.4.46 (absolute error below
+/// 2e-8 rad): a few times cheaper than the libm call, and the same function quantises the
+/// model's and the scene's features, so bins stay consistent.
+fn acos(x: f64) -> f64 {
+    let a = x.abs().min(1.0);
+    let p = -0.001_262_491_1;
+    let p = p * a + 0.006_670_090_1;
+    let p = p * a - 0.017_088_125_6;
+    let p = p * a + 0.030_891_881_0;
+    let p = p * a - 0.050_174_304_6;
+    let p = p * a + 0.088_978_987_4;
+    let p = p * a - 0.214_598_801_6;
+    let p = p * a + 1.570_796_305_0;
+    let r = (1.0 - a).sqrt() * p;
+    if x < 0.0 {
+        std::f64::consts::PI - r
+    } else {
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn acos_matches_libm() {
+        let worst = (0..=200_000)
+            .map(|i| -1.0 + i as f64 * 1e-5)
+            .map(|x: f64| (super::acos(x) - x.clamp(-1.0, 1.0).acos()).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 5e-8, "{worst}");
+        assert_eq!(super::acos(2.0), 0.0);
+        assert!((super::acos(-2.0) - std::f64::consts::PI).abs() < 5e-8);
     }
 }
