@@ -332,7 +332,9 @@ class Robot:
 
     @property
     def lower_limits(self) -> NDArray[np.float64]:
-        """Lower position limits, shape (n,) (-inf where unbounded)."""
+        """Lower position limits, shape (n,) (-inf where unbounded); with mimic joints, a
+        coordinate's range is narrowed by its mimic joints' own (mapped back through their
+        multiplier and offset)."""
 
     @property
     def upper_limits(self) -> NDArray[np.float64]:
@@ -340,7 +342,8 @@ class Robot:
 
     @property
     def velocity_limits(self) -> NDArray[np.float64]:
-        """Velocity limits, shape (n,) (rad/s or m/s; inf where unknown)."""
+        """Velocity limits, shape (n,) (rad/s or m/s; inf where unknown); with mimic joints,
+        also bounded by theirs over their multiplier."""
 
     @property
     def effort_limits(self) -> NDArray[np.float64]:
@@ -696,7 +699,11 @@ def forward_dynamics(
     friction: bool = False,
     tcp_wrench: ArrayLike | None = None,
 ) -> NDArray[np.float64]:
-    """Joint accelerations (n,) under torques ``tau``: Cholesky of M (eq. 25) or ABA."""
+    """Joint accelerations (n,) under torques ``tau``: Cholesky of M (eq. 25) or ABA.
+
+    With mimic joints (reduced coordinates) the Cholesky solve is of ``G^T M G``; ABA refuses
+    such a robot with an error naming its mimic joints.
+    """
 
 def rnea_batch(
     robot: Robot,

@@ -312,7 +312,8 @@ fn coriolis_matrix<'py>(
 }
 
 /// Forward dynamics: joint accelerations (n,) under torques `tau`, by Cholesky of M
-/// (`method="cholesky"`, eq. 25 of the paper) or the articulated-body algorithm (`"aba"`).
+/// (`method="cholesky"`, eq. 25 of the paper) or the articulated-body algorithm (`"aba"`,
+/// refused for a robot with mimic joints).
 #[pyfunction]
 #[pyo3(signature = (robot, q, v, tau, *, method=None, gravity=None, payload=None, friction=false, tcp_wrench=None))]
 #[pyo3(

@@ -565,7 +565,9 @@ impl PyRobot {
         crate::guard::guarded(|| Ok(self.inner.frames()[self.inner.tip()].name.as_str()))
     }
 
-    /// Lower position limits, shape (n,) (-inf where unbounded).
+    /// Lower position limits, shape (n,) (-inf where unbounded); with mimic joints, a
+    /// coordinate's range is narrowed by its mimic joints' own (mapped back through their
+    /// multiplier and offset).
     #[getter]
     fn lower_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         crate::guard::guarded(|| Ok(PyArray1::from_vec(py, self.inner.position_limits().0)))
