@@ -318,6 +318,15 @@ class Robot:
         ``parents``, ``joint_placements`` and ``link_masses``."""
 
     @property
+    def coupling_matrix(self) -> NDArray[np.float64]:
+        """The constant matrix G, shape (J, n), with joint velocities ``G @ v`` over
+        ``tree_joint_names`` (the identity without mimic joints)."""
+
+    def tree_positions(self, q: ArrayLike) -> NDArray[np.float64]:
+        """The position of every joint of ``tree_joint_names`` (mimic joints included) at the
+        joint vector ``q``, shape (J,): ``q`` itself without mimic joints."""
+
+    @property
     def mimic_joints(self) -> list[tuple[str, str, float, float]]:
         """The mimic joints that follow a leader, as declared: ``(joint, leader, multiplier,
         offset)`` with ``q_joint = multiplier * q_leader + offset``; empty without them."""

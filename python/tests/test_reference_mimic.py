@@ -109,6 +109,13 @@ def test_the_palletizer_follows_its_leaders(tmp_path: Path) -> None:
     assert robot.joint_names == ["j1", "j2", "j3", "j6", "finger_l"]
     assert ("j5", "j2", -1.0, 0.0) in robot.mimic_joints
     assert len(robot.tree_joint_names) == len(robot.parents) == 8
+    # The joints' positions, mimic joints included, from the declarations.
+    q = np.array([0.1, 0.4, -0.3, 0.7, 0.02])
+    full = dict(zip(robot.tree_joint_names, robot.tree_positions(q)))
+    assert full["j5"] == -q[1] and full["j4"] == -q[2] and full["finger_r"] == -q[4] and full["j6"] == q[3]
+    g = robot.coupling_matrix
+    assert g.shape == (8, 5)
+    np.testing.assert_array_equal(g @ q, robot.tree_positions(q))  # no offsets here
     # The parallelogram keeps the flange level.
     rng = np.random.default_rng(1)
     for _ in range(20):

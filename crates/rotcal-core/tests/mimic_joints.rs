@@ -515,6 +515,14 @@ fn a_mimic_of_a_mimic_follows_the_root_leader() {
     assert!((full[2] - (0.5 * q[1] + 0.2)).abs() < 1e-15);
     assert!((full[3] - (-2.0 * full[2] + 0.1)).abs() < 1e-15);
     assert_eq!((c.coordinate(3), c.multiplier(3)), (1, -1.0));
+    assert_eq!(r.tree_positions(&q).unwrap(), full);
+    assert_eq!(r.coupling_matrix(), c.matrix());
+    assert!(r.tree_positions(&[0.3]).is_err());
+    // Without mimic joints: the joint vector itself, and the identity.
+    let plain = rotcal_core::robots::rotcal6();
+    let q6 = [0.1, -0.2, 0.3, -0.4, 0.5, -0.6];
+    assert_eq!(plain.tree_positions(&q6).unwrap(), q6);
+    assert_eq!(plain.coupling_matrix(), DMatrix::identity(6, 6));
 }
 
 fn error_of(text: &str) -> String {

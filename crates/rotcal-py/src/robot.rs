@@ -779,6 +779,31 @@ impl PyRobot {
         crate::guard::guarded(|| Self::wrap(self.inner.with_tip(&name)))
     }
 
+    /// The position of every joint of `tree_joint_names` (mimic joints included) at the
+    /// joint vector `q`, shape (J,): `q` itself without mimic joints.
+    fn tree_positions<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        crate::guard::guarded(|| {
+            let q = vector_values(q, "joint vector")?;
+            let full = self.inner.tree_positions(&q).map_err(core_err)?;
+            Ok(PyArray1::from_vec(py, full))
+        })
+    }
+
+    /// The constant matrix G, shape (J, n), with joint velocities `G @ v` over
+    /// `tree_joint_names` (the identity without mimic joints).
+    #[getter]
+    fn coupling_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::guard::guarded(|| {
+            let g = self.inner.coupling_matrix();
+            let array = Array2::from_shape_fn(g.shape(), |(r, c)| g[(r, c)]);
+            Ok(PyArray2::from_owned_array(py, array))
+        })
+    }
+
     /// The model as a URDF document.
     fn to_urdf(&self) -> PyResult<String> {
         crate::guard::guarded(|| Ok(self.inner.to_urdf_string()))

@@ -295,3 +295,29 @@ impl JointCoupling {
         Ok(out)
     }
 }
+
+impl super::Robot {
+    /// The position of every joint of [`super::Robot::joints`] (mimic joints included) at
+    /// coordinates `q`: `G q + c`, `q` itself without mimic joints. What a joint-state message
+    /// or a simulator that drives each joint needs.
+    pub fn tree_positions(&self, q: &[f64]) -> Result<Vec<f64>> {
+        self.check_q(q)?;
+        Ok(match self.coupling() {
+            None => q.to_vec(),
+            Some(c) => {
+                let mut out = vec![0.0; self.joints().len()];
+                c.expand_positions(q, &mut out);
+                out
+            }
+        })
+    }
+
+    /// The constant matrix `G` (joints x coordinates) with `q̇_joints = G v`: the identity
+    /// without mimic joints.
+    pub fn coupling_matrix(&self) -> DMatrix<f64> {
+        match self.coupling() {
+            None => DMatrix::identity(self.dof(), self.dof()),
+            Some(c) => c.matrix(),
+        }
+    }
+}
