@@ -11,7 +11,7 @@ use nalgebra::{Isometry3, Point3};
 use super::cloud::PointCloud;
 use super::filters::{bilateral_filter_with, statistical_outlier_removal_with, voxel_downsample};
 use super::fpfh::{compute_fpfh, Fpfh};
-use super::icp::{icp_point_to_plane, IcpOptions, IcpResult};
+use super::icp::{evaluate, icp_point_to_plane, IcpOptions, IcpResult};
 use super::neighbours::Neighbourhoods;
 use super::normals::{estimate_normals, estimate_normals_with, NormalOrientation};
 use super::plane::{segment_plane, Plane, PlaneOptions};
@@ -483,6 +483,34 @@ pub fn estimate_pose(
     };
     let raw = subsample(&raw, options.final_points.max(6));
     let fine = icp_point_to_plane(&raw, target, &best, &options.icp)?;
+    // Then with the gate tightened to three inlier RMSEs: points of a neighbouring object
+    // within the configured gate no longer pull the pose. The fit statistics are evaluated
+    // at the final pose with the configured gate (the tight gate would truncate them).
+    let tight = IcpOptions {
+        max_correspondence_distance: (3.0 * fine.inlier_rmse)
+            .min(options.icp.max_correspondence_distance),
+        ..options.icp
+    };
+    let fine = match icp_point_to_plane(&raw, target, &fine.pose, &tight) {
+        Ok(t) if tight.max_correspondence_distance > 0.0 => {
+            let (fitness, inlier_rmse) = evaluate(
+                &raw,
+                target,
+                &t.pose,
+                options.icp.max_correspondence_distance,
+                options.icp.exact_surface,
+                &mut Vec::new(),
+            );
+            IcpResult {
+                pose: t.pose,
+                fitness,
+                inlier_rmse,
+                iterations: fine.iterations + t.iterations,
+                converged: t.converged,
+            }
+        }
+        _ => fine,
+    };
     let best_score = scored[0].rank;
     let ambiguity = scored.iter().skip(1).find_map(|h| {
         let p = h.pose.inverse();
