@@ -145,8 +145,10 @@ impl CellLists {
         if total > MAX_CELLS {
             return None;
         }
-        // Cells within BAND edges of a sample (a superset of the cells kept).
-        let r = BAND.ceil() as i64 + 1;
+        // Cells within BAND edges of a sample (a superset of the cells kept): a cell whose
+        // centre lies within BAND edges of a sample is at most BAND + 1/2 cells from the
+        // sample's cell along each axis.
+        let r = (BAND + 0.5).ceil() as i64;
         let mut near = vec![false; total];
         for p in points {
             let c = [0, 1, 2].map(|a| ((p[a] - origin[a]) * inv) as i64);
