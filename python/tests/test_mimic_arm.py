@@ -1,13 +1,17 @@
 """Planning and simulation of an arm with mimic joints go through the robot's reduced
 coordinates: the collision world of the generated palletizer (its parallelogram's mimic joints
-move with their leaders) and a computed-torque simulation on it."""
+move with their leaders) and a computed-torque simulation on it; bad mimic declarations from
+Python are errors naming the joints."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+import pytest
 
 import rotcal
-from mimic_urdfs import palletizer
+from mimic_urdfs import mimic_of_mimic, palletizer
 from rotcal.control import ComputedTorque, JointTrajectory, simulate
 from rotcal.plan import World
 
@@ -18,7 +22,7 @@ def robot() -> rotcal.Robot:
     return rotcal.Robot.from_urdf_string(palletizer(), tip="tool0")
 
 
-def ball(centre: np.ndarray, radius: float) -> dict:
+def ball(centre: np.ndarray, radius: float) -> Any:
     pose = np.eye(4)
     pose[:3, 3] = centre
     return {"shape": "sphere", "radius": radius, "pose": pose}
@@ -66,3 +70,15 @@ def test_computed_torque_tracks_on_reduced_coordinates() -> None:
     # The flange stays level along the whole motion.
     for q in run.q[::25]:
         np.testing.assert_allclose(arm.fk(q)[:3, 2], [0.0, 0.0, 1.0], atol=1e-12)
+
+
+def test_bad_mimic_declarations_are_errors_naming_the_joints() -> None:
+    text = mimic_of_mimic(False)
+    looped = text.replace('<mimic joint="j2" multiplier="0.5"', '<mimic joint="j4" multiplier="0.5"')
+    nan = text.replace('multiplier="0.5"', 'multiplier="nan"')
+    missing = text.replace('<mimic joint="j2"', '<mimic joint="nowhere"')
+    for bad, words in [(looped, ["loop", "j3", "j4"]), (nan, ["'j3'", "finite"]), (missing, ["'j3'", "'nowhere'"])]:
+        assert bad != text
+        with pytest.raises(rotcal.RotcalError) as err:
+            rotcal.Robot.from_urdf_string(bad)
+        assert all(w in str(err.value) for w in words), str(err.value)
