@@ -37,7 +37,9 @@ def load(name: str) -> tuple[rotcal.Robot, object, object, np.ndarray, str]:
 
     robots = metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share/example-robot-data/robots")
     urdf = Path(str(robots)) / ERD_URDFS[name]
-    robot = rotcal.Robot.from_urdf(urdf, package_dirs=[urdf.parents[2]], skip_missing_meshes=True)
+    # Pinocchio's default model keeps mimic joints (the Panda's second finger) independent:
+    # so does this robot, for the same joint vectors.
+    robot = rotcal.Robot.from_urdf(urdf, package_dirs=[urdf.parents[2]], skip_missing_meshes=True, mimic=False)
     model = pin.buildModelFromUrdf(str(urdf))
     names = [model.names[i] for i in range(1, model.njoints)]
     order = np.array([names.index(n) for n in robot.joint_names])
