@@ -111,3 +111,38 @@ fn bad_input_is_an_error() {
     assert!(model.vote(&bare).is_err());
     assert!(model.vote(&PointCloud::new(vec![]).unwrap()).is_err());
 }
+
+/// Training runs in parallel; the template and its answers do not depend on the thread
+/// count.
+#[test]
+fn training_does_not_depend_on_the_thread_count() {
+    let mesh = table2_part().unwrap();
+    let options = TemplateOptions::for_part(mesh.vertices()).unwrap();
+    let train = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| Template::from_mesh(&mesh, &options).unwrap())
+    };
+    let (one, two) = (train(1), train(2));
+    assert_eq!(one.to_bytes(), two.to_bytes());
+    let view = render(&SceneSpec {
+        camera: table2_camera().unwrap(),
+        camera_pose: tilted_camera_pose(0.5, TABLE2_TILT_DEG.to_radians()),
+        table: Some([0.3, 0.3]),
+        objects: vec![SceneObject {
+            mesh: mesh.clone(),
+            pose: resting_pose(&mesh, Rotation3::from_euler_angles(0.0, 0.0, 0.4), 0.0, 0.0),
+        }],
+        depth_noise: 0.3e-3,
+        dropout: 0.0,
+        seed: 3,
+    })
+    .unwrap();
+    let po = rotcal_calib::pointcloud::registration::PipelineOptions::for_template(&one);
+    let a = rotcal_calib::pointcloud::estimate_pose(&view.cloud, &one, &po).unwrap();
+    let b = rotcal_calib::pointcloud::estimate_pose(&view.cloud, &two, &po).unwrap();
+    assert_eq!(a.pose, b.pose);
+    assert_eq!(a.hypotheses, b.hypotheses);
+}

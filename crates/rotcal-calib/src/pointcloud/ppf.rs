@@ -22,6 +22,7 @@
 //! Everything is deterministic: no random sampling is involved.
 
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rayon::prelude::*;
 
 use super::cloud::PointCloud;
 use super::filters::voxel_downsample;
@@ -180,19 +181,27 @@ impl PpfModel {
             .map(|(p, n)| LocalFrame::new(p, n))
             .collect();
         let n = shell.points.len();
-        let mut filed: Vec<(u32, u32)> = Vec::with_capacity(n * (n - 1));
-        for (r, frame) in frames.iter().enumerate() {
-            let (p_r, n_r) = (&shell.points[r], &shell.normals[r]);
-            for (i, (p_i, n_i)) in shell.points.iter().zip(&shell.normals).enumerate() {
-                if i == r {
-                    continue;
+        // Every ordered pair, row by row in parallel; rows are joined in order, so the table
+        // does not depend on the thread count.
+        let rows: Vec<Vec<(u32, u32)>> = frames
+            .par_iter()
+            .enumerate()
+            .map(|(r, frame)| {
+                let (p_r, n_r) = (&shell.points[r], &shell.normals[r]);
+                let mut row = Vec::with_capacity(n - 1);
+                for (i, (p_i, n_i)) in shell.points.iter().zip(&shell.normals).enumerate() {
+                    if i == r {
+                        continue;
+                    }
+                    if let Some(q) = shell.quantise_pair(p_r, n_r, p_i, n_i) {
+                        let alpha = frame.alpha(p_i) as u32;
+                        row.push((shell.key(&q.bins) as u32, (r as u32) << 16 | alpha));
+                    }
                 }
-                if let Some(q) = shell.quantise_pair(p_r, n_r, p_i, n_i) {
-                    let alpha = frame.alpha(p_i) as u32;
-                    filed.push((shell.key(&q.bins) as u32, (r as u32) << 16 | alpha));
-                }
-            }
-        }
+                row
+            })
+            .collect();
+        let filed: Vec<(u32, u32)> = rows.concat();
         // Counting sort by key into the flat table.
         let mut offsets = vec![0u32; keys + 1];
         for &(k, _) in &filed {

@@ -12,6 +12,7 @@
 //! tree. The answers are the tree's (the nearest sample, exactly).
 
 use nalgebra::Point3;
+use rayon::prelude::*;
 
 use super::kdtree::KdTree;
 
@@ -20,6 +21,12 @@ pub const BAND: f64 = 1.5;
 
 /// Largest grid (cells) built; beyond it every query uses the k-d tree.
 pub const MAX_CELLS: usize = 4_000_000;
+
+/// Cells per parallel work item when building the lists.
+const CHUNK: usize = 4096;
+
+/// One chunk's cell floors, list ends (relative to the chunk) and entries.
+type ChunkLists = (Vec<f32>, Vec<u32>, Vec<(u32, f32)>);
 
 /// Samples looked at to estimate the sample spacing (the cell edge).
 const SPACING_PROBES: usize = 256;
@@ -170,36 +177,56 @@ impl CellLists {
         let band = BAND * cell;
         // A sample outside the cube of ±r cells around a cell is at least r edges from it.
         let outside = r as f64 * cell;
-        let mut floor = vec![outside as f32; total];
+        // Cells in chunks, in parallel; the chunks are joined in order, so the lists do not
+        // depend on the thread count.
+        let chunks: Vec<ChunkLists> = near
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(c, flags)| {
+                let mut buf = Vec::new();
+                let mut floor = vec![outside as f32; flags.len()];
+                let mut ends = Vec::with_capacity(flags.len());
+                let mut entries = Vec::new();
+                for (j, &is_near) in flags.iter().enumerate() {
+                    if is_near {
+                        let k = c * CHUNK + j;
+                        let (x, y, z) = (
+                            k % dims[0],
+                            (k / dims[0]) % dims[1],
+                            k / (dims[0] * dims[1]),
+                        );
+                        let centre = Point3::new(
+                            origin[0] + (x as f64 + 0.5) * cell,
+                            origin[1] + (y as f64 + 0.5) * cell,
+                            origin[2] + (z as f64 + 0.5) * cell,
+                        );
+                        let d = tree.nearest(&centre).map_or(f64::INFINITY, |e| e.1.sqrt());
+                        // f32 rounding must not raise the bound above the truth.
+                        floor[j] = ((d - rho).max(0.0) * (1.0 - 1e-6)) as f32;
+                        if d <= band {
+                            tree.radius(&centre, d + 2.0 * rho, &mut buf);
+                            let mut list: Vec<(u32, f32)> = buf
+                                .iter()
+                                .map(|&(i, e2)| (i as u32, e2.sqrt() as f32))
+                                .collect();
+                            list.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+                            entries.extend(list);
+                        }
+                    }
+                    ends.push(entries.len() as u32);
+                }
+                (floor, ends, entries)
+            })
+            .collect();
+        let mut floor = Vec::with_capacity(total);
         let mut start = Vec::with_capacity(total + 1);
         let mut entries = Vec::new();
         start.push(0u32);
-        for (k, &is_near) in near.iter().enumerate() {
-            if is_near {
-                let (x, y, z) = (
-                    k % dims[0],
-                    (k / dims[0]) % dims[1],
-                    k / (dims[0] * dims[1]),
-                );
-                let centre = Point3::new(
-                    origin[0] + (x as f64 + 0.5) * cell,
-                    origin[1] + (y as f64 + 0.5) * cell,
-                    origin[2] + (z as f64 + 0.5) * cell,
-                );
-                let d = tree.nearest(&centre).map_or(f64::INFINITY, |e| e.1.sqrt());
-                // f32 rounding must not raise the bound above the truth.
-                floor[k] = ((d - rho).max(0.0) * (1.0 - 1e-6)) as f32;
-                if d <= band {
-                    tree.radius(&centre, d + 2.0 * rho, &mut buf);
-                    let mut list: Vec<(u32, f32)> = buf
-                        .iter()
-                        .map(|&(i, e2)| (i as u32, e2.sqrt() as f32))
-                        .collect();
-                    list.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-                    entries.extend(list);
-                }
-            }
-            start.push(entries.len() as u32);
+        for (f, ends, e) in chunks {
+            let base = entries.len() as u32;
+            floor.extend(f);
+            start.extend(ends.iter().map(|&x| base + x));
+            entries.extend(e);
         }
         Some(Self {
             origin,

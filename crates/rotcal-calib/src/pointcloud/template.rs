@@ -10,6 +10,7 @@
 //! length from the part's size, so a 20 mm fastener and a 600 mm link both work with it.
 
 use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
+use rayon::prelude::*;
 
 use crate::camera::Camera;
 
@@ -317,10 +318,16 @@ fn view_features(
 
 type Trained = (Vec<Point3<f64>>, Vec<Vector3<f64>>, Vec<Fpfh>);
 
+/// The views' feature points, normals and FPFH descriptors, in view order (descriptors
+/// computed view by view, in parallel; the result does not depend on the thread count).
 fn collect(views: Vec<PointCloud>, fo: &FeatureOptions) -> Result<Trained> {
+    let described: Vec<Vec<Fpfh>> = views
+        .par_iter()
+        .map(|fc| compute_fpfh(fc, fo.radius))
+        .collect::<Result<_>>()?;
     let (mut pts, mut nrm, mut features) = (Vec::new(), Vec::new(), Vec::new());
-    for fc in views {
-        features.extend(compute_fpfh(&fc, fo.radius)?);
+    for (fc, f) in views.iter().zip(described) {
+        features.extend(f);
         pts.extend_from_slice(fc.points());
         nrm.extend_from_slice(fc.normals().unwrap_or_default());
     }
@@ -428,13 +435,12 @@ fn sphere_features(
 ) -> Result<Trained> {
     let centre = model.centroid()?;
     let far = 10.0 * extent(model.points()).unwrap_or(1.0);
-    let mut clouds = Vec::new();
-    for dir in sphere_directions(count) {
-        let idx = visible_from(model, &dir, cell);
-        let eye = centre + dir * far;
-        if let Some(fc) = view_features(&model.select(&idx), eye, fo)? {
-            clouds.push(fc);
-        }
-    }
-    collect(clouds, fo)
+    let views: Vec<Option<PointCloud>> = sphere_directions(count)
+        .par_iter()
+        .map(|dir| {
+            let idx = visible_from(model, dir, cell);
+            view_features(&model.select(&idx), centre + dir * far, fo)
+        })
+        .collect::<Result<_>>()?;
+    collect(views.into_iter().flatten().collect(), fo)
 }
