@@ -483,11 +483,11 @@ pub fn estimate_pose(
     };
     let raw = subsample(&raw, options.final_points.max(6));
     let fine = icp_point_to_plane(&raw, target, &best, &options.icp)?;
-    // Then with the gate tightened to three inlier RMSEs: points of a neighbouring object
+    // Then with the gate tightened to four inlier RMSEs: points of a neighbouring object
     // within the configured gate no longer pull the pose. The fit statistics are evaluated
     // at the final pose with the configured gate (the tight gate would truncate them).
     let tight = IcpOptions {
-        max_correspondence_distance: (3.0 * fine.inlier_rmse)
+        max_correspondence_distance: (4.0 * fine.inlier_rmse)
             .min(options.icp.max_correspondence_distance),
         ..options.icp
     };
