@@ -69,6 +69,8 @@ pub const MAX_PPF_MODEL_POINTS: usize = 1500;
 pub struct PpfModel {
     points: Vec<Point3<f64>>,
     normals: Vec<Vector3<f64>>,
+    /// The local frame of each point.
+    frames: Vec<LocalFrame>,
     centre: Point3<f64>,
     step: f64,
     diameter: f64,
@@ -173,13 +175,15 @@ impl PpfModel {
             distance_bins,
             offsets: Vec::new(),
             entries: Vec::new(),
+            frames: Vec::new(),
         };
-        let frames: Vec<LocalFrame> = shell
+        shell.frames = shell
             .points
             .iter()
             .zip(&shell.normals)
             .map(|(p, n)| LocalFrame::new(p, n))
             .collect();
+        let frames = &shell.frames;
         let n = shell.points.len();
         // Every ordered pair, row by row in parallel; rows are joined in order, so the table
         // does not depend on the thread count.
@@ -314,12 +318,6 @@ impl PpfModel {
         let mut acc = vec![0u32; n_model * bins];
         let mut near = Vec::new();
         let mut candidates: Vec<VotedPose> = Vec::new();
-        let model_frames: Vec<LocalFrame> = self
-            .points
-            .iter()
-            .zip(&self.normals)
-            .map(|(p, n)| LocalFrame::new(p, n))
-            .collect();
         for r in (0..pts.len()).step_by(self.options.reference_stride.max(1)) {
             acc.iter_mut().for_each(|c| *c = 0);
             let frame = LocalFrame::new(&pts[r], &nrm[r]);
@@ -350,7 +348,7 @@ impl PpfModel {
             let (m, bin) = (best / bins, best % bins);
             let alpha = (bin as f64 + 0.5) / bins as f64 * std::f64::consts::TAU;
             let rx = Isometry3::rotation(Vector3::x() * -alpha);
-            let pose = frame.isometry().inverse() * rx * model_frames[m].isometry();
+            let pose = frame.isometry().inverse() * rx * self.frames[m].isometry();
             candidates.push(VotedPose {
                 pose,
                 votes: count as f64,

@@ -428,18 +428,23 @@ pub fn estimate_pose(
     }
     let bins = DepthBins::new(scene.points(), DepthBins::bin_for(scene, spacing));
     let tolerance = options.icp.max_correspondence_distance;
+    // The visibility check and the share beyond the support plane of a camera ← template pose.
+    let check = |pose: &Isometry3<f64>| {
+        let visibility = bins.score(target.cloud(), pose, tolerance);
+        let below = below_support(
+            target.cloud(),
+            pose,
+            plane.as_ref(),
+            &options.viewpoint,
+            tolerance,
+        );
+        (visibility, below)
+    };
     let mut scored: Vec<ScoredPose> = refined
         .iter()
         .map(|&(fitness, inlier_rmse, p)| {
             let pose = p.inverse();
-            let visibility = bins.score(target.cloud(), &pose, tolerance);
-            let below = below_support(
-                target.cloud(),
-                &pose,
-                plane.as_ref(),
-                &options.viewpoint,
-                tolerance,
-            );
+            let (visibility, below) = check(&pose);
             ScoredPose {
                 pose,
                 fitness,
@@ -527,14 +532,7 @@ pub fn estimate_pose(
         })
     });
     let pose = fine.pose.inverse();
-    let visibility = bins.score(target.cloud(), &pose, tolerance);
-    let below = below_support(
-        target.cloud(),
-        &pose,
-        plane.as_ref(),
-        &options.viewpoint,
-        tolerance,
-    );
+    let (visibility, below) = check(&pose);
     let a = &options.acceptance;
     let success = visibility.coverage() >= a.min_coverage
         && below <= a.max_below_support
