@@ -63,5 +63,54 @@ fn bench_pipeline(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_pipeline);
+/// A part-sized template (whole view sphere, point-pair table) of a real-size part: its
+/// training, and the default pipeline (SAC-IA + point-pair voting) on a cluttered scene.
+fn bench_part_sized(c: &mut Criterion) {
+    let tilt = TABLE2_TILT_DEG.to_radians();
+    let mesh = TriangleMesh::box_with_bore(
+        Vector3::new(0.08, 0.06, 0.03),
+        [0.018, 0.01],
+        0.01,
+        0.02,
+        32,
+    )
+    .unwrap();
+    let options = TemplateOptions::for_part(mesh.vertices()).unwrap();
+    let template = Template::from_mesh(&mesh, &options).unwrap();
+    let side = Rotation3::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.8);
+    let bracket = TriangleMesh::l_bracket(0.07, 0.05, 0.04, 0.006).unwrap();
+    let spec = SceneSpec {
+        camera: table2_camera().unwrap(),
+        camera_pose: tilted_camera_pose(0.5, tilt),
+        table: Some([0.5, 0.5]),
+        objects: vec![
+            SceneObject {
+                pose: resting_pose(&mesh, side, 0.01, -0.005),
+                mesh,
+            },
+            SceneObject {
+                pose: resting_pose(&bracket, Rotation3::identity(), -0.09, 0.04),
+                mesh: bracket,
+            },
+        ],
+        depth_noise: 0.3e-3,
+        dropout: 0.0,
+        seed: 2,
+    };
+    let scene = render(&spec).unwrap();
+    let pipeline = PipelineOptions::for_template(&template);
+    let mut group = c.benchmark_group("pointcloud");
+    group.sample_size(10);
+    group.bench_function("part-sized template training", |b| {
+        b.iter(|| {
+            black_box(Template::from_mesh(black_box(&spec.objects[0].mesh), &options).unwrap())
+        })
+    });
+    group.bench_function("part-sized pipeline, cluttered scene", |b| {
+        b.iter(|| black_box(estimate_pose(black_box(&scene.cloud), &template, &pipeline).unwrap()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_pipeline, bench_part_sized);
 criterion_main!(benches);

@@ -165,6 +165,9 @@ def test_bad_scenes_fail_honestly() -> None:
     assert miss.below_support > 0.02 or miss.visibility["coverage"] < 0.6
     with pytest.raises(RotcalError, match="coarse registration 'fpfh'"):
         estimate_pose(points, template, coarse="fpfh")
+    for bad in (1, 1.5, b"ppf", ["ppf"]):
+        with pytest.raises(RotcalError):
+            estimate_pose(points, template, coarse=bad)  # type: ignore[arg-type]
 
 
 def test_each_coarse_source_finds_the_part() -> None:

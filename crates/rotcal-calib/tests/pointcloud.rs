@@ -231,6 +231,22 @@ fn template_save_load_round_trip() {
         assert!(Template::from_bytes(&bytes[..cut]).is_err());
     }
     assert!(Template::from_bytes(b"RTPL\x09\0\0\0").is_err());
+    // The point-pair settings close the file: a flag byte, then the step ratio, angle bins,
+    // stride, count (u64) and cluster sizes. A bad flag, a NaN, huge or negative step ratio
+    // and an absurd bin count are errors, never a huge table.
+    let tail = bytes.len() - 49;
+    let with = |at: usize, patch: &[u8]| {
+        let mut b = bytes.clone();
+        b[at..at + patch.len()].copy_from_slice(patch);
+        Template::from_bytes(&b)
+    };
+    assert!(with(tail, &[7]).is_err());
+    for bad in [f64::NAN, f64::INFINITY, 1e300, -0.05, 0.0] {
+        let e = with(tail + 1, &bad.to_le_bytes()).unwrap_err();
+        assert!(e.to_string().contains("point-pair"), "{bad}: {e}");
+    }
+    assert!(with(tail + 9, &u64::MAX.to_le_bytes()).is_err());
+    assert!(with(tail + 17, &0u64.to_le_bytes()).is_err());
 }
 
 #[test]

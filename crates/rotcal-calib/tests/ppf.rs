@@ -99,11 +99,36 @@ fn bad_input_is_an_error() {
             cluster_angle: -1.0,
             ..ok
         },
+        PpfOptions {
+            step_ratio: 1e-9,
+            ..ok
+        },
+        PpfOptions {
+            step_ratio: f64::INFINITY,
+            ..ok
+        },
+        PpfOptions {
+            angle_bins: 181,
+            ..ok
+        },
+        PpfOptions {
+            cluster_distance_ratio: f64::NAN,
+            ..ok
+        },
     ] {
         assert!(PpfModel::new(&sample, 0.1, &bad).is_err(), "{bad:?}");
     }
     for d in [0.0, f64::NAN, f64::INFINITY] {
         assert!(PpfModel::new(&sample, d, &ok).is_err());
+    }
+    // The largest allowed settings build a table within bounds, or refuse it by size.
+    let finest = PpfOptions {
+        step_ratio: rotcal_calib::pointcloud::ppf::MIN_STEP_RATIO,
+        angle_bins: rotcal_calib::pointcloud::ppf::MAX_ANGLE_BINS,
+        ..ok
+    };
+    if let Err(e) = PpfModel::new(&sample, 0.1, &finest) {
+        assert!(e.to_string().contains("exceeds"), "{e}");
     }
     let bare = PointCloud::new(sample.points().to_vec()).unwrap();
     assert!(PpfModel::new(&bare, 0.1, &ok).is_err());

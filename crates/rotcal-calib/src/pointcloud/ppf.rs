@@ -12,7 +12,7 @@
 //!
 //! **Matching.** Every `reference_stride`-th scene point is paired with the scene points
 //! within the part's diameter. Each pair's feature is looked up (with the neighbouring bin
-//! of every component that lies within a quarter bin of a bin edge, as Vidal et al. 2018
+//! of every component that lies within [`NEAR_EDGE`] of a bin edge, as Vidal et al. 2018
 //! suggest against noise) and every model pair filed there votes for the model reference
 //! and the rotation `α = α_m − α_s` about the normal. The peak of each scene reference's
 //! accumulator is one pose, `scene ← model = T_s⁻¹ R_x(−α) T_m`. The poses are clustered
@@ -165,6 +165,13 @@ impl PpfModel {
             .collect();
         let distance_bins = (diameter / step).floor() as usize + 1;
         let keys = distance_bins * options.angle_bins.pow(3);
+        if keys > MAX_TABLE_KEYS {
+            return Err(CalibError::InvalidArgument(format!(
+                "point-pair table of {distance_bins} distance x {}^3 angle bins exceeds \
+                 {MAX_TABLE_KEYS} keys: use a larger step ratio or fewer angle bins",
+                options.angle_bins
+            )));
+        }
         let mut shell = Self {
             centre: thin.centroid()?,
             points,
@@ -302,13 +309,13 @@ impl PpfModel {
     /// Votes the model into `scene` (scene frame, normals towards the sensor) and returns
     /// up to `options.keep` clustered poses, most votes first.
     pub fn vote(&self, scene: &PointCloud) -> Result<Vec<VotedPose>> {
-        let normals = scene.require_normals("point-pair-feature matching")?;
+        scene.require_normals("point-pair-feature matching")?;
         scene.check_min("point-pair-feature matching", 4)?;
+        // Down-sampling keeps (summed) normals; they are normalised here.
         let thin = voxel_downsample(scene, self.step)?;
         let pts = thin.points();
         let nrm: Vec<Vector3<f64>> = thin
-            .normals()
-            .unwrap_or(normals)
+            .require_normals("point-pair-feature matching")?
             .iter()
             .map(|n| n.normalize())
             .collect();
@@ -402,9 +409,9 @@ impl PpfModel {
 
 fn check_options(o: &PpfOptions) -> Result<()> {
     let ok = o.step_ratio.is_finite()
-        && o.step_ratio > 0.0
+        && o.step_ratio >= MIN_STEP_RATIO
         && o.step_ratio <= 1.0
-        && (2..=180).contains(&o.angle_bins)
+        && (2..=MAX_ANGLE_BINS).contains(&o.angle_bins)
         && o.reference_stride > 0
         && o.keep > 0
         && o.cluster_angle.is_finite()
@@ -415,15 +422,24 @@ fn check_options(o: &PpfOptions) -> Result<()> {
         Ok(())
     } else {
         Err(CalibError::InvalidArgument(format!(
-            "point-pair-feature settings out of range: {o:?} (step ratio in (0, 1], 2-180 angle \
-             bins, positive stride, count and cluster sizes)"
+            "point-pair-feature settings out of range: {o:?} (step ratio in [{MIN_STEP_RATIO}, 1], 2 to \
+             {MAX_ANGLE_BINS} angle bins, positive stride, count and cluster sizes)"
         )))
     }
 }
 
 /// A feature component within this fraction of a bin from a bin edge also looks up the
 /// neighbouring bin (noise moves features across edges).
-const NEAR_EDGE: f64 = 0.15;
+pub const NEAR_EDGE: f64 = 0.15;
+
+/// Most feature angle bins (the table holds distance bins × angle bins³ keys).
+pub const MAX_ANGLE_BINS: usize = 60;
+
+/// Least [`PpfOptions::step_ratio`]: a finer step than 1/200 of the part is no feature.
+pub const MIN_STEP_RATIO: f64 = 0.005;
+
+/// Most keys of a point-pair table (4 bytes each).
+pub const MAX_TABLE_KEYS: usize = 1 << 25;
 
 /// `acos` of `x` clamped to `[-1, 1]` by Abramowitz and Stegun 4.4.46 (absolute error below
 /// 2e-8 rad): a few times cheaper than the libm call, and the same function quantises the

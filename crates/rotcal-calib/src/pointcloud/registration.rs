@@ -406,18 +406,23 @@ pub fn estimate_pose(
     };
     let work_pts = subsample(work.points(), 250);
     // Wide-gate stage for every candidate; the tight stage only for those that did not land
-    // where an earlier one did (they would refine to the same pose again). Fitness does
-    // not filter: in clutter a wrong pose across several objects explains more scene points
-    // than the right one.
+    // where an earlier one did (they would refine to the same pose again) and, when ranking
+    // by fitness, that fit within 80 % of the best wide fit (the others cannot rival it).
+    // Under the visibility ranking fitness does not filter: in clutter a wrong pose across
+    // several objects explains more scene points than the right one.
     let wide: Vec<IcpResult> = coarse
         .iter()
         .filter_map(|pose| {
             icp_point_to_plane(&work_pts, target, pose, &wide_gate(&coarse_icp)).ok()
         })
         .collect();
+    let min_wide = match options.ranking {
+        Ranking::Fitness => 0.8 * wide.iter().map(|w| w.fitness).fold(0.0, f64::max),
+        Ranking::Visibility => 0.0,
+    };
     let mut refined: Vec<(f64, f64, Isometry3<f64>)> = Vec::new();
     let mut landed: Vec<Isometry3<f64>> = Vec::new();
-    for w in &wide {
+    for w in wide.iter().filter(|w| w.fitness >= min_wide) {
         if landed.iter().any(|p| same_landing(p, &w.pose)) {
             continue;
         }

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use super::kdtree::KdTree;
 
 /// Cells farther than this many cell edges from the surface are left to the k-d tree.
-pub const BAND: f64 = 1.5;
+pub const BAND: f64 = 2.5;
 
 /// Largest grid (cells) built; beyond it every query uses the k-d tree.
 pub const MAX_CELLS: usize = 4_000_000;
