@@ -282,6 +282,13 @@ pub fn atan2(y: f64, x: f64) -> f64 {
 #[inline]
 pub fn rotation_about(axis: &Vector3<f64>, angle: f64) -> Rotation3<f64> {
     let (s, c) = sin_cos(angle);
+    rotation_about_cos_sin(axis, c, s)
+}
+
+/// Rotation about the unit vector `axis` by the angle whose cosine and sine are `c` and `s`
+/// (`c² + s² = 1`; Rodrigues' formula).
+#[inline]
+pub fn rotation_about_cos_sin(axis: &Vector3<f64>, c: f64, s: f64) -> Rotation3<f64> {
     let t = 1.0 - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
     Rotation3::from_matrix_unchecked(Matrix3::new(
@@ -297,6 +304,13 @@ pub fn rotation_about(axis: &Vector3<f64>, angle: f64) -> Rotation3<f64> {
     ))
 }
 
+/// `v` rotated about the unit vector `axis` by the angle whose cosine and sine are `c` and `s`
+/// (Rodrigues' formula on the vector: cheaper than forming the matrix for one product).
+#[inline]
+pub fn rotate_cos_sin(axis: &Vector3<f64>, c: f64, s: f64, v: &Vector3<f64>) -> Vector3<f64> {
+    v * c + axis.cross(v) * s + axis * (axis.dot(v) * (1.0 - c))
+}
+
 /// The skew-symmetric cross-product matrix of `v`.
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
@@ -309,6 +323,12 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 pub fn floor_i64(x: f64) -> i64 {
     let t = x as i64;
     t - i64::from((t as f64) > x)
+}
+
+/// `⌈x⌉` as an integer, as [`floor_i64`] (no library call).
+#[inline]
+pub fn ceil_i64(x: f64) -> i64 {
+    -floor_i64(-x)
 }
 
 /// How the hot kernels evaluate `a · b + c`: rounded twice ([`Plain`], every target) or once
@@ -351,7 +371,7 @@ pub fn wrap_angle(a: f64) -> f64 {
         // A few turns out (the common case: sums and differences of wrapped angles): one
         // multiple of 2π, rounded once (≤ 1e-14 rad off the exact remainder), is several times
         // cheaper than the exact `rem_euclid` (a software fmod).
-        let r = a - TAU * ((a + PI) / TAU).floor();
+        let r = a - TAU * floor_i64((a + PI) / TAU) as f64;
         return if r >= PI {
             r - TAU
         } else if r < -PI {
@@ -487,9 +507,20 @@ pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
 
 /// A pose from a row-major 4x4 homogeneous matrix (16 values): finite entries, bottom row
 /// `[0, 0, 0, 1]`, rotation block orthonormal to within `tol` (it is re-orthonormalised).
-/// `what` names the matrix in errors. Every binding and batch reads poses through this one
-/// function, so a pose gives bit-identical results whichever way it comes in.
+/// `what` names the matrix in errors. Every binding and batch reads poses through this
+/// function or [`matrix_pose_from_row_major`], so a pose gives bit-identical results whichever
+/// way it comes in.
 pub fn pose_from_row_major(v: &[f64], tol: f64, what: &str) -> Result<Isometry3<f64>> {
+    let pose = matrix_pose_from_row_major(v, tol, what)?;
+    Ok(Isometry3::from_parts(
+        pose.translation,
+        quaternion_from_rotation(&pose.rotation),
+    ))
+}
+
+/// [`pose_from_row_major`] with the rotation kept as a matrix: no round trip through a
+/// quaternion for consumers that work on matrices (the closed-form IK).
+pub fn matrix_pose_from_row_major(v: &[f64], tol: f64, what: &str) -> Result<IsometryMatrix3<f64>> {
     let err = |m: String| CoreError::InvalidArgument(format!("{what}: {m}"));
     if v.len() != 16 {
         return Err(err(format!(
@@ -508,9 +539,9 @@ pub fn pose_from_row_major(v: &[f64], tol: f64, what: &str) -> Result<Isometry3<
     }
     let m = Matrix3::new(v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]);
     let rotation = rotation_from_matrix(&m, tol).map_err(|e| err(e.to_string()))?;
-    Ok(Isometry3::from_parts(
+    Ok(IsometryMatrix3::from_parts(
         nalgebra::Translation3::new(v[3], v[7], v[11]),
-        quaternion_from_rotation(&rotation),
+        rotation,
     ))
 }
 
@@ -627,7 +658,7 @@ mod tests {
     }
 
     #[test]
-    fn floor_i64_is_floor() {
+    fn floor_i64_is_floor_and_ceil_i64_is_ceil() {
         for x in [
             -2.5,
             -2.0,
@@ -641,6 +672,7 @@ mod tests {
             -1e15 - 0.5,
         ] {
             assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+            assert_eq!(ceil_i64(x), x.ceil() as i64, "{x}");
         }
         assert_eq!(floor_i64(f64::NAN), 0);
     }

@@ -450,6 +450,34 @@ fn ur_shoulder_over_the_base() {
     check_pose_and_generating(&robot, &[0.4, -1.0, q3 + 1e-4, 0.2, 0.6, 0.1], Some(1e-9));
 }
 
+/// UR elbow singularity: upper arm and forearm stretched (q3 = 0) or folded back (q3 = π, off
+/// the joint's reach in a real cell but not for the solver), so the two elbow branches
+/// coincide; just beside it they are two distinct, exact solutions.
+#[test]
+fn ur_elbow_stretched_and_folded() {
+    let robot = ur10();
+    let ik = ClosedFormIk::new(&robot).unwrap();
+    let unlimited = IkOptions {
+        respect_limits: false,
+        ..IkOptions::default()
+    };
+    for q3 in [0.0, std::f64::consts::PI] {
+        let q = [0.4, -1.0, q3, 0.2, 0.6, 0.1];
+        let sols = ik.solve(&robot.fk(&q).unwrap(), &unlimited).unwrap();
+        let generating: Vec<_> = sols
+            .iter()
+            .filter(|s| {
+                s.q.iter()
+                    .zip(&q)
+                    .all(|(a, b)| wrap_angle(a - b).abs() < 1e-6)
+            })
+            .collect();
+        assert!(!generating.is_empty(), "q3 = {q3}: {sols:?}");
+        assert!(generating.iter().all(|s| s.singularity.elbow), "{sols:?}");
+        check_pose_and_generating(&robot, &[0.4, -1.0, q3 + 1e-4, 0.2, 0.6, 0.1], Some(1e-9));
+    }
+}
+
 #[test]
 fn robots_outside_every_family_are_named() {
     // Offsets everywhere: no two axes meet and none are parallel.
@@ -540,8 +568,10 @@ fn batch_equals_single_solves_for_any_thread_count() {
         .zip(&three)
         .all(|(a, b)| a.to_bits() == b.to_bits()));
     for (i, m) in targets.chunks_exact(16).enumerate() {
-        let pose = rotcal_core::math::pose_from_row_major(m, 1e-6, "t").unwrap();
-        let sols = ik.solve(&pose, &IkOptions::default()).unwrap();
+        let pose = rotcal_core::math::matrix_pose_from_row_major(m, 1e-6, "t").unwrap();
+        let mut sols = Vec::new();
+        ik.solve_matrix_into(&pose, &IkOptions::default(), &mut sols)
+            .unwrap();
         assert_eq!(sols.len(), counts[i] as usize);
         for (s, sol) in sols.iter().enumerate() {
             let row = &one[(i * MAX_SOLUTIONS + s) * 6..(i * MAX_SOLUTIONS + s + 1) * 6];

@@ -8,13 +8,13 @@
 
 use std::borrow::Cow;
 
-use nalgebra::{Isometry3, Matrix6xX};
-use numpy::ndarray::{Array2, Array3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX};
+use numpy::ndarray::{Array2, Array3, ArrayView2};
 use numpy::prelude::*;
 use numpy::IntoPyArray;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
 use pyo3::prelude::*;
-use rotcal_core::math::pose_from_row_major;
+use rotcal_core::math::{matrix_pose_from_row_major, pose_from_row_major};
 
 use crate::{RotcalTypeError, RotcalValueError};
 
@@ -194,16 +194,24 @@ pub fn shape_text(shape: &[usize]) -> String {
 /// Reads a `(4, 4)` homogeneous matrix as a pose: the bottom row must be `[0, 0, 0, 1]` and the
 /// rotation block orthonormal to within [`ROTATION_TOLERANCE`] (it is re-orthonormalised).
 pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
-    let parse = |values: &[f64]| {
-        pose_from_row_major(values, ROTATION_TOLERANCE, what)
-            .map_err(|e| RotcalValueError::new_err(e.to_string()))
-    };
+    pose_from_row_major(&pose_values(obj, what)?, ROTATION_TOLERANCE, what)
+        .map_err(|e| RotcalValueError::new_err(e.to_string()))
+}
+
+/// [`pose`] with the rotation kept as a matrix (no round trip through a quaternion).
+pub fn matrix_pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<IsometryMatrix3<f64>> {
+    matrix_pose_from_row_major(&pose_values(obj, what)?, ROTATION_TOLERANCE, what)
+        .map_err(|e| RotcalValueError::new_err(e.to_string()))
+}
+
+/// The 16 row-major values of a `(4, 4)` argument.
+fn pose_values<'a>(obj: &'a Bound<'_, PyAny>, what: &str) -> PyResult<Cow<'a, [f64]>> {
     // A C-ordered float64 (4, 4) array is copied out without numpy's borrow bookkeeping (a
     // third of the binding's cost of an IK call).
     if let Ok(array) = obj.cast::<PyArray2<f64>>() {
         if array.shape() == [4, 4] && array.is_c_contiguous() {
             if let Ok(values) = array.to_vec() {
-                return parse(&values);
+                return Ok(Cow::Owned(values));
             }
         }
     }
@@ -214,13 +222,13 @@ pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
             shape_text(a.shape())
         )));
     }
-    parse(&a.values())
+    Ok(Cow::Owned(a.values().into_owned()))
 }
 
 /// A pose as a new `(4, 4)` float64 array.
 pub fn pose_to_py<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
-    let m = pose.to_homogeneous();
-    PyArray2::from_owned_array(py, Array2::from_shape_fn((4, 4), |(r, c)| m[(r, c)]))
+    let m = pose.to_homogeneous().transpose();
+    rows_to_py(py, m.as_slice().to_vec(), 4)
 }
 
 /// A rotation-matrix pose as a new `(4, 4)` float64 array (its entries as they are, no
@@ -232,12 +240,12 @@ pub fn matrix_pose_to_py<'py>(
     let (r, p) = (pose.rotation.matrix(), &pose.translation.vector);
     #[rustfmt::skip]
     let rows = [
-        [r[(0, 0)], r[(0, 1)], r[(0, 2)], p.x],
-        [r[(1, 0)], r[(1, 1)], r[(1, 2)], p.y],
-        [r[(2, 0)], r[(2, 1)], r[(2, 2)], p.z],
-        [0.0, 0.0, 0.0, 1.0],
+        r[(0, 0)], r[(0, 1)], r[(0, 2)], p.x,
+        r[(1, 0)], r[(1, 1)], r[(1, 2)], p.y,
+        r[(2, 0)], r[(2, 1)], r[(2, 2)], p.z,
+        0.0, 0.0, 0.0, 1.0,
     ];
-    PyArray2::from_owned_array(py, Array2::from(rows.to_vec()))
+    rows_to_py(py, rows.to_vec(), 4)
 }
 
 /// Row-major homogeneous matrices (16 values per pose, as
@@ -257,10 +265,21 @@ pub fn matrix6x_to_py<'py>(py: Python<'py>, m: &Matrix6xX<f64>) -> Bound<'py, Py
     )
 }
 
+/// Values up to which an output is copied into a new numpy array rather than handed over:
+/// handing a buffer to numpy also creates a Python object that keeps it alive, which costs
+/// more than copying a small array.
+const COPY_UP_TO: usize = 4096;
+
 /// Row-major values as a new `(len / cols, cols)` float64 array.
 #[allow(clippy::expect_used, reason = "callers pass whole rows")]
 pub fn rows_to_py(py: Python<'_>, values: Vec<f64>, cols: usize) -> Bound<'_, PyArray2<f64>> {
-    Array2::from_shape_vec((values.len() / cols.max(1), cols), values)
+    let shape = (values.len() / cols.max(1), cols);
+    if values.len() <= COPY_UP_TO {
+        return ArrayView2::from_shape(shape, &values)
+            .expect("whole rows")
+            .to_pyarray(py);
+    }
+    Array2::from_shape_vec(shape, values)
         .expect("whole rows")
         .into_pyarray(py)
 }

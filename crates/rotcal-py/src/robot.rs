@@ -31,8 +31,8 @@ use rotcal_core::spec::DhRowSpec;
 use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
 
 use crate::convert::{
-    fill_out, homogeneous_to_py, matrix6x_to_py, matrix_pose_to_py, pose, pose_to_py, shape_text,
-    vector_values, FloatArray,
+    fill_out, homogeneous_to_py, matrix6x_to_py, matrix_pose, matrix_pose_to_py, pose, pose_to_py,
+    rows_to_py, shape_text, vector_values, FloatArray,
 };
 use crate::spec::from_py;
 use crate::{core_err, RotcalValueError};
@@ -1054,7 +1054,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         crate::guard::guarded(|| {
             let solver = self.analytic()?;
-            let target = pose(target, "IK target pose")?;
+            let target = matrix_pose(target, "IK target pose")?;
             let base = self.joint_vector_or_neutral(seed, "IK seed")?;
             let chain = *solver.chain();
             let chain_seed: [f64; 6] = std::array::from_fn(|k| base[chain[k]]);
@@ -1063,18 +1063,20 @@ impl PyRobot {
                 respect_limits,
                 all_turns,
             };
-            let sols = solver.solve(&target, &options).map_err(core_err)?;
+            let mut sols = Vec::with_capacity(MAX_SOLUTIONS);
+            solver
+                .solve_matrix_into(&target, &options, &mut sols)
+                .map_err(core_err)?;
             let n = self.inner.dof();
-            let mut out = Array2::<f64>::zeros((sols.len(), n));
-            for (row, sol) in sols.iter().enumerate() {
-                for j in 0..n {
-                    out[(row, j)] = base[j];
-                }
+            let mut rows = Vec::with_capacity(sols.len() * n);
+            for sol in &sols {
+                let start = rows.len();
+                rows.extend_from_slice(&base);
                 for (k, &j) in chain.iter().enumerate() {
-                    out[(row, j)] = sol.q[k];
+                    rows[start + j] = sol.q[k];
                 }
             }
-            Ok(out.into_pyarray(py))
+            Ok(rows_to_py(py, rows, n))
         })
     }
 

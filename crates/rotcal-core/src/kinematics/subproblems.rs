@@ -25,19 +25,48 @@ pub(crate) fn rotation_angle(
     y: &Vector3<f64>,
     eps: f64,
 ) -> Option<f64> {
+    let (sin, cos) = scaled_sin_cos(u, x, y, eps)?;
+    Some(atan2(sin, cos))
+}
+
+/// [`rotation_angle`] with the angle's cosine and sine, read off the same two vectors: a
+/// caller that builds the rotation needs no `sin_cos` of the angle.
+#[inline]
+pub(crate) fn rotation_angle_cos_sin(
+    u: &Vector3<f64>,
+    x: &Vector3<f64>,
+    y: &Vector3<f64>,
+    eps: f64,
+) -> Option<(f64, f64, f64)> {
+    let (sin, cos) = scaled_sin_cos(u, x, y, eps)?;
+    let norm = (sin * sin + cos * cos).sqrt();
+    Some((atan2(sin, cos), cos / norm, sin / norm))
+}
+
+/// The sine and cosine of [`rotation_angle`] times the product of the two perpendicular
+/// components' lengths, or `None` when either component vanishes.
+#[inline]
+fn scaled_sin_cos(
+    u: &Vector3<f64>,
+    x: &Vector3<f64>,
+    y: &Vector3<f64>,
+    eps: f64,
+) -> Option<(f64, f64)> {
     let xp = perp(u, x);
     let yp = perp(u, y);
     if xp.norm_squared() < eps * eps || yp.norm_squared() < eps * eps {
         return None;
     }
-    Some(atan2(u.dot(&xp.cross(&yp)), xp.dot(&yp)))
+    Some((u.dot(&xp.cross(&yp)), xp.dot(&yp)))
 }
 
 /// Solutions θ of `a cos θ + b sin θ = c`: `None` if there is none (beyond `tol`), else the two
 /// (possibly equal) roots.
 #[inline]
 pub(crate) fn cos_sin_equation(a: f64, b: f64, c: f64, tol: f64) -> Option<[f64; 2]> {
-    let r = a.hypot(b);
+    // Not `hypot`: the coefficients are lengths of a robot's scale, and the library call is
+    // slow.
+    let r = (a * a + b * b).sqrt();
     let phi = atan2(b, a);
     let ratio = c / r;
     if !ratio.is_finite() {

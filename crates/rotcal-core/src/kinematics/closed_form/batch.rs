@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::{ClosedFormIk, IkOptions, IkSolution};
 use crate::error::{CoreError, Result};
-use crate::math::pose_from_row_major;
+use crate::math::matrix_pose_from_row_major;
 
 /// Most solutions any family has for one pose (three two-way subproblems), without
 /// `all_turns`: the padding of [`ClosedFormIk::solve_batch_into`].
@@ -78,7 +78,7 @@ impl ClosedFormIk {
         crate::error::check_finite("IK batch start / seed value", start.values)?;
         let mut poses = Vec::with_capacity(rows);
         for (i, m) in targets.chunks_exact(16).enumerate() {
-            let pose = pose_from_row_major(m, ROTATION_TOLERANCE, "IK target")
+            let pose = matrix_pose_from_row_major(m, ROTATION_TOLERANCE, "IK target")
                 .map_err(|e| CoreError::InvalidArgument(format!("target {i}: {e}")))?;
             poses.push(pose);
         }
@@ -106,7 +106,7 @@ impl ClosedFormIk {
                         ..*options
                     };
                     // Validated above, so solving cannot fail.
-                    if self.solve_into(pose, &opts, sols).is_err() {
+                    if self.solve_matrix_into(pose, &opts, sols).is_err() {
                         sols.clear();
                     }
                     block.fill(f64::NAN);

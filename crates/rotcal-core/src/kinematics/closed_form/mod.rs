@@ -345,11 +345,32 @@ impl ClosedFormIk {
         out: &mut Vec<IkSolution>,
     ) -> Result<()> {
         crate::math::check_pose("IK target pose", target)?;
+        self.solve_matrix_into(&to_matrix_isometry(target), options, out)
+    }
+
+    /// [`ClosedFormIk::solve_into`] for a target with a rotation matrix (orthonormal, as
+    /// [`Rotation3`] promises; e.g. from [`crate::math::matrix_pose_from_row_major`]): the
+    /// form the solver works in, so no conversion.
+    pub fn solve_matrix_into(
+        &self,
+        target: &IsometryMatrix3<f64>,
+        options: &IkOptions,
+        out: &mut Vec<IkSolution>,
+    ) -> Result<()> {
+        let entries = target.rotation.matrix().iter();
+        if entries
+            .chain(target.translation.vector.iter())
+            .any(|v| !v.is_finite())
+        {
+            return Err(CoreError::InvalidArgument(
+                "IK target pose has non-finite entries".into(),
+            ));
+        }
         if let Some(seed) = options.seed {
             crate::error::check_finite("IK seed value", seed)?;
         }
         out.clear();
-        let mut g = to_matrix_isometry(target) * self.home_inverse;
+        let mut g = target * self.home_inverse;
         let reversed_seed;
         let mut seed = options.seed;
         if self.reversed {
@@ -444,7 +465,7 @@ impl ClosedFormIk {
         let a = u2.dot(&v_perp);
         let b = -u2.dot(&u1.cross(&v_perp));
         let rhs = u2.dot(&(c - p1)) - u2.dot(&v_par);
-        if a.hypot(b) < 1e-9 * scale {
+        if (a * a + b * b).sqrt() < 1e-9 * scale {
             if rhs.abs() > 1e-9 * scale {
                 return None;
             }
@@ -459,8 +480,14 @@ impl ClosedFormIk {
     /// The angle of the last solving joint from its rotation `r6`.
     #[inline]
     fn last_joint(&self, r6: &Rotation3<f64>) -> f64 {
-        let e = self.reference_perp;
-        rotation_angle(&self.screws.axis[5], &e, &(r6 * e), 1e-12).unwrap_or(0.0)
+        self.last_joint_from_image(&(r6 * self.reference_perp))
+    }
+
+    /// The angle of the last solving joint from the image `r6 · e` of its reference vector
+    /// `e` (`reference_perp`): cheaper than forming `r6` when it is a product of rotations.
+    #[inline]
+    fn last_joint_from_image(&self, image: &Vector3<f64>) -> f64 {
+        rotation_angle(&self.screws.axis[5], &self.reference_perp, image, 1e-12).unwrap_or(0.0)
     }
 
     /// Whether some 2π-equivalent of `angle` lies within the limits of solving joint `k`
@@ -475,7 +502,7 @@ impl ClosedFormIk {
         if !lim.is_bounded() || lim.upper - lim.lower >= TAU {
             return true;
         }
-        let lifted = angle + TAU * ((lim.lower - 1e-12 - angle) / TAU).ceil();
+        let lifted = angle + TAU * crate::math::ceil_i64((lim.lower - 1e-12 - angle) / TAU) as f64;
         lifted <= lim.upper + 1e-12
     }
 
@@ -538,7 +565,7 @@ impl ClosedFormIk {
 
     /// The 2π-equivalent of `angle` nearest the seed's value (or zero) for chain joint `k`;
     /// with `respect_limits`, the nearest one within the limits, or `None` if there is none.
-    #[inline]
+    #[inline(always)]
     fn equivalent_within(&self, k: usize, angle: f64, options: &IkOptions) -> Option<f64> {
         use std::f64::consts::TAU;
         let reference = options.seed.map_or(0.0, |s| s[k]);

@@ -8,12 +8,12 @@
 //! and 3 place axis 4 like a planar two-link arm (subproblems 3 and 1); joint 4 is θ minus the
 //! other two. Up to 2 × 2 × 2 solutions.
 
-use nalgebra::{IsometryMatrix3, Point3, Vector3};
+use nalgebra::{IsometryMatrix3, Point3, Rotation3, Vector3};
 
-use super::super::subproblems::{cos_sin_equation, rotate_to_distance, rotation_angle};
+use super::super::subproblems::{cos_sin_equation, perp, rotation_angle_cos_sin};
 use super::spherical::distinct;
 use super::{Branch, ClosedFormIk, IkSolution, Singularity};
-use crate::math::rotation_about;
+use crate::math::{atan2, rotation_about, rotation_about_cos_sin};
 
 impl ClosedFormIk {
     /// All solutions of a three-parallel arm for `g = T · M⁻¹`.
@@ -50,6 +50,8 @@ impl ClosedFormIk {
             };
             let count5 = distinct(&q5s);
             let y1 = r1.inverse() * (w - p1) + p1;
+            // R1ᵀ R e, for joint 6 (see `last_joint_from_image`).
+            let e1 = r1.inverse() * (g.rotation * self.reference_perp);
             for (i5, &q5) in q5s.iter().take(count5).enumerate() {
                 if !self.admissible(4, q5, prune) {
                     continue;
@@ -58,20 +60,23 @@ impl ClosedFormIk {
                 let v5 = r5 * u6;
                 // θ = q2 + s3 q3 + s4 q4 turns R5 u6 onto k about axis 2; free when both lie
                 // along axis 2 (axis 6 parallel to axes 2–4: the wrist singularity).
-                let (theta, wrist_singular) = match rotation_angle(u2, &v5, &k, 1e-10) {
-                    Some(t) => (t, false),
-                    None => (seed.map_or(0.0, |s| s[1] + s3 * s[2] + s4 * s[3]), true),
+                let (theta, r234, wrist_singular) = match rotation_angle_cos_sin(u2, &v5, &k, 1e-10)
+                {
+                    Some((t, cos, sin)) => (t, rotation_about_cos_sin(u2, cos, sin), false),
+                    None => {
+                        let t = seed.map_or(0.0, |s| s[1] + s3 * s[2] + s4 * s[3]);
+                        (t, rotation_about(u2, t), true)
+                    }
                 };
-                let r234 = rotation_about(u2, theta);
-                let r6 = (r1 * r234 * r5).inverse() * g.rotation;
-                let q6 = self.last_joint(&r6);
-                let planar = self.parallel_triple(1, &y1, theta, c, 1e-10, prune);
-                for (i3, &[q2, q3, q4]) in planar.q[..planar.count].iter().enumerate() {
+                // R6 e = (R1 R234 R5)ᵀ R e.
+                let q6 = self.last_joint_from_image(&(r5.inverse() * (r234.inverse() * e1)));
+                let planar = self.parallel_triple(1, &y1, (theta, &r234), c, 1e-10, prune);
+                for (&[q2, q3, q4], &i3) in planar.q[..planar.count].iter().zip(&planar.root) {
                     out[n] = IkSolution {
                         q: [q1, q2, q3, q4, q5, q6],
                         branch: Branch {
                             shoulder: i1 as u8,
-                            elbow: i3 as u8,
+                            elbow: i3,
                             wrist: i5 as u8,
                         },
                         singularity: Singularity {
@@ -94,6 +99,9 @@ impl ClosedFormIk {
 pub(super) struct Planar {
     /// The three angles of each solution, in joint order.
     pub q: [[f64; 3]; 2],
+    /// The root (elbow branch, 0 or 1) of each solution: a root pruned by the limits leaves
+    /// the other's index unchanged.
+    pub root: [u8; 2],
     pub count: usize,
     /// The two elbow solutions coincide (stretched or folded).
     pub singular: bool,
@@ -113,51 +121,91 @@ impl ClosedFormIk {
 
     /// Joints `first`, `first + 1`, `first + 2` (solving order, parallel axes) that carry the
     /// point `x` (zero configuration) to `target` with the sum of their signed angles equal to
-    /// `theta`: the middle joint from the distance of the third axis' point to the first axis
-    /// (subproblem 3, reachable within the relative `slack`), the first by one rotation
-    /// (subproblem 1), the third from the sum.
+    /// `theta` (given with its rotation about axis `first`): the first two place the third
+    /// axis' point as a planar two-link arm ([`ClosedFormIk::planar_two_link`]), the third
+    /// takes the rest of the sum.
     pub(super) fn parallel_triple(
         &self,
         first: usize,
         target: &Vector3<f64>,
-        theta: f64,
+        (theta, r_theta): (f64, &Rotation3<f64>),
         x: &Vector3<f64>,
         slack: f64,
         prune: bool,
     ) -> Planar {
-        let (a, b, c) = (first, first + 1, first + 2);
-        let axis = &self.screws.axis;
-        let point = &self.screws.point;
-        let [sb, sc] = self.parallel_signs(first);
-        let mut out = Planar::default();
+        let c = first + 2;
+        let point = &self.screws.point[c];
         // Where the first two joints must put the point of the third axis.
-        let y = target - rotation_about(&axis[a], theta) * (x - point[c]);
-        let Some(qbs) = rotate_to_distance(
-            &axis[b],
-            &point[b],
-            &point[c],
-            &point[a],
-            (y - point[a]).norm(),
-            slack,
-        ) else {
+        let y = target - r_theta * (x - point);
+        let mut out = self.planar_two_link(first, point, &y, slack, prune);
+        let [sb, sc] = self.parallel_signs(first);
+        for q in &mut out.q[..out.count] {
+            q[2] = sc * (theta - q[0] - sb * q[1]);
+        }
+        out
+    }
+
+    /// Joints `first` and `first + 1` (solving order, parallel axes) that carry the point `x`
+    /// (zero configuration) to `target`, in the plane perpendicular to the axes: the second
+    /// joint from the law of cosines (subproblem 3, reachable within the relative `slack`), the
+    /// first by one rotation (subproblem 1). Each solution's third angle is left zero.
+    ///
+    /// The plane's first basis vector is the first link (axis `first` to axis `first + 1`), so
+    /// the reached point needs no trigonometry: with ψ the angle between the links, it is
+    /// `L1 (1 + (|L2| / |L1|) (cos ψ, sin ψ))`.
+    pub(super) fn planar_two_link(
+        &self,
+        first: usize,
+        x: &Vector3<f64>,
+        target: &Vector3<f64>,
+        slack: f64,
+        prune: bool,
+    ) -> Planar {
+        let (a, b) = (first, first + 1);
+        let u = &self.screws.axis[a];
+        let point = &self.screws.point;
+        let sb = self.screws.axis[b].dot(u).signum();
+        let mut out = Planar::default();
+        let link1 = perp(u, &(point[b] - point[a]));
+        let n1 = link1.norm();
+        let e1 = link1 / n1;
+        let e2 = u.cross(&e1);
+        let link2 = x - point[b];
+        let (l2x, l2y) = (link2.dot(&e1), link2.dot(&e2));
+        let n2 = (l2x * l2x + l2y * l2y).sqrt();
+        let reach = target - point[a];
+        let (dx, dy) = (reach.dot(&e1), reach.dot(&e2));
+        let cos_psi = (dx * dx + dy * dy - n1 * n1 - n2 * n2) / (2.0 * n1 * n2);
+        if !cos_psi.is_finite() || cos_psi.abs() > 1.0 + slack {
             return out;
+        }
+        let cos_psi = cos_psi.clamp(-1.0, 1.0);
+        let psi = cos_psi.acos();
+        let sin_psi = ((1.0 - cos_psi) * (1.0 + cos_psi)).sqrt();
+        // The angle of the second link from the first at the zero configuration.
+        let beta = atan2(l2y, l2x);
+        // Stretched (ψ = 0) or folded (ψ = π): the two roots coincide.
+        let count = if psi.min(std::f64::consts::PI - psi) < 0.5e-7 {
+            1
+        } else {
+            2
         };
-        let count = distinct(&qbs);
         out.singular = count == 1;
-        for &qb in &qbs[..count] {
+        let eps = 1e-12 * self.screws.scale;
+        // Roots in the order of the elbow branches (joint b turns by sb times the planar
+        // angle).
+        for (root, sign) in [-sb, sb].into_iter().take(count).enumerate() {
+            let qb = sb * (sign * psi - beta);
             if !self.admissible(b, qb, prune) {
                 continue;
             }
-            let moved = rotation_about(&axis[b], qb) * (point[c] - point[b]) + point[b];
-            let Some(qa) = rotation_angle(
-                &axis[a],
-                &(moved - point[a]),
-                &(y - point[a]),
-                1e-12 * self.screws.scale,
-            ) else {
+            let (mx, my) = (n1 + n2 * cos_psi, n2 * sign * sin_psi);
+            if mx * mx + my * my < eps * eps || dx * dx + dy * dy < eps * eps {
                 continue;
-            };
-            out.q[out.count] = [qa, qb, sc * (theta - qa - sb * qb)];
+            }
+            let qa = atan2(mx * dy - my * dx, mx * dx + my * dy);
+            out.q[out.count] = [qa, qb, 0.0];
+            out.root[out.count] = root as u8;
             out.count += 1;
         }
         out

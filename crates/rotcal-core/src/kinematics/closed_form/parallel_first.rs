@@ -55,7 +55,7 @@ impl ClosedFormIk {
             let h = r4.inverse() * u1;
             let (a5, b5) = (h.dot(&u6_perp), h.dot(&u5.cross(&u6_perp)));
             let rhs5 = u1.dot(&tool) - h.dot(&u6_par);
-            let (q5s, count5, free5) = if a5.hypot(b5) < 1e-10 {
+            let (q5s, count5, free5) = if (a5 * a5 + b5 * b5).sqrt() < 1e-10 {
                 if rhs5.abs() > 1e-9 {
                     continue;
                 }
@@ -79,15 +79,16 @@ impl ClosedFormIk {
                     Some(t) => (t, false),
                     None => (seed.map_or(0.0, |s| s[0] + s2 * s[1] + s3 * s[2]), true),
                 };
-                let r6 = (rotation_about(u1, theta) * r45).inverse() * g.rotation;
+                let r123 = rotation_about(u1, theta);
+                let r6 = (r123 * r45).inverse() * g.rotation;
                 let q6 = self.last_joint(&r6);
-                let planar = self.parallel_triple(0, &w, theta, &x, TANGENT_SLACK, prune);
-                for (i2, &[q1, q2, q3]) in planar.q[..planar.count].iter().enumerate() {
+                let planar = self.parallel_triple(0, &w, (theta, &r123), &x, TANGENT_SLACK, prune);
+                for (&[q1, q2, q3], &i2) in planar.q[..planar.count].iter().zip(&planar.root) {
                     out[n] = IkSolution {
                         q: [q1, q2, q3, q4, q5, q6],
                         branch: Branch {
                             shoulder: i4 as u8,
-                            elbow: i2 as u8,
+                            elbow: i2,
                             wrist: i5 as u8,
                         },
                         singularity: Singularity {

@@ -58,17 +58,18 @@ impl ClosedFormIk {
                 Some(t) => (t, false),
                 None => (seed.map_or(0.0, |s| s[1] + s3 * s[2] + s4 * s[3]), true),
             };
-            let r6 = (r1 * rotation_about(u2, theta) * r5).inverse() * g.rotation;
+            let r234 = rotation_about(u2, theta);
+            let r6 = (r1 * r234 * r5).inverse() * g.rotation;
             let q6 = self.last_joint(&r6);
             let y1 = r1.inverse() * w_rel + p1;
             let x = r5 * (p6 - p5) + p5;
-            let planar = self.parallel_triple(1, &y1, theta, &x, TANGENT_SLACK, prune);
-            for (i3, &[q2, q3, q4]) in planar.q[..planar.count].iter().enumerate() {
+            let planar = self.parallel_triple(1, &y1, (theta, &r234), &x, TANGENT_SLACK, prune);
+            for (&[q2, q3, q4], &i3) in planar.q[..planar.count].iter().zip(&planar.root) {
                 out[n] = IkSolution {
                     q: [q1, q2, q3, q4, q5, q6],
                     branch: Branch {
                         shoulder: i15 as u8,
-                        elbow: i3 as u8,
+                        elbow: i3,
                         wrist: 0,
                     },
                     singularity: Singularity {

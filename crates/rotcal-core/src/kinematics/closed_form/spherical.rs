@@ -1,13 +1,14 @@
 //! Spherical-wrist arms: the first three joints place the wrist centre (one of four
 //! positionings), the last three orient the tool about it.
 
-use nalgebra::{IsometryMatrix3, Point3, Rotation3, Vector3};
+use nalgebra::{IsometryMatrix3, Point3, Vector3};
 
 use super::super::subproblems::{
     cos_sin_equation, intersect_cones, perp, rotate_to_distance, rotation_angle,
+    rotation_angle_cos_sin,
 };
 use super::{Branch, ClosedFormIk, IkSolution, Positioning, Singularity};
-use crate::math::{rotation_about, wrap_angle};
+use crate::math::{rotate_cos_sin, rotation_about, sin_cos, wrap_angle};
 
 /// Joints 1–3 of one positioning branch.
 #[derive(Debug, Clone, Copy, Default)]
@@ -48,29 +49,38 @@ impl ClosedFormIk {
             Positioning::Intersecting23 => self.arms_intersecting23(&w, seed, prune, &mut arms),
             Positioning::General => self.arms_general(&w, seed, prune, &mut arms),
         };
-        let [u1, u2, u3, ..] = &self.screws.axis;
+        let [u1, u2, u3, .., u6] = &self.screws.axis;
+        // The wrist's rotation R4 R5 R6 = (R1 R2 R3)ᵀ R is needed only on axis 6 and on the
+        // last joint's reference vector: two vectors instead of the matrix.
+        let tool = [g.rotation * u6, g.rotation * self.reference_perp];
         let mut n = 0;
+        // Axes 2 ∥ 3 turn as one: R2 R3 is a single rotation about axis 2.
+        let s3 = u3.dot(u2).signum();
         for arm in &arms[..count] {
             let [q1, q2, q3] = arm.q;
-            let r123 = rotation_about(u1, q1) * rotation_about(u2, q2) * rotation_about(u3, q3);
-            let rw = r123.inverse() * g.rotation;
-            n = self.orient_wrist(arm, &rw, seed, out, n);
+            let r123 = if p == Positioning::Parallel23 {
+                rotation_about(u1, q1) * rotation_about(u2, q2 + s3 * q3)
+            } else {
+                rotation_about(u1, q1) * rotation_about(u2, q2) * rotation_about(u3, q3)
+            };
+            let wrist = tool.map(|v| r123.inverse() * v);
+            n = self.orient_wrist(arm, &wrist, seed, out, n);
         }
         n
     }
 
-    /// Joints 4–6 from the wrist's rotation `rw = R4 R5 R6` (up to two solutions), appended to
-    /// `out` from index `n`; returns the new count.
+    /// Joints 4–6 from the wrist's rotation `rw = R4 R5 R6` (up to two solutions), given as
+    /// `[rw u6, rw e]` with `e` the last joint's reference vector, appended to `out` from index
+    /// `n`; returns the new count.
     fn orient_wrist(
         &self,
         arm: &Arm,
-        rw: &Rotation3<f64>,
+        &[t, rw_e]: &[Vector3<f64>; 2],
         seed: Option<&[f64; 6]>,
         out: &mut [IkSolution; 8],
         mut n: usize,
     ) -> usize {
         let [.., u4, u5, u6] = &self.screws.axis;
-        let t = rw * u6;
         // Singular when axis 6 is aligned with axis 4 (t = R4 R5 u6 parallel to u4).
         let t_par = u4 * u4.dot(&t);
         let t_perp = t - t_par;
@@ -79,23 +89,28 @@ impl ClosedFormIk {
         // u5 · Rot(u4, θ) t = u5 · u6 (subproblem 4). Its coefficients scale with t's distance
         // from axis 4, so the roots stay accurate close to the wrist singularity (an
         // intersection of the two cones by a square root would lose half the digits there).
-        let mut zs = [(0.0, t); 2];
+        // Each root with its cosine and sine, and z = Rot(u4, θ) t by Rodrigues' formula.
+        let mut zs = [(0.0, (1.0, 0.0), t); 2];
         let mut count = 1;
+        let t_cross = u4.cross(&t_perp);
         if !wrist_singular {
             let Some(thetas) = cos_sin_equation(
                 u5.dot(&t_perp),
-                u5.dot(&u4.cross(&t_perp)),
+                u5.dot(&t_cross),
                 u5.dot(u6) - u5.dot(&t_par),
                 1e-9,
             ) else {
                 return n;
             };
-            zs = thetas.map(|theta| (theta, rotation_about(u4, theta) * t));
-            if (zs[0].1 - zs[1].1).norm() >= 1e-12 {
+            zs = thetas.map(|theta| {
+                let (sin, cos) = sin_cos(theta);
+                (theta, (cos, sin), t_par + t_perp * cos + t_cross * sin)
+            });
+            if (zs[0].2 - zs[1].2).norm() >= 1e-12 {
                 count = 2;
             }
         }
-        for (wi, (theta, z)) in zs.iter().take(count).enumerate() {
+        for (wi, &(theta, (cos4, sin4), z)) in zs.iter().take(count).enumerate() {
             if wi == 1 && self.euler_wrist {
                 // R4(q4 + π) R5(−q5) R6(q6 + π) = R4 R5 R6 when u6 = ±u4 and u5 ⊥ u4: turning
                 // by π about u4 reverses u5 and commutes with R6.
@@ -112,18 +127,19 @@ impl ClosedFormIk {
                 n += 1;
                 continue;
             }
-            let (q4, q5) = if wrist_singular {
+            // R4ᵀ as (cos, sin) of the angle −q4, and R4ᵀ t = R5 u6.
+            let (q4, (cos4, sin4), z) = if wrist_singular {
                 let q4 = seed.map_or(0.0, |s| s[3]);
-                let r4 = rotation_about(u4, q4);
-                (
-                    q4,
-                    rotation_angle(u5, u6, &(r4.inverse() * t), 1e-12).unwrap_or(0.0),
-                )
+                let (sin, cos) = sin_cos(q4);
+                (q4, (cos, -sin), rotate_cos_sin(u4, cos, -sin, &t))
             } else {
-                (-theta, rotation_angle(u5, u6, z, 1e-12).unwrap_or(0.0))
+                (-theta, (cos4, sin4), z)
             };
-            let r45 = rotation_about(u4, q4) * rotation_about(u5, q5);
-            let q6 = self.last_joint(&(r45.inverse() * rw));
+            let (q5, cos5, sin5) =
+                rotation_angle_cos_sin(u5, u6, &z, 1e-12).unwrap_or((0.0, 1.0, 0.0));
+            // R6 e = R5ᵀ R4ᵀ rw e.
+            let image = rotate_cos_sin(u5, cos5, -sin5, &rotate_cos_sin(u4, cos4, sin4, &rw_e));
+            let q6 = self.last_joint_from_image(&image);
             out[n] = IkSolution {
                 q: [arm.q[0], arm.q[1], arm.q[2], q4, q5, q6],
                 branch: Branch {
@@ -143,7 +159,7 @@ impl ClosedFormIk {
     }
 
     /// Axes 2 ∥ 3: joint 1 keeps the wrist centre in the plane of motion of joints 2 and 3,
-    /// joint 3 from its distance to axis 2, joint 2 by one rotation.
+    /// which then place it as a planar two-link arm.
     fn arms_parallel23(
         &self,
         w: &Vector3<f64>,
@@ -151,8 +167,8 @@ impl ClosedFormIk {
         prune: bool,
         arms: &mut [Arm; 4],
     ) -> usize {
-        let [u1, u2, u3, ..] = &self.screws.axis;
-        let [p1, p2, p3, ..] = &self.screws.point;
+        let u1 = &self.screws.axis[0];
+        let p1 = &self.screws.point[0];
         let Some((q1s, count1, singular1)) = self.first_joint_from_plane(w, &self.centre, seed)
         else {
             return 0;
@@ -163,29 +179,17 @@ impl ClosedFormIk {
                 continue;
             }
             let w1 = rotation_about(u1, q1).inverse() * (w - p1) + p1;
-            let delta = (w1 - p2).norm();
-            let Some(q3s) = rotate_to_distance(u3, p3, &self.centre, p2, delta, 1e-10) else {
-                continue;
-            };
-            let count3 = distinct(&q3s);
-            for (i3, &q3) in q3s.iter().take(count3).enumerate() {
-                if !self.admissible(2, q3, prune) {
-                    continue;
-                }
-                let x = rotation_about(u3, q3) * (self.centre - p3) + p3;
-                let Some(q2) = rotation_angle(u2, &(x - p2), &(w1 - p2), 1e-12 * self.screws.scale)
-                else {
-                    continue;
-                };
+            let planar = self.planar_two_link(1, &self.centre, &w1, 1e-10, prune);
+            for (&[q2, q3, _], &i3) in planar.q[..planar.count].iter().zip(&planar.root) {
                 if !self.admissible(1, q2, prune) {
                     continue;
                 }
                 arms[n] = Arm {
                     q: [q1, q2, q3],
                     first: i1 as u8,
-                    second: i3 as u8,
+                    second: i3,
                     first_singular: singular1,
-                    second_singular: count3 == 1,
+                    second_singular: planar.singular,
                 };
                 n += 1;
             }
