@@ -116,34 +116,36 @@ pub fn to_matrix_isometry(p: &Isometry3<f64>) -> IsometryMatrix3<f64> {
 
 /// Builds a rotation from a 3x3 matrix that is orthonormal to within `tol`, re-orthonormalised.
 pub fn rotation_from_matrix(m: &Matrix3<f64>, tol: f64) -> Result<Rotation3<f64>> {
-    if m.iter().any(|v| !v.is_finite()) {
+    if !m.as_slice().iter().all(|v| v.is_finite()) {
         return Err(CoreError::InvalidArgument(
             "rotation matrix has non-finite entries".into(),
         ));
     }
-    let err = (m.transpose() * m - Matrix3::identity()).abs().max();
+    let defect = m.transpose() * m - Matrix3::identity();
+    let err = defect.amax();
     if err > tol || m.determinant() < 0.0 {
         return Err(CoreError::InvalidArgument(format!(
             "matrix is not a rotation (orthonormality error {err:.3e}, determinant {:.6})",
             m.determinant()
         )));
     }
-    Ok(nearest_rotation(m))
+    Ok(nearest_rotation(m, defect))
 }
 
 /// The rotation nearest to `m` (its orthogonal polar factor) for a matrix that is already
 /// orthonormal to within ~1e-3, by Newton–Schulz steps `X ← X (3I − XᵀX) / 2`. Each step
 /// squares the orthonormality error, so an input within 1e-6 takes two steps and an exact
 /// rotation none (nalgebra's general `Rotation3::from_matrix` iterates from the identity and
-/// costs about a microsecond).
-fn nearest_rotation(m: &Matrix3<f64>) -> Rotation3<f64> {
+/// costs about a microsecond). `defect` is `mᵀm − I`, which the caller has already formed.
+fn nearest_rotation(m: &Matrix3<f64>, defect: Matrix3<f64>) -> Rotation3<f64> {
     let mut x = *m;
+    let mut e = defect;
     for _ in 0..6 {
-        let e = x.transpose() * x - Matrix3::identity();
         if e.amax() <= 1e-15 {
             break;
         }
         x -= 0.5 * x * e;
+        e = x.transpose() * x - Matrix3::identity();
     }
     Rotation3::from_matrix_unchecked(x)
 }
@@ -528,7 +530,7 @@ pub fn matrix_pose_from_row_major(v: &[f64], tol: f64, what: &str) -> Result<Iso
             v.len()
         )));
     }
-    if v.iter().any(|x| !x.is_finite()) {
+    if !v.iter().all(|x| x.is_finite()) {
         return Err(err("matrix has non-finite entries".into()));
     }
     if v[12..] != [0.0, 0.0, 0.0, 1.0] {

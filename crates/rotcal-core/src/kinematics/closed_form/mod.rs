@@ -357,10 +357,9 @@ impl ClosedFormIk {
         options: &IkOptions,
         out: &mut Vec<IkSolution>,
     ) -> Result<()> {
-        let entries = target.rotation.matrix().iter();
-        if entries
-            .chain(target.translation.vector.iter())
-            .any(|v| !v.is_finite())
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !(finite(target.rotation.matrix().as_slice())
+            && finite(target.translation.vector.as_slice()))
         {
             return Err(CoreError::InvalidArgument(
                 "IK target pose has non-finite entries".into(),
