@@ -1055,9 +1055,16 @@ impl PyRobot {
         crate::guard::guarded(|| {
             let solver = self.analytic()?;
             let target = matrix_pose(target, "IK target pose")?;
-            let base = self.joint_vector_or_neutral(seed, "IK seed")?;
             let chain = *solver.chain();
-            let chain_seed: [f64; 6] = std::array::from_fn(|k| base[chain[k]]);
+            let n = self.inner.dof();
+            // The values of the joints off the chain (none on a six-joint arm without a seed).
+            let base = if seed.is_some() || n != chain.len() {
+                self.joint_vector_or_neutral(seed, "IK seed")?
+            } else {
+                Vec::new()
+            };
+            let chain_seed: [f64; 6] =
+                std::array::from_fn(|k| base.get(chain[k]).map_or(0.0, |v| *v));
             let options = IkOptions {
                 seed: seed.map(|_| &chain_seed),
                 respect_limits,
@@ -1067,11 +1074,14 @@ impl PyRobot {
             solver
                 .solve_matrix_into(&target, &options, &mut sols)
                 .map_err(core_err)?;
-            let n = self.inner.dof();
             let mut rows = Vec::with_capacity(sols.len() * n);
             for sol in &sols {
                 let start = rows.len();
-                rows.extend_from_slice(&base);
+                if base.is_empty() {
+                    rows.resize(start + n, 0.0);
+                } else {
+                    rows.extend_from_slice(&base);
+                }
                 for (k, &j) in chain.iter().enumerate() {
                     rows[start + j] = sol.q[k];
                 }

@@ -50,6 +50,7 @@ use crate::model::{JointKind, JointLimits, Robot};
 pub(crate) use batch::ROTATION_TOLERANCE;
 pub use batch::{BatchStart, MAX_SOLUTIONS};
 pub use family::{IkFamily, Positioning};
+use parallel::PlanarLinks;
 use screws::Screws;
 use spherical::distinct;
 
@@ -178,6 +179,8 @@ pub struct ClosedFormIk {
     /// Axes 4 and 6 are parallel and axis 5 is perpendicular to them (exactly, to rounding):
     /// the second wrist solution is the first turned, `(q4 + π, −q5, q6 + π)`.
     euler_wrist: bool,
+    /// The planar two-link arm of the families with consecutive parallel axes.
+    planar: Option<PlanarLinks>,
 }
 
 impl ClosedFormIk {
@@ -297,6 +300,18 @@ impl ClosedFormIk {
                 polish_steps: polish::polish_steps(found.noise, POLISH_ABOVE),
                 euler_wrist: screws.axis[3].cross(&screws.axis[5]).norm() <= POLISH_ABOVE
                     && screws.axis[3].dot(&screws.axis[4]).abs() <= POLISH_ABOVE,
+                planar: match family {
+                    IkFamily::ThreeParallel | IkFamily::ThreeParallelOffset => {
+                        Some(PlanarLinks::new(&screws, 1, &screws.point[3]))
+                    }
+                    IkFamily::ThreeParallelFirst => {
+                        Some(PlanarLinks::new(&screws, 0, &screws.point[2]))
+                    }
+                    IkFamily::SphericalWrist(Positioning::Parallel23) => {
+                        Some(PlanarLinks::new(&screws, 1, &found.centre))
+                    }
+                    IkFamily::SphericalWrist(_) => None,
+                },
             };
             solver.self_check(robot)?;
             return Ok(solver);

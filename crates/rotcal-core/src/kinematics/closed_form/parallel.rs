@@ -11,6 +11,7 @@
 use nalgebra::{IsometryMatrix3, Point3, Rotation3, Vector3};
 
 use super::super::subproblems::{cos_sin_equation, perp, rotation_angle_cos_sin};
+use super::screws::Screws;
 use super::spherical::distinct;
 use super::{Branch, ClosedFormIk, IkSolution, Singularity};
 use crate::math::{atan2, rotation_about, rotation_about_cos_sin};
@@ -137,7 +138,7 @@ impl ClosedFormIk {
         let point = &self.screws.point[c];
         // Where the first two joints must put the point of the third axis.
         let y = target - r_theta * (x - point);
-        let mut out = self.planar_two_link(first, point, &y, slack, prune);
+        let mut out = self.planar_two_link(&y, slack, prune);
         let [sb, sc] = self.parallel_signs(first);
         for q in &mut out.q[..out.count] {
             q[2] = sc * (theta - q[0] - sb * q[1]);
@@ -145,36 +146,20 @@ impl ClosedFormIk {
         out
     }
 
-    /// Joints `first` and `first + 1` (solving order, parallel axes) that carry the point `x`
-    /// (zero configuration) to `target`, in the plane perpendicular to the axes: the second
-    /// joint from the law of cosines (subproblem 3, reachable within the relative `slack`), the
-    /// first by one rotation (subproblem 1). Each solution's third angle is left zero.
-    ///
-    /// The plane's first basis vector is the first link (axis `first` to axis `first + 1`), so
-    /// the reached point needs no trigonometry: with ψ the angle between the links, it is
-    /// `L1 (1 + (|L2| / |L1|) (cos ψ, sin ψ))`.
-    pub(super) fn planar_two_link(
-        &self,
-        first: usize,
-        x: &Vector3<f64>,
-        target: &Vector3<f64>,
-        slack: f64,
-        prune: bool,
-    ) -> Planar {
-        let (a, b) = (first, first + 1);
-        let u = &self.screws.axis[a];
-        let point = &self.screws.point;
-        let sb = self.screws.axis[b].dot(u).signum();
+    /// The two parallel joints of the family's planar arm ([`PlanarLinks`]: joints 2, 3 or
+    /// 1, 2 in solving order) that carry the links' point to `target`, in the plane
+    /// perpendicular to the axes: the second joint from the law of cosines (subproblem 3,
+    /// reachable within the relative `slack`), the first by one rotation (subproblem 1). Each
+    /// solution's third angle is left zero.
+    pub(super) fn planar_two_link(&self, target: &Vector3<f64>, slack: f64, prune: bool) -> Planar {
         let mut out = Planar::default();
-        let link1 = perp(u, &(point[b] - point[a]));
-        let n1 = link1.norm();
-        let e1 = link1 / n1;
-        let e2 = u.cross(&e1);
-        let link2 = x - point[b];
-        let (l2x, l2y) = (link2.dot(&e1), link2.dot(&e2));
-        let n2 = (l2x * l2x + l2y * l2y).sqrt();
-        let reach = target - point[a];
-        let (dx, dy) = (reach.dot(&e1), reach.dot(&e2));
+        let Some(links) = &self.planar else {
+            return out;
+        };
+        let (a, b) = (links.first, links.first + 1);
+        let (n1, n2, sb) = (links.n1, links.n2, links.sb);
+        let reach = target - self.screws.point[a];
+        let (dx, dy) = (reach.dot(&links.e1), reach.dot(&links.e2));
         let cos_psi = (dx * dx + dy * dy - n1 * n1 - n2 * n2) / (2.0 * n1 * n2);
         if !cos_psi.is_finite() || cos_psi.abs() > 1.0 + slack {
             return out;
@@ -182,8 +167,6 @@ impl ClosedFormIk {
         let cos_psi = cos_psi.clamp(-1.0, 1.0);
         let psi = cos_psi.acos();
         let sin_psi = ((1.0 - cos_psi) * (1.0 + cos_psi)).sqrt();
-        // The angle of the second link from the first at the zero configuration.
-        let beta = atan2(l2y, l2x);
         // Stretched (ψ = 0) or folded (ψ = π): the two roots coincide.
         let count = if psi.min(std::f64::consts::PI - psi) < 0.5e-7 {
             1
@@ -195,7 +178,7 @@ impl ClosedFormIk {
         // Roots in the order of the elbow branches (joint b turns by sb times the planar
         // angle).
         for (root, sign) in [-sb, sb].into_iter().take(count).enumerate() {
-            let qb = sb * (sign * psi - beta);
+            let qb = sb * (sign * psi - links.beta);
             if !self.admissible(b, qb, prune) {
                 continue;
             }
@@ -209,5 +192,47 @@ impl ClosedFormIk {
             out.count += 1;
         }
         out
+    }
+}
+
+/// The planar two-link arm of two consecutive parallel joints (`first`, `first + 1`, solving
+/// order) carrying a fixed point `x`, read off the zero configuration once: the plane's basis
+/// has the first link (axis `first` to axis `first + 1`) as its first vector, so the reached
+/// point needs no trigonometry: with ψ the angle between the links, it is
+/// `L1 (1 + (|L2| / |L1|) (cos ψ, sin ψ))`.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct PlanarLinks {
+    first: usize,
+    e1: Vector3<f64>,
+    e2: Vector3<f64>,
+    /// Lengths of the two links in the plane.
+    n1: f64,
+    n2: f64,
+    /// The angle of the second link from the first at the zero configuration.
+    beta: f64,
+    /// Whether the second axis points along the first (+1) or against it (−1).
+    sb: f64,
+}
+
+impl PlanarLinks {
+    /// The links of joints `first`, `first + 1` of `screws` carrying `x`.
+    pub(super) fn new(screws: &Screws, first: usize, x: &Vector3<f64>) -> Self {
+        let (a, b) = (first, first + 1);
+        let u = &screws.axis[a];
+        let link1 = perp(u, &(screws.point[b] - screws.point[a]));
+        let n1 = link1.norm();
+        let e1 = link1 / n1;
+        let e2 = u.cross(&e1);
+        let link2 = x - screws.point[b];
+        let (l2x, l2y) = (link2.dot(&e1), link2.dot(&e2));
+        Self {
+            first,
+            e1,
+            e2,
+            n1,
+            n2: l2x.hypot(l2y),
+            beta: atan2(l2y, l2x),
+            sb: screws.axis[b].dot(u).signum(),
+        }
     }
 }

@@ -179,7 +179,7 @@ impl ClosedFormIk {
                 continue;
             }
             let w1 = rotation_about(u1, q1).inverse() * (w - p1) + p1;
-            let planar = self.planar_two_link(1, &self.centre, &w1, 1e-10, prune);
+            let planar = self.planar_two_link(&w1, 1e-10, prune);
             for (&[q2, q3, _], &i3) in planar.q[..planar.count].iter().zip(&planar.root) {
                 if !self.admissible(1, q2, prune) {
                     continue;
