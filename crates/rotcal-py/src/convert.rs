@@ -259,10 +259,8 @@ pub fn homogeneous_to_py(py: Python<'_>, values: Vec<f64>) -> Bound<'_, PyArray3
 
 /// A `6 x n` matrix as a new `(6, n)` float64 array.
 pub fn matrix6x_to_py<'py>(py: Python<'py>, m: &Matrix6xX<f64>) -> Bound<'py, PyArray2<f64>> {
-    PyArray2::from_owned_array(
-        py,
-        Array2::from_shape_fn((6, m.ncols()), |(r, c)| m[(r, c)]),
-    )
+    // The transpose's column-major storage is the row-major order of `m`.
+    rows_to_py(py, m.transpose().as_slice().to_vec(), m.ncols())
 }
 
 /// Values up to which an output is copied into a new numpy array rather than handed over:
