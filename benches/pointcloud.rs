@@ -7,8 +7,8 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{Rotation3, Vector3};
-use rotcal::calib::pointcloud::experiments::{table2_camera, TABLE2_TILT_DEG};
+use nalgebra::Rotation3;
+use rotcal::calib::pointcloud::experiments::{table2_camera, table2_part, TABLE2_TILT_DEG};
 use rotcal::calib::pointcloud::registration::{PipelineOptions, TemplateOptions};
 use rotcal::calib::pointcloud::scene::{
     render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
@@ -19,14 +19,7 @@ use rotcal::core::math::pose_distance;
 fn bench_pipeline(c: &mut Criterion) {
     let tilt = TABLE2_TILT_DEG.to_radians();
     let camera = table2_camera().unwrap();
-    let mesh = TriangleMesh::box_with_bore(
-        Vector3::new(0.08, 0.06, 0.03),
-        [0.018, 0.01],
-        0.01,
-        0.02,
-        32,
-    )
-    .unwrap();
+    let mesh = table2_part().unwrap();
     let template =
         Template::from_mesh(&mesh, &TemplateOptions::for_camera(camera, 0.5, tilt)).unwrap();
     let pose = resting_pose(
@@ -67,14 +60,7 @@ fn bench_pipeline(c: &mut Criterion) {
 /// training, and the default pipeline (SAC-IA + point-pair voting) on a cluttered scene.
 fn bench_part_sized(c: &mut Criterion) {
     let tilt = TABLE2_TILT_DEG.to_radians();
-    let mesh = TriangleMesh::box_with_bore(
-        Vector3::new(0.08, 0.06, 0.03),
-        [0.018, 0.01],
-        0.01,
-        0.02,
-        32,
-    )
-    .unwrap();
+    let mesh = table2_part().unwrap();
     let options = TemplateOptions::for_part(mesh.vertices()).unwrap();
     let template = Template::from_mesh(&mesh, &options).unwrap();
     let side = Rotation3::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.8);

@@ -11,6 +11,7 @@ use plotters::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rotcal_calib::camera::{Camera, Distortion, Intrinsics};
+use rotcal_calib::pointcloud::experiments::table2_part;
 use rotcal_calib::pointcloud::registration::{PipelineOptions, TemplateOptions};
 use rotcal_calib::pointcloud::scene::{
     render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
@@ -61,14 +62,7 @@ fn register(seed: u64) -> Result<Run, String> {
     )
     .map_err(e)?;
     let tilt = TILT_DEG.to_radians();
-    let part = TriangleMesh::box_with_bore(
-        Vector3::new(0.08, 0.06, 0.03),
-        [0.018, 0.01],
-        0.01,
-        0.02,
-        32,
-    )
-    .map_err(e)?;
+    let part = table2_part().map_err(e)?;
     let template = Template::from_mesh(&part, &TemplateOptions::for_camera(camera, DISTANCE, tilt))
         .map_err(e)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -4,21 +4,14 @@
 use nalgebra::{Point3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rotcal_calib::pointcloud::experiments::table2_part;
 use rotcal_calib::pointcloud::fpfh::{Fpfh, FPFH_LEN};
 use rotcal_calib::pointcloud::matching::{nearest_descriptors, DescriptorIndex};
 use rotcal_calib::pointcloud::surface_index::SurfaceIndex;
-use rotcal_calib::pointcloud::TriangleMesh;
 
 #[test]
 fn surface_index_returns_the_brute_force_nearest_sample() {
-    let mesh = TriangleMesh::box_with_bore(
-        Vector3::new(0.08, 0.06, 0.03),
-        [0.018, 0.01],
-        0.01,
-        0.02,
-        32,
-    )
-    .unwrap();
+    let mesh = table2_part().unwrap();
     let samples = mesh.sample(5000, 3).unwrap().cloud.points().to_vec();
     let index = SurfaceIndex::new(&samples);
     let mut rng = ChaCha8Rng::seed_from_u64(11);

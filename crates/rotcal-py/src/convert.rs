@@ -205,13 +205,13 @@ pub fn matrix_pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<IsometryMatri
 }
 
 /// The 16 row-major values of a `(4, 4)` argument.
-fn pose_values<'a>(obj: &'a Bound<'_, PyAny>, what: &str) -> PyResult<Cow<'a, [f64]>> {
+fn pose_values(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     // A C-ordered float64 (4, 4) array is copied out without numpy's borrow bookkeeping (a
     // third of the binding's cost of an IK call).
     if let Ok(array) = obj.cast::<PyArray2<f64>>() {
         if array.shape() == [4, 4] && array.is_c_contiguous() {
             if let Ok(values) = array.to_vec() {
-                return Ok(Cow::Owned(values));
+                return Ok(values);
             }
         }
     }
@@ -222,13 +222,13 @@ fn pose_values<'a>(obj: &'a Bound<'_, PyAny>, what: &str) -> PyResult<Cow<'a, [f
             shape_text(a.shape())
         )));
     }
-    Ok(Cow::Owned(a.values().into_owned()))
+    Ok(a.values().into_owned())
 }
 
 /// A pose as a new `(4, 4)` float64 array.
 pub fn pose_to_py<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
     let m = pose.to_homogeneous().transpose();
-    rows_to_py(py, m.as_slice().to_vec(), 4)
+    copy_rows_to_py(py, m.as_slice(), 4)
 }
 
 /// A rotation-matrix pose as a new `(4, 4)` float64 array (its entries as they are, no
@@ -245,7 +245,7 @@ pub fn matrix_pose_to_py<'py>(
         r[(2, 0)], r[(2, 1)], r[(2, 2)], p.z,
         0.0, 0.0, 0.0, 1.0,
     ];
-    rows_to_py(py, rows.to_vec(), 4)
+    copy_rows_to_py(py, &rows, 4)
 }
 
 /// Row-major homogeneous matrices (16 values per pose, as
@@ -271,15 +271,21 @@ const COPY_UP_TO: usize = 4096;
 /// Row-major values as a new `(len / cols, cols)` float64 array.
 #[allow(clippy::expect_used, reason = "callers pass whole rows")]
 pub fn rows_to_py(py: Python<'_>, values: Vec<f64>, cols: usize) -> Bound<'_, PyArray2<f64>> {
-    let shape = (values.len() / cols.max(1), cols);
     if values.len() <= COPY_UP_TO {
-        return ArrayView2::from_shape(shape, &values)
-            .expect("whole rows")
-            .to_pyarray(py);
+        return copy_rows_to_py(py, &values, cols);
     }
-    Array2::from_shape_vec(shape, values)
+    Array2::from_shape_vec((values.len() / cols.max(1), cols), values)
         .expect("whole rows")
         .into_pyarray(py)
+}
+
+/// Row-major values copied into a new `(len / cols, cols)` float64 array (one numpy
+/// allocation; for small outputs, see [`rows_to_py`]).
+#[allow(clippy::expect_used, reason = "callers pass whole rows")]
+fn copy_rows_to_py<'py>(py: Python<'py>, values: &[f64], cols: usize) -> Bound<'py, PyArray2<f64>> {
+    ArrayView2::from_shape((values.len() / cols.max(1), cols), values)
+        .expect("whole rows")
+        .to_pyarray(py)
 }
 
 /// One value per joint: a scalar (the same for every joint) or an `(n,)` array.
