@@ -64,6 +64,39 @@ def test_ik_unreachable_and_not_analytic() -> None:
         arm.ik(arm.fk(arm.neutral()))
 
 
+def test_ik_rejects_bad_targets_and_seeds() -> None:
+    robot = rotcal.robots.rotcal6()
+    good = robot.fk(robot.neutral())
+    bad_targets = []
+    for value in (np.nan, np.inf, -np.inf):
+        t = good.copy()
+        t[1, 2] = value
+        bad_targets.append(t)
+        t = good.copy()
+        t[0, 3] = value
+        bad_targets.append(t)
+    scaled = good.copy()
+    scaled[:3, :3] *= 1e300  # huge: not a rotation
+    mirrored = good.copy()
+    mirrored[:3, 0] *= -1.0  # determinant -1
+    bottom = good.copy()
+    bottom[3, 0] = 0.5
+    bad_targets += [scaled, mirrored, bottom, good[:3], np.eye(3), np.zeros(16)]
+    for target in bad_targets:
+        with pytest.raises(rotcal.RotcalError):
+            robot.ik(target)
+    with pytest.raises(rotcal.RotcalError):
+        robot.ik("not a pose")
+    with pytest.raises(rotcal.RotcalError):
+        robot.ik([[1.0, 0.0], [0.0]])
+    far = good.copy()
+    far[0, 3] = 1e300  # finite but out of reach: no solution, no error
+    assert robot.ik(far).shape == (0, 6)
+    for seed in (np.full(6, np.nan), np.full(6, np.inf), np.zeros(5), np.zeros((2, 6))):
+        with pytest.raises(rotcal.RotcalError):
+            robot.ik(good, seed=seed)
+
+
 def test_ur5_closed_form_round_trip() -> None:
     ur5 = SHARED_ROBOTS / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
     if not ur5.exists():

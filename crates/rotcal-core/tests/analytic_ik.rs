@@ -478,6 +478,49 @@ fn ur_elbow_stretched_and_folded() {
     }
 }
 
+/// A target with non-finite entries (rotation or translation) is an error through both entry
+/// points, and the row-major reader refuses malformed matrices.
+#[test]
+fn non_finite_and_malformed_targets_are_errors() {
+    let robot = robots::rotcal6();
+    let ik = ClosedFormIk::new(&robot).unwrap();
+    let good = robot.fk_matrix(&robot.neutral()).unwrap();
+    let mut sols = Vec::new();
+    for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut t = good;
+        t.translation.vector.y = v;
+        assert!(ik
+            .solve_matrix_into(&t, &IkOptions::default(), &mut sols)
+            .is_err());
+        let mut m = *good.rotation.matrix();
+        m[(1, 2)] = v;
+        let mut t = good;
+        t.rotation = nalgebra::Rotation3::from_matrix_unchecked(m);
+        assert!(ik
+            .solve_matrix_into(&t, &IkOptions::default(), &mut sols)
+            .is_err());
+    }
+    let row_major = |t: &nalgebra::IsometryMatrix3<f64>| {
+        let h = t.to_homogeneous().transpose();
+        h.as_slice().to_vec()
+    };
+    let read = |v: &[f64]| rotcal_core::math::matrix_pose_from_row_major(v, 1e-6, "target");
+    let ok = row_major(&good);
+    assert!(read(&ok).is_ok());
+    for (k, v) in [
+        (1, f64::NAN),
+        (3, f64::INFINITY),
+        (5, 1e300),
+        (12, 0.5),
+        (0, -1.0),
+    ] {
+        let mut bad = ok.clone();
+        bad[k] = v;
+        assert!(read(&bad).is_err(), "entry {k} = {v}");
+    }
+    assert!(read(&ok[..15]).is_err());
+}
+
 #[test]
 fn robots_outside_every_family_are_named() {
     // Offsets everywhere: no two axes meet and none are parallel.
