@@ -4,7 +4,7 @@ use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 use rotcal_calib::camera::Camera;
 use rotcal_calib::pointcloud::experiments::{table2_camera, table2_part, TABLE2_TILT_DEG};
 use rotcal_calib::pointcloud::icp::{icp_point_to_plane, IcpOptions};
-use rotcal_calib::pointcloud::registration::{PipelineOptions, TemplateOptions};
+use rotcal_calib::pointcloud::registration::{PipelineOptions, TemplateOptions, Views};
 use rotcal_calib::pointcloud::scene::{
     render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
 };
@@ -210,6 +210,20 @@ fn mismatched_units_are_an_error() {
         Template::from_mesh(&big, &TemplateOptions::for_part(big.vertices()).unwrap()).unwrap();
     let e = estimate_pose(&cloud, &tpl_mm, &PipelineOptions::for_template(&tpl_mm)).unwrap_err();
     assert!(e.to_string().contains("unit"), "{e}");
+}
+
+/// A sphere-view cell far too small for the part (lengths in metres for a part in
+/// millimetres) is refused before any training, naming the cell.
+#[test]
+fn view_cell_too_small_for_the_part_is_an_error() {
+    let mesh = part();
+    let mut options = TemplateOptions::for_part(mesh.vertices()).unwrap();
+    options.views = Views::Sphere {
+        count: 8,
+        cell: 1e-9,
+    };
+    let e = Template::from_mesh(&mesh, &options).unwrap_err();
+    assert!(e.to_string().contains("view cell"), "{e}");
 }
 
 /// A saved and loaded template gives the same pose as the original; corrupt files are errors.

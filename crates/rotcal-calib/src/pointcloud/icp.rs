@@ -19,10 +19,11 @@
 //! with the best of them.
 
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
+use rayon::prelude::*;
 
 use super::cloud::PointCloud;
 use super::kdtree::KdTree;
-use super::mesh::TriangleMesh;
+use super::mesh::{closest_point_on_triangle, TriangleMesh};
 use super::surface_index::SurfaceIndex;
 use crate::error::{CalibError, Result};
 
@@ -56,57 +57,50 @@ struct MeshIndex {
 
 impl MeshIndex {
     fn new(mesh: TriangleMesh, triangle: Vec<u32>, samples: &[Point3<f64>], tree: &KdTree) -> Self {
-        use std::collections::HashMap;
-        // Vertices are matched by position (STL files repeat them per facet).
-        let key = |p: &Point3<f64>| [p.x, p.y, p.z].map(|c| (c * 1e9).round() as i64);
-        let mut at: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
-        for (t, tri) in mesh.triangles().iter().enumerate() {
-            for &v in tri {
-                at.entry(key(&mesh.vertices()[v as usize]))
-                    .or_default()
-                    .push(t as u32);
-            }
-        }
-        let neighbours = mesh
-            .triangles()
-            .iter()
-            .map(|tri| {
-                let mut n: Vec<u32> = tri
-                    .iter()
-                    .flat_map(|&v| at[&key(&mesh.vertices()[v as usize])].iter().copied())
-                    .collect();
-                n.sort_unstable();
-                n.dedup();
-                n
-            })
-            .collect();
+        let neighbours = vertex_neighbours(&mesh);
         // Triangles within three sample spacings of each sample: every sample within the
-        // triangle's bounding sphere grown by that radius is tested exactly.
+        // triangle's bounding sphere grown by that radius is tested exactly. Triangles are
+        // taken in parallel chunks whose (sample, triangle) pairs are joined in order, then
+        // filed per sample by a stable counting sort, so each list is in triangle order
+        // whatever the thread count.
         let near_radius = 3.0 * (mesh.area() / samples.len().max(1) as f64).sqrt();
         let r2 = near_radius * near_radius;
-        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); samples.len()];
-        let mut buf = Vec::new();
-        for t in 0..mesh.triangles().len() {
-            let [a, b, c] = mesh.corners(t);
-            let centre = Point3::from((a.coords + b.coords + c.coords) / 3.0);
-            let reach = [a, b, c]
-                .iter()
-                .map(|v| (v - centre).norm())
-                .fold(0.0, f64::max);
-            tree.radius(&centre, reach + near_radius, &mut buf);
-            for &(i, _) in &buf {
-                let q = samples[i];
-                if (q - mesh.closest_point_on_triangle(t, &q)).norm_squared() <= r2 {
-                    lists[i].push(t as u32);
+        let pairs: Vec<Vec<(u32, u32)>> = (0..mesh.triangles().len())
+            .collect::<Vec<_>>()
+            .par_chunks(TRIANGLE_CHUNK)
+            .map(|chunk| {
+                let mut buf = Vec::new();
+                let mut pairs = Vec::new();
+                for &t in chunk {
+                    let [a, b, c] = mesh.corners(t);
+                    let centre = Point3::from((a.coords + b.coords + c.coords) / 3.0);
+                    let reach = [a, b, c]
+                        .iter()
+                        .map(|v| (v - centre).norm())
+                        .fold(0.0, f64::max);
+                    tree.radius(&centre, reach + near_radius, &mut buf);
+                    for &(i, _) in &buf {
+                        let q = samples[i];
+                        if (q - closest_point_on_triangle(&q, &a, &b, &c)).norm_squared() <= r2 {
+                            pairs.push((i as u32, t as u32));
+                        }
+                    }
                 }
-            }
+                pairs
+            })
+            .collect();
+        let mut near_start = vec![0u32; samples.len() + 1];
+        for &(i, _) in pairs.iter().flatten() {
+            near_start[i as usize + 1] += 1;
         }
-        let mut near_start = Vec::with_capacity(samples.len() + 1);
-        let mut near = Vec::new();
-        near_start.push(0);
-        for l in lists {
-            near.extend(l);
-            near_start.push(near.len() as u32);
+        for i in 0..samples.len() {
+            near_start[i + 1] += near_start[i];
+        }
+        let mut fill = near_start.clone();
+        let mut near = vec![0u32; near_start[samples.len()] as usize];
+        for &(i, t) in pairs.iter().flatten() {
+            near[fill[i as usize] as usize] = t;
+            fill[i as usize] += 1;
         }
         Self {
             mesh,
@@ -132,6 +126,51 @@ impl MeshIndex {
         }
         best
     }
+}
+
+/// Triangles per parallel work item when listing the triangles near each sample.
+const TRIANGLE_CHUNK: usize = 1024;
+
+/// For each triangle, the triangles sharing a vertex position with it (itself included),
+/// ascending. Vertices are matched by position, to 1e-9 m (STL files repeat them per facet).
+fn vertex_neighbours(mesh: &TriangleMesh) -> Vec<Vec<u32>> {
+    let key = |p: &Point3<f64>| [p.x, p.y, p.z].map(|c| (c * 1e9).round() as i64);
+    // (position, triangle) for every corner, grouped by position.
+    let mut corners: Vec<([i64; 3], u32)> = mesh
+        .triangles()
+        .iter()
+        .enumerate()
+        .flat_map(|(t, tri)| tri.map(|v| (key(&mesh.vertices()[v as usize]), t as u32)))
+        .collect();
+    corners.sort_unstable();
+    // Where each position's run of corners starts, and the run of each triangle's corners.
+    let mut group_start = Vec::new();
+    let mut corner_group = vec![0u32; corners.len()];
+    let mut filled = vec![0usize; mesh.triangles().len()];
+    for (k, &(p, t)) in corners.iter().enumerate() {
+        if k == 0 || corners[k - 1].0 != p {
+            group_start.push(k as u32);
+        }
+        let t = t as usize;
+        corner_group[3 * t + filled[t]] = (group_start.len() - 1) as u32;
+        filled[t] += 1;
+    }
+    group_start.push(corners.len() as u32);
+    (0..mesh.triangles().len())
+        .map(|t| {
+            let mut n: Vec<u32> = corner_group[3 * t..3 * t + 3]
+                .iter()
+                .flat_map(|&g| {
+                    corners[group_start[g as usize] as usize..group_start[g as usize + 1] as usize]
+                        .iter()
+                        .map(|&(_, u)| u)
+                })
+                .collect();
+            n.sort_unstable();
+            n.dedup();
+            n
+        })
+        .collect()
 }
 
 impl IcpTarget {

@@ -10,9 +10,15 @@
 //! [`BAND`] cell edges from the surface (where ICP correspondences and inlier tests live);
 //! other queries, and every query when the grid would exceed [`MAX_CELLS`], go to the k-d
 //! tree. The answers are the tree's (the nearest sample, exactly).
+//!
+//! A cell's list is built on the first query that falls in it (training only flags the
+//! cells near the samples), so a template pays only for the cells its scenes reach. The
+//! list is a function of the cell alone, so the answers do not depend on the order or the
+//! thread of the queries.
+
+use std::sync::OnceLock;
 
 use nalgebra::Point3;
-use rayon::prelude::*;
 
 use super::kdtree::KdTree;
 
@@ -22,11 +28,8 @@ pub const BAND: f64 = 2.5;
 /// Largest grid (cells) built; beyond it every query uses the k-d tree.
 pub const MAX_CELLS: usize = 4_000_000;
 
-/// Cells per parallel work item when building the lists.
-const CHUNK: usize = 4096;
-
-/// One chunk's cell floors, list ends (relative to the chunk) and entries.
-type ChunkLists = (Vec<f32>, Vec<u32>, Vec<(u32, f32)>);
+/// Slot of a grid cell too far from every sample to be listed.
+const FAR: u32 = u32::MAX;
 
 /// Samples looked at to estimate the sample spacing (the cell edge).
 const SPACING_PROBES: usize = 256;
@@ -38,20 +41,32 @@ struct CellLists {
     cell: f64,
     inv: f64,
     dims: [usize; 3],
-    /// Entries of cell `k`: `entries[start[k]..start[k + 1]]`.
-    start: Vec<u32>,
-    /// Sample index and its distance to the cell centre, nearest first.
-    entries: Vec<(u32, f32)>,
-    /// Per cell, a lower bound on the distance from any of its points to the samples.
-    floor: Vec<f32>,
-    /// The same bound for points outside the grid.
+    /// Per grid cell, its index in `near`, or [`FAR`].
+    slot: Vec<u32>,
+    /// The cells within [`BAND`] + ½ edges of a sample, each built on its first query.
+    near: Vec<OnceLock<NearCell>>,
+    /// Half the cell diagonal.
+    rho: f64,
+    /// A lower bound on the distance from any point of a [`FAR`] cell, or outside the
+    /// grid, to the samples.
     outside: f64,
 }
 
+/// A near cell once built.
+#[derive(Debug, Clone)]
+enum NearCell {
+    /// The samples that can be nearest to a point of the cell, with their distances to its
+    /// centre, nearest first.
+    Listed(Box<[(u32, f32)]>),
+    /// Farther than [`BAND`] edges from the samples: no sample within this distance of
+    /// any point of the cell.
+    Clear(f32),
+}
+
 /// Where a query point falls.
-enum Cell {
-    /// A listed cell: its index and centre.
-    Listed(usize, Point3<f64>),
+enum Cell<'a> {
+    /// A listed cell: its list and centre.
+    Listed(&'a [(u32, f32)], Point3<f64>),
     /// No sample within this distance.
     Clear(f64),
 }
@@ -89,9 +104,8 @@ impl SurfaceIndex {
         let Some(l) = self.lists.as_ref() else {
             return self.tree.nearest_within(q, max_d2);
         };
-        match l.cell_of(q) {
-            Cell::Listed(k, centre) => {
-                let list = &l.entries[l.start[k] as usize..l.start[k + 1] as usize];
+        match l.cell_of(q, &self.tree) {
+            Cell::Listed(list, centre) => {
                 let dq = (q - centre).norm() as f32;
                 let mut best = (u32::MAX, f64::INFINITY);
                 let mut best_d = f32::INFINITY;
@@ -152,97 +166,61 @@ impl CellLists {
         if total > MAX_CELLS {
             return None;
         }
-        // Cells within BAND edges of a sample (a superset of the cells kept): a cell whose
+        // Cells within BAND edges of a sample (a superset of the cells listed): a cell whose
         // centre lies within BAND edges of a sample is at most BAND + 1/2 cells from the
         // sample's cell along each axis.
         let r = (BAND + 0.5).ceil() as i64;
-        let mut near = vec![false; total];
+        let mut slot = vec![FAR; total];
         for p in points {
             let c = [0, 1, 2].map(|a| ((p[a] - origin[a]) * inv) as i64);
-            for z in c[2] - r..=c[2] + r {
-                for y in c[1] - r..=c[1] + r {
-                    for x in c[0] - r..=c[0] + r {
-                        let ok = [x, y, z]
-                            .iter()
-                            .zip(&dims)
-                            .all(|(&v, &d)| v >= 0 && (v as usize) < d);
-                        if ok {
-                            near[(z as usize * dims[1] + y as usize) * dims[0] + x as usize] = true;
-                        }
-                    }
+            let [x0, y0, z0] = [0, 1, 2].map(|a| (c[a] - r).max(0) as usize);
+            let [x1, y1, z1] = [0, 1, 2].map(|a| ((c[a] + r) as usize).min(dims[a] - 1));
+            for z in z0..=z1 {
+                for y in y0..=y1 {
+                    let row = (z * dims[1] + y) * dims[0];
+                    slot[row + x0..=row + x1].fill(0);
                 }
             }
         }
-        let rho = 0.5 * 3f64.sqrt() * cell;
-        let band = BAND * cell;
-        // A sample outside the cube of ±r cells around a cell is at least r edges from it.
-        let outside = r as f64 * cell;
-        // Cells in chunks, in parallel; the chunks are joined in order, so the lists do not
-        // depend on the thread count.
-        let chunks: Vec<ChunkLists> = near
-            .par_chunks(CHUNK)
-            .enumerate()
-            .map(|(c, flags)| {
-                let mut buf = Vec::new();
-                let mut floor = vec![outside as f32; flags.len()];
-                let mut ends = Vec::with_capacity(flags.len());
-                let mut entries = Vec::new();
-                for (j, &is_near) in flags.iter().enumerate() {
-                    if is_near {
-                        let k = c * CHUNK + j;
-                        let (x, y, z) = (
-                            k % dims[0],
-                            (k / dims[0]) % dims[1],
-                            k / (dims[0] * dims[1]),
-                        );
-                        let centre = Point3::new(
-                            origin[0] + (x as f64 + 0.5) * cell,
-                            origin[1] + (y as f64 + 0.5) * cell,
-                            origin[2] + (z as f64 + 0.5) * cell,
-                        );
-                        let d = tree.nearest(&centre).map_or(f64::INFINITY, |e| e.1.sqrt());
-                        // f32 rounding must not raise the bound above the truth.
-                        floor[j] = ((d - rho).max(0.0) * (1.0 - 1e-6)) as f32;
-                        if d <= band {
-                            tree.radius(&centre, d + 2.0 * rho, &mut buf);
-                            let mut list: Vec<(u32, f32)> = buf
-                                .iter()
-                                .map(|&(i, e2)| (i as u32, e2.sqrt() as f32))
-                                .collect();
-                            list.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-                            entries.extend(list);
-                        }
-                    }
-                    ends.push(entries.len() as u32);
-                }
-                (floor, ends, entries)
-            })
-            .collect();
-        let mut floor = Vec::with_capacity(total);
-        let mut start = Vec::with_capacity(total + 1);
-        let mut entries = Vec::new();
-        start.push(0u32);
-        for (f, ends, e) in chunks {
-            let base = entries.len() as u32;
-            floor.extend(f);
-            start.extend(ends.iter().map(|&x| base + x));
-            entries.extend(e);
+        let mut count = 0u32;
+        for s in slot.iter_mut().filter(|s| **s == 0) {
+            *s = count;
+            count += 1;
         }
         Some(Self {
             origin,
             cell,
             inv,
             dims,
-            start,
-            entries,
-            floor,
-            outside,
+            slot,
+            near: (0..count).map(|_| OnceLock::new()).collect(),
+            rho: 0.5 * 3f64.sqrt() * cell,
+            // A sample outside the cube of ±r cells around a cell is at least r edges from it.
+            outside: r as f64 * cell,
         })
+    }
+
+    /// Builds near cell `centre`: its list when its nearest sample lies within [`BAND`]
+    /// edges, else the distance within which no sample lies.
+    fn build(&self, centre: &Point3<f64>, tree: &KdTree) -> NearCell {
+        let d = tree.nearest(centre).map_or(f64::INFINITY, |e| e.1.sqrt());
+        if d > BAND * self.cell {
+            // f32 rounding must not raise the bound above the truth.
+            return NearCell::Clear(((d - self.rho).max(0.0) * (1.0 - 1e-6)) as f32);
+        }
+        let mut buf = Vec::new();
+        tree.radius(centre, d + 2.0 * self.rho, &mut buf);
+        let mut list: Vec<(u32, f32)> = buf
+            .iter()
+            .map(|&(i, e2)| (i as u32, e2.sqrt() as f32))
+            .collect();
+        list.sort_unstable_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        NearCell::Listed(list.into_boxed_slice())
     }
 
     /// The cell holding `q`: listed, or the distance within which no sample lies.
     #[inline]
-    fn cell_of(&self, q: &Point3<f64>) -> Cell {
+    fn cell_of(&self, q: &Point3<f64>, tree: &KdTree) -> Cell<'_> {
         let f = [0, 1, 2].map(|a| (q[a] - self.origin[a]) * self.inv);
         if !(f[0] >= 0.0 && f[1] >= 0.0 && f[2] >= 0.0) {
             return Cell::Clear(self.outside);
@@ -251,15 +229,18 @@ impl CellLists {
         if x >= self.dims[0] || y >= self.dims[1] || z >= self.dims[2] {
             return Cell::Clear(self.outside);
         }
-        let k = (z * self.dims[1] + y) * self.dims[0] + x;
-        if self.start[k] == self.start[k + 1] {
-            return Cell::Clear(self.floor[k] as f64);
+        let slot = self.slot[(z * self.dims[1] + y) * self.dims[0] + x];
+        if slot == FAR {
+            return Cell::Clear(self.outside);
         }
         let centre = Point3::new(
             self.origin[0] + (x as f64 + 0.5) * self.cell,
             self.origin[1] + (y as f64 + 0.5) * self.cell,
             self.origin[2] + (z as f64 + 0.5) * self.cell,
         );
-        Cell::Listed(k, centre)
+        match self.near[slot as usize].get_or_init(|| self.build(&centre, tree)) {
+            NearCell::Listed(list) => Cell::Listed(list, centre),
+            NearCell::Clear(d) => Cell::Clear(*d as f64),
+        }
     }
 }

@@ -11,6 +11,7 @@
 
 use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 use rayon::prelude::*;
+use rotcal_core::math::floor_i64;
 
 use crate::camera::Camera;
 
@@ -172,7 +173,7 @@ impl Template {
     /// Trains a template on `mesh` (see [`TemplateOptions`]).
     pub fn from_mesh(mesh: &TriangleMesh, options: &TemplateOptions) -> Result<Self> {
         check_options(options)?;
-        check_size(mesh.vertices(), &options.features)?;
+        check_size(mesh.vertices(), options)?;
         let s = mesh.sample(options.samples, options.seed)?;
         let (pts, nrm, features) = match &options.views {
             ring @ Views::Ring { .. } => ring_features(mesh, ring, &options.features)?,
@@ -188,7 +189,7 @@ impl Template {
     /// samples of its CAD surface); it needs [`Views::Sphere`].
     pub fn from_cloud(model: &PointCloud, options: &TemplateOptions) -> Result<Self> {
         check_options(options)?;
-        check_size(model.points(), &options.features)?;
+        check_size(model.points(), options)?;
         model.require_normals("a template from a point cloud")?;
         let Views::Sphere { count, cell } = options.views else {
             return Err(CalibError::InvalidArgument(
@@ -284,15 +285,27 @@ fn check_options(options: &TemplateOptions) -> Result<()> {
     Ok(())
 }
 
-/// Refuses, before any sampling, a part too large for the feature lengths: its surface
-/// occupancy grid at the score cell would exceed [`super::occupancy::MAX_OCCUPANCY_CELLS`] (a mesh in
-/// millimetres trained with lengths in metres).
-fn check_size(points: &[Point3<f64>], fo: &FeatureOptions) -> Result<()> {
+/// Refuses, before any sampling, a part too large for the feature lengths (a mesh in
+/// millimetres trained with lengths in metres): its surface occupancy grid at the score cell
+/// would exceed [`super::occupancy::MAX_OCCUPANCY_CELLS`], or its extent would span more than
+/// [`MAX_VIEW_CELLS_PER_AXIS`] sphere-view cells.
+fn check_size(points: &[Point3<f64>], options: &TemplateOptions) -> Result<()> {
     if points.is_empty() {
         return Ok(());
     }
     let (lo, hi) = bounds(points);
-    grid_dims(&lo, &hi, fo.score_cell).map(|_| ())
+    grid_dims(&lo, &hi, options.features.score_cell)?;
+    if let Views::Sphere { cell, .. } = options.views {
+        let across = (hi - lo).norm() / cell;
+        if across > MAX_VIEW_CELLS_PER_AXIS {
+            return Err(CalibError::InvalidArgument(format!(
+                "a sphere view cell of {cell:e} m spans the part in {across:.3e} cells, over the \
+                 limit of {MAX_VIEW_CELLS_PER_AXIS}: use a larger cell (the default is a third \
+                 of the voxel)"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Feature points, normals and descriptors of one view's cloud (template frame) seen from
@@ -400,29 +413,49 @@ fn looking_along(dir: &Vector3<f64>) -> Rotation3<f64> {
     Rotation3::from_basis_unchecked(&[x, y, z])
 }
 
+/// Most cells a sphere view's depth grid may span along one axis (the part's extent over
+/// the view cell).
+pub const MAX_VIEW_CELLS_PER_AXIS: f64 = 2048.0;
+
 /// The points of `cloud` (with normals) visible from direction `dir` far away: facing it and
 /// within `cell` of the front-most depth of their cell in a grid across `dir`.
 pub(super) fn visible_from(cloud: &PointCloud, dir: &Vector3<f64>, cell: f64) -> Vec<usize> {
     let normals = cloud.normals().unwrap_or_default();
     let r = looking_along(dir).inverse();
-    let proj: Vec<Vector3<f64>> = cloud.points().iter().map(|p| r * p.coords).collect();
-    let mut front: std::collections::HashMap<(i64, i64), f64> = Default::default();
-    let key = |q: &Vector3<f64>| ((q.x / cell).floor() as i64, (q.y / cell).floor() as i64);
-    for (i, q) in proj.iter().enumerate() {
-        if normals.get(i).is_some_and(|n| n.dot(dir) <= 0.05) {
-            continue;
-        }
-        let z = front.entry(key(q)).or_insert(f64::INFINITY);
-        // Camera z points at the part: smaller z is nearer.
-        *z = z.min(q.z);
-    }
-    (0..proj.len())
-        .filter(|&i| {
-            normals.get(i).is_none_or(|n| n.dot(dir) > 0.05)
-                && front
-                    .get(&key(&proj[i]))
-                    .is_some_and(|&z| proj[i].z <= z + 1.5 * cell)
+    // The facing points: index, grid cell across `dir` and depth (camera z points at the
+    // part: smaller z is nearer).
+    let facing: Vec<(usize, [i64; 2], f64)> = cloud
+        .points()
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| normals.get(i).is_none_or(|n| n.dot(dir) > 0.05))
+        .map(|(i, p)| {
+            let q = r * p.coords;
+            (i, [floor_i64(q.x / cell), floor_i64(q.y / cell)], q.z)
         })
+        .collect();
+    let (mut lo, mut hi) = ([i64::MAX; 2], [i64::MIN; 2]);
+    for (_, k, _) in &facing {
+        for a in 0..2 {
+            lo[a] = lo[a].min(k[a]);
+            hi[a] = hi[a].max(k[a]);
+        }
+    }
+    if facing.is_empty() {
+        return Vec::new();
+    }
+    // `check_size` bounds the extent in cells, so the dense grid stays small.
+    let width = (hi[0] - lo[0] + 1) as usize;
+    let slot = |k: &[i64; 2]| (k[1] - lo[1]) as usize * width + (k[0] - lo[0]) as usize;
+    let mut front = vec![f64::INFINITY; width * (hi[1] - lo[1] + 1) as usize];
+    for (_, k, z) in &facing {
+        let f = &mut front[slot(k)];
+        *f = f.min(*z);
+    }
+    facing
+        .iter()
+        .filter(|(_, k, z)| *z <= front[slot(k)] + 1.5 * cell)
+        .map(|&(i, _, _)| i)
         .collect()
 }
 
