@@ -129,9 +129,10 @@ impl TemplateOptions {
         }
     }
 
-    /// Training sized by the part itself: 40 views over the whole sphere and feature
-    /// lengths scaled by the bounding-box diagonal of `points` (a mesh's vertices or a model
-    /// cloud), 20,000 samples, and a point-pair-feature table. An empty or single-point extent is an error.
+    /// Training sized by the part itself: [`SPHERE_VIEWS`] views over the whole sphere and
+    /// feature lengths scaled by the bounding-box diagonal of `points` (a mesh's vertices or
+    /// a model cloud), 20,000 samples, and a point-pair-feature table. An empty or
+    /// single-point extent is an error.
     pub fn for_part(points: &[Point3<f64>]) -> Result<Self> {
         let diameter = extent(points).ok_or_else(|| CalibError::Degenerate {
             what: "template",
@@ -141,7 +142,7 @@ impl TemplateOptions {
         Ok(Self {
             samples: 20_000,
             views: Views::Sphere {
-                count: 40,
+                count: SPHERE_VIEWS,
                 cell: features.voxel / 3.0,
             },
             features,
@@ -412,6 +413,12 @@ fn looking_along(dir: &Vector3<f64>) -> Rotation3<f64> {
     let y = z.cross(&x);
     Rotation3::from_basis_unchecked(&[x, y, z])
 }
+
+/// Views of [`TemplateOptions::for_part`]. On the 48 seeded real-part scenes of
+/// `scripts/compare/pose_scenes.py` (sets 0 and 1), 40, 24, 16 and 12 views all found 47 of
+/// 48 with the default pipeline at the same mean error (0.096–0.120 mm); with SAC-IA alone
+/// 40 views found 39 and 24 views 38. 24 keeps SAC-IA's margin at 0.6 of the training time.
+pub const SPHERE_VIEWS: usize = 24;
 
 /// Most cells a sphere view's depth grid may span along one axis (the part's extent over
 /// the view cell).
