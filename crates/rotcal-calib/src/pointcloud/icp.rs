@@ -20,7 +20,6 @@
 
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
 use rayon::prelude::*;
-use rotcal_core::math::floor_i64;
 
 use super::cloud::PointCloud;
 use super::kdtree::KdTree;
@@ -60,63 +59,30 @@ impl MeshIndex {
     fn new(mesh: TriangleMesh, triangle: Vec<u32>, samples: &[Point3<f64>], tree: &KdTree) -> Self {
         let neighbours = vertex_neighbours(&mesh);
         // Triangles within three sample spacings of each sample: every sample within the
-        // triangle's bounding sphere grown by that radius is tested exactly. The triangles
-        // are grouped by the cell of that radius holding their centroid, and each group's
-        // candidates come from one radius query around the group; groups run in parallel
-        // and their pairs are filed per sample, each list sorted by triangle, so the lists
-        // do not depend on the thread count.
+        // triangle's bounding sphere grown by that radius is tested exactly. Triangles are
+        // taken in parallel chunks whose (sample, triangle) pairs are joined in order, then
+        // filed per sample by a stable counting sort, so each list is in triangle order
+        // whatever the thread count.
         let near_radius = 3.0 * (mesh.area() / samples.len().max(1) as f64).sqrt();
         let r2 = near_radius * near_radius;
-        let balls: Vec<(Point3<f64>, f64)> = (0..mesh.triangles().len())
-            .map(|t| {
-                let [a, b, c] = mesh.corners(t);
-                let centre = Point3::from((a.coords + b.coords + c.coords) / 3.0);
-                let reach = [a, b, c]
-                    .iter()
-                    .map(|v| (v - centre).norm())
-                    .fold(0.0, f64::max);
-                (centre, reach)
-            })
-            .collect();
-        let mut by_cell: Vec<([i64; 3], u32)> = balls
-            .iter()
-            .enumerate()
-            .map(|(t, (c, _))| {
-                (
-                    c.coords.map(|x| floor_i64(x / near_radius)).into(),
-                    t as u32,
-                )
-            })
-            .collect();
-        by_cell.sort_unstable();
-        let groups: Vec<&[([i64; 3], u32)]> = by_cell.chunk_by(|a, b| a.0 == b.0).collect();
-        let pairs: Vec<Vec<(u32, u32)>> = groups
-            .par_chunks(TRIANGLE_GROUPS)
+        let pairs: Vec<Vec<(u32, u32)>> = (0..mesh.triangles().len())
+            .collect::<Vec<_>>()
+            .par_chunks(TRIANGLE_CHUNK)
             .map(|chunk| {
                 let mut buf = Vec::new();
                 let mut pairs = Vec::new();
-                for group in chunk {
-                    let g = group.iter().fold(Vector3::zeros(), |s, &(_, t)| {
-                        s + balls[t as usize].0.coords
-                    }) / group.len() as f64;
-                    let g = Point3::from(g);
-                    let reach = group
+                for &t in chunk {
+                    let [a, b, c] = mesh.corners(t);
+                    let centre = Point3::from((a.coords + b.coords + c.coords) / 3.0);
+                    let reach = [a, b, c]
                         .iter()
-                        .map(|&(_, t)| (balls[t as usize].0 - g).norm() + balls[t as usize].1)
+                        .map(|v| (v - centre).norm())
                         .fold(0.0, f64::max);
-                    tree.radius(&g, reach + near_radius, &mut buf);
-                    for &(_, t) in group.iter() {
-                        let (centre, reach) = balls[t as usize];
-                        let bound2 = (reach + near_radius).powi(2);
-                        let [a, b, c] = mesh.corners(t as usize);
-                        for &(i, _) in &buf {
-                            let q = samples[i];
-                            if (q - centre).norm_squared() <= bound2
-                                && (q - closest_point_on_triangle(&q, &a, &b, &c)).norm_squared()
-                                    <= r2
-                            {
-                                pairs.push((i as u32, t));
-                            }
+                    tree.radius(&centre, reach + near_radius, &mut buf);
+                    for &(i, _) in &buf {
+                        let q = samples[i];
+                        if (q - closest_point_on_triangle(&q, &a, &b, &c)).norm_squared() <= r2 {
+                            pairs.push((i as u32, t as u32));
                         }
                     }
                 }
@@ -135,9 +101,6 @@ impl MeshIndex {
         for &(i, t) in pairs.iter().flatten() {
             near[fill[i as usize] as usize] = t;
             fill[i as usize] += 1;
-        }
-        for w in near_start.windows(2) {
-            near[w[0] as usize..w[1] as usize].sort_unstable();
         }
         Self {
             mesh,
@@ -165,8 +128,8 @@ impl MeshIndex {
     }
 }
 
-/// Triangle groups per parallel work item when listing the triangles near each sample.
-const TRIANGLE_GROUPS: usize = 64;
+/// Triangles per parallel work item when listing the triangles near each sample.
+const TRIANGLE_CHUNK: usize = 1024;
 
 /// For each triangle, the triangles sharing a vertex position with it (itself included),
 /// ascending. Vertices are matched by position, to 1e-9 m (STL files repeat them per facet).
