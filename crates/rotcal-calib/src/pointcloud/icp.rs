@@ -14,16 +14,16 @@
 //! The nearest triangle is found through the nearest sample `s` at distance `δ`: the
 //! closest surface point lies within `δ` of the query, hence within `2δ` of `s`, so when
 //! `2δ` is at most the lists' radius `R` (three sample spacings) the triangles within `R`
-//! of `s`, listed once per sample when the target is built, contain it. Farther queries
+//! of `s`, listed per sample on its first query (`mesh_index`), contain it. Farther queries
 //! try the triangles of the [`MESH_CANDIDATES`] nearest samples and those sharing a vertex
 //! with the best of them.
 
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
-use rayon::prelude::*;
 
 use super::cloud::PointCloud;
 use super::kdtree::KdTree;
-use super::mesh::{closest_point_on_triangle, TriangleMesh};
+use super::mesh::TriangleMesh;
+use super::mesh_index::MeshIndex;
 use super::surface_index::SurfaceIndex;
 use crate::error::{CalibError, Result};
 
@@ -40,137 +40,6 @@ pub struct IcpTarget {
     cloud: PointCloud,
     index: SurfaceIndex,
     mesh: Option<MeshIndex>,
-}
-
-/// A mesh with the triangle of every sample, the triangles sharing a vertex position with
-/// each triangle, and the triangles within [`MeshIndex::near_radius`] of each sample.
-#[derive(Debug, Clone)]
-struct MeshIndex {
-    mesh: TriangleMesh,
-    triangle: Vec<u32>,
-    neighbours: Vec<Vec<u32>>,
-    /// Triangles near sample `i`: `near[near_start[i]..near_start[i + 1]]`.
-    near: Vec<u32>,
-    near_start: Vec<u32>,
-    near_radius: f64,
-}
-
-impl MeshIndex {
-    fn new(mesh: TriangleMesh, triangle: Vec<u32>, samples: &[Point3<f64>], tree: &KdTree) -> Self {
-        let neighbours = vertex_neighbours(&mesh);
-        // Triangles within three sample spacings of each sample: every sample within the
-        // triangle's bounding sphere grown by that radius is tested exactly. Triangles are
-        // taken in parallel chunks whose (sample, triangle) pairs are joined in order, then
-        // filed per sample by a stable counting sort, so each list is in triangle order
-        // whatever the thread count.
-        let near_radius = 3.0 * (mesh.area() / samples.len().max(1) as f64).sqrt();
-        let r2 = near_radius * near_radius;
-        let pairs: Vec<Vec<(u32, u32)>> = (0..mesh.triangles().len())
-            .collect::<Vec<_>>()
-            .par_chunks(TRIANGLE_CHUNK)
-            .map(|chunk| {
-                let mut buf = Vec::new();
-                let mut pairs = Vec::new();
-                for &t in chunk {
-                    let [a, b, c] = mesh.corners(t);
-                    let centre = Point3::from((a.coords + b.coords + c.coords) / 3.0);
-                    let reach = [a, b, c]
-                        .iter()
-                        .map(|v| (v - centre).norm())
-                        .fold(0.0, f64::max);
-                    tree.radius(&centre, reach + near_radius, &mut buf);
-                    for &(i, _) in &buf {
-                        let q = samples[i];
-                        if (q - closest_point_on_triangle(&q, &a, &b, &c)).norm_squared() <= r2 {
-                            pairs.push((i as u32, t as u32));
-                        }
-                    }
-                }
-                pairs
-            })
-            .collect();
-        let mut near_start = vec![0u32; samples.len() + 1];
-        for &(i, _) in pairs.iter().flatten() {
-            near_start[i as usize + 1] += 1;
-        }
-        for i in 0..samples.len() {
-            near_start[i + 1] += near_start[i];
-        }
-        let mut fill = near_start.clone();
-        let mut near = vec![0u32; near_start[samples.len()] as usize];
-        for &(i, t) in pairs.iter().flatten() {
-            near[fill[i as usize] as usize] = t;
-            fill[i as usize] += 1;
-        }
-        Self {
-            mesh,
-            triangle,
-            neighbours,
-            near,
-            near_start,
-            near_radius,
-        }
-    }
-
-    /// The closest point on the triangles listed for sample `i`, its squared distance to `p`
-    /// and the triangle.
-    fn closest_near(&self, i: usize, p: &Point3<f64>) -> Option<(f64, Point3<f64>, u32)> {
-        let list = &self.near[self.near_start[i] as usize..self.near_start[i + 1] as usize];
-        let mut best: Option<(f64, Point3<f64>, u32)> = None;
-        for &t in list {
-            let c = self.mesh.closest_point_on_triangle(t as usize, p);
-            let d = (p - c).norm_squared();
-            if best.is_none_or(|b| d < b.0) {
-                best = Some((d, c, t));
-            }
-        }
-        best
-    }
-}
-
-/// Triangles per parallel work item when listing the triangles near each sample.
-const TRIANGLE_CHUNK: usize = 1024;
-
-/// For each triangle, the triangles sharing a vertex position with it (itself included),
-/// ascending. Vertices are matched by position, to 1e-9 m (STL files repeat them per facet).
-fn vertex_neighbours(mesh: &TriangleMesh) -> Vec<Vec<u32>> {
-    let key = |p: &Point3<f64>| [p.x, p.y, p.z].map(|c| (c * 1e9).round() as i64);
-    // (position, triangle) for every corner, grouped by position.
-    let mut corners: Vec<([i64; 3], u32)> = mesh
-        .triangles()
-        .iter()
-        .enumerate()
-        .flat_map(|(t, tri)| tri.map(|v| (key(&mesh.vertices()[v as usize]), t as u32)))
-        .collect();
-    corners.sort_unstable();
-    // Where each position's run of corners starts, and the run of each triangle's corners.
-    let mut group_start = Vec::new();
-    let mut corner_group = vec![0u32; corners.len()];
-    let mut filled = vec![0usize; mesh.triangles().len()];
-    for (k, &(p, t)) in corners.iter().enumerate() {
-        if k == 0 || corners[k - 1].0 != p {
-            group_start.push(k as u32);
-        }
-        let t = t as usize;
-        corner_group[3 * t + filled[t]] = (group_start.len() - 1) as u32;
-        filled[t] += 1;
-    }
-    group_start.push(corners.len() as u32);
-    (0..mesh.triangles().len())
-        .map(|t| {
-            let mut n: Vec<u32> = corner_group[3 * t..3 * t + 3]
-                .iter()
-                .flat_map(|&g| {
-                    corners[group_start[g as usize] as usize..group_start[g as usize + 1] as usize]
-                        .iter()
-                        .map(|&(_, u)| u)
-                })
-                .collect();
-            n.sort_unstable();
-            n.dedup();
-            n
-        })
-        .collect()
 }
 
 impl IcpTarget {
@@ -208,12 +77,7 @@ impl IcpTarget {
             ));
         }
         let mut t = Self::new(cloud)?;
-        t.mesh = Some(MeshIndex::new(
-            mesh,
-            triangle,
-            t.cloud.points(),
-            t.index.tree(),
-        ));
+        t.mesh = Some(MeshIndex::new(mesh, triangle, t.cloud.points()));
         Ok(t)
     }
 
@@ -258,7 +122,6 @@ impl IcpTarget {
                 let MeshIndex {
                     mesh,
                     triangle: tri,
-                    neighbours,
                     ..
                 } = index;
                 // Skip the search for points far from every sample: within the gate of the
@@ -266,7 +129,7 @@ impl IcpTarget {
                 // than twice the gate for any sensible sampling.
                 let (i, d2_nearest) = self.index.nearest_within(p, 4.0 * max_d2)?;
                 if 4.0 * d2_nearest <= index.near_radius * index.near_radius {
-                    let (d, c, t) = index.closest_near(i, p)?;
+                    let (d, c, t) = index.closest_near(i, &self.cloud.points()[i], p)?;
                     return Some((c, mesh.face_normal(t as usize), d.min(d2_nearest)));
                 }
                 self.index.tree().knn(p, MESH_CANDIDATES, buf);
@@ -290,7 +153,7 @@ impl IcpTarget {
                 // concave edges): try the triangles around the best one.
                 for _ in 0..3 {
                     let start = t;
-                    for &u in &neighbours[start as usize] {
+                    for u in index.neighbours(start) {
                         let cu = mesh.closest_point_on_triangle(u as usize, p);
                         let du = (p - cu).norm_squared();
                         if du < d {

@@ -22,6 +22,7 @@
 //! | [`template_file`] | saving and loading trained templates |
 //! | [`visibility`] | visibility-aware scoring of a pose against a depth scan (coverage, see-through penalty) |
 //! | [`mesh`] | triangle meshes: STL reader, area-weighted sampling, procedural parts |
+//! | `mesh_index` | the triangles near each ICP-target sample (built on first query) and the vertex adjacency |
 //! | [`scene`] | synthetic depth-camera scenes (z-buffer, clutter, noise, dropout) |
 //! | [`experiments`] | the paper's Tables 2–4 on synthetic scenes: matching rate, flat and stacked positioning |
 
@@ -34,6 +35,7 @@ pub mod icp;
 pub mod kdtree;
 pub mod matching;
 pub mod mesh;
+mod mesh_index;
 pub mod neighbours;
 pub mod normals;
 pub mod occupancy;

@@ -19,7 +19,7 @@ use super::cloud::{bounds, PointCloud};
 use super::filters::voxel_downsample;
 use super::fpfh::{compute_fpfh, Fpfh};
 use super::icp::IcpTarget;
-use super::mesh::TriangleMesh;
+use super::mesh::{MeshSample, TriangleMesh};
 use super::normals::{estimate_normals, NormalOrientation};
 use super::occupancy::{grid_dims, OccupancyGrid};
 use super::ppf::{PpfModel, PpfOptions};
@@ -175,15 +175,19 @@ impl Template {
     pub fn from_mesh(mesh: &TriangleMesh, options: &TemplateOptions) -> Result<Self> {
         check_options(options)?;
         check_size(mesh.vertices(), options)?;
-        let s = mesh.sample(options.samples, options.seed)?;
-        let (pts, nrm, features) = match &options.views {
-            ring @ Views::Ring { .. } => ring_features(mesh, ring, &options.features)?,
-            Views::Sphere { count, cell } => {
-                sphere_features(&s.cloud, *count, *cell, &options.features)?
-            }
-        };
-        let target = IcpTarget::from_mesh_sample(s.cloud, mesh.clone(), s.triangle)?;
-        Self::assemble(target, pts, nrm, features, options.features, options.ppf)
+        let MeshSample { cloud, triangle } = mesh.sample(options.samples, options.seed)?;
+        // The views and the ICP target are independent: built side by side.
+        let (trained, target) = rayon::join(
+            || match &options.views {
+                ring @ Views::Ring { .. } => ring_features(mesh, ring, &options.features),
+                Views::Sphere { count, cell } => {
+                    sphere_features(&cloud, *count, *cell, &options.features)
+                }
+            },
+            || IcpTarget::from_mesh_sample(cloud.clone(), mesh.clone(), triangle),
+        );
+        let (pts, nrm, features) = trained?;
+        Self::assemble(target?, pts, nrm, features, options.features, options.ppf)
     }
 
     /// Trains a template on a model point cloud with outward normals (a scan of the part or
@@ -197,9 +201,12 @@ impl Template {
                 "a template from a point cloud needs sphere views (no mesh to render)".into(),
             ));
         };
-        let (pts, nrm, features) = sphere_features(model, count, cell, &options.features)?;
-        let target = IcpTarget::new(model.clone())?;
-        Self::assemble(target, pts, nrm, features, options.features, options.ppf)
+        let (trained, target) = rayon::join(
+            || sphere_features(model, count, cell, &options.features),
+            || IcpTarget::new(model.clone()),
+        );
+        let (pts, nrm, features) = trained?;
+        Self::assemble(target?, pts, nrm, features, options.features, options.ppf)
     }
 
     /// Builds a template from trained parts (also used when loading one).
@@ -217,16 +224,23 @@ impl Template {
                 reason: "the training views saw (almost) nothing of the part".into(),
             });
         }
-        let surface = OccupancyGrid::new(target.cloud().points(), options.score_cell)?;
         let diameter = extent(target.cloud().points()).unwrap_or(0.0);
-        let ppf = ppf
-            .map(|o| PpfModel::new(target.cloud(), diameter, &o))
-            .transpose()?;
+        // The point-pair table and the SAC-IA target are independent: built side by side.
+        let (ppf, coarse) = rayon::join(
+            || {
+                ppf.map(|o| PpfModel::new(target.cloud(), diameter, &o))
+                    .transpose()
+            },
+            || {
+                let surface = OccupancyGrid::new(target.cloud().points(), options.score_cell)?;
+                SacIaTarget::new(PointCloud::with_normals(pts, nrm)?, features, surface)
+            },
+        );
         Ok(Self {
             target,
-            coarse: SacIaTarget::new(PointCloud::with_normals(pts, nrm)?, features, surface)?,
+            coarse: coarse?,
             options,
-            ppf,
+            ppf: ppf?,
             diameter,
         })
     }
