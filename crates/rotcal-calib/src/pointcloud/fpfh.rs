@@ -35,24 +35,37 @@ pub fn compute_fpfh(cloud: &PointCloud, radius: f64) -> Result<Vec<Fpfh>> {
     let mut nb = Vec::new();
     let mut neighbours: Vec<Vec<(u32, f32)>> = Vec::with_capacity(pts.len());
     let mut spfh = vec![[0.0f32; FPFH_LEN]; pts.len()];
+    // Each pair is evaluated once, from its lower index, for both points: the features of
+    // (i, j) and (j, i) agree unless the two normals make the same angle with the line
+    // (then the source differs, and (j, i) is evaluated on its own). The histograms count
+    // in exact f32 integers, so the order of the additions does not matter.
     for (i, p) in pts.iter().enumerate() {
         tree.radius(p, radius, &mut nb);
         let mut list = Vec::with_capacity(nb.len());
-        let h = &mut spfh[i];
         for &(j, d2) in &nb {
             if j == i || d2 <= 0.0 {
                 continue;
             }
             list.push((j as u32, d2.sqrt() as f32));
-            if let Some((f1, f2, f3)) = pair_features(p, &normals[i], &pts[j], &normals[j]) {
-                h[bin(f1, -1.0, 1.0)] += 1.0;
-                h[BINS + bin(f2, -1.0, 1.0)] += 1.0;
-                h[2 * BINS + bin(f3, -std::f64::consts::PI, std::f64::consts::PI)] += 1.0;
+            if j < i {
+                continue;
             }
+            let (n_i, n_j) = (&normals[i], &normals[j]);
+            let forward = pair_features(p, n_i, &pts[j], n_j);
+            count(&mut spfh[i], forward);
+            // The line as `pair_features` normalises it.
+            let d = pts[j] - p;
+            let d = d / d.norm();
+            let reverse = if n_i.dot(&d).abs() == n_j.dot(&d).abs() {
+                pair_features(&pts[j], n_j, p, n_i)
+            } else {
+                forward
+            };
+            count(&mut spfh[j], reverse);
         }
-        normalise(h);
         neighbours.push(list);
     }
+    spfh.iter_mut().for_each(normalise);
     let mut out = Vec::with_capacity(pts.len());
     for (i, list) in neighbours.iter().enumerate() {
         let mut f = spfh[i];
@@ -69,6 +82,15 @@ pub fn compute_fpfh(cloud: &PointCloud, radius: f64) -> Result<Vec<Fpfh>> {
         out.push(f);
     }
     Ok(out)
+}
+
+/// Adds a pair's three angles to a histogram.
+fn count(h: &mut Fpfh, features: Option<(f64, f64, f64)>) {
+    if let Some((f1, f2, f3)) = features {
+        h[bin(f1, -1.0, 1.0)] += 1.0;
+        h[BINS + bin(f2, -1.0, 1.0)] += 1.0;
+        h[2 * BINS + bin(f3, -std::f64::consts::PI, std::f64::consts::PI)] += 1.0;
+    }
 }
 
 fn normalise(h: &mut Fpfh) {

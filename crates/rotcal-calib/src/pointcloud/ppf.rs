@@ -192,21 +192,27 @@ impl PpfModel {
             .collect();
         let frames = &shell.frames;
         let n = shell.points.len();
-        // Every ordered pair, row by row in parallel; rows are joined in order, so the table
-        // does not depend on the thread count.
+        // Every ordered pair: row r holds the pairs (r, i) and (i, r) for i > r, whose
+        // features share one evaluation. Rows run in parallel and are joined in order, so
+        // the table does not depend on the thread count.
         let rows: Vec<Vec<(u32, u32)>> = frames
             .par_iter()
             .enumerate()
             .map(|(r, frame)| {
                 let (p_r, n_r) = (&shell.points[r], &shell.normals[r]);
-                let mut row = Vec::with_capacity(n - 1);
-                for (i, (p_i, n_i)) in shell.points.iter().zip(&shell.normals).enumerate() {
-                    if i == r {
+                let mut row = Vec::with_capacity(2 * (n - r - 1));
+                for i in r + 1..n {
+                    let (p_i, n_i) = (&shell.points[i], &shell.normals[i]);
+                    let Some((forward, reverse)) = shell.pair_values(p_r, n_r, p_i, n_i) else {
                         continue;
-                    }
-                    if let Some(q) = shell.quantise_pair(p_r, n_r, p_i, n_i) {
+                    };
+                    if let Some(q) = shell.quantise(&forward) {
                         let alpha = frame.alpha(p_i) as u32;
                         row.push((shell.key(&q.bins) as u32, (r as u32) << 16 | alpha));
+                    }
+                    if let Some(q) = shell.quantise(&reverse) {
+                        let alpha = frames[i].alpha(p_r) as u32;
+                        row.push((shell.key(&q.bins) as u32, (i as u32) << 16 | alpha));
                     }
                 }
                 row
@@ -262,6 +268,20 @@ impl PpfModel {
         p_i: &Point3<f64>,
         n_i: &Vector3<f64>,
     ) -> Option<Quantised> {
+        self.quantise(&self.pair_values(p_r, n_r, p_i, n_i)?.0)
+    }
+
+    /// The feature of the pair `(p_r, n_r) → (p_i, n_i)` and of the reverse pair, in steps
+    /// (distance over the step, angles over the angle step); `None` for coincident points.
+    /// Each is bit for bit what evaluating its own pair gives: the reverse line is the exact
+    /// negation of the forward one.
+    fn pair_values(
+        &self,
+        p_r: &Point3<f64>,
+        n_r: &Vector3<f64>,
+        p_i: &Point3<f64>,
+        n_i: &Vector3<f64>,
+    ) -> Option<([f64; 4], [f64; 4])> {
         let d = p_i - p_r;
         let len = d.norm();
         if len < 1e-12 * self.diameter {
@@ -269,12 +289,19 @@ impl PpfModel {
         }
         let u = d / len;
         let angle_step = std::f64::consts::PI / self.options.angle_bins as f64;
-        let values = [
-            len / self.step,
-            acos(n_r.dot(&u)) / angle_step,
-            acos(n_i.dot(&u)) / angle_step,
-            acos(n_r.dot(n_i)) / angle_step,
-        ];
+        let (r_out, r_in) = acos_both(n_r.dot(&u));
+        let (i_out, i_in) = acos_both(n_i.dot(&u));
+        let between = acos(n_r.dot(n_i)) / angle_step;
+        let distance = len / self.step;
+        Some((
+            [distance, r_out / angle_step, i_out / angle_step, between],
+            [distance, i_in / angle_step, r_in / angle_step, between],
+        ))
+    }
+
+    /// Bins of a pair's feature values ([`PpfModel::pair_values`]); `None` beyond the
+    /// diameter.
+    fn quantise(&self, values: &[f64; 4]) -> Option<Quantised> {
         let limits = [
             self.distance_bins,
             self.options.angle_bins,
@@ -445,6 +472,26 @@ pub const MAX_TABLE_KEYS: usize = 1 << 25;
 /// 2e-8 rad): a few times cheaper than the libm call, and the same function quantises the
 /// model's and the scene's features, so bins stay consistent.
 fn acos(x: f64) -> f64 {
+    let r = acos_of_magnitude(x);
+    if x < 0.0 {
+        std::f64::consts::PI - r
+    } else {
+        r
+    }
+}
+
+/// [`acos`] of `x` and of `-x`, from one evaluation.
+fn acos_both(x: f64) -> (f64, f64) {
+    let r = acos_of_magnitude(x);
+    let flipped = std::f64::consts::PI - r;
+    (
+        if x < 0.0 { flipped } else { r },
+        if -x < 0.0 { flipped } else { r },
+    )
+}
+
+/// The A&S 4.4.46 polynomial at `|x|` clamped to 1 (`acos(|x|)`).
+fn acos_of_magnitude(x: f64) -> f64 {
     let a = x.abs().min(1.0);
     let p = -0.001_262_491_1;
     let p = p * a + 0.006_670_090_1;
@@ -454,12 +501,7 @@ fn acos(x: f64) -> f64 {
     let p = p * a + 0.088_978_987_4;
     let p = p * a - 0.214_598_801_6;
     let p = p * a + 1.570_796_305_0;
-    let r = (1.0 - a).sqrt() * p;
-    if x < 0.0 {
-        std::f64::consts::PI - r
-    } else {
-        r
-    }
+    (1.0 - a).sqrt() * p
 }
 
 #[cfg(test)]
@@ -472,6 +514,10 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(worst < 5e-8, "{worst}");
         assert_eq!(super::acos(2.0), 0.0);
+        for x in [-1.0, -0.7, -1e-300, -0.0, 0.0, 1e-300, 0.3, 1.0, 2.0] {
+            let both = super::acos_both(x);
+            assert_eq!(both, (super::acos(x), super::acos(-x)), "{x}");
+        }
         assert!((super::acos(-2.0) - std::f64::consts::PI).abs() < 5e-8);
     }
 }
