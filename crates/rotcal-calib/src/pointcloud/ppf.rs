@@ -201,8 +201,8 @@ impl PpfModel {
             .map(|(r, frame)| {
                 let (p_r, n_r) = (&shell.points[r], &shell.normals[r]);
                 let mut row = Vec::with_capacity(2 * (n - r - 1));
-                for i in r + 1..n {
-                    let (p_i, n_i) = (&shell.points[i], &shell.normals[i]);
+                let others = shell.points.iter().zip(&shell.normals).zip(frames);
+                for (i, ((p_i, n_i), frame_i)) in others.enumerate().skip(r + 1) {
                     let Some((forward, reverse)) = shell.pair_values(p_r, n_r, p_i, n_i) else {
                         continue;
                     };
@@ -211,7 +211,7 @@ impl PpfModel {
                         row.push((shell.key(&q.bins) as u32, (r as u32) << 16 | alpha));
                     }
                     if let Some(q) = shell.quantise(&reverse) {
-                        let alpha = frames[i].alpha(p_r) as u32;
+                        let alpha = frame_i.alpha(p_r) as u32;
                         row.push((shell.key(&q.bins) as u32, (i as u32) << 16 | alpha));
                     }
                 }
