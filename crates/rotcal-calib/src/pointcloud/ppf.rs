@@ -23,6 +23,7 @@
 
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
+use rotcal_core::math::floor_i64;
 
 use super::cloud::PointCloud;
 use super::filters::voxel_downsample;
@@ -312,7 +313,7 @@ impl PpfModel {
         let mut near = [0i8; 4];
         for c in 0..4 {
             let v = values[c];
-            let b = v.floor();
+            let b = floor_i64(v) as f64;
             if b >= limits[c] as f64 {
                 if c == 0 {
                     return None;
