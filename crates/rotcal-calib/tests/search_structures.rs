@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use rotcal_calib::pointcloud::experiments::table2_part;
 use rotcal_calib::pointcloud::fpfh::{Fpfh, FPFH_LEN};
 use rotcal_calib::pointcloud::matching::{nearest_descriptors, DescriptorIndex};
-use rotcal_calib::pointcloud::surface_index::SurfaceIndex;
+use rotcal_calib::pointcloud::surface_index::{SurfaceIndex, BUILD_AFTER};
 
 #[test]
 fn surface_index_returns_the_brute_force_nearest_sample() {
@@ -27,7 +27,10 @@ fn surface_index_returns_the_brute_force_nearest_sample() {
             .map(|(i, p)| (i, (p - q).norm_squared()))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .filter(|e| e.1 <= max_d2);
-        assert_eq!(index.nearest_within(&q, max_d2), brute, "query {q:?}");
+        // The first queries of a cell go to the k-d tree, the later ones to its list.
+        for _ in 0..=BUILD_AFTER {
+            assert_eq!(index.nearest_within(&q, max_d2), brute, "query {q:?}");
+        }
     }
     assert_eq!(
         SurfaceIndex::new(&[Point3::origin()]).nearest_within(&Point3::new(1.0, 0.0, 0.0), 2.0),

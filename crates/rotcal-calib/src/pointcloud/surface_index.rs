@@ -11,11 +11,13 @@
 //! other queries, and every query when the grid would exceed [`MAX_CELLS`], go to the k-d
 //! tree. The answers are the tree's (the nearest sample, exactly).
 //!
-//! A cell's list is built on the first query that falls in it (training only flags the
-//! cells near the samples), so a template pays only for the cells its scenes reach. The
-//! list is a function of the cell alone, so the answers do not depend on the order or the
+//! A cell's list is built when [`BUILD_AFTER`] queries have fallen in it (training only
+//! flags the cells near the samples; until then the k-d tree answers), so a template pays
+//! only for the cells its scenes use. The list is a function of the cell alone and both
+//! paths give the exact nearest sample, so the answers do not depend on the order or the
 //! thread of the queries.
 
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::OnceLock;
 
 use nalgebra::Point3;
@@ -27,6 +29,11 @@ pub const BAND: f64 = 2.5;
 
 /// Largest grid (cells) built; beyond it every query uses the k-d tree.
 pub const MAX_CELLS: usize = 4_000_000;
+
+/// Queries of a near cell answered by the k-d tree before its list is built (callgrind, 4
+/// real-part scenes: 3, 8 and 32 cost the same within 2 %; building on the first query
+/// cost 16 % more in the first registration).
+pub const BUILD_AFTER: u8 = 8;
 
 /// Slot of a grid cell too far from every sample to be listed.
 const FAR: u32 = u32::MAX;
@@ -45,11 +52,28 @@ struct CellLists {
     slot: Vec<u32>,
     /// The cells within [`BAND`] + ½ edges of a sample, each built on its first query.
     near: Vec<OnceLock<NearCell>>,
+    /// Queries of each near cell answered by the k-d tree before its list is built.
+    misses: Misses,
     /// Half the cell diagonal.
     rho: f64,
     /// A lower bound on the distance from any point of a [`FAR`] cell, or outside the
     /// grid, to the samples.
     outside: f64,
+}
+
+/// Per near cell, the queries answered by the k-d tree so far.
+#[derive(Debug)]
+struct Misses(Vec<AtomicU8>);
+
+impl Clone for Misses {
+    fn clone(&self) -> Self {
+        Self(
+            self.0
+                .iter()
+                .map(|m| AtomicU8::new(m.load(Ordering::Relaxed)))
+                .collect(),
+        )
+    }
 }
 
 /// A near cell once built.
@@ -69,6 +93,8 @@ enum Cell<'a> {
     Listed(&'a [(u32, f32)], Point3<f64>),
     /// No sample within this distance.
     Clear(f64),
+    /// A near cell queried fewer than [`BUILD_AFTER`] times so far: ask the k-d tree.
+    Unbuilt,
 }
 
 /// A k-d tree over surface samples with near-surface cell lists for fast exact nearest
@@ -123,7 +149,7 @@ impl SurfaceIndex {
                 (best.1 <= max_d2).then_some((best.0 as usize, best.1))
             }
             Cell::Clear(d) if d * d > max_d2 => None,
-            Cell::Clear(_) => self.tree.nearest_within(q, max_d2),
+            Cell::Clear(_) | Cell::Unbuilt => self.tree.nearest_within(q, max_d2),
         }
     }
 }
@@ -194,6 +220,7 @@ impl CellLists {
             dims,
             slot,
             near: (0..count).map(|_| OnceLock::new()).collect(),
+            misses: Misses((0..count).map(|_| AtomicU8::new(0)).collect()),
             rho: 0.5 * 3f64.sqrt() * cell,
             // A sample outside the cube of ±r cells around a cell is at least r edges from it.
             outside: r as f64 * cell,
@@ -238,7 +265,16 @@ impl CellLists {
             self.origin[1] + (y as f64 + 0.5) * self.cell,
             self.origin[2] + (z as f64 + 0.5) * self.cell,
         );
-        match self.near[slot as usize].get_or_init(|| self.build(&centre, tree)) {
+        let slot = slot as usize;
+        // A cell's list costs about as much as a dozen tree queries: cells that queries
+        // only graze (wrong hypotheses, outliers) never get one. The answers are the same
+        // either way, so racing counts cannot change them.
+        if self.near[slot].get().is_none()
+            && self.misses.0[slot].fetch_add(1, Ordering::Relaxed) < BUILD_AFTER
+        {
+            return Cell::Unbuilt;
+        }
+        match self.near[slot].get_or_init(|| self.build(&centre, tree)) {
             NearCell::Listed(list) => Cell::Listed(list, centre),
             NearCell::Clear(d) => Cell::Clear(*d as f64),
         }
