@@ -213,7 +213,8 @@ fn mismatched_units_are_an_error() {
 }
 
 /// A sphere-view cell far too small for the part (lengths in metres for a part in
-/// millimetres) is refused before any training, naming the cell.
+/// millimetres) is refused before any training, naming the cell; a NaN, infinite, zero or
+/// negative cell and zero views are refused as settings.
 #[test]
 fn view_cell_too_small_for_the_part_is_an_error() {
     let mesh = part();
@@ -224,6 +225,20 @@ fn view_cell_too_small_for_the_part_is_an_error() {
     };
     let e = Template::from_mesh(&mesh, &options).unwrap_err();
     assert!(e.to_string().contains("view cell"), "{e}");
+    for (count, cell) in [
+        (8, f64::NAN),
+        (8, f64::INFINITY),
+        (8, 0.0),
+        (8, -1e-3),
+        (0, 1e-3),
+    ] {
+        options.views = Views::Sphere { count, cell };
+        let e = Template::from_mesh(&mesh, &options).unwrap_err();
+        assert!(
+            e.to_string().contains("at least one view"),
+            "{count} {cell}: {e}"
+        );
+    }
 }
 
 /// A saved and loaded template gives the same pose as the original; corrupt files are errors.

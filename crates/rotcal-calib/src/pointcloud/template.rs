@@ -455,15 +455,15 @@ pub(super) fn visible_from(cloud: &PointCloud, dir: &Vector3<f64>, cell: f64) ->
             (i, [floor_i64(q.x / cell), floor_i64(q.y / cell)], q.z)
         })
         .collect();
+    if facing.is_empty() {
+        return Vec::new();
+    }
     let (mut lo, mut hi) = ([i64::MAX; 2], [i64::MIN; 2]);
     for (_, k, _) in &facing {
         for a in 0..2 {
             lo[a] = lo[a].min(k[a]);
             hi[a] = hi[a].max(k[a]);
         }
-    }
-    if facing.is_empty() {
-        return Vec::new();
     }
     // `check_size` bounds the extent in cells, so the dense grid stays small.
     let width = (hi[0] - lo[0] + 1) as usize;
