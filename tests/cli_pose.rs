@@ -74,6 +74,9 @@ fn pose_command_finds_the_part_in_a_mm_scan() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["success"], true);
+    let equivalents = v["equivalent_poses"].as_array().unwrap();
+    assert!(equivalents.iter().all(|p| p.as_array().unwrap().len() == 4));
+    assert!(v["symmetry_axis"].is_null() || v["symmetry_axis"]["direction"].is_array());
     let m: Vec<f64> = v["pose"]
         .as_array()
         .unwrap()

@@ -1913,6 +1913,10 @@ class Template:
     def __reduce__(self) -> tuple[Callable[[bytes], Template], tuple[bytes]]:
         """Pickling: rebuilt from its bytes by :func:`_template_from_bytes`."""
     @property
+    def symmetry(self) -> _Symmetry:
+        """The part's rotational symmetries: ``elements`` (K, 4, 4) motions mapping it onto itself
+        (identity excluded) and ``axis``, None or ``(point, direction)`` of a continuous axis."""
+    @property
     def diameter(self) -> float:
         """The bounding-box diagonal of the part, m."""
     @property
@@ -1924,6 +1928,11 @@ class _Ambiguity(TypedDict):
     fitness: float
     inlier_rmse: float
     angle: float
+    symmetric: bool
+
+class _Symmetry(TypedDict):
+    elements: NDArray[np.float64]
+    axis: tuple[NDArray[np.float64], NDArray[np.float64]] | None
 
 @final
 class Registration:
@@ -1944,6 +1953,12 @@ class Registration:
     @property
     def ambiguity(self) -> _Ambiguity | None:
         """A clearly distinct pose that fits almost as well (symmetric parts), or None."""
+    @property
+    def equivalent_poses(self) -> NDArray[np.float64]:
+        """The poses equal to ``pose`` up to the part's symmetries, (K, 4, 4), ``pose`` excluded."""
+    @property
+    def symmetry_axis(self) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+        """``(point, direction)`` in the scene frame of a continuous symmetry axis, or None."""
     @property
     def below_support(self) -> float:
         """Share of the part's surface samples beyond the removed support plane."""

@@ -10,7 +10,10 @@ the GIL. Scan files: :func:`read_point_cloud` / :func:`write_point_cloud` (PLY a
 binary, PCD ascii, binary and binary_compressed; normals, colours, a ``unit`` for mm files).
 Templates train on a mesh for a known camera (the paper's ``Template(mesh, camera)``), on the
 whole view sphere sized by the part (:meth:`Template.for_part`) or on a model cloud
-(:meth:`Template.from_cloud`); they save, load and pickle.
+(:meth:`Template.from_cloud`); they save, load and pickle. Training finds the part's rotational
+symmetries (:attr:`Template.symmetry`: a finite group, or a continuous axis and its flip), and a
+:class:`Registration` lists the poses equivalent to the one it reports
+(:attr:`Registration.equivalent_poses`, :attr:`Registration.symmetry_axis`).
 """
 
 from ._rotcal import (

@@ -184,3 +184,62 @@ def test_each_coarse_source_finds_the_part() -> None:
     ring = Template(part, Camera(600.0, 600.0, 320.0, 240.0, 640, 480), distance=0.5, tilt=0.5)
     with pytest.raises(RotcalError, match="point-pair table"):
         estimate_pose(points, ring, coarse="ppf")
+
+
+def _surface_gap(mesh: TriangleMesh, motion: np.ndarray) -> float:
+    """The largest distance from ``motion`` applied to surface samples of ``mesh`` to the
+    nearest of a denser sample of that surface (scipy's k-d tree, independent of rotcal's)."""
+    from scipy.spatial import cKDTree
+
+    dense, _ = mesh.sample(200000, seed=11)
+    probe, _ = mesh.sample(2000, seed=12)
+    moved = probe @ motion[:3, :3].T + motion[:3, 3]
+    return float(cKDTree(dense).query(moved)[0].max())
+
+
+def test_template_symmetries_map_the_part_onto_itself() -> None:
+    import pickle
+
+    from reference_math import erd_robots
+
+    disc = TriangleMesh.cylinder(0.05, 0.02, 64)
+    s = Template.for_part(disc).symmetry
+    assert s["elements"].shape == (1, 4, 4) and s["axis"] is not None
+    point, direction = s["axis"]
+    assert abs(direction[2]) > 1 - 1e-4 and np.linalg.norm(point[:2]) < 0.5e-3
+    box = Template.for_part(TriangleMesh.cuboid([0.1, 0.06, 0.03]))
+    assert box.symmetry["elements"].shape == (3, 4, 4) and box.symmetry["axis"] is None
+    for g in box.symmetry["elements"]:
+        assert _surface_gap(TriangleMesh.cuboid([0.1, 0.06, 0.03]), g) < 1e-3
+    np.testing.assert_array_equal(pickle.loads(pickle.dumps(box)).symmetry["elements"], box.symmetry["elements"])
+    bored = TriangleMesh.box_with_bore([0.08, 0.06, 0.03], (0.018, 0.01), 0.01, 0.02)
+    assert Template.for_part(bored).symmetry["elements"].shape == (0, 4, 4)
+    # A vendor link (example-robot-data from PyPI): whatever it reports is a true symmetry.
+    arm = erd_robots() / "ur_description/meshes/ur5/collision/upperarm.stl"
+    link = TriangleMesh.read(str(arm))
+    size = float(np.linalg.norm(np.ptp(link.vertices, axis=0)))
+    for g in Template.for_part(link).symmetry["elements"]:
+        assert _surface_gap(link, g) < 0.005 * size
+
+
+def test_pose_of_a_symmetric_part_lists_its_equivalents() -> None:
+    part = TriangleMesh.cuboid([0.08, 0.06, 0.03])
+    template = Template.for_part(part)
+    yaw = 0.4
+    rot = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+    points, truth = _resting_scene(part, rot, 7)
+    reg = estimate_pose(points, template, seed=0)
+    assert reg.success and reg.symmetry_axis is None
+    poses = np.concatenate([reg.pose[None], reg.equivalent_poses])
+    assert poses.shape == (4, 4, 4)
+    assert min(_angle(p, truth) for p in poses) < 1.0
+    np.testing.assert_allclose(poses[:, :3, 3], np.tile(truth[:3, 3], (4, 1)), atol=1e-3)
+    if reg.ambiguity is not None:
+        assert reg.ambiguity["symmetric"]
+    disc = TriangleMesh.cylinder(0.05, 0.02, 64)
+    points, truth = _resting_scene(disc, np.eye(3), 8)
+    reg = estimate_pose(points, Template.for_part(disc), seed=0)
+    assert reg.success and reg.symmetry_axis is not None
+    point, direction = reg.symmetry_axis
+    assert abs(direction @ truth[:3, 2]) > np.cos(np.radians(1.0))
+    assert np.linalg.norm(np.cross(point - truth[:3, 3], truth[:3, 2])) < 1e-3

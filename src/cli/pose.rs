@@ -71,6 +71,12 @@ pub fn run(args: PoseArgs) -> Result<(), String> {
         "fitness": reg.fitness,
         "inlier_rmse": reg.inlier_rmse,
         "ambiguous": reg.ambiguity.is_some(),
+        "symmetric_rival": reg.ambiguity.is_some_and(|a| a.symmetric),
+        "equivalent_poses": reg.equivalent_poses.iter().map(rows).collect::<Vec<_>>(),
+        "symmetry_axis": reg.symmetry_axis.map(|(p, d)| json!({
+            "point": [p.x, p.y, p.z],
+            "direction": [d.x, d.y, d.z],
+        })),
         "hypotheses": reg.hypotheses.iter().map(|h| json!({
             "pose": rows(&h.pose),
             "score": h.visibility.score(),

@@ -257,6 +257,18 @@ pub fn homogeneous_to_py(py: Python<'_>, values: Vec<f64>) -> Bound<'_, PyArray3
     PyArray3::from_owned_array(py, array)
 }
 
+/// Homogeneous matrices as a new `(N, 4, 4)` float64 array.
+pub fn poses_to_py(
+    py: Python<'_>,
+    poses: impl IntoIterator<Item = nalgebra::Matrix4<f64>>,
+) -> Bound<'_, PyArray3<f64>> {
+    let flat = poses
+        .into_iter()
+        .flat_map(|m| (0..16).map(move |k| m[(k / 4, k % 4)]))
+        .collect();
+    homogeneous_to_py(py, flat)
+}
+
 /// A `6 x n` matrix as a new `(6, n)` float64 array.
 pub fn matrix6x_to_py<'py>(py: Python<'py>, m: &Matrix6xX<f64>) -> Bound<'py, PyArray2<f64>> {
     // The transpose's column-major storage is the row-major order of `m`.

@@ -5,7 +5,7 @@
 //! scenes with known ground truth.
 
 use nalgebra::Point3;
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedStr;
 use pyo3::types::PyDict;
@@ -25,7 +25,8 @@ use rotcal_calib::pointcloud::{estimate_pose as pipeline, Template, TriangleMesh
 use crate::calib::PyCamera;
 use crate::calib_err;
 use crate::convert::{
-    points3, points_to_py, pose, pose_to_py, shape_text, vector3, vectors_to_py, FloatArray,
+    points3, points_to_py, pose, pose_to_py, poses_to_py, shape_text, vector3, vectors_to_py,
+    FloatArray,
 };
 use crate::scan_files::cloud_from;
 use crate::RotcalValueError;
@@ -502,6 +503,24 @@ impl PyTemplate {
         })
     }
 
+    /// The part's rotational symmetries, found at training: a dict with `elements`, the
+    /// (K, 4, 4) rigid motions (part frame, identity excluded) that map the part onto itself,
+    /// and `axis`, None or `(point, direction)` of a line the part is symmetric about at
+    /// every angle (its turns are then not listed, only a half turn that reverses it).
+    #[getter]
+    fn symmetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        crate::guard::guarded(|| {
+            let s = self.inner.symmetry();
+            let d = PyDict::new(py);
+            d.set_item(
+                "elements",
+                poses_to_py(py, s.elements.iter().map(|g| g.to_homogeneous())),
+            )?;
+            d.set_item("axis", s.axis.as_ref().map(|a| axis_to_py(py, a)))?;
+            Ok(d)
+        })
+    }
+
     /// The bounding-box diagonal of the part, m.
     #[getter]
     fn diameter(&self) -> PyResult<f64> {
@@ -574,7 +593,8 @@ impl PyRegistration {
     }
 
     /// None, or a clearly distinct pose that fits almost as well (symmetric parts): a dict
-    /// with `pose` (4, 4), `fitness`, `inlier_rmse` and `angle` (rad from the reported pose).
+    /// with `pose` (4, 4), `fitness`, `inlier_rmse`, `angle` (rad from the reported pose)
+    /// and `symmetric` (the rival equals the pose up to one of the template's symmetries).
     #[getter]
     fn ambiguity<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         crate::guard::guarded(|| {
@@ -586,10 +606,33 @@ impl PyRegistration {
                     d.set_item("fitness", a.fitness)?;
                     d.set_item("inlier_rmse", a.inlier_rmse)?;
                     d.set_item("angle", a.angle)?;
+                    d.set_item("symmetric", a.symmetric)?;
                     Ok(d)
                 })
                 .transpose()
         })
+    }
+
+    /// The poses equivalent to `pose` under the template's symmetries, (K, 4, 4) (scene <-
+    /// part, the pose itself excluded; K = 0 for a part without symmetry).
+    #[getter]
+    fn equivalent_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        crate::guard::guarded(|| {
+            Ok(poses_to_py(
+                py,
+                self.inner
+                    .equivalent_poses
+                    .iter()
+                    .map(|p| p.to_homogeneous()),
+            ))
+        })
+    }
+
+    /// None, or `(point, direction)` in the scene frame of the axis the part is symmetric
+    /// about at every angle: the pose is free to turn about it.
+    #[getter]
+    fn symmetry_axis<'py>(&self, py: Python<'py>) -> PyResult<Option<AxisArrays<'py>>> {
+        crate::guard::guarded(|| Ok(self.inner.symmetry_axis.as_ref().map(|a| axis_to_py(py, a))))
     }
 
     /// The self-check: the camera-facing part surface is explained (coverage), little is
@@ -847,4 +890,18 @@ fn resting_pose_on_table<'py>(
             .map_err(|e| RotcalValueError::new_err(format!("rotation: {e}")))?;
         Ok(pose_to_py(py, &resting_pose(&mesh.inner, rot, x, y)))
     })
+}
+
+/// A line's point and direction as two new `(3,)` arrays.
+type AxisArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// `(point, direction)` of a line as `(3,)` arrays.
+fn axis_to_py<'py>(
+    py: Python<'py>,
+    (p, v): &(Point3<f64>, nalgebra::Vector3<f64>),
+) -> AxisArrays<'py> {
+    (
+        PyArray1::from_slice(py, p.coords.as_slice()),
+        PyArray1::from_slice(py, v.as_slice()),
+    )
 }

@@ -31,7 +31,7 @@ use rotcal_core::spec::DhRowSpec;
 use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
 
 use crate::convert::{
-    fill_out, homogeneous_to_py, matrix6x_to_py, matrix_pose, matrix_pose_to_py, pose, pose_to_py,
+    fill_out, matrix6x_to_py, matrix_pose, matrix_pose_to_py, pose, pose_to_py, poses_to_py,
     rows_to_py, shape_text, vector_values, FloatArray,
 };
 use crate::spec::from_py;
@@ -641,16 +641,8 @@ impl PyRobot {
     #[getter]
     fn joint_placements<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         crate::guard::guarded(|| {
-            let flat: Vec<f64> = self
-                .inner
-                .joints()
-                .iter()
-                .flat_map(|j| {
-                    let m = j.placement.to_homogeneous();
-                    (0..16).map(move |k| m[(k / 4, k % 4)])
-                })
-                .collect();
-            Ok(homogeneous_to_py(py, flat))
+            let placements = self.inner.joints().iter().map(|j| j.placement);
+            Ok(poses_to_py(py, placements.map(|p| p.to_homogeneous())))
         })
     }
 

@@ -18,6 +18,7 @@
 //! | [`icp`] | point-to-plane ICP, optionally against the exact planes of a mesh |
 //! | [`registration`] | the pipeline: [`Template`], [`estimate_pose`], [`Registration`] with the ambiguity warning |
 //! | [`scan`] | PLY and PCD scan files: read, write, units |
+//! | [`symmetry`] | the rotational symmetries of a part (discrete groups, continuous axes), found at training |
 //! | [`template`] | [`Template`] training on ring or whole-sphere views, from a mesh or a model cloud; sizes from the part |
 //! | [`template_file`] | saving and loading trained templates |
 //! | [`visibility`] | visibility-aware scoring of a pose against a depth scan (coverage, see-through penalty) |
@@ -46,6 +47,7 @@ pub mod sac_ia;
 pub mod scan;
 pub mod scene;
 pub mod surface_index;
+pub mod symmetry;
 pub mod template;
 pub mod template_file;
 pub mod visibility;

@@ -1,12 +1,14 @@
 //! The template-matching pipeline of §3.2: filter the scene, drop the support plane,
 //! describe it with FPFH, register the template coarsely (SAC-IA) and finely (point-to-plane
-//! ICP), and warn when a clearly different pose fits almost as well.
+//! ICP), and warn when a clearly different pose fits almost as well. For a part with
+//! rotational symmetries ([`Template::symmetry`]) the result lists the poses equivalent to
+//! the reported one, and says whether the rival of the warning is one of them.
 //!
 //! Poses: [`Registration::pose`] is camera ← template (the template's pose in the scene's
 //! frame). Internally the scene is registered onto the template (template ← scene) and the
 //! result inverted.
 
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::cloud::PointCloud;
 use super::filters::{bilateral_filter_with, statistical_outlier_removal_with, voxel_downsample};
@@ -209,6 +211,10 @@ pub struct Ambiguity {
     pub inlier_rmse: f64,
     /// Rotation between the two poses, rad.
     pub angle: f64,
+    /// Whether the rival places the part as the reported pose does up to one of the
+    /// template's symmetries ([`Template::symmetry`]), within the ambiguity angle and the
+    /// ICP distance: the pose is then right, only not unique.
+    pub symmetric: bool,
 }
 
 /// The result of the pipeline.
@@ -224,6 +230,12 @@ pub struct Registration {
     pub iterations: usize,
     /// Set when a clearly distinct pose fits almost equally (symmetric parts fool fitness).
     pub ambiguity: Option<Ambiguity>,
+    /// The poses equivalent to [`Registration::pose`] under the template's symmetries
+    /// (camera ← template, the pose itself excluded): `pose * g` for each element `g`.
+    pub equivalent_poses: Vec<Isometry3<f64>>,
+    /// For a part symmetric about an axis at every angle, that axis in the camera frame (a
+    /// point and a unit direction): the pose is free to turn about it.
+    pub symmetry_axis: Option<(Point3<f64>, Vector3<f64>)>,
     /// The scene's feature cloud (scene frame) and its descriptors, for diagnostics such as
     /// the matching rate. Not serialized (a deserialized registration has none).
     #[serde(skip)]
@@ -534,9 +546,20 @@ pub fn estimate_pose(
             fitness: h.fitness,
             inlier_rmse: h.inlier_rmse,
             angle,
+            symmetric: false,
         })
     });
     let pose = fine.pose.inverse();
+    let symmetry = template.symmetry();
+    let ambiguity = ambiguity.map(|a| Ambiguity {
+        symmetric: symmetry.equivalent(
+            &a.pose,
+            &pose,
+            options.ambiguity_angle,
+            options.icp.max_correspondence_distance,
+        ),
+        ..a
+    });
     let (visibility, below) = check(&pose);
     let a = &options.acceptance;
     let success = visibility.coverage() >= a.min_coverage
@@ -556,6 +579,8 @@ pub fn estimate_pose(
         inlier_rmse: fine.inlier_rmse,
         iterations: fine.iterations,
         ambiguity,
+        equivalent_poses: symmetry.elements.iter().map(|g| pose * g).collect(),
+        symmetry_axis: symmetry.axis.map(|(p, d)| (pose * p, pose * d)),
         scene_features: (fcloud, ffeat),
         plane,
     })

@@ -25,6 +25,7 @@ use super::occupancy::{grid_dims, OccupancyGrid};
 use super::ppf::{PpfModel, PpfOptions};
 use super::sac_ia::SacIaTarget;
 use super::scene::{render, tilted_camera_pose, SceneObject, SceneSpec};
+use super::symmetry::{self, Symmetry};
 use crate::error::{CalibError, Result};
 
 /// The diagonal of the reference part the absolute defaults were tuned on (an 80 x 60 x 30 mm
@@ -167,6 +168,7 @@ pub struct Template {
     pub(super) coarse: SacIaTarget,
     pub(super) options: FeatureOptions,
     pub(super) ppf: Option<PpfModel>,
+    symmetry: Symmetry,
     diameter: f64,
 }
 
@@ -225,15 +227,25 @@ impl Template {
             });
         }
         let diameter = extent(target.cloud().points()).unwrap_or(0.0);
-        // The point-pair table and the SAC-IA target are independent: built side by side.
-        let (ppf, coarse) = rayon::join(
+        // The point-pair table, the SAC-IA target and the symmetries are independent: built
+        // side by side.
+        let ((ppf, coarse), symmetry) = rayon::join(
             || {
-                ppf.map(|o| PpfModel::new(target.cloud(), diameter, &o))
-                    .transpose()
+                rayon::join(
+                    || {
+                        ppf.map(|o| PpfModel::new(target.cloud(), diameter, &o))
+                            .transpose()
+                    },
+                    || {
+                        let surface =
+                            OccupancyGrid::new(target.cloud().points(), options.score_cell)?;
+                        SacIaTarget::new(PointCloud::with_normals(pts, nrm)?, features, surface)
+                    },
+                )
             },
             || {
-                let surface = OccupancyGrid::new(target.cloud().points(), options.score_cell)?;
-                SacIaTarget::new(PointCloud::with_normals(pts, nrm)?, features, surface)
+                let c = target.cloud();
+                symmetry::detect(c.points(), c.normals().unwrap_or_default(), target.tree())
             },
         );
         Ok(Self {
@@ -241,6 +253,7 @@ impl Template {
             coarse: coarse?,
             options,
             ppf: ppf?,
+            symmetry,
             diameter,
         })
     }
@@ -273,6 +286,11 @@ impl Template {
     /// The point-pair-feature table, when trained with one.
     pub fn ppf(&self) -> Option<&PpfModel> {
         self.ppf.as_ref()
+    }
+
+    /// The part's rotational symmetries, found at training (see [`symmetry`]).
+    pub fn symmetry(&self) -> &Symmetry {
+        &self.symmetry
     }
 
     /// The bounding-box diagonal of the dense samples, m.
