@@ -122,8 +122,7 @@ impl LocalFrame {
     /// differences wrap around the turn in `u16` arithmetic.
     fn alpha(&self, q: &Point3<f64>) -> u16 {
         let v = self.rotation * (q - self.origin);
-        let turns = v.z.atan2(v.y) / std::f64::consts::TAU;
-        (turns * 65536.0).round() as i64 as u16
+        (atan2_turns(v.z, v.y) * 65536.0).round() as i64 as u16
     }
 
     fn isometry(&self) -> Isometry3<f64> {
@@ -207,13 +206,13 @@ impl PpfModel {
                     let Some((forward, reverse)) = shell.pair_values(p_r, n_r, p_i, n_i) else {
                         continue;
                     };
-                    if let Some(q) = shell.quantise(&forward) {
+                    if let Some(bins) = shell.bins(&forward) {
                         let alpha = frame.alpha(p_i) as u32;
-                        row.push((shell.key(&q.bins) as u32, (r as u32) << 16 | alpha));
+                        row.push((shell.key(&bins) as u32, (r as u32) << 16 | alpha));
                     }
-                    if let Some(q) = shell.quantise(&reverse) {
+                    if let Some(bins) = shell.bins(&reverse) {
                         let alpha = frame_i.alpha(p_r) as u32;
-                        row.push((shell.key(&q.bins) as u32, (i as u32) << 16 | alpha));
+                        row.push((shell.key(&bins) as u32, (i as u32) << 16 | alpha));
                     }
                 }
                 row
@@ -300,8 +299,25 @@ impl PpfModel {
         ))
     }
 
-    /// Bins of a pair's feature values ([`PpfModel::pair_values`]); `None` beyond the
-    /// diameter.
+    /// Bins of a pair's feature values ([`PpfModel::pair_values`]) without the near-edge
+    /// flags (training files each pair under its own bins only); `None` beyond the diameter.
+    /// The same bins as [`PpfModel::quantise`].
+    fn bins(&self, values: &[f64; 4]) -> Option<[usize; 4]> {
+        let distance = floor_i64(values[0]);
+        if distance >= self.distance_bins as i64 {
+            return None;
+        }
+        let last = self.options.angle_bins as i64 - 1;
+        Some([
+            distance as usize,
+            floor_i64(values[1]).min(last) as usize,
+            floor_i64(values[2]).min(last) as usize,
+            floor_i64(values[3]).min(last) as usize,
+        ])
+    }
+
+    /// Bins of a pair's feature values ([`PpfModel::pair_values`]) and their near-edge
+    /// flags; `None` beyond the diameter.
     fn quantise(&self, values: &[f64; 4]) -> Option<Quantised> {
         let limits = [
             self.distance_bins,
@@ -469,6 +485,38 @@ pub const MIN_STEP_RATIO: f64 = 0.005;
 /// Most keys of a point-pair table (4 bytes each).
 pub const MAX_TABLE_KEYS: usize = 1 << 25;
 
+/// `atan2(y, x)` in turns (`(-1/2, 1/2]`) by an odd minimax polynomial for `atan` on
+/// `[0, 1]` (absolute error below 1e-5 rad, a tenth of the 1/65536 turn α is kept in) and
+/// octant reduction: several times cheaper than the libm call, and the model's and the
+/// scene's α both come from it.
+fn atan2_turns(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = (ax.min(ay), ax.max(ay));
+    if hi == 0.0 {
+        return 0.0;
+    }
+    let a = lo / hi;
+    let s = a * a;
+    let p = -0.011_721_200;
+    let p = p * s + 0.052_653_320;
+    let p = p * s - 0.116_432_870;
+    let p = p * s + 0.193_543_460;
+    let p = p * s - 0.332_623_470;
+    let p = p * s + 0.999_977_260;
+    let mut r = a * p / std::f64::consts::TAU;
+    if ay > ax {
+        r = 0.25 - r;
+    }
+    if x < 0.0 {
+        r = 0.5 - r;
+    }
+    if y < 0.0 {
+        -r
+    } else {
+        r
+    }
+}
+
 /// `acos` of `x` clamped to `[-1, 1]` by Abramowitz and Stegun 4.4.46 (absolute error below
 /// 2e-8 rad): a few times cheaper than the libm call, and the same function quantises the
 /// model's and the scene's features, so bins stay consistent.
@@ -520,5 +568,34 @@ mod tests {
             assert_eq!(both, (super::acos(x), super::acos(-x)), "{x}");
         }
         assert!((super::acos(-2.0) - std::f64::consts::PI).abs() < 5e-8);
+    }
+
+    #[test]
+    fn atan2_turns_matches_libm() {
+        let mut worst = 0f64;
+        for i in 0..100_000 {
+            let t = i as f64 / 100_000.0 * std::f64::consts::TAU;
+            for r in [1e-3, 1.0, 7.0] {
+                let (y, x) = (r * t.sin(), r * t.cos());
+                let d = super::atan2_turns(y, x) - y.atan2(x) / std::f64::consts::TAU;
+                // The same angle a whole turn apart is no error.
+                worst = worst.max((d - d.round()).abs());
+            }
+        }
+        assert!(worst * std::f64::consts::TAU < 1e-5, "{worst}");
+        for (y, x) in [
+            (0.0, 0.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (1.0, 1.0),
+        ] {
+            let d = super::atan2_turns(y, x) - f64::atan2(y, x) / std::f64::consts::TAU;
+            assert!(
+                (d - d.round()).abs() * std::f64::consts::TAU < 1e-5,
+                "({y}, {x})"
+            );
+        }
     }
 }
