@@ -10,12 +10,15 @@ use super::cloud::{bounds, PointCloud};
 use super::neighbours::{check_k, Neighbourhoods};
 use crate::error::{CalibError, Result};
 
-/// A multiply-shift hasher for packed voxel keys (std's SipHash is several times slower and
-/// the keys are not attacker-controlled).
+/// A multiply-shift hasher for packed integer keys (voxels, view bins): std's SipHash is
+/// several times slower and the keys are not attacker-controlled.
 #[derive(Default)]
-struct VoxelHasher(u64);
+pub(crate) struct KeyHasher(u64);
 
-impl Hasher for VoxelHasher {
+/// A hash map on packed `u64` keys with [`KeyHasher`].
+pub(crate) type KeyMap<V> = HashMap<u64, V, BuildHasherDefault<KeyHasher>>;
+
+impl Hasher for KeyHasher {
     fn finish(&self) -> u64 {
         self.0
     }
@@ -63,8 +66,8 @@ pub fn voxel_downsample(cloud: &PointCloud, voxel: f64) -> Result<PointCloud> {
              axis, over the limit of {MAX_VOXELS_PER_AXIS}: use a larger voxel"
         )));
     }
-    let mut slot: HashMap<u64, usize, BuildHasherDefault<VoxelHasher>> =
-        HashMap::with_capacity_and_hasher(cloud.len() / 4 + 16, Default::default());
+    let mut slot: KeyMap<usize> =
+        KeyMap::with_capacity_and_hasher(cloud.len() / 4 + 16, Default::default());
     let mut sums: Vec<(Vector3<f64>, Vector3<f64>, u32)> = Vec::new();
     let normals = cloud.normals();
     for (i, p) in cloud.points().iter().enumerate() {

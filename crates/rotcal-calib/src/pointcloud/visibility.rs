@@ -22,11 +22,10 @@
 //! an elongated part, a part placed into clutter) leaves visible surface unexplained or puts
 //! surface in front of measured points.
 
-use std::collections::HashMap;
-
 use nalgebra::{Isometry3, Point3};
 
 use super::cloud::PointCloud;
+use super::filters::KeyMap;
 
 /// Occluders nearer than this many depth tolerances in front of the part's surface touch
 /// it and count as violations (see the module docs).
@@ -36,7 +35,7 @@ pub const TOUCHING: f64 = 4.0;
 #[derive(Debug, Clone)]
 pub struct DepthBins {
     bin: f64,
-    depth: HashMap<(i32, i32), f64>,
+    depth: KeyMap<f64>,
 }
 
 /// The outcome of [`DepthBins::score`].
@@ -93,7 +92,7 @@ impl DepthBins {
     /// Bins `scan` (camera frame; points at z <= 0 are ignored) with direction bins of
     /// `bin` (tangent units; about two pixels of the scan).
     pub fn new(scan: &[Point3<f64>], bin: f64) -> Self {
-        let mut depth: HashMap<(i32, i32), f64> = HashMap::with_capacity(scan.len() / 2);
+        let mut depth = KeyMap::with_capacity_and_hasher(scan.len() / 2, Default::default());
         for p in scan {
             if let Some(k) = key(p, bin) {
                 let z = depth.entry(k).or_insert(f64::INFINITY);
@@ -124,7 +123,7 @@ impl DepthBins {
     /// template), depths compared within `tolerance` m.
     pub fn score(&self, samples: &PointCloud, pose: &Isometry3<f64>, tolerance: f64) -> Visibility {
         let normals = samples.normals().unwrap_or_default();
-        let mut front: HashMap<(i32, i32), f64> = HashMap::new();
+        let mut front = KeyMap::<f64>::default();
         for (i, s) in samples.points().iter().enumerate() {
             let p = pose * s;
             let facing = normals
@@ -151,10 +150,12 @@ impl DepthBins {
     }
 }
 
-fn key(p: &Point3<f64>, bin: f64) -> Option<(i32, i32)> {
+/// The direction bin of `p`, its two `i32` indices packed into one key.
+fn key(p: &Point3<f64>, bin: f64) -> Option<u64> {
     if p.z <= 0.0 {
         return None;
     }
     let (u, v) = ((p.x / p.z / bin).floor(), (p.y / p.z / bin).floor());
-    (u.abs() < 1e9 && v.abs() < 1e9).then_some((u as i32, v as i32))
+    (u.abs() < 1e9 && v.abs() < 1e9)
+        .then_some(((u as i32 as u32 as u64) << 32) | v as i32 as u32 as u64)
 }
