@@ -15,12 +15,13 @@ fn surface_index_returns_the_brute_force_nearest_sample() {
     let samples = mesh.sample(5000, 3).unwrap().cloud.points().to_vec();
     let index = SurfaceIndex::new(&samples);
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    for k in 0..4000 {
-        // Queries near samples (inside the listed band) and far from them.
+    for k in 0..5000 {
+        // Queries near samples (inside the listed band), far from them (the cells' distance
+        // bounds) and outside the grid (the bounding box's).
         let s = samples[rng.random_range(0..samples.len())];
-        let spread = [0.5e-3, 2e-3, 6e-3, 30e-3][k % 4];
+        let spread = [0.5e-3, 2e-3, 6e-3, 30e-3, 150e-3][k % 5];
         let q = s + Vector3::from_fn(|_, _| rng.random_range(-spread..spread));
-        let max_d2 = [1e-6, 9e-6, 1e-4, f64::INFINITY][(k / 4) % 4];
+        let max_d2 = [1e-6, 9e-6, 1e-4, 4e-3, f64::INFINITY][(k / 5) % 5];
         let brute = samples
             .iter()
             .enumerate()

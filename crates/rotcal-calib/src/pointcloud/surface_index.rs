@@ -59,6 +59,11 @@ struct CellLists {
     /// A lower bound on the distance from any point of a [`FAR`] cell, or outside the
     /// grid, to the samples.
     outside: f64,
+    /// Per grid cell, the city-block distance in cells to the nearest cell holding a
+    /// sample (saturated at 255): a lower bound for [`FAR`] cells beyond `outside`.
+    steps: Vec<u8>,
+    /// The samples' bounding box: a lower bound for points outside the grid.
+    bounds: ([f64; 3], [f64; 3]),
 }
 
 /// Per near cell, the queries answered by the k-d tree so far.
@@ -208,6 +213,7 @@ impl CellLists {
                 }
             }
         }
+        let steps = city_block_steps(points, origin, inv, dims);
         let mut count = 0u32;
         for s in slot.iter_mut().filter(|s| **s == 0) {
             *s = count;
@@ -224,6 +230,8 @@ impl CellLists {
             rho: 0.5 * 3f64.sqrt() * cell,
             // A sample outside the cube of ±r cells around a cell is at least r edges from it.
             outside: r as f64 * cell,
+            steps,
+            bounds: (lo, hi),
         })
     }
 
@@ -245,20 +253,29 @@ impl CellLists {
         NearCell::Listed(list.into_boxed_slice())
     }
 
+    /// The distance from `q` to the samples' bounding box (no sample is nearer).
+    fn box_distance(&self, q: &Point3<f64>) -> f64 {
+        let (lo, hi) = &self.bounds;
+        let d = [0, 1, 2].map(|a| (lo[a] - q[a]).max(q[a] - hi[a]).max(0.0));
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() * (1.0 - 1e-9)
+    }
+
     /// The cell holding `q`: listed, or the distance within which no sample lies.
     #[inline]
     fn cell_of(&self, q: &Point3<f64>, tree: &KdTree) -> Cell<'_> {
         let f = [0, 1, 2].map(|a| (q[a] - self.origin[a]) * self.inv);
-        if !(f[0] >= 0.0 && f[1] >= 0.0 && f[2] >= 0.0) {
-            return Cell::Clear(self.outside);
-        }
         let (x, y, z) = (f[0] as usize, f[1] as usize, f[2] as usize);
-        if x >= self.dims[0] || y >= self.dims[1] || z >= self.dims[2] {
-            return Cell::Clear(self.outside);
+        let inside = f.iter().all(|&v| v >= 0.0);
+        if !inside || x >= self.dims[0] || y >= self.dims[1] || z >= self.dims[2] {
+            return Cell::Clear(self.outside.max(self.box_distance(q)));
         }
-        let slot = self.slot[(z * self.dims[1] + y) * self.dims[0] + x];
+        let cell = (z * self.dims[1] + y) * self.dims[0] + x;
+        let slot = self.slot[cell];
         if slot == FAR {
-            return Cell::Clear(self.outside);
+            // Cells k city-block steps apart hold points at least (k − 3) / √3 edges apart.
+            let k = f64::from(self.steps[cell]);
+            let bound = (k - 3.0).max(0.0) / 3f64.sqrt() * self.cell * (1.0 - 1e-9);
+            return Cell::Clear(self.outside.max(bound));
         }
         let centre = Point3::new(
             self.origin[0] + (x as f64 + 0.5) * self.cell,
@@ -279,4 +296,62 @@ impl CellLists {
             NearCell::Clear(d) => Cell::Clear(*d as f64),
         }
     }
+}
+
+/// Per cell of the grid (`origin`, `inv` = 1 / edge, `dims`), the city-block distance in
+/// cells to the nearest cell holding one of `points`, saturated at 255: two raster sweeps
+/// (forward, then backward), exact for the city-block metric.
+fn city_block_steps(
+    points: &[Point3<f64>],
+    origin: [f64; 3],
+    inv: f64,
+    dims: [usize; 3],
+) -> Vec<u8> {
+    let [nx, ny, nz] = dims;
+    let mut d = vec![u8::MAX; nx * ny * nz];
+    for p in points {
+        let c = [0, 1, 2].map(|a| (((p[a] - origin[a]) * inv) as usize).min(dims[a] - 1));
+        d[(c[2] * ny + c[1]) * nx + c[0]] = 0;
+    }
+    let (sy, sz) = (nx, nx * ny);
+    let step = |v: u8| v.saturating_add(1);
+    for z in 0..nz {
+        for y in 0..ny {
+            let row = z * sz + y * sy;
+            for x in 0..nx {
+                let i = row + x;
+                let mut v = d[i];
+                if x > 0 {
+                    v = v.min(step(d[i - 1]));
+                }
+                if y > 0 {
+                    v = v.min(step(d[i - sy]));
+                }
+                if z > 0 {
+                    v = v.min(step(d[i - sz]));
+                }
+                d[i] = v;
+            }
+        }
+    }
+    for z in (0..nz).rev() {
+        for y in (0..ny).rev() {
+            let row = z * sz + y * sy;
+            for x in (0..nx).rev() {
+                let i = row + x;
+                let mut v = d[i];
+                if x + 1 < nx {
+                    v = v.min(step(d[i + 1]));
+                }
+                if y + 1 < ny {
+                    v = v.min(step(d[i + sy]));
+                }
+                if z + 1 < nz {
+                    v = v.min(step(d[i + sz]));
+                }
+                d[i] = v;
+            }
+        }
+    }
+    d
 }
