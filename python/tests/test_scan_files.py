@@ -3,6 +3,7 @@ and files rotcal writes read back in Open3D as the arrays that were written."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +12,15 @@ import pytest
 from rotcal import RotcalError
 from rotcal.pointcloud import read_point_cloud, write_point_cloud
 
-# open3d needs libusb at import time; without it the module is there but cannot load.
-o3d = pytest.importorskip("open3d", exc_type=ImportError)
+# open3d needs libusb at import time: the helper loads it from the libusb-package wheel (a
+# test extra) first. Without either the module is there but cannot load.
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts" / "compare"))
+from open3d_import import import_open3d  # noqa: E402
+
+try:
+    o3d = import_open3d()
+except ImportError as e:
+    pytest.skip(f"open3d cannot be imported: {e}", allow_module_level=True)
 
 # (suffix, write_ascii, compressed) for Open3D; (suffix, encoding) for rotcal.
 O3D_FORMATS = [(".ply", True, False), (".ply", False, False), (".pcd", True, False), (".pcd", False, False), (".pcd", False, True)]

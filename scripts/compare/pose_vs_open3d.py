@@ -78,7 +78,9 @@ def main() -> int:
         return 0
     o3d = None
     if not a.no_open3d:
-        import open3d as o3d  # type: ignore[no-redef]
+        from open3d_import import import_open3d
+
+        o3d = import_open3d()
     templates: dict[str, tuple[Template, float]] = {}
     rows = []
     for s in scenes:
