@@ -9,14 +9,17 @@
 //! - about an axis with equal perpendicular moments, turns of `2π/k` for `k` up to
 //!   [`MAX_AXIS_ORDER`], and every angle (a continuous axis, as a disc or a shaft has);
 //! - in a plane of equal moments, half turns about directions swept every degree;
-//! - with all three moments equal, axes swept over the sphere.
+//! - with all three moments equal, half, third and quarter turns about axes swept over the
+//!   sphere (their products give the cubic and icosahedral groups).
 //!
-//! Each candidate is screened on a few hundred samples, then refined by point-to-plane ICP
-//! (the centroid and the axes carry sampling noise) and accepted on a thousand samples: a
-//! mean nearest-sample distance within [`MEAN_FACTOR`] times the samples' own spacing and
-//! at most [`OUTLIER_SHARE`] of them farther than [`OUTLIER_FACTOR`] spacings. The accepted
-//! motions generate the reported group. Near-symmetric parts (a keyway, a flat on a shaft)
-//! are not symmetric: that is the test's tolerance.
+//! Each candidate is screened on 256 samples, then refined by a damped point-to-plane ICP
+//! (the centroid and the axes carry sampling noise) and accepted on 512 samples: a mean
+//! nearest-sample distance within [`MEAN_FACTOR`] times the samples' own spacing and at most
+//! [`OUTLIER_SHARE`] of them farther than [`OUTLIER_FACTOR`] spacings. The accepted turns
+//! generate the reported group. That tolerance decides near-symmetric parts: a feature that
+//! breaks the symmetry over less than about 1 % of the surface (a small keyway) or by less
+//! than about a sample spacing (a chamfer on one end) goes unseen, and the part reads as
+//! symmetric; a ball is reported with one continuous axis.
 
 use nalgebra::{
     Isometry3, Matrix3, Matrix6, Point3, Translation3, Unit, UnitQuaternion, Vector3, Vector6,
