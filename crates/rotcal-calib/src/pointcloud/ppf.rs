@@ -301,7 +301,7 @@ impl PpfModel {
 
     /// Bins of a pair's feature values ([`PpfModel::pair_values`]) without the near-edge
     /// flags (training files each pair under its own bins only); `None` beyond the diameter.
-    /// The same bins as [`PpfModel::quantise`].
+    /// [`PpfModel::quantise`] adds the flags to these bins.
     fn bins(&self, values: &[f64; 4]) -> Option<[usize; 4]> {
         let distance = floor_i64(values[0]);
         if distance >= self.distance_bins as i64 {
@@ -309,36 +309,31 @@ impl PpfModel {
         }
         let last = self.options.angle_bins as i64 - 1;
         Some([
-            distance as usize,
-            floor_i64(values[1]).min(last) as usize,
-            floor_i64(values[2]).min(last) as usize,
-            floor_i64(values[3]).min(last) as usize,
+            distance.max(0) as usize,
+            floor_i64(values[1]).clamp(0, last) as usize,
+            floor_i64(values[2]).clamp(0, last) as usize,
+            floor_i64(values[3]).clamp(0, last) as usize,
         ])
     }
 
     /// Bins of a pair's feature values ([`PpfModel::pair_values`]) and their near-edge
     /// flags; `None` beyond the diameter.
     fn quantise(&self, values: &[f64; 4]) -> Option<Quantised> {
+        let bins = self.bins(values)?;
         let limits = [
             self.distance_bins,
             self.options.angle_bins,
             self.options.angle_bins,
             self.options.angle_bins,
         ];
-        let mut bins = [0usize; 4];
         let mut near = [0i8; 4];
         for c in 0..4 {
-            let v = values[c];
-            let b = floor_i64(v) as f64;
-            if b >= limits[c] as f64 {
-                if c == 0 {
-                    return None;
-                }
-                bins[c] = limits[c] - 1;
+            let floor = floor_i64(values[c]);
+            // A value clamped into the last bin (beyond it) has no near edge.
+            if floor != bins[c] as i64 {
                 continue;
             }
-            bins[c] = b as usize;
-            let f = v - b;
+            let f = values[c] - floor as f64;
             near[c] = if f < NEAR_EDGE && bins[c] > 0 {
                 -1
             } else if f > 1.0 - NEAR_EDGE && bins[c] + 1 < limits[c] {

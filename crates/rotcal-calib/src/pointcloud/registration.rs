@@ -533,6 +533,8 @@ pub fn estimate_pose(
         }
         _ => fine,
     };
+    let pose = fine.pose.inverse();
+    let symmetry = template.symmetry();
     let best_score = scored[0].rank;
     let ambiguity = scored.iter().skip(1).find_map(|h| {
         let p = h.pose.inverse();
@@ -541,24 +543,18 @@ pub fn estimate_pose(
             Ranking::Fitness => h.fitness >= options.ambiguity_fitness_ratio * refined[0].0,
             Ranking::Visibility => h.rank >= best_score - 0.05,
         };
-        (angle > options.ambiguity_angle && rivals).then_some(Ambiguity {
+        (angle > options.ambiguity_angle && rivals).then(|| Ambiguity {
             pose: h.pose,
             fitness: h.fitness,
             inlier_rmse: h.inlier_rmse,
             angle,
-            symmetric: false,
+            symmetric: symmetry.equivalent(
+                &h.pose,
+                &pose,
+                options.ambiguity_angle,
+                options.icp.max_correspondence_distance,
+            ),
         })
-    });
-    let pose = fine.pose.inverse();
-    let symmetry = template.symmetry();
-    let ambiguity = ambiguity.map(|a| Ambiguity {
-        symmetric: symmetry.equivalent(
-            &a.pose,
-            &pose,
-            options.ambiguity_angle,
-            options.icp.max_correspondence_distance,
-        ),
-        ..a
     });
     let (visibility, below) = check(&pose);
     let a = &options.acceptance;
