@@ -99,9 +99,18 @@ impl Symmetry {
 }
 
 /// The symmetries of the surface sampled by `samples` with unit `normals`, with `tree` built
-/// over the samples.
+/// over the samples. Too few samples (under 64), normals that do not pair with the samples or
+/// non-finite values give no symmetry.
 pub fn detect(samples: &[Point3<f64>], normals: &[Vector3<f64>], tree: &KdTree) -> Symmetry {
-    if samples.len() < 64 || normals.len() != samples.len() {
+    let finite = samples
+        .iter()
+        .all(|p| p.coords.iter().all(|v| v.is_finite()))
+        && normals.iter().all(|n| n.iter().all(|v| v.is_finite()));
+    if samples.len() < 64
+        || normals.len() != samples.len()
+        || tree.len() != samples.len()
+        || !finite
+    {
         return Symmetry::default();
     }
     let screen = stride(samples, SCREEN_POINTS, 0);
@@ -397,6 +406,29 @@ mod tests {
             Translation3::identity(),
             UnitQuaternion::from_axis_angle(&a, angle),
         )
+    }
+
+    #[test]
+    fn bad_samples_give_no_symmetry() {
+        let ring: Vec<Point3<f64>> = (0..200)
+            .map(|i| {
+                let a = f64::from(i) * 0.0314;
+                Point3::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect();
+        let up = vec![Vector3::z(); ring.len()];
+        let tree = KdTree::new(&ring);
+        assert!(detect(&ring[..10], &up[..10], &KdTree::new(&ring[..10])).is_none());
+        assert!(detect(&ring, &up[..5], &tree).is_none());
+        assert!(detect(&ring[..100], &up[..100], &tree).is_none());
+        for bad in [f64::NAN, f64::INFINITY, -f64::INFINITY] {
+            let mut points = ring.clone();
+            points[7].x = bad;
+            assert!(detect(&points, &up, &tree).is_none());
+            let mut normals = up.clone();
+            normals[3].y = bad;
+            assert!(detect(&ring, &normals, &tree).is_none());
+        }
     }
 
     #[test]
