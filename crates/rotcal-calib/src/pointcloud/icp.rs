@@ -11,6 +11,15 @@
 //! the surface has residual zero, which makes noise-free registration exact. (The cheaper
 //! sample planes do the bulk of the motion.)
 //!
+//! The correspondences are discrete (nearest samples, a gate a point can drift across), so
+//! the iteration can settle into a cycle: two or three correspondence sets whose updates
+//! undo each other, the pose repeating every second or third step at a step size that
+//! never falls below the tolerance. A pose that comes back within [`CYCLE_CLOSURE`] of its
+//! own last step to where it was two or three steps earlier is such a cycle: the sample
+//! planes then hand over to the exact ones (when the options and the target allow), and
+//! a cycle on the exact planes ends the iteration as converged (further steps would only
+//! go round it).
+//!
 //! The nearest triangle is found through the nearest sample `s` at distance `δ`: the
 //! closest surface point lies within `δ` of the query, hence within `2δ` of `s`, so when
 //! `2δ` is at most the lists' radius `R` (three sample spacings) the triangles within `R`
@@ -32,6 +41,11 @@ pub const MESH_CANDIDATES: usize = 8;
 
 /// Update size (rad + m) below which ICP moves on to the mesh's exact planes.
 pub const EXACT_SWITCH: f64 = 1e-5;
+
+/// A pose back within this fraction of the last step's size (rotation in rad plus
+/// translation in m) of the pose two or three steps earlier is cycling (see the module
+/// docs).
+pub const CYCLE_CLOSURE: f64 = 1e-3;
 
 /// A registration target: points with normals and a [`SurfaceIndex`], optionally backed by
 /// the mesh the points were sampled from.
@@ -205,7 +219,8 @@ pub struct IcpResult {
     pub inlier_rmse: f64,
     /// Iterations run.
     pub iterations: usize,
-    /// Whether the update fell below the tolerance.
+    /// Whether the update fell below the tolerance, or the iteration settled into a cycle
+    /// of correspondence sets (see the module docs).
     pub converged: bool,
 }
 
@@ -241,6 +256,8 @@ pub fn icp_point_to_plane(
     let mut iterations = 0;
     let can_be_exact = options.exact_surface && target.mesh.is_some();
     let mut exact = false;
+    // The poses two and three steps back, to recognise a cycle.
+    let (mut back2, mut back3): (Option<Isometry3<f64>>, Option<Isometry3<f64>>) = (None, None);
     for _ in 0..options.max_iterations {
         iterations += 1;
         let mut h = Matrix6::<f64>::zeros();
@@ -277,13 +294,26 @@ pub fn icp_point_to_plane(
         let v = Vector3::new(x[3], x[4], x[5]);
         let step =
             Isometry3::from_parts(Translation3::from(v), UnitQuaternion::from_scaled_axis(w));
+        let previous = pose;
         pose = step * pose;
         let size = w.norm() + v.norm();
         if size < options.tolerance && exact == can_be_exact {
             converged = true;
             break;
         }
-        if can_be_exact && size < EXACT_SWITCH {
+        let cycling = [back2, back3].iter().flatten().any(|p| {
+            let (dp, dr) = rotcal_core::math::pose_distance(p, &pose);
+            dp + dr < CYCLE_CLOSURE * size
+        });
+        (back3, back2) = (back2, Some(previous));
+        if cycling && exact == can_be_exact {
+            converged = true;
+            break;
+        }
+        if can_be_exact && (size < EXACT_SWITCH || cycling) {
+            if !exact {
+                (back2, back3) = (None, None);
+            }
             exact = true;
         }
     }

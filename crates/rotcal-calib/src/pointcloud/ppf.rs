@@ -385,12 +385,11 @@ impl PpfModel {
                     }
                 });
             }
-            let Some((best, &count)) = acc.iter().enumerate().max_by_key(|&(i, &c)| (c, !i)) else {
+            // The most votes, first bin among equals (two vectorisable passes).
+            let count = acc.iter().copied().max().unwrap_or(0);
+            let Some(best) = acc.iter().position(|&c| c == count).filter(|_| count > 0) else {
                 continue;
             };
-            if count == 0 {
-                continue;
-            }
             let (m, bin) = (best / bins, best % bins);
             let alpha = (bin as f64 + 0.5) / bins as f64 * std::f64::consts::TAU;
             let rx = Isometry3::rotation(Vector3::x() * -alpha);

@@ -296,10 +296,13 @@ fn below_support(
         return 0.0;
     };
     let side = plane.distance(viewpoint).signum();
+    // The plane in the template frame: n · (R s + t) − o = (Rᵀ n) · s − (o − n · t).
+    let normal = pose.rotation.inverse_transform_vector(&plane.normal);
+    let offset = plane.offset - plane.normal.dot(&pose.translation.vector);
     let below = samples
         .points()
         .iter()
-        .filter(|s| side * plane.distance(&(pose * *s)) < -tolerance)
+        .filter(|s| side * (normal.dot(&s.coords) - offset) < -tolerance)
         .count();
     below as f64 / samples.len().max(1) as f64
 }

@@ -23,6 +23,7 @@
 //! surface in front of measured points.
 
 use nalgebra::{Isometry3, Point3};
+use rotcal_core::math::floor_i64;
 
 use super::cloud::PointCloud;
 use super::filters::KeyMap;
@@ -123,15 +124,20 @@ impl DepthBins {
     /// template), depths compared within `tolerance` m.
     pub fn score(&self, samples: &PointCloud, pose: &Isometry3<f64>, tolerance: f64) -> Visibility {
         let normals = samples.normals().unwrap_or_default();
-        let mut front = KeyMap::<f64>::default();
+        let mut front =
+            KeyMap::<f64>::with_capacity_and_hasher(samples.len() / 4, Default::default());
+        // A sample faces the camera when its normal points towards the camera's centre
+        // (`eye`, template frame): (R n) · (R s + t) = n · (s − eye) with eye = −Rᵀ t.
+        let rotation = pose.rotation.to_rotation_matrix();
+        let eye = -(rotation.inverse() * pose.translation.vector);
         for (i, s) in samples.points().iter().enumerate() {
-            let p = pose * s;
-            let facing = normals
+            if normals
                 .get(i)
-                .is_none_or(|n| (pose.rotation * n).dot(&p.coords) < 0.0);
-            if !facing {
+                .is_some_and(|n| n.dot(&(s.coords - eye)) >= 0.0)
+            {
                 continue;
             }
+            let p = Point3::from(rotation * s.coords + pose.translation.vector);
             if let Some(k) = key(&p, self.bin) {
                 let z = front.entry(k).or_insert(f64::INFINITY);
                 *z = z.min(p.z);
@@ -155,7 +161,12 @@ fn key(p: &Point3<f64>, bin: f64) -> Option<u64> {
     if p.z <= 0.0 {
         return None;
     }
-    let (u, v) = ((p.x / p.z / bin).floor(), (p.y / p.z / bin).floor());
-    (u.abs() < 1e9 && v.abs() < 1e9)
+    let (u, v) = (p.x / p.z / bin, p.y / p.z / bin);
+    // ⌊·⌋ without the library call (NaN and huge values fail the first test).
+    if !(u.abs() < 2e9 && v.abs() < 2e9) {
+        return None;
+    }
+    let (u, v) = (floor_i64(u), floor_i64(v));
+    (u.abs() < 1_000_000_000 && v.abs() < 1_000_000_000)
         .then_some(((u as i32 as u32 as u64) << 32) | v as i32 as u32 as u64)
 }
