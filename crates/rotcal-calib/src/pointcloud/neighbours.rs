@@ -2,9 +2,15 @@
 //! filters and the normal estimation of the pipeline (which would otherwise each build a
 //! k-d tree and query it for every point).
 
+use nalgebra::Point3;
+use rotcal_core::math::floor_i64;
+
 use super::cloud::PointCloud;
 use super::kdtree::KdTree;
 use crate::error::{CalibError, Result};
+
+/// Rings of cells [`nearest_other_distances`] searches before it falls back to a k-d tree.
+const MAX_RINGS: i64 = 6;
 
 /// For every point, its nearest other points (index, squared distance), nearest first.
 #[derive(Debug, Clone, PartialEq)]
@@ -108,4 +114,79 @@ pub(crate) fn check_k(what: &'static str, cloud: &PointCloud, k: usize) -> Resul
         });
     }
     Ok(())
+}
+
+/// For each of `queries` (indices into `points`), the squared distance to its nearest other
+/// point (0 for a twin), `None` when there is no other point: exactly the second entry of a
+/// k-d tree's two nearest, for a few queries on a large cloud without building the tree.
+///
+/// The points are sorted into cubic cells of edge `cell` (a size near the point spacing,
+/// such as a voxel filter's). A query scans the cells around its own in rings of growing
+/// Chebyshev radius `r` and stops once its best distance is at most `r · cell` (a point
+/// beyond ring `r` is farther than that along one axis); a query still open after
+/// [`MAX_RINGS`] rings asks a k-d tree, built then, once.
+pub fn nearest_other_distances(
+    points: &[Point3<f64>],
+    queries: &[usize],
+    cell: f64,
+) -> Vec<Option<f64>> {
+    let inv = 1.0 / cell;
+    let coords = |p: &Point3<f64>| [p.x, p.y, p.z].map(|c| floor_i64(c * inv));
+    // 21 bits per axis: distant cells may share a key, which only adds candidates.
+    let pack = |c: [i64; 3]| {
+        c.iter().fold(0u64, |k, &v| {
+            (k << 21) | ((v + (1 << 20)) as u64 & 0x1f_ffff)
+        })
+    };
+    let mut sorted: Vec<(u64, u32)> = if cell.is_finite() && cell > 0.0 {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (pack(coords(p)), i as u32))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    sorted.sort_unstable();
+    let mut tree: Option<KdTree> = None;
+    let mut out = Vec::new();
+    queries
+        .iter()
+        .map(|&i| {
+            let q = &points[i];
+            let mut best = f64::INFINITY;
+            if !sorted.is_empty() {
+                let c = coords(q);
+                for r in 0..=MAX_RINGS {
+                    for dx in -r..=r {
+                        for dy in -r..=r {
+                            // The cells on the ring only.
+                            let side = dx.abs() == r || dy.abs() == r;
+                            for dz in (-r..=r).filter(|dz| side || dz.abs() == r) {
+                                let key = pack([c[0] + dx, c[1] + dy, c[2] + dz]);
+                                let from = sorted.partition_point(|e| e.0 < key);
+                                for &(k, j) in &sorted[from..] {
+                                    if k != key {
+                                        break;
+                                    }
+                                    if j as usize != i {
+                                        let p = &points[j as usize];
+                                        let (x, y, z) = (p.x - q.x, p.y - q.y, p.z - q.z);
+                                        best = best.min(x * x + y * y + z * z);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    let reach = r as f64 * cell * (1.0 - 1e-9);
+                    if best <= reach * reach {
+                        return Some(best);
+                    }
+                }
+            }
+            let tree = tree.get_or_insert_with(|| KdTree::new(points));
+            tree.knn(q, 2, &mut out);
+            out.get(1).map(|e| e.1)
+        })
+        .collect()
 }

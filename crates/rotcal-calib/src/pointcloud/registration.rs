@@ -342,7 +342,7 @@ pub fn estimate_pose(
     let mut times = StageTimes::default();
     let fo = template.feature_options();
     let down = voxel_downsample(scene, options.voxel)?;
-    let spacing = check_units(&down, template)?;
+    let spacing = check_units(&down, template, options.voxel)?;
     let (objects, plane) = match &options.plane {
         Some(po) => {
             let seg = segment_plane(&down, po)?;
@@ -589,10 +589,10 @@ pub fn estimate_pose(
 /// larger than the whole scene, or a scene whose median point spacing is a quarter of the
 /// part's size or more (a scene in mm with a template in m, or the reverse).
 /// Returns the scene's median point spacing.
-fn check_units(scene: &PointCloud, template: &Template) -> Result<f64> {
+fn check_units(scene: &PointCloud, template: &Template, voxel: f64) -> Result<f64> {
     let d = template.diameter();
     let scene_d = super::template::extent(scene.points()).unwrap_or(0.0);
-    let spacing = median_spacing(scene.points());
+    let spacing = median_spacing(scene.points(), voxel);
     if d > 2.0 * scene_d || spacing > 0.25 * d {
         return Err(CalibError::InvalidArgument(format!(
             "the template ({d:.4} across) does not fit the scene ({scene_d:.4} across, points \
@@ -602,16 +602,14 @@ fn check_units(scene: &PointCloud, template: &Template) -> Result<f64> {
     Ok(spacing)
 }
 
-/// The median nearest-neighbour distance of (at most 200 regularly chosen) points.
-fn median_spacing(points: &[Point3<f64>]) -> f64 {
-    let tree = super::kdtree::KdTree::new(points);
-    let mut out = Vec::new();
-    let mut d: Vec<f64> = subsample(points, 200)
-        .iter()
-        .filter_map(|q| {
-            tree.knn(q, 2, &mut out);
-            out.get(1).map(|&(_, d2)| d2.sqrt())
-        })
+/// The median nearest-neighbour distance of (at most 200 regularly chosen) points, found
+/// on cells of `cell` (the scene's voxel).
+fn median_spacing(points: &[Point3<f64>], cell: f64) -> f64 {
+    let picks = subsample_indices(points.len(), 200);
+    let mut d: Vec<f64> = super::neighbours::nearest_other_distances(points, &picks, cell)
+        .into_iter()
+        .flatten()
+        .map(f64::sqrt)
         .collect();
     if d.is_empty() {
         return 0.0;
@@ -655,9 +653,17 @@ fn same_landing(a: &Isometry3<f64>, b: &Isometry3<f64>) -> bool {
 
 /// At most `n` points taken at a regular stride (deterministic, keeps the points exact).
 fn subsample(pts: &[Point3<f64>], n: usize) -> Vec<Point3<f64>> {
-    if pts.len() <= n {
-        return pts.to_vec();
+    subsample_indices(pts.len(), n)
+        .into_iter()
+        .map(|i| pts[i])
+        .collect()
+}
+
+/// The indices [`subsample`] takes from `len` points.
+fn subsample_indices(len: usize, n: usize) -> Vec<usize> {
+    if len <= n {
+        return (0..len).collect();
     }
-    let stride = pts.len() as f64 / n as f64;
-    (0..n).map(|i| pts[(i as f64 * stride) as usize]).collect()
+    let stride = len as f64 / n as f64;
+    (0..n).map(|i| (i as f64 * stride) as usize).collect()
 }
