@@ -83,7 +83,7 @@ fn nearest_other_distances_are_the_k_d_trees() {
             )
         })
         .collect();
-    pts.extend_from_slice(&pts[..20].to_vec());
+    pts.extend_from_within(..20);
     pts.extend((0..5).map(|k| Point3::new(3.0 + k as f64, -2.0, 1.0)));
     let tree = KdTree::new(&pts);
     let queries: Vec<usize> = (0..pts.len())
