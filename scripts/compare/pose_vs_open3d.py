@@ -9,7 +9,9 @@ defaults (Template.for_part, estimate_pose); Open3D with its tutorial's global r
 on voxel = the part-sized feature voxel of rotcal (the same scale rule for both), its support
 plane removed first. Seed dependence: rotcal reruns every scene with seeds 0..seeds-1 and
 counts the scenes where every seed gives the same verdict and pose (within 0.5 deg / 0.5 mm).
-Times are wall-clock per scene; set OMP_NUM_THREADS=1 for single-core figures.
+Times are wall-clock per scene; set OMP_NUM_THREADS=1 (and RAYON_NUM_THREADS=1) for single-core
+figures. Each side's model preparation is done once per part and timed apart: rotcal's template
+training, Open3D's model down-sampling, normals and FPFH.
 """
 
 from __future__ import annotations
@@ -30,27 +32,31 @@ from rotcal.pointcloud import Template, estimate_pose  # noqa: E402
 MAX_DEG, MAX_M = 2.0, 2e-3
 
 
-def open3d_pose(o3d, scene_pts: np.ndarray, model_pts: np.ndarray, model_nrm: np.ndarray, voxel: float, seed: int) -> np.ndarray:
-    """Open3D's global registration (tutorial settings at ``voxel``) then point-to-plane ICP."""
+def open3d_model(o3d, model_pts: np.ndarray, model_nrm: np.ndarray, voxel: float):
+    """Open3D's model side, prepared once per part (as rotcal trains its template once): the
+    sampled model with normals, its voxel-down-sampled cloud and that cloud's FPFH."""
     reg = o3d.pipelines.registration
+    model = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(model_pts))
+    model.normals = o3d.utility.Vector3dVector(model_nrm)
+    md = model.voxel_down_sample(voxel)
+    md.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2 * voxel, max_nn=30))
+    mf = reg.compute_fpfh_feature(md, o3d.geometry.KDTreeSearchParamHybrid(radius=5 * voxel, max_nn=100))
+    return model, md, mf
+
+
+def open3d_pose(o3d, scene_pts: np.ndarray, prepared, voxel: float, seed: int) -> np.ndarray:
+    """Open3D's global registration (tutorial settings at ``voxel``) then point-to-plane ICP,
+    against a model from :func:`open3d_model`."""
+    reg = o3d.pipelines.registration
+    model, md, mf = prepared
     o3d.utility.random.seed(seed)
     scene = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(scene_pts))
     _, inl = scene.segment_plane(distance_threshold=max(1.5e-3, 0.3 * voxel), ransac_n=3, num_iterations=200)
     scene = scene.select_by_index(inl, invert=True)
-    model = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(model_pts))
-    model.normals = o3d.utility.Vector3dVector(model_nrm)
-
-    def prep(pc):
-        down = pc.voxel_down_sample(voxel)
-        down.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2 * voxel, max_nn=30))
-        down.orient_normals_towards_camera_location(np.zeros(3))
-        f = reg.compute_fpfh_feature(down, o3d.geometry.KDTreeSearchParamHybrid(radius=5 * voxel, max_nn=100))
-        return down, f
-
-    sd, sf = prep(scene)
-    md = model.voxel_down_sample(voxel)
-    md.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2 * voxel, max_nn=30))
-    mf = reg.compute_fpfh_feature(md, o3d.geometry.KDTreeSearchParamHybrid(radius=5 * voxel, max_nn=100))
+    sd = scene.voxel_down_sample(voxel)
+    sd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2 * voxel, max_nn=30))
+    sd.orient_normals_towards_camera_location(np.zeros(3))
+    sf = reg.compute_fpfh_feature(sd, o3d.geometry.KDTreeSearchParamHybrid(radius=5 * voxel, max_nn=100))
     d = 1.5 * voxel
     coarse = reg.registration_ransac_based_on_feature_matching(
         md, sd, mf, sf, True, d,
@@ -82,6 +88,7 @@ def main() -> int:
 
         o3d = import_open3d()
     templates: dict[str, tuple[Template, float]] = {}
+    open3d_models: dict[str, tuple[object, float]] = {}
     rows = []
     for s in scenes:
         if s.part not in templates:
@@ -104,10 +111,13 @@ def main() -> int:
             "rotcal_s": t_rot, "rotcal_seed_stable": same,
         }
         if o3d is not None:
-            pts, nrm = s.mesh.sample(20000, seed=0)
             voxel = 0.048 * tpl.diameter / 1.04403
+            if s.part not in open3d_models:
+                pts, nrm = s.mesh.sample(20000, seed=0)
+                t0 = time.perf_counter()
+                open3d_models[s.part] = (open3d_model(o3d, pts, nrm, voxel), time.perf_counter() - t0)
             t0 = time.perf_counter()
-            p = open3d_pose(o3d, s.points, pts, nrm, voxel, 0)
+            p = open3d_pose(o3d, s.points, open3d_models[s.part][0], voxel, 0)
             row["open3d_s"] = time.perf_counter() - t0
             q, w = pose_error(p, s.truth, s.symmetric_axis)
             row.update(open3d_ok=q <= MAX_M and w <= MAX_DEG, open3d_mm=q * 1e3, open3d_deg=w)
@@ -126,7 +136,10 @@ def main() -> int:
     }
     if o3d is not None:
         med_o3d = float(np.median([r["open3d_s"] for r in rows]))
-        summary.update(open3d_right=sum(r["open3d_ok"] for r in rows), open3d_median_s=med_o3d, time_ratio=med_o3d / med_rot)
+        summary.update(
+            open3d_right=sum(r["open3d_ok"] for r in rows), open3d_median_s=med_o3d, time_ratio=med_o3d / med_rot,
+            open3d_model_s_median=float(np.median([t for _, t in open3d_models.values()])),
+        )
     print(json.dumps(summary, indent=1))
     if a.json:
         a.json.write_text(json.dumps({"summary": summary, "rows": rows}, indent=1))

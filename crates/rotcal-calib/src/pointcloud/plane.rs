@@ -61,6 +61,9 @@ pub struct PlaneSegmentation {
 /// with 10 % inliers takes ~7,000).
 pub const MAX_RANSAC_ITERATIONS: usize = 1_000_000;
 
+/// Points [`segment_plane`] counts between checks that a candidate can still win.
+const COUNT_CHUNK: usize = 1024;
+
 /// Finds the plane with the most points within `threshold` (seeded RANSAC on three-point
 /// samples), refits it to its inliers (PCA) and splits the cloud. Fewer than three points or
 /// no non-degenerate sample is an error.
@@ -93,10 +96,19 @@ pub fn segment_plane(cloud: &PointCloud, options: &PlaneOptions) -> Result<Plane
             normal,
             offset: normal.dot(&a.coords),
         };
-        let count = pts
-            .iter()
-            .filter(|p| plane.distance(p).abs() <= options.threshold)
-            .count();
+        // Counted in chunks, abandoned once the rest cannot lift it above the best.
+        let to_beat = best.as_ref().map_or(0, |b| b.0);
+        let mut count = 0;
+        for (k, chunk) in pts.chunks(COUNT_CHUNK).enumerate() {
+            let rest = pts.len() - k * COUNT_CHUNK;
+            if best.is_some() && count + rest <= to_beat {
+                break;
+            }
+            count += chunk
+                .iter()
+                .filter(|p| plane.distance(p).abs() <= options.threshold)
+                .count();
+        }
         if best.is_none_or(|(c, _)| count > c) {
             best = Some((count, plane));
         }
