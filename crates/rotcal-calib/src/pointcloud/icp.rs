@@ -6,10 +6,11 @@
 //! least-squares problem `min Σ (n · (p + ω × p + v - q))²` for the small motion `(ω, v)`,
 //! applied on the left. When the target was sampled from a mesh and
 //! [`IcpOptions::exact_surface`] is set, the iterations after the update has fallen below
-//! [`EXACT_SWITCH`] replace `q` and `n` by the closest point on, and the normal of, the
-//! mesh's nearest triangle, so the planes are the CAD model's own: a source point lying on
-//! the surface has residual zero, which makes noise-free registration exact. (The cheaper
-//! sample planes do the bulk of the motion.)
+//! [`EXACT_SWITCH`] (or all of them, with [`IcpOptions::exact_from_start`]) replace `q` and
+//! `n` by the closest point on, and the normal of, the mesh's nearest triangle, so the
+//! planes are the CAD model's own: a source point lying on the surface has residual zero,
+//! which makes noise-free registration exact. (The cheaper sample planes do the bulk of the
+//! motion.)
 //!
 //! The correspondences are discrete (nearest samples, a gate a point can drift across), so
 //! the iteration can settle into a cycle: two or three correspondence sets whose updates
@@ -195,6 +196,10 @@ pub struct IcpOptions {
     pub tolerance: f64,
     /// Finish on the mesh's exact planes when the target has a mesh (see the module docs).
     pub exact_surface: bool,
+    /// With [`IcpOptions::exact_surface`], use the exact planes from the first iteration: for
+    /// a start that an earlier refinement on them has converged (the sample planes would
+    /// first pull it off the surface, then the exact ones back).
+    pub exact_from_start: bool,
 }
 
 impl Default for IcpOptions {
@@ -204,6 +209,7 @@ impl Default for IcpOptions {
             max_iterations: 30,
             tolerance: 1e-9,
             exact_surface: true,
+            exact_from_start: false,
         }
     }
 }
@@ -255,7 +261,7 @@ pub fn icp_point_to_plane(
     let mut converged = false;
     let mut iterations = 0;
     let can_be_exact = options.exact_surface && target.mesh.is_some();
-    let mut exact = false;
+    let mut exact = can_be_exact && options.exact_from_start;
     // The poses two and three steps back, to recognise a cycle.
     let (mut back2, mut back3): (Option<Isometry3<f64>>, Option<Isometry3<f64>>) = (None, None);
     for _ in 0..options.max_iterations {

@@ -510,10 +510,12 @@ pub fn estimate_pose(
     let fine = icp_point_to_plane(&raw, target, &best, &options.icp)?;
     // Then with the gate tightened to four inlier RMSEs: points of a neighbouring object
     // within the configured gate no longer pull the pose. The fit statistics are evaluated
-    // at the final pose with the configured gate (the tight gate would truncate them).
+    // at the final pose with the configured gate (the tight gate would truncate them). It
+    // starts where the first ended, on the exact planes when the options use them.
     let tight = IcpOptions {
         max_correspondence_distance: (4.0 * fine.inlier_rmse)
             .min(options.icp.max_correspondence_distance),
+        exact_from_start: options.icp.exact_surface,
         ..options.icp
     };
     let fine = match icp_point_to_plane(&raw, target, &fine.pose, &tight) {
