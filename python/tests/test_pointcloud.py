@@ -243,3 +243,31 @@ def test_pose_of_a_symmetric_part_lists_its_equivalents() -> None:
     point, direction = reg.symmetry_axis
     assert abs(direction @ truth[:3, 2]) > np.cos(np.radians(1.0))
     assert np.linalg.norm(np.cross(point - truth[:3, 3], truth[:3, 2])) < 1e-3
+
+
+def test_real_part_scenes_solve_with_a_short_final_icp() -> None:
+    """The first eight scenes of the real-link scene set (``scripts/compare/pose_scenes.py``:
+    KR16, UR5 and Panda collision meshes on random faces among distractors and occluders):
+    every pose right within 2 deg / 2 mm, and the final ICP of the typical scene ends well
+    before its two 30-iteration caps (a cycle of correspondence sets, or a tight stage
+    restarted on the sample planes, used to run it there)."""
+    import sys
+
+    from reference_math import REPO_ROOT, SHARED_ROBOTS
+
+    if not SHARED_ROBOTS.is_dir():
+        pytest.skip("../shared/robots is absent")
+    sys.path.insert(0, str(REPO_ROOT / "scripts" / "compare"))
+    from pose_scenes import make_scenes, pose_error
+
+    templates: dict[str, Template] = {}
+    iterations = []
+    for s in make_scenes(SHARED_ROBOTS.parent, 8):
+        if s.part not in templates:
+            templates[s.part] = Template.for_part(s.mesh)
+        reg = estimate_pose(s.points, templates[s.part])
+        dp, dr = pose_error(reg.pose, s.truth, s.symmetric_axis)
+        assert dp <= 2e-3 and dr <= 2.0, (s.name, dp, dr)
+        assert reg.success, s.name
+        iterations.append(reg.iterations)
+    assert np.median(iterations) <= 20, iterations
