@@ -9,7 +9,6 @@ use rotcal_calib::pointcloud::experiments::table2_part;
 use rotcal_calib::pointcloud::fpfh::{Fpfh, FPFH_LEN};
 use rotcal_calib::pointcloud::kdtree::{KdTree, LEAF_SIZE};
 use rotcal_calib::pointcloud::matching::{nearest_descriptors, DescriptorIndex};
-use rotcal_calib::pointcloud::neighbours::nearest_other_distances;
 use rotcal_calib::pointcloud::surface_index::{SurfaceIndex, BUILD_AFTER};
 
 #[test]
@@ -68,44 +67,6 @@ fn kd_tree_queries_match_brute_force() {
         want.sort_unstable();
         assert_eq!(got, want, "radius {r} around {q:?}");
     }
-}
-
-#[test]
-fn nearest_other_distances_are_the_k_d_trees() {
-    let mut rng = ChaCha8Rng::seed_from_u64(3);
-    // A surface-like cloud with twins, plus a few far outliers (the rings give up on them).
-    let mut pts: Vec<Point3<f64>> = (0..4000)
-        .map(|_| {
-            Point3::new(
-                rng.random_range(-0.1..0.1),
-                rng.random_range(-0.1..0.1),
-                0.0,
-            )
-        })
-        .collect();
-    pts.extend_from_within(..20);
-    pts.extend((0..5).map(|k| Point3::new(3.0 + k as f64, -2.0, 1.0)));
-    let tree = KdTree::new(&pts);
-    let queries: Vec<usize> = (0..pts.len())
-        .step_by(7)
-        .chain(pts.len() - 5..pts.len())
-        .collect();
-    let mut out = Vec::new();
-    let want: Vec<Option<f64>> = queries
-        .iter()
-        .map(|&i| {
-            tree.knn(&pts[i], 2, &mut out);
-            out.get(1).map(|e| e.1)
-        })
-        .collect();
-    for cell in [1e-4, 3e-3, 0.05, 10.0, 0.0, f64::NAN] {
-        assert_eq!(
-            nearest_other_distances(&pts, &queries, cell),
-            want,
-            "cell {cell}"
-        );
-    }
-    assert_eq!(nearest_other_distances(&pts[..1], &[0], 1e-3), vec![None]);
 }
 
 #[test]

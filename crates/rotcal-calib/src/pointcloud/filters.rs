@@ -71,11 +71,7 @@ pub fn voxel_downsample(cloud: &PointCloud, voxel: f64) -> Result<PointCloud> {
     let mut sums: Vec<(Vector3<f64>, Vector3<f64>, u32)> = Vec::new();
     let normals = cloud.normals();
     for (i, p) in cloud.points().iter().enumerate() {
-        // 21 bits per axis (±1e6 voxels) packed into one key.
-        let key = [p.x, p.y, p.z].iter().fold(0u64, |k, &c| {
-            let v = (rotcal_core::math::floor_i64(c * inv) + (1 << 20)) as u64 & 0x1f_ffff;
-            (k << 21) | v
-        });
+        let key = voxel_key(voxel_of(p, inv));
         let s = *slot.entry(key).or_insert_with(|| {
             sums.push((Vector3::zeros(), Vector3::zeros(), 0));
             sums.len() - 1
@@ -101,6 +97,21 @@ pub fn voxel_downsample(cloud: &PointCloud, voxel: f64) -> Result<PointCloud> {
         )?;
     }
     Ok(out)
+}
+
+/// The integer voxel coordinates of `p` for voxels of edge `1 / inv`.
+#[inline]
+pub(crate) fn voxel_of(p: &Point3<f64>, inv: f64) -> [i64; 3] {
+    [p.x, p.y, p.z].map(|c| rotcal_core::math::floor_i64(c * inv))
+}
+
+/// Voxel coordinates packed into one key, 21 bits per axis (±1e6 voxels; voxels farther
+/// apart can share a key).
+#[inline]
+pub(crate) fn voxel_key(v: [i64; 3]) -> u64 {
+    v.iter().fold(0u64, |k, &c| {
+        (k << 21) | ((c + (1 << 20)) as u64 & 0x1f_ffff)
+    })
 }
 
 /// Statistical outlier removal: drops the points whose mean distance to their `k` nearest

@@ -256,7 +256,7 @@ fn dist2(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 
 /// Squared distance from `q` to the box `[lo, hi]` (0 inside).
 #[inline]
-fn box_dist2(b: &[[f64; 3]; 2], q: &[f64; 3]) -> f64 {
+pub(crate) fn box_dist2(b: &[[f64; 3]; 2], q: &[f64; 3]) -> f64 {
     let d = [0, 1, 2].map(|a| (b[0][a] - q[a]).max(q[a] - b[1][a]).max(0.0));
     d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
 }

@@ -3,9 +3,9 @@
 //! k-d tree and query it for every point).
 
 use nalgebra::Point3;
-use rotcal_core::math::floor_i64;
 
 use super::cloud::PointCloud;
+use super::filters::{voxel_key, voxel_of};
 use super::kdtree::KdTree;
 use crate::error::{CalibError, Result};
 
@@ -116,7 +116,7 @@ pub(crate) fn check_k(what: &'static str, cloud: &PointCloud, k: usize) -> Resul
     Ok(())
 }
 
-/// For each of `queries` (indices into `points`), the squared distance to its nearest other
+/// For each of `queries` (indices into `points`, in range), the squared distance to its nearest other
 /// point (0 for a twin), `None` when there is no other point: exactly the second entry of a
 /// k-d tree's two nearest, for a few queries on a large cloud without building the tree.
 ///
@@ -125,24 +125,18 @@ pub(crate) fn check_k(what: &'static str, cloud: &PointCloud, k: usize) -> Resul
 /// Chebyshev radius `r` and stops once its best distance is at most `r · cell` (a point
 /// beyond ring `r` is farther than that along one axis); a query still open after
 /// [`MAX_RINGS`] rings asks a k-d tree, built then, once.
-pub fn nearest_other_distances(
+pub(crate) fn nearest_other_distances(
     points: &[Point3<f64>],
     queries: &[usize],
     cell: f64,
 ) -> Vec<Option<f64>> {
     let inv = 1.0 / cell;
-    let coords = |p: &Point3<f64>| [p.x, p.y, p.z].map(|c| floor_i64(c * inv));
-    // 21 bits per axis: distant cells may share a key, which only adds candidates.
-    let pack = |c: [i64; 3]| {
-        c.iter().fold(0u64, |k, &v| {
-            (k << 21) | ((v + (1 << 20)) as u64 & 0x1f_ffff)
-        })
-    };
+    // Distant cells may share a key, which only adds candidates.
     let mut sorted: Vec<(u64, u32)> = if cell.is_finite() && cell > 0.0 {
         points
             .iter()
             .enumerate()
-            .map(|(i, p)| (pack(coords(p)), i as u32))
+            .map(|(i, p)| (voxel_key(voxel_of(p, inv)), i as u32))
             .collect()
     } else {
         Vec::new()
@@ -156,14 +150,14 @@ pub fn nearest_other_distances(
             let q = &points[i];
             let mut best = f64::INFINITY;
             if !sorted.is_empty() {
-                let c = coords(q);
+                let c = voxel_of(q, inv);
                 for r in 0..=MAX_RINGS {
                     for dx in -r..=r {
                         for dy in -r..=r {
                             // The cells on the ring only.
                             let side = dx.abs() == r || dy.abs() == r;
                             for dz in (-r..=r).filter(|dz| side || dz.abs() == r) {
-                                let key = pack([c[0] + dx, c[1] + dy, c[2] + dz]);
+                                let key = voxel_key([c[0] + dx, c[1] + dy, c[2] + dz]);
                                 let from = sorted.partition_point(|e| e.0 < key);
                                 for &(k, j) in &sorted[from..] {
                                     if k != key {
@@ -189,4 +183,50 @@ pub fn nearest_other_distances(
             out.get(1).map(|e| e.1)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Point3;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn nearest_other_distances_are_the_k_d_trees() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        // A surface-like cloud with twins, plus a few far outliers (the rings give up on them).
+        let mut pts: Vec<Point3<f64>> = (0..4000)
+            .map(|_| {
+                Point3::new(
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-0.1..0.1),
+                    0.0,
+                )
+            })
+            .collect();
+        pts.extend_from_within(..20);
+        pts.extend((0..5).map(|k| Point3::new(3.0 + k as f64, -2.0, 1.0)));
+        let tree = KdTree::new(&pts);
+        let queries: Vec<usize> = (0..pts.len())
+            .step_by(7)
+            .chain(pts.len() - 5..pts.len())
+            .collect();
+        let mut out = Vec::new();
+        let want: Vec<Option<f64>> = queries
+            .iter()
+            .map(|&i| {
+                tree.knn(&pts[i], 2, &mut out);
+                out.get(1).map(|e| e.1)
+            })
+            .collect();
+        for cell in [1e-4, 3e-3, 0.05, 10.0, 0.0, f64::NAN] {
+            assert_eq!(
+                nearest_other_distances(&pts, &queries, cell),
+                want,
+                "cell {cell}"
+            );
+        }
+        assert_eq!(nearest_other_distances(&pts[..1], &[0], 1e-3), vec![None]);
+    }
 }

@@ -22,7 +22,7 @@ use std::sync::OnceLock;
 
 use nalgebra::Point3;
 
-use super::kdtree::KdTree;
+use super::kdtree::{box_dist2, KdTree};
 
 /// Cells farther than this many cell edges from the surface are left to the k-d tree.
 pub const BAND: f64 = 2.5;
@@ -63,7 +63,7 @@ struct CellLists {
     /// sample (saturated at 255): a lower bound for [`FAR`] cells beyond `outside`.
     steps: Vec<u8>,
     /// The samples' bounding box: a lower bound for points outside the grid.
-    bounds: ([f64; 3], [f64; 3]),
+    bounds: [[f64; 3]; 2],
 }
 
 /// Per near cell, the queries answered by the k-d tree so far.
@@ -231,7 +231,7 @@ impl CellLists {
             // A sample outside the cube of ±r cells around a cell is at least r edges from it.
             outside: r as f64 * cell,
             steps,
-            bounds: (lo, hi),
+            bounds: [lo, hi],
         })
     }
 
@@ -255,9 +255,7 @@ impl CellLists {
 
     /// The distance from `q` to the samples' bounding box (no sample is nearer).
     fn box_distance(&self, q: &Point3<f64>) -> f64 {
-        let (lo, hi) = &self.bounds;
-        let d = [0, 1, 2].map(|a| (lo[a] - q[a]).max(q[a] - hi[a]).max(0.0));
-        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() * (1.0 - 1e-9)
+        box_dist2(&self.bounds, &[q.x, q.y, q.z]).sqrt() * (1.0 - 1e-9)
     }
 
     /// The cell holding `q`: listed, or the distance within which no sample lies.
