@@ -20,9 +20,9 @@ use crate::space::{discrete_motion_valid, interpolate, Bounds, ConfigurationSpac
 ///
 /// The certified check proves a motion collision-free: every body's displacement over the
 /// motion is bounded by the joint steps times its lever arms (a Lipschitz bound on forward
-/// kinematics, tightened at each checked state), and the motion is bisected until, for every
-/// piece, the piece's midpoint with every body grown by its displacement over half the piece
-/// is free (see `collision::sweep`). A motion that passes within 1 µm of an obstacle is
+/// kinematics, tightened at each checked state), and the motion is cut into pieces such that,
+/// for every piece, the piece's midpoint with every body grown by its displacement over half
+/// the piece is free (see `collision::sweep`). A motion that passes within 1 µm of an obstacle is
 /// refused. It works on the sphere fast path and the parry path alike; padding is added on top.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -76,6 +76,8 @@ struct ArmData {
     frame_poses: Vec<parry3d_f64::math::Pose>,
     poses: Vec<parry3d_f64::math::Pose>,
     placed: Option<Placed>,
+    /// Per body (parry path), the curvature bound of the motion being certified.
+    curvature: Vec<f64>,
 }
 
 /// The joint space of an [`ArmModel`] as a [`ConfigurationSpace`]: the shared model plus this
@@ -221,6 +223,7 @@ impl<const N: usize> ArmModel<N> {
             frame_poses: vec![parry3d_f64::math::Pose::IDENTITY; self.frames.len()],
             poses: Vec::with_capacity(self.model.bodies.len()),
             placed: self.spheres.as_ref().map(SphereChecker::scratch),
+            curvature: vec![0.0; self.model.bodies.len()],
         }
     }
 }
@@ -285,28 +288,44 @@ impl<const N: usize> ArmSpace<N> {
     /// The certified motion check (see [`MotionCheck::Certified`]); falls back to the sampled
     /// one when no lever bound exists (a prismatic joint of unbounded travel).
     fn certified_motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> bool {
-        let levers = match (&self.model.spheres, self.use_spheres) {
-            (Some(spheres), true) => spheres.levers(),
-            _ => self.model.levers.as_ref(),
+        let spheres = self.model.spheres.as_ref().filter(|_| self.use_spheres);
+        let levers = match spheres {
+            Some(spheres) => spheres.levers(),
+            None => self.model.levers.as_ref(),
         };
         let Some(levers) = levers else {
             return discrete_motion_valid(self, a, b);
         };
-        let step: [f64; N] = std::array::from_fn(|i| (b[i] - a[i]).abs());
+        let delta: [f64; N] = std::array::from_fn(|i| b[i] - a[i]);
+        let step = delta.map(f64::abs);
         let largest = (0..levers.len())
             .map(|g| levers.displacement(g, &step))
             .fold(0.0, f64::max);
+        {
+            let data = &mut *self.data.borrow_mut();
+            match (spheres, data.placed.as_mut()) {
+                (Some(spheres), Some(placed)) => {
+                    spheres.start_sweep(placed, &delta);
+                }
+                _ => {
+                    for (g, c) in data.curvature.iter_mut().enumerate() {
+                        *c = levers.curvature(g, &delta);
+                    }
+                }
+            }
+        }
         certify(largest, |t, scale| {
-            self.valid_grown(&interpolate(a, b, t), &step, scale)
+            self.valid_grown(&interpolate(a, b, t), &delta, scale)
         })
     }
 
-    /// Validity at `q` with every body grown by `scale` times its displacement over a motion of
-    /// joint steps `step` (plain validity for `scale = 0`).
-    fn valid_grown(&self, q: &[f64; N], step: &[f64; N], scale: f64) -> bool {
+    /// Validity at `q` with every body grown by `scale` times its displacement over the motion
+    /// of signed joint steps `delta` that [`ArmSpace::certified_motion_valid`] prepared (plain
+    /// validity for `scale = 0`).
+    fn valid_grown(&self, q: &[f64; N], delta: &[f64; N], scale: f64) -> bool {
         match (&self.model.spheres, self.use_spheres) {
-            (Some(spheres), true) => self.sphere_valid(spheres, q, Some((step, scale))),
-            _ => self.parry_valid(q, Some((step, scale))),
+            (Some(spheres), true) => self.sphere_valid(spheres, q, Some((delta, scale))),
+            _ => self.parry_valid(q, Some((delta, scale))),
         }
     }
 
@@ -328,15 +347,15 @@ impl<const N: usize> ArmSpace<N> {
         }
         match (data.placed.as_mut(), grow) {
             (Some(placed), None) => spheres.is_free(&data.kinematics, placed),
-            (Some(placed), Some((step, scale))) => {
-                spheres.is_free_grown(&data.kinematics, placed, step, scale)
+            (Some(placed), Some((delta, scale))) => {
+                spheres.is_free_grown(&data.kinematics, placed, delta, scale)
             }
             (None, _) => false,
         }
     }
 
     /// Validity on the parry path, with every body grown by `scale` times its displacement
-    /// over a motion of joint steps `step` when `grow` is given.
+    /// over the prepared motion of signed joint steps `delta` when `grow` is given.
     fn parry_valid(&self, q: &[f64; N], grow: Option<(&[f64; N], f64)>) -> bool {
         let mut data = self.data.borrow_mut();
         if !self.place(q, &mut data) {
@@ -344,8 +363,8 @@ impl<const N: usize> ArmSpace<N> {
         }
         let m = &*self.model;
         let growth = |bi: usize| match (grow, &m.levers) {
-            (Some((step, scale)), Some(levers)) if scale > 0.0 => {
-                levers.growth(bi, &data.kinematics, step, scale)
+            (Some((delta, scale)), Some(levers)) if scale > 0.0 => {
+                levers.growth(bi, &data.kinematics, delta, data.curvature[bi], scale)
             }
             _ => 0.0,
         };
@@ -455,8 +474,10 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
 
     fn motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> bool {
         match (self.motion_check, self.certify_all.get()) {
+            // Samples first: most motions the search tries collide, and samples refuse those
+            // quickly; the certificate is then only computed for free-looking motions.
             (MotionCheck::Certified, _) | (MotionCheck::CertifiedPath, true) => {
-                self.certified_motion_valid(a, b)
+                discrete_motion_valid(self, a, b) && self.certified_motion_valid(a, b)
             }
             _ => discrete_motion_valid(self, a, b),
         }

@@ -8,7 +8,7 @@
 //! | `robot_model` | [`RobotCollisionModel`] from link geometry or per-link capsules, [`ModelOptions`] |
 //! | `spheres` | the sphere-model fast path: closed-form sphere vs primitive tests, SoA, bounding-sphere culling |
 //! | `arm_space` | [`ArmModel`] (immutable, `Sync`) and [`ArmSpace`] (model + per-thread scratch): validity, certified or sampled motion checks ([`MotionCheck`]), distance, batch validity in joint space |
-//! | `sweep` | Lipschitz bounds on how far bodies move over a joint-space motion, and the bisection that certifies a motion |
+//! | `sweep` | Lipschitz bounds on how far bodies move over a joint-space motion, and the pieces that certify a motion |
 //! | `arm_planning` | [`plan_between_poses`]: IK on both ends (all branches), plan, smooth |
 //! | `plan_batch` | [`plan_batch`]: many problems in one world, in parallel over the problems |
 //! | `scene_file` | TOML arm scenes ([`load_scene`], files in `data/scenes/`) |

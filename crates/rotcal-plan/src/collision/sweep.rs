@@ -10,17 +10,16 @@
 //! its own joint origin plus the lengths of the joint placements between joint `i` and it (plus
 //! the largest travel of any prismatic joint in between).
 //!
-//! At a known configuration the bound tightens: the distance of a group's points from joint
-//! `i`'s axis is measured there (the group's centre, plus its spread), and can change over a
-//! piece of the motion only by the motion of the joints between `i` and the group, so over a
-//! piece of half-length `h` around the measured state a point moves at most
-//! `Σ_i |Δq_i| (ρ_i h + ½ W_i h²)`, with `W_i` the global bound of that inner motion per unit
-//! of the piece parameter ([`Levers::growth`], never above the global bound).
+//! At a known configuration the bound tightens: over a piece of half-length `h` around a
+//! measured state, a point moves at most `|ṗ| h + ½ A h²` (Taylor), with `ṗ` its velocity at
+//! that state (the vector sum of the joints' contributions, computed there) and `A` a bound on
+//! its second derivative anywhere, from the chain's lever arms ([`Levers::curvature`]; never
+//! above the global bound, [`Levers::growth`]).
 //!
 //! A body whose every point moves at most `δ` stays inside its placement at the motion's
 //! midpoint grown by `δ` on each side, so "the midpoint, with every body grown by its `δ`, is
-//! collision-free" proves the whole motion free. The check bisects the motion until that holds
-//! for every piece, or a piece's midpoint collides.
+//! collision-free" proves the whole motion free. The check lays pieces end to end along the
+//! motion, each as long as that test allows ([`certify`]).
 
 use nalgebra::{Point3, Vector3};
 use rotcal_core::model::JointKind;
@@ -55,8 +54,8 @@ pub(crate) struct Levers {
     prismatic: Vec<bool>,
 }
 
-/// A joint on a group's path to the root: its coordinate, the factor from the coordinate's
-/// step to its own, and its lever arm for the group.
+/// A joint on a group's path to the root: its coordinate, the (signed) factor from the
+/// coordinate's step to its own, and its lever arm for the group.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct PathJoint {
     joint: usize,
@@ -86,7 +85,7 @@ impl Levers {
                 let joint = &robot.joints()[j];
                 let (coordinate, factor) = robot
                     .coupling()
-                    .map_or((j, 1.0), |c| (c.coordinate(j), c.multiplier(j).abs()));
+                    .map_or((j, 1.0), |c| (c.coordinate(j), c.multiplier(j)));
                 let (lever, travel) = if prismatic[j] {
                     // The coordinate limits keep every joint within its own.
                     let travel = joint.limits.lower.abs().max(joint.limits.upper.abs());
@@ -97,7 +96,7 @@ impl Levers {
                 } else {
                     (distance, 0.0)
                 };
-                row[coordinate] += factor * lever;
+                row[coordinate] += factor.abs() * lever;
                 path.push(PathJoint {
                     joint: j,
                     coordinate,
@@ -130,38 +129,72 @@ impl Levers {
             .sum()
     }
 
+    /// A bound on the second derivative `|p̈|` of any point `p` of group `g` along the straight
+    /// motion of signed joint steps `delta` (per unit of the motion parameter), for every
+    /// configuration: `Σ_ij |θ̇_i| |θ̇_j| B_ij` over the joints of the group's path, where
+    /// `∂²p/∂θ_i∂θ_j` is bounded by `B_ij` = the downstream joint's lever arm for two revolute
+    /// joints (`a_i × (a_j × (p − o_j))`, `j` downstream), 1 for a revolute joint upstream of a
+    /// prismatic one (`a_i × a_j`), and 0 when the upstream joint is prismatic (a translation
+    /// upstream moves `p` and the downstream axes alike). Computed once per motion.
+    pub(crate) fn curvature(&self, g: usize, delta: &[f64]) -> f64 {
+        let (first, end) = self.paths[g];
+        let path = &self.path[first..end];
+        // `path` runs from the group's own joint up to the root: the joints after `x` are
+        // upstream of it. `upstream`: the revolute rates above the current joint.
+        let mut upstream: f64 = path
+            .iter()
+            .filter(|p| !self.prismatic[p.joint])
+            .map(|p| (delta[p.coordinate] * p.factor).abs())
+            .sum();
+        let mut total = 0.0;
+        for p in path {
+            let s = (delta[p.coordinate] * p.factor).abs();
+            if self.prismatic[p.joint] {
+                total += 2.0 * s * upstream;
+            } else {
+                upstream -= s;
+                total += s * p.lever * (s + 2.0 * upstream.max(0.0));
+            }
+        }
+        total
+    }
+
     /// How far any point of group `g` moves over the piece of half-length `h` (a fraction of
-    /// the whole motion, whose joint steps are `step`) around the state placed in `data`: the
-    /// tightened bound of the module docs, never above `h` times [`Levers::displacement`].
-    pub(crate) fn growth(&self, g: usize, data: &KinematicsData, step: &[f64], h: f64) -> f64 {
+    /// the whole motion, whose signed joint steps are `delta`) around the state placed in
+    /// `data`: `(|ṗ_c| + |ω| spread) h + ½ A h²`, with `ṗ_c = Σ θ̇_i u_i(c)` the velocity of the
+    /// group's centre at the placed state (`u_i = a_i × (c − o_i)` for a revolute joint, `a_i`
+    /// for a prismatic one), `ω` the group's angular velocity and `A` the group's
+    /// [`Levers::curvature`] for this motion (Taylor's bound about the placed state); never
+    /// above `h` times [`Levers::displacement`].
+    pub(crate) fn growth(
+        &self,
+        g: usize,
+        data: &KinematicsData,
+        delta: &[f64],
+        curvature: f64,
+        h: f64,
+    ) -> f64 {
         let group = &self.groups[g];
         let Some(k) = group.joint else {
             return 0.0;
         };
         let centre = data.joint_transform(k) * Point3::from(group.centre);
         let (first, end) = self.paths[g];
-        // `inner`: how fast the joints between joint i and the group can move its points
-        // relative to joint i's frame (global bound), accumulated from the group upwards.
-        let (mut inner, mut total, mut global) = (0.0, 0.0, 0.0);
+        let (mut velocity, mut omega, mut global) = (Vector3::zeros(), Vector3::zeros(), 0.0);
         for p in &self.path[first..end] {
-            let (i, s) = (p.joint, step[p.coordinate] * p.factor);
-            global += p.lever * s;
-            let rho = if self.prismatic[i] {
-                1.0
+            let rate = delta[p.coordinate] * p.factor;
+            global += p.lever * rate.abs();
+            let pose = data.joint_transform(p.joint);
+            let axis = pose.rotation.matrix().column(2).into_owned();
+            if self.prismatic[p.joint] {
+                velocity += rate * axis;
             } else {
-                let pose = data.joint_transform(i);
-                let arm = centre - Point3::from(pose.translation.vector);
-                pose.rotation.matrix().column(2).cross(&arm).norm() + group.spread
-            };
-            let inner_term = if self.prismatic[i] {
-                0.0
-            } else {
-                0.5 * inner * h
-            };
-            total += s * h * (rho + inner_term);
-            inner += p.lever * s;
+                velocity += rate * axis.cross(&(centre - Point3::from(pose.translation.vector)));
+                omega += rate * axis;
+            }
         }
-        total.min(global * h)
+        let linear = velocity.norm() + omega.norm() * group.spread;
+        (linear * h + 0.5 * curvature * h * h).min(global * h)
     }
 
     /// Number of groups.
@@ -170,34 +203,73 @@ impl Levers {
     }
 }
 
-/// Smallest growth (m) the bisection goes down to: a motion that passes closer than this to an
-/// obstacle (or to another link) without touching it is reported as colliding.
+/// Smallest growth (m) the certification goes down to: a motion that passes closer than this to
+/// an obstacle (or to another link) without touching it is reported as colliding.
 pub(crate) const MIN_GROWTH: f64 = 1e-6;
 
 /// Most midpoint checks one certified motion may take before it is reported as colliding (a
 /// motion grazing an obstacle along a long stretch).
 pub(crate) const MAX_CHECKS: usize = 100_000;
 
-/// Proves the straight motion over `[0, 1]` free by bisection (see the module docs):
-/// `free_grown(t, scale)` must say whether the state at `t`, with every group grown by `scale`
-/// times its displacement over the whole motion, is free; `scale` is half the piece's length.
-/// `largest` is the largest displacement of any group over the whole motion.
+/// Proves the straight motion over `[0, 1]` free (see the module docs) by pieces laid end to end
+/// from `t = 0`: `free_grown(t, scale)` must say whether the state at `t`, with every group
+/// grown by `scale` times its displacement over the whole motion, is free; `scale` is half the
+/// piece's length. A piece whose midpoint check passes is proven and the next one is tried twice
+/// as long; a piece that fails is halved, down to a growth of [`MIN_GROWTH`]. `largest` is the
+/// largest displacement of any group over the whole motion.
+///
+/// Against bisection of the whole motion (which proves the same pieces, but tests every failed
+/// parent as well), a free motion costs about one check per proven piece plus one per change of
+/// piece length. A colliding motion is refused where the pieces shrink to nothing, so callers
+/// that expect collisions check samples first ([`MotionCheck::Certified`](super::MotionCheck)).
+/// Proven pieces in a row after which the next piece is tried longer, and by what factor.
+/// Certifying the returned paths of the UR5 MotionBenchMaker `box` problems took the fewest
+/// checks when pieces never grow (clearance along a path segment changes slowly); growing by
+/// 1.5 after two proven pieces costs 6 % more checks there and keeps a motion that leaves a
+/// tight spot from crawling on at the tight spot's piece length.
+const GROW_AFTER: u32 = 2;
+const GROW_BY: f64 = 1.5;
+
+/// Proves the straight motion over `[0, 1]` free (see the module docs) by pieces laid end to end
+/// from `t = 0`: `free_grown(t, scale)` must say whether the state at `t`, with every group
+/// grown by `scale` times its displacement over the whole motion, is free; `scale` is half the
+/// piece's length. The first piece is the whole motion; a piece whose midpoint check fails is
+/// halved, down to a growth of [`MIN_GROWTH`], and after [`GROW_AFTER`] proven pieces in a row
+/// the next is tried [`GROW_BY`] times longer. `largest` is the largest displacement of any
+/// group over the whole motion.
+///
+/// Against bisection of the whole motion (which proves pieces of the same kind, but tests every
+/// failed parent as well, and then its midpoint without growth), certifying the returned paths
+/// of the UR5 MotionBenchMaker `box` problems takes 2.1x fewer checks. A colliding motion is
+/// refused where the pieces shrink to nothing, so callers that expect collisions check samples
+/// first ([`MotionCheck::Certified`](super::MotionCheck)).
 pub(crate) fn certify(largest: f64, mut free_grown: impl FnMut(f64, f64) -> bool) -> bool {
-    let mut stack: Vec<(f64, f64)> = Vec::with_capacity(64);
-    stack.push((0.0, 1.0));
-    let mut checks = 0;
-    while let Some((t0, t1)) = stack.pop() {
-        let half = 0.5 * (t1 - t0);
-        let mid = t0 + half;
+    let (mut t, mut half) = (0.0f64, 0.5f64);
+    let (mut checks, mut proven) = (0, 0);
+    while t < 1.0 {
+        let rest = 0.5 * (1.0 - t);
+        let last = half >= rest;
+        let h = if last { rest } else { half };
         checks += 1;
-        if free_grown(mid, half) {
-            continue;
+        if free_grown(t + h, h) {
+            if last {
+                return true;
+            }
+            t += 2.0 * h;
+            proven += 1;
+            half = if proven > GROW_AFTER {
+                proven = 0;
+                GROW_BY * h
+            } else {
+                h
+            };
+        } else {
+            if largest * h < MIN_GROWTH || checks >= MAX_CHECKS {
+                return false;
+            }
+            proven = 0;
+            half = 0.5 * h;
         }
-        if largest * half < MIN_GROWTH || checks >= MAX_CHECKS || !free_grown(mid, 0.0) {
-            return false;
-        }
-        stack.push((mid, t1));
-        stack.push((t0, mid));
     }
     true
 }
@@ -225,5 +297,110 @@ mod tests {
         // A clearance of 1e-5 is proven, 1e-7 is below the resolution and refused.
         assert!(free_between(&[(1.00001, 1.1)], 0.0, 1.0));
         assert!(!free_between(&[(1.0000001, 1.1)], 0.0, 1.0));
+    }
+
+    /// An arm with axes along x, y and z of its links, a prismatic joint carrying two revolute
+    /// ones, and a mimic joint (the last joint follows joint 2 at -1.5 times its angle).
+    fn mixed_arm() -> Robot {
+        let urdf = r#"<robot name="mixed">
+          <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/><link name="l5"/>
+          <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+            <origin xyz="0 0 0.3" rpy="0.2 0 0"/><axis xyz="0 0 1"/>
+            <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+          <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+            <origin xyz="0.1 0 0.2"/><axis xyz="0 1 0"/>
+            <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+          <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
+            <origin xyz="0.4 0 0" rpy="0 0.3 0.1"/><axis xyz="1 0 0"/>
+            <limit lower="-0.2" upper="0.3" effort="1" velocity="1"/></joint>
+          <joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/>
+            <origin xyz="0.3 0.05 0"/><axis xyz="0.6 0 0.8"/>
+            <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+          <joint name="j5" type="revolute"><parent link="l4"/><child link="l5"/>
+            <origin xyz="0 0.2 0.1"/><axis xyz="1 0 0"/>
+            <mimic joint="j2" multiplier="-1.5" offset="0.1"/>
+            <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+        </robot>"#;
+        rotcal_core::model::urdf::load_urdf_str(
+            urdf,
+            "mixed.urdf",
+            None,
+            &rotcal_core::model::urdf::UrdfOptions::default(),
+        )
+        .unwrap()
+        .robot
+    }
+
+    #[test]
+    fn growth_bounds_every_point_over_its_piece() {
+        use rand::{Rng, SeedableRng};
+        let robot = mixed_arm();
+        let (n, joints) = (robot.dof(), robot.joints().len());
+        assert_eq!((n, joints), (4, 5), "the mimic joint follows j2");
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        // A group on every joint: a centre off its axis, points up to `spread` from it.
+        let groups: Vec<Group> = (0..joints)
+            .map(|j| Group {
+                joint: Some(j),
+                centre: Vector3::new(0.15, -0.1, 0.25 + 0.05 * j as f64),
+                spread: 0.05,
+            })
+            .collect();
+        let levers = Levers::new(&robot, groups.clone()).unwrap();
+        let (lo, hi) = robot.position_limits();
+        let mut data = robot.kinematics_data();
+        let mut worst: f64 = 0.0;
+        for _ in 0..300 {
+            let mid: Vec<f64> = (0..n).map(|i| rng.random_range(lo[i]..hi[i])).collect();
+            let delta: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let h = rng.random_range(0.001..0.5);
+            robot.forward_kinematics_joints(&mid, &mut data).unwrap();
+            let offsets: Vec<Vector3<f64>> = (0..4)
+                .map(|_| {
+                    let v = Vector3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    );
+                    v.normalize() * 0.05
+                })
+                .collect();
+            let point = |d: &KinematicsData, g: &Group, r: &Vector3<f64>| {
+                d.joint_transform(g.joint.unwrap()) * Point3::from(g.centre + r)
+            };
+            let at_mid: Vec<Vec<Point3<f64>>> = groups
+                .iter()
+                .map(|g| offsets.iter().map(|r| point(&data, g, r)).collect())
+                .collect();
+            let bounds: Vec<f64> = (0..groups.len())
+                .map(|g| {
+                    let c = levers.curvature(g, &delta);
+                    levers.growth(g, &data, &delta, c, h)
+                })
+                .collect();
+            let mut moved = robot.kinematics_data();
+            for k in 0..=40 {
+                let t = -h + 2.0 * h * k as f64 / 40.0;
+                let q: Vec<f64> = (0..n).map(|i| mid[i] + delta[i] * t).collect();
+                // Beyond the limits is fine for the bound; FK checks them, so clamp the test.
+                if (0..n).any(|i| q[i] < lo[i] || q[i] > hi[i]) {
+                    continue;
+                }
+                robot.forward_kinematics_joints(&q, &mut moved).unwrap();
+                for (g, group) in groups.iter().enumerate() {
+                    for (r, m) in offsets.iter().zip(&at_mid[g]) {
+                        let d = (point(&moved, group, r) - m).norm();
+                        assert!(
+                            d <= bounds[g] * (1.0 + 1e-9) + 1e-12,
+                            "group {g}: moved {d}, bound {}",
+                            bounds[g]
+                        );
+                        worst = worst.max(d / bounds[g].max(1e-300));
+                    }
+                }
+            }
+        }
+        // The bound is not vacuous: some point comes within a factor 3 of it.
+        assert!(worst > 1.0 / 3.0, "loosest case {worst}");
     }
 }

@@ -101,6 +101,8 @@ pub(crate) struct Placed {
     grow: Vec<f64>,
     /// Per rigid body, the largest growth of its links.
     body_grow: Vec<f64>,
+    /// Per link, the curvature bound of the motion being certified ([`Levers::curvature`]).
+    curvature: Vec<f64>,
 }
 
 /// Sphere model + primitive scene (see the module docs). Built by [`SphereChecker::new`] only
@@ -304,6 +306,7 @@ impl SphereChecker {
                 body_centres: vec![[0.0; 3]; bodies.len()],
                 grow: vec![0.0; links.len()],
                 body_grow: vec![0.0; bodies.len()],
+                curvature: vec![0.0; links.len()],
             },
             // One lever group per link: a link's spheres grow by its own displacement bound.
             levers: Levers::new(
@@ -390,6 +393,7 @@ impl SphereChecker {
             candidates,
             grow,
             body_grow,
+            ..
         } = placed;
         let place = |c: [f64; 3]| {
             let w = m * Vector3::from(c) + t;
@@ -454,22 +458,34 @@ impl SphereChecker {
         self.free(data, placed, false)
     }
 
+    /// Prepares `placed` for swept checks ([`SphereChecker::is_free_grown`]) along the straight
+    /// motion of signed joint steps `delta`; `false` without [`SphereChecker::levers`].
+    pub(crate) fn start_sweep(&self, placed: &mut Placed, delta: &[f64]) -> bool {
+        let Some(levers) = &self.levers else {
+            return false;
+        };
+        for (li, c) in placed.curvature.iter_mut().enumerate() {
+            *c = levers.curvature(li, delta);
+        }
+        true
+    }
+
     /// [`SphereChecker::is_free`] with the spheres of every link grown by its displacement
-    /// bound over the piece of half-length `scale` (a fraction of a motion of joint steps
-    /// `step`, `|Δq_i|`) around the placed state: its sweep over that piece. Needs
-    /// [`SphereChecker::levers`].
+    /// bound over the piece of half-length `scale` (a fraction of the motion of signed joint
+    /// steps `delta` that [`SphereChecker::start_sweep`] prepared) around the placed state: its
+    /// sweep over that piece. Needs [`SphereChecker::levers`].
     pub(crate) fn is_free_grown(
         &self,
         data: &KinematicsData,
         placed: &mut Placed,
-        step: &[f64],
+        delta: &[f64],
         scale: f64,
     ) -> bool {
         let Some(levers) = &self.levers else {
             return false;
         };
         for (li, g) in placed.grow.iter_mut().enumerate() {
-            *g = levers.growth(li, data, step, scale);
+            *g = levers.growth(li, data, delta, placed.curvature[li], scale);
         }
         for (b, body) in self.bodies.iter().enumerate() {
             placed.body_grow[b] = placed.grow[body.links.0..body.links.1]
