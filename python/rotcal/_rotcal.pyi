@@ -115,6 +115,9 @@ class _PlannerSpec(_PlannerSpecRequired, total=False):
     goal_bias: float
     pruning: _Pruning
     smoothing: bool
+    shortcuts: int
+    corner_cut: float
+    vamp_options: bool
     rewire_factor: float
     stop_at_first_solution: bool
     virtual_goal: bool
@@ -1053,6 +1056,9 @@ class Planner:
         goal_bias: float | None = None,
         pruning: _Pruning | None = None,
         smoothing: bool | None = None,
+        shortcuts: int | None = None,
+        corner_cut: float | None = None,
+        vamp_options: bool | None = None,
         rewire_factor: float | None = None,
         stop_at_first_solution: bool | None = None,
         virtual_goal: bool | None = None,
@@ -1069,9 +1075,15 @@ class Planner:
         path (goal bias 0.05; RRT* rewire factor 1.1, anytime); the improved RRT uses the
         paper's configuration (goal bias 0.2, virtual goal, adaptive step with safety radius =
         step and growth 1, near selection over 8 candidates with distance gain 1 and
-        environment gain 3, two-way pruning and B-spline smoothing). ``pruning`` and
-        ``smoothing`` override the post-processing of any planner; ``virtual_goal``,
+        environment gain 3, two-way pruning and B-spline smoothing). ``pruning``,
+        ``smoothing``, ``shortcuts`` (random shortcut attempts after pruning, at most 10,000)
+        and ``corner_cut`` (a corner-cutting spline using up to this fraction, in (0, 0.5], of
+        the shorter edge at each corner, instead of the interpolating one) override the
+        post-processing of any planner; ``vamp_options`` gives RRT-Connect VAMP's options
+        (a straight start-goal try, tree balancing, dynamic-domain sampling); ``virtual_goal``,
         ``adaptive_step`` and ``near_selection`` switch the improvements off for ablations.
+        The MotionBenchMaker runner's planner is ``Planner("rrt_connect", 1.0,
+        vamp_options=True, pruning="farthest", shortcuts=4, corner_cut=0.5)``.
         """
     @staticmethod
     def from_spec(spec: _PlannerSpec) -> Planner:

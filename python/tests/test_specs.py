@@ -85,7 +85,8 @@ def test_planner_from_kwargs_from_spec_and_from_toml_is_identical():
 def test_stub_typed_dicts_name_the_rust_keys():
     planner_keys = typed_dict_keys("_PlannerSpec")
     # Every stub key is accepted by the Rust type (unknown keys are refused) ...
-    values = {"goal_bias": 0.1, "pruning": "forward", "smoothing": True, "rewire_factor": 1.5,
+    values = {"goal_bias": 0.1, "pruning": "forward", "smoothing": True, "shortcuts": 2,
+              "corner_cut": 0.4, "vamp_options": True, "rewire_factor": 1.5,
               "stop_at_first_solution": True, "virtual_goal": True, "adaptive_step": True,
               "safety_radius": 1.0, "growth": 1.0, "near_selection": True, "distance_gain": 1.0,
               "environment_gain": 2.0}
@@ -102,10 +103,12 @@ def test_stub_typed_dicts_name_the_rust_keys():
         Planner.from_spec({"planner": "rrt", "step": 1.0, "stpe": 2.0})
     # ... and every key the Rust type writes back is in the stub.
     full = Planner.from_spec({"planner": "improved_rrt", "step": 1.0, **{k: values[k] for k in
-                              ["goal_bias", "pruning", "smoothing", "virtual_goal", "adaptive_step",
+                              ["goal_bias", "pruning", "shortcuts", "corner_cut", "virtual_goal",
+                               "adaptive_step",
                                "safety_radius", "growth", "near_selection", "distance_gain",
                                "environment_gain"]}})
     assert set(full.spec) <= planner_keys
+    assert set(Planner("rrt_connect", 1.0, vamp_options=True).spec) <= planner_keys
 
     obstacle_keys = typed_dict_keys("_WorldObstacle")
     robot = rotcal.robots.rotcal6()

@@ -541,11 +541,14 @@ impl PyPlanner {
     /// defaults to the Rust default of that planner: RRT, RRT* and RRT-Connect return the raw
     /// tree path (goal bias 0.05), the improved RRT uses the paper's configuration (goal bias
     /// 0.2, virtual goal, adaptive step with safety radius = step and growth 1, near selection
-    /// over 8 candidates with gains 1 and 3, two-way pruning and B-spline smoothing). Settings
-    /// that the chosen planner does not have raise RotcalError.
+    /// over 8 candidates with gains 1 and 3, two-way pruning and B-spline smoothing).
+    /// `shortcuts` and `corner_cut` (a corner-cutting spline) set the post-processing;
+    /// `vamp_options` gives RRT-Connect VAMP's options. Settings that the chosen planner does
+    /// not have raise RotcalError.
     #[new]
     #[pyo3(signature = (name, step, *, goal_bias=None, pruning=None, smoothing=None,
-                        rewire_factor=None, stop_at_first_solution=None, virtual_goal=None,
+                        shortcuts=None, corner_cut=None, vamp_options=None, rewire_factor=None,
+                        stop_at_first_solution=None, virtual_goal=None,
                         adaptive_step=None, safety_radius=None, growth=None, near_selection=None,
                         distance_gain=None, environment_gain=None))]
     #[allow(clippy::too_many_arguments)]
@@ -555,6 +558,9 @@ impl PyPlanner {
         #[pyo3(from_py_with = crate::args::opt_real)] goal_bias: Option<f64>,
         #[pyo3(from_py_with = crate::args::opt_text)] pruning: Option<pyo3::pybacked::PyBackedStr>,
         #[pyo3(from_py_with = crate::args::opt_flag)] smoothing: Option<bool>,
+        #[pyo3(from_py_with = crate::args::opt_int::<usize>)] shortcuts: Option<usize>,
+        #[pyo3(from_py_with = crate::args::opt_real)] corner_cut: Option<f64>,
+        #[pyo3(from_py_with = crate::args::opt_flag)] vamp_options: Option<bool>,
         #[pyo3(from_py_with = crate::args::opt_real)] rewire_factor: Option<f64>,
         #[pyo3(from_py_with = crate::args::opt_flag)] stop_at_first_solution: Option<bool>,
         #[pyo3(from_py_with = crate::args::opt_flag)] virtual_goal: Option<bool>,
@@ -577,6 +583,9 @@ impl PyPlanner {
                     .transpose()
                     .map_err(plan_err)?,
                 smoothing,
+                shortcuts,
+                corner_cut,
+                vamp_options,
                 rewire_factor,
                 stop_at_first_solution,
                 virtual_goal,

@@ -20,7 +20,7 @@ pub use improved::{ImprovedRrt, ImprovedRrtSettings, NearSelection};
 pub use rrt::{Rrt, RrtSettings};
 pub use rrt_connect::{DynamicDomain, RrtConnect, RrtConnectSettings};
 pub use rrt_star::{RrtStar, RrtStarSettings};
-pub use spec::{AnyPlanner, PlannerKind, PlannerSpec};
+pub use spec::{AnyPlanner, PlannerKind, PlannerSpec, MAX_SHORTCUTS};
 
 use std::cell::Cell;
 use std::time::{Duration, Instant};

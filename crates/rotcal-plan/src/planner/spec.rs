@@ -2,7 +2,10 @@
 //! the benchmark runner, Python and Rust callers parse into; [`AnyPlanner`], the planner it
 //! builds.
 //!
-//! As a dict or TOML table: `{"planner": "improved_rrt", "step": 0.3, "goal_bias": 0.2}`.
+//! As a dict or TOML table: `{"planner": "improved_rrt", "step": 0.3, "goal_bias": 0.2}`. The
+//! MotionBenchMaker runner's planner ([`PlannerSpec::motionbench`]) is
+//! `{"planner": "rrt_connect", "step": 1.0, "vamp_options": true, "pruning": "farthest",
+//! "shortcuts": 4, "corner_cut": 0.5}`.
 //! Settings not given take the chosen planner's default (RRT, RRT* and RRT-Connect return the
 //! raw tree path with goal bias 0.05; the improved RRT uses the paper's configuration). A
 //! setting that the chosen planner does not have is an error naming it.
@@ -18,6 +21,9 @@ use super::{
 use crate::error::{PlanError, Result};
 use crate::postprocess::{PostProcess, Pruning, Smoothing};
 use crate::space::ConfigurationSpace;
+
+/// Most shortcut attempts a spec may ask for (each tests one straight motion).
+pub const MAX_SHORTCUTS: usize = 10_000;
 
 /// The planners, by the names files, the CLI and Python use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -75,9 +81,20 @@ pub struct PlannerSpec {
     /// Redundant-node pruning of the returned path.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pruning: Option<Pruning>,
-    /// Cubic B-spline smoothing of the returned path.
+    /// Cubic B-spline smoothing of the returned path (the paper's interpolating spline).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub smoothing: Option<bool>,
+    /// Random shortcut attempts after pruning (0: none; at most [`MAX_SHORTCUTS`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shortcuts: Option<usize>,
+    /// Smoothing by a corner-cutting B-spline instead, using up to this fraction (0 to 0.5) of
+    /// the shorter adjacent edge per corner: never longer than the pruned path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_cut: Option<f64>,
+    /// RRT-Connect: VAMP's options (a straight start-goal try, tree balancing, dynamic-domain
+    /// sampling).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vamp_options: Option<bool>,
     /// RRT*: rewiring radius factor.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rewire_factor: Option<f64>,
@@ -116,6 +133,9 @@ impl PlannerSpec {
             goal_bias: None,
             pruning: None,
             smoothing: None,
+            shortcuts: None,
+            corner_cut: None,
+            vamp_options: None,
             rewire_factor: None,
             stop_at_first_solution: None,
             virtual_goal: None,
@@ -139,14 +159,53 @@ impl PlannerSpec {
         }
     }
 
-    fn post(&self, mut post: PostProcess) -> PostProcess {
+    /// The MotionBenchMaker runner's planner with extension step `step`: RRT-Connect with
+    /// VAMP's options, farthest-visible pruning, 4 shortcuts and corner cutting at 0.5
+    /// (`RrtConnectSettings::vamp(step, PostProcess::shortest())`).
+    pub fn motionbench(step: f64) -> Self {
+        Self {
+            pruning: Some(Pruning::Farthest),
+            shortcuts: Some(4),
+            corner_cut: Some(0.5),
+            vamp_options: Some(true),
+            ..Self::new(PlannerKind::RrtConnect, step)
+        }
+    }
+
+    fn post(&self, mut post: PostProcess) -> Result<PostProcess> {
         if let Some(p) = self.pruning {
             post.pruning = p;
         }
-        if let Some(s) = self.smoothing {
-            post.smoothing = s.then(Smoothing::default);
+        if let Some(n) = self.shortcuts {
+            if n > MAX_SHORTCUTS {
+                return Err(PlanError::InvalidSetting {
+                    name: "shortcuts",
+                    message: format!("at most {MAX_SHORTCUTS}, got {n}"),
+                });
+            }
+            post.shortcuts = n;
         }
-        post
+        match (self.smoothing, self.corner_cut) {
+            (Some(false), Some(_)) => {
+                return Err(PlanError::InvalidSetting {
+                    name: "corner_cut",
+                    message: "'corner_cut' smooths the path; it contradicts 'smoothing': false"
+                        .into(),
+                })
+            }
+            (_, Some(fraction)) => {
+                if !(fraction > 0.0 && fraction <= 0.5) {
+                    return Err(PlanError::InvalidSetting {
+                        name: "corner_cut",
+                        message: format!("must be in (0, 0.5], got {fraction}"),
+                    });
+                }
+                post.smoothing = Some(Smoothing::corner_cut(fraction));
+            }
+            (Some(s), None) => post.smoothing = s.then(Smoothing::default),
+            (None, None) => {}
+        }
+        Ok(post)
     }
 
     /// The planner. Errors on a setting the chosen planner does not have; the planner itself
@@ -169,36 +228,43 @@ impl PlannerSpec {
             ("environment_gain", self.environment_gain.is_some()),
         ];
         let step = self.step;
+        let vamp = [("vamp_options", self.vamp_options.is_some())];
         Ok(match self.planner {
             PlannerKind::Rrt => {
                 self.reject("rrt", &star)?;
                 self.reject("rrt", &improved)?;
+                self.reject("rrt", &vamp)?;
                 let mut s = RrtSettings::new(step);
                 s.goal_bias = self.goal_bias.unwrap_or(s.goal_bias);
-                s.post = self.post(s.post);
+                s.post = self.post(s.post)?;
                 AnyPlanner::Rrt(Rrt { settings: s })
             }
             PlannerKind::RrtStar => {
                 self.reject("rrt_star", &improved)?;
+                self.reject("rrt_star", &vamp)?;
                 let mut s = RrtStarSettings::new(step);
                 s.goal_bias = self.goal_bias.unwrap_or(s.goal_bias);
                 s.rewire_factor = self.rewire_factor.unwrap_or(s.rewire_factor);
                 s.stop_at_first_solution = self
                     .stop_at_first_solution
                     .unwrap_or(s.stop_at_first_solution);
-                s.post = self.post(s.post);
+                s.post = self.post(s.post)?;
                 AnyPlanner::RrtStar(RrtStar { settings: s })
             }
             PlannerKind::RrtConnect => {
                 self.reject("rrt_connect", &[("goal_bias", self.goal_bias.is_some())])?;
                 self.reject("rrt_connect", &star)?;
                 self.reject("rrt_connect", &improved)?;
-                let mut s = RrtConnectSettings::new(step);
-                s.post = self.post(s.post);
+                let mut s = match self.vamp_options {
+                    Some(true) => RrtConnectSettings::vamp(step, PostProcess::NONE),
+                    _ => RrtConnectSettings::new(step),
+                };
+                s.post = self.post(s.post)?;
                 AnyPlanner::RrtConnect(RrtConnect { settings: s })
             }
             PlannerKind::ImprovedRrt => {
                 self.reject("improved_rrt", &star)?;
+                self.reject("improved_rrt", &vamp)?;
                 let mut s = ImprovedRrtSettings::paper(step);
                 s.goal_bias = self.goal_bias.unwrap_or(s.goal_bias);
                 s.virtual_goal = self.virtual_goal.unwrap_or(s.virtual_goal);
@@ -215,7 +281,7 @@ impl PlannerSpec {
                         ..*ns
                     };
                 }
-                s.post = self.post(s.post);
+                s.post = self.post(s.post)?;
                 AnyPlanner::Improved(ImprovedRrt { settings: s })
             }
         })
@@ -284,6 +350,38 @@ mod tests {
         };
         assert!(p.settings.near_selection.is_none());
         assert_eq!(p.settings.post.pruning, Pruning::Forward);
+    }
+
+    #[test]
+    fn the_motionbench_spec_is_the_runners_planner() {
+        let from_json: PlannerSpec = serde_json::from_str(
+            r#"{"planner": "rrt_connect", "step": 1.0, "vamp_options": true,
+                "pruning": "farthest", "shortcuts": 4, "corner_cut": 0.5}"#,
+        )
+        .unwrap();
+        assert_eq!(from_json, PlannerSpec::motionbench(1.0));
+        let runner = AnyPlanner::RrtConnect(RrtConnect {
+            settings: RrtConnectSettings::vamp(1.0, PostProcess::shortest()),
+        });
+        assert_eq!(from_json.build().unwrap(), runner);
+        let mut spec = PlannerSpec::motionbench(1.0);
+        spec.smoothing = Some(false);
+        let e = spec.build().unwrap_err().to_string();
+        assert!(e.contains("corner_cut") && e.contains("smoothing"), "{e}");
+        spec.smoothing = None;
+        spec.shortcuts = Some(MAX_SHORTCUTS + 1);
+        let e = spec.build().unwrap_err().to_string();
+        assert!(e.contains("shortcuts"), "{e}");
+        for bad in [0.0, 0.7, f64::NAN, -0.1] {
+            let mut spec = PlannerSpec::motionbench(1.0);
+            spec.corner_cut = Some(bad);
+            let e = spec.build().unwrap_err().to_string();
+            assert!(e.contains("corner_cut"), "{bad}: {e}");
+        }
+        let mut spec = PlannerSpec::new(PlannerKind::RrtStar, 0.5);
+        spec.vamp_options = Some(true);
+        let e = spec.build().unwrap_err().to_string();
+        assert!(e.contains("vamp_options") && e.contains("rrt_star"), "{e}");
     }
 
     #[test]
