@@ -2,8 +2,9 @@
 //! one arm-vs-scene collision check (rotcal6 capsules among three workstations), one
 //! pose-to-pose arm plan, and MotionBenchMaker (`../shared/motionbenchmaker`, skipped when
 //! absent): the runner over every UR5 and Panda problem (printed once, beside VAMP's reference
-//! timing), one UR5 sphere-model validity check on the fast path and on the parry path, and one
-//! UR5 `box` plan.
+//! timing), one UR5 sphere-model validity check on the fast path and on the parry path, four
+//! collision-free configurations in the sphere checker's lanes against one at a time, one
+//! certified edge (segments of UR5 `box` paths), and one UR5 `box` plan.
 //!
 //! Run: `cargo bench --bench planning`. Figures are recorded in BENCHMARKS.md (older logs: benches/results/planning.txt). Each
 //! planning iteration uses the next seed, so the time distribution covers many random trees;
@@ -259,11 +260,30 @@ fn bench_motionbenchmaker(c: &mut Criterion) {
             })
         });
     }
+    // Collision-free configurations (every test runs to the end), one at a time against four
+    // at once in the lanes (`states_valid`, the sampled motion check's unit): the per-state
+    // cost of the lanes is the `lanes4` time / 4.
+    let free: Vec<[f64; 6]> = qs.iter().filter(|q| fast.is_valid(q)).copied().collect();
+    let groups: Vec<&[[f64; 6]]> = free.chunks_exact(4).collect();
+    let mut group = c.benchmark_group("ur5_spheres_bookshelf_thin_free");
+    group.bench_function("one_state", |b| {
+        b.iter(|| {
+            k.set((k.get() + 1) % free.len());
+            black_box(fast.is_valid(&free[k.get()]))
+        })
+    });
+    group.bench_function("lanes4_four_states", |b| {
+        b.iter(|| {
+            k.set((k.get() + 1) % groups.len());
+            black_box(fast.states_valid(groups[k.get()]))
+        })
+    });
+    group.finish();
 
     // One plan (RRT-Connect with VAMP's options + the shortest post-processing), the box
     // problems in turn with their runner seeds.
     let boxes = scene("box.json");
-    let cases: Vec<_> = boxes
+    let mut cases: Vec<_> = boxes
         .problems
         .iter()
         .map(|p| {
@@ -281,7 +301,27 @@ fn bench_motionbenchmaker(c: &mut Criterion) {
         settings: RrtConnectSettings::vamp(1.0, PostProcess::shortest()),
     };
     let limits = Limits::new(200_000, Duration::from_secs(2));
+    // One certified edge: the segments of the sampled-check paths of the first 10 box
+    // problems, in turn.
+    let segments: Vec<(usize, [f64; 6], [f64; 6])> = cases
+        .iter_mut()
+        .take(10)
+        .enumerate()
+        .flat_map(|(i, (s, p))| {
+            s.set_motion_check(MotionCheck::Discrete);
+            let path = planner.solve(s, p, &limits, i as u64).unwrap().path;
+            s.set_motion_check(MotionCheck::CertifiedPath);
+            path.windows(2).map(|w| (i, w[0], w[1])).collect::<Vec<_>>()
+        })
+        .collect();
     let k = Cell::new(0usize);
+    c.bench_function("ur5_box_certified_edge", |b| {
+        b.iter(|| {
+            k.set((k.get() + 1) % segments.len());
+            let (i, a, e) = &segments[k.get()];
+            black_box(cases[*i].0.certify_motion(a, e))
+        })
+    });
     let mut group = c.benchmark_group("mbm");
     group.sample_size(50);
     group.bench_function("ur5_box_plan_rrtc_shortest", |b| {

@@ -34,6 +34,7 @@ pub mod mesh;
 pub mod model;
 pub mod robots;
 pub(crate) mod simd;
+pub use simd::run_wide;
 pub mod simulation;
 pub mod spec;
 

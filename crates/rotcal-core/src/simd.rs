@@ -70,6 +70,24 @@ impl Isa {
     }
 }
 
+/// Runs `kernel` inside a function compiled with AVX2 and FMA when this CPU has both (x86-64),
+/// and as it is otherwise: plain Rust loops that the kernel inlines (`#[inline(always)]` down to
+/// the loops) are then auto-vectorised four `f64` wide instead of two. The arithmetic stays IEEE
+/// operation by operation (Rust never fuses a multiply and an add unless asked), so both paths
+/// give the same bits. The entry point for other crates' hot loops (the planner's sphere lanes):
+/// the one `unsafe` stays in [`Isa::run`]. `data` is handed to the kernel as in [`Isa::run`].
+#[inline(always)]
+pub fn run_wide<D: ?Sized, R>(data: &mut D, kernel: impl FnOnce(&mut D) -> R) -> R {
+    match Isa::detect() {
+        Some(isa) => isa.run(
+            data,
+            #[inline(always)]
+            move |_lanes, data| kernel(data),
+        ),
+        None => kernel(data),
+    }
+}
+
 /// Runs a kernel written once over a [`Lanes`] value with the best lanes this CPU has.
 ///
 /// `dispatch!(data, |lanes| self.rnea_with(lanes, q, data))`: the body is the kernel, with
@@ -338,5 +356,25 @@ mod avx2 {
                 _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_wide_gives_the_plain_loops_bits() {
+        // Products and sums that round (no fused multiply-add may sneak in under AVX2 + FMA).
+        let xs: Vec<f64> = (0..64).map(|i| 0.1 + i as f64 / 7.0).collect();
+        let kernel = |out: &mut Vec<f64>| {
+            out.clear();
+            out.extend(xs.windows(3).map(|w| w[0] * w[1] + w[2] * 1e-3 - w[1] / 3.0));
+        };
+        let (mut wide, mut plain) = (Vec::new(), Vec::new());
+        run_wide(&mut wide, kernel);
+        kernel(&mut plain);
+        assert_eq!(wide, plain);
+        assert_eq!(run_wide(&mut (), |_| 7), 7);
     }
 }

@@ -99,6 +99,13 @@ pub trait ConfigurationSpace<const N: usize> {
     /// Whether a state (assumed inside the bounds) is collision-free.
     fn is_valid(&self, s: &[f64; N]) -> bool;
 
+    /// Whether every one of `states` (a few, e.g. the next samples of a motion) is valid. The
+    /// default asks [`Self::is_valid`] in turn; spaces that check several states at once (the
+    /// sphere checker's lanes) override it.
+    fn states_valid(&self, states: &[[f64; N]]) -> bool {
+        states.iter().all(|s| self.is_valid(s))
+    }
+
     /// Longest step between two states checked by [`Self::motion_valid`]'s default discretisation.
     fn resolution(&self) -> f64;
 
@@ -142,24 +149,32 @@ pub fn discrete_motion_valid<const N: usize, S: ConfigurationSpace<N> + ?Sized>(
     if n <= 1 {
         return space.is_valid(b);
     }
-    if !space.is_valid(b) {
-        return false;
-    }
-    // Interior points 1..n in bisection order.
+    // `b`, then the interior points 1..n in bisection order, handed over in groups of
+    // `MOTION_GROUP` states ([`ConfigurationSpace::states_valid`]).
+    let mut group = [*b; MOTION_GROUP];
+    let mut len = 1;
     let mut stride = n.next_power_of_two();
     while stride > 1 {
         let half = stride / 2;
         let mut k = half;
         while k < n {
-            if !space.is_valid(&interpolate(a, b, k as f64 / n as f64)) {
-                return false;
+            if len == MOTION_GROUP {
+                if !space.states_valid(&group) {
+                    return false;
+                }
+                len = 0;
             }
+            group[len] = interpolate(a, b, k as f64 / n as f64);
+            len += 1;
             k += stride;
         }
         stride = half;
     }
-    true
+    space.states_valid(&group[..len])
 }
+
+/// States per [`ConfigurationSpace::states_valid`] call of [`discrete_motion_valid`].
+pub const MOTION_GROUP: usize = 4;
 
 /// Check that a state is finite and inside `bounds`; `what` names it in the error.
 pub fn check_state<const N: usize>(

@@ -10,7 +10,7 @@ use rotcal_core::{KinematicsData, Robot};
 
 use super::convert::to_pose;
 use super::robot_model::{pair_collides, RobotCollisionModel};
-use super::spheres::{Placed, SphereChecker};
+use super::spheres::{Placed, PlacedLanes, SphereChecker, LANES};
 use super::sweep::{certify, Group, Levers};
 use super::world::CollisionWorld;
 use crate::error::{PlanError, Result};
@@ -78,6 +78,8 @@ struct ArmData {
     placed: Option<Placed>,
     /// Per body (parry path), the curvature bound of the motion being certified.
     curvature: Vec<f64>,
+    /// FK buffers and sphere scratch of the lane checks (sphere path).
+    lanes: Option<(Box<[KinematicsData; LANES]>, PlacedLanes)>,
 }
 
 /// The joint space of an [`ArmModel`] as a [`ConfigurationSpace`]: the shared model plus this
@@ -224,6 +226,10 @@ impl<const N: usize> ArmModel<N> {
             poses: Vec::with_capacity(self.model.bodies.len()),
             placed: self.spheres.as_ref().map(SphereChecker::scratch),
             curvature: vec![0.0; self.model.bodies.len()],
+            lanes: self.spheres.as_ref().map(|s| {
+                let kinematics = Box::new(std::array::from_fn(|_| self.robot.kinematics_data()));
+                (kinematics, s.lanes_scratch())
+            }),
         }
     }
 }
@@ -354,6 +360,23 @@ impl<const N: usize> ArmSpace<N> {
         }
     }
 
+    /// Validity of up to [`LANES`] states at once on the sphere fast path (a shorter group is
+    /// padded with its last state).
+    fn sphere_lanes_valid(&self, spheres: &SphereChecker, states: &[[f64; N]]) -> bool {
+        let data = &mut *self.data.borrow_mut();
+        let Some((kinematics, placed)) = data.lanes.as_mut() else {
+            return false;
+        };
+        for (l, kin) in kinematics.iter_mut().enumerate() {
+            let q = &states[l.min(states.len() - 1)];
+            if self.model.robot.forward_kinematics_joints(q, kin).is_err() {
+                return false;
+            }
+        }
+        let k = &**kinematics;
+        spheres.all_free_lanes(std::array::from_fn(|l| &k[l]), placed)
+    }
+
     /// Validity on the parry path, with every body grown by `scale` times its displacement
     /// over the prepared motion of signed joint steps `delta` when `grow` is given.
     fn parry_valid(&self, q: &[f64; N], grow: Option<(&[f64; N], f64)>) -> bool {
@@ -465,6 +488,16 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
         match (&self.model.spheres, self.use_spheres) {
             (Some(spheres), true) => self.sphere_valid(spheres, q, None),
             _ => self.parry_valid(q, None),
+        }
+    }
+
+    fn states_valid(&self, states: &[[f64; N]]) -> bool {
+        match (&self.model.spheres, self.use_spheres, states.len()) {
+            (_, _, 0) => true,
+            (Some(spheres), true, 2..) => states
+                .chunks(LANES)
+                .all(|group| self.sphere_lanes_valid(spheres, group)),
+            _ => states.iter().all(|s| self.is_valid(s)),
         }
     }
 

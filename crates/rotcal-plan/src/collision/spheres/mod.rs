@@ -30,8 +30,10 @@
 use nalgebra::{Matrix3, Point3, Vector3};
 use rotcal_core::{KinematicsData, Robot};
 
+mod lanes;
 mod primitive;
 
+pub(crate) use lanes::{PlacedLanes, LANES};
 use primitive::{pos, Primitive};
 
 use super::robot_model::RobotCollisionModel;
