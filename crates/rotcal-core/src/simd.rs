@@ -369,7 +369,10 @@ mod tests {
         let xs: Vec<f64> = (0..64).map(|i| 0.1 + i as f64 / 7.0).collect();
         let kernel = |out: &mut Vec<f64>| {
             out.clear();
-            out.extend(xs.windows(3).map(|w| w[0] * w[1] + w[2] * 1e-3 - w[1] / 3.0));
+            out.extend(
+                xs.windows(3)
+                    .map(|w| w[0] * w[1] + w[2] * 1e-3 - w[1] / 3.0),
+            );
         };
         let (mut wide, mut plain) = (Vec::new(), Vec::new());
         run_wide(&mut wide, kernel);

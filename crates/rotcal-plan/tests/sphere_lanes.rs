@@ -191,3 +191,118 @@ fn sampled_motions_agree_with_their_samples() {
     }
     assert!(free > 30 && blocked > 30, "{free} free, {blocked} blocked");
 }
+
+/// The outcomes of awkward arm problems: start equal to goal, an empty world, a start in
+/// collision or outside the limits, and a goal no path reaches (bounded time, not solved).
+#[test]
+fn arm_problems_have_clear_outcomes() {
+    use rotcal_plan::planner::PlannerSpec;
+    use rotcal_plan::{Limits, PlanError, Planner, Problem};
+    let planner = PlannerSpec::motionbench(1.0).build().unwrap();
+    let limits = Limits::new(3_000, std::time::Duration::from_secs(2));
+    let (fast, _) = spaces();
+    let free: [f64; 6] = [0.0, -0.3, 0.6, 0.0, 0.5, 0.0];
+    assert!(fast.is_valid(&free));
+    let same = planner
+        .solve(
+            &fast,
+            &Problem {
+                start: free,
+                goal: free,
+            },
+            &limits,
+            0,
+        )
+        .unwrap();
+    assert!(same.solved && same.cost == 0.0, "{:?}", same.path);
+    assert!(same.path.iter().all(|q| *q == free));
+    // No obstacles: the straight motion.
+    let robot = sphere_arm();
+    let model = RobotCollisionModel::from_robot(&robot, &ModelOptions::default()).unwrap();
+    let empty = ArmSpace::<6>::new(robot, model, CollisionWorld::new(&[]).unwrap(), 0.02).unwrap();
+    let goal = [1.0, 0.4, -0.5, 1.0, -0.5, 2.0];
+    let r = planner
+        .solve(&empty, &Problem { start: free, goal }, &limits, 0)
+        .unwrap();
+    assert!(r.solved && r.path.len() == 2, "{:?}", r.path);
+    // A start in collision (the arm folded into the floor), and one outside the limits.
+    let (lo, hi) = (fast.bounds().lower, fast.bounds().upper);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let colliding = loop {
+        let q: [f64; 6] = std::array::from_fn(|i| rng.random_range(lo[i]..hi[i]));
+        if !fast.is_valid(&q) {
+            break q;
+        }
+    };
+    let e = planner
+        .solve(
+            &fast,
+            &Problem {
+                start: colliding,
+                goal: free,
+            },
+            &limits,
+            0,
+        )
+        .unwrap_err();
+    assert_eq!(e, PlanError::InCollision { what: "start" });
+    let mut outside = free;
+    outside[2] = 3.5;
+    assert!(matches!(
+        planner.solve(
+            &fast,
+            &Problem {
+                start: outside,
+                goal: free
+            },
+            &limits,
+            0
+        ),
+        Err(PlanError::OutOfBounds {
+            what: "start",
+            index: 2,
+            ..
+        })
+    ));
+    // The first link's outer ball boxed in: only joint 1 moves it, and a wall 0.1 to 0.5 m
+    // from the axis on either side blocks its turn (joint 1 cannot go the other way round).
+    let robot = sphere_arm();
+    let model = RobotCollisionModel::from_robot(&robot, &ModelOptions::default()).unwrap();
+    let wall = |phi: f64| {
+        Obstacle::new(
+            Shape::Box {
+                size: Vector3::new(0.4, 0.01, 0.6),
+            },
+            Isometry3::from_parts(
+                Translation3::new(0.3 * phi.cos(), 0.3 * phi.sin(), 0.1),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), phi),
+            ),
+        )
+    };
+    let space = |walls: &[Obstacle]| {
+        ArmSpace::<6>::new(
+            robot.clone(),
+            model.clone(),
+            CollisionWorld::new(walls).unwrap(),
+            0.02,
+        )
+        .unwrap()
+    };
+    let (start, goal) = ([0.0; 6], [2.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    // Without the wall in the way the goal is reached.
+    let open = planner
+        .solve(&space(&[wall(-1.0)]), &Problem { start, goal }, &limits, 0)
+        .unwrap();
+    assert!(open.solved);
+    let boxed = space(&[wall(1.0), wall(-1.0)]);
+    if boxed.is_valid(&start) && boxed.is_valid(&goal) {
+        let t = std::time::Instant::now();
+        let r = planner
+            .solve(&boxed, &Problem { start, goal }, &limits, 0)
+            .unwrap();
+        assert!(!r.solved, "a path past the wall: {:?}", r.path);
+        assert!(t.elapsed() < std::time::Duration::from_secs(10));
+    } else {
+        panic!("the walled-in start or goal collides");
+    }
+}
