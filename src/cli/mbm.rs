@@ -15,6 +15,9 @@ use super::staging::Staged;
 
 /// The longest time limit per problem `--max-time` accepts (s): a day.
 const MAX_TIME_S: f64 = 86_400.0;
+/// The `--resolution` range (rad): finer steps would make one motion check outlast any time
+/// limit (the limit is checked between motions), coarser ones skip whole links.
+const RESOLUTION_RAD: (f64, f64) = (1e-4, 1.0);
 
 /// Arguments of `rotcal bench mbm`.
 #[derive(Debug, Args)]
@@ -41,6 +44,9 @@ pub struct MbmArgs {
     /// Time limit per problem (s, at most a day).
     #[arg(long, default_value_t = 2.0)]
     max_time: f64,
+    /// Largest joint-space step between sampled states of a motion (rad, 1e-4 to 1).
+    #[arg(long, default_value_t = MbmOptions::default().resolution)]
+    resolution: f64,
     /// Write `<scenario>.json` per file into this directory: the summary and each problem's
     /// outcome (valid, solved, time, length, path in the file's joint order, clearance).
     #[arg(long)]
@@ -96,7 +102,14 @@ pub fn run(args: MbmArgs) -> Result<(), String> {
                 args.max_time
             )
         })?;
+    if !(RESOLUTION_RAD.0..=RESOLUTION_RAD.1).contains(&args.resolution) {
+        return Err(format!(
+            "--resolution must be from {} to {} rad, got {}",
+            RESOLUTION_RAD.0, RESOLUTION_RAD.1, args.resolution
+        ));
+    }
     let options = MbmOptions {
+        resolution: args.resolution,
         max_problems: args.max_problems,
         seed: args.seed,
         max_time,
