@@ -49,6 +49,12 @@ fn apart(a: &[Lanes; 3], b: &[Lanes; 3], reach: f64) -> bool {
     far
 }
 
+/// The lane groups of spheres `start..end` in a lane-major coordinate array.
+#[inline(always)]
+fn lane_groups(v: &[f64], start: usize, end: usize) -> &[Lanes] {
+    v[start * LANES..end * LANES].as_chunks::<LANES>().0
+}
+
 impl SphereChecker {
     /// A scratch for [`SphereChecker::all_free_lanes`] (one per thread), with the bodies fixed
     /// to the world placed in every lane.
@@ -160,12 +166,18 @@ impl SphereChecker {
             &mut y[s * LANES..e * LANES],
             &mut z[s * LANES..e * LANES],
         );
-        for i in 0..e - s {
+        // Lane groups as arrays (no index checks in the loop).
+        let (wx, wy, wz) = (
+            wx.as_chunks_mut::<LANES>().0,
+            wy.as_chunks_mut::<LANES>().0,
+            wz.as_chunks_mut::<LANES>().0,
+        );
+        let local = px.iter().zip(py).zip(pz);
+        for (((wx, wy), wz), ((&px, &py), &pz)) in wx.iter_mut().zip(wy).zip(wz).zip(local) {
             for l in 0..LANES {
-                let o = i * LANES + l;
-                wx[o] = m[0][0][l] * px[i] + m[0][1][l] * py[i] + m[0][2][l] * pz[i] + t[0][l];
-                wy[o] = m[1][0][l] * px[i] + m[1][1][l] * py[i] + m[1][2][l] * pz[i] + t[1][l];
-                wz[o] = m[2][0][l] * px[i] + m[2][1][l] * py[i] + m[2][2][l] * pz[i] + t[2][l];
+                wx[l] = m[0][0][l] * px + m[0][1][l] * py + m[0][2][l] * pz + t[0][l];
+                wy[l] = m[1][0][l] * px + m[1][1][l] * py + m[1][2][l] * pz + t[1][l];
+                wz[l] = m[2][0][l] * px + m[2][1][l] * py + m[2][2][l] * pz + t[2][l];
             }
         }
         let single = body.links.1 - body.links.0 == 1;
@@ -214,25 +226,35 @@ impl SphereChecker {
                     continue;
                 }
                 let nb = lb.end - lb.start;
-                let (b0, b1) = (lb.start * LANES, lb.end * LANES);
-                let (bx, by, bz) = (&x[b0..b1], &y[b0..b1], &z[b0..b1]);
+                // Lane groups as arrays (no index checks in the loops).
+                let (bx, by, bz) = (
+                    lane_groups(x, lb.start, lb.end),
+                    lane_groups(y, lb.start, lb.end),
+                    lane_groups(z, lb.start, lb.end),
+                );
+                let (ax, ay, az) = (
+                    lane_groups(x, la.start, la.end),
+                    lane_groups(y, la.start, la.end),
+                    lane_groups(z, la.start, la.end),
+                );
                 let cb = &link_centres[group.b];
                 let mut hits = 0u32;
-                for (i, row) in (la.start..la.end).zip(self.reach2[group.offset..].chunks_exact(nb))
+                let rows = self.reach2[group.offset..].chunks_exact(nb);
+                for ((((&ax, &ay), &az), &r), row) in ax
+                    .iter()
+                    .zip(ay)
+                    .zip(az)
+                    .zip(&self.r[la.start..la.end])
+                    .zip(rows)
                 {
-                    let a: [Lanes; 3] = [
-                        std::array::from_fn(|l| x[i * LANES + l]),
-                        std::array::from_fn(|l| y[i * LANES + l]),
-                        std::array::from_fn(|l| z[i * LANES + l]),
-                    ];
+                    let a: [Lanes; 3] = [ax, ay, az];
                     // Row cull: sphere i against link b's bounding sphere, in every lane.
-                    if apart(&a, cb, self.r[i] + lb.radius) {
+                    if apart(&a, cb, r + lb.radius) {
                         continue;
                     }
-                    for (j, &reach2) in row.iter().enumerate() {
+                    for (((bx, by), bz), &reach2) in bx.iter().zip(by).zip(bz).zip(row) {
                         for l in 0..LANES {
-                            let o = j * LANES + l;
-                            let (dx, dy, dz) = (a[0][l] - bx[o], a[1][l] - by[o], a[2][l] - bz[o]);
+                            let (dx, dy, dz) = (a[0][l] - bx[l], a[1][l] - by[l], a[2][l] - bz[l]);
                             hits += u32::from(dx * dx + dy * dy + dz * dz <= reach2);
                         }
                     }
