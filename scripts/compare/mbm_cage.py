@@ -114,7 +114,7 @@ def main() -> None:
     def random_q() -> np.ndarray:
         return robot.random_configuration(int(rng.integers(2**63)))
 
-    problems = []
+    problems: list[dict[str, Any]] = []
     tries = 0
     while len(problems) < a.problems:
         tries += 1
