@@ -210,3 +210,29 @@ def test_dh_row_stub_names_the_rust_keys():
         rotcal.Robot.from_mdh([{"a": 0.1, "d": 0.2}])
     with pytest.raises(RotcalError, match="D-H row 2: 'inertial.mass' must be a number"):
         rotcal.Robot.from_mdh([base, {**base, "inertial": {"mass": "heavy", "inertia": [0.0] * 6}}])
+
+
+def test_post_processing_and_vamp_settings_are_checked():
+    runner = Planner("rrt_connect", 1.0, vamp_options=True, pruning="farthest", shortcuts=4, corner_cut=0.5)
+    assert runner.spec == {"planner": "rrt_connect", "step": 1.0, "pruning": "farthest", "shortcuts": 4,
+                           "corner_cut": 0.5, "vamp_options": True}
+    assert Planner.from_spec(runner.spec).spec == runner.spec
+    for bad, name in [
+        ({"shortcuts": -1}, "integer"),
+        ({"shortcuts": 2**70}, "integer"),
+        ({"shortcuts": 10_001}, "shortcuts"),
+        ({"shortcuts": "4"}, "integer"),
+        ({"corner_cut": float("nan")}, "corner_cut"),
+        ({"corner_cut": float("inf")}, "corner_cut"),
+        ({"corner_cut": 0.0}, "corner_cut"),
+        ({"corner_cut": 0.9}, "corner_cut"),
+        ({"corner_cut": -0.1}, "corner_cut"),
+        ({"corner_cut": 0.3, "smoothing": False}, "corner_cut"),
+        ({"vamp_options": "yes"}, "True or False"),
+    ]:
+        with pytest.raises(RotcalError, match=name):
+            Planner("rrt_connect", 1.0, **bad)
+    with pytest.raises(RotcalError, match="vamp_options"):
+        Planner("rrt_star", 1.0, vamp_options=True)
+    with pytest.raises(RotcalError, match="corner_cut"):
+        Planner.from_spec({"planner": "rrt", "step": 1.0, "corner_cut": 2.0})
