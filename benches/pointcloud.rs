@@ -57,7 +57,8 @@ fn bench_pipeline(c: &mut Criterion) {
 }
 
 /// A part-sized template (whole view sphere, point-pair table) of a real-size part: its
-/// training, and the default pipeline (SAC-IA + point-pair voting) on a cluttered scene.
+/// training, and the default pipeline (point-pair voting, SAC-IA if it fails) on a cluttered
+/// scene.
 fn bench_part_sized(c: &mut Criterion) {
     let tilt = TABLE2_TILT_DEG.to_radians();
     let mesh = table2_part().unwrap();

@@ -2058,10 +2058,11 @@ def estimate_pose(
     bilateral: bool = True,
     max_correspondence_distance: float | None = None,
     seed: int = 0,
-    coarse: Literal["both", "sac_ia", "ppf"] = "both",
+    coarse: Literal["cascade", "both", "sac_ia", "ppf"] = "cascade",
 ) -> Registration:
-    """The pose of ``template``'s part in the scene ``points`` (N, 3): filters, SAC-IA and
-    point-pair-feature voting, ICP, visibility-aware ranking."""
+    """The pose of ``template``'s part in the scene ``points`` (N, 3): filters, point-pair-feature
+    voting (then SAC-IA if the voted pose fails the self-check: ``coarse="cascade"``), ICP,
+    visibility-aware ranking."""
 
 def render_depth_scene(
     camera: Camera,

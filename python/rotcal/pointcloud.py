@@ -3,8 +3,9 @@
 Filters (:func:`voxel_downsample`, :func:`statistical_outlier_removal`,
 :func:`bilateral_filter`), :func:`estimate_normals`, :func:`segment_plane` (RANSAC), triangle
 meshes (:class:`TriangleMesh`: STL, procedural parts, sampling), template training
-(:class:`Template`) and the pose-estimation pipeline (:func:`estimate_pose`: SAC-IA coarse and
-point-to-plane ICP fine registration, fitness, RMSE and an ambiguity warning), plus synthetic
+(:class:`Template`) and the pose-estimation pipeline (:func:`estimate_pose`: point-pair-feature
+voting and SAC-IA coarse, point-to-plane ICP fine registration, a visibility-aware ranking, the
+``success`` self-check and an ambiguity warning), plus synthetic
 depth scenes with known ground truth (:func:`render_depth_scene`). Heavy calls run without
 the GIL. Scan files: :func:`read_point_cloud` / :func:`write_point_cloud` (PLY ascii and
 binary, PCD ascii, binary and binary_compressed; normals, colours, a ``unit`` for mm files).

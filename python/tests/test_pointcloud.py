@@ -162,6 +162,8 @@ def test_bad_scenes_fail_honestly() -> None:
     other = Template.for_part(TriangleMesh.l_bracket(0.07, 0.05, 0.04, 0.006))
     miss = estimate_pose(points, other)
     assert not miss.success
+    # Voting failed its self-check, so the default cascade also ran SAC-IA.
+    assert miss.times["features"] > 0.0
     assert miss.below_support > 0.02 or miss.visibility["coverage"] < 0.6
     with pytest.raises(RotcalError, match="coarse registration 'fpfh'"):
         estimate_pose(points, template, coarse="fpfh")
@@ -176,10 +178,14 @@ def test_each_coarse_source_finds_the_part() -> None:
     # On its side, bore facing sideways (no symmetric view).
     rot = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
     points, truth = _resting_scene(part, rot, 5)
-    for coarse in ("both", "ppf", "sac_ia"):
+    for coarse in ("cascade", "both", "ppf", "sac_ia"):
         reg = estimate_pose(points, template, seed=0, coarse=coarse)
         assert reg.success, coarse
         assert np.linalg.norm(reg.pose[:3, 3] - truth[:3, 3]) < 0.5e-3 and _angle(reg.pose, truth) < 0.5, coarse
+    # The default cascade: voting passed its self-check, so SAC-IA (and its features) did not run.
+    default = estimate_pose(points, template, seed=0)
+    voted = estimate_pose(points, template, seed=0, coarse="ppf")
+    assert default.times["features"] == 0.0 and np.array_equal(default.pose, voted.pose)
     # A paper (ring-view) template has no point-pair table: "ppf" alone is refused.
     ring = Template(part, Camera(600.0, 600.0, 320.0, 240.0, 640, 480), distance=0.5, tilt=0.5)
     with pytest.raises(RotcalError, match="point-pair table"):

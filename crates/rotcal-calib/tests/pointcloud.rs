@@ -4,7 +4,7 @@ use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 use rotcal_calib::camera::Camera;
 use rotcal_calib::pointcloud::experiments::{table2_camera, table2_part, TABLE2_TILT_DEG};
 use rotcal_calib::pointcloud::icp::{icp_point_to_plane, IcpOptions};
-use rotcal_calib::pointcloud::registration::{PipelineOptions, TemplateOptions, Views};
+use rotcal_calib::pointcloud::registration::{Coarse, PipelineOptions, TemplateOptions, Views};
 use rotcal_calib::pointcloud::scene::{
     render, resting_pose, tilted_camera_pose, SceneObject, SceneSpec,
 };
@@ -188,6 +188,48 @@ fn absent_part_is_not_found() {
     let (cloud, _, _) = scene(&present, 0.7, 0.0, 0.3e-3, 31);
     let reg = estimate_pose(&cloud, &tpl, &PipelineOptions::for_template(&tpl)).unwrap();
     assert!(!reg.success, "{:?}", reg.visibility);
+}
+
+/// The default cascade: when point-pair voting's result passes the self-check, SAC-IA does not
+/// run (no scene features) and the answer is voting's alone; when it fails (the part is not
+/// in the scene), SAC-IA's hypotheses join the refinement.
+#[test]
+fn the_cascade_runs_sac_ia_only_when_voting_fails() {
+    let mesh = part();
+    let tpl =
+        Template::from_mesh(&mesh, &TemplateOptions::for_part(mesh.vertices()).unwrap()).unwrap();
+    let cascade = PipelineOptions::for_template(&tpl);
+    assert_eq!(cascade.coarse, Coarse::Cascade);
+    let voting = PipelineOptions {
+        coarse: Coarse::Ppf,
+        ..cascade
+    };
+    let (cloud, _, _) = scene(&mesh, 1.0, 0.0, 0.3e-3, 22);
+    let reg = estimate_pose(&cloud, &tpl, &cascade).unwrap();
+    assert!(reg.success);
+    assert!(reg.scene_features.1.is_empty() && reg.times.features == 0.0);
+    let voted = estimate_pose(&cloud, &tpl, &voting).unwrap();
+    assert_eq!(
+        (reg.pose, reg.hypotheses.len()),
+        (voted.pose, voted.hypotheses.len())
+    );
+
+    let absent = TriangleMesh::l_bracket(0.07, 0.05, 0.04, 0.006).unwrap();
+    let other = Template::from_mesh(
+        &absent,
+        &TemplateOptions::for_part(absent.vertices()).unwrap(),
+    )
+    .unwrap();
+    let cascade = PipelineOptions::for_template(&other);
+    let voting = PipelineOptions {
+        coarse: Coarse::Ppf,
+        ..cascade
+    };
+    let miss = estimate_pose(&cloud, &other, &cascade).unwrap();
+    let voted = estimate_pose(&cloud, &other, &voting).unwrap();
+    assert!(!miss.success && !voted.success);
+    assert!(!miss.scene_features.1.is_empty() && miss.times.features > 0.0);
+    assert!(miss.hypotheses.len() > voted.hypotheses.len());
 }
 
 /// A scene in mm with a template in m (and the reverse) is an error that names the units.

@@ -739,10 +739,12 @@ fn visibility_dict<'py>(py: Python<'py>, v: &Visibility) -> PyResult<Bound<'py, 
 /// Estimates the pose of `template`'s part in the scene `points` ((N, 3) or (N, 6), camera
 /// frame, m): voxel down-sampling (`voxel` m), support-plane removal (`plane=True`, RANSAC
 /// `plane_threshold` m), statistical outlier removal, normals towards `viewpoint` (default
-/// the origin), bilateral filtering (`bilateral=True`), FPFH + SAC-IA coarse registration
-/// (`seed`) and point-pair-feature voting (`coarse`: "both", "sac_ia" or "ppf"; part-sized
-/// templates have a point-pair table), point-to-plane ICP (`max_correspondence_distance` m)
-/// of every coarse pose, ranked by the visibility-aware score, and the self-check `success`.
+/// the origin), bilateral filtering (`bilateral=True`), coarse poses from point-pair-feature
+/// voting and FPFH + SAC-IA (`seed`) as `coarse` says: "cascade" (voting first, SAC-IA only
+/// when the voted result fails the self-check), "both", "sac_ia" or "ppf" (part-sized
+/// templates have a point-pair table; without one, SAC-IA), point-to-plane ICP
+/// (`max_correspondence_distance` m) of every coarse pose, ranked by the visibility-aware
+/// score, and the self-check `success`.
 /// Lengths left as None are sized by the template's part. A scene and template in different
 /// units is an error. Runs without the GIL.
 #[pyfunction]
@@ -751,7 +753,7 @@ fn visibility_dict<'py>(py: Python<'py>, v: &Visibility) -> PyResult<Bound<'py, 
                     coarse=None),
        text_signature = "(points, template, *, viewpoint=None, voxel=None, plane=True, \
                          plane_threshold=None, bilateral=True, max_correspondence_distance=None, \
-                         seed=0, coarse='both')")]
+                         seed=0, coarse='cascade')")]
 #[allow(clippy::too_many_arguments)]
 fn estimate_pose(
     py: Python<'_>,

@@ -74,6 +74,10 @@ pub struct PipelineOptions {
 /// The sources of coarse poses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Coarse {
+    /// Point-pair-feature voting first; SAC-IA's hypotheses are added (and the best of all
+    /// reported) only when the voted result fails the self-check
+    /// ([`Registration::success`]). A template without a point-pair table uses SAC-IA.
+    Cascade,
     /// SAC-IA's hypotheses and, when the template has a point-pair table, its clusters.
     Both,
     /// SAC-IA only (the paper's pipeline).
@@ -85,14 +89,15 @@ pub enum Coarse {
 impl std::str::FromStr for Coarse {
     type Err = CalibError;
 
-    /// `"both"`, `"sac_ia"` or `"ppf"`.
+    /// `"cascade"`, `"both"`, `"sac_ia"` or `"ppf"`.
     fn from_str(s: &str) -> Result<Self> {
         match s {
+            "cascade" => Ok(Self::Cascade),
             "both" => Ok(Self::Both),
             "sac_ia" => Ok(Self::SacIa),
             "ppf" => Ok(Self::Ppf),
             _ => Err(CalibError::InvalidArgument(format!(
-                "coarse registration '{s}': expected 'both', 'sac_ia' or 'ppf'"
+                "coarse registration '{s}': expected 'cascade', 'both', 'sac_ia' or 'ppf'"
             ))),
         }
     }
@@ -195,6 +200,7 @@ impl PipelineOptions {
                 ..d.icp
             },
             ranking: Ranking::Visibility,
+            coarse: Coarse::Cascade,
             ..d
         }
     }
@@ -237,7 +243,9 @@ pub struct Registration {
     /// point and a unit direction): the pose is free to turn about it.
     pub symmetry_axis: Option<(Point3<f64>, Vector3<f64>)>,
     /// The scene's feature cloud (scene frame) and its descriptors, for diagnostics such as
-    /// the matching rate. Not serialized (a deserialized registration has none).
+    /// the matching rate; empty when SAC-IA did not run ([`Coarse::Ppf`], or
+    /// [`Coarse::Cascade`] when the voted result passed). Not serialized (a deserialized
+    /// registration has none).
     #[serde(skip)]
     pub scene_features: (PointCloud, Vec<Fpfh>),
     /// The support plane that was removed, if any.
@@ -340,48 +348,12 @@ pub fn estimate_pose(
         }
     };
     let mut times = StageTimes::default();
-    let fo = template.feature_options();
-    let down = voxel_downsample(scene, options.voxel)?;
-    let spacing = check_units(&down, template, options.voxel)?;
-    let (objects, plane) = match &options.plane {
-        Some(po) => {
-            let seg = segment_plane(&down, po)?;
-            (down.select(&seg.outliers), Some(seg.plane))
-        }
-        None => (down, None),
-    };
-    // One k-nearest-neighbour pass serves the outlier filter, the normals and the
-    // bilateral filter (the latter two on the kept points' kept neighbours).
-    let k_max = options
-        .outlier_k
-        .max(options.normal_k.max(2))
-        .max(options.bilateral.map_or(0, |b| b.k));
-    let need = k_max + 1;
-    objects.check_min("pose estimation after plane removal", need.max(16))?;
-    let nb = Neighbourhoods::knn(&objects, k_max)?;
-    let (kept_cloud, kept) = statistical_outlier_removal_with(
-        &objects,
-        &nb,
-        options.outlier_k,
-        options.outlier_std_ratio,
-    )?;
-    let (filtered, nb) = drop_isolated(kept_cloud, nb.select(&kept));
-    filtered.check_min("pose estimation after outlier removal", need)?;
-    let view = NormalOrientation::Viewpoint(options.viewpoint);
-    let mut work = estimate_normals_with(&filtered, &nb, options.normal_k, view)?;
-    if let Some(b) = options.bilateral {
-        work = bilateral_filter_with(&work, &nb, b.k, b.sigma_spatial, b.sigma_range)?;
-    }
+    let scan = Scan::prepare(scene, template, options)?;
     times.preprocess = lap();
-    let fdown = voxel_downsample(&work, fo.voxel)?;
-    fdown.check_min("scene feature cloud", fo.normal_k + 1)?;
-    let fcloud = estimate_normals(&fdown, fo.normal_k, view)?;
-    let ffeat = compute_fpfh(&fcloud, fo.radius)?;
-    times.features = lap();
     let ppf = match (options.coarse, template.ppf()) {
         (Coarse::SacIa, _) => None,
         (_, Some(m)) => Some(m),
-        (Coarse::Both, None) => None,
+        (Coarse::Both | Coarse::Cascade, None) => None,
         (Coarse::Ppf, None) => {
             return Err(CalibError::InvalidArgument(
                 "point-pair-feature voting needs a template trained with a point-pair table \
@@ -390,201 +362,354 @@ pub fn estimate_pose(
             ))
         }
     };
+    let mut landed = Vec::new();
+    if let (Coarse::Cascade, Some(m)) = (options.coarse, ppf) {
+        // Point-pair voting first; SAC-IA only when its result fails the self-check.
+        let voted = ppf_poses(m, &scan.work)?;
+        times.coarse = lap();
+        let mut scored = scan.refine(&voted, &mut landed);
+        sort_ranked(&mut scored, options.ranking);
+        times.refine = lap();
+        let first = scan.finish(
+            scored.clone(),
+            voted.len(),
+            (PointCloud::default(), Vec::new()),
+        );
+        times.finish = lap();
+        if matches!(first, Ok(ref r) if r.success) {
+            return first.map(|r| Registration { times, ..r });
+        }
+        let Ok(features) = scan.features() else {
+            return first.map(|r| Registration { times, ..r });
+        };
+        times.features = lap();
+        let Ok(sac) = scan.sac_ia_poses(&features) else {
+            return first.map(|r| Registration { times, ..r });
+        };
+        times.coarse += lap();
+        scored.extend(scan.refine(&sac, &mut landed));
+        sort_ranked(&mut scored, options.ranking);
+        times.refine += lap();
+        let second = scan.finish(scored, voted.len() + sac.len(), features);
+        times.finish += lap();
+        return second.map(|r| Registration { times, ..r });
+    }
     // Coarse poses (template ← scene): SAC-IA's best, then the point-pair-feature clusters.
     // SAC-IA finding nothing is an error only without the clusters.
     let mut coarse: Vec<Isometry3<f64>> = Vec::new();
+    let mut features = (PointCloud::default(), Vec::new());
     if options.coarse != Coarse::Ppf {
-        let sac = sac_ia(
-            &fcloud,
-            &ffeat,
-            template.coarse_target(),
-            template.target().surface_index(),
-            &options.sac_ia,
-        );
-        match (sac, ppf) {
-            (Ok(h), _) => coarse.extend(h.iter().take(options.candidates.max(1)).map(|h| h.pose)),
+        features = scan.features()?;
+        times.features = lap();
+        match (scan.sac_ia_poses(&features), ppf) {
+            (Ok(h), _) => coarse.extend(h),
             (Err(_), Some(_)) => {}
             (Err(e), None) => return Err(e),
         }
     }
     if let Some(m) = ppf {
-        coarse.extend(m.vote(&work)?.iter().map(|v| v.pose.inverse()));
+        coarse.extend(ppf_poses(m, &scan.work)?);
     }
     times.coarse = lap();
-    // Refine the leading hypotheses on the working cloud and rank them.
-    let target = template.target();
-    let coarse_icp = IcpOptions {
-        max_iterations: options.icp.max_iterations.min(12),
-        tolerance: options.icp.tolerance.max(1e-6),
-        exact_surface: false,
-        ..options.icp
-    };
-    let work_pts = subsample(work.points(), 250);
-    // Wide-gate stage for every candidate; the tight stage only for those that did not land
-    // where an earlier one did (they would refine to the same pose again) and, when ranking
-    // by fitness, that fit within 80 % of the best wide fit (the others cannot rival it).
-    // Under the visibility ranking fitness does not filter: in clutter a wrong pose across
-    // several objects explains more scene points than the right one.
-    let wide: Vec<IcpResult> = coarse
-        .iter()
-        .filter_map(|pose| {
-            icp_point_to_plane(&work_pts, target, pose, &wide_gate(&coarse_icp)).ok()
-        })
-        .collect();
-    let min_wide = match options.ranking {
-        Ranking::Fitness => 0.8 * wide.iter().map(|w| w.fitness).fold(0.0, f64::max),
-        Ranking::Visibility => 0.0,
-    };
-    let mut refined: Vec<(f64, f64, Isometry3<f64>)> = Vec::new();
-    let mut landed: Vec<Isometry3<f64>> = Vec::new();
-    for w in wide.iter().filter(|w| w.fitness >= min_wide) {
-        if landed.iter().any(|p| same_landing(p, &w.pose)) {
-            continue;
-        }
-        landed.push(w.pose);
-        if let Ok(r) = icp_point_to_plane(&work_pts, target, &w.pose, &coarse_icp) {
-            refined.push((r.fitness, r.inlier_rmse, r.pose));
-        }
-    }
-    let bins = DepthBins::new(scene.points(), DepthBins::bin_for(scene, spacing));
-    let tolerance = options.icp.max_correspondence_distance;
-    // The visibility check and the share beyond the support plane of a camera ← template pose.
-    let check = |pose: &Isometry3<f64>| {
-        let visibility = bins.score(target.cloud(), pose, tolerance);
-        let below = below_support(
-            target.cloud(),
-            pose,
-            plane.as_ref(),
-            &options.viewpoint,
-            tolerance,
-        );
-        (visibility, below)
-    };
-    let mut scored: Vec<ScoredPose> = refined
-        .iter()
-        .map(|&(fitness, inlier_rmse, p)| {
-            let pose = p.inverse();
-            let (visibility, below) = check(&pose);
-            ScoredPose {
-                pose,
-                fitness,
-                inlier_rmse,
-                visibility,
-                below_support: below,
-                rank: visibility_rank(&visibility, inlier_rmse, below, tolerance),
-            }
-        })
-        .collect();
+    let mut scored = scan.refine(&coarse, &mut landed);
+    sort_ranked(&mut scored, options.ranking);
+    times.refine = lap();
+    let reg = scan.finish(scored, coarse.len(), features);
+    times.finish = lap();
+    reg.map(|r| Registration { times, ..r })
+}
+
+/// The point-pair-feature clusters of `work` as template ← scene poses.
+fn ppf_poses(model: &super::ppf::PpfModel, work: &PointCloud) -> Result<Vec<Isometry3<f64>>> {
+    Ok(model.vote(work)?.iter().map(|v| v.pose.inverse()).collect())
+}
+
+/// Sorts refined hypotheses best first under `ranking`.
+fn sort_ranked(scored: &mut [ScoredPose], ranking: Ranking) {
     let by_fit = |a: &ScoredPose, b: &ScoredPose| {
         b.fitness
             .total_cmp(&a.fitness)
             .then(a.inlier_rmse.total_cmp(&b.inlier_rmse))
     };
-    match options.ranking {
+    match ranking {
         Ranking::Fitness => scored.sort_by(by_fit),
         Ranking::Visibility => scored.sort_by(|a, b| b.rank.total_cmp(&a.rank).then(by_fit(a, b))),
     }
-    let refined: Vec<(f64, f64, Isometry3<f64>)> = scored
-        .iter()
-        .map(|h| (h.fitness, h.inlier_rmse, h.pose.inverse()))
-        .collect();
-    times.refine = lap();
-    let Some(&(_, _, best)) = refined.first() else {
-        return Err(CalibError::NoConvergence {
-            what: "pose estimation",
-            iterations: coarse.len(),
-            detail: "no coarse hypothesis could be refined".into(),
-        });
-    };
-    // Final ICP on the unfiltered scene points off the support plane.
-    let raw: Vec<Point3<f64>> = match (&plane, &options.plane) {
-        (Some(pl), Some(po)) => scene
-            .points()
+}
+
+/// A scene prepared for registration: the filtered working cloud and what the refinement
+/// and the final check of every hypothesis need.
+struct Scan<'a> {
+    template: &'a Template,
+    options: &'a PipelineOptions,
+    /// Down-sampled, off the support plane, outliers removed, with normals, bilateral-filtered.
+    work: PointCloud,
+    /// The subsample of `work` the hypotheses are refined on.
+    work_points: Vec<Point3<f64>>,
+    /// The removed support plane.
+    plane: Option<Plane>,
+    /// The scan's depth bins for the visibility check.
+    bins: DepthBins,
+    /// The unfiltered points off the support plane (subsampled) for the final ICP.
+    raw: Vec<Point3<f64>>,
+}
+
+impl<'a> Scan<'a> {
+    /// Down-sampling, plane removal, outlier removal, normals and the bilateral filter.
+    fn prepare(
+        scene: &PointCloud,
+        template: &'a Template,
+        options: &'a PipelineOptions,
+    ) -> Result<Self> {
+        let down = voxel_downsample(scene, options.voxel)?;
+        let spacing = check_units(&down, template, options.voxel)?;
+        let (objects, plane) = match &options.plane {
+            Some(po) => {
+                let seg = segment_plane(&down, po)?;
+                (down.select(&seg.outliers), Some(seg.plane))
+            }
+            None => (down, None),
+        };
+        // One k-nearest-neighbour pass serves the outlier filter, the normals and the
+        // bilateral filter (the latter two on the kept points' kept neighbours).
+        let k_max = options
+            .outlier_k
+            .max(options.normal_k.max(2))
+            .max(options.bilateral.map_or(0, |b| b.k));
+        let need = k_max + 1;
+        objects.check_min("pose estimation after plane removal", need.max(16))?;
+        let nb = Neighbourhoods::knn(&objects, k_max)?;
+        let (kept_cloud, kept) = statistical_outlier_removal_with(
+            &objects,
+            &nb,
+            options.outlier_k,
+            options.outlier_std_ratio,
+        )?;
+        let (filtered, nb) = drop_isolated(kept_cloud, nb.select(&kept));
+        filtered.check_min("pose estimation after outlier removal", need)?;
+        let view = NormalOrientation::Viewpoint(options.viewpoint);
+        let mut work = estimate_normals_with(&filtered, &nb, options.normal_k, view)?;
+        if let Some(b) = options.bilateral {
+            work = bilateral_filter_with(&work, &nb, b.k, b.sigma_spatial, b.sigma_range)?;
+        }
+        let raw: Vec<Point3<f64>> = match (&plane, &options.plane) {
+            (Some(pl), Some(po)) => scene
+                .points()
+                .iter()
+                .filter(|p| pl.distance(p).abs() > po.threshold)
+                .copied()
+                .collect(),
+            _ => scene.points().to_vec(),
+        };
+        Ok(Self {
+            template,
+            options,
+            work_points: subsample(work.points(), 250),
+            work,
+            plane,
+            bins: DepthBins::new(scene.points(), DepthBins::bin_for(scene, spacing)),
+            raw: subsample(&raw, options.final_points.max(6)),
+        })
+    }
+
+    /// The scene's feature cloud (the working cloud at the template's feature voxel) and its
+    /// FPFH descriptors.
+    fn features(&self) -> Result<(PointCloud, Vec<Fpfh>)> {
+        let fo = self.template.feature_options();
+        let view = NormalOrientation::Viewpoint(self.options.viewpoint);
+        let fdown = voxel_downsample(&self.work, fo.voxel)?;
+        fdown.check_min("scene feature cloud", fo.normal_k + 1)?;
+        let fcloud = estimate_normals(&fdown, fo.normal_k, view)?;
+        let ffeat = compute_fpfh(&fcloud, fo.radius)?;
+        Ok((fcloud, ffeat))
+    }
+
+    /// SAC-IA's leading hypotheses (template ← scene) from the scene's `features`.
+    fn sac_ia_poses(&self, features: &(PointCloud, Vec<Fpfh>)) -> Result<Vec<Isometry3<f64>>> {
+        let hypotheses = sac_ia(
+            &features.0,
+            &features.1,
+            self.template.coarse_target(),
+            self.template.target().surface_index(),
+            &self.options.sac_ia,
+        )?;
+        Ok(hypotheses
             .iter()
-            .filter(|p| pl.distance(p).abs() > po.threshold)
-            .copied()
-            .collect(),
-        _ => scene.points().to_vec(),
-    };
-    let raw = subsample(&raw, options.final_points.max(6));
-    let fine = icp_point_to_plane(&raw, target, &best, &options.icp)?;
-    // Then with the gate tightened to four inlier RMSEs: points of a neighbouring object
-    // within the configured gate no longer pull the pose. The fit statistics are evaluated
-    // at the final pose with the configured gate (the tight gate would truncate them). It
-    // starts where the first ended, on the exact planes when the options use them.
-    let tight = IcpOptions {
-        max_correspondence_distance: (4.0 * fine.inlier_rmse)
-            .min(options.icp.max_correspondence_distance),
-        exact_from_start: options.icp.exact_surface,
-        ..options.icp
-    };
-    let fine = match icp_point_to_plane(&raw, target, &fine.pose, &tight) {
-        Ok(t) if tight.max_correspondence_distance > 0.0 => {
-            let (fitness, inlier_rmse) = evaluate(
-                &raw,
-                target,
-                &t.pose,
-                options.icp.max_correspondence_distance,
-                options.icp.exact_surface,
-                &mut Vec::new(),
-            );
-            IcpResult {
-                pose: t.pose,
-                fitness,
-                inlier_rmse,
-                iterations: fine.iterations + t.iterations,
-                converged: t.converged,
+            .take(self.options.candidates.max(1))
+            .map(|h| h.pose)
+            .collect())
+    }
+
+    /// The visibility check and the share beyond the support plane of a camera ← template
+    /// pose.
+    fn check(&self, pose: &Isometry3<f64>) -> (Visibility, f64) {
+        let target = self.template.target();
+        let tolerance = self.options.icp.max_correspondence_distance;
+        let visibility = self.bins.score(target.cloud(), pose, tolerance);
+        let below = below_support(
+            target.cloud(),
+            pose,
+            self.plane.as_ref(),
+            &self.options.viewpoint,
+            tolerance,
+        );
+        (visibility, below)
+    }
+
+    /// ICP of the `coarse` hypotheses (template ← scene) on the working cloud, scored (not
+    /// sorted). Every hypothesis gets the wide-gate stage; the tight stage only those that did
+    /// not land where an earlier one did (`landed`, which they join; they would refine to the
+    /// same pose again) and, when ranking by fitness, that fit within 80 % of the best wide
+    /// fit (the others cannot rival it). Under the visibility ranking fitness does not
+    /// filter: in clutter a wrong pose across several objects explains more scene points than
+    /// the right one.
+    fn refine(
+        &self,
+        coarse: &[Isometry3<f64>],
+        landed: &mut Vec<Isometry3<f64>>,
+    ) -> Vec<ScoredPose> {
+        let options = self.options;
+        let target = self.template.target();
+        let coarse_icp = IcpOptions {
+            max_iterations: options.icp.max_iterations.min(12),
+            tolerance: options.icp.tolerance.max(1e-6),
+            exact_surface: false,
+            ..options.icp
+        };
+        let wide: Vec<IcpResult> = coarse
+            .iter()
+            .filter_map(|pose| {
+                icp_point_to_plane(&self.work_points, target, pose, &wide_gate(&coarse_icp)).ok()
+            })
+            .collect();
+        let min_wide = match options.ranking {
+            Ranking::Fitness => 0.8 * wide.iter().map(|w| w.fitness).fold(0.0, f64::max),
+            Ranking::Visibility => 0.0,
+        };
+        let tolerance = options.icp.max_correspondence_distance;
+        let mut scored = Vec::new();
+        for w in wide.iter().filter(|w| w.fitness >= min_wide) {
+            if landed.iter().any(|p| same_landing(p, &w.pose)) {
+                continue;
+            }
+            landed.push(w.pose);
+            if let Ok(r) = icp_point_to_plane(&self.work_points, target, &w.pose, &coarse_icp) {
+                let pose = r.pose.inverse();
+                let (visibility, below) = self.check(&pose);
+                scored.push(ScoredPose {
+                    pose,
+                    fitness: r.fitness,
+                    inlier_rmse: r.inlier_rmse,
+                    visibility,
+                    below_support: below,
+                    rank: visibility_rank(&visibility, r.inlier_rmse, below, tolerance),
+                });
             }
         }
-        _ => fine,
-    };
-    let pose = fine.pose.inverse();
-    let symmetry = template.symmetry();
-    let best_score = scored[0].rank;
-    let ambiguity = scored.iter().skip(1).find_map(|h| {
-        let p = h.pose.inverse();
-        let (_, angle) = rotcal_core::math::pose_distance(&p, &best);
-        let rivals = match options.ranking {
-            Ranking::Fitness => h.fitness >= options.ambiguity_fitness_ratio * refined[0].0,
-            Ranking::Visibility => h.rank >= best_score - 0.05,
+        scored
+    }
+
+    /// The final ICP of the best of `scored` (sorted best first) on the unfiltered points,
+    /// the ambiguity warning and the self-check. `tried` counts the coarse hypotheses (for
+    /// the error when none could be refined); `features` are the scene's FPFH features, if
+    /// they were computed. The stage times are left to the caller.
+    fn finish(
+        &self,
+        scored: Vec<ScoredPose>,
+        tried: usize,
+        features: (PointCloud, Vec<Fpfh>),
+    ) -> Result<Registration> {
+        let options = self.options;
+        let target = self.template.target();
+        let Some(first) = scored.first() else {
+            return Err(CalibError::NoConvergence {
+                what: "pose estimation",
+                iterations: tried,
+                detail: "no coarse hypothesis could be refined".into(),
+            });
         };
-        (angle > options.ambiguity_angle && rivals).then(|| Ambiguity {
-            pose: h.pose,
-            fitness: h.fitness,
-            inlier_rmse: h.inlier_rmse,
-            angle,
-            symmetric: symmetry.equivalent(
-                &h.pose,
-                &pose,
-                options.ambiguity_angle,
-                options.icp.max_correspondence_distance,
-            ),
+        let best = first.pose.inverse();
+        let best_fitness = first.fitness;
+        let best_score = first.rank;
+        let raw = &self.raw;
+        let fine = icp_point_to_plane(raw, target, &best, &options.icp)?;
+        // Then with the gate tightened to four inlier RMSEs: points of a neighbouring object
+        // within the configured gate no longer pull the pose. The fit statistics are
+        // evaluated at the final pose with the configured gate (the tight gate would truncate
+        // them). It starts where the first ended, on the exact planes when the options use
+        // them.
+        let tight = IcpOptions {
+            max_correspondence_distance: (4.0 * fine.inlier_rmse)
+                .min(options.icp.max_correspondence_distance),
+            exact_from_start: options.icp.exact_surface,
+            ..options.icp
+        };
+        let fine = match icp_point_to_plane(raw, target, &fine.pose, &tight) {
+            Ok(t) if tight.max_correspondence_distance > 0.0 => {
+                let (fitness, inlier_rmse) = evaluate(
+                    raw,
+                    target,
+                    &t.pose,
+                    options.icp.max_correspondence_distance,
+                    options.icp.exact_surface,
+                    &mut Vec::new(),
+                );
+                IcpResult {
+                    pose: t.pose,
+                    fitness,
+                    inlier_rmse,
+                    iterations: fine.iterations + t.iterations,
+                    converged: t.converged,
+                }
+            }
+            _ => fine,
+        };
+        let pose = fine.pose.inverse();
+        let symmetry = self.template.symmetry();
+        let ambiguity = scored.iter().skip(1).find_map(|h| {
+            let p = h.pose.inverse();
+            let (_, angle) = rotcal_core::math::pose_distance(&p, &best);
+            let rivals = match options.ranking {
+                Ranking::Fitness => h.fitness >= options.ambiguity_fitness_ratio * best_fitness,
+                Ranking::Visibility => h.rank >= best_score - 0.05,
+            };
+            (angle > options.ambiguity_angle && rivals).then(|| Ambiguity {
+                pose: h.pose,
+                fitness: h.fitness,
+                inlier_rmse: h.inlier_rmse,
+                angle,
+                symmetric: symmetry.equivalent(
+                    &h.pose,
+                    &pose,
+                    options.ambiguity_angle,
+                    options.icp.max_correspondence_distance,
+                ),
+            })
+        });
+        let (visibility, below) = self.check(&pose);
+        let a = &options.acceptance;
+        let success = visibility.coverage() >= a.min_coverage
+            && below <= a.max_below_support
+            && visibility.violation() <= a.max_violation
+            && visibility.explained >= a.min_explained
+            && fine.inlier_rmse <= a.max_rmse_ratio * options.icp.max_correspondence_distance;
+        Ok(Registration {
+            pose,
+            below_support: below,
+            success,
+            visibility,
+            hypotheses: scored,
+            times: StageTimes::default(),
+            fitness: fine.fitness,
+            inlier_rmse: fine.inlier_rmse,
+            iterations: fine.iterations,
+            ambiguity,
+            equivalent_poses: symmetry.elements.iter().map(|g| pose * g).collect(),
+            symmetry_axis: symmetry.axis.map(|(p, d)| (pose * p, pose * d)),
+            scene_features: features,
+            plane: self.plane,
         })
-    });
-    let (visibility, below) = check(&pose);
-    let a = &options.acceptance;
-    let success = visibility.coverage() >= a.min_coverage
-        && below <= a.max_below_support
-        && visibility.violation() <= a.max_violation
-        && visibility.explained >= a.min_explained
-        && fine.inlier_rmse <= a.max_rmse_ratio * options.icp.max_correspondence_distance;
-    times.finish = lap();
-    Ok(Registration {
-        pose,
-        below_support: below,
-        success,
-        visibility,
-        hypotheses: scored,
-        times,
-        fitness: fine.fitness,
-        inlier_rmse: fine.inlier_rmse,
-        iterations: fine.iterations,
-        ambiguity,
-        equivalent_poses: symmetry.elements.iter().map(|g| pose * g).collect(),
-        symmetry_axis: symmetry.axis.map(|(p, d)| (pose * p, pose * d)),
-        scene_features: (fcloud, ffeat),
-        plane,
-    })
+    }
 }
 
 /// Rejects a scene whose size or point spacing cannot go with the template's: a template
