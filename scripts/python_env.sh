@@ -15,7 +15,7 @@ rotcal_venv() {
     fi
     if ! "$base" -m venv --clear "$dir" >&2; then
         echo "error: '$base -m venv $dir' failed; on Debian or Ubuntu install the venv module" \
-            "(apt install python3-venv) or set PYTHON to another Python 3.9+" >&2
+            "(apt install python3-venv) or set PYTHON to another Python 3.10+" >&2
         return 1
     fi
     echo "$dir/bin/python"

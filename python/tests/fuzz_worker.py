@@ -215,6 +215,9 @@ def main() -> None:
         if params is None:
             skipped["no signature"] += 1
             continue
+        if not params:
+            skipped["no parameters"] += 1  # nothing hostile to send
+            continue
         if instance is not None:
             inst = instance()
             if inst is None:
@@ -231,8 +234,6 @@ def main() -> None:
         if name in skip_names:
             continue
         args, kwargs, what = build_call(name, params, pool, hostile, rng)
-        if not params:
-            continue  # nothing hostile to send
         print(f"case {i} {name} {what}", flush=True)
         t0 = time.perf_counter()
         e: BaseException | None = None

@@ -61,7 +61,7 @@ impl Robot {
             data.world[i] = pose;
             data.v[i] = vi;
         }
-        data.coriolis.fill(0.0);
+        data.coriolis.as_mut_slice().fill(0.0);
         for (i, j) in joints.iter().enumerate().rev() {
             let s = data.world_s[i];
             let (inertia, b) = (data.world_i[i], data.world_b[i]);

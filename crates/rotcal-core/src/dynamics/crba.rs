@@ -49,7 +49,7 @@ impl Robot {
         self.world_first_pass(ln, q, None, self.payload_body(options), data);
         let joints = self.joints();
         let ws = &mut data.world_ws;
-        data.mass.fill(0.0);
+        data.mass.as_mut_slice().fill(0.0);
         for (i, j) in joints.iter().enumerate().rev() {
             // ws.ia[i] is the composite inertia of the subtree at i: its children are done.
             let f = ws.ia[i].apply(ln, &ws.s[i]);

@@ -41,7 +41,7 @@ impl Robot {
         self.check_jacobian_shape(out)?;
         let tcp = self.fk_chain_unchecked(q, data);
         if self.coupling().is_some() || self.chain().len() != self.dof() {
-            out.fill(0.0); // columns of joints off the chain stay zero
+            out.as_mut_slice().fill(0.0); // columns of joints off the chain stay zero
         }
         self.fill_columns(self.chain().iter().copied(), data, &tcp, reference, out);
         Ok(())
@@ -72,7 +72,7 @@ impl Robot {
         self.check_frame(frame)?;
         self.check_jacobian_shape(out)?;
         self.forward_kinematics(q, data)?;
-        out.fill(0.0); // columns of joints off the frame's chain stay zero
+        out.as_mut_slice().fill(0.0); // columns of joints off the frame's chain stay zero
         let chain = std::iter::successors(self.frames()[frame].parent_joint, |&j| {
             self.joints()[j].parent
         });
@@ -114,7 +114,7 @@ impl Robot {
         out: &mut Matrix6xX<f64>,
     ) {
         if self.coupling().is_some() {
-            out.fill(0.0);
+            out.as_mut_slice().fill(0.0);
         }
         let chain = self.chain().iter().copied();
         self.fill_columns(chain, data, tcp, JacobianFrame::World, out);

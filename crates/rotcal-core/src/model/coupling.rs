@@ -206,7 +206,7 @@ impl JointCoupling {
 
     /// `Gᵀ A G` of a joint-space matrix `full` into `out` (coordinates x coordinates).
     pub fn reduce_matrix(&self, full: &DMatrix<f64>, out: &mut DMatrix<f64>) {
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         let n = self.coordinate.len();
         for c in 0..n {
             let (kc, mc) = (self.coordinate[c], self.multiplier[c]);
