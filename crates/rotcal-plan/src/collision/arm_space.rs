@@ -291,17 +291,15 @@ impl<const N: usize> ArmSpace<N> {
         self.motion_check = check;
     }
 
-    /// The certified motion check (see [`MotionCheck::Certified`]); falls back to the sampled
-    /// one when no lever bound exists (a prismatic joint of unbounded travel).
-    fn certified_motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> bool {
+    /// The certified motion check (see [`MotionCheck::Certified`]); `None` when no lever bound
+    /// exists (a prismatic joint of unbounded travel), where callers fall back to samples.
+    fn certified_motion_valid(&self, a: &[f64; N], b: &[f64; N]) -> Option<bool> {
         let spheres = self.model.spheres.as_ref().filter(|_| self.use_spheres);
         let levers = match spheres {
             Some(spheres) => spheres.levers(),
             None => self.model.levers.as_ref(),
         };
-        let Some(levers) = levers else {
-            return discrete_motion_valid(self, a, b);
-        };
+        let levers = levers?;
         let delta: [f64; N] = std::array::from_fn(|i| b[i] - a[i]);
         let step = delta.map(f64::abs);
         let largest = (0..levers.len())
@@ -320,9 +318,9 @@ impl<const N: usize> ArmSpace<N> {
                 }
             }
         }
-        certify(largest, |t, scale| {
+        Some(certify(largest, |t, scale| {
             self.valid_grown(&interpolate(a, b, t), &delta, scale)
-        })
+        }))
     }
 
     /// Validity at `q` with every body grown by `scale` times its displacement over the motion
@@ -510,7 +508,9 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
             // Samples first: most motions the search tries collide, and samples refuse those
             // quickly; the certificate is then only computed for free-looking motions.
             (MotionCheck::Certified, _) | (MotionCheck::CertifiedPath, true) => {
-                discrete_motion_valid(self, a, b) && self.certified_motion_valid(a, b)
+                // Without a lever bound the samples are the whole check (not taken twice).
+                discrete_motion_valid(self, a, b)
+                    && self.certified_motion_valid(a, b) != Some(false)
             }
             _ => discrete_motion_valid(self, a, b),
         }
@@ -518,7 +518,10 @@ impl<const N: usize> ConfigurationSpace<N> for ArmSpace<N> {
 
     fn certify_motion(&self, a: &[f64; N], b: &[f64; N]) -> Option<bool> {
         match (self.motion_check, self.certify_all.get()) {
-            (MotionCheck::CertifiedPath, false) => Some(self.certified_motion_valid(a, b)),
+            (MotionCheck::CertifiedPath, false) => Some(
+                self.certified_motion_valid(a, b)
+                    .unwrap_or_else(|| discrete_motion_valid(self, a, b)),
+            ),
             _ => None,
         }
     }
