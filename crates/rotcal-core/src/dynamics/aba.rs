@@ -11,7 +11,7 @@ use super::friction::friction_torque;
 use super::rnea::overflow_check;
 use super::world::root_acceleration_world;
 use super::{DynamicsData, DynamicsOptions};
-use crate::error::{check_vector, CoreError, Result};
+use crate::error::{CoreError, Result};
 use crate::model::Robot;
 use crate::simd::{dispatch, Lanes};
 
@@ -38,10 +38,7 @@ impl Robot {
         options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d [f64]> {
-        self.check_q(q)?;
-        check_vector("joint velocity", v, self.dof())?;
-        check_vector("joint torque", tau, self.dof())?;
-        self.check_dynamics(options, data)?;
+        self.check_forward_inputs(q, v, tau, options, data)?;
         self.aba_unchecked(q, v, tau, options, data)?;
         Ok(&data.qdd)
     }

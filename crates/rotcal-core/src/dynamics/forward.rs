@@ -20,10 +20,23 @@ impl Robot {
         options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d [f64]> {
+        self.check_forward_inputs(q, v, tau, options, data)?;
+        self.forward_dynamics_unchecked(q, v, tau, options, data)
+    }
+
+    /// Checks the inputs of forward dynamics ([`Robot::forward_dynamics`], [`Robot::aba`]):
+    /// `q`, and `v` and `tau` of `dof` finite values, and `options` and `data` for this robot.
+    pub(super) fn check_forward_inputs(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        options: &DynamicsOptions,
+        data: &DynamicsData,
+    ) -> Result<()> {
         self.check_q(q)?;
         check_vector("joint velocity", v, self.dof())?;
         check_vector("joint torque", tau, self.dof())?;
-        self.check_dynamics(options, data)?;
-        self.forward_dynamics_unchecked(q, v, tau, options, data)
+        self.check_dynamics(options, data)
     }
 }
