@@ -153,9 +153,9 @@ fn square_to_py<'py>(
     PyArray2::from_owned_array(py, Array2::from_shape_fn((n, n), |(r, c)| m[(r, c)]))
 }
 
-/// The forward-dynamics method named `method`.
-fn forward_method(method: &str) -> PyResult<ForwardMethod> {
-    match method {
+/// The forward-dynamics method named `method` (default `"cholesky"`).
+fn forward_method(method: Option<&str>) -> PyResult<ForwardMethod> {
+    match method.unwrap_or("cholesky") {
         "cholesky" => Ok(ForwardMethod::Cholesky),
         "aba" => Ok(ForwardMethod::Aba),
         other => Err(RotcalValueError::new_err(format!(
@@ -333,9 +333,8 @@ fn forward_dynamics<'py>(
     tcp_wrench: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     crate::guard::guarded(|| {
-        let method: &str = method.as_deref().unwrap_or("cholesky");
         let robot: &PyRobot = &robot;
-        let method = forward_method(method)?;
+        let method = forward_method(method.as_deref())?;
         let o = options(gravity, payload, friction, tcp_wrench)?;
         let (q, v, tau) = (
             vector_values(q, "q")?,
@@ -470,9 +469,8 @@ fn forward_dynamics_batch<'py>(
     out: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     crate::guard::guarded(|| {
-        let method: &str = method.as_deref().unwrap_or("cholesky");
         let robot: &PyRobot = &robot;
-        let method = forward_method(method)?;
+        let method = forward_method(method.as_deref())?;
         let o = options(gravity, payload, friction, tcp_wrench)?;
         let (r, n) = (&robot.inner, robot.inner.dof());
         let q = batch(q, "q", n, None)?;
