@@ -366,16 +366,16 @@ fn dh_row_from_dict(i: usize, dict: &Bound<'_, PyDict>) -> PyResult<DhRow> {
         .map_err(|e| RotcalValueError::new_err(format!("{what}: {}", e.message)))
 }
 
-/// A robot from a D-H table given from Python.
+/// A robot from a D-H table given from Python, named `name` (default `"robot"`).
 fn from_table(
     convention: DhConvention,
     rows: &Bound<'_, PyAny>,
-    name: &str,
+    name: Option<&str>,
     tool: Option<&Bound<'_, PyAny>>,
     base: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyRobot> {
     let table = DhTable {
-        name: name.to_string(),
+        name: name.unwrap_or("robot").to_string(),
         convention,
         rows: dh_rows(rows)?,
         base: pose_or_identity(base, "base")?,
@@ -470,8 +470,7 @@ impl PyRobot {
         base: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         crate::guard::guarded(|| {
-            let name: &str = name.as_deref().unwrap_or("robot");
-            from_table(DhConvention::Modified, rows, name, tool, base)
+            from_table(DhConvention::Modified, rows, name.as_deref(), tool, base)
         })
     }
 
@@ -487,8 +486,7 @@ impl PyRobot {
         base: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         crate::guard::guarded(|| {
-            let name: &str = name.as_deref().unwrap_or("robot");
-            from_table(DhConvention::Standard, rows, name, tool, base)
+            from_table(DhConvention::Standard, rows, name.as_deref(), tool, base)
         })
     }
 
