@@ -78,6 +78,14 @@ fn options(
     }
 }
 
+/// Deviations as an (N, 8) array, one row each, columns `COLUMNS`.
+fn deviation_rows<'a, 'py>(
+    py: Python<'py>,
+    deviations: impl Iterator<Item = &'a Deviation>,
+) -> Bound<'py, PyArray2<f64>> {
+    rows_to_py(py, deviations.flat_map(row).collect(), COLUMNS.len())
+}
+
 /// A deviation as a dict column -> value.
 fn deviation_dict<'py>(py: Python<'py>, d: &Deviation) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
@@ -484,13 +492,7 @@ impl PyAlignmentRun {
     /// the coarse step, then the fine steps.
     #[getter]
     fn steps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        crate::guard::guarded(|| {
-            Ok(rows_to_py(
-                py,
-                self.inner.steps.iter().flat_map(row).collect(),
-                8,
-            ))
-        })
+        crate::guard::guarded(|| Ok(deviation_rows(py, self.inner.steps.iter())))
     }
 
     /// The final (true) deviation as a dict column -> value.
@@ -676,13 +678,7 @@ impl PyAlignmentStats {
     /// The final deviations of every run (runs, 8), columns `DEVIATION_COLUMNS`.
     #[getter]
     fn finals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        crate::guard::guarded(|| {
-            Ok(rows_to_py(
-                py,
-                self.inner.all.iter().flat_map(|r| row(r.last())).collect(),
-                8,
-            ))
-        })
+        crate::guard::guarded(|| Ok(deviation_rows(py, self.inner.all.iter().map(|r| r.last()))))
     }
 
     /// `AlignmentStats(runs=..., mean_distance_mm=..., mean_angle_deg=...)`.
