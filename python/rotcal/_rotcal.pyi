@@ -473,7 +473,7 @@ class Robot:
         """Geometric Jacobian of the TCP, shape (6, n), about the TCP.
 
         Rows are (vx, vy, vz, wx, wy, wz); ``frame`` chooses world-aligned (``"world"``) or
-        TCP (``"local"``) axes.
+        TCP (``"local"``) axes. The array is Fortran-ordered (as Pinocchio's Jacobians).
         """
 
     def frame_jacobian(
@@ -482,7 +482,7 @@ class Robot:
         """Geometric Jacobian of the link frame called ``name``, shape (6, n).
 
         About that frame's origin, in world-aligned (``"world"``) or that frame's
-        (``"local"``) axes.
+        (``"local"``) axes. The array is Fortran-ordered (as Pinocchio's Jacobians).
         """
 
     def jacobian_batch(

@@ -28,6 +28,7 @@ fn main() {
     let options = DynamicsOptions::default();
     let mut dd = robot.dynamics_data();
     let mut kd = robot.kinematics_data();
+    let mut lanes = robot.kinematics_lanes();
     let mut jac = Matrix6xX::zeros(robot.dof());
     let ik = ClosedFormIk::new(&robot).unwrap_or_else(|e| panic!("{e}"));
     let target = robot.fk(&q).unwrap_or_else(|e| panic!("{e}"));
@@ -50,6 +51,10 @@ fn main() {
                 .map(|t| t[0]),
             "fk" => robot.fk(qk).map(|p| p.translation.x),
             "fk_all" => robot.forward_kinematics(qk, &mut kd).map(|_| 0.0),
+            "fk_joints" => robot.forward_kinematics_joints(qk, &mut kd).map(|_| 0.0),
+            "fk_joints_lanes" => robot
+                .forward_kinematics_joints_lanes([qk, &q, qk, &q], &mut lanes)
+                .map(|_| lanes.translation(5)[0][0]),
             "jacobian" => robot
                 .jacobian_into(qk, JacobianFrame::World, &mut kd, &mut jac)
                 .map(|_| jac[(0, 0)]),

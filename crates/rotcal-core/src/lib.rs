@@ -32,6 +32,7 @@ pub mod kinematics;
 pub mod math;
 pub mod mesh;
 pub mod model;
+pub(crate) mod quad;
 pub mod robots;
 pub(crate) mod simd;
 pub use simd::run_wide;
@@ -40,5 +41,6 @@ pub mod spec;
 
 pub use dynamics::{DynamicsData, DynamicsOptions, MechanicalEnergy, STANDARD_GRAVITY};
 pub use error::{CoreError, Result};
-pub use kinematics::{JacobianFrame, KinematicsData};
+pub use kinematics::{JacobianFrame, KinematicsData, KinematicsLanes};
 pub use model::{Inertia, Joint, JointKind, JointLimits, Robot};
+pub use quad::QUAD;

@@ -8,6 +8,7 @@ use nalgebra::{
 };
 
 use crate::error::{CoreError, Result};
+use crate::quad::Real;
 
 /// Rotation by `angle` about the x axis.
 pub fn rot_x(angle: f64) -> Rotation3<f64> {
@@ -338,8 +339,8 @@ pub fn ceil_i64(x: f64) -> i64 {
 /// with the `fma` target feature, where it is one instruction; elsewhere `f64::mul_add` would
 /// be a slow library call).
 pub(crate) trait Arith {
-    /// `a · b + c`.
-    fn madd(a: f64, b: f64, c: f64) -> f64;
+    /// `a · b + c`, lane by lane for a [`crate::quad::Quad`].
+    fn madd<T: Real>(a: T, b: T, c: T) -> T;
 }
 
 /// Separate multiply and add.
@@ -347,7 +348,7 @@ pub(crate) struct Plain;
 
 impl Arith for Plain {
     #[inline(always)]
-    fn madd(a: f64, b: f64, c: f64) -> f64 {
+    fn madd<T: Real>(a: T, b: T, c: T) -> T {
         a * b + c
     }
 }
@@ -357,7 +358,7 @@ pub(crate) struct Fused;
 
 impl Arith for Fused {
     #[inline(always)]
-    fn madd(a: f64, b: f64, c: f64) -> f64 {
+    fn madd<T: Real>(a: T, b: T, c: T) -> T {
         a.mul_add(b, c)
     }
 }
@@ -403,8 +404,26 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 
 /// [`sin_cos`] with the multiply-adds of `A` (fused in the FMA code paths).
 #[inline(always)]
-#[allow(clippy::excessive_precision)] // fdlibm's coefficients, verbatim
 pub(crate) fn sin_cos_with<A: Arith>(x: f64) -> (f64, f64) {
+    if !sin_cos_in_range(x) {
+        return x.sin_cos();
+    }
+    let (s, c, shifted) = sin_cos_kernel::<A, f64>(x);
+    apply_quadrant(s, c, shifted)
+}
+
+/// Whether [`sin_cos_kernel`] covers `x` (not NaN, |x| < 1e5).
+#[inline(always)]
+pub(crate) fn sin_cos_in_range(x: f64) -> bool {
+    !(x.is_nan() || x.abs() >= 1e5)
+}
+
+/// The reduction and polynomials of [`sin_cos`], lane by lane: `(sin r, cos r, shifted)` with
+/// `r` the argument reduced to [-π/4, π/4] and the quadrant in the low bits of `shifted`
+/// ([`apply_quadrant`] finishes).
+#[inline(always)]
+#[allow(clippy::excessive_precision)] // fdlibm's coefficients, verbatim
+pub(crate) fn sin_cos_kernel<A: Arith, T: Real>(x: T) -> (T, T, T) {
     const PIO2_HI: f64 = 1.570_796_326_734_125_6; // first 33 bits of π/2
     const PIO2_LO: f64 = 6.077_100_506_506_192e-11; // π/2 - PIO2_HI
                                                     // Adding 1.5·2⁵² rounds to the nearest integer and leaves it in the low mantissa bits.
@@ -425,30 +444,34 @@ pub(crate) fn sin_cos_with<A: Arith>(x: f64) -> (f64, f64) {
         2.087_572_321_298_175e-9,
         -1.135_964_755_778_819_5e-11,
     ];
-    if x.is_nan() || x.abs() >= 1e5 {
-        return x.sin_cos();
-    }
-    let shifted = x * std::f64::consts::FRAC_2_PI + ROUND;
-    let k = shifted - ROUND;
-    let n = shifted.to_bits(); // the quadrant, two's complement in the low bits
-    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let k = T::splat;
+    let shifted = x * k(std::f64::consts::FRAC_2_PI) + k(ROUND);
+    let n = shifted - k(ROUND);
+    let r = (x - n * k(PIO2_HI)) - n * k(PIO2_LO);
     let z = r * r;
     let (z2, z4) = (z * z, z * z * (z * z));
-    let m = A::madd;
+    let m = A::madd::<T>;
     let ps = m(
         z4,
-        m(z, S[5], S[4]),
-        m(z2, m(z, S[3], S[2]), m(z, S[1], S[0])),
+        m(z, k(S[5]), k(S[4])),
+        m(z2, m(z, k(S[3]), k(S[2])), m(z, k(S[1]), k(S[0]))),
     );
     let pc = m(
         z4,
-        m(z, C[5], C[4]),
-        m(z2, m(z, C[3], C[2]), m(z, C[1], C[0])),
+        m(z, k(C[5]), k(C[4])),
+        m(z2, m(z, k(C[3]), k(C[2])), m(z, k(C[1]), k(C[0]))),
     );
     let s = m(r * z, ps, r);
-    let c = m(z2, pc, m(-0.5, z, 1.0));
-    // Quadrant n mod 4: odd quadrants swap sine and cosine, quadrants 2 and 3 negate the sine,
-    // quadrants 1 and 2 the cosine.
+    let c = m(z2, pc, m(k(-0.5), z, k(1.0)));
+    (s, c, shifted)
+}
+
+/// Sine and cosine of `x` from [`sin_cos_kernel`]'s `(sin r, cos r, shifted)`: quadrant
+/// `n` mod 4 (the low bits of `shifted`) swaps them in odd quadrants, negates the sine in
+/// quadrants 2 and 3 and the cosine in quadrants 1 and 2, by bit masks instead of branches.
+#[inline(always)]
+pub(crate) fn apply_quadrant(s: f64, c: f64, shifted: f64) -> (f64, f64) {
+    let n = shifted.to_bits(); // the quadrant, two's complement in the low bits
     let swap = (n & 1).wrapping_neg();
     let (sb, cb) = (s.to_bits(), c.to_bits());
     let sin_sign = ((n >> 1) & 1) << 63;

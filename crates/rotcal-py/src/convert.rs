@@ -9,7 +9,7 @@
 use std::borrow::Cow;
 
 use nalgebra::{Isometry3, IsometryMatrix3, Matrix6xX};
-use numpy::ndarray::{Array2, Array3, ArrayView2};
+use numpy::ndarray::{Array2, Array3, ArrayView2, ShapeBuilder};
 use numpy::prelude::*;
 use numpy::IntoPyArray;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
@@ -168,16 +168,56 @@ fn checked_out<'py>(
     Ok(array)
 }
 
-/// The values of a 1-D argument, copied: a float64 ndarray straight from its buffer (the fast
-/// path of the single-sample functions: no conversion, no borrow bookkeeping), anything else
-/// through [`FloatArray::vector`].
-pub fn vector_values(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
-        if let Ok(values) = array.to_vec() {
-            return Ok(values);
+/// Values up to which [`vector_values`] copies a float64 ndarray onto the stack.
+const INLINE_VALUES: usize = 16;
+
+/// The values of a 1-D argument (see [`vector_values`]): on the stack when a short float64
+/// ndarray gave them, otherwise in a vector.
+pub enum Values {
+    /// The first `len` entries of `buf`.
+    Inline {
+        /// Storage.
+        buf: [f64; INLINE_VALUES],
+        /// Number of values.
+        len: usize,
+    },
+    /// Any length.
+    Heap(Vec<f64>),
+}
+
+impl std::ops::Deref for Values {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        match self {
+            Values::Inline { buf, len } => &buf[..*len],
+            Values::Heap(v) => v,
         }
     }
-    Ok(FloatArray::vector(obj, what)?.values().into_owned())
+}
+
+/// The values of a 1-D argument, copied: a float64 ndarray of at most [`INLINE_VALUES`]
+/// entries element by element onto the stack, a longer one from its buffer (the fast paths of
+/// the single-sample functions: no conversion, no borrow bookkeeping, no allocation for a joint
+/// vector), anything else through [`FloatArray::vector`].
+pub fn vector_values(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Values> {
+    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
+        let len = array.len();
+        if len <= INLINE_VALUES {
+            let mut buf = [0.0; INLINE_VALUES];
+            let copied = buf[..len]
+                .iter_mut()
+                .enumerate()
+                .all(|(i, x)| array.get_owned(i).map(|v| *x = v).is_some());
+            if copied {
+                return Ok(Values::Inline { buf, len });
+            }
+        } else if let Ok(values) = array.to_vec() {
+            return Ok(Values::Heap(values));
+        }
+    }
+    Ok(Values::Heap(
+        FloatArray::vector(obj, what)?.values().into_owned(),
+    ))
 }
 
 /// A shape as Python prints it: `(4,)`, `(2, 3)`.
@@ -269,10 +309,13 @@ pub fn poses_to_py(
     homogeneous_to_py(py, flat)
 }
 
-/// A `6 x n` matrix as a new `(6, n)` float64 array.
+/// A `6 x n` matrix as a new `(6, n)` float64 array in Fortran order (its storage copied as it
+/// is, one numpy allocation and no transpose; Pinocchio's Jacobians are Fortran-ordered too).
+#[allow(clippy::expect_used, reason = "a 6 x n matrix holds 6 n values")]
 pub fn matrix6x_to_py<'py>(py: Python<'py>, m: &Matrix6xX<f64>) -> Bound<'py, PyArray2<f64>> {
-    // The transpose's column-major storage is the row-major order of `m`.
-    rows_to_py(py, m.transpose().as_slice().to_vec(), m.ncols())
+    ArrayView2::from_shape((6, m.ncols()).f(), m.as_slice())
+        .expect("6 n values")
+        .to_pyarray(py)
 }
 
 /// Values up to which an output is copied into a new numpy array rather than handed over:

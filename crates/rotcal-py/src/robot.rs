@@ -940,7 +940,8 @@ impl PyRobot {
     }
 
     /// Geometric Jacobian of the TCP, shape (6, n), rows (vx, vy, vz, wx, wy, wz), about the
-    /// TCP; `frame` chooses world-aligned ("world") or TCP ("local") axes.
+    /// TCP; `frame` chooses world-aligned ("world") or TCP ("local") axes. Fortran-ordered (as
+    /// Pinocchio's Jacobians).
     #[pyo3(signature = (q, frame=None))]
     #[pyo3(text_signature = "($self, q, frame='world')")]
     fn jacobian<'py>(
@@ -963,7 +964,7 @@ impl PyRobot {
     }
 
     /// Geometric Jacobian of the link frame called `name`, shape (6, n), about that frame's
-    /// origin, in world-aligned ("world") or that frame's ("local") axes.
+    /// origin, in world-aligned ("world") or that frame's ("local") axes. Fortran-ordered.
     #[pyo3(signature = (q, name, frame=None))]
     #[pyo3(text_signature = "($self, q, name, frame='world')")]
     fn frame_jacobian<'py>(

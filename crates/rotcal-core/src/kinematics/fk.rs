@@ -1,10 +1,11 @@
 //! Forward kinematics: every joint and link frame, the TCP, single and batch.
 
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Rotation3};
+use nalgebra::{Isometry3, IsometryMatrix3};
 
 use crate::error::{CoreError, Result};
 use crate::math::{to_isometry, Arith, Plain};
 use crate::model::{Joint, JointCoupling, JointKind, Robot};
+use crate::quad::{Frame, Real, QUAD};
 use crate::simd::{dispatch, Lanes};
 
 /// Preallocated buffers for kinematic algorithms on one robot (the "data" of the
@@ -53,9 +54,15 @@ impl KinematicsData {
 /// in the FMA code path would call the library `fma`.
 #[inline(always)]
 pub(crate) fn joint_sin_cos<A: Arith>(kind: JointKind, q: f64) -> (f64, f64) {
+    joint_sin_cos_t::<A, f64>(kind, q)
+}
+
+/// [`joint_sin_cos`] lane by lane.
+#[inline(always)]
+pub(crate) fn joint_sin_cos_t<A: Arith, T: Real>(kind: JointKind, q: T) -> (T, T) {
     match kind {
-        JointKind::Revolute => crate::math::sin_cos_with::<A>(q),
-        JointKind::Prismatic => (0.0, 1.0),
+        JointKind::Revolute => q.sin_cos::<A>(),
+        JointKind::Prismatic => (T::splat(0.0), T::splat(1.0)),
     }
 }
 
@@ -67,28 +74,30 @@ pub(crate) fn joint_motion(
     kind: JointKind,
     q: f64,
 ) -> IsometryMatrix3<f64> {
-    joint_motion_sc(m, kind, q, joint_sin_cos::<Plain>(kind, q))
+    joint_motion_frame(
+        Frame::from_isometry(&m),
+        kind,
+        q,
+        joint_sin_cos::<Plain>(kind, q),
+    )
+    .to_isometry()
 }
 
-/// [`joint_motion`] with `(sin q, cos q)` already computed (ignored for prismatic joints).
+/// [`joint_motion`] lane by lane, with `(sin q, cos q)` already computed (ignored for prismatic
+/// joints).
 #[inline(always)]
-fn joint_motion_sc(
-    mut m: IsometryMatrix3<f64>,
-    kind: JointKind,
-    q: f64,
-    (s, c): (f64, f64),
-) -> IsometryMatrix3<f64> {
+fn joint_motion_frame<T: Real>(mut m: Frame<T>, kind: JointKind, q: T, (s, c): (T, T)) -> Frame<T> {
+    let [r0, r1, r2] = m.r;
     match kind {
         JointKind::Revolute => {
-            let r = m.rotation.matrix();
-            let c0 = r.column(0) * c + r.column(1) * s;
-            let c1 = r.column(1) * c - r.column(0) * s;
-            let c2 = r.column(2).into_owned();
-            m.rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[c0, c1, c2]));
+            m.r = [
+                std::array::from_fn(|k| r0[k] * c + r1[k] * s),
+                std::array::from_fn(|k| r1[k] * c - r0[k] * s),
+                r2,
+            ];
         }
         JointKind::Prismatic => {
-            let axis = m.rotation.matrix().column(2).into_owned();
-            m.translation.vector += axis * q;
+            m.t = std::array::from_fn(|k| m.t[k] + r2[k] * q);
         }
     }
     m
@@ -115,12 +124,32 @@ pub(crate) fn joint_pose_sc<A: Arith>(
 ) -> IsometryMatrix3<f64> {
     match parent {
         Some(p) => joint.fast.joint_pose::<A>(p, joint.kind, q, sc),
-        None => joint_motion_sc(joint.world_placement, joint.kind, q, sc),
+        None => joint_motion_frame(
+            Frame::from_isometry(&joint.world_placement),
+            joint.kind,
+            q,
+            sc,
+        )
+        .to_isometry(),
+    }
+}
+
+/// [`joint_pose_sc`] lane by lane.
+#[inline(always)]
+pub(crate) fn joint_frame_sc<A: Arith, T: Real>(
+    parent: Option<&Frame<T>>,
+    joint: &Joint,
+    q: T,
+    sc: (T, T),
+) -> Frame<T> {
+    match parent {
+        Some(p) => joint.fast.joint_frame::<A, T>(p, joint.kind, q, sc),
+        None => joint_motion_frame(Frame::splat(&joint.world_placement), joint.kind, q, sc),
     }
 }
 
 /// Joints up to which [`with_joint_values`] expands on the stack (beyond, it allocates).
-const STACK_JOINTS: usize = 32;
+pub(crate) const STACK_JOINTS: usize = 32;
 
 /// Runs `f` on the joint positions of coordinates `q`, expanded through `coupling` (on the
 /// stack up to [`STACK_JOINTS`] joints).
@@ -188,7 +217,7 @@ impl Robot {
     }
 
     #[inline(always)]
-    fn fk_joints_with<L: Lanes>(&self, _lanes: L, q: &[f64], data: &mut KinematicsData) {
+    pub(crate) fn fk_joints_with<L: Lanes>(&self, _lanes: L, q: &[f64], data: &mut KinematicsData) {
         for (i, j) in self.joints().iter().enumerate() {
             let parent = j.parent.map(|p| data.joints[p]);
             let sc = joint_sin_cos::<L::Arith>(j.kind, q[i]);
@@ -261,51 +290,59 @@ impl Robot {
     #[inline(always)]
     fn walk_chain<L: Lanes>(
         &self,
-        _lanes: L,
+        lanes: L,
         q: &[f64],
         mut visit: impl FnMut(usize, &IsometryMatrix3<f64>),
     ) -> IsometryMatrix3<f64> {
+        self.walk_chain_frames::<L, f64>(lanes, |i| q[i], |i, f| visit(i, &f.to_isometry()))
+            .to_isometry()
+    }
+
+    /// [`Robot::walk_chain`] lane by lane: joint `i` at `q(i)`.
+    #[inline(always)]
+    pub(crate) fn walk_chain_frames<L: Lanes, T: Real>(
+        &self,
+        _lanes: L,
+        q: impl Fn(usize) -> T,
+        mut visit: impl FnMut(usize, &Frame<T>),
+    ) -> Frame<T> {
         const BATCH: usize = 8;
         let joints = self.joints();
         let chain = self.chain();
         let Some((&root, rest)) = chain.split_first() else {
-            return self.tcp_fast.fixed_pose::<L::Arith>(&self.base_m);
+            return self
+                .tcp_fast
+                .fixed_frame::<L::Arith, T>(&Frame::splat(&self.base_m));
         };
         let mut last;
         if chain.len() <= BATCH {
             // All sines and cosines first: they are independent, so they pipeline, while the
             // pose products below form a dependent chain.
-            let mut sc = [(0.0, 1.0); BATCH];
+            let mut sc = [(T::splat(0.0), T::splat(1.0)); BATCH];
             for (slot, &i) in sc.iter_mut().zip(chain) {
-                *slot = joint_sin_cos::<L::Arith>(joints[i].kind, q[i]);
+                *slot = joint_sin_cos_t::<L::Arith, T>(joints[i].kind, q(i));
             }
-            last = joint_pose_sc::<L::Arith>(None, &joints[root], q[root], sc[0]);
+            last = joint_frame_sc::<L::Arith, T>(None, &joints[root], q(root), sc[0]);
             visit(root, &last);
             for (&i, &sc) in rest.iter().zip(&sc[1..]) {
                 last = joints[i]
                     .fast
-                    .joint_pose::<L::Arith>(&last, joints[i].kind, q[i], sc);
+                    .joint_frame::<L::Arith, T>(&last, joints[i].kind, q(i), sc);
                 visit(i, &last);
             }
         } else {
-            last = joint_pose_sc::<L::Arith>(
-                None,
-                &joints[root],
-                q[root],
-                joint_sin_cos::<L::Arith>(joints[root].kind, q[root]),
-            );
+            let sc = joint_sin_cos_t::<L::Arith, T>(joints[root].kind, q(root));
+            last = joint_frame_sc::<L::Arith, T>(None, &joints[root], q(root), sc);
             visit(root, &last);
             for &i in rest {
-                last = joints[i].fast.joint_pose::<L::Arith>(
-                    &last,
-                    joints[i].kind,
-                    q[i],
-                    joint_sin_cos::<L::Arith>(joints[i].kind, q[i]),
-                );
+                let sc = joint_sin_cos_t::<L::Arith, T>(joints[i].kind, q(i));
+                last = joints[i]
+                    .fast
+                    .joint_frame::<L::Arith, T>(&last, joints[i].kind, q(i), sc);
                 visit(i, &last);
             }
         }
-        self.tcp_fast.fixed_pose::<L::Arith>(&last)
+        self.tcp_fast.fixed_frame::<L::Arith, T>(&last)
     }
 
     /// World pose of the TCP (tip frame · tool). Does not allocate.
@@ -376,35 +413,29 @@ impl Robot {
             });
         }
         crate::error::check_finite("joint value in batch", qs)?;
+        // Four configurations per pass of the chain (the same bits as one at a time), the last
+        // rows that do not fill a group one by one.
+        let groups = qs.len() / n / QUAD;
+        let (head, tail) = out.split_at_mut(groups * QUAD * 16);
         crate::batch::for_each_sample(
-            out,
-            16,
+            head,
+            QUAD * 16,
             || (),
-            |_, i, m| {
-                let t = self.tcp_unchecked(&qs[i * n..(i + 1) * n]);
-                let r = t.rotation.matrix();
-                let p = t.translation.vector;
-                m.copy_from_slice(&[
-                    r[(0, 0)],
-                    r[(0, 1)],
-                    r[(0, 2)],
-                    p.x,
-                    r[(1, 0)],
-                    r[(1, 1)],
-                    r[(1, 2)],
-                    p.y,
-                    r[(2, 0)],
-                    r[(2, 1)],
-                    r[(2, 2)],
-                    p.z,
-                    0.0,
-                    0.0,
-                    0.0,
-                    1.0,
-                ]);
+            |_, g, block| {
+                let rows: [&[f64]; QUAD] =
+                    std::array::from_fn(|l| &qs[(g * QUAD + l) * n..(g * QUAD + l + 1) * n]);
+                let poses = self.tcp_lanes_unchecked(rows);
+                for (pose, m) in poses.iter().zip(block.chunks_exact_mut(16)) {
+                    write_homogeneous(pose, m);
+                }
                 Ok(())
             },
-        )
+        )?;
+        let rest = &qs[groups * QUAD * n..];
+        for (q, m) in rest.chunks_exact(n).zip(tail.chunks_exact_mut(16)) {
+            write_homogeneous(&self.tcp_unchecked(q), m);
+        }
+        Ok(())
     }
 
     /// TCP poses for a row-major batch into `out` (one pose per row). Does not allocate.
@@ -418,9 +449,43 @@ impl Robot {
             });
         }
         crate::error::check_finite("joint value in batch", qs)?;
-        for (row, pose) in qs.chunks_exact(n).zip(out.iter_mut()) {
+        let grouped = out.len() / QUAD * QUAD;
+        let (head, tail) = out.split_at_mut(grouped);
+        for (group, poses) in head.chunks_exact_mut(QUAD).enumerate() {
+            let block: [&[f64]; QUAD] =
+                std::array::from_fn(|l| &qs[(group * QUAD + l) * n..(group * QUAD + l + 1) * n]);
+            for (pose, m) in poses.iter_mut().zip(self.tcp_lanes_unchecked(block)) {
+                *pose = to_isometry(&m);
+            }
+        }
+        for (row, pose) in qs[grouped * n..].chunks_exact(n).zip(tail) {
             *pose = to_isometry(&self.tcp_unchecked(row));
         }
         Ok(())
     }
+}
+
+/// `pose` as a row-major 4x4 homogeneous matrix into `m` (16 values).
+#[inline(always)]
+fn write_homogeneous(pose: &IsometryMatrix3<f64>, m: &mut [f64]) {
+    let r = pose.rotation.matrix();
+    let p = pose.translation.vector;
+    m.copy_from_slice(&[
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        p.x,
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        p.y,
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+        p.z,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
 }

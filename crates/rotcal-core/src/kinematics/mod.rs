@@ -5,6 +5,7 @@ pub mod cartesian;
 mod closed_form;
 mod fk;
 mod jacobian;
+mod lanes;
 mod numeric;
 mod subproblems;
 
@@ -15,4 +16,5 @@ pub use closed_form::{
 pub use fk::KinematicsData;
 pub(crate) use fk::{joint_pose, joint_pose_sc, joint_sin_cos};
 pub use jacobian::JacobianFrame;
+pub use lanes::KinematicsLanes;
 pub use numeric::{IkStatus, NumericIk, NumericIkOptions, NumericIkResult};

@@ -8,11 +8,12 @@
 //! Rotations whose factoring would be ill-conditioned (α close to but not 0 or π) keep the
 //! full matrix product.
 
-use nalgebra::{ArrayStorage, IsometryMatrix3, Matrix3, Rotation3, Vector3};
+use nalgebra::{IsometryMatrix3, Matrix3};
 use serde::{Deserialize, Serialize};
 
 use super::JointKind;
 use crate::math::{Arith, Plain};
+use crate::quad::{Frame, Real};
 
 /// `(sin, cos)` of a plane rotation.
 type SinCos = (f64, f64);
@@ -46,14 +47,17 @@ impl XFactor {
 
     /// Right-multiplies the column pair `(y, z)` by `Rx(α)`.
     #[inline(always)]
-    fn apply<A: Arith>(self, y: [f64; 3], z: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    fn apply<A: Arith, T: Real>(self, y: [T; 3], z: [T; 3]) -> ([T; 3], [T; 3]) {
         match self {
             Self::Identity => (y, z),
-            Self::Quarter(s) => (
-                [z[0] * s, z[1] * s, z[2] * s],
-                [-y[0] * s, -y[1] * s, -y[2] * s],
-            ),
-            Self::Turn(sc) => turn::<A>(y, z, sc),
+            Self::Quarter(s) => {
+                let s = T::splat(s);
+                (
+                    [z[0] * s, z[1] * s, z[2] * s],
+                    [-y[0] * s, -y[1] * s, -y[2] * s],
+                )
+            }
+            Self::Turn(sc) => turn::<A, T>(y, z, splat_pair(sc)),
         }
     }
 }
@@ -96,11 +100,17 @@ fn unit_pair(s: f64, c: f64) -> Option<SinCos> {
     (s != 0.0 || c != 1.0).then_some((s, c))
 }
 
+/// `(s, c)` in every lane.
+#[inline(always)]
+fn splat_pair<T: Real>((s, c): SinCos) -> (T, T) {
+    (T::splat(s), T::splat(c))
+}
+
 /// Rotates the column pair `(a, b)` by `(s, c)`: `a' = a c + b s`, `b' = b c − a s`
 /// (right-multiplication by a plane rotation about the third axis).
 #[inline(always)]
-fn turn<A: Arith>(a: [f64; 3], b: [f64; 3], (s, c): SinCos) -> ([f64; 3], [f64; 3]) {
-    let m = A::madd;
+fn turn<A: Arith, T: Real>(a: [T; 3], b: [T; 3], (s, c): (T, T)) -> ([T; 3], [T; 3]) {
+    let m = A::madd::<T>;
     (
         [
             m(a[0], c, b[0] * s),
@@ -117,7 +127,7 @@ fn turn<A: Arith>(a: [f64; 3], b: [f64; 3], (s, c): SinCos) -> ([f64; 3], [f64; 
 
 /// `(s₁, c₁) ∘ (s₂, c₂)`: sine and cosine of the summed angles.
 #[inline(always)]
-fn add_angles((s1, c1): SinCos, (s2, c2): SinCos) -> SinCos {
+fn add_angles<T: Real>((s1, c1): (T, T), (s2, c2): (T, T)) -> (T, T) {
     (s1 * c2 + c1 * s2, c1 * c2 - s1 * s2)
 }
 
@@ -149,7 +159,7 @@ impl FastPlacement {
             rotation,
         };
         if let Factored::Zxz { .. } = rotation {
-            let exact = fast.compose::<Plain>(&IsometryMatrix3::identity(), None, 0.0);
+            let exact = fast.fixed_pose::<Plain>(&IsometryMatrix3::identity());
             placement.rotation = exact.rotation;
         }
         fast
@@ -165,9 +175,22 @@ impl FastPlacement {
         q: f64,
         sc: SinCos,
     ) -> IsometryMatrix3<f64> {
+        self.joint_frame::<A, f64>(&Frame::from_isometry(parent), kind, q, sc)
+            .to_isometry()
+    }
+
+    /// [`FastPlacement::joint_pose`] lane by lane (the same bits in every lane).
+    #[inline(always)]
+    pub(crate) fn joint_frame<A: Arith, T: Real>(
+        &self,
+        parent: &Frame<T>,
+        kind: JointKind,
+        q: T,
+        sc: (T, T),
+    ) -> Frame<T> {
         match kind {
-            JointKind::Revolute => self.compose::<A>(parent, Some(sc), 0.0),
-            JointKind::Prismatic => self.compose::<A>(parent, None, q),
+            JointKind::Revolute => self.compose::<A, T>(parent, Some(sc), None),
+            JointKind::Prismatic => self.compose::<A, T>(parent, None, Some(q)),
         }
     }
 
@@ -177,70 +200,106 @@ impl FastPlacement {
         &self,
         parent: &IsometryMatrix3<f64>,
     ) -> IsometryMatrix3<f64> {
-        self.compose::<A>(parent, None, 0.0)
+        self.fixed_frame::<A, f64>(&Frame::from_isometry(parent))
+            .to_isometry()
     }
 
-    /// `parent · placement · Rz(spin) · Tz(slide)`.
+    /// [`FastPlacement::fixed_pose`] lane by lane.
     #[inline(always)]
-    fn compose<A: Arith>(
+    pub(crate) fn fixed_frame<A: Arith, T: Real>(&self, parent: &Frame<T>) -> Frame<T> {
+        self.compose::<A, T>(parent, None, None)
+    }
+
+    /// `parent · placement · Rz(spin) · Tz(slide)` (a zero `slide` adds nothing).
+    #[inline(always)]
+    fn compose<A: Arith, T: Real>(
         &self,
-        parent: &IsometryMatrix3<f64>,
-        spin: Option<SinCos>,
-        slide: f64,
-    ) -> IsometryMatrix3<f64> {
-        let [c0, c1, c2] = parent.rotation.matrix().data.0;
-        let p = &parent.translation.vector;
+        parent: &Frame<T>,
+        spin: Option<(T, T)>,
+        slide: Option<T>,
+    ) -> Frame<T> {
+        let [c0, c1, c2] = parent.r;
+        let p = parent.t;
         let [tx, ty, tz] = self.translation;
+        let (tx, ty, tz) = (T::splat(tx), T::splat(ty), T::splat(tz));
+        let m = A::madd::<T>;
         let mut t = [
-            A::madd(c2[0], tz, A::madd(c1[0], ty, A::madd(c0[0], tx, p[0]))),
-            A::madd(c2[1], tz, A::madd(c1[1], ty, A::madd(c0[1], tx, p[1]))),
-            A::madd(c2[2], tz, A::madd(c1[2], ty, A::madd(c0[2], tx, p[2]))),
+            m(c2[0], tz, m(c1[0], ty, m(c0[0], tx, p[0]))),
+            m(c2[1], tz, m(c1[1], ty, m(c0[1], tx, p[1]))),
+            m(c2[2], tz, m(c1[2], ty, m(c0[2], tx, p[2]))),
         ];
-        let [c0, c1, c2] = match self.rotation {
+        let (c0, c1, c2) = match self.rotation {
             Factored::Zxz { z1, x, z2 } => {
                 let (mut c0, mut c1, mut c2) = (c0, c1, c2);
                 if let Some(sc) = z1 {
-                    (c0, c1) = turn::<A>(c0, c1, sc);
+                    (c0, c1) = turn::<A, T>(c0, c1, splat_pair(sc));
                 }
-                (c1, c2) = x.apply::<A>(c1, c2);
+                (c1, c2) = x.apply::<A, T>(c1, c2);
                 let last = match (z2, spin) {
-                    (Some(a), Some(b)) => Some(add_angles(a, b)),
-                    (a, b) => a.or(b),
+                    (Some(a), Some(b)) => Some(add_angles(splat_pair(a), b)),
+                    (a, b) => a.map(splat_pair).or(b),
                 };
                 if let Some(sc) = last {
-                    (c0, c1) = turn::<A>(c0, c1, sc);
+                    (c0, c1) = turn::<A, T>(c0, c1, sc);
                 }
-                [c0, c1, c2]
+                (c0, c1, c2)
             }
-            Factored::General(m) => {
-                let mut r = parent.rotation.matrix() * m;
-                if let Some((s, c)) = spin {
-                    let c0 = r.column(0) * c + r.column(1) * s;
-                    let c1 = r.column(1) * c - r.column(0) * s;
-                    r.set_column(0, &c0);
-                    r.set_column(1, &c1);
+            Factored::General(g) => {
+                let c = [c0, c1, c2];
+                let (mut d0, mut d1, d2) = (
+                    product_column::<A, T>(&c, &g, 0),
+                    product_column::<A, T>(&c, &g, 1),
+                    product_column::<A, T>(&c, &g, 2),
+                );
+                if let Some(sc) = spin {
+                    (d0, d1) = turn::<A, T>(d0, d1, sc);
                 }
-                r.data.0
+                (d0, d1, d2)
             }
         };
-        if slide != 0.0 {
-            t = [
-                t[0] + c2[0] * slide,
-                t[1] + c2[1] * slide,
-                t[2] + c2[2] * slide,
-            ];
+        if let Some(q) = slide {
+            t = slide_along(t, c2, q);
         }
-        IsometryMatrix3::from_parts(
-            Vector3::from(t).into(),
-            Rotation3::from_matrix_unchecked(Matrix3::from_data(ArrayStorage([c0, c1, c2]))),
-        )
+        Frame { r: [c0, c1, c2], t }
     }
+}
+
+/// Column `j` of `R · G` (`R` by columns): `Σₖ Rₖ G[k][j]`. A function, not a closure: see
+/// [`crate::kinematics`]'s `joint_sin_cos` on target features.
+#[inline(always)]
+fn product_column<A: Arith, T: Real>(r: &[[T; 3]; 3], g: &Matrix3<f64>, j: usize) -> [T; 3] {
+    let (g0, g1, g2) = (
+        T::splat(g[(0, j)]),
+        T::splat(g[(1, j)]),
+        T::splat(g[(2, j)]),
+    );
+    let m = A::madd::<T>;
+    [
+        m(r[2][0], g2, m(r[1][0], g1, r[0][0] * g0)),
+        m(r[2][1], g2, m(r[1][1], g1, r[0][1] * g0)),
+        m(r[2][2], g2, m(r[1][2], g1, r[0][2] * g0)),
+    ]
+}
+
+/// `t + axis · q` in the lanes where `q` is not zero (`t` as it is where it is).
+#[inline(always)]
+fn slide_along<T: Real>(t: [T; 3], axis: [T; 3], q: T) -> [T; 3] {
+    let moved = [t[0] + axis[0] * q, t[1] + axis[1] * q, t[2] + axis[2] * q];
+    std::array::from_fn(|k| {
+        T::from_lanes(|l| {
+            if q.lane(l) != 0.0 {
+                moved[k].lane(l)
+            } else {
+                t[k].lane(l)
+            }
+        })
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Translation3, UnitQuaternion};
+    use nalgebra::{Rotation3, Translation3, UnitQuaternion, Vector3};
 
     fn check(rotation: Rotation3<f64>) {
         let mut m = IsometryMatrix3::from_parts(Translation3::new(0.1, -0.2, 0.3), rotation);

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Vector;
-use rotcal_core::{KinematicsData, Robot};
+use rotcal_core::{KinematicsData, KinematicsLanes, Robot};
 
 use super::convert::to_pose;
 use super::robot_model::{pair_collides, RobotCollisionModel};
@@ -79,7 +79,7 @@ struct ArmData {
     /// Per body (parry path), the curvature bound of the motion being certified.
     curvature: Vec<f64>,
     /// FK buffers and sphere scratch of the lane checks (sphere path).
-    lanes: Option<(Box<[KinematicsData; LANES]>, PlacedLanes)>,
+    lanes: Option<(KinematicsLanes, PlacedLanes)>,
 }
 
 /// The joint space of an [`ArmModel`] as a [`ConfigurationSpace`]: the shared model plus this
@@ -226,10 +226,10 @@ impl<const N: usize> ArmModel<N> {
             poses: Vec::with_capacity(self.model.bodies.len()),
             placed: self.spheres.as_ref().map(SphereChecker::scratch),
             curvature: vec![0.0; self.model.bodies.len()],
-            lanes: self.spheres.as_ref().map(|s| {
-                let kinematics = Box::new(std::array::from_fn(|_| self.robot.kinematics_data()));
-                (kinematics, s.lanes_scratch())
-            }),
+            lanes: self
+                .spheres
+                .as_ref()
+                .map(|s| (self.robot.kinematics_lanes(), s.lanes_scratch())),
         }
     }
 }
@@ -365,14 +365,16 @@ impl<const N: usize> ArmSpace<N> {
         let Some((kinematics, placed)) = data.lanes.as_mut() else {
             return false;
         };
-        for (l, kin) in kinematics.iter_mut().enumerate() {
-            let q = &states[l.min(states.len() - 1)];
-            if self.model.robot.forward_kinematics_joints(q, kin).is_err() {
-                return false;
-            }
+        let qs: [&[f64]; LANES] = std::array::from_fn(|l| &states[l.min(states.len() - 1)][..]);
+        if self
+            .model
+            .robot
+            .forward_kinematics_joints_lanes(qs, kinematics)
+            .is_err()
+        {
+            return false;
         }
-        let k = &**kinematics;
-        spheres.all_free_lanes(std::array::from_fn(|l| &k[l]), placed)
+        spheres.all_free_lanes(kinematics, placed)
     }
 
     /// Validity on the parry path, with every body grown by `scale` times its displacement

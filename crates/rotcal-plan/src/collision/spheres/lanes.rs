@@ -7,13 +7,15 @@
 //! expressions, same rounding).
 
 use nalgebra::Vector3;
-use rotcal_core::KinematicsData;
+use rotcal_core::KinematicsLanes;
 
 use super::primitive::pos;
 use super::SphereChecker;
 
 /// Configurations per group: the states the sampled motion check hands over at once.
 pub(crate) const LANES: usize = crate::space::MOTION_GROUP;
+// The poses come from the core's four-wide forward kinematics.
+const _: () = assert!(LANES == rotcal_core::QUAD);
 
 /// One value per lane.
 type Lanes = [f64; LANES];
@@ -77,11 +79,7 @@ impl SphereChecker {
     /// Whether the robot is free of collisions with the scene and itself in every one of the
     /// [`LANES`] configurations placed (by [`rotcal_core::Robot::forward_kinematics_joints`])
     /// in `data`.
-    pub(crate) fn all_free_lanes(
-        &self,
-        data: [&KinematicsData; LANES],
-        placed: &mut PlacedLanes,
-    ) -> bool {
+    pub(crate) fn all_free_lanes(&self, data: &KinematicsLanes, placed: &mut PlacedLanes) -> bool {
         // Compiled for AVX2 where the CPU has it: the lane loops run four wide.
         rotcal_core::run_wide(
             placed,
@@ -91,17 +89,13 @@ impl SphereChecker {
     }
 
     #[inline(always)]
-    fn all_free_lanes_inlined(
-        &self,
-        data: [&KinematicsData; LANES],
-        placed: &mut PlacedLanes,
-    ) -> bool {
+    fn all_free_lanes_inlined(&self, data: &KinematicsLanes, placed: &mut PlacedLanes) -> bool {
         if self.fixed_collides {
             return false;
         }
         for (bi, body) in self.bodies.iter().enumerate() {
             let Some(j) = body.joint else { continue };
-            if !self.place_body_lanes(bi, data.map(|d| d.joint_transform(j)), placed) {
+            if !self.place_body_lanes(bi, data, j, placed) {
                 return false;
             }
         }
@@ -114,9 +108,12 @@ impl SphereChecker {
     fn place_body_lanes(
         &self,
         bi: usize,
-        poses: [&nalgebra::IsometryMatrix3<f64>; LANES],
+        data: &KinematicsLanes,
+        joint: usize,
         placed: &mut PlacedLanes,
     ) -> bool {
+        let poses: [nalgebra::IsometryMatrix3<f64>; LANES] =
+            std::array::from_fn(|l| data.joint_transform(joint, l));
         let body = &self.bodies[bi];
         let (s, e) = body.spheres;
         let PlacedLanes {
@@ -153,13 +150,11 @@ impl SphereChecker {
                 candidates.push(k);
             }
         }
-        let m: [[Lanes; 3]; 3] = std::array::from_fn(|row| {
-            std::array::from_fn(|col| {
-                std::array::from_fn(|l| poses[l].rotation.matrix()[(row, col)])
-            })
-        });
-        let t: [Lanes; 3] =
-            std::array::from_fn(|k| std::array::from_fn(|l| poses[l].translation.vector[k]));
+        // The poses' entries, already one lane per configuration (rotation by columns).
+        let columns = data.rotation(joint);
+        let m: [[Lanes; 3]; 3] =
+            std::array::from_fn(|row| std::array::from_fn(|col| columns[col][row]));
+        let t: [Lanes; 3] = data.translation(joint);
         let (px, py, pz) = (&self.lx[s..e], &self.ly[s..e], &self.lz[s..e]);
         let (wx, wy, wz) = (
             &mut x[s * LANES..e * LANES],
