@@ -54,7 +54,7 @@ fn main() {
             "fk_joints" => robot.forward_kinematics_joints(qk, &mut kd).map(|_| 0.0),
             "fk_joints_lanes" => robot
                 .forward_kinematics_joints_lanes([qk, &q, qk, &q], &mut lanes)
-                .map(|_| lanes.translation(5)[0][0]),
+                .map(|_| lanes.translation(5)[0].0[0]),
             "jacobian" => robot
                 .jacobian_into(qk, JacobianFrame::World, &mut kd, &mut jac)
                 .map(|_| jac[(0, 0)]),

@@ -32,7 +32,7 @@ pub mod kinematics;
 pub mod math;
 pub mod mesh;
 pub mod model;
-pub(crate) mod quad;
+pub mod quad;
 pub mod robots;
 pub(crate) mod simd;
 pub use simd::run_wide;
@@ -43,4 +43,4 @@ pub use dynamics::{DynamicsData, DynamicsOptions, MechanicalEnergy, STANDARD_GRA
 pub use error::{CoreError, Result};
 pub use kinematics::{JacobianFrame, KinematicsData, KinematicsLanes};
 pub use model::{Inertia, Joint, JointKind, JointLimits, Robot};
-pub use quad::QUAD;
+pub use quad::{Quad, QUAD};

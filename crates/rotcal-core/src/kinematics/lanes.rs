@@ -28,13 +28,15 @@ impl KinematicsLanes {
     }
 
     /// The world rotation of joint frame `j`: `[column][row]`, one value per configuration.
-    pub fn rotation(&self, j: usize) -> [[[f64; QUAD]; 3]; 3] {
-        self.joints[j].r.map(|c| c.map(|v| v.0))
+    #[inline]
+    pub fn rotation(&self, j: usize) -> &[[Quad; 3]; 3] {
+        &self.joints[j].r
     }
 
     /// The world position of joint frame `j`, one value per configuration.
-    pub fn translation(&self, j: usize) -> [[f64; QUAD]; 3] {
-        self.joints[j].t.map(|v| v.0)
+    #[inline]
+    pub fn translation(&self, j: usize) -> &[Quad; 3] {
+        &self.joints[j].t
     }
 
     /// The world pose of joint frame `j` in configuration `lane`.
@@ -175,9 +177,9 @@ mod tests {
                 );
                 let r = lanes.rotation(j);
                 let m = one.joint_transform(j).rotation.matrix();
-                assert_eq!(r[1][2][l].to_bits(), m[(2, 1)].to_bits());
+                assert_eq!(r[1][2].0[l].to_bits(), m[(2, 1)].to_bits());
                 assert_eq!(
-                    lanes.translation(j)[0][l].to_bits(),
+                    lanes.translation(j)[0].0[l].to_bits(),
                     one.joint_transform(j).translation.x.to_bits()
                 );
             }

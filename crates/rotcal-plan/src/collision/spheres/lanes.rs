@@ -6,7 +6,6 @@
 //! "every configuration is free", exactly as [`SphereChecker::is_free`] on each of them (same
 //! expressions, same rounding).
 
-use nalgebra::Vector3;
 use rotcal_core::KinematicsLanes;
 
 use super::primitive::pos;
@@ -112,8 +111,6 @@ impl SphereChecker {
         joint: usize,
         placed: &mut PlacedLanes,
     ) -> bool {
-        let poses: [nalgebra::IsometryMatrix3<f64>; LANES] =
-            std::array::from_fn(|l| data.joint_transform(joint, l));
         let body = &self.bodies[bi];
         let (s, e) = body.spheres;
         let PlacedLanes {
@@ -125,11 +122,18 @@ impl SphereChecker {
             body_centres,
             candidates,
         } = placed;
+        // The poses' entries, already one lane per configuration (rotation by columns).
+        let columns = data.rotation(joint);
+        let m: [[Lanes; 3]; 3] =
+            std::array::from_fn(|row| std::array::from_fn(|col| columns[col][row].0));
+        let t: [Lanes; 3] = data.translation(joint).map(|v| v.0);
+        // The expression of `SphereChecker::place_body`, lane by lane (the same bits).
         let place = |c: [f64; 3]| -> [Lanes; 3] {
-            let w: [Vector3<f64>; LANES] = std::array::from_fn(|l| {
-                poses[l].rotation.matrix() * Vector3::from(c) + poses[l].translation.vector
-            });
-            std::array::from_fn(|k| std::array::from_fn(|l| w[l][k]))
+            std::array::from_fn(|k| {
+                std::array::from_fn(|l| {
+                    m[k][0][l] * c[0] + m[k][1][l] * c[1] + m[k][2][l] * c[2] + t[k][l]
+                })
+            })
         };
         let cb = place(body.centre);
         body_centres[bi] = cb;
@@ -150,11 +154,6 @@ impl SphereChecker {
                 candidates.push(k);
             }
         }
-        // The poses' entries, already one lane per configuration (rotation by columns).
-        let columns = data.rotation(joint);
-        let m: [[Lanes; 3]; 3] =
-            std::array::from_fn(|row| std::array::from_fn(|col| columns[col][row]));
-        let t: [Lanes; 3] = data.translation(joint);
         let (px, py, pz) = (&self.lx[s..e], &self.ly[s..e], &self.lz[s..e]);
         let (wx, wy, wz) = (
             &mut x[s * LANES..e * LANES],

@@ -397,9 +397,13 @@ impl SphereChecker {
             body_grow,
             ..
         } = placed;
+        // The expression of the sphere loop below (and of the lane checker).
         let place = |c: [f64; 3]| {
-            let w = m * Vector3::from(c) + t;
-            [w.x, w.y, w.z]
+            [
+                m[(0, 0)] * c[0] + m[(0, 1)] * c[1] + m[(0, 2)] * c[2] + t.x,
+                m[(1, 0)] * c[0] + m[(1, 1)] * c[1] + m[(1, 2)] * c[2] + t.y,
+                m[(2, 0)] * c[0] + m[(2, 1)] * c[1] + m[(2, 2)] * c[2] + t.z,
+            ]
         };
         // Broad phase of the whole body against every obstacle box (one vectorised loop).
         let cb = place(body.centre);
