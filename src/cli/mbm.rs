@@ -18,6 +18,9 @@ const MAX_TIME_S: f64 = 86_400.0;
 /// The `--resolution` range (rad): finer steps would make one motion check outlast any time
 /// limit (the limit is checked between motions), coarser ones skip whole links.
 const RESOLUTION_RAD: (f64, f64) = (1e-4, 1.0);
+/// The `--range` bounds (rad): RRT-Connect's longest extension; a step below the resolution
+/// range would never leave a tree's node, beyond a few turns every extension is a straight try.
+const RANGE_RAD: (f64, f64) = (1e-3, 10.0);
 
 /// Arguments of `rotcal bench mbm`.
 #[derive(Debug, Args)]
@@ -47,6 +50,10 @@ pub struct MbmArgs {
     /// Largest joint-space step between sampled states of a motion (rad, 1e-4 to 1).
     #[arg(long, default_value_t = MbmOptions::default().resolution)]
     resolution: f64,
+    /// RRT-Connect range: the longest extension of a tree (rad, 1e-3 to 10; VAMP's settings
+    /// are 1.0 for the Panda and 1.5 for the UR5).
+    #[arg(long, default_value_t = MbmOptions::default().step)]
+    range: f64,
     /// Write `<scenario>.json` per file into this directory: the summary and each problem's
     /// outcome (valid, solved, time, length, path in the file's joint order, clearance).
     #[arg(long)]
@@ -108,7 +115,14 @@ pub fn run(args: MbmArgs) -> Result<(), String> {
             RESOLUTION_RAD.0, RESOLUTION_RAD.1, args.resolution
         ));
     }
+    if !(RANGE_RAD.0..=RANGE_RAD.1).contains(&args.range) {
+        return Err(format!(
+            "--range must be from {} to {} rad, got {}",
+            RANGE_RAD.0, RANGE_RAD.1, args.range
+        ));
+    }
     let options = MbmOptions {
+        step: args.range,
         resolution: args.resolution,
         max_problems: args.max_problems,
         seed: args.seed,
