@@ -29,8 +29,12 @@ fn main() {
     let mut dd = robot.dynamics_data();
     let mut kd = robot.kinematics_data();
     let mut lanes = robot.kinematics_lanes();
-    let batch_q: Vec<f64> = (0..64 * 6).map(|k| 0.01 * k as f64 - 1.5).collect();
-    let mut batch_out = vec![0.0; 64 * 16];
+    let batch_q: Vec<f64> = (0..1024 * 6)
+        .map(|k| (0.01 * k as f64).sin() * 2.0)
+        .collect();
+    let mut batch_out = vec![0.0; 1024 * 16];
+    let batch_v: Vec<f64> = (0..1024 * 6).map(|k| (0.37 * k as f64).cos()).collect();
+    let (mut batch_tau, mut batch_mass) = (vec![0.0; 1024 * 6], vec![0.0; 1024 * 36]);
     let mut jac = Matrix6xX::zeros(robot.dof());
     let ik = ClosedFormIk::new(&robot).unwrap_or_else(|e| panic!("{e}"));
     let target = robot.fk(&q).unwrap_or_else(|e| panic!("{e}"));
@@ -53,9 +57,25 @@ fn main() {
                 .map(|t| t[0]),
             "fk" => robot.fk(qk).map(|p| p.translation.x),
             "fk_all" => robot.forward_kinematics(qk, &mut kd).map(|_| 0.0),
-            "fk_batch_64" => robot
+            "fk_batch_1024" => robot
                 .fk_batch_homogeneous_into(&batch_q, &mut batch_out)
                 .map(|_| batch_out[3]),
+            "rnea_batch_1024" => robot
+                .rnea_batch(&batch_q, &batch_v, &batch_v, &options, &mut batch_tau)
+                .map(|_| batch_tau[3]),
+            "crba_batch_1024" => robot
+                .mass_matrix_batch(&batch_q, &options, &mut batch_mass)
+                .map(|_| batch_mass[3]),
+            "aba_batch_1024" => robot
+                .forward_dynamics_batch(
+                    &batch_q,
+                    &batch_v,
+                    &batch_v,
+                    rotcal_core::batch::ForwardMethod::Aba,
+                    &options,
+                    &mut batch_tau,
+                )
+                .map(|_| batch_tau[3]),
             "fk_joints" => robot.forward_kinematics_joints(qk, &mut kd).map(|_| 0.0),
             "fk_joints_lanes" => robot
                 .forward_kinematics_joints_lanes([qk, &q, qk, &q], &mut lanes)

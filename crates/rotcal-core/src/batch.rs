@@ -19,10 +19,12 @@ use nalgebra::Matrix6xX;
 use rayon::prelude::*;
 
 use crate::dynamics::rnea::overflow_check;
+use crate::dynamics::world::Poses;
 use crate::dynamics::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::kinematics::JacobianFrame;
 use crate::model::Robot;
+use crate::quad::QUAD;
 
 /// Samples per unit of parallel work.
 pub const BATCH_CHUNK: usize = 64;
@@ -99,11 +101,30 @@ where
     I: Fn() -> S + Sync + Send,
     W: Fn(&mut S, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
+    for_each_row(out, width, 1, init, |scratch, sample, row| {
+        work(scratch, sample, row).map_err(|e| (0, e))
+    })
+}
+
+/// [`for_each_sample`] over rows of `per_row` samples each (`width` values per row):
+/// `work(scratch, row, out_row)` fails with the offset of the failing sample within its row,
+/// and the lowest failing sample index is reported.
+fn for_each_row<S, I, W>(
+    out: &mut [f64],
+    width: usize,
+    per_row: usize,
+    init: I,
+    work: W,
+) -> Result<()>
+where
+    I: Fn() -> S + Sync + Send,
+    W: Fn(&mut S, usize, &mut [f64]) -> std::result::Result<(), (usize, CoreError)> + Sync + Send,
+{
     let chunk = |scratch: &mut S, c: usize, block: &mut [f64]| -> Option<(usize, CoreError)> {
-        for (k, row) in block.chunks_exact_mut(width).enumerate() {
-            let sample = c * BATCH_CHUNK + k;
-            if let Err(e) = work(scratch, sample, row) {
-                return Some((sample, e));
+        for (k, out_row) in block.chunks_exact_mut(width).enumerate() {
+            let row = c * BATCH_CHUNK + k;
+            if let Err((offset, e)) = work(scratch, row, out_row) {
+                return Some((row * per_row + offset, e));
             }
         }
         None
@@ -129,6 +150,63 @@ where
     }
 }
 
+/// [`for_each_sample`] for the world-frame dynamics kernels: `work(data, sample, poses,
+/// out_row)` runs sample `sample`'s kernel from `poses`. On a robot without mimic joints the
+/// samples go in groups of [`QUAD`] whose joint poses are composed in one four-wide pass into
+/// `data` before each sample's turn ([`Poses::Placed`]; bit for bit the one-sample poses); the
+/// rows that do not fill a group, and every sample of a robot with mimic joints, get
+/// [`Poses::At`] their joint values (`work` then runs the coordinates path itself).
+fn for_each_posed_sample<W>(
+    robot: &Robot,
+    q: &[f64],
+    out: &mut [f64],
+    width: usize,
+    work: W,
+) -> Result<()>
+where
+    W: Fn(&mut DynamicsData, usize, Poses<'_>, &mut [f64]) -> Result<()> + Sync + Send,
+{
+    let n = robot.dof();
+    let init = || DynamicsData::new(robot);
+    if robot.coupling().is_some() || width == 0 {
+        return for_each_sample(out, width, init, |data, i, row| {
+            work(data, i, Poses::At(&q[i * n..(i + 1) * n]), row)
+        });
+    }
+    let groups = q.len() / n / QUAD;
+    let (head, tail) = out.split_at_mut(groups * QUAD * width);
+    let grouped = for_each_row(
+        head,
+        QUAD * width,
+        QUAD,
+        || (std::array::from_fn(|_| init()), robot.kinematics_lanes()),
+        |(data, lanes): &mut ([DynamicsData; QUAD], _), g, block| {
+            let rows: [&[f64]; QUAD] =
+                std::array::from_fn(|l| &q[(g * QUAD + l) * n..(g * QUAD + l + 1) * n]);
+            robot.fk_joints_lanes_unchecked(rows, lanes);
+            DynamicsData::place_lanes(data, lanes);
+            for (l, (row, data)) in block.chunks_exact_mut(width).zip(data).enumerate() {
+                work(data, g * QUAD + l, Poses::Placed, row).map_err(|e| (l, e))?;
+            }
+            Ok(())
+        },
+    );
+    // The last rows (fewer than a group) alone; a failure among the groups comes first.
+    grouped?;
+    let first = groups * QUAD;
+    let mut data = init();
+    for (k, row) in tail.chunks_exact_mut(width).enumerate() {
+        let i = first + k;
+        work(&mut data, i, Poses::At(&q[i * n..(i + 1) * n]), row).map_err(|source| {
+            CoreError::BatchSample {
+                index: i,
+                source: Box::new(source),
+            }
+        })?;
+    }
+    Ok(())
+}
+
 impl Robot {
     /// [`Robot::rnea`] for every row of `q`, `v`, `a` (`N x dof` each) into `out` (`N x dof`).
     pub fn rnea_batch(
@@ -144,14 +222,17 @@ impl Robot {
         check_rows("acceleration batch", a, rows, n)?;
         check_out(out, rows, n)?;
         options.check_for(self)?;
-        let init = || DynamicsData::new(self);
-        for_each_sample(out, n, init, |data, i, row| {
+        for_each_posed_sample(self, q, out, n, |data, i, poses, row| {
             let r = i * n..(i + 1) * n;
-            let (q, v, a) = (&q[r.clone()], &v[r.clone()], &a[r]);
-            row.copy_from_slice(overflow_check(
-                "RNEA",
-                self.rnea_coords(q, Some(v), Some(a), true, options, data),
-            )?);
+            let (v, a) = (Some(&v[r.clone()]), Some(&a[r]));
+            let tau = match poses {
+                Poses::At(q) => self.rnea_coords(q, v, a, true, options, data),
+                Poses::Placed => {
+                    self.rnea_unchecked(poses, v, a, true, options, data);
+                    &data.tau
+                }
+            };
+            row.copy_from_slice(overflow_check("RNEA", tau)?);
             Ok(())
         })
     }
@@ -166,10 +247,14 @@ impl Robot {
         let (rows, n) = (batch_rows(self, q)?, self.dof());
         check_out(out, rows, n)?;
         options.check_for(self)?;
-        let init = || DynamicsData::new(self);
-        for_each_sample(out, n, init, |data, i, row| {
-            let q = &q[i * n..(i + 1) * n];
-            row.copy_from_slice(self.rnea_coords(q, None, None, false, options, data));
+        for_each_posed_sample(self, q, out, n, |data, _, poses, row| {
+            row.copy_from_slice(match poses {
+                Poses::At(q) => self.rnea_coords(q, None, None, false, options, data),
+                Poses::Placed => {
+                    self.rnea_unchecked(poses, None, None, false, options, data);
+                    &data.tau
+                }
+            });
             Ok(())
         })
     }
@@ -185,9 +270,14 @@ impl Robot {
         let (rows, n) = (batch_rows(self, q)?, self.dof());
         check_out(out, rows, n * n)?;
         options.check_for(self)?;
-        let init = || DynamicsData::new(self);
-        for_each_sample(out, n * n, init, |data, i, block| {
-            let m = self.crba_coords(&q[i * n..(i + 1) * n], options, data);
+        for_each_posed_sample(self, q, out, n * n, |data, _, poses, block| {
+            let m = match poses {
+                Poses::At(q) => self.crba_coords(q, options, data),
+                Poses::Placed => {
+                    self.crba_unchecked(poses, options, data);
+                    &data.mass
+                }
+            };
             // M is symmetric with both halves written from the same value: its column-major
             // storage is its row-major one.
             block.copy_from_slice(m.as_slice());
@@ -215,19 +305,20 @@ impl Robot {
         if method == ForwardMethod::Aba {
             self.refuse_mimic("ABA", "ForwardMethod::Cholesky")?;
         }
-        let init = || DynamicsData::new(self);
-        for_each_sample(out, n, init, |data, i, row| {
+        if method == ForwardMethod::Cholesky {
+            let init = || DynamicsData::new(self);
+            return for_each_sample(out, n, init, |data, i, row| {
+                let r = i * n..(i + 1) * n;
+                let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
+                row.copy_from_slice(self.forward_dynamics_unchecked(q, v, tau, options, data)?);
+                Ok(())
+            });
+        }
+        // ABA (no mimic joints: refused above).
+        for_each_posed_sample(self, q, out, n, |data, i, poses, row| {
             let r = i * n..(i + 1) * n;
-            let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
-            match method {
-                ForwardMethod::Cholesky => {
-                    row.copy_from_slice(self.forward_dynamics_unchecked(q, v, tau, options, data)?)
-                }
-                ForwardMethod::Aba => {
-                    self.aba_unchecked(q, v, tau, options, data)?;
-                    row.copy_from_slice(&data.qdd);
-                }
-            }
+            self.aba_unchecked(poses, &v[r.clone()], &tau[r], options, data)?;
+            row.copy_from_slice(&data.qdd);
             Ok(())
         })
     }

@@ -150,11 +150,16 @@ impl<T: Real> Frame<T> {
     /// The pose of lane `l`.
     #[inline(always)]
     pub fn lane(&self, l: usize) -> IsometryMatrix3<f64> {
-        let r = self.r.map(|c| c.map(|v| v.lane(l)));
-        let t = self.t.map(|v| v.lane(l));
+        // Entry by entry (an `array::map` here is not inlined and costs several times more).
+        let (r, t) = (&self.r, &self.t);
+        let column = |c: &[T; 3]| [c[0].lane(l), c[1].lane(l), c[2].lane(l)];
         IsometryMatrix3::from_parts(
-            Vector3::from(t).into(),
-            Rotation3::from_matrix_unchecked(Matrix3::from_data(ArrayStorage(r))),
+            Vector3::new(t[0].lane(l), t[1].lane(l), t[2].lane(l)).into(),
+            Rotation3::from_matrix_unchecked(Matrix3::from_data(ArrayStorage([
+                column(&r[0]),
+                column(&r[1]),
+                column(&r[2]),
+            ]))),
         )
     }
 

@@ -234,6 +234,31 @@ fn bad_batch_input_names_the_problem() {
     }
 }
 
+/// The sample a batch names is the first failing one, whether it falls in a group of four
+/// samples whose poses are composed together (and in which lane) or in the last rows.
+#[test]
+fn the_failing_sample_is_named_in_and_after_the_groups() {
+    let robot = robots::rotcal6();
+    let o = DynamicsOptions::default();
+    let rows = 10; // two groups of four, then two rows alone
+    let q = vec![0.1; rows * 6];
+    let mut out = vec![0.0; rows * 6];
+    for (bad, second) in [(6, Some(9)), (9, None), (1, Some(4))] {
+        let mut v = vec![0.2; rows * 6];
+        for sample in std::iter::once(bad).chain(second) {
+            v[sample * 6 + 2] = 1e200; // products overflow
+        }
+        match robot.rnea_batch(&q, &v, &q, &o, &mut out) {
+            Err(CoreError::BatchSample { index, .. }) => assert_eq!(index, bad),
+            other => panic!("expected sample {bad} to fail, got {other:?}"),
+        }
+        match robot.forward_dynamics_batch(&q, &v, &q, ForwardMethod::Aba, &o, &mut out) {
+            Err(CoreError::BatchSample { index, .. }) => assert_eq!(index, bad),
+            other => panic!("expected sample {bad} to fail, got {other:?}"),
+        }
+    }
+}
+
 #[test]
 fn data_is_checked_against_the_model_it_was_made_for() {
     let robot = robots::rotcal6();

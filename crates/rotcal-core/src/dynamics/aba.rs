@@ -9,7 +9,7 @@
 
 use super::friction::friction_torque;
 use super::rnea::overflow_check;
-use super::world::root_acceleration_world;
+use super::world::{root_acceleration_world, Poses};
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::model::Robot;
@@ -39,14 +39,14 @@ impl Robot {
         data: &'d mut DynamicsData,
     ) -> Result<&'d [f64]> {
         self.check_forward_inputs(q, v, tau, options, data)?;
-        self.aba_unchecked(q, v, tau, options, data)?;
+        self.aba_unchecked(Poses::At(q), v, tau, options, data)?;
         Ok(&data.qdd)
     }
 
     /// ABA into `data.qdd`; inputs must have been validated. Refuses mimic joints.
     pub(crate) fn aba_unchecked(
         &self,
-        q: &[f64],
+        q: Poses<'_>,
         v: &[f64],
         tau: &[f64],
         options: &DynamicsOptions,
@@ -59,10 +59,10 @@ impl Robot {
 
     /// The three passes of [`Robot::aba`]; inputs already checked.
     #[inline(always)]
-    pub(super) fn aba_with<L: Lanes>(
+    pub(crate) fn aba_with<L: Lanes>(
         &self,
         ln: L,
-        q: &[f64],
+        q: Poses<'_>,
         v: &[f64],
         tau: &[f64],
         options: &DynamicsOptions,

@@ -2,6 +2,7 @@
 
 use nalgebra::DMatrix;
 
+use super::world::Poses;
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::Result;
 use crate::model::Robot;
@@ -31,7 +32,7 @@ impl Robot {
     /// copy compiled with fused multiply-adds.
     pub(crate) fn crba_unchecked(
         &self,
-        q: &[f64],
+        q: Poses<'_>,
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
@@ -39,10 +40,10 @@ impl Robot {
     }
 
     #[inline(always)]
-    pub(super) fn crba_with<L: Lanes>(
+    pub(crate) fn crba_with<L: Lanes>(
         &self,
         ln: L,
-        q: &[f64],
+        q: Poses<'_>,
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {

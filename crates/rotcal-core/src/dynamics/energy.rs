@@ -2,7 +2,7 @@
 //! `computeKineticEnergy` and `computePotentialEnergy`), from the first pass that RNEA, CRBA and
 //! ABA share.
 
-use super::world::WorldWorkspace;
+use super::world::{Poses, WorldWorkspace};
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
 use crate::model::Robot;
@@ -73,7 +73,7 @@ impl Robot {
         data: &mut DynamicsData,
     ) -> MechanicalEnergy {
         let payload = self.payload_body(options);
-        self.world_first_pass(ln, q, Some(v), payload, data);
+        self.world_first_pass(ln, Poses::At(q), Some(v), payload, data);
         let WorldWorkspace { v: twists, ia, .. } = &data.world_ws;
         let kinetic = 0.5
             * twists

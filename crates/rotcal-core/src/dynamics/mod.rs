@@ -51,7 +51,7 @@ mod packed;
 mod reduced;
 pub(crate) mod rnea;
 pub(crate) mod spatial;
-mod world;
+pub(crate) mod world;
 
 use nalgebra::{DMatrix, IsometryMatrix3, Matrix6, Vector3, Vector6};
 
@@ -115,6 +115,25 @@ impl DynamicsData {
             chol: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
             reduced: reduced::ReducedBuffers::new(robot),
+        }
+    }
+
+    /// Places the four lanes of four-wide joint poses (of this data's robot) as the poses of
+    /// the next kernel run of `data[l]` with [`world::Poses::Placed`].
+    pub(crate) fn place_lanes(
+        data: &mut [DynamicsData; crate::QUAD],
+        lanes: &crate::KinematicsLanes,
+    ) {
+        for (j, (r, t)) in lanes.frames().enumerate() {
+            for (l, d) in data.iter_mut().enumerate() {
+                let column = |c: &[crate::Quad; 3]| [c[0].0[l], c[1].0[l], c[2].0[l]];
+                d.world[j] = IsometryMatrix3::from_parts(
+                    Vector3::new(t[0].0[l], t[1].0[l], t[2].0[l]).into(),
+                    nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_data(
+                        nalgebra::ArrayStorage([column(&r[0]), column(&r[1]), column(&r[2])]),
+                    )),
+                );
+            }
         }
     }
 

@@ -6,6 +6,7 @@
 
 use nalgebra::DMatrix;
 
+use super::world::Poses;
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::math::{cholesky_in_place, cholesky_solve_in_place};
@@ -65,7 +66,7 @@ impl Robot {
         if let Some(c) = self.coupling() {
             return self.rnea_coupled(c, q, v, a, extras, options, data);
         }
-        self.rnea_unchecked(q, v, a, extras, options, data);
+        self.rnea_unchecked(Poses::At(q), v, a, extras, options, data);
         &data.tau
     }
 
@@ -91,7 +92,7 @@ impl Robot {
             c.expand_rates(a, &mut r.a);
         }
         let (fv, fa) = (v.map(|_| &r.v[..]), a.map(|_| &r.a[..]));
-        self.rnea_unchecked(&r.q, fv, fa, extras, options, data);
+        self.rnea_unchecked(Poses::At(&r.q), fv, fa, extras, options, data);
         c.reduce_forces(&data.tau, &mut r.tau);
         data.reduced = r;
         &data.reduced.tau
@@ -107,7 +108,7 @@ impl Robot {
         if let Some(c) = self.coupling() {
             return self.crba_coupled(c, q, options, data);
         }
-        self.crba_unchecked(q, options, data);
+        self.crba_unchecked(Poses::At(q), options, data);
         &data.mass
     }
 
@@ -122,7 +123,7 @@ impl Robot {
     ) -> &'d DMatrix<f64> {
         let mut r = std::mem::take(&mut data.reduced);
         c.expand_positions(q, &mut r.q);
-        self.crba_unchecked(&r.q, options, data);
+        self.crba_unchecked(Poses::At(&r.q), options, data);
         c.reduce_matrix(&data.mass, &mut r.mass);
         data.reduced = r;
         &data.reduced.mass
@@ -140,8 +141,8 @@ impl Robot {
         if self.coupling().is_some() {
             return self.forward_dynamics_coupled(q, v, tau, options, data);
         }
-        self.rnea_unchecked(q, Some(v), None, true, options, data);
-        self.crba_unchecked(q, options, data);
+        self.rnea_unchecked(Poses::At(q), Some(v), None, true, options, data);
+        self.crba_unchecked(Poses::At(q), options, data);
         let d = &mut *data;
         self.solve_forward(&d.mass, &d.tau, tau, &mut d.chol, &mut d.qdd)?;
         super::rnea::overflow_check("forward dynamics", &data.qdd)

@@ -2,7 +2,7 @@
 //! Featherstone's spatial form), and the gravity and nonlinear-effect torques it yields.
 
 use super::friction::add_friction;
-use super::world::root_acceleration_world;
+use super::world::{root_acceleration_world, Poses};
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
 use crate::model::Robot;
@@ -80,7 +80,7 @@ impl Robot {
     /// compiled with fused multiply-adds, so the last bits can differ from other CPUs.
     pub(crate) fn rnea_unchecked(
         &self,
-        q: &[f64],
+        q: Poses<'_>,
         v: Option<&[f64]>,
         a: Option<&[f64]>,
         extras: bool,
@@ -93,10 +93,10 @@ impl Robot {
 
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn rnea_with<L: Lanes>(
+    pub(crate) fn rnea_with<L: Lanes>(
         &self,
         ln: L,
-        q: &[f64],
+        q: Poses<'_>,
         v: Option<&[f64]>,
         a: Option<&[f64]>,
         extras: bool,

@@ -67,32 +67,38 @@ impl WorldWorkspace {
     }
 }
 
+/// Where the joint poses of a first pass come from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Poses<'a> {
+    /// Composed from these joint positions (of the tree).
+    At(&'a [f64]),
+    /// Already in `data.world` (the batch forms compose four samples' poses at once).
+    Placed,
+}
+
 impl Robot {
-    /// World poses (into `data.world`), motion subspaces, body inertias, velocities and
-    /// velocity-product accelerations of every joint at `(q, v)` (`None`: at rest), with
-    /// `payload` (from [`Robot::payload_body`]) on the tip body. Inputs must have been
-    /// validated.
+    /// World poses (into `data.world`, unless [`Poses::Placed`]), motion subspaces, body
+    /// inertias, velocities and velocity-product accelerations of every joint at `(q, v)`
+    /// (`None`: at rest), with `payload` (from [`Robot::payload_body`]) on the tip body.
+    /// Inputs must have been validated.
     #[inline(always)]
     pub(crate) fn world_first_pass<L: Lanes>(
         &self,
         ln: L,
-        q: &[f64],
+        q: Poses<'_>,
         v: Option<&[f64]>,
         payload: Option<(usize, RigidInertia)>,
         data: &mut DynamicsData,
     ) {
-        let joints = self.joints();
-        let q = &q[..joints.len()];
-        let ws = &mut data.world_ws;
-        for ((sc, j), &qi) in ws.sc.iter_mut().zip(joints).zip(q) {
-            *sc = joint_sin_cos::<L::Arith>(j.kind, qi);
+        if let Poses::At(q) = q {
+            self.world_poses(ln, q, data);
         }
-        for (i, j) in joints.iter().enumerate() {
-            let parent_pose = j.parent.map(|p| &data.world[p]);
-            let pose = joint_pose_sc::<L::Arith>(parent_pose, j, q[i], ws.sc[i]);
+        let joints = self.joints();
+        let ws = &mut data.world_ws;
+        for ((s, j), pose) in ws.s.iter_mut().zip(joints).zip(&data.world) {
             let r = pose.rotation.matrix();
             let z = V4::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]);
-            ws.s[i] = match j.kind {
+            *s = match j.kind {
                 JointKind::Revolute => Spatial {
                     lin: V4::from_vector(&pose.translation.vector).cross(ln, z),
                     ang: z,
@@ -102,7 +108,6 @@ impl Robot {
                     ang: V4::ZERO,
                 },
             };
-            data.world[i] = pose;
         }
         for ((ia, body), pose) in ws.ia.iter_mut().zip(&self.dynamics.bodies).zip(&data.world) {
             *ia = Inertia6::rigid_in_parent(ln, body, pose);
@@ -126,6 +131,22 @@ impl Robot {
             let vi = parent_v.add(ln, sv);
             ws.v[i] = vi;
             ws.c[i] = vi.cross_motion(ln, sv);
+        }
+    }
+
+    /// The world pose of every joint at `q` into `data.world`: the one-sample pose chain, the
+    /// bits [`crate::kinematics`]'s four-wide chain gives each of its lanes.
+    #[inline(always)]
+    fn world_poses<L: Lanes>(&self, _ln: L, q: &[f64], data: &mut DynamicsData) {
+        let joints = self.joints();
+        let q = &q[..joints.len()];
+        let ws = &mut data.world_ws;
+        for ((sc, j), &qi) in ws.sc.iter_mut().zip(joints).zip(q) {
+            *sc = joint_sin_cos::<L::Arith>(j.kind, qi);
+        }
+        for (i, j) in joints.iter().enumerate() {
+            let parent_pose = j.parent.map(|p| &data.world[p]);
+            data.world[i] = joint_pose_sc::<L::Arith>(parent_pose, j, q[i], ws.sc[i]);
         }
     }
 
@@ -223,13 +244,13 @@ mod tests {
         (o, data): (&DynamicsOptions, &mut DynamicsData),
         (q, v, tau): (&[f64], &[f64], &[f64]),
     ) -> (Vec<f64>, DMatrix<f64>, Vec<f64>, Vec<f64>) {
-        robot.aba_with(ln, q, v, tau, o, data).unwrap();
+        robot.aba_with(ln, Poses::At(q), v, tau, o, data).unwrap();
         let qdd = data.qdd.clone();
-        robot.rnea_with(ln, q, Some(v), Some(&qdd), true, o, data);
+        robot.rnea_with(ln, Poses::At(q), Some(v), Some(&qdd), true, o, data);
         let back = data.tau.clone();
-        robot.rnea_with(ln, q, Some(v), None, true, o, data);
+        robot.rnea_with(ln, Poses::At(q), Some(v), None, true, o, data);
         let bias = data.tau.clone();
-        robot.crba_with(ln, q, o, data);
+        robot.crba_with(ln, Poses::At(q), o, data);
         (qdd, data.mass.clone(), back, bias)
     }
 

@@ -39,6 +39,11 @@ impl KinematicsLanes {
         &self.joints[j].t
     }
 
+    /// Every joint's rotation (by columns) and translation, in joint order.
+    pub(crate) fn frames(&self) -> impl Iterator<Item = (&[[Quad; 3]; 3], &[Quad; 3])> {
+        self.joints.iter().map(|f| (&f.r, &f.t))
+    }
+
     /// The world pose of joint frame `j` in configuration `lane`.
     pub fn joint_transform(&self, j: usize, lane: usize) -> IsometryMatrix3<f64> {
         self.joints[j].lane(lane)
@@ -120,7 +125,7 @@ impl Robot {
     }
 
     /// The joint poses of four joint vectors (of the tree, mimic joints expanded), unchecked.
-    fn fk_joints_lanes_unchecked(&self, qs: [&[f64]; QUAD], data: &mut KinematicsLanes) {
+    pub(crate) fn fk_joints_lanes_unchecked(&self, qs: [&[f64]; QUAD], data: &mut KinematicsLanes) {
         let [a, b, c, d] = qs;
         let n = self.joints().len();
         let (a, b, c, d) = (&a[..n], &b[..n], &c[..n], &d[..n]);
