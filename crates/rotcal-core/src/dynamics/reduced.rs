@@ -142,7 +142,8 @@ impl Robot {
             return self.forward_dynamics_coupled(q, v, tau, options, data);
         }
         self.rnea_unchecked(Poses::At(q), Some(v), None, true, options, data);
-        self.crba_unchecked(Poses::At(q), options, data);
+        // The RNEA left the poses at `q` in `data`: the CRBA starts from them.
+        self.crba_unchecked(Poses::Placed, options, data);
         let d = &mut *data;
         self.solve_forward(&d.mass, &d.tau, tau, &mut d.chol, &mut d.qdd)?;
         super::rnea::overflow_check("forward dynamics", &data.qdd)
