@@ -66,6 +66,16 @@ fn main() {
             "crba_batch_1024" => robot
                 .mass_matrix_batch(&batch_q, &options, &mut batch_mass)
                 .map(|_| batch_mass[3]),
+            "fd_batch_1024" => robot
+                .forward_dynamics_batch(
+                    &batch_q,
+                    &batch_v,
+                    &batch_v,
+                    rotcal_core::batch::ForwardMethod::Cholesky,
+                    &options,
+                    &mut batch_tau,
+                )
+                .map(|_| batch_tau[3]),
             "aba_batch_1024" => robot
                 .forward_dynamics_batch(
                     &batch_q,

@@ -306,11 +306,13 @@ impl Robot {
             self.refuse_mimic("ABA", "ForwardMethod::Cholesky")?;
         }
         if method == ForwardMethod::Cholesky {
-            let init = || DynamicsData::new(self);
-            return for_each_sample(out, n, init, |data, i, row| {
+            return for_each_posed_sample(self, q, out, n, |data, i, poses, row| {
                 let r = i * n..(i + 1) * n;
-                let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
-                row.copy_from_slice(self.forward_dynamics_unchecked(q, v, tau, options, data)?);
+                let (v, tau) = (&v[r.clone()], &tau[r]);
+                row.copy_from_slice(match poses {
+                    Poses::At(q) => self.forward_dynamics_unchecked(q, v, tau, options, data)?,
+                    Poses::Placed => self.forward_dynamics_posed(poses, v, tau, options, data)?,
+                });
                 Ok(())
             });
         }

@@ -141,7 +141,20 @@ impl Robot {
         if self.coupling().is_some() {
             return self.forward_dynamics_coupled(q, v, tau, options, data);
         }
-        self.rnea_unchecked(Poses::At(q), Some(v), None, true, options, data);
+        self.forward_dynamics_posed(Poses::At(q), v, tau, options, data)
+    }
+
+    /// [`Robot::forward_dynamics_unchecked`] of a robot without mimic joints from `q`'s poses
+    /// (composed, or already placed by a batch).
+    pub(crate) fn forward_dynamics_posed<'d>(
+        &self,
+        q: Poses<'_>,
+        v: &[f64],
+        tau: &[f64],
+        options: &DynamicsOptions,
+        data: &'d mut DynamicsData,
+    ) -> Result<&'d [f64]> {
+        self.rnea_unchecked(q, Some(v), None, true, options, data);
         // The RNEA left the poses at `q` in `data`: the CRBA starts from them.
         self.crba_unchecked(Poses::Placed, options, data);
         let d = &mut *data;
