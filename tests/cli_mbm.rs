@@ -146,6 +146,8 @@ fn hostile_mbm_arguments_and_files_are_refused() {
         (&["--range", "0"][..], "range"),
         (&["--range=-1"][..], "range"),
         (&["--range", "1e9"][..], "range"),
+        (&["--range", "inf"][..], "range"),
+        (&["--range", "x"][..], "range"),
         (&["--max-problems=-1"][..], "max-problems"),
         (&["--seed", "x"][..], "seed"),
         (&["--motion-check", "sometimes"][..], "motion-check"),

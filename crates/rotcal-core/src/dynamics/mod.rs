@@ -124,15 +124,10 @@ impl DynamicsData {
         data: &mut [DynamicsData; crate::QUAD],
         lanes: &crate::KinematicsLanes,
     ) {
-        for (j, (r, t)) in lanes.frames().enumerate() {
+        for (j, frame) in lanes.frames().iter().enumerate() {
+            // Over the four data in turn: the lane index is a constant in each copy.
             for (l, d) in data.iter_mut().enumerate() {
-                let column = |c: &[crate::Quad; 3]| [c[0].0[l], c[1].0[l], c[2].0[l]];
-                d.world[j] = IsometryMatrix3::from_parts(
-                    Vector3::new(t[0].0[l], t[1].0[l], t[2].0[l]).into(),
-                    nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_data(
-                        nalgebra::ArrayStorage([column(&r[0]), column(&r[1]), column(&r[2])]),
-                    )),
-                );
+                d.world[j] = frame.lane(l);
             }
         }
     }

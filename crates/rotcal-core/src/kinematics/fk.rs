@@ -122,16 +122,8 @@ pub(crate) fn joint_pose_sc<A: Arith>(
     q: f64,
     sc: (f64, f64),
 ) -> IsometryMatrix3<f64> {
-    match parent {
-        Some(p) => joint.fast.joint_pose::<A>(p, joint.kind, q, sc),
-        None => joint_motion_frame(
-            Frame::from_isometry(&joint.world_placement),
-            joint.kind,
-            q,
-            sc,
-        )
-        .to_isometry(),
-    }
+    let parent = parent.map(Frame::from_isometry);
+    joint_frame_sc::<A, f64>(parent.as_ref(), joint, q, sc).to_isometry()
 }
 
 /// [`joint_pose_sc`] lane by lane.
@@ -149,12 +141,16 @@ pub(crate) fn joint_frame_sc<A: Arith, T: Real>(
 }
 
 /// Joints up to which [`with_joint_values`] expands on the stack (beyond, it allocates).
-pub(crate) const STACK_JOINTS: usize = 32;
+const STACK_JOINTS: usize = 32;
 
 /// Runs `f` on the joint positions of coordinates `q`, expanded through `coupling` (on the
 /// stack up to [`STACK_JOINTS`] joints).
 #[inline(always)]
-fn with_joint_values<R>(coupling: &JointCoupling, q: &[f64], f: impl FnOnce(&[f64]) -> R) -> R {
+pub(crate) fn with_joint_values<R>(
+    coupling: &JointCoupling,
+    q: &[f64],
+    f: impl FnOnce(&[f64]) -> R,
+) -> R {
     let n = coupling.joint_count();
     if n <= STACK_JOINTS {
         let mut full = [0.0; STACK_JOINTS];

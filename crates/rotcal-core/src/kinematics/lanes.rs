@@ -5,7 +5,7 @@
 
 use nalgebra::IsometryMatrix3;
 
-use super::fk::{joint_frame_sc, joint_sin_cos_t, STACK_JOINTS};
+use super::fk::{joint_frame_sc, joint_sin_cos_t, with_joint_values};
 use crate::error::Result;
 use crate::model::Robot;
 use crate::quad::{Frame, Quad, QUAD};
@@ -39,9 +39,9 @@ impl KinematicsLanes {
         &self.joints[j].t
     }
 
-    /// Every joint's rotation (by columns) and translation, in joint order.
-    pub(crate) fn frames(&self) -> impl Iterator<Item = (&[[Quad; 3]; 3], &[Quad; 3])> {
-        self.joints.iter().map(|f| (&f.r, &f.t))
+    /// Every joint's four-wide pose, in joint order.
+    pub(crate) fn frames(&self) -> &[Frame<Quad>] {
+        &self.joints
     }
 
     /// The world pose of joint frame `j` in configuration `lane`.
@@ -78,36 +78,23 @@ impl Robot {
     }
 
     /// Runs `f` on the joint positions (of the tree) of four coordinate vectors: `qs` as they
-    /// are without mimic joints, expanded through the coupling (on the stack up to
-    /// [`STACK_JOINTS`] joints) with them.
+    /// are without mimic joints, expanded through the coupling ([`with_joint_values`]) with
+    /// them.
     #[inline(always)]
     fn with_joint_values_lanes<R>(
         &self,
         qs: [&[f64]; QUAD],
         f: impl FnOnce([&[f64]; QUAD]) -> R,
     ) -> R {
-        let Some(coupling) = self.coupling() else {
+        let Some(c) = self.coupling() else {
             return f(qs);
         };
-        let n = coupling.joint_count();
-        if n <= STACK_JOINTS {
-            let mut full = [[0.0; STACK_JOINTS]; QUAD];
-            for (f, q) in full.iter_mut().zip(qs) {
-                coupling.expand_positions(q, &mut f[..n]);
-            }
-            let [a, b, c, d] = &full;
-            f([&a[..n], &b[..n], &c[..n], &d[..n]])
-        } else {
-            let full: Vec<Vec<f64>> = qs
-                .iter()
-                .map(|q| {
-                    let mut v = vec![0.0; n];
-                    coupling.expand_positions(q, &mut v);
-                    v
-                })
-                .collect();
-            f(std::array::from_fn(|l| &full[l][..]))
-        }
+        let [qa, qb, qc, qd] = qs;
+        with_joint_values(c, qa, |a| {
+            with_joint_values(c, qb, |b| {
+                with_joint_values(c, qc, |cc| with_joint_values(c, qd, |d| f([a, b, cc, d])))
+            })
+        })
     }
 
     /// The TCP poses of four coordinate vectors, unchecked: lane `l` is bit for bit
@@ -141,12 +128,7 @@ impl Robot {
         for (i, j) in self.joints().iter().enumerate() {
             let qi = Quad([a[i], b[i], c[i], d[i]]);
             let sc = joint_sin_cos_t::<L::Arith, Quad>(j.kind, qi);
-            out[i] = match j.parent {
-                Some(p) => j
-                    .fast
-                    .joint_frame::<L::Arith, Quad>(&out[p], j.kind, qi, sc),
-                None => joint_frame_sc::<L::Arith, Quad>(None, j, qi, sc),
-            };
+            out[i] = joint_frame_sc::<L::Arith, Quad>(j.parent.map(|p| &out[p]), j, qi, sc);
         }
     }
 }
@@ -162,33 +144,40 @@ mod tests {
 
     /// Every lane equals the one-configuration poses bit for bit, on a D-H arm and on a tree
     /// with a prismatic joint (at exactly zero in one lane) and a general placement.
-    #[test]
-    fn lanes_give_the_one_configuration_bits() {
-        let robot = robots::rotcal6();
+    /// Lane `l` of `robot`'s four-wide joint poses at `qs` equals the one-configuration poses of
+    /// `qs[l]` bit for bit, read as isometries and through the lane accessors.
+    fn assert_lanes_match(robot: &Robot, qs: &[Vec<f64>]) {
         let mut lanes = robot.kinematics_lanes();
         let mut one = robot.kinematics_data();
-        let qs: Vec<Vec<f64>> = (0..QUAD)
-            .map(|l| (0..6).map(|k| 0.37 * (l * 6 + k) as f64 - 2.0).collect())
-            .collect();
         robot
             .forward_kinematics_joints_lanes(std::array::from_fn(|l| &qs[l][..]), &mut lanes)
             .unwrap();
         for (l, q) in qs.iter().enumerate() {
             robot.forward_kinematics_joints(q, &mut one).unwrap();
             for j in 0..robot.joints().len() {
+                let pose = one.joint_transform(j);
                 assert_eq!(
                     bits(&lanes.joint_transform(j, l)),
-                    bits(one.joint_transform(j))
+                    bits(pose),
+                    "joint {j}, lane {l}"
                 );
-                let r = lanes.rotation(j);
-                let m = one.joint_transform(j).rotation.matrix();
-                assert_eq!(r[1][2].0[l].to_bits(), m[(2, 1)].to_bits());
+                let m = pose.rotation.matrix();
+                assert_eq!(lanes.rotation(j)[1][2].0[l].to_bits(), m[(2, 1)].to_bits());
                 assert_eq!(
                     lanes.translation(j)[0].0[l].to_bits(),
-                    one.joint_transform(j).translation.x.to_bits()
+                    pose.translation.x.to_bits()
                 );
             }
         }
+    }
+
+    #[test]
+    fn lanes_give_the_one_configuration_bits() {
+        let robot = robots::rotcal6();
+        let qs: Vec<Vec<f64>> = (0..QUAD)
+            .map(|l| (0..6).map(|k| 0.37 * (l * 6 + k) as f64 - 2.0).collect())
+            .collect();
+        assert_lanes_match(&robot, &qs);
     }
 
     /// A tree: revolute joints on tilted and nearly-aligned (general, unfactored) placements,
@@ -248,8 +237,6 @@ mod tests {
     fn lanes_give_the_one_configuration_bits_on_a_tree() {
         let robot = tree();
         let n = robot.dof();
-        let mut lanes = robot.kinematics_lanes();
-        let mut one = robot.kinematics_data();
         let mut qs: Vec<Vec<f64>> = (0..QUAD)
             .map(|l| (0..n).map(|k| 0.41 * (l * n + k) as f64 - 1.9).collect())
             .collect();
@@ -259,19 +246,7 @@ mod tests {
             .position(|name| *name == "j3b")
             .unwrap();
         qs[2][prismatic] = 0.0; // a slide of exactly zero in one lane
-        robot
-            .forward_kinematics_joints_lanes(std::array::from_fn(|l| &qs[l][..]), &mut lanes)
-            .unwrap();
-        for (l, q) in qs.iter().enumerate() {
-            robot.forward_kinematics_joints(q, &mut one).unwrap();
-            for j in 0..robot.joints().len() {
-                assert_eq!(
-                    bits(&lanes.joint_transform(j, l)),
-                    bits(one.joint_transform(j)),
-                    "joint {j}, lane {l}"
-                );
-            }
-        }
+        assert_lanes_match(&robot, &qs);
     }
 
     /// The portable lanes (the code every CPU without AVX2 and FMA runs) give the portable
@@ -310,12 +285,27 @@ mod tests {
         let good = [0.0; 6];
         let short = [0.0; 5];
         let nan = [0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0];
+        let inf = [0.0, 0.0, 0.0, f64::NEG_INFINITY, 0.0, 0.0];
         assert!(robot
             .forward_kinematics_joints_lanes([&good, &good, &short, &good], &mut lanes)
             .is_err());
         assert!(robot
             .forward_kinematics_joints_lanes([&good, &nan, &good, &good], &mut lanes)
             .is_err());
+        assert!(robot
+            .forward_kinematics_joints_lanes([&good, &good, &good, &inf], &mut lanes)
+            .is_err());
+        // Huge but finite angles fall back to the library's sine and cosine, lane by lane.
+        let huge = [1e300, -1e200, 0.0, 3e5, 0.0, 0.0];
+        robot
+            .forward_kinematics_joints_lanes([&huge, &good, &huge, &good], &mut lanes)
+            .unwrap();
+        let mut one = robot.kinematics_data();
+        robot.forward_kinematics_joints(&huge, &mut one).unwrap();
+        assert_eq!(
+            bits(&lanes.joint_transform(5, 2)),
+            bits(one.joint_transform(5))
+        );
         let mut wrong = tree().kinematics_lanes();
         assert!(robot
             .forward_kinematics_joints_lanes([&good; QUAD], &mut wrong)

@@ -166,20 +166,8 @@ impl FastPlacement {
     }
 
     /// `parent · placement · motion(q)` for a joint of `kind` moving about / along its local z
-    /// axis, with `sc = (sin q, cos q)` for a revolute joint (ignored for a prismatic one).
-    #[inline(always)]
-    pub(crate) fn joint_pose<A: Arith>(
-        &self,
-        parent: &IsometryMatrix3<f64>,
-        kind: JointKind,
-        q: f64,
-        sc: SinCos,
-    ) -> IsometryMatrix3<f64> {
-        self.joint_frame::<A, f64>(&Frame::from_isometry(parent), kind, q, sc)
-            .to_isometry()
-    }
-
-    /// [`FastPlacement::joint_pose`] lane by lane (the same bits in every lane).
+    /// axis, with `sc = (sin q, cos q)` for a revolute joint (ignored for a prismatic one),
+    /// lane by lane (the same bits in every lane).
     #[inline(always)]
     pub(crate) fn joint_frame<A: Arith, T: Real>(
         &self,
@@ -316,7 +304,9 @@ mod tests {
                 JointKind::Prismatic => IsometryMatrix3::translation(0.0, 0.0, q),
             };
             let expected = parent * original * motion;
-            let got = fast.joint_pose::<Plain>(&parent, kind, q, q.sin_cos());
+            let got = fast
+                .joint_frame::<Plain, f64>(&Frame::from_isometry(&parent), kind, q, q.sin_cos())
+                .to_isometry();
             assert!((got.to_homogeneous() - expected.to_homogeneous()).norm() < 1e-14);
         }
         let got = fast.fixed_pose::<Plain>(&parent);
