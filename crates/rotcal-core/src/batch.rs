@@ -18,6 +18,7 @@
 use nalgebra::Matrix6xX;
 use rayon::prelude::*;
 
+use crate::dynamics::four::{FourPoses, FourSampleData};
 use crate::dynamics::rnea::overflow_check;
 use crate::dynamics::world::Poses;
 use crate::dynamics::{DynamicsData, DynamicsOptions};
@@ -150,58 +151,76 @@ where
     }
 }
 
-/// [`for_each_sample`] for the world-frame dynamics kernels: `work(data, sample, poses,
-/// out_row)` runs sample `sample`'s kernel from `poses`. On a robot without mimic joints the
-/// samples go in groups of [`QUAD`] whose joint poses are composed in one four-wide pass into
-/// `data` before each sample's turn ([`Poses::Placed`]; bit for bit the one-sample poses); the
-/// rows that do not fill a group, and every sample of a robot with mimic joints, get
-/// [`Poses::At`] their joint values (`work` then runs the coordinates path itself).
-fn for_each_posed_sample<W>(
+/// The four rows of `width` values from row `first` of `values`.
+#[inline(always)]
+fn rows4(values: &[f64], first: usize, width: usize) -> [&[f64]; QUAD] {
+    std::array::from_fn(|l| &values[(first + l) * width..(first + l + 1) * width])
+}
+
+/// [`for_each_sample`] for the world-frame dynamics kernels, four samples per pass
+/// ([`crate::dynamics::four`]): on a robot without mimic joints, `four(data, one_data, first,
+/// block)`
+/// writes the results of samples `first..first + 4` into the four rows of `block` at once (bit
+/// for bit the one-sample results). A failure among them, or a result that is not finite,
+/// runs the four again one at a time with `one(data, sample, row)`, which names the failing
+/// sample. The rows that do not fill a group, and every sample of a robot with mimic joints,
+/// go through `one`.
+fn for_each_four<F, O>(
     robot: &Robot,
-    q: &[f64],
+    rows: usize,
     out: &mut [f64],
     width: usize,
-    work: W,
+    four: F,
+    one: O,
 ) -> Result<()>
 where
-    W: Fn(&mut DynamicsData, usize, Poses<'_>, &mut [f64]) -> Result<()> + Sync + Send,
+    F: Fn(&mut FourSampleData, &mut DynamicsData, usize, &mut [f64]) -> Result<()> + Sync + Send,
+    O: Fn(&mut DynamicsData, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
-    let n = robot.dof();
     let init = || DynamicsData::new(robot);
     if robot.coupling().is_some() || width == 0 {
-        return for_each_sample(out, width, init, |data, i, row| {
-            work(data, i, Poses::At(&q[i * n..(i + 1) * n]), row)
-        });
+        return for_each_sample(out, width, init, one);
     }
-    let groups = q.len() / n / QUAD;
+    let groups = rows / QUAD;
     let (head, tail) = out.split_at_mut(groups * QUAD * width);
     let grouped = for_each_row(
         head,
         QUAD * width,
         QUAD,
-        || (std::array::from_fn(|_| init()), robot.kinematics_lanes()),
-        |(data, lanes): &mut ([DynamicsData; QUAD], _), g, block| {
-            let rows: [&[f64]; QUAD] =
-                std::array::from_fn(|l| &q[(g * QUAD + l) * n..(g * QUAD + l + 1) * n]);
-            robot.fk_joints_lanes_unchecked(rows, lanes);
-            DynamicsData::place_lanes(data, lanes);
-            for (l, (row, data)) in block.chunks_exact_mut(width).zip(data).enumerate() {
-                work(data, g * QUAD + l, Poses::Placed, row).map_err(|e| (l, e))?;
+        || (FourSampleData::new(robot), init()),
+        |(data, single), g, block| {
+            let done =
+                four(data, single, g * QUAD, block).is_ok() && block.iter().all(|x| x.is_finite());
+            if !done {
+                for (l, row) in block.chunks_exact_mut(width).enumerate() {
+                    one(single, g * QUAD + l, row).map_err(|e| (l, e))?;
+                }
             }
             Ok(())
         },
     );
     // The last rows (fewer than a group) alone; a failure among the groups comes first.
     grouped?;
-    let first = groups * QUAD;
-    let mut data = init();
-    for (k, row) in tail.chunks_exact_mut(width).enumerate() {
+    one_by_one(groups * QUAD, tail, width, init(), one)
+}
+
+/// `work(data, first + k, row)` for the rows `k` of `rows` in turn, a failure named by its
+/// sample index.
+fn one_by_one<W>(
+    first: usize,
+    rows: &mut [f64],
+    width: usize,
+    mut data: DynamicsData,
+    work: W,
+) -> Result<()>
+where
+    W: Fn(&mut DynamicsData, usize, &mut [f64]) -> Result<()>,
+{
+    for (k, row) in rows.chunks_exact_mut(width).enumerate() {
         let i = first + k;
-        work(&mut data, i, Poses::At(&q[i * n..(i + 1) * n]), row).map_err(|source| {
-            CoreError::BatchSample {
-                index: i,
-                source: Box::new(source),
-            }
+        work(&mut data, i, row).map_err(|source| CoreError::BatchSample {
+            index: i,
+            source: Box::new(source),
         })?;
     }
     Ok(())
@@ -222,19 +241,24 @@ impl Robot {
         check_rows("acceleration batch", a, rows, n)?;
         check_out(out, rows, n)?;
         options.check_for(self)?;
-        for_each_posed_sample(self, q, out, n, |data, i, poses, row| {
-            let r = i * n..(i + 1) * n;
-            let (v, a) = (Some(&v[r.clone()]), Some(&a[r]));
-            let tau = match poses {
-                Poses::At(q) => self.rnea_coords(q, v, a, true, options, data),
-                Poses::Placed => {
-                    self.rnea_unchecked(poses, v, a, true, options, data);
-                    &data.tau
-                }
-            };
-            row.copy_from_slice(overflow_check("RNEA", tau)?);
-            Ok(())
-        })
+        for_each_four(
+            self,
+            rows,
+            out,
+            n,
+            |data, _, first, block| {
+                let (v, a) = (Some(rows4(v, first, n)), Some(rows4(a, first, n)));
+                self.rnea_four(rows4(q, first, n), v, a, true, options, data, block);
+                Ok(())
+            },
+            |data, i, row| {
+                let r = i * n..(i + 1) * n;
+                let (q, v, a) = (&q[r.clone()], Some(&v[r.clone()]), Some(&a[r]));
+                let tau = self.rnea_coords(q, v, a, true, options, data);
+                row.copy_from_slice(overflow_check("RNEA", tau)?);
+                Ok(())
+            },
+        )
     }
 
     /// [`Robot::gravity_torque`] for every row of `q` (`N x dof`) into `out` (`N x dof`).
@@ -247,16 +271,21 @@ impl Robot {
         let (rows, n) = (batch_rows(self, q)?, self.dof());
         check_out(out, rows, n)?;
         options.check_for(self)?;
-        for_each_posed_sample(self, q, out, n, |data, _, poses, row| {
-            row.copy_from_slice(match poses {
-                Poses::At(q) => self.rnea_coords(q, None, None, false, options, data),
-                Poses::Placed => {
-                    self.rnea_unchecked(poses, None, None, false, options, data);
-                    &data.tau
-                }
-            });
-            Ok(())
-        })
+        for_each_four(
+            self,
+            rows,
+            out,
+            n,
+            |data, _, first, block| {
+                self.rnea_four(rows4(q, first, n), None, None, false, options, data, block);
+                Ok(())
+            },
+            |data, i, row| {
+                let q = &q[i * n..(i + 1) * n];
+                row.copy_from_slice(self.rnea_coords(q, None, None, false, options, data));
+                Ok(())
+            },
+        )
     }
 
     /// [`Robot::mass_matrix`] for every row of `q` (`N x dof`) into `out` (`N x dof x dof`,
@@ -270,19 +299,23 @@ impl Robot {
         let (rows, n) = (batch_rows(self, q)?, self.dof());
         check_out(out, rows, n * n)?;
         options.check_for(self)?;
-        for_each_posed_sample(self, q, out, n * n, |data, _, poses, block| {
-            let m = match poses {
-                Poses::At(q) => self.crba_coords(q, options, data),
-                Poses::Placed => {
-                    self.crba_unchecked(poses, options, data);
-                    &data.mass
-                }
-            };
-            // M is symmetric with both halves written from the same value: its column-major
-            // storage is its row-major one.
-            block.copy_from_slice(m.as_slice());
-            Ok(())
-        })
+        // M is symmetric with both halves written from the same value: its column-major
+        // storage is its row-major one.
+        for_each_four(
+            self,
+            rows,
+            out,
+            n * n,
+            |data, _, first, block| {
+                self.crba_four(FourPoses::At(rows4(q, first, n)), options, data, block);
+                Ok(())
+            },
+            |data, i, block| {
+                let q = &q[i * n..(i + 1) * n];
+                block.copy_from_slice(self.crba_coords(q, options, data).as_slice());
+                Ok(())
+            },
+        )
     }
 
     /// Forward dynamics ([`Robot::forward_dynamics`] or [`Robot::aba`], by `method`) for every
@@ -306,23 +339,42 @@ impl Robot {
             self.refuse_mimic("ABA", "ForwardMethod::Cholesky")?;
         }
         if method == ForwardMethod::Cholesky {
-            return for_each_posed_sample(self, q, out, n, |data, i, poses, row| {
-                let r = i * n..(i + 1) * n;
-                let (v, tau) = (&v[r.clone()], &tau[r]);
-                row.copy_from_slice(match poses {
-                    Poses::At(q) => self.forward_dynamics_unchecked(q, v, tau, options, data)?,
-                    Poses::Placed => self.forward_dynamics_posed(poses, v, tau, options, data)?,
-                });
-                Ok(())
-            });
+            return for_each_four(
+                self,
+                rows,
+                out,
+                n,
+                |data, single, first, block| {
+                    let (q, v, tau) =
+                        (rows4(q, first, n), rows4(v, first, n), rows4(tau, first, n));
+                    self.forward_dynamics_four(q, v, tau, options, data, single, block)
+                },
+                |data, i, row| {
+                    let r = i * n..(i + 1) * n;
+                    let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
+                    row.copy_from_slice(self.forward_dynamics_unchecked(q, v, tau, options, data)?);
+                    Ok(())
+                },
+            );
         }
         // ABA (no mimic joints: refused above).
-        for_each_posed_sample(self, q, out, n, |data, i, poses, row| {
-            let r = i * n..(i + 1) * n;
-            self.aba_unchecked(poses, &v[r.clone()], &tau[r], options, data)?;
-            row.copy_from_slice(&data.qdd);
-            Ok(())
-        })
+        for_each_four(
+            self,
+            rows,
+            out,
+            n,
+            |data, _, first, block| {
+                let (q, v, tau) = (rows4(q, first, n), rows4(v, first, n), rows4(tau, first, n));
+                self.aba_four(q, v, tau, options, data, block)
+            },
+            |data, i, row| {
+                let r = i * n..(i + 1) * n;
+                let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
+                self.aba_unchecked(Poses::At(q), v, tau, options, data)?;
+                row.copy_from_slice(&data.qdd);
+                Ok(())
+            },
+        )
     }
 
     /// [`Robot::jacobian`] of the TCP for every row of `q` (`N x dof`) into `out`

@@ -148,10 +148,8 @@ pub(crate) trait Lanes: Copy {
     fn zxy(self, a: V4) -> V4;
     /// `a / b`.
     fn div(self, a: V4, b: V4) -> V4;
-    /// The sum of the four lanes.
+    /// The sum of the first three lanes, `(a₀ + a₂) + a₁` (the fourth lane is not read).
     fn sum(self, a: V4) -> f64;
-    /// The sum of the four lanes, in every lane.
-    fn sum_splat(self, a: V4) -> V4;
 }
 
 /// Plain Rust lanes: what the compiler makes of them depends on the target (two SSE2 halves on
@@ -239,11 +237,7 @@ impl Lanes for Portable {
     #[inline(always)]
     fn sum(self, a: V4) -> f64 {
         let a = a.0;
-        (a[0] + a[2]) + (a[1] + a[3])
-    }
-    #[inline(always)]
-    fn sum_splat(self, a: V4) -> V4 {
-        self.splat(self.sum(a))
+        (a[0] + a[2]) + a[1]
     }
 }
 
@@ -338,22 +332,14 @@ mod avx2 {
             st(unsafe { _mm256_div_pd(ld(a), ld(b)) })
         }
         #[inline(always)]
-        fn sum_splat(self, a: V4) -> V4 {
-            // SAFETY: as for every method here (see above).
-            unsafe {
-                let a = ld(a);
-                // (a0 + a2, a1 + a3) in both halves, then the two lanes of each half.
-                let s = _mm256_add_pd(a, _mm256_permute2f128_pd::<0x01>(a, a));
-                st(_mm256_add_pd(s, _mm256_permute_pd::<0b0101>(s)))
-            }
-        }
-        #[inline(always)]
         fn sum(self, a: V4) -> f64 {
             // SAFETY: as for every method here (see above).
             unsafe {
                 let a = ld(a);
-                let s = _mm_add_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd::<1>(a));
-                _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
+                let low = _mm256_castpd256_pd128(a);
+                // (a0 + a2, a1 + a3), then a1 (not a1 + a3) added to the first.
+                let s = _mm_add_pd(low, _mm256_extractf128_pd::<1>(a));
+                _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(low, low)))
             }
         }
     }

@@ -44,8 +44,7 @@ fn loaded() -> DynamicsOptions {
     o
 }
 
-/// Payload, friction and tilted gravity without a TCP wrench (the sample-lane kernels; a
-/// wrench takes the world-frame one).
+/// Payload, friction and tilted gravity without a TCP wrench.
 fn loaded_without_wrench() -> DynamicsOptions {
     let mut o = loaded();
     o.set_tcp_wrench(None).unwrap();
@@ -235,7 +234,7 @@ fn bad_batch_input_names_the_problem() {
 }
 
 /// The sample a batch names is the first failing one, whether it falls in a group of four
-/// samples whose poses are composed together (and in which lane) or in the last rows.
+/// samples computed together (and in which lane) or in the last rows.
 #[test]
 fn the_failing_sample_is_named_in_and_after_the_groups() {
     let robot = robots::rotcal6();
@@ -252,9 +251,11 @@ fn the_failing_sample_is_named_in_and_after_the_groups() {
             Err(CoreError::BatchSample { index, .. }) => assert_eq!(index, bad),
             other => panic!("expected sample {bad} to fail, got {other:?}"),
         }
-        match robot.forward_dynamics_batch(&q, &v, &q, ForwardMethod::Aba, &o, &mut out) {
-            Err(CoreError::BatchSample { index, .. }) => assert_eq!(index, bad),
-            other => panic!("expected sample {bad} to fail, got {other:?}"),
+        for method in [ForwardMethod::Aba, ForwardMethod::Cholesky] {
+            match robot.forward_dynamics_batch(&q, &v, &q, method, &o, &mut out) {
+                Err(CoreError::BatchSample { index, .. }) => assert_eq!(index, bad),
+                other => panic!("expected sample {bad} to fail ({method:?}), got {other:?}"),
+            }
         }
     }
 }

@@ -8,8 +8,10 @@
 //! whole algorithm runs in a copy compiled with fused multiply-adds.
 
 use super::friction::friction_torque;
+use super::layout::{Layout, OneSample};
+use super::packed::Spatial;
 use super::rnea::overflow_check;
-use super::world::{root_acceleration_world, Poses};
+use super::world::{root_acceleration_world, PackedPose, Poses, WorkspaceOf};
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{CoreError, Result};
 use crate::model::Robot;
@@ -70,54 +72,94 @@ impl Robot {
     ) -> Result<()> {
         let joints = self.joints();
         let n = joints.len();
-        let (v, tau) = (&v[..n], &tau[..n]);
+        let (v, mut tau) = (&v[..n], &tau[..n]);
+        if let Poses::At(q) = q {
+            self.world_poses(q, ln, data);
+        }
+        if options.friction() {
+            // The torque left after friction, in `data.tau` (which ABA does not otherwise use).
+            for (i, j) in joints.iter().enumerate() {
+                data.tau[i] = tau[i] - friction_torque(j, v[i]);
+            }
+            tau = &data.tau;
+        }
+        let inputs = AbaInputs {
+            v,
+            tau,
+            wrench: self.tip_wrench_one(options, data),
+            options,
+        };
+        let ws = &mut data.world_ws;
+        self.aba_packed(OneSample(ln), &data.world, inputs, ws, &mut data.qdd)
+    }
+
+    /// The ABA in the layout `P` from the world joint poses `poses`: the joint accelerations
+    /// into `qdd`.
+    #[inline(always)]
+    pub(crate) fn aba_packed<P: Layout, F: PackedPose<P>>(
+        &self,
+        ln: P,
+        poses: &[F],
+        inputs: AbaInputs<'_, P>,
+        ws: &mut WorkspaceOf<P>,
+        qdd_out: &mut [P::S],
+    ) -> Result<()> {
+        let AbaInputs {
+            v,
+            tau,
+            wrench,
+            options,
+        } = inputs;
+        let joints = self.joints();
+        let n = joints.len();
 
         // Pass 1, root to leaves: world kinematics and body inertias, then bias forces and
         // each body's own `I S`.
-        self.world_first_pass(ln, q, Some(v), self.payload_body(options), data);
-        let ws = &mut data.world_ws;
+        self.first_pass(ln, poses, Some(v), self.payload_body(options), ws);
         for i in 0..n {
             let vi = ws.v[i];
             ws.f[i] = vi.cross_force(ln, ws.ia[i].apply(ln, &vi));
             let u = ws.ia[i].apply(ln, &ws.s[i]);
             ws.u[i] = u;
-            ws.d[i] = ws.s[i].dot_splat(ln, u);
+            ws.d[i] = ws.s[i].dot_b(ln, u);
         }
-        self.subtract_tip_wrench(ln, options, data);
+        if let Some((tip, w)) = wrench {
+            ws.f[tip] = ws.f[tip].sub(ln, w);
+        }
 
         // Pass 2, leaves to root: articulated inertias and bias forces. A joint's `U = IA S`
         // and pivot `D = Sᵀ U` are summed into its parent's as each child is reduced
         // (`IA'_c S_p = IA_c S_p − U_c (U_c · S_p) / D_c`), so the next pivot waits on one
         // division and one multiply-add instead of on a whole 6 x 6 product and a dot product.
         let limit = SINGULAR_TOLERANCE * self.dynamics.inertia_scale;
-        let a0 = root_acceleration_world(options);
-        let ws = &mut data.world_ws;
-        let one = ln.splat(1.0);
+        let a0 = root_acceleration_world(ln, options);
+        let one = ln.constant(1.0);
         for (i, j) in joints.iter().enumerate().rev() {
             let (s, u, d) = (ws.s[i], ws.u[i], ws.d[i]);
-            if d.0[0].is_nan() || d.0[0] <= limit {
-                return Err(singular_joint(&j.name, d.0[0]));
+            for l in 0..P::WIDTH {
+                let d = P::lane(ln.first(d), l);
+                if d.is_nan() || d <= limit {
+                    return Err(singular_joint(&j.name, d));
+                }
             }
-            let d_inv = ln.div(one, d);
-            let w = u.scale_lanes(ln, d_inv);
-            let mut t = tau[i];
-            if options.friction() {
-                t -= friction_torque(j, v[i]);
-            }
-            let uu = t - s.dot(ln, ws.f[i]);
+            let d_inv = ln.div_b(one, d);
+            let w = u.scale_b(ln, d_inv);
+            let uu = ln.sub_s(tau[i], s.dot(ln, ws.f[i]));
+            let d_inv = ln.first(d_inv);
             ws.w[i] = w;
-            ws.k[i] = ln.splat((uu - ws.c[i].dot(ln, u)) * d_inv.0[0]);
+            ws.k[i] = ln.splat(ln.mul_s(ln.sub_s(uu, ws.c[i].dot(ln, u)), d_inv));
             if let Some(p) = j.parent {
                 let sp = ws.s[p];
                 let ia_sp = ws.ia[i].apply(ln, &sp);
                 // l = wᵀ S_p, also the coupling of this joint's q̈ to the parent's in pass 3.
-                let l = w.dot_splat(ln, sp);
-                let usp = u.dot_splat(ln, sp);
+                let l = w.dot_b(ln, sp);
+                let usp = u.dot_b(ln, sp);
                 ws.l[i] = l;
-                ws.u[p] = ws.u[p].add(ln, u.nmadd_lanes(ln, l, ia_sp));
-                ws.d[p] = ln.add(ws.d[p], ln.nmadd(usp, l, sp.dot_splat(ln, ia_sp)));
+                ws.u[p] = ws.u[p].add(ln, u.nmadd_b(ln, l, ia_sp));
+                ws.d[p] = ln.add_b(ws.d[p], ln.nmadd_bb(usp, l, sp.dot_b(ln, ia_sp)));
                 let ia = ws.ia[i].minus_outer(ln, &u, &w);
-                let pa = u.madd(ln, uu * d_inv.0[0], ws.f[i].add(ln, ia.apply(ln, &ws.c[i])));
+                let bias = ws.f[i].add(ln, ia.apply(ln, &ws.c[i]));
+                let pa = u.madd(ln, ln.mul_s(uu, d_inv), bias);
                 ws.ia[p].add_assign(ln, &ia);
                 ws.f[p] = ws.f[p].add(ln, pa);
             }
@@ -131,17 +173,30 @@ impl Robot {
             let (qdd, parent_a) = match j.parent {
                 Some(p) => {
                     let (bp, qp) = (ws.a[p], ws.qdd[p]);
-                    let qdd = ln.nmadd(ws.l[i], qp, ln.sub(k, w.dot_splat(ln, bp)));
-                    (qdd, ws.s[p].madd_lanes(ln, qp, bp))
+                    let qdd = ln.nmadd_bb(ws.l[i], qp, ln.sub_b(k, w.dot_b(ln, bp)));
+                    (qdd, ws.s[p].madd_b(ln, qp, bp))
                 }
-                None => (ln.sub(k, w.dot_splat(ln, a0)), a0),
+                None => (ln.sub_b(k, w.dot_b(ln, a0)), a0),
             };
             ws.qdd[i] = qdd;
             ws.a[i] = parent_a.add(ln, ws.c[i]);
-            data.qdd[i] = qdd.0[0];
+            qdd_out[i] = ln.first(qdd);
         }
         Ok(())
     }
+}
+
+/// The per-sample inputs of [`Robot::aba_packed`] besides the poses.
+#[derive(Clone, Copy)]
+pub(crate) struct AbaInputs<'a, P: Layout> {
+    /// Joint velocities.
+    pub v: &'a [P::S],
+    /// Joint torques, friction already subtracted.
+    pub tau: &'a [P::S],
+    /// The external wrench on the tip body, world frame ([`Robot::tip_wrench_world`]).
+    pub wrench: Option<(usize, Spatial<P::V>)>,
+    /// Gravity and payload.
+    pub options: &'a DynamicsOptions,
 }
 
 /// The error for a joint whose articulated inertia about its axis is `d` (zero or NaN).

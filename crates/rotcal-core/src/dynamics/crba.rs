@@ -2,7 +2,8 @@
 
 use nalgebra::DMatrix;
 
-use super::world::Poses;
+use super::layout::{Layout, OneSample};
+use super::world::{PackedPose, Poses, WorkspaceOf};
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::Result;
 use crate::model::Robot;
@@ -47,19 +48,37 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        self.world_first_pass(ln, q, None, self.payload_body(options), data);
+        if let Poses::At(q) = q {
+            self.world_poses(q, ln, data);
+        }
+        let (ws, mass) = (&mut data.world_ws, data.mass.as_mut_slice());
+        self.crba_packed(OneSample(ln), &data.world, options, ws, mass);
+    }
+
+    /// The CRBA in the layout `P` from the world joint poses `poses`: `M` into `mass`
+    /// (column-major, dof x dof).
+    #[inline(always)]
+    pub(crate) fn crba_packed<P: Layout, F: PackedPose<P>>(
+        &self,
+        ln: P,
+        poses: &[F],
+        options: &DynamicsOptions,
+        ws: &mut WorkspaceOf<P>,
+        mass: &mut [P::S],
+    ) {
+        self.subspaces_and_inertias(ln, poses, self.payload_body(options), ws);
         let joints = self.joints();
-        let ws = &mut data.world_ws;
-        data.mass.as_mut_slice().fill(0.0);
+        let n = joints.len();
+        mass.fill(P::S::default());
         for (i, j) in joints.iter().enumerate().rev() {
             // ws.ia[i] is the composite inertia of the subtree at i: its children are done.
             let f = ws.ia[i].apply(ln, &ws.s[i]);
-            data.mass[(i, i)] = ws.s[i].dot(ln, f);
+            mass[i + i * n] = ws.s[i].dot(ln, f);
             let mut k = i;
             while let Some(a) = joints[k].parent {
                 let m = ws.s[a].dot(ln, f);
-                data.mass[(a, i)] = m;
-                data.mass[(i, a)] = m;
+                mass[a + i * n] = m;
+                mass[i + a * n] = m;
                 k = a;
             }
             if let Some(p) = j.parent {

@@ -2,6 +2,7 @@
 //! `computeKineticEnergy` and `computePotentialEnergy`), from the first pass that RNEA, CRBA and
 //! ABA share.
 
+use super::layout::OneSample;
 use super::world::{Poses, WorldWorkspace};
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
@@ -79,7 +80,7 @@ impl Robot {
             * twists
                 .iter()
                 .zip(ia)
-                .map(|(t, i)| t.dot(ln, i.apply(ln, t)))
+                .map(|(t, i)| t.dot(OneSample(ln), i.apply(OneSample(ln), t)))
                 .sum::<f64>();
         let g = options.gravity();
         let potential = -(0..self.joints().len())

@@ -44,7 +44,9 @@ mod coriolis;
 mod crba;
 mod energy;
 mod forward;
+pub(crate) mod four;
 mod friction;
+pub(crate) mod layout;
 pub(crate) mod model;
 mod options;
 mod packed;
@@ -115,20 +117,6 @@ impl DynamicsData {
             chol: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
             reduced: reduced::ReducedBuffers::new(robot),
-        }
-    }
-
-    /// Places the four lanes of four-wide joint poses (of this data's robot) as the poses of
-    /// the next kernel run of `data[l]` with [`world::Poses::Placed`].
-    pub(crate) fn place_lanes(
-        data: &mut [DynamicsData; crate::QUAD],
-        lanes: &crate::KinematicsLanes,
-    ) {
-        for (j, frame) in lanes.frames().iter().enumerate() {
-            // Over the four data in turn: the lane index is a constant in each copy.
-            for (l, d) in data.iter_mut().enumerate() {
-                d.world[j] = frame.lane(l);
-            }
         }
     }
 
@@ -218,14 +206,14 @@ impl Robot {
     }
 
     /// The external TCP wrench as a force on the tip joint's body, in world axes about the
-    /// world origin. Needs `data.world` to be current.
+    /// world origin, with the tip joint at the world pose `tip_pose(tip)`.
     pub(crate) fn tip_wrench_world(
         &self,
         options: &DynamicsOptions,
-        data: &DynamicsData,
+        tip_pose: impl FnOnce(usize) -> IsometryMatrix3<f64>,
     ) -> Option<(usize, Force)> {
         let (tip, w) = (*self.chain().last()?, options.tcp_wrench()?);
-        let tcp = data.world[tip] * nalgebra::Point3::from(self.tcp_placement.translation.vector);
+        let tcp = tip_pose(tip) * nalgebra::Point3::from(self.tcp_placement.translation.vector);
         let lin = w.fixed_rows::<3>(0).into_owned();
         let ang = w.fixed_rows::<3>(3).into_owned() + tcp.coords.cross(&lin);
         Some((tip, Force { lin, ang }))

@@ -141,20 +141,19 @@ impl Robot {
         if self.coupling().is_some() {
             return self.forward_dynamics_coupled(q, v, tau, options, data);
         }
-        self.forward_dynamics_posed(Poses::At(q), v, tau, options, data)
+        self.forward_dynamics_plain(q, v, tau, options, data)
     }
 
-    /// [`Robot::forward_dynamics_unchecked`] of a robot without mimic joints from `q`'s poses
-    /// (composed, or already placed by a batch).
-    pub(crate) fn forward_dynamics_posed<'d>(
+    /// [`Robot::forward_dynamics_unchecked`] of a robot without mimic joints.
+    fn forward_dynamics_plain<'d>(
         &self,
-        q: Poses<'_>,
+        q: &[f64],
         v: &[f64],
         tau: &[f64],
         options: &DynamicsOptions,
         data: &'d mut DynamicsData,
     ) -> Result<&'d [f64]> {
-        self.rnea_unchecked(q, Some(v), None, true, options, data);
+        self.rnea_unchecked(Poses::At(q), Some(v), None, true, options, data);
         // The RNEA left the poses at `q` in `data`: the CRBA starts from them.
         self.crba_unchecked(Poses::Placed, options, data);
         let d = &mut *data;
@@ -181,7 +180,7 @@ impl Robot {
 
     /// `qdd = M⁻¹ (tau − bias)` by a Cholesky factorisation of `mass` into `chol`.
     #[inline(always)]
-    fn solve_forward(
+    pub(super) fn solve_forward(
         &self,
         mass: &DMatrix<f64>,
         bias: &[f64],

@@ -2,7 +2,9 @@
 //! Featherstone's spatial form), and the gravity and nonlinear-effect torques it yields.
 
 use super::friction::add_friction;
-use super::world::{root_acceleration_world, Poses};
+use super::layout::{Layout, OneSample};
+use super::packed::Spatial;
+use super::world::{root_acceleration_world, PackedPose, Poses, WorkspaceOf};
 use super::{DynamicsData, DynamicsOptions};
 use crate::error::{check_vector, CoreError, Result};
 use crate::model::Robot;
@@ -103,10 +105,49 @@ impl Robot {
         options: &DynamicsOptions,
         data: &mut DynamicsData,
     ) {
-        self.world_first_pass(ln, q, v, self.payload_body(options), data);
-        let joints = self.joints();
-        let a0 = root_acceleration_world(options);
+        if let Poses::At(q) = q {
+            self.world_poses(q, ln, data);
+        }
+        let wrench = if extras {
+            self.tip_wrench_one(options, data)
+        } else {
+            None
+        };
+        let forces = RneaInputs {
+            v,
+            a,
+            wrench,
+            options,
+        };
         let ws = &mut data.world_ws;
+        self.rnea_packed(OneSample(ln), &data.world, forces, ws, &mut data.tau);
+        if extras && options.friction() {
+            if let Some(v) = v {
+                add_friction(self.joints(), v, &mut data.tau);
+            }
+        }
+    }
+
+    /// The RNEA in the layout `P` from the world joint poses `poses`: the torques into `tau`
+    /// (without friction).
+    #[inline(always)]
+    pub(crate) fn rnea_packed<P: Layout, F: PackedPose<P>>(
+        &self,
+        ln: P,
+        poses: &[F],
+        inputs: RneaInputs<'_, P>,
+        ws: &mut WorkspaceOf<P>,
+        tau: &mut [P::S],
+    ) {
+        let RneaInputs {
+            v,
+            a,
+            wrench,
+            options,
+        } = inputs;
+        self.first_pass(ln, poses, v, self.payload_body(options), ws);
+        let joints = self.joints();
+        let a0 = root_acceleration_world(ln, options);
         // Accelerations and body forces, root to leaves.
         for (i, j) in joints.iter().enumerate() {
             let parent = match j.parent {
@@ -126,23 +167,30 @@ impl Robot {
             }
             ws.f[i] = f;
         }
-        if extras {
-            self.subtract_tip_wrench(ln, options, data);
+        if let Some((tip, w)) = wrench {
+            ws.f[tip] = ws.f[tip].sub(ln, w);
         }
         // Joint torques and subtree forces, leaves to root.
-        let ws = &mut data.world_ws;
         for (i, j) in joints.iter().enumerate().rev() {
-            data.tau[i] = ws.s[i].dot(ln, ws.f[i]);
+            tau[i] = ws.s[i].dot(ln, ws.f[i]);
             if let Some(p) = j.parent {
                 ws.f[p] = ws.f[p].add(ln, ws.f[i]);
             }
         }
-        if extras && options.friction() {
-            if let Some(v) = v {
-                add_friction(joints, v, &mut data.tau);
-            }
-        }
     }
+}
+
+/// The per-sample inputs of [`Robot::rnea_packed`] besides the poses.
+#[derive(Clone, Copy)]
+pub(crate) struct RneaInputs<'a, P: Layout> {
+    /// Joint velocities (`None`: at rest).
+    pub v: Option<&'a [P::S]>,
+    /// Joint accelerations (`None`: zero).
+    pub a: Option<&'a [P::S]>,
+    /// The external wrench on the tip body, world frame ([`Robot::tip_wrench_world`]).
+    pub wrench: Option<(usize, Spatial<P::V>)>,
+    /// Gravity and payload.
+    pub options: &'a DynamicsOptions,
 }
 
 /// `result` (torques or accelerations) if every entry is finite; finite inputs so large that

@@ -7,80 +7,115 @@
 //! chains) or independent (sines and cosines, body inertias), so that the CPU overlaps joints
 //! instead of waiting on one long dependency chain per joint.
 
-use super::packed::{Inertia6, Spatial};
+use nalgebra::IsometryMatrix3;
+
+use super::layout::{FourSamples, Layout, OneSample};
+use super::packed::{Inertia6, Spatial, M3};
 use super::spatial::RigidInertia;
 use super::{DynamicsData, DynamicsOptions};
 use crate::kinematics::{joint_pose_sc, joint_sin_cos};
 use crate::model::{JointKind, Robot};
+use crate::quad::{Frame, Quad};
 use crate::simd::{Lanes, V4};
 
-/// Per-joint buffers of the world-frame algorithms.
+/// Per-joint buffers of the world-frame algorithms, for one sample (`V` = [`V4`]) or four
+/// ([`super::layout::V4x3`]).
 #[derive(Debug, Clone)]
-pub(crate) struct WorldWorkspace {
-    /// `(sin q, cos q)` (revolute joints).
+pub(crate) struct WorldWorkspace<V = V4> {
+    /// `(sin q, cos q)` (revolute joints; the one-sample pose chain).
     pub sc: Vec<(f64, f64)>,
     /// Motion subspace `S`.
-    pub s: Vec<Spatial>,
+    pub s: Vec<Spatial<V>>,
     /// Spatial velocity.
-    pub v: Vec<Spatial>,
+    pub v: Vec<Spatial<V>>,
     /// Velocity-product acceleration `v × S q̇`.
-    pub c: Vec<Spatial>,
+    pub c: Vec<Spatial<V>>,
     /// Spatial acceleration (ABA: without the joint's own `S q̈` term).
-    pub a: Vec<Spatial>,
+    pub a: Vec<Spatial<V>>,
     /// Body inertia, then (ABA) articulated inertia.
-    pub ia: Vec<Inertia6>,
+    pub ia: Vec<Inertia6<V>>,
     /// Body force (RNEA) or articulated bias force (ABA).
-    pub f: Vec<Spatial>,
+    pub f: Vec<Spatial<V>>,
     /// ABA: `U = IA S`, summed up from the body and the children before the joint is reached.
-    pub u: Vec<Spatial>,
-    /// ABA: the pivot `D = Sᵀ IA S` in every lane, summed up like `u`.
+    pub u: Vec<Spatial<V>>,
+    /// ABA: the pivot `D = Sᵀ IA S`, summed up like `u`.
     pub d: Vec<V4>,
     /// ABA: `U / D`.
-    pub w: Vec<Spatial>,
-    /// ABA: `(τ − Sᵀ pA − cᵀ U) / D` in every lane: the joint acceleration is
-    /// `k − wᵀ a_parent`.
+    pub w: Vec<Spatial<V>>,
+    /// ABA: `(τ − Sᵀ pA − cᵀ U) / D`: the joint acceleration is `k − wᵀ a_parent`.
     pub k: Vec<V4>,
-    /// ABA: `wᵀ S_parent` in every lane.
+    /// ABA: `wᵀ S_parent`.
     pub l: Vec<V4>,
-    /// ABA: the joint acceleration in every lane.
+    /// ABA: the joint acceleration.
     pub qdd: Vec<V4>,
 }
 
-impl WorldWorkspace {
+impl<V: Copy + Default> WorldWorkspace<V> {
     /// Buffers for `n` joints.
     pub(crate) fn new(n: usize) -> Self {
         Self {
             sc: vec![(0.0, 1.0); n],
-            s: vec![Spatial::ZERO; n],
-            v: vec![Spatial::ZERO; n],
-            c: vec![Spatial::ZERO; n],
-            a: vec![Spatial::ZERO; n],
+            s: vec![Spatial::default(); n],
+            v: vec![Spatial::default(); n],
+            c: vec![Spatial::default(); n],
+            a: vec![Spatial::default(); n],
             ia: vec![Inertia6::default(); n],
-            f: vec![Spatial::ZERO; n],
-            u: vec![Spatial::ZERO; n],
-            d: vec![V4::ZERO; n],
-            w: vec![Spatial::ZERO; n],
-            k: vec![V4::ZERO; n],
-            l: vec![V4::ZERO; n],
-            qdd: vec![V4::ZERO; n],
+            f: vec![Spatial::default(); n],
+            u: vec![Spatial::default(); n],
+            d: vec![V4::default(); n],
+            w: vec![Spatial::default(); n],
+            k: vec![V4::default(); n],
+            l: vec![V4::default(); n],
+            qdd: vec![V4::default(); n],
         }
     }
 }
+
+/// The workspace of a layout.
+pub(crate) type WorkspaceOf<P> = WorldWorkspace<<P as Layout>::V>;
 
 /// Where the joint poses of a first pass come from.
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Poses<'a> {
     /// Composed from these joint positions (of the tree).
     At(&'a [f64]),
-    /// Already in `data.world` (the batch forms compose four samples' poses at once).
+    /// Already in `data.world` (forward dynamics reuses the RNEA's poses for the CRBA).
     Placed,
 }
 
+/// A world joint pose as the layout `P` holds it: rotation by columns and translation.
+pub(crate) trait PackedPose<P: Layout> {
+    /// `(R, p)` in `P`'s layout.
+    fn packed(&self, ln: P) -> (M3<P::V>, P::V);
+}
+
+impl<L: Lanes> PackedPose<OneSample<L>> for IsometryMatrix3<f64> {
+    #[inline(always)]
+    fn packed(&self, _ln: OneSample<L>) -> (M3<V4>, V4) {
+        let r = self.rotation.matrix();
+        let column = |c: usize| V4::new(r[(0, c)], r[(1, c)], r[(2, c)]);
+        (
+            M3([column(0), column(1), column(2)]),
+            V4::from_vector(&self.translation.vector),
+        )
+    }
+}
+
+impl<L: Lanes> PackedPose<FourSamples<L>> for Frame<Quad> {
+    #[inline(always)]
+    fn packed(&self, _ln: FourSamples<L>) -> (M3<[V4; 3]>, [V4; 3]) {
+        let (r, t) = (&self.r, &self.t);
+        let column = |c: &[Quad; 3]| [V4(c[0].0), V4(c[1].0), V4(c[2].0)];
+        (
+            M3([column(&r[0]), column(&r[1]), column(&r[2])]),
+            [V4(t[0].0), V4(t[1].0), V4(t[2].0)],
+        )
+    }
+}
+
 impl Robot {
-    /// World poses (into `data.world`, unless [`Poses::Placed`]), motion subspaces, body
-    /// inertias, velocities and velocity-product accelerations of every joint at `(q, v)`
-    /// (`None`: at rest), with `payload` (from [`Robot::payload_body`]) on the tip body.
-    /// Inputs must have been validated.
+    /// The one-sample first pass: world poses (into `data.world`, unless [`Poses::Placed`]),
+    /// then [`Robot::first_pass`] from them. Inputs must have been validated.
     #[inline(always)]
     pub(crate) fn world_first_pass<L: Lanes>(
         &self,
@@ -91,41 +126,78 @@ impl Robot {
         data: &mut DynamicsData,
     ) {
         if let Poses::At(q) = q {
-            self.world_poses(ln, q, data);
+            self.world_poses(q, ln, data);
         }
+        self.first_pass(OneSample(ln), &data.world, v, payload, &mut data.world_ws);
+    }
+
+    /// Motion subspaces, body inertias, velocities and velocity-product accelerations of every
+    /// joint at the world joint poses `poses` and velocities `v` (`None`: at rest), with
+    /// `payload` (from [`Robot::payload_body`]) on the tip body, in the layout `P`.
+    #[inline(always)]
+    pub(crate) fn first_pass<P: Layout, F: PackedPose<P>>(
+        &self,
+        ln: P,
+        poses: &[F],
+        v: Option<&[P::S]>,
+        payload: Option<(usize, RigidInertia)>,
+        ws: &mut WorkspaceOf<P>,
+    ) {
+        self.subspaces_and_inertias(ln, poses, payload, ws);
+        self.velocities(ln, v, ws);
+    }
+
+    /// Motion subspaces and body inertias of every joint at the world joint poses `poses`,
+    /// with `payload` (from [`Robot::payload_body`]) on the tip body, in the layout `P`.
+    #[inline(always)]
+    pub(crate) fn subspaces_and_inertias<P: Layout, F: PackedPose<P>>(
+        &self,
+        ln: P,
+        poses: &[F],
+        payload: Option<(usize, RigidInertia)>,
+        ws: &mut WorkspaceOf<P>,
+    ) {
         let joints = self.joints();
-        let ws = &mut data.world_ws;
-        for ((s, j), pose) in ws.s.iter_mut().zip(joints).zip(&data.world) {
-            let r = pose.rotation.matrix();
-            let z = V4::new(r[(0, 2)], r[(1, 2)], r[(2, 2)]);
+        for ((s, j), pose) in ws.s.iter_mut().zip(joints).zip(poses) {
+            let (r, p) = pose.packed(ln);
+            let z = r.0[2];
             *s = match j.kind {
                 JointKind::Revolute => Spatial {
-                    lin: V4::from_vector(&pose.translation.vector).cross(ln, z),
+                    lin: ln.cross(p, z),
                     ang: z,
                 },
                 JointKind::Prismatic => Spatial {
                     lin: z,
-                    ang: V4::ZERO,
+                    ang: P::V::default(),
                 },
             };
         }
-        for ((ia, body), pose) in ws.ia.iter_mut().zip(&self.dynamics.bodies).zip(&data.world) {
-            *ia = Inertia6::rigid_in_parent(ln, body, pose);
+        for ((ia, body), pose) in ws.ia.iter_mut().zip(&self.dynamics.bodies).zip(poses) {
+            let (r, p) = pose.packed(ln);
+            *ia = Inertia6::rigid_in_parent(ln, body, &r, p);
         }
         if let Some((tip, _)) = payload {
             // The loaded tip body replaces the bare one (summed before moving it to the world).
             let body = self.body(tip, payload);
-            ws.ia[tip] = Inertia6::rigid_in_parent(ln, &body, &data.world[tip]);
+            let (r, p) = poses[tip].packed(ln);
+            ws.ia[tip] = Inertia6::rigid_in_parent(ln, &body, &r, p);
         }
+    }
+
+    /// Velocities and velocity-product accelerations at the joint velocities `v` (`None`: at
+    /// rest), after [`Robot::subspaces_and_inertias`].
+    #[inline(always)]
+    fn velocities<P: Layout>(&self, ln: P, v: Option<&[P::S]>, ws: &mut WorkspaceOf<P>) {
+        let joints = self.joints();
         let Some(v) = v else {
-            ws.v.fill(Spatial::ZERO);
-            ws.c.fill(Spatial::ZERO);
+            ws.v.fill(Spatial::default());
+            ws.c.fill(Spatial::default());
             return;
         };
         for (i, j) in joints.iter().enumerate() {
             let parent_v = match j.parent {
                 Some(p) => ws.v[p],
-                None => Spatial::ZERO,
+                None => Spatial::default(),
             };
             let sv = ws.s[i].scale(ln, v[i]);
             let vi = parent_v.add(ln, sv);
@@ -137,7 +209,7 @@ impl Robot {
     /// The world pose of every joint at `q` into `data.world`: the one-sample pose chain, the
     /// bits [`crate::kinematics`]'s four-wide chain gives each of its lanes.
     #[inline(always)]
-    fn world_poses<L: Lanes>(&self, _ln: L, q: &[f64], data: &mut DynamicsData) {
+    pub(crate) fn world_poses<L: Lanes>(&self, q: &[f64], _ln: L, data: &mut DynamicsData) {
         let joints = self.joints();
         let q = &q[..joints.len()];
         let ws = &mut data.world_ws;
@@ -150,35 +222,35 @@ impl Robot {
         }
     }
 
-    /// The external TCP wrench, subtracted from the tip body's force in `data.world_ws.f`.
-    /// Needs `data.world` to be current.
+    /// The external TCP wrench of `options` on the tip body (see [`Robot::tip_wrench_world`])
+    /// as a packed force, the tip at the pose of `data.world`.
     #[inline(always)]
-    pub(crate) fn subtract_tip_wrench<L: Lanes>(
+    pub(crate) fn tip_wrench_one(
         &self,
-        ln: L,
         options: &DynamicsOptions,
-        data: &mut DynamicsData,
-    ) {
-        if let Some((tip, w)) = self.tip_wrench_world(options, data) {
-            let f = &mut data.world_ws.f[tip];
-            *f = f.sub(
-                ln,
-                Spatial {
-                    lin: V4::from_vector(&w.lin),
-                    ang: V4::from_vector(&w.ang),
-                },
-            );
-        }
+        data: &DynamicsData,
+    ) -> Option<(usize, Spatial<V4>)> {
+        let (tip, w) = self.tip_wrench_world(options, |tip| data.world[tip])?;
+        Some((
+            tip,
+            Spatial {
+                lin: V4::from_vector(&w.lin),
+                ang: V4::from_vector(&w.ang),
+            },
+        ))
     }
 }
 
 /// Gravity as the world-frame spatial acceleration of a fixed base (`a₀ = -g`).
 #[inline(always)]
-pub(crate) fn root_acceleration_world(options: &DynamicsOptions) -> Spatial {
+pub(crate) fn root_acceleration_world<P: Layout>(
+    ln: P,
+    options: &DynamicsOptions,
+) -> Spatial<P::V> {
     let g = options.gravity();
     Spatial {
-        lin: V4::new(-g.x, -g.y, -g.z),
-        ang: V4::ZERO,
+        lin: ln.vector(-g.x, -g.y, -g.z),
+        ang: ln.vector(0.0, 0.0, 0.0),
     }
 }
 
