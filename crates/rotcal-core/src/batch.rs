@@ -159,12 +159,11 @@ fn rows4(values: &[f64], first: usize, width: usize) -> [&[f64]; QUAD] {
 
 /// [`for_each_sample`] for the world-frame dynamics kernels, four samples per pass
 /// ([`crate::dynamics::four`]): on a robot without mimic joints, `four(data, one_data, first,
-/// block)`
-/// writes the results of samples `first..first + 4` into the four rows of `block` at once (bit
-/// for bit the one-sample results). A failure among them, or a result that is not finite,
-/// runs the four again one at a time with `one(data, sample, row)`, which names the failing
-/// sample. The rows that do not fill a group, and every sample of a robot with mimic joints,
-/// go through `one`.
+/// block)` writes the results of samples `first..first + 4` into the four rows of `block` at
+/// once (bit for bit the one-sample results; `one_data` is a one-sample data made on first
+/// use). A failure among them runs the four again one at a time with `one(data, sample, row)`,
+/// which names the failing sample. The rows that do not fill a group, and every sample of a
+/// robot with mimic joints, go through `one`.
 fn for_each_four<F, O>(
     robot: &Robot,
     rows: usize,
@@ -174,7 +173,9 @@ fn for_each_four<F, O>(
     one: O,
 ) -> Result<()>
 where
-    F: Fn(&mut FourSampleData, &mut DynamicsData, usize, &mut [f64]) -> Result<()> + Sync + Send,
+    F: Fn(&mut FourSampleData, &mut Option<DynamicsData>, usize, &mut [f64]) -> Result<()>
+        + Sync
+        + Send,
     O: Fn(&mut DynamicsData, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
     let init = || DynamicsData::new(robot);
@@ -187,11 +188,12 @@ where
         head,
         QUAD * width,
         QUAD,
-        || (FourSampleData::new(robot), init()),
-        |(data, single), g, block| {
-            let done =
-                four(data, single, g * QUAD, block).is_ok() && block.iter().all(|x| x.is_finite());
-            if !done {
+        || (FourSampleData::new(robot), None),
+        |(data, single): &mut (_, Option<DynamicsData>), g, block| {
+            // The one-sample data is made when first needed (rarely: on a failure, or for
+            // the Cholesky solves of forward dynamics).
+            if four(data, single, g * QUAD, block).is_err() {
+                let single = single.get_or_insert_with(init);
                 for (l, row) in block.chunks_exact_mut(width).enumerate() {
                     one(single, g * QUAD + l, row).map_err(|e| (l, e))?;
                 }
@@ -249,7 +251,7 @@ impl Robot {
             |data, _, first, block| {
                 let (v, a) = (Some(rows4(v, first, n)), Some(rows4(a, first, n)));
                 self.rnea_four(rows4(q, first, n), v, a, true, options, data, block);
-                Ok(())
+                overflow_check("RNEA", block).map(|_| ())
             },
             |data, i, row| {
                 let r = i * n..(i + 1) * n;
@@ -347,7 +349,9 @@ impl Robot {
                 |data, single, first, block| {
                     let (q, v, tau) =
                         (rows4(q, first, n), rows4(v, first, n), rows4(tau, first, n));
-                    self.forward_dynamics_four(q, v, tau, options, data, single, block)
+                    let single = single.get_or_insert_with(|| DynamicsData::new(self));
+                    self.forward_dynamics_four(q, v, tau, options, data, single, block)?;
+                    overflow_check("forward dynamics", block).map(|_| ())
                 },
                 |data, i, row| {
                     let r = i * n..(i + 1) * n;
@@ -365,7 +369,8 @@ impl Robot {
             n,
             |data, _, first, block| {
                 let (q, v, tau) = (rows4(q, first, n), rows4(v, first, n), rows4(tau, first, n));
-                self.aba_four(q, v, tau, options, data, block)
+                self.aba_four(q, v, tau, options, data, block)?;
+                overflow_check("ABA", block).map(|_| ())
             },
             |data, i, row| {
                 let r = i * n..(i + 1) * n;

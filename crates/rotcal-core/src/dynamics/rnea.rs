@@ -197,7 +197,8 @@ pub(crate) struct RneaInputs<'a, P: Layout> {
 /// the products overflow (joint velocities of 1e200 rad/s) are an error instead of a vector of
 /// NaN.
 pub(crate) fn overflow_check<'d>(what: &str, result: &'d [f64]) -> Result<&'d [f64]> {
-    if result.iter().all(|t| t.is_finite()) {
+    // Without short-circuiting, so that long results (batches) are checked in vector lanes.
+    if result.iter().fold(true, |finite, t| finite & t.is_finite()) {
         return Ok(result);
     }
     Err(CoreError::InvalidArgument(format!(
