@@ -9,7 +9,7 @@
 
 use super::friction::friction_torque;
 use super::layout::{Layout, OneSample};
-use super::packed::Spatial;
+use super::packed::{Inertia6, Spatial};
 use super::rnea::overflow_check;
 use super::world::{root_acceleration_world, PackedPose, Poses, WorkspaceOf};
 use super::{DynamicsData, DynamicsOptions};
@@ -118,8 +118,10 @@ impl Robot {
         self.first_pass(ln, poses, Some(v), self.payload_body(options), ws);
         for i in 0..n {
             let vi = ws.v[i];
-            ws.f[i] = vi.cross_force(ln, ws.ia[i].apply(ln, &vi));
-            let u = ws.ia[i].apply(ln, &ws.s[i]);
+            let body = &ws.body[i];
+            ws.f[i] = vi.cross_force(ln, body.apply(ln, &vi));
+            let u = body.apply(ln, &ws.s[i]);
+            ws.ia[i] = Inertia6::from_body(ln, body);
             ws.u[i] = u;
             ws.d[i] = ws.s[i].dot_b(ln, u);
         }

@@ -71,8 +71,8 @@ impl Robot {
         let n = joints.len();
         mass.fill(P::S::default());
         for (i, j) in joints.iter().enumerate().rev() {
-            // ws.ia[i] is the composite inertia of the subtree at i: its children are done.
-            let f = ws.ia[i].apply(ln, &ws.s[i]);
+            // ws.body[i] is the composite inertia of the subtree at i: its children are done.
+            let f = ws.body[i].apply(ln, &ws.s[i]);
             mass[i + i * n] = ws.s[i].dot(ln, f);
             let mut k = i;
             while let Some(a) = joints[k].parent {
@@ -82,8 +82,8 @@ impl Robot {
                 k = a;
             }
             if let Some(p) = j.parent {
-                let composite = ws.ia[i];
-                ws.ia[p].add_assign(ln, &composite);
+                let composite = ws.body[i];
+                ws.body[p].add_assign(ln, &composite);
             }
         }
     }

@@ -75,11 +75,13 @@ impl Robot {
     ) -> MechanicalEnergy {
         let payload = self.payload_body(options);
         self.world_first_pass(ln, Poses::At(q), Some(v), payload, data);
-        let WorldWorkspace { v: twists, ia, .. } = &data.world_ws;
+        let WorldWorkspace {
+            v: twists, body, ..
+        } = &data.world_ws;
         let kinetic = 0.5
             * twists
                 .iter()
-                .zip(ia)
+                .zip(body)
                 .map(|(t, i)| t.dot(OneSample(ln), i.apply(OneSample(ln), t)))
                 .sum::<f64>();
         let g = options.gravity();

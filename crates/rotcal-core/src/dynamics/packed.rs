@@ -199,15 +199,24 @@ impl<V: Copy> Spatial<V> {
     }
 }
 
-/// A spatial (rigid or articulated) inertia as a full 6 x 6 matrix by columns: column `k` is
-/// the force the inertia gives the unit motion `e_k`.
+/// A rigid body's spatial inertia about the frame origin by its parameters: the mass `m`, the
+/// first moment `h = m c` and the rotational inertia `I` about the origin (symmetric, by
+/// columns). The matrix is `[[m 1, −[h]], [[h], I]]`; applying it and summing two of them take
+/// fewer operations than with the full 6 x 6 columns of [`Inertia6`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub(crate) struct Inertia6<V>(pub [Spatial<V>; 6]);
+pub(crate) struct BodyInertia<V> {
+    /// The mass, ready to scale vectors.
+    pub m: V4,
+    /// The first moment `h = m c`.
+    pub h: V,
+    /// The rotational inertia about the origin.
+    pub rot: M3<V>,
+}
 
-impl<V: Copy> Inertia6<V> {
+impl<V: Copy> BodyInertia<V> {
     /// The rigid body `body`, given in the child frame of the pose `(r, p)` (rotation and
-    /// translation), expressed in the parent frame (about its origin):
-    /// `[[m 1, -[h]], [[h], I]]` with `h`, `I` moved by the pose.
+    /// translation), expressed in the parent frame (about its origin): `h` and `I` moved by
+    /// the pose.
     #[inline(always)]
     pub fn rigid_in_parent<P: Layout<V = V>>(ln: P, body: &RigidInertia, r: &M3<V>, p: V) -> Self {
         let m = ln.constant(body.mass);
@@ -232,11 +241,58 @@ impl<V: Copy> Inertia6<V> {
             ln.component::<2>(h),
             ln.nmadd_b(hr, ln.component::<2>(p), rot.0[2]),
         );
-        let (i0, i1, i2) = (
-            ln.add_to::<0>(i0, diag),
-            ln.add_to::<1>(i1, diag),
-            ln.add_to::<2>(i2, diag),
+        BodyInertia {
+            m,
+            h,
+            rot: M3([
+                ln.add_to::<0>(i0, diag),
+                ln.add_to::<1>(i1, diag),
+                ln.add_to::<2>(i2, diag),
+            ]),
+        }
+    }
+
+    /// `self · m`: `(m l − h × w, h × l + I w)` for the motion `(l, w)`.
+    #[inline(always)]
+    pub fn apply<P: Layout<V = V>>(&self, ln: P, m: &Spatial<V>) -> Spatial<V> {
+        let (l, w) = (m.lin, m.ang);
+        let [c0, c1, c2] = self.rot.0;
+        let ang = ln.madd_b(
+            c2,
+            ln.component::<2>(w),
+            ln.madd_b(
+                c1,
+                ln.component::<1>(w),
+                ln.madd_b(c0, ln.component::<0>(w), ln.cross(self.h, l)),
+            ),
         );
+        Spatial {
+            lin: ln.madd_b(l, self.m, ln.cross(w, self.h)),
+            ang,
+        }
+    }
+
+    /// `self += o` (the inertia of the two bodies together).
+    #[inline(always)]
+    pub fn add_assign<P: Layout<V = V>>(&mut self, ln: P, o: &Self) {
+        self.m = ln.add_b(self.m, o.m);
+        self.h = ln.add(self.h, o.h);
+        for k in 0..3 {
+            self.rot.0[k] = ln.add(self.rot.0[k], o.rot.0[k]);
+        }
+    }
+}
+
+/// A spatial (rigid or articulated) inertia as a full 6 x 6 matrix by columns: column `k` is
+/// the force the inertia gives the unit motion `e_k`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Inertia6<V>(pub [Spatial<V>; 6]);
+
+impl<V: Copy> Inertia6<V> {
+    /// The full matrix `[[m 1, −[h]], [[h], I]]` of a rigid body.
+    #[inline(always)]
+    pub fn from_body<P: Layout<V = V>>(ln: P, body: &BodyInertia<V>) -> Self {
+        let (m, h, [i0, i1, i2]) = (body.m, body.h, body.rot.0);
         // The linear-force rows: m 1 and −[h], by lane picks and constant masks (whole-vector
         // operations instead of assembling lanes).
         let (hxzy, hzyx, hyxz) = (
@@ -413,7 +469,8 @@ mod tests {
         let ln = OneSample(lanes);
         let (x, body) = (pose(1.0), body());
         let (r, p) = one_pose(&x);
-        let ia = Inertia6::rigid_in_parent(ln, &body, &r, p);
+        let rigid = BodyInertia::rigid_in_parent(ln, &body, &r, p);
+        let ia = Inertia6::from_body(ln, &rigid);
         let dense = body.in_parent(&x).matrix();
         assert!((matrix(&ia) - dense).norm() < 1e-13);
         let (a, b) = (
@@ -421,6 +478,12 @@ mod tests {
             spatial([1.0, 2.0, -0.5, 0.2, -0.3, 0.9]),
         );
         assert!((vector(&ia.apply(ln, &a)) - dense * vector(&a)).norm() < 1e-13);
+        assert!((vector(&rigid.apply(ln, &a)) - dense * vector(&a)).norm() < 1e-13);
+        let other = BodyInertia::rigid_in_parent(ln, &body, &one_pose(&pose(-0.6)).0, p);
+        let mut both = rigid;
+        both.add_assign(ln, &other);
+        let dense_both = dense + matrix(&Inertia6::from_body(ln, &other));
+        assert!((matrix(&Inertia6::from_body(ln, &both)) - dense_both).norm() < 1e-13);
         let w = a.scale(ln, 0.5);
         let reduced = ia.minus_outer(ln, &a, &w);
         let expected = dense - vector(&a) * vector(&a).transpose() * 0.5;
@@ -495,7 +558,8 @@ mod tests {
             std::array::from_fn(|l| one_pose(&pose(0.3 * l as f64 - 0.4)));
         let r4 = M3(std::array::from_fn(|c| four(poses.map(|(r, _)| r.0[c]))));
         let p4 = four(poses.map(|(_, p)| p));
-        let ia4 = Inertia6::rigid_in_parent(many, &body, &r4, p4);
+        let rigid4 = BodyInertia::rigid_in_parent(many, &body, &r4, p4);
+        let ia4 = Inertia6::from_body(many, &rigid4);
         let sample = |l: usize| {
             let k = l as f64;
             spatial([0.3 - k, -1.0, 2.0 * k, -0.4, 0.8 + k, 0.1 / (1.0 + k)])
@@ -503,6 +567,7 @@ mod tests {
         let a4 = four_spatial(std::array::from_fn(sample));
         let b4 = four_spatial(std::array::from_fn(|l| sample(3 - l)));
         let f4 = ia4.apply(many, &a4);
+        let g4 = rigid4.apply(many, &b4);
         let w4 = a4.scale_b(many, many.constant(0.25));
         let reduced4 = ia4.minus_outer(many, &a4, &w4);
         let cross4 = a4
@@ -510,12 +575,14 @@ mod tests {
             .add(many, a4.cross_force(many, b4));
         let dot4 = a4.dot(many, b4);
         for (l, (r, p)) in poses.iter().enumerate() {
-            let ia = Inertia6::rigid_in_parent(one, &body, r, *p);
+            let rigid = BodyInertia::rigid_in_parent(one, &body, r, *p);
+            let ia = Inertia6::from_body(one, &rigid);
             for k in 0..6 {
                 same_spatial(&ia4.0[k], l, &ia.0[k]);
             }
             let (a, b) = (sample(l), sample(3 - l));
             same_spatial(&f4, l, &ia.apply(one, &a));
+            same_spatial(&g4, l, &rigid.apply(one, &b));
             let reduced = ia.minus_outer(one, &a, &a.scale_b(one, one.constant(0.25)));
             for k in 0..6 {
                 same_spatial(&reduced4.0[k], l, &reduced.0[k]);

@@ -159,7 +159,7 @@ impl Robot {
                 ai = ws.s[i].madd(ln, a[i], ai);
             }
             ws.a[i] = ai;
-            let inertia = &ws.ia[i];
+            let inertia = &ws.body[i];
             let mut f = inertia.apply(ln, &ai);
             if v.is_some() {
                 let vi = ws.v[i];

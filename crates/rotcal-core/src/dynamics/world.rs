@@ -10,7 +10,7 @@
 use nalgebra::IsometryMatrix3;
 
 use super::layout::{FourSamples, Layout, OneSample};
-use super::packed::{Inertia6, Spatial, M3};
+use super::packed::{BodyInertia, Inertia6, Spatial, M3};
 use super::spatial::RigidInertia;
 use super::{DynamicsData, DynamicsOptions};
 use crate::kinematics::{joint_pose_sc, joint_sin_cos};
@@ -32,7 +32,9 @@ pub(crate) struct WorldWorkspace<V = V4> {
     pub c: Vec<Spatial<V>>,
     /// Spatial acceleration (ABA: without the joint's own `S q̈` term).
     pub a: Vec<Spatial<V>>,
-    /// Body inertia, then (ABA) articulated inertia.
+    /// Body inertia (CRBA: then composite inertia).
+    pub body: Vec<BodyInertia<V>>,
+    /// ABA: articulated inertia.
     pub ia: Vec<Inertia6<V>>,
     /// Body force (RNEA) or articulated bias force (ABA).
     pub f: Vec<Spatial<V>>,
@@ -59,6 +61,7 @@ impl<V: Copy + Default> WorldWorkspace<V> {
             v: vec![Spatial::default(); n],
             c: vec![Spatial::default(); n],
             a: vec![Spatial::default(); n],
+            body: vec![BodyInertia::default(); n],
             ia: vec![Inertia6::default(); n],
             f: vec![Spatial::default(); n],
             u: vec![Spatial::default(); n],
@@ -172,15 +175,15 @@ impl Robot {
                 },
             };
         }
-        for ((ia, body), pose) in ws.ia.iter_mut().zip(&self.dynamics.bodies).zip(poses) {
+        for ((inertia, body), pose) in ws.body.iter_mut().zip(&self.dynamics.bodies).zip(poses) {
             let (r, p) = pose.packed(ln);
-            *ia = Inertia6::rigid_in_parent(ln, body, &r, p);
+            *inertia = BodyInertia::rigid_in_parent(ln, body, &r, p);
         }
         if let Some((tip, _)) = payload {
             // The loaded tip body replaces the bare one (summed before moving it to the world).
             let body = self.body(tip, payload);
             let (r, p) = poses[tip].packed(ln);
-            ws.ia[tip] = Inertia6::rigid_in_parent(ln, &body, &r, p);
+            ws.body[tip] = BodyInertia::rigid_in_parent(ln, &body, &r, p);
         }
     }
 
