@@ -73,14 +73,38 @@ fn gather(rows: [&[f64]; QUAD], into: &mut [V4]) {
     }
 }
 
-/// Sample `l`'s value of `values[k]` into `out[l * width + k]`, for the four samples.
+/// Sample `l`'s value of `values[k]` into `out[l * width + k]`, for the four samples: four
+/// entries at a time by 4 x 4 transposes (whole-vector loads and stores), the rest one by one.
+/// Called inside the kernels' dispatch, so that it is compiled with their target features.
 #[inline(always)]
 fn scatter(values: &[V4], width: usize, out: &mut [f64]) {
-    for (l, row) in out.chunks_exact_mut(width).enumerate() {
-        for (o, x) in row.iter_mut().zip(values) {
-            *o = x.0[l];
-        }
+    let (rows, tail) = out.split_at_mut(QUAD * width);
+    debug_assert!(tail.is_empty() && values.len() == width);
+    let [r0, r1, r2, r3] = split4(rows, width);
+    let blocks = values.chunks_exact(QUAD);
+    let rest = blocks.remainder();
+    for (k, b) in blocks.enumerate() {
+        let (a, c, d, e) = (b[0].0, b[1].0, b[2].0, b[3].0);
+        let at = k * QUAD..(k + 1) * QUAD;
+        r0[at.clone()].copy_from_slice(&[a[0], c[0], d[0], e[0]]);
+        r1[at.clone()].copy_from_slice(&[a[1], c[1], d[1], e[1]]);
+        r2[at.clone()].copy_from_slice(&[a[2], c[2], d[2], e[2]]);
+        r3[at].copy_from_slice(&[a[3], c[3], d[3], e[3]]);
     }
+    let first = width - rest.len();
+    for (k, x) in rest.iter().enumerate() {
+        let [x0, x1, x2, x3] = x.0;
+        (r0[first + k], r1[first + k], r2[first + k], r3[first + k]) = (x0, x1, x2, x3);
+    }
+}
+
+/// The four rows of `width` values of `rows`.
+#[inline(always)]
+fn split4(rows: &mut [f64], width: usize) -> [&mut [f64]; QUAD] {
+    let (r0, rest) = rows.split_at_mut(width);
+    let (r1, rest) = rest.split_at_mut(width);
+    let (r2, r3) = rest.split_at_mut(width);
+    [r0, r1, r2, r3]
 }
 
 impl Robot {
@@ -132,6 +156,7 @@ impl Robot {
         } else {
             None
         };
+        let rows = &mut *out;
         dispatch!(data, |lanes| {
             let inputs = RneaInputs {
                 v: v.map(|_| &data.v[..]),
@@ -140,9 +165,9 @@ impl Robot {
                 options,
             };
             let (ws, tau) = (&mut data.ws, &mut data.out[..n]);
-            self.rnea_packed(FourSamples(lanes), data.poses.frames(), inputs, ws, tau)
+            self.rnea_packed(FourSamples(lanes), data.poses.frames(), inputs, ws, tau);
+            scatter(tau, n, rows);
         });
-        scatter(&data.out[..n], n, out);
         if let (true, true, Some(v)) = (extras, options.friction(), v) {
             for (row, v) in out.chunks_exact_mut(n).zip(v) {
                 add_friction(self.joints(), v, row);
@@ -151,7 +176,8 @@ impl Robot {
     }
 
     /// [`Robot::mass_matrix`] of the four samples' joint vectors, into four rows of `out` (each
-    /// matrix row-major, which for the symmetric `M` is its column-major storage).
+    /// matrix row-major, which for the symmetric `M` is its column-major storage; an empty
+    /// `out` leaves them in the data only).
     pub(crate) fn crba_four(
         &self,
         q: FourPoses<'_>,
@@ -163,9 +189,11 @@ impl Robot {
         data.place(self, q);
         dispatch!(data, |lanes| {
             let (ws, mass) = (&mut data.ws, &mut data.out[..n * n]);
-            self.crba_packed(FourSamples(lanes), data.poses.frames(), options, ws, mass)
+            self.crba_packed(FourSamples(lanes), data.poses.frames(), options, ws, mass);
+            if !out.is_empty() {
+                scatter(mass, n * n, out);
+            }
         });
-        scatter(&data.out[..n * n], n * n, out);
     }
 
     /// [`Robot::aba`] of the four samples `(q, v, tau)`, into four rows of `out`. Fails as
@@ -200,10 +228,10 @@ impl Robot {
                 options,
             };
             let (ws, qdd) = (&mut data.ws, &mut data.out[..n]);
-            self.aba_packed(FourSamples(lanes), data.poses.frames(), inputs, ws, qdd)
-        })?;
-        scatter(&data.out[..n], n, out);
-        Ok(())
+            self.aba_packed(FourSamples(lanes), data.poses.frames(), inputs, ws, qdd)?;
+            scatter(qdd, n, out);
+            Ok(())
+        })
     }
 
     /// [`Robot::forward_dynamics`] (by Cholesky) of the four samples `(q, v, tau)`, into four
