@@ -13,7 +13,9 @@
 //! The batch is cut into chunks of [`BATCH_CHUNK`] samples, independent of the number of
 //! threads, and the chunks run on rayon's pool (bounded by `RAYON_NUM_THREADS`) with one work
 //! buffer per worker; no call allocates per sample. Each sample's result depends on that
-//! sample alone, so it is bit for bit the single-sample function's on any thread count.
+//! sample alone, so it is bit for bit the single-sample function's on any thread count. The
+//! dynamics batches of a robot without mimic joints run four samples per pass of the kernels
+//! (`crate::dynamics::four`), with the same bits.
 
 use nalgebra::Matrix6xX;
 use rayon::prelude::*;

@@ -33,7 +33,9 @@
 //!
 //! Implementation: RNEA, CRBA and ABA share one first pass in world-frame spatial coordinates
 //! (`world.rs`; quantities in world axes about the world origin, as Pinocchio's ABA does) and
-//! run on padded SIMD lanes (`packed.rs`). On x86-64 CPUs with AVX2 and FMA, detected at run
+//! run on padded SIMD lanes (`packed.rs`), written once over a layout of samples
+//! (`layout.rs`): one sample per call, or four side by side for the batch forms (`four.rs`),
+//! which give every sample the one-sample bits. On x86-64 CPUs with AVX2 and FMA, detected at run
 //! time, they use AVX2/FMA instructions and round once per multiply-add, so their last bits can
 //! differ from other CPUs'; elsewhere the same code runs on plain arrays. Moments about the
 //! world origin grow with the distance of the robot from it, and so does their rounding: a
