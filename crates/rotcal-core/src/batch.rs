@@ -20,7 +20,7 @@
 use nalgebra::Matrix6xX;
 use rayon::prelude::*;
 
-use crate::dynamics::four::{FourPoses, FourSampleData};
+use crate::dynamics::four::{rows4, FourPoses, FourSampleData};
 use crate::dynamics::rnea::overflow_check;
 use crate::dynamics::world::Poses;
 use crate::dynamics::{DynamicsData, DynamicsOptions};
@@ -153,19 +153,12 @@ where
     }
 }
 
-/// The four rows of `width` values from row `first` of `values`.
-#[inline(always)]
-fn rows4(values: &[f64], first: usize, width: usize) -> [&[f64]; QUAD] {
-    std::array::from_fn(|l| &values[(first + l) * width..(first + l + 1) * width])
-}
-
 /// [`for_each_sample`] for the world-frame dynamics kernels, four samples per pass
-/// ([`crate::dynamics::four`]): on a robot without mimic joints, `four(data, one_data, first,
-/// block)` writes the results of samples `first..first + 4` into the four rows of `block` at
-/// once (bit for bit the one-sample results; `one_data` is a one-sample data made on first
-/// use). A failure among them runs the four again one at a time with `one(data, sample, row)`,
-/// which names the failing sample. The rows that do not fill a group, and every sample of a
-/// robot with mimic joints, go through `one`.
+/// ([`crate::dynamics::four`]): `four(data, first, block)` writes the results of samples
+/// `first..first + 4` into the four rows of `block` at once (bit for bit the one-sample
+/// results). A failure among them runs the four again one at a time with `one(data, sample,
+/// row)` (on a one-sample data made on first use), which names the failing sample. The rows
+/// that do not fill a group go through `one`.
 fn for_each_four<F, O>(
     robot: &Robot,
     rows: usize,
@@ -175,14 +168,12 @@ fn for_each_four<F, O>(
     one: O,
 ) -> Result<()>
 where
-    F: Fn(&mut FourSampleData, &mut Option<DynamicsData>, usize, &mut [f64]) -> Result<()>
-        + Sync
-        + Send,
+    F: Fn(&mut FourSampleData, usize, &mut [f64]) -> Result<()> + Sync + Send,
     O: Fn(&mut DynamicsData, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
     let init = || DynamicsData::new(robot);
-    if robot.coupling().is_some() || width == 0 {
-        return for_each_sample(out, width, init, one);
+    if width == 0 {
+        return Ok(());
     }
     let groups = rows / QUAD;
     let (head, tail) = out.split_at_mut(groups * QUAD * width);
@@ -192,9 +183,8 @@ where
         QUAD,
         || (FourSampleData::new(robot), None),
         |(data, single): &mut (_, Option<DynamicsData>), g, block| {
-            // The one-sample data is made when first needed (rarely: on a failure, or for
-            // the Cholesky solves of forward dynamics).
-            if four(data, single, g * QUAD, block).is_err() {
+            // The one-sample data is made when first needed (on a failure).
+            if four(data, g * QUAD, block).is_err() {
                 let single = single.get_or_insert_with(init);
                 for (l, row) in block.chunks_exact_mut(width).enumerate() {
                     one(single, g * QUAD + l, row).map_err(|e| (l, e))?;
@@ -250,7 +240,7 @@ impl Robot {
             rows,
             out,
             n,
-            |data, _, first, block| {
+            |data, first, block| {
                 let (v, a) = (Some(rows4(v, first, n)), Some(rows4(a, first, n)));
                 self.rnea_four(rows4(q, first, n), v, a, true, options, data, block);
                 overflow_check("RNEA", block).map(|_| ())
@@ -280,7 +270,7 @@ impl Robot {
             rows,
             out,
             n,
-            |data, _, first, block| {
+            |data, first, block| {
                 self.rnea_four(rows4(q, first, n), None, None, false, options, data, block);
                 Ok(())
             },
@@ -310,7 +300,7 @@ impl Robot {
             rows,
             out,
             n * n,
-            |data, _, first, block| {
+            |data, first, block| {
                 self.crba_four(FourPoses::At(rows4(q, first, n)), options, data, block);
                 Ok(())
             },
@@ -348,11 +338,10 @@ impl Robot {
                 rows,
                 out,
                 n,
-                |data, single, first, block| {
+                |data, first, block| {
                     let (q, v, tau) =
                         (rows4(q, first, n), rows4(v, first, n), rows4(tau, first, n));
-                    let single = single.get_or_insert_with(|| DynamicsData::new(self));
-                    self.forward_dynamics_four(q, v, tau, options, data, single, block)?;
+                    self.forward_dynamics_four(q, v, tau, options, data, block)?;
                     overflow_check("forward dynamics", block).map(|_| ())
                 },
                 |data, i, row| {
@@ -369,7 +358,7 @@ impl Robot {
             rows,
             out,
             n,
-            |data, _, first, block| {
+            |data, first, block| {
                 let (q, v, tau) = (rows4(q, first, n), rows4(v, first, n), rows4(tau, first, n));
                 self.aba_four(q, v, tau, options, data, block)?;
                 overflow_check("ABA", block).map(|_| ())

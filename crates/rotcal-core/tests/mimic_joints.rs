@@ -334,80 +334,94 @@ fn dynamics_are_the_tree_dynamics_reduced() {
     }
 }
 
+/// The options of a loaded cell: payload, friction, a TCP wrench and tilted gravity.
+fn loaded_options() -> DynamicsOptions {
+    let mut o = DynamicsOptions::default();
+    let payload = rotcal_core::Inertia::from_components(
+        0.8,
+        nalgebra::Vector3::new(0.01, 0.0, 0.05),
+        [0.003, 0.002, 0.004, 0.0, 0.0001, 0.0],
+    )
+    .unwrap();
+    o.set_payload(Some(payload)).unwrap();
+    o.set_friction(true);
+    o.set_tcp_wrench(Some(nalgebra::Vector6::new(2.0, -1.0, 4.0, 0.3, 0.1, -0.2)))
+        .unwrap();
+    o.set_gravity(nalgebra::Vector3::new(0.4, -0.8, -9.6))
+        .unwrap();
+    o
+}
+
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 #[test]
 fn batches_match_single_calls() {
     let (r, _) = pair(&palletizer());
     let n = r.dof();
-    let rows = 70; // more than one chunk of the batch kernels
+    let rows = 70; // more than one chunk of the batch kernels, and a partial group of four
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let q: Vec<f64> = (0..rows).flat_map(|_| random(&r, &mut rng, 1.0)).collect();
     let v: Vec<f64> = (0..rows * n).map(|_| rng.random_range(-1.0..1.0)).collect();
     let a: Vec<f64> = (0..rows * n).map(|_| rng.random_range(-1.0..1.0)).collect();
-    let o = DynamicsOptions::default();
-    let mut d = r.dynamics_data();
-    let (mut tau, mut grav, mut mass, mut qdd, mut jac) = (
-        vec![0.0; rows * n],
-        vec![0.0; rows * n],
-        vec![0.0; rows * n * n],
-        vec![0.0; rows * n],
-        vec![0.0; rows * 6 * n],
-    );
-    r.rnea_batch(&q, &v, &a, &o, &mut tau).unwrap();
-    r.gravity_batch(&q, &o, &mut grav).unwrap();
-    r.mass_matrix_batch(&q, &o, &mut mass).unwrap();
-    r.forward_dynamics_batch(
-        &q,
-        &v,
-        &tau,
-        rotcal_core::batch::ForwardMethod::Cholesky,
-        &o,
-        &mut qdd,
-    )
-    .unwrap();
-    r.jacobian_batch(&q, JacobianFrame::World, &mut jac)
-        .unwrap();
-    let err = r
-        .forward_dynamics_batch(
-            &q,
-            &v,
-            &tau,
-            rotcal_core::batch::ForwardMethod::Aba,
-            &o,
-            &mut qdd.clone(),
-        )
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("mimic") && err.contains("Cholesky"), "{err}");
-    let mut homogeneous = vec![0.0; rows * 16];
-    r.fk_batch_homogeneous_into(&q, &mut homogeneous).unwrap();
-    for i in 0..rows {
-        let (qi, vi, ai) = (
-            &q[i * n..(i + 1) * n],
-            &v[i * n..(i + 1) * n],
-            &a[i * n..(i + 1) * n],
+    for o in [DynamicsOptions::default(), loaded_options()] {
+        let mut d = r.dynamics_data();
+        let (mut tau, mut grav, mut mass, mut qdd, mut jac) = (
+            vec![0.0; rows * n],
+            vec![0.0; rows * n],
+            vec![0.0; rows * n * n],
+            vec![0.0; rows * n],
+            vec![0.0; rows * 6 * n],
         );
-        assert_eq!(
-            &tau[i * n..(i + 1) * n],
-            r.rnea(qi, vi, ai, &o, &mut d).unwrap()
-        );
-        assert_eq!(
-            &grav[i * n..(i + 1) * n],
-            r.gravity_torque(qi, &o, &mut d).unwrap()
-        );
-        assert_eq!(
-            &mass[i * n * n..(i + 1) * n * n],
-            r.mass_matrix(qi, &o, &mut d).unwrap().as_slice()
-        );
-        assert_close(&qdd[i * n..(i + 1) * n], ai, 1e-9, "batch forward dynamics");
-        let j: Matrix6xX<f64> = r.jacobian(qi, JacobianFrame::World).unwrap();
-        for row in 0..6 {
-            for c in 0..n {
-                assert_eq!(jac[i * 6 * n + row * n + c], j[(row, c)]);
+        r.rnea_batch(&q, &v, &a, &o, &mut tau).unwrap();
+        r.gravity_batch(&q, &o, &mut grav).unwrap();
+        r.mass_matrix_batch(&q, &o, &mut mass).unwrap();
+        let cholesky = rotcal_core::batch::ForwardMethod::Cholesky;
+        r.forward_dynamics_batch(&q, &v, &tau, cholesky, &o, &mut qdd)
+            .unwrap();
+        r.jacobian_batch(&q, JacobianFrame::World, &mut jac)
+            .unwrap();
+        let err = r
+            .forward_dynamics_batch(
+                &q,
+                &v,
+                &tau,
+                rotcal_core::batch::ForwardMethod::Aba,
+                &o,
+                &mut qdd.clone(),
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("mimic") && err.contains("Cholesky"), "{err}");
+        let mut homogeneous = vec![0.0; rows * 16];
+        r.fk_batch_homogeneous_into(&q, &mut homogeneous).unwrap();
+        for i in 0..rows {
+            let row = i * n..(i + 1) * n;
+            let (qi, vi, ai) = (&q[row.clone()], &v[row.clone()], &a[row.clone()]);
+            let single = r.rnea(qi, vi, ai, &o, &mut d).unwrap();
+            assert!(same_bits(&tau[row.clone()], single), "rnea, sample {i}");
+            let single = r.gravity_torque(qi, &o, &mut d).unwrap();
+            assert!(same_bits(&grav[row.clone()], single), "gravity, sample {i}");
+            let single = r.mass_matrix(qi, &o, &mut d).unwrap();
+            let m = &mass[i * n * n..(i + 1) * n * n];
+            assert!(same_bits(m, single.as_slice()), "mass matrix, sample {i}");
+            let single = r.forward_dynamics(qi, vi, &tau[row.clone()], &o, &mut d);
+            assert!(
+                same_bits(&qdd[row.clone()], single.unwrap()),
+                "forward dynamics, {i}"
+            );
+            assert_close(&qdd[row], ai, 1e-9, "batch forward dynamics");
+            let j: Matrix6xX<f64> = r.jacobian(qi, JacobianFrame::World).unwrap();
+            for row in 0..6 {
+                for c in 0..n {
+                    assert_eq!(jac[i * 6 * n + row * n + c], j[(row, c)]);
+                }
             }
-        }
-        let t = r.fk_matrix(qi).unwrap().to_homogeneous();
-        for k in 0..16 {
-            assert_eq!(homogeneous[i * 16 + k], t[(k / 4, k % 4)]);
+            let t = r.fk_matrix(qi).unwrap().to_homogeneous();
+            for k in 0..16 {
+                assert_eq!(homogeneous[i * 16 + k], t[(k / 4, k % 4)]);
+            }
         }
     }
 }

@@ -3,8 +3,12 @@
 //! CRBA and ABA then run in the [`FourSamples`] layout. Every output is bit for bit what the
 //! one-sample function gives that sample (see [`super::layout`]).
 //!
-//! Inputs must have been validated, and the robot must have no mimic joints (the batch forms
-//! run those one sample at a time). The outputs are four rows of `width` values side by side.
+//! Inputs must have been validated. The entry points take the robot's coordinates: with mimic
+//! joints they expand the four samples onto the tree, run the tree kernels and reduce each
+//! sample's results as the one-sample functions do (`reduced.rs`). The outputs are four rows
+//! side by side.
+
+use nalgebra::DMatrix;
 
 use super::aba::AbaInputs;
 use super::friction::{add_friction, friction_torque};
@@ -12,7 +16,7 @@ use super::layout::{FourSamples, V4x3};
 use super::packed::Spatial;
 use super::rnea::RneaInputs;
 use super::world::WorldWorkspace;
-use super::{DynamicsData, DynamicsOptions};
+use super::DynamicsOptions;
 use crate::error::Result;
 use crate::kinematics::KinematicsLanes;
 use crate::model::Robot;
@@ -29,19 +33,72 @@ pub(crate) struct FourSampleData {
     a: Vec<V4>,
     /// Torques or accelerations out, one `V4` per joint; or the mass matrix, one per entry.
     out: Vec<V4>,
+    /// Four mass matrices (coordinates), then one sample's, its Cholesky factor and
+    /// accelerations: forward dynamics solves the four samples in turn.
+    masses: Vec<f64>,
+    mass: DMatrix<f64>,
+    chol: DMatrix<f64>,
+    qdd: Vec<f64>,
+    /// Mimic joints only (empty otherwise): the tree's joint values of the four samples, four
+    /// rows of tree results and one tree mass matrix.
+    tree: TreeRows,
+}
+
+/// The tree-side buffers of [`FourSampleData`] for a robot with mimic joints.
+#[derive(Debug, Clone, Default)]
+struct TreeRows {
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    out: Vec<f64>,
+    mass: DMatrix<f64>,
 }
 
 impl FourSampleData {
     /// Buffers for `robot`.
     pub(crate) fn new(robot: &Robot) -> Self {
-        let n = robot.joints().len();
+        let (nj, n) = (robot.joints().len(), robot.dof());
+        let tree = match robot.coupling() {
+            None => TreeRows::default(),
+            Some(_) => TreeRows {
+                q: vec![0.0; QUAD * nj],
+                v: vec![0.0; QUAD * nj],
+                a: vec![0.0; QUAD * nj],
+                out: vec![0.0; QUAD * nj * nj],
+                mass: DMatrix::zeros(nj, nj),
+            },
+        };
         Self {
             poses: robot.kinematics_lanes(),
-            ws: WorldWorkspace::new(n),
-            v: vec![V4::default(); n],
-            a: vec![V4::default(); n],
-            out: vec![V4::default(); n * n],
+            ws: WorldWorkspace::new(nj),
+            v: vec![V4::default(); nj],
+            a: vec![V4::default(); nj],
+            out: vec![V4::default(); nj * nj],
+            masses: vec![0.0; QUAD * n * n],
+            mass: DMatrix::zeros(n, n),
+            chol: DMatrix::zeros(n, n),
+            qdd: vec![0.0; n],
+            tree,
         }
+    }
+}
+
+/// The four rows of `width` values from row `first` of `values`.
+#[inline(always)]
+pub(crate) fn rows4(values: &[f64], first: usize, width: usize) -> [&[f64]; QUAD] {
+    std::array::from_fn(|l| &values[(first + l) * width..(first + l + 1) * width])
+}
+
+/// Each of the four rows `rows` expanded by `expand` into a row of `width` values of `into`.
+#[inline(always)]
+fn expand(
+    rows: [&[f64]; QUAD],
+    width: usize,
+    into: &mut [f64],
+    expand: impl Fn(&[f64], &mut [f64]),
+) {
+    for (row, out) in rows.iter().zip(into.chunks_exact_mut(width)) {
+        expand(row, out);
     }
 }
 
@@ -131,7 +188,7 @@ impl Robot {
     }
 
     /// [`Robot::rnea`] (or the gravity torque without `v` and `a`; `extras` adds friction and
-    /// the external wrench) of the four joint vectors `q`, into four rows of `out`.
+    /// the external wrench) of the four samples `q` (coordinates), into four rows of `out`.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn rnea_four(
         &self,
@@ -143,7 +200,40 @@ impl Robot {
         data: &mut FourSampleData,
         out: &mut [f64],
     ) {
-        let n = self.dof();
+        let Some(c) = self.coupling() else {
+            return self.rnea_four_tree(q, v, a, extras, options, data, out);
+        };
+        let (nj, n) = (self.joints().len(), self.dof());
+        let mut t = std::mem::take(&mut data.tree);
+        expand(q, nj, &mut t.q, |q, o| c.expand_positions(q, o));
+        if let Some(v) = v {
+            expand(v, nj, &mut t.v, |v, o| c.expand_rates(v, o));
+        }
+        if let Some(a) = a {
+            expand(a, nj, &mut t.a, |a, o| c.expand_rates(a, o));
+        }
+        let (tv, ta) = (v.map(|_| rows4(&t.v, 0, nj)), a.map(|_| rows4(&t.a, 0, nj)));
+        let tree_out = &mut t.out[..QUAD * nj];
+        self.rnea_four_tree(rows4(&t.q, 0, nj), tv, ta, extras, options, data, tree_out);
+        for (tau, row) in tree_out.chunks_exact(nj).zip(out.chunks_exact_mut(n)) {
+            c.reduce_forces(tau, row);
+        }
+        data.tree = t;
+    }
+
+    /// [`Robot::rnea_four`] on the tree's joint values.
+    #[allow(clippy::too_many_arguments)]
+    fn rnea_four_tree(
+        &self,
+        q: [&[f64]; QUAD],
+        v: Option<[&[f64]; QUAD]>,
+        a: Option<[&[f64]; QUAD]>,
+        extras: bool,
+        options: &DynamicsOptions,
+        data: &mut FourSampleData,
+        out: &mut [f64],
+    ) {
+        let n = self.joints().len();
         self.fk_joints_lanes_unchecked(q, &mut data.poses);
         if let Some(v) = v {
             gather(v, &mut data.v);
@@ -175,9 +265,8 @@ impl Robot {
         }
     }
 
-    /// [`Robot::mass_matrix`] of the four samples' joint vectors, into four rows of `out` (each
-    /// matrix row-major, which for the symmetric `M` is its column-major storage; an empty
-    /// `out` leaves them in the data only).
+    /// [`Robot::mass_matrix`] of the four samples `q` (coordinates), into four rows of `out`
+    /// (each matrix row-major, which for the symmetric `M` is its column-major storage).
     pub(crate) fn crba_four(
         &self,
         q: FourPoses<'_>,
@@ -185,14 +274,41 @@ impl Robot {
         data: &mut FourSampleData,
         out: &mut [f64],
     ) {
-        let n = self.dof();
+        let Some(c) = self.coupling() else {
+            return self.crba_four_tree(q, options, data, out);
+        };
+        let (nj, n) = (self.joints().len(), self.dof());
+        let mut t = std::mem::take(&mut data.tree);
+        let q = match q {
+            FourPoses::At(q) => {
+                expand(q, nj, &mut t.q, |q, o| c.expand_positions(q, o));
+                FourPoses::At(rows4(&t.q, 0, nj))
+            }
+            FourPoses::Placed => FourPoses::Placed,
+        };
+        self.crba_four_tree(q, options, data, &mut t.out);
+        for (full, row) in t.out.chunks_exact(nj * nj).zip(out.chunks_exact_mut(n * n)) {
+            t.mass.as_mut_slice().copy_from_slice(full);
+            c.reduce_matrix(&t.mass, &mut data.mass);
+            row.copy_from_slice(data.mass.as_slice());
+        }
+        data.tree = t;
+    }
+
+    /// [`Robot::crba_four`] on the tree's joint values.
+    fn crba_four_tree(
+        &self,
+        q: FourPoses<'_>,
+        options: &DynamicsOptions,
+        data: &mut FourSampleData,
+        out: &mut [f64],
+    ) {
+        let n = self.joints().len();
         data.place(self, q);
         dispatch!(data, |lanes| {
             let (ws, mass) = (&mut data.ws, &mut data.out[..n * n]);
             self.crba_packed(FourSamples(lanes), data.poses.frames(), options, ws, mass);
-            if !out.is_empty() {
-                scatter(mass, n * n, out);
-            }
+            scatter(mass, n * n, out);
         });
     }
 
@@ -234,10 +350,9 @@ impl Robot {
         })
     }
 
-    /// [`Robot::forward_dynamics`] (by Cholesky) of the four samples `(q, v, tau)`, into four
-    /// rows of `out`; `single` holds each sample's factorisation in turn. Fails as
-    /// [`Robot::forward_dynamics`] does if any of the four fails (the caller finds which).
-    #[allow(clippy::too_many_arguments)]
+    /// [`Robot::forward_dynamics`] (by Cholesky) of the four samples `(q, v, tau)`
+    /// (coordinates), into four rows of `out`. Fails as [`Robot::forward_dynamics`] does if any
+    /// of the four fails (the caller finds which).
     pub(crate) fn forward_dynamics_four(
         &self,
         q: [&[f64]; QUAD],
@@ -245,22 +360,23 @@ impl Robot {
         tau: [&[f64]; QUAD],
         options: &DynamicsOptions,
         data: &mut FourSampleData,
-        single: &mut DynamicsData,
         out: &mut [f64],
     ) -> Result<()> {
         let n = self.dof();
-        // The bias torques first, as the one-sample function computes them, in `out`.
+        // The bias torques first, as the one-sample function computes them, in `out`, then the
+        // mass matrices at the poses the RNEA left.
         self.rnea_four(q, Some(v), None, true, options, data, out);
-        self.crba_four(FourPoses::Placed, options, data, &mut []);
-        for (l, (row, tau)) in out.chunks_exact_mut(n).zip(tau).enumerate() {
-            for (m, x) in single.mass.as_mut_slice().iter_mut().zip(&data.out) {
-                *m = x.0[l];
-            }
-            single.tau.copy_from_slice(row);
-            let d = &mut *single;
-            self.solve_forward(&d.mass, &d.tau, tau, &mut d.chol, &mut d.qdd)?;
-            row.copy_from_slice(&single.qdd);
-        }
-        Ok(())
+        let mut masses = std::mem::take(&mut data.masses);
+        self.crba_four(FourPoses::Placed, options, data, &mut masses);
+        let rows = out.chunks_exact_mut(n).zip(masses.chunks_exact(n * n));
+        let solved = rows.zip(tau).try_for_each(|((row, mass), tau)| {
+            data.mass.as_mut_slice().copy_from_slice(mass);
+            let d = &mut *data;
+            self.solve_forward(&d.mass, row, tau, &mut d.chol, &mut d.qdd)?;
+            row.copy_from_slice(&d.qdd);
+            Ok(())
+        });
+        data.masses = masses;
+        solved
     }
 }
