@@ -20,7 +20,7 @@
 use nalgebra::Matrix6xX;
 use rayon::prelude::*;
 
-use crate::dynamics::four::{rows4, FourPoses, FourSampleData};
+use crate::dynamics::four::{pick4, FourPoses, FourSampleData, Reused};
 use crate::dynamics::rnea::overflow_check;
 use crate::dynamics::world::Poses;
 use crate::dynamics::{DynamicsData, DynamicsOptions};
@@ -154,11 +154,12 @@ where
 }
 
 /// [`for_each_sample`] for the world-frame dynamics kernels, four samples per pass
-/// ([`crate::dynamics::four`]): `four(data, first, block)` writes the results of samples
-/// `first..first + 4` into the four rows of `block` at once (bit for bit the one-sample
-/// results). A failure among them runs the four again one at a time with `one(data, sample,
-/// row)` (on a one-sample data made on first use), which names the failing sample. The rows
-/// that do not fill a group go through `one`.
+/// ([`crate::dynamics::four`]): `four(data, samples, block)` writes the results of the four
+/// samples `samples` into the four rows of `block` at once (bit for bit the one-sample
+/// results). A failure among them runs them again one at a time with `one(data, sample, row)`
+/// (on a one-sample data made on first use), which names the failing sample. The last rows
+/// (fewer than four) run as one group with the last row repeated, of which only the rows that
+/// exist are kept.
 fn for_each_four<F, O>(
     robot: &Robot,
     rows: usize,
@@ -168,7 +169,7 @@ fn for_each_four<F, O>(
     one: O,
 ) -> Result<()>
 where
-    F: Fn(&mut FourSampleData, usize, &mut [f64]) -> Result<()> + Sync + Send,
+    F: Fn(&mut FourSampleData, [usize; QUAD], &mut [f64]) -> Result<()> + Sync + Send,
     O: Fn(&mut DynamicsData, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
     let init = || DynamicsData::new(robot);
@@ -181,21 +182,32 @@ where
         head,
         QUAD * width,
         QUAD,
-        || (FourSampleData::new(robot), None),
-        |(data, single): &mut (_, Option<DynamicsData>), g, block| {
+        || (Reused::for_robot(robot), None),
+        |(data, single): &mut (Reused, Option<DynamicsData>), g, block| {
+            let first = g * QUAD;
             // The one-sample data is made when first needed (on a failure).
-            if four(data, g * QUAD, block).is_err() {
+            if four(data, std::array::from_fn(|l| first + l), block).is_err() {
                 let single = single.get_or_insert_with(init);
                 for (l, row) in block.chunks_exact_mut(width).enumerate() {
-                    one(single, g * QUAD + l, row).map_err(|e| (l, e))?;
+                    one(single, first + l, row).map_err(|e| (l, e))?;
                 }
             }
             Ok(())
         },
     );
-    // The last rows (fewer than a group) alone; a failure among the groups comes first.
+    // A failure among the groups comes first.
     grouped?;
-    one_by_one(groups * QUAD, tail, width, init(), one)
+    let (first, last) = (groups * QUAD, tail.len() / width);
+    if last == 0 {
+        return Ok(());
+    }
+    let mut block = vec![0.0; QUAD * width];
+    let samples = std::array::from_fn(|l| first + l.min(last - 1));
+    if four(&mut Reused::for_robot(robot), samples, &mut block).is_ok() {
+        tail.copy_from_slice(&block[..tail.len()]);
+        return Ok(());
+    }
+    one_by_one(first, tail, width, init(), one)
 }
 
 /// `work(data, first + k, row)` for the rows `k` of `rows` in turn, a failure named by its
@@ -240,9 +252,9 @@ impl Robot {
             rows,
             out,
             n,
-            |data, first, block| {
-                let (v, a) = (Some(rows4(v, first, n)), Some(rows4(a, first, n)));
-                self.rnea_four(rows4(q, first, n), v, a, true, options, data, block);
+            |data, samples, block| {
+                let (v, a) = (Some(pick4(v, samples, n)), Some(pick4(a, samples, n)));
+                self.rnea_four(pick4(q, samples, n), v, a, true, options, data, block);
                 overflow_check("RNEA", block).map(|_| ())
             },
             |data, i, row| {
@@ -270,8 +282,16 @@ impl Robot {
             rows,
             out,
             n,
-            |data, first, block| {
-                self.rnea_four(rows4(q, first, n), None, None, false, options, data, block);
+            |data, samples, block| {
+                self.rnea_four(
+                    pick4(q, samples, n),
+                    None,
+                    None,
+                    false,
+                    options,
+                    data,
+                    block,
+                );
                 Ok(())
             },
             |data, i, row| {
@@ -300,8 +320,8 @@ impl Robot {
             rows,
             out,
             n * n,
-            |data, first, block| {
-                self.crba_four(FourPoses::At(rows4(q, first, n)), options, data, block);
+            |data, samples, block| {
+                self.crba_four(FourPoses::At(pick4(q, samples, n)), options, data, block);
                 Ok(())
             },
             |data, i, block| {
@@ -338,9 +358,12 @@ impl Robot {
                 rows,
                 out,
                 n,
-                |data, first, block| {
-                    let (q, v, tau) =
-                        (rows4(q, first, n), rows4(v, first, n), rows4(tau, first, n));
+                |data, samples, block| {
+                    let (q, v, tau) = (
+                        pick4(q, samples, n),
+                        pick4(v, samples, n),
+                        pick4(tau, samples, n),
+                    );
                     self.forward_dynamics_four(q, v, tau, options, data, block)?;
                     overflow_check("forward dynamics", block).map(|_| ())
                 },
@@ -358,8 +381,12 @@ impl Robot {
             rows,
             out,
             n,
-            |data, first, block| {
-                let (q, v, tau) = (rows4(q, first, n), rows4(v, first, n), rows4(tau, first, n));
+            |data, samples, block| {
+                let (q, v, tau) = (
+                    pick4(q, samples, n),
+                    pick4(v, samples, n),
+                    pick4(tau, samples, n),
+                );
                 self.aba_four(q, v, tau, options, data, block)?;
                 overflow_check("ABA", block).map(|_| ())
             },

@@ -178,6 +178,32 @@ fn batches_equal_single_samples_bit_for_bit_on_any_thread_count() {
     }
 }
 
+/// Batches shorter than a group of four, and one group plus a few rows (the last rows run as
+/// a group with the last one repeated), on robots used one after the other on this thread (the
+/// four-sample buffers it keeps must not carry over between models).
+#[test]
+fn short_batches_equal_single_samples_bit_for_bit() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let names = ["rnea", "gravity", "fd cholesky", "fd aba", "mass matrix"];
+    for rows in [1, 2, 3, 5, 7] {
+        for robot in robots_under_test() {
+            let n = robot.dof();
+            let q: Vec<f64> = (0..rows)
+                .flat_map(|_| robot.random_configuration(&mut rng))
+                .collect();
+            let v = random_rows(&mut rng, rows * n, 1.5);
+            let a = random_rows(&mut rng, rows * n, 3.0);
+            for o in [DynamicsOptions::default(), loaded()] {
+                let single = single_outputs(&robot, &o, &q, &v, &a);
+                let batch = batch_outputs(&robot, &o, &q, &v, &a);
+                for ((b, s), name) in batch.iter().zip(&single).zip(names) {
+                    assert!(same_bits(b, s), "{}: {name}, {rows} rows", robot.name());
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn bad_batch_input_names_the_problem() {
     let robot = robots::rotcal6();

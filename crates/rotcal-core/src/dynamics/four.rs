@@ -8,6 +8,8 @@
 //! sample's results as the one-sample functions do (`reduced.rs`). The outputs are four rows
 //! side by side.
 
+use std::cell::RefCell;
+
 use nalgebra::DMatrix;
 
 use super::aba::AbaInputs;
@@ -24,8 +26,10 @@ use crate::quad::QUAD;
 use crate::simd::{dispatch, V4};
 
 /// Buffers for four samples at once (the batch forms' per-thread data).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct FourSampleData {
+    /// Fingerprint of the model the buffers were made for.
+    fingerprint: u64,
     poses: KinematicsLanes,
     ws: WorldWorkspace<V4x3>,
     /// Joint velocities, accelerations or torques of the four samples, one `V4` per joint.
@@ -42,6 +46,51 @@ pub(crate) struct FourSampleData {
     /// Mimic joints only (empty otherwise): the tree's joint values of the four samples, four
     /// rows of tree results and one tree mass matrix.
     tree: TreeRows,
+}
+
+thread_local! {
+    /// The four-sample data this thread used last, kept for its next batch: making one costs
+    /// a few dozen aligned allocations, more than a small batch's work.
+    static SPARE: RefCell<Option<FourSampleData>> = const { RefCell::new(None) };
+}
+
+/// A [`FourSampleData`] that goes back to its thread's spare slot when dropped.
+#[derive(Debug)]
+pub(crate) struct Reused(FourSampleData);
+
+impl Reused {
+    /// This thread's spare data if it was made for `robot`'s model, a new one otherwise.
+    pub(crate) fn for_robot(robot: &Robot) -> Self {
+        let spare = SPARE
+            .try_with(|s| s.borrow_mut().take())
+            .ok()
+            .flatten()
+            .filter(|d| {
+                d.fingerprint == robot.dynamics.fingerprint && d.v.len() == robot.joints().len()
+            });
+        Reused(spare.unwrap_or_else(|| FourSampleData::new(robot)))
+    }
+}
+
+impl Drop for Reused {
+    fn drop(&mut self) {
+        let data = std::mem::take(&mut self.0);
+        // A thread that is shutting down has no slot left: the data is dropped.
+        let _ = SPARE.try_with(|s| *s.borrow_mut() = Some(data));
+    }
+}
+
+impl std::ops::Deref for Reused {
+    type Target = FourSampleData;
+    fn deref(&self) -> &FourSampleData {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Reused {
+    fn deref_mut(&mut self) -> &mut FourSampleData {
+        &mut self.0
+    }
 }
 
 /// The tree-side buffers of [`FourSampleData`] for a robot with mimic joints.
@@ -69,6 +118,7 @@ impl FourSampleData {
             },
         };
         Self {
+            fingerprint: robot.dynamics.fingerprint,
             poses: robot.kinematics_lanes(),
             ws: WorldWorkspace::new(nj),
             v: vec![V4::default(); nj],
@@ -83,11 +133,14 @@ impl FourSampleData {
     }
 }
 
-/// The four rows of `width` values from row `first` of `values`.
+/// The rows `samples` (of `width` values each) of `values`.
 #[inline(always)]
-pub(crate) fn rows4(values: &[f64], first: usize, width: usize) -> [&[f64]; QUAD] {
-    std::array::from_fn(|l| &values[(first + l) * width..(first + l + 1) * width])
+pub(crate) fn pick4(values: &[f64], samples: [usize; QUAD], width: usize) -> [&[f64]; QUAD] {
+    samples.map(|i| &values[i * width..(i + 1) * width])
 }
+
+/// The first four rows.
+const FIRST_FOUR: [usize; QUAD] = [0, 1, 2, 3];
 
 /// Each of the four rows `rows` expanded by `expand` into a row of `width` values of `into`.
 #[inline(always)]
@@ -212,9 +265,20 @@ impl Robot {
         if let Some(a) = a {
             expand(a, nj, &mut t.a, |a, o| c.expand_rates(a, o));
         }
-        let (tv, ta) = (v.map(|_| rows4(&t.v, 0, nj)), a.map(|_| rows4(&t.a, 0, nj)));
+        let (tv, ta) = (
+            v.map(|_| pick4(&t.v, FIRST_FOUR, nj)),
+            a.map(|_| pick4(&t.a, FIRST_FOUR, nj)),
+        );
         let tree_out = &mut t.out[..QUAD * nj];
-        self.rnea_four_tree(rows4(&t.q, 0, nj), tv, ta, extras, options, data, tree_out);
+        self.rnea_four_tree(
+            pick4(&t.q, FIRST_FOUR, nj),
+            tv,
+            ta,
+            extras,
+            options,
+            data,
+            tree_out,
+        );
         for (tau, row) in tree_out.chunks_exact(nj).zip(out.chunks_exact_mut(n)) {
             c.reduce_forces(tau, row);
         }
@@ -282,7 +346,7 @@ impl Robot {
         let q = match q {
             FourPoses::At(q) => {
                 expand(q, nj, &mut t.q, |q, o| c.expand_positions(q, o));
-                FourPoses::At(rows4(&t.q, 0, nj))
+                FourPoses::At(pick4(&t.q, FIRST_FOUR, nj))
             }
             FourPoses::Placed => FourPoses::Placed,
         };

@@ -20,7 +20,7 @@ use crate::simd::{Lanes, V4};
 
 /// Per-joint buffers of the world-frame algorithms, for one sample (`V` = [`V4`]) or four
 /// ([`super::layout::V4x3`]).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct WorldWorkspace<V = V4> {
     /// `(sin q, cos q)` (revolute joints; the one-sample pose chain).
     pub sc: Vec<(f64, f64)>,

@@ -13,8 +13,9 @@ use crate::simd::{dispatch, Lanes};
 
 /// World poses of every joint frame of [`QUAD`] configurations (the data of
 /// [`Robot::forward_kinematics_joints_lanes`]): per joint, each rotation entry and translation
-/// component holds the configurations' values in lanes 0 to 3.
-#[derive(Debug, Clone)]
+/// component holds the configurations' values in lanes 0 to 3. The default holds no joints
+/// (made for a robot without joints; any other robot refuses it).
+#[derive(Debug, Clone, Default)]
 pub struct KinematicsLanes {
     joints: Vec<Frame<Quad>>,
 }
