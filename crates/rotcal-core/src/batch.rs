@@ -14,8 +14,8 @@
 //! threads, and the chunks run on rayon's pool (bounded by `RAYON_NUM_THREADS`) with one work
 //! buffer per worker; no call allocates per sample. Each sample's result depends on that
 //! sample alone, so it is bit for bit the single-sample function's on any thread count. The
-//! dynamics batches of a robot without mimic joints run four samples per pass of the kernels
-//! (`crate::dynamics::four`), with the same bits.
+//! dynamics batches run four samples per pass of the kernels (`crate::dynamics::four`; with
+//! mimic joints on the tree, each sample then reduced), with the same bits.
 
 use nalgebra::Matrix6xX;
 use rayon::prelude::*;
