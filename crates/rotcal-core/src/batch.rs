@@ -135,7 +135,9 @@ where
     if width == 0 {
         return Ok(());
     }
-    let failed = if out.len() <= BATCH_CHUNK * width {
+    // One chunk, or a pool of one thread: on the calling thread (handing the work to a single
+    // worker and waiting for it only adds the wake-up).
+    let failed = if out.len() <= BATCH_CHUNK * width || rayon::current_num_threads() == 1 {
         chunk(&mut init(), 0, out)
     } else {
         out.par_chunks_mut(BATCH_CHUNK * width)
