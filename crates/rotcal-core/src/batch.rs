@@ -354,30 +354,7 @@ impl Robot {
         if method == ForwardMethod::Aba {
             self.refuse_mimic("ABA", "ForwardMethod::Cholesky")?;
         }
-        if method == ForwardMethod::Cholesky {
-            return for_each_four(
-                self,
-                rows,
-                out,
-                n,
-                |data, samples, block| {
-                    let (q, v, tau) = (
-                        pick4(q, samples, n),
-                        pick4(v, samples, n),
-                        pick4(tau, samples, n),
-                    );
-                    self.forward_dynamics_four(q, v, tau, options, data, block)?;
-                    overflow_check("forward dynamics", block).map(|_| ())
-                },
-                |data, i, row| {
-                    let r = i * n..(i + 1) * n;
-                    let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
-                    row.copy_from_slice(self.forward_dynamics_unchecked(q, v, tau, options, data)?);
-                    Ok(())
-                },
-            );
-        }
-        // ABA (no mimic joints: refused above).
+        // ABA has no reduced form: mimic joints are refused above.
         for_each_four(
             self,
             rows,
@@ -389,14 +366,26 @@ impl Robot {
                     pick4(v, samples, n),
                     pick4(tau, samples, n),
                 );
-                self.aba_four(q, v, tau, options, data, block)?;
-                overflow_check("ABA", block).map(|_| ())
+                match method {
+                    ForwardMethod::Cholesky => {
+                        self.forward_dynamics_four(q, v, tau, options, data, block)?
+                    }
+                    ForwardMethod::Aba => self.aba_four(q, v, tau, options, data, block)?,
+                }
+                overflow_check("forward dynamics", block).map(|_| ())
             },
             |data, i, row| {
                 let r = i * n..(i + 1) * n;
                 let (q, v, tau) = (&q[r.clone()], &v[r.clone()], &tau[r]);
-                self.aba_unchecked(Poses::At(q), v, tau, options, data)?;
-                row.copy_from_slice(&data.qdd);
+                match method {
+                    ForwardMethod::Cholesky => row.copy_from_slice(
+                        self.forward_dynamics_unchecked(q, v, tau, options, data)?,
+                    ),
+                    ForwardMethod::Aba => {
+                        self.aba_unchecked(Poses::At(q), v, tau, options, data)?;
+                        row.copy_from_slice(&data.qdd);
+                    }
+                }
                 Ok(())
             },
         )
