@@ -28,6 +28,7 @@ use crate::error::{CoreError, Result};
 use crate::kinematics::JacobianFrame;
 use crate::model::Robot;
 use crate::quad::QUAD;
+use crate::simd::prefetch;
 
 /// Samples per unit of parallel work.
 pub const BATCH_CHUNK: usize = 64;
@@ -126,6 +127,7 @@ where
     let chunk = |scratch: &mut S, c: usize, block: &mut [f64]| -> Option<(usize, CoreError)> {
         for (k, out_row) in block.chunks_exact_mut(width).enumerate() {
             let row = c * BATCH_CHUNK + k;
+            prefetch(out_row);
             if let Err((offset, e)) = work(scratch, row, out_row) {
                 return Some((row * per_row + offset, e));
             }

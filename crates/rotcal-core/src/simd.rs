@@ -115,6 +115,23 @@ macro_rules! dispatch {
 }
 pub(crate) use dispatch;
 
+/// Asks the CPU to bring the cache lines of `values` in ahead of a write (a hint; no effect
+/// on results, a no-op off x86-64). Batches write their outputs in bursts at the end of each
+/// sample; without the hint every burst waits for its lines to be read from memory first.
+#[inline(always)]
+pub(crate) fn prefetch(values: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in values.chunks(8) {
+        // SAFETY: a prefetch never faults and changes no memory; the address is in `values`.
+        unsafe {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast());
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = values;
+}
+
 /// A 3-vector in four lanes; the fourth lane is zero.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C, align(32))]
@@ -150,6 +167,8 @@ pub(crate) trait Lanes: Copy {
     fn div(self, a: V4, b: V4) -> V4;
     /// The sum of the first three lanes, `(a₀ + a₂) + a₁` (the fourth lane is not read).
     fn sum(self, a: V4) -> f64;
+    /// The 4 x 4 transpose: lane `i` of result `j` is lane `j` of `m[i]`.
+    fn transpose(self, m: [V4; 4]) -> [V4; 4];
 }
 
 /// Plain Rust lanes: what the compiler makes of them depends on the target (two SSE2 halves on
@@ -238,6 +257,10 @@ impl Lanes for Portable {
     fn sum(self, a: V4) -> f64 {
         let a = a.0;
         (a[0] + a[2]) + a[1]
+    }
+    #[inline(always)]
+    fn transpose(self, m: [V4; 4]) -> [V4; 4] {
+        std::array::from_fn(|j| V4(std::array::from_fn(|i| m[i].0[j])))
     }
 }
 
@@ -342,6 +365,22 @@ mod avx2 {
                 _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(low, low)))
             }
         }
+        #[inline(always)]
+        fn transpose(self, m: [V4; 4]) -> [V4; 4] {
+            let [a, b, c, d] = m.map(ld);
+            // SAFETY: as for every method here (see above).
+            unsafe {
+                // (a0 b0 a2 b2), (a1 b1 a3 b3), (c0 d0 c2 d2), (c1 d1 c3 d3).
+                let (ab0, ab1) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+                let (cd0, cd1) = (_mm256_unpacklo_pd(c, d), _mm256_unpackhi_pd(c, d));
+                [
+                    st(_mm256_permute2f128_pd::<0x20>(ab0, cd0)),
+                    st(_mm256_permute2f128_pd::<0x20>(ab1, cd1)),
+                    st(_mm256_permute2f128_pd::<0x31>(ab0, cd0)),
+                    st(_mm256_permute2f128_pd::<0x31>(ab1, cd1)),
+                ]
+            }
+        }
     }
 }
 
@@ -365,5 +404,17 @@ mod tests {
         kernel(&mut plain);
         assert_eq!(wide, plain);
         assert_eq!(run_wide(&mut (), |_| 7), 7);
+    }
+
+    #[test]
+    fn transpose_swaps_vectors_and_lanes_on_every_lane_type() {
+        let m: [V4; 4] = std::array::from_fn(|i| V4(std::array::from_fn(|j| (10 * i + j) as f64)));
+        let check = |t: [V4; 4]| {
+            for (j, row) in t.iter().enumerate() {
+                assert_eq!(row.0, std::array::from_fn(|i| (10 * i + j) as f64));
+            }
+        };
+        check(Portable.transpose(m));
+        check(dispatch!(|lanes| lanes.transpose(m)));
     }
 }

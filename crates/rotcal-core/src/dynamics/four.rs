@@ -23,7 +23,7 @@ use crate::error::Result;
 use crate::kinematics::KinematicsLanes;
 use crate::model::Robot;
 use crate::quad::QUAD;
-use crate::simd::{dispatch, V4};
+use crate::simd::{dispatch, Lanes, V4};
 
 /// Buffers for four samples at once (the batch forms' per-thread data).
 #[derive(Debug, Clone, Default)]
@@ -187,19 +187,19 @@ fn gather(rows: [&[f64]; QUAD], into: &mut [V4]) {
 /// entries at a time by 4 x 4 transposes (whole-vector loads and stores), the rest one by one.
 /// Called inside the kernels' dispatch, so that it is compiled with their target features.
 #[inline(always)]
-fn scatter(values: &[V4], width: usize, out: &mut [f64]) {
+fn scatter<L: Lanes>(ln: L, values: &[V4], width: usize, out: &mut [f64]) {
     let (rows, tail) = out.split_at_mut(QUAD * width);
     debug_assert!(tail.is_empty() && values.len() == width);
     let [r0, r1, r2, r3] = split4(rows, width);
     let blocks = values.chunks_exact(QUAD);
     let rest = blocks.remainder();
     for (k, b) in blocks.enumerate() {
-        let (a, c, d, e) = (b[0].0, b[1].0, b[2].0, b[3].0);
+        let [a, c, d, e] = ln.transpose([b[0], b[1], b[2], b[3]]);
         let at = k * QUAD..(k + 1) * QUAD;
-        r0[at.clone()].copy_from_slice(&[a[0], c[0], d[0], e[0]]);
-        r1[at.clone()].copy_from_slice(&[a[1], c[1], d[1], e[1]]);
-        r2[at.clone()].copy_from_slice(&[a[2], c[2], d[2], e[2]]);
-        r3[at].copy_from_slice(&[a[3], c[3], d[3], e[3]]);
+        r0[at.clone()].copy_from_slice(&a.0);
+        r1[at.clone()].copy_from_slice(&c.0);
+        r2[at.clone()].copy_from_slice(&d.0);
+        r3[at].copy_from_slice(&e.0);
     }
     let first = width - rest.len();
     for (k, x) in rest.iter().enumerate() {
@@ -320,7 +320,7 @@ impl Robot {
             };
             let (ws, tau) = (&mut data.ws, &mut data.out[..n]);
             self.rnea_packed(FourSamples(lanes), data.poses.frames(), inputs, ws, tau);
-            scatter(tau, n, rows);
+            scatter(lanes, tau, n, rows);
         });
         if let (true, true, Some(v)) = (extras, options.friction(), v) {
             for (row, v) in out.chunks_exact_mut(n).zip(v) {
@@ -372,7 +372,7 @@ impl Robot {
         dispatch!(data, |lanes| {
             let (ws, mass) = (&mut data.ws, &mut data.out[..n * n]);
             self.crba_packed(FourSamples(lanes), data.poses.frames(), options, ws, mass);
-            scatter(mass, n * n, out);
+            scatter(lanes, mass, n * n, out);
         });
     }
 
@@ -409,7 +409,7 @@ impl Robot {
             };
             let (ws, qdd) = (&mut data.ws, &mut data.out[..n]);
             self.aba_packed(FourSamples(lanes), data.poses.frames(), inputs, ws, qdd)?;
-            scatter(qdd, n, out);
+            scatter(lanes, qdd, n, out);
             Ok(())
         })
     }
