@@ -6,8 +6,10 @@ CRBA and ABA against a Pinocchio Python loop, on 1 and 2 threads.
 
 Needs `pin` and `example-robot-data` from PyPI; the URDFs are example-robot-data's own. The
 batch timings run in two worker processes, one started with RAYON_NUM_THREADS=1 and one with
-2, asked in turn, so that every ratio compares timings taken side by side. Prints Markdown
-tables: times are the median over the repeats, ratios the median of per-repeat ratios.
+2, asked in turn, so that every ratio compares timings taken side by side. numpy's OpenBLAS
+threads are held to one (they spin on the second core after start-up, where the two-thread
+batches run). Prints Markdown tables: times are the median over the repeats, ratios the median
+of per-repeat ratios.
 """
 
 from __future__ import annotations
@@ -20,10 +22,12 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import rotcal
-from rotcal import dynamics
+import numpy as np  # noqa: E402  (after the BLAS thread setting)
+
+import rotcal  # noqa: E402
+from rotcal import dynamics  # noqa: E402
 
 
 ERD_URDFS = {"ur5": "ur_description/urdf/ur5_robot.urdf", "panda": "panda_description/urdf/panda.urdf"}
