@@ -11,7 +11,7 @@ use rotcal_core::{KinematicsData, KinematicsLanes, Robot};
 use super::convert::to_pose;
 use super::robot_model::{pair_collides, RobotCollisionModel};
 use super::spheres::{Placed, PlacedLanes, SphereChecker, LANES};
-use super::sweep::{certify, Group, Levers};
+use super::sweep::{certify, Group, Levers, SweepData};
 use super::world::CollisionWorld;
 use crate::error::{PlanError, Result};
 use crate::space::{discrete_motion_valid, interpolate, Bounds, ConfigurationSpace};
@@ -76,8 +76,8 @@ struct ArmData {
     frame_poses: Vec<parry3d_f64::math::Pose>,
     poses: Vec<parry3d_f64::math::Pose>,
     placed: Option<Placed>,
-    /// Per body (parry path), the curvature bound of the motion being certified.
-    curvature: Vec<f64>,
+    /// The growth scratch of the motion being certified (parry path: one lever group per body).
+    sweep: SweepData,
     /// FK buffers and sphere scratch of the lane checks (sphere path).
     lanes: Option<(KinematicsLanes, PlacedLanes)>,
 }
@@ -225,7 +225,11 @@ impl<const N: usize> ArmModel<N> {
             frame_poses: vec![parry3d_f64::math::Pose::IDENTITY; self.frames.len()],
             poses: Vec::with_capacity(self.model.bodies.len()),
             placed: self.spheres.as_ref().map(SphereChecker::scratch),
-            curvature: vec![0.0; self.model.bodies.len()],
+            sweep: self
+                .levers
+                .as_ref()
+                .map(Levers::sweep_data)
+                .unwrap_or_default(),
             lanes: self
                 .spheres
                 .as_ref()
@@ -311,11 +315,7 @@ impl<const N: usize> ArmSpace<N> {
                 (Some(spheres), Some(placed)) => {
                     spheres.start_sweep(placed, &delta);
                 }
-                _ => {
-                    for (g, c) in data.curvature.iter_mut().enumerate() {
-                        *c = levers.curvature(g, &delta);
-                    }
-                }
+                _ => levers.start_sweep(&delta, &mut data.sweep),
             }
         }
         Some(certify(largest, |t, scale| {
@@ -385,9 +385,15 @@ impl<const N: usize> ArmSpace<N> {
             return false;
         }
         let m = &*self.model;
+        if let (Some((delta, scale)), Some(levers)) = (grow, &m.levers) {
+            if scale > 0.0 {
+                let data = &mut *data;
+                levers.place_sweep(&data.kinematics, delta, &mut data.sweep);
+            }
+        }
         let growth = |bi: usize| match (grow, &m.levers) {
-            (Some((delta, scale)), Some(levers)) if scale > 0.0 => {
-                levers.growth(bi, &data.kinematics, delta, data.curvature[bi], scale)
+            (Some((_, scale)), Some(levers)) if scale > 0.0 => {
+                levers.growth(bi, &data.kinematics, &data.sweep, scale)
             }
             _ => 0.0,
         };

@@ -52,6 +52,33 @@ pub(crate) struct Levers {
     paths: Vec<(usize, usize)>,
     path: Vec<PathJoint>,
     prismatic: Vec<bool>,
+    /// Per joint (parents first): its parent, coordinate and factor from the coordinate's step.
+    joints: Vec<JointRate>,
+}
+
+/// How a joint turns over a motion: its parent, and its coordinate and the (signed) factor from
+/// the coordinate's step to its own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct JointRate {
+    parent: Option<usize>,
+    coordinate: usize,
+    factor: f64,
+}
+
+/// The growth scratch of one thread for the [`Levers`] it was made by ([`Levers::sweep_data`]):
+/// per group, the terms fixed for a motion ([`Levers::start_sweep`]); per joint, its body's
+/// motion at the placed state ([`Levers::place_sweep`]).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SweepData {
+    /// Per group, [`Levers::curvature`] of the motion.
+    curvature: Vec<f64>,
+    /// Per group, its global rate `Σ lever |θ̇|` over the motion.
+    global: Vec<f64>,
+    /// Per joint, the angular velocity `ω` of its body at the placed state.
+    spin: Vec<Vector3<f64>>,
+    /// Per joint, the velocity its body gives the world origin: a point `p` of the body moves
+    /// at `ω × p + shift`.
+    shift: Vec<Vector3<f64>>,
 }
 
 /// A joint on a group's path to the root: its coordinate, the (signed) factor from the
@@ -76,6 +103,21 @@ impl Levers {
             .collect();
         let mut levers = vec![0.0; groups.len() * dof];
         let (mut paths, mut path) = (Vec::with_capacity(groups.len()), Vec::new());
+        let joints = robot
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(j, joint)| {
+                let (coordinate, factor) = robot
+                    .coupling()
+                    .map_or((j, 1.0), |c| (c.coordinate(j), c.multiplier(j)));
+                JointRate {
+                    parent: joint.parent,
+                    coordinate,
+                    factor,
+                }
+            })
+            .collect();
         for (g, group) in groups.iter().enumerate() {
             let row = &mut levers[g * dof..(g + 1) * dof];
             let first = path.len();
@@ -115,7 +157,57 @@ impl Levers {
             paths,
             path,
             prismatic,
+            joints,
         })
+    }
+
+    /// A growth scratch for these levers (one per thread).
+    pub(crate) fn sweep_data(&self) -> SweepData {
+        let (groups, joints) = (self.groups.len(), self.joints.len());
+        SweepData {
+            curvature: vec![0.0; groups],
+            global: vec![0.0; groups],
+            spin: vec![Vector3::zeros(); joints],
+            shift: vec![Vector3::zeros(); joints],
+        }
+    }
+
+    /// Prepares `sweep` for the straight motion of signed joint steps `delta`: every group's
+    /// [`Levers::curvature`] and global rate.
+    pub(crate) fn start_sweep(&self, delta: &[f64], sweep: &mut SweepData) {
+        for g in 0..self.groups.len() {
+            sweep.curvature[g] = self.curvature(g, delta);
+            let (first, end) = self.paths[g];
+            sweep.global[g] = self.path[first..end]
+                .iter()
+                .map(|p| p.lever * (delta[p.coordinate] * p.factor).abs())
+                .sum();
+        }
+    }
+
+    /// Every joint body's motion at the state placed in `data`, along the motion `delta` that
+    /// [`Levers::start_sweep`] prepared, into `sweep`: the spin `ω = Σ θ̇_i a_i` over the
+    /// revolute joints from the root, and the shift `Σ θ̇_i a_i` (prismatic) `− Σ θ̇_i a_i × o_i`
+    /// (revolute), so that a point `p` of the body moves at `ω × p + shift`. One pass over the
+    /// joints, shared by all the groups a joint carries.
+    pub(crate) fn place_sweep(&self, data: &KinematicsData, delta: &[f64], sweep: &mut SweepData) {
+        for (j, rate) in self.joints.iter().enumerate() {
+            let (mut spin, mut shift) = match rate.parent {
+                Some(p) => (sweep.spin[p], sweep.shift[p]),
+                None => (Vector3::zeros(), Vector3::zeros()),
+            };
+            let theta = delta[rate.coordinate] * rate.factor;
+            let pose = data.joint_transform(j);
+            let axis = pose.rotation.matrix().column(2).into_owned();
+            if self.prismatic[j] {
+                shift += theta * axis;
+            } else {
+                spin += theta * axis;
+                shift -= theta * axis.cross(&pose.translation.vector);
+            }
+            sweep.spin[j] = spin;
+            sweep.shift[j] = shift;
+        }
     }
 
     /// How far any point of group `g` moves over the straight motion of joint-space length
@@ -160,41 +252,21 @@ impl Levers {
     }
 
     /// How far any point of group `g` moves over the piece of half-length `h` (a fraction of
-    /// the whole motion, whose signed joint steps are `delta`) around the state placed in
-    /// `data`: `(|ṗ_c| + |ω| spread) h + ½ A h²`, with `ṗ_c = Σ θ̇_i u_i(c)` the velocity of the
-    /// group's centre at the placed state (`u_i = a_i × (c − o_i)` for a revolute joint, `a_i`
-    /// for a prismatic one), `ω` the group's angular velocity and `A` the group's
+    /// the whole motion) around the state [`Levers::place_sweep`] placed in `sweep`:
+    /// `(|ṗ_c| + |ω| spread) h + ½ A h²`, with `ṗ_c = ω × c + shift` the velocity of the group's
+    /// centre `c` at the placed state, `ω` the group's angular velocity and `A` the group's
     /// [`Levers::curvature`] for this motion (Taylor's bound about the placed state); never
-    /// above `h` times [`Levers::displacement`].
-    pub(crate) fn growth(
-        &self,
-        g: usize,
-        data: &KinematicsData,
-        delta: &[f64],
-        curvature: f64,
-        h: f64,
-    ) -> f64 {
+    /// above `h` times the global rate ([`Levers::displacement`] of the motion).
+    pub(crate) fn growth(&self, g: usize, data: &KinematicsData, sweep: &SweepData, h: f64) -> f64 {
         let group = &self.groups[g];
         let Some(k) = group.joint else {
             return 0.0;
         };
         let centre = data.joint_transform(k) * Point3::from(group.centre);
-        let (first, end) = self.paths[g];
-        let (mut velocity, mut omega, mut global) = (Vector3::zeros(), Vector3::zeros(), 0.0);
-        for p in &self.path[first..end] {
-            let rate = delta[p.coordinate] * p.factor;
-            global += p.lever * rate.abs();
-            let pose = data.joint_transform(p.joint);
-            let axis = pose.rotation.matrix().column(2).into_owned();
-            if self.prismatic[p.joint] {
-                velocity += rate * axis;
-            } else {
-                velocity += rate * axis.cross(&(centre - Point3::from(pose.translation.vector)));
-                omega += rate * axis;
-            }
-        }
+        let omega = sweep.spin[k];
+        let velocity = omega.cross(&centre.coords) + sweep.shift[k];
         let linear = velocity.norm() + omega.norm() * group.spread;
-        (linear * h + 0.5 * curvature * h * h).min(global * h)
+        (linear * h + 0.5 * sweep.curvature[g] * h * h).min(sweep.global[g] * h)
     }
 
     /// Number of groups.
@@ -349,6 +421,7 @@ mod tests {
         let levers = Levers::new(&robot, groups.clone()).unwrap();
         let (lo, hi) = robot.position_limits();
         let mut data = robot.kinematics_data();
+        let mut sweep = levers.sweep_data();
         let mut worst: f64 = 0.0;
         for _ in 0..300 {
             let mid: Vec<f64> = (0..n).map(|i| rng.random_range(lo[i]..hi[i])).collect();
@@ -372,11 +445,10 @@ mod tests {
                 .iter()
                 .map(|g| offsets.iter().map(|r| point(&data, g, r)).collect())
                 .collect();
+            levers.start_sweep(&delta, &mut sweep);
+            levers.place_sweep(&data, &delta, &mut sweep);
             let bounds: Vec<f64> = (0..groups.len())
-                .map(|g| {
-                    let c = levers.curvature(g, &delta);
-                    levers.growth(g, &data, &delta, c, h)
-                })
+                .map(|g| levers.growth(g, &data, &sweep, h))
                 .collect();
             let mut moved = robot.kinematics_data();
             for k in 0..=40 {

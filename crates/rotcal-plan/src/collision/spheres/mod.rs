@@ -37,7 +37,7 @@ pub(crate) use lanes::{PlacedLanes, LANES};
 use primitive::{pos, Primitive};
 
 use super::robot_model::RobotCollisionModel;
-use super::sweep::{Group, Levers};
+use super::sweep::{Group, Levers, SweepData};
 use super::world::Obstacle;
 
 /// The spheres of one link (frame).
@@ -103,8 +103,9 @@ pub(crate) struct Placed {
     grow: Vec<f64>,
     /// Per rigid body, the largest growth of its links.
     body_grow: Vec<f64>,
-    /// Per link, the curvature bound of the motion being certified ([`Levers::curvature`]).
-    curvature: Vec<f64>,
+    /// The growth scratch of the motion being certified (per link: [`Levers`] has one group
+    /// per link).
+    sweep: SweepData,
 }
 
 /// Sphere model + primitive scene (see the module docs). Built by [`SphereChecker::new`] only
@@ -308,7 +309,7 @@ impl SphereChecker {
                 body_centres: vec![[0.0; 3]; bodies.len()],
                 grow: vec![0.0; links.len()],
                 body_grow: vec![0.0; bodies.len()],
-                curvature: vec![0.0; links.len()],
+                sweep: SweepData::default(),
             },
             // One lever group per link: a link's spheres grow by its own displacement bound.
             levers: Levers::new(
@@ -343,6 +344,9 @@ impl SphereChecker {
             pairs: pairs.len(),
             fixed_collides: false,
         };
+        if let Some(levers) = &checker.levers {
+            checker.fixed_placed.sweep = levers.sweep_data();
+        }
         // Bodies fixed to the world: placed (identity, their centres are world coordinates)
         // and tested once; their scratch slots are never overwritten.
         let mut placed = std::mem::take(&mut checker.fixed_placed);
@@ -470,9 +474,7 @@ impl SphereChecker {
         let Some(levers) = &self.levers else {
             return false;
         };
-        for (li, c) in placed.curvature.iter_mut().enumerate() {
-            *c = levers.curvature(li, delta);
-        }
+        levers.start_sweep(delta, &mut placed.sweep);
         true
     }
 
@@ -490,8 +492,9 @@ impl SphereChecker {
         let Some(levers) = &self.levers else {
             return false;
         };
+        levers.place_sweep(data, delta, &mut placed.sweep);
         for (li, g) in placed.grow.iter_mut().enumerate() {
-            *g = levers.growth(li, data, delta, placed.curvature[li], scale);
+            *g = levers.growth(li, data, &placed.sweep, scale);
         }
         for (b, body) in self.bodies.iter().enumerate() {
             placed.body_grow[b] = placed.grow[body.links.0..body.links.1]
