@@ -269,6 +269,18 @@ impl Levers {
         (linear * h + 0.5 * sweep.curvature[g] * h * h).min(sweep.global[g] * h)
     }
 
+    /// How far the point `p` (world, at the state placed in `sweep`) of group `g` moves over
+    /// the piece of half-length `h`: [`Levers::growth`] with the point's own velocity
+    /// `ω × p + shift` in place of the centre's plus `|ω|` times the spread (never more).
+    #[inline]
+    pub(crate) fn point_growth(&self, g: usize, p: [f64; 3], sweep: &SweepData, h: f64) -> f64 {
+        let Some(k) = self.groups[g].joint else {
+            return 0.0;
+        };
+        let velocity = sweep.spin[k].cross(&Vector3::from(p)) + sweep.shift[k];
+        (velocity.norm() * h + 0.5 * sweep.curvature[g] * h * h).min(sweep.global[g] * h)
+    }
+
     /// Number of groups.
     pub(crate) fn len(&self) -> usize {
         self.groups.len()
@@ -422,20 +434,26 @@ mod tests {
         let (lo, hi) = robot.position_limits();
         let mut data = robot.kinematics_data();
         let mut sweep = levers.sweep_data();
-        let mut worst: f64 = 0.0;
+        let (mut worst, mut worst_point): (f64, f64) = (0.0, 0.0);
         for _ in 0..300 {
             let mid: Vec<f64> = (0..n).map(|i| rng.random_range(lo[i]..hi[i])).collect();
             let delta: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
             let h = rng.random_range(0.001..0.5);
             robot.forward_kinematics_joints(&mid, &mut data).unwrap();
-            let offsets: Vec<Vector3<f64>> = (0..4)
-                .map(|_| {
+            // Points at the spread and (the last two) inside it.
+            let offsets: Vec<Vector3<f64>> = (0..6)
+                .map(|k| {
                     let v = Vector3::new(
                         rng.random_range(-1.0..1.0),
                         rng.random_range(-1.0..1.0),
                         rng.random_range(-1.0..1.0),
                     );
-                    v.normalize() * 0.05
+                    let length = if k < 4 {
+                        1.0
+                    } else {
+                        rng.random_range(0.0..1.0)
+                    };
+                    v.normalize() * 0.05 * length
                 })
                 .collect();
             let point = |d: &KinematicsData, g: &Group, r: &Vector3<f64>| {
@@ -450,6 +468,19 @@ mod tests {
             let bounds: Vec<f64> = (0..groups.len())
                 .map(|g| levers.growth(g, &data, &sweep, h))
                 .collect();
+            // Each point's own bound, never above its group's.
+            let point_bounds: Vec<Vec<f64>> = at_mid
+                .iter()
+                .enumerate()
+                .map(|(g, points)| {
+                    let b: Vec<f64> = points
+                        .iter()
+                        .map(|p| levers.point_growth(g, [p.x, p.y, p.z], &sweep, h))
+                        .collect();
+                    assert!(b.iter().all(|&b| b <= bounds[g] * (1.0 + 1e-12) + 1e-15));
+                    b
+                })
+                .collect();
             let mut moved = robot.kinematics_data();
             for k in 0..=40 {
                 let t = -h + 2.0 * h * k as f64 / 40.0;
@@ -460,19 +491,25 @@ mod tests {
                 }
                 robot.forward_kinematics_joints(&q, &mut moved).unwrap();
                 for (g, group) in groups.iter().enumerate() {
-                    for (r, m) in offsets.iter().zip(&at_mid[g]) {
+                    for ((r, m), &pb) in offsets.iter().zip(&at_mid[g]).zip(&point_bounds[g]) {
                         let d = (point(&moved, group, r) - m).norm();
                         assert!(
-                            d <= bounds[g] * (1.0 + 1e-9) + 1e-12,
-                            "group {g}: moved {d}, bound {}",
+                            d <= pb * (1.0 + 1e-9) + 1e-12,
+                            "group {g}: moved {d}, point bound {pb}, group bound {}",
                             bounds[g]
                         );
                         worst = worst.max(d / bounds[g].max(1e-300));
+                        worst_point = worst_point.max(d / pb.max(1e-300));
                     }
                 }
             }
         }
-        // The bound is not vacuous: some point comes within a factor 3 of it.
+        // The bounds are not vacuous: some point comes within a factor 3 of its group's bound,
+        // and closer still to its own.
         assert!(worst > 1.0 / 3.0, "loosest case {worst}");
+        assert!(
+            worst_point >= worst,
+            "point bounds {worst_point}, group bounds {worst}"
+        );
     }
 }

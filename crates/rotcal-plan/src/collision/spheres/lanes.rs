@@ -186,7 +186,7 @@ impl SphereChecker {
                     let cl = [c[0][l], c[1][l], c[2][l]];
                     (single || p.box_touches(cl, link.radius)) && p.touches(cl, link.radius)
                 });
-                if near && p.touches_any(&x[a..b], &y[a..b], &z[a..b], &r[a..b], 0.0) {
+                if near && p.touches_any(&x[a..b], &y[a..b], &z[a..b], &r[a..b], |_| 0.0) {
                     return false;
                 }
             }

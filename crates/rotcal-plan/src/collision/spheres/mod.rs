@@ -103,6 +103,9 @@ pub(crate) struct Placed {
     grow: Vec<f64>,
     /// Per rigid body, the largest growth of its links.
     body_grow: Vec<f64>,
+    /// Per sphere, how much it is grown in a swept check (its centre's own bound; at most its
+    /// link's `grow`, which the culls use).
+    sphere_grow: Vec<f64>,
     /// The growth scratch of the motion being certified (per link: [`Levers`] has one group
     /// per link).
     sweep: SweepData,
@@ -309,6 +312,7 @@ impl SphereChecker {
                 body_centres: vec![[0.0; 3]; bodies.len()],
                 grow: vec![0.0; links.len()],
                 body_grow: vec![0.0; bodies.len()],
+                sphere_grow: vec![0.0; n],
                 sweep: SweepData::default(),
             },
             // One lever group per link: a link's spheres grow by its own displacement bound.
@@ -356,7 +360,7 @@ impl SphereChecker {
                     bi,
                     &Matrix3::identity(),
                     &Vector3::zeros(),
-                    false,
+                    None,
                     &mut placed,
                 );
                 checker.fixed_collides |= !free;
@@ -377,16 +381,18 @@ impl SphereChecker {
     }
 
     /// Place the spheres of rigid body `bi` with rotation `m` and translation `t` into `placed`
-    /// and test them (each link's grown by its growth in `placed` when `grown`) against the
-    /// scene; `false` on contact.
+    /// and test them against the scene; `false` on contact. With `sweep = Some(h)`, each
+    /// sphere is grown by its displacement bound over the piece of half-length `h` of the
+    /// motion prepared in `placed` (see [`SphereChecker::is_free_grown`]).
     fn place_body(
         &self,
         bi: usize,
         m: &Matrix3<f64>,
         t: &Vector3<f64>,
-        grown: bool,
+        sweep: Option<f64>,
         placed: &mut Placed,
     ) -> bool {
+        let grown = sweep.is_some();
         let body = &self.bodies[bi];
         let (s, e) = body.spheres;
         let Placed {
@@ -399,6 +405,8 @@ impl SphereChecker {
             candidates,
             grow,
             body_grow,
+            sphere_grow,
+            sweep: sweep_data,
             ..
         } = placed;
         // The expression of the sphere loop below (and of the lane checker).
@@ -435,12 +443,21 @@ impl SphereChecker {
             wy[i] = m[(1, 0)] * px[i] + m[(1, 1)] * py[i] + m[(1, 2)] * pz[i] + t.y;
             wz[i] = m[(2, 0)] * px[i] + m[(2, 1)] * py[i] + m[(2, 2)] * pz[i] + t.z;
         }
+        if let (Some(h), Some(levers)) = (sweep, &self.levers) {
+            for li in body.links.0..body.links.1 {
+                for i in self.links[li].start..self.links[li].end {
+                    let p = [x[i], y[i], z[i]];
+                    sphere_grow[i] = levers.point_growth(li, p, sweep_data, h);
+                }
+            }
+        }
         let single = body.links.1 - body.links.0 == 1;
         for li in body.links.0..body.links.1 {
             let l = &self.links[li];
             let c = if single { cb } else { place(l.centre) };
             link_centres[li] = c;
             let grow = if grown { grow[li] } else { 0.0 };
+            let sphere_grow = &sphere_grow[l.start..l.end];
             for &k in candidates.iter() {
                 let p = &self.primitives[k];
                 if !single && !p.box_touches(c, l.radius + grow) {
@@ -452,7 +469,7 @@ impl SphereChecker {
                         &y[l.start..l.end],
                         &z[l.start..l.end],
                         &self.r[l.start..l.end],
-                        grow,
+                        |i| if grown { sphere_grow[i] } else { 0.0 },
                     )
                 {
                     return false;
@@ -465,7 +482,7 @@ impl SphereChecker {
     /// Whether the robot, placed by the last [`Robot::forward_kinematics_joints`] call into `data`, is
     /// free of collisions with the scene and itself.
     pub(crate) fn is_free(&self, data: &KinematicsData, placed: &mut Placed) -> bool {
-        self.free(data, placed, false)
+        self.free(data, placed, None)
     }
 
     /// Prepares `placed` for swept checks ([`SphereChecker::is_free_grown`]) along the straight
@@ -478,10 +495,12 @@ impl SphereChecker {
         true
     }
 
-    /// [`SphereChecker::is_free`] with the spheres of every link grown by its displacement
-    /// bound over the piece of half-length `scale` (a fraction of the motion of signed joint
-    /// steps `delta` that [`SphereChecker::start_sweep`] prepared) around the placed state: its
-    /// sweep over that piece. Needs [`SphereChecker::levers`].
+    /// [`SphereChecker::is_free`] with every sphere grown by its displacement bound over the
+    /// piece of half-length `scale` (a fraction of the motion of signed joint steps `delta`
+    /// that [`SphereChecker::start_sweep`] prepared) around the placed state: its sweep over
+    /// that piece. Each sphere takes its centre's own bound ([`Levers::point_growth`]), the
+    /// bounding-sphere culls their link's ([`Levers::growth`], never less). Needs
+    /// [`SphereChecker::levers`].
     pub(crate) fn is_free_grown(
         &self,
         data: &KinematicsData,
@@ -501,10 +520,11 @@ impl SphereChecker {
                 .iter()
                 .fold(0.0, |a, &g| a.max(g));
         }
-        self.free(data, placed, scale > 0.0)
+        self.free(data, placed, (scale > 0.0).then_some(scale))
     }
 
-    fn free(&self, data: &KinematicsData, placed: &mut Placed, grown: bool) -> bool {
+    fn free(&self, data: &KinematicsData, placed: &mut Placed, sweep: Option<f64>) -> bool {
+        let grown = sweep.is_some();
         if self.fixed_collides {
             return false;
         }
@@ -516,7 +536,7 @@ impl SphereChecker {
                 bi,
                 pose.rotation.matrix(),
                 &pose.translation.vector,
-                grown,
+                sweep,
                 placed,
             ) {
                 return false;
@@ -530,6 +550,7 @@ impl SphereChecker {
             body_centres,
             grow,
             body_grow,
+            sphere_grow,
             ..
         } = placed;
         for bp in &self.body_pairs {
@@ -578,10 +599,13 @@ impl SphereChecker {
                             hits += u32::from(dx * dx + dy * dy + dz * dz <= row[j]);
                         }
                     } else {
-                        // Grown: the contact distance of each checked pair plus the growth.
+                        // Grown: the contact distance of each checked pair plus the two
+                        // spheres' growth.
+                        let (ga, gb) = (sphere_grow[i], &sphere_grow[lb.start..lb.end]);
+                        let gb = &gb[..n];
                         for j in 0..n {
                             let (dx, dy, dz) = (ax - bx[j], ay - by[j], az - bz[j]);
-                            let reach = row[j].max(0.0).sqrt() + g;
+                            let reach = row[j].max(0.0).sqrt() + ga + gb[j];
                             hits += u32::from(
                                 row[j] >= 0.0 && dx * dx + dy * dy + dz * dz <= reach * reach,
                             );

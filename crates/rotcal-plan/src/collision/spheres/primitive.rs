@@ -113,7 +113,7 @@ impl Primitive {
         }
     }
 
-    /// Whether any of the balls `(x[i], y[i], z[i], r[i] + grow)` touches the primitive: a
+    /// Whether any of the balls `(x[i], y[i], z[i], r[i] + grow(i))` touches the primitive: a
     /// branch-free loop over the slices (vectorised), one match outside it.
     #[inline(always)]
     pub(super) fn touches_any(
@@ -122,7 +122,7 @@ impl Primitive {
         y: &[f64],
         z: &[f64],
         r: &[f64],
-        grow: f64,
+        grow: impl Fn(usize) -> f64,
     ) -> bool {
         let n = x.len().min(y.len()).min(z.len()).min(r.len());
         let (x, y, z, r) = (&x[..n], &y[..n], &z[..n], &r[..n]);
@@ -136,7 +136,7 @@ impl Primitive {
                     let ex = pos((a0[0] * dx + a0[1] * dy + a0[2] * dz).abs() - half[0]);
                     let ey = pos((a1[0] * dx + a1[1] * dy + a1[2] * dz).abs() - half[1]);
                     let ez = pos((a2[0] * dx + a2[1] * dy + a2[2] * dz).abs() - half[2]);
-                    let rr = r[i] + grow + rounding;
+                    let rr = r[i] + grow(i) + rounding;
                     hit |= ex * ex + ey * ey + ez * ez <= rr * rr;
                 }
             }
@@ -151,7 +151,7 @@ impl Primitive {
                     let lz = a2[0] * dx + a2[1] * dy + a2[2] * dz;
                     let dr = pos((lx * lx + ly * ly).sqrt() - radius);
                     let dh = pos(lz.abs() - half_length);
-                    let rr = r[i] + grow;
+                    let rr = r[i] + grow(i);
                     hit |= dr * dr + dh * dh <= rr * rr;
                 }
             }
