@@ -99,12 +99,11 @@ pub(crate) struct Placed {
     excess: Vec<f64>,
     /// Obstacles whose box the current body's bounding sphere touches.
     candidates: Vec<usize>,
-    /// Per link, how much its spheres are grown in a swept check (m).
+    /// Per link, the largest growth of its spheres in a swept check (m).
     grow: Vec<f64>,
     /// Per rigid body, the largest growth of its links.
     body_grow: Vec<f64>,
-    /// Per sphere, how much it is grown in a swept check (its centre's own bound; at most its
-    /// link's `grow`, which the culls use).
+    /// Per sphere, how much it is grown in a swept check (its centre's own bound).
     sphere_grow: Vec<f64>,
     /// The growth scratch of the motion being certified (per link: [`Levers`] has one group
     /// per link).
@@ -417,6 +416,28 @@ impl SphereChecker {
                 m[(2, 0)] * c[0] + m[(2, 1)] * c[1] + m[(2, 2)] * c[2] + t.z,
             ]
         };
+        let (wx, wy, wz) = (&mut x[s..e], &mut y[s..e], &mut z[s..e]);
+        let (px, py, pz) = (&self.lx[s..e], &self.ly[s..e], &self.lz[s..e]);
+        for i in 0..e - s {
+            wx[i] = m[(0, 0)] * px[i] + m[(0, 1)] * py[i] + m[(0, 2)] * pz[i] + t.x;
+            wy[i] = m[(1, 0)] * px[i] + m[(1, 1)] * py[i] + m[(1, 2)] * pz[i] + t.y;
+            wz[i] = m[(2, 0)] * px[i] + m[(2, 1)] * py[i] + m[(2, 2)] * pz[i] + t.z;
+        }
+        if let (Some(h), Some(levers)) = (sweep, &self.levers) {
+            // Each sphere's own bound; a link's and the body's are their spheres' largest.
+            let mut body_max: f64 = 0.0;
+            for li in body.links.0..body.links.1 {
+                let mut link_max: f64 = 0.0;
+                for i in self.links[li].start..self.links[li].end {
+                    let g = levers.point_growth(li, [x[i], y[i], z[i]], sweep_data, h);
+                    sphere_grow[i] = g;
+                    link_max = link_max.max(g);
+                }
+                grow[li] = link_max;
+                body_max = body_max.max(link_max);
+            }
+            body_grow[bi] = body_max;
+        }
         // Broad phase of the whole body against every obstacle box (one vectorised loop).
         let cb = place(body.centre);
         body_centres[bi] = cb;
@@ -436,21 +457,6 @@ impl SphereChecker {
         }
         candidates.clear();
         candidates.extend((0..n).filter(|&k| excess[k] <= 0.0));
-        let (wx, wy, wz) = (&mut x[s..e], &mut y[s..e], &mut z[s..e]);
-        let (px, py, pz) = (&self.lx[s..e], &self.ly[s..e], &self.lz[s..e]);
-        for i in 0..e - s {
-            wx[i] = m[(0, 0)] * px[i] + m[(0, 1)] * py[i] + m[(0, 2)] * pz[i] + t.x;
-            wy[i] = m[(1, 0)] * px[i] + m[(1, 1)] * py[i] + m[(1, 2)] * pz[i] + t.y;
-            wz[i] = m[(2, 0)] * px[i] + m[(2, 1)] * py[i] + m[(2, 2)] * pz[i] + t.z;
-        }
-        if let (Some(h), Some(levers)) = (sweep, &self.levers) {
-            for li in body.links.0..body.links.1 {
-                for i in self.links[li].start..self.links[li].end {
-                    let p = [x[i], y[i], z[i]];
-                    sphere_grow[i] = levers.point_growth(li, p, sweep_data, h);
-                }
-            }
-        }
         let single = body.links.1 - body.links.0 == 1;
         for li in body.links.0..body.links.1 {
             let l = &self.links[li];
@@ -499,7 +505,7 @@ impl SphereChecker {
     /// piece of half-length `scale` (a fraction of the motion of signed joint steps `delta`
     /// that [`SphereChecker::start_sweep`] prepared) around the placed state: its sweep over
     /// that piece. Each sphere takes its centre's own bound ([`Levers::point_growth`]), the
-    /// bounding-sphere culls their link's ([`Levers::growth`], never less). Needs
+    /// bounding-sphere culls of a link or body the largest of its spheres'. Needs
     /// [`SphereChecker::levers`].
     pub(crate) fn is_free_grown(
         &self,
@@ -512,14 +518,6 @@ impl SphereChecker {
             return false;
         };
         levers.place_sweep(data, delta, &mut placed.sweep);
-        for (li, g) in placed.grow.iter_mut().enumerate() {
-            *g = levers.growth(li, data, &placed.sweep, scale);
-        }
-        for (b, body) in self.bodies.iter().enumerate() {
-            placed.body_grow[b] = placed.grow[body.links.0..body.links.1]
-                .iter()
-                .fold(0.0, |a, &g| a.max(g));
-        }
         self.free(data, placed, (scale > 0.0).then_some(scale))
     }
 
