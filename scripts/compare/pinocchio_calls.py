@@ -6,10 +6,10 @@ CRBA and ABA against a Pinocchio Python loop, on 1 and 2 threads.
 
 Needs `pin` and `example-robot-data` from PyPI; the URDFs are example-robot-data's own. The
 batch timings run in two worker processes, one started with RAYON_NUM_THREADS=1 and one with
-2, asked in turn, so that every ratio compares timings taken side by side. numpy's OpenBLAS
-threads are held to one (they spin on the second core after start-up, where the two-thread
-batches run). Prints Markdown tables: times are the median over the repeats, ratios the median
-of per-repeat ratios.
+2, asked in turn (which one first alternates), so that every ratio compares timings taken side
+by side. numpy's OpenBLAS threads are held to one (they spin on the second core after
+start-up, where the two-thread batches run). Prints Markdown tables: times are the median over
+the repeats, ratios the median of per-repeat ratios.
 """
 
 from __future__ import annotations
@@ -151,8 +151,12 @@ def batches(name: str, robot: rotcal.Robot, model: object, data: object, order: 
     for what, loop in loops.items():
         ask("1", what), ask("2", what)  # warm-up
         one, two, pin_t, speedup1, scaling = [], [], [], [], []
-        for _ in range(repeats):
-            t1, t2 = ask("1", what), ask("2", what)
+        for r in range(repeats):
+            # The worker asked first after the Pinocchio loop wakes on a cold machine: alternate.
+            if r % 2 == 0:
+                t1, t2 = ask("1", what), ask("2", what)
+            else:
+                t2, t1 = ask("2", what), ask("1", what)
             start = time.perf_counter()
             loop()
             tp = time.perf_counter() - start
