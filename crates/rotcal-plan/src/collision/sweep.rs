@@ -228,7 +228,7 @@ impl Levers {
     /// joints (`a_i × (a_j × (p − o_j))`, `j` downstream), 1 for a revolute joint upstream of a
     /// prismatic one (`a_i × a_j`), and 0 when the upstream joint is prismatic (a translation
     /// upstream moves `p` and the downstream axes alike). Computed once per motion.
-    pub(crate) fn curvature(&self, g: usize, delta: &[f64]) -> f64 {
+    fn curvature(&self, g: usize, delta: &[f64]) -> f64 {
         let (first, end) = self.paths[g];
         let path = &self.path[first..end];
         // `path` runs from the group's own joint up to the root: the joints after `x` are
@@ -295,23 +295,13 @@ pub(crate) const MIN_GROWTH: f64 = 1e-6;
 /// motion grazing an obstacle along a long stretch).
 pub(crate) const MAX_CHECKS: usize = 100_000;
 
-/// Proves the straight motion over `[0, 1]` free (see the module docs) by pieces laid end to end
-/// from `t = 0`: `free_grown(t, scale)` must say whether the state at `t`, with every group
-/// grown by `scale` times its displacement over the whole motion, is free; `scale` is half the
-/// piece's length. A piece whose midpoint check passes is proven and the next one is tried twice
-/// as long; a piece that fails is halved, down to a growth of [`MIN_GROWTH`]. `largest` is the
-/// largest displacement of any group over the whole motion.
-///
-/// Against bisection of the whole motion (which proves the same pieces, but tests every failed
-/// parent as well), a free motion costs about one check per proven piece plus one per change of
-/// piece length. A colliding motion is refused where the pieces shrink to nothing, so callers
-/// that expect collisions check samples first ([`MotionCheck::Certified`](super::MotionCheck)).
 /// Proven pieces in a row after which the next piece is tried longer, and by what factor.
 /// Certifying the returned paths of the UR5 MotionBenchMaker `box` problems took the fewest
 /// checks when pieces never grow (clearance along a path segment changes slowly); growing by
 /// 1.5 after two proven pieces costs 6 % more checks there and keeps a motion that leaves a
 /// tight spot from crawling on at the tight spot's piece length.
 const GROW_AFTER: u32 = 2;
+/// See [`GROW_AFTER`].
 const GROW_BY: f64 = 1.5;
 
 /// Proves the straight motion over `[0, 1]` free (see the module docs) by pieces laid end to end
