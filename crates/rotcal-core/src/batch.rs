@@ -53,7 +53,7 @@ fn check_rows(what: &'static str, values: &[f64], rows: usize, width: usize) -> 
             got: values.len(),
         });
     }
-    match values.iter().position(|v| !v.is_finite()) {
+    match first_non_finite(values) {
         Some(k) => Err(CoreError::InvalidArgument(format!(
             "{what}: non-finite value at sample {}, column {}",
             k / width.max(1),
@@ -61,6 +61,27 @@ fn check_rows(what: &'static str, values: &[f64], rows: usize, width: usize) -> 
         ))),
         None => Ok(()),
     }
+}
+
+/// Values per block of the finite-value scan.
+const SCAN_BLOCK: usize = 4096;
+
+/// The index of the first non-finite value, if any. Blocks of [`SCAN_BLOCK`] values are
+/// scanned without early exit (so the test runs in SIMD lanes), on rayon's pool when the
+/// input spans several blocks; the exact index is then found in the first failing block.
+/// The input check of a large batch was otherwise the serial part of a parallel call.
+fn first_non_finite(values: &[f64]) -> Option<usize> {
+    let finite = |block: &[f64]| block.iter().fold(true, |ok, v| ok & v.is_finite());
+    let block = if values.len() > SCAN_BLOCK && rayon::current_num_threads() > 1 {
+        values.par_chunks(SCAN_BLOCK).position_first(|b| !finite(b))
+    } else {
+        values.chunks(SCAN_BLOCK).position(|b| !finite(b))
+    }?;
+    let start = block * SCAN_BLOCK;
+    values[start..]
+        .iter()
+        .position(|v| !v.is_finite())
+        .map(|k| start + k)
 }
 
 /// The number of samples in a joint batch `q` (`N x dof`), checked whole.

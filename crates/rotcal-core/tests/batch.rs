@@ -231,6 +231,25 @@ fn bad_batch_input_names_the_problem() {
     let err = robot.forward_dynamics_batch(&q, &nan, &q, ForwardMethod::Aba, &o, &mut out);
     let msg = err.unwrap_err().to_string();
     assert!(msg.contains("sample 7, column 2"), "{msg}");
+    // Large batches are scanned in blocks, on the pool: the first bad value is still the one
+    // named, on any thread count (an infinity at sample 1500, a NaN after it in another block).
+    let big = 2000;
+    let mut v = vec![0.1; big * 6];
+    v[1500 * 6 + 3] = f64::INFINITY;
+    v[1900 * 6] = f64::NAN;
+    let (q_big, mut big_out) = (vec![0.1; big * 6], vec![0.0; big * 6]);
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let err = pool.install(|| robot.rnea_batch(&q_big, &v, &q_big, &o, &mut big_out));
+        let msg = err.unwrap_err().to_string();
+        assert!(
+            msg.contains("sample 1500, column 3"),
+            "{threads} threads: {msg}"
+        );
+    }
     // Output of the wrong size.
     let mut small = vec![0.0; rows * 6 - 1];
     assert!(matches!(
