@@ -47,7 +47,8 @@ pub struct MbmArgs {
     /// Time limit per problem (s, at most a day).
     #[arg(long, default_value_t = 2.0)]
     max_time: f64,
-    /// Largest joint-space step between sampled states of a motion (rad, 1e-4 to 1).
+    /// Largest joint-space step between sampled states of a motion (rad, 1e-4 to 1; default
+    /// VAMP's 1/32).
     #[arg(long, default_value_t = MbmOptions::default().resolution)]
     resolution: f64,
     /// RRT-Connect range: the longest extension of a tree (rad, 1e-3 to 10; VAMP's settings

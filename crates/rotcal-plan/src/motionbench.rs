@@ -14,7 +14,9 @@
 //! Planner: RRT-Connect (range `step`, default 1.0 rad as VAMP's Panda setting; with VAMP's
 //! direct try, tree balancing and dynamic domain unless switched off) with
 //! [`PostProcess::shortest`] (farthest-visible pruning, shortcuts, corner-cutting B-spline);
-//! motions are checked at `resolution` (default 0.02 rad) in bisection order.
+//! motions are sampled at `resolution` (default 1/32 rad, VAMP's for both robots) in bisection
+//! order, and every segment of a returned path is certified (see [`MotionCheck`]), so the
+//! samples only decide which motions the search keeps (BENCHMARKS.md compares 0.02 rad).
 
 use std::path::Path;
 use std::time::Duration;
@@ -241,12 +243,16 @@ impl MbmRobot {
     }
 }
 
+/// VAMP's motion-check resolution for the UR5 and the Panda (32 states per radian).
+pub const VAMP_RESOLUTION: f64 = 1.0 / 32.0;
+
 /// Runner options.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MbmOptions {
     /// RRT-Connect range (rad).
     pub step: f64,
-    /// Motion-check resolution (rad).
+    /// Largest joint-space step between the sampled states of a motion (rad; default
+    /// [`VAMP_RESOLUTION`]).
     pub resolution: f64,
     /// Time limit per problem.
     pub max_time: Duration,
@@ -276,7 +282,7 @@ impl Default for MbmOptions {
     fn default() -> Self {
         Self {
             step: 1.0,
-            resolution: 0.02,
+            resolution: VAMP_RESOLUTION,
             max_time: Duration::from_secs(2),
             max_iterations: 200_000,
             max_problems: None,

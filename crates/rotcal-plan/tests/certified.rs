@@ -15,7 +15,7 @@ use rotcal_plan::collision::{
     three_workstations, ArmSpace, CollisionWorld, ModelOptions, MotionCheck, Obstacle,
     RobotCollisionModel, Shape,
 };
-use rotcal_plan::motionbench::{load_robot, MbmScenario, SCENARIOS};
+use rotcal_plan::motionbench::{load_robot, MbmOptions, MbmScenario, SCENARIOS};
 use rotcal_plan::space::{distance, interpolate};
 use rotcal_plan::{
     ConfigurationSpace, Limits, Planner, PostProcess, Problem, RrtConnect, RrtConnectSettings,
@@ -244,8 +244,14 @@ fn planned_paths_pass_a_dense_recheck<const N: usize>(name: &str) {
         let file = MbmScenario::from_file(dir.join(name).join(format!("{sc}.json"))).unwrap();
         for p in &file.problems {
             let world = CollisionWorld::new(&p.obstacles().unwrap()).unwrap();
-            let space =
-                ArmSpace::<N>::new(robot.robot.clone(), robot.model.clone(), world, 0.02).unwrap();
+            // The runner's sampling (VAMP's resolution): the coarsest the search gets.
+            let space = ArmSpace::<N>::new(
+                robot.robot.clone(),
+                robot.model.clone(),
+                world,
+                MbmOptions::default().resolution,
+            )
+            .unwrap();
             let q = |v: &[f64]| <[f64; N]>::try_from(v).unwrap();
             let problem = Problem {
                 start: q(&p.start),
