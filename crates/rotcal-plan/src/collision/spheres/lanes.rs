@@ -6,7 +6,7 @@
 //! "every configuration is free", exactly as [`SphereChecker::is_free`] on each of them (same
 //! expressions, same rounding).
 
-use rotcal_core::KinematicsLanes;
+use rotcal_core::{KinematicsLanes, Quad};
 
 use super::primitive::pos;
 use super::SphereChecker;
@@ -140,9 +140,13 @@ impl SphereChecker {
         // Broad phase: the obstacles whose box the body's bounding sphere touches in some lane.
         let r2 = body.radius * body.radius;
         candidates.clear();
-        for k in 0..self.primitives.len() {
-            let (ox, oy, oz) = (self.ox[k], self.oy[k], self.oz[k]);
-            let (hx, hy, hz) = (self.hx[k], self.hy[k], self.hz[k]);
+        // Slices of the obstacle count: no index checks in the loop.
+        let n = self.primitives.len();
+        let (oxs, oys, ozs) = (&self.ox[..n], &self.oy[..n], &self.oz[..n]);
+        let (hxs, hys, hzs) = (&self.hx[..n], &self.hy[..n], &self.hz[..n]);
+        for k in 0..n {
+            let (ox, oy, oz) = (oxs[k], oys[k], ozs[k]);
+            let (hx, hy, hz) = (hxs[k], hys[k], hzs[k]);
             let mut touches = false;
             for l in 0..LANES {
                 let ex = pos((cb[0][l] - ox).abs() - hx);
@@ -166,13 +170,15 @@ impl SphereChecker {
             wy.as_chunks_mut::<LANES>().0,
             wz.as_chunks_mut::<LANES>().0,
         );
+        // In `Quad` arithmetic, one vector operation per term: written lane by lane, the
+        // compiler kept the 36 pose entries as scalars and placed every lane on its own.
+        let (mq, tq) = (m.map(|row| row.map(Quad)), t.map(Quad));
         let local = px.iter().zip(py).zip(pz);
         for (((wx, wy), wz), ((&px, &py), &pz)) in wx.iter_mut().zip(wy).zip(wz).zip(local) {
-            for l in 0..LANES {
-                wx[l] = m[0][0][l] * px + m[0][1][l] * py + m[0][2][l] * pz + t[0][l];
-                wy[l] = m[1][0][l] * px + m[1][1][l] * py + m[1][2][l] * pz + t[1][l];
-                wz[l] = m[2][0][l] * px + m[2][1][l] * py + m[2][2][l] * pz + t[2][l];
-            }
+            let (px, py, pz) = (Quad([px; LANES]), Quad([py; LANES]), Quad([pz; LANES]));
+            *wx = (mq[0][0] * px + mq[0][1] * py + mq[0][2] * pz + tq[0]).0;
+            *wy = (mq[1][0] * px + mq[1][1] * py + mq[1][2] * pz + tq[1]).0;
+            *wz = (mq[2][0] * px + mq[2][1] * py + mq[2][2] * pz + tq[2]).0;
         }
         let single = body.links.1 - body.links.0 == 1;
         for li in body.links.0..body.links.1 {
