@@ -269,16 +269,36 @@ impl Levers {
         (linear * h + 0.5 * sweep.curvature[g] * h * h).min(sweep.global[g] * h)
     }
 
-    /// How far the point `p` (world, at the state placed in `sweep`) of group `g` moves over
-    /// the piece of half-length `h`: [`Levers::growth`] with the point's own velocity
-    /// `ω × p + shift` in place of the centre's plus `|ω|` times the spread (never more).
+    /// How far points (world, at the state placed in `sweep`) of group `g` move over the piece
+    /// of half-length `h`: [`Levers::growth`] with each point's own velocity `ω × p + shift` in
+    /// place of the centre's plus `|ω|` times the spread (never more).
+    /// The bound of each of the points `(xs[i], ys[i], zs[i])` into `out[i]`, in one pass the
+    /// compiler vectorises; returns the largest (0 for none).
     #[inline]
-    pub(crate) fn point_growth(&self, g: usize, p: [f64; 3], sweep: &SweepData, h: f64) -> f64 {
+    pub(crate) fn points_growth(
+        &self,
+        g: usize,
+        [xs, ys, zs]: [&[f64]; 3],
+        sweep: &SweepData,
+        h: f64,
+        out: &mut [f64],
+    ) -> f64 {
         let Some(k) = self.groups[g].joint else {
+            out.fill(0.0);
             return 0.0;
         };
-        let velocity = sweep.spin[k].cross(&Vector3::from(p)) + sweep.shift[k];
-        (velocity.norm() * h + 0.5 * sweep.curvature[g] * h * h).min(sweep.global[g] * h)
+        let (w, v) = (sweep.spin[k], sweep.shift[k]);
+        let (curve, cap) = (0.5 * sweep.curvature[g] * h * h, sweep.global[g] * h);
+        let mut largest: f64 = 0.0;
+        for (((o, &x), &y), &z) in out.iter_mut().zip(xs).zip(ys).zip(zs) {
+            // ω × p + shift
+            let vx = w.y * z - w.z * y + v.x;
+            let vy = w.z * x - w.x * z + v.y;
+            let vz = w.x * y - w.y * x + v.z;
+            *o = ((vx * vx + vy * vy + vz * vz).sqrt() * h + curve).min(cap);
+            largest = largest.max(*o);
+        }
+        largest
     }
 
     /// Number of groups.
@@ -463,10 +483,10 @@ mod tests {
                 .iter()
                 .enumerate()
                 .map(|(g, points)| {
-                    let b: Vec<f64> = points
-                        .iter()
-                        .map(|p| levers.point_growth(g, [p.x, p.y, p.z], &sweep, h))
-                        .collect();
+                    let coordinate = |k: usize| points.iter().map(|p| p[k]).collect::<Vec<_>>();
+                    let (xs, ys, zs) = (coordinate(0), coordinate(1), coordinate(2));
+                    let mut b = vec![0.0; points.len()];
+                    levers.points_growth(g, [&xs, &ys, &zs], &sweep, h, &mut b);
                     assert!(b.iter().all(|&b| b <= bounds[g] * (1.0 + 1e-12) + 1e-15));
                     b
                 })

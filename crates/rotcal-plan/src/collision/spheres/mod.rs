@@ -427,12 +427,10 @@ impl SphereChecker {
             // Each sphere's own bound; a link's and the body's are their spheres' largest.
             let mut body_max: f64 = 0.0;
             for li in body.links.0..body.links.1 {
-                let mut link_max: f64 = 0.0;
-                for i in self.links[li].start..self.links[li].end {
-                    let g = levers.point_growth(li, [x[i], y[i], z[i]], sweep_data, h);
-                    sphere_grow[i] = g;
-                    link_max = link_max.max(g);
-                }
+                let (a, b) = (self.links[li].start, self.links[li].end);
+                let points = [&x[a..b], &y[a..b], &z[a..b]];
+                let link_max =
+                    levers.points_growth(li, points, sweep_data, h, &mut sphere_grow[a..b]);
                 grow[li] = link_max;
                 body_max = body_max.max(link_max);
             }
@@ -504,7 +502,7 @@ impl SphereChecker {
     /// [`SphereChecker::is_free`] with every sphere grown by its displacement bound over the
     /// piece of half-length `scale` (a fraction of the motion of signed joint steps `delta`
     /// that [`SphereChecker::start_sweep`] prepared) around the placed state: its sweep over
-    /// that piece. Each sphere takes its centre's own bound ([`Levers::point_growth`]), the
+    /// that piece. Each sphere takes its centre's own bound ([`Levers::points_growth`]), the
     /// bounding-sphere culls of a link or body the largest of its spheres'. Needs
     /// [`SphereChecker::levers`].
     pub(crate) fn is_free_grown(
