@@ -188,11 +188,9 @@ impl SphereChecker {
             let (a, b) = (link.start * LANES, link.end * LANES);
             for &k in candidates.iter() {
                 let p = &self.primitives[k];
-                let near = (0..LANES).any(|l| {
-                    let cl = [c[0][l], c[1][l], c[2][l]];
-                    (single || p.box_touches(cl, link.radius)) && p.touches(cl, link.radius)
-                });
-                if near && p.touches_any(&x[a..b], &y[a..b], &z[a..b], &r[a..b], |_| 0.0) {
+                if p.touches_in_lanes(&c, link.radius, single)
+                    && p.touches_any(&x[a..b], &y[a..b], &z[a..b], &r[a..b], |_| 0.0)
+                {
                     return false;
                 }
             }

@@ -113,6 +113,52 @@ impl Primitive {
         }
     }
 
+    /// Whether, in any of the lanes `l` of the centres `c[k][l]`, a ball of radius `r` touches
+    /// the primitive (after touching its world box too, unless `skip_box`): the tests of
+    /// [`Primitive::box_touches`] and [`Primitive::touches`] lane by lane, branch-free (the same
+    /// bits, and it vectorises).
+    #[inline(always)]
+    pub(super) fn touches_in_lanes<const L: usize>(
+        &self,
+        c: &[[f64; L]; 3],
+        r: f64,
+        skip_box: bool,
+    ) -> bool {
+        let mut near = [true; L];
+        if !skip_box {
+            for (l, near) in near.iter_mut().enumerate() {
+                *near = self.box_touches([c[0][l], c[1][l], c[2][l]], r);
+            }
+        }
+        let d: [[f64; L]; 3] = std::array::from_fn(|k| c[k].map(|v| v - self.centre[k]));
+        let local = |k: usize, l: usize| {
+            self.axes[k][0] * d[0][l] + self.axes[k][1] * d[1][l] + self.axes[k][2] * d[2][l]
+        };
+        let mut any = false;
+        match self.kind {
+            Kind::RoundedBox { half, rounding } => {
+                let rr = r + rounding;
+                for (l, &near) in near.iter().enumerate() {
+                    let e = |k: usize| pos(local(k, l).abs() - half[k]);
+                    let (ex, ey, ez) = (e(0), e(1), e(2));
+                    any |= near & (ex * ex + ey * ey + ez * ez <= rr * rr);
+                }
+            }
+            Kind::Cylinder {
+                radius,
+                half_length,
+            } => {
+                for (l, &near) in near.iter().enumerate() {
+                    let (lx, ly, lz) = (local(0, l), local(1, l), local(2, l));
+                    let dr = pos((lx * lx + ly * ly).sqrt() - radius);
+                    let dz = pos(lz.abs() - half_length);
+                    any |= near & (dr * dr + dz * dz <= r * r);
+                }
+            }
+        }
+        any
+    }
+
     /// Whether any of the balls `(x[i], y[i], z[i], r[i] + grow(i))` touches the primitive: a
     /// branch-free loop over the slices (vectorised), one match outside it.
     #[inline(always)]
