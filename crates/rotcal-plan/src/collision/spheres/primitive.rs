@@ -88,29 +88,7 @@ impl Primitive {
     /// Whether a ball (centre `p`, radius `r`) touches the primitive.
     #[inline(always)]
     pub(super) fn touches(&self, p: [f64; 3], r: f64) -> bool {
-        let d = [
-            p[0] - self.centre[0],
-            p[1] - self.centre[1],
-            p[2] - self.centre[2],
-        ];
-        let l = |k: usize| self.axes[k][0] * d[0] + self.axes[k][1] * d[1] + self.axes[k][2] * d[2];
-        match self.kind {
-            Kind::RoundedBox { half, rounding } => {
-                let e = |k: usize| pos(l(k).abs() - half[k]);
-                let (ex, ey, ez) = (e(0), e(1), e(2));
-                let rr = r + rounding;
-                ex * ex + ey * ey + ez * ez <= rr * rr
-            }
-            Kind::Cylinder {
-                radius,
-                half_length,
-            } => {
-                let (lx, ly, lz) = (l(0), l(1), l(2));
-                let dr = pos((lx * lx + ly * ly).sqrt() - radius);
-                let dz = pos(lz.abs() - half_length);
-                dr * dr + dz * dz <= r * r
-            }
-        }
+        self.touches_in_lanes(&[[p[0]], [p[1]], [p[2]]], r, true)
     }
 
     /// Whether, in any of the lanes `l` of the centres `c[k][l]`, a ball of radius `r` touches
