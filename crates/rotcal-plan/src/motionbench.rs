@@ -15,8 +15,9 @@
 //! direct try, tree balancing and dynamic domain unless switched off) with
 //! [`PostProcess::shortest`] (farthest-visible pruning, shortcuts, corner-cutting B-spline);
 //! motions are sampled at `resolution` (default 1/32 rad, VAMP's for both robots) in bisection
-//! order, and every segment of a returned path is certified (see [`MotionCheck`]), so the
-//! samples only decide which motions the search keeps (BENCHMARKS.md compares 0.02 rad).
+//! order; by default every segment of a returned path is then certified (see
+//! [`MotionCheck`]), so the samples only decide which motions the search keeps
+//! (BENCHMARKS.md compares 0.02 rad).
 
 use std::path::Path;
 use std::time::Duration;

@@ -269,11 +269,11 @@ impl Levers {
         (linear * h + 0.5 * sweep.curvature[g] * h * h).min(sweep.global[g] * h)
     }
 
-    /// How far points (world, at the state placed in `sweep`) of group `g` move over the piece
-    /// of half-length `h`: [`Levers::growth`] with each point's own velocity `ω × p + shift` in
-    /// place of the centre's plus `|ω|` times the spread (never more).
-    /// The bound of each of the points `(xs[i], ys[i], zs[i])` into `out[i]`, in one pass the
-    /// compiler vectorises; returns the largest (0 for none).
+    /// How far each of the points `(xs[i], ys[i], zs[i])` (world, at the state placed in
+    /// `sweep`) of group `g` moves over the piece of half-length `h`, into `out[i]`:
+    /// [`Levers::growth`] with the point's own velocity `ω × p + shift` in place of the
+    /// centre's plus `|ω|` times the spread (never more). One pass the compiler vectorises;
+    /// returns the largest bound (0 for no points).
     #[inline]
     pub(crate) fn points_growth(
         &self,
