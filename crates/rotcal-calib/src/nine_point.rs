@@ -16,6 +16,7 @@
 mod ransac;
 
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Point2, Vector2, Vector3};
+use rotcal_core::spec::Named;
 
 use crate::error::{CalibError, Result};
 
@@ -33,6 +34,15 @@ pub enum MapModel {
     Affine,
     /// A projective map (8 parameters).
     Homography,
+}
+
+impl Named for MapModel {
+    const WHAT: &'static str = "model";
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("similarity", Self::Similarity),
+        ("affine", Self::Affine),
+        ("homography", Self::Homography),
+    ];
 }
 
 impl MapModel {

@@ -29,6 +29,7 @@ use crate::kinematics::JacobianFrame;
 use crate::model::Robot;
 use crate::quad::QUAD;
 use crate::simd::prefetch;
+use crate::spec::Named;
 
 /// Samples per unit of parallel work.
 pub const BATCH_CHUNK: usize = 64;
@@ -41,6 +42,12 @@ pub enum ForwardMethod {
     Cholesky,
     /// The articulated-body algorithm ([`Robot::aba`]).
     Aba,
+}
+
+impl Named for ForwardMethod {
+    const WHAT: &'static str = "method";
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("cholesky", Self::Cholesky), ("aba", Self::Aba)];
 }
 
 /// Checks a batch input of `rows x width` values: length and finite entries (named by sample

@@ -30,8 +30,9 @@ use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedStr;
 use pyo3::types::{PyBytes, PyInt, PyString};
 use pyo3::PyClass;
+use rotcal_core::spec::Named;
 
-use crate::{RotcalOverflowError, RotcalTypeError};
+use crate::{RotcalOverflowError, RotcalTypeError, RotcalValueError};
 
 /// The Python type name of `obj` (for messages).
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
@@ -203,4 +204,10 @@ where
         let e: PyErr = e.into();
         RotcalTypeError::new_err(format!("{} (got {})", e, type_name(obj)))
     })
+}
+
+/// The setting called `name` ([`Named`]: solver, frame, integrator names), or a
+/// [`RotcalValueError`] that lists the names it takes.
+pub fn named<T: Named>(name: &str) -> PyResult<T> {
+    T::from_name(name).map_err(|e| RotcalValueError::new_err(e.to_string()))
 }

@@ -507,16 +507,7 @@ fn fit_nine_point(
     crate::guard::guarded(|| {
         let model: &str = model.as_deref().unwrap_or("affine");
         let robust: Option<&str> = robust.as_deref();
-        let model = match model {
-            "similarity" => MapModel::Similarity,
-            "affine" => MapModel::Affine,
-            "homography" => MapModel::Homography,
-            other => {
-                return Err(RotcalValueError::new_err(format!(
-                    "model must be 'similarity', 'affine' or 'homography', got '{other}'"
-                )))
-            }
-        };
+        let model: MapModel = crate::args::named(model)?;
         let (px, rb) = (
             points2(pixels, "pixels")?,
             points2(robot_points, "robot points")?,
@@ -648,27 +639,8 @@ fn hand_eye_calibration<'py>(
     crate::guard::guarded(|| {
         let setup: &str = setup.as_deref().unwrap_or("eye_in_hand");
         let method: &str = method.as_deref().unwrap_or("tsai_lenz");
-        let setup = match setup {
-            "eye_in_hand" => Setup::EyeInHand,
-            "eye_to_hand" => Setup::EyeToHand,
-            other => {
-                return Err(RotcalValueError::new_err(format!(
-                    "setup must be 'eye_in_hand' or 'eye_to_hand', got '{other}'"
-                )))
-            }
-        };
-        let method = match method {
-        "tsai_lenz" => Method::TsaiLenz,
-        "park_martin" => Method::ParkMartin,
-        "daniilidis" => Method::Daniilidis,
-        "horaud" => Method::Horaud,
-        "andreff" => Method::Andreff,
-        other => {
-            return Err(RotcalValueError::new_err(format!(
-                "method must be 'tsai_lenz', 'park_martin', 'daniilidis', 'horaud' or 'andreff', got '{other}'"
-            )))
-        }
-    };
+        let setup: Setup = crate::args::named(setup)?;
+        let method: Method = crate::args::named(method)?;
         let (robot, target) = (
             poses(robot_poses, "robot poses")?,
             poses(target_poses, "target poses")?,

@@ -743,15 +743,7 @@ fn simulate(
     crate::guard::guarded(|| {
         let integrator: &str = integrator.as_deref().unwrap_or("rk4");
         let robot: &PyRobot = &robot;
-        let integrator = match integrator {
-            "rk4" => Integrator::Rk4,
-            "euler" => Integrator::SemiImplicitEuler,
-            other => {
-                return Err(RotcalValueError::new_err(format!(
-                    "integrator must be 'rk4' or 'euler', got '{other}'"
-                )))
-            }
-        };
+        let integrator: Integrator = crate::args::named(integrator)?;
         let trajectory = reference_of(reference)?;
         let plant_options = crate::dynamics::options(gravity, payload, friction, tcp_wrench)?;
         let noise = (noise_q != 0.0 || noise_v != 0.0).then_some(SensorNoise {

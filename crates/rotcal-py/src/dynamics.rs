@@ -155,13 +155,7 @@ fn square_to_py<'py>(
 
 /// The forward-dynamics method named `method` (default `"cholesky"`).
 fn forward_method(method: Option<&str>) -> PyResult<ForwardMethod> {
-    match method.unwrap_or("cholesky") {
-        "cholesky" => Ok(ForwardMethod::Cholesky),
-        "aba" => Ok(ForwardMethod::Aba),
-        other => Err(RotcalValueError::new_err(format!(
-            "method must be 'cholesky' or 'aba', got '{other}'"
-        ))),
-    }
+    method.map_or(Ok(ForwardMethod::default()), crate::args::named)
 }
 
 /// Inverse dynamics by recursive Newton–Euler: the joint torques (n,) that produce the joint

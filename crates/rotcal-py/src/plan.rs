@@ -15,7 +15,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedStr;
 use pyo3::types::PyDict;
-use rotcal_core::spec::GeometrySpec;
+use rotcal_core::spec::{GeometrySpec, Named};
 use rotcal_plan::bench_runner::{run_benchmark as bench, BenchOptions, BenchReport};
 use rotcal_plan::collision::{
     load_scene, plan_batch, plan_between_poses as plan_poses, ArmModel, ArmPlan, ArmSpace,
@@ -25,7 +25,7 @@ use rotcal_plan::planner::{AnyPlanner, PlannerSpec};
 use rotcal_plan::scenario::{ObstacleSpec, Scenario};
 use rotcal_plan::timing::{
     time_optimal as topp, time_optimal_kinematic as topp_kinematic, JointPath, KinematicLimits,
-    TimedTrajectory, TimingError, TimingMethod, TimingOptions,
+    TimedTrajectory, TimingError, TimingOptions,
 };
 use rotcal_plan::{
     Bounds, ConfigurationSpace, ImprovedRrt, ImprovedRrtSettings, Limits, Map2, Map3, PlanResult,
@@ -327,27 +327,6 @@ macro_rules! on_arm {
             $body
         })
     };
-}
-
-/// The motion checks a `World` offers, by their Python names.
-const MOTION_CHECKS: [(&str, MotionCheck); 3] = [
-    ("certified_path", MotionCheck::CertifiedPath),
-    ("certified", MotionCheck::Certified),
-    ("discrete", MotionCheck::Discrete),
-];
-
-/// A motion check from its Python name.
-fn motion_check(name: &str) -> PyResult<MotionCheck> {
-    MOTION_CHECKS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|&(_, c)| c)
-        .ok_or_else(|| {
-            RotcalValueError::new_err(format!(
-                "motion_check: unknown check '{name}' (expected one of: {})",
-                MOTION_CHECKS.map(|(n, _)| n).join(", ")
-            ))
-        })
 }
 
 /// A 2-D or 3-D point map: a bounded box with exact obstacles (circles and convex polygons in
@@ -1027,7 +1006,7 @@ impl PyWorld {
     ) -> PyResult<Self> {
         crate::guard::guarded(|| {
             let motion_check = match motion_check {
-                Some(name) => self::motion_check(&name)?,
+                Some(name) => crate::args::named(&name)?,
                 None => MotionCheck::default(),
             };
             let scene = self::obstacles(obstacles)?;
@@ -1112,12 +1091,7 @@ impl PyWorld {
     /// The motion check: "certified_path", "certified" or "discrete" (see the constructor).
     #[getter(motion_check)]
     fn motion_check_name(&self) -> PyResult<&'static str> {
-        crate::guard::guarded(|| {
-            Ok(MOTION_CHECKS
-                .iter()
-                .find(|(_, c)| *c == self.motion_check)
-                .map_or("certified_path", |(n, _)| n))
-        })
+        crate::guard::guarded(|| Ok(self.motion_check.name()))
     }
 
     /// Number of obstacles.
@@ -1561,17 +1535,6 @@ impl PyTrajectory {
     }
 }
 
-/// The solver named by the `method` argument of the time parameterizations.
-fn timing_method(method: &str) -> PyResult<TimingMethod> {
-    match method {
-        "reachability" => Ok(TimingMethod::Reachability),
-        "socp" => Ok(TimingMethod::Socp),
-        other => Err(RotcalValueError::new_err(format!(
-            "method: expected \"reachability\" or \"socp\", got {other:?}"
-        ))),
-    }
-}
-
 /// The natural cubic spline through waypoints (K, n).
 fn joint_path(waypoints: &Bound<'_, PyAny>, n: usize) -> PyResult<JointPath> {
     let w = FloatArray::rows(waypoints, "waypoints", n)?;
@@ -1633,7 +1596,7 @@ fn time_optimal(
             start_speed,
             end_speed,
             max_iterations,
-            method: timing_method(method)?,
+            method: crate::args::named(method)?,
             refine,
         };
         let inner = py
@@ -1692,7 +1655,7 @@ fn time_optimal_kinematic(
             start_speed,
             end_speed,
             max_iterations,
-            method: timing_method(method)?,
+            method: crate::args::named(method)?,
             refine,
         };
         let inner = py

@@ -28,7 +28,7 @@ use rotcal_core::model::urdf::{
     load_urdf_file, load_urdf_str, InertiaPolicy, MimicPolicy, MissingMeshPolicy, UrdfOptions,
 };
 use rotcal_core::spec::DhRowSpec;
-use rotcal_core::{JacobianFrame, JointKind, JointLimits, Robot};
+use rotcal_core::{JointKind, JointLimits, Robot};
 
 use crate::convert::{
     fill_out, matrix6x_to_py, matrix_pose, matrix_pose_to_py, pose, pose_to_py, poses_to_py,
@@ -294,17 +294,6 @@ fn pose_batch<'py>(targets: &Bound<'py, PyAny>) -> PyResult<FloatArray<'py>> {
         _ => Err(RotcalValueError::new_err(format!(
             "IK targets: expected shape (N, 4, 4), got {}",
             shape_text(t.shape())
-        ))),
-    }
-}
-
-/// Parses a Jacobian reference frame name.
-fn jacobian_frame(name: &str) -> PyResult<JacobianFrame> {
-    match name {
-        "world" => Ok(JacobianFrame::World),
-        "local" => Ok(JacobianFrame::Local),
-        other => Err(RotcalValueError::new_err(format!(
-            "Jacobian frame must be 'world' or 'local', got '{other}'"
         ))),
     }
 }
@@ -867,7 +856,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         crate::guard::guarded(|| {
             let frame: &str = frame.as_deref().unwrap_or("world");
-            let reference = jacobian_frame(frame)?;
+            let reference = crate::args::named(frame)?;
             let n = self.inner.dof();
             let qs = FloatArray::rows(qs, "joint batch", n)?;
             let (values, rows) = (qs.values(), qs.shape()[0]);
@@ -894,7 +883,7 @@ impl PyRobot {
         crate::guard::guarded(|| {
             let name: &str = &name;
             let frame: &str = frame.as_deref().unwrap_or("world");
-            let reference = jacobian_frame(frame)?;
+            let reference = crate::args::named(frame)?;
             let index = self.frame(name)?;
             let n = self.inner.dof();
             let qs = FloatArray::rows(qs, "joint batch", n)?;
@@ -952,7 +941,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         crate::guard::guarded(|| {
             let frame: &str = frame.as_deref().unwrap_or("world");
-            let reference = jacobian_frame(frame)?;
+            let reference = crate::args::named(frame)?;
             let q = vector_values(q, "joint vector")?;
             with_jacobian_buffers(&self.inner, |data, j| {
                 self.inner
@@ -977,7 +966,7 @@ impl PyRobot {
         crate::guard::guarded(|| {
             let name: &str = &name;
             let frame: &str = frame.as_deref().unwrap_or("world");
-            let reference = jacobian_frame(frame)?;
+            let reference = crate::args::named(frame)?;
             let index = self.frame(name)?;
             let q = vector_values(q, "joint vector")?;
             with_jacobian_buffers(&self.inner, |data, j| {

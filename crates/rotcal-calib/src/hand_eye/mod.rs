@@ -30,6 +30,7 @@ mod refine;
 mod uncertainty;
 
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
+use rotcal_core::spec::Named;
 
 pub use refine::{refine, RefineOptions};
 pub use uncertainty::{HandEyeUncertainty, Noise};
@@ -43,6 +44,14 @@ pub enum Setup {
     EyeInHand,
     /// Fixed in the cell, the target on the gripper: X is base ← camera.
     EyeToHand,
+}
+
+impl Named for Setup {
+    const WHAT: &'static str = "setup";
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("eye_in_hand", Self::EyeInHand),
+        ("eye_to_hand", Self::EyeToHand),
+    ];
 }
 
 /// Closed-form solver for `AX = XB`.
@@ -60,6 +69,17 @@ pub enum Method {
     /// Andreff, Horaud and Espiau (1999): one linear Kronecker-product system for rotation and
     /// translation (OpenCV's `CALIB_HAND_EYE_ANDREFF`).
     Andreff,
+}
+
+impl Named for Method {
+    const WHAT: &'static str = "method";
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("tsai_lenz", Self::TsaiLenz),
+        ("park_martin", Self::ParkMartin),
+        ("daniilidis", Self::Daniilidis),
+        ("horaud", Self::Horaud),
+        ("andreff", Self::Andreff),
+    ];
 }
 
 impl Method {

@@ -5,6 +5,7 @@ use nalgebra::{IsometryMatrix3, Matrix6xX, Vector3, Vector6};
 use super::KinematicsData;
 use crate::error::{CoreError, Result};
 use crate::model::{JointKind, Robot};
+use crate::spec::Named;
 
 /// The axes a Jacobian is expressed in. In both cases the reference point is the origin of
 /// the frame in question (the TCP unless stated otherwise) and rows are
@@ -16,6 +17,12 @@ pub enum JacobianFrame {
     World,
     /// The frame's own axes (Pinocchio's `LOCAL`).
     Local,
+}
+
+impl Named for JacobianFrame {
+    const WHAT: &'static str = "Jacobian frame";
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("world", Self::World), ("local", Self::Local)];
 }
 
 impl Robot {

@@ -2,6 +2,7 @@
 //! (RK4) and semi-implicit (symplectic) Euler.
 
 use crate::error::{CoreError, Result};
+use crate::spec::Named;
 
 /// The default step: 1 ms (1 kHz).
 pub const DEFAULT_STEP: f64 = 1e-3;
@@ -15,6 +16,12 @@ pub enum Integrator {
     /// Semi-implicit Euler: `q̇ += h q̈(q, q̇)`, then `q += h q̇`. One evaluation per step,
     /// first order, symplectic (bounded energy error on conservative systems).
     SemiImplicitEuler,
+}
+
+impl Named for Integrator {
+    const WHAT: &'static str = "integrator";
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("rk4", Self::Rk4), ("euler", Self::SemiImplicitEuler)];
 }
 
 /// Advances `(q, q̇)` by fixed steps of a chosen [`Integrator`], with preallocated buffers

@@ -10,16 +10,19 @@
 //! | a posed shape | [`GeometrySpec`] (flat table, see [`geometry`]) of a [`Geometry`](crate::model::Geometry) | D-H collision entries, scene files, Python obstacle dicts |
 //! | a D-H row | [`DhRowSpec`] | D-H TOML `[[joints]]`, Python `Robot.from_dh` dicts |
 //! | an inertial | [`InertialSpec`] | D-H TOML, Python D-H dicts |
+//! | a setting's name (solver, frame, integrator) | [`Named`], one table per enum beside it | Python string arguments |
 //!
 //! Every schema rejects unknown keys, non-finite numbers and non-physical sizes with an error
 //! that names the field. Planner choices have their spec in `rotcal-plan` (`PlannerSpec`).
 
 pub mod dh_row;
 pub mod geometry;
+mod names;
 mod pose;
 
 pub use dh_row::{DhRowSpec, InertialSpec};
 pub use geometry::GeometrySpec;
+pub use names::{Named, UnknownName};
 pub use pose::PoseSpec;
 
 /// A specification that does not describe a valid object: `what` names the object ("joint 2

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Vector;
+use rotcal_core::spec::Named;
 use rotcal_core::{KinematicsData, KinematicsLanes, Robot};
 
 use super::convert::to_pose;
@@ -39,6 +40,16 @@ pub enum MotionCheck {
     /// States at most the space's resolution apart, and nothing else: the earlier check, kept
     /// for comparison. It can miss an obstacle thinner than a step between two samples.
     Discrete,
+}
+
+/// The names are serde's (`snake_case`).
+impl Named for MotionCheck {
+    const WHAT: &'static str = "motion_check";
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("certified_path", Self::CertifiedPath),
+        ("certified", Self::Certified),
+        ("discrete", Self::Discrete),
+    ];
 }
 
 /// An `N`-joint arm, its collision model and a scene: the immutable, shareable (`Send + Sync`)

@@ -38,6 +38,7 @@ mod trajectory;
 mod verify;
 
 use clarabel::solver::SolverStatus;
+use rotcal_core::spec::Named;
 use rotcal_core::{CoreError, DynamicsData, DynamicsOptions, Robot};
 use thiserror::Error;
 
@@ -171,6 +172,12 @@ pub enum TimingMethod {
     /// The second-order cone program of Verscheure et al. (2009) solved with clarabel
     /// (kept for comparison; slower, and its solver tolerances are absolute).
     Socp,
+}
+
+impl Named for TimingMethod {
+    const WHAT: &'static str = "method";
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("reachability", Self::Reachability), ("socp", Self::Socp)];
 }
 
 /// Most grid samples [`TimingOptions::samples`] may ask for: 20,000 (about a second of work;
