@@ -16,6 +16,7 @@
 //! | [`text`], [`opt_text`] | `PyBackedStr`, `Option<PyBackedStr>` (for `&str`) | anything but a `str` |
 //! | [`class`], [`opt_class`] | `PyRef<T>`, `Option<PyRef<T>>` (for `&T`) | an object of another class |
 //! | [`typed`] | any other pyo3-convertible type (`[f64; 2]`, `Vec<u8>`, a dict, tuples) | what pyo3 refuses |
+//! | [`named`] (on a `&str` already extracted) | a [`Named`] setting (`ForwardMethod`, `MotionCheck`, …) | a name not in the setting's table ([`RotcalValueError`]) |
 //!
 //! The bindings take these through `#[pyo3(from_py_with = crate::args::...)]`; a `&str` or
 //! `&T` parameter becomes the owning type above, re-borrowed on the function's first line. A
