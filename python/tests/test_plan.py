@@ -354,6 +354,16 @@ WAYPOINTS = np.array([
 ])
 
 
+def test_time_optimal_refuses_an_unknown_method(robot: rotcal.Robot) -> None:
+    velocity, _ = robot_limits()
+    for call in (
+        lambda: time_optimal(robot, WAYPOINTS, acceleration=8.0, method="toppra"),  # type: ignore[arg-type]
+        lambda: time_optimal_kinematic(WAYPOINTS, velocity, 8.0, method=""),  # type: ignore[arg-type]
+    ):
+        with pytest.raises(RotcalError, match="method must be 'reachability' or 'socp', got"):
+            call()
+
+
 def test_time_optimal_respects_velocity_acceleration_and_torque(robot: rotcal.Robot) -> None:
     velocity, effort = robot_limits()
     acc = 8.0
